@@ -1,0 +1,42 @@
+# The default models are generated at build time by their documented generator
+# (model/mesh/default_models.cpp) and embedded; nothing binary is kept in the source tree.
+add_executable(drapery-modelgen model_generator_main.cpp)
+target_link_libraries(drapery-modelgen PRIVATE drapery_model)
+set(DRAPERY_MODEL_DIR ${CMAKE_BINARY_DIR}/generated/models)
+set(DRAPERY_MODELS ${DRAPERY_MODEL_DIR}/skirt.drapery ${DRAPERY_MODEL_DIR}/curtain.drapery)
+add_custom_command(
+  OUTPUT ${DRAPERY_MODELS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${DRAPERY_MODEL_DIR}
+  COMMAND drapery-modelgen ${DRAPERY_MODEL_DIR}
+  DEPENDS drapery-modelgen
+  COMMENT "Generating the default cloth models")
+
+# Embedded resources (default models, icon), shared by the editor and the CLI.
+add_library(drapery_resources STATIC embedded_models.cpp embedded_models.h)
+target_include_directories(drapery_resources PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(drapery_resources PUBLIC drapery_model)
+qt_add_resources(drapery_resources drapery_models
+  PREFIX /
+  BASE ${CMAKE_BINARY_DIR}/generated
+  FILES ${DRAPERY_MODELS})
+qt_add_resources(drapery_resources drapery_icons
+  PREFIX /
+  BASE ${PROJECT_SOURCE_DIR}/resources
+  FILES ${PROJECT_SOURCE_DIR}/resources/icons/drapery.svg)
+
+add_library(drapery_cli_lib STATIC cli.cpp cli.h)
+target_include_directories(drapery_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(drapery_cli_lib PUBLIC drapery_commands drapery_resources)
+
+add_library(drapery_app_lib STATIC main_window.cpp main_window.h gl_format.h)
+target_include_directories(drapery_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(drapery_app_lib PUBLIC drapery_views drapery_resources Qt6::Widgets)
+
+add_executable(drapery main.cpp)
+target_link_libraries(drapery PRIVATE drapery_app_lib)
+
+add_executable(drapery-cli cli_main.cpp)
+target_link_libraries(drapery-cli PRIVATE drapery_cli_lib)
+
+install(TARGETS drapery drapery-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${DRAPERY_MODELS} DESTINATION ${CMAKE_INSTALL_DATADIR}/drapery/models)

@@ -1,0 +1,193 @@
+#include "cli.h"
+
+#include "document.h"
+#include "embedded_models.h"
+#include "errors.h"
+#include "io/atomic_file.h"
+#include "io/mesh_io.h"
+#include "io/project_io.h"
+#include "default_project.h"
+#include "mesh/mesh_stats.h"
+
+#include <QCoreApplication>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <set>
+
+namespace drapery {
+
+namespace {
+
+constexpr int kUsage = 2;
+constexpr int kInvalid = 3;
+
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+const char* kUsageText =
+    "usage: drapery-cli VERB INPUT [-o OUTPUT] [options] [--json]\n"
+    "\n"
+    "INPUT is a mesh (.obj .ply .off .stl .om), a .drapery project, or default[:skirt|curtain].\n"
+    "\n"
+    "verbs:\n"
+    "  info INPUT [--json]                 counts, boundary loops, bounding box, edge lengths\n"
+    "  convert INPUT -o OUTPUT [--ascii]   mesh/project to mesh/project, by OUTPUT's extension\n"
+    "  generate NAME -o OUTPUT.drapery     write an embedded default model from its generator\n";
+
+struct Args {
+    std::string verb;
+    std::string input;
+    std::string output;
+    std::map<std::string, std::string> values;
+    std::set<std::string> flags;
+
+    bool flag(const std::string& f) const { return flags.count(f) > 0; }
+};
+
+// Options that take a value; everything else starting with "--" is a flag.
+const std::set<std::string> kValueOptions = {"-o", "--output"};
+
+Args parseArgs(int argc, char** argv) {
+    Args a;
+    std::vector<std::string> positional;
+    for (int i = 1; i < argc; ++i) {
+        std::string s = argv[i];
+        if (s == "-h" || s == "--help") {
+            a.verb = "help";
+            return a;
+        }
+        if (kValueOptions.count(s)) {
+            if (i + 1 >= argc) throw UsageError(s + " needs a value");
+            const std::string v = argv[++i];
+            if (s == "-o" || s == "--output") a.output = v;
+            else a.values[s] = v;
+        } else if (s.rfind("--", 0) == 0 && s.size() > 2) {
+            a.flags.insert(s);
+        } else {
+            positional.push_back(s);
+        }
+    }
+    if (positional.empty()) throw UsageError("no verb given");
+    a.verb = positional[0];
+    if (positional.size() > 1) a.input = positional[1];
+    if (positional.size() > 2) throw UsageError("unexpected argument '" + positional[2] + "'");
+    return a;
+}
+
+void checkFlags(const Args& a, std::initializer_list<const char*> allowed) {
+    std::set<std::string> ok(allowed.begin(), allowed.end());
+    for (const auto& f : a.flags)
+        if (!ok.count(f)) throw UsageError("unknown option " + f + " for '" + a.verb + "'");
+}
+
+ProjectData loadInput(const std::string& input) {
+    if (input.empty()) throw UsageError("no INPUT given");
+    if (input == "default" || input.rfind("default:", 0) == 0) {
+        const std::string name = input == "default" ? "skirt" : input.substr(8);
+        return loadEmbeddedModel(QString::fromStdString(name));
+    }
+    if (lowerExtension(input) == ".drapery") return loadProject(input);
+    ImportReport report;
+    ProjectData data{importMesh(input, report), {}};
+    for (const auto& r : report.repairs) std::cerr << "drapery-cli: repaired: " << r << "\n";
+    return data;
+}
+
+void writeOutput(const std::string& path, const ProjectData& data, bool ascii) {
+    if (path.empty()) throw UsageError("no output given (-o OUTPUT)");
+    if (lowerExtension(path) == ".drapery") saveProject(path, data.mesh, data.state);
+    else exportMesh(data.mesh, path, MeshExportOptions{!ascii});
+}
+
+QJsonArray jsonVec(const Vec3& v) { return QJsonArray{v[0], v[1], v[2]}; }
+
+void printJson(const QJsonObject& o) {
+    std::cout << QJsonDocument(o).toJson(QJsonDocument::Indented).toStdString();
+}
+
+int cmdInfo(const Args& a) {
+    checkFlags(a, {"--json"});
+    const ProjectData data = loadInput(a.input);
+    const MeshStats s = computeStats(data.mesh);
+    if (a.flag("--json")) {
+        printJson(QJsonObject{{"vertices", qint64(s.vertices)},
+                              {"faces", qint64(s.faces)},
+                              {"edges", qint64(s.edges)},
+                              {"boundaryLoops", qint64(s.boundaryLoops)},
+                              {"nonManifoldVertices", qint64(s.nonManifoldVertices)},
+                              {"bboxMin", jsonVec(s.bboxMin)},
+                              {"bboxMax", jsonVec(s.bboxMax)},
+                              {"meanEdgeLength", s.meanEdgeLength},
+                              {"minEdgeLength", s.minEdgeLength},
+                              {"maxEdgeLength", s.maxEdgeLength},
+                              {"folds", qint64(data.state.folds.size())},
+                              {"pins", qint64(s.pinned)},
+                              {"colliders", qint64(data.state.colliders.size())}});
+    } else {
+        std::printf("vertices        %zu\nfaces           %zu\nedges           %zu\n", s.vertices,
+                    s.faces, s.edges);
+        std::printf("boundary loops  %zu\nnon-manifold    %zu vertices\n", s.boundaryLoops,
+                    s.nonManifoldVertices);
+        std::printf("bounding box    (%g, %g, %g) - (%g, %g, %g)\n", s.bboxMin[0], s.bboxMin[1],
+                    s.bboxMin[2], s.bboxMax[0], s.bboxMax[1], s.bboxMax[2]);
+        std::printf("edge length     mean %g, min %g, max %g\n", s.meanEdgeLength, s.minEdgeLength,
+                    s.maxEdgeLength);
+        std::printf("folds           %zu\npins            %zu\ncolliders       %zu\n",
+                    data.state.folds.size(), s.pinned, data.state.colliders.size());
+    }
+    return 0;
+}
+
+int cmdConvert(const Args& a) {
+    checkFlags(a, {"--ascii", "--json"});
+    const ProjectData data = loadInput(a.input);
+    writeOutput(a.output, data, a.flag("--ascii"));
+    if (a.flag("--json"))
+        printJson(QJsonObject{{"output", QString::fromStdString(a.output)},
+                              {"vertices", qint64(data.mesh.n_vertices())},
+                              {"faces", qint64(data.mesh.n_faces())}});
+    return 0;
+}
+
+int cmdGenerate(const Args& a) {
+    checkFlags(a, {});
+    if (a.input.empty()) throw UsageError("generate needs a model name (skirt or curtain)");
+    const ProjectData data = makeDefaultProject(a.input);
+    if (lowerExtension(a.output) != ".drapery") throw UsageError("generate writes a .drapery project");
+    writeOutput(a.output, data, false);
+    return 0;
+}
+
+}  // namespace
+
+int runCli(int argc, char** argv) {
+    std::unique_ptr<QCoreApplication> app;
+    if (!QCoreApplication::instance()) app = std::make_unique<QCoreApplication>(argc, argv);
+    const std::map<std::string, std::function<int(const Args&)>> verbs = {
+        {"info", cmdInfo}, {"convert", cmdConvert}, {"generate", cmdGenerate}};
+    try {
+        const Args args = parseArgs(argc, argv);
+        if (args.verb == "help") {
+            std::cout << kUsageText;
+            return 0;
+        }
+        auto it = verbs.find(args.verb);
+        if (it == verbs.end()) throw UsageError("unknown verb '" + args.verb + "'");
+        return it->second(args);
+    } catch (const UsageError& e) {
+        std::cerr << "drapery-cli: " << e.what() << "\n\n" << kUsageText;
+        return kUsage;
+    } catch (const std::exception& e) {
+        std::cerr << "drapery-cli: " << e.what() << "\n";
+        return kInvalid;
+    }
+}
+
+}  // namespace drapery

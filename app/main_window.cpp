@@ -1,0 +1,299 @@
+#include "main_window.h"
+
+#include "cloth_view.h"
+#include "embedded_models.h"
+#include "errors.h"
+#include "io/mesh_io.h"
+#include "mesh/mesh_stats.h"
+
+#include <QActionGroup>
+#include <QApplication>
+#include <QBuffer>
+#include <QCloseEvent>
+#include <QDockWidget>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QSettings>
+#include <QStatusBar>
+#include <QToolBar>
+#include <QUndoView>
+
+namespace drapery {
+
+namespace {
+constexpr int kMaxRecent = 8;
+const char* kMeshFilter = "Meshes (*.obj *.ply *.off *.stl *.om)";
+const char* kProjectFilter = "Drapery projects (*.drapery)";
+}  // namespace
+
+MainWindow::MainWindow(QWidget* parent)
+    : QMainWindow(parent), m_doc(new Document(this)), m_view(new ClothView(this)),
+      m_history(new QUndoView(m_doc->undoStack())), m_counts(new QLabel(this)) {
+    setObjectName("MainWindow");
+    setCentralWidget(m_view);
+    m_view->setDocument(m_doc);
+
+    auto* historyDock = new QDockWidget(tr("History"), this);
+    historyDock->setObjectName("HistoryDock");
+    m_history->setEmptyLabel(tr("<original>"));
+    historyDock->setWidget(m_history);
+    addDockWidget(Qt::RightDockWidgetArea, historyDock);
+
+    statusBar()->addPermanentWidget(m_counts);
+    createActions();
+    historyDock->toggleViewAction()->setShortcut(QKeySequence("Ctrl+H"));
+    menuBar()->findChild<QMenu*>("ViewMenu")->addAction(historyDock->toggleViewAction());
+
+    connect(m_doc, &Document::modifiedChanged, this, &MainWindow::updateTitle);
+    connect(m_doc, &Document::filePathChanged, this, &MainWindow::updateTitle);
+    connect(m_doc, &Document::changed, this, [this](Document::ChangeSet c) {
+        if (c & (Document::Topology | Document::Pins)) updateStatus();
+    });
+
+    QSettings settings;
+    restoreGeometry(settings.value("window/geometry").toByteArray());
+    restoreState(settings.value("window/state").toByteArray());
+    if (!settings.contains("window/geometry")) resize(1280, 860);
+    updateTitle();
+    updateStatus();
+}
+
+MainWindow::~MainWindow() = default;
+
+void MainWindow::createActions() {
+    QMenu* file = menuBar()->addMenu(tr("&File"));
+    QMenu* newMenu = file->addMenu(tr("&New"));
+    for (const QString& name : embeddedModelNames()) {
+        QAction* a = newMenu->addAction(tr("Default %1").arg(name), this, [this, name] {
+            if (maybeSave()) openEmbedded(name);
+        });
+        if (name == embeddedModelNames().first()) a->setShortcut(QKeySequence::New);
+    }
+    file->addAction(tr("&Open…"), QKeySequence::Open, this, &MainWindow::openDialog);
+    m_recentMenu = file->addMenu(tr("Open &Recent"));
+    rebuildRecentMenu();
+    file->addAction(tr("&Import Mesh…"), QKeySequence("Ctrl+I"), this, &MainWindow::importDialog);
+    file->addSeparator();
+    file->addAction(tr("&Save"), QKeySequence::Save, this, &MainWindow::save);
+    file->addAction(tr("Save &As…"), QKeySequence::SaveAs, this, &MainWindow::saveAsDialog);
+    file->addAction(tr("&Export Mesh…"), QKeySequence("Ctrl+E"), this, &MainWindow::exportDialog);
+    file->addSeparator();
+    file->addAction(tr("&Quit"), QKeySequence::Quit, this, &QWidget::close);
+
+    QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+    QAction* undo = m_doc->undoStack()->createUndoAction(this, tr("Undo"));
+    undo->setShortcut(QKeySequence::Undo);
+    QAction* redo = m_doc->undoStack()->createRedoAction(this, tr("Redo"));
+    redo->setShortcuts({QKeySequence("Ctrl+Shift+Z"), QKeySequence::Redo});
+    edit->addAction(undo);
+    edit->addAction(redo);
+
+    QMenu* view = menuBar()->addMenu(tr("&View"));
+    view->setObjectName("ViewMenu");
+    view->addAction(tr("&Fit to View"), QKeySequence("F"), m_view, &ClothView::fitToView);
+    struct Dir {
+        const char* label;
+        const char* key;
+        ClothView::ViewDirection d;
+    };
+    const Dir dirs[] = {{"F&ront", "1", ClothView::ViewDirection::Front},
+                        {"&Back", "Ctrl+1", ClothView::ViewDirection::Back},
+                        {"&Left", "3", ClothView::ViewDirection::Left},
+                        {"&Right", "Ctrl+3", ClothView::ViewDirection::Right},
+                        {"&Top", "7", ClothView::ViewDirection::Top}};
+    QMenu* views = view->addMenu(tr("&Camera"));
+    for (const Dir& d : dirs) {
+        auto dir = d.d;
+        views->addAction(tr(d.label), QKeySequence(d.key), this, [this, dir] { m_view->setViewDirection(dir); });
+    }
+    view->addSeparator();
+    QAction* wire = view->addAction(tr("&Wireframe Overlay"));
+    wire->setCheckable(true);
+    wire->setShortcut(QKeySequence("W"));
+    connect(wire, &QAction::toggled, m_view, &ClothView::setWireframe);
+    QAction* colliders = view->addAction(tr("Show &Bodies"));
+    colliders->setCheckable(true);
+    colliders->setChecked(true);
+    connect(colliders, &QAction::toggled, m_view, &ClothView::setShowColliders);
+    QAction* pins = view->addAction(tr("Show &Pins"));
+    pins->setCheckable(true);
+    pins->setChecked(true);
+    connect(pins, &QAction::toggled, m_view, &ClothView::setShowPins);
+    view->addSeparator();
+
+    QToolBar* bar = addToolBar(tr("Main"));
+    bar->setObjectName("MainToolBar");
+    bar->addAction(undo);
+    bar->addAction(redo);
+}
+
+void MainWindow::updateTitle() {
+    setWindowTitle(QString("%1[*] — Drapery").arg(m_doc->displayName()));
+    setWindowModified(m_doc->isModified());
+}
+
+void MainWindow::updateStatus() {
+    const ClothMesh& mesh = m_doc->mesh();
+    m_counts->setText(tr("%1 vertices · %2 faces · %3 pinned")
+                          .arg(mesh.n_vertices())
+                          .arg(mesh.n_faces())
+                          .arg(mesh.pinnedCount()));
+}
+
+void MainWindow::showError(const QString& title, const QString& message) {
+    m_lastError = message;
+    statusBar()->showMessage(message, 10000);
+    if (m_modalDialogs) QMessageBox::warning(this, title, message);
+}
+
+bool MainWindow::openFile(const QString& path) {
+    try {
+        const auto repairs = m_doc->open(path);
+        if (!m_doc->filePath().isEmpty()) addRecentFile(path);
+        QString note = tr("Opened %1").arg(QFileInfo(path).fileName());
+        if (!repairs.empty()) {
+            QStringList lines;
+            for (const auto& r : repairs) lines << QString::fromStdString(r);
+            note += tr(" — repaired: %1").arg(lines.join("; "));
+            if (m_modalDialogs)
+                QMessageBox::information(this, tr("Mesh repaired"),
+                                         tr("%1 was imported with repairs:\n• %2")
+                                             .arg(QFileInfo(path).fileName(), lines.join("\n• ")));
+        }
+        statusBar()->showMessage(note, 8000);
+        updateStatus();
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot open file"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+bool MainWindow::openEmbedded(const QString& name) {
+    try {
+        ProjectData data = loadEmbeddedModel(name);
+        m_doc->reset(std::move(data.mesh), std::move(data.state), QString());
+        updateStatus();
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot open the default model"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+std::string MainWindow::thumbnailPng() {
+    if (!m_view->isVisible()) return {};
+    const QImage image = m_view->grabFramebuffer().scaled(256, 256, Qt::KeepAspectRatio,
+                                                          Qt::SmoothTransformation);
+    QByteArray bytes;
+    QBuffer buffer(&bytes);
+    buffer.open(QIODevice::WriteOnly);
+    image.save(&buffer, "PNG");
+    return bytes.toStdString();
+}
+
+bool MainWindow::saveTo(const QString& path) {
+    QString target = path;
+    if (QFileInfo(target).suffix().isEmpty()) target += ".drapery";
+    try {
+        m_doc->setCamera(m_view->camera());
+        m_doc->save(target, thumbnailPng());
+        addRecentFile(target);
+        statusBar()->showMessage(tr("Saved %1").arg(QFileInfo(target).fileName()), 5000);
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot save"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+bool MainWindow::exportMeshTo(const QString& path) {
+    try {
+        exportMesh(m_doc->mesh(), path.toStdString());
+        statusBar()->showMessage(tr("Exported %1").arg(QFileInfo(path).fileName()), 5000);
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot export"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+void MainWindow::newDocument() {
+    if (maybeSave()) openEmbedded(embeddedModelNames().first());
+}
+
+void MainWindow::openDialog() {
+    if (!maybeSave()) return;
+    const QString path = QFileDialog::getOpenFileName(
+        this, tr("Open"), QString(), QString("%1;;%2").arg(kProjectFilter, kMeshFilter));
+    if (!path.isEmpty()) openFile(path);
+}
+
+void MainWindow::importDialog() {
+    if (!maybeSave()) return;
+    const QString path = QFileDialog::getOpenFileName(this, tr("Import Mesh"), QString(), kMeshFilter);
+    if (!path.isEmpty()) openFile(path);
+}
+
+bool MainWindow::save() {
+    if (m_doc->filePath().isEmpty()) return saveAsDialog();
+    return saveTo(m_doc->filePath());
+}
+
+bool MainWindow::saveAsDialog() {
+    const QString path = QFileDialog::getSaveFileName(this, tr("Save As"), m_doc->filePath(), kProjectFilter);
+    if (path.isEmpty()) return false;
+    return saveTo(path);
+}
+
+void MainWindow::exportDialog() {
+    const QString path = QFileDialog::getSaveFileName(this, tr("Export Mesh"), QString(), kMeshFilter);
+    if (!path.isEmpty()) exportMeshTo(path);
+}
+
+bool MainWindow::maybeSave() {
+    if (!m_doc->isModified() || !m_modalDialogs) return true;
+    const auto answer = QMessageBox::warning(
+        this, tr("Unsaved changes"), tr("%1 has unsaved changes. Save them?").arg(m_doc->displayName()),
+        QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
+    if (answer == QMessageBox::Save) return save();
+    return answer == QMessageBox::Discard;
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+    if (!maybeSave()) {
+        event->ignore();
+        return;
+    }
+    QSettings settings;
+    settings.setValue("window/geometry", saveGeometry());
+    settings.setValue("window/state", saveState());
+    event->accept();
+}
+
+void MainWindow::addRecentFile(const QString& path) {
+    QSettings settings;
+    QStringList recent = settings.value("recentFiles").toStringList();
+    const QString abs = QFileInfo(path).absoluteFilePath();
+    recent.removeAll(abs);
+    recent.prepend(abs);
+    while (recent.size() > kMaxRecent) recent.removeLast();
+    settings.setValue("recentFiles", recent);
+    rebuildRecentMenu();
+}
+
+void MainWindow::rebuildRecentMenu() {
+    m_recentMenu->clear();
+    const QStringList recent = QSettings().value("recentFiles").toStringList();
+    for (const QString& path : recent) {
+        m_recentMenu->addAction(QFileInfo(path).fileName(), this, [this, path] {
+            if (maybeSave()) openFile(path);
+        })->setToolTip(path);
+    }
+    m_recentMenu->setEnabled(!recent.isEmpty());
+}
+
+}  // namespace drapery

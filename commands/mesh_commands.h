@@ -1,0 +1,56 @@
+#pragma once
+// The two undo kinds of STYLE.md rule 3.
+//
+// SetPositionsCommand: the vertices only moved (simulation, smoothing, profile edits); it keeps
+// the old and new position arrays. ReplaceMeshCommand: the topology changed (remesh, sketch,
+// erase); it keeps exact snapshots of the mesh before and after, and the fold list with them.
+// Both are handed their "after" state already computed (rule 2): redo only applies it, so redo
+// after undo is bit-identical by construction.
+
+#include "document_command.h"
+
+#include <optional>
+
+namespace drapery {
+
+class SetPositionsCommand : public DocumentCommand {
+public:
+    // \pre before.size() == after.size() == the document's vertex count
+    SetPositionsCommand(Document* doc, const QString& text, std::vector<Vec3> before,
+                        std::vector<Vec3> after, QUndoCommand* parent = nullptr);
+    void undo() override;
+    void redo() override;
+
+protected:
+    std::vector<Vec3> m_before, m_after;
+};
+
+class ReplaceMeshCommand : public DocumentCommand {
+public:
+    ReplaceMeshCommand(Document* doc, const QString& text, MeshSnapshot before, MeshSnapshot after,
+                       std::optional<std::vector<Fold>> foldsAfter = std::nullopt,
+                       QUndoCommand* parent = nullptr);
+    void undo() override;
+    void redo() override;
+    size_t byteSize() const { return m_before.byteSize() + m_after.byteSize(); }
+
+private:
+    MeshSnapshot m_before, m_after;
+    std::vector<Fold> m_foldsBefore;
+    std::optional<std::vector<Fold>> m_foldsAfter;
+};
+
+// Pins or unpins a set of vertices (by index).
+class SetPinsCommand : public DocumentCommand {
+public:
+    SetPinsCommand(Document* doc, std::vector<int> vertices, bool pin, QUndoCommand* parent = nullptr);
+    void undo() override;
+    void redo() override;
+    bool changesAnything() const { return !m_vertices.empty(); }
+
+private:
+    std::vector<int> m_vertices;  // only those whose flag actually changes
+    bool m_pin;
+};
+
+}  // namespace drapery

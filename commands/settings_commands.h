@@ -1,0 +1,41 @@
+#pragma once
+// Undoable parameter changes. Consecutive changes of the same parameter block (a slider drag)
+// merge into one step; a merge that ends where it started makes the step obsolete.
+
+#include "command_ids.h"
+#include "document_command.h"
+
+namespace drapery {
+
+template <typename T, T ProjectState::*Member, int Id, unsigned Change>
+class SetStateValueCommand : public DocumentCommand {
+public:
+    SetStateValueCommand(Document* doc, const QString& text, T value, QUndoCommand* parent = nullptr)
+        : DocumentCommand(doc, text, parent), m_before(doc->state().*Member), m_after(std::move(value)) {}
+    void undo() override { apply(m_before); }
+    void redo() override {
+        apply(m_after);
+        setObsolete(m_before == m_after);
+    }
+    int id() const override { return Id; }
+    bool mergeWith(const QUndoCommand* other) override {
+        if (other->id() != id()) return false;
+        m_after = static_cast<const SetStateValueCommand*>(other)->m_after;
+        setObsolete(m_before == m_after);
+        return true;
+    }
+
+private:
+    void apply(const T& value) {
+        state().*Member = value;
+        notify(Document::ChangeSet(Change));
+    }
+    T m_before, m_after;
+};
+
+using SetClothParamsCommand =
+    SetStateValueCommand<ClothParams, &ProjectState::cloth, kSetClothParamsId, Document::Settings>;
+using SetRenderSettingsCommand =
+    SetStateValueCommand<RenderSettings, &ProjectState::render, kSetRenderSettingsId, Document::Render>;
+
+}  // namespace drapery

@@ -1,0 +1,22 @@
+# drapery_core: the pure algorithms (OpenMesh, Eigen, OpenCV, the standard library; no Qt, no VTK).
+add_library(drapery_core STATIC
+  errors.h project_state.h
+  mesh/cloth_mesh.cpp mesh/cloth_mesh.h
+  mesh/mesh_stats.cpp mesh/mesh_stats.h
+  mesh/default_models.cpp mesh/default_models.h
+  io/atomic_file.cpp io/atomic_file.h
+  io/mesh_io.cpp io/mesh_io.h
+  io/mesh_binary.cpp io/mesh_binary.h
+)
+set_target_properties(drapery_core PROPERTIES AUTOMOC OFF AUTORCC OFF)
+target_include_directories(drapery_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(drapery_core PUBLIC DRAPERY_VERSION="${PROJECT_VERSION}")
+target_link_libraries(drapery_core PUBLIC OpenMeshCore Eigen3::Eigen)
+
+# drapery_model: the Document and the project files (Qt Core for JSON, Qt Gui for QUndoStack).
+add_library(drapery_model STATIC
+  document.cpp document.h
+  default_project.cpp default_project.h
+  io/project_io.cpp io/project_io.h
+)
+target_link_libraries(drapery_model PUBLIC drapery_core Qt6::Core Qt6::Gui PRIVATE PkgConfig::LIBZIP)

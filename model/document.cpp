@@ -1,0 +1,61 @@
+#include "document.h"
+
+#include "errors.h"
+#include "io/atomic_file.h"
+#include "io/mesh_io.h"
+#include "io/project_io.h"
+
+#include <QFileInfo>
+
+namespace drapery {
+
+Document::Document(QObject* parent) : QObject(parent) {
+    connect(&m_undo, &QUndoStack::cleanChanged, this, [this](bool clean) { emit modifiedChanged(!clean); });
+}
+
+QString Document::displayName() const {
+    return m_path.isEmpty() ? tr("Untitled") : QFileInfo(m_path).fileName();
+}
+
+void Document::reset(ClothMesh mesh, ProjectState state, const QString& path) {
+    m_undo.clear();
+    m_mesh = std::move(mesh);
+    m_state = std::move(state);
+    m_path = path;
+    m_undo.setClean();
+    emit replaced();
+    emit changed(All);
+    emit filePathChanged(m_path);
+    emit modifiedChanged(false);
+}
+
+std::vector<std::string> Document::open(const QString& path) {
+    const std::string p = path.toStdString();
+    if (lowerExtension(p) == ".drapery") {
+        ProjectData data = loadProject(p);
+        reset(std::move(data.mesh), std::move(data.state), path);
+        return {};
+    }
+    ImportReport report;
+    ClothMesh mesh = importMesh(p, report);
+    // An imported mesh is new work: it keeps no file path, so Save asks where to put the project.
+    reset(std::move(mesh), ProjectState{}, QString());
+    return report.repairs;
+}
+
+void Document::save(const QString& path, const std::string& thumbnailPng) {
+    saveProject(path.toStdString(), m_mesh, m_state, thumbnailPng);
+    if (m_path != path) {
+        m_path = path;
+        emit filePathChanged(m_path);
+    }
+    m_undo.setClean();
+}
+
+int32_t Document::nextFoldId() const {
+    int32_t next = 1;
+    for (const Fold& f : m_state.folds) next = std::max(next, f.id + 1);
+    return next;
+}
+
+}  // namespace drapery

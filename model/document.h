@@ -1,0 +1,86 @@
+#pragma once
+// Document: one open Drapery project — the cloth mesh, the rest of the project state, the undo
+// stack, the file it belongs to and whether it has unsaved changes. Views read it and subscribe to
+// changed(); only commands (through DocumentCommand's key) may write it (STYLE.md rule 1).
+
+#include "mesh/cloth_mesh.h"
+#include "project_state.h"
+
+#include <QObject>
+#include <QString>
+#include <QUndoStack>
+
+namespace drapery {
+
+class DocumentCommand;
+
+// A key only DocumentCommand can make: the mutable accessors below take one, so code that is not
+// a command cannot edit a document by accident.
+class EditKey {
+    friend class DocumentCommand;
+    EditKey() = default;
+};
+
+class Document : public QObject {
+    Q_OBJECT
+public:
+    enum Change : unsigned {
+        Geometry = 1u << 0,   // vertex positions moved
+        Topology = 1u << 1,   // vertices or faces added or removed
+        Folds = 1u << 2,
+        Pins = 1u << 3,
+        Settings = 1u << 4,   // simulation parameters
+        Colliders = 1u << 5,
+        Render = 1u << 6,     // render settings, bookmarks
+        All = 0xffu,
+    };
+    Q_DECLARE_FLAGS(ChangeSet, Change)
+
+    explicit Document(QObject* parent = nullptr);
+
+    const ClothMesh& mesh() const { return m_mesh; }
+    const ProjectState& state() const { return m_state; }
+    QUndoStack* undoStack() { return &m_undo; }
+    const QUndoStack* undoStack() const { return &m_undo; }
+
+    QString filePath() const { return m_path; }
+    // Name for the title bar: the file name, or "Untitled".
+    QString displayName() const;
+    bool isModified() const { return !m_undo.isClean(); }
+
+    // Replaces the whole document (File → New, Open, Import). Not undoable; clears history.
+    void reset(ClothMesh mesh, ProjectState state, const QString& path);
+    // Opens a project or imports a mesh (by extension). Throws on failure; the document is then
+    // untouched. Returns the import repairs, if any, for the user to read.
+    std::vector<std::string> open(const QString& path);
+    // Saves as a project at path (atomic, with a backup). The thumbnail is a PNG (may be empty).
+    void save(const QString& path, const std::string& thumbnailPng = {});
+
+    // The camera is view state: saving records it but moving it is not an edit.
+    void setCamera(const CameraState& camera) { m_state.camera = camera; }
+
+    // Mutable access, for commands only.
+    ClothMesh& mesh(EditKey) { return m_mesh; }
+    ProjectState& state(EditKey) { return m_state; }
+    void notify(ChangeSet changes, EditKey) { emit changed(changes); }
+
+    // A fold id no fold in the document uses.
+    int32_t nextFoldId() const;
+
+signals:
+    void changed(drapery::Document::ChangeSet changes);
+    // The whole document was replaced (views re-read everything, reset the camera if asked).
+    void replaced();
+    void filePathChanged(const QString& path);
+    void modifiedChanged(bool modified);
+
+private:
+    ClothMesh m_mesh;
+    ProjectState m_state;
+    QUndoStack m_undo;
+    QString m_path;
+};
+
+}  // namespace drapery
+
+Q_DECLARE_OPERATORS_FOR_FLAGS(drapery::Document::ChangeSet)

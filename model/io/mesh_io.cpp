@@ -1,0 +1,463 @@
+#include "io/mesh_io.h"
+
+#include "errors.h"
+#include "io/atomic_file.h"
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace drapery {
+
+namespace {
+
+constexpr double kMaxCoordinate = 1e15;
+
+struct SoupOverflow {};
+
+// Records what a reader finds without interpreting it. Element counts are capped by what the file
+// could possibly hold, so a header claiming 10^9 vertices cannot exhaust memory.
+class SoupImporter final : public OpenMesh::IO::BaseImporter {
+public:
+    SoupImporter(PolygonSoup& soup, size_t maxElements) : m_soup(soup), m_max(maxElements) {}
+
+    VertexHandle add_vertex(const OpenMesh::Vec3f& p) override {
+        return add_vertex(OpenMesh::Vec3d(p[0], p[1], p[2]));
+    }
+    VertexHandle add_vertex(const OpenMesh::Vec3d& p) override {
+        if (m_soup.points.size() >= m_max) throw SoupOverflow{};
+        m_soup.points.push_back(p);
+        return VertexHandle(int(m_soup.points.size() - 1));
+    }
+    VertexHandle add_vertex() override { return add_vertex(OpenMesh::Vec3d(0, 0, 0)); }
+    HalfedgeHandle add_edge(VertexHandle, VertexHandle) override { return HalfedgeHandle(); }
+    FaceHandle add_face(const VHandles& idx) override {
+        if (m_soup.faces.size() >= m_max) throw SoupOverflow{};
+        std::vector<int64_t> f;
+        f.reserve(idx.size());
+        for (auto v : idx) f.push_back(v.idx());
+        m_soup.faces.push_back(std::move(f));
+        return FaceHandle(int(m_soup.faces.size() - 1));
+    }
+    FaceHandle add_face(HalfedgeHandle) override { return FaceHandle(); }
+    void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec2f>&) override {}
+    void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec3f>&) override {}
+    void set_face_texindex(FaceHandle, int) override {}
+    void set_point(VertexHandle v, const OpenMesh::Vec3f& p) override {
+        if (v.is_valid() && size_t(v.idx()) < m_soup.points.size())
+            m_soup.points[v.idx()] = OpenMesh::Vec3d(p[0], p[1], p[2]);
+    }
+    void set_halfedge(VertexHandle, HalfedgeHandle) override {}
+    void set_normal(VertexHandle, const OpenMesh::Vec3f&) override {}
+    void set_normal(VertexHandle, const OpenMesh::Vec3d&) override {}
+    void set_color(VertexHandle, const OpenMesh::Vec3uc&) override {}
+    void set_color(VertexHandle, const OpenMesh::Vec4uc&) override {}
+    void set_color(VertexHandle, const OpenMesh::Vec3f&) override {}
+    void set_color(VertexHandle, const OpenMesh::Vec4f&) override {}
+    void set_texcoord(VertexHandle, const OpenMesh::Vec2f&) override {}
+    void set_status(VertexHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+    void set_next(HalfedgeHandle, HalfedgeHandle) override {}
+    void set_face(HalfedgeHandle, FaceHandle) override {}
+    void request_face_texcoords2D() override {}
+    void set_texcoord(HalfedgeHandle, const OpenMesh::Vec2f&) override {}
+    void set_texcoord(VertexHandle, const OpenMesh::Vec3f&) override {}
+    void set_texcoord(HalfedgeHandle, const OpenMesh::Vec3f&) override {}
+    void set_status(HalfedgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+    void set_color(EdgeHandle, const OpenMesh::Vec3uc&) override {}
+    void set_color(EdgeHandle, const OpenMesh::Vec4uc&) override {}
+    void set_color(EdgeHandle, const OpenMesh::Vec3f&) override {}
+    void set_color(EdgeHandle, const OpenMesh::Vec4f&) override {}
+    void set_status(EdgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+    void set_normal(FaceHandle, const OpenMesh::Vec3f&) override {}
+    void set_normal(FaceHandle, const OpenMesh::Vec3d&) override {}
+    void set_color(FaceHandle, const OpenMesh::Vec3uc&) override {}
+    void set_color(FaceHandle, const OpenMesh::Vec4uc&) override {}
+    void set_color(FaceHandle, const OpenMesh::Vec3f&) override {}
+    void set_color(FaceHandle, const OpenMesh::Vec4f&) override {}
+    void set_status(FaceHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+    void add_texture_information(int, std::string) override {}
+    void reserve(unsigned int nv, unsigned int, unsigned int nf) override {
+        m_soup.points.reserve(std::min<size_t>(nv, m_max));
+        m_soup.faces.reserve(std::min<size_t>(nf, m_max));
+    }
+    size_t n_vertices() const override { return m_soup.points.size(); }
+    size_t n_faces() const override { return m_soup.faces.size(); }
+    size_t n_edges() const override { return 0; }
+
+private:
+    PolygonSoup& m_soup;
+    size_t m_max;
+};
+
+struct DoubleTraits : OpenMesh::DefaultTraits {
+    using Point = OpenMesh::Vec3d;
+    using Normal = OpenMesh::Vec3d;
+};
+using PolyMeshD = OpenMesh::PolyMesh_ArrayKernelT<DoubleTraits>;
+
+std::string plural(size_t n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+
+// Reads the first bytes of a file (headers are small).
+std::string readHead(const std::string& path, size_t n) {
+    std::ifstream in(path, std::ios::binary);
+    std::string head(n, '\0');
+    in.read(head.data(), std::streamsize(n));
+    head.resize(size_t(in.gcount()));
+    return head;
+}
+
+std::string lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+    return s;
+}
+
+// OFF and PLY headers declare element counts that their readers trust; a header claiming more
+// elements than the file's bytes could hold is refused before any reader loops over it.
+void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64_t size) {
+    const std::string head = readHead(path, 4096);
+    std::istringstream in(head);
+    if (ext == ".off") {
+        std::string magic;
+        in >> magic;
+        if (magic.find("OFF") == std::string::npos) return;  // let the reader report it
+        const bool binary = lower(head.substr(0, 4096)).find("binary") != std::string::npos;
+        uint64_t nv = 0, nf = 0;
+        if (!(in >> nv >> nf)) return;
+        const uint64_t minBytes = binary ? nv * 12 + nf * 16 : nv * 6 + nf * 8;
+        if (nv > (uint64_t(1) << 40) || nf > (uint64_t(1) << 40) || minBytes > size)
+            throw FileFormatError(path + ": the header declares " + std::to_string(nv) +
+                                  " vertices and " + std::to_string(nf) +
+                                  " faces, more than the file can hold (truncated or corrupt)");
+    } else if (ext == ".ply") {
+        std::string line;
+        bool binary = false;
+        uint64_t minBytes = 0;
+        uint64_t count = 0;
+        while (std::getline(in, line)) {
+            std::istringstream ls(line);
+            std::string word;
+            ls >> word;
+            if (word == "format") {
+                std::string fmt;
+                ls >> fmt;
+                binary = fmt.rfind("binary", 0) == 0;
+            } else if (word == "element") {
+                std::string name;
+                ls >> name >> count;
+                if (count > (uint64_t(1) << 40))
+                    throw FileFormatError(path + ": the header declares " + std::to_string(count) +
+                                          " " + name + " elements (corrupt)");
+            } else if (word == "property") {
+                minBytes += count * (binary ? 1 : 2);
+            } else if (word == "end_header") {
+                break;
+            }
+        }
+        if (minBytes > size)
+            throw FileFormatError(path + ": the header declares more elements than the file can "
+                                         "hold (truncated or corrupt)");
+    }
+}
+
+// OpenMesh's text readers turn "nan" and "inf" into silent zeros or dropped lines; find them
+// first, with the line number, in files that are text.
+void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t size) {
+    if (ext == ".om" || size > (uint64_t(512) << 20)) return;
+    const std::string head = readHead(path, 512);
+    if (ext == ".ply" && head.find("format ascii") == std::string::npos) return;
+    if (ext == ".stl" && lower(head).rfind("solid", 0) != 0) return;
+    if (ext == ".off" && lower(head).find("binary") != std::string::npos) return;
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    size_t lineNo = 0;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        if (line.size() > 4096) continue;
+        std::istringstream ls(line);
+        std::string tok;
+        while (ls >> tok) {
+            std::string t = lower(tok);
+            if (!t.empty() && (t[0] == '-' || t[0] == '+')) t.erase(0, 1);
+            if (t == "nan" || t.rfind("nan(", 0) == 0 || t == "inf" || t == "infinity" ||
+                t == "1.#inf" || t == "1.#qnan" || t == "-nan")
+                throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has a " +
+                                      (t.find("nan") != std::string::npos ? "NaN" : "infinite") +
+                                      " coordinate");
+        }
+    }
+}
+
+}  // namespace
+
+const std::vector<std::string>& supportedMeshExtensions() {
+    static const std::vector<std::string> exts{".obj", ".ply", ".off", ".stl", ".om"};
+    return exts;
+}
+
+PolygonSoup readPolygonSoup(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) throw FileFormatError(path + ": no such file");
+    const auto size = fs::file_size(path, ec);
+    if (ec) throw FileFormatError(path + ": cannot read (" + ec.message() + ")");
+    if (size == 0) throw FileFormatError(path + ": the file is empty");
+    const std::string ext = lowerExtension(path);
+    const auto& exts = supportedMeshExtensions();
+    if (std::find(exts.begin(), exts.end(), ext) == exts.end())
+        throw FileFormatError(path + ": unknown mesh format '" + ext +
+                              "' (Drapery reads .obj, .ply, .off, .stl and .om)");
+
+    checkDeclaredCounts(path, ext, size);
+    checkTextNumbers(path, ext, size);
+    PolygonSoup soup;
+    OpenMesh::IO::Options opt;
+    // OpenMesh prints reader complaints on std::cerr; the findings that matter are re-derived
+    // from the soup below, so keep the terminal quiet while reading.
+    std::ostringstream sink;
+    auto* old = std::cerr.rdbuf(sink.rdbuf());
+    bool ok = false;
+    try {
+        if (ext == ".om") {
+            // OM stores halfedge connectivity; read it with OpenMesh's own importer.
+            PolyMeshD poly;
+            ok = OpenMesh::IO::read_mesh(poly, path, opt);
+            if (ok) {
+                for (auto v : poly.vertices()) soup.points.push_back(poly.point(v));
+                for (auto f : poly.faces()) {
+                    std::vector<int64_t> idx;
+                    for (auto v : poly.fv_range(f)) idx.push_back(v.idx());
+                    soup.faces.push_back(std::move(idx));
+                }
+            }
+        } else {
+            SoupImporter importer(soup, size_t(size) / 4 + 64);
+            ok = OpenMesh::IO::IOManager().read(path, importer, opt);
+        }
+    } catch (const SoupOverflow&) {
+        std::cerr.rdbuf(old);
+        throw FileFormatError(path + ": the file declares more elements than it can contain "
+                                     "(corrupt or truncated header)");
+    } catch (const std::exception& e) {
+        std::cerr.rdbuf(old);
+        throw FileFormatError(path + ": unreadable " + ext + " file (" + e.what() + ")");
+    }
+    std::cerr.rdbuf(old);
+    if (!ok) {
+        std::string detail = sink.str();
+        if (auto nl = detail.find('\n'); nl != std::string::npos) detail.resize(nl);
+        throw FileFormatError(path + ": not a readable " + ext + " file" +
+                              (detail.empty() ? "" : " (" + detail + ")"));
+    }
+    return soup;
+}
+
+ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
+    if (soup.points.empty()) throw FileFormatError("the mesh has no vertices");
+    if (soup.faces.empty()) throw FileFormatError("the mesh has no faces (a point cloud?)");
+    const int64_t nv = int64_t(soup.points.size());
+    for (int64_t i = 0; i < nv; ++i) {
+        const auto& p = soup.points[size_t(i)];
+        for (int c = 0; c < 3; ++c) {
+            if (!std::isfinite(p[c]))
+                throw FileFormatError("vertex " + std::to_string(i + 1) + " has a " +
+                                      (std::isnan(p[c]) ? "NaN" : "infinite") + " coordinate");
+            if (std::abs(p[c]) > kMaxCoordinate)
+                throw FileFormatError("vertex " + std::to_string(i + 1) +
+                                      " has an absurd coordinate (" + std::to_string(p[c]) + ")");
+        }
+    }
+
+    // Triangulate and validate indices.
+    std::vector<std::array<int64_t, 3>> tris;
+    tris.reserve(soup.faces.size());
+    size_t polygons = 0;
+    for (size_t fi = 0; fi < soup.faces.size(); ++fi) {
+        const auto& f = soup.faces[fi];
+        if (f.size() < 3)
+            throw FileFormatError("face " + std::to_string(fi + 1) + " has " +
+                                  std::to_string(f.size()) + " corners (at least 3 needed)");
+        for (auto idx : f) {
+            if (idx < 0 || idx >= nv)
+                throw FileFormatError("face " + std::to_string(fi + 1) + " refers to vertex " +
+                                      std::to_string(idx + 1) + " of " + std::to_string(nv));
+        }
+        if (f.size() > 3) ++polygons;
+        for (size_t k = 1; k + 1 < f.size(); ++k) tris.push_back({f[0], f[k], f[k + 1]});
+    }
+    if (polygons) report.repairs.push_back("triangulated " + plural(polygons, "polygon", "polygons"));
+
+    // Drop degenerate (repeated corner or zero area) and duplicate faces.
+    size_t degenerate = 0, duplicate = 0;
+    std::set<std::array<int64_t, 3>> seen;
+    std::vector<std::array<int64_t, 3>> kept;
+    kept.reserve(tris.size());
+    for (const auto& t : tris) {
+        const Vec3& a = soup.points[size_t(t[0])];
+        const Vec3& b = soup.points[size_t(t[1])];
+        const Vec3& c = soup.points[size_t(t[2])];
+        const double area2 = ((b - a) % (c - a)).norm();
+        const double scale = std::max({(b - a).sqrnorm(), (c - a).sqrnorm(), (c - b).sqrnorm()});
+        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || !(area2 > 1e-14 * scale)) {
+            ++degenerate;
+            continue;
+        }
+        auto key = t;
+        std::sort(key.begin(), key.end());
+        if (!seen.insert(key).second) {
+            ++duplicate;
+            continue;
+        }
+        kept.push_back(t);
+    }
+    if (degenerate)
+        report.repairs.push_back("removed " + plural(degenerate, "degenerate face", "degenerate faces"));
+    if (duplicate)
+        report.repairs.push_back("removed " + plural(duplicate, "duplicate face", "duplicate faces"));
+    if (kept.empty()) throw FileFormatError("every face of the mesh is degenerate");
+
+    ClothMesh mesh;
+    std::vector<VertexHandle> handle(static_cast<size_t>(nv));
+    for (int64_t i = 0; i < nv; ++i) handle[size_t(i)] = mesh.add_vertex(soup.points[size_t(i)]);
+
+    size_t flipped = 0, split = 0;
+    std::ostringstream sink;
+    auto* old = std::cerr.rdbuf(sink.rdbuf());  // add_face complains on stderr; we report instead
+    for (const auto& t : kept) {
+        VertexHandle a = handle[size_t(t[0])], b = handle[size_t(t[1])], c = handle[size_t(t[2])];
+        if (mesh.add_face(a, b, c).is_valid()) continue;
+        if (mesh.add_face(a, c, b).is_valid()) {
+            ++flipped;
+            continue;
+        }
+        // Split the corners that cannot be shared: try one copied corner, then two, then three.
+        bool added = false;
+        const std::array<VertexHandle, 3> corners{a, b, c};
+        for (int mask = 1; mask < 8 && !added; ++mask) {
+            std::array<VertexHandle, 3> use = corners;
+            for (int k = 0; k < 3; ++k)
+                if (mask & (1 << k)) use[k] = mesh.add_vertex(mesh.point(corners[k]));
+            if (mesh.add_face(use[0], use[1], use[2]).is_valid()) {
+                added = true;
+                split += size_t(__builtin_popcount(unsigned(mask)));
+            } else {
+                for (int k = 2; k >= 0; --k)
+                    if (mask & (1 << k)) mesh.delete_vertex(use[k], false);
+            }
+        }
+        if (!added) {
+            std::cerr.rdbuf(old);
+            throw TopologyError("a face could not be added even with split vertices");
+        }
+    }
+    // Faces that meet at a vertex but share no edge make a non-manifold "bowtie" vertex: give
+    // every fan after the first its own copy of the vertex.
+    for (int pass = 0; pass < 3; ++pass) {
+        size_t splitHere = 0;
+        const size_t count = mesh.n_vertices();
+        for (size_t i = 0; i < count; ++i) {
+            const VertexHandle v{static_cast<int>(i)};
+            if (mesh.status(v).deleted() || mesh.is_manifold(v)) continue;
+            std::vector<std::vector<FaceHandle>> fans(1);
+            for (auto h : mesh.voh_range(v)) {
+                const auto f = mesh.face_handle(h);
+                if (!f.is_valid()) {
+                    if (!fans.back().empty()) fans.emplace_back();
+                } else {
+                    fans.back().push_back(f);
+                }
+            }
+            if (fans.back().empty()) fans.pop_back();
+            for (size_t k = 1; k < fans.size(); ++k) {
+                std::vector<std::array<VertexHandle, 3>> tris;
+                for (auto f : fans[k]) {
+                    std::array<VertexHandle, 3> t{};
+                    int c = 0;
+                    for (auto fv : mesh.fv_range(f)) t[size_t(c++)] = fv;
+                    tris.push_back(t);
+                    mesh.delete_face(f, false);
+                }
+                const VertexHandle copy = mesh.add_vertex(mesh.point(v));
+                for (auto& t : tris) {
+                    for (auto& c : t)
+                        if (c == v) c = copy;
+                    mesh.add_face(t[0], t[1], t[2]);
+                }
+                ++splitHere;
+            }
+        }
+        split += splitHere;
+        if (!splitHere) break;
+    }
+    std::cerr.rdbuf(old);
+    if (flipped)
+        report.repairs.push_back("re-oriented " + plural(flipped, "inconsistently oriented face",
+                                                         "inconsistently oriented faces"));
+    if (split)
+        report.repairs.push_back("split non-manifold geometry by duplicating " +
+                                 plural(split, "vertex", "vertices"));
+
+    size_t isolated = 0;
+    for (auto v : mesh.vertices()) {
+        if (mesh.is_isolated(v)) {
+            mesh.delete_vertex(v, false);
+            ++isolated;
+        }
+    }
+    if (isolated)
+        report.repairs.push_back("removed " + plural(isolated, "unreferenced vertex", "unreferenced vertices"));
+    mesh.garbage_collection();
+    mesh.setRestFromCurrent();
+    for (auto v : mesh.vertices()) mesh.setFold(v, kNoFold);
+    mesh.update_normals();
+    return mesh;
+}
+
+ClothMesh importMesh(const std::string& path, ImportReport& report) {
+    try {
+        return buildClothMesh(readPolygonSoup(path), report);
+    } catch (const FileFormatError& e) {
+        const std::string what = e.what();
+        if (what.rfind(path, 0) == 0) throw;
+        throw FileFormatError(path + ": " + what);
+    }
+}
+
+void exportMesh(const ClothMesh& mesh, const std::string& path, const MeshExportOptions& options) {
+    const std::string ext = lowerExtension(path);
+    const auto& exts = supportedMeshExtensions();
+    if (std::find(exts.begin(), exts.end(), ext) == exts.end())
+        throw InvalidInputError("cannot export to '" + ext +
+                                "': choose .obj, .ply, .off, .stl or .om");
+    if (mesh.n_faces() == 0) throw InvalidInputError("the mesh is empty; nothing to export");
+    OpenMesh::IO::Options opt;
+    if (options.binary && (ext == ".ply" || ext == ".stl" || ext == ".om"))
+        opt += OpenMesh::IO::Options::Binary;
+    if (ext == ".om") opt += OpenMesh::IO::Options::Binary;
+    std::ostringstream out(std::ios::out | std::ios::binary);
+    std::string writeExt = ext;
+    if (ext == ".stl") writeExt = options.binary ? ".stlb" : ".stla";
+    // Plain mesh: only the geometry leaves Drapery, never its private properties.
+    PolyMeshD plain;
+    for (auto v : mesh.vertices()) plain.add_vertex(mesh.point(v));
+    for (auto f : mesh.faces()) {
+        std::vector<PolyMeshD::VertexHandle> vs;
+        for (auto v : mesh.fv_range(f)) vs.emplace_back(v.idx());
+        plain.add_face(vs);
+    }
+    if (!OpenMesh::IO::write_mesh(plain, out, writeExt, opt, 17))
+        throw FileWriteError("OpenMesh could not write " + path + " as " + ext);
+    atomicWriteFile(path, out.str());
+}
+
+}  // namespace drapery

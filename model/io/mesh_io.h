@@ -1,0 +1,46 @@
+#pragma once
+// Mesh import and export through OpenMesh IO (OBJ, PLY, OFF, STL ASCII/binary, OM).
+//
+// OpenMesh's readers drop faces they cannot add and report it only on stderr, so import does not
+// let them build the mesh: a recording importer collects the raw polygon soup, and
+// buildClothMesh() validates and repairs it with every finding reported. Nothing half-loaded is
+// ever returned: import either returns a complete mesh with a list of repairs, or throws.
+
+#include "mesh/cloth_mesh.h"
+
+#include <string>
+#include <vector>
+
+namespace drapery {
+
+struct PolygonSoup {
+    std::vector<Vec3> points;
+    std::vector<std::vector<int64_t>> faces;
+};
+
+struct ImportReport {
+    std::vector<std::string> repairs;  // human-readable, one line per kind of repair
+};
+
+// Validates and repairs a soup: throws FileFormatError for an empty soup, no faces, non-finite or
+// absurd (> 1e15) coordinates, faces with fewer than 3 corners or indices out of range. Repairs
+// (each reported): polygons are triangulated, degenerate and duplicate faces dropped, faces
+// inconsistently oriented re-oriented, non-manifold vertices split, unreferenced vertices removed.
+ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report);
+
+// Reads the raw soup of a file with OpenMesh's reader for its extension.
+PolygonSoup readPolygonSoup(const std::string& path);
+
+ClothMesh importMesh(const std::string& path, ImportReport& report);
+
+struct MeshExportOptions {
+    bool binary = true;  // PLY and STL; OBJ and OFF are always ASCII, OM always binary
+};
+
+// Writes atomically. Throws InvalidInputError for an unknown extension, FileWriteError on failure.
+void exportMesh(const ClothMesh& mesh, const std::string& path, const MeshExportOptions& options = {});
+
+// The extensions importMesh and exportMesh understand, with dot, lower case.
+const std::vector<std::string>& supportedMeshExtensions();
+
+}  // namespace drapery

@@ -1,0 +1,463 @@
+#include "io/project_io.h"
+
+#include "errors.h"
+#include "io/atomic_file.h"
+#include "io/mesh_binary.h"
+
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+
+#include <zip.h>
+
+#include <cmath>
+#include <memory>
+
+namespace drapery {
+
+namespace {
+
+constexpr size_t kMaxEntryBytes = size_t(2) << 30;   // 2 GiB uncompressed per entry
+constexpr size_t kMaxProjectBytes = size_t(4) << 30;
+
+// ---- JSON writing ---------------------------------------------------------------------------
+
+QJsonArray vec(const Vec3& v) { return QJsonArray{v[0], v[1], v[2]}; }
+QJsonArray color(const Color& c) { return QJsonArray{c[0], c[1], c[2]}; }
+
+const char* colliderTypeName(ColliderType t) {
+    switch (t) {
+        case ColliderType::Plane: return "plane";
+        case ColliderType::Sphere: return "sphere";
+        case ColliderType::Capsule: return "capsule";
+        case ColliderType::Mesh: return "mesh";
+    }
+    return "sphere";
+}
+
+const char* styleName(RenderStyle s) {
+    switch (s) {
+        case RenderStyle::Shaded: return "shaded";
+        case RenderStyle::Flat: return "flat";
+        case RenderStyle::Toon: return "toon";
+        case RenderStyle::LineArt: return "lineart";
+    }
+    return "shaded";
+}
+
+QJsonObject cameraObject(const CameraState& c) {
+    return QJsonObject{{"valid", c.valid},
+                       {"position", vec(c.position)},
+                       {"focalPoint", vec(c.focalPoint)},
+                       {"viewUp", vec(c.viewUp)},
+                       {"viewAngle", c.viewAngle}};
+}
+
+QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
+    const ClothParams& p = s.cloth;
+    QJsonObject cloth{{"k", p.k},
+                      {"stretchRate", p.stretchRate},
+                      {"bend", p.bend},
+                      {"damping", p.damping},
+                      {"friction", p.friction},
+                      {"gravity", vec(p.gravity)},
+                      {"windDirection", vec(p.windDirection)},
+                      {"windStrength", p.windStrength},
+                      {"turbulence", p.turbulence},
+                      {"restFromStoredMesh", p.restFromStoredMesh},
+                      {"steps", p.steps}};
+    QJsonArray colliders;
+    for (size_t i = 0; i < s.colliders.size(); ++i) {
+        const Collider& c = s.colliders[i];
+        QJsonObject o{{"type", colliderTypeName(c.type)}, {"name", QString::fromStdString(c.name)},
+                      {"enabled", c.enabled},           {"a", vec(c.a)},
+                      {"b", vec(c.b)},                  {"radius", c.radius}};
+        if (c.type == ColliderType::Mesh) o["body"] = QString("bodies/%1.dmsh").arg(i);
+        colliders.append(o);
+    }
+    QJsonArray folds;
+    for (const Fold& f : s.folds) {
+        QJsonArray controls, stroke;
+        for (const auto& c : f.profile.controls) controls.append(QJsonArray{c[0], c[1]});
+        for (const auto& p3 : f.stroke) stroke.append(vec(p3));
+        folds.append(QJsonObject{{"id", f.id},
+                                 {"convex", f.convex},
+                                 {"height", f.height},
+                                 {"width", f.width},
+                                 {"preset", QString::fromStdString(f.profile.preset)},
+                                 {"controls", controls},
+                                 {"stroke", stroke},
+                                 {"baked", f.baked}});
+    }
+    QJsonArray bookmarks;
+    for (const auto& b : s.bookmarks)
+        bookmarks.append(QJsonObject{{"name", QString::fromStdString(b.name)},
+                                     {"camera", cameraObject(b.camera)}});
+    const RenderSettings& r = s.render;
+    QJsonObject render{{"style", styleName(r.style)},
+                       {"background", color(r.background)},
+                       {"transparentBackground", r.transparentBackground},
+                       {"clothFront", color(r.clothFront)},
+                       {"clothBack", color(r.clothBack)},
+                       {"lightAzimuth", r.lightAzimuth},
+                       {"lightElevation", r.lightElevation},
+                       {"lightIntensity", r.lightIntensity},
+                       {"wireframe", r.wireframe}};
+    QJsonObject m{{"format", "drapery-project"},
+                  {"version", kProjectFormatVersion},
+                  {"generator", "Drapery " DRAPERY_VERSION},
+                  {"mesh", "mesh.dmsh"},
+                  {"cloth", cloth},
+                  {"colliders", colliders},
+                  {"folds", folds},
+                  {"camera", cameraObject(s.camera)},
+                  {"bookmarks", bookmarks},
+                  {"render", render}};
+    if (hasThumbnail) m["thumbnail"] = "thumbnail.png";
+    return m;
+}
+
+// ---- JSON reading: every value is type-checked, with its path in the message ----------------
+
+class Reader {
+public:
+    explicit Reader(std::string what) : m_what(std::move(what)) {}
+
+    [[noreturn]] void fail(const QString& path, const std::string& why) const {
+        throw FileFormatError(m_what + ": '" + path.toStdString() + "' " + why);
+    }
+    double number(const QJsonObject& o, const char* key, const QString& path, double def,
+                  double lo = -1e12, double hi = 1e12) const {
+        if (!o.contains(key)) return def;
+        const QJsonValue v = o.value(key);
+        if (!v.isDouble()) fail(path + "." + key, "must be a number");
+        const double d = v.toDouble();
+        if (!std::isfinite(d) || d < lo || d > hi)
+            fail(path + "." + key, "is out of range (" + std::to_string(d) + ")");
+        return d;
+    }
+    bool boolean(const QJsonObject& o, const char* key, const QString& path, bool def) const {
+        if (!o.contains(key)) return def;
+        if (!o.value(key).isBool()) fail(path + "." + key, "must be true or false");
+        return o.value(key).toBool();
+    }
+    std::string string(const QJsonObject& o, const char* key, const QString& path,
+                       const std::string& def) const {
+        if (!o.contains(key)) return def;
+        if (!o.value(key).isString()) fail(path + "." + key, "must be a string");
+        return o.value(key).toString().toStdString();
+    }
+    QJsonObject object(const QJsonObject& o, const char* key, const QString& path) const {
+        if (!o.contains(key)) return {};
+        if (!o.value(key).isObject()) fail(path + "." + key, "must be an object");
+        return o.value(key).toObject();
+    }
+    QJsonArray array(const QJsonObject& o, const char* key, const QString& path) const {
+        if (!o.contains(key)) return {};
+        if (!o.value(key).isArray()) fail(path + "." + key, "must be an array");
+        return o.value(key).toArray();
+    }
+    std::array<double, 3> triple(const QJsonValue& v, const QString& path) const {
+        if (!v.isArray() || v.toArray().size() != 3) fail(path, "must be an array of 3 numbers");
+        std::array<double, 3> out{};
+        for (int i = 0; i < 3; ++i) {
+            const QJsonValue e = v.toArray().at(i);
+            if (!e.isDouble() || !std::isfinite(e.toDouble()) || std::abs(e.toDouble()) > 1e12)
+                fail(path, "must hold finite numbers");
+            out[i] = e.toDouble();
+        }
+        return out;
+    }
+    Vec3 vec3(const QJsonObject& o, const char* key, const QString& path, const Vec3& def) const {
+        if (!o.contains(key)) return def;
+        auto t = triple(o.value(key), path + "." + key);
+        return Vec3(t[0], t[1], t[2]);
+    }
+    Color color(const QJsonObject& o, const char* key, const QString& path, const Color& def) const {
+        if (!o.contains(key)) return def;
+        auto t = triple(o.value(key), path + "." + key);
+        for (double c : t)
+            if (c < 0 || c > 1) fail(path + "." + key, "colour components must lie in [0, 1]");
+        return t;
+    }
+
+private:
+    std::string m_what;
+};
+
+CameraState readCamera(const Reader& r, const QJsonObject& o, const QString& path) {
+    CameraState c;
+    c.valid = r.boolean(o, "valid", path, false);
+    c.position = r.vec3(o, "position", path, c.position);
+    c.focalPoint = r.vec3(o, "focalPoint", path, c.focalPoint);
+    c.viewUp = r.vec3(o, "viewUp", path, c.viewUp);
+    c.viewAngle = r.number(o, "viewAngle", path, c.viewAngle, 1.0, 170.0);
+    if (c.valid && ((c.position - c.focalPoint).norm() <= 0 || c.viewUp.norm() <= 0))
+        r.fail(path, "is degenerate (position equals focal point, or no up vector)");
+    return c;
+}
+
+// ---- zip helpers ----------------------------------------------------------------------------
+
+struct ZipCloser {
+    void operator()(zip_t* z) const { zip_discard(z); }
+};
+
+std::string readEntry(zip_t* za, const char* name, const std::string& what, bool required) {
+    zip_int64_t idx = zip_name_locate(za, name, 0);
+    if (idx < 0) {
+        if (required) throw FileFormatError(what + ": the project has no '" + name + "' entry");
+        return {};
+    }
+    zip_stat_t st;
+    zip_stat_init(&st);
+    if (zip_stat_index(za, zip_uint64_t(idx), 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE))
+        throw FileFormatError(what + ": cannot read the size of '" + name + "'");
+    if (st.size > kMaxEntryBytes)
+        throw FileFormatError(what + ": entry '" + name + "' is implausibly large");
+    zip_file_t* zf = zip_fopen_index(za, zip_uint64_t(idx), 0);
+    if (!zf) throw FileFormatError(what + ": cannot open '" + name + "' (" + zip_strerror(za) + ")");
+    std::string data(size_t(st.size), '\0');
+    zip_int64_t got = st.size ? zip_fread(zf, data.data(), st.size) : 0;
+    zip_fclose(zf);
+    if (got < 0 || zip_uint64_t(got) != st.size)
+        throw FileFormatError(what + ": '" + name + "' is truncated or corrupt");
+    return data;
+}
+
+}  // namespace
+
+std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
+                          const std::string& thumbnailPng) {
+    // Every buffer handed to libzip must outlive zip_close.
+    std::vector<std::pair<std::string, std::string>> entries;
+    entries.emplace_back("manifest.json",
+                         QJsonDocument(manifest(state, !thumbnailPng.empty())).toJson().toStdString());
+    entries.emplace_back("mesh.dmsh", encodeMesh(takeSnapshot(mesh)));
+    for (size_t i = 0; i < state.colliders.size(); ++i) {
+        const Collider& c = state.colliders[i];
+        if (c.type != ColliderType::Mesh) continue;
+        MeshSnapshot body;
+        body.points = c.points;
+        body.faces = c.faces;
+        entries.emplace_back("bodies/" + std::to_string(i) + ".dmsh", encodeMesh(body));
+    }
+    if (!thumbnailPng.empty()) entries.emplace_back("thumbnail.png", thumbnailPng);
+
+    zip_error_t err;
+    zip_error_init(&err);
+    zip_source_t* buffer = zip_source_buffer_create(nullptr, 0, 0, &err);
+    if (!buffer) throw FileWriteError("cannot create the project archive in memory");
+    zip_source_keep(buffer);
+    zip_t* za = zip_open_from_source(buffer, ZIP_TRUNCATE, &err);
+    if (!za) {
+        zip_source_free(buffer);
+        throw FileWriteError("cannot create the project archive in memory");
+    }
+    for (const auto& [name, data] : entries) {
+        zip_source_t* src = zip_source_buffer(za, data.data(), data.size(), 0);
+        if (!src || zip_file_add(za, name.c_str(), src, ZIP_FL_ENC_UTF_8 | ZIP_FL_OVERWRITE) < 0) {
+            if (src) zip_source_free(src);
+            zip_discard(za);
+            zip_source_free(buffer);
+            throw FileWriteError("cannot add '" + name + "' to the project archive");
+        }
+        if (name == "thumbnail.png")
+            zip_set_file_compression(za, zip_uint64_t(zip_name_locate(za, name.c_str(), 0)),
+                                     ZIP_CM_STORE, 0);
+    }
+    if (zip_close(za) != 0) {
+        zip_discard(za);
+        zip_source_free(buffer);
+        throw FileWriteError("cannot finish the project archive");
+    }
+    std::string out;
+    if (zip_source_open(buffer) == 0) {
+        zip_source_seek(buffer, 0, SEEK_END);
+        const zip_int64_t size = zip_source_tell(buffer);
+        zip_source_seek(buffer, 0, SEEK_SET);
+        out.resize(size_t(std::max<zip_int64_t>(size, 0)));
+        const zip_int64_t got = zip_source_read(buffer, out.data(), zip_uint64_t(out.size()));
+        zip_source_close(buffer);
+        if (got != size) out.clear();
+    }
+    zip_source_free(buffer);
+    if (out.empty()) throw FileWriteError("cannot read back the project archive");
+    return out;
+}
+
+ProjectData decodeProject(std::string_view bytes, const std::string& what) {
+    if (bytes.empty()) throw FileFormatError(what + ": the file is empty");
+    zip_error_t err;
+    zip_error_init(&err);
+    zip_source_t* src = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &err);
+    if (!src) throw FileFormatError(what + ": cannot read the file");
+    zip_t* raw = zip_open_from_source(src, ZIP_RDONLY | ZIP_CHECKCONS, &err);
+    if (!raw) {
+        zip_source_free(src);
+        throw FileFormatError(what + ": not a Drapery project (not a valid zip container: " +
+                              zip_error_strerror(&err) + ")");
+    }
+    std::unique_ptr<zip_t, ZipCloser> za(raw);
+
+    const std::string json = readEntry(za.get(), "manifest.json", what, true);
+    QJsonParseError perr;
+    const QJsonDocument doc = QJsonDocument::fromJson(QByteArray::fromStdString(json), &perr);
+    if (perr.error != QJsonParseError::NoError || !doc.isObject())
+        throw FileFormatError(what + ": manifest.json is not valid JSON (" +
+                              perr.errorString().toStdString() + " at offset " +
+                              std::to_string(perr.offset) + ")");
+    const QJsonObject m = doc.object();
+    Reader r(what);
+    if (m.value("format").toString() != "drapery-project")
+        throw FileFormatError(what + ": manifest.json does not describe a Drapery project");
+    if (!m.value("version").isDouble()) r.fail("version", "must be a number");
+    const int version = m.value("version").toInt();
+    if (version > kProjectFormatVersion)
+        throw FileFormatError(what + ": the project was saved by a newer Drapery (format " +
+                              std::to_string(version) + "; this version reads up to " +
+                              std::to_string(kProjectFormatVersion) + ")");
+    if (version < 1) r.fail("version", "is invalid");
+
+    ProjectData out;
+    ProjectState& s = out.state;
+    const QJsonObject cloth = r.object(m, "cloth", "");
+    ClothParams& p = s.cloth;
+    const QString cp = "cloth";
+    p.k = r.number(cloth, "k", cp, p.k, 0.0, 1e9);
+    p.stretchRate = r.number(cloth, "stretchRate", cp, p.stretchRate, 1.0, 10.0);
+    p.bend = r.number(cloth, "bend", cp, p.bend, 0.0, 1e9);
+    p.damping = r.number(cloth, "damping", cp, p.damping, 0.0, 1.0);
+    p.friction = r.number(cloth, "friction", cp, p.friction, 0.0, 1.0);
+    p.gravity = r.vec3(cloth, "gravity", cp, p.gravity);
+    p.windDirection = r.vec3(cloth, "windDirection", cp, p.windDirection);
+    p.windStrength = r.number(cloth, "windStrength", cp, p.windStrength, 0.0, 1e4);
+    p.turbulence = r.number(cloth, "turbulence", cp, p.turbulence, 0.0, 1.0);
+    p.restFromStoredMesh = r.boolean(cloth, "restFromStoredMesh", cp, p.restFromStoredMesh);
+    p.steps = int(r.number(cloth, "steps", cp, p.steps, 1, 1e7));
+
+    const QJsonArray colliders = r.array(m, "colliders", "");
+    for (int i = 0; i < colliders.size(); ++i) {
+        const QString path = QString("colliders[%1]").arg(i);
+        if (!colliders[i].isObject()) r.fail(path, "must be an object");
+        const QJsonObject o = colliders[i].toObject();
+        Collider c;
+        const std::string type = r.string(o, "type", path, "");
+        if (type == "plane") c.type = ColliderType::Plane;
+        else if (type == "sphere") c.type = ColliderType::Sphere;
+        else if (type == "capsule") c.type = ColliderType::Capsule;
+        else if (type == "mesh") c.type = ColliderType::Mesh;
+        else r.fail(path + ".type", "must be plane, sphere, capsule or mesh");
+        c.name = r.string(o, "name", path, "");
+        c.enabled = r.boolean(o, "enabled", path, true);
+        c.a = r.vec3(o, "a", path, c.a);
+        c.b = r.vec3(o, "b", path, c.b);
+        c.radius = r.number(o, "radius", path, c.radius, 0.0, 1e6);
+        if (c.type == ColliderType::Mesh) {
+            const std::string entry = r.string(o, "body", path, "");
+            if (entry.empty()) r.fail(path + ".body", "is missing");
+            MeshSnapshot body = decodeMesh(readEntry(za.get(), entry.c_str(), what, true),
+                                           what + ": " + entry);
+            c.points = std::move(body.points);
+            c.faces = std::move(body.faces);
+        }
+        s.colliders.push_back(std::move(c));
+    }
+
+    const QJsonArray folds = r.array(m, "folds", "");
+    for (int i = 0; i < folds.size(); ++i) {
+        const QString path = QString("folds[%1]").arg(i);
+        if (!folds[i].isObject()) r.fail(path, "must be an object");
+        const QJsonObject o = folds[i].toObject();
+        Fold f;
+        f.id = int32_t(r.number(o, "id", path, 0, 0, 2e9));
+        f.convex = r.boolean(o, "convex", path, true);
+        f.height = r.number(o, "height", path, 0, 0, 1e6);
+        f.width = r.number(o, "width", path, 0, 0, 1e6);
+        f.profile.preset = r.string(o, "preset", path, f.profile.preset);
+        const QJsonArray controls = r.array(o, "controls", path);
+        if (o.contains("controls")) {
+            f.profile.controls.clear();
+            for (int k = 0; k < controls.size(); ++k) {
+                const QJsonArray pair = controls[k].toArray();
+                if (!controls[k].isArray() || pair.size() != 2 || !pair[0].isDouble() ||
+                    !pair[1].isDouble())
+                    r.fail(QString("%1.controls[%2]").arg(path).arg(k), "must be [r1, r2]");
+                f.profile.controls.push_back({pair[0].toDouble(), pair[1].toDouble()});
+            }
+        }
+        const QJsonArray stroke = r.array(o, "stroke", path);
+        for (int k = 0; k < stroke.size(); ++k) {
+            auto t = r.triple(stroke[k], QString("%1.stroke[%2]").arg(path).arg(k));
+            f.stroke.emplace_back(t[0], t[1], t[2]);
+        }
+        f.baked = r.boolean(o, "baked", path, false);
+        s.folds.push_back(std::move(f));
+    }
+
+    s.camera = readCamera(r, r.object(m, "camera", ""), "camera");
+    const QJsonArray bookmarks = r.array(m, "bookmarks", "");
+    for (int i = 0; i < bookmarks.size(); ++i) {
+        const QString path = QString("bookmarks[%1]").arg(i);
+        if (!bookmarks[i].isObject()) r.fail(path, "must be an object");
+        const QJsonObject o = bookmarks[i].toObject();
+        s.bookmarks.push_back({r.string(o, "name", path, ""),
+                               readCamera(r, r.object(o, "camera", path), path + ".camera")});
+    }
+    const QJsonObject render = r.object(m, "render", "");
+    RenderSettings& rs = s.render;
+    const QString rp = "render";
+    const std::string style = r.string(render, "style", rp, "shaded");
+    if (style == "shaded") rs.style = RenderStyle::Shaded;
+    else if (style == "flat") rs.style = RenderStyle::Flat;
+    else if (style == "toon") rs.style = RenderStyle::Toon;
+    else if (style == "lineart") rs.style = RenderStyle::LineArt;
+    else r.fail("render.style", "must be shaded, flat, toon or lineart");
+    rs.background = r.color(render, "background", rp, rs.background);
+    rs.transparentBackground = r.boolean(render, "transparentBackground", rp, false);
+    rs.clothFront = r.color(render, "clothFront", rp, rs.clothFront);
+    rs.clothBack = r.color(render, "clothBack", rp, rs.clothBack);
+    rs.lightAzimuth = r.number(render, "lightAzimuth", rp, rs.lightAzimuth, -360, 360);
+    rs.lightElevation = r.number(render, "lightElevation", rp, rs.lightElevation, -90, 90);
+    rs.lightIntensity = r.number(render, "lightIntensity", rp, rs.lightIntensity, 0, 10);
+    rs.wireframe = r.boolean(render, "wireframe", rp, false);
+
+    const std::string meshEntry = r.string(m, "mesh", "", "mesh.dmsh");
+    MeshSnapshot snap = decodeMesh(readEntry(za.get(), meshEntry.c_str(), what, true),
+                                   what + ": " + meshEntry);
+    if (snap.faces.empty()) throw FileFormatError(what + ": the project's mesh has no faces");
+    try {
+        restoreSnapshot(out.mesh, snap);
+    } catch (const TopologyError& e) {
+        throw FileFormatError(what + ": the project's mesh is corrupt (" + e.what() + ")");
+    }
+    return out;
+}
+
+void saveProject(const std::string& path, const ClothMesh& mesh, const ProjectState& state,
+                 const std::string& thumbnailPng) {
+    atomicWriteFile(path, encodeProject(mesh, state, thumbnailPng), AtomicWriteOptions{true});
+}
+
+ProjectData loadProject(const std::string& path) {
+    return decodeProject(readWholeFile(path, kMaxProjectBytes), path);
+}
+
+std::string cameraToJson(const CameraState& camera) {
+    return QJsonDocument(cameraObject(camera)).toJson().toStdString();
+}
+
+CameraState cameraFromJson(const std::string& json, const std::string& what) {
+    QJsonParseError perr;
+    const QJsonDocument doc = QJsonDocument::fromJson(QByteArray::fromStdString(json), &perr);
+    if (perr.error != QJsonParseError::NoError || !doc.isObject())
+        throw FileFormatError(what + ": not a JSON object");
+    Reader r(what);
+    QJsonObject o = doc.object();
+    if (o.contains("camera") && o.value("camera").isObject()) o = o.value("camera").toObject();
+    CameraState c = readCamera(r, o, "camera");
+    if (!o.contains("valid")) c.valid = true;
+    return c;
+}
+
+}  // namespace drapery

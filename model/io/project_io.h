@@ -1,0 +1,35 @@
+#pragma once
+// Project files (.drapery): a zip container (libzip) holding a versioned JSON manifest, the
+// current mesh in Drapery's binary mesh encoding, collider bodies and an optional thumbnail.
+// The format is described in docs/project-format.md.
+
+#include "mesh/cloth_mesh.h"
+#include "project_state.h"
+
+#include <string>
+
+namespace drapery {
+
+inline constexpr int kProjectFormatVersion = 1;
+
+struct ProjectData {
+    ClothMesh mesh;
+    ProjectState state;
+};
+
+// Encodes a whole project in memory (what saveProject writes).
+std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
+                          const std::string& thumbnailPng = {});
+// Throws FileFormatError naming the problem; never returns a partial project.
+ProjectData decodeProject(std::string_view bytes, const std::string& what);
+
+// Atomic save with a backup of the previous version ("<path>~").
+void saveProject(const std::string& path, const ClothMesh& mesh, const ProjectState& state,
+                 const std::string& thumbnailPng = {});
+ProjectData loadProject(const std::string& path);
+
+// The JSON halves, exposed for the CLI's camera files and for tests.
+std::string cameraToJson(const CameraState& camera);
+CameraState cameraFromJson(const std::string& json, const std::string& what);
+
+}  // namespace drapery

@@ -1,0 +1,124 @@
+#include "mesh/cloth_mesh.h"
+
+#include "errors.h"
+
+#include <cstring>
+#include <string>
+
+namespace drapery {
+
+ClothMesh::ClothMesh() { addProperties(); }
+
+ClothMesh::ClothMesh(const ClothMesh& other) : TriMeshBase(other) {
+    // The base copy brings the property containers; the handles are plain indices into them.
+    m_rest = other.m_rest;
+    m_pinned = other.m_pinned;
+    m_fold = other.m_fold;
+}
+
+ClothMesh& ClothMesh::operator=(const ClothMesh& other) {
+    if (this != &other) {
+        TriMeshBase::operator=(other);
+        m_rest = other.m_rest;
+        m_pinned = other.m_pinned;
+        m_fold = other.m_fold;
+    }
+    return *this;
+}
+
+void ClothMesh::addProperties() {
+    add_property(m_rest, "drapery:rest");
+    add_property(m_pinned, "drapery:pinned");
+    add_property(m_fold, "drapery:fold");
+}
+
+void ClothMesh::setRestFromCurrent() {
+    for (auto v : vertices()) rest(v) = point(v);
+}
+
+size_t ClothMesh::pinnedCount() const {
+    size_t n = 0;
+    for (auto v : vertices()) n += pinned(v) ? 1 : 0;
+    return n;
+}
+
+size_t MeshSnapshot::byteSize() const {
+    return points.size() * sizeof(Vec3) * 2 + faces.size() * sizeof(faces[0]) + pinned.size() +
+           fold.size() * sizeof(int32_t);
+}
+
+MeshSnapshot takeSnapshot(const ClothMesh& mesh) {
+    MeshSnapshot s;
+    const size_t nv = mesh.n_vertices();
+    s.points.reserve(nv);
+    s.rest.reserve(nv);
+    s.pinned.reserve(nv);
+    s.fold.reserve(nv);
+    for (auto v : mesh.vertices()) {
+        s.points.push_back(mesh.point(v));
+        s.rest.push_back(mesh.rest(v));
+        s.pinned.push_back(mesh.pinned(v) ? 1 : 0);
+        s.fold.push_back(mesh.fold(v));
+    }
+    s.faces.reserve(mesh.n_faces());
+    for (auto f : mesh.faces()) {
+        std::array<uint32_t, 3> tri{};
+        int k = 0;
+        for (auto v : mesh.fv_range(f)) {
+            if (k < 3) tri[k] = static_cast<uint32_t>(v.idx());
+            ++k;
+        }
+        s.faces.push_back(tri);
+    }
+    return s;
+}
+
+void restoreSnapshot(ClothMesh& mesh, const MeshSnapshot& s) {
+    ClothMesh rebuilt;
+    rebuilt.reserve(s.points.size(), s.faces.size() * 3 / 2 + s.points.size(), s.faces.size());
+    for (size_t i = 0; i < s.points.size(); ++i) {
+        auto v = rebuilt.add_vertex(s.points[i]);
+        rebuilt.rest(v) = i < s.rest.size() ? s.rest[i] : s.points[i];
+        rebuilt.setPinned(v, i < s.pinned.size() && s.pinned[i] != 0);
+        rebuilt.setFold(v, i < s.fold.size() ? s.fold[i] : kNoFold);
+    }
+    const auto nv = s.points.size();
+    for (size_t i = 0; i < s.faces.size(); ++i) {
+        const auto& t = s.faces[i];
+        if (t[0] >= nv || t[1] >= nv || t[2] >= nv)
+            throw TopologyError("snapshot face " + std::to_string(i) + " refers to a missing vertex");
+        auto f = rebuilt.add_face(VertexHandle(int(t[0])), VertexHandle(int(t[1])),
+                                  VertexHandle(int(t[2])));
+        if (!f.is_valid())
+            throw TopologyError("snapshot face " + std::to_string(i) + " is not manifold");
+    }
+    rebuilt.update_normals();
+    mesh = std::move(rebuilt);
+}
+
+namespace {
+template <typename T>
+bool sameBytes(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+}  // namespace
+
+bool bitIdentical(const MeshSnapshot& a, const MeshSnapshot& b) {
+    return sameBytes(a.points, b.points) && sameBytes(a.faces, b.faces) && sameBytes(a.rest, b.rest) &&
+           sameBytes(a.pinned, b.pinned) && sameBytes(a.fold, b.fold);
+}
+
+std::vector<Vec3> positions(const ClothMesh& mesh) {
+    std::vector<Vec3> p;
+    p.reserve(mesh.n_vertices());
+    for (auto v : mesh.vertices()) p.push_back(mesh.point(v));
+    return p;
+}
+
+void setPositions(ClothMesh& mesh, const std::vector<Vec3>& points) {
+    size_t i = 0;
+    for (auto v : mesh.vertices()) mesh.set_point(v, points[i++]);
+    mesh.update_normals();
+}
+
+}  // namespace drapery

@@ -1,0 +1,105 @@
+#pragma once
+// Plain parameter and state structs shared by the panels, the commands, the project file, the CLI
+// and the tests (STYLE.md rule 4). Defaults live on the fields. No Qt here.
+
+#include "mesh/cloth_mesh.h"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace drapery {
+
+using Color = std::array<double, 3>;
+
+// Provot mass-spring cloth parameters (paper §3.1). Units: metres, seconds, unit mass per vertex.
+struct ClothParams {
+    double k = 400.0;             // structural spring stiffness ("k-value")
+    double stretchRate = 1.10;    // Provot limit: springs never longer than stretchRate * rest
+    double bend = 40.0;           // bending spring stiffness
+    double damping = 0.02;        // velocity damping per step, 0..1
+    double friction = 0.4;        // Coulomb-like friction against colliders, 0..1
+    Vec3 gravity{0.0, -9.81, 0.0};
+    Vec3 windDirection{1.0, 0.0, 0.0};
+    double windStrength = 0.0;    // m/s
+    double turbulence = 0.0;      // 0..1, relative gust amplitude
+    bool restFromStoredMesh = false;  // rest lengths from the stored rest mesh, not the current one
+    int steps = 600;              // steps of one run (CLI and "Run" until stopped)
+    bool operator==(const ClothParams&) const = default;
+};
+
+enum class ColliderType { Plane, Sphere, Capsule, Mesh };
+
+struct Collider {
+    ColliderType type = ColliderType::Sphere;
+    std::string name;
+    bool enabled = true;
+    Vec3 a{0, 0, 0};        // plane: a point on it; sphere: centre; capsule: first end
+    Vec3 b{0, 1, 0};        // plane: normal; capsule: second end
+    double radius = 0.1;    // sphere and capsule
+    // Mesh bodies only: a closed triangle mesh.
+    std::vector<Vec3> points;
+    std::vector<std::array<uint32_t, 3>> faces;
+    bool operator==(const Collider&) const = default;
+};
+
+// Cross-section of a fold (paper §3.2.2, Algorithm 2): each control point (r1, r2) places an
+// intermediate vertex at r1 * lift + r2 * base, measured from the lifted vertex's origin.
+struct FoldProfile {
+    std::string preset = "triangle";
+    std::vector<std::array<double, 2>> controls{{2.0 / 3.0, 1.0 / 3.0}, {1.0 / 3.0, 2.0 / 3.0}};
+    bool operator==(const FoldProfile&) const = default;
+};
+
+struct Fold {
+    int32_t id = 0;
+    bool convex = true;
+    double height = 0.0;
+    double width = 0.0;
+    FoldProfile profile;
+    std::vector<Vec3> stroke;  // surface points the user drew, world space
+    bool baked = false;        // true once another operation moved or rebuilt its vertices
+    bool operator==(const Fold&) const = default;
+};
+
+struct CameraState {
+    bool valid = false;  // false: fit the view to the mesh
+    Vec3 position{0, 0, 1};
+    Vec3 focalPoint{0, 0, 0};
+    Vec3 viewUp{0, 1, 0};
+    double viewAngle = 30.0;
+    bool operator==(const CameraState&) const = default;
+};
+
+struct CameraBookmark {
+    std::string name;
+    CameraState camera;
+    bool operator==(const CameraBookmark&) const = default;
+};
+
+enum class RenderStyle { Shaded, Flat, Toon, LineArt };
+
+struct RenderSettings {
+    RenderStyle style = RenderStyle::Shaded;
+    Color background{0.93, 0.93, 0.91};
+    bool transparentBackground = false;
+    Color clothFront{0.78, 0.80, 0.86};
+    Color clothBack{0.86, 0.66, 0.52};
+    double lightAzimuth = 35.0;    // degrees around the view axis
+    double lightElevation = 40.0;  // degrees above the horizon
+    double lightIntensity = 1.0;
+    bool wireframe = false;
+    bool operator==(const RenderSettings&) const = default;
+};
+
+struct ProjectState {
+    ClothParams cloth;
+    std::vector<Collider> colliders;
+    std::vector<Fold> folds;
+    CameraState camera;
+    std::vector<CameraBookmark> bookmarks;
+    RenderSettings render;
+    bool operator==(const ProjectState&) const = default;
+};
+
+}  // namespace drapery

@@ -1,0 +1,23 @@
+# One Qt Test binary per area (tests mirror the source tree); GUI tests run under xvfb-run.
+function(drapery_test name)
+  cmake_parse_arguments(T "GUI" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} Qt6::Test)
+  target_compile_definitions(${name} PRIVATE DRAPERY_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  add_test(NAME ${name} COMMAND ${name})
+  if(T_GUI)
+    set_tests_properties(${name} PROPERTIES LABELS gui)
+  else()
+    set_tests_properties(${name} PROPERTIES LABELS model ENVIRONMENT QT_QPA_PLATFORM=offscreen)
+  endif()
+endfunction()
+
+drapery_test(test_mesh SOURCES model/test_mesh.cpp LIBS drapery_model)
+drapery_test(test_project SOURCES model/test_project.cpp LIBS drapery_model)
+drapery_test(test_commands SOURCES commands/test_commands.cpp LIBS drapery_commands)
+drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib)
+drapery_test(test_views GUI SOURCES views/test_main_window.cpp LIBS drapery_app_lib)
+
+add_executable(drapery-bench bench/bench_main.cpp)
+target_link_libraries(drapery-bench PRIVATE drapery_model benchmark::benchmark)

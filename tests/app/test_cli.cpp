@@ -1,0 +1,106 @@
+// drapery-cli: verbs, JSON, exit statuses, and no partial outputs.
+
+#include "cli.h"
+#include "io/project_io.h"
+#include "mesh/mesh_stats.h"
+
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+using namespace drapery;
+
+namespace {
+
+struct Run {
+    int status;
+    std::string out, err;
+};
+
+Run cli(std::vector<std::string> args) {
+    args.insert(args.begin(), "drapery-cli");
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    std::ostringstream out, err;
+    auto* oldOut = std::cout.rdbuf(out.rdbuf());
+    auto* oldErr = std::cerr.rdbuf(err.rdbuf());
+    std::fflush(stdout);
+    const int status = runCli(int(argv.size()), argv.data());
+    std::cout.rdbuf(oldOut);
+    std::cerr.rdbuf(oldErr);
+    return {status, out.str(), err.str()};
+}
+
+QJsonObject json(const std::string& s) { return QJsonDocument::fromJson(QByteArray::fromStdString(s)).object(); }
+
+}  // namespace
+
+class TestCli : public QObject {
+    Q_OBJECT
+private slots:
+    void infoJsonOnDefault() {
+        const Run r = cli({"info", "default", "--json"});
+        QCOMPARE(r.status, 0);
+        const QJsonObject o = json(r.out);
+        QVERIFY(o["vertices"].toInt() > 5000);
+        QCOMPARE(o["boundaryLoops"].toInt(), 2);
+        QCOMPARE(o["pins"].toInt(), 120);
+        QCOMPARE(o["nonManifoldVertices"].toInt(), 0);
+        QCOMPARE(o["colliders"].toInt(), 3);
+        QVERIFY(o["meanEdgeLength"].toDouble() > 0);
+        QCOMPARE(json(cli({"info", "default:curtain", "--json"}).out)["boundaryLoops"].toInt(), 1);
+    }
+
+    void convertChain() {
+        QTemporaryDir dir;
+        const std::string obj = dir.filePath("c.obj").toStdString();
+        const std::string proj = dir.filePath("c.drapery").toStdString();
+        const std::string stl = dir.filePath("c.stl").toStdString();
+        QCOMPARE(cli({"convert", "default:curtain", "-o", obj}).status, 0);
+        QCOMPARE(cli({"convert", obj, "-o", proj}).status, 0);
+        QCOMPARE(cli({"convert", proj, "-o", stl, "--ascii"}).status, 0);
+        const QJsonObject a = json(cli({"info", "default:curtain", "--json"}).out);
+        const QJsonObject b = json(cli({"info", stl, "--json"}).out);
+        QCOMPARE(b["vertices"].toInt(), a["vertices"].toInt());
+        QCOMPARE(b["faces"].toInt(), a["faces"].toInt());
+        std::ifstream in(stl);
+        std::string first;
+        in >> first;
+        QCOMPARE(first, std::string("solid"));
+    }
+
+    void usageAndInvalidInput() {
+        QTemporaryDir dir;
+        QCOMPARE(cli({}).status, 2);
+        QCOMPARE(cli({"frobnicate", "default"}).status, 2);
+        QCOMPARE(cli({"info", "default", "--bogus"}).status, 2);
+        QCOMPARE(cli({"convert", "default"}).status, 2);  // no -o
+        const std::string bad = dir.filePath("bad.obj").toStdString();
+        std::ofstream(bad) << "v 0 0 0\nf 1 2 3\n";
+        const std::string out = dir.filePath("out.ply").toStdString();
+        const Run r = cli({"convert", bad, "-o", out});
+        QCOMPARE(r.status, 3);
+        QVERIFY2(QString::fromStdString(r.err).contains("refers to vertex"), r.err.c_str());
+        QVERIFY(!QFile::exists(QString::fromStdString(out)));
+        QCOMPARE(cli({"convert", "default", "-o", dir.filePath("x.fbx").toStdString()}).status, 3);
+        QCOMPARE(cli({"info", "default:tablecloth"}).status, 3);
+    }
+
+    void generateMatchesEmbedded() {
+        QTemporaryDir dir;
+        const std::string path = dir.filePath("s.drapery").toStdString();
+        QCOMPARE(cli({"generate", "skirt", "-o", path}).status, 0);
+        const ProjectData gen = loadProject(path);
+        const QJsonObject embedded = json(cli({"info", "default", "--json"}).out);
+        QCOMPARE(qint64(gen.mesh.n_vertices()), qint64(embedded["vertices"].toInt()));
+        QCOMPARE(gen.state.colliders.size(), size_t(3));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCli)
+#include "test_cli.moc"

@@ -1,0 +1,122 @@
+// Commands: the two undo kinds, pins and parameter changes, each through the redo -> undo -> redo
+// harness; merging of slider drags.
+
+#include "errors.h"
+#include "mesh_commands.h"
+#include "settings_commands.h"
+#include "test_meshes.h"
+#include "undo_harness.h"
+
+#include <QSignalSpy>
+#include <QTest>
+
+using namespace drapery;
+
+namespace {
+void resetWithGrid(Document& doc, int n = 6) { doc.reset(test::makeGrid(n, 0.1), ProjectState{}, QString()); }
+}  // namespace
+
+class TestCommands : public QObject {
+    Q_OBJECT
+private slots:
+    void setPositions() {
+        Document doc;
+        resetWithGrid(doc);
+        auto before = positions(doc.mesh());
+        auto after = before;
+        for (auto& p : after) p[2] += 0.5 * p[0] * p[1];
+        QSignalSpy spy(&doc, &Document::changed);
+        QVERIFY(test::checkRedoUndoRedo(doc, new SetPositionsCommand(&doc, "Smooth", before, after)));
+        QCOMPARE(spy.count(), 3);
+        QCOMPARE(spy.first().first().value<Document::ChangeSet>(), Document::ChangeSet(Document::Geometry));
+        QCOMPARE(doc.mesh().point(VertexHandle(48))[2], after[48][2]);
+        QVERIFY(doc.isModified());
+        QCOMPARE(doc.undoStack()->undoText(), QString("Smooth"));
+    }
+
+    void setPositionsRejectsWrongSize() {
+        Document doc;
+        resetWithGrid(doc);
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError,
+                                 SetPositionsCommand(&doc, "x", {Vec3(0, 0, 0)}, {Vec3(0, 0, 0)}));
+        QCOMPARE(doc.undoStack()->count(), 0);
+    }
+
+    void replaceMesh() {
+        Document doc;
+        resetWithGrid(doc, 4);
+        const MeshSnapshot before = takeSnapshot(doc.mesh());
+        ClothMesh other = test::makeGrid(7, 0.02);
+        other.setPinned(VertexHandle(2), true);
+        Fold f;
+        f.id = 1;
+        test::UndoCheck c;
+        QVERIFY(test::checkRedoUndoRedo(
+            doc, new ReplaceMeshCommand(&doc, "Remesh", before, takeSnapshot(other), std::vector<Fold>{f}), &c));
+        QCOMPARE(doc.mesh().n_vertices(), size_t(64));
+        QCOMPARE(doc.state().folds.size(), size_t(1));
+        QVERIFY(doc.mesh().pinned(VertexHandle(2)));
+        doc.undoStack()->undo();
+        QCOMPARE(doc.mesh().n_vertices(), size_t(25));
+        QVERIFY(doc.state().folds.empty());
+    }
+
+    void pins() {
+        Document doc;
+        resetWithGrid(doc);
+        QVERIFY(test::checkRedoUndoRedo(doc, new SetPinsCommand(&doc, {1, 2, 3, 3}, true)));
+        QCOMPARE(doc.mesh().pinnedCount(), size_t(3));
+        QVERIFY(test::checkRedoUndoRedo(doc, new SetPinsCommand(&doc, {2, 4}, false)));
+        QCOMPARE(doc.mesh().pinnedCount(), size_t(2));
+        QVERIFY(!SetPinsCommand(&doc, {2}, false).changesAnything());
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, SetPinsCommand(&doc, {100000}, true));
+    }
+
+    void clothParamsMergeWhileDragging() {
+        Document doc;
+        resetWithGrid(doc);
+        ClothParams p = doc.state().cloth;
+        for (int i = 1; i <= 10; ++i) {
+            p.k = 400 + i * 10;
+            doc.undoStack()->push(new SetClothParamsCommand(&doc, "Change stiffness", p));
+        }
+        QCOMPARE(doc.undoStack()->count(), 1);  // one drag, one step
+        QCOMPARE(doc.state().cloth.k, 500.0);
+        doc.undoStack()->undo();
+        QCOMPARE(doc.state().cloth.k, ClothParams{}.k);
+        // A drag that returns to where it began leaves no step at all.
+        doc.undoStack()->clear();
+        p = doc.state().cloth;
+        ClothParams q = p;
+        q.k = 999;
+        doc.undoStack()->push(new SetClothParamsCommand(&doc, "Change stiffness", q));
+        doc.undoStack()->push(new SetClothParamsCommand(&doc, "Change stiffness", p));
+        QCOMPARE(doc.undoStack()->count(), 0);
+        ClothParams r = p;
+        r.damping = 0.5;
+        QVERIFY(test::checkRedoUndoRedo(doc, new SetClothParamsCommand(&doc, "Change damping", r)));
+    }
+
+    void renderSettings() {
+        Document doc;
+        resetWithGrid(doc);
+        RenderSettings r;
+        r.style = RenderStyle::LineArt;
+        QSignalSpy spy(&doc, &Document::changed);
+        QVERIFY(test::checkRedoUndoRedo(doc, new SetRenderSettingsCommand(&doc, "Style", r)));
+        QCOMPARE(spy.first().first().value<Document::ChangeSet>(), Document::ChangeSet(Document::Render));
+    }
+
+    void resetClearsHistory() {
+        Document doc;
+        resetWithGrid(doc);
+        doc.undoStack()->push(new SetPinsCommand(&doc, {1}, true));
+        QVERIFY(doc.isModified());
+        resetWithGrid(doc);
+        QCOMPARE(doc.undoStack()->count(), 0);
+        QVERIFY(!doc.isModified());
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCommands)
+#include "test_commands.moc"

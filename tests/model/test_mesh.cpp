@@ -1,0 +1,224 @@
+// ClothMesh snapshots, default models, mesh statistics, and mesh import/export through OpenMesh
+// IO with every validation finding.
+
+#include "errors.h"
+#include "io/atomic_file.h"
+#include "io/mesh_io.h"
+#include "mesh/default_models.h"
+#include "mesh/mesh_stats.h"
+#include "test_meshes.h"
+
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <fstream>
+
+using namespace drapery;
+
+namespace {
+
+std::string writeText(const QTemporaryDir& dir, const char* name, const std::string& text) {
+    const std::string path = dir.filePath(name).toStdString();
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+}
+
+bool allManifold(const ClothMesh& m) {
+    for (auto v : m.vertices())
+        if (!m.is_manifold(v)) return false;
+    return true;
+}
+
+}  // namespace
+
+class TestMesh : public QObject {
+    Q_OBJECT
+private slots:
+    void snapshotRoundTripIsBitExact() {
+        ClothMesh m = test::makeGrid(6, 0.1);
+        m.setPinned(VertexHandle(3), true);
+        m.setFold(VertexHandle(5), 7);
+        m.rest(VertexHandle(2)) = Vec3(9, 9, 9);
+        const MeshSnapshot s = takeSnapshot(m);
+        ClothMesh r;
+        restoreSnapshot(r, s);
+        QVERIFY(bitIdentical(takeSnapshot(r), s));
+        QCOMPARE(r.n_faces(), size_t(72));
+        QVERIFY(r.pinned(VertexHandle(3)));
+        QCOMPARE(r.fold(VertexHandle(5)), 7);
+        QCOMPARE(r.rest(VertexHandle(2)), Vec3(9, 9, 9));
+        // A changed position is detected.
+        r.point(VertexHandle(1))[0] += 1e-15;
+        QVERIFY(!bitIdentical(takeSnapshot(r), s));
+    }
+
+    void restoreRejectsCorruptSnapshot() {
+        MeshSnapshot s = takeSnapshot(test::makeGrid(2));
+        s.faces[0][1] = 999;
+        ClothMesh r = test::makeGrid(1);
+        const MeshSnapshot untouched = takeSnapshot(r);
+        QVERIFY_THROWS_EXCEPTION(TopologyError, restoreSnapshot(r, s));
+        QVERIFY(bitIdentical(takeSnapshot(r), untouched));
+    }
+
+    void statsOfGrid() {
+        const MeshStats s = computeStats(test::makeGrid(4, 0.5));
+        QCOMPARE(s.vertices, size_t(25));
+        QCOMPARE(s.faces, size_t(32));
+        QCOMPARE(s.boundaryLoops, size_t(1));
+        QCOMPARE(s.nonManifoldVertices, size_t(0));
+        QCOMPARE(s.bboxMax, Vec3(2, 2, 0));
+        QCOMPARE(s.minEdgeLength, 0.5);
+        QVERIFY(std::abs(s.maxEdgeLength - 0.5 * std::sqrt(2.0)) < 1e-12);
+    }
+
+    void defaultSkirt() {
+        const DefaultModel m = makeDefaultSkirt();
+        const MeshStats s = computeStats(m.mesh);
+        // About the paper's shirt: 6073 vertices, 11898 faces.
+        QVERIFY2(s.vertices > 5000 && s.vertices < 8000, qPrintable(QString::number(s.vertices)));
+        QVERIFY(s.faces > 10000 && s.faces < 16000);
+        QCOMPARE(s.boundaryLoops, size_t(2));  // waist and hem
+        QCOMPARE(s.nonManifoldVertices, size_t(0));
+        QCOMPARE(s.pinned, size_t(120));  // the waist ring
+        QCOMPARE(m.colliders.size(), size_t(3));
+        // Faces point outward (away from the axis), and triangles are well shaped.
+        double minAngle = 180;
+        for (auto f : m.mesh.faces()) {
+            const Vec3 c = m.mesh.calc_face_centroid(f);
+            const Vec3 radial(c[0], 0, c[2]);
+            QVERIFY((m.mesh.calc_face_normal(f) | radial) > 0);
+            for (auto h : m.mesh.fh_range(f))
+                minAngle = std::min(minAngle, m.mesh.calc_sector_angle(h) * 180 / M_PI);
+        }
+        QVERIFY2(minAngle > 35, qPrintable(QString::number(minAngle)));
+        // Deterministic: two runs give the same mesh.
+        QVERIFY(bitIdentical(takeSnapshot(m.mesh), takeSnapshot(makeDefaultSkirt().mesh)));
+    }
+
+    void defaultCurtain() {
+        const DefaultModel m = makeDefaultCurtain();
+        const MeshStats s = computeStats(m.mesh);
+        QVERIFY(s.vertices > 5000 && s.vertices < 8000);
+        QCOMPARE(s.boundaryLoops, size_t(1));
+        QCOMPARE(s.nonManifoldVertices, size_t(0));
+        QVERIFY(s.pinned >= 10);
+        for (auto f : m.mesh.faces()) QVERIFY(m.mesh.calc_face_normal(f)[2] > 0.99);
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeDefaultModel("tablecloth"));
+    }
+
+    void exportImportRoundTrips_data() {
+        QTest::addColumn<QString>("name");
+        QTest::addColumn<bool>("binary");
+        QTest::newRow("obj") << "m.obj" << false;
+        QTest::newRow("ply ascii") << "m.ply" << false;
+        QTest::newRow("ply binary") << "m.ply" << true;
+        QTest::newRow("off") << "m.off" << false;
+        QTest::newRow("stl ascii") << "m.stl" << false;
+        QTest::newRow("stl binary") << "m.stl" << true;
+        QTest::newRow("om") << "m.om" << true;
+    }
+    void exportImportRoundTrips() {
+        QFETCH(QString, name);
+        QFETCH(bool, binary);
+        QTemporaryDir dir;
+        const ClothMesh original = makeDefaultCurtain().mesh;
+        const std::string path = dir.filePath(name).toStdString();
+        exportMesh(original, path, MeshExportOptions{binary});
+        ImportReport report;
+        const ClothMesh back = importMesh(path, report);
+        QVERIFY2(report.repairs.empty(), report.repairs.empty() ? "" : report.repairs[0].c_str());
+        QCOMPARE(back.n_vertices(), original.n_vertices());
+        QCOMPARE(back.n_faces(), original.n_faces());
+        const MeshStats a = computeStats(original), b = computeStats(back);
+        QCOMPARE(b.boundaryLoops, a.boundaryLoops);
+        QVERIFY((a.bboxMin - b.bboxMin).norm() < 1e-6 && (a.bboxMax - b.bboxMax).norm() < 1e-6);
+        QVERIFY(std::abs(a.meanEdgeLength - b.meanEdgeLength) < 1e-6);
+        // STL merges vertices by position, so only formats with indices keep the order.
+        if (!name.endsWith(".stl")) {
+            for (auto v : original.vertices())
+                QVERIFY((original.point(v) - back.point(v)).norm() < 1e-6);
+        }
+    }
+
+    void rejectsBadInput_data() {
+        QTest::addColumn<QString>("name");
+        QTest::addColumn<QByteArray>("content");
+        QTest::addColumn<QString>("expected");
+        QTest::newRow("empty") << "e.obj" << QByteArray() << "empty";
+        QTest::newRow("no faces") << "p.obj" << QByteArray("v 0 0 0\nv 1 0 0\nv 0 1 0\n") << "no faces";
+        QTest::newRow("nan") << "n.obj" << QByteArray("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
+                             << "NaN";
+        QTest::newRow("inf") << "i.off" << QByteArray("OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n")
+                             << "infinite";
+        QTest::newRow("index past end") << "x.off" << QByteArray("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
+                                        << "refers to vertex";
+        QTest::newRow("huge header") << "h.off" << QByteArray("OFF\n1000000000 1000000000 0\n0 0 0\n")
+                                     << "";
+        QTest::newRow("garbage ply") << "g.ply" << QByteArray("\x01\x02garbage\xff\xfe", 12) << "";
+        QTest::newRow("unknown ext") << "m.xyz" << QByteArray("1 2 3") << "unknown mesh format";
+        QTest::newRow("all degenerate") << "d.obj" << QByteArray("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")
+                                        << "degenerate";
+    }
+    void rejectsBadInput() {
+        QFETCH(QString, name);
+        QFETCH(QByteArray, content);
+        QFETCH(QString, expected);
+        QTemporaryDir dir;
+        const std::string path = writeText(dir, qPrintable(name), content.toStdString());
+        ImportReport report;
+        try {
+            importMesh(path, report);
+            QFAIL("the bad file was accepted");
+        } catch (const DraperyError& e) {
+            QVERIFY2(QString(e.what()).contains(expected), e.what());
+            QVERIFY(QString(e.what()).contains(name));  // the message names the file
+        }
+    }
+
+    void repairsAreReported() {
+        QTemporaryDir dir;
+        // A quad (triangulated), a duplicate triangle, a degenerate one, an unused vertex, and a
+        // fin: three triangles on one edge (non-manifold, split).
+        const std::string path = writeText(dir, "r.obj",
+                                           "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 0.5 1\nv 0.5 0.5 -1\n"
+                                           "v 0.5 -1 0\nv 9 9 9\nv 2 0 0\n"
+                                           "f 1 2 3 4\nf 1 2 7\nf 2 1 7\nf 1 2 9\n"
+                                           "f 1 3 5\nf 3 1 6\n");
+        ImportReport report;
+        const ClothMesh m = importMesh(path, report);
+        QString all;
+        for (const auto& r : report.repairs) all += QString::fromStdString(r) + "\n";
+        QVERIFY2(all.contains("triangulated 1 polygon"), qPrintable(all));
+        QVERIFY2(all.contains("duplicate"), qPrintable(all));
+        QVERIFY2(all.contains("degenerate"), qPrintable(all));
+        QVERIFY2(all.contains("unreferenced"), qPrintable(all));
+        QVERIFY2(all.contains("non-manifold"), qPrintable(all));
+        QVERIFY(allManifold(m));
+        for (auto v : m.vertices()) QVERIFY(!m.is_isolated(v));
+    }
+
+    void exportRefusesEmptyAndUnknown() {
+        QTemporaryDir dir;
+        ClothMesh empty;
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError,
+                                 exportMesh(empty, dir.filePath("a.obj").toStdString()));
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError,
+                                 exportMesh(test::makeGrid(2), dir.filePath("a.dae").toStdString()));
+        QVERIFY(!QFile::exists(dir.filePath("a.obj")));
+    }
+
+    void atomicWriteKeepsBackupAndFailsCleanly() {
+        QTemporaryDir dir;
+        const std::string path = dir.filePath("f.txt").toStdString();
+        atomicWriteFile(path, "one");
+        atomicWriteFile(path, "two", AtomicWriteOptions{true});
+        QCOMPARE(readWholeFile(path, 100), std::string("two"));
+        QCOMPARE(readWholeFile(path + "~", 100), std::string("one"));
+        QVERIFY_THROWS_EXCEPTION(FileWriteError, atomicWriteFile("/proc/drapery/x", "y"));
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden).size(), 2);  // no temp files
+    }
+};
+
+QTEST_GUILESS_MAIN(TestMesh)
+#include "test_mesh.moc"

@@ -1,0 +1,223 @@
+// Project files: save -> load equality, corrupt and future files refused, the document untouched.
+
+#include "default_project.h"
+#include "document.h"
+#include "errors.h"
+#include "io/atomic_file.h"
+#include "io/mesh_binary.h"
+#include "io/project_io.h"
+#include "test_meshes.h"
+
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <zip.h>
+
+using namespace drapery;
+
+namespace {
+
+ProjectState richState() {
+    ProjectState s;
+    s.cloth.k = 1234.5;
+    s.cloth.stretchRate = 1.05;
+    s.cloth.windStrength = 3;
+    s.cloth.windDirection = Vec3(0, 0, 1);
+    Collider sphere;
+    sphere.name = "Ball";
+    sphere.a = Vec3(1, 2, 3);
+    sphere.radius = 0.25;
+    Collider body;
+    body.type = ColliderType::Mesh;
+    body.name = "Body";
+    body.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+    body.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+    s.colliders = {sphere, body};
+    Fold f;
+    f.id = 4;
+    f.convex = false;
+    f.height = 0.02;
+    f.width = 0.05;
+    f.profile.preset = "round";
+    f.profile.controls = {{0.9, 0.2}, {0.5, 0.8}};
+    f.stroke = {Vec3(0.1, 0.2, 0.3), Vec3(0.4, 0.5, 0.6)};
+    s.folds = {f};
+    s.camera.valid = true;
+    s.camera.position = Vec3(0, 1, 4);
+    s.camera.focalPoint = Vec3(0, 1, 0);
+    s.bookmarks = {{"front", s.camera}};
+    s.render.style = RenderStyle::Toon;
+    s.render.lightAzimuth = -20;
+    s.render.wireframe = true;
+    return s;
+}
+
+// Rewrites one entry of a project archive (for corrupting files in tests).
+std::string replaceEntry(const std::string& archive, const char* name, const std::string& data) {
+    zip_error_t err;
+    zip_error_init(&err);
+    std::string copy = archive;
+    zip_source_t* src = zip_source_buffer_create(nullptr, 0, 0, &err);
+    zip_source_keep(src);
+    zip_source_begin_write(src);
+    zip_source_write(src, copy.data(), copy.size());
+    zip_source_commit_write(src);
+    zip_t* za = zip_open_from_source(src, 0, &err);
+    zip_source_t* entry = zip_source_buffer(za, data.data(), data.size(), 0);
+    zip_file_add(za, name, entry, ZIP_FL_OVERWRITE);
+    zip_close(za);
+    zip_source_open(src);
+    zip_source_seek(src, 0, SEEK_END);
+    std::string out(size_t(zip_source_tell(src)), '\0');
+    zip_source_seek(src, 0, SEEK_SET);
+    zip_source_read(src, out.data(), out.size());
+    zip_source_close(src);
+    zip_source_free(src);
+    return out;
+}
+
+std::string manifestWith(const std::function<void(QJsonObject&)>& edit) {
+    const ProjectData d = makeDefaultProject("curtain");
+    const std::string bytes = encodeProject(d.mesh, richState());
+    ProjectData tmp = decodeProject(bytes, "x");
+    (void)tmp;
+    // Re-encode the manifest through JSON so the edit is applied to the real written form.
+    QJsonObject m;
+    {
+        zip_error_t err;
+        zip_source_t* src = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &err);
+        zip_t* za = zip_open_from_source(src, ZIP_RDONLY, &err);
+        zip_stat_t st;
+        zip_stat(za, "manifest.json", 0, &st);
+        std::string json(size_t(st.size), '\0');
+        zip_file_t* f = zip_fopen(za, "manifest.json", 0);
+        zip_fread(f, json.data(), st.size);
+        zip_fclose(f);
+        zip_discard(za);
+        m = QJsonDocument::fromJson(QByteArray::fromStdString(json)).object();
+    }
+    edit(m);
+    return replaceEntry(bytes, "manifest.json", QJsonDocument(m).toJson().toStdString());
+}
+
+}  // namespace
+
+class TestProject : public QObject {
+    Q_OBJECT
+private slots:
+    void saveLoadEquality() {
+        QTemporaryDir dir;
+        ClothMesh mesh = test::makeGrid(8, 0.05);
+        mesh.setPinned(VertexHandle(0), true);
+        mesh.setFold(VertexHandle(10), 4);
+        mesh.point(VertexHandle(11))[2] = 0.0123456789012345678;
+        const ProjectState state = richState();
+        const std::string path = dir.filePath("p.drapery").toStdString();
+        saveProject(path, mesh, state, "\x89PNG fake");
+        const ProjectData back = loadProject(path);
+        QVERIFY(bitIdentical(takeSnapshot(back.mesh), takeSnapshot(mesh)));
+        QVERIFY(back.state == state);
+    }
+
+    void meshEncodingRejectsCorruption() {
+        const std::string good = encodeMesh(takeSnapshot(test::makeGrid(3)));
+        QVERIFY(bitIdentical(decodeMesh(good, "m"), takeSnapshot(test::makeGrid(3))));
+        for (size_t cut : {size_t(0), size_t(7), size_t(31), good.size() / 2, good.size() - 1})
+            QVERIFY_THROWS_EXCEPTION(FileFormatError, decodeMesh(good.substr(0, cut), "m"));
+        std::string future = good;
+        future[8] = 9;
+        try {
+            decodeMesh(future, "m");
+            QFAIL("future version accepted");
+        } catch (const FileFormatError& e) {
+            QVERIFY(QString(e.what()).contains("newer"));
+        }
+        std::string badIndex = good;
+        const uint32_t huge = 0x7fffffff;
+        std::memcpy(badIndex.data() + badIndex.size() - 4, &huge, 4);
+        QVERIFY_THROWS_EXCEPTION(FileFormatError, decodeMesh(badIndex, "m"));
+        std::string nan = good;
+        const double qnan = std::nan("");
+        std::memcpy(nan.data() + 32, &qnan, 8);
+        QVERIFY_THROWS_EXCEPTION(FileFormatError, decodeMesh(nan, "m"));
+    }
+
+    void refusesBadProjects_data() {
+        QTest::addColumn<QByteArray>("bytes");
+        QTest::addColumn<QString>("expected");
+        const ProjectData d = makeDefaultProject("curtain");
+        const std::string good = encodeProject(d.mesh, richState());
+        auto qb = [](const std::string& s) { return QByteArray::fromStdString(s); };
+        QTest::newRow("empty") << QByteArray() << "empty";
+        QTest::newRow("garbage") << QByteArray("PK\x03\x04 not really a zip") << "zip";
+        QTest::newRow("truncated half") << qb(good.substr(0, good.size() / 2)) << "";
+        QTest::newRow("truncated end") << qb(good.substr(0, good.size() - 10)) << "";
+        QTest::newRow("bad json") << qb(replaceEntry(good, "manifest.json", "{ not json")) << "JSON";
+        QTest::newRow("future") << qb(manifestWith([](QJsonObject& m) { m["version"] = 99; })) << "newer";
+        QTest::newRow("wrong format") << qb(manifestWith([](QJsonObject& m) { m["format"] = "x"; }))
+                                      << "not describe";
+        QTest::newRow("mistyped k") << qb(manifestWith([](QJsonObject& m) {
+            QJsonObject c = m["cloth"].toObject();
+            c["k"] = "stiff";
+            m["cloth"] = c;
+        })) << "cloth.k";
+        QTest::newRow("no mesh entry")
+            << qb(manifestWith([](QJsonObject& m) { m["mesh"] = "missing.dmsh"; })) << "missing.dmsh";
+        QTest::newRow("corrupt mesh") << qb(replaceEntry(good, "mesh.dmsh", "DRAPMSH1garbage")) << "mesh";
+        QTest::newRow("bad style") << qb(manifestWith([](QJsonObject& m) {
+            QJsonObject r = m["render"].toObject();
+            r["style"] = 5;
+            m["render"] = r;
+        })) << "render.style";
+    }
+    void refusesBadProjects() {
+        QFETCH(QByteArray, bytes);
+        QFETCH(QString, expected);
+        QTemporaryDir dir;
+        const QString path = dir.filePath("bad.drapery");
+        atomicWriteFile(path.toStdString(), bytes.toStdString());
+        Document doc;
+        const ProjectData d = makeDefaultProject("skirt");
+        doc.reset(d.mesh, d.state, "/somewhere/else.drapery");
+        const MeshSnapshot before = takeSnapshot(doc.mesh());
+        QSignalSpy spy(&doc, &Document::changed);
+        try {
+            doc.open(path);
+            QFAIL("a bad project was accepted");
+        } catch (const FileFormatError& e) {
+            QVERIFY2(QString(e.what()).contains(expected), e.what());
+        }
+        QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), before));
+        QCOMPARE(doc.filePath(), QString("/somewhere/else.drapery"));
+        QCOMPARE(spy.count(), 0);
+    }
+
+    void extraEntriesAreIgnored() {
+        const std::string bytes = manifestWith([](QJsonObject& m) { m["futureThing"] = 1; });
+        const ProjectData back = decodeProject(bytes, "x");
+        QVERIFY(back.state == richState());
+    }
+
+    void documentSaveOpenCleanState() {
+        QTemporaryDir dir;
+        Document doc;
+        const ProjectData d = makeDefaultProject("curtain");
+        doc.reset(d.mesh, d.state, QString());
+        QVERIFY(!doc.isModified());
+        QCOMPARE(doc.displayName(), QString("Untitled"));
+        const QString path = dir.filePath("c.drapery");
+        doc.save(path);
+        QCOMPARE(doc.filePath(), path);
+        QCOMPARE(doc.displayName(), QString("c.drapery"));
+        Document other;
+        other.open(path);
+        QVERIFY(bitIdentical(takeSnapshot(other.mesh()), takeSnapshot(doc.mesh())));
+        QVERIFY(other.state() == doc.state());
+    }
+};
+
+QTEST_GUILESS_MAIN(TestProject)
+#include "test_project.moc"

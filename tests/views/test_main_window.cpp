@@ -1,0 +1,118 @@
+// GUI: the main window on the default model shows the cloth, and Save As / Open round-trip with
+// an undo in between. Renders through Mesa under xvfb-run.
+
+#include "cloth_view.h"
+#include "gl_format.h"
+#include "main_window.h"
+#include "mesh_commands.h"
+
+#include <QAction>
+#include <QApplication>
+#include <QMenuBar>
+#include <QStandardPaths>
+#include <QTemporaryDir>
+#include <QTest>
+
+using namespace drapery;
+
+namespace {
+
+// Share of pixels that differ clearly from the background colour.
+double coverage(const QImage& image, const Color& background) {
+    const QColor bg = QColor::fromRgbF(float(background[0]), float(background[1]), float(background[2]));
+    qint64 differ = 0;
+    for (int y = 0; y < image.height(); ++y)
+        for (int x = 0; x < image.width(); ++x) {
+            const QColor c = image.pixelColor(x, y);
+            if (std::abs(c.red() - bg.red()) + std::abs(c.green() - bg.green()) +
+                    std::abs(c.blue() - bg.blue()) > 30)
+                ++differ;
+        }
+    return double(differ) / double(image.width() * image.height());
+}
+
+QAction* findAction(QWidget* w, const QString& prefix) {
+    for (QAction* a : w->findChildren<QAction*>())
+        if (a->text().startsWith(prefix)) return a;
+    return nullptr;
+}
+
+}  // namespace
+
+class TestMainWindow : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase() {
+        QCoreApplication::setOrganizationName("DraperyTest");
+        QStandardPaths::setTestModeEnabled(true);
+    }
+
+    void showsDefaultCloth() {
+        MainWindow w;
+        w.setModalDialogs(false);
+        w.resize(1000, 760);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        QVERIFY(w.openEmbedded("skirt"));
+        QCOMPARE(w.document()->mesh().n_faces() > 10000, true);
+        const QImage image = w.view()->grabFramebuffer();
+        QVERIFY(!image.isNull());
+        image.save("/tmp/grab.png");
+        const double share = coverage(image, w.document()->state().render.background);
+        QVERIFY2(share > 0.05 && share < 0.9, qPrintable(QString("cloth covers %1").arg(share)));
+        // The centre of the view is cloth, the corner is background.
+        const QColor centre = image.pixelColor(image.width() / 2, image.height() / 2);
+        const QColor corner = image.pixelColor(image.width() - 3, 3);
+        QVERIFY2(std::abs(centre.red() - corner.red()) + std::abs(centre.blue() - corner.blue()) > 20,
+                 qPrintable(QString("centre %1 corner %2").arg(centre.name(), corner.name())));
+        QVERIFY(w.windowTitle().startsWith("Untitled"));
+    }
+
+    void saveAsOpenWithUndo() {
+        QTemporaryDir dir;
+        MainWindow w;
+        w.setModalDialogs(false);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        QVERIFY(w.openEmbedded("curtain"));
+        Document* doc = w.document();
+        const size_t pins0 = doc->mesh().pinnedCount();
+        doc->undoStack()->push(new SetPinsCommand(doc, {100, 101, 102}, true));
+        QVERIFY(doc->isModified());
+        QVERIFY(w.isWindowModified());
+        QAction* undo = findAction(&w, "Undo");
+        QVERIFY(undo);
+        QCOMPARE(undo->text(), QString("Undo Pin vertices"));
+
+        const QString path = dir.filePath("curtain.drapery");
+        QVERIFY2(w.saveTo(path), qPrintable(w.lastError()));
+        QVERIFY(!doc->isModified());
+        QVERIFY(w.windowTitle().startsWith("curtain.drapery"));
+
+        // An undo after saving makes the document differ from the file again.
+        undo->trigger();
+        QCOMPARE(doc->mesh().pinnedCount(), pins0);
+        QVERIFY(doc->isModified());
+
+        QVERIFY(w.openFile(path));
+        QCOMPARE(doc->mesh().pinnedCount(), pins0 + 3);
+        QVERIFY(!doc->isModified());
+        QCOMPARE(doc->undoStack()->count(), 0);
+        QVERIFY(doc->state().camera.valid);  // the view's camera was saved with the project
+
+        // A failed open leaves everything as it was and says why.
+        const MeshSnapshot before = takeSnapshot(doc->mesh());
+        QVERIFY(!w.openFile(dir.filePath("missing.obj")));
+        QVERIFY(w.lastError().contains("no such file"));
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
+        QCOMPARE(doc->filePath(), path);
+    }
+};
+
+int main(int argc, char** argv) {
+    setDefaultGlFormat();
+    QApplication app(argc, argv);
+    TestMainWindow t;
+    return QTest::qExec(&t, argc, argv);
+}
+#include "test_main_window.moc"

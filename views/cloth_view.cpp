@@ -1,0 +1,484 @@
+#include "cloth_view.h"
+
+#include "mesh_to_polydata.h"
+
+#include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QOpenGLExtraFunctions>
+#include <QWheelEvent>
+
+#include <vtkActor.h>
+#include <vtkAxesActor.h>
+#include <vtkCallbackCommand.h>
+#include <vtkCamera.h>
+#include <vtkCapsuleSource.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkLight.h>
+#include <vtkOpenGLFramebufferObject.h>
+#include <vtkOpenGLState.h>
+#include <vtkPlaneSource.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkSphereSource.h>
+#include <vtkTransform.h>
+
+#include <cmath>
+
+namespace drapery {
+
+struct ClothView::Impl {
+    vtkSmartPointer<vtkGenericOpenGLRenderWindow> window =
+        vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+    vtkSmartPointer<vtkRenderer> renderer = vtkSmartPointer<vtkRenderer>::New();
+    vtkSmartPointer<vtkRenderer> axesRenderer = vtkSmartPointer<vtkRenderer>::New();
+    vtkSmartPointer<vtkAxesActor> axes = vtkSmartPointer<vtkAxesActor>::New();
+    MeshPolyData cloth;
+    vtkSmartPointer<vtkActor> clothActor = vtkSmartPointer<vtkActor>::New();
+    vtkSmartPointer<vtkActor> wireActor = vtkSmartPointer<vtkActor>::New();
+    vtkSmartPointer<vtkActor> pinActor = vtkSmartPointer<vtkActor>::New();
+    std::vector<vtkSmartPointer<vtkActor>> colliderActors;
+    vtkSmartPointer<vtkLight> key = vtkSmartPointer<vtkLight>::New();
+    vtkSmartPointer<vtkLight> fill = vtkSmartPointer<vtkLight>::New();
+    bool showColliders = true;
+    bool showPins = true;
+    bool inPaint = false;
+    QSurface* surface = nullptr;  // the widget context's surface, captured in initializeGL
+    bool needsFit = true;
+    QPoint lastMouse;
+    Qt::MouseButton dragButton = Qt::NoButton;
+    Qt::KeyboardModifiers dragModifiers;
+};
+
+ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_unique<Impl>()) {
+    setFocusPolicy(Qt::StrongFocus);
+    setMinimumSize(200, 150);
+    setMouseTracking(false);
+
+    auto& w = *m->window;
+    w.SetMultiSamples(4);
+    w.AddRenderer(m->renderer);
+    w.AddRenderer(m->axesRenderer);
+    w.SetNumberOfLayers(2);
+    m->axesRenderer->SetLayer(1);
+    m->axesRenderer->SetViewport(0.0, 0.0, 0.14, 0.18);
+    m->axesRenderer->InteractiveOff();
+    m->axesRenderer->AddActor(m->axes);
+    m->axes->SetShaftTypeToCylinder();
+    m->axes->SetTotalLength(1.2, 1.2, 1.2);
+    m->axes->AxisLabelsOff();
+
+    // VTK asks the host to make its context current, and to tell whether it is.
+    auto makeCurrent = vtkSmartPointer<vtkCallbackCommand>::New();
+    makeCurrent->SetClientData(this);
+    makeCurrent->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+        // Make the raw context current, not QOpenGLWidget::makeCurrent(): that would also
+        // rebind Qt's framebuffer behind the back of VTK's state cache in the middle of a render.
+        auto* view = static_cast<ClothView*>(self);
+        if (view->context() && view->m->surface && QOpenGLContext::currentContext() != view->context())
+            view->context()->makeCurrent(view->m->surface);
+    });
+    w.AddObserver(vtkCommand::WindowMakeCurrentEvent, makeCurrent);
+    auto isCurrent = vtkSmartPointer<vtkCallbackCommand>::New();
+    isCurrent->SetClientData(this);
+    isCurrent->SetCallback([](vtkObject*, unsigned long, void* self, void* callData) {
+        auto* view = static_cast<ClothView*>(self);
+        *static_cast<bool*>(callData) =
+            view->context() && QOpenGLContext::currentContext() == view->context();
+    });
+    w.AddObserver(vtkCommand::WindowIsCurrentEvent, isCurrent);
+    auto frame = vtkSmartPointer<vtkCallbackCommand>::New();
+    frame->SetClientData(this);
+    frame->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+        auto* view = static_cast<ClothView*>(self);
+        if (!view->m->inPaint) view->update();
+    });
+    w.AddObserver(vtkCommand::WindowFrameEvent, frame);
+
+    auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    mapper->SetInputData(m->cloth.polyData());
+    m->clothActor->SetMapper(mapper);
+    auto back = vtkSmartPointer<vtkProperty>::New();
+    m->clothActor->SetBackfaceProperty(back);
+    m->renderer->AddActor(m->clothActor);
+
+    auto wireMapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    wireMapper->SetInputData(m->cloth.polyData());
+    wireMapper->SetResolveCoincidentTopologyToPolygonOffset();
+    m->wireActor->SetMapper(wireMapper);
+    m->wireActor->GetProperty()->SetRepresentationToWireframe();
+    m->wireActor->GetProperty()->SetColor(0.15, 0.17, 0.22);
+    m->wireActor->GetProperty()->SetOpacity(0.35);
+    m->wireActor->GetProperty()->LightingOff();
+    m->wireActor->SetVisibility(false);
+    m->renderer->AddActor(m->wireActor);
+
+    auto pinMapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    m->pinActor->SetMapper(pinMapper);
+    m->pinActor->GetProperty()->SetColor(0.95, 0.75, 0.1);
+    m->pinActor->GetProperty()->SetPointSize(7);
+    m->pinActor->GetProperty()->SetRenderPointsAsSpheres(true);
+    m->renderer->AddActor(m->pinActor);
+
+    m->renderer->SetAutomaticLightCreation(false);
+    m->key->SetLightTypeToCameraLight();
+    m->fill->SetLightTypeToCameraLight();
+    m->fill->SetPosition(-1.0, -0.3, 1.0);
+    m->fill->SetIntensity(0.35);
+    m->renderer->AddLight(m->key);
+    m->renderer->AddLight(m->fill);
+    m->renderer->SetTwoSidedLighting(true);
+    m->renderer->SetUseFXAA(false);
+}
+
+ClothView::~ClothView() {
+    disconnect(m_contextConnection);
+    makeCurrent();
+    m->window->Finalize();
+    doneCurrent();
+}
+
+void ClothView::setDocument(Document* doc) {
+    if (m_doc) {
+        disconnect(m_changedConnection);
+        disconnect(m_replacedConnection);
+    }
+    m_doc = doc;
+    m->needsFit = true;
+    if (!m_doc) return;
+    m_changedConnection = connect(m_doc, &Document::changed, this, &ClothView::onDocumentChanged);
+    m_replacedConnection = connect(m_doc, &Document::replaced, this, [this] {
+        if (m_doc->state().camera.valid) setCamera(m_doc->state().camera);
+        else m->needsFit = true;
+    });
+    onDocumentChanged(Document::All);
+    if (m_doc->state().camera.valid) setCamera(m_doc->state().camera);
+}
+
+void ClothView::onDocumentChanged(Document::ChangeSet changes) {
+    if (!m_doc) return;
+    const ClothMesh& mesh = m_doc->mesh();
+    if (changes & Document::Topology) m->cloth.rebuild(mesh);
+    else if (changes & Document::Geometry) m->cloth.updateGeometry(mesh);
+    if (changes & (Document::Pins | Document::Geometry | Document::Topology)) rebuildPins();
+    if (changes & Document::Colliders) rebuildColliders();
+    if (changes & Document::Render) applyRenderSettings();
+    update();
+}
+
+void ClothView::rebuildPins() {
+    auto* mapper = vtkPolyDataMapper::SafeDownCast(m->pinActor->GetMapper());
+    mapper->SetInputData(pinnedPoints(m_doc->mesh()));
+    m->pinActor->SetVisibility(m->showPins);
+}
+
+void ClothView::rebuildColliders() {
+    for (auto& a : m->colliderActors) m->renderer->RemoveActor(a);
+    m->colliderActors.clear();
+    const double size = std::max(1e-6, m->cloth.polyData()->GetLength());
+    for (const Collider& c : m_doc->state().colliders) {
+        vtkSmartPointer<vtkPolyData> shape;
+        if (c.type == ColliderType::Sphere) {
+            auto s = vtkSmartPointer<vtkSphereSource>::New();
+            s->SetCenter(c.a[0], c.a[1], c.a[2]);
+            s->SetRadius(c.radius);
+            s->SetThetaResolution(48);
+            s->SetPhiResolution(32);
+            s->Update();
+            shape = s->GetOutput();
+        } else if (c.type == ColliderType::Capsule) {
+            // vtkCapsuleSource builds along y around the origin: move it onto the segment a-b.
+            const Vec3 axis = c.b - c.a;
+            const double len = axis.norm();
+            auto s = vtkSmartPointer<vtkCapsuleSource>::New();
+            s->SetRadius(c.radius);
+            s->SetCylinderLength(len);
+            s->SetThetaResolution(48);
+            s->SetPhiResolution(24);
+            s->Update();
+            auto t = vtkSmartPointer<vtkTransform>::New();
+            const Vec3 mid = (c.a + c.b) * 0.5;
+            t->Translate(mid[0], mid[1], mid[2]);
+            if (len > 0) {
+                const Vec3 dir = axis / len, y(0, 1, 0);
+                const Vec3 rot = y % dir;
+                const double angle = std::atan2(rot.norm(), y | dir) * 180.0 / M_PI;
+                if (rot.norm() > 1e-12) t->RotateWXYZ(angle, rot[0], rot[1], rot[2]);
+                else if ((y | dir) < 0) t->RotateX(180);
+            }
+            auto out = vtkSmartPointer<vtkPolyData>::New();
+            out->DeepCopy(s->GetOutput());
+            auto pts = vtkSmartPointer<vtkPoints>::New();
+            t->TransformPoints(s->GetOutput()->GetPoints(), pts);
+            out->SetPoints(pts);
+            shape = out;
+        } else if (c.type == ColliderType::Plane) {
+            auto s = vtkSmartPointer<vtkPlaneSource>::New();
+            s->SetCenter(c.a[0], c.a[1], c.a[2]);
+            s->SetNormal(c.b[0], c.b[1], c.b[2]);
+            s->SetOrigin(-size, 0, -size);
+            s->SetPoint1(size, 0, -size);
+            s->SetPoint2(-size, 0, size);
+            s->SetCenter(c.a[0], c.a[1], c.a[2]);
+            s->SetNormal(c.b[0], c.b[1], c.b[2]);
+            s->Update();
+            shape = s->GetOutput();
+        } else {
+            shape = vtkSmartPointer<vtkPolyData>::New();
+            auto pts = vtkSmartPointer<vtkPoints>::New();
+            for (const auto& p : c.points) pts->InsertNextPoint(p[0], p[1], p[2]);
+            auto cells = vtkSmartPointer<vtkCellArray>::New();
+            for (const auto& f : c.faces) {
+                vtkIdType ids[3] = {f[0], f[1], f[2]};
+                cells->InsertNextCell(3, ids);
+            }
+            shape->SetPoints(pts);
+            shape->SetPolys(cells);
+        }
+        auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+        mapper->SetInputData(shape);
+        auto actor = vtkSmartPointer<vtkActor>::New();
+        actor->SetMapper(mapper);
+        actor->SetPickable(false);
+        if (c.type == ColliderType::Plane) {
+            actor->GetProperty()->SetColor(0.80, 0.80, 0.78);
+            actor->GetProperty()->SetOpacity(0.5);
+        } else {
+            actor->GetProperty()->SetColor(0.55, 0.58, 0.62);
+            actor->GetProperty()->SetOpacity(0.35);
+        }
+        actor->SetVisibility(m->showColliders && c.enabled);
+        m->renderer->AddActor(actor);
+        m->colliderActors.push_back(actor);
+    }
+}
+
+void ClothView::applyRenderSettings() {
+    const RenderSettings& r = m_doc->state().render;
+    auto* front = m->clothActor->GetProperty();
+    front->SetColor(r.clothFront[0], r.clothFront[1], r.clothFront[2]);
+    front->SetAmbient(0.12);
+    front->SetDiffuse(0.85);
+    front->SetSpecular(0.08);
+    front->SetSpecularPower(20);
+    front->SetInterpolationToPhong();
+    auto* back = m->clothActor->GetBackfaceProperty();
+    back->SetColor(r.clothBack[0], r.clothBack[1], r.clothBack[2]);
+    back->SetAmbient(0.12);
+    back->SetDiffuse(0.85);
+    back->SetInterpolationToPhong();
+    if (r.style == RenderStyle::Flat) {
+        front->SetInterpolationToFlat();
+        back->SetInterpolationToFlat();
+    }
+    m->renderer->SetBackground(r.background[0], r.background[1], r.background[2]);
+    // A camera light: azimuth turns it around the view axis, elevation lifts it above it.
+    const double az = r.lightAzimuth * M_PI / 180, el = r.lightElevation * M_PI / 180;
+    m->key->SetPosition(std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el));
+    m->key->SetFocalPoint(0, 0, 0);
+    m->key->SetIntensity(0.9 * r.lightIntensity);
+    m->wireActor->SetVisibility(r.wireframe);
+}
+
+CameraState ClothView::camera() const {
+    CameraState c;
+    auto* cam = m->renderer->GetActiveCamera();
+    double p[3], f[3], u[3];
+    cam->GetPosition(p);
+    cam->GetFocalPoint(f);
+    cam->GetViewUp(u);
+    c.valid = true;
+    c.position = Vec3(p[0], p[1], p[2]);
+    c.focalPoint = Vec3(f[0], f[1], f[2]);
+    c.viewUp = Vec3(u[0], u[1], u[2]);
+    c.viewAngle = cam->GetViewAngle();
+    return c;
+}
+
+void ClothView::setCamera(const CameraState& c) {
+    if (!c.valid) {
+        fitToView();
+        return;
+    }
+    auto* cam = m->renderer->GetActiveCamera();
+    cam->SetPosition(c.position[0], c.position[1], c.position[2]);
+    cam->SetFocalPoint(c.focalPoint[0], c.focalPoint[1], c.focalPoint[2]);
+    cam->SetViewUp(c.viewUp[0], c.viewUp[1], c.viewUp[2]);
+    cam->SetViewAngle(c.viewAngle);
+    m->renderer->ResetCameraClippingRange();
+    m->needsFit = false;
+    emit cameraChanged();
+    update();
+}
+
+void ClothView::fitToView() {
+    double bounds[6];
+    m->cloth.polyData()->GetBounds(bounds);
+    if (bounds[0] > bounds[1]) return;
+    m->renderer->ResetCamera(bounds);
+    m->renderer->GetActiveCamera()->Dolly(1.25);
+    m->renderer->ResetCameraClippingRange();
+    m->needsFit = false;
+    emit cameraChanged();
+    update();
+}
+
+void ClothView::setViewDirection(ViewDirection d) {
+    auto* cam = m->renderer->GetActiveCamera();
+    double f[3];
+    m->cloth.polyData()->GetCenter(f);
+    static const double dirs[5][3] = {{0, 0, 1}, {0, 0, -1}, {-1, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    const double* dir = dirs[int(d)];
+    cam->SetFocalPoint(f);
+    cam->SetPosition(f[0] + dir[0], f[1] + dir[1], f[2] + dir[2]);
+    cam->SetViewUp(0, d == ViewDirection::Top ? 0 : 1, d == ViewDirection::Top ? -1 : 0);
+    fitToView();
+}
+
+bool ClothView::wireframe() const { return m->wireActor->GetVisibility(); }
+void ClothView::setWireframe(bool on) {
+    m->wireActor->SetVisibility(on);
+    update();
+}
+void ClothView::setShowColliders(bool on) {
+    m->showColliders = on;
+    if (m_doc) rebuildColliders();
+    update();
+}
+void ClothView::setShowPins(bool on) {
+    m->showPins = on;
+    m->pinActor->SetVisibility(on);
+    update();
+}
+
+void ClothView::initializeGL() {
+    auto& w = *m->window;
+    m->surface = context()->surface();
+    // Qt leaves its own GL state behind; VTK's state cache must start from the real one.
+    w.GetState()->Reset();
+    w.GetState()->vtkglDepthFunc(GL_LEQUAL);
+    disconnect(m_contextConnection);
+    m_contextConnection = connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
+        makeCurrent();
+        m->window->Finalize();
+    });
+    w.SetOwnContext(false);
+    w.SetReadyForRendering(true);
+    w.SetFrameBlitModeToNoBlit();
+    w.SetForceMaximumHardwareLineWidth(1);
+    w.OpenGLInitContext();
+}
+
+void ClothView::resizeGL(int width, int height) {
+    const double dpr = devicePixelRatioF();
+    m->window->SetSize(int(width * dpr), int(height * dpr));
+}
+
+void ClothView::paintGL() {
+    if (m->inPaint) return;
+    m->inPaint = true;
+    if (m->needsFit) fitToView();
+    // Keep the orientation axes turning with the main camera.
+    auto* cam = m->renderer->GetActiveCamera();
+    auto* axesCam = m->axesRenderer->GetActiveCamera();
+    double p[3], f[3], u[3];
+    cam->GetPosition(p);
+    cam->GetFocalPoint(f);
+    cam->GetViewUp(u);
+    double d[3] = {p[0] - f[0], p[1] - f[1], p[2] - f[2]};
+    const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (n > 0) {
+        axesCam->SetFocalPoint(0, 0, 0);
+        axesCam->SetPosition(d[0] / n * 4, d[1] / n * 4, d[2] / n * 4);
+        axesCam->SetViewUp(u);
+        m->axesRenderer->ResetCameraClippingRange();
+    }
+    m->renderer->ResetCameraClippingRange();
+
+    auto& w = *m->window;
+    vtkOpenGLState* state = w.GetState();
+    state->Reset();
+    state->Push();
+    state->vtkglDepthFunc(GL_LEQUAL);  // Qt's default is GL_LESS
+    w.Render();
+    makeCurrent();
+
+    // Blit VTK's display framebuffer into the widget's framebuffer.
+    QOpenGLExtraFunctions* gl = context()->extraFunctions();
+    const int dw = int(width() * devicePixelRatioF()), dh = int(height() * devicePixelRatioF());
+    gl->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
+    const GLenum buffers[1] = {GL_COLOR_ATTACHMENT0};
+    gl->glDrawBuffers(1, buffers);
+    state->vtkglDisable(GL_SCISSOR_TEST);
+    gl->glDisable(GL_SCISSOR_TEST);
+    int* size = w.GetRenderFramebuffer()->GetLastSize();
+    w.BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0, dw, dh, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    // Opaque alpha: Mesa otherwise lets the desktop show through the widget.
+    gl->glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
+    gl->glClearColor(0, 0, 0, 1);
+    gl->glClear(GL_COLOR_BUFFER_BIT);
+    gl->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    state->Pop();
+    m->inPaint = false;
+}
+
+void ClothView::mousePressEvent(QMouseEvent* e) {
+    m->lastMouse = e->position().toPoint();
+    m->dragButton = e->button();
+    m->dragModifiers = e->modifiers();
+    e->accept();
+}
+
+void ClothView::mouseMoveEvent(QMouseEvent* e) {
+    if (m->dragButton == Qt::NoButton) return;
+    const QPoint pos = e->position().toPoint();
+    const QPoint delta = pos - m->lastMouse;
+    m->lastMouse = pos;
+    auto* cam = m->renderer->GetActiveCamera();
+    const bool pan = m->dragButton == Qt::MiddleButton ||
+                     (m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ShiftModifier));
+    if (pan) {
+        // Move focal point and position together, in the view plane, by the pixel distance.
+        double f[3], p[3], u[3];
+        cam->GetFocalPoint(f);
+        cam->GetPosition(p);
+        cam->GetViewUp(u);
+        const double dist = cam->GetDistance();
+        const double scale = 2.0 * dist * std::tan(cam->GetViewAngle() * M_PI / 360.0) / std::max(1, height());
+        double dir[3] = {f[0] - p[0], f[1] - p[1], f[2] - p[2]};
+        double right[3] = {dir[1] * u[2] - dir[2] * u[1], dir[2] * u[0] - dir[0] * u[2],
+                           dir[0] * u[1] - dir[1] * u[0]};
+        const double rn = std::sqrt(right[0] * right[0] + right[1] * right[1] + right[2] * right[2]);
+        for (int i = 0; i < 3; ++i) {
+            const double move = (-delta.x() * right[i] / std::max(rn, 1e-12) + delta.y() * u[i]) * scale;
+            f[i] += move;
+            p[i] += move;
+        }
+        cam->SetFocalPoint(f);
+        cam->SetPosition(p);
+    } else if (m->dragButton == Qt::LeftButton) {
+        cam->Azimuth(-delta.x() * 0.4);
+        cam->Elevation(delta.y() * 0.4);
+        cam->OrthogonalizeViewUp();
+    } else if (m->dragButton == Qt::RightButton) {
+        cam->Dolly(std::pow(1.01, -delta.y()));
+    }
+    m->renderer->ResetCameraClippingRange();
+    emit cameraChanged();
+    update();
+}
+
+void ClothView::mouseReleaseEvent(QMouseEvent* e) {
+    if (e->button() == m->dragButton) m->dragButton = Qt::NoButton;
+}
+
+void ClothView::wheelEvent(QWheelEvent* e) {
+    const double steps = e->angleDelta().y() / 120.0;
+    m->renderer->GetActiveCamera()->Dolly(std::pow(1.12, steps));
+    m->renderer->ResetCameraClippingRange();
+    emit cameraChanged();
+    update();
+}
+
+}  // namespace drapery

@@ -1,0 +1,29 @@
+#pragma once
+// The one adapter from the model to VTK (F3D's lesson): a vtkPolyData mirroring a ClothMesh.
+// On a geometry change only the point and normal buffers are rewritten and marked modified; on a
+// topology change the cells are rebuilt too. Never rebuild the pipeline for a vertex move.
+
+#include "mesh/cloth_mesh.h"
+
+#include <vtkSmartPointer.h>
+
+class vtkPolyData;
+class vtkPoints;
+
+namespace drapery {
+
+class MeshPolyData {
+public:
+    MeshPolyData();
+    vtkPolyData* polyData() const { return m_poly; }
+    void rebuild(const ClothMesh& mesh);         // topology and geometry
+    void updateGeometry(const ClothMesh& mesh);  // \pre same vertex count as the last rebuild
+
+private:
+    vtkSmartPointer<vtkPolyData> m_poly;
+};
+
+// Positions and pin flags as a point cloud (for the pin markers).
+vtkSmartPointer<vtkPolyData> pinnedPoints(const ClothMesh& mesh);
+
+}  // namespace drapery
