@@ -4,6 +4,10 @@ add_library(drapery_core STATIC
   mesh/cloth_mesh.cpp mesh/cloth_mesh.h
   mesh/mesh_stats.cpp mesh/mesh_stats.h
   mesh/default_models.cpp mesh/default_models.h
+  geometry/triangle_bvh.cpp geometry/triangle_bvh.h
+  geometry/remeshing.cpp geometry/remeshing.h
+  geometry/smoothing.cpp geometry/smoothing.h
+  geometry/mesh_quality.cpp geometry/mesh_quality.h
   io/atomic_file.cpp io/atomic_file.h
   io/mesh_io.cpp io/mesh_io.h
   io/mesh_binary.cpp io/mesh_binary.h

@@ -14,6 +14,7 @@ function(drapery_test name)
 endfunction()
 
 drapery_test(test_mesh SOURCES model/test_mesh.cpp LIBS drapery_model)
+drapery_test(test_geometry SOURCES model/test_geometry.cpp LIBS drapery_model)
 drapery_test(test_project SOURCES model/test_project.cpp LIBS drapery_model)
 drapery_test(test_commands SOURCES commands/test_commands.cpp LIBS drapery_commands)
 drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib)

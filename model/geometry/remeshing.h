@@ -1,0 +1,56 @@
+#pragma once
+// Isotropic remeshing (Botsch & Kobbelt, "A Remeshing Approach to Multiresolution Modeling",
+// SGP 2004; the paper's reference [10]): per iteration, split edges longer than 4/3 L, collapse
+// edges shorter than 4/5 L, flip edges toward valence 6 (4 on the boundary), relax vertices
+// tangentially and project them back onto the input surface (closest point through a BVH built
+// once per call). Boundary vertices slide along the input boundary polyline and boundary corners
+// sharper than featureAngle stay put, so hems and openings keep their shape and loop count.
+// Pinned vertices never move and are never removed. Rest positions are carried by barycentric
+// interpolation on the input; pins and fold ids pass to split midpoints whose two ends share them.
+//
+// Cost: O(k (V + F) log F) for k iterations. Invalidates all handles (garbage-collects).
+
+#include "mesh/cloth_mesh.h"
+
+#include <functional>
+#include <vector>
+
+namespace drapery {
+
+struct RemeshParams {
+    double edgeLength = 0.0;   // target L; when 0, derived from targetFaces, else the mean edge length
+    size_t targetFaces = 0;
+    int iterations = 5;
+    double featureAngle = 30.0;  // degrees of boundary turning that make a fixed corner
+    // Called between iterations with the fraction done; returning false cancels (throws
+    // OperationCancelled, the mesh untouched).
+    std::function<bool(double)> progress;
+};
+
+struct RemeshReport {
+    double edgeLength = 0;
+    size_t splits = 0, collapses = 0, flips = 0;
+};
+
+class OperationCancelled : public std::exception {
+public:
+    const char* what() const noexcept override { return "cancelled"; }
+};
+
+// The target edge length for which an equilateral triangulation of the mesh's area has
+// about `faces` faces.
+double edgeLengthForFaceCount(const ClothMesh& mesh, size_t faces);
+// The resolved target length for these parameters on this mesh.
+double resolveEdgeLength(const ClothMesh& mesh, const RemeshParams& params);
+
+// Throws InvalidInputError (empty mesh, non-finite or absurd L: more than 20 million faces).
+// The mesh is only modified on success.
+RemeshReport remeshIsotropic(ClothMesh& mesh, const RemeshParams& params);
+
+// The same, restricted to the given faces (by index): only edges whose faces all lie in the
+// region change, and every vertex on the region's border stays fixed, so nothing outside the
+// region (and its border ring) moves. Returns the report; the region's new faces are those with
+// a vertex that was not there before or that moved.
+RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces, const RemeshParams& params);
+
+}  // namespace drapery

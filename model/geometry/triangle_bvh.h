@@ -1,0 +1,68 @@
+#pragma once
+// TriangleBvh: a bounding-volume hierarchy over a triangle soup, built once (median split on the
+// longest axis, O(n log n)) and queried for the closest surface point (branch and bound) and for
+// the first hit of a ray. Used by remeshing (projection onto the input surface) and by sketching
+// (rays from the camera). Flat arrays, no OpenMesh types in the hot paths.
+
+#include "mesh/cloth_mesh.h"
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace drapery {
+
+class TriangleBvh {
+public:
+    struct ClosestHit {
+        Vec3 point{0, 0, 0};
+        double distance = std::numeric_limits<double>::infinity();
+        int triangle = -1;
+        double u = 0, v = 0;  // barycentric weights of corners 1 and 2 (corner 0 gets 1 - u - v)
+    };
+    struct RayHit {
+        Vec3 point{0, 0, 0};
+        double t = std::numeric_limits<double>::infinity();
+        int triangle = -1;
+        double u = 0, v = 0;
+    };
+
+    TriangleBvh() = default;
+    TriangleBvh(std::vector<Vec3> points, std::vector<std::array<uint32_t, 3>> triangles);
+    // Over the faces of a garbage-collected mesh; triangle i is face i.
+    explicit TriangleBvh(const ClothMesh& mesh);
+
+    bool empty() const { return m_tris.empty(); }
+    // Closest point of the surface to p; triangle -1 when the tree is empty.
+    ClosestHit closest(const Vec3& p) const;
+    // First intersection of the ray origin + t * dir, t in [tMin, tMax]; triangle -1 if none.
+    RayHit raycast(const Vec3& origin, const Vec3& dir, double tMin = 0.0,
+                   double tMax = std::numeric_limits<double>::infinity()) const;
+
+    const std::vector<Vec3>& points() const { return m_points; }
+    const std::array<uint32_t, 3>& triangle(int i) const { return m_tris[size_t(i)]; }
+
+private:
+    struct Node {
+        Vec3 lo, hi;
+        int32_t left = -1;   // child index, or -1 for a leaf
+        int32_t right = -1;
+        uint32_t first = 0;  // leaf: range in m_order
+        uint32_t count = 0;
+    };
+    void build();
+    int32_t buildNode(uint32_t first, uint32_t count, std::vector<Vec3>& centroids, int depth);
+
+    std::vector<Vec3> m_points;
+    std::vector<std::array<uint32_t, 3>> m_tris;
+    std::vector<uint32_t> m_order;
+    std::vector<Node> m_nodes;
+};
+
+// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, §5.1.5), with the
+// barycentric weights of b and c.
+Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u,
+                            double& v);
+
+}  // namespace drapery
