@@ -7,6 +7,9 @@
 #include "io/mesh_io.h"
 #include "io/project_io.h"
 #include "default_project.h"
+#include "geometry/mesh_quality.h"
+#include "geometry/remeshing.h"
+#include "geometry/smoothing.h"
 #include "mesh/mesh_stats.h"
 
 #include <QCoreApplication>
@@ -14,6 +17,7 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <iostream>
@@ -39,7 +43,9 @@ const char* kUsageText =
     "verbs:\n"
     "  info INPUT [--json]                 counts, boundary loops, bounding box, edge lengths\n"
     "  convert INPUT -o OUTPUT [--ascii]   mesh/project to mesh/project, by OUTPUT's extension\n"
-    "  generate NAME -o OUTPUT.drapery     write an embedded default model from its generator\n";
+    "  generate NAME -o OUTPUT.drapery     write an embedded default model from its generator\n"
+    "  remesh INPUT -o OUTPUT [--edge-length L | --target-faces N] [--iterations N] [--json]\n"
+    "  smooth INPUT -o OUTPUT [--iterations N] [--lambda l] [--mu m] [--cotangent] [--json]\n";
 
 struct Args {
     std::string verb;
@@ -52,7 +58,8 @@ struct Args {
 };
 
 // Options that take a value; everything else starting with "--" is a flag.
-const std::set<std::string> kValueOptions = {"-o", "--output"};
+const std::set<std::string> kValueOptions = {"-o", "--output", "--edge-length", "--target-faces",
+                                             "--iterations", "--lambda", "--mu"};
 
 Args parseArgs(int argc, char** argv) {
     Args a;
@@ -107,6 +114,45 @@ void writeOutput(const std::string& path, const ProjectData& data, bool ascii) {
 }
 
 QJsonArray jsonVec(const Vec3& v) { return QJsonArray{v[0], v[1], v[2]}; }
+
+double numberOption(const Args& a, const char* name, double def, double lo, double hi) {
+    auto it = a.values.find(name);
+    if (it == a.values.end()) return def;
+    size_t used = 0;
+    double v = 0;
+    try {
+        v = std::stod(it->second, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != it->second.size() || !std::isfinite(v) || v < lo || v > hi)
+        throw UsageError(std::string(name) + " needs a number in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "], not '" + it->second + "'");
+    return v;
+}
+
+void checkValues(const Args& a, std::initializer_list<const char*> allowed) {
+    std::set<std::string> ok(allowed.begin(), allowed.end());
+    for (const auto& [k, v] : a.values)
+        if (!ok.count(k)) throw UsageError("unknown option " + k + " for '" + a.verb + "'");
+}
+
+// Edge-length, angle, valence and surface-distance figures of a result against its input.
+QJsonObject qualityJson(const ClothMesh& result, const ClothMesh& input, double L) {
+    const MeshQuality q = measureQuality(result, L);
+    const double h = hausdorffTo(result, TriangleBvh(input));
+    return QJsonObject{{"vertices", qint64(result.n_vertices())},
+                       {"faces", qint64(result.n_faces())},
+                       {"targetEdgeLength", L},
+                       {"meanEdgeLength", q.meanEdge},
+                       {"minEdgeLength", q.minEdge},
+                       {"maxEdgeLength", q.maxEdge},
+                       {"shareInRange", q.shareInRange},
+                       {"minAngle", q.minAngle},
+                       {"shareMinAngleAbove20", q.shareAngleAbove20},
+                       {"valence6Share", q.valence6Share},
+                       {"hausdorff", h}};
+}
 
 void printJson(const QJsonObject& o) {
     std::cout << QJsonDocument(o).toJson(QJsonDocument::Indented).toStdString();
@@ -165,13 +211,55 @@ int cmdGenerate(const Args& a) {
     return 0;
 }
 
+int cmdRemesh(const Args& a) {
+    checkFlags(a, {"--json", "--ascii"});
+    checkValues(a, {"--edge-length", "--target-faces", "--iterations"});
+    if (a.values.count("--edge-length") && a.values.count("--target-faces"))
+        throw UsageError("give --edge-length or --target-faces, not both");
+    if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
+    ProjectData data = loadInput(a.input);
+    RemeshParams p;
+    p.edgeLength = numberOption(a, "--edge-length", 0, 1e-12, 1e12);
+    p.targetFaces = size_t(numberOption(a, "--target-faces", 0, 1, 2e7));
+    p.iterations = int(numberOption(a, "--iterations", 5, 0, 100));
+    const ClothMesh input = data.mesh;
+    const RemeshReport r = remeshIsotropic(data.mesh, p);
+    writeOutput(a.output, data, a.flag("--ascii"));
+    if (a.flag("--json")) {
+        QJsonObject o = qualityJson(data.mesh, input, r.edgeLength);
+        o["splits"] = qint64(r.splits);
+        o["collapses"] = qint64(r.collapses);
+        o["flips"] = qint64(r.flips);
+        printJson(o);
+    }
+    return 0;
+}
+
+int cmdSmooth(const Args& a) {
+    checkFlags(a, {"--json", "--ascii", "--cotangent"});
+    checkValues(a, {"--iterations", "--lambda", "--mu"});
+    if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
+    ProjectData data = loadInput(a.input);
+    SmoothParams p;
+    p.iterations = int(numberOption(a, "--iterations", p.iterations, 0, 10000));
+    p.lambda = numberOption(a, "--lambda", p.lambda, -10, 10);
+    p.mu = numberOption(a, "--mu", p.mu, -10, 10);
+    if (a.flag("--cotangent")) p.weights = SmoothParams::Weights::Cotangent;
+    const ClothMesh input = data.mesh;
+    setPositions(data.mesh, smoothTaubin(data.mesh, p));
+    writeOutput(a.output, data, a.flag("--ascii"));
+    if (a.flag("--json")) printJson(qualityJson(data.mesh, input, computeStats(input).meanEdgeLength));
+    return 0;
+}
+
 }  // namespace
 
 int runCli(int argc, char** argv) {
     std::unique_ptr<QCoreApplication> app;
     if (!QCoreApplication::instance()) app = std::make_unique<QCoreApplication>(argc, argv);
     const std::map<std::string, std::function<int(const Args&)>> verbs = {
-        {"info", cmdInfo}, {"convert", cmdConvert}, {"generate", cmdGenerate}};
+        {"info", cmdInfo}, {"convert", cmdConvert}, {"generate", cmdGenerate},
+        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}};
     try {
         const Args args = parseArgs(argc, argv);
         if (args.verb == "help") {

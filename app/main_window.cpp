@@ -3,6 +3,9 @@
 #include "cloth_view.h"
 #include "embedded_models.h"
 #include "errors.h"
+#include "geometry/mesh_quality.h"
+#include "geometry_commands.h"
+#include "mesh_dialogs.h"
 #include "io/mesh_io.h"
 #include "mesh/mesh_stats.h"
 
@@ -16,6 +19,7 @@
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QProgressDialog>
 #include <QSettings>
 #include <QStatusBar>
 #include <QToolBar>
@@ -91,6 +95,10 @@ void MainWindow::createActions() {
     edit->addAction(undo);
     edit->addAction(redo);
 
+    QMenu* meshMenu = menuBar()->addMenu(tr("&Mesh"));
+    meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), this, &MainWindow::remeshDialog);
+    meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), this, &MainWindow::smoothDialog);
+
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->setObjectName("ViewMenu");
     view->addAction(tr("&Fit to View"), QKeySequence("F"), m_view, &ClothView::fitToView);
@@ -165,6 +173,7 @@ bool MainWindow::openFile(const QString& path) {
         }
         statusBar()->showMessage(note, 8000);
         updateStatus();
+        if (m_doc->filePath().isEmpty()) offerRemeshIfPoor();
         return true;
     } catch (const std::exception& e) {
         showError(tr("Cannot open file"), QString::fromStdString(e.what()));
@@ -219,6 +228,81 @@ bool MainWindow::exportMeshTo(const QString& path) {
         showError(tr("Cannot export"), QString::fromStdString(e.what()));
         return false;
     }
+}
+
+bool MainWindow::remesh(const RemeshParams& params) {
+    RemeshParams p = params;
+    std::unique_ptr<QProgressDialog> progress;
+    if (m_modalDialogs && m_doc->mesh().n_faces() > 20000) {
+        progress = std::make_unique<QProgressDialog>(tr("Remeshing…"), tr("Cancel"), 0, 100, this);
+        progress->setWindowModality(Qt::WindowModal);
+        progress->setMinimumDuration(300);
+        p.progress = [&progress](double done) {
+            progress->setValue(int(done * 100));
+            QCoreApplication::processEvents();
+            return !progress->wasCanceled();
+        };
+    }
+    try {
+        QApplication::setOverrideCursor(Qt::WaitCursor);
+        RemeshReport report;
+        auto command = makeRemeshCommand(m_doc, p, &report);
+        QApplication::restoreOverrideCursor();
+        m_doc->undoStack()->push(command.release());
+        statusBar()->showMessage(tr("Remeshed at edge length %1: %2 splits, %3 collapses, %4 flips")
+                                     .arg(report.edgeLength, 0, 'g', 4)
+                                     .arg(report.splits)
+                                     .arg(report.collapses)
+                                     .arg(report.flips),
+                                 8000);
+        updateStatus();
+        return true;
+    } catch (const OperationCancelled&) {
+        QApplication::restoreOverrideCursor();
+        statusBar()->showMessage(tr("Remeshing cancelled; nothing changed"), 5000);
+        return false;
+    } catch (const std::exception& e) {
+        QApplication::restoreOverrideCursor();
+        showError(tr("Cannot remesh"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+bool MainWindow::smooth(const SmoothParams& params) {
+    try {
+        m_doc->undoStack()->push(makeSmoothCommand(m_doc, params).release());
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot smooth"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+void MainWindow::remeshDialog() {
+    RemeshDialog dialog(m_doc->mesh(), this);
+    if (dialog.exec() == QDialog::Accepted) remesh(dialog.params());
+}
+
+void MainWindow::smoothDialog() {
+    SmoothDialog dialog(this);
+    if (dialog.exec() == QDialog::Accepted) smooth(dialog.params());
+}
+
+// The paper remeshes before the first simulation: imported meshes with long thin triangles or
+// widely varying edge lengths simulate poorly, so offer it.
+void MainWindow::offerRemeshIfPoor() {
+    const MeshStats stats = computeStats(m_doc->mesh());
+    const MeshQuality q = measureQuality(m_doc->mesh(), stats.meanEdgeLength);
+    const bool poor = q.shareAngleAbove20 < 0.9 || q.shareInRange < 0.6;
+    if (!poor || !m_modalDialogs) return;
+    const auto answer = QMessageBox::question(
+        this, tr("Remesh for simulation?"),
+        tr("This mesh has %1% of its triangles with an angle under 20° and %2% of its edges far "
+           "from the mean length, which makes the cloth simulation and fold building less "
+           "stable.\n\nRemesh it now to even triangles (one undoable step)?")
+            .arg(int(std::round((1 - q.shareAngleAbove20) * 100)))
+            .arg(int(std::round((1 - q.shareInRange) * 100))));
+    if (answer == QMessageBox::Yes) remesh(RemeshParams{});
 }
 
 void MainWindow::newDocument() {

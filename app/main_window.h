@@ -2,6 +2,8 @@
 // The editor's main window: menus, the 3D view, the History dock, the status bar, settings.
 
 #include "document.h"
+#include "geometry/remeshing.h"
+#include "geometry/smoothing.h"
 
 #include <QMainWindow>
 
@@ -28,6 +30,9 @@ public:
     bool openEmbedded(const QString& name);
     bool saveTo(const QString& path);
     bool exportMeshTo(const QString& path);
+    // Run a remesh or smooth and push it as one undoable step; false (with a message) on failure.
+    bool remesh(const RemeshParams& params);
+    bool smooth(const SmoothParams& params);
 
     // The last error shown to the user (for tests); with modal dialogs off (tests), errors go only
     // here and to the status bar.
@@ -44,6 +49,8 @@ private slots:
     bool save();
     bool saveAsDialog();
     void exportDialog();
+    void remeshDialog();
+    void smoothDialog();
 
 private:
     void createActions();
@@ -52,6 +59,7 @@ private:
     void addRecentFile(const QString& path);
     void rebuildRecentMenu();
     bool maybeSave();
+    void offerRemeshIfPoor();
     void showError(const QString& title, const QString& message);
     std::string thumbnailPng();
 

@@ -4,21 +4,35 @@
 
 namespace drapery {
 
+std::optional<std::vector<Fold>> bakedFolds(const Document& doc) {
+    if (doc.state().folds.empty()) return std::nullopt;
+    std::vector<Fold> folds = doc.state().folds;
+    for (Fold& f : folds) f.baked = true;
+    return folds;
+}
+
 SetPositionsCommand::SetPositionsCommand(Document* doc, const QString& text, std::vector<Vec3> before,
-                                         std::vector<Vec3> after, QUndoCommand* parent)
-    : DocumentCommand(doc, text, parent), m_before(std::move(before)), m_after(std::move(after)) {
+                                         std::vector<Vec3> after, std::optional<std::vector<Fold>> foldsAfter,
+                                         QUndoCommand* parent)
+    : DocumentCommand(doc, text, parent),
+      m_before(std::move(before)),
+      m_after(std::move(after)),
+      m_foldsBefore(doc->state().folds),
+      m_foldsAfter(std::move(foldsAfter)) {
     if (m_before.size() != doc->mesh().n_vertices() || m_after.size() != m_before.size())
         throw InvalidInputError("position arrays do not match the mesh's vertex count");
 }
 
 void SetPositionsCommand::undo() {
     setPositions(mesh(), m_before);
-    notify(Document::Geometry);
+    if (m_foldsAfter) state().folds = m_foldsBefore;
+    notify(m_foldsAfter ? Document::Geometry | Document::Folds : Document::ChangeSet(Document::Geometry));
 }
 
 void SetPositionsCommand::redo() {
     setPositions(mesh(), m_after);
-    notify(Document::Geometry);
+    if (m_foldsAfter) state().folds = *m_foldsAfter;
+    notify(m_foldsAfter ? Document::Geometry | Document::Folds : Document::ChangeSet(Document::Geometry));
 }
 
 ReplaceMeshCommand::ReplaceMeshCommand(Document* doc, const QString& text, MeshSnapshot before,

@@ -17,13 +17,19 @@ class SetPositionsCommand : public DocumentCommand {
 public:
     // \pre before.size() == after.size() == the document's vertex count
     SetPositionsCommand(Document* doc, const QString& text, std::vector<Vec3> before,
-                        std::vector<Vec3> after, QUndoCommand* parent = nullptr);
+                        std::vector<Vec3> after, std::optional<std::vector<Fold>> foldsAfter = std::nullopt,
+                        QUndoCommand* parent = nullptr);
     void undo() override;
     void redo() override;
 
 protected:
     std::vector<Vec3> m_before, m_after;
+    std::vector<Fold> m_foldsBefore;
+    std::optional<std::vector<Fold>> m_foldsAfter;
 };
+
+// The fold list with every fold marked baked: what remeshing, smoothing and simulation leave.
+std::optional<std::vector<Fold>> bakedFolds(const Document& doc);
 
 class ReplaceMeshCommand : public DocumentCommand {
 public:

@@ -6,6 +6,7 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +23,16 @@ namespace {
 constexpr double kMaxCoordinate = 1e15;
 
 struct SoupOverflow {};
+
+// OpenMesh's readers and writers chat on their log streams; Drapery reports findings itself.
+void quietOpenMesh() {
+    static const bool done = [] {
+        omlog().disable();
+        omout().disable();
+        return true;
+    }();
+    (void)done;
+}
 
 // Records what a reader finds without interpreting it. Element counts are capped by what the file
 // could possibly hold, so a header claiming 10^9 vertices cannot exhaust memory.
@@ -206,6 +217,7 @@ const std::vector<std::string>& supportedMeshExtensions() {
 }
 
 PolygonSoup readPolygonSoup(const std::string& path) {
+    quietOpenMesh();
     namespace fs = std::filesystem;
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw FileFormatError(path + ": no such file");
@@ -434,6 +446,7 @@ ClothMesh importMesh(const std::string& path, ImportReport& report) {
 }
 
 void exportMesh(const ClothMesh& mesh, const std::string& path, const MeshExportOptions& options) {
+    quietOpenMesh();
     const std::string ext = lowerExtension(path);
     const auto& exts = supportedMeshExtensions();
     if (std::find(exts.begin(), exts.end(), ext) == exts.end())

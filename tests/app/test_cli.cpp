@@ -91,6 +91,27 @@ private slots:
         QCOMPARE(cli({"info", "default:tablecloth"}).status, 3);
     }
 
+    void remeshAndSmooth() {
+        QTemporaryDir dir;
+        const std::string out = dir.filePath("r.drapery").toStdString();
+        const Run r = cli({"remesh", "default:curtain", "-o", out, "--edge-length", "0.03", "--json"});
+        QCOMPARE(r.status, 0);
+        const QJsonObject o = json(r.out);
+        QCOMPARE(o["targetEdgeLength"].toDouble(), 0.03);
+        QVERIFY(o["shareInRange"].toDouble() > 0.9);
+        QVERIFY(o["hausdorff"].toDouble() < 0.2 * 0.03);
+        QVERIFY(o["shareMinAngleAbove20"].toDouble() > 0.99);
+        QCOMPARE(qint64(loadProject(out).mesh.n_faces()), qint64(o["faces"].toInt()));
+        QCOMPARE(loadProject(out).state.colliders.size(), size_t(2));  // the project survives
+        const Run s = cli({"smooth", out, "-o", dir.filePath("s.obj").toStdString(), "--iterations", "3", "--json"});
+        QCOMPARE(s.status, 0);
+        QVERIFY(json(s.out)["hausdorff"].toDouble() < 1e-3);
+        QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "abc"}).status, 2);
+        QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "1", "--target-faces", "9"}).status, 2);
+        QCOMPARE(cli({"smooth", "default", "-o", out, "--mu", "0.2"}).status, 3);
+        QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "0.00000001"}).status, 3);
+    }
+
     void generateMatchesEmbedded() {
         QTemporaryDir dir;
         const std::string path = dir.filePath("s.drapery").toStdString();

@@ -2,6 +2,8 @@
 // harness; merging of slider drags.
 
 #include "errors.h"
+#include "geometry_commands.h"
+#include "mesh/default_models.h"
 #include "mesh_commands.h"
 #include "settings_commands.h"
 #include "test_meshes.h"
@@ -105,6 +107,37 @@ private slots:
         QSignalSpy spy(&doc, &Document::changed);
         QVERIFY(test::checkRedoUndoRedo(doc, new SetRenderSettingsCommand(&doc, "Style", r)));
         QCOMPARE(spy.first().first().value<Document::ChangeSet>(), Document::ChangeSet(Document::Render));
+    }
+
+    void remeshAndSmoothUndoRedo() {
+        Document doc;
+        doc.reset(makeDefaultCurtain().mesh, ProjectState{}, QString());
+        Fold f;
+        f.id = 1;
+        Document::ChangeSet changes;
+        connect(&doc, &Document::changed, this, [&](Document::ChangeSet c) { changes = c; });
+        {
+            // A fold is baked by remeshing; undo makes it editable again.
+            doc.undoStack()->push(new ReplaceMeshCommand(&doc, "x", takeSnapshot(doc.mesh()),
+                                                         takeSnapshot(doc.mesh()), std::vector<Fold>{f}));
+        }
+        RemeshParams rp;
+        rp.edgeLength = 0.04;
+        const size_t faces = doc.mesh().n_faces();
+        QVERIFY(test::checkRedoUndoRedo(doc, makeRemeshCommand(&doc, rp).release()));
+        QVERIFY(doc.mesh().n_faces() < faces);
+        QVERIFY(doc.state().folds[0].baked);
+        QCOMPARE(doc.undoStack()->undoText(), QString("Remesh"));
+        QVERIFY(test::checkRedoUndoRedo(doc, makeSmoothCommand(&doc, SmoothParams{}).release()));
+        QVERIFY(changes & Document::Geometry);
+        doc.undoStack()->undo();
+        doc.undoStack()->undo();
+        QVERIFY(!doc.state().folds[0].baked);
+        // A refused remesh leaves no step and no change.
+        const int count = doc.undoStack()->count();
+        rp.edgeLength = 1e-9;
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeRemeshCommand(&doc, rp));
+        QCOMPARE(doc.undoStack()->count(), count);
     }
 
     void resetClearsHistory() {

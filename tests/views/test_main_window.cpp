@@ -68,6 +68,38 @@ private slots:
         QVERIFY(w.windowTitle().startsWith("Untitled"));
     }
 
+    void remeshAndSmoothFromTheWindow() {
+        MainWindow w;
+        w.setModalDialogs(false);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        QVERIFY(w.openEmbedded("curtain"));
+        Document* doc = w.document();
+        const MeshSnapshot before = takeSnapshot(doc->mesh());
+        QVERIFY(findAction(&w, "&Remesh"));
+        QVERIFY(findAction(&w, "&Smooth"));
+        RemeshParams p;
+        p.edgeLength = 0.04;
+        QVERIFY(w.remesh(p));
+        QCOMPARE(doc->undoStack()->count(), 1);
+        QCOMPARE(findAction(&w, "Undo")->text(), QString("Undo Remesh"));
+        QVERIFY(doc->mesh().n_faces() < before.faces.size());
+        const QImage image = w.view()->grabFramebuffer();
+        QVERIFY(coverage(image, doc->state().render.background) > 0.05);  // still shows the cloth
+        QVERIFY(w.smooth(SmoothParams{}));
+        QCOMPARE(doc->undoStack()->count(), 2);
+        // A refused smooth says why and adds no step.
+        QVERIFY(!w.smooth(SmoothParams{3, 0.5, 0.1}));
+        QVERIFY(w.lastError().contains("mu"));
+        QCOMPARE(doc->undoStack()->count(), 2);
+        w.activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(&w));
+        QTest::keyClick(w.view(), Qt::Key_Z, Qt::ControlModifier);
+        QCOMPARE(doc->undoStack()->index(), 1);
+        QTest::keyClick(w.view(), Qt::Key_Z, Qt::ControlModifier);
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
+    }
+
     void saveAsOpenWithUndo() {
         QTemporaryDir dir;
         MainWindow w;

@@ -1,0 +1,19 @@
+#pragma once
+// Remesh and Smooth as undoable commands. Each factory runs the algorithm first (STYLE.md rule 2):
+// if it throws, nothing is created and the document is unchanged. Remeshing keeps topology
+// snapshots; smoothing keeps position arrays. Either bakes the document's folds.
+
+#include "geometry/remeshing.h"
+#include "geometry/smoothing.h"
+#include "mesh_commands.h"
+
+#include <memory>
+
+namespace drapery {
+
+std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const RemeshParams& params,
+                                                RemeshReport* report = nullptr);
+std::unique_ptr<QUndoCommand> makeSmoothCommand(Document* doc, const SmoothParams& params,
+                                                const std::vector<char>& selection = {});
+
+}  // namespace drapery
