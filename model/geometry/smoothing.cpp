@@ -74,12 +74,27 @@ std::vector<Vec3> smoothTaubin(const ClothMesh& mesh, const SmoothParams& params
             movable.push_back(uint32_t(i));
     }
     const Csr adj = buildAdjacency(mesh, params.weights);
+    // Fixed vertices are equal in both buffers, so each step writes only the movable ones.
+    tmp = pos;
+    const uint32_t* start = adj.start.data();
+    const uint32_t* nb = adj.neighbor.data();
+    const double* wt = adj.weight.data();
     auto step = [&](double factor) {
-        tmp = pos;
+        const double* src = pos.data()->data();
+        double* dst = tmp.data()->data();
         for (uint32_t i : movable) {
-            Vec3 avg(0, 0, 0);
-            for (uint32_t k = adj.start[i]; k < adj.start[i + 1]; ++k) avg += pos[adj.neighbor[k]] * adj.weight[k];
-            tmp[i] = pos[i] + (avg - pos[i]) * factor;
+            double x = 0, y = 0, z = 0;
+            for (uint32_t k = start[i]; k < start[i + 1]; ++k) {
+                const double* q = src + size_t(nb[k]) * 3;
+                x += q[0] * wt[k];
+                y += q[1] * wt[k];
+                z += q[2] * wt[k];
+            }
+            const double* p = src + size_t(i) * 3;
+            double* o = dst + size_t(i) * 3;
+            o[0] = p[0] + (x - p[0]) * factor;
+            o[1] = p[1] + (y - p[1]) * factor;
+            o[2] = p[2] + (z - p[2]) * factor;
         }
         pos.swap(tmp);
     };
