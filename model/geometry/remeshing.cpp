@@ -70,20 +70,24 @@ public:
     }
 
     void projectNewVertices(size_t firstNew) {
-        for (auto v : m.vertices()) {
-            if (size_t(v.idx()) < firstNew || m.property(m_locked, v)) continue;
-            Vec3 rest;
-            if (m.is_boundary(v) && !m_boundary.empty()) {
-                m.set_point(v, projectBoundary(m.point(v), rest));
-            } else {
-                const auto hit = m_bvh.closest(m.point(v));
-                if (hit.triangle < 0) continue;
-                const auto& t = m_refTris[size_t(hit.triangle)];
-                rest = m_refRest[t[0]] * (1 - hit.u - hit.v) + m_refRest[t[1]] * hit.u + m_refRest[t[2]] * hit.v;
-                m.set_point(v, hit.point);
-            }
-            m.rest(v) = rest;
+        for (auto v : m.vertices())
+            if (size_t(v.idx()) >= firstNew && !m.property(m_locked, v)) project(v, m.point(v));
+    }
+
+    // Moves v to the input surface point closest to target (the input boundary for boundary
+    // vertices) and carries the rest position there.
+    void project(VertexHandle v, const Vec3& target) {
+        Vec3 rest;
+        if (m.is_boundary(v) && !m_boundary.empty()) {
+            m.set_point(v, projectBoundary(target, rest));
+        } else {
+            const auto hit = m_bvh.closest(target);
+            if (hit.triangle < 0) return;
+            const auto& t = m_refTris[size_t(hit.triangle)];
+            rest = m_refRest[t[0]] * (1 - hit.u - hit.v) + m_refRest[t[1]] * hit.u + m_refRest[t[2]] * hit.v;
+            m.set_point(v, hit.point);
         }
+        m.rest(v) = rest;
     }
 
 private:
@@ -320,21 +324,8 @@ private:
             }
             moves[size_t(v.idx())] = 1;
         }
-        for (auto v : m.vertices()) {
-            const size_t i = size_t(v.idx());
-            if (!moves[i]) continue;
-            Vec3 rest;
-            if (m.is_boundary(v) && !m_boundary.empty()) {
-                m.set_point(v, projectBoundary(target[i], rest));
-            } else {
-                const auto hit = m_bvh.closest(target[i]);
-                if (hit.triangle < 0) continue;
-                const auto& t = m_refTris[size_t(hit.triangle)];
-                rest = m_refRest[t[0]] * (1 - hit.u - hit.v) + m_refRest[t[1]] * hit.u + m_refRest[t[2]] * hit.v;
-                m.set_point(v, hit.point);
-            }
-            m.rest(v) = rest;
-        }
+        for (auto v : m.vertices())
+            if (moves[size_t(v.idx())]) project(v, target[size_t(v.idx())]);
     }
 
     ClothMesh& m;

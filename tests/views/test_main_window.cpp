@@ -31,6 +31,15 @@ double coverage(const QImage& image, const Color& background) {
     return double(differ) / double(image.width() * image.height());
 }
 
+// A shown main window on an embedded model, with errors kept out of modal dialogs.
+std::unique_ptr<MainWindow> shownWindow(const QString& model) {
+    auto w = std::make_unique<MainWindow>();
+    w->setModalDialogs(false);
+    w->show();
+    if (!QTest::qWaitForWindowExposed(w.get()) || !w->openEmbedded(model)) return nullptr;
+    return w;
+}
+
 QAction* findAction(QWidget* w, const QString& prefix) {
     for (QAction* a : w->findChildren<QAction*>())
         if (a->text().startsWith(prefix)) return a;
@@ -69,11 +78,9 @@ private slots:
     }
 
     void remeshAndSmoothFromTheWindow() {
-        MainWindow w;
-        w.setModalDialogs(false);
-        w.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&w));
-        QVERIFY(w.openEmbedded("curtain"));
+        auto window = shownWindow("curtain");
+        QVERIFY(window);
+        MainWindow& w = *window;
         Document* doc = w.document();
         const MeshSnapshot before = takeSnapshot(doc->mesh());
         QVERIFY(findAction(&w, "&Remesh"));
@@ -102,11 +109,9 @@ private slots:
 
     void saveAsOpenWithUndo() {
         QTemporaryDir dir;
-        MainWindow w;
-        w.setModalDialogs(false);
-        w.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&w));
-        QVERIFY(w.openEmbedded("curtain"));
+        auto window = shownWindow("curtain");
+        QVERIFY(window);
+        MainWindow& w = *window;
         Document* doc = w.document();
         const size_t pins0 = doc->mesh().pinnedCount();
         doc->undoStack()->push(new SetPinsCommand(doc, {100, 101, 102}, true));
