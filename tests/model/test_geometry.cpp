@@ -24,7 +24,7 @@ bool manifold(const ClothMesh& m) {
     return true;
 }
 
-bool consistentlyOriented(const ClothMesh& m, const TriangleBvh& ref, const ClothMesh& input) {
+bool consistentlyOriented(const ClothMesh& m, const TriangleBvh& ref) {
     // Every face normal agrees with the input's normal at the closest point.
     for (auto f : m.faces()) {
         const auto hit = ref.closest(m.calc_face_centroid(f));
@@ -32,7 +32,6 @@ bool consistentlyOriented(const ClothMesh& m, const TriangleBvh& ref, const Clot
         const Vec3 n = (ref.points()[t[1]] - ref.points()[t[0]]) % (ref.points()[t[2]] - ref.points()[t[0]]);
         if ((n | m.calc_face_normal(f)) <= 0) return false;
     }
-    (void)input;
     return true;
 }
 
@@ -56,7 +55,7 @@ void checkQualityBars(const ClothMesh& input, double L, const char* what, double
     QVERIFY(manifold(m));
     QCOMPARE(computeStats(m).boundaryLoops, computeStats(input).boundaryLoops);
     QVERIFY2(h <= 0.2 * L, qPrintable(info));
-    QVERIFY(consistentlyOriented(m, ref, input));
+    QVERIFY(consistentlyOriented(m, ref));
 }
 
 }  // namespace

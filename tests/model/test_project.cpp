@@ -82,8 +82,6 @@ std::string replaceEntry(const std::string& archive, const char* name, const std
 std::string manifestWith(const std::function<void(QJsonObject&)>& edit) {
     const ProjectData d = makeDefaultProject("curtain");
     const std::string bytes = encodeProject(d.mesh, richState());
-    ProjectData tmp = decodeProject(bytes, "x");
-    (void)tmp;
     // Re-encode the manifest through JSON so the edit is applied to the real written form.
     QJsonObject m;
     {

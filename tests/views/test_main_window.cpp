@@ -7,6 +7,8 @@
 #include "mesh_commands.h"
 
 #include <QAction>
+#include <QMouseEvent>
+#include <QWheelEvent>
 #include <QApplication>
 #include <QMenuBar>
 #include <QStandardPaths>
@@ -75,6 +77,34 @@ private slots:
         QVERIFY2(std::abs(centre.red() - corner.red()) + std::abs(centre.blue() - corner.blue()) > 20,
                  qPrintable(QString("centre %1 corner %2").arg(centre.name(), corner.name())));
         QVERIFY(w.windowTitle().startsWith("Untitled"));
+    }
+
+    void mouseDragTurnsAndWheelZooms() {
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        ClothView* view = window->view();
+        const CameraState start = view->camera();
+        const QPoint centre = view->rect().center();
+        QTest::mousePress(view, Qt::LeftButton, {}, centre);
+        for (int i = 1; i <= 10; ++i) {
+            QMouseEvent move(QEvent::MouseMove, QPointF(centre + QPoint(i * 10, 0)),
+                             view->mapToGlobal(QPointF(centre + QPoint(i * 10, 0))), Qt::NoButton,
+                             Qt::LeftButton, Qt::NoModifier);
+            QCoreApplication::sendEvent(view, &move);
+        }
+        QTest::mouseRelease(view, Qt::LeftButton, {}, centre + QPoint(100, 0));
+        const CameraState turned = view->camera();
+        // A horizontal drag orbits: the focal point stays, the distance stays, the position moves.
+        QVERIFY((turned.focalPoint - start.focalPoint).norm() < 1e-9);
+        QVERIFY(std::abs((turned.position - turned.focalPoint).norm() -
+                         (start.position - start.focalPoint).norm()) < 1e-9);
+        QVERIFY((turned.position - start.position).norm() > 0.1);
+        QWheelEvent wheel(QPointF(centre), view->mapToGlobal(QPointF(centre)), QPoint(), QPoint(0, 240),
+                          Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
+        QCoreApplication::sendEvent(view, &wheel);
+        QVERIFY((view->camera().position - view->camera().focalPoint).norm() <
+                (turned.position - turned.focalPoint).norm());
+        QVERIFY(!window->document()->isModified());  // navigation is not an edit
     }
 
     void remeshAndSmoothFromTheWindow() {
