@@ -8,6 +8,8 @@ add_library(drapery_core STATIC
   geometry/remeshing.cpp geometry/remeshing.h
   geometry/smoothing.cpp geometry/smoothing.h
   geometry/mesh_quality.cpp geometry/mesh_quality.h
+  sketch/stroke.cpp sketch/stroke.h
+  folds/fold_builder.cpp folds/fold_builder.h
   io/atomic_file.cpp io/atomic_file.h
   io/mesh_io.cpp io/mesh_io.h
   io/mesh_binary.cpp io/mesh_binary.h

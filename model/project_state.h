@@ -51,14 +51,39 @@ struct FoldProfile {
     bool operator==(const FoldProfile&) const = default;
 };
 
+// One spoke of Algorithm 2: the edge from a lifted chain vertex to a first-ring neighbour that is
+// not lifted, and the intermediate vertices inserted on it (index 0 nearest the lifted vertex).
+struct FoldSpoke {
+    uint32_t chainIndex = 0;  // index into Fold::chain
+    uint32_t ring = 0;        // mesh vertex v_j
+    std::vector<uint32_t> points;
+    bool operator==(const FoldSpoke&) const = default;
+};
+
 struct Fold {
     int32_t id = 0;
     bool convex = true;
-    double height = 0.0;
-    double width = 0.0;
+    double height = 0.0;       // model units, along the lift direction
+    double width = 0.0;        // requested width (0: follow the mesh density)
     FoldProfile profile;
     std::vector<Vec3> stroke;  // surface points the user drew, world space
     bool baked = false;        // true once another operation moved or rebuilt its vertices
+    bool flipNormal = false;   // lift against the surface normal (the user drew on the back side)
+    bool closed = false;       // the chain is a loop
+
+    // Construction record, kept while the fold is editable (cleared when baked). Indices are mesh
+    // vertex indices; commands that renumber vertices remap them.
+    std::vector<uint32_t> chain;   // the edge chain along the stroke, in stroke order
+    std::vector<double> weights;   // lift weight per chain vertex: 1 inside, tapering to 0 at open ends
+    std::vector<Vec3> origins;     // chain positions on the surface before lifting
+    std::vector<Vec3> normals;     // unit lift direction per chain vertex (for a convex fold)
+    std::vector<Vec3> original;    // chain positions before they were moved onto the stroke
+    std::vector<FoldSpoke> spokes;
+    // Faces (vertex index triples, oriented) the fold replaced, and those it added: deleting the
+    // fold swaps them back.
+    std::vector<std::array<uint32_t, 3>> replacedFaces, addedFaces;
+
+    bool editable() const { return !baked && !chain.empty(); }
     bool operator==(const Fold&) const = default;
 };
 

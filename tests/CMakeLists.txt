@@ -15,6 +15,7 @@ endfunction()
 
 drapery_test(test_mesh SOURCES model/test_mesh.cpp LIBS drapery_model)
 drapery_test(test_geometry SOURCES model/test_geometry.cpp LIBS drapery_model)
+drapery_test(test_folds SOURCES model/test_folds.cpp LIBS drapery_model)
 drapery_test(test_project SOURCES model/test_project.cpp LIBS drapery_model)
 drapery_test(test_commands SOURCES commands/test_commands.cpp LIBS drapery_commands)
 drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib)
