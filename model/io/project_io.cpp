@@ -1,6 +1,7 @@
 #include "io/project_io.h"
 
 #include "errors.h"
+#include "folds/fold_builder.h"
 #include "io/atomic_file.h"
 #include "io/mesh_binary.h"
 
@@ -53,6 +54,33 @@ QJsonObject cameraObject(const CameraState& c) {
                        {"viewAngle", c.viewAngle}};
 }
 
+// The construction record of an editable fold (see Fold in project_state.h).
+QJsonObject foldRecordObject(const Fold& f) {
+    QJsonArray chain, weights, origins, normals, original, spokes, replaced, added;
+    for (size_t i = 0; i < f.chain.size(); ++i) {
+        chain.append(qint64(f.chain[i]));
+        weights.append(f.weights[i]);
+        origins.append(vec(f.origins[i]));
+        normals.append(vec(f.normals[i]));
+        original.append(vec(f.original[i]));
+    }
+    for (const FoldSpoke& sp : f.spokes) {
+        QJsonArray pts;
+        for (uint32_t v : sp.points) pts.append(qint64(v));
+        spokes.append(QJsonArray{qint64(sp.chainIndex), qint64(sp.ring), pts});
+    }
+    auto faces = [](const std::vector<std::array<uint32_t, 3>>& list) {
+        QJsonArray a;
+        for (const auto& t : list) a.append(QJsonArray{qint64(t[0]), qint64(t[1]), qint64(t[2])});
+        return a;
+    };
+    return QJsonObject{{"chain", chain},           {"weights", weights},
+                       {"origins", origins},       {"normals", normals},
+                       {"original", original},     {"spokes", spokes},
+                       {"replacedFaces", faces(f.replacedFaces)},
+                       {"addedFaces", faces(f.addedFaces)}};
+}
+
 QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
     const ClothParams& p = s.cloth;
     QJsonObject cloth{{"k", p.k},
@@ -80,14 +108,18 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
         QJsonArray controls, stroke;
         for (const auto& c : f.profile.controls) controls.append(QJsonArray{c[0], c[1]});
         for (const auto& p3 : f.stroke) stroke.append(vec(p3));
-        folds.append(QJsonObject{{"id", f.id},
-                                 {"convex", f.convex},
-                                 {"height", f.height},
-                                 {"width", f.width},
-                                 {"preset", QString::fromStdString(f.profile.preset)},
-                                 {"controls", controls},
-                                 {"stroke", stroke},
-                                 {"baked", f.baked}});
+        QJsonObject o{{"id", f.id},
+                      {"convex", f.convex},
+                      {"height", f.height},
+                      {"width", f.width},
+                      {"preset", QString::fromStdString(f.profile.preset)},
+                      {"controls", controls},
+                      {"stroke", stroke},
+                      {"baked", f.baked},
+                      {"flipNormal", f.flipNormal},
+                      {"closed", f.closed}};
+        if (f.editable()) o["record"] = foldRecordObject(f);
+        folds.append(o);
     }
     QJsonArray bookmarks;
     for (const auto& b : s.bookmarks)
@@ -195,6 +227,77 @@ CameraState readCamera(const Reader& r, const QJsonObject& o, const QString& pat
     if (c.valid && ((c.position - c.focalPoint).norm() <= 0 || c.viewUp.norm() <= 0))
         r.fail(path, "is degenerate (position equals focal point, or no up vector)");
     return c;
+}
+
+uint32_t readIndex(const Reader& r, const QJsonValue& v, const QString& path) {
+    const double d = v.toDouble(-1);
+    if (!v.isDouble() || d < 0 || d > 4e9 || d != std::floor(d)) r.fail(path, "must be a vertex index");
+    return uint32_t(d);
+}
+
+void readFoldRecord(const Reader& r, const QJsonObject& o, const QString& path, Fold& f) {
+    const QJsonArray chain = r.array(o, "chain", path), weights = r.array(o, "weights", path),
+                     origins = r.array(o, "origins", path), normals = r.array(o, "normals", path),
+                     original = r.array(o, "original", path);
+    if (weights.size() != chain.size() || origins.size() != chain.size() || normals.size() != chain.size() ||
+        original.size() != chain.size())
+        r.fail(path, "has chain arrays of different lengths");
+    auto vec3At = [&](const QJsonArray& a, int i, const char* name) {
+        const auto t = r.triple(a[i], QString("%1.%2[%3]").arg(path, name).arg(i));
+        return Vec3(t[0], t[1], t[2]);
+    };
+    for (int i = 0; i < chain.size(); ++i) {
+        f.chain.push_back(readIndex(r, chain[i], QString("%1.chain[%2]").arg(path).arg(i)));
+        const double w = weights[i].toDouble(-1);
+        if (!weights[i].isDouble() || !(w >= 0 && w <= 1)) r.fail(QString("%1.weights[%2]").arg(path).arg(i), "must lie in [0, 1]");
+        f.weights.push_back(w);
+        f.origins.push_back(vec3At(origins, i, "origins"));
+        f.normals.push_back(vec3At(normals, i, "normals"));
+        f.original.push_back(vec3At(original, i, "original"));
+    }
+    const QJsonArray spokes = r.array(o, "spokes", path);
+    for (int i = 0; i < spokes.size(); ++i) {
+        const QString sp = QString("%1.spokes[%2]").arg(path).arg(i);
+        const QJsonArray a = spokes[i].toArray();
+        if (!spokes[i].isArray() || a.size() != 3 || !a[2].isArray()) r.fail(sp, "must be [chainIndex, ring, [points]]");
+        FoldSpoke s;
+        s.chainIndex = readIndex(r, a[0], sp + "[0]");
+        s.ring = readIndex(r, a[1], sp + "[1]");
+        const QJsonArray pts = a[2].toArray();
+        for (int k = 0; k < pts.size(); ++k) s.points.push_back(readIndex(r, pts[k], sp + "[2]"));
+        f.spokes.push_back(std::move(s));
+    }
+    auto faces = [&](const char* key) {
+        std::vector<std::array<uint32_t, 3>> out;
+        const QJsonArray a = r.array(o, key, path);
+        for (int i = 0; i < a.size(); ++i) {
+            const QString fp = QString("%1.%2[%3]").arg(path, key).arg(i);
+            const QJsonArray t = a[i].toArray();
+            if (!a[i].isArray() || t.size() != 3) r.fail(fp, "must be 3 vertex indices");
+            out.push_back({readIndex(r, t[0], fp), readIndex(r, t[1], fp), readIndex(r, t[2], fp)});
+        }
+        return out;
+    };
+    f.replacedFaces = faces("replacedFaces");
+    f.addedFaces = faces("addedFaces");
+}
+
+// A record must fit the mesh it was saved with; the profile must be one the builder accepts.
+void checkFoldRecord(const Reader& r, const Fold& f, size_t vertices, const QString& path) {
+    if (!f.editable()) return;
+    try {
+        validateProfile(f.profile);
+    } catch (const InvalidInputError& e) {
+        r.fail(path, e.what());
+    }
+    auto in = [&](uint32_t v) { return v < vertices; };
+    bool ok = std::all_of(f.chain.begin(), f.chain.end(), in);
+    for (const FoldSpoke& s : f.spokes)
+        ok = ok && s.chainIndex < f.chain.size() && in(s.ring) && s.points.size() == f.profile.controls.size() &&
+             std::all_of(s.points.begin(), s.points.end(), in);
+    for (const auto* list : {&f.replacedFaces, &f.addedFaces})
+        for (const auto& t : *list) ok = ok && std::all_of(t.begin(), t.end(), in);
+    if (!ok) r.fail(path, "refers to vertices the mesh does not have");
 }
 
 // ---- zip helpers ----------------------------------------------------------------------------
@@ -392,6 +495,9 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
             f.stroke.emplace_back(t[0], t[1], t[2]);
         }
         f.baked = r.boolean(o, "baked", path, false);
+        f.flipNormal = r.boolean(o, "flipNormal", path, false);
+        f.closed = r.boolean(o, "closed", path, false);
+        if (o.contains("record") && !f.baked) readFoldRecord(r, r.object(o, "record", path), path + ".record", f);
         s.folds.push_back(std::move(f));
     }
 
@@ -426,6 +532,8 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     MeshSnapshot snap = decodeMesh(readEntry(za.get(), meshEntry.c_str(), what, true),
                                    what + ": " + meshEntry);
     if (snap.faces.empty()) throw FileFormatError(what + ": the project's mesh has no faces");
+    for (size_t i = 0; i < s.folds.size(); ++i)
+        checkFoldRecord(r, s.folds[i], snap.points.size(), QString("folds[%1].record").arg(i));
     try {
         restoreSnapshot(out.mesh, snap);
     } catch (const TopologyError& e) {

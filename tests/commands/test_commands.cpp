@@ -2,6 +2,7 @@
 // harness; merging of slider drags.
 
 #include "errors.h"
+#include "fold_commands.h"
 #include "geometry_commands.h"
 #include "mesh/default_models.h"
 #include "mesh_commands.h"
@@ -11,6 +12,8 @@
 
 #include <QSignalSpy>
 #include <QTest>
+
+#include <set>
 
 using namespace drapery;
 
@@ -138,6 +141,99 @@ private slots:
         rp.edgeLength = 1e-9;
         QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeRemeshCommand(&doc, rp));
         QCOMPARE(doc.undoStack()->count(), count);
+    }
+
+    void sketchEditDeleteFoldUndoRedo() {
+        Document doc;
+        doc.reset(test::makeGrid(30, 0.1), ProjectState{}, QString());
+        std::vector<Vec3> stroke;
+        for (int i = 0; i < 30; ++i) stroke.push_back(Vec3(0.4 + 0.07 * i, 1.52, 0));
+        FoldParams p;
+        p.height = 0.2;
+        FoldReport report;
+        auto sketch = makeSketchFoldCommand(&doc, stroke, p, nullptr, &report);
+        QVERIFY(report.addedVertices > 0);
+        QCOMPARE(sketch->text(), QString("Sketch fold"));
+        QVERIFY(test::checkRedoUndoRedo(doc, sketch.release()));
+        QCOMPARE(doc.state().folds.size(), size_t(1));
+        const int32_t id = doc.state().folds[0].id;
+
+        // A drag of the profile: several edits with one merge key become one undo step that moves
+        // only the fold's intermediate vertices.
+        const auto start = positions(doc.mesh());
+        const int steps = doc.undoStack()->count();
+        const FoldParams base = foldParams(doc.state().folds[0]);
+        for (double bulge : {0.1, 0.2, 0.3}) {
+            FoldParams e = base;
+            e.profile.preset = "custom";
+            e.profile.controls[0][0] += bulge;
+            doc.undoStack()->push(makeEditFoldCommand(&doc, id, e, 77).release());
+        }
+        QCOMPARE(doc.undoStack()->count(), steps + 1);
+        QCOMPARE(doc.undoStack()->undoText(), QString("Edit fold"));
+        std::set<uint32_t> spoke;
+        for (const auto& sp : doc.state().folds[0].spokes) spoke.insert(sp.points.begin(), sp.points.end());
+        const auto edited = positions(doc.mesh());
+        size_t moved = 0;
+        for (size_t v = 0; v < start.size(); ++v) {
+            const bool same = std::memcmp(&start[v], &edited[v], sizeof(Vec3)) == 0;
+            QVERIFY(same || spoke.count(uint32_t(v)));
+            moved += same ? 0 : 1;
+        }
+        QVERIFY(moved > 0);
+        QCOMPARE(doc.state().folds[0].profile.controls[0][0], 2.0 / 3.0 + 0.3);
+        doc.undoStack()->undo();
+        const auto undone = positions(doc.mesh());
+        QVERIFY(std::memcmp(undone.data(), start.data(), start.size() * sizeof(Vec3)) == 0);
+        doc.undoStack()->redo();
+
+        // Height and polarity through the harness; a new control count rebuilds the fold.
+        FoldParams h = foldParams(doc.state().folds[0]);
+        h.height = 0.35;
+        h.convex = false;
+        QVERIFY(test::checkRedoUndoRedo(doc, makeEditFoldCommand(&doc, id, h).release()));
+        h.profile = profilePreset("slim", 4);
+        QVERIFY(test::checkRedoUndoRedo(doc, makeEditFoldCommand(&doc, id, h).release()));
+        QCOMPARE(doc.state().folds[0].spokes[0].points.size(), size_t(4));
+
+        // Delete gives the grid back.
+        QVERIFY(test::checkRedoUndoRedo(doc, makeDeleteFoldCommand(&doc, id).release()));
+        QVERIFY(doc.state().folds.empty());
+        QCOMPARE(doc.mesh().n_vertices(), size_t(31 * 31));
+    }
+
+    void refusedStrokesPushNothing() {
+        Document doc;
+        resetWithGrid(doc, 10);
+        const auto before = takeSnapshot(doc.mesh());
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeSketchFoldCommand(&doc, {}, FoldParams{}));
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError,
+                                 makeSketchFoldCommand(&doc, {Vec3(0.5, 0.5, 0)}, FoldParams{}));
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeEditFoldCommand(&doc, 5, FoldParams{}));
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeDeleteFoldCommand(&doc, 5));
+        QCOMPARE(doc.undoStack()->count(), 0);
+        QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), before));
+    }
+
+    void smoothingBakesFolds() {
+        Document doc;
+        doc.reset(test::makeGrid(20, 0.1), ProjectState{}, QString());
+        std::vector<Vec3> stroke;
+        for (int i = 0; i < 20; ++i) stroke.push_back(Vec3(0.3 + 0.07 * i, 1.02, 0));
+        FoldParams p;
+        p.height = 0.1;
+        doc.undoStack()->push(makeSketchFoldCommand(&doc, stroke, p).release());
+        QVERIFY(doc.state().folds[0].editable());
+        doc.undoStack()->push(makeSmoothCommand(&doc, SmoothParams{}).release());
+        QVERIFY(doc.state().folds[0].baked);
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError,
+                                 makeEditFoldCommand(&doc, doc.state().folds[0].id, foldParams(doc.state().folds[0])));
+        // A baked fold can leave the list; the surface stays.
+        const auto surface = positions(doc.mesh());
+        doc.undoStack()->push(makeDeleteFoldCommand(&doc, doc.state().folds[0].id).release());
+        QVERIFY(doc.state().folds.empty());
+        const auto after = positions(doc.mesh());
+        QVERIFY(std::memcmp(after.data(), surface.data(), after.size() * sizeof(Vec3)) == 0);
     }
 
     void resetClearsHistory() {

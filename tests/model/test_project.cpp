@@ -3,6 +3,7 @@
 #include "default_project.h"
 #include "document.h"
 #include "errors.h"
+#include "folds/fold_builder.h"
 #include "io/atomic_file.h"
 #include "io/mesh_binary.h"
 #include "io/project_io.h"
@@ -118,6 +119,41 @@ private slots:
         const ProjectData back = loadProject(path);
         QVERIFY(bitIdentical(takeSnapshot(back.mesh), takeSnapshot(mesh)));
         QVERIFY(back.state == state);
+    }
+
+    void editableFoldsSurviveReopen() {
+        ClothMesh mesh = test::makeGrid(20, 0.05);
+        ProjectState state;
+        FoldParams p;
+        p.height = 0.04;
+        p.profile = profilePreset("round", 3);
+        std::vector<Vec3> stroke;
+        for (int i = 0; i < 20; ++i) stroke.push_back(Vec3(0.1 + 0.04 * i, 0.52, 0));
+        buildFold(mesh, state.folds, stroke, p, 1);
+        QVERIFY(state.folds[0].editable());
+        const std::string bytes = encodeProject(mesh, state);
+        const ProjectData back = decodeProject(bytes, "x");
+        QVERIFY(back.state == state);
+        QVERIFY(bitIdentical(takeSnapshot(back.mesh), takeSnapshot(mesh)));
+        // Still editable: the record places the fold exactly where it is, and removal works.
+        auto pos = positions(back.mesh);
+        placeFold(back.state.folds[0], pos);
+        const auto now = positions(back.mesh);
+        QVERIFY(std::memcmp(pos.data(), now.data(), pos.size() * sizeof(Vec3)) == 0);
+        ClothMesh m2 = back.mesh;
+        auto folds = back.state.folds;
+        removeFold(m2, folds, 1);
+        QCOMPARE(m2.n_vertices(), size_t(21 * 21));
+
+        // A record that points outside the mesh is refused with its path.
+        ProjectState broken = state;
+        broken.folds[0].chain[0] = 100000;
+        try {
+            decodeProject(encodeProject(mesh, broken), "x");
+            QFAIL("a fold record outside the mesh was accepted");
+        } catch (const FileFormatError& e) {
+            QVERIFY2(QString(e.what()).contains("folds[0].record"), e.what());
+        }
     }
 
     void meshEncodingRejectsCorruption() {

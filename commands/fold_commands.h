@@ -1,0 +1,46 @@
+#pragma once
+// Sketch, edit and delete folds (paper §3.2.2). Each factory does the work before anything is
+// pushed (STYLE.md rule 2): a refused stroke or parameter throws InvalidInputError and the
+// document stays as it was.
+//
+// Sketching and deleting change topology and keep snapshots. Editing height, polarity or the
+// positions of the control points only moves the fold's vertices: an EditFoldCommand keeps
+// position arrays and merges with the next one of the same drag (same fold, same merge key).
+// Edits that need new topology (another number of control points, another width) rebuild the
+// fold and keep snapshots.
+
+#include "command_ids.h"
+#include "folds/fold_builder.h"
+#include "mesh_commands.h"
+
+#include <memory>
+
+namespace drapery {
+
+// stroke: points on the surface in drawing order; viewer: the camera position it was drawn from.
+std::unique_ptr<QUndoCommand> makeSketchFoldCommand(Document* doc, const std::vector<Vec3>& stroke,
+                                                    const FoldParams& params, const Vec3* viewer = nullptr,
+                                                    FoldReport* report = nullptr);
+
+// The parameters a fold was built with (for the panels and for edits that change one of them).
+FoldParams foldParams(const Fold& fold);
+
+// mergeKey: edits with the same non-zero key and fold merge into one undo step (one drag).
+std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId, const FoldParams& params,
+                                                  int mergeKey = 0);
+
+std::unique_ptr<QUndoCommand> makeDeleteFoldCommand(Document* doc, int32_t foldId);
+
+class EditFoldCommand : public SetPositionsCommand {
+public:
+    EditFoldCommand(Document* doc, int32_t foldId, int mergeKey, std::vector<Vec3> before,
+                    std::vector<Vec3> after, std::vector<Fold> foldsAfter);
+    int id() const override { return kEditFoldProfileId; }
+    bool mergeWith(const QUndoCommand* other) override;
+
+private:
+    int32_t m_foldId;
+    int m_mergeKey;
+};
+
+}  // namespace drapery
