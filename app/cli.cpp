@@ -10,6 +10,8 @@
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
+#include "fold_commands.h"
+#include "io/stroke_file.h"
 #include "mesh/mesh_stats.h"
 
 #include <QCoreApplication>
@@ -45,7 +47,11 @@ const char* kUsageText =
     "  convert INPUT -o OUTPUT [--ascii]   mesh/project to mesh/project, by OUTPUT's extension\n"
     "  generate NAME -o OUTPUT.drapery     write an embedded default model from its generator\n"
     "  remesh INPUT -o OUTPUT [--edge-length L | --target-faces N] [--iterations N] [--json]\n"
-    "  smooth INPUT -o OUTPUT [--iterations N] [--lambda l] [--mu m] [--cotangent] [--json]\n";
+    "  smooth INPUT -o OUTPUT [--iterations N] [--lambda l] [--mu m] [--cotangent] [--json]\n"
+    "  fold INPUT -o OUTPUT --stroke STROKE.json [--concave] [--height H] [--width W]\n"
+    "       [--profile triangle|round|slim|r1:r2,r1:r2,...] [--json]\n"
+    "       STROKE.json: {\"points\": [[x,y,z],...]} or\n"
+    "       {\"camera\": {...}, \"viewport\": [w,h], \"screen\": [[u,v],...]} (pixels)\n";
 
 struct Args {
     std::string verb;
@@ -59,7 +65,8 @@ struct Args {
 
 // Options that take a value; everything else starting with "--" is a flag.
 const std::set<std::string> kValueOptions = {"-o", "--output", "--edge-length", "--target-faces",
-                                             "--iterations", "--lambda", "--mu"};
+                                             "--iterations", "--lambda", "--mu",
+                                             "--stroke", "--height", "--width", "--profile"};
 
 Args parseArgs(int argc, char** argv) {
     Args a;
@@ -252,6 +259,53 @@ int cmdSmooth(const Args& a) {
     return 0;
 }
 
+int cmdFold(const Args& a) {
+    checkFlags(a, {"--json", "--ascii", "--concave"});
+    checkValues(a, {"--stroke", "--height", "--width", "--profile"});
+    if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
+    if (!a.values.count("--stroke")) throw UsageError("fold needs --stroke STROKE.json");
+    ProjectData data = loadInput(a.input);
+    const StrokeFile strokeFile = readStrokeFile(a.values.at("--stroke"));
+    FoldParams p;
+    p.convex = !a.flag("--concave");
+    p.height = numberOption(a, "--height", 0, 1e-12, 1e12);
+    p.width = numberOption(a, "--width", 0, 0, 1e12);
+    if (a.values.count("--profile")) p.profile = parseProfile(a.values.at("--profile"));
+
+    Document doc;
+    doc.reset(std::move(data.mesh), std::move(data.state), QString());
+    Vec3 viewer;
+    const StrokeProjection proj = projectStrokeFile(strokeFile, TriangleBvh(doc.mesh()), &viewer);
+    if (proj.points.empty())
+        throw InvalidInputError("the stroke misses the cloth: none of its " +
+                                std::to_string(strokeFile.screen ? strokeFile.screenPoints.size() : strokeFile.points.size()) +
+                                " samples lies on the surface");
+    FoldReport r;
+    doc.undoStack()->push(
+        makeSketchFoldCommand(&doc, proj.points, p, strokeFile.screen ? &viewer : nullptr, &r).release());
+    writeOutput(a.output, ProjectData{doc.mesh(), doc.state()}, a.flag("--ascii"));
+    if (a.flag("--json")) {
+        QJsonArray baked;
+        for (int32_t id : r.baked) baked.append(id);
+        printJson(QJsonObject{{"id", r.id},
+                              {"chainVertices", qint64(r.chainVertices)},
+                              {"liftedVertices", qint64(r.liftedVertices)},
+                              {"addedVertices", qint64(r.addedVertices)},
+                              {"addedFaces", qint64(r.addedFaces)},
+                              {"removedFaces", qint64(r.removedFaces)},
+                              {"flips", qint64(r.flips)},
+                              {"height", doc.state().folds.back().height},
+                              {"measuredHeight", r.measuredHeight},
+                              {"remeshed", r.remeshed},
+                              {"missedSamples", qint64(proj.missed)},
+                              {"discardedSamples", qint64(proj.discarded)},
+                              {"bakedFolds", baked},
+                              {"vertices", qint64(doc.mesh().n_vertices())},
+                              {"faces", qint64(doc.mesh().n_faces())}});
+    }
+    return 0;
+}
+
 }  // namespace
 
 int runCli(int argc, char** argv) {
@@ -259,7 +313,7 @@ int runCli(int argc, char** argv) {
     if (!QCoreApplication::instance()) app = std::make_unique<QCoreApplication>(argc, argv);
     const std::map<std::string, std::function<int(const Args&)>> verbs = {
         {"info", cmdInfo}, {"convert", cmdConvert}, {"generate", cmdGenerate},
-        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}};
+        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}, {"fold", cmdFold}};
     try {
         const Args args = parseArgs(argc, argv);
         if (args.verb == "help") {

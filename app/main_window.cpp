@@ -2,6 +2,9 @@
 
 #include "cloth_view.h"
 #include "embedded_models.h"
+#include "fold_commands.h"
+#include "fold_panels.h"
+#include "sketch/stroke.h"
 #include "errors.h"
 #include "geometry/mesh_quality.h"
 #include "geometry_commands.h"
@@ -18,6 +21,7 @@
 #include <QFileInfo>
 #include <QLabel>
 #include <QMenuBar>
+#include <QPointF>
 #include <QMessageBox>
 #include <QProgressDialog>
 #include <QSettings>
@@ -35,7 +39,8 @@ const char* kProjectFilter = "Drapery projects (*.drapery)";
 
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent), m_doc(new Document(this)), m_view(new ClothView(this)),
-      m_history(new QUndoView(m_doc->undoStack())), m_counts(new QLabel(this)) {
+      m_history(new QUndoView(m_doc->undoStack())), m_counts(new QLabel(this)),
+      m_foldList(new FoldListPanel(this)), m_foldShape(new FoldShapePanel(this)) {
     setObjectName("MainWindow");
     setCentralWidget(m_view);
     m_view->setDocument(m_doc);
@@ -46,10 +51,39 @@ MainWindow::MainWindow(QWidget* parent)
     historyDock->setWidget(m_history);
     addDockWidget(Qt::RightDockWidgetArea, historyDock);
 
+    auto* foldsDock = new QDockWidget(tr("Folds"), this);
+    foldsDock->setObjectName("FoldsDock");
+    foldsDock->setWidget(m_foldList);
+    addDockWidget(Qt::RightDockWidgetArea, foldsDock);
+    auto* shapeDock = new QDockWidget(tr("Fold Shape"), this);
+    shapeDock->setObjectName("FoldShapeDock");
+    shapeDock->setWidget(m_foldShape);
+    addDockWidget(Qt::RightDockWidgetArea, shapeDock);
+
     statusBar()->addPermanentWidget(m_counts);
     createActions();
     historyDock->toggleViewAction()->setShortcut(QKeySequence("Ctrl+H"));
-    menuBar()->findChild<QMenu*>("ViewMenu")->addAction(historyDock->toggleViewAction());
+    QMenu* viewMenu = menuBar()->findChild<QMenu*>("ViewMenu");
+    viewMenu->addAction(historyDock->toggleViewAction());
+    viewMenu->addAction(foldsDock->toggleViewAction());
+    viewMenu->addAction(shapeDock->toggleViewAction());
+
+    connect(m_view, &ClothView::strokeFinished, this, &MainWindow::sketchStroke);
+    connect(m_foldList, &FoldListPanel::selectionChanged, this, [this](int32_t) { syncFoldPanels(); });
+    connect(m_foldList, &FoldListPanel::deleteRequested, this, &MainWindow::deleteFold);
+    connect(m_foldShape, &FoldShapePanel::foldEdited, this, &MainWindow::editFold);
+    connect(m_doc, &Document::changed, this, [this](Document::ChangeSet c) {
+        if (c & (Document::Geometry | Document::Topology)) m_bvh.reset();
+        if (c & (Document::Folds | Document::Topology)) {
+            m_foldList->setFolds(m_doc->state().folds);
+            syncFoldPanels();
+        }
+    });
+    connect(m_doc, &Document::replaced, this, [this] {
+        m_bvh.reset();
+        m_foldList->setFolds(m_doc->state().folds);
+        syncFoldPanels();
+    });
 
     connect(m_doc, &Document::modifiedChanged, this, &MainWindow::updateTitle);
     connect(m_doc, &Document::filePathChanged, this, &MainWindow::updateTitle);
@@ -99,6 +133,30 @@ void MainWindow::createActions() {
     meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), this, &MainWindow::remeshDialog);
     meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), this, &MainWindow::smoothDialog);
 
+    QMenu* folds = menuBar()->addMenu(tr("F&olds"));
+    m_sketchAction = folds->addAction(tr("&Sketch Folds"));
+    m_sketchAction->setObjectName("SketchTool");
+    m_sketchAction->setCheckable(true);
+    m_sketchAction->setShortcut(QKeySequence("S"));
+    m_sketchAction->setToolTip(tr("Draw folds on the cloth (S). Shift while drawing flips convex/concave; "
+                                  "right drag turns the view"));
+    connect(m_sketchAction, &QAction::toggled, this, [this](bool on) {
+        m_view->setTool(on ? ClothView::Tool::Sketch : ClothView::Tool::Navigate);
+        statusBar()->showMessage(on ? tr("Sketch: drag over the cloth to draw a fold; right drag turns the view")
+                                    : tr("Navigate"),
+                                 5000);
+    });
+    m_concaveAction = folds->addAction(tr("&Concave Strokes"));
+    m_concaveAction->setObjectName("ConcaveStrokes");
+    m_concaveAction->setCheckable(true);
+    m_concaveAction->setShortcut(QKeySequence("C"));
+    connect(m_concaveAction, &QAction::toggled, m_view, &ClothView::setSketchConcave);
+    folds->addSeparator();
+    QAction* del = folds->addAction(tr("&Delete Fold"), QKeySequence::Delete, this, [this] {
+        if (m_foldList->selectedFold() >= 0) deleteFold(m_foldList->selectedFold());
+    });
+    del->setObjectName("DeleteFoldAction");
+
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->setObjectName("ViewMenu");
     view->addAction(tr("&Fit to View"), QKeySequence("F"), m_view, &ClothView::fitToView);
@@ -136,6 +194,9 @@ void MainWindow::createActions() {
     bar->setObjectName("MainToolBar");
     bar->addAction(undo);
     bar->addAction(redo);
+    bar->addSeparator();
+    bar->addAction(m_sketchAction);
+    bar->addAction(m_concaveAction);
 }
 
 void MainWindow::updateTitle() {
@@ -274,6 +335,75 @@ bool MainWindow::smooth(const SmoothParams& params) {
         return true;
     } catch (const std::exception& e) {
         showError(tr("Cannot smooth"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+const TriangleBvh& MainWindow::surfaceIndex() {
+    if (!m_bvh) m_bvh = std::make_unique<TriangleBvh>(m_doc->mesh());
+    return *m_bvh;
+}
+
+void MainWindow::syncFoldPanels() {
+    const int32_t id = m_foldList->selectedFold();
+    const Fold* fold = nullptr;
+    for (const Fold& f : m_doc->state().folds)
+        if (f.id == id) fold = &f;
+    m_view->setHighlightedFold(fold ? id : -1);
+    m_foldShape->setTarget(fold, defaultFoldHeight(m_doc->mesh()), defaultFoldWidth(m_doc->mesh()));
+}
+
+bool MainWindow::sketchStroke(const QVector<QPointF>& points, bool concave) {
+    std::vector<std::array<double, 2>> screen;
+    for (const QPointF& p : points) screen.push_back({p.x(), p.y()});
+    try {
+        const CameraState camera = m_view->camera();
+        const StrokeProjection proj =
+            projectScreenStroke(surfaceIndex(), camera, m_view->width(), m_view->height(), screen);
+        if (proj.points.empty()) {
+            statusBar()->showMessage(tr("The stroke missed the cloth; nothing changed"), 6000);
+            return false;
+        }
+        FoldParams params = m_foldShape->sketchParams();
+        params.convex = !concave;
+        FoldReport report;
+        auto command = makeSketchFoldCommand(m_doc, proj.points, params, &camera.position, &report);
+        m_doc->undoStack()->push(command.release());
+        m_foldList->selectFold(report.id);
+        syncFoldPanels();
+        QString note = tr("Fold %1: %2 vertices lifted, %3 added").arg(report.id).arg(report.liftedVertices).arg(report.addedVertices);
+        if (proj.missed + proj.discarded > 0)
+            note += tr(" (%1 samples off the cloth were dropped)").arg(proj.missed + proj.discarded);
+        if (!report.baked.empty()) note += tr("; %1 crossed fold(s) baked").arg(report.baked.size());
+        statusBar()->showMessage(note, 8000);
+        updateStatus();
+        return true;
+    } catch (const std::exception& e) {
+        m_lastError = QString::fromStdString(e.what());
+        statusBar()->showMessage(tr("No fold: %1").arg(m_lastError), 8000);
+        return false;
+    }
+}
+
+bool MainWindow::editFold(int32_t id, const FoldParams& params, int mergeKey) {
+    try {
+        m_doc->undoStack()->push(makeEditFoldCommand(m_doc, id, params, mergeKey).release());
+        updateStatus();
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot edit the fold"), QString::fromStdString(e.what()));
+        syncFoldPanels();
+        return false;
+    }
+}
+
+bool MainWindow::deleteFold(int32_t id) {
+    try {
+        m_doc->undoStack()->push(makeDeleteFoldCommand(m_doc, id).release());
+        updateStatus();
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot delete the fold"), QString::fromStdString(e.what()));
         return false;
     }
 }

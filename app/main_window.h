@@ -2,10 +2,13 @@
 // The editor's main window: menus, the 3D view, the History dock, the status bar, settings.
 
 #include "document.h"
+#include "folds/fold_builder.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
 
 #include <QMainWindow>
+
+#include <memory>
 
 class QAction;
 class QLabel;
@@ -15,6 +18,9 @@ class QUndoView;
 namespace drapery {
 
 class ClothView;
+class FoldListPanel;
+class FoldShapePanel;
+class TriangleBvh;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -33,6 +39,15 @@ public:
     // Run a remesh or smooth and push it as one undoable step; false (with a message) on failure.
     bool remesh(const RemeshParams& params);
     bool smooth(const SmoothParams& params);
+    // Builds a fold from a stroke drawn in the view (widget pixels) with the shape panel's
+    // parameters; false (with a status-bar message) when the stroke misses or is refused.
+    bool sketchStroke(const QVector<QPointF>& points, bool concave);
+    bool editFold(int32_t id, const FoldParams& params, int mergeKey = 0);
+    bool deleteFold(int32_t id);
+
+    FoldListPanel* foldList() const { return m_foldList; }
+    FoldShapePanel* foldShape() const { return m_foldShape; }
+    QAction* sketchAction() const { return m_sketchAction; }
 
     // The last error shown to the user (for tests); with modal dialogs off (tests), errors go only
     // here and to the status bar.
@@ -62,12 +77,19 @@ private:
     void offerRemeshIfPoor();
     void showError(const QString& title, const QString& message);
     std::string thumbnailPng();
+    void syncFoldPanels();
+    const TriangleBvh& surfaceIndex();
 
     Document* m_doc;
     ClothView* m_view;
     QUndoView* m_history;
     QLabel* m_counts;
     QMenu* m_recentMenu = nullptr;
+    FoldListPanel* m_foldList;
+    FoldShapePanel* m_foldShape;
+    QAction* m_sketchAction = nullptr;
+    QAction* m_concaveAction = nullptr;
+    std::unique_ptr<TriangleBvh> m_bvh;  // of the document's surface, rebuilt after it changes
     QString m_lastError;
     bool m_modalDialogs = true;
 };

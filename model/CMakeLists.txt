@@ -24,5 +24,6 @@ add_library(drapery_model STATIC
   document.cpp document.h
   default_project.cpp default_project.h
   io/project_io.cpp io/project_io.h
+  io/stroke_file.cpp io/stroke_file.h
 )
 target_link_libraries(drapery_model PUBLIC drapery_core Qt6::Core Qt6::Gui PRIVATE PkgConfig::LIBZIP)

@@ -5,6 +5,7 @@
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QOpenGLExtraFunctions>
+#include <QPainter>
 #include <QWheelEvent>
 
 #include <vtkActor.h>
@@ -12,6 +13,8 @@
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCapsuleSource.h>
+#include <vtkCellArray.h>
+#include <vtkPoints.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkLight.h>
 #include <vtkOpenGLFramebufferObject.h>
@@ -38,6 +41,7 @@ struct ClothView::Impl {
     vtkSmartPointer<vtkActor> clothActor = vtkSmartPointer<vtkActor>::New();
     vtkSmartPointer<vtkActor> wireActor = vtkSmartPointer<vtkActor>::New();
     vtkSmartPointer<vtkActor> pinActor = vtkSmartPointer<vtkActor>::New();
+    vtkSmartPointer<vtkActor> foldActor = vtkSmartPointer<vtkActor>::New();
     std::vector<vtkSmartPointer<vtkActor>> colliderActors;
     vtkSmartPointer<vtkLight> key = vtkSmartPointer<vtkLight>::New();
     vtkSmartPointer<vtkLight> fill = vtkSmartPointer<vtkLight>::New();
@@ -121,6 +125,14 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
     m->pinActor->GetProperty()->SetRenderPointsAsSpheres(true);
     m->renderer->AddActor(m->pinActor);
 
+    auto foldMapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    m->foldActor->SetMapper(foldMapper);
+    m->foldActor->GetProperty()->SetLineWidth(4);
+    m->foldActor->GetProperty()->LightingOff();
+    m->foldActor->GetProperty()->SetRenderLinesAsTubes(true);
+    m->foldActor->SetVisibility(false);
+    m->renderer->AddActor(m->foldActor);
+
     m->renderer->SetAutomaticLightCreation(false);
     m->key->SetLightTypeToCameraLight();
     m->fill->SetLightTypeToCameraLight();
@@ -162,6 +174,7 @@ void ClothView::onDocumentChanged(Document::ChangeSet changes) {
     if (changes & Document::Topology) m->cloth.rebuild(mesh);
     else if (changes & Document::Geometry) m->cloth.updateGeometry(mesh);
     if (changes & (Document::Pins | Document::Geometry | Document::Topology)) rebuildPins();
+    if (changes & (Document::Folds | Document::Geometry | Document::Topology)) rebuildHighlight();
     if (changes & Document::Colliders) rebuildColliders();
     if (changes & Document::Render) applyRenderSettings();
     update();
@@ -171,6 +184,50 @@ void ClothView::rebuildPins() {
     auto* mapper = vtkPolyDataMapper::SafeDownCast(m->pinActor->GetMapper());
     mapper->SetInputData(pinnedPoints(m_doc->mesh()));
     m->pinActor->SetVisibility(m->showPins);
+}
+
+void ClothView::setHighlightedFold(int32_t id) {
+    m_highlight = id;
+    if (m_doc) rebuildHighlight();
+    update();
+}
+
+void ClothView::rebuildHighlight() {
+    const Fold* fold = nullptr;
+    for (const Fold& f : m_doc->state().folds)
+        if (f.id == m_highlight) fold = &f;
+    // The chain of an editable fold; a baked fold has only its stroke left.
+    std::vector<Vec3> line;
+    if (fold && fold->editable()) {
+        for (uint32_t v : fold->chain)
+            if (v < m_doc->mesh().n_vertices()) line.push_back(m_doc->mesh().point(VertexHandle(int(v))));
+        if (fold->closed && !line.empty()) line.push_back(line.front());
+    } else if (fold) {
+        line = fold->stroke;
+    }
+    if (line.size() < 2) {
+        m->foldActor->SetVisibility(false);
+        return;
+    }
+    auto pts = vtkSmartPointer<vtkPoints>::New();
+    for (const Vec3& p : line) pts->InsertNextPoint(p[0], p[1], p[2]);
+    auto cells = vtkSmartPointer<vtkCellArray>::New();
+    cells->InsertNextCell(vtkIdType(line.size()));
+    for (vtkIdType i = 0; i < vtkIdType(line.size()); ++i) cells->InsertCellPoint(i);
+    auto poly = vtkSmartPointer<vtkPolyData>::New();
+    poly->SetPoints(pts);
+    poly->SetLines(cells);
+    vtkPolyDataMapper::SafeDownCast(m->foldActor->GetMapper())->SetInputData(poly);
+    if (fold->convex) m->foldActor->GetProperty()->SetColor(0.85, 0.15, 0.12);
+    else m->foldActor->GetProperty()->SetColor(0.15, 0.3, 0.85);
+    m->foldActor->SetVisibility(true);
+}
+
+void ClothView::setTool(Tool tool) {
+    m_tool = tool;
+    m_stroke.clear();
+    setCursor(tool == Tool::Sketch ? Qt::CrossCursor : Qt::ArrowCursor);
+    update();
 }
 
 void ClothView::rebuildColliders() {
@@ -420,6 +477,13 @@ void ClothView::paintGL() {
     gl->glClear(GL_COLOR_BUFFER_BIT);
     gl->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     state->Pop();
+    if (m_stroke.size() > 1) {
+        QPainter painter(this);
+        painter.setRenderHint(QPainter::Antialiasing);
+        painter.setPen(QPen(m_strokeConcave ? QColor(30, 70, 220) : QColor(220, 30, 30), 3, Qt::SolidLine,
+                            Qt::RoundCap, Qt::RoundJoin));
+        painter.drawPolyline(m_stroke.constData(), int(m_stroke.size()));
+    }
     m->inPaint = false;
 }
 
@@ -427,17 +491,30 @@ void ClothView::mousePressEvent(QMouseEvent* e) {
     m->lastMouse = e->position().toPoint();
     m->dragButton = e->button();
     m->dragModifiers = e->modifiers();
+    if (m_tool == Tool::Sketch && e->button() == Qt::LeftButton) {
+        m_strokeConcave = m_concave != bool(e->modifiers() & Qt::ShiftModifier);
+        m_stroke = {e->position()};
+        update();
+    }
     e->accept();
 }
 
 void ClothView::mouseMoveEvent(QMouseEvent* e) {
     if (m->dragButton == Qt::NoButton) return;
+    if (m_tool == Tool::Sketch && m->dragButton == Qt::LeftButton) {
+        const QPointF p = e->position();
+        if (m_stroke.isEmpty() || QLineF(m_stroke.back(), p).length() >= 1.0) m_stroke.push_back(p);
+        update();
+        return;
+    }
     const QPoint pos = e->position().toPoint();
     const QPoint delta = pos - m->lastMouse;
     m->lastMouse = pos;
     auto* cam = m->renderer->GetActiveCamera();
+    const bool sketching = m_tool == Tool::Sketch;
     const bool pan = m->dragButton == Qt::MiddleButton ||
-                     (m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ShiftModifier));
+                     (!sketching && m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ShiftModifier));
+    const bool orbit = sketching ? m->dragButton == Qt::RightButton : m->dragButton == Qt::LeftButton;
     if (pan) {
         // Move focal point and position together, in the view plane, by the pixel distance.
         double f[3], p[3], u[3];
@@ -457,7 +534,7 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
         }
         cam->SetFocalPoint(f);
         cam->SetPosition(p);
-    } else if (m->dragButton == Qt::LeftButton) {
+    } else if (orbit) {
         cam->Azimuth(-delta.x() * 0.4);
         cam->Elevation(delta.y() * 0.4);
         cam->OrthogonalizeViewUp();
@@ -470,7 +547,14 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void ClothView::mouseReleaseEvent(QMouseEvent* e) {
-    if (e->button() == m->dragButton) m->dragButton = Qt::NoButton;
+    if (e->button() != m->dragButton) return;
+    m->dragButton = Qt::NoButton;
+    if (m_tool == Tool::Sketch && e->button() == Qt::LeftButton && !m_stroke.isEmpty()) {
+        const QVector<QPointF> stroke = std::move(m_stroke);
+        m_stroke.clear();
+        update();
+        emit strokeFinished(stroke, m_strokeConcave);
+    }
 }
 
 void ClothView::wheelEvent(QWheelEvent* e) {

@@ -4,7 +4,11 @@
 // own framebuffer; paintGL blits that into the widget's framebuffer.
 //
 // Navigation: left drag turns the camera around the cloth, middle drag (or Shift+left) pans,
-// the wheel (or right drag) zooms. All VTK types stay behind the pimpl.
+// the wheel (or right drag) zooms. With the Sketch tool, left drag draws a stroke over the view
+// (red for convex, blue for concave; Shift while drawing flips the polarity), right drag turns
+// the camera and middle drag pans; on release strokeFinished hands the samples (widget pixels)
+// to whoever builds the fold. A pen tablet drives the same path through Qt's synthesized mouse
+// events. All VTK types stay behind the pimpl.
 
 #include "document.h"
 
@@ -18,6 +22,7 @@ class ClothView : public QOpenGLWidget {
     Q_OBJECT
 public:
     enum class ViewDirection { Front, Back, Left, Right, Top };
+    enum class Tool { Navigate, Sketch };
 
     explicit ClothView(QWidget* parent = nullptr);
     ~ClothView() override;
@@ -36,10 +41,20 @@ public:
     void setShowColliders(bool on);
     void setShowPins(bool on);
 
+    Tool tool() const { return m_tool; }
+    void setTool(Tool tool);
+    // Polarity of new strokes (Shift while drawing gives the other one).
+    void setSketchConcave(bool concave) { m_concave = concave; }
+    bool sketchConcave() const { return m_concave; }
+    // Draws this fold's chain over the surface (-1: none).
+    void setHighlightedFold(int32_t id);
+    int32_t highlightedFold() const { return m_highlight; }
+
     QSize sizeHint() const override { return {900, 700}; }
 
 signals:
     void cameraChanged();
+    void strokeFinished(const QVector<QPointF>& points, bool concave);
 
 protected:
     void initializeGL() override;
@@ -55,10 +70,16 @@ private:
     void rebuildColliders();
     void rebuildPins();
     void applyRenderSettings();
+    void rebuildHighlight();
 
     struct Impl;
     std::unique_ptr<Impl> m;
     Document* m_doc = nullptr;
+    Tool m_tool = Tool::Navigate;
+    bool m_concave = false;
+    int32_t m_highlight = -1;
+    QVector<QPointF> m_stroke;
+    bool m_strokeConcave = false;
     QMetaObject::Connection m_changedConnection, m_replacedConnection, m_contextConnection;
 };
 

@@ -2,6 +2,8 @@
 // an undo in between. Renders through Mesa under xvfb-run.
 
 #include "cloth_view.h"
+#include "fold_panels.h"
+#include "profile_editor.h"
 #include "gl_format.h"
 #include "main_window.h"
 #include "mesh_commands.h"
@@ -10,7 +12,10 @@
 #include <QMouseEvent>
 #include <QWheelEvent>
 #include <QApplication>
+#include <QListWidget>
 #include <QMenuBar>
+#include <QPushButton>
+#include <QStatusBar>
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QTest>
@@ -40,6 +45,23 @@ std::unique_ptr<MainWindow> shownWindow(const QString& model) {
     w->show();
     if (!QTest::qWaitForWindowExposed(w.get()) || !w->openEmbedded(model)) return nullptr;
     return w;
+}
+
+// A left-button drag through the points, as the mouse would send it.
+void drag(QWidget* w, const std::vector<QPoint>& points, Qt::KeyboardModifiers mods = {}) {
+    QTest::mousePress(w, Qt::LeftButton, mods, points.front());
+    for (size_t i = 1; i < points.size(); ++i) {
+        QMouseEvent move(QEvent::MouseMove, QPointF(points[i]), w->mapToGlobal(QPointF(points[i])), Qt::NoButton,
+                         Qt::LeftButton, mods);
+        QCoreApplication::sendEvent(w, &move);
+    }
+    QTest::mouseRelease(w, Qt::LeftButton, mods, points.back());
+}
+
+std::vector<QPoint> segment(QPoint a, QPoint b, int n) {
+    std::vector<QPoint> out;
+    for (int i = 0; i <= n; ++i) out.push_back(a + (b - a) * i / n);
+    return out;
 }
 
 QAction* findAction(QWidget* w, const QString& prefix) {
@@ -105,6 +127,82 @@ private slots:
         QVERIFY((view->camera().position - view->camera().focalPoint).norm() <
                 (turned.position - turned.focalPoint).norm());
         QVERIFY(!window->document()->isModified());  // navigation is not an edit
+    }
+
+    void sketchAFoldWithTheMouse() {
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        ClothView* view = window->view();
+        Document* doc = window->document();
+        const MeshSnapshot original = takeSnapshot(doc->mesh());
+        const QImage before = view->grabFramebuffer();
+        window->sketchAction()->trigger();
+        QCOMPARE(view->tool(), ClothView::Tool::Sketch);
+        const QPoint c = view->rect().center();
+        drag(view, segment(c + QPoint(-10, -110), c + QPoint(10, 90), 40));
+        QCOMPARE(doc->state().folds.size(), size_t(1));
+        QCOMPARE(doc->undoStack()->count(), 1);
+        QCOMPARE(doc->undoStack()->undoText(), QString("Sketch fold"));
+        const Fold& fold = doc->state().folds[0];
+        QVERIFY(fold.convex);
+        QVERIFY(fold.editable());
+        QVERIFY(fold.chain.size() > 8);
+        QVERIFY(doc->mesh().n_vertices() > original.points.size());
+        // The fold shows: pixels along the stroke changed.
+        const QImage after = view->grabFramebuffer();
+        int changed = 0;
+        for (int y = c.y() - 90; y < c.y() + 70; ++y)
+            for (int x = c.x() - 30; x < c.x() + 30; ++x)
+                if (std::abs(before.pixelColor(x, y).lightness() - after.pixelColor(x, y).lightness()) > 12) ++changed;
+        QVERIFY2(changed > 100, qPrintable(QString("%1 pixels changed").arg(changed)));
+        // It is selected: listed, highlighted and loaded into the shape panel.
+        QCOMPARE(window->foldList()->list()->count(), 1);
+        QCOMPARE(window->foldList()->selectedFold(), fold.id);
+        QCOMPARE(view->highlightedFold(), fold.id);
+        QCOMPARE(window->foldShape()->targetFold(), fold.id);
+
+        // A preset button reshapes the selected fold, as one undo step.
+        auto* round = window->foldShape()->findChild<QPushButton*>("Preset_round");
+        QVERIFY(round);
+        QTest::mouseClick(round, Qt::LeftButton);
+        QCOMPARE(doc->state().folds[0].profile.preset, std::string("round"));
+        QCOMPARE(doc->undoStack()->count(), 2);
+
+        // Dragging a control point in the profile editor is one merged "Edit fold" step.
+        ProfileEditor* editor = window->foldShape()->editor();
+        const QPoint cp = editor->controlPosition(0).toPoint();
+        const auto r1 = doc->state().folds[0].profile.controls[0][0];
+        drag(editor, segment(cp, cp + QPoint(0, -25), 10));
+        QCOMPARE(doc->undoStack()->count(), 3);
+        QCOMPARE(doc->undoStack()->undoText(), QString("Edit fold"));
+        QVERIFY(doc->state().folds[0].profile.controls[0][0] > r1);
+        QCOMPARE(doc->state().folds[0].profile.preset, std::string("custom"));
+
+        // Ctrl+Z three times gives the original cloth back, bit for bit.
+        window->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(window.get()));
+        for (int i = 0; i < 3; ++i) QTest::keyClick(window.get(), Qt::Key_Z, Qt::ControlModifier);
+        QVERIFY(doc->state().folds.empty());
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), original));
+        QCOMPARE(window->foldList()->list()->count(), 0);
+
+        // Shift while drawing makes a concave fold.
+        drag(view, segment(c + QPoint(-60, -80), c + QPoint(-50, 60), 30), Qt::ShiftModifier);
+        QCOMPARE(doc->state().folds.size(), size_t(1));
+        QVERIFY(!doc->state().folds[0].convex);
+
+        // A stroke over the background changes nothing and says so.
+        const int steps = doc->undoStack()->count();
+        drag(view, segment(QPoint(8, 8), QPoint(40, 12), 10));
+        QCOMPARE(doc->undoStack()->count(), steps);
+        QVERIFY(window->statusBar()->currentMessage().contains("missed"));
+
+        // Delete from the Folds panel restores the surface.
+        auto* del = window->foldList()->findChild<QPushButton*>("DeleteFold");
+        QTest::mouseClick(del, Qt::LeftButton);
+        QVERIFY(doc->state().folds.empty());
+        QCOMPARE(doc->undoStack()->undoText(), QString("Delete fold"));
+        QCOMPARE(doc->mesh().n_vertices(), original.points.size());
     }
 
     void remeshAndSmoothFromTheWindow() {

@@ -1,0 +1,207 @@
+#include "fold_panels.h"
+
+#include "profile_editor.h"
+
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QListWidget>
+#include <QPushButton>
+#include <QSpinBox>
+#include <QVBoxLayout>
+
+namespace drapery {
+
+namespace {
+// Merge keys for spin-box edits: consecutive changes of the same value merge into one step.
+constexpr int kHeightMergeKey = -1;
+}  // namespace
+
+FoldListPanel::FoldListPanel(QWidget* parent)
+    : QWidget(parent), m_list(new QListWidget(this)), m_delete(new QPushButton(tr("Delete Fold"), this)) {
+    setObjectName("FoldListPanel");
+    m_list->setObjectName("FoldList");
+    m_delete->setObjectName("DeleteFold");
+    m_delete->setEnabled(false);
+    m_delete->setToolTip(tr("Remove the selected fold and give back the surface it replaced"));
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(4, 4, 4, 4);
+    layout->addWidget(m_list);
+    layout->addWidget(m_delete);
+    connect(m_list, &QListWidget::currentRowChanged, this, [this] {
+        m_delete->setEnabled(selectedFold() >= 0);
+        if (!m_updating) emit selectionChanged(selectedFold());
+    });
+    connect(m_delete, &QPushButton::clicked, this, [this] {
+        if (selectedFold() >= 0) emit deleteRequested(selectedFold());
+    });
+}
+
+void FoldListPanel::setFolds(const std::vector<Fold>& folds) {
+    const int32_t keep = selectedFold();
+    m_updating = true;
+    m_list->clear();
+    for (const Fold& f : folds) {
+        const QString state = f.editable() ? tr("editable") : tr("baked");
+        auto* item = new QListWidgetItem(tr("Fold %1 · %2 · height %3 · %4 · %5")
+                                             .arg(f.id)
+                                             .arg(f.convex ? tr("convex") : tr("concave"))
+                                             .arg(f.height, 0, 'g', 3)
+                                             .arg(QString::fromStdString(f.profile.preset))
+                                             .arg(state));
+        item->setData(Qt::UserRole, f.id);
+        item->setForeground(f.convex ? QColor(170, 30, 30) : QColor(30, 60, 170));
+        m_list->addItem(item);
+    }
+    m_updating = false;
+    selectFold(keep);
+    if (selectedFold() != keep) emit selectionChanged(selectedFold());
+}
+
+int32_t FoldListPanel::selectedFold() const {
+    const auto* item = m_list->currentItem();
+    return item && item->isSelected() ? item->data(Qt::UserRole).toInt() : -1;
+}
+
+void FoldListPanel::selectFold(int32_t id) {
+    const bool was = m_updating;
+    m_updating = true;
+    m_list->setCurrentRow(-1);
+    for (int i = 0; i < m_list->count(); ++i)
+        if (m_list->item(i)->data(Qt::UserRole).toInt() == id) m_list->setCurrentRow(i);
+    m_updating = was;
+    m_delete->setEnabled(selectedFold() >= 0);
+}
+
+FoldShapePanel::FoldShapePanel(QWidget* parent)
+    : QWidget(parent),
+      m_editor(new ProfileEditor(this)),
+      m_title(new QLabel(this)),
+      m_count(new QSpinBox(this)),
+      m_height(new QDoubleSpinBox(this)),
+      m_width(new QDoubleSpinBox(this)),
+      m_polarity(new QComboBox(this)) {
+    setObjectName("FoldShapePanel");
+    m_sketch.profile = profilePreset("triangle", 2);
+    m_count->setObjectName("ControlCount");
+    m_count->setRange(1, 8);
+    m_count->setToolTip(tr("Intermediate points on each edge from the ridge to its neighbour (n_c)"));
+    m_height->setObjectName("FoldHeight");
+    m_height->setDecimals(4);
+    m_height->setRange(0.0001, 1e4);
+    m_width->setObjectName("FoldWidth");
+    m_width->setDecimals(4);
+    m_width->setRange(0, 1e4);
+    m_width->setSpecialValueText(tr("Mesh density"));
+    m_width->setToolTip(tr("Width across the fold; the band is remeshed locally when the mesh there is "
+                           "much coarser or finer. 'Mesh density' keeps the mesh as it is."));
+    m_polarity->setObjectName("Polarity");
+    m_polarity->addItems({tr("Convex (lift)"), tr("Concave (push)")});
+
+    auto* presets = new QHBoxLayout;
+    for (const char* name : {"triangle", "round", "slim"}) {
+        auto* b = new QPushButton(QString(name).replace(0, 1, QString(name).left(1).toUpper()), this);
+        b->setObjectName(QString("Preset_%1").arg(name));
+        presets->addWidget(b);
+        const std::string preset = name;
+        connect(b, &QPushButton::clicked, this, [this, preset] {
+            FoldParams p = current();
+            p.profile = profilePreset(preset, m_count->value());
+            apply(p, 0);
+        });
+    }
+    auto* form = new QFormLayout;
+    form->addRow(tr("Control points"), m_count);
+    form->addRow(tr("Height"), m_height);
+    form->addRow(tr("Width"), m_width);
+    form->addRow(tr("Polarity"), m_polarity);
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(4, 4, 4, 4);
+    layout->addWidget(m_title);
+    layout->addWidget(m_editor, 1);
+    layout->addLayout(presets);
+    layout->addLayout(form);
+
+    connect(m_editor, &ProfileEditor::profileEdited, this, [this](const FoldProfile& profile, int key) {
+        FoldParams p = current();
+        p.profile = profile;
+        apply(p, key);
+    });
+    connect(m_count, qOverload<int>(&QSpinBox::valueChanged), this, [this](int n) {
+        if (m_updating) return;
+        FoldParams p = current();
+        const std::string preset = p.profile.preset == "custom" ? "triangle" : p.profile.preset;
+        p.profile = profilePreset(preset, n);
+        apply(p, 0);
+    });
+    connect(m_height, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this](double h) {
+        if (m_updating) return;
+        FoldParams p = current();
+        p.height = h;
+        apply(p, kHeightMergeKey);
+    });
+    connect(m_width, &QDoubleSpinBox::editingFinished, this, [this] {
+        if (m_updating || m_width->value() == m_shown.width) return;
+        FoldParams p = current();
+        p.width = m_width->value();
+        apply(p, 0);
+    });
+    connect(m_polarity, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int i) {
+        if (m_updating) return;
+        FoldParams p = current();
+        p.convex = i == 0;
+        apply(p, 0);
+    });
+    setTarget(nullptr, 0.01, 0.03);
+}
+
+FoldParams FoldShapePanel::current() const { return m_shown; }
+
+void FoldShapePanel::setTarget(const Fold* fold, double defaultHeight, double defaultWidth) {
+    m_height->setSingleStep(std::max(1e-4, defaultHeight / 10));
+    m_width->setSingleStep(std::max(1e-4, defaultWidth / 10));
+    if (m_sketch.height <= 0) m_sketch.height = defaultHeight;
+    if (fold) {
+        m_target = fold->id;
+        m_title->setText(fold->editable() ? tr("Fold %1").arg(fold->id)
+                                          : tr("Fold %1 (baked: no longer editable)").arg(fold->id));
+        FoldParams p;
+        p.convex = fold->convex;
+        p.height = fold->height;
+        p.width = fold->width;
+        p.profile = fold->profile;
+        showParams(p);
+        setEnabled(fold->editable());
+    } else {
+        m_target = -1;
+        m_title->setText(tr("New folds"));
+        showParams(m_sketch);
+        setEnabled(true);
+    }
+}
+
+void FoldShapePanel::showParams(const FoldParams& p) {
+    m_updating = true;
+    m_shown = p;
+    m_editor->setProfile(p.profile);
+    m_editor->setConvex(p.convex);
+    m_count->setValue(int(p.profile.controls.size()));
+    m_height->setValue(p.height);
+    m_width->setValue(p.width);
+    m_polarity->setCurrentIndex(p.convex ? 0 : 1);
+    m_updating = false;
+}
+
+void FoldShapePanel::apply(const FoldParams& p, int mergeKey) {
+    if (m_target < 0) {
+        m_sketch = p;
+        showParams(p);
+        return;
+    }
+    m_shown = p;
+    emit foldEdited(m_target, p, mergeKey);
+}
+
+}  // namespace drapery
