@@ -275,14 +275,15 @@ int cmdFold(const Args& a) {
     Document doc;
     doc.reset(std::move(data.mesh), std::move(data.state), QString());
     Vec3 viewer;
-    const StrokeProjection proj = projectStrokeFile(strokeFile, TriangleBvh(doc.mesh()), &viewer);
+    const TriangleBvh bvh(doc.mesh());
+    const StrokeProjection proj = projectStrokeFile(strokeFile, bvh, &viewer);
     if (proj.points.empty())
         throw InvalidInputError("the stroke misses the cloth: none of its " +
                                 std::to_string(strokeFile.screen ? strokeFile.screenPoints.size() : strokeFile.points.size()) +
                                 " samples lies on the surface");
     FoldReport r;
     doc.undoStack()->push(
-        makeSketchFoldCommand(&doc, proj.points, p, strokeFile.screen ? &viewer : nullptr, &r).release());
+        makeSketchFoldCommand(&doc, proj.points, p, strokeFile.screen ? &viewer : nullptr, &r, &bvh).release());
     writeOutput(a.output, ProjectData{doc.mesh(), doc.state()}, a.flag("--ascii"));
     if (a.flag("--json")) {
         QJsonArray baked;

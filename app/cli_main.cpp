@@ -7,5 +7,9 @@
 // atomically, so a failure never leaves a partial file.
 
 #include "cli.h"
+#include "memory.h"
 
-int main(int argc, char** argv) { return drapery::runCli(argc, argv); }
+int main(int argc, char** argv) {
+    drapery::keepFreedMemoryForReuse();
+    return drapery::runCli(argc, argv);
+}

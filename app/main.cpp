@@ -3,12 +3,14 @@
 #include "embedded_models.h"
 #include "gl_format.h"
 #include "main_window.h"
+#include "memory.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QTimer>
 
 int main(int argc, char** argv) {
+    drapery::keepFreedMemoryForReuse();
     drapery::setDefaultGlFormat();
     QApplication app(argc, argv);
     QApplication::setOrganizationName("Drapery");

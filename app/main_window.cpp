@@ -367,7 +367,8 @@ bool MainWindow::sketchStroke(const QVector<QPointF>& points, bool concave) {
         FoldParams params = m_foldShape->sketchParams();
         params.convex = !concave;
         FoldReport report;
-        auto command = makeSketchFoldCommand(m_doc, proj.points, params, &camera.position, &report);
+        auto command =
+            makeSketchFoldCommand(m_doc, proj.points, params, &camera.position, &report, &surfaceIndex());
         m_doc->undoStack()->push(command.release());
         m_foldList->selectFold(report.id);
         syncFoldPanels();

@@ -16,17 +16,24 @@ const Fold& findFold(const Document& doc, int32_t id) {
     throw InvalidInputError("there is no fold " + std::to_string(id));
 }
 
+std::unique_ptr<QUndoCommand> replaceWith(Document* doc, const QString& text, ClothMesh mesh,
+                                          std::vector<Fold> folds) {
+    auto command = std::make_unique<ReplaceMeshCommand>(doc, text, takeSnapshot(doc->mesh()), takeSnapshot(mesh),
+                                                        std::move(folds));
+    command->setPrebuilt(std::move(mesh));
+    return command;
+}
+
 }  // namespace
 
 std::unique_ptr<QUndoCommand> makeSketchFoldCommand(Document* doc, const std::vector<Vec3>& stroke,
                                                     const FoldParams& params, const Vec3* viewer,
-                                                    FoldReport* report) {
+                                                    FoldReport* report, const TriangleBvh* bvh) {
     ClothMesh mesh = doc->mesh();
     std::vector<Fold> folds = doc->state().folds;
-    const FoldReport r = buildFold(mesh, folds, stroke, params, doc->nextFoldId(), viewer);
+    const FoldReport r = buildFold(mesh, folds, stroke, params, doc->nextFoldId(), viewer, bvh);
     if (report) *report = r;
-    return std::make_unique<ReplaceMeshCommand>(doc, QObject::tr("Sketch fold"), takeSnapshot(doc->mesh()),
-                                                takeSnapshot(mesh), std::move(folds));
+    return replaceWith(doc, QObject::tr("Sketch fold"), std::move(mesh), std::move(folds));
 }
 
 FoldParams foldParams(const Fold& f) {
@@ -71,8 +78,7 @@ std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId,
         ClothMesh mesh = doc->mesh();
         std::vector<Fold> folds = doc->state().folds;
         rebuildFold(mesh, folds, foldId, params);
-        return std::make_unique<ReplaceMeshCommand>(doc, QObject::tr("Edit fold"), takeSnapshot(doc->mesh()),
-                                                    takeSnapshot(mesh), std::move(folds));
+        return replaceWith(doc, QObject::tr("Edit fold"), std::move(mesh), std::move(folds));
     }
     std::vector<Fold> folds = doc->state().folds;
     auto it = std::find_if(folds.begin(), folds.end(), [&](const Fold& f) { return f.id == foldId; });
@@ -97,8 +103,7 @@ std::unique_ptr<QUndoCommand> makeDeleteFoldCommand(Document* doc, int32_t foldI
         return std::make_unique<SetPositionsCommand>(doc, QObject::tr("Delete fold"), p, p, std::move(folds));
     }
     removeFold(mesh, folds, foldId);
-    return std::make_unique<ReplaceMeshCommand>(doc, QObject::tr("Delete fold"), takeSnapshot(doc->mesh()),
-                                                takeSnapshot(mesh), std::move(folds));
+    return replaceWith(doc, QObject::tr("Delete fold"), std::move(mesh), std::move(folds));
 }
 
 }  // namespace drapery

@@ -17,10 +17,12 @@
 
 namespace drapery {
 
-// stroke: points on the surface in drawing order; viewer: the camera position it was drawn from.
+// stroke: points on the surface in drawing order; viewer: the camera position it was drawn from;
+// bvh: an index of the document's current surface, if the caller keeps one.
 std::unique_ptr<QUndoCommand> makeSketchFoldCommand(Document* doc, const std::vector<Vec3>& stroke,
                                                     const FoldParams& params, const Vec3* viewer = nullptr,
-                                                    FoldReport* report = nullptr);
+                                                    FoldReport* report = nullptr,
+                                                    const TriangleBvh* bvh = nullptr);
 
 // The parameters a fold was built with (for the panels and for edits that change one of them).
 FoldParams foldParams(const Fold& fold);

@@ -55,7 +55,12 @@ void ReplaceMeshCommand::undo() {
 }
 
 void ReplaceMeshCommand::redo() {
-    restoreSnapshot(mesh(), m_after);
+    if (m_prebuilt) {
+        mesh() = std::move(*m_prebuilt);
+        m_prebuilt.reset();
+    } else {
+        restoreSnapshot(mesh(), m_after);
+    }
     Document::ChangeSet changes = Document::Topology | Document::Geometry | Document::Pins;
     if (m_foldsAfter) {
         state().folds = *m_foldsAfter;

@@ -39,9 +39,13 @@ public:
     void undo() override;
     void redo() override;
     size_t byteSize() const { return m_before.byteSize() + m_after.byteSize(); }
+    // The "after" mesh already built (restoreSnapshot(after) would give it bit for bit): the first
+    // redo moves it in instead of rebuilding it from the snapshot.
+    void setPrebuilt(ClothMesh mesh) { m_prebuilt = std::move(mesh); }
 
 private:
     MeshSnapshot m_before, m_after;
+    std::optional<ClothMesh> m_prebuilt;
     std::vector<Fold> m_foldsBefore;
     std::optional<std::vector<Fold>> m_foldsAfter;
 };

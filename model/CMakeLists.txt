@@ -1,6 +1,6 @@
 # drapery_core: the pure algorithms (OpenMesh, Eigen, OpenCV, the standard library; no Qt, no VTK).
 add_library(drapery_core STATIC
-  errors.h project_state.h
+  errors.h project_state.h memory.cpp memory.h
   mesh/cloth_mesh.cpp mesh/cloth_mesh.h
   mesh/mesh_stats.cpp mesh/mesh_stats.h
   mesh/default_models.cpp mesh/default_models.h

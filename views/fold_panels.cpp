@@ -45,12 +45,16 @@ void FoldListPanel::setFolds(const std::vector<Fold>& folds) {
     m_list->clear();
     for (const Fold& f : folds) {
         const QString state = f.editable() ? tr("editable") : tr("baked");
-        auto* item = new QListWidgetItem(tr("Fold %1 · %2 · height %3 · %4 · %5")
+        auto* item = new QListWidgetItem(tr("%1 · %2 · h %3 · %4 · %5")
                                              .arg(f.id)
                                              .arg(f.convex ? tr("convex") : tr("concave"))
                                              .arg(f.height, 0, 'g', 3)
                                              .arg(QString::fromStdString(f.profile.preset))
                                              .arg(state));
+        item->setToolTip(tr("Fold %1: %2 chain vertices, width %3")
+                             .arg(f.id)
+                             .arg(f.chain.size())
+                             .arg(f.width > 0 ? QString::number(f.width, 'g', 3) : tr("mesh density")));
         item->setData(Qt::UserRole, f.id);
         item->setForeground(f.convex ? QColor(170, 30, 30) : QColor(30, 60, 170));
         m_list->addItem(item);
@@ -162,7 +166,9 @@ FoldParams FoldShapePanel::current() const { return m_shown; }
 void FoldShapePanel::setTarget(const Fold* fold, double defaultHeight, double defaultWidth) {
     m_height->setSingleStep(std::max(1e-4, defaultHeight / 10));
     m_width->setSingleStep(std::max(1e-4, defaultWidth / 10));
-    if (m_sketch.height <= 0) m_sketch.height = defaultHeight;
+    // New folds follow the model's size until the user picks a height or width of their own.
+    if (!m_sketchHeightChosen) m_sketch.height = defaultHeight;
+    if (!m_sketchWidthChosen) m_sketch.width = defaultWidth;
     if (fold) {
         m_target = fold->id;
         m_title->setText(fold->editable() ? tr("Fold %1").arg(fold->id)
@@ -196,6 +202,8 @@ void FoldShapePanel::showParams(const FoldParams& p) {
 
 void FoldShapePanel::apply(const FoldParams& p, int mergeKey) {
     if (m_target < 0) {
+        if (p.height != m_sketch.height) m_sketchHeightChosen = true;
+        if (p.width != m_sketch.width) m_sketchWidthChosen = true;
         m_sketch = p;
         showParams(p);
         return;

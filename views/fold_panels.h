@@ -71,6 +71,7 @@ private:
     FoldParams m_shown;
     int32_t m_target = -1;
     bool m_updating = false;
+    bool m_sketchHeightChosen = false, m_sketchWidthChosen = false;
 };
 
 }  // namespace drapery

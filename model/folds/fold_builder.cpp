@@ -4,6 +4,7 @@
 #include "geometry/remeshing.h"
 
 #include <algorithm>
+#include <memory>
 #include <cmath>
 #include <queue>
 #include <unordered_map>
@@ -101,19 +102,27 @@ public:
     Builder(ClothMesh& mesh, std::vector<Fold>& folds, const FoldParams& params, int32_t id)
         : m(mesh), m_folds(folds), p(params), m_id(id) {}
 
-    FoldReport run(const std::vector<Vec3>& stroke, const Vec3* viewer) {
+    FoldReport run(const std::vector<Vec3>& stroke, const Vec3* viewer, const TriangleBvh* given,
+                   const MeshSnapshot& original) {
         validate(stroke);
         m_report.id = m_id;
-        TriangleBvh bvh(m);
-        std::vector<Vec3> line = projectLine(bvh, stroke);
-        m_localL = localEdgeLength(bvh, line);
+        std::unique_ptr<TriangleBvh> own;
+        if (!given) own = std::make_unique<TriangleBvh>(m);
+        const TriangleBvh* bvhp = given ? given : own.get();
+        std::vector<Vec3> line = projectLine(*bvhp, stroke);
+        m_localL = localEdgeLength(*bvhp, line);
         if (p.width > 0 && std::abs(2 * m_localL - p.width) > 0.3 * p.width) {
             remeshBand(line, p.width);
-            bvh = TriangleBvh(m);
-            line = projectLine(bvh, stroke);
-            m_localL = localEdgeLength(bvh, line);
+            own = std::make_unique<TriangleBvh>(m);
+            bvhp = own.get();
+            line = projectLine(*bvhp, stroke);
+            m_localL = localEdgeLength(*bvhp, line);
+            m_ownBaseline = takeSnapshot(m);
+            m_baseline = &m_ownBaseline;
+        } else {
+            m_baseline = &original;
         }
-        m_baseline = takeSnapshot(m);
+        const TriangleBvh& bvh = *bvhp;
         const double strokeLength = polylineLength(line);
         if (strokeLength < 1e-12 * std::max(1.0, diagonal(m)))
             throw InvalidInputError("the stroke is a single point; drag across the cloth to draw a fold");
@@ -251,6 +260,7 @@ private:
                 return false;
             m.flip(e);
             ++m_report.flips;
+            for (auto v : {a, b, c, d}) m_touched.insert(uint32_t(v.idx()));
             return true;
         }
         return false;
@@ -331,7 +341,9 @@ private:
         }
         std::vector<VertexHandle> chain{candidates.front()};
         for (size_t i = 1; i < candidates.size(); ++i) appendJoined(chain, candidates[i]);
+        for (auto v : chain) m_touched.insert(uint32_t(v.idx()));
         if (closed && chain.size() > 2) appendJoined(chain, chain.front());
+        for (auto v : chain) m_touched.insert(uint32_t(v.idx()));
         if (m_gap) chain = longestConnectedPiece(chain);
 
         // Remove loops: on meeting a vertex already in the chain, cut back to it.
@@ -433,7 +445,7 @@ private:
         for (VertexHandle v : m_chain) {
             m_fold.chain.push_back(uint32_t(v.idx()));
             m_fold.origins.push_back(m.point(v));
-            m_fold.original.push_back(m_baseline.points[size_t(v.idx())]);
+            m_fold.original.push_back(m_baseline->points[size_t(v.idx())]);
         }
         // Normals: area-weighted face normals, then smoothed along the chain.
         std::vector<Vec3> normals(n);
@@ -553,8 +565,19 @@ private:
         s.faces = std::move(faces);
 
         placeFold(m_fold, s.points);
-        // The faces the fold replaced and added, against the mesh before the chain was made.
-        const auto before = sortedCanonical(m_baseline.faces), after = sortedCanonical(s.faces);
+        // The faces the fold replaced and added, against the mesh before the chain was made. Only
+        // faces around vertices the chain, a flip or a new vertex touched can differ.
+        auto nearChange = [&](const std::vector<Tri>& faces) {
+            std::vector<Tri> out;
+            for (const Tri& t : faces)
+                for (uint32_t v : t)
+                    if (v >= nv || m_touched.count(v)) {
+                        out.push_back(t);
+                        break;
+                    }
+            return sortedCanonical(out);
+        };
+        const auto before = nearChange(m_baseline->faces), after = nearChange(s.faces);
         std::set_difference(before.begin(), before.end(), after.begin(), after.end(),
                             std::back_inserter(m_fold.replacedFaces));
         std::set_difference(after.begin(), after.end(), before.begin(), before.end(),
@@ -580,9 +603,11 @@ private:
     const FoldParams& p;
     int32_t m_id;
     double m_height = 0, m_localL = 0;
-    MeshSnapshot m_baseline;
+    MeshSnapshot m_ownBaseline;
+    const MeshSnapshot* m_baseline = nullptr;  // the mesh before the chain was made
     std::vector<VertexHandle> m_chain;
     std::unordered_set<uint64_t> m_chainEdges;
+    std::unordered_set<uint32_t> m_touched;  // vertices whose faces the chain making may have changed
     bool m_closed = false, m_gap = false;
     Fold m_fold;
     FoldReport m_report;
@@ -591,7 +616,7 @@ private:
 }  // namespace
 
 double defaultFoldHeight(const ClothMesh& mesh) { return 0.012 * diagonal(mesh); }
-double defaultFoldWidth(const ClothMesh& mesh) { return 0.03 * diagonal(mesh); }
+double defaultFoldWidth(const ClothMesh& mesh) { return 0.025 * diagonal(mesh); }
 
 FoldProfile profilePreset(const std::string& name, int controls) {
     if (controls < 1 || controls > 8) throw InvalidInputError("a fold profile has 1 to 8 control points");
@@ -711,14 +736,20 @@ void remapFolds(std::vector<Fold>& folds, const std::vector<int>& oldToNew) {
 }
 
 FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vector<Vec3>& stroke,
-                     const FoldParams& params, int32_t id, const Vec3* viewer) {
-    // Work on copies so a refusal leaves both untouched.
-    ClothMesh work = mesh;
+                     const FoldParams& params, int32_t id, const Vec3* viewer, const TriangleBvh* bvh) {
+    // The mesh is edited in place (chain flips, then the rebuild); a refusal puts it back from
+    // this snapshot, bit for bit, which is cheaper than working on a copy every time.
+    const MeshSnapshot original = takeSnapshot(mesh);
     std::vector<Fold> workFolds = folds;
-    Builder b(work, workFolds, params, id);
-    FoldReport report = b.run(stroke, viewer);
+    FoldReport report;
+    try {
+        Builder b(mesh, workFolds, params, id);
+        report = b.run(stroke, viewer, bvh, original);
+    } catch (...) {
+        restoreSnapshot(mesh, original);
+        throw;
+    }
     workFolds.back().stroke = stroke;
-    mesh = std::move(work);
     folds = std::move(workFolds);
     return report;
 }

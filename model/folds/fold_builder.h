@@ -67,11 +67,13 @@ void validateProfile(const FoldProfile& profile);
 
 // Builds a fold with the given id along the stroke (points on or near the surface, in order) and
 // appends its record to folds; folds it overlaps become baked, and every fold's vertex indices
-// stay valid. viewer, when given, is the camera position the stroke was drawn from.
+// stay valid. viewer, when given, is the camera position the stroke was drawn from; bvh, when
+// given, indexes the mesh as it is (saves building one).
 // \pre mesh has no deleted elements. Throws InvalidInputError (stroke too short, off the mesh,
-// bad parameters) with the mesh and folds untouched.
+// bad parameters) with the mesh and folds as they were, bit for bit.
 FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vector<Vec3>& stroke,
-                     const FoldParams& params, int32_t id, const Vec3* viewer = nullptr);
+                     const FoldParams& params, int32_t id, const Vec3* viewer = nullptr,
+                     const TriangleBvh* bvh = nullptr);
 
 // Positions of the fold's chain and intermediate vertices for its current height, polarity and
 // profile, written into positions (the mesh's vertex array). \pre fold.editable(), the profile
