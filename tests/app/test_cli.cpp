@@ -5,6 +5,7 @@
 #include "mesh/mesh_stats.h"
 
 #include <QJsonDocument>
+#include <QFileInfo>
 #include <QJsonObject>
 #include <QTemporaryDir>
 #include <QTest>
@@ -110,6 +111,54 @@ private slots:
         QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "1", "--target-faces", "9"}).status, 2);
         QCOMPARE(cli({"smooth", "default", "-o", out, "--mu", "0.2"}).status, 3);
         QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "0.00000001"}).status, 3);
+    }
+
+    void foldFromWorldAndScreenStrokes() {
+        QTemporaryDir dir;
+        auto write = [&](const char* name, const std::string& text) {
+            const std::string path = dir.filePath(name).toStdString();
+            std::ofstream(path) << text;
+            return path;
+        };
+        // World points near the front of the skirt; each moves to the closest surface point.
+        const std::string world = write("w.json", R"({"points": [[0, 0.95, 0.5], [0.02, 0.8, 0.5], [0, 0.6, 0.5]]})");
+        const std::string out = dir.filePath("f.drapery").toStdString();
+        Run r = cli({"fold", "default", "-o", out, "--stroke", world, "--height", "0.02", "--profile", "round", "--json"});
+        QCOMPARE(r.status, 0);
+        QJsonObject o = json(r.out);
+        QVERIFY(o["liftedVertices"].toInt() > 10);
+        QVERIFY(o["addedVertices"].toInt() > 0);
+        QVERIFY(std::abs(o["measuredHeight"].toDouble() - 0.02) < 0.001);
+        const ProjectData back = loadProject(out);
+        QCOMPARE(back.state.folds.size(), size_t(1));
+        QVERIFY(back.state.folds[0].editable());
+        QCOMPARE(back.state.folds[0].profile.preset, std::string("round"));
+        QCOMPARE(qint64(back.mesh.n_vertices()), qint64(o["vertices"].toInt()));
+
+        // A camera and screen samples (the camera in the project file's format); concave.
+        const std::string screen = write("s.json", R"({"camera": {"position": [0, 0.74, 3.2], "focalPoint": [0, 0.74, 0],
+            "viewUp": [0, 1, 0], "viewAngle": 30}, "viewport": [1000, 800],
+            "screen": [[480, 300], [490, 360], [500, 420], [505, 480], [2000, 490]]})");
+        r = cli({"fold", out, "-o", dir.filePath("g.drapery").toStdString(), "--stroke", screen, "--concave", "--json"});
+        QCOMPARE(r.status, 0);
+        o = json(r.out);
+        QCOMPARE(o["missedSamples"].toInt(), 1);
+        QCOMPARE(o["id"].toInt(), 2);
+        const ProjectData two = loadProject(dir.filePath("g.drapery").toStdString());
+        QCOMPARE(two.state.folds.size(), size_t(2));
+        QVERIFY(!two.state.folds[1].convex);
+
+        // Off the cloth, a bad profile, a broken file: refused, nothing written.
+        const std::string off = write("o.json", R"({"camera": {"position": [0, 0.74, 3.2], "focalPoint": [0, 0.74, 0],
+            "viewUp": [0, 1, 0], "viewAngle": 30}, "viewport": [1000, 800], "screen": [[5, 5], [20, 8]]})");
+        const std::string none = dir.filePath("none.drapery").toStdString();
+        r = cli({"fold", "default", "-o", none, "--stroke", off});
+        QCOMPARE(r.status, 3);
+        QVERIFY(QString::fromStdString(r.err).contains("misses the cloth"));
+        QCOMPARE(cli({"fold", "default", "-o", none, "--stroke", world, "--profile", "square"}).status, 3);
+        QCOMPARE(cli({"fold", "default", "-o", none, "--stroke", write("b.json", "{\"points\": [[1, 2]]}")}).status, 3);
+        QCOMPARE(cli({"fold", "default", "-o", none}).status, 2);
+        QVERIFY(!QFileInfo::exists(QString::fromStdString(none)));
     }
 
     void generateMatchesEmbedded() {
