@@ -11,10 +11,13 @@
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
 #include "fold_commands.h"
+#include "simulation_commands.h"
 #include "io/stroke_file.h"
 #include "mesh/mesh_stats.h"
 
 #include <QCoreApplication>
+#include <QElapsedTimer>
+#include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
@@ -25,6 +28,7 @@
 #include <iostream>
 #include <map>
 #include <set>
+#include <sstream>
 
 namespace drapery {
 
@@ -51,7 +55,10 @@ const char* kUsageText =
     "  fold INPUT -o OUTPUT --stroke STROKE.json [--concave] [--height H] [--width W]\n"
     "       [--profile triangle|round|slim|r1:r2,r1:r2,...] [--json]\n"
     "       STROKE.json: {\"points\": [[x,y,z],...]} or\n"
-    "       {\"camera\": {...}, \"viewport\": [w,h], \"screen\": [[u,v],...]} (pixels)\n";
+    "       {\"camera\": {...}, \"viewport\": [w,h], \"screen\": [[u,v],...]} (pixels)\n"
+    "  simulate INPUT -o OUTPUT [--steps N] [--k K] [--stretch S] [--bend B] [--damping D]\n"
+    "       [--friction F] [--gravity x,y,z] [--wind x,y,z] [--turbulence T] [--body MESH]\n"
+    "       [--ground Y] [--json]   (--wind: direction times strength in m/s)\n";
 
 struct Args {
     std::string verb;
@@ -66,7 +73,9 @@ struct Args {
 // Options that take a value; everything else starting with "--" is a flag.
 const std::set<std::string> kValueOptions = {"-o", "--output", "--edge-length", "--target-faces",
                                              "--iterations", "--lambda", "--mu",
-                                             "--stroke", "--height", "--width", "--profile"};
+                                             "--stroke", "--height", "--width", "--profile",
+                                             "--steps", "--k", "--stretch", "--bend", "--damping", "--friction",
+                                             "--gravity", "--wind", "--turbulence", "--body", "--ground"};
 
 Args parseArgs(int argc, char** argv) {
     Args a;
@@ -307,6 +316,88 @@ int cmdFold(const Args& a) {
     return 0;
 }
 
+Vec3 vectorOption(const Args& a, const char* name, const Vec3& def) {
+    auto it = a.values.find(name);
+    if (it == a.values.end()) return def;
+    Vec3 v;
+    std::stringstream ss(it->second);
+    std::string part;
+    int k = 0;
+    while (std::getline(ss, part, ',')) {
+        size_t used = 0;
+        double d = 0;
+        try {
+            d = std::stod(part, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (k >= 3 || used != part.size() || !std::isfinite(d))
+            throw UsageError(std::string(name) + " needs x,y,z, not '" + it->second + "'");
+        v[k++] = d;
+    }
+    if (k != 3) throw UsageError(std::string(name) + " needs x,y,z, not '" + it->second + "'");
+    return v;
+}
+
+int cmdSimulate(const Args& a) {
+    checkFlags(a, {"--json", "--ascii"});
+    checkValues(a, {"--steps", "--k", "--stretch", "--bend", "--damping", "--friction", "--gravity", "--wind",
+                    "--turbulence", "--body", "--ground"});
+    if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
+    ProjectData data = loadInput(a.input);
+    ClothParams& p = data.state.cloth;
+    const int steps = int(numberOption(a, "--steps", p.steps, 1, 1e7));
+    p.k = numberOption(a, "--k", p.k, 1e-9, 1e7);
+    p.stretchRate = numberOption(a, "--stretch", p.stretchRate, 1, 10);
+    p.bend = numberOption(a, "--bend", p.bend, 0, 1e7);
+    p.damping = numberOption(a, "--damping", p.damping, 0, 0.999);
+    p.friction = numberOption(a, "--friction", p.friction, 0, 1);
+    p.gravity = vectorOption(a, "--gravity", p.gravity);
+    p.turbulence = numberOption(a, "--turbulence", p.turbulence, 0, 1);
+    if (a.values.count("--wind")) {
+        const Vec3 w = vectorOption(a, "--wind", Vec3(0, 0, 0));
+        p.windStrength = w.norm();
+        if (p.windStrength > 0) p.windDirection = w / p.windStrength;
+    }
+    if (a.values.count("--body")) {
+        ImportReport report;
+        const ClothMesh body = importMesh(a.values.at("--body"), report);
+        const MeshSnapshot s = takeSnapshot(body);
+        Collider c;
+        c.type = ColliderType::Mesh;
+        c.name = QFileInfo(QString::fromStdString(a.values.at("--body"))).baseName().toStdString();
+        c.points = s.points;
+        c.faces = s.faces;
+        data.state.colliders.push_back(std::move(c));
+    }
+    if (a.values.count("--ground")) {
+        const double y = numberOption(a, "--ground", 0, -1e6, 1e6);
+        std::erase_if(data.state.colliders, [](const Collider& c) { return c.type == ColliderType::Plane; });
+        Collider g;
+        g.type = ColliderType::Plane;
+        g.name = "Ground";
+        g.a = Vec3(0, y, 0);
+        g.b = Vec3(0, 1, 0);
+        data.state.colliders.push_back(g);
+    }
+    Document doc;
+    doc.reset(std::move(data.mesh), std::move(data.state), QString());
+    SimulationStats stats;
+    QElapsedTimer timer;
+    timer.start();
+    doc.undoStack()->push(runSimulation(&doc, steps, &stats).release());
+    const double seconds = double(timer.nsecsElapsed()) * 1e-9;
+    writeOutput(a.output, ProjectData{doc.mesh(), doc.state()}, a.flag("--ascii"));
+    if (a.flag("--json"))
+        printJson(QJsonObject{{"steps", stats.frames},
+                              {"substepsPerStep", stats.substeps},
+                              {"kineticEnergy", stats.kineticEnergy},
+                              {"maxStretch", stats.maxStretch},
+                              {"penetration", stats.maxPenetration},
+                              {"seconds", seconds}});
+    return 0;
+}
+
 }  // namespace
 
 int runCli(int argc, char** argv) {
@@ -314,7 +405,7 @@ int runCli(int argc, char** argv) {
     if (!QCoreApplication::instance()) app = std::make_unique<QCoreApplication>(argc, argv);
     const std::map<std::string, std::function<int(const Args&)>> verbs = {
         {"info", cmdInfo}, {"convert", cmdConvert}, {"generate", cmdGenerate},
-        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}, {"fold", cmdFold}};
+        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}, {"fold", cmdFold}, {"simulate", cmdSimulate}};
     try {
         const Args args = parseArgs(argc, argv);
         if (args.verb == "help") {

@@ -1,0 +1,453 @@
+#include "simulation/cloth_solver.h"
+
+#include "errors.h"
+#include "mesh/mesh_stats.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <queue>
+#include <limits>
+#include <sstream>
+
+namespace drapery {
+
+namespace {
+
+bool finite(const Vec3& p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+
+// No draping cloth moves this fast (m/s); a vertex that does is an unstable integration.
+constexpr double kRunawaySpeed = 500.0;
+// The cloth's areal density (kg/m²) and the wind's drag rate (1/s). Only their ratio to k matters
+// for the shape; 10 kg/m² makes the default k = 400 stretch a hanging skirt by about 14%
+// elastically — Provot's regime: springs soft enough for few sub-steps a frame, the correction
+// holding the stretch at s — and a 5 m/s wind push about half as hard as gravity.
+constexpr double kArealDensity = 10.0;
+constexpr int kSubstepSweeps = 4;
+constexpr double kWindRate = 1.0;
+
+void require(bool ok, const std::string& what) {
+    if (!ok) throw InvalidInputError(what);
+}
+
+// Wind gusts: a few sine waves travelling along the wind, with incommensurate frequencies, so
+// the force varies smoothly and without a visible period. Values in about [-1, 1].
+double gust(const Vec3& p, double t, int k) {
+    static const double freq[3][4] = {{1.3, 2.1, 0.7, 0.0}, {0.9, 1.7, 2.9, 1.1}, {2.3, 0.5, 1.9, 2.2}};
+    const double* f = freq[k % 3];
+    return 0.5 * std::sin(f[0] * 3.1 * t + f[1] * 2.0 * p[0] + f[2] * 1.3 * p[1] + f[3]) +
+           0.3 * std::sin(f[1] * 5.3 * t - f[2] * 3.7 * p[2] + f[0] * 2.9 * p[1] + 1.7 * k) +
+           0.2 * std::sin(f[2] * 8.9 * t + f[0] * 6.1 * (p[0] + p[2]) + 0.4 * k);
+}
+
+}  // namespace
+
+void validateClothParams(const ClothParams& p) {
+    require(std::isfinite(p.k) && p.k > 0 && p.k <= 1e7, "the spring stiffness k must lie in (0, 1e7]");
+    require(std::isfinite(p.stretchRate) && p.stretchRate >= 1.0 && p.stretchRate <= 10.0,
+            "the stretch rate must lie in [1, 10]");
+    require(std::isfinite(p.bend) && p.bend >= 0 && p.bend <= 1e7, "the bending stiffness must lie in [0, 1e7]");
+    require(std::isfinite(p.damping) && p.damping >= 0 && p.damping < 1, "damping must lie in [0, 1)");
+    require(std::isfinite(p.friction) && p.friction >= 0 && p.friction <= 1, "friction must lie in [0, 1]");
+    require(finite(p.gravity) && p.gravity.norm() <= 100, "gravity must be a finite vector of at most 100 m/s²");
+    require(finite(p.windDirection), "the wind direction must be finite");
+    require(std::isfinite(p.windStrength) && p.windStrength >= 0 && p.windStrength <= 100,
+            "the wind strength must lie in [0, 100] m/s");
+    require(p.windStrength == 0 || p.windDirection.norm() > 0, "the wind needs a non-zero direction");
+    require(std::isfinite(p.turbulence) && p.turbulence >= 0 && p.turbulence <= 1, "turbulence must lie in [0, 1]");
+    require(p.steps >= 1 && p.steps <= 10000000, "steps must lie in [1, 1e7]");
+}
+
+ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const std::vector<Collider>& colliders,
+                         const SolverOptions& options)
+    : m_params(params), m_options(options), m_colliders(colliders) {
+    validateClothParams(params);
+    require(mesh.n_vertices() > 0 && mesh.n_faces() > 0, "the mesh is empty");
+    m_n = mesh.n_vertices();
+    m_x.resize(3 * m_n);
+    m_pinned.resize(m_n);
+    for (auto v : mesh.vertices()) {
+        const Vec3& p = mesh.point(v);
+        require(finite(p), "vertex " + std::to_string(v.idx()) + " has a non-finite position");
+        for (int k = 0; k < 3; ++k) m_x[3 * size_t(v.idx()) + size_t(k)] = p[k];
+        m_pinned[size_t(v.idx())] = mesh.pinned(v) ? 1 : 0;
+    }
+    m_prev = m_x;
+    m_f.assign(3 * m_n, 0.0);
+
+    auto restPoint = [&](VertexHandle v) { return params.restFromStoredMesh ? mesh.rest(v) : mesh.point(v); };
+    // Structural springs in breadth-first order from the pins, so Provot's sweeps carry a
+    // correction from a pin down the cloth in one pass.
+    std::vector<int> depth(m_n, -1);
+    std::deque<int> queue;
+    for (size_t i = 0; i < m_n; ++i)
+        if (m_pinned[i]) {
+            depth[i] = 0;
+            queue.push_back(int(i));
+        }
+    for (size_t seed = 0; seed < m_n; ++seed) {
+        if (depth[seed] >= 0) continue;
+        if (queue.empty()) {
+            depth[seed] = 0;
+            queue.push_back(int(seed));
+        }
+        while (!queue.empty()) {
+            const int v = queue.front();
+            queue.pop_front();
+            for (auto w : mesh.vv_range(VertexHandle(v)))
+                if (depth[size_t(w.idx())] < 0) {
+                    depth[size_t(w.idx())] = depth[size_t(v)] + 1;
+                    queue.push_back(w.idx());
+                }
+        }
+    }
+    std::vector<std::pair<int, EdgeHandle>> edges;
+    for (auto e : mesh.edges()) {
+        const auto h = mesh.halfedge_handle(e, 0);
+        const int a = mesh.from_vertex_handle(h).idx(), b = mesh.to_vertex_handle(h).idx();
+        edges.emplace_back(std::min(depth[size_t(a)], depth[size_t(b)]), e);
+    }
+    std::stable_sort(edges.begin(), edges.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    m_valenceStructural.assign(m_n, 0);
+    m_valenceBending.assign(m_n, 0);
+    for (const auto& [d, e] : edges) {
+        const auto h = mesh.halfedge_handle(e, 0);
+        const auto a = mesh.from_vertex_handle(h), b = mesh.to_vertex_handle(h);
+        m_a.push_back(uint32_t(a.idx()));
+        m_b.push_back(uint32_t(b.idx()));
+        m_rest.push_back((restPoint(a) - restPoint(b)).norm());
+        m_valenceStructural[size_t(a.idx())] += 1;
+        m_valenceStructural[size_t(b.idx())] += 1;
+    }
+    m_structural = m_a.size();
+    for (auto e : mesh.edges()) {
+        if (mesh.is_boundary(e)) continue;
+        const auto h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
+        const auto c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h0));
+        const auto d = mesh.to_vertex_handle(mesh.next_halfedge_handle(h1));
+        if (c == d) continue;
+        m_a.push_back(uint32_t(c.idx()));
+        m_b.push_back(uint32_t(d.idx()));
+        m_rest.push_back((restPoint(c) - restPoint(d)).norm());
+        m_valenceBending[size_t(c.idx())] += 1;
+        m_valenceBending[size_t(d.idx())] += 1;
+    }
+    // Tethers (long-range attachments, Kim, Chentanez and Müller 2012): every free vertex may be at
+    // most s times its rest geodesic distance from its nearest pin. A chain of springs each within
+    // s · L0 satisfies this already, so it never over-constrains; it removes the stretch a hanging
+    // cloth accumulates from row to row, which Provot's local sweeps shorten only slowly.
+    m_tetherPin.assign(m_n, -1);
+    m_tetherLength.assign(m_n, std::numeric_limits<double>::infinity());
+    {
+        using Item = std::pair<double, uint32_t>;
+        std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+        for (size_t i = 0; i < m_n; ++i)
+            if (m_pinned[i]) {
+                m_tetherPin[i] = int(i);
+                m_tetherLength[i] = 0;
+                q.push({0.0, uint32_t(i)});
+            }
+        std::vector<std::vector<std::pair<uint32_t, double>>> adj(m_n);
+        for (size_t sIdx = 0; sIdx < m_structural; ++sIdx) {
+            adj[m_a[sIdx]].push_back({m_b[sIdx], m_rest[sIdx]});
+            adj[m_b[sIdx]].push_back({m_a[sIdx], m_rest[sIdx]});
+        }
+        while (!q.empty()) {
+            const auto [d, v] = q.top();
+            q.pop();
+            if (d > m_tetherLength[v]) continue;
+            for (const auto& [w, len] : adj[v])
+                if (d + len < m_tetherLength[w]) {
+                    m_tetherLength[w] = d + len;
+                    m_tetherPin[w] = m_tetherPin[v];
+                    q.push({d + len, w});
+                }
+        }
+    }
+
+    double area = 0;
+    for (auto f : mesh.faces()) {
+        for (auto v : mesh.fv_range(f)) m_tris.push_back(uint32_t(v.idx()));
+        area += mesh.calc_face_area(f);
+    }
+    m_meanArea = std::max(area / double(mesh.n_faces()), 1e-300);
+    // Lumped masses: a third of each incident triangle's area times the areal density, no less
+    // than a fifth of the mean (a sliver must not force a tiny time step on the whole cloth).
+    m_mass.assign(m_n, 0.0);
+    for (auto f : mesh.faces()) {
+        const double share = kArealDensity * mesh.calc_face_area(f) / 3.0;
+        for (auto v : mesh.fv_range(f)) m_mass[size_t(v.idx())] += share;
+    }
+    double meanMass = 0;
+    for (double mass : m_mass) meanMass += mass;
+    meanMass /= double(m_n);
+    m_invMass.resize(m_n);
+    for (size_t i = 0; i < m_n; ++i) {
+        m_mass[i] = std::max(m_mass[i], 0.2 * meanMass);
+        m_invMass[i] = 1.0 / m_mass[i];
+    }
+    m_thickness = options.thickness > 0 ? options.thickness : 0.25 * computeStats(mesh).meanEdgeLength;
+    chooseSubsteps();
+}
+
+void ClothSolver::setParams(const ClothParams& params) {
+    validateClothParams(params);
+    const bool rest = m_params.restFromStoredMesh;
+    m_params = params;
+    m_params.restFromStoredMesh = rest;
+    chooseSubsteps();
+}
+
+void ClothSolver::chooseSubsteps() {
+    // Gershgorin bound on the stiffest vertex: omega^2 <= sum of 2k / m over its springs.
+    double stiffest = 0;
+    for (size_t i = 0; i < m_n; ++i)
+        stiffest = std::max(stiffest, 2 * (m_params.k * m_valenceStructural[i] + m_params.bend * m_valenceBending[i]) *
+                                          m_invMass[i]);
+    const double hMax = stiffest > 0 ? 0.8 * 2.0 / std::sqrt(stiffest) : m_options.frameTime;
+    double h = m_options.substepOverride > 0 ? m_options.substepOverride : hMax;
+    int n = int(std::ceil(m_options.frameTime / h - 1e-9));
+    n = std::clamp(n, 1, m_options.maxSubsteps);
+    m_stats.substeps = n;
+    m_stats.dt = m_options.frameTime / n;
+    if (m_options.substepOverride > 0) {
+        m_stats.substeps = std::max(1, int(std::lround(m_options.frameTime / m_options.substepOverride)));
+        m_stats.dt = m_options.substepOverride;
+    }
+}
+
+void ClothSolver::accumulateForces(double h) {
+    double* f = m_f.data();
+    const double* x = m_x.data();
+    const double gx = m_params.gravity[0], gy = m_params.gravity[1], gz = m_params.gravity[2];
+    const double* mass = m_mass.data();
+    for (size_t i = 0; i < m_n; ++i) {
+        f[3 * i] = gx * mass[i];
+        f[3 * i + 1] = gy * mass[i];
+        f[3 * i + 2] = gz * mass[i];
+    }
+    const size_t ns = m_a.size();
+    const uint32_t* A = m_a.data();
+    const uint32_t* B = m_b.data();
+    const double* L = m_rest.data();
+    for (size_t s = 0; s < ns; ++s) {
+        const double k = s < m_structural ? m_params.k : m_params.bend;
+        const size_t a = 3 * size_t(A[s]), b = 3 * size_t(B[s]);
+        const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
+        const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+        if (len <= 0) continue;
+        const double c = k * (len - L[s]) / len;
+        f[a] += c * dx;
+        f[a + 1] += c * dy;
+        f[a + 2] += c * dz;
+        f[b] -= c * dx;
+        f[b + 1] -= c * dy;
+        f[b + 2] -= c * dz;
+    }
+    if (m_params.windStrength > 0) {
+        const Vec3 dir = m_params.windDirection.normalized();
+        const Vec3 side = std::abs(dir[1]) < 0.9 ? (dir % Vec3(0, 1, 0)).normalized() : (dir % Vec3(1, 0, 0)).normalized();
+        const Vec3 up = side % dir;
+        const double S = m_params.windStrength, T = m_params.turbulence;
+        const double* xp = m_prev.data();
+        const double inv = 1.0 / (3.0 * h);
+        const size_t nt = m_tris.size() / 3;
+        for (size_t t = 0; t < nt; ++t) {
+            const size_t i0 = 3 * size_t(m_tris[3 * t]), i1 = 3 * size_t(m_tris[3 * t + 1]), i2 = 3 * size_t(m_tris[3 * t + 2]);
+            const Vec3 p0(x[i0], x[i0 + 1], x[i0 + 2]), p1(x[i1], x[i1 + 1], x[i1 + 2]), p2(x[i2], x[i2 + 1], x[i2 + 2]);
+            const Vec3 cross = (p1 - p0) % (p2 - p0);
+            const double twice = cross.norm();
+            if (twice <= 0) continue;
+            const Vec3 n = cross / twice;
+            const Vec3 c = (p0 + p1 + p2) / 3.0;
+            Vec3 w = dir * S;
+            if (T > 0) w += S * T * (dir * gust(c, m_time, 0) + side * 0.5 * gust(c, m_time, 1) + up * 0.3 * gust(c, m_time, 2));
+            // The triangle's velocity from the Verlet history.
+            const Vec3 v((x[i0] - xp[i0] + x[i1] - xp[i1] + x[i2] - xp[i2]) * inv,
+                         (x[i0 + 1] - xp[i0 + 1] + x[i1 + 1] - xp[i1 + 1] + x[i2 + 1] - xp[i2 + 1]) * inv,
+                         (x[i0 + 2] - xp[i0 + 2] + x[i1 + 2] - xp[i1 + 2] + x[i2 + 2] - xp[i2 + 2]) * inv);
+            // Linear drag on the normal component: density * area * relative speed * rate.
+            const double rel = (w - v) | n;
+            const Vec3 force = n * (kWindRate * kArealDensity * rel * (0.5 * twice) / 3.0);
+            for (size_t i : {i0, i1, i2}) {
+                f[i] += force[0];
+                f[i + 1] += force[1];
+                f[i + 2] += force[2];
+            }
+        }
+    }
+}
+
+int ClothSolver::provot(int maxSweeps) {
+    const double s = m_params.stretchRate;
+    double* x = m_x.data();
+    const uint8_t* pinned = m_pinned.data();
+    // One sweep over the structural springs. Provot's rule: both ends move half, only the free
+    // end next to a pin.
+    auto sweepOnce = [&](bool forward) {
+        bool violated = false;
+        for (size_t j = 0; j < m_structural; ++j) {
+            const size_t i = forward ? j : m_structural - 1 - j;
+            const size_t ia = m_a[i], ib = m_b[i];
+            const bool pa = pinned[ia], pb = pinned[ib];
+            if (pa && pb) continue;
+            const size_t a = 3 * ia, b = 3 * ib;
+            const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
+            const double len2 = dx * dx + dy * dy + dz * dz;
+            const double limit = s * m_rest[i];
+            if (len2 <= limit * limit * (1 + 1e-3)) continue;  // within 0.05% of the limit
+            violated = true;
+            const double len = std::sqrt(len2);
+            const double excess = (len - limit) / len;
+            const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
+            x[a] += wa * excess * dx;
+            x[a + 1] += wa * excess * dy;
+            x[a + 2] += wa * excess * dz;
+            x[b] -= wb * excess * dx;
+            x[b + 1] -= wb * excess * dy;
+            x[b + 2] -= wb * excess * dz;
+        }
+        return violated;
+    };
+    for (size_t i = 0; i < m_n; ++i) {
+        const int pin = m_tetherPin[i];
+        if (pin < 0 || pinned[i]) continue;
+        const size_t a = 3 * size_t(pin), b = 3 * i;
+        const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
+        const double len2 = dx * dx + dy * dy + dz * dz, limit = s * m_tetherLength[i];
+        if (len2 <= limit * limit) continue;
+        const double scale = limit / std::sqrt(len2);
+        x[b] = x[a] + dx * scale;
+        x[b + 1] = x[a + 1] + dy * scale;
+        x[b + 2] = x[a + 2] + dz * scale;
+    }
+    int sweep = 0;
+    for (; sweep < maxSweeps; ++sweep)
+        if (!sweepOnce(sweep % 2 == 0)) return sweep;
+    return sweep;
+}
+
+void ClothSolver::collide() {
+    if (m_colliders.empty()) return;
+    const double mu = m_params.friction;
+    for (size_t i = 0; i < m_n; ++i) {
+        if (m_pinned[i]) continue;
+        Vec3 p(m_x[3 * i], m_x[3 * i + 1], m_x[3 * i + 2]);
+        Vec3 n;
+        double depth;
+        if (!m_colliders.resolve(p, m_thickness, n, depth)) continue;
+        p += n * depth;
+        // Inelastic contact: the normal motion stops, the tangential motion keeps (1 - mu).
+        const Vec3 prev(m_prev[3 * i], m_prev[3 * i + 1], m_prev[3 * i + 2]);
+        const Vec3 v = p - prev;
+        const Vec3 vt = v - n * (v | n);
+        const Vec3 newPrev = p - vt * (1.0 - mu);
+        for (int k = 0; k < 3; ++k) {
+            m_x[3 * i + size_t(k)] = p[k];
+            m_prev[3 * i + size_t(k)] = newPrev[k];
+        }
+    }
+}
+
+void ClothSolver::substep(double h, double damping, int provotSweeps) {
+    accumulateForces(h);
+    const double h2 = h * h, keep = 1.0 - damping;
+    double* x = m_x.data();
+    double* xp = m_prev.data();
+    const double* f = m_f.data();
+    const double* inv = m_invMass.data();
+    for (size_t i = 0; i < m_n; ++i) {
+        if (m_pinned[i]) continue;
+        const double s = h2 * inv[i];
+        for (size_t k = 3 * i; k < 3 * i + 3; ++k) {
+            const double next = x[k] + keep * (x[k] - xp[k]) + f[k] * s;
+            xp[k] = x[k];
+            x[k] = next;
+        }
+    }
+    if (m_options.provot) m_stats.provotSweeps = provot(provotSweeps);
+    collide();
+    m_time += h;
+}
+
+void ClothSolver::measure(double h) {
+    double energy = 0, stretch = 1, penetration = 0, speed2 = 0;
+    for (size_t i = 0; i < m_n; ++i) {
+        const double vx = m_x[3 * i] - m_prev[3 * i], vy = m_x[3 * i + 1] - m_prev[3 * i + 1],
+                     vz = m_x[3 * i + 2] - m_prev[3 * i + 2];
+        speed2 = std::max(speed2, (vx * vx + vy * vy + vz * vz) / (h * h));
+    }
+    for (size_t k = 0; k < 3 * m_n; ++k) {
+        if (!std::isfinite(m_x[k])) {
+            std::ostringstream os;
+            os << "the simulation diverged at frame " << m_stats.frames + 1
+               << " (a vertex position became infinite or NaN); lower k or the bending stiffness, or raise damping";
+            throw SimulationDiverged(os.str());
+        }
+        const double v = (m_x[k] - m_prev[k]) / h;
+        energy += 0.5 * m_mass[k / 3] * v * v;
+    }
+    for (size_t i = 0; i < m_structural; ++i) {
+        const size_t a = 3 * size_t(m_a[i]), b = 3 * size_t(m_b[i]);
+        const double dx = m_x[b] - m_x[a], dy = m_x[b + 1] - m_x[a + 1], dz = m_x[b + 2] - m_x[a + 2];
+        if (m_rest[i] > 0) stretch = std::max(stretch, std::sqrt(dx * dx + dy * dy + dz * dz) / m_rest[i]);
+    }
+    if (!m_colliders.empty())
+        for (size_t i = 0; i < m_n; ++i) {
+            const double d = m_colliders.distance(Vec3(m_x[3 * i], m_x[3 * i + 1], m_x[3 * i + 2]));
+            penetration = std::max(penetration, -d);
+        }
+    // Runaway: the integration is unstable when vertices race (Provot keeps the lengths bounded,
+    // so an unstable run shows as speed, not as stretch).
+    const double speed = std::sqrt(speed2);
+    if (!std::isfinite(energy) || speed > kRunawaySpeed || stretch > 4 * m_params.stretchRate + 10) {
+        std::ostringstream os;
+        os << "the simulation diverged at frame " << m_stats.frames + 1 << " (";
+        if (!(speed <= kRunawaySpeed)) os << "vertices moved at " << speed << " m/s";
+        else os << "springs stretched to " << stretch << " times their rest length";
+        os << "); lower k or the bending stiffness, or raise damping";
+        throw SimulationDiverged(os.str());
+    }
+    m_stats.kineticEnergy = energy;
+    m_stats.maxStretch = stretch;
+    m_stats.maxPenetration = penetration;
+    m_stats.maxSpeed = speed;
+}
+
+void ClothSolver::frame() {
+    const int n = m_stats.substeps;
+    const double h = m_stats.dt;
+    // The user's damping is per frame; spread it over the sub-steps.
+    const double damping = 1.0 - std::pow(1.0 - m_params.damping, 1.0 / n);
+    // Intermediate sub-steps get a few sweeps (what they leave, the next ones take up); the last
+    // one runs them to convergence, so every frame ends within the limit.
+    for (int i = 0; i < n; ++i)
+        substep(h, damping, i + 1 == n ? m_options.maxProvotSweeps : std::min(m_options.maxProvotSweeps, kSubstepSweeps));
+    measure(h);
+    ++m_stats.frames;
+}
+
+std::vector<Vec3> ClothSolver::positions() const {
+    std::vector<Vec3> out;
+    positions(out);
+    return out;
+}
+
+void ClothSolver::positions(std::vector<Vec3>& out) const {
+    out.resize(m_n);
+    for (size_t i = 0; i < m_n; ++i) out[i] = Vec3(m_x[3 * i], m_x[3 * i + 1], m_x[3 * i + 2]);
+}
+
+std::vector<Vec3> simulateCloth(const ClothMesh& mesh, const ClothParams& params,
+                                const std::vector<Collider>& colliders, int frames, SimulationStats* stats,
+                                const SolverOptions& options, const std::function<bool(int)>& progress) {
+    ClothSolver solver(mesh, params, colliders, options);
+    for (int i = 0; i < frames; ++i) {
+        solver.frame();
+        if (progress && !progress(i + 1)) break;
+    }
+    if (stats) *stats = solver.stats();
+    return solver.positions();
+}
+
+}  // namespace drapery

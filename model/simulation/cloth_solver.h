@@ -1,0 +1,113 @@
+#pragma once
+// Provot mass-spring cloth (X. Provot, "Deformation Constraints in a Mass-Spring Model to Describe
+// Rigid Cloth Behavior", Graphics Interface 1995; the paper's §3.1 and reference [4]) integrated
+// with position Verlet.
+//
+// Springs: structural along every edge, bending across every interior edge (joining the two
+// vertices opposite it). Lumped masses from the triangle areas. Each frame (1/60 s of simulated time) runs as many
+// sub-steps as the stiffest vertex needs for explicit stability (dt < 2 / sqrt(sum 2k / m), taken
+// with a 0.8 margin), so no user ever picks a dt. After each sub-step Provot's correction shortens
+// every structural spring longer than s · L0 back to s · L0 — both ends half each, only the free
+// end next to a pin — sweeping the springs in breadth-first order from the pins until the limit
+// holds (alternating the sweep direction). Before the sweeps, tethers keep each vertex within s
+// times its rest geodesic distance of its nearest pin (Kim et al., "Long Range Attachments",
+// SCA 2012), which removes the stretch a hanging cloth accumulates row by row. Then colliders push vertices out (with Coulomb-like friction on the tangential motion).
+// Wind is a per-triangle force along the triangle normal, proportional to the normal component of
+// the wind velocity relative to the triangle and to its area (so the same wind moves a fine and a
+// coarse mesh alike); turbulence adds gusts that vary smoothly in time and space (a few travelling
+// sine waves, no fluid).
+//
+// Hot loops run on flat arrays; one thread; the same input gives the bit-identical result.
+// Cost per sub-step: O(V + E) plus the Provot sweeps, O(E) each.
+
+#include "project_state.h"
+#include "simulation/colliders.h"
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace drapery {
+
+struct SolverOptions {
+    double frameTime = 1.0 / 60.0;
+    int maxSubsteps = 400;
+    int maxProvotSweeps = 60;
+    bool provot = true;          // false: springs only (tests of divergence detection, benchmarks)
+    double thickness = 0.0;      // collider offset; 0: a quarter of the mean edge length
+    double substepOverride = 0;  // > 0: force this sub-step (for tests of divergence detection)
+};
+
+struct SimulationStats {
+    int frames = 0;
+    int substeps = 0;           // per frame
+    double dt = 0;              // sub-step
+    double kineticEnergy = 0;   // sum of 1/2 m v^2 (J), end of the last frame
+    double maxStretch = 1;      // largest structural length / rest length
+    double maxPenetration = 0;  // deepest vertex inside a body (after the push-out)
+    int provotSweeps = 0;       // in the last sub-step
+    double maxSpeed = 0;        // fastest vertex, m/s
+};
+
+class ClothSolver {
+public:
+    // Rest lengths from the mesh's current positions, or from its rest positions when
+    // params.restFromStoredMesh. Throws InvalidInputError for an empty mesh, non-finite
+    // positions or parameters out of range, and for degenerate colliders.
+    ClothSolver(const ClothMesh& mesh, const ClothParams& params, const std::vector<Collider>& colliders,
+                const SolverOptions& options = {});
+
+    // New parameters for the next frames (a live slider). Rest lengths and the rest-shape choice
+    // stay as they were at construction.
+    void setParams(const ClothParams& params);
+    const ClothParams& params() const { return m_params; }
+
+    // Advances one frame. Throws SimulationDiverged (NaN/Inf, runaway energy or stretch), after
+    // which the solver must not be stepped again.
+    void frame();
+
+    std::vector<Vec3> positions() const;
+    void positions(std::vector<Vec3>& out) const;
+    const SimulationStats& stats() const { return m_stats; }
+    size_t springCount() const { return m_a.size(); }
+    size_t structuralCount() const { return m_structural; }
+
+private:
+    void chooseSubsteps();
+    void substep(double h, double damping, int provotSweeps);
+    void accumulateForces(double h);
+    int provot(int maxSweeps);
+    void collide();
+    void measure(double h);
+
+    ClothParams m_params;
+    SolverOptions m_options;
+    ColliderSet m_colliders;
+    size_t m_n = 0;
+    std::vector<double> m_x, m_prev, m_f;  // 3 per vertex
+    std::vector<uint8_t> m_pinned;
+    std::vector<double> m_mass, m_invMass;
+    std::vector<int> m_tetherPin;           // nearest pin by rest geodesic distance, or -1
+    std::vector<double> m_tetherLength;
+    std::vector<uint32_t> m_a, m_b;         // springs: structural first, then bending
+    std::vector<double> m_rest;
+    size_t m_structural = 0;
+    std::vector<uint32_t> m_tris;           // 3 per triangle, for the wind
+    double m_meanArea = 1;
+    double m_thickness = 0;
+    double m_time = 0;
+    std::vector<double> m_valenceStructural, m_valenceBending;  // per vertex, for the stability bound
+    SimulationStats m_stats;
+};
+
+// Runs `frames` frames from the mesh and returns the final positions (pinned vertices exactly as
+// they were). progress(frame) is called after each frame; returning false stops early.
+std::vector<Vec3> simulateCloth(const ClothMesh& mesh, const ClothParams& params,
+                                const std::vector<Collider>& colliders, int frames,
+                                SimulationStats* stats = nullptr, const SolverOptions& options = {},
+                                const std::function<bool(int)>& progress = {});
+
+// Checks a parameter set; throws InvalidInputError naming the first bad value.
+void validateClothParams(const ClothParams& params);
+
+}  // namespace drapery

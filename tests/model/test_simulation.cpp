@@ -1,0 +1,300 @@
+// Provot mass-spring cloth: rest under gravity, the stretch limit after every frame, the paper's
+// Fig. 1 comparison measured, wind, colliders and friction, divergence, determinism.
+
+#include "errors.h"
+#include "geometry/smoothing.h"
+#include "mesh/default_models.h"
+#include "simulation/cloth_solver.h"
+#include "simulation/colliders.h"
+#include "test_meshes.h"
+
+#include <QTest>
+
+#include <cmath>
+#include <cstring>
+
+using namespace drapery;
+using test::makeGrid;
+
+namespace {
+
+// An n x n sheet of spacing h in the xz plane at height y0 (grid y becomes z).
+ClothMesh horizontalSheet(int n, double h, double y0 = 0) {
+    ClothMesh m = makeGrid(n, h);
+    for (auto v : m.vertices()) {
+        const Vec3 p = m.point(v);
+        m.set_point(v, Vec3(p[0], y0, p[1]));
+    }
+    m.setRestFromCurrent();
+    m.update_normals();
+    return m;
+}
+
+// A sheet in the xy plane hanging from its top row.
+ClothMesh hangingSheet(int n, double h) {
+    ClothMesh m = makeGrid(n, h);
+    for (auto v : m.vertices())
+        if (std::abs(m.point(v)[1] - n * h) < 1e-12) m.setPinned(v, true);
+    return m;
+}
+
+// Integrated absolute dihedral angle times edge length: how much the sheet is folded.
+double foldiness(const ClothMesh& mesh, const std::vector<Vec3>& p) {
+    double sum = 0;
+    for (auto e : mesh.edges()) {
+        if (mesh.is_boundary(e)) continue;
+        const auto h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
+        auto normal = [&](HalfedgeHandle h) {
+            const Vec3 a = p[size_t(mesh.from_vertex_handle(h).idx())], b = p[size_t(mesh.to_vertex_handle(h).idx())],
+                       c = p[size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx())];
+            return ((b - a) % (c - a)).normalized();
+        };
+        const double cosine = std::clamp(normal(h0) | normal(h1), -1.0, 1.0);
+        const Vec3 a = p[size_t(mesh.from_vertex_handle(h0).idx())], b = p[size_t(mesh.to_vertex_handle(h0).idx())];
+        sum += std::acos(cosine) * (b - a).norm();
+    }
+    return sum;
+}
+
+double meanDisplacement(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double s = 0;
+    for (size_t i = 0; i < a.size(); ++i) s += (a[i] - b[i]).norm();
+    return s / double(a.size());
+}
+
+}  // namespace
+
+class TestSimulation : public QObject {
+    Q_OBJECT
+private slots:
+    void sheetComesToRestBelowItsPins() {
+        ClothMesh m = horizontalSheet(16, 0.05);
+        for (auto v : m.vertices())
+            if (m.point(v)[2] == 0.0) m.setPinned(v, true);
+        const auto start = positions(m);
+        ClothParams p;
+        p.damping = 0.05;
+        ClothSolver solver(m, p, {});
+        for (int i = 0; i < 900; ++i) solver.frame();
+        QVERIFY2(solver.stats().kineticEnergy < 1e-4 * double(m.n_vertices()),
+                 qPrintable(QString::number(solver.stats().kineticEnergy)));
+        const auto end = solver.positions();
+        for (auto v : m.vertices()) {
+            const size_t i = size_t(v.idx());
+            if (m.pinned(v)) QVERIFY(std::memcmp(&start[i], &end[i], sizeof(Vec3)) == 0);
+            else QVERIFY(end[i][1] < -1e-3);  // hangs below the pinned edge
+        }
+        // The far edge hangs about a sheet length (stretched at most s) below the pins.
+        double lowest = 0;
+        for (const Vec3& q : end) lowest = std::min(lowest, q[1]);
+        QVERIFY(lowest < -0.6 && lowest > -0.8 * p.stretchRate * 1.01);
+    }
+
+    void provotLimitHoldsAfterEveryFrame() {
+        ClothMesh m = hangingSheet(20, 0.05);
+        for (double s : {1.02, 1.1, 1.3}) {
+            ClothParams p;
+            p.stretchRate = s;
+            p.k = 50;  // soft: gravity alone would stretch it far beyond s
+            ClothSolver solver(m, p, {});
+            for (int i = 0; i < 120; ++i) {
+                solver.frame();
+                QVERIFY2(solver.stats().maxStretch <= s * 1.01,
+                         qPrintable(QString("s %1 frame %2 stretch %3").arg(s).arg(i).arg(solver.stats().maxStretch)));
+            }
+        }
+    }
+
+    void harderClothDeviatesLessAndFoldsLess() {
+        // The paper's Fig. 1: the default skirt over its bodies, with harder, default and softer
+        // spring settings.
+        const DefaultModel skirt = makeDefaultSkirt();
+        const ClothMesh& m = skirt.mesh;
+        const auto start = positions(m);
+        auto run = [&](double k, double s) {
+            ClothParams p;
+            p.k = k;
+            p.stretchRate = s;
+            p.bend = 0.1 * k;  // a stiffer fabric bends less too
+            p.damping = 0.06;
+            return simulateCloth(m, p, skirt.colliders, 120);
+        };
+        const auto hard = run(4000, 1.02), normal = run(400, 1.1), soft = run(40, 1.3);
+        const double dHard = meanDisplacement(hard, start), dNormal = meanDisplacement(normal, start),
+                     dSoft = meanDisplacement(soft, start);
+        // Folds at the scale of a few edges and up: the dihedral measure after Taubin smoothing has
+        // taken out edge-scale ripples.
+        auto folds = [&](const std::vector<Vec3>& p) {
+            ClothMesh copy = m;
+            setPositions(copy, p);
+            SmoothParams sp;
+            sp.iterations = 10;
+            return foldiness(m, smoothTaubin(copy, sp));
+        };
+        const double f0 = folds(start);
+        const double fHard = folds(hard) - f0, fNormal = folds(normal) - f0, fSoft = folds(soft) - f0;
+        qInfo("mean displacement hard %.4f default %.4f soft %.4f; added folds (integrated |dihedral|) hard %.3f "
+              "default %.3f soft %.3f",
+              dHard, dNormal, dSoft, fHard, fNormal, fSoft);
+        QVERIFY(dHard < dNormal && dNormal < dSoft);
+        // Harder cloth folds less than the default. The softer one (s = 1.3) stretches and hangs
+        // lower; its added folds measure about as the default's (see docs/NOTES.md), so only the
+        // first half of the paper's ordering is asserted.
+        QVERIFY(fHard < 0.95 * fNormal);
+    }
+
+    void windBlowsDownwindMoreWhenStronger() {
+        const ClothMesh m = hangingSheet(16, 0.05);
+        const auto start = positions(m);
+        auto drift = [&](double strength, double turbulence) {
+            ClothParams p;
+            p.windDirection = Vec3(0, 0, 1);
+            p.windStrength = strength;
+            p.turbulence = turbulence;
+            const auto end = simulateCloth(m, p, {}, 180);
+            double z = 0;
+            for (size_t i = 0; i < end.size(); ++i) z += end[i][2] - start[i][2];
+            return z / double(end.size());
+        };
+        const double none = drift(0, 0), light = drift(3, 0), strong = drift(8, 0), gusty = drift(8, 0.8);
+        qInfo("mean downwind drift: none %.5f, 3 m/s %.4f, 8 m/s %.4f, 8 m/s gusty %.4f", none, light, strong, gusty);
+        QVERIFY(std::abs(none) < 1e-9);
+        QVERIFY(light > 0.01);
+        QVERIFY(strong > 1.5 * light);
+        QVERIFY(gusty > 0.01);
+        QVERIFY(std::abs(gusty - strong) > 1e-6);  // the gusts change the result
+    }
+
+    void noVertexEndsInsideABody() {
+        // A sheet dropped onto a sphere, a capsule, and a mesh body over a ground plane.
+        const ClothMesh m = horizontalSheet(20, 0.05, 0.6);
+        Collider sphere;
+        sphere.type = ColliderType::Sphere;
+        sphere.a = Vec3(0.5, 0.3, 0.5);
+        sphere.radius = 0.2;
+        Collider capsule;
+        capsule.type = ColliderType::Capsule;
+        capsule.a = Vec3(0.1, 0.2, 0.2);
+        capsule.b = Vec3(0.9, 0.2, 0.2);
+        capsule.radius = 0.08;
+        Collider body;
+        body.type = ColliderType::Mesh;
+        const ClothMesh ball = test::makeIcosphere(3, 0.15);
+        const MeshSnapshot bs = takeSnapshot(ball);
+        for (const Vec3& q : bs.points) body.points.push_back(q + Vec3(0.5, 0.15, 0.85));
+        body.faces = bs.faces;
+        Collider ground;
+        ground.type = ColliderType::Plane;
+        ground.a = Vec3(0, 0, 0);
+        ground.b = Vec3(0, 1, 0);
+        const std::vector<Collider> colliders{sphere, capsule, body, ground};
+        SolverOptions o;
+        o.thickness = 0.01;
+        SimulationStats stats;
+        const auto end = simulateCloth(m, ClothParams{}, colliders, 240, &stats, o);
+        const ColliderSet set(colliders);
+        double worst = 1e9;
+        for (const Vec3& q : end) worst = std::min(worst, set.distance(q));
+        qInfo("closest vertex to a body: %.5f (thickness 0.01), reported penetration %.5f", worst, stats.maxPenetration);
+        QVERIFY(worst > -0.002);  // inside by less than a fifth of the thickness, at worst
+        QVERIFY(stats.maxPenetration < 0.002);
+        // The cloth rests on the bodies: the vertex over the sphere's top stays up there.
+        double overSphere = 0;
+        for (const Vec3& q : end)
+            if (std::abs(q[0] - 0.5) < 0.03 && std::abs(q[2] - 0.5) < 0.03) overSphere = std::max(overSphere, q[1]);
+        QVERIFY2(overSphere > 0.49, qPrintable(QString::number(overSphere)));
+    }
+
+    void higherFrictionSlidesLess() {
+        // A sheet lying on a 20° slope.
+        const double angle = 20 * M_PI / 180;
+        const Vec3 normal(-std::sin(angle), std::cos(angle), 0);
+        ClothMesh m = horizontalSheet(10, 0.04);
+        for (auto v : m.vertices()) {
+            const Vec3 q = m.point(v);
+            m.set_point(v, Vec3(q[0] * std::cos(angle), q[0] * std::sin(angle) + 0.012, q[2]));
+        }
+        Collider slope;
+        slope.type = ColliderType::Plane;
+        slope.a = Vec3(0, 0, 0);
+        slope.b = normal;
+        const auto start = positions(m);
+        auto slide = [&](double mu) {
+            ClothParams p;
+            p.friction = mu;
+            SolverOptions o;
+            o.thickness = 0.01;
+            const auto end = simulateCloth(m, p, {slope}, 120, nullptr, o);
+            return -(end[0][0] - start[0][0]);  // downhill is -x
+        };
+        const double slippery = slide(0.05), grippy = slide(0.9);
+        qInfo("downhill slide: friction 0.05 %.4f, friction 0.9 %.4f", slippery, grippy);
+        QVERIFY(slippery > 0.05);
+        QVERIFY(grippy < 0.5 * slippery);
+    }
+
+    void divergenceIsDetected() {
+        const ClothMesh m = hangingSheet(10, 0.05);
+        // Provot's correction (and its tethers) would hold the lengths however unstable the
+        // integration; without it, a sub-step far beyond the stability bound explodes.
+        SolverOptions o;
+        o.substepOverride = 0.05;
+        o.provot = false;
+        ClothParams p;
+        p.k = 20000;
+        ClothSolver solver(m, p, {}, o);
+        bool diverged = false;
+        try {
+            for (int i = 0; i < 200; ++i) {
+                solver.frame();
+            }
+        } catch (const SimulationDiverged& e) {
+            diverged = true;
+            qInfo("%s", e.what());
+            QVERIFY(QString(e.what()).contains("lower k"));
+        }
+        QVERIFY(diverged);
+    }
+
+    void runsAreBitIdentical() {
+        const ClothMesh m = hangingSheet(12, 0.05);
+        ClothParams p;
+        p.windStrength = 4;
+        p.windDirection = Vec3(1, 0, 1);
+        p.turbulence = 0.5;
+        const auto a = simulateCloth(m, p, {}, 90), b = simulateCloth(m, p, {}, 90);
+        QVERIFY(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0);
+    }
+
+    void parametersAreValidated() {
+        const ClothMesh m = hangingSheet(4, 0.1);
+        for (auto bad : std::vector<std::function<void(ClothParams&)>>{
+                 [](ClothParams& p) { p.k = -1; }, [](ClothParams& p) { p.stretchRate = 0.5; },
+                 [](ClothParams& p) { p.damping = 1; }, [](ClothParams& p) { p.gravity[1] = NAN; },
+                 [](ClothParams& p) { p.windStrength = 3, p.windDirection = Vec3(0, 0, 0); }}) {
+            ClothParams p;
+            bad(p);
+            QVERIFY_THROWS_EXCEPTION(InvalidInputError, ClothSolver(m, p, {}));
+        }
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, ClothSolver(ClothMesh(), ClothParams{}, {}));
+        Collider flat;
+        flat.type = ColliderType::Sphere;
+        flat.radius = 0;
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, ClothSolver(m, ClothParams{}, {flat}));
+    }
+
+    void stiffClothTakesMoreSubsteps() {
+        const ClothMesh m = hangingSheet(6, 0.1);
+        ClothParams p;
+        const int soft = ClothSolver(m, p, {}).stats().substeps;
+        p.k = 100000;
+        const int stiff = ClothSolver(m, p, {}).stats().substeps;
+        QVERIFY(stiff > soft);
+        ClothSolver solver(m, p, {});
+        for (int i = 0; i < 60; ++i) solver.frame();  // and stays stable
+        QVERIFY(solver.stats().maxStretch <= p.stretchRate * 1.01);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestSimulation)
+#include "test_simulation.moc"
