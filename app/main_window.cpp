@@ -4,7 +4,12 @@
 #include "embedded_models.h"
 #include "fold_commands.h"
 #include "fold_panels.h"
+#include "settings_commands.h"
+#include "simulation_commands.h"
+#include "simulation_panel.h"
+#include "simulation_runner.h"
 #include "sketch/stroke.h"
+#include "simulation/colliders.h"
 #include "errors.h"
 #include "geometry/mesh_quality.h"
 #include "geometry_commands.h"
@@ -26,6 +31,7 @@
 #include <QProgressDialog>
 #include <QSettings>
 #include <QStatusBar>
+#include <QTimer>
 #include <QToolBar>
 #include <QUndoView>
 
@@ -40,7 +46,8 @@ const char* kProjectFilter = "Drapery projects (*.drapery)";
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent), m_doc(new Document(this)), m_view(new ClothView(this)),
       m_history(new QUndoView(m_doc->undoStack())), m_counts(new QLabel(this)),
-      m_foldList(new FoldListPanel(this)), m_foldShape(new FoldShapePanel(this)) {
+      m_foldList(new FoldListPanel(this)), m_foldShape(new FoldShapePanel(this)),
+      m_simPanel(new SimulationPanel(this)), m_runner(new SimulationRunner(this)), m_frameTimer(new QTimer(this)) {
     setObjectName("MainWindow");
     setCentralWidget(m_view);
     m_view->setDocument(m_doc);
@@ -60,6 +67,11 @@ MainWindow::MainWindow(QWidget* parent)
     shapeDock->setWidget(m_foldShape);
     addDockWidget(Qt::RightDockWidgetArea, shapeDock);
 
+    auto* simDock = new QDockWidget(tr("Simulation"), this);
+    simDock->setObjectName("SimulationDock");
+    simDock->setWidget(m_simPanel);
+    addDockWidget(Qt::LeftDockWidgetArea, simDock);
+
     statusBar()->addPermanentWidget(m_counts);
     createActions();
     historyDock->toggleViewAction()->setShortcut(QKeySequence("Ctrl+H"));
@@ -67,6 +79,29 @@ MainWindow::MainWindow(QWidget* parent)
     viewMenu->addAction(historyDock->toggleViewAction());
     viewMenu->addAction(foldsDock->toggleViewAction());
     viewMenu->addAction(shapeDock->toggleViewAction());
+    viewMenu->addAction(simDock->toggleViewAction());
+
+    connect(m_simPanel, &SimulationPanel::paramsEdited, this, [this](const ClothParams& p) {
+        m_doc->undoStack()->push(new SetClothParamsCommand(m_doc, tr("Change simulation settings"), p));
+    });
+    connect(m_simPanel, &SimulationPanel::runRequested, this, [this] { startSimulation(m_doc->state().cloth.steps); });
+    connect(m_simPanel, &SimulationPanel::stepRequested, this, [this] { startSimulation(1, false); });
+    connect(m_simPanel, &SimulationPanel::stopRequested, this, &MainWindow::stopSimulation);
+    connect(m_runner, &SimulationRunner::finished, this, &MainWindow::onSimulationFinished);
+    m_frameTimer->setInterval(16);
+    connect(m_frameTimer, &QTimer::timeout, this, [this] {
+        std::vector<Vec3> p;
+        SimulationStats stats;
+        if (!m_runner->latest(p, stats)) return;
+        m_view->showPreview(p);
+        ++m_shownFrames;
+        m_simPanel->setStatus(tr("Frame %1 · %2 sub-steps · stretch %3 · energy %4 J")
+                                  .arg(stats.frames)
+                                  .arg(stats.substeps)
+                                  .arg(stats.maxStretch, 0, 'f', 3)
+                                  .arg(stats.kineticEnergy, 0, 'g', 3));
+    });
+    connect(m_view, &ClothView::pinBrushed, this, &MainWindow::pinBrush);
 
     connect(m_view, &ClothView::strokeFinished, this, &MainWindow::sketchStroke);
     connect(m_foldList, &FoldListPanel::selectionChanged, this, [this](int32_t) { syncFoldPanels(); });
@@ -74,6 +109,23 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_foldShape, &FoldShapePanel::foldEdited, this, &MainWindow::editFold);
     connect(m_doc, &Document::changed, this, [this](Document::ChangeSet c) {
         if (c & (Document::Geometry | Document::Topology)) m_bvh.reset();
+        if (c & Document::Settings) {
+            m_simPanel->setParams(m_doc->state().cloth);
+            if (m_runner->running()) {
+                try {
+                    m_runner->setParams(m_doc->state().cloth);
+                } catch (const std::exception& e) {
+                    showError(tr("Simulation settings"), QString::fromStdString(e.what()));
+                }
+            }
+        }
+        if (c & Document::Colliders) rebuildBodiesMenu();
+        // An edit of the cloth during a run makes the run's result meaningless.
+        if (m_runner->running() && !m_applyingRun && (c & (Document::Geometry | Document::Topology | Document::Pins |
+                                                          Document::Colliders))) {
+            m_runInvalidated = true;
+            m_runner->stop();
+        }
         if (c & (Document::Folds | Document::Topology)) {
             m_foldList->setFolds(m_doc->state().folds);
             syncFoldPanels();
@@ -81,6 +133,12 @@ MainWindow::MainWindow(QWidget* parent)
     });
     connect(m_doc, &Document::replaced, this, [this] {
         m_bvh.reset();
+        if (m_runner->running()) {
+            m_runInvalidated = true;
+            m_runner->stop();
+        }
+        m_simPanel->setParams(m_doc->state().cloth);
+        rebuildBodiesMenu();
         m_foldList->setFolds(m_doc->state().folds);
         syncFoldPanels();
     });
@@ -141,6 +199,7 @@ void MainWindow::createActions() {
     m_sketchAction->setToolTip(tr("Draw folds on the cloth (S). Shift while drawing flips convex/concave; "
                                   "right drag turns the view"));
     connect(m_sketchAction, &QAction::toggled, this, [this](bool on) {
+        if (on && m_pinAction) m_pinAction->setChecked(false);
         m_view->setTool(on ? ClothView::Tool::Sketch : ClothView::Tool::Navigate);
         statusBar()->showMessage(on ? tr("Sketch: drag over the cloth to draw a fold; right drag turns the view")
                                     : tr("Navigate"),
@@ -156,6 +215,26 @@ void MainWindow::createActions() {
         if (m_foldList->selectedFold() >= 0) deleteFold(m_foldList->selectedFold());
     });
     del->setObjectName("DeleteFoldAction");
+
+    QMenu* sim = menuBar()->addMenu(tr("&Simulation"));
+    sim->addAction(tr("&Run"), QKeySequence("Space"), this, [this] {
+        if (m_runner->running()) stopSimulation();
+        else startSimulation(m_doc->state().cloth.steps);
+    });
+    sim->addAction(tr("S&tep"), QKeySequence("Ctrl+Space"), this, [this] { startSimulation(1, false); });
+    m_pinAction = sim->addAction(tr("&Pin Tool"));
+    m_pinAction->setObjectName("PinTool");
+    m_pinAction->setCheckable(true);
+    m_pinAction->setShortcut(QKeySequence("P"));
+    m_pinAction->setToolTip(tr("Brush over the cloth to pin it (P); Shift unpins"));
+    connect(m_pinAction, &QAction::toggled, this, [this](bool on) {
+        if (on) m_sketchAction->setChecked(false);
+        m_view->setTool(on ? ClothView::Tool::Pin : (m_sketchAction->isChecked() ? ClothView::Tool::Sketch
+                                                                                  : ClothView::Tool::Navigate));
+        if (on) statusBar()->showMessage(tr("Pin: brush over the cloth to pin, Shift+brush to unpin"), 5000);
+    });
+    m_bodiesMenu = sim->addMenu(tr("&Bodies"));
+    rebuildBodiesMenu();
 
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->setObjectName("ViewMenu");
@@ -197,6 +276,7 @@ void MainWindow::createActions() {
     bar->addSeparator();
     bar->addAction(m_sketchAction);
     bar->addAction(m_concaveAction);
+    bar->addAction(m_pinAction);
 }
 
 void MainWindow::updateTitle() {
@@ -407,6 +487,128 @@ bool MainWindow::deleteFold(int32_t id) {
         showError(tr("Cannot delete the fold"), QString::fromStdString(e.what()));
         return false;
     }
+}
+
+void MainWindow::rebuildBodiesMenu() {
+    if (!m_bodiesMenu) return;
+    m_bodiesMenu->clear();
+    const auto& colliders = m_doc->state().colliders;
+    for (size_t i = 0; i < colliders.size(); ++i) {
+        const Collider& c = colliders[i];
+        QAction* a = m_bodiesMenu->addAction(QString::fromStdString(c.name.empty() ? "Body" : c.name));
+        a->setCheckable(true);
+        a->setChecked(c.enabled);
+        const int index = int(i);
+        connect(a, &QAction::toggled, this, [this, index](bool on) { setBodyEnabled(index, on); });
+    }
+    if (!colliders.empty()) m_bodiesMenu->addSeparator();
+    m_bodiesMenu->addAction(tr("&Import Body Mesh…"), this, [this] {
+        const QString path = QFileDialog::getOpenFileName(this, tr("Import a body"), QString(), tr(kMeshFilter));
+        if (!path.isEmpty()) importBody(path);
+    });
+}
+
+bool MainWindow::setBodyEnabled(int index, bool enabled) {
+    auto colliders = m_doc->state().colliders;
+    if (index < 0 || size_t(index) >= colliders.size() || colliders[size_t(index)].enabled == enabled) return false;
+    colliders[size_t(index)].enabled = enabled;
+    m_doc->undoStack()->push(new SetCollidersCommand(m_doc, enabled ? tr("Enable body") : tr("Disable body"), colliders));
+    return true;
+}
+
+bool MainWindow::importBody(const QString& path) {
+    try {
+        ImportReport report;
+        const ClothMesh body = importMesh(path.toStdString(), report);
+        const MeshSnapshot s = takeSnapshot(body);
+        Collider c;
+        c.type = ColliderType::Mesh;
+        c.name = QFileInfo(path).completeBaseName().toStdString();
+        c.points = s.points;
+        c.faces = s.faces;
+        ColliderSet check({c});  // refuse a body the solver could not use, now
+        auto colliders = m_doc->state().colliders;
+        colliders.push_back(std::move(c));
+        m_doc->undoStack()->push(new SetCollidersCommand(m_doc, tr("Import body"), colliders));
+        statusBar()->showMessage(tr("Body %1 imported (%2 faces)").arg(QFileInfo(path).fileName()).arg(s.faces.size()), 6000);
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot import the body"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+bool MainWindow::startSimulation(int frames, bool realTime) {
+    if (m_runner->running()) return false;
+    try {
+        m_runInvalidated = false;
+        m_shownFrames = 0;
+        m_runner->start(m_doc->mesh(), m_doc->state().cloth, m_doc->state().colliders, frames, realTime);
+    } catch (const std::exception& e) {
+        showError(tr("Cannot simulate"), QString::fromStdString(e.what()));
+        return false;
+    }
+    m_simPanel->setRunning(true);
+    m_frameTimer->start();
+    statusBar()->showMessage(tr("Simulating… (Stop or Space ends the run; it becomes one undo step)"), 4000);
+    return true;
+}
+
+void MainWindow::stopSimulation() { m_runner->stop(); }
+
+void MainWindow::onSimulationFinished(const std::vector<Vec3>& result, bool diverged, const QString& message) {
+    m_frameTimer->stop();
+    m_simPanel->setRunning(false);
+    m_view->showPreview({});
+    if (m_runInvalidated) {
+        statusBar()->showMessage(tr("The cloth changed during the run; the run was discarded"), 8000);
+        return;
+    }
+    if (diverged) {
+        showError(tr("Simulation stopped"), message + tr(". The cloth is as it was before the run."));
+        return;
+    }
+    try {
+        m_applyingRun = true;
+        m_doc->undoStack()->push(makeSimulateCommand(m_doc, result).release());
+        m_applyingRun = false;
+        statusBar()->showMessage(tr("Simulated; Ctrl+Z undoes the whole run"), 5000);
+    } catch (const std::exception& e) {
+        m_applyingRun = false;
+        showError(tr("Cannot apply the simulation"), QString::fromStdString(e.what()));
+    }
+}
+
+bool MainWindow::pinBrush(const QVector<QPointF>& points, bool unpin) {
+    const ClothMesh& mesh = m_doc->mesh();
+    const CameraState camera = m_view->camera();
+    std::vector<char> inBrush(mesh.n_vertices(), 0);
+    try {
+        for (const QPointF& pt : points) {
+            const Ray r = cameraRay(camera, m_view->width(), m_view->height(), pt.x(), pt.y());
+            const auto hit = surfaceIndex().raycast(r.origin, r.direction);
+            if (hit.triangle < 0) continue;
+            // The brush radius in world units at the hit's depth.
+            const double world = 2 * hit.t * std::tan(camera.viewAngle * M_PI / 360) / std::max(1, m_view->height()) *
+                                 kPinBrushRadius;
+            for (auto v : mesh.vertices())
+                if ((mesh.point(v) - hit.point).norm() <= world) inBrush[size_t(v.idx())] = 1;
+        }
+    } catch (const std::exception& e) {
+        showError(tr("Pin"), QString::fromStdString(e.what()));
+        return false;
+    }
+    std::vector<int> vertices;
+    for (size_t i = 0; i < inBrush.size(); ++i)
+        if (inBrush[i]) vertices.push_back(int(i));
+    auto command = std::make_unique<SetPinsCommand>(m_doc, vertices, !unpin);
+    if (!command->changesAnything()) {
+        statusBar()->showMessage(vertices.empty() ? tr("The brush missed the cloth") : tr("No pins changed"), 4000);
+        return false;
+    }
+    m_doc->undoStack()->push(command.release());
+    updateStatus();
+    return true;
 }
 
 void MainWindow::remeshDialog() {

@@ -20,6 +20,8 @@ namespace drapery {
 class ClothView;
 class FoldListPanel;
 class FoldShapePanel;
+class SimulationPanel;
+class SimulationRunner;
 class TriangleBvh;
 
 class MainWindow : public QMainWindow {
@@ -44,6 +46,17 @@ public:
     bool sketchStroke(const QVector<QPointF>& points, bool concave);
     bool editFold(int32_t id, const FoldParams& params, int mergeKey = 0);
     bool deleteFold(int32_t id);
+
+    // Simulation: Run (frames = the panel's count), Stop; the run becomes one "Simulate" step.
+    bool startSimulation(int frames, bool realTime = true);
+    void stopSimulation();
+    SimulationRunner* runner() const { return m_runner; }
+    SimulationPanel* simulationPanel() const { return m_simPanel; }
+    // Pins (or unpins) the vertices under a brushed path (widget pixels).
+    bool pinBrush(const QVector<QPointF>& points, bool unpin);
+    bool importBody(const QString& path);
+    bool setBodyEnabled(int index, bool enabled);
+    QAction* pinAction() const { return m_pinAction; }
 
     FoldListPanel* foldList() const { return m_foldList; }
     FoldShapePanel* foldShape() const { return m_foldShape; }
@@ -78,6 +91,8 @@ private:
     void showError(const QString& title, const QString& message);
     std::string thumbnailPng();
     void syncFoldPanels();
+    void rebuildBodiesMenu();
+    void onSimulationFinished(const std::vector<Vec3>& positions, bool diverged, const QString& message);
     const TriangleBvh& surfaceIndex();
 
     Document* m_doc;
@@ -89,6 +104,14 @@ private:
     FoldShapePanel* m_foldShape;
     QAction* m_sketchAction = nullptr;
     QAction* m_concaveAction = nullptr;
+    QAction* m_pinAction = nullptr;
+    QMenu* m_bodiesMenu = nullptr;
+    SimulationPanel* m_simPanel;
+    SimulationRunner* m_runner;
+    class QTimer* m_frameTimer;
+    bool m_applyingRun = false;   // our own Simulate push, not an edit during the run
+    bool m_runInvalidated = false;
+    int m_shownFrames = 0;
     std::unique_ptr<TriangleBvh> m_bvh;  // of the document's surface, rebuilt after it changes
     QString m_lastError;
     bool m_modalDialogs = true;

@@ -7,6 +7,7 @@ enum CommandId : int {
     kSetClothParamsId = 1001,
     kSetRenderSettingsId = 1002,
     kEditFoldProfileId = 1003,
+    kSetCollidersId = 1004,
 };
 
 }  // namespace drapery

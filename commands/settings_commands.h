@@ -35,6 +35,8 @@ private:
 
 using SetClothParamsCommand =
     SetStateValueCommand<ClothParams, &ProjectState::cloth, kSetClothParamsId, Document::Settings>;
+using SetCollidersCommand =
+    SetStateValueCommand<std::vector<Collider>, &ProjectState::colliders, kSetCollidersId, Document::Colliders>;
 using SetRenderSettingsCommand =
     SetStateValueCommand<RenderSettings, &ProjectState::render, kSetRenderSettingsId, Document::Render>;
 

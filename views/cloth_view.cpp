@@ -186,6 +186,13 @@ void ClothView::rebuildPins() {
     m->pinActor->SetVisibility(m->showPins);
 }
 
+void ClothView::showPreview(const std::vector<Vec3>& positions) {
+    if (!m_doc) return;
+    if (positions.empty() || positions.size() != m_doc->mesh().n_vertices()) m->cloth.updateGeometry(m_doc->mesh());
+    else m->cloth.updateGeometry(positions);
+    update();
+}
+
 void ClothView::setHighlightedFold(int32_t id) {
     m_highlight = id;
     if (m_doc) rebuildHighlight();
@@ -226,7 +233,7 @@ void ClothView::rebuildHighlight() {
 void ClothView::setTool(Tool tool) {
     m_tool = tool;
     m_stroke.clear();
-    setCursor(tool == Tool::Sketch ? Qt::CrossCursor : Qt::ArrowCursor);
+    setCursor(tool == Tool::Navigate ? Qt::ArrowCursor : Qt::CrossCursor);
     update();
 }
 
@@ -480,8 +487,10 @@ void ClothView::paintGL() {
     if (m_stroke.size() > 1) {
         QPainter painter(this);
         painter.setRenderHint(QPainter::Antialiasing);
-        painter.setPen(QPen(m_strokeConcave ? QColor(30, 70, 220) : QColor(220, 30, 30), 3, Qt::SolidLine,
-                            Qt::RoundCap, Qt::RoundJoin));
+        const QColor colour = m_tool == Tool::Pin ? (m_strokeConcave ? QColor(120, 120, 120, 150) : QColor(240, 190, 20, 150))
+                              : m_strokeConcave ? QColor(30, 70, 220) : QColor(220, 30, 30);
+        painter.setPen(QPen(colour, m_tool == Tool::Pin ? 2 * kPinBrushRadius : 3, Qt::SolidLine, Qt::RoundCap,
+                            Qt::RoundJoin));
         painter.drawPolyline(m_stroke.constData(), int(m_stroke.size()));
     }
     m->inPaint = false;
@@ -491,8 +500,9 @@ void ClothView::mousePressEvent(QMouseEvent* e) {
     m->lastMouse = e->position().toPoint();
     m->dragButton = e->button();
     m->dragModifiers = e->modifiers();
-    if (m_tool == Tool::Sketch && e->button() == Qt::LeftButton) {
-        m_strokeConcave = m_concave != bool(e->modifiers() & Qt::ShiftModifier);
+    if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton) {
+        m_strokeConcave = m_tool == Tool::Sketch ? m_concave != bool(e->modifiers() & Qt::ShiftModifier)
+                                                 : bool(e->modifiers() & Qt::ShiftModifier);
         m_stroke = {e->position()};
         update();
     }
@@ -501,7 +511,7 @@ void ClothView::mousePressEvent(QMouseEvent* e) {
 
 void ClothView::mouseMoveEvent(QMouseEvent* e) {
     if (m->dragButton == Qt::NoButton) return;
-    if (m_tool == Tool::Sketch && m->dragButton == Qt::LeftButton) {
+    if (m_tool != Tool::Navigate && m->dragButton == Qt::LeftButton) {
         const QPointF p = e->position();
         if (m_stroke.isEmpty() || QLineF(m_stroke.back(), p).length() >= 1.0) m_stroke.push_back(p);
         update();
@@ -511,7 +521,7 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
     const QPoint delta = pos - m->lastMouse;
     m->lastMouse = pos;
     auto* cam = m->renderer->GetActiveCamera();
-    const bool sketching = m_tool == Tool::Sketch;
+    const bool sketching = m_tool != Tool::Navigate;
     const bool pan = m->dragButton == Qt::MiddleButton ||
                      (!sketching && m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ShiftModifier));
     const bool orbit = sketching ? m->dragButton == Qt::RightButton : m->dragButton == Qt::LeftButton;
@@ -549,11 +559,12 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
 void ClothView::mouseReleaseEvent(QMouseEvent* e) {
     if (e->button() != m->dragButton) return;
     m->dragButton = Qt::NoButton;
-    if (m_tool == Tool::Sketch && e->button() == Qt::LeftButton && !m_stroke.isEmpty()) {
+    if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton && !m_stroke.isEmpty()) {
         const QVector<QPointF> stroke = std::move(m_stroke);
         m_stroke.clear();
         update();
-        emit strokeFinished(stroke, m_strokeConcave);
+        if (m_tool == Tool::Sketch) emit strokeFinished(stroke, m_strokeConcave);
+        else emit pinBrushed(stroke, m_strokeConcave);
     }
 }
 

@@ -8,7 +8,8 @@
 // (red for convex, blue for concave; Shift while drawing flips the polarity), right drag turns
 // the camera and middle drag pans; on release strokeFinished hands the samples (widget pixels)
 // to whoever builds the fold. A pen tablet drives the same path through Qt's synthesized mouse
-// events. All VTK types stay behind the pimpl.
+// events. The Pin tool brushes pins on (Shift: off) with the left button the same way. All VTK
+// types stay behind the pimpl.
 
 #include "document.h"
 
@@ -18,11 +19,14 @@
 
 namespace drapery {
 
+// Radius of the pin brush, in widget pixels.
+inline constexpr double kPinBrushRadius = 10.0;
+
 class ClothView : public QOpenGLWidget {
     Q_OBJECT
 public:
     enum class ViewDirection { Front, Back, Left, Right, Top };
-    enum class Tool { Navigate, Sketch };
+    enum class Tool { Navigate, Sketch, Pin };
 
     explicit ClothView(QWidget* parent = nullptr);
     ~ClothView() override;
@@ -46,6 +50,9 @@ public:
     // Polarity of new strokes (Shift while drawing gives the other one).
     void setSketchConcave(bool concave) { m_concave = concave; }
     bool sketchConcave() const { return m_concave; }
+    // Shows these positions instead of the document's (a live simulation); an empty vector goes
+    // back to the document.
+    void showPreview(const std::vector<Vec3>& positions);
     // Draws this fold's chain over the surface (-1: none).
     void setHighlightedFold(int32_t id);
     int32_t highlightedFold() const { return m_highlight; }
@@ -55,6 +62,8 @@ public:
 signals:
     void cameraChanged();
     void strokeFinished(const QVector<QPointF>& points, bool concave);
+    // Pin tool: the path the brush covered (widget pixels); Shift unpins.
+    void pinBrushed(const QVector<QPointF>& points, bool unpin);
 
 protected:
     void initializeGL() override;

@@ -18,9 +18,14 @@ public:
     vtkPolyData* polyData() const { return m_poly; }
     void rebuild(const ClothMesh& mesh);         // topology and geometry
     void updateGeometry(const ClothMesh& mesh);  // \pre same vertex count as the last rebuild
+    // Positions not (yet) in the document, e.g. a running simulation's frames; normals are
+    // computed from the faces of the last rebuild. \pre positions.size() == that vertex count.
+    void updateGeometry(const std::vector<Vec3>& positions);
 
 private:
     vtkSmartPointer<vtkPolyData> m_poly;
+    std::vector<uint32_t> m_tris;  // 3 per face, from the last rebuild
+    std::vector<double> m_normalScratch;
 };
 
 // Positions and pin flags as a point cloud (for the pin markers).

@@ -3,6 +3,7 @@
 
 #include "errors.h"
 #include "fold_commands.h"
+#include "simulation_commands.h"
 #include "geometry_commands.h"
 #include "mesh/default_models.h"
 #include "mesh_commands.h"
@@ -234,6 +235,43 @@ private slots:
         QVERIFY(doc.state().folds.empty());
         const auto after = positions(doc.mesh());
         QVERIFY(std::memcmp(after.data(), surface.data(), after.size() * sizeof(Vec3)) == 0);
+    }
+
+    void simulateUndoRedoAndDivergence() {
+        Document doc;
+        ClothMesh m = test::makeGrid(12, 0.05);
+        for (auto v : m.vertices())
+            if (m.point(v)[1] > 0.59) m.setPinned(v, true);
+        doc.reset(m, ProjectState{}, QString());
+        const auto before = takeSnapshot(doc.mesh());
+        SimulationStats stats;
+        auto run = runSimulation(&doc, 30, &stats);
+        QCOMPARE(stats.frames, 30);
+        QCOMPARE(run->text(), QString("Simulate"));
+        test::UndoCheck check;
+        QVERIFY(test::checkRedoUndoRedo(doc, run.release(), &check));
+        QVERIFY(!bitIdentical(check.after, before));  // the cloth moved
+        // Pinned vertices did not.
+        for (size_t i = 0; i < before.points.size(); ++i)
+            if (before.pinned[i]) QVERIFY(std::memcmp(&before.points[i], &check.after.points[i], sizeof(Vec3)) == 0);
+        // The same run again from the same state gives the same bits.
+        doc.undoStack()->undo();
+        auto again = runSimulation(&doc, 30);
+        doc.undoStack()->push(again.release());
+        QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), check.after));
+
+        // A forced divergence throws and leaves the document as it was.
+        const auto now = takeSnapshot(doc.mesh());
+        const int steps = doc.undoStack()->count();
+        SolverOptions unstable;
+        unstable.provot = false;
+        unstable.substepOverride = 0.05;
+        ClothParams stiff = doc.state().cloth;
+        stiff.k = 20000;
+        doc.undoStack()->push(new SetClothParamsCommand(&doc, "stiff", stiff));
+        QVERIFY_THROWS_EXCEPTION(SimulationDiverged, runSimulation(&doc, 100, nullptr, unstable));
+        QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), now));
+        QCOMPARE(doc.undoStack()->count(), steps + 1);
     }
 
     void resetClearsHistory() {

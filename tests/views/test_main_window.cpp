@@ -4,6 +4,8 @@
 #include "cloth_view.h"
 #include "fold_panels.h"
 #include "profile_editor.h"
+#include "simulation_panel.h"
+#include "simulation_runner.h"
 #include "gl_format.h"
 #include "main_window.h"
 #include "mesh_commands.h"
@@ -12,9 +14,12 @@
 #include <QMouseEvent>
 #include <QWheelEvent>
 #include <QApplication>
+#include <QFile>
 #include <QListWidget>
 #include <QMenuBar>
 #include <QPushButton>
+#include <QSignalSpy>
+#include <QSlider>
 #include <QStatusBar>
 #include <QStandardPaths>
 #include <QTemporaryDir>
@@ -203,6 +208,76 @@ private slots:
         QVERIFY(doc->state().folds.empty());
         QCOMPARE(doc->undoStack()->undoText(), QString("Delete fold"));
         QCOMPARE(doc->mesh().n_vertices(), original.points.size());
+    }
+
+    void simulateFromTheWindow() {
+        auto window = shownWindow("curtain");
+        QVERIFY(window);
+        Document* doc = window->document();
+        const MeshSnapshot original = takeSnapshot(doc->mesh());
+        // A k slider drag is one merged settings step.
+        auto* slider = window->simulationPanel()->findChild<QSlider*>("KSlider");
+        QVERIFY(slider);
+        for (int v = slider->value() + 10; v <= slider->value() + 50; v += 10) slider->setValue(v);
+        QCOMPARE(doc->undoStack()->count(), 1);
+        QVERIFY(doc->state().cloth.k > ClothParams{}.k);
+        auto* defaults = window->simulationPanel()->findChild<QPushButton*>("SpringDefaults");
+        QTest::mouseClick(defaults, Qt::LeftButton);
+        QCOMPARE(doc->state().cloth.k, ClothParams{}.k);
+
+        // Run 40 frames as fast as possible; the result is one "Simulate" step.
+        const int steps = doc->undoStack()->count();
+        QSignalSpy done(window->runner(), &SimulationRunner::finished);
+        QVERIFY(window->startSimulation(40, false));
+        QVERIFY(done.wait(60000));
+        QCOMPARE(doc->undoStack()->count(), steps + 1);
+        QCOMPARE(doc->undoStack()->undoText(), QString("Simulate"));
+        QVERIFY(!bitIdentical(takeSnapshot(doc->mesh()), original));
+        doc->undoStack()->undo();
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), original));
+
+        // Stop ends a long run early and still gives one step.
+        QSignalSpy stopped(window->runner(), &SimulationRunner::finished);
+        QVERIFY(window->startSimulation(100000, true));
+        QTest::qWait(200);
+        window->stopSimulation();
+        QVERIFY(stopped.wait(10000));
+        QCOMPARE(doc->undoStack()->undoText(), QString("Simulate"));
+        doc->undoStack()->undo();
+
+        // The pin tool: a brush over the middle of the curtain pins vertices there; Shift unpins.
+        const size_t pins = doc->mesh().pinnedCount();
+        window->pinAction()->trigger();
+        ClothView* view = window->view();
+        const QPoint c = view->rect().center();
+        drag(view, segment(c - QPoint(40, 0), c + QPoint(40, 0), 10));
+        const size_t more = doc->mesh().pinnedCount();
+        QVERIFY2(more > pins + 5, qPrintable(QString("%1 -> %2").arg(pins).arg(more)));
+        drag(view, segment(c - QPoint(40, 0), c + QPoint(40, 0), 10), Qt::ShiftModifier);
+        QCOMPARE(doc->mesh().pinnedCount(), pins);
+
+        // Bodies: import one from a file (a tetrahedron), toggle it, refuse a broken one.
+        QTemporaryDir dir;
+        const QString body = dir.filePath("ball.obj");
+        {
+            QFile f(body);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+        }
+        const size_t bodies = doc->state().colliders.size();
+        QVERIFY(window->importBody(body));
+        QCOMPARE(doc->state().colliders.size(), bodies + 1);
+        QCOMPARE(doc->state().colliders.back().type, ColliderType::Mesh);
+        QVERIFY(window->setBodyEnabled(int(bodies), false));
+        QVERIFY(!doc->state().colliders.back().enabled);
+        const QString broken = dir.filePath("broken.obj");
+        {
+            QFile f(broken);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("v 0 0 nan\nf 1 2 3\n");
+        }
+        QVERIFY(!window->importBody(broken));
+        QCOMPARE(doc->state().colliders.size(), bodies + 1);
     }
 
     void remeshAndSmoothFromTheWindow() {

@@ -1,0 +1,192 @@
+#include "simulation_panel.h"
+
+#include <QCheckBox>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QSlider>
+#include <QSpinBox>
+#include <QVBoxLayout>
+
+#include <cmath>
+
+namespace drapery {
+
+double SimulationPanel::kFromSlider(int v) { return std::pow(10.0, 1.0 + 4.0 * v / 1000.0); }
+int SimulationPanel::sliderFromK(double k) {
+    return int(std::lround(std::clamp((std::log10(std::max(k, 1e-9)) - 1.0) / 4.0, 0.0, 1.0) * 1000));
+}
+
+namespace {
+QDoubleSpinBox* spin(QWidget* parent, const char* name, double lo, double hi, double step, int decimals,
+                     const QString& tip) {
+    auto* s = new QDoubleSpinBox(parent);
+    s->setObjectName(name);
+    s->setRange(lo, hi);
+    s->setSingleStep(step);
+    s->setDecimals(decimals);
+    s->setToolTip(tip);
+    s->setKeyboardTracking(false);
+    return s;
+}
+}  // namespace
+
+SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
+    setObjectName("SimulationPanel");
+    m_k = new QSlider(Qt::Horizontal, this);
+    m_k->setObjectName("KSlider");
+    m_k->setRange(0, 1000);
+    m_k->setToolTip(tr("Spring stiffness (k-value): larger is harder to deform"));
+    m_kLabel = new QLabel(this);
+    m_stretch = new QSlider(Qt::Horizontal, this);
+    m_stretch->setObjectName("StretchSlider");
+    m_stretch->setRange(0, 500);  // s = 1 + v / 1000
+    m_stretch->setToolTip(tr("Stretch rate s: no spring grows longer than s times its rest length (Provot)"));
+    m_stretchLabel = new QLabel(this);
+    auto* defaults = new QPushButton(tr("Defaults"), this);
+    defaults->setObjectName("SpringDefaults");
+    m_bend = spin(this, "Bend", 0, 1e5, 5, 1, tr("Bending stiffness: resists folding"));
+    m_damping = spin(this, "Damping", 0, 0.99, 0.01, 3, tr("Velocity lost per frame"));
+    m_friction = spin(this, "Friction", 0, 1, 0.05, 2, tr("Against the bodies: 0 slides freely, 1 sticks"));
+    m_gravity = spin(this, "Gravity", 0, 100, 0.5, 2, tr("Downward acceleration, m/s²"));
+    m_windStrength = spin(this, "WindStrength", 0, 100, 0.5, 2, tr("Wind speed, m/s"));
+    m_windAzimuth = spin(this, "WindAzimuth", -180, 180, 15, 0, tr("Wind direction around the vertical, degrees (0: +x)"));
+    m_windElevation = spin(this, "WindElevation", -90, 90, 15, 0, tr("Wind direction above the horizon, degrees"));
+    m_turbulence = spin(this, "Turbulence", 0, 1, 0.05, 2, tr("Gusts: 0 steady, 1 strong gusts"));
+    m_restFromStored = new QCheckBox(tr("Rest shape from the stored rest mesh"), this);
+    m_restFromStored->setObjectName("RestFromStored");
+    m_restLabel = new QLabel(this);
+    m_restLabel->setWordWrap(true);
+    m_steps = new QSpinBox(this);
+    m_steps->setObjectName("Steps");
+    m_steps->setRange(1, 1000000);
+    m_steps->setToolTip(tr("Frames (1/60 s each) one Run simulates; Stop ends it early"));
+    m_run = new QPushButton(tr("Run"), this);
+    m_run->setObjectName("Run");
+    m_stop = new QPushButton(tr("Stop"), this);
+    m_stop->setObjectName("Stop");
+    m_step = new QPushButton(tr("Step"), this);
+    m_step->setObjectName("Step");
+    m_status = new QLabel(this);
+    m_status->setObjectName("SimulationStatus");
+    m_status->setWordWrap(true);
+
+    auto* kRow = new QHBoxLayout;
+    kRow->addWidget(m_k, 1);
+    kRow->addWidget(m_kLabel);
+    auto* sRow = new QHBoxLayout;
+    sRow->addWidget(m_stretch, 1);
+    sRow->addWidget(m_stretchLabel);
+    auto* form = new QFormLayout;
+    form->addRow(tr("k-value"), kRow);
+    form->addRow(tr("Stretch rate"), sRow);
+    form->addRow(QString(), defaults);
+    form->addRow(tr("Bending"), m_bend);
+    form->addRow(tr("Damping"), m_damping);
+    form->addRow(tr("Friction"), m_friction);
+    form->addRow(tr("Gravity"), m_gravity);
+    form->addRow(tr("Wind"), m_windStrength);
+    form->addRow(tr("Wind azimuth"), m_windAzimuth);
+    form->addRow(tr("Wind elevation"), m_windElevation);
+    form->addRow(tr("Turbulence"), m_turbulence);
+    form->addRow(tr("Frames per run"), m_steps);
+    auto* buttons = new QHBoxLayout;
+    buttons->addWidget(m_run);
+    buttons->addWidget(m_stop);
+    buttons->addWidget(m_step);
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(4, 4, 4, 4);
+    layout->addLayout(form);
+    layout->addWidget(m_restFromStored);
+    layout->addWidget(m_restLabel);
+    layout->addLayout(buttons);
+    layout->addWidget(m_status);
+    layout->addStretch(1);
+
+    connect(m_k, &QSlider::valueChanged, this, [this](int v) { edit([v](ClothParams& p) { p.k = kFromSlider(v); }); });
+    connect(m_stretch, &QSlider::valueChanged, this,
+            [this](int v) { edit([v](ClothParams& p) { p.stretchRate = 1.0 + v / 1000.0; }); });
+    connect(defaults, &QPushButton::clicked, this, [this] {
+        edit([](ClothParams& p) {
+            const ClothParams d;
+            p.k = d.k;
+            p.stretchRate = d.stretchRate;
+        });
+    });
+    auto bindSpin = [this](QDoubleSpinBox* s, std::function<void(ClothParams&, double)> set) {
+        connect(s, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
+                [this, set](double v) { edit([&](ClothParams& p) { set(p, v); }); });
+    };
+    bindSpin(m_bend, [](ClothParams& p, double v) { p.bend = v; });
+    bindSpin(m_damping, [](ClothParams& p, double v) { p.damping = v; });
+    bindSpin(m_friction, [](ClothParams& p, double v) { p.friction = v; });
+    bindSpin(m_gravity, [](ClothParams& p, double v) { p.gravity = Vec3(0, -v, 0); });
+    bindSpin(m_windStrength, [](ClothParams& p, double v) { p.windStrength = v; });
+    auto direction = [this](ClothParams& p) {
+        const double az = m_windAzimuth->value() * M_PI / 180, el = m_windElevation->value() * M_PI / 180;
+        p.windDirection = Vec3(std::cos(el) * std::cos(az), std::sin(el), -std::cos(el) * std::sin(az));
+    };
+    bindSpin(m_windAzimuth, [direction](ClothParams& p, double) { direction(p); });
+    bindSpin(m_windElevation, [direction](ClothParams& p, double) { direction(p); });
+    bindSpin(m_turbulence, [](ClothParams& p, double v) { p.turbulence = v; });
+    connect(m_restFromStored, &QCheckBox::toggled, this,
+            [this](bool on) { edit([on](ClothParams& p) { p.restFromStoredMesh = on; }); });
+    connect(m_steps, qOverload<int>(&QSpinBox::valueChanged), this,
+            [this](int v) { edit([v](ClothParams& p) { p.steps = v; }); });
+    connect(m_run, &QPushButton::clicked, this, &SimulationPanel::runRequested);
+    connect(m_stop, &QPushButton::clicked, this, &SimulationPanel::stopRequested);
+    connect(m_step, &QPushButton::clicked, this, &SimulationPanel::stepRequested);
+    show(m_params);
+    setRunning(false);
+}
+
+void SimulationPanel::edit(const std::function<void(ClothParams&)>& change) {
+    if (m_updating) return;
+    ClothParams p = m_params;
+    change(p);
+    if (p == m_params) return;
+    m_params = p;
+    show(p);
+    emit paramsEdited(p);
+}
+
+void SimulationPanel::setParams(const ClothParams& p) {
+    m_params = p;
+    show(p);
+}
+
+void SimulationPanel::show(const ClothParams& p) {
+    m_updating = true;
+    m_k->setValue(sliderFromK(p.k));
+    m_kLabel->setText(QString::number(p.k, 'g', 4));
+    m_stretch->setValue(int(std::lround((p.stretchRate - 1.0) * 1000)));
+    m_stretchLabel->setText(QString::number(p.stretchRate, 'f', 3));
+    m_bend->setValue(p.bend);
+    m_damping->setValue(p.damping);
+    m_friction->setValue(p.friction);
+    m_gravity->setValue(-p.gravity[1]);
+    m_windStrength->setValue(p.windStrength);
+    const Vec3 d = p.windDirection.norm() > 0 ? p.windDirection.normalized() : Vec3(1, 0, 0);
+    m_windAzimuth->setValue(std::atan2(-d[2], d[0]) * 180 / M_PI);
+    m_windElevation->setValue(std::asin(std::clamp(d[1], -1.0, 1.0)) * 180 / M_PI);
+    m_turbulence->setValue(p.turbulence);
+    m_restFromStored->setChecked(p.restFromStoredMesh);
+    m_restLabel->setText(p.restFromStoredMesh
+                             ? tr("Active: rest lengths from the stored rest mesh (sketched folds relax away).")
+                             : tr("Active: rest lengths from the current mesh (sketched folds keep their shape)."));
+    m_steps->setValue(p.steps);
+    m_updating = false;
+}
+
+void SimulationPanel::setRunning(bool running) {
+    m_run->setEnabled(!running);
+    m_step->setEnabled(!running);
+    m_stop->setEnabled(running);
+    m_restFromStored->setEnabled(!running);
+}
+
+void SimulationPanel::setStatus(const QString& text) { m_status->setText(text); }
+
+}  // namespace drapery
