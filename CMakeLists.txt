@@ -33,6 +33,8 @@ find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonColor RenderingCore RenderingOpenGL2 RenderingAnnotation
   InteractionStyle InteractionWidgets RenderingFreeType RenderingUI)
 find_package(benchmark REQUIRED)
+# Bullet's soft body is the simulation benchmark's peer baseline; nothing else links it.
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 
 set(CMAKE_AUTOMOC ON)
 set(CMAKE_AUTORCC ON)

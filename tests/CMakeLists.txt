@@ -23,4 +23,4 @@ drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib)
 drapery_test(test_views GUI SOURCES views/test_main_window.cpp LIBS drapery_app_lib)
 
 add_executable(drapery-bench bench/bench_main.cpp)
-target_link_libraries(drapery-bench PRIVATE drapery_commands benchmark::benchmark)
+target_link_libraries(drapery-bench PRIVATE drapery_commands benchmark::benchmark PkgConfig::BULLET)

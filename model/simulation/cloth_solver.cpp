@@ -23,7 +23,7 @@ constexpr double kRunawaySpeed = 500.0;
 // elastically — Provot's regime: springs soft enough for few sub-steps a frame, the correction
 // holding the stretch at s — and a 5 m/s wind push about half as hard as gravity.
 constexpr double kArealDensity = 10.0;
-constexpr int kSubstepSweeps = 4;
+constexpr int kSubstepSweeps = 2;
 constexpr double kWindRate = 1.0;
 
 void require(bool ok, const std::string& what) {
@@ -188,6 +188,7 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
     }
     m_thickness = options.thickness > 0 ? options.thickness : 0.25 * computeStats(mesh).meanEdgeLength;
     chooseSubsteps();
+    prepareProvot();
 }
 
 void ClothSolver::setParams(const ClothParams& params) {
@@ -196,6 +197,7 @@ void ClothSolver::setParams(const ClothParams& params) {
     m_params = params;
     m_params.restFromStoredMesh = rest;
     chooseSubsteps();
+    prepareProvot();
 }
 
 void ClothSolver::chooseSubsteps() {
@@ -226,24 +228,26 @@ void ClothSolver::accumulateForces(double h) {
         f[3 * i + 1] = gy * mass[i];
         f[3 * i + 2] = gz * mass[i];
     }
-    const size_t ns = m_a.size();
-    const uint32_t* A = m_a.data();
-    const uint32_t* B = m_b.data();
-    const double* L = m_rest.data();
-    for (size_t s = 0; s < ns; ++s) {
-        const double k = s < m_structural ? m_params.k : m_params.bend;
-        const size_t a = 3 * size_t(A[s]), b = 3 * size_t(B[s]);
-        const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
-        const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
-        if (len <= 0) continue;
-        const double c = k * (len - L[s]) / len;
-        f[a] += c * dx;
-        f[a + 1] += c * dy;
-        f[a + 2] += c * dz;
-        f[b] -= c * dx;
-        f[b + 1] -= c * dy;
-        f[b + 2] -= c * dz;
-    }
+    const uint32_t* __restrict A = m_a.data();
+    const uint32_t* __restrict B = m_b.data();
+    const double* __restrict L = m_rest.data();
+    auto springs = [&](size_t first, size_t last, double k) {
+        for (size_t s = first; s < last; ++s) {
+            const size_t a = 3 * size_t(A[s]), b = 3 * size_t(B[s]);
+            const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
+            const double len2 = dx * dx + dy * dy + dz * dz;
+            if (len2 <= 0) continue;
+            const double c = k * (1.0 - L[s] / std::sqrt(len2));
+            f[a] += c * dx;
+            f[a + 1] += c * dy;
+            f[a + 2] += c * dz;
+            f[b] -= c * dx;
+            f[b + 1] -= c * dy;
+            f[b + 2] -= c * dz;
+        }
+    };
+    springs(0, m_structural, m_params.k);
+    if (m_params.bend > 0) springs(m_structural, m_a.size(), m_params.bend);
     if (m_params.windStrength > 0) {
         const Vec3 dir = m_params.windDirection.normalized();
         const Vec3 side = std::abs(dir[1]) < 0.9 ? (dir % Vec3(0, 1, 0)).normalized() : (dir % Vec3(1, 0, 0)).normalized();
@@ -278,37 +282,42 @@ void ClothSolver::accumulateForces(double h) {
     }
 }
 
+void ClothSolver::prepareProvot() {
+    m_limits.resize(m_structural);
+    for (size_t i = 0; i < m_structural; ++i) {
+        ProvotSpring& c = m_limits[i];
+        c.a = 3 * m_a[i];
+        c.b = 3 * m_b[i];
+        c.limit = m_params.stretchRate * m_rest[i];
+        c.limit2 = c.limit * c.limit * (1 + 1e-3);  // within 0.05% of the limit counts as held
+        // Provot's rule: both ends move half, only the free end next to a pin.
+        const bool pa = m_pinned[m_a[i]], pb = m_pinned[m_b[i]];
+        c.wa = pa ? 0.0 : (pb ? 1.0 : 0.5);
+        c.wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
+    }
+}
+
 int ClothSolver::provot(int maxSweeps) {
-    const double s = m_params.stretchRate;
-    double* x = m_x.data();
+    double* __restrict x = m_x.data();
     const uint8_t* pinned = m_pinned.data();
-    // One sweep over the structural springs. Provot's rule: both ends move half, only the free
-    // end next to a pin.
-    auto sweepOnce = [&](bool forward) {
-        bool violated = false;
-        for (size_t j = 0; j < m_structural; ++j) {
-            const size_t i = forward ? j : m_structural - 1 - j;
-            const size_t ia = m_a[i], ib = m_b[i];
-            const bool pa = pinned[ia], pb = pinned[ib];
-            if (pa && pb) continue;
-            const size_t a = 3 * ia, b = 3 * ib;
-            const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
-            const double len2 = dx * dx + dy * dy + dz * dz;
-            const double limit = s * m_rest[i];
-            if (len2 <= limit * limit * (1 + 1e-3)) continue;  // within 0.05% of the limit
-            violated = true;
-            const double len = std::sqrt(len2);
-            const double excess = (len - limit) / len;
-            const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
-            x[a] += wa * excess * dx;
-            x[a + 1] += wa * excess * dy;
-            x[a + 2] += wa * excess * dz;
-            x[b] -= wb * excess * dx;
-            x[b + 1] -= wb * excess * dy;
-            x[b + 2] -= wb * excess * dz;
-        }
-        return violated;
+    const ProvotSpring* springs = m_limits.data();
+    const size_t ns = m_limits.size();
+    auto correct = [x](const ProvotSpring& c) {
+        const double dx = x[c.b] - x[c.a], dy = x[c.b + 1] - x[c.a + 1], dz = x[c.b + 2] - x[c.a + 2];
+        const double len2 = dx * dx + dy * dy + dz * dz;
+        if (len2 <= c.limit2) return false;
+        const double excess = 1.0 - c.limit / std::sqrt(len2);
+        const double ea = c.wa * excess, eb = c.wb * excess;
+        x[c.a] += ea * dx;
+        x[c.a + 1] += ea * dy;
+        x[c.a + 2] += ea * dz;
+        x[c.b] -= eb * dx;
+        x[c.b + 1] -= eb * dy;
+        x[c.b + 2] -= eb * dz;
+        return true;
     };
+    // Tethers first (see the header).
+    const double s = m_params.stretchRate;
     for (size_t i = 0; i < m_n; ++i) {
         const int pin = m_tetherPin[i];
         if (pin < 0 || pinned[i]) continue;
@@ -321,9 +330,18 @@ int ClothSolver::provot(int maxSweeps) {
         x[b + 1] = x[a + 1] + dy * scale;
         x[b + 2] = x[a + 2] + dz * scale;
     }
+    // Sweeps in breadth-first order from the pins, alternating direction (symmetric
+    // Gauss-Seidel), until no spring is over its limit.
     int sweep = 0;
-    for (; sweep < maxSweeps; ++sweep)
-        if (!sweepOnce(sweep % 2 == 0)) return sweep;
+    for (; sweep < maxSweeps; ++sweep) {
+        bool violated = false;
+        if (sweep % 2 == 0) {
+            for (size_t i = 0; i < ns; ++i) violated |= correct(springs[i]);
+        } else {
+            for (size_t i = ns; i-- > 0;) violated |= correct(springs[i]);
+        }
+        if (!violated) break;
+    }
     return sweep;
 }
 

@@ -77,6 +77,7 @@ private:
     void substep(double h, double damping, int provotSweeps);
     void accumulateForces(double h);
     int provot(int maxSweeps);
+    void prepareProvot();
     void collide();
     void measure(double h);
 
@@ -91,6 +92,12 @@ private:
     std::vector<double> m_tetherLength;
     std::vector<uint32_t> m_a, m_b;         // springs: structural first, then bending
     std::vector<double> m_rest;
+    struct ProvotSpring {
+        size_t a, b;            // offsets into m_x
+        double limit, limit2;   // s L0 and its square (with the tolerance)
+        double wa, wb;          // share of the correction each end takes
+    };
+    std::vector<ProvotSpring> m_limits;  // structural springs, breadth-first from the pins
     size_t m_structural = 0;
     std::vector<uint32_t> m_tris;           // 3 per triangle, for the wind
     double m_meanArea = 1;

@@ -67,6 +67,23 @@ ColliderSet::ColliderSet(const std::vector<Collider>& colliders, int G) {
             break;
         }
         }
+        if (b.type == ColliderType::Sphere) {
+            b.bounded = true;
+            b.lo = b.a - Vec3(1, 1, 1) * b.radius;
+            b.hi = b.a + Vec3(1, 1, 1) * b.radius;
+        } else if (b.type == ColliderType::Capsule) {
+            b.bounded = true;
+            b.lo = b.a;
+            b.lo.minimize(b.b);
+            b.hi = b.a;
+            b.hi.maximize(b.b);
+            b.lo -= Vec3(1, 1, 1) * b.radius;
+            b.hi += Vec3(1, 1, 1) * b.radius;
+        } else if (b.type == ColliderType::Mesh) {
+            b.bounded = true;
+            b.lo = b.origin;
+            b.hi = b.origin + Vec3(b.n[0] - 1, b.n[1] - 1, b.n[2] - 1) * b.cell;
+        }
         m_bodies.push_back(std::move(b));
     }
 }
@@ -136,6 +153,10 @@ bool ColliderSet::resolve(const Vec3& p, double thickness, Vec3& normal, double&
     bool hit = false;
     depth = 0;
     for (const Body& b : m_bodies) {
+        // Cheap rejection: outside the body's box grown by the thickness.
+        if (b.bounded && (p[0] < b.lo[0] - thickness || p[1] < b.lo[1] - thickness || p[2] < b.lo[2] - thickness ||
+                          p[0] > b.hi[0] + thickness || p[1] > b.hi[1] + thickness || p[2] > b.hi[2] + thickness))
+            continue;
         Vec3 g;
         const double d = bodyDistance(b, p, &g) - thickness;
         if (d >= 0 || -d <= depth) continue;

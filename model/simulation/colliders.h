@@ -31,6 +31,8 @@ private:
         ColliderType type;
         Vec3 a, b;
         double radius = 0;
+        bool bounded = false;  // all but planes: lo/hi bound the body
+        Vec3 lo, hi;
         // Mesh bodies: a distance grid.
         Vec3 origin;
         double cell = 0;

@@ -11,7 +11,13 @@
 #include "mesh/default_models.h"
 #include "memory.h"
 #include "mesh/mesh_stats.h"
+#include "simulation/cloth_solver.h"
 #include "sketch/stroke.h"
+
+#include <BulletSoftBody/btSoftBodyHelpers.h>
+#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
+#include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
+#include <btBulletDynamicsCommon.h>
 
 #include <benchmark/benchmark.h>
 
@@ -209,6 +215,89 @@ static void BM_ControlPointDrag(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_ControlPointDrag)->Unit(benchmark::kMillisecond);
+
+// ---- Cloth simulation (issue 4) ------------------------------------------------------------
+
+namespace {
+
+double maxStretch(const ClothMesh& mesh, const std::vector<Vec3>& p) {
+    double s = 1;
+    for (auto e : mesh.edges()) {
+        const auto h = mesh.halfedge_handle(e, 0);
+        const auto a = mesh.from_vertex_handle(h), b = mesh.to_vertex_handle(h);
+        const double rest = (mesh.point(a) - mesh.point(b)).norm();
+        if (rest > 0) s = std::max(s, (p[size_t(a.idx())] - p[size_t(b.idx())]).norm() / rest);
+    }
+    return s;
+}
+
+void runFrames(benchmark::State& state, bool colliders, double stretchRate = ClothParams{}.stretchRate) {
+    const DefaultModel skirt = makeDefaultSkirt();
+    ClothParams params;
+    params.stretchRate = stretchRate;
+    ClothSolver solver(skirt.mesh, params, colliders ? skirt.colliders : std::vector<Collider>{});
+    for (int i = 0; i < 30; ++i) solver.frame();  // past the first fall
+    for (auto _ : state) solver.frame();
+    state.counters["substeps"] = solver.stats().substeps;
+    state.counters["us_per_substep"] =
+        benchmark::Counter(double(solver.stats().substeps) * double(state.iterations()),
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["maxStretch"] = solver.stats().maxStretch;
+}
+
+}  // namespace
+
+// One frame (1/60 s) of the default skirt: springs, Provot's correction and tethers, no bodies.
+static void BM_ClothFrame(benchmark::State& state) { runFrames(state, false); }
+BENCHMARK(BM_ClothFrame)->Unit(benchmark::kMillisecond);
+
+// The same held to Bullet's stretch (s = 1.07), for the comparison at equal stretch.
+static void BM_ClothFrameStretch107(benchmark::State& state) { runFrames(state, false, 1.07); }
+BENCHMARK(BM_ClothFrameStretch107)->Unit(benchmark::kMillisecond);
+
+// The same with the skirt's bodies (hips sphere, legs capsule, ground).
+static void BM_ClothFrameWithBodies(benchmark::State& state) { runFrames(state, true); }
+BENCHMARK(BM_ClothFrameWithBodies)->Unit(benchmark::kMillisecond);
+
+// The peer: Bullet's soft body on the same mesh, waist pinned, gravity, bending links, one frame
+// of 1/60 s as one internal step with state.range(0) position iterations (Drapery runs its
+// sub-steps x sweeps; 132 is about its count per frame on this mesh).
+static void BM_BulletSoftBodyFrame(benchmark::State& state) {
+    const DefaultModel skirt = makeDefaultSkirt();
+    const MeshSnapshot s = takeSnapshot(skirt.mesh);
+    btSoftBodyRigidBodyCollisionConfiguration config;
+    btCollisionDispatcher dispatcher(&config);
+    btDbvtBroadphase broadphase;
+    btSequentialImpulseConstraintSolver constraints;
+    btSoftRigidDynamicsWorld world(&dispatcher, &broadphase, &constraints, &config);
+    world.setGravity(btVector3(0, -9.81, 0));
+    btSoftBodyWorldInfo& info = world.getWorldInfo();
+    info.m_gravity = btVector3(0, -9.81, 0);
+    info.m_sparsesdf.Initialize();
+    std::vector<btScalar> verts;
+    for (const Vec3& p : s.points) verts.insert(verts.end(), {btScalar(p[0]), btScalar(p[1]), btScalar(p[2])});
+    std::vector<int> tris;
+    for (const auto& t : s.faces) tris.insert(tris.end(), {int(t[0]), int(t[1]), int(t[2])});
+    btSoftBody* body = btSoftBodyHelpers::CreateFromTriMesh(info, verts.data(), tris.data(), int(s.faces.size()));
+    body->generateBendingConstraints(2);
+    body->m_cfg.piterations = int(state.range(0));
+    body->m_cfg.kDP = 0.02;
+    body->setTotalMass(float(s.points.size()) * 0.0015f);
+    for (size_t i = 0; i < s.pinned.size(); ++i)
+        if (s.pinned[i]) body->setMass(int(i), 0);
+    world.addSoftBody(body);
+    for (int i = 0; i < 30; ++i) world.stepSimulation(1.0f / 60, 1, 1.0f / 60);
+    for (auto _ : state) world.stepSimulation(1.0f / 60, 1, 1.0f / 60);
+    std::vector<Vec3> p(s.points.size());
+    for (int i = 0; i < body->m_nodes.size(); ++i) {
+        const btVector3& x = body->m_nodes[i].m_x;
+        p[size_t(i)] = Vec3(x.x(), x.y(), x.z());
+    }
+    state.counters["maxStretch"] = maxStretch(skirt.mesh, p);
+    world.removeSoftBody(body);
+    delete body;
+}
+BENCHMARK(BM_BulletSoftBodyFrame)->Arg(4)->Arg(132)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
     // As the editor and the CLI run (model/memory.h); DRAPERY_BENCH_DEFAULT_MALLOC=1 measures
