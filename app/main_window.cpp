@@ -102,6 +102,15 @@ MainWindow::MainWindow(QWidget* parent)
                                   .arg(stats.kineticEnergy, 0, 'g', 3));
     });
     connect(m_view, &ClothView::pinBrushed, this, &MainWindow::pinBrush);
+    connect(m_view, &ClothView::windDragged, this, [this](double azimuth, double elevation) {
+        ClothParams p = m_doc->state().cloth;
+        const Vec3 d = p.windDirection.norm() > 0 ? p.windDirection.normalized() : Vec3(1, 0, 0);
+        double az = std::atan2(-d[2], d[0]) + azimuth * M_PI / 180;
+        double el = std::clamp(std::asin(std::clamp(d[1], -1.0, 1.0)) + elevation * M_PI / 180, -M_PI / 2, M_PI / 2);
+        p.windDirection = Vec3(std::cos(el) * std::cos(az), std::sin(el), -std::cos(el) * std::sin(az));
+        if (p.windStrength == 0) statusBar()->showMessage(tr("Wind direction set; give the wind a strength in the Simulation panel"), 4000);
+        m_doc->undoStack()->push(new SetClothParamsCommand(m_doc, tr("Turn the wind"), p));
+    });
 
     connect(m_view, &ClothView::strokeFinished, this, &MainWindow::sketchStroke);
     connect(m_foldList, &FoldListPanel::selectionChanged, this, [this](int32_t) { syncFoldPanels(); });

@@ -9,6 +9,7 @@
 #include <QWheelEvent>
 
 #include <vtkActor.h>
+#include <vtkArrowSource.h>
 #include <vtkAxesActor.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
@@ -42,6 +43,7 @@ struct ClothView::Impl {
     vtkSmartPointer<vtkActor> wireActor = vtkSmartPointer<vtkActor>::New();
     vtkSmartPointer<vtkActor> pinActor = vtkSmartPointer<vtkActor>::New();
     vtkSmartPointer<vtkActor> foldActor = vtkSmartPointer<vtkActor>::New();
+    vtkSmartPointer<vtkActor> windActor = vtkSmartPointer<vtkActor>::New();
     std::vector<vtkSmartPointer<vtkActor>> colliderActors;
     vtkSmartPointer<vtkLight> key = vtkSmartPointer<vtkLight>::New();
     vtkSmartPointer<vtkLight> fill = vtkSmartPointer<vtkLight>::New();
@@ -133,6 +135,18 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
     m->foldActor->SetVisibility(false);
     m->renderer->AddActor(m->foldActor);
 
+    auto arrow = vtkSmartPointer<vtkArrowSource>::New();
+    arrow->SetShaftRadius(0.04);
+    arrow->SetTipRadius(0.1);
+    arrow->SetTipLength(0.3);
+    auto windMapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    windMapper->SetInputConnection(arrow->GetOutputPort());
+    m->windActor->SetMapper(windMapper);
+    m->windActor->GetProperty()->SetColor(0.2, 0.55, 0.85);
+    m->windActor->SetPickable(false);
+    m->windActor->SetVisibility(false);
+    m->renderer->AddActor(m->windActor);
+
     m->renderer->SetAutomaticLightCreation(false);
     m->key->SetLightTypeToCameraLight();
     m->fill->SetLightTypeToCameraLight();
@@ -176,6 +190,7 @@ void ClothView::onDocumentChanged(Document::ChangeSet changes) {
     if (changes & (Document::Pins | Document::Geometry | Document::Topology)) rebuildPins();
     if (changes & (Document::Folds | Document::Geometry | Document::Topology)) rebuildHighlight();
     if (changes & Document::Colliders) rebuildColliders();
+    if (changes & (Document::Settings | Document::Topology)) rebuildWind();
     if (changes & Document::Render) applyRenderSettings();
     update();
 }
@@ -228,6 +243,31 @@ void ClothView::rebuildHighlight() {
     if (fold->convex) m->foldActor->GetProperty()->SetColor(0.85, 0.15, 0.12);
     else m->foldActor->GetProperty()->SetColor(0.15, 0.3, 0.85);
     m->foldActor->SetVisibility(true);
+}
+
+void ClothView::rebuildWind() {
+    const ClothParams& p = m_doc->state().cloth;
+    if (p.windStrength <= 0 || p.windDirection.norm() <= 0) {
+        m->windActor->SetVisibility(false);
+        return;
+    }
+    // An arrow beside the cloth, pointing downwind, longer for stronger wind.
+    double b[6];
+    m->cloth.polyData()->GetBounds(b);
+    const double size = std::max({b[1] - b[0], b[3] - b[2], b[5] - b[4], 1e-6});
+    const Vec3 d = p.windDirection.normalized();
+    const double length = size * (0.15 + 0.25 * std::min(1.0, p.windStrength / 20.0));
+    const Vec3 start = Vec3(b[0], b[3], 0.5 * (b[4] + b[5])) - d * length - Vec3(0.1, -0.05, 0) * size;
+    auto t = vtkSmartPointer<vtkTransform>::New();
+    t->Translate(start[0], start[1], start[2]);
+    const Vec3 x(1, 0, 0);
+    const Vec3 axis = x % d;
+    const double angle = std::atan2(axis.norm(), x | d) * 180.0 / M_PI;
+    if (axis.norm() > 1e-12) t->RotateWXYZ(angle, axis[0], axis[1], axis[2]);
+    else if ((x | d) < 0) t->RotateZ(180);
+    t->Scale(length, length, length);
+    m->windActor->SetUserTransform(t);
+    m->windActor->SetVisibility(true);
 }
 
 void ClothView::setTool(Tool tool) {
@@ -500,7 +540,7 @@ void ClothView::mousePressEvent(QMouseEvent* e) {
     m->lastMouse = e->position().toPoint();
     m->dragButton = e->button();
     m->dragModifiers = e->modifiers();
-    if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton) {
+    if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton && !(e->modifiers() & Qt::ControlModifier)) {
         m_strokeConcave = m_tool == Tool::Sketch ? m_concave != bool(e->modifiers() & Qt::ShiftModifier)
                                                  : bool(e->modifiers() & Qt::ShiftModifier);
         m_stroke = {e->position()};
@@ -511,7 +551,7 @@ void ClothView::mousePressEvent(QMouseEvent* e) {
 
 void ClothView::mouseMoveEvent(QMouseEvent* e) {
     if (m->dragButton == Qt::NoButton) return;
-    if (m_tool != Tool::Navigate && m->dragButton == Qt::LeftButton) {
+    if (m_tool != Tool::Navigate && m->dragButton == Qt::LeftButton && !(m->dragModifiers & Qt::ControlModifier)) {
         const QPointF p = e->position();
         if (m_stroke.isEmpty() || QLineF(m_stroke.back(), p).length() >= 1.0) m_stroke.push_back(p);
         update();
@@ -521,6 +561,10 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
     const QPoint delta = pos - m->lastMouse;
     m->lastMouse = pos;
     auto* cam = m->renderer->GetActiveCamera();
+    if (m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ControlModifier)) {
+        emit windDragged(-delta.x() * 0.5, -delta.y() * 0.5);
+        return;
+    }
     const bool sketching = m_tool != Tool::Navigate;
     const bool pan = m->dragButton == Qt::MiddleButton ||
                      (!sketching && m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ShiftModifier));

@@ -8,8 +8,8 @@
 // (red for convex, blue for concave; Shift while drawing flips the polarity), right drag turns
 // the camera and middle drag pans; on release strokeFinished hands the samples (widget pixels)
 // to whoever builds the fold. A pen tablet drives the same path through Qt's synthesized mouse
-// events. The Pin tool brushes pins on (Shift: off) with the left button the same way. All VTK
-// types stay behind the pimpl.
+// events. The Pin tool brushes pins on (Shift: off) with the left button the same way. Ctrl+left
+// drag turns the wind, shown as an arrow beside the cloth. All VTK types stay behind the pimpl.
 
 #include "document.h"
 
@@ -64,6 +64,8 @@ signals:
     void strokeFinished(const QVector<QPointF>& points, bool concave);
     // Pin tool: the path the brush covered (widget pixels); Shift unpins.
     void pinBrushed(const QVector<QPointF>& points, bool unpin);
+    // Ctrl+left drag (any tool): turn the wind by these many degrees (azimuth, elevation).
+    void windDragged(double azimuth, double elevation);
 
 protected:
     void initializeGL() override;
@@ -80,6 +82,7 @@ private:
     void rebuildPins();
     void applyRenderSettings();
     void rebuildHighlight();
+    void rebuildWind();
 
     struct Impl;
     std::unique_ptr<Impl> m;

@@ -249,35 +249,32 @@ void ClothSolver::accumulateForces(double h) {
     springs(0, m_structural, m_params.k);
     if (m_params.bend > 0) springs(m_structural, m_a.size(), m_params.bend);
     if (m_params.windStrength > 0) {
-        const Vec3 dir = m_params.windDirection.normalized();
-        const Vec3 side = std::abs(dir[1]) < 0.9 ? (dir % Vec3(0, 1, 0)).normalized() : (dir % Vec3(1, 0, 0)).normalized();
-        const Vec3 up = side % dir;
-        const double S = m_params.windStrength, T = m_params.turbulence;
+        // Linear drag on the normal component: density * area * relative normal speed * rate,
+        // shared by the three corners. Scalar code: this loop runs every sub-step.
         const double* xp = m_prev.data();
         const double inv = 1.0 / (3.0 * h);
+        const double scale = kWindRate * kArealDensity * 0.5 / 3.0;  // area = |cross| / 2
         const size_t nt = m_tris.size() / 3;
+        const uint32_t* tri = m_tris.data();
+        const Vec3* wind = m_wind.data();
         for (size_t t = 0; t < nt; ++t) {
-            const size_t i0 = 3 * size_t(m_tris[3 * t]), i1 = 3 * size_t(m_tris[3 * t + 1]), i2 = 3 * size_t(m_tris[3 * t + 2]);
-            const Vec3 p0(x[i0], x[i0 + 1], x[i0 + 2]), p1(x[i1], x[i1 + 1], x[i1 + 2]), p2(x[i2], x[i2 + 1], x[i2 + 2]);
-            const Vec3 cross = (p1 - p0) % (p2 - p0);
-            const double twice = cross.norm();
+            const size_t i0 = 3 * size_t(tri[3 * t]), i1 = 3 * size_t(tri[3 * t + 1]), i2 = 3 * size_t(tri[3 * t + 2]);
+            const double ax = x[i1] - x[i0], ay = x[i1 + 1] - x[i0 + 1], az = x[i1 + 2] - x[i0 + 2];
+            const double bx = x[i2] - x[i0], by = x[i2 + 1] - x[i0 + 1], bz = x[i2 + 2] - x[i0 + 2];
+            const double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+            const double twice = std::sqrt(cx * cx + cy * cy + cz * cz);
             if (twice <= 0) continue;
-            const Vec3 n = cross / twice;
-            const Vec3 c = (p0 + p1 + p2) / 3.0;
-            Vec3 w = dir * S;
-            if (T > 0) w += S * T * (dir * gust(c, m_time, 0) + side * 0.5 * gust(c, m_time, 1) + up * 0.3 * gust(c, m_time, 2));
             // The triangle's velocity from the Verlet history.
-            const Vec3 v((x[i0] - xp[i0] + x[i1] - xp[i1] + x[i2] - xp[i2]) * inv,
-                         (x[i0 + 1] - xp[i0 + 1] + x[i1 + 1] - xp[i1 + 1] + x[i2 + 1] - xp[i2 + 1]) * inv,
-                         (x[i0 + 2] - xp[i0 + 2] + x[i1 + 2] - xp[i1 + 2] + x[i2 + 2] - xp[i2 + 2]) * inv);
-            // Linear drag on the normal component: density * area * relative speed * rate.
-            const double rel = (w - v) | n;
-            const Vec3 force = n * (kWindRate * kArealDensity * rel * (0.5 * twice) / 3.0);
-            for (size_t i : {i0, i1, i2}) {
-                f[i] += force[0];
-                f[i + 1] += force[1];
-                f[i + 2] += force[2];
-            }
+            const double vx = (x[i0] - xp[i0] + x[i1] - xp[i1] + x[i2] - xp[i2]) * inv;
+            const double vy = (x[i0 + 1] - xp[i0 + 1] + x[i1 + 1] - xp[i1 + 1] + x[i2 + 1] - xp[i2 + 1]) * inv;
+            const double vz = (x[i0 + 2] - xp[i0 + 2] + x[i1 + 2] - xp[i1 + 2] + x[i2 + 2] - xp[i2 + 2]) * inv;
+            const Vec3& w = wind[t];
+            // (w - v) . n * area, with n = c / twice and area = twice / 2: the twice cancels.
+            const double g = scale * ((w[0] - vx) * cx + (w[1] - vy) * cy + (w[2] - vz) * cz) / twice;
+            const double fx = g * cx, fy = g * cy, fz = g * cz;
+            f[i0] += fx, f[i0 + 1] += fy, f[i0 + 2] += fz;
+            f[i1] += fx, f[i1 + 1] += fy, f[i1 + 2] += fz;
+            f[i2] += fx, f[i2 + 1] += fy, f[i2 + 2] += fz;
         }
     }
 }
@@ -432,7 +429,34 @@ void ClothSolver::measure(double h) {
     m_stats.maxSpeed = speed;
 }
 
+void ClothSolver::updateWind() {
+    // The wind field is sampled once a frame at the triangle centroids: gusts change over tenths
+    // of a second, so per-sub-step samples would cost (three sines per axis and triangle) without
+    // changing the motion.
+    const size_t nt = m_tris.size() / 3;
+    m_wind.resize(nt);
+    if (m_params.windStrength <= 0) return;
+    const Vec3 dir = m_params.windDirection.normalized();
+    const Vec3 side = std::abs(dir[1]) < 0.9 ? (dir % Vec3(0, 1, 0)).normalized() : (dir % Vec3(1, 0, 0)).normalized();
+    const Vec3 up = side % dir;
+    const double S = m_params.windStrength, T = m_params.turbulence;
+    for (size_t t = 0; t < nt; ++t) {
+        Vec3 w = dir * S;
+        if (T > 0) {
+            Vec3 c(0, 0, 0);
+            for (int k = 0; k < 3; ++k) {
+                const size_t i = 3 * size_t(m_tris[3 * t + size_t(k)]);
+                c += Vec3(m_x[i], m_x[i + 1], m_x[i + 2]);
+            }
+            c /= 3.0;
+            w += S * T * (dir * gust(c, m_time, 0) + side * 0.5 * gust(c, m_time, 1) + up * 0.3 * gust(c, m_time, 2));
+        }
+        m_wind[t] = w;
+    }
+}
+
 void ClothSolver::frame() {
+    updateWind();
     const int n = m_stats.substeps;
     const double h = m_stats.dt;
     // The user's damping is per frame; spread it over the sub-steps.

@@ -74,6 +74,7 @@ public:
 
 private:
     void chooseSubsteps();
+    void updateWind();
     void substep(double h, double damping, int provotSweeps);
     void accumulateForces(double h);
     int provot(int maxSweeps);
@@ -100,6 +101,7 @@ private:
     std::vector<ProvotSpring> m_limits;  // structural springs, breadth-first from the pins
     size_t m_structural = 0;
     std::vector<uint32_t> m_tris;           // 3 per triangle, for the wind
+    std::vector<Vec3> m_wind;               // wind velocity per triangle, this frame
     double m_meanArea = 1;
     double m_thickness = 0;
     double m_time = 0;
