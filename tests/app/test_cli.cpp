@@ -1,6 +1,7 @@
 // drapery-cli: verbs, JSON, exit statuses, and no partial outputs.
 
 #include "cli.h"
+#include "default_project.h"
 #include "io/project_io.h"
 #include "mesh/mesh_stats.h"
 
@@ -159,6 +160,41 @@ private slots:
         QCOMPARE(cli({"fold", "default", "-o", none, "--stroke", write("b.json", "{\"points\": [[1, 2]]}")}).status, 3);
         QCOMPARE(cli({"fold", "default", "-o", none}).status, 2);
         QVERIFY(!QFileInfo::exists(QString::fromStdString(none)));
+    }
+
+    void simulateReportsAndWrites() {
+        QTemporaryDir dir;
+        const std::string out = dir.filePath("s.drapery").toStdString();
+        Run r = cli({"simulate", "default:curtain", "-o", out, "--steps", "20", "--k", "800", "--stretch", "1.05",
+                     "--wind", "0,0,4", "--turbulence", "0.3", "--ground", "0.2", "--json"});
+        QCOMPARE(r.status, 0);
+        const QJsonObject o = json(r.out);
+        QCOMPARE(o["steps"].toInt(), 20);
+        QVERIFY(o["maxStretch"].toDouble() <= 1.05 * 1.01);
+        QVERIFY(o["kineticEnergy"].toDouble() > 0);
+        QVERIFY(o["penetration"].toDouble() < 0.01);
+        QVERIFY(o["seconds"].toDouble() > 0);
+        const ProjectData back = loadProject(out);
+        QCOMPARE(back.state.cloth.k, 800.0);
+        QCOMPARE(back.state.cloth.windStrength, 4.0);
+        // The curtain moved; its pins did not.
+        const ProjectData start = makeDefaultProject("curtain");
+        double moved = 0;
+        for (auto v : start.mesh.vertices()) {
+            const Vec3 a = start.mesh.point(v), b = back.mesh.point(v);
+            if (start.mesh.pinned(v)) QVERIFY(std::memcmp(&a, &b, sizeof(Vec3)) == 0);
+            else moved = std::max(moved, (a - b).norm());
+        }
+        QVERIFY(moved > 1e-3);
+
+        // A body mesh from a file, and bad values.
+        const std::string body = dir.filePath("b.obj").toStdString();
+        std::ofstream(body) << "v -1 0 -1\nv 1 0 -1\nv 0 0 1\nv 0 0.3 0\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+        QCOMPARE(cli({"simulate", "default:curtain", "-o", out, "--steps", "2", "--body", body}).status, 0);
+        QCOMPARE(loadProject(out).state.colliders.back().type, ColliderType::Mesh);
+        QCOMPARE(cli({"simulate", "default", "-o", out, "--k", "-3"}).status, 2);
+        QCOMPARE(cli({"simulate", "default", "-o", out, "--gravity", "0,x,0"}).status, 2);
+        QCOMPARE(cli({"simulate", "default", "-o", out, "--gravity", "0,-900,0"}).status, 3);
     }
 
     void generateMatchesEmbedded() {
