@@ -20,6 +20,12 @@ using namespace drapery;
 
 namespace {
 void resetWithGrid(Document& doc, int n = 6) { doc.reset(test::makeGrid(n, 0.1), ProjectState{}, QString()); }
+// n points 0.07 apart along +x from (x0, y).
+std::vector<Vec3> horizontalStroke(double x0, double y, int n) {
+    std::vector<Vec3> s;
+    for (int i = 0; i < n; ++i) s.push_back(Vec3(x0 + 0.07 * i, y, 0));
+    return s;
+}
 }  // namespace
 
 class TestCommands : public QObject {
@@ -147,8 +153,7 @@ private slots:
     void sketchEditDeleteFoldUndoRedo() {
         Document doc;
         doc.reset(test::makeGrid(30, 0.1), ProjectState{}, QString());
-        std::vector<Vec3> stroke;
-        for (int i = 0; i < 30; ++i) stroke.push_back(Vec3(0.4 + 0.07 * i, 1.52, 0));
+        const std::vector<Vec3> stroke = horizontalStroke(0.4, 1.52, 30);
         FoldParams p;
         p.height = 0.2;
         FoldReport report;
@@ -219,8 +224,7 @@ private slots:
     void smoothingBakesFolds() {
         Document doc;
         doc.reset(test::makeGrid(20, 0.1), ProjectState{}, QString());
-        std::vector<Vec3> stroke;
-        for (int i = 0; i < 20; ++i) stroke.push_back(Vec3(0.3 + 0.07 * i, 1.02, 0));
+        const std::vector<Vec3> stroke = horizontalStroke(0.3, 1.02, 20);
         FoldParams p;
         p.height = 0.1;
         doc.undoStack()->push(makeSketchFoldCommand(&doc, stroke, p).release());

@@ -50,6 +50,12 @@ void checkSound(const ClothMesh& m, size_t loopsBefore) {
 
 size_t loopCount(const ClothMesh& m) { return boundaryLoops(m).size(); }
 
+FoldParams withHeight(double h) {
+    FoldParams p;
+    p.height = h;
+    return p;
+}
+
 std::vector<uint32_t> spokePoints(const Fold& f) {
     std::vector<uint32_t> out;
     for (const auto& s : f.spokes) out.insert(out.end(), s.points.begin(), s.points.end());
@@ -120,8 +126,7 @@ void TestFolds::verticesOutsideTheBandDoNotMove() {
     ClothMesh m = makeGrid(30);
     const auto before = positions(m);
     std::vector<Fold> folds;
-    FoldParams p;
-    p.height = 1.5;
+    FoldParams p = withHeight(1.5);
     buildFold(m, folds, line({4, 4, 0}, {24, 20, 0}, 25), p, 3);
     const Fold& f = folds[0];
     std::set<uint32_t> band(f.chain.begin(), f.chain.end());
@@ -147,8 +152,7 @@ void TestFolds::profilesGiveMeasuredCrossSections() {
     for (const char* name : {"triangle", "round", "slim"}) {
         ClothMesh m = makeGrid(30);
         std::vector<Fold> folds;
-        FoldParams p;
-        p.height = 3.0;
+        FoldParams p = withHeight(3.0);
         p.profile = profilePreset(name, 2);
         buildFold(m, folds, line({5, 15, 0}, {25, 15, 0}, 40), p, 1);
         z[name] = surfaceZ(m, 15.0, 15.5);
@@ -161,8 +165,7 @@ void TestFolds::profilesGiveMeasuredCrossSections() {
 void TestFolds::placeFoldMovesOnlyIntermediatePoints() {
     ClothMesh m = makeGrid(20);
     std::vector<Fold> folds;
-    FoldParams p;
-    p.height = 1.0;
+    FoldParams p = withHeight(1.0);
     buildFold(m, folds, line({3, 10.2, 0}, {17, 10.2, 0}, 30), p, 1);
     auto pos = positions(m);
     const auto before = pos;
@@ -188,8 +191,7 @@ void TestFolds::removeRestoresTheSurface() {
     const auto facesBefore = faceSet(m);
     const auto posBefore = positions(m);
     std::vector<Fold> folds;
-    FoldParams p;
-    p.height = 1.0;
+    FoldParams p = withHeight(1.0);
     buildFold(m, folds, line({3, 3.4, 0}, {16, 15, 0}, 30), p, 7);
     QVERIFY(m.n_vertices() > posBefore.size());
     removeFold(m, folds, 7);
@@ -204,8 +206,7 @@ void TestFolds::removeRestoresTheSurface() {
 void TestFolds::removeKeepsOtherFoldsEditable() {
     ClothMesh m = makeGrid(30);
     std::vector<Fold> folds;
-    FoldParams p;
-    p.height = 1.0;
+    FoldParams p = withHeight(1.0);
     buildFold(m, folds, line({3, 5.2, 0}, {27, 5.2, 0}, 30), p, 1);
     buildFold(m, folds, line({3, 22.2, 0}, {27, 22.2, 0}, 30), p, 2);
     QVERIFY(folds[0].editable() && folds[1].editable());
@@ -226,8 +227,7 @@ void TestFolds::strokeAcrossAFoldBakesIt() {
     ClothMesh m = makeGrid(30);
     const size_t b0 = loopCount(m);
     std::vector<Fold> folds;
-    FoldParams p;
-    p.height = 1.0;
+    FoldParams p = withHeight(1.0);
     buildFold(m, folds, line({3, 15.2, 0}, {27, 15.2, 0}, 30), p, 1);
     TriangleBvh bvh(m);
     std::vector<Vec3> across;
@@ -249,8 +249,7 @@ void TestFolds::closedLoopHasNoTaper() {
         const double a = 2 * M_PI * i / 60;
         circle.push_back(Vec3(15 + 8 * std::cos(a), 15 + 8 * std::sin(a), 0));
     }
-    FoldParams p;
-    p.height = 1.0;
+    FoldParams p = withHeight(1.0);
     buildFold(m, folds, circle, p, 1);
     QVERIFY(folds[0].closed);
     for (double w : folds[0].weights) QCOMPARE(w, 1.0);
@@ -261,8 +260,7 @@ void TestFolds::strokeAlongTheBoundary() {
     ClothMesh m = makeGrid(20);
     const size_t b0 = loopCount(m);
     std::vector<Fold> folds;
-    FoldParams p;
-    p.height = 1.0;
+    FoldParams p = withHeight(1.0);
     const auto r = buildFold(m, folds, line({2, 0, 0}, {18, 0, 0}, 30), p, 1);
     QVERIFY(r.liftedVertices >= 5);
     for (const Vec3& o : folds[0].origins) QCOMPARE(o[1], 0.0);
@@ -301,8 +299,7 @@ void TestFolds::widthRemeshesTheBand() {
     ClothMesh m = makeGrid(30);
     const size_t b0 = loopCount(m);
     std::vector<Fold> folds;
-    FoldParams p;
-    p.height = 1.0;
+    FoldParams p = withHeight(1.0);
     p.width = 4.0;  // the grid's ring spans about 2 (1 on each side): remesh to edge length 2
     const auto r = buildFold(m, folds, line({5, 15.2, 0}, {25, 15.2, 0}, 40), p, 1);
     QVERIFY(r.remeshed);
@@ -395,8 +392,7 @@ void TestFolds::screenStrokesProjectThroughTheCamera() {
 void TestFolds::rebuildKeepsIdAndPlace() {
     ClothMesh m = makeGrid(30);
     std::vector<Fold> folds;
-    FoldParams p;
-    p.height = 1.0;
+    FoldParams p = withHeight(1.0);
     buildFold(m, folds, line({3, 5.2, 0}, {27, 5.2, 0}, 30), p, 1);
     buildFold(m, folds, line({3, 22.2, 0}, {27, 22.2, 0}, 30), p, 2);
     FoldParams q = p;
