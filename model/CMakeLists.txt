@@ -10,6 +10,7 @@ add_library(drapery_core STATIC
   geometry/mesh_quality.cpp geometry/mesh_quality.h
   sketch/stroke.cpp sketch/stroke.h
   folds/fold_builder.cpp folds/fold_builder.h
+  folds/eraser.cpp folds/eraser.h
   simulation/colliders.cpp simulation/colliders.h
   simulation/cloth_solver.cpp simulation/cloth_solver.h
   io/atomic_file.cpp io/atomic_file.h

@@ -94,6 +94,22 @@ Ray cameraRay(const CameraState& c, double width, double height, double x, doubl
     return r;
 }
 
+bool projectToScreen(const CameraState& c, double width, double height, const Vec3& p, double& x, double& y) {
+    // The inverse of cameraRay.
+    const Ray centre = cameraRay(c, width, height, width / 2, height / 2);
+    const Vec3 forward = centre.direction;
+    const Vec3 right = (forward % c.viewUp).normalized();
+    const Vec3 up = right % forward;
+    const Vec3 d = p - c.position;
+    const double z = d | forward;
+    if (z <= 0) return false;
+    const double t = std::tan(c.viewAngle * M_PI / 360.0);
+    const double nx = (d | right) / (z * t * (width / height)), ny = (d | up) / (z * t);
+    x = (nx + 1) / 2 * width;
+    y = (1 - ny) / 2 * height;
+    return true;
+}
+
 StrokeProjection projectScreenStroke(const TriangleBvh& bvh, const CameraState& camera, double width,
                                      double height, const std::vector<std::array<double, 2>>& screen) {
     std::vector<Vec3> hits(screen.size());

@@ -24,6 +24,10 @@ struct Ray {
 // Throws InvalidInputError for an invalid camera or an empty viewport.
 Ray cameraRay(const CameraState& camera, double viewportWidth, double viewportHeight, double x, double y);
 
+// The pixel (x, y) of a world point in that viewport; false when it is behind the camera.
+bool projectToScreen(const CameraState& camera, double viewportWidth, double viewportHeight, const Vec3& p,
+                     double& x, double& y);
+
 struct StrokeProjection {
     std::vector<Vec3> points;  // on the surface, in stroke order
     size_t missed = 0;         // samples that hit nothing

@@ -1,0 +1,403 @@
+#include "folds/eraser.h"
+
+#include "errors.h"
+#include "folds/fold_builder.h"
+#include "geometry/remeshing.h"
+#include "geometry/smoothing.h"
+#include "geometry/triangle_bvh.h"
+#include "sketch/stroke.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace drapery {
+
+namespace {
+
+using Tri = std::array<uint32_t, 3>;
+
+// The inner angle at v of a loop running counter-clockwise around n (inside on the left), in
+// [0, 2π): the turn from the edge to the next vertex round to the edge to the previous one.
+double innerAngle(const Vec3& prev, const Vec3& v, const Vec3& next, const Vec3& n) {
+    Vec3 a = prev - v, b = next - v;
+    a -= n * (a | n);  // measured in the hole's plane
+    b -= n * (b | n);
+    double t = std::atan2((b % a) | n, b | a);
+    if (t < 0) t += 2 * M_PI;
+    return t;
+}
+
+double triangleMinAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
+    auto angle = [](const Vec3& p, const Vec3& q, const Vec3& r) {
+        const Vec3 u = q - p, w = r - p;
+        const double d = u.norm() * w.norm();
+        return d > 0 ? std::acos(std::clamp((u | w) / d, -1.0, 1.0)) : 0.0;
+    };
+    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
+// Fills one hole loop (vertex ids, counter-clockwise around n) by the minimum-angle advancing
+// front, appending new vertices to points and the triangles to faces.
+void advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>& points, std::vector<Tri>& faces) {
+    const size_t start = loop.size();
+    size_t guard = 0;
+    while (loop.size() > 3) {
+        if (++guard > 40 * start + 1000)
+            throw TopologyError("the hole filling did not converge (the hole's outline crosses itself)");
+        const size_t k = loop.size();
+        size_t best = 0;
+        double bestAngle = std::numeric_limits<double>::infinity();
+        for (size_t i = 0; i < k; ++i) {
+            const double a = innerAngle(points[loop[(i + k - 1) % k]], points[loop[i]], points[loop[(i + 1) % k]], n);
+            if (a < bestAngle) {
+                bestAngle = a;
+                best = i;
+            }
+        }
+        const uint32_t p = loop[(best + k - 1) % k], v = loop[best], q = loop[(best + 1) % k];
+        const Vec3 P = points[p], V = points[v], Q = points[q];
+        bool join = bestAngle < M_PI / 2 || k == 4;
+        Vec3 added;
+        if (!join) {
+            // A new vertex on the bisector, in the plane of the hole, at the mean edge length.
+            Vec3 b = Q - V;
+            b -= n * (b | n);
+            const double len = 0.5 * ((P - V).norm() + (Q - V).norm());
+            if (b.norm() <= 0) {
+                join = true;
+            } else {
+                b.normalize();
+                const Vec3 side = n % b;
+                const double half = 0.5 * bestAngle;
+                added = V + (std::cos(half) * b + std::sin(half) * side) * len;
+                // Too close to another part of the front: close the corner instead.
+                for (size_t i = 0; i < k && !join; ++i) {
+                    const uint32_t w = loop[i];
+                    if (w == p || w == v || w == q) continue;
+                    if ((points[w] - added).norm() < 0.5 * len) join = true;
+                }
+            }
+        }
+        if (join) {
+            faces.push_back({p, v, q});
+            loop.erase(loop.begin() + long(best));
+        } else {
+            const uint32_t w = uint32_t(points.size());
+            points.push_back(added);
+            faces.push_back({p, v, w});
+            faces.push_back({v, q, w});
+            loop[best] = w;
+        }
+    }
+    faces.push_back({loop[0], loop[1], loop[2]});
+}
+
+}  // namespace
+
+std::vector<int> facesInSphere(const ClothMesh& mesh, const Vec3& centre, double radius) {
+    std::vector<int> out;
+    for (auto f : mesh.faces())
+        if ((mesh.calc_face_centroid(f) - centre).norm() <= radius) out.push_back(f.idx());
+    return out;
+}
+
+std::vector<int> facesInLasso(const ClothMesh& mesh, const CameraState& camera, double width, double height,
+                              const std::vector<std::array<double, 2>>& polygon) {
+    if (polygon.size() < 3) throw InvalidInputError("a lasso needs at least three points");
+    auto inside = [&](double x, double y) {
+        bool in = false;
+        for (size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+            const auto& a = polygon[i];
+            const auto& b = polygon[j];
+            if ((a[1] > y) != (b[1] > y) && x < (b[0] - a[0]) * (y - a[1]) / (b[1] - a[1]) + a[0]) in = !in;
+        }
+        return in;
+    };
+    const TriangleBvh bvh(mesh);
+    std::vector<int> out;
+    for (auto f : mesh.faces()) {
+        const Vec3 c = mesh.calc_face_centroid(f);
+        double x, y;
+        if (!projectToScreen(camera, width, height, c, x, y) || !inside(x, y)) continue;
+        // Visible: the first hit along the ray through the centroid is this face (or right at it).
+        const Vec3 dir = (c - camera.position).normalized();
+        const auto hit = bvh.raycast(camera.position, dir);
+        if (hit.triangle == f.idx() || (hit.triangle >= 0 && hit.t >= (c - camera.position).norm() * (1 - 1e-6)))
+            out.push_back(f.idx());
+    }
+    return out;
+}
+
+EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vector<int>& faceList,
+                       const EraseParams& params) {
+    const size_t nf = mesh.n_faces(), nv = mesh.n_vertices();
+    if (nf == 0) throw InvalidInputError("the mesh has no faces");
+    if (faceList.empty()) throw InvalidInputError("nothing is selected to erase");
+    if (params.remeshPasses < 0 || params.remeshPasses > 20 || params.smoothPasses < 0 || params.smoothPasses > 100)
+        throw InvalidInputError("remesh passes must lie in [0, 20] and smoothing passes in [0, 100]");
+    std::vector<char> selected(nf, 0);
+    for (int f : faceList) {
+        if (f < 0 || size_t(f) >= nf)
+            throw InvalidInputError("face " + std::to_string(f) + " does not exist (the mesh has " + std::to_string(nf) + ")");
+        selected[size_t(f)] = 1;
+    }
+    EraseReport report;
+
+    // Unselected islands (components of unselected faces that are not the largest and do not
+    // reach the cloth's boundary) would float once their surroundings are gone: erase them too.
+    {
+        std::vector<int> component(nf, -1);
+        std::vector<size_t> size;
+        std::vector<char> touchesBoundary;
+        for (size_t seed = 0; seed < nf; ++seed) {
+            if (selected[seed] || component[seed] >= 0) continue;
+            const int id = int(size.size());
+            size.push_back(0);
+            touchesBoundary.push_back(0);
+            std::vector<size_t> stack{seed};
+            component[seed] = id;
+            while (!stack.empty()) {
+                const FaceHandle f(int(stack.back()));
+                stack.pop_back();
+                ++size[size_t(id)];
+                for (auto h : mesh.fh_range(f)) {
+                    if (mesh.is_boundary(mesh.edge_handle(h))) touchesBoundary[size_t(id)] = 1;
+                    const auto g = mesh.opposite_face_handle(h);
+                    if (!g.is_valid() || selected[size_t(g.idx())] || component[size_t(g.idx())] >= 0) continue;
+                    component[size_t(g.idx())] = id;
+                    stack.push_back(size_t(g.idx()));
+                }
+            }
+        }
+        if (size.empty()) throw InvalidInputError("the selection covers the whole cloth; nothing would be left");
+        const size_t largest = size_t(std::max_element(size.begin(), size.end()) - size.begin());
+        for (size_t f = 0; f < nf; ++f) {
+            const int c = component[f];
+            if (c >= 0 && size_t(c) != largest && !touchesBoundary[size_t(c)]) selected[f] = 1;
+        }
+        for (size_t c = 0; c < size.size(); ++c)
+            if (c != largest && !touchesBoundary[c]) ++report.islandsErased;
+    }
+
+    // Connected selected regions, each with its boundary loop(s) made of the halfedges of its
+    // faces whose other side is not in it (a cut edge or the cloth's own boundary).
+    std::vector<int> region(nf, -1);
+    int regions = 0;
+    for (size_t seed = 0; seed < nf; ++seed) {
+        if (!selected[seed] || region[seed] >= 0) continue;
+        std::vector<size_t> stack{seed};
+        region[seed] = regions;
+        while (!stack.empty()) {
+            const FaceHandle f(int(stack.back()));
+            stack.pop_back();
+            for (auto h : mesh.fh_range(f)) {
+                const auto g = mesh.opposite_face_handle(h);
+                if (!g.is_valid() || !selected[size_t(g.idx())] || region[size_t(g.idx())] >= 0) continue;
+                region[size_t(g.idx())] = regions;
+                stack.push_back(size_t(g.idx()));
+            }
+        }
+        ++regions;
+    }
+    auto isLoopEdge = [&](HalfedgeHandle h) {
+        const auto f = mesh.face_handle(h);
+        if (!f.is_valid() || !selected[size_t(f.idx())]) return false;
+        const auto g = mesh.opposite_face_handle(h);
+        return !g.is_valid() || region[size_t(g.idx())] != region[size_t(f.idx())];
+    };
+    std::unordered_map<int, HalfedgeHandle> outgoing;  // loop vertex -> its loop halfedge
+    std::vector<HalfedgeHandle> loopEdges;
+    for (auto h : mesh.halfedges()) {
+        if (!isLoopEdge(h)) continue;
+        const int v = mesh.from_vertex_handle(h).idx();
+        if (outgoing.count(v))
+            throw InvalidInputError("the selected area touches itself at vertex " + std::to_string(v) +
+                                    "; grow or shrink the selection there");
+        outgoing[v] = h;
+        loopEdges.push_back(h);
+    }
+    std::vector<std::vector<uint32_t>> loops;
+    std::vector<int> loopRegion;
+    {
+        std::unordered_set<int> used;
+        for (HalfedgeHandle h0 : loopEdges) {
+            if (used.count(h0.idx())) continue;
+            std::vector<uint32_t> loop;
+            HalfedgeHandle h = h0;
+            do {
+                used.insert(h.idx());
+                loop.push_back(uint32_t(mesh.from_vertex_handle(h).idx()));
+                h = outgoing.at(mesh.to_vertex_handle(h).idx());
+            } while (h != h0 && loop.size() <= loopEdges.size());
+            loops.push_back(std::move(loop));
+            loopRegion.push_back(region[size_t(mesh.face_handle(h0).idx())]);
+        }
+    }
+    for (int r = 0; r < regions; ++r)
+        if (std::count(loopRegion.begin(), loopRegion.end(), r) != 1)
+            throw InvalidInputError("a selected area goes all the way around the cloth (its outline has two loops); "
+                                    "erase it in two parts");
+
+    // Vertices to delete: those inside the selection. Boundary vertices of the cloth stay: they
+    // are on the loop, and the fill re-covers the boundary edges.
+    std::vector<char> drop(nv, 0);
+    for (auto v : mesh.vertices()) {
+        if (mesh.is_boundary(v)) continue;
+        bool inside = true;
+        for (auto f : mesh.vf_range(v))
+            if (!selected[size_t(f.idx())]) inside = false;
+        drop[size_t(v.idx())] = inside ? 1 : 0;
+    }
+    std::set<int32_t> removedFolds;
+    for (auto v : mesh.vertices()) {
+        if (!drop[size_t(v.idx())]) continue;
+        if (mesh.pinned(v)) ++report.pinsDropped;
+        if (mesh.fold(v) != kNoFold) removedFolds.insert(mesh.fold(v));
+    }
+
+    // Fill every loop, in the plane of its region.
+    MeshSnapshot s = takeSnapshot(mesh);
+    std::vector<Vec3> normals(size_t(regions), Vec3(0, 0, 0));
+    for (auto f : mesh.faces())
+        if (selected[size_t(f.idx())]) normals[size_t(region[size_t(f.idx())])] += mesh.calc_face_normal(f) * mesh.calc_face_area(f);
+    std::vector<Tri> added;
+    std::vector<Vec3> points = s.points;
+    for (size_t i = 0; i < loops.size(); ++i) {
+        Vec3 n = normals[size_t(loopRegion[i])];
+        if (n.norm() <= 0) throw InvalidInputError("the selected area has no surface to measure a plane on");
+        advancingFront(loops[i], n.normalized(), points, added);
+    }
+    report.holes = loops.size();
+    for (char c : selected) report.facesRemoved += c ? 1 : 0;
+
+    // Rebuild: unselected faces, then the fill; deleted vertices go, new ones come last.
+    std::vector<int> oldToNew(points.size(), -1);
+    MeshSnapshot out;
+    for (size_t v = 0; v < points.size(); ++v) {
+        if (v < nv && drop[v]) continue;
+        oldToNew[v] = int(out.points.size());
+        out.points.push_back(points[v]);
+        out.rest.push_back(v < nv ? s.rest[v] : points[v]);
+        out.pinned.push_back(v < nv ? s.pinned[v] : 0);
+        out.fold.push_back(v < nv && !removedFolds.count(s.fold[v]) ? s.fold[v] : kNoFold);
+    }
+    auto mapTri = [&](const Tri& t) {
+        Tri r;
+        for (int k = 0; k < 3; ++k) {
+            const int m = oldToNew[t[size_t(k)]];
+            if (m < 0) throw TopologyError("the fill used a deleted vertex");
+            r[size_t(k)] = uint32_t(m);
+        }
+        return r;
+    };
+    for (size_t f = 0; f < nf; ++f)
+        if (!selected[f]) out.faces.push_back(mapTri(s.faces[f]));
+    const size_t firstPatchFace = out.faces.size();
+    for (const Tri& t : added) out.faces.push_back(mapTri(t));
+    const size_t firstNewVertex = nv - size_t(std::count(drop.begin(), drop.end(), 1));
+    ClothMesh rebuilt;
+    restoreSnapshot(rebuilt, out);
+    // Faces: 1 kept from before, 2 the fill; the remesh's new faces get 0 (all inside the patch).
+    OpenMesh::FPropHandleT<int> faceTag;
+    rebuilt.add_property(faceTag);
+    for (auto f : rebuilt.faces()) rebuilt.property(faceTag, f) = size_t(f.idx()) < firstPatchFace ? 1 : 2;
+
+    // Folds: those inside leave the list; editable ones beside the area are baked; indices remap.
+    std::vector<Fold> keptFolds;
+    std::unordered_set<uint32_t> ring;
+    for (const auto& loop : loops)
+        for (uint32_t v : loop) ring.insert(v);
+    for (const Fold& f : folds) {
+        if (removedFolds.count(f.id)) {
+            report.foldsRemoved.push_back(f.id);
+            continue;
+        }
+        keptFolds.push_back(f);
+        Fold& k = keptFolds.back();
+        if (!k.editable()) continue;
+        bool touches = false;
+        for (const auto& t : k.addedFaces)
+            for (uint32_t v : t) touches = touches || ring.count(v) || (v < nv && drop[v]);
+        if (touches) {
+            bakeFold(k);
+            report.foldsBaked.push_back(k.id);
+        }
+    }
+    {
+        std::vector<int> map(nv);
+        for (size_t v = 0; v < nv; ++v) map[v] = oldToNew[v];
+        remapFolds(keptFolds, map);
+    }
+
+    // Remesh the patch (its border ring stays fixed), following vertices through the renumbering,
+    // then smooth what the patch became.
+    OpenMesh::VPropHandleT<int> tag;
+    rebuilt.add_property(tag);
+    for (auto v : rebuilt.vertices())
+        rebuilt.property(tag, v) = size_t(v.idx()) >= firstNewVertex ? -1 : v.idx() + 1;  // 0: made by the remesh
+    if (params.remeshPasses > 0) {
+        std::vector<int> patch;
+        for (size_t f = firstPatchFace; f < rebuilt.n_faces(); ++f) patch.push_back(int(f));
+        double sum = 0;
+        size_t count = 0;
+        for (const auto& loop : loops)
+            for (size_t i = 0; i < loop.size(); ++i) {
+                sum += (s.points[loop[i]] - s.points[loop[(i + 1) % loop.size()]]).norm();
+                ++count;
+            }
+        RemeshParams rp;
+        rp.edgeLength = sum / double(std::max<size_t>(count, 1));
+        rp.iterations = params.remeshPasses;
+        const size_t before = rebuilt.n_vertices();
+        remeshRegion(rebuilt, patch, rp);
+        std::vector<int> follow(before, -1);
+        for (auto v : rebuilt.vertices()) {
+            const int t = rebuilt.property(tag, v);
+            if (t > 0 && size_t(t - 1) < before) follow[size_t(t - 1)] = v.idx();
+        }
+        remapFolds(keptFolds, follow);
+    }
+    std::vector<char> patchVertex(rebuilt.n_vertices(), 0);
+    for (auto v : rebuilt.vertices()) patchVertex[size_t(v.idx())] = rebuilt.property(tag, v) <= 0 ? 1 : 0;
+    rebuilt.remove_property(tag);
+    if (params.smoothPasses > 0) {
+        SmoothParams sp;
+        sp.iterations = params.smoothPasses;
+        setPositions(rebuilt, smoothTaubin(rebuilt, sp, patchVertex));
+    }
+
+    // Figures of the patch: faces with a patch vertex.
+    double minAngle = M_PI;
+    Vec3 centre(0, 0, 0), avgNormal(0, 0, 0);
+    size_t ringCount = 0;
+    for (const auto& n : normals) avgNormal += n;
+    for (uint32_t v : ring) {
+        centre += s.points[v];
+        ++ringCount;
+    }
+    centre /= double(std::max<size_t>(ringCount, 1));
+    const Vec3 planeNormal = avgNormal.norm() > 0 ? avgNormal.normalized() : Vec3(0, 0, 1);
+    for (auto f : rebuilt.faces()) {
+        if (rebuilt.property(faceTag, f) == 1) continue;
+        Vec3 c[3];
+        int k = 0;
+        for (auto v : rebuilt.fv_range(f)) c[k++] = rebuilt.point(v);
+        ++report.facesAdded;
+        minAngle = std::min(minAngle, triangleMinAngle(c[0], c[1], c[2]));
+    }
+    for (auto v : rebuilt.vertices())
+        if (patchVertex[size_t(v.idx())])
+            report.deviation = std::max(report.deviation, std::abs((rebuilt.point(v) - centre) | planeNormal));
+    report.minAngle = minAngle * 180.0 / M_PI;
+    rebuilt.remove_property(faceTag);
+
+    mesh = std::move(rebuilt);
+    folds = std::move(keptFolds);
+    return report;
+}
+
+}  // namespace drapery

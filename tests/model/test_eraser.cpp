@@ -1,0 +1,214 @@
+// The fold eraser (paper §3.2.1, Algorithm 1): a sketched fold's area erased comes back close to
+// the pre-fold surface with sound triangles; outside the patch nothing moves; odd selections are
+// handled or refused with the mesh untouched.
+
+#include "errors.h"
+#include "folds/eraser.h"
+#include "folds/fold_builder.h"
+#include "geometry/triangle_bvh.h"
+#include "mesh/default_models.h"
+#include "mesh/mesh_stats.h"
+#include "simulation/cloth_solver.h"
+#include "test_meshes.h"
+
+#include <QTest>
+
+#include <cmath>
+#include <cstring>
+#include <set>
+
+using namespace drapery;
+using test::makeGrid;
+
+namespace {
+
+// Faces within distance r of the polyline through the fold's chain.
+std::vector<int> facesNear(const ClothMesh& m, const std::vector<Vec3>& line, double r) {
+    std::vector<int> out;
+    for (auto f : m.faces()) {
+        const Vec3 c = m.calc_face_centroid(f);
+        double best = 1e300;
+        for (size_t i = 0; i + 1 < line.size(); ++i) {
+            const Vec3 a = line[i], d = line[i + 1] - a;
+            const double t = d.sqrnorm() > 0 ? std::clamp(((c - a) | d) / d.sqrnorm(), 0.0, 1.0) : 0.0;
+            best = std::min(best, (a + t * d - c).norm());
+        }
+        if (best <= r) out.push_back(f.idx());
+    }
+    return out;
+}
+
+void checkSound(const ClothMesh& m, size_t loops) {
+    for (auto v : m.vertices()) QVERIFY2(m.is_manifold(v), "non-manifold vertex");
+    QCOMPARE(boundaryLoops(m).size(), loops);
+    for (auto f : m.faces()) QVERIFY2(m.calc_face_area(f) > 1e-12, "a degenerate face");
+}
+
+// Largest distance from the vertices of `m` not in `reference`'s vertex set to reference's surface.
+double maxDistanceTo(const ClothMesh& m, const ClothMesh& reference) {
+    const TriangleBvh bvh(reference);
+    double d = 0;
+    for (auto v : m.vertices()) d = std::max(d, bvh.closest(m.point(v)).distance);
+    return d;
+}
+
+std::vector<Vec3> line(Vec3 a, Vec3 b, int n) {
+    std::vector<Vec3> out;
+    for (int i = 0; i < n; ++i) out.push_back(a + (b - a) * (double(i) / (n - 1)));
+    return out;
+}
+
+}  // namespace
+
+class TestEraser : public QObject {
+    Q_OBJECT
+private slots:
+    void erasingASketchedFoldRestoresTheSurface() {
+        ClothMesh flat = makeGrid(30);
+        ClothMesh m = flat;
+        std::vector<Fold> folds;
+        FoldParams p;
+        p.height = 2.0;
+        const auto stroke = line({6, 15.2, 0}, {24, 15.2, 0}, 40);
+        buildFold(m, folds, stroke, p, 1);
+        const MeshSnapshot before = takeSnapshot(m);
+        const auto selection = facesNear(m, stroke, 2.0);
+        const auto r = eraseFaces(m, folds, selection);
+        qInfo("erase: %zu faces out, %zu in, min angle %.1f°, deviation %.3f", r.facesRemoved, r.facesAdded,
+              r.minAngle, r.deviation);
+        QCOMPARE(r.holes, size_t(1));
+        QVERIFY(folds.empty());
+        QCOMPARE(r.foldsRemoved, std::vector<int32_t>{1});
+        checkSound(m, 1);
+        // Back near the pre-fold surface (the plane z = 0): within 15% of the fold height.
+        double worst = 0;
+        for (auto v : m.vertices()) worst = std::max(worst, std::abs(m.point(v)[2]));
+        QVERIFY2(worst <= 0.15 * 2.0, qPrintable(QString::number(worst)));
+        QVERIFY(maxDistanceTo(m, flat) <= 0.3);
+        QVERIFY2(r.minAngle >= 15, qPrintable(QString::number(r.minAngle)));
+        // Far from the patch nothing moved: every vertex more than 4 cells away is where it was.
+        size_t same = 0;
+        std::set<std::array<double, 3>> was;
+        for (const Vec3& q : before.points) was.insert({q[0], q[1], q[2]});
+        for (auto v : m.vertices()) {
+            const Vec3 q = m.point(v);
+            if (std::abs(q[1] - 15.2) < 4.5 && q[0] > 1.5 && q[0] < 28.5) continue;
+            QVERIFY(was.count({q[0], q[1], q[2]}));
+            ++same;
+        }
+        QVERIFY(same > 500);
+    }
+
+    void selectionOnTheHemKeepsTheOpening() {
+        ClothMesh m = makeGrid(20);
+        std::vector<Fold> folds;
+        const auto selection = facesInSphere(m, Vec3(10, 0, 0), 3.0);  // bites into the y = 0 edge
+        QVERIFY(!selection.empty());
+        const auto r = eraseFaces(m, folds, selection);
+        checkSound(m, 1);  // the sheet's one boundary, not closed, no new hole
+        QVERIFY(r.minAngle >= 15);
+        // The hem is straight again: every boundary vertex near x = 10 lies on y = 0.
+        for (const auto& loop : boundaryLoops(m))
+            for (auto v : loop) {
+                const Vec3 q = m.point(v);
+                if (q[0] > 7 && q[0] < 13 && q[1] < 5) QVERIFY2(std::abs(q[1]) < 1e-9, qPrintable(QString::number(q[1])));
+            }
+    }
+
+    void severalAreasIslandsAndOddSelections() {
+        ClothMesh m = makeGrid(24);
+        std::vector<Fold> folds;
+        // Two disjoint areas at once.
+        auto two = facesInSphere(m, Vec3(6, 6, 0), 2.5);
+        const auto other = facesInSphere(m, Vec3(18, 18, 0), 2.5);
+        two.insert(two.end(), other.begin(), other.end());
+        ClothMesh a = m;
+        auto r = eraseFaces(a, folds, two);
+        QCOMPARE(r.holes, size_t(2));
+        checkSound(a, 1);
+        // A ring-shaped selection leaves an island in the middle: it is erased with it.
+        std::vector<int> ring;
+        for (auto f : m.faces()) {
+            const double d = (m.calc_face_centroid(f) - Vec3(12, 12, 0)).norm();
+            if (d > 2 && d < 5) ring.push_back(f.idx());
+        }
+        ClothMesh b = m;
+        r = eraseFaces(b, folds, ring);
+        QCOMPARE(r.islandsErased, size_t(1));
+        checkSound(b, 1);
+        // One face.
+        ClothMesh c = m;
+        r = eraseFaces(c, folds, {100});
+        checkSound(c, 1);
+        QCOMPARE(r.holes, size_t(1));
+        // Refusals leave the mesh exactly as it was.
+        const MeshSnapshot snap = takeSnapshot(m);
+        std::vector<int> all;
+        for (auto f : m.faces()) all.push_back(f.idx());
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, eraseFaces(m, folds, all));
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, eraseFaces(m, folds, {}));
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, eraseFaces(m, folds, {int(m.n_faces())}));
+        QVERIFY(bitIdentical(takeSnapshot(m), snap));
+    }
+
+    void almostTheWholeCloth() {
+        ClothMesh m = makeGrid(16);
+        std::vector<Fold> folds;
+        std::vector<int> most;
+        for (auto f : m.faces()) {
+            const Vec3 c = m.calc_face_centroid(f);
+            if (c[0] > 1 || c[1] > 1) most.push_back(f.idx());
+        }
+        const auto r = eraseFaces(m, folds, most);
+        checkSound(m, 1);
+        QVERIFY(r.facesAdded > 0);
+    }
+
+    void pinsAndFoldsInsideAreDropped() {
+        ClothMesh m = makeGrid(20);
+        m.setPinned(VertexHandle(10 * 21 + 10), true);
+        std::vector<Fold> folds;
+        FoldParams p;
+        p.height = 1.0;
+        buildFold(m, folds, line({3, 10.2, 0}, {17, 10.2, 0}, 30), p, 1);
+        buildFold(m, folds, line({3, 3.2, 0}, {17, 3.2, 0}, 30), p, 2);
+        const auto r = eraseFaces(m, folds, facesInSphere(m, Vec3(10, 10, 0), 1.6));
+        QCOMPARE(r.pinsDropped, size_t(1));
+        QCOMPARE(r.foldsRemoved, std::vector<int32_t>{1});
+        QCOMPARE(folds.size(), size_t(1));
+        QVERIFY(folds[0].editable());  // the far fold is untouched and still editable
+        auto pos = positions(m);
+        const auto now = pos;
+        placeFold(folds[0], pos);
+        QVERIFY(std::memcmp(pos.data(), now.data(), pos.size() * sizeof(Vec3)) == 0);
+        checkSound(m, 1);
+    }
+
+    void eraseOnTheSimulatedSkirt() {
+        const DefaultModel skirt = makeDefaultSkirt();
+        ClothMesh m = skirt.mesh;
+        ClothParams cp;
+        setPositions(m, simulateCloth(m, cp, skirt.colliders, 60));
+        m.update_normals();
+        const ClothMesh draped = m;
+        std::vector<Fold> folds;
+        // A patch on the front, near the hem, and one that takes a piece of the hem.
+        for (const Vec3& centre : {Vec3(0, 0.7, 0.25), Vec3(0.0, 0.47, 0.33)}) {
+            ClothMesh work = draped;
+            const TriangleBvh bvh(work);
+            const Vec3 on = bvh.closest(centre).point;
+            const auto r = eraseFaces(work, folds, facesInSphere(work, on, 0.05));
+            const double away = maxDistanceTo(work, draped);
+            qInfo("skirt erase at (%.2f, %.2f, %.2f): %zu out, %zu in, min angle %.1f°, %.4f from the draped surface",
+                  on[0], on[1], on[2], r.facesRemoved, r.facesAdded, r.minAngle, away);
+            checkSound(work, 2);
+            QVERIFY(r.minAngle >= 15);
+            // The patch spans the hole instead of following the folds it replaced, but stays
+            // within the selected ball's size of the draped cloth.
+            QVERIFY(away < 0.05);
+        }
+    }
+};
+
+QTEST_GUILESS_MAIN(TestEraser)
+#include "test_eraser.moc"
