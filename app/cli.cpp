@@ -58,7 +58,10 @@ const char* kUsageText =
     "       {\"camera\": {...}, \"viewport\": [w,h], \"screen\": [[u,v],...]} (pixels)\n"
     "  simulate INPUT -o OUTPUT [--steps N] [--k K] [--stretch S] [--bend B] [--damping D]\n"
     "       [--friction F] [--gravity x,y,z] [--wind x,y,z] [--turbulence T] [--body MESH]\n"
-    "       [--ground Y] [--json]   (--wind: direction times strength in m/s)\n";
+    "       [--ground Y] [--json]   (--wind: direction times strength in m/s)\n"
+    "  erase INPUT -o OUTPUT (--faces FILE.json | --sphere x,y,z,r | --lasso LASSO.json) [--json]\n"
+    "       FILE.json: {\"faces\": [i, ...]}; LASSO.json: {\"camera\": {...}, \"viewport\": [w,h],\n"
+    "       \"polygon\": [[u,v], ...]} (pixels; the visible faces inside are erased)\n";
 
 struct Args {
     std::string verb;
@@ -75,7 +78,8 @@ const std::set<std::string> kValueOptions = {"-o", "--output", "--edge-length", 
                                              "--iterations", "--lambda", "--mu",
                                              "--stroke", "--height", "--width", "--profile",
                                              "--steps", "--k", "--stretch", "--bend", "--damping", "--friction",
-                                             "--gravity", "--wind", "--turbulence", "--body", "--ground"};
+                                             "--gravity", "--wind", "--turbulence", "--body", "--ground",
+                                             "--faces", "--sphere", "--lasso"};
 
 Args parseArgs(int argc, char** argv) {
     Args a;
@@ -398,6 +402,89 @@ int cmdSimulate(const Args& a) {
     return 0;
 }
 
+QJsonObject readJsonObject(const std::string& path) {
+    QJsonParseError err;
+    const QJsonDocument d = QJsonDocument::fromJson(QByteArray::fromStdString(readWholeFile(path, 64u << 20)), &err);
+    if (err.error != QJsonParseError::NoError || !d.isObject())
+        throw FileFormatError(path + ": not a JSON object (" + err.errorString().toStdString() + ")");
+    return d.object();
+}
+
+int cmdErase(const Args& a) {
+    checkFlags(a, {"--json", "--ascii"});
+    checkValues(a, {"--faces", "--sphere", "--lasso"});
+    if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
+    if (a.values.count("--faces") + a.values.count("--sphere") + a.values.count("--lasso") != 1)
+        throw UsageError("erase needs exactly one of --faces, --sphere or --lasso");
+    ProjectData data = loadInput(a.input);
+    std::vector<int> faces;
+    if (a.values.count("--faces")) {
+        const std::string path = a.values.at("--faces");
+        const QJsonValue list = readJsonObject(path).value("faces");
+        if (!list.isArray()) throw FileFormatError(path + ": 'faces' must be an array of face indices");
+        for (const QJsonValue& v : list.toArray()) {
+            const double d = v.toDouble(-1);
+            if (!v.isDouble() || d < 0 || d != std::floor(d) || d > 2e9)
+                throw FileFormatError(path + ": 'faces' must hold face indices");
+            faces.push_back(int(d));
+        }
+    } else if (a.values.count("--sphere")) {
+        std::stringstream ss(a.values.at("--sphere"));
+        std::vector<double> v;
+        std::string part;
+        while (std::getline(ss, part, ',')) {
+            size_t used = 0;
+            double d = 0;
+            try {
+                d = std::stod(part, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used != part.size() || !std::isfinite(d)) throw UsageError("--sphere needs x,y,z,r");
+            v.push_back(d);
+        }
+        if (v.size() != 4 || v[3] <= 0) throw UsageError("--sphere needs x,y,z,r with r > 0");
+        faces = facesInSphere(data.mesh, Vec3(v[0], v[1], v[2]), v[3]);
+    } else {
+        const std::string path = a.values.at("--lasso");
+        const QJsonObject o = readJsonObject(path);
+        if (!o.value("camera").isObject()) throw FileFormatError(path + ": a lasso needs a 'camera' object");
+        const CameraState camera = cameraFromJson(QJsonDocument(o.value("camera").toObject()).toJson().toStdString(), path);
+        const QJsonArray vp = o.value("viewport").toArray();
+        if (vp.size() != 2 || !vp[0].isDouble() || !vp[1].isDouble() || vp[0].toDouble() < 1 || vp[1].toDouble() < 1)
+            throw FileFormatError(path + ": 'viewport' must be [width, height] in pixels");
+        std::vector<std::array<double, 2>> polygon;
+        for (const QJsonValue& p : o.value("polygon").toArray()) {
+            const QJsonArray xy = p.toArray();
+            if (xy.size() != 2 || !xy[0].isDouble() || !xy[1].isDouble())
+                throw FileFormatError(path + ": 'polygon' must hold [u, v] pixel pairs");
+            polygon.push_back({xy[0].toDouble(), xy[1].toDouble()});
+        }
+        faces = facesInLasso(data.mesh, camera, vp[0].toDouble(), vp[1].toDouble(), polygon);
+    }
+    if (faces.empty()) throw InvalidInputError("the selection contains no faces of the cloth");
+    Document doc;
+    doc.reset(std::move(data.mesh), std::move(data.state), QString());
+    EraseReport r;
+    doc.undoStack()->push(makeEraseCommand(&doc, faces, EraseParams{}, &r).release());
+    writeOutput(a.output, ProjectData{doc.mesh(), doc.state()}, a.flag("--ascii"));
+    if (a.flag("--json")) {
+        QJsonArray removed;
+        for (int32_t id : r.foldsRemoved) removed.append(id);
+        printJson(QJsonObject{{"holesFilled", qint64(r.holes)},
+                              {"facesRemoved", qint64(r.facesRemoved)},
+                              {"facesAdded", qint64(r.facesAdded)},
+                              {"minAngle", r.minAngle},
+                              {"deviation", r.deviation},
+                              {"pinsDropped", qint64(r.pinsDropped)},
+                              {"islandsErased", qint64(r.islandsErased)},
+                              {"foldsRemoved", removed},
+                              {"vertices", qint64(doc.mesh().n_vertices())},
+                              {"faces", qint64(doc.mesh().n_faces())}});
+    }
+    return 0;
+}
+
 }  // namespace
 
 int runCli(int argc, char** argv) {
@@ -405,7 +492,7 @@ int runCli(int argc, char** argv) {
     if (!QCoreApplication::instance()) app = std::make_unique<QCoreApplication>(argc, argv);
     const std::map<std::string, std::function<int(const Args&)>> verbs = {
         {"info", cmdInfo}, {"convert", cmdConvert}, {"generate", cmdGenerate},
-        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}, {"fold", cmdFold}, {"simulate", cmdSimulate}};
+        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}, {"fold", cmdFold}, {"simulate", cmdSimulate}, {"erase", cmdErase}};
     try {
         const Args args = parseArgs(argc, argv);
         if (args.verb == "help") {

@@ -10,6 +10,7 @@
 #include "simulation_runner.h"
 #include "sketch/stroke.h"
 #include "simulation/colliders.h"
+#include "folds/eraser.h"
 #include "errors.h"
 #include "geometry/mesh_quality.h"
 #include "geometry_commands.h"
@@ -31,6 +32,7 @@
 #include <QProgressDialog>
 #include <QSettings>
 #include <QStatusBar>
+#include <QSignalBlocker>
 #include <QTimer>
 #include <QToolBar>
 #include <QUndoView>
@@ -102,6 +104,8 @@ MainWindow::MainWindow(QWidget* parent)
                                   .arg(stats.kineticEnergy, 0, 'g', 3));
     });
     connect(m_view, &ClothView::pinBrushed, this, &MainWindow::pinBrush);
+    connect(m_view, &ClothView::eraseLassoDrawn, this, &MainWindow::eraseLasso);
+    connect(m_view, &ClothView::eraseBrushed, this, &MainWindow::eraseBrush);
     connect(m_view, &ClothView::windDragged, this, [this](double azimuth, double elevation) {
         ClothParams p = m_doc->state().cloth;
         const Vec3 d = p.windDirection.norm() > 0 ? p.windDirection.normalized() : Vec3(1, 0, 0);
@@ -118,6 +122,8 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_foldShape, &FoldShapePanel::foldEdited, this, &MainWindow::editFold);
     connect(m_doc, &Document::changed, this, [this](Document::ChangeSet c) {
         if (c & (Document::Geometry | Document::Topology)) m_bvh.reset();
+        if (c & Document::Topology) clearSelection();
+        else if ((c & Document::Geometry) && !m_selection.empty()) showSelection();
         if (c & Document::Settings) {
             m_simPanel->setParams(m_doc->state().cloth);
             if (m_runner->running()) {
@@ -142,6 +148,7 @@ MainWindow::MainWindow(QWidget* parent)
     });
     connect(m_doc, &Document::replaced, this, [this] {
         m_bvh.reset();
+        clearSelection();
         if (m_runner->running()) {
             m_runInvalidated = true;
             m_runner->stop();
@@ -208,17 +215,47 @@ void MainWindow::createActions() {
     m_sketchAction->setToolTip(tr("Draw folds on the cloth (S). Shift while drawing flips convex/concave; "
                                   "right drag turns the view"));
     connect(m_sketchAction, &QAction::toggled, this, [this](bool on) {
-        if (on && m_pinAction) m_pinAction->setChecked(false);
-        m_view->setTool(on ? ClothView::Tool::Sketch : ClothView::Tool::Navigate);
-        statusBar()->showMessage(on ? tr("Sketch: drag over the cloth to draw a fold; right drag turns the view")
-                                    : tr("Navigate"),
-                                 5000);
+        if (on) setTool(int(ClothView::Tool::Sketch));
+        else if (m_view->tool() == ClothView::Tool::Sketch) setTool(int(ClothView::Tool::Navigate));
+        if (on) statusBar()->showMessage(tr("Sketch: drag over the cloth to draw a fold; right drag turns the view"), 5000);
     });
     m_concaveAction = folds->addAction(tr("&Concave Strokes"));
     m_concaveAction->setObjectName("ConcaveStrokes");
     m_concaveAction->setCheckable(true);
     m_concaveAction->setShortcut(QKeySequence("C"));
     connect(m_concaveAction, &QAction::toggled, m_view, &ClothView::setSketchConcave);
+    folds->addSeparator();
+    m_lassoAction = folds->addAction(tr("&Eraser Lasso"));
+    m_lassoAction->setObjectName("EraserLasso");
+    m_lassoAction->setShortcut(QKeySequence("E"));
+    m_brushAction = folds->addAction(tr("Eraser &Brush"));
+    m_brushAction->setObjectName("EraserBrush");
+    m_brushAction->setShortcut(QKeySequence("B"));
+    for (QAction* a : {m_lassoAction, m_brushAction}) {
+        a->setCheckable(true);
+        const auto tool = a == m_lassoAction ? ClothView::Tool::EraseLasso : ClothView::Tool::EraseBrush;
+        connect(a, &QAction::toggled, this, [this, tool](bool on) {
+            if (on) setTool(int(tool));
+            else if (m_view->tool() == tool) setTool(int(ClothView::Tool::Navigate));
+            if (on)
+                statusBar()->showMessage(tr("Eraser: select the area (drags add to it), G grows it, Enter erases, "
+                                            "Esc clears"),
+                                         6000);
+        });
+    }
+    QAction* apply = folds->addAction(tr("E&rase Selection"), this, [this] { eraseSelected(); });
+    apply->setShortcuts({QKeySequence(Qt::Key_Return), QKeySequence(Qt::Key_Enter)});
+    QAction* grow = folds->addAction(tr("&Grow Selection"), QKeySequence("G"), this, &MainWindow::growSelection);
+    QAction* clear = folds->addAction(tr("C&lear Selection"), QKeySequence(Qt::Key_Escape), this, &MainWindow::clearSelection);
+    // Enter, G and Esc act on the selection only while the view has the focus (not in a spin box).
+    for (QAction* a : {apply, grow, clear}) {
+        a->setShortcutContext(Qt::WidgetWithChildrenShortcut);
+        m_view->addAction(a);
+    }
+    folds->addAction(tr("Larger Brush"), QKeySequence("]"), this,
+                     [this] { m_view->setBrushRadius(m_view->brushRadius() * 1.25); });
+    folds->addAction(tr("Smaller Brush"), QKeySequence("["), this,
+                     [this] { m_view->setBrushRadius(m_view->brushRadius() / 1.25); });
     folds->addSeparator();
     QAction* del = folds->addAction(tr("&Delete Fold"), QKeySequence::Delete, this, [this] {
         if (m_foldList->selectedFold() >= 0) deleteFold(m_foldList->selectedFold());
@@ -237,9 +274,8 @@ void MainWindow::createActions() {
     m_pinAction->setShortcut(QKeySequence("P"));
     m_pinAction->setToolTip(tr("Brush over the cloth to pin it (P); Shift unpins"));
     connect(m_pinAction, &QAction::toggled, this, [this](bool on) {
-        if (on) m_sketchAction->setChecked(false);
-        m_view->setTool(on ? ClothView::Tool::Pin : (m_sketchAction->isChecked() ? ClothView::Tool::Sketch
-                                                                                  : ClothView::Tool::Navigate));
+        if (on) setTool(int(ClothView::Tool::Pin));
+        else if (m_view->tool() == ClothView::Tool::Pin) setTool(int(ClothView::Tool::Navigate));
         if (on) statusBar()->showMessage(tr("Pin: brush over the cloth to pin, Shift+brush to unpin"), 5000);
     });
     m_bodiesMenu = sim->addMenu(tr("&Bodies"));
@@ -286,6 +322,8 @@ void MainWindow::createActions() {
     bar->addAction(m_sketchAction);
     bar->addAction(m_concaveAction);
     bar->addAction(m_pinAction);
+    bar->addAction(m_lassoAction);
+    bar->addAction(m_brushAction);
 }
 
 void MainWindow::updateTitle() {
@@ -599,7 +637,7 @@ bool MainWindow::pinBrush(const QVector<QPointF>& points, bool unpin) {
             if (hit.triangle < 0) continue;
             // The brush radius in world units at the hit's depth.
             const double world = 2 * hit.t * std::tan(camera.viewAngle * M_PI / 360) / std::max(1, m_view->height()) *
-                                 kPinBrushRadius;
+                                 m_view->brushRadius();
             for (auto v : mesh.vertices())
                 if ((mesh.point(v) - hit.point).norm() <= world) inBrush[size_t(v.idx())] = 1;
         }
@@ -618,6 +656,126 @@ bool MainWindow::pinBrush(const QVector<QPointF>& points, bool unpin) {
     m_doc->undoStack()->push(command.release());
     updateStatus();
     return true;
+}
+
+void MainWindow::setTool(int t) {
+    const auto tool = ClothView::Tool(t);
+    m_view->setTool(tool);
+    const QSignalBlocker b1(m_sketchAction), b2(m_pinAction), b3(m_lassoAction), b4(m_brushAction);
+    m_sketchAction->setChecked(tool == ClothView::Tool::Sketch);
+    m_pinAction->setChecked(tool == ClothView::Tool::Pin);
+    m_lassoAction->setChecked(tool == ClothView::Tool::EraseLasso);
+    m_brushAction->setChecked(tool == ClothView::Tool::EraseBrush);
+}
+
+size_t MainWindow::selectedFaceCount() const {
+    return size_t(std::count(m_selection.begin(), m_selection.end(), 1));
+}
+
+void MainWindow::showSelection() {
+    std::vector<int> faces;
+    for (size_t f = 0; f < m_selection.size(); ++f)
+        if (m_selection[f]) faces.push_back(int(f));
+    m_view->setSelectedFaces(faces);
+    if (!faces.empty())
+        statusBar()->showMessage(tr("%1 faces selected: Enter erases, G grows, Esc clears").arg(faces.size()), 6000);
+}
+
+void MainWindow::clearSelection() {
+    m_selection.clear();
+    m_view->setSelectedFaces({});
+}
+
+void MainWindow::eraseLasso(const QVector<QPointF>& polygon) {
+    std::vector<std::array<double, 2>> poly;
+    for (const QPointF& p : polygon) poly.push_back({p.x(), p.y()});
+    if (poly.size() < 3) {
+        statusBar()->showMessage(tr("Draw a loop around the area to erase"), 4000);
+        return;
+    }
+    try {
+        const auto faces = facesInLasso(m_doc->mesh(), m_view->camera(), m_view->width(), m_view->height(), poly);
+        if (faces.empty()) {
+            statusBar()->showMessage(tr("The lasso holds no visible part of the cloth"), 4000);
+            return;
+        }
+        m_selection.resize(m_doc->mesh().n_faces(), 0);
+        for (int f : faces) m_selection[size_t(f)] = 1;
+        showSelection();
+    } catch (const std::exception& e) {
+        showError(tr("Eraser"), QString::fromStdString(e.what()));
+    }
+}
+
+void MainWindow::eraseBrush(const QVector<QPointF>& points) {
+    const ClothMesh& mesh = m_doc->mesh();
+    const CameraState camera = m_view->camera();
+    m_selection.resize(mesh.n_faces(), 0);
+    size_t added = 0;
+    try {
+        for (const QPointF& pt : points) {
+            const Ray r = cameraRay(camera, m_view->width(), m_view->height(), pt.x(), pt.y());
+            const auto hit = surfaceIndex().raycast(r.origin, r.direction);
+            if (hit.triangle < 0) continue;
+            const double world = 2 * hit.t * std::tan(camera.viewAngle * M_PI / 360) / std::max(1, m_view->height()) *
+                                 m_view->brushRadius();
+            for (int f : facesInSphere(mesh, hit.point, world))
+                if (!m_selection[size_t(f)]) {
+                    m_selection[size_t(f)] = 1;
+                    ++added;
+                }
+        }
+    } catch (const std::exception& e) {
+        showError(tr("Eraser"), QString::fromStdString(e.what()));
+        return;
+    }
+    if (added == 0 && selectedFaceCount() == 0) {
+        statusBar()->showMessage(tr("The brush missed the cloth"), 4000);
+        return;
+    }
+    showSelection();
+}
+
+void MainWindow::growSelection() {
+    if (m_selection.empty()) return;
+    const ClothMesh& mesh = m_doc->mesh();
+    std::vector<char> grown = m_selection;
+    for (auto f : mesh.faces()) {
+        if (!m_selection[size_t(f.idx())]) continue;
+        for (auto v : mesh.fv_range(f))
+            for (auto g : mesh.vf_range(v)) grown[size_t(g.idx())] = 1;
+    }
+    m_selection = std::move(grown);
+    showSelection();
+}
+
+bool MainWindow::eraseSelected() {
+    std::vector<int> faces;
+    for (size_t f = 0; f < m_selection.size(); ++f)
+        if (m_selection[f]) faces.push_back(int(f));
+    if (faces.empty()) {
+        statusBar()->showMessage(tr("Nothing is selected to erase (use the Eraser Lasso or Brush)"), 4000);
+        return false;
+    }
+    try {
+        EraseReport r;
+        auto command = makeEraseCommand(m_doc, faces, EraseParams{}, &r);
+        m_doc->undoStack()->push(command.release());
+        QString note = tr("Erased %1 faces, filled %2 hole(s) with %3 faces (smallest angle %4°)")
+                           .arg(r.facesRemoved)
+                           .arg(r.holes)
+                           .arg(r.facesAdded)
+                           .arg(r.minAngle, 0, 'f', 1);
+        if (!r.foldsRemoved.empty()) note += tr("; %1 fold(s) removed from the list").arg(r.foldsRemoved.size());
+        if (r.pinsDropped) note += tr("; %1 pin(s) dropped").arg(r.pinsDropped);
+        if (r.islandsErased) note += tr("; %1 enclosed island(s) erased too").arg(r.islandsErased);
+        statusBar()->showMessage(note, 10000);
+        updateStatus();
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot erase"), QString::fromStdString(e.what()));
+        return false;
+    }
 }
 
 void MainWindow::remeshDialog() {

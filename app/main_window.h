@@ -55,6 +55,14 @@ public:
     // Pins (or unpins) the vertices under a brushed path (widget pixels).
     bool pinBrush(const QVector<QPointF>& points, bool unpin);
     bool importBody(const QString& path);
+    // Eraser: selection by lasso or brush (widget pixels), grown, cleared, applied.
+    void eraseLasso(const QVector<QPointF>& polygon);
+    void eraseBrush(const QVector<QPointF>& points);
+    void growSelection();
+    void clearSelection();
+    bool eraseSelected();
+    size_t selectedFaceCount() const;
+    void setTool(int tool);  // a ClothView::Tool
     bool setBodyEnabled(int index, bool enabled);
     QAction* pinAction() const { return m_pinAction; }
 
@@ -105,6 +113,10 @@ private:
     QAction* m_sketchAction = nullptr;
     QAction* m_concaveAction = nullptr;
     QAction* m_pinAction = nullptr;
+    QAction* m_lassoAction = nullptr;
+    QAction* m_brushAction = nullptr;
+    std::vector<char> m_selection;  // per face of the document mesh: chosen for erasing
+    void showSelection();
     QMenu* m_bodiesMenu = nullptr;
     SimulationPanel* m_simPanel;
     SimulationRunner* m_runner;

@@ -106,4 +106,13 @@ std::unique_ptr<QUndoCommand> makeDeleteFoldCommand(Document* doc, int32_t foldI
     return replaceWith(doc, QObject::tr("Delete fold"), std::move(mesh), std::move(folds));
 }
 
+std::unique_ptr<QUndoCommand> makeEraseCommand(Document* doc, const std::vector<int>& faces,
+                                               const EraseParams& params, EraseReport* report) {
+    ClothMesh mesh = doc->mesh();
+    std::vector<Fold> folds = doc->state().folds;
+    const EraseReport r = eraseFaces(mesh, folds, faces, params);
+    if (report) *report = r;
+    return replaceWith(doc, QObject::tr("Erase folds"), std::move(mesh), std::move(folds));
+}
+
 }  // namespace drapery

@@ -10,6 +10,7 @@
 // fold and keep snapshots.
 
 #include "command_ids.h"
+#include "folds/eraser.h"
 #include "folds/fold_builder.h"
 #include "mesh_commands.h"
 
@@ -32,6 +33,11 @@ std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId,
                                                   int mergeKey = 0);
 
 std::unique_ptr<QUndoCommand> makeDeleteFoldCommand(Document* doc, int32_t foldId);
+
+// "Erase folds" (paper §3.2.1): the selected faces are erased and the holes filled, remeshed and
+// smoothed; undo restores the area bit-exactly.
+std::unique_ptr<QUndoCommand> makeEraseCommand(Document* doc, const std::vector<int>& faces,
+                                               const EraseParams& params = {}, EraseReport* report = nullptr);
 
 class EditFoldCommand : public SetPositionsCommand {
 public:

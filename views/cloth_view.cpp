@@ -44,6 +44,7 @@ struct ClothView::Impl {
     vtkSmartPointer<vtkActor> pinActor = vtkSmartPointer<vtkActor>::New();
     vtkSmartPointer<vtkActor> foldActor = vtkSmartPointer<vtkActor>::New();
     vtkSmartPointer<vtkActor> windActor = vtkSmartPointer<vtkActor>::New();
+    vtkSmartPointer<vtkActor> selectionActor = vtkSmartPointer<vtkActor>::New();
     std::vector<vtkSmartPointer<vtkActor>> colliderActors;
     vtkSmartPointer<vtkLight> key = vtkSmartPointer<vtkLight>::New();
     vtkSmartPointer<vtkLight> fill = vtkSmartPointer<vtkLight>::New();
@@ -147,6 +148,17 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
     m->windActor->SetVisibility(false);
     m->renderer->AddActor(m->windActor);
 
+    auto selectionMapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    selectionMapper->SetResolveCoincidentTopologyToPolygonOffset();
+    selectionMapper->SetRelativeCoincidentTopologyPolygonOffsetParameters(-2, -2);
+    m->selectionActor->SetMapper(selectionMapper);
+    m->selectionActor->GetProperty()->SetColor(0.9, 0.12, 0.1);
+    m->selectionActor->GetProperty()->SetOpacity(0.75);
+    m->selectionActor->GetProperty()->LightingOff();
+    m->selectionActor->SetPickable(false);
+    m->selectionActor->SetVisibility(false);
+    m->renderer->AddActor(m->selectionActor);
+
     m->renderer->SetAutomaticLightCreation(false);
     m->key->SetLightTypeToCameraLight();
     m->fill->SetLightTypeToCameraLight();
@@ -243,6 +255,38 @@ void ClothView::rebuildHighlight() {
     if (fold->convex) m->foldActor->GetProperty()->SetColor(0.85, 0.15, 0.12);
     else m->foldActor->GetProperty()->SetColor(0.15, 0.3, 0.85);
     m->foldActor->SetVisibility(true);
+}
+
+void ClothView::setSelectedFaces(const std::vector<int>& faces) {
+    if (!m_doc || faces.empty()) {
+        m->selectionActor->SetVisibility(false);
+        update();
+        return;
+    }
+    const ClothMesh& mesh = m_doc->mesh();
+    auto pts = vtkSmartPointer<vtkPoints>::New();
+    auto cells = vtkSmartPointer<vtkCellArray>::New();
+    for (int f : faces) {
+        if (f < 0 || size_t(f) >= mesh.n_faces()) continue;
+        vtkIdType ids[3];
+        int k = 0;
+        for (auto v : mesh.fv_range(FaceHandle(f))) {
+            const Vec3& p = mesh.point(v);
+            ids[k++] = pts->InsertNextPoint(p[0], p[1], p[2]);
+        }
+        cells->InsertNextCell(3, ids);
+    }
+    auto poly = vtkSmartPointer<vtkPolyData>::New();
+    poly->SetPoints(pts);
+    poly->SetPolys(cells);
+    vtkPolyDataMapper::SafeDownCast(m->selectionActor->GetMapper())->SetInputData(poly);
+    m->selectionActor->SetVisibility(true);
+    update();
+}
+
+void ClothView::setBrushRadius(double pixels) {
+    m_brushRadius = std::clamp(pixels, 2.0, 200.0);
+    update();
 }
 
 void ClothView::rebuildWind() {
@@ -386,6 +430,9 @@ void ClothView::applyRenderSettings() {
 }
 
 CameraState ClothView::camera() const {
+    // Before the first paint the camera has not been fitted to the cloth yet; what the user will
+    // see (and what strokes are cast from) is the fitted one.
+    if (m->needsFit && m_doc) const_cast<ClothView*>(this)->fitToView();
     CameraState c;
     auto* cam = m->renderer->GetActiveCamera();
     double p[3], f[3], u[3];
@@ -527,11 +574,15 @@ void ClothView::paintGL() {
     if (m_stroke.size() > 1) {
         QPainter painter(this);
         painter.setRenderHint(QPainter::Antialiasing);
-        const QColor colour = m_tool == Tool::Pin ? (m_strokeConcave ? QColor(120, 120, 120, 150) : QColor(240, 190, 20, 150))
-                              : m_strokeConcave ? QColor(30, 70, 220) : QColor(220, 30, 30);
-        painter.setPen(QPen(colour, m_tool == Tool::Pin ? 2 * kPinBrushRadius : 3, Qt::SolidLine, Qt::RoundCap,
-                            Qt::RoundJoin));
-        painter.drawPolyline(m_stroke.constData(), int(m_stroke.size()));
+        const bool brush = m_tool == Tool::Pin || m_tool == Tool::EraseBrush;
+        QColor colour = m_strokeConcave ? QColor(30, 70, 220) : QColor(220, 30, 30);
+        if (m_tool == Tool::Pin) colour = m_strokeConcave ? QColor(120, 120, 120, 150) : QColor(240, 190, 20, 150);
+        if (m_tool == Tool::EraseBrush) colour = QColor(230, 40, 30, 110);
+        if (m_tool == Tool::EraseLasso) colour = QColor(230, 40, 30);
+        painter.setPen(QPen(colour, brush ? 2 * m_brushRadius : 2, m_tool == Tool::EraseLasso ? Qt::DashLine : Qt::SolidLine,
+                            Qt::RoundCap, Qt::RoundJoin));
+        if (m_tool == Tool::EraseLasso) painter.drawPolygon(m_stroke.constData(), int(m_stroke.size()));
+        else painter.drawPolyline(m_stroke.constData(), int(m_stroke.size()));
     }
     m->inPaint = false;
 }
@@ -607,8 +658,13 @@ void ClothView::mouseReleaseEvent(QMouseEvent* e) {
         const QVector<QPointF> stroke = std::move(m_stroke);
         m_stroke.clear();
         update();
-        if (m_tool == Tool::Sketch) emit strokeFinished(stroke, m_strokeConcave);
-        else emit pinBrushed(stroke, m_strokeConcave);
+        switch (m_tool) {
+        case Tool::Sketch: emit strokeFinished(stroke, m_strokeConcave); break;
+        case Tool::Pin: emit pinBrushed(stroke, m_strokeConcave); break;
+        case Tool::EraseLasso: emit eraseLassoDrawn(stroke); break;
+        case Tool::EraseBrush: emit eraseBrushed(stroke); break;
+        case Tool::Navigate: break;
+        }
     }
 }
 

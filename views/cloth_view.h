@@ -9,7 +9,8 @@
 // the camera and middle drag pans; on release strokeFinished hands the samples (widget pixels)
 // to whoever builds the fold. A pen tablet drives the same path through Qt's synthesized mouse
 // events. The Pin tool brushes pins on (Shift: off) with the left button the same way. Ctrl+left
-// drag turns the wind, shown as an arrow beside the cloth. All VTK types stay behind the pimpl.
+// drag turns the wind, shown as an arrow beside the cloth. The eraser tools draw a lasso or brush
+// a path with the left button. All VTK types stay behind the pimpl.
 
 #include "document.h"
 
@@ -26,7 +27,7 @@ class ClothView : public QOpenGLWidget {
     Q_OBJECT
 public:
     enum class ViewDirection { Front, Back, Left, Right, Top };
-    enum class Tool { Navigate, Sketch, Pin };
+    enum class Tool { Navigate, Sketch, Pin, EraseLasso, EraseBrush };
 
     explicit ClothView(QWidget* parent = nullptr);
     ~ClothView() override;
@@ -53,6 +54,11 @@ public:
     // Shows these positions instead of the document's (a live simulation); an empty vector goes
     // back to the document.
     void showPreview(const std::vector<Vec3>& positions);
+    // Faces shown in red as the eraser's selection (indices into the document mesh).
+    void setSelectedFaces(const std::vector<int>& faces);
+    // The pin and eraser brush radius, widget pixels.
+    double brushRadius() const { return m_brushRadius; }
+    void setBrushRadius(double pixels);
     // Draws this fold's chain over the surface (-1: none).
     void setHighlightedFold(int32_t id);
     int32_t highlightedFold() const { return m_highlight; }
@@ -64,6 +70,9 @@ signals:
     void strokeFinished(const QVector<QPointF>& points, bool concave);
     // Pin tool: the path the brush covered (widget pixels); Shift unpins.
     void pinBrushed(const QVector<QPointF>& points, bool unpin);
+    // Eraser tools: a lasso (closed screen polygon) or a brushed path, widget pixels.
+    void eraseLassoDrawn(const QVector<QPointF>& polygon);
+    void eraseBrushed(const QVector<QPointF>& points);
     // Ctrl+left drag (any tool): turn the wind by these many degrees (azimuth, elevation).
     void windDragged(double azimuth, double elevation);
 
@@ -91,6 +100,7 @@ private:
     bool m_concave = false;
     int32_t m_highlight = -1;
     QVector<QPointF> m_stroke;
+    double m_brushRadius = kPinBrushRadius;
     bool m_strokeConcave = false;
     QMetaObject::Connection m_changedConnection, m_replacedConnection, m_contextConnection;
 };

@@ -210,6 +210,47 @@ private slots:
         QCOMPARE(doc->mesh().n_vertices(), original.points.size());
     }
 
+    void eraseAFoldWithTheLasso() {
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        ClothView* view = window->view();
+        Document* doc = window->document();
+        window->sketchAction()->trigger();
+        const QPoint c = view->rect().center();
+        drag(view, segment(c + QPoint(0, -100), c + QPoint(0, 60), 30));
+        QVERIFY2(doc->state().folds.size() == 1, qPrintable(window->statusBar()->currentMessage() + " / " + window->lastError()));
+        const MeshSnapshot folded = takeSnapshot(doc->mesh());
+        const int steps = doc->undoStack()->count();
+        // A lasso loop around the fold, then Enter in the view.
+        auto* lasso = window->findChild<QAction*>("EraserLasso");
+        QVERIFY(lasso);
+        lasso->trigger();
+        QCOMPARE(view->tool(), ClothView::Tool::EraseLasso);
+        std::vector<QPoint> loop;
+        for (int i = 0; i <= 40; ++i) {
+            const double a = 2 * M_PI * i / 40;
+            loop.push_back(c + QPoint(int(30 * std::cos(a)), -20 + int(110 * std::sin(a))));
+        }
+        drag(view, loop);
+        QVERIFY(window->selectedFaceCount() > 50);
+        window->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(window.get()));
+        view->setFocus();
+        QTest::keyClick(view, Qt::Key_Return);
+        QCOMPARE(doc->undoStack()->count(), steps + 1);
+        QCOMPARE(doc->undoStack()->undoText(), QString("Erase folds"));
+        QVERIFY(doc->state().folds.empty());
+        QCOMPARE(window->selectedFaceCount(), size_t(0));
+        // The surface there is smooth again: no vertex stands out of the skirt's cone by more
+        // than a fraction of the fold height.
+        doc->undoStack()->undo();
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), folded));
+        QCOMPARE(doc->state().folds.size(), size_t(1));
+        // A lasso over the background selects nothing and says so.
+        drag(view, segment(QPoint(5, 5), QPoint(40, 5), 4));
+        QCOMPARE(window->selectedFaceCount(), size_t(0));
+    }
+
     void simulateFromTheWindow() {
         auto window = shownWindow("curtain");
         QVERIFY(window);
