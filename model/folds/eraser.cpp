@@ -274,43 +274,131 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     report.holes = loops.size();
     for (char c : selected) report.facesRemoved += c ? 1 : 0;
 
-    // Rebuild: unselected faces, then the fill; deleted vertices go, new ones come last.
-    std::vector<int> oldToNew(points.size(), -1);
-    MeshSnapshot out;
-    for (size_t v = 0; v < points.size(); ++v) {
-        if (v < nv && drop[v]) continue;
-        oldToNew[v] = int(out.points.size());
-        out.points.push_back(points[v]);
-        out.rest.push_back(v < nv ? s.rest[v] : points[v]);
-        out.pinned.push_back(v < nv ? s.pinned[v] : 0);
-        out.fold.push_back(v < nv && !removedFolds.count(s.fold[v]) ? s.fold[v] : kNoFold);
-    }
-    auto mapTri = [&](const Tri& t) {
-        Tri r;
-        for (int k = 0; k < 3; ++k) {
-            const int m = oldToNew[t[size_t(k)]];
-            if (m < 0) throw TopologyError("the fill used a deleted vertex");
-            r[size_t(k)] = uint32_t(m);
-        }
-        return r;
-    };
-    for (size_t f = 0; f < nf; ++f)
-        if (!selected[f]) out.faces.push_back(mapTri(s.faces[f]));
-    const size_t firstPatchFace = out.faces.size();
-    for (const Tri& t : added) out.faces.push_back(mapTri(t));
-    const size_t firstNewVertex = nv - size_t(std::count(drop.begin(), drop.end(), 1));
-    ClothMesh rebuilt;
-    restoreSnapshot(rebuilt, out);
-    // Faces: 1 kept from before, 2 the fill; the remesh's new faces get 0 (all inside the patch).
-    OpenMesh::FPropHandleT<int> faceTag;
-    rebuilt.add_property(faceTag);
-    for (auto f : rebuilt.faces()) rebuilt.property(faceTag, f) = size_t(f.idx()) < firstPatchFace ? 1 : 2;
-
-    // Folds: those inside leave the list; editable ones beside the area are baked; indices remap.
-    std::vector<Fold> keptFolds;
+    // The patch is remeshed and smoothed as a small mesh of its own — the fill plus a frame of the
+    // unselected faces around its outline, which keeps the outline fixed — so the cost follows
+    // the patch, not the cloth; then the whole mesh is rebuilt once.
     std::unordered_set<uint32_t> ring;
     for (const auto& loop : loops)
         for (uint32_t v : loop) ring.insert(v);
+    std::vector<Tri> frame;
+    for (size_t f = 0; f < nf; ++f) {
+        if (selected[f]) continue;
+        const Tri& t = s.faces[f];
+        if (ring.count(t[0]) || ring.count(t[1]) || ring.count(t[2])) frame.push_back(t);
+    }
+    std::unordered_map<uint32_t, uint32_t> toSub;  // full (pre-erase numbering + fill) -> sub
+    MeshSnapshot sub;
+    auto subVertex = [&](uint32_t v) {
+        auto it = toSub.find(v);
+        if (it != toSub.end()) return it->second;
+        const uint32_t id = uint32_t(sub.points.size());
+        toSub[v] = id;
+        sub.points.push_back(points[v]);
+        sub.rest.push_back(v < nv ? s.rest[v] : points[v]);
+        sub.pinned.push_back(v < nv ? s.pinned[v] : 0);
+        sub.fold.push_back(kNoFold);
+        return id;
+    };
+    for (const Tri& t : frame) sub.faces.push_back({subVertex(t[0]), subVertex(t[1]), subVertex(t[2])});
+    const size_t frameFaces = sub.faces.size();
+    for (const Tri& t : added) sub.faces.push_back({subVertex(t[0]), subVertex(t[1]), subVertex(t[2])});
+    std::vector<uint32_t> fromSub(sub.points.size());
+    for (const auto& [full, id] : toSub) fromSub[id] = full;
+    ClothMesh patch;
+    restoreSnapshot(patch, sub);
+    OpenMesh::VPropHandleT<int> origin;  // full id + 1; 0 for vertices the remesh made
+    OpenMesh::FPropHandleT<int> isFrame;
+    patch.add_property(origin);
+    patch.add_property(isFrame);
+    for (auto v : patch.vertices()) patch.property(origin, v) = int(fromSub[size_t(v.idx())]) + 1;
+    for (auto f : patch.faces()) patch.property(isFrame, f) = size_t(f.idx()) < frameFaces ? 1 : 0;
+    if (params.remeshPasses > 0) {
+        std::vector<int> region;
+        for (size_t f = frameFaces; f < patch.n_faces(); ++f) region.push_back(int(f));
+        double sum = 0;
+        size_t count = 0;
+        for (const auto& loop : loops)
+            for (size_t i = 0; i < loop.size(); ++i) {
+                sum += (s.points[loop[i]] - s.points[loop[(i + 1) % loop.size()]]).norm();
+                ++count;
+            }
+        RemeshParams rp;
+        rp.edgeLength = sum / double(std::max<size_t>(count, 1));
+        rp.iterations = params.remeshPasses;
+        remeshRegion(patch, region, rp);
+    }
+    // Patch vertices (free to smooth): not on any frame face.
+    std::vector<char> free(patch.n_vertices(), 1);
+    for (auto f : patch.faces())
+        if (patch.property(isFrame, f))
+            for (auto v : patch.fv_range(f)) free[size_t(v.idx())] = 0;
+    if (params.smoothPasses > 0) {
+        SmoothParams sp;
+        sp.iterations = params.smoothPasses;
+        setPositions(patch, smoothTaubin(patch, sp, free));
+    }
+
+    // The whole mesh: the unselected faces and the patch's faces; deleted vertices go, the patch's
+    // own vertices come last.
+    std::vector<int> oldToNew(nv, -1);
+    MeshSnapshot out;
+    for (size_t v = 0; v < nv; ++v) {
+        if (drop[v]) continue;
+        oldToNew[v] = int(out.points.size());
+        out.points.push_back(s.points[v]);
+        out.rest.push_back(s.rest[v]);
+        out.pinned.push_back(s.pinned[v]);
+        out.fold.push_back(!removedFolds.count(s.fold[v]) ? s.fold[v] : kNoFold);
+    }
+    std::vector<uint32_t> patchToOut(patch.n_vertices());
+    for (auto v : patch.vertices()) {
+        const int o = patch.property(origin, v) - 1;
+        if (o >= 0 && size_t(o) < nv) {
+            if (oldToNew[size_t(o)] < 0) throw TopologyError("the patch kept a deleted vertex");
+            patchToOut[size_t(v.idx())] = uint32_t(oldToNew[size_t(o)]);
+            continue;
+        }
+        patchToOut[size_t(v.idx())] = uint32_t(out.points.size());
+        out.points.push_back(patch.point(v));
+        out.rest.push_back(patch.rest(v));
+        out.pinned.push_back(0);
+        out.fold.push_back(kNoFold);
+    }
+    for (size_t f = 0; f < nf; ++f) {
+        if (selected[f]) continue;
+        const Tri& t = s.faces[f];
+        out.faces.push_back({uint32_t(oldToNew[t[0]]), uint32_t(oldToNew[t[1]]), uint32_t(oldToNew[t[2]])});
+    }
+    double minAngle = M_PI;
+    for (auto f : patch.faces()) {
+        if (patch.property(isFrame, f)) continue;
+        Tri t;
+        Vec3 c[3];
+        int k = 0;
+        for (auto v : patch.fv_range(f)) {
+            t[size_t(k)] = patchToOut[size_t(v.idx())];
+            c[k++] = patch.point(v);
+        }
+        out.faces.push_back(t);
+        ++report.facesAdded;
+        minAngle = std::min(minAngle, triangleMinAngle(c[0], c[1], c[2]));
+    }
+    report.minAngle = minAngle * 180.0 / M_PI;
+    // Deviation: how far the patch's free vertices stand from the plane of its outline.
+    Vec3 centre(0, 0, 0), avgNormal(0, 0, 0);
+    for (const auto& n : normals) avgNormal += n;
+    for (uint32_t v : ring) centre += s.points[v];
+    centre /= double(std::max<size_t>(ring.size(), 1));
+    const Vec3 planeNormal = avgNormal.norm() > 0 ? avgNormal.normalized() : Vec3(0, 0, 1);
+    for (auto v : patch.vertices())
+        if (free[size_t(v.idx())])
+            report.deviation = std::max(report.deviation, std::abs((patch.point(v) - centre) | planeNormal));
+    ClothMesh rebuilt;
+    restoreSnapshot(rebuilt, out);
+
+    // Folds: those inside leave the list; editable ones beside the area are baked; the rest are
+    // renumbered.
+    std::vector<Fold> keptFolds;
     for (const Fold& f : folds) {
         if (removedFolds.count(f.id)) {
             report.foldsRemoved.push_back(f.id);
@@ -327,73 +415,7 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
             report.foldsBaked.push_back(k.id);
         }
     }
-    {
-        std::vector<int> map(nv);
-        for (size_t v = 0; v < nv; ++v) map[v] = oldToNew[v];
-        remapFolds(keptFolds, map);
-    }
-
-    // Remesh the patch (its border ring stays fixed), following vertices through the renumbering,
-    // then smooth what the patch became.
-    OpenMesh::VPropHandleT<int> tag;
-    rebuilt.add_property(tag);
-    for (auto v : rebuilt.vertices())
-        rebuilt.property(tag, v) = size_t(v.idx()) >= firstNewVertex ? -1 : v.idx() + 1;  // 0: made by the remesh
-    if (params.remeshPasses > 0) {
-        std::vector<int> patch;
-        for (size_t f = firstPatchFace; f < rebuilt.n_faces(); ++f) patch.push_back(int(f));
-        double sum = 0;
-        size_t count = 0;
-        for (const auto& loop : loops)
-            for (size_t i = 0; i < loop.size(); ++i) {
-                sum += (s.points[loop[i]] - s.points[loop[(i + 1) % loop.size()]]).norm();
-                ++count;
-            }
-        RemeshParams rp;
-        rp.edgeLength = sum / double(std::max<size_t>(count, 1));
-        rp.iterations = params.remeshPasses;
-        const size_t before = rebuilt.n_vertices();
-        remeshRegion(rebuilt, patch, rp);
-        std::vector<int> follow(before, -1);
-        for (auto v : rebuilt.vertices()) {
-            const int t = rebuilt.property(tag, v);
-            if (t > 0 && size_t(t - 1) < before) follow[size_t(t - 1)] = v.idx();
-        }
-        remapFolds(keptFolds, follow);
-    }
-    std::vector<char> patchVertex(rebuilt.n_vertices(), 0);
-    for (auto v : rebuilt.vertices()) patchVertex[size_t(v.idx())] = rebuilt.property(tag, v) <= 0 ? 1 : 0;
-    rebuilt.remove_property(tag);
-    if (params.smoothPasses > 0) {
-        SmoothParams sp;
-        sp.iterations = params.smoothPasses;
-        setPositions(rebuilt, smoothTaubin(rebuilt, sp, patchVertex));
-    }
-
-    // Figures of the patch: faces with a patch vertex.
-    double minAngle = M_PI;
-    Vec3 centre(0, 0, 0), avgNormal(0, 0, 0);
-    size_t ringCount = 0;
-    for (const auto& n : normals) avgNormal += n;
-    for (uint32_t v : ring) {
-        centre += s.points[v];
-        ++ringCount;
-    }
-    centre /= double(std::max<size_t>(ringCount, 1));
-    const Vec3 planeNormal = avgNormal.norm() > 0 ? avgNormal.normalized() : Vec3(0, 0, 1);
-    for (auto f : rebuilt.faces()) {
-        if (rebuilt.property(faceTag, f) == 1) continue;
-        Vec3 c[3];
-        int k = 0;
-        for (auto v : rebuilt.fv_range(f)) c[k++] = rebuilt.point(v);
-        ++report.facesAdded;
-        minAngle = std::min(minAngle, triangleMinAngle(c[0], c[1], c[2]));
-    }
-    for (auto v : rebuilt.vertices())
-        if (patchVertex[size_t(v.idx())])
-            report.deviation = std::max(report.deviation, std::abs((rebuilt.point(v) - centre) | planeNormal));
-    report.minAngle = minAngle * 180.0 / M_PI;
-    rebuilt.remove_property(faceTag);
+    remapFolds(keptFolds, oldToNew);
 
     mesh = std::move(rebuilt);
     folds = std::move(keptFolds);

@@ -3,6 +3,7 @@
 
 #include "document.h"
 #include "fold_commands.h"
+#include "folds/eraser.h"
 #include "folds/fold_builder.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
@@ -298,6 +299,46 @@ static void BM_BulletSoftBodyFrame(benchmark::State& state) {
     delete body;
 }
 BENCHMARK(BM_BulletSoftBodyFrame)->Arg(4)->Arg(132)->Unit(benchmark::kMillisecond);
+
+// ---- Fold eraser (issue 6) ------------------------------------------------------------------
+
+namespace {
+
+// A patch on the front of the default skirt whose hole has about 100 boundary vertices.
+std::vector<int> eraseSelection(const ClothMesh& m) {
+    const TriangleBvh bvh(m);
+    const Vec3 centre = bvh.closest(Vec3(0, 0.72, 0.4)).point;
+    return facesInSphere(m, centre, 0.18);
+}
+
+}  // namespace
+
+static void BM_EraseHole100(benchmark::State& state) {
+    const ClothMesh m = makeDefaultSkirt().mesh;
+    const auto faces = eraseSelection(m);
+    EraseReport r;
+    for (auto _ : state) {
+        state.PauseTiming();
+        ClothMesh work = m;
+        std::vector<Fold> folds;
+        state.ResumeTiming();
+        r = eraseFaces(work, folds, faces);
+        benchmark::DoNotOptimize(work.n_faces());
+    }
+    // The hole's outline: vertices of removed faces that keep a face outside the selection.
+    std::vector<char> sel(m.n_faces(), 0);
+    for (int f : faces) sel[size_t(f)] = 1;
+    size_t boundary = 0;
+    for (auto v : m.vertices()) {
+        bool in = false, out = false;
+        for (auto f : m.vf_range(v)) (sel[size_t(f.idx())] ? in : out) = true;
+        boundary += in && out ? 1 : 0;
+    }
+    state.counters["holeVertices"] = double(boundary);
+    state.counters["facesRemoved"] = double(r.facesRemoved);
+    state.counters["minAngle"] = r.minAngle;
+}
+BENCHMARK(BM_EraseHole100)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
     // As the editor and the CLI run (model/memory.h); DRAPERY_BENCH_DEFAULT_MALLOC=1 measures
