@@ -35,6 +35,8 @@ find_package(VTK REQUIRED COMPONENTS
 find_package(benchmark REQUIRED)
 # Bullet's soft body is the simulation benchmark's peer baseline; nothing else links it.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
+# CGAL's hole filling is the eraser benchmark's peer baseline (header-only; the benchmark only).
+find_package(CGAL REQUIRED)
 
 set(CMAKE_AUTOMOC ON)
 set(CMAKE_AUTORCC ON)

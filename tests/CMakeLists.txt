@@ -23,5 +23,7 @@ drapery_test(test_commands SOURCES commands/test_commands.cpp LIBS drapery_comma
 drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib)
 drapery_test(test_views GUI SOURCES views/test_main_window.cpp LIBS drapery_app_lib)
 
-add_executable(drapery-bench bench/bench_main.cpp)
-target_link_libraries(drapery-bench PRIVATE drapery_commands benchmark::benchmark PkgConfig::BULLET)
+add_executable(drapery-bench bench/bench_main.cpp bench/bench_cgal.cpp)
+target_link_libraries(drapery-bench PRIVATE drapery_commands benchmark::benchmark PkgConfig::BULLET CGAL::CGAL)
+# CGAL's hole fairing solves with Eigen.
+target_compile_definitions(drapery-bench PRIVATE CGAL_EIGEN3_ENABLED)

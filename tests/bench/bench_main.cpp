@@ -336,7 +336,9 @@ static void BM_EraseHole100(benchmark::State& state) {
     }
     state.counters["holeVertices"] = double(boundary);
     state.counters["facesRemoved"] = double(r.facesRemoved);
+    state.counters["facesAdded"] = double(r.facesAdded);
     state.counters["minAngle"] = r.minAngle;
+    state.counters["deviation"] = r.deviation;
 }
 BENCHMARK(BM_EraseHole100)->Unit(benchmark::kMillisecond);
 

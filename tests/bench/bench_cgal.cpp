@@ -1,0 +1,110 @@
+// The eraser's peer baseline: CGAL's triangulate_refine_and_fair_hole (Liepa 2003) on the same
+// hole as BM_EraseHole100, with the same quality figures. In its own file: CGAL is heavy to
+// compile and nothing else uses it.
+
+#include "folds/eraser.h"
+#include "geometry/triangle_bvh.h"
+#include "mesh/default_models.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/Surface_mesh.h>
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <iterator>
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+
+double minAngleDegrees(const Point& a, const Point& b, const Point& c) {
+    auto angle = [](const Point& p, const Point& q, const Point& r) {
+        const auto u = q - p, w = r - p;
+        const double d = std::sqrt(u.squared_length() * w.squared_length());
+        return d > 0 ? std::acos(std::clamp(double(u * w) / d, -1.0, 1.0)) : 0.0;
+    };
+    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)}) * 180.0 / M_PI;
+}
+
+}  // namespace
+
+static void BM_CgalRefineAndFairHole100(benchmark::State& state) {
+    using namespace drapery;
+    const ClothMesh m = makeDefaultSkirt().mesh;
+    const TriangleBvh bvh(m);
+    const auto faces = facesInSphere(m, bvh.closest(Vec3(0, 0.72, 0.4)).point, 0.18);  // as BM_EraseHole100
+    std::vector<char> selected(m.n_faces(), 0);
+    for (int f : faces) selected[size_t(f)] = 1;
+    Mesh base;
+    std::vector<Mesh::Vertex_index> vmap;
+    for (auto v : m.vertices()) vmap.push_back(base.add_vertex(Point(m.point(v)[0], m.point(v)[1], m.point(v)[2])));
+    for (auto f : m.faces()) {
+        if (selected[size_t(f.idx())]) continue;
+        std::vector<Mesh::Vertex_index> c;
+        for (auto v : m.fv_range(f)) c.push_back(vmap[size_t(v.idx())]);
+        base.add_face(c[0], c[1], c[2]);
+    }
+    base.collect_garbage();
+    // The hole: the border loop that is not one of the skirt's two openings (the longest two).
+    std::vector<std::pair<size_t, Mesh::Halfedge_index>> borders;
+    std::set<Mesh::Halfedge_index> seen;
+    for (auto h : base.halfedges()) {
+        if (!base.is_border(h) || seen.count(h)) continue;
+        size_t n = 0;
+        for (auto g : CGAL::halfedges_around_face(h, base)) {
+            seen.insert(g);
+            ++n;
+        }
+        borders.emplace_back(n, h);
+    }
+    std::sort(borders.begin(), borders.end());
+    const Mesh::Halfedge_index hole = borders.front().second;  // the openings have 120 edges each
+    double minAngle = 0, deviation = 0;
+    size_t added = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        Mesh work = base;
+        std::vector<Mesh::Face_index> newFaces;
+        std::vector<Mesh::Vertex_index> newVertices;
+        state.ResumeTiming();
+        CGAL::Polygon_mesh_processing::triangulate_refine_and_fair_hole(
+            work, hole, std::back_inserter(newFaces), std::back_inserter(newVertices));
+        state.PauseTiming();
+        minAngle = 180;
+        for (auto f : newFaces) {
+            std::vector<Point> p;
+            for (auto v : CGAL::vertices_around_face(work.halfedge(f), work)) p.push_back(work.point(v));
+            minAngle = std::min(minAngle, minAngleDegrees(p[0], p[1], p[2]));
+        }
+        added = newFaces.size();
+        // Deviation: the free vertices' distance from the plane of the hole's outline, as the
+        // eraser reports it.
+        Kernel::Vector_3 centre(0, 0, 0), normal(0, 0, 0);
+        size_t n = 0;
+        for (auto g : CGAL::halfedges_around_face(hole, base)) {
+            centre = centre + (base.point(base.target(g)) - CGAL::ORIGIN);
+            ++n;
+        }
+        centre = centre / double(n);
+        for (auto f : newFaces) {
+            std::vector<Point> p;
+            for (auto v : CGAL::vertices_around_face(work.halfedge(f), work)) p.push_back(work.point(v));
+            normal = normal + CGAL::cross_product(p[1] - p[0], p[2] - p[0]);
+        }
+        normal = normal / std::sqrt(normal.squared_length());
+        deviation = 0;
+        for (auto v : newVertices)
+            deviation = std::max(deviation, std::abs(double((work.point(v) - CGAL::ORIGIN - centre) * normal)));
+        state.ResumeTiming();
+    }
+    state.counters["holeVertices"] = double(borders.front().first);
+    state.counters["facesAdded"] = double(added);
+    state.counters["minAngle"] = minAngle;
+    state.counters["deviation"] = deviation;
+}
+BENCHMARK(BM_CgalRefineAndFairHole100)->Unit(benchmark::kMillisecond);
