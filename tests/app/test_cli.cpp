@@ -7,6 +7,7 @@
 
 #include <QJsonDocument>
 #include <QFileInfo>
+#include <QJsonArray>
 #include <QJsonObject>
 #include <QTemporaryDir>
 #include <QTest>
@@ -195,6 +196,42 @@ private slots:
         QCOMPARE(cli({"simulate", "default", "-o", out, "--k", "-3"}).status, 2);
         QCOMPARE(cli({"simulate", "default", "-o", out, "--gravity", "0,x,0"}).status, 2);
         QCOMPARE(cli({"simulate", "default", "-o", out, "--gravity", "0,-900,0"}).status, 3);
+    }
+
+    void eraseBySphereFacesAndLasso() {
+        QTemporaryDir dir;
+        auto write = [&](const char* name, const std::string& text) {
+            const std::string path = dir.filePath(name).toStdString();
+            std::ofstream(path) << text;
+            return path;
+        };
+        const std::string folded = dir.filePath("f.drapery").toStdString();
+        const std::string stroke = write("w.json", R"({"points": [[0, 0.95, 0.5], [0.02, 0.8, 0.5], [0, 0.6, 0.5]]})");
+        QCOMPARE(cli({"fold", "default", "-o", folded, "--stroke", stroke}).status, 0);
+        const std::string out = dir.filePath("e.drapery").toStdString();
+        Run r = cli({"erase", folded, "-o", out, "--sphere", "0,0.78,0.3,0.25", "--json"});
+        QCOMPARE(r.status, 0);
+        QJsonObject o = json(r.out);
+        QCOMPARE(o["holesFilled"].toInt(), 1);
+        QVERIFY(o["facesRemoved"].toInt() > 100);
+        QVERIFY(o["facesAdded"].toInt() > 50);
+        QVERIFY(o["minAngle"].toDouble() >= 15);
+        QCOMPARE(o["foldsRemoved"].toArray().size(), 1);
+        const ProjectData back = loadProject(out);
+        QVERIFY(back.state.folds.empty());
+        QCOMPARE(computeStats(back.mesh).boundaryLoops, size_t(2));
+        // Faces by index, and a lasso through the front camera.
+        QCOMPARE(cli({"erase", "default", "-o", out, "--faces", write("f.json", R"({"faces": [10, 11, 12]})")}).status, 0);
+        const std::string lasso = write("l.json", R"({"camera": {"position": [0, 0.74, 3.2], "focalPoint": [0, 0.74, 0],
+            "viewUp": [0, 1, 0], "viewAngle": 30}, "viewport": [1000, 800],
+            "polygon": [[470, 380], [530, 380], [530, 440], [470, 440]]})");
+        r = cli({"erase", "default", "-o", out, "--lasso", lasso, "--json"});
+        QCOMPARE(r.status, 0);
+        QVERIFY(json(r.out)["facesRemoved"].toInt() > 10);
+        // Refusals: nothing selected, a bad index, two selections.
+        QCOMPARE(cli({"erase", "default", "-o", out, "--sphere", "5,5,5,0.1"}).status, 3);
+        QCOMPARE(cli({"erase", "default", "-o", out, "--faces", write("g.json", R"({"faces": [99999999]})")}).status, 3);
+        QCOMPARE(cli({"erase", "default", "-o", out, "--sphere", "0,0,0,1", "--faces", "x"}).status, 2);
     }
 
     void generateMatchesEmbedded() {
