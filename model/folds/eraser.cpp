@@ -44,20 +44,21 @@ double triangleMinAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
 // front, appending new vertices to points and the triangles to faces.
 void advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>& points, std::vector<Tri>& faces) {
     const size_t start = loop.size();
+    // Inner angles are cached per loop position; each step changes only the corner it works on
+    // and its two neighbours.
+    std::vector<double> angle(loop.size());
+    auto angleAt = [&](size_t i) {
+        const size_t k = loop.size();
+        return innerAngle(points[loop[(i + k - 1) % k]], points[loop[i]], points[loop[(i + 1) % k]], n);
+    };
+    for (size_t i = 0; i < loop.size(); ++i) angle[i] = angleAt(i);
     size_t guard = 0;
     while (loop.size() > 3) {
         if (++guard > 40 * start + 1000)
             throw TopologyError("the hole filling did not converge (the hole's outline crosses itself)");
         const size_t k = loop.size();
-        size_t best = 0;
-        double bestAngle = std::numeric_limits<double>::infinity();
-        for (size_t i = 0; i < k; ++i) {
-            const double a = innerAngle(points[loop[(i + k - 1) % k]], points[loop[i]], points[loop[(i + 1) % k]], n);
-            if (a < bestAngle) {
-                bestAngle = a;
-                best = i;
-            }
-        }
+        const size_t best = size_t(std::min_element(angle.begin(), angle.end()) - angle.begin());
+        const double bestAngle = angle[best];
         const uint32_t p = loop[(best + k - 1) % k], v = loop[best], q = loop[(best + 1) % k];
         const Vec3 P = points[p], V = points[v], Q = points[q];
         bool join = bestAngle < M_PI / 2 || k == 4;
@@ -82,15 +83,24 @@ void advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>
                 }
             }
         }
+        size_t touched;
         if (join) {
             faces.push_back({p, v, q});
             loop.erase(loop.begin() + long(best));
+            angle.erase(angle.begin() + long(best));
+            touched = best;  // the old next now sits at best
         } else {
             const uint32_t w = uint32_t(points.size());
             points.push_back(added);
             faces.push_back({p, v, w});
             faces.push_back({v, q, w});
             loop[best] = w;
+            touched = best;
+        }
+        const size_t m = loop.size();
+        for (size_t d : {m - 1, size_t(0), size_t(1)}) {
+            const size_t i = (touched + d) % m;
+            angle[i] = angleAt(i);
         }
     }
     faces.push_back({loop[0], loop[1], loop[2]});
