@@ -59,7 +59,8 @@ const char* kUsageText =
     "  simulate INPUT -o OUTPUT [--steps N] [--k K] [--stretch S] [--bend B] [--damping D]\n"
     "       [--friction F] [--gravity x,y,z] [--wind x,y,z] [--turbulence T] [--body MESH]\n"
     "       [--ground Y] [--json]   (--wind: direction times strength in m/s)\n"
-    "  erase INPUT -o OUTPUT (--faces FILE.json | --sphere x,y,z,r | --lasso LASSO.json) [--json]\n"
+    "  erase INPUT -o OUTPUT (--faces FILE.json | --sphere x,y,z,r | --lasso LASSO.json)\n"
+    "       [--paper-fill] [--json]   (--paper-fill: no fairing, Algorithm 1 as published)\n"
     "       FILE.json: {\"faces\": [i, ...]}; LASSO.json: {\"camera\": {...}, \"viewport\": [w,h],\n"
     "       \"polygon\": [[u,v], ...]} (pixels; the visible faces inside are erased)\n";
 
@@ -411,7 +412,7 @@ QJsonObject readJsonObject(const std::string& path) {
 }
 
 int cmdErase(const Args& a) {
-    checkFlags(a, {"--json", "--ascii"});
+    checkFlags(a, {"--json", "--ascii", "--paper-fill"});
     checkValues(a, {"--faces", "--sphere", "--lasso"});
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
     if (a.values.count("--faces") + a.values.count("--sphere") + a.values.count("--lasso") != 1)
@@ -466,7 +467,9 @@ int cmdErase(const Args& a) {
     Document doc;
     doc.reset(std::move(data.mesh), std::move(data.state), QString());
     EraseReport r;
-    doc.undoStack()->push(makeEraseCommand(&doc, faces, EraseParams{}, &r).release());
+    EraseParams params;
+    params.fair = !a.flag("--paper-fill");
+    doc.undoStack()->push(makeEraseCommand(&doc, faces, params, &r).release());
     writeOutput(a.output, ProjectData{doc.mesh(), doc.state()}, a.flag("--ascii"));
     if (a.flag("--json")) {
         QJsonArray removed;

@@ -243,6 +243,12 @@ void MainWindow::createActions() {
                                          6000);
         });
     }
+    m_fairAction = folds->addAction(tr("&Fair the Filled Area"));
+    m_fairAction->setObjectName("FairFill");
+    m_fairAction->setCheckable(true);
+    m_fairAction->setChecked(EraseParams{}.fair);
+    m_fairAction->setToolTip(tr("On: the filled area continues the surrounding curvature (thin-plate fairing). "
+                                "Off: the paper's fill (remesh twice, Taubin once)."));
     QAction* apply = folds->addAction(tr("E&rase Selection"), this, [this] { eraseSelected(); });
     apply->setShortcuts({QKeySequence(Qt::Key_Return), QKeySequence(Qt::Key_Enter)});
     QAction* grow = folds->addAction(tr("&Grow Selection"), QKeySequence("G"), this, &MainWindow::growSelection);
@@ -759,7 +765,9 @@ bool MainWindow::eraseSelected() {
     }
     try {
         EraseReport r;
-        auto command = makeEraseCommand(m_doc, faces, EraseParams{}, &r);
+        EraseParams params;
+        params.fair = m_fairAction->isChecked();
+        auto command = makeEraseCommand(m_doc, faces, params, &r);
         m_doc->undoStack()->push(command.release());
         QString note = tr("Erased %1 faces, filled %2 hole(s) with %3 faces (smallest angle %4°)")
                            .arg(r.facesRemoved)

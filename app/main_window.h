@@ -115,6 +115,7 @@ private:
     QAction* m_pinAction = nullptr;
     QAction* m_lassoAction = nullptr;
     QAction* m_brushAction = nullptr;
+    QAction* m_fairAction = nullptr;
     std::vector<char> m_selection;  // per face of the document mesh: chosen for erasing
     void showSelection();
     QMenu* m_bodiesMenu = nullptr;

@@ -7,6 +7,9 @@
 #include "geometry/triangle_bvh.h"
 #include "sketch/stroke.h"
 
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -104,6 +107,59 @@ void advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>
         }
     }
     faces.push_back({loop[0], loop[1], loop[2]});
+}
+
+// Thin-plate fairing: the free vertices solve L D^-1 L x = 0 (uniform graph Laplacian), the others
+// (the frame: the outline ring and the ring of faces around it) fixed — two fixed rings make the
+// patch meet the surrounding surface with matching slope.
+void fairPatch(ClothMesh& m, const std::vector<char>& free) {
+    const int n = int(m.n_vertices());
+    std::vector<int> index(size_t(n), -1);
+    int nf = 0;
+    // Boundary vertices (a hem the area reached) stay on the hem where the remesh put them.
+    for (int v = 0; v < n; ++v)
+        if (free[size_t(v)] && !m.is_boundary(VertexHandle(v))) index[size_t(v)] = nf++;
+    if (nf == 0) return;
+    using Sparse = Eigen::SparseMatrix<double>;
+    // K = L D^-1 L with L = D - A the graph Laplacian: the uniform bi-Laplacian, written
+    // symmetric so the free block is positive definite (Cholesky instead of LU).
+    std::vector<Eigen::Triplet<double>> lt;
+    Eigen::VectorXd inverseValence(n);
+    for (auto v : m.vertices()) {
+        const double valence = double(m.valence(v));
+        inverseValence[v.idx()] = valence > 0 ? 1.0 / valence : 0.0;
+        lt.emplace_back(v.idx(), v.idx(), valence);
+        for (auto w : m.vv_range(v)) lt.emplace_back(v.idx(), w.idx(), -1.0);
+    }
+    Sparse L(n, n);
+    L.setFromTriplets(lt.begin(), lt.end());
+    const Sparse L2 = Sparse(L * inverseValence.asDiagonal()) * L;
+    // Rows of the free vertices: L2_FF x_F = -L2_FC x_C.
+    std::vector<Eigen::Triplet<double>> at;
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, 3);
+    for (int k = 0; k < L2.outerSize(); ++k)
+        for (Sparse::InnerIterator it(L2, k); it; ++it) {
+            const int row = int(it.row()), col = int(it.col());
+            if (index[size_t(row)] < 0) continue;
+            if (index[size_t(col)] >= 0) {
+                at.emplace_back(index[size_t(row)], index[size_t(col)], it.value());
+            } else {
+                const Vec3& p = m.point(VertexHandle(col));
+                for (int d = 0; d < 3; ++d) rhs(index[size_t(row)], d) -= it.value() * p[d];
+            }
+        }
+    Sparse A(nf, nf);
+    A.setFromTriplets(at.begin(), at.end());
+    Eigen::SimplicialLDLT<Sparse> solver;
+    solver.compute(A);
+    if (solver.info() != Eigen::Success) return;  // keep the remeshed patch as it is
+    const Eigen::MatrixXd x = solver.solve(rhs);
+    if (solver.info() != Eigen::Success || !x.allFinite()) return;
+    for (auto v : m.vertices())
+        if (index[size_t(v.idx())] >= 0) {
+            const int i = index[size_t(v.idx())];
+            m.set_point(v, Vec3(x(i, 0), x(i, 1), x(i, 2)));
+        }
 }
 
 }  // namespace
@@ -342,7 +398,8 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     for (auto f : patch.faces())
         if (patch.property(isFrame, f))
             for (auto v : patch.fv_range(f)) free[size_t(v.idx())] = 0;
-    if (params.smoothPasses > 0) {
+    if (params.fair) fairPatch(patch, free);
+    else if (params.smoothPasses > 0) {
         SmoothParams sp;
         sp.iterations = params.smoothPasses;
         setPositions(patch, smoothTaubin(patch, sp, free));

@@ -25,6 +25,13 @@ namespace drapery {
 struct EraseParams {
     int remeshPasses = 2;  // local remeshing iterations on the patch (the paper: twice)
     int smoothPasses = 1;  // Taubin iterations on the patch (the paper: once)
+    // Beyond the paper: after the remesh, fair the patch — a thin-plate (bi-Laplacian, uniform
+    // weights) solve with the two rings around it fixed, so it continues the surrounding
+    // curvature instead of spanning the hole's plane. Replaces the Taubin pass. The default: on a
+    // curved sheet it lands within 3.5% of the fold height of the pre-fold surface where the
+    // paper's fill stays 83% away (tests/model/test_eraser.cpp); false gives Algorithm 1 as
+    // published.
+    bool fair = true;
 };
 
 struct EraseReport {

@@ -99,6 +99,72 @@ private slots:
         QVERIFY(same > 500);
     }
 
+    void fairFillFollowsACurvedSurface() {
+        // A fold on a cylinder-shaped sheet: the paper's fill spans the hole's plane, the faired
+        // fill continues the cylinder.
+        const ClothMesh curved = test::makeCurvedSheet(40, 1.0);
+        double deviation[2];
+        double minAngle[2];
+        for (int fair = 0; fair < 2; ++fair) {
+            ClothMesh m = curved;
+            std::vector<Fold> folds;
+            FoldParams p;
+            p.height = 0.06;
+            const TriangleBvh onto(m);
+            std::vector<Vec3> stroke;
+            for (int i = 0; i <= 20; ++i) {
+                const double a = (0.2 + 0.6 * i / 20.0) * M_PI / 2;
+                stroke.push_back(onto.closest(Vec3(std::sin(a), 0.5, std::cos(a))).point);
+            }
+            buildFold(m, folds, stroke, p, 1);
+            EraseParams ep;
+            ep.fair = fair == 1;  // 0: the paper's fill (remesh, Taubin)
+            const auto r = eraseFaces(m, folds, facesNear(m, stroke, 0.12), ep);
+            deviation[fair] = maxDistanceTo(m, curved);
+            minAngle[fair] = r.minAngle;
+            checkSound(m, 1);
+        }
+        qInfo("max distance to the pre-fold cylinder: paper fill %.5f, faired %.5f (fold height 0.06); "
+              "min angle %.1f° / %.1f°",
+              deviation[0], deviation[1], minAngle[0], minAngle[1]);
+        // The bar: within 15% of the fold height of the pre-fold surface. Only the faired
+        // fill meets it on a curved surface, which is why it is the default.
+        QVERIFY(deviation[1] <= 0.15 * 0.06);
+        QVERIFY(deviation[1] < 0.5 * deviation[0]);
+        QVERIFY(minAngle[0] >= 15 && minAngle[1] >= 15);
+    }
+
+    void outsideThePatchAndItsRingNothingChanges() {
+        ClothMesh m = makeGrid(30);
+        std::vector<Fold> folds;
+        const MeshSnapshot before = takeSnapshot(m);
+        const auto selection = facesInSphere(m, Vec3(15, 15, 0), 4.0);
+        std::set<uint32_t> ringOrInside;
+        for (int f : selection)
+            for (auto v : m.fv_range(FaceHandle(f))) ringOrInside.insert(uint32_t(v.idx()));
+        // Faces outside the selection as vertex-position triples, before and after.
+        auto faceKeys = [](const ClothMesh& mesh, const std::set<uint32_t>* skip) {
+            std::set<std::array<double, 9>> keys;
+            for (auto f : mesh.faces()) {
+                std::array<double, 9> k{};
+                int i = 0;
+                bool skipped = false;
+                for (auto v : mesh.fv_range(f)) {
+                    if (skip && skip->count(uint32_t(v.idx()))) skipped = true;
+                    for (int d = 0; d < 3; ++d) k[size_t(i++)] = mesh.point(v)[d];
+                }
+                if (!skipped) keys.insert(k);
+            }
+            return keys;
+        };
+        const auto outside = faceKeys(m, &ringOrInside);
+        eraseFaces(m, folds, selection);
+        const auto after = faceKeys(m, nullptr);
+        for (const auto& k : outside) QVERIFY(after.count(k));  // bit-identical faces and vertices
+        QVERIFY(outside.size() > 1000);
+        (void)before;
+    }
+
     void selectionOnTheHemKeepsTheOpening() {
         ClothMesh m = makeGrid(20);
         std::vector<Fold> folds;
