@@ -15,10 +15,16 @@
 #include "geometry/mesh_quality.h"
 #include "geometry_commands.h"
 #include "mesh_dialogs.h"
+#include "io/atomic_file.h"
 #include "io/mesh_io.h"
 #include "mesh/mesh_stats.h"
 
 #include <QActionGroup>
+#include <QCheckBox>
+#include <QDialog>
+#include <QDialogButtonBox>
+#include <QFormLayout>
+#include <QSpinBox>
 #include <QApplication>
 #include <QBuffer>
 #include <QCloseEvent>
@@ -192,6 +198,7 @@ void MainWindow::createActions() {
     file->addAction(tr("&Save"), QKeySequence::Save, this, &MainWindow::save);
     file->addAction(tr("Save &As…"), QKeySequence::SaveAs, this, &MainWindow::saveAsDialog);
     file->addAction(tr("&Export Mesh…"), QKeySequence("Ctrl+E"), this, &MainWindow::exportDialog);
+    file->addAction(tr("Export &Image…"), QKeySequence("Ctrl+Shift+E"), this, &MainWindow::exportImageDialog);
     file->addSeparator();
     file->addAction(tr("&Quit"), QKeySequence::Quit, this, &QWidget::close);
 
@@ -422,6 +429,75 @@ bool MainWindow::exportMeshTo(const QString& path) {
         showError(tr("Cannot export"), QString::fromStdString(e.what()));
         return false;
     }
+}
+
+bool MainWindow::exportImage(const QString& path, const QSize& size, bool transparent) {
+    const QString ext = QFileInfo(path).suffix().toLower();
+    if (ext != "png" && ext != "jpg" && ext != "jpeg") {
+        showError(tr("Cannot export the image"), tr("Choose a .png or .jpg file name"));
+        return false;
+    }
+    try {
+        QApplication::setOverrideCursor(Qt::WaitCursor);
+        statusBar()->showMessage(tr("Rendering %1 x %2…").arg(size.width()).arg(size.height()));
+        QCoreApplication::processEvents();
+        QImage image = m_view->renderImage(size, transparent && ext == "png");
+        QByteArray bytes;
+        QBuffer buffer(&bytes);
+        buffer.open(QIODevice::WriteOnly);
+        if (!image.save(&buffer, ext == "png" ? "PNG" : "JPEG", ext == "png" ? -1 : 92))
+            throw FileWriteError("the image could not be encoded");
+        atomicWriteFile(path.toStdString(), bytes.toStdString());
+        QApplication::restoreOverrideCursor();
+        statusBar()->showMessage(tr("Exported %1 (%2 x %3)").arg(QFileInfo(path).fileName()).arg(size.width()).arg(size.height()),
+                                 6000);
+        return true;
+    } catch (const std::exception& e) {
+        QApplication::restoreOverrideCursor();
+        showError(tr("Cannot export the image"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+void MainWindow::exportImageDialog() {
+    QDialog dialog(this);
+    dialog.setWindowTitle(tr("Export Image"));
+    auto* width = new QSpinBox(&dialog);
+    auto* height = new QSpinBox(&dialog);
+    for (QSpinBox* s : {width, height}) s->setRange(16, 8192);
+    width->setValue(m_view->width() * 2);
+    height->setValue(m_view->height() * 2);
+    auto* keepAspect = new QCheckBox(tr("Keep the view's proportions"), &dialog);
+    keepAspect->setChecked(true);
+    auto* transparent = new QCheckBox(tr("Transparent background (PNG)"), &dialog);
+    const double aspect = double(m_view->width()) / std::max(1, m_view->height());
+    connect(width, qOverload<int>(&QSpinBox::valueChanged), &dialog, [=](int w) {
+        if (keepAspect->isChecked()) {
+            const QSignalBlocker block(height);
+            height->setValue(std::clamp(int(std::lround(w / aspect)), 16, 8192));
+        }
+    });
+    connect(height, qOverload<int>(&QSpinBox::valueChanged), &dialog, [=](int h) {
+        if (keepAspect->isChecked()) {
+            const QSignalBlocker block(width);
+            width->setValue(std::clamp(int(std::lround(h * aspect)), 16, 8192));
+        }
+    });
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    auto* form = new QFormLayout(&dialog);
+    form->addRow(tr("Width"), width);
+    form->addRow(tr("Height"), height);
+    form->addRow(keepAspect);
+    form->addRow(transparent);
+    form->addRow(buttons);
+    if (dialog.exec() != QDialog::Accepted) return;
+    QString path = QFileDialog::getSaveFileName(this, tr("Export image"), QString(),
+                                                tr("PNG image (*.png);;JPEG image (*.jpg *.jpeg)"));
+    if (path.isEmpty()) return;
+    if (QFileInfo(path).suffix().isEmpty()) path += ".png";
+    exportImage(path, QSize(width->value(), height->value()), transparent->isChecked());
 }
 
 bool MainWindow::remesh(const RemeshParams& params) {

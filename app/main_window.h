@@ -38,6 +38,8 @@ public:
     bool openEmbedded(const QString& name);
     bool saveTo(const QString& path);
     bool exportMeshTo(const QString& path);
+    // The current view as PNG or JPEG (by extension) at the given size; PNG may be transparent.
+    bool exportImage(const QString& path, const QSize& size, bool transparent);
     // Run a remesh or smooth and push it as one undoable step; false (with a message) on failure.
     bool remesh(const RemeshParams& params);
     bool smooth(const SmoothParams& params);
@@ -85,6 +87,7 @@ private slots:
     bool save();
     bool saveAsDialog();
     void exportDialog();
+    void exportImageDialog();
     void remeshDialog();
     void smoothDialog();
 

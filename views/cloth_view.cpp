@@ -2,6 +2,9 @@
 
 #include "mesh_to_polydata.h"
 
+#include "errors.h"
+
+#include <QImage>
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QOpenGLExtraFunctions>
@@ -218,6 +221,52 @@ void ClothView::showPreview(const std::vector<Vec3>& positions) {
     if (positions.empty() || positions.size() != m_doc->mesh().n_vertices()) m->cloth.updateGeometry(m_doc->mesh());
     else m->cloth.updateGeometry(positions);
     update();
+}
+
+QImage ClothView::renderImage(const QSize& size, bool transparent) {
+    if (size.width() < 1 || size.height() < 1 || size.width() > 8192 || size.height() > 8192)
+        throw InvalidInputError("an image is 1 to 8192 pixels on a side");
+    if (!context() || !isValid()) throw InvalidInputError("the 3D view has no OpenGL context yet");
+    if (m->needsFit) fitToView();
+    makeCurrent();
+    auto& w = *m->window;
+    const int oldW = w.GetSize()[0], oldH = w.GetSize()[1];
+    const int samples = w.GetMultiSamples();
+    const double alpha = m->renderer->GetBackgroundAlpha();
+    m->inPaint = true;
+    // Very large pictures without multisampling: four samples of 8192² would take a gigabyte.
+    if (qint64(size.width()) * size.height() > qint64(4096) * 4096) w.SetMultiSamples(0);
+    w.SetSize(size.width(), size.height());
+    if (transparent) m->renderer->SetBackgroundAlpha(0.0);
+    m->axesRenderer->SetDraw(false);
+    m->renderer->ResetCameraClippingRange();
+    vtkOpenGLState* state = w.GetState();
+    state->Reset();
+    state->Push();
+    state->vtkglDepthFunc(GL_LEQUAL);
+    w.Render();
+    makeCurrent();
+    QImage image(size, QImage::Format_RGBA8888);
+    QOpenGLExtraFunctions* gl = context()->extraFunctions();
+    w.GetDisplayFramebuffer()->Bind(GL_READ_FRAMEBUFFER);
+    gl->glReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl->glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl->glReadPixels(0, 0, size.width(), size.height(), GL_RGBA, GL_UNSIGNED_BYTE, image.bits());
+    const GLenum error = gl->glGetError();
+    state->Pop();
+    m->axesRenderer->SetDraw(true);
+    m->renderer->SetBackgroundAlpha(alpha);
+    w.SetMultiSamples(samples);
+    w.SetSize(oldW, oldH);
+    m->inPaint = false;
+    doneCurrent();
+    update();
+    if (error != GL_NO_ERROR)
+        throw InvalidInputError("OpenGL could not render a " + std::to_string(size.width()) + " x " +
+                                std::to_string(size.height()) + " image (error " + std::to_string(error) + ")");
+    image = image.mirrored();  // OpenGL rows run bottom-up
+    if (!transparent) return image.convertToFormat(QImage::Format_RGB32);
+    return image;
 }
 
 void ClothView::setHighlightedFold(int32_t id) {

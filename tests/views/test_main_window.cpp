@@ -15,6 +15,7 @@
 #include <QWheelEvent>
 #include <QApplication>
 #include <QFile>
+#include <QFileInfo>
 #include <QListWidget>
 #include <QMenuBar>
 #include <QPushButton>
@@ -104,6 +105,44 @@ private slots:
         QVERIFY2(std::abs(centre.red() - corner.red()) + std::abs(centre.blue() - corner.blue()) > 20,
                  qPrintable(QString("centre %1 corner %2").arg(centre.name(), corner.name())));
         QVERIFY(w.windowTitle().startsWith("Untitled"));
+    }
+
+    void exportImagesOfTheView() {
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        QTemporaryDir dir;
+        const Color bg = window->document()->state().render.background;
+        // 1x and 2x of the same framing; the 2x scaled down matches the 1x.
+        const QString one = dir.filePath("one.png"), two = dir.filePath("two.png");
+        QVERIFY(window->exportImage(one, QSize(320, 240), false));
+        QVERIFY(window->exportImage(two, QSize(640, 480), false));
+        const QImage a(one), b(two);
+        QCOMPARE(a.size(), QSize(320, 240));
+        QCOMPARE(b.size(), QSize(640, 480));
+        const double share = coverage(a, bg);
+        QVERIFY2(share > 0.05 && share < 0.9, qPrintable(QString::number(share)));
+        const QImage down = b.scaled(a.size(), Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
+        double diff = 0;
+        for (int y = 0; y < a.height(); ++y)
+            for (int x = 0; x < a.width(); ++x)
+                diff += std::abs(a.pixelColor(x, y).lightness() - down.pixelColor(x, y).lightness());
+        diff /= double(a.width() * a.height());
+        QVERIFY2(diff < 6, qPrintable(QString("mean difference %1").arg(diff)));
+        // Transparent PNG: alpha 0 in the corner, opaque cloth in the middle.
+        const QString clear = dir.filePath("clear.png");
+        QVERIFY(window->exportImage(clear, QSize(300, 300), true));
+        const QImage c(clear);
+        QVERIFY(c.hasAlphaChannel());
+        QCOMPARE(c.pixelColor(2, 2).alpha(), 0);
+        QCOMPARE(c.pixelColor(150, 150).alpha(), 255);
+        // JPEG, and refusals.
+        QVERIFY(window->exportImage(dir.filePath("pic.jpg"), QSize(200, 150), false));
+        QVERIFY(!QImage(dir.filePath("pic.jpg")).isNull());
+        QVERIFY(!window->exportImage(dir.filePath("pic.bmp"), QSize(200, 150), false));
+        QVERIFY(!window->exportImage(dir.filePath("huge.png"), QSize(9000, 100), false));
+        QVERIFY(!QFileInfo::exists(dir.filePath("huge.png")));
+        // The view itself is unchanged afterwards.
+        QCOMPARE(window->view()->grabFramebuffer().size(), window->view()->size() * window->view()->devicePixelRatio());
     }
 
     void mouseDragTurnsAndWheelZooms() {
