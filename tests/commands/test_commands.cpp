@@ -208,6 +208,23 @@ private slots:
         QCOMPARE(doc.mesh().n_vertices(), size_t(31 * 31));
     }
 
+    void eraseUndoRedoIsBitExact() {
+        Document doc;
+        doc.reset(test::makeGrid(24, 0.1), ProjectState{}, QString());
+        doc.undoStack()->push(makeSketchFoldCommand(&doc, horizontalStroke(0.5, 1.22, 20), FoldParams{}).release());
+        const auto faces = facesInSphere(doc.mesh(), Vec3(1.2, 1.2, 0), 0.4);
+        EraseReport report;
+        auto erase = makeEraseCommand(&doc, faces, EraseParams{}, &report);
+        QCOMPARE(erase->text(), QString("Erase folds"));
+        QVERIFY(report.facesRemoved > 0 && report.facesAdded > 0);
+        QVERIFY(test::checkRedoUndoRedo(doc, erase.release()));
+        QVERIFY(doc.state().folds.empty());
+        // A refused selection pushes nothing.
+        const int steps = doc.undoStack()->count();
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeEraseCommand(&doc, {}));
+        QCOMPARE(doc.undoStack()->count(), steps);
+    }
+
     void refusedStrokesPushNothing() {
         Document doc;
         resetWithGrid(doc, 10);

@@ -250,6 +250,20 @@ private slots:
         checkSound(m, 1);
     }
 
+    void eraseOnTheCurtainAtItsHem() {
+        ClothMesh m = makeDefaultCurtain().mesh;
+        const size_t loops = boundaryLoops(m).size();
+        std::vector<Fold> folds;
+        // A bite out of the bottom edge (y = 0.1) and a patch in the middle.
+        for (const Vec3& c : {Vec3(0.1, 0.12, 0), Vec3(-0.3, 0.9, 0)}) {
+            ClothMesh work = m;
+            const auto r = eraseFaces(work, folds, facesInSphere(work, c, 0.1));
+            checkSound(work, loops);
+            QVERIFY(r.minAngle >= 15);
+            QVERIFY(maxDistanceTo(work, m) < 1e-6);  // the curtain is flat: the patch stays in its plane
+        }
+    }
+
     void eraseOnTheSimulatedSkirt() {
         const DefaultModel skirt = makeDefaultSkirt();
         ClothMesh m = skirt.mesh;
