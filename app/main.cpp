@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
     window.show();
     const QStringList files = parser.positionalArguments();
     if (files.isEmpty() || !window.openFile(files.first())) window.openEmbedded(parser.value(model));
+    if (!parser.isSet(screenshot)) QTimer::singleShot(0, &window, &drapery::MainWindow::offerRecovery);
     if (parser.isSet(screenshot)) {
         // For documentation and checks: let the window settle, grab it, quit.
         QTimer::singleShot(1500, &window, [&] {

@@ -16,10 +16,13 @@
 #include "geometry_commands.h"
 #include "mesh_dialogs.h"
 #include "io/atomic_file.h"
+#include "io/autosave.h"
+#include "io/project_io.h"
 #include "io/mesh_io.h"
 #include "mesh/mesh_stats.h"
 
 #include <QActionGroup>
+#include <QDateTime>
 #include <QCheckBox>
 #include <QDialog>
 #include <QDialogButtonBox>
@@ -170,6 +173,12 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_doc, &Document::changed, this, [this](Document::ChangeSet c) {
         if (c & (Document::Topology | Document::Pins)) updateStatus();
     });
+
+    m_autosaver = std::make_unique<Autosaver>(m_doc);
+    m_autosaveTimer = new QTimer(this);
+    m_autosaveTimer->setInterval(std::max(1, QSettings().value("autosave/minutes", 2).toInt()) * 60 * 1000);
+    connect(m_autosaveTimer, &QTimer::timeout, this, &MainWindow::autosaveNow);
+    m_autosaveTimer->start();
 
     QSettings settings;
     restoreGeometry(settings.value("window/geometry").toByteArray());
@@ -411,6 +420,7 @@ bool MainWindow::saveTo(const QString& path) {
     try {
         m_doc->setCamera(m_view->camera());
         m_doc->save(target, thumbnailPng());
+        m_autosaver->discard();
         addRecentFile(target);
         statusBar()->showMessage(tr("Saved %1").arg(QFileInfo(target).fileName()), 5000);
         return true;
@@ -862,6 +872,44 @@ bool MainWindow::eraseSelected() {
     }
 }
 
+bool MainWindow::autosaveNow() {
+    QString error;
+    if (m_autosaver->saveNow(&error)) return true;
+    statusBar()->showMessage(tr("Autosave failed: %1").arg(error), 10000);
+    return false;
+}
+
+bool MainWindow::recover(const QString& autosave) {
+    try {
+        ProjectData data = loadProject(autosave.toStdString());
+        const QString original = Autosaver::originalPath(autosave);
+        m_doc->reset(std::move(data.mesh), std::move(data.state), original);
+        m_doc->markUnsaved();
+        Autosaver::remove(autosave);
+        statusBar()->showMessage(tr("Recovered unsaved work; save it to keep it"), 10000);
+        updateStatus();
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot recover"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+void MainWindow::offerRecovery() {
+    const QStringList found = Autosaver::orphaned(m_autosaver->directory());
+    if (found.isEmpty() || !m_modalDialogs) return;
+    const QString newest = found.first();
+    const QString original = Autosaver::originalPath(newest);
+    const auto answer = QMessageBox::question(
+        this, tr("Recover unsaved work?"),
+        tr("Drapery did not close properly. Unsaved work on %1 from %2 was kept. Recover it?")
+            .arg(original.isEmpty() ? tr("an untitled cloth") : QFileInfo(original).fileName(),
+                 QFileInfo(newest).lastModified().toString()),
+        QMessageBox::Yes | QMessageBox::Discard | QMessageBox::Ignore, QMessageBox::Yes);
+    if (answer == QMessageBox::Yes) recover(newest);
+    else if (answer == QMessageBox::Discard) Autosaver::remove(newest);
+}
+
 void MainWindow::remeshDialog() {
     RemeshDialog dialog(m_doc->mesh(), this);
     if (dialog.exec() == QDialog::Accepted) remesh(dialog.params());
@@ -939,6 +987,8 @@ void MainWindow::closeEvent(QCloseEvent* event) {
     QSettings settings;
     settings.setValue("window/geometry", saveGeometry());
     settings.setValue("window/state", saveState());
+    m_runner->stop();
+    m_autosaver->discard();  // a normal quit leaves no autosave behind
     event->accept();
 }
 

@@ -20,6 +20,7 @@ namespace drapery {
 class ClothView;
 class FoldListPanel;
 class FoldShapePanel;
+class Autosaver;
 class SimulationPanel;
 class SimulationRunner;
 class TriangleBvh;
@@ -67,6 +68,12 @@ public:
     void setTool(int tool);  // a ClothView::Tool
     bool setBodyEnabled(int index, bool enabled);
     QAction* pinAction() const { return m_pinAction; }
+    // Autosave and recovery (see model/io/autosave.h).
+    Autosaver* autosaver() const { return m_autosaver.get(); }
+    bool autosaveNow();
+    bool recover(const QString& autosave);
+    // Asks (with modal dialogs) whether to recover work a crashed editor left behind.
+    void offerRecovery();
 
     FoldListPanel* foldList() const { return m_foldList; }
     FoldShapePanel* foldShape() const { return m_foldShape; }
@@ -128,7 +135,9 @@ private:
     bool m_applyingRun = false;   // our own Simulate push, not an edit during the run
     bool m_runInvalidated = false;
     int m_shownFrames = 0;
-    std::unique_ptr<TriangleBvh> m_bvh;  // of the document's surface, rebuilt after it changes
+    std::unique_ptr<TriangleBvh> m_bvh;
+    std::unique_ptr<Autosaver> m_autosaver;
+    class QTimer* m_autosaveTimer = nullptr;  // of the document's surface, rebuilt after it changes
     QString m_lastError;
     bool m_modalDialogs = true;
 };

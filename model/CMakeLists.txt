@@ -28,5 +28,6 @@ add_library(drapery_model STATIC
   default_project.cpp default_project.h
   io/project_io.cpp io/project_io.h
   io/stroke_file.cpp io/stroke_file.h
+  io/autosave.cpp io/autosave.h
 )
 target_link_libraries(drapery_model PUBLIC drapery_core Qt6::Core Qt6::Gui PRIVATE PkgConfig::LIBZIP)

@@ -10,15 +10,21 @@
 namespace drapery {
 
 Document::Document(QObject* parent) : QObject(parent) {
-    connect(&m_undo, &QUndoStack::cleanChanged, this, [this](bool clean) { emit modifiedChanged(!clean); });
+    connect(&m_undo, &QUndoStack::cleanChanged, this, [this](bool clean) { emit modifiedChanged(!clean || m_unsaved); });
 }
 
 QString Document::displayName() const {
     return m_path.isEmpty() ? tr("Untitled") : QFileInfo(m_path).fileName();
 }
 
+void Document::markUnsaved() {
+    m_unsaved = true;
+    emit modifiedChanged(true);
+}
+
 void Document::reset(ClothMesh mesh, ProjectState state, const QString& path) {
     m_undo.clear();
+    m_unsaved = false;
     m_mesh = std::move(mesh);
     m_state = std::move(state);
     m_path = path;
@@ -50,6 +56,10 @@ void Document::save(const QString& path, const std::string& thumbnailPng) {
         emit filePathChanged(m_path);
     }
     m_undo.setClean();
+    if (m_unsaved) {
+        m_unsaved = false;
+        emit modifiedChanged(false);
+    }
 }
 
 int32_t Document::nextFoldId() const {

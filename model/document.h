@@ -46,7 +46,9 @@ public:
     QString filePath() const { return m_path; }
     // Name for the title bar: the file name, or "Untitled".
     QString displayName() const;
-    bool isModified() const { return !m_undo.isClean(); }
+    bool isModified() const { return !m_undo.isClean() || m_unsaved; }
+    // Marks the whole document as unsaved work (a recovered autosave) until the next save.
+    void markUnsaved();
 
     // Replaces the whole document (File → New, Open, Import). Not undoable; clears history.
     void reset(ClothMesh mesh, ProjectState state, const QString& path);
@@ -79,6 +81,7 @@ private:
     ProjectState m_state;
     QUndoStack m_undo;
     QString m_path;
+    bool m_unsaved = false;
 };
 
 }  // namespace drapery

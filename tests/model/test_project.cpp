@@ -2,14 +2,18 @@
 
 #include "default_project.h"
 #include "document.h"
+#include "document_command.h"
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "io/atomic_file.h"
+#include "io/autosave.h"
 #include "io/mesh_binary.h"
 #include "io/project_io.h"
 #include "test_meshes.h"
 
+#include <QSysInfo>
 #include <QJsonDocument>
+#include <QProcess>
 #include <QJsonObject>
 #include <QSignalSpy>
 #include <QTemporaryDir>
@@ -18,6 +22,26 @@
 #include <zip.h>
 
 using namespace drapery;
+
+namespace drapery {
+// A minimal edit for tests at the model level (the command library sits above this one).
+class SetPositionsCommandForTest : public DocumentCommand {
+public:
+    SetPositionsCommandForTest(Document* doc, std::vector<Vec3> after)
+        : DocumentCommand(doc, "move"), m_before(positions(doc->mesh())), m_after(std::move(after)) {}
+    void undo() override {
+        setPositions(mesh(), m_before);
+        notify(Document::Geometry);
+    }
+    void redo() override {
+        setPositions(mesh(), m_after);
+        notify(Document::Geometry);
+    }
+
+private:
+    std::vector<Vec3> m_before, m_after;
+};
+}  // namespace drapery
 
 namespace {
 
@@ -154,6 +178,55 @@ private slots:
         } catch (const FileFormatError& e) {
             QVERIFY2(QString(e.what()).contains("folds[0].record"), e.what());
         }
+    }
+
+    void autosaveAndRecovery() {
+        QTemporaryDir dir;
+        Document doc;
+        doc.reset(test::makeGrid(6, 0.1), ProjectState{}, "/work/cloth.drapery");
+        Autosaver a(&doc, dir.path());
+        Autosaver b(&doc, dir.path());  // a second editor: its own session
+        QVERIFY(a.path() != b.path());
+        QVERIFY(a.saveNow());
+        QVERIFY(!QFileInfo::exists(a.path()));  // nothing unsaved, nothing written
+        ClothMesh moved = doc.mesh();
+        moved.point(VertexHandle(3))[2] = 0.25;
+        doc.undoStack()->push(new SetPositionsCommandForTest(&doc, positions(moved)));
+        QVERIFY(a.saveNow());
+        QVERIFY(QFileInfo::exists(a.path()));
+        const ProjectData saved = loadProject(a.path().toStdString());
+        QVERIFY(bitIdentical(takeSnapshot(saved.mesh), takeSnapshot(doc.mesh())));
+        QCOMPARE(Autosaver::originalPath(a.path()), QString("/work/cloth.drapery"));
+        // Live sessions are not orphans.
+        QVERIFY(Autosaver::orphaned(dir.path()).isEmpty());
+        // A session whose editor died: its lock names a process that no longer runs.
+        QProcess child;
+        child.start("sleep", {"0.1"});
+        QVERIFY(child.waitForStarted());
+        const qint64 deadPid = child.processId();
+        QVERIFY(child.waitForFinished());
+        const QString dead = dir.filePath("session-dead.drapery");
+        QVERIFY(QFile::copy(a.path(), dead));
+        {
+            QFile lock(dir.filePath("session-dead.lock"));
+            QVERIFY(lock.open(QIODevice::WriteOnly));
+            lock.write(QByteArray::number(deadPid) + "\n" + QCoreApplication::applicationName().toUtf8() + "\n" +
+                       QSysInfo::machineHostName().toUtf8() + "\n");
+        }
+        const QStringList orphans = Autosaver::orphaned(dir.path());
+        QCOMPARE(orphans.size(), 1);
+        QCOMPARE(QFileInfo(orphans.first()).fileName(), QString("session-dead.drapery"));
+        Autosaver::remove(orphans.first());
+        QVERIFY(!QFileInfo::exists(dead));
+        // Discarding (a normal quit or a save) removes the session's file.
+        a.discard();
+        QVERIFY(!QFileInfo::exists(a.path()));
+        // Back at the saved state, the next autosave removes a stale one.
+        QVERIFY(b.saveNow());
+        QVERIFY(QFileInfo::exists(b.path()));
+        doc.undoStack()->undo();
+        QVERIFY(b.saveNow());
+        QVERIFY(!QFileInfo::exists(b.path()));
     }
 
     void meshEncodingRejectsCorruption() {

@@ -7,6 +7,7 @@
 #include "simulation_panel.h"
 #include "simulation_runner.h"
 #include "gl_format.h"
+#include "io/autosave.h"
 #include "main_window.h"
 #include "mesh_commands.h"
 
@@ -105,6 +106,32 @@ private slots:
         QVERIFY2(std::abs(centre.red() - corner.red()) + std::abs(centre.blue() - corner.blue()) > 20,
                  qPrintable(QString("centre %1 corner %2").arg(centre.name(), corner.name())));
         QVERIFY(w.windowTitle().startsWith("Untitled"));
+    }
+
+    void autosaveIsRecoveredAsUnsavedWork() {
+        auto first = shownWindow("curtain");
+        QVERIFY(first);
+        Document* doc = first->document();
+        doc->undoStack()->push(new SetPinsCommand(doc, {5, 6, 7}, true));
+        QVERIFY(first->autosaveNow());
+        const QString autosave = first->autosaver()->path();
+        QVERIFY(QFileInfo::exists(autosave));
+        const MeshSnapshot work = takeSnapshot(doc->mesh());
+        // Another editor recovers it (as after a crash of the first).
+        auto second = shownWindow("skirt");
+        QVERIFY(second);
+        QVERIFY(second->recover(autosave));
+        QVERIFY(bitIdentical(takeSnapshot(second->document()->mesh()), work));
+        QVERIFY(second->document()->isModified());  // recovered work is unsaved until saved
+        QVERIFY(!QFileInfo::exists(autosave));
+        // Saving clears the flag; closing normally leaves no autosave.
+        QTemporaryDir dir;
+        QVERIFY(second->saveTo(dir.filePath("r.drapery")));
+        QVERIFY(!second->document()->isModified());
+        QVERIFY(second->autosaveNow());
+        QVERIFY(!QFileInfo::exists(second->autosaver()->path()));
+        first->close();
+        QVERIFY(!QFileInfo::exists(first->autosaver()->path()));
     }
 
     void exportImagesOfTheView() {

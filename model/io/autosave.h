@@ -1,0 +1,45 @@
+#pragma once
+// Autosave and crash recovery. Each running editor owns one session in the autosave folder: a
+// project file written atomically from time to time while there is unsaved work, and a lock file
+// (QLockFile: process id and host) held for as long as the session lives. A session whose lock is
+// stale — its editor crashed or was killed — is what the next start offers to recover. A normal
+// quit (or saving the work) removes the session's files. Two editors never share a session.
+
+#include "document.h"
+
+#include <QLockFile>
+#include <QString>
+#include <QStringList>
+
+#include <memory>
+
+namespace drapery {
+
+class Autosaver {
+public:
+    // dir empty: the user's data folder (QStandardPaths::AppDataLocation)/autosave.
+    explicit Autosaver(const Document* doc, const QString& dir = {});
+    ~Autosaver();
+
+    // Writes the document if it has unsaved work; false (with the reason) when the write failed.
+    bool saveNow(QString* error = nullptr);
+    // Removes this session's autosave (the work was saved or deliberately discarded).
+    void discard();
+    QString path() const { return m_path; }
+    QString directory() const { return m_dir; }
+
+    // Autosaves of sessions whose editor is no longer running, newest first.
+    static QStringList orphaned(const QString& dir = {});
+    // The original file of an autosave (empty for untitled work), from its side file.
+    static QString originalPath(const QString& autosave);
+    // Removes an orphaned autosave and its side files once it was recovered or declined.
+    static void remove(const QString& autosave);
+    static QString defaultDirectory();
+
+private:
+    const Document* m_doc;
+    QString m_dir, m_path;
+    std::unique_ptr<QLockFile> m_lock;
+};
+
+}  // namespace drapery
