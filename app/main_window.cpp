@@ -24,6 +24,7 @@
 #include <QActionGroup>
 #include <QDateTime>
 #include <QCheckBox>
+#include <QColorDialog>
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QFormLayout>
@@ -114,6 +115,12 @@ MainWindow::MainWindow(QWidget* parent)
     });
     connect(m_view, &ClothView::pinBrushed, this, &MainWindow::pinBrush);
     connect(m_view, &ClothView::eraseLassoDrawn, this, &MainWindow::eraseLasso);
+    connect(m_view, &ClothView::lightDragged, this, [this](double azimuth, double elevation) {
+        RenderSettings r = m_doc->state().render;
+        r.lightAzimuth = std::remainder(r.lightAzimuth + azimuth, 360.0);
+        r.lightElevation = std::clamp(r.lightElevation + elevation, -89.0, 89.0);
+        m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Turn the light"), r));
+    });
     connect(m_view, &ClothView::eraseBrushed, this, &MainWindow::eraseBrush);
     connect(m_view, &ClothView::windDragged, this, [this](double azimuth, double elevation) {
         ClothParams p = m_doc->state().cloth;
@@ -322,6 +329,41 @@ void MainWindow::createActions() {
         views->addAction(tr(d.label), QKeySequence(d.key), this, [this, dir] { m_view->setViewDirection(dir); });
     }
     view->addSeparator();
+    QMenu* style = view->addMenu(tr("&Style"));
+    auto* styles = new QActionGroup(this);
+    for (auto [label, value] : {std::pair{"&Shaded", RenderStyle::Shaded}, std::pair{"&Flat", RenderStyle::Flat}}) {
+        QAction* a = style->addAction(tr(label));
+        a->setCheckable(true);
+        a->setChecked(value == RenderSettings{}.style);
+        styles->addAction(a);
+        const RenderStyle v = value;
+        connect(a, &QAction::triggered, this, [this, v] {
+            RenderSettings r = m_doc->state().render;
+            r.style = v;
+            m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Change the style"), r));
+        });
+        connect(m_doc, &Document::changed, a, [this, a, v](Document::ChangeSet c) {
+            if (c & Document::Render) a->setChecked(m_doc->state().render.style == v);
+        });
+    }
+    view->addAction(tr("Background &Colour…"), this, [this] {
+        const Color& b = m_doc->state().render.background;
+        const QColor c = QColorDialog::getColor(QColor::fromRgbF(float(b[0]), float(b[1]), float(b[2])), this,
+                                                tr("Background colour"));
+        if (!c.isValid()) return;
+        RenderSettings r = m_doc->state().render;
+        r.background = {c.redF(), c.greenF(), c.blueF()};
+        m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Change the background"), r));
+    });
+    view->addAction(tr("Cloth Colour…"), this, [this] {
+        const Color& f = m_doc->state().render.clothFront;
+        const QColor c = QColorDialog::getColor(QColor::fromRgbF(float(f[0]), float(f[1]), float(f[2])), this,
+                                                tr("Cloth colour"));
+        if (!c.isValid()) return;
+        RenderSettings r = m_doc->state().render;
+        r.clothFront = {c.redF(), c.greenF(), c.blueF()};
+        m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Change the cloth colour"), r));
+    });
     QAction* wire = view->addAction(tr("&Wireframe Overlay"));
     wire->setCheckable(true);
     wire->setShortcut(QKeySequence("W"));

@@ -665,6 +665,10 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
         emit windDragged(-delta.x() * 0.5, -delta.y() * 0.5);
         return;
     }
+    if (m->dragButton == Qt::RightButton && (m->dragModifiers & Qt::ShiftModifier)) {
+        emit lightDragged(delta.x() * 0.5, -delta.y() * 0.5);
+        return;
+    }
     const bool sketching = m_tool != Tool::Navigate;
     const bool pan = m->dragButton == Qt::MiddleButton ||
                      (!sketching && m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ShiftModifier));

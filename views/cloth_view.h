@@ -9,7 +9,7 @@
 // the camera and middle drag pans; on release strokeFinished hands the samples (widget pixels)
 // to whoever builds the fold. A pen tablet drives the same path through Qt's synthesized mouse
 // events. The Pin tool brushes pins on (Shift: off) with the left button the same way. Ctrl+left
-// drag turns the wind, shown as an arrow beside the cloth. The eraser tools draw a lasso or brush
+// drag turns the wind, shown as an arrow beside the cloth; Shift+right drag turns the light. The eraser tools draw a lasso or brush
 // a path with the left button. All VTK types stay behind the pimpl.
 
 #include "document.h"
@@ -80,6 +80,8 @@ signals:
     void eraseBrushed(const QVector<QPointF>& points);
     // Ctrl+left drag (any tool): turn the wind by these many degrees (azimuth, elevation).
     void windDragged(double azimuth, double elevation);
+    // Shift+right drag (any tool): turn the key light by these many degrees.
+    void lightDragged(double azimuth, double elevation);
 
 protected:
     void initializeGL() override;

@@ -134,6 +134,31 @@ private slots:
         QVERIFY(!QFileInfo::exists(first->autosaver()->path()));
     }
 
+    void shiftRightDragTurnsTheLight() {
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        ClothView* view = window->view();
+        Document* doc = window->document();
+        const QImage before = view->grabFramebuffer();
+        const double azimuth = doc->state().render.lightAzimuth;
+        const QPoint c = view->rect().center();
+        QTest::mousePress(view, Qt::RightButton, Qt::ShiftModifier, c);
+        for (int i = 1; i <= 10; ++i) {
+            QMouseEvent move(QEvent::MouseMove, QPointF(c + QPoint(i * 12, 0)), view->mapToGlobal(QPointF(c + QPoint(i * 12, 0))),
+                             Qt::NoButton, Qt::RightButton, Qt::ShiftModifier);
+            QCoreApplication::sendEvent(view, &move);
+        }
+        QTest::mouseRelease(view, Qt::RightButton, Qt::ShiftModifier, c + QPoint(120, 0));
+        QVERIFY(std::abs(doc->state().render.lightAzimuth - azimuth - 60) < 1e-9);
+        QCOMPARE(doc->undoStack()->count(), 1);  // one merged step
+        const QImage after = view->grabFramebuffer();
+        int changed = 0;
+        for (int y = 0; y < before.height(); y += 4)
+            for (int x = 0; x < before.width(); x += 4)
+                if (std::abs(before.pixelColor(x, y).lightness() - after.pixelColor(x, y).lightness()) > 8) ++changed;
+        QVERIFY2(changed > 200, qPrintable(QString::number(changed)));
+    }
+
     void exportImagesOfTheView() {
         auto window = shownWindow("skirt");
         QVERIFY(window);
