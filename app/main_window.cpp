@@ -590,14 +590,19 @@ bool MainWindow::remesh(const RemeshParams& params) {
     }
 }
 
-bool MainWindow::smooth(const SmoothParams& params) {
+bool MainWindow::pushCommand(const QString& failure, const std::function<std::unique_ptr<QUndoCommand>()>& make) {
     try {
-        m_doc->undoStack()->push(makeSmoothCommand(m_doc, params).release());
+        m_doc->undoStack()->push(make().release());
+        updateStatus();
         return true;
     } catch (const std::exception& e) {
-        showError(tr("Cannot smooth"), QString::fromStdString(e.what()));
+        showError(failure, QString::fromStdString(e.what()));
         return false;
     }
+}
+
+bool MainWindow::smooth(const SmoothParams& params) {
+    return pushCommand(tr("Cannot smooth"), [&] { return makeSmoothCommand(m_doc, params); });
 }
 
 const TriangleBvh& MainWindow::surfaceIndex() {
@@ -648,26 +653,14 @@ bool MainWindow::sketchStroke(const QVector<QPointF>& points, bool concave) {
 }
 
 bool MainWindow::editFold(int32_t id, const FoldParams& params, int mergeKey) {
-    try {
-        m_doc->undoStack()->push(makeEditFoldCommand(m_doc, id, params, mergeKey).release());
-        updateStatus();
+    if (pushCommand(tr("Cannot edit the fold"), [&] { return makeEditFoldCommand(m_doc, id, params, mergeKey); }))
         return true;
-    } catch (const std::exception& e) {
-        showError(tr("Cannot edit the fold"), QString::fromStdString(e.what()));
-        syncFoldPanels();
-        return false;
-    }
+    syncFoldPanels();  // show the fold as it still is
+    return false;
 }
 
 bool MainWindow::deleteFold(int32_t id) {
-    try {
-        m_doc->undoStack()->push(makeDeleteFoldCommand(m_doc, id).release());
-        updateStatus();
-        return true;
-    } catch (const std::exception& e) {
-        showError(tr("Cannot delete the fold"), QString::fromStdString(e.what()));
-        return false;
-    }
+    return pushCommand(tr("Cannot delete the fold"), [&] { return makeDeleteFoldCommand(m_doc, id); });
 }
 
 void MainWindow::rebuildBodiesMenu() {

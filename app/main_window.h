@@ -8,11 +8,13 @@
 
 #include <QMainWindow>
 
+#include <functional>
 #include <memory>
 
 class QAction;
 class QLabel;
 class QMenu;
+class QUndoCommand;
 class QUndoView;
 
 namespace drapery {
@@ -109,6 +111,8 @@ private:
     void showError(const QString& title, const QString& message);
     std::string thumbnailPng();
     void syncFoldPanels();
+    // Builds a command and pushes it; a refusal is shown under the title and nothing changes.
+    bool pushCommand(const QString& failure, const std::function<std::unique_ptr<QUndoCommand>()>& make);
     void rebuildBodiesMenu();
     void onSimulationFinished(const std::vector<Vec3>& positions, bool diverged, const QString& message);
     const TriangleBvh& surfaceIndex();

@@ -407,16 +407,10 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
 
     // The whole mesh: the unselected faces and the patch's faces; deleted vertices go, the patch's
     // own vertices come last.
-    std::vector<int> oldToNew(nv, -1);
-    MeshSnapshot out;
-    for (size_t v = 0; v < nv; ++v) {
-        if (drop[v]) continue;
-        oldToNew[v] = int(out.points.size());
-        out.points.push_back(s.points[v]);
-        out.rest.push_back(s.rest[v]);
-        out.pinned.push_back(s.pinned[v]);
-        out.fold.push_back(!removedFolds.count(s.fold[v]) ? s.fold[v] : kNoFold);
-    }
+    std::vector<int> oldToNew;
+    MeshSnapshot out = keepVertices(s, drop, oldToNew);
+    for (int32_t& id : out.fold)
+        if (removedFolds.count(id)) id = kNoFold;
     std::vector<uint32_t> patchToOut(patch.n_vertices());
     for (auto v : patch.vertices()) {
         const int o = patch.property(origin, v) - 1;

@@ -792,16 +792,8 @@ void removeFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id) {
     std::vector<char> drop(nv, 0);
     for (const FoldSpoke& sp : fold.spokes)
         for (uint32_t v : sp.points) drop[v] = 1;
-    std::vector<int> oldToNew(nv, -1);
-    MeshSnapshot out;
-    for (size_t v = 0; v < nv; ++v) {
-        if (drop[v]) continue;
-        oldToNew[v] = int(out.points.size());
-        out.points.push_back(s.points[v]);
-        out.rest.push_back(s.rest[v]);
-        out.pinned.push_back(s.pinned[v]);
-        out.fold.push_back(s.fold[v]);
-    }
+    std::vector<int> oldToNew;
+    MeshSnapshot out = keepVertices(s, drop, oldToNew);
     out.faces.reserve(faces.size());
     for (const Tri& t : faces) {
         Tri r;

@@ -108,6 +108,22 @@ bool bitIdentical(const MeshSnapshot& a, const MeshSnapshot& b) {
            sameBytes(a.pinned, b.pinned) && sameBytes(a.fold, b.fold);
 }
 
+MeshSnapshot keepVertices(const MeshSnapshot& s, const std::vector<char>& drop, std::vector<int>& oldToNew) {
+    const size_t nv = s.points.size();
+    oldToNew.assign(nv, -1);
+    MeshSnapshot out;
+    out.points.reserve(nv);
+    for (size_t v = 0; v < nv; ++v) {
+        if (v < drop.size() && drop[v]) continue;
+        oldToNew[v] = int(out.points.size());
+        out.points.push_back(s.points[v]);
+        out.rest.push_back(v < s.rest.size() ? s.rest[v] : s.points[v]);
+        out.pinned.push_back(v < s.pinned.size() ? s.pinned[v] : 0);
+        out.fold.push_back(v < s.fold.size() ? s.fold[v] : kNoFold);
+    }
+    return out;
+}
+
 std::vector<Vec3> positions(const ClothMesh& mesh) {
     std::vector<Vec3> p;
     p.reserve(mesh.n_vertices());

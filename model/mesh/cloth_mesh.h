@@ -76,6 +76,10 @@ void restoreSnapshot(ClothMesh& mesh, const MeshSnapshot& snapshot);
 // Compares every double by its bit pattern (so -0.0 != 0.0 and NaN == the same NaN).
 bool bitIdentical(const MeshSnapshot& a, const MeshSnapshot& b);
 
+// The vertices of s without those marked in drop, in order, with their properties; faces are left
+// to the caller. oldToNew[v] is v's new index, or -1 for a dropped vertex.
+MeshSnapshot keepVertices(const MeshSnapshot& s, const std::vector<char>& drop, std::vector<int>& oldToNew);
+
 std::vector<Vec3> positions(const ClothMesh& mesh);
 // \pre points.size() == mesh.n_vertices()
 void setPositions(ClothMesh& mesh, const std::vector<Vec3>& points);
