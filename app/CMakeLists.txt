@@ -26,7 +26,7 @@ qt_add_resources(drapery_resources drapery_icons
 
 add_library(drapery_cli_lib STATIC cli.cpp cli.h)
 target_include_directories(drapery_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(drapery_cli_lib PUBLIC drapery_commands drapery_resources)
+target_link_libraries(drapery_cli_lib PUBLIC drapery_commands drapery_resources drapery_views Qt6::Widgets)
 
 add_library(drapery_app_lib STATIC main_window.cpp main_window.h gl_format.h
   mesh_dialogs.cpp mesh_dialogs.h simulation_runner.cpp simulation_runner.h)

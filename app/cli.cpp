@@ -1,5 +1,7 @@
 #include "cli.h"
 
+#include "cloth_view.h"
+
 #include "document.h"
 #include "embedded_models.h"
 #include "errors.h"
@@ -15,7 +17,10 @@
 #include "io/stroke_file.h"
 #include "mesh/mesh_stats.h"
 
+#include <QApplication>
+#include <QBuffer>
 #include <QCoreApplication>
+#include <QImage>
 #include <QElapsedTimer>
 #include <QFileInfo>
 #include <QJsonArray>
@@ -61,6 +66,9 @@ const char* kUsageText =
     "       [--ground Y] [--json]   (--wind: direction times strength in m/s)\n"
     "  erase INPUT -o OUTPUT (--faces FILE.json | --sphere x,y,z,r | --lasso LASSO.json)\n"
     "       [--paper-fill] [--json]   (--paper-fill: no fairing, Algorithm 1 as published)\n"
+    "  render INPUT -o IMAGE.png|.jpg [--size WxH] [--style shaded|flat] [--camera CAMERA.json |\n"
+    "       --view front|back|left|right] [--transparent] [--light azimuth,elevation]\n"
+    "       (needs a display for OpenGL: xvfb-run -a drapery-cli render ...)\n"
     "       FILE.json: {\"faces\": [i, ...]}; LASSO.json: {\"camera\": {...}, \"viewport\": [w,h],\n"
     "       \"polygon\": [[u,v], ...]} (pixels; the visible faces inside are erased)\n";
 
@@ -80,7 +88,8 @@ const std::set<std::string> kValueOptions = {"-o", "--output", "--edge-length", 
                                              "--stroke", "--height", "--width", "--profile",
                                              "--steps", "--k", "--stretch", "--bend", "--damping", "--friction",
                                              "--gravity", "--wind", "--turbulence", "--body", "--ground",
-                                             "--faces", "--sphere", "--lasso"};
+                                             "--faces", "--sphere", "--lasso", "--size", "--style", "--camera",
+                                             "--view", "--light"};
 
 Args parseArgs(int argc, char** argv) {
     Args a;
@@ -488,6 +497,84 @@ int cmdErase(const Args& a) {
     return 0;
 }
 
+int cmdRender(const Args& a) {
+    checkFlags(a, {"--transparent"});
+    checkValues(a, {"--size", "--style", "--camera", "--view", "--light"});
+    if (a.output.empty()) throw UsageError("no output given (-o IMAGE.png)");
+    const std::string ext = lowerExtension(a.output);
+    if (ext == ".svg") throw UsageError("SVG fold lines are not implemented yet; render .png or .jpg");
+    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg") throw UsageError("render writes .png or .jpg");
+    if (a.values.count("--camera") && a.values.count("--view")) throw UsageError("give --camera or --view, not both");
+    if (!qobject_cast<QApplication*>(QCoreApplication::instance()))
+        throw InvalidInputError("render needs a display for OpenGL; run it under xvfb-run");
+    int width = 1600, height = 1200;
+    if (a.values.count("--size")) {
+        const std::string s = a.values.at("--size");
+        const size_t x = s.find('x');
+        try {
+            size_t u1 = 0, u2 = 0;
+            if (x == std::string::npos) throw std::invalid_argument("no x");
+            width = std::stoi(s.substr(0, x), &u1);
+            height = std::stoi(s.substr(x + 1), &u2);
+            if (u1 != x || u2 != s.size() - x - 1) throw std::invalid_argument("trailing");
+        } catch (const std::logic_error&) {
+            throw UsageError("--size needs WxH, not '" + s + "'");
+        }
+        if (width < 1 || height < 1 || width > 8192 || height > 8192)
+            throw UsageError("--size must lie within 1x1 and 8192x8192");
+    }
+    ProjectData data = loadInput(a.input);
+    RenderSettings& r = data.state.render;
+    if (a.values.count("--style")) {
+        const std::string style = a.values.at("--style");
+        if (style == "shaded") r.style = RenderStyle::Shaded;
+        else if (style == "flat") r.style = RenderStyle::Flat;
+        else throw UsageError("--style is shaded or flat (toon and line art are not implemented yet)");
+    }
+    if (a.values.count("--light")) {
+        const std::string l = a.values.at("--light");
+        const size_t c = l.find(',');
+        try {
+            if (c == std::string::npos) throw std::invalid_argument("no comma");
+            r.lightAzimuth = std::stod(l.substr(0, c));
+            r.lightElevation = std::stod(l.substr(c + 1));
+        } catch (const std::logic_error&) {
+            throw UsageError("--light needs azimuth,elevation in degrees");
+        }
+        if (!std::isfinite(r.lightAzimuth) || !std::isfinite(r.lightElevation) || std::abs(r.lightElevation) > 90)
+            throw UsageError("--light needs a finite azimuth and an elevation in [-90, 90]");
+    }
+    Document doc;
+    doc.reset(std::move(data.mesh), std::move(data.state), QString());
+    ClothView view;
+    view.setAttribute(Qt::WA_DontShowOnScreen);
+    // The view's proportions are the image's, so the framing is the one the image gets.
+    const double scale = std::min(1.0, 1024.0 / std::max(width, height));
+    view.resize(std::max(16, int(width * scale)), std::max(16, int(height * scale)));
+    view.setDocument(&doc);
+    view.show();
+    for (int i = 0; i < 200 && !view.isValid(); ++i) QCoreApplication::processEvents(QEventLoop::AllEvents, 10);
+    if (a.values.count("--camera")) {
+        view.setCamera(cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20), a.values.at("--camera")));
+    } else if (a.values.count("--view")) {
+        const std::string v = a.values.at("--view");
+        using D = ClothView::ViewDirection;
+        if (v == "front") view.setViewDirection(D::Front);
+        else if (v == "back") view.setViewDirection(D::Back);
+        else if (v == "left") view.setViewDirection(D::Left);
+        else if (v == "right") view.setViewDirection(D::Right);
+        else throw UsageError("--view is front, back, left or right");
+    }
+    const QImage image = view.renderImage(QSize(width, height), a.flag("--transparent") && ext == ".png");
+    QByteArray bytes;
+    QBuffer buffer(&bytes);
+    buffer.open(QIODevice::WriteOnly);
+    if (!image.save(&buffer, ext == ".png" ? "PNG" : "JPEG", ext == ".png" ? -1 : 92))
+        throw FileWriteError("the image could not be encoded");
+    atomicWriteFile(a.output, bytes.toStdString());
+    return 0;
+}
+
 }  // namespace
 
 int runCli(int argc, char** argv) {
@@ -495,7 +582,7 @@ int runCli(int argc, char** argv) {
     if (!QCoreApplication::instance()) app = std::make_unique<QCoreApplication>(argc, argv);
     const std::map<std::string, std::function<int(const Args&)>> verbs = {
         {"info", cmdInfo}, {"convert", cmdConvert}, {"generate", cmdGenerate},
-        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}, {"fold", cmdFold}, {"simulate", cmdSimulate}, {"erase", cmdErase}};
+        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}, {"fold", cmdFold}, {"simulate", cmdSimulate}, {"erase", cmdErase}, {"render", cmdRender}};
     try {
         const Args args = parseArgs(argc, argv);
         if (args.verb == "help") {

@@ -239,6 +239,13 @@ QImage ClothView::renderImage(const QSize& size, bool transparent) {
     w.SetSize(size.width(), size.height());
     if (transparent) m->renderer->SetBackgroundAlpha(0.0);
     m->axesRenderer->SetDraw(false);
+    // The picture is the cloth (and its bodies): no editing marks.
+    vtkActor* marks[] = {m->pinActor, m->foldActor, m->selectionActor, m->windActor};
+    bool shown[4];
+    for (int i = 0; i < 4; ++i) {
+        shown[i] = marks[i]->GetVisibility();
+        marks[i]->SetVisibility(false);
+    }
     m->renderer->ResetCameraClippingRange();
     vtkOpenGLState* state = w.GetState();
     state->Reset();
@@ -254,6 +261,7 @@ QImage ClothView::renderImage(const QSize& size, bool transparent) {
     gl->glReadPixels(0, 0, size.width(), size.height(), GL_RGBA, GL_UNSIGNED_BYTE, image.bits());
     const GLenum error = gl->glGetError();
     state->Pop();
+    for (int i = 0; i < 4; ++i) marks[i]->SetVisibility(shown[i]);
     m->axesRenderer->SetDraw(true);
     m->renderer->SetBackgroundAlpha(alpha);
     w.SetMultiSamples(samples);

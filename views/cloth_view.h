@@ -64,7 +64,8 @@ public:
     int32_t highlightedFold() const { return m_highlight; }
 
     // Renders the current view (style, camera, vertical framing) into an image of its own size,
-    // up to 8192 pixels on a side, without the orientation axes; transparent: the background has
+    // up to 8192 pixels on a side, without the orientation axes, pins and other editing marks;
+    // transparent: the background has
     // alpha 0. Throws InvalidInputError for a size out of range or when OpenGL cannot provide it.
     QImage renderImage(const QSize& size, bool transparent);
 

@@ -234,6 +234,15 @@ private slots:
         QCOMPARE(cli({"erase", "default", "-o", out, "--sphere", "0,0,0,1", "--faces", "x"}).status, 2);
     }
 
+    void renderWithoutADisplaySaysSo() {
+        // This test runs without a GUI application (as drapery-cli does with no display).
+        QTemporaryDir dir;
+        const Run r = cli({"render", "default", "-o", dir.filePath("a.png").toStdString()});
+        QCOMPARE(r.status, 3);
+        QVERIFY(QString::fromStdString(r.err).contains("xvfb-run"));
+        QVERIFY(!QFileInfo::exists(dir.filePath("a.png")));
+    }
+
     void generateMatchesEmbedded() {
         QTemporaryDir dir;
         const std::string path = dir.filePath("s.drapery").toStdString();

@@ -1,6 +1,7 @@
 // GUI: the main window on the default model shows the cloth, and Save As / Open round-trip with
 // an undo in between. Renders through Mesa under xvfb-run.
 
+#include "cli.h"
 #include "cloth_view.h"
 #include "fold_panels.h"
 #include "profile_editor.h"
@@ -157,6 +158,30 @@ private slots:
             for (int x = 0; x < before.width(); x += 4)
                 if (std::abs(before.pixelColor(x, y).lightness() - after.pixelColor(x, y).lightness()) > 8) ++changed;
         QVERIFY2(changed > 200, qPrintable(QString::number(changed)));
+    }
+
+    void cliRendersImages() {
+        QTemporaryDir dir;
+        auto run = [](std::vector<std::string> args) {
+            args.insert(args.begin(), "drapery-cli");
+            std::vector<char*> argv;
+            for (auto& s : args) argv.push_back(s.data());
+            return runCli(int(argv.size()), argv.data());
+        };
+        const std::string png = dir.filePath("front.png").toStdString();
+        QCOMPARE(run({"render", "default", "-o", png, "--size", "400x300", "--view", "front", "--light", "-30,20"}), 0);
+        const QImage image(QString::fromStdString(png));
+        QCOMPARE(image.size(), QSize(400, 300));
+        const double share = coverage(image, RenderSettings{}.background);
+        QVERIFY2(share > 0.05 && share < 0.9, qPrintable(QString::number(share)));
+        const std::string clear = dir.filePath("clear.png").toStdString();
+        QCOMPARE(run({"render", "default:curtain", "-o", clear, "--size", "300x300", "--transparent", "--style", "flat"}), 0);
+        const QImage c(QString::fromStdString(clear));
+        QCOMPARE(c.pixelColor(1, 1).alpha(), 0);
+        QCOMPARE(c.pixelColor(150, 150).alpha(), 255);
+        QCOMPARE(run({"render", "default", "-o", dir.filePath("x.svg").toStdString()}), 2);
+        QCOMPARE(run({"render", "default", "-o", png, "--size", "0x5"}), 2);
+        QCOMPARE(run({"render", "default", "-o", png, "--style", "toon"}), 2);
     }
 
     void exportImagesOfTheView() {
