@@ -25,6 +25,8 @@
 #include <QDateTime>
 #include <QCheckBox>
 #include <QColorDialog>
+#include <QInputDialog>
+#include <QLineEdit>
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QFormLayout>
@@ -151,6 +153,7 @@ MainWindow::MainWindow(QWidget* parent)
             }
         }
         if (c & Document::Colliders) rebuildBodiesMenu();
+        if (c & Document::Render) rebuildBookmarksMenu();
         // An edit of the cloth during a run makes the run's result meaningless.
         if (m_runner->running() && !m_applyingRun && (c & (Document::Geometry | Document::Topology | Document::Pins |
                                                           Document::Colliders))) {
@@ -171,6 +174,7 @@ MainWindow::MainWindow(QWidget* parent)
         }
         m_simPanel->setParams(m_doc->state().cloth);
         rebuildBodiesMenu();
+        rebuildBookmarksMenu();
         m_foldList->setFolds(m_doc->state().folds);
         syncFoldPanels();
     });
@@ -329,6 +333,8 @@ void MainWindow::createActions() {
         views->addAction(tr(d.label), QKeySequence(d.key), this, [this, dir] { m_view->setViewDirection(dir); });
     }
     view->addSeparator();
+    m_bookmarksMenu = view->addMenu(tr("Boo&kmarks"));
+    rebuildBookmarksMenu();
     QMenu* style = view->addMenu(tr("&Style"));
     auto* styles = new QActionGroup(this);
     for (auto [label, value] : {std::pair{"&Shaded", RenderStyle::Shaded}, std::pair{"&Flat", RenderStyle::Flat}}) {
@@ -661,6 +667,55 @@ bool MainWindow::editFold(int32_t id, const FoldParams& params, int mergeKey) {
 
 bool MainWindow::deleteFold(int32_t id) {
     return pushCommand(tr("Cannot delete the fold"), [&] { return makeDeleteFoldCommand(m_doc, id); });
+}
+
+void MainWindow::rebuildBookmarksMenu() {
+    if (!m_bookmarksMenu) return;
+    m_bookmarksMenu->clear();
+    m_bookmarksMenu->addAction(tr("&Save This View…"), this, [this] {
+        bool ok = false;
+        const QString name = QInputDialog::getText(this, tr("Save view"), tr("Name:"), QLineEdit::Normal,
+                                                   tr("View %1").arg(m_doc->state().bookmarks.size() + 1), &ok);
+        if (ok) addBookmark(name);
+    });
+    const auto& marks = m_doc->state().bookmarks;
+    if (!marks.empty()) m_bookmarksMenu->addSeparator();
+    for (size_t i = 0; i < marks.size(); ++i) {
+        const int index = int(i);
+        QAction* go = m_bookmarksMenu->addAction(QString::fromStdString(marks[i].name), this,
+                                                 [this, index] { goToBookmark(index); });
+        if (i < 9) go->setShortcut(QKeySequence(QString("Alt+%1").arg(i + 1)));
+    }
+    if (!marks.empty()) {
+        QMenu* remove = m_bookmarksMenu->addMenu(tr("&Remove"));
+        for (size_t i = 0; i < marks.size(); ++i) {
+            const int index = int(i);
+            remove->addAction(QString::fromStdString(marks[i].name), this, [this, index] { removeBookmark(index); });
+        }
+    }
+}
+
+bool MainWindow::addBookmark(const QString& name) {
+    if (name.trimmed().isEmpty()) return false;
+    auto marks = m_doc->state().bookmarks;
+    marks.push_back({name.trimmed().toStdString(), m_view->camera()});
+    m_doc->undoStack()->push(new SetBookmarksCommand(m_doc, tr("Save view"), marks));
+    return true;
+}
+
+bool MainWindow::goToBookmark(int index) {
+    const auto& marks = m_doc->state().bookmarks;
+    if (index < 0 || size_t(index) >= marks.size()) return false;
+    m_view->setCamera(marks[size_t(index)].camera);
+    return true;
+}
+
+bool MainWindow::removeBookmark(int index) {
+    auto marks = m_doc->state().bookmarks;
+    if (index < 0 || size_t(index) >= marks.size()) return false;
+    marks.erase(marks.begin() + index);
+    m_doc->undoStack()->push(new SetBookmarksCommand(m_doc, tr("Remove view"), marks));
+    return true;
 }
 
 void MainWindow::rebuildBodiesMenu() {

@@ -70,6 +70,10 @@ public:
     void setTool(int tool);  // a ClothView::Tool
     bool setBodyEnabled(int index, bool enabled);
     QAction* pinAction() const { return m_pinAction; }
+    // Camera bookmarks (saved in the project).
+    bool addBookmark(const QString& name);
+    bool goToBookmark(int index);
+    bool removeBookmark(int index);
     // Autosave and recovery (see model/io/autosave.h).
     Autosaver* autosaver() const { return m_autosaver.get(); }
     bool autosaveNow();
@@ -114,6 +118,7 @@ private:
     // Builds a command and pushes it; a refusal is shown under the title and nothing changes.
     bool pushCommand(const QString& failure, const std::function<std::unique_ptr<QUndoCommand>()>& make);
     void rebuildBodiesMenu();
+    void rebuildBookmarksMenu();
     void onSimulationFinished(const std::vector<Vec3>& positions, bool diverged, const QString& message);
     const TriangleBvh& surfaceIndex();
 
@@ -133,6 +138,7 @@ private:
     std::vector<char> m_selection;  // per face of the document mesh: chosen for erasing
     void showSelection();
     QMenu* m_bodiesMenu = nullptr;
+    QMenu* m_bookmarksMenu = nullptr;
     SimulationPanel* m_simPanel;
     SimulationRunner* m_runner;
     class QTimer* m_frameTimer;

@@ -37,6 +37,9 @@ using SetClothParamsCommand =
     SetStateValueCommand<ClothParams, &ProjectState::cloth, kSetClothParamsId, Document::Settings>;
 using SetCollidersCommand =
     SetStateValueCommand<std::vector<Collider>, &ProjectState::colliders, kSetCollidersId, Document::Colliders>;
+// Bookmarks never merge (id -1): each save or removal is its own step.
+using SetBookmarksCommand =
+    SetStateValueCommand<std::vector<CameraBookmark>, &ProjectState::bookmarks, -1, Document::Render>;
 using SetRenderSettingsCommand =
     SetStateValueCommand<RenderSettings, &ProjectState::render, kSetRenderSettingsId, Document::Render>;
 

@@ -184,6 +184,27 @@ private slots:
         QCOMPARE(run({"render", "default", "-o", png, "--style", "toon"}), 2);
     }
 
+    void bookmarksSaveRestoreAndUndo() {
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        ClothView* view = window->view();
+        view->setViewDirection(ClothView::ViewDirection::Left);
+        const CameraState left = view->camera();
+        QVERIFY(window->addBookmark("side"));
+        view->setViewDirection(ClothView::ViewDirection::Front);
+        QVERIFY((view->camera().position - left.position).norm() > 1e-3);
+        QVERIFY(window->goToBookmark(0));
+        QVERIFY((view->camera().position - left.position).norm() < 1e-9);
+        QCOMPARE(window->document()->state().bookmarks.size(), size_t(1));
+        QVERIFY(window->addBookmark("again"));
+        QCOMPARE(window->document()->undoStack()->count(), 2);  // bookmarks never merge
+        window->document()->undoStack()->undo();
+        QCOMPARE(window->document()->state().bookmarks.size(), size_t(1));
+        QVERIFY(window->removeBookmark(0));
+        QVERIFY(window->document()->state().bookmarks.empty());
+        QVERIFY(!window->goToBookmark(3));
+    }
+
     void exportImagesOfTheView() {
         auto window = shownWindow("skirt");
         QVERIFY(window);
