@@ -939,27 +939,20 @@ bool MainWindow::eraseSelected() {
         statusBar()->showMessage(tr("Nothing is selected to erase (use the Eraser Lasso or Brush)"), 4000);
         return false;
     }
-    try {
-        EraseReport r;
-        EraseParams params;
-        params.fair = m_fairAction->isChecked();
-        auto command = makeEraseCommand(m_doc, faces, params, &r);
-        m_doc->undoStack()->push(command.release());
-        QString note = tr("Erased %1 faces, filled %2 hole(s) with %3 faces (smallest angle %4°)")
-                           .arg(r.facesRemoved)
-                           .arg(r.holes)
-                           .arg(r.facesAdded)
-                           .arg(r.minAngle, 0, 'f', 1);
-        if (!r.foldsRemoved.empty()) note += tr("; %1 fold(s) removed from the list").arg(r.foldsRemoved.size());
-        if (r.pinsDropped) note += tr("; %1 pin(s) dropped").arg(r.pinsDropped);
-        if (r.islandsErased) note += tr("; %1 enclosed island(s) erased too").arg(r.islandsErased);
-        statusBar()->showMessage(note, 10000);
-        updateStatus();
-        return true;
-    } catch (const std::exception& e) {
-        showError(tr("Cannot erase"), QString::fromStdString(e.what()));
-        return false;
-    }
+    EraseReport r;
+    EraseParams params;
+    params.fair = m_fairAction->isChecked();
+    if (!pushCommand(tr("Cannot erase"), [&] { return makeEraseCommand(m_doc, faces, params, &r); })) return false;
+    QString note = tr("Erased %1 faces, filled %2 hole(s) with %3 faces (smallest angle %4°)")
+                       .arg(r.facesRemoved)
+                       .arg(r.holes)
+                       .arg(r.facesAdded)
+                       .arg(r.minAngle, 0, 'f', 1);
+    if (!r.foldsRemoved.empty()) note += tr("; %1 fold(s) removed from the list").arg(r.foldsRemoved.size());
+    if (r.pinsDropped) note += tr("; %1 pin(s) dropped").arg(r.pinsDropped);
+    if (r.islandsErased) note += tr("; %1 enclosed island(s) erased too").arg(r.islandsErased);
+    statusBar()->showMessage(note, 10000);
+    return true;
 }
 
 bool MainWindow::autosaveNow() {
