@@ -184,6 +184,13 @@ QJsonObject qualityJson(const ClothMesh& result, const ClothMesh& input, double 
                        {"hausdorff", h}};
 }
 
+// The mesh counts every editing verb reports last.
+QJsonObject withCounts(QJsonObject o, const ClothMesh& mesh) {
+    o["vertices"] = qint64(mesh.n_vertices());
+    o["faces"] = qint64(mesh.n_faces());
+    return o;
+}
+
 void printJson(const QJsonObject& o) {
     std::cout << QJsonDocument(o).toJson(QJsonDocument::Indented).toStdString();
 }
@@ -311,7 +318,7 @@ int cmdFold(const Args& a) {
     if (a.flag("--json")) {
         QJsonArray baked;
         for (int32_t id : r.baked) baked.append(id);
-        printJson(QJsonObject{{"id", r.id},
+        printJson(withCounts(QJsonObject{{"id", r.id},
                               {"chainVertices", qint64(r.chainVertices)},
                               {"liftedVertices", qint64(r.liftedVertices)},
                               {"addedVertices", qint64(r.addedVertices)},
@@ -323,9 +330,8 @@ int cmdFold(const Args& a) {
                               {"remeshed", r.remeshed},
                               {"missedSamples", qint64(proj.missed)},
                               {"discardedSamples", qint64(proj.discarded)},
-                              {"bakedFolds", baked},
-                              {"vertices", qint64(doc.mesh().n_vertices())},
-                              {"faces", qint64(doc.mesh().n_faces())}});
+                              {"bakedFolds", baked}},
+                              doc.mesh()));
     }
     return 0;
 }
@@ -483,16 +489,15 @@ int cmdErase(const Args& a) {
     if (a.flag("--json")) {
         QJsonArray removed;
         for (int32_t id : r.foldsRemoved) removed.append(id);
-        printJson(QJsonObject{{"holesFilled", qint64(r.holes)},
+        printJson(withCounts(QJsonObject{{"holesFilled", qint64(r.holes)},
                               {"facesRemoved", qint64(r.facesRemoved)},
                               {"facesAdded", qint64(r.facesAdded)},
                               {"minAngle", r.minAngle},
                               {"deviation", r.deviation},
                               {"pinsDropped", qint64(r.pinsDropped)},
                               {"islandsErased", qint64(r.islandsErased)},
-                              {"foldsRemoved", removed},
-                              {"vertices", qint64(doc.mesh().n_vertices())},
-                              {"faces", qint64(doc.mesh().n_faces())}});
+                              {"foldsRemoved", removed}},
+                              doc.mesh()));
     }
     return 0;
 }

@@ -352,24 +352,24 @@ void MainWindow::createActions() {
             if (c & Document::Render) a->setChecked(m_doc->state().render.style == v);
         });
     }
-    view->addAction(tr("Background &Colour…"), this, [this] {
-        const Color& b = m_doc->state().render.background;
-        const QColor c = QColorDialog::getColor(QColor::fromRgbF(float(b[0]), float(b[1]), float(b[2])), this,
-                                                tr("Background colour"));
-        if (!c.isValid()) return;
-        RenderSettings r = m_doc->state().render;
-        r.background = {c.redF(), c.greenF(), c.blueF()};
-        m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Change the background"), r));
-    });
-    view->addAction(tr("Cloth Colour…"), this, [this] {
-        const Color& f = m_doc->state().render.clothFront;
-        const QColor c = QColorDialog::getColor(QColor::fromRgbF(float(f[0]), float(f[1]), float(f[2])), this,
-                                                tr("Cloth colour"));
-        if (!c.isValid()) return;
-        RenderSettings r = m_doc->state().render;
-        r.clothFront = {c.redF(), c.greenF(), c.blueF()};
-        m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Change the cloth colour"), r));
-    });
+    // One colour picker per render colour.
+    struct ColourChoice {
+        const char* label;
+        const char* step;
+        Color RenderSettings::*member;
+    };
+    for (const ColourChoice& choice : {ColourChoice{"Background &Colour…", "Change the background", &RenderSettings::background},
+                                       ColourChoice{"Cloth Colour…", "Change the cloth colour", &RenderSettings::clothFront}}) {
+        view->addAction(tr(choice.label), this, [this, choice] {
+            const Color& now = m_doc->state().render.*choice.member;
+            const QColor c = QColorDialog::getColor(QColor::fromRgbF(float(now[0]), float(now[1]), float(now[2])), this,
+                                                    tr(choice.label).remove('&').remove(QChar(0x2026)));
+            if (!c.isValid()) return;
+            RenderSettings r = m_doc->state().render;
+            r.*choice.member = {c.redF(), c.greenF(), c.blueF()};
+            m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr(choice.step), r));
+        });
+    }
     QAction* wire = view->addAction(tr("&Wireframe Overlay"));
     wire->setCheckable(true);
     wire->setShortcut(QKeySequence("W"));
