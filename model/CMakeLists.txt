@@ -9,6 +9,7 @@ add_library(drapery_core STATIC
   geometry/smoothing.cpp geometry/smoothing.h
   geometry/mesh_quality.cpp geometry/mesh_quality.h
   sketch/stroke.cpp sketch/stroke.h
+  sketch/sketch_image.cpp sketch/sketch_image.h
   folds/fold_builder.cpp folds/fold_builder.h
   folds/eraser.cpp folds/eraser.h
   simulation/colliders.cpp simulation/colliders.h
@@ -20,7 +21,9 @@ add_library(drapery_core STATIC
 set_target_properties(drapery_core PROPERTIES AUTOMOC OFF AUTORCC OFF)
 target_include_directories(drapery_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(drapery_core PUBLIC DRAPERY_VERSION="${PROJECT_VERSION}")
-target_link_libraries(drapery_core PUBLIC OpenMeshCore Eigen3::Eigen)
+target_link_libraries(drapery_core PUBLIC OpenMeshCore Eigen3::Eigen
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(drapery_core SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # drapery_model: the Document and the project files (Qt Core for JSON, Qt Gui for QUndoStack).
 add_library(drapery_model STATIC

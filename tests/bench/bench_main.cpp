@@ -13,7 +13,11 @@
 #include "memory.h"
 #include "mesh/mesh_stats.h"
 #include "simulation/cloth_solver.h"
+#include "sketch/sketch_image.h"
 #include "sketch/stroke.h"
+#include "sketch_drawing.h"
+
+#include <opencv2/ximgproc.hpp>
 
 #include <BulletSoftBody/btSoftBodyHelpers.h>
 #include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
@@ -341,6 +345,66 @@ static void BM_EraseHole100(benchmark::State& state) {
     state.counters["deviation"] = r.deviation;
 }
 BENCHMARK(BM_EraseHole100)->Unit(benchmark::kMillisecond);
+
+// ---- Scanned sketches (issue 7) -------------------------------------------------------------
+
+namespace {
+
+// A 4000×3000 phone photo of 20 marker strokes: blur, noise, paper grain, uneven light, a tilt.
+const cv::Mat& scan4000() {
+    static const cv::Mat img = [] {
+        auto lines = test::bandStrokes(4000, 3000, 20, 8.0, 11);
+        cv::Mat m = test::drawLines(4000, 3000, lines);
+        test::degrade(m, lines, {1.2, 8, 12, 0.45, 0, -2.0}, 5);
+        return m;
+    }();
+    return img;
+}
+
+}  // namespace
+
+static void BM_ExtractSketch4000x3000(benchmark::State& state) {
+    cv::setNumThreads(1);
+    const SketchImage img = test::toSketchImage(scan4000());
+    SketchExtraction ex;
+    for (auto _ : state) {
+        ex = extractSketchStrokes(img);
+        benchmark::DoNotOptimize(ex.strokes.data());
+    }
+    state.counters["strokes"] = double(ex.strokes.size());
+}
+BENCHMARK(BM_ExtractSketch4000x3000)->Unit(benchmark::kMillisecond);
+
+// The thinning step alone on the working-size ink mask: ours (the ink's border only) against
+// OpenCV's ximgproc::thinning (every pixel, every pass) as the baseline.
+namespace {
+cv::Mat workingMask() {
+    cv::Mat small, grey, mask;
+    cv::resize(scan4000(), small, cv::Size(2000, 1500), 0, 0, cv::INTER_AREA);
+    cv::cvtColor(small, grey, cv::COLOR_BGR2GRAY);
+    cv::adaptiveThreshold(grey, mask, 255, cv::ADAPTIVE_THRESH_MEAN_C, cv::THRESH_BINARY_INV, 31, 25);
+    return mask;
+}
+}  // namespace
+
+static void BM_ThinMask2000x1500(benchmark::State& state) {
+    const cv::Mat mask = workingMask();
+    const std::vector<uint8_t> m(mask.data, mask.data + mask.total());
+    for (auto _ : state) benchmark::DoNotOptimize(thinZhangSuen(m, mask.cols, mask.rows).data());
+    state.counters["inkPixels"] = double(cv::countNonZero(mask));
+}
+BENCHMARK(BM_ThinMask2000x1500)->Unit(benchmark::kMillisecond);
+
+static void BM_ThinMask2000x1500OpenCv(benchmark::State& state) {
+    cv::setNumThreads(1);
+    const cv::Mat mask = workingMask();
+    cv::Mat out;
+    for (auto _ : state) {
+        cv::ximgproc::thinning(mask, out, cv::ximgproc::THINNING_ZHANGSUEN);
+        benchmark::DoNotOptimize(out.data);
+    }
+}
+BENCHMARK(BM_ThinMask2000x1500OpenCv)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
     // As the editor and the CLI run (model/memory.h); DRAPERY_BENCH_DEFAULT_MALLOC=1 measures
