@@ -15,6 +15,9 @@
 #include "fold_commands.h"
 #include "simulation_commands.h"
 #include "io/stroke_file.h"
+#include "settings_commands.h"
+#include "sketch/sketch_image.h"
+#include "sketch/stroke.h"
 #include "mesh/mesh_stats.h"
 
 #include <QApplication>
@@ -70,7 +73,12 @@ const char* kUsageText =
     "       --view front|back|left|right] [--transparent] [--light azimuth,elevation]\n"
     "       (needs a display for OpenGL: xvfb-run -a drapery-cli render ...)\n"
     "       FILE.json: {\"faces\": [i, ...]}; LASSO.json: {\"camera\": {...}, \"viewport\": [w,h],\n"
-    "       \"polygon\": [[u,v], ...]} (pixels; the visible faces inside are erased)\n";
+    "       \"polygon\": [[u,v], ...]} (pixels; the visible faces inside are erased)\n"
+    "  import-sketch INPUT --image SCAN.png -o OUTPUT [--camera CAMERA.json | --view front|back|\n"
+    "       left|right] [--viewport WxH] [--threshold T] [--min-length L] [--height H]\n"
+    "       [--profile ...] [--json]   strokes of a drawing made over a render of that camera\n"
+    "       (default: the project's camera, else the front view; viewport: the image's size)\n"
+    "  import-sketch --image SCAN.png --strokes-only   the strokes found, as JSON, no mesh\n";
 
 struct Args {
     std::string verb;
@@ -89,7 +97,8 @@ const std::set<std::string> kValueOptions = {"-o", "--output", "--edge-length", 
                                              "--steps", "--k", "--stretch", "--bend", "--damping", "--friction",
                                              "--gravity", "--wind", "--turbulence", "--body", "--ground",
                                              "--faces", "--sphere", "--lasso", "--size", "--style", "--camera",
-                                             "--view", "--light"};
+                                             "--view", "--light", "--image", "--viewport", "--threshold",
+                                             "--min-length"};
 
 Args parseArgs(int argc, char** argv) {
     Args a;
@@ -336,6 +345,120 @@ int cmdFold(const Args& a) {
     return 0;
 }
 
+const char* inkName(InkColour ink) {
+    return ink == InkColour::Red ? "red" : ink == InkColour::Blue ? "blue" : "dark";
+}
+
+// "WxH" with both in [1, largest].
+std::pair<int, int> sizeOption(const Args& a, const char* name, std::pair<int, int> def, int largest = 16384) {
+    auto it = a.values.find(name);
+    if (it == a.values.end()) return def;
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(it->second.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 1 ||
+        h < 1 || w > largest || h > largest)
+        throw UsageError(std::string(name) + " needs WIDTHxHEIGHT in pixels, each from 1 to " +
+                         std::to_string(largest) + ", not '" + it->second + "'");
+    return {w, h};
+}
+
+Vec3 viewDirection(const std::string& v) {
+    if (v == "front") return Vec3(0, 0, 1);
+    if (v == "back") return Vec3(0, 0, -1);
+    if (v == "left") return Vec3(-1, 0, 0);
+    if (v == "right") return Vec3(1, 0, 0);
+    throw UsageError("--view is front, back, left or right");
+}
+
+int cmdImportSketch(const Args& a) {
+    checkFlags(a, {"--json", "--ascii", "--strokes-only"});
+    checkValues(a, {"--image", "--camera", "--view", "--viewport", "--threshold", "--min-length", "--height",
+                    "--width", "--profile"});
+    if (!a.values.count("--image")) throw UsageError("import-sketch needs --image SCAN.png");
+    SketchExtractParams sp;
+    sp.threshold = numberOption(a, "--threshold", sp.threshold, 0.01, 0.95);
+    sp.minStrokeLength = numberOption(a, "--min-length", sp.minStrokeLength, 0, 0.9);
+    const std::string imagePath = a.values.at("--image");
+    const std::vector<uint8_t> bytes = readImageFile(imagePath);
+    const DecodedSketch decoded = [&] {
+        try {
+            return decodeSketchImage(bytes, sp.maxWorkingSide);
+        } catch (const FileFormatError& e) {
+            throw FileFormatError(imagePath + ": " + e.what());
+        }
+    }();
+    const SketchExtraction ex =
+        extractSketchStrokes(decoded.image, sp, decoded.originalWidth, decoded.originalHeight);
+    QJsonArray strokes;
+    for (const SketchStroke& st : ex.strokes) {
+        QJsonArray pts;
+        for (const auto& q : st.points) pts.append(QJsonArray{q[0], q[1]});
+        strokes.append(QJsonObject{{"points", pts},
+                                   {"polarity", st.convex ? "convex" : "concave"},
+                                   {"ink", inkName(st.ink)},
+                                   {"length", st.length},
+                                   {"lineWidth", st.lineWidth}});
+    }
+    const QJsonObject image{{"width", ex.width}, {"height", ex.height}, {"workingScale", ex.workingScale},
+                            {"specksRemoved", qint64(ex.specksRemoved)}, {"shortDropped", qint64(ex.shortDropped)},
+                            {"gapsBridged", qint64(ex.gapsBridged)}};
+    if (a.flag("--strokes-only")) {
+        if (!a.output.empty()) throw UsageError("--strokes-only writes no OUTPUT");
+        if (ex.strokes.empty()) std::cerr << "drapery-cli: no strokes found in " << imagePath << "\n";
+        printJson(QJsonObject{{"image", image}, {"strokes", strokes}});
+        return 0;
+    }
+    if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
+    if (ex.strokes.empty())
+        throw InvalidInputError(imagePath + ": no strokes found (an empty page, or ink too faint: try a lower --threshold)");
+    if (a.values.count("--camera") && a.values.count("--view")) throw UsageError("give --camera or --view, not both");
+
+    ProjectData data = loadInput(a.input);
+    CameraState camera;
+    if (a.values.count("--camera"))
+        camera = cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20), a.values.at("--camera"));
+    else if (a.values.count("--view"))
+        camera = fitCamera(data.mesh, viewDirection(a.values.at("--view")));
+    else if (data.state.camera.valid)
+        camera = data.state.camera;
+    else
+        camera = fitCamera(data.mesh);
+    const auto [vw, vh] = sizeOption(a, "--viewport", {ex.width, ex.height});
+
+    FoldParams fp;
+    fp.height = numberOption(a, "--height", 0, 1e-12, 1e12);
+    fp.width = numberOption(a, "--width", 0, 0, 1e12);
+    if (a.values.count("--profile")) fp.profile = parseProfile(a.values.at("--profile"));
+    // The drawing covers the viewport as a render of this camera at the image's size would.
+    std::vector<ImportStroke> input;
+    for (const SketchStroke& st : ex.strokes) {
+        ImportStroke is;
+        is.convex = st.convex;
+        for (const auto& q : st.points) is.screen.push_back(imageToViewport({}, ex.width, ex.height, vw, vh, q));
+        input.push_back(std::move(is));
+    }
+    Document doc;
+    doc.reset(std::move(data.mesh), std::move(data.state), QString());
+    ImportSketchReport report;
+    doc.undoStack()->push(makeImportSketchCommand(&doc, input, camera, vw, vh, fp, &report).release());
+    SketchOverlay overlay;
+    overlay.image = std::make_shared<const std::vector<uint8_t>>(bytes);
+    overlay.name = QFileInfo(QString::fromStdString(imagePath)).fileName().toStdString();
+    doc.undoStack()->push(new ReplaceOverlayCommand(&doc, QObject::tr("Import sketch image"), overlay));
+    writeOutput(a.output, ProjectData{doc.mesh(), doc.state()}, a.flag("--ascii"));
+    for (const std::string& p : report.problems) std::cerr << "drapery-cli: " << p << "\n";
+    if (a.flag("--json")) {
+        QJsonArray folds, problems;
+        for (size_t i = 0; i < report.foldIds.size(); ++i)
+            folds.append(QJsonObject{{"id", report.foldIds[i]}, {"stroke", report.builtStrokes[i]},
+                                     {"convex", ex.strokes[size_t(report.builtStrokes[i])].convex}});
+        for (const std::string& p : report.problems) problems.append(QString::fromStdString(p));
+        printJson(withCounts(QJsonObject{{"image", image}, {"strokes", strokes}, {"folds", folds}, {"problems", problems}},
+                             doc.mesh()));
+    }
+    return 0;
+}
+
 Vec3 vectorOption(const Args& a, const char* name, const Vec3& def) {
     auto it = a.values.find(name);
     if (it == a.values.end()) return def;
@@ -512,22 +635,7 @@ int cmdRender(const Args& a) {
     if (a.values.count("--camera") && a.values.count("--view")) throw UsageError("give --camera or --view, not both");
     if (!qobject_cast<QApplication*>(QCoreApplication::instance()))
         throw InvalidInputError("render needs a display for OpenGL; run it under xvfb-run");
-    int width = 1600, height = 1200;
-    if (a.values.count("--size")) {
-        const std::string s = a.values.at("--size");
-        const size_t x = s.find('x');
-        try {
-            size_t u1 = 0, u2 = 0;
-            if (x == std::string::npos) throw std::invalid_argument("no x");
-            width = std::stoi(s.substr(0, x), &u1);
-            height = std::stoi(s.substr(x + 1), &u2);
-            if (u1 != x || u2 != s.size() - x - 1) throw std::invalid_argument("trailing");
-        } catch (const std::logic_error&) {
-            throw UsageError("--size needs WxH, not '" + s + "'");
-        }
-        if (width < 1 || height < 1 || width > 8192 || height > 8192)
-            throw UsageError("--size must lie within 1x1 and 8192x8192");
-    }
+    const auto [width, height] = sizeOption(a, "--size", {1600, 1200}, 8192);
     ProjectData data = loadInput(a.input);
     RenderSettings& r = data.state.render;
     if (a.values.count("--style")) {
@@ -587,7 +695,8 @@ int runCli(int argc, char** argv) {
     if (!QCoreApplication::instance()) app = std::make_unique<QCoreApplication>(argc, argv);
     const std::map<std::string, std::function<int(const Args&)>> verbs = {
         {"info", cmdInfo}, {"convert", cmdConvert}, {"generate", cmdGenerate},
-        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}, {"fold", cmdFold}, {"simulate", cmdSimulate}, {"erase", cmdErase}, {"render", cmdRender}};
+        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}, {"fold", cmdFold}, {"simulate", cmdSimulate}, {"erase", cmdErase}, {"render", cmdRender},
+        {"import-sketch", cmdImportSketch}};
     try {
         const Args args = parseArgs(argc, argv);
         if (args.verb == "help") {

@@ -8,6 +8,7 @@ enum CommandId : int {
     kSetRenderSettingsId = 1002,
     kEditFoldProfileId = 1003,
     kSetCollidersId = 1004,
+    kSetOverlayId = 1005,
 };
 
 }  // namespace drapery

@@ -1,6 +1,8 @@
 #include "fold_commands.h"
 
 #include "errors.h"
+#include "sketch/sketch_image.h"
+#include "sketch/stroke.h"
 
 #include <QObject>
 
@@ -34,6 +36,60 @@ std::unique_ptr<QUndoCommand> makeSketchFoldCommand(Document* doc, const std::ve
     const FoldReport r = buildFold(mesh, folds, stroke, params, doc->nextFoldId(), viewer, bvh);
     if (report) *report = r;
     return replaceWith(doc, QObject::tr("Sketch fold"), std::move(mesh), std::move(folds));
+}
+
+std::unique_ptr<QUndoCommand> makeImportSketchCommand(Document* doc, const std::vector<ImportStroke>& strokes,
+                                                      const CameraState& camera, double width, double height,
+                                                      const FoldParams& params, ImportSketchReport* report) {
+    if (strokes.empty()) throw InvalidInputError("the sketch has no strokes to import");
+    ImportSketchReport r;
+    auto label = [](size_t i) { return "stroke " + std::to_string(i + 1); };
+    // Every stroke lands on the cloth as the user saw it, before any of them changes it.
+    std::vector<std::vector<Vec3>> world(strokes.size());
+    {
+        const TriangleBvh bvh(doc->mesh());
+        for (size_t i = 0; i < strokes.size(); ++i) {
+            // Dense samples, so a jump to another layer of cloth stands out (stroke.h).
+            const auto dense = resamplePolyline(strokes[i].screen, 2.0);
+            const StrokeProjection p = projectScreenStroke(bvh, camera, width, height, dense);
+            if (p.points.size() < 2) {
+                r.problems.push_back(label(i) + " misses the cloth");
+                continue;
+            }
+            const size_t off = p.missed + p.discarded;
+            if (off * 5 > dense.size())
+                r.problems.push_back(label(i) + " is " + std::to_string(100 * off / dense.size()) +
+                                     "% off the cloth; the part on it was used");
+            world[i] = p.points;
+        }
+    }
+    ClothMesh mesh = doc->mesh();
+    std::vector<Fold> folds = doc->state().folds;
+    int32_t id = doc->nextFoldId();
+    for (size_t i = 0; i < strokes.size(); ++i) {
+        if (world[i].empty()) continue;
+        FoldParams p = params;
+        p.convex = strokes[i].convex;
+        // The builder edits in place; a stroke it refuses must not leave half a fold behind.
+        ClothMesh meshBefore = mesh;
+        std::vector<Fold> foldsBefore = folds;
+        try {
+            buildFold(mesh, folds, world[i], p, id, &camera.position);
+            r.foldIds.push_back(id++);
+            r.builtStrokes.push_back(int(i));
+        } catch (const DraperyError& e) {
+            mesh = std::move(meshBefore);
+            folds = std::move(foldsBefore);
+            r.problems.push_back(label(i) + ": " + e.what());
+        }
+    }
+    if (report) *report = r;
+    if (r.foldIds.empty()) {
+        std::string why;
+        for (const std::string& p : r.problems) why += (why.empty() ? "" : "; ") + p;
+        throw InvalidInputError("no fold could be built from the sketch (" + why + ")");
+    }
+    return replaceWith(doc, QObject::tr("Import sketch"), std::move(mesh), std::move(folds));
 }
 
 FoldParams foldParams(const Fold& f) {

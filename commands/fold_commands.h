@@ -39,6 +39,26 @@ std::unique_ptr<QUndoCommand> makeDeleteFoldCommand(Document* doc, int32_t foldI
 std::unique_ptr<QUndoCommand> makeEraseCommand(Document* doc, const std::vector<int>& faces,
                                                const EraseParams& params = {}, EraseReport* report = nullptr);
 
+// "Import sketch": strokes found in a drawing (sketch/sketch_image.h), in viewport pixels of the
+// given camera, each projected onto the cloth as it is now and built as a fold with its own
+// polarity. One undoable step for all of them. Strokes that miss the cloth or cannot be built are
+// listed in the report; throws InvalidInputError when none can be built.
+struct ImportStroke {
+    std::vector<std::array<double, 2>> screen;
+    bool convex = true;
+};
+
+struct ImportSketchReport {
+    std::vector<int32_t> foldIds;            // per built fold, in stroke order
+    std::vector<int> builtStrokes;           // the stroke index of each built fold
+    std::vector<std::string> problems;       // "stroke 3 misses the cloth", ...
+};
+
+std::unique_ptr<QUndoCommand> makeImportSketchCommand(Document* doc, const std::vector<ImportStroke>& strokes,
+                                                      const CameraState& camera, double viewportWidth,
+                                                      double viewportHeight, const FoldParams& params,
+                                                      ImportSketchReport* report = nullptr);
+
 class EditFoldCommand : public SetPositionsCommand {
 public:
     EditFoldCommand(Document* doc, int32_t foldId, int mergeKey, std::vector<Vec3> before,

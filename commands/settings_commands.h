@@ -40,6 +40,10 @@ using SetCollidersCommand =
 // Bookmarks never merge (id -1): each save or removal is its own step.
 using SetBookmarksCommand =
     SetStateValueCommand<std::vector<CameraBookmark>, &ProjectState::bookmarks, -1, Document::Render>;
+// Moving, scaling or fading the sketch overlay merges per drag; importing or removing it does not.
+using SetOverlayCommand =
+    SetStateValueCommand<SketchOverlay, &ProjectState::overlay, kSetOverlayId, Document::Overlay>;
+using ReplaceOverlayCommand = SetStateValueCommand<SketchOverlay, &ProjectState::overlay, -1, Document::Overlay>;
 using SetRenderSettingsCommand =
     SetStateValueCommand<RenderSettings, &ProjectState::render, kSetRenderSettingsId, Document::Render>;
 

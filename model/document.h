@@ -32,6 +32,7 @@ public:
         Settings = 1u << 4,   // simulation parameters
         Colliders = 1u << 5,
         Render = 1u << 6,     // render settings, bookmarks
+        Overlay = 1u << 7,    // the sketch image over the view
         All = 0xffu,
     };
     Q_DECLARE_FLAGS(ChangeSet, Change)

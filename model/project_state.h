@@ -5,6 +5,7 @@
 #include "mesh/cloth_mesh.h"
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -117,6 +118,31 @@ struct RenderSettings {
     bool operator==(const RenderSettings&) const = default;
 };
 
+// Where a scanned drawing lies over the view: the image is fitted to the viewport's height (VTK's
+// view angle is vertical, so a drawing made over an exported render of this camera lines up at
+// any window aspect), centred, then scaled by `scale` and shifted by (offsetX, offsetY) viewport
+// heights. See sketch/sketch_image.h for the mapping.
+struct OverlayPlacement {
+    double offsetX = 0, offsetY = 0;
+    double scale = 1;
+    double opacity = 0.5;
+    bool operator==(const OverlayPlacement&) const = default;
+};
+
+// The drawing shown over the view while its strokes are imported as folds.
+struct SketchOverlay {
+    // The image file's bytes as imported (PNG, JPEG, ...); shared so undo steps copy a pointer.
+    std::shared_ptr<const std::vector<uint8_t>> image;
+    std::string name;  // the file it came from, for display
+    OverlayPlacement placement;
+    bool visible = true;
+    bool empty() const { return !image || image->empty(); }
+    bool operator==(const SketchOverlay& o) const {
+        const bool sameImage = empty() == o.empty() && (empty() || image == o.image || *image == *o.image);
+        return sameImage && name == o.name && placement == o.placement && visible == o.visible;
+    }
+};
+
 struct ProjectState {
     ClothParams cloth;
     std::vector<Collider> colliders;
@@ -124,6 +150,7 @@ struct ProjectState {
     CameraState camera;
     std::vector<CameraBookmark> bookmarks;
     RenderSettings render;
+    SketchOverlay overlay;
     bool operator==(const ProjectState&) const = default;
 };
 

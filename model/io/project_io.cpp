@@ -4,6 +4,7 @@
 #include "folds/fold_builder.h"
 #include "io/atomic_file.h"
 #include "io/mesh_binary.h"
+#include "sketch/sketch_image.h"
 
 #include <QJsonArray>
 #include <QJsonDocument>
@@ -146,6 +147,16 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
                   {"bookmarks", bookmarks},
                   {"render", render}};
     if (hasThumbnail) m["thumbnail"] = "thumbnail.png";
+    if (!s.overlay.empty()) {
+        const OverlayPlacement& p = s.overlay.placement;
+        m["overlay"] = QJsonObject{{"image", "overlay.image"},
+                                   {"name", QString::fromStdString(s.overlay.name)},
+                                   {"offsetX", p.offsetX},
+                                   {"offsetY", p.offsetY},
+                                   {"scale", p.scale},
+                                   {"opacity", p.opacity},
+                                   {"visible", s.overlay.visible}};
+    }
     return m;
 }
 
@@ -346,6 +357,9 @@ std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
         entries.emplace_back("bodies/" + std::to_string(i) + ".dmsh", encodeMesh(body));
     }
     if (!thumbnailPng.empty()) entries.emplace_back("thumbnail.png", thumbnailPng);
+    if (!state.overlay.empty())
+        entries.emplace_back("overlay.image",
+                             std::string(state.overlay.image->begin(), state.overlay.image->end()));
 
     zip_error_t err;
     zip_error_init(&err);
@@ -365,7 +379,7 @@ std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
             zip_source_free(buffer);
             throw FileWriteError("cannot add '" + name + "' to the project archive");
         }
-        if (name == "thumbnail.png")
+        if (name == "thumbnail.png" || name == "overlay.image")
             zip_set_file_compression(za, zip_uint64_t(zip_name_locate(za, name.c_str(), 0)),
                                      ZIP_CM_STORE, 0);
     }
@@ -527,6 +541,28 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     rs.lightElevation = r.number(render, "lightElevation", rp, rs.lightElevation, -90, 90);
     rs.lightIntensity = r.number(render, "lightIntensity", rp, rs.lightIntensity, 0, 10);
     rs.wireframe = r.boolean(render, "wireframe", rp, false);
+
+    if (m.contains("overlay")) {
+        const QJsonObject o = r.object(m, "overlay", "");
+        const QString op = "overlay";
+        const std::string entry = r.string(o, "image", op, "");
+        if (entry.empty()) r.fail("overlay.image", "is missing");
+        const std::string bytes = readEntry(za.get(), entry.c_str(), what, true);
+        auto image = std::make_shared<std::vector<uint8_t>>(bytes.begin(), bytes.end());
+        try {
+            checkSketchImageHeader(*image);
+        } catch (const FileFormatError& e) {
+            throw FileFormatError(what + ": the sketch overlay '" + entry + "' is unusable (" + e.what() + ")");
+        }
+        s.overlay.image = std::move(image);
+        s.overlay.name = r.string(o, "name", op, "");
+        OverlayPlacement& pl = s.overlay.placement;
+        pl.offsetX = r.number(o, "offsetX", op, 0, -100, 100);
+        pl.offsetY = r.number(o, "offsetY", op, 0, -100, 100);
+        pl.scale = r.number(o, "scale", op, 1, 1e-3, 1e3);
+        pl.opacity = r.number(o, "opacity", op, 0.5, 0, 1);
+        s.overlay.visible = r.boolean(o, "visible", op, true);
+    }
 
     const std::string meshEntry = r.string(m, "mesh", "", "mesh.dmsh");
     MeshSnapshot snap = decodeMesh(readEntry(za.get(), meshEntry.c_str(), what, true),

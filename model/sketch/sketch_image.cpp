@@ -111,6 +111,17 @@ std::string megapixels(double px) {
     return buf;
 }
 
+void checkSize(const HeaderInfo& h, double maxPixels) {
+    if (!h.known) return;
+    if (h.width <= 0 || h.height <= 0)
+        throw FileFormatError("the image is empty (" + std::to_string(int64_t(h.width)) + "×" +
+                              std::to_string(int64_t(h.height)) + " pixels)");
+    if (h.width * h.height > maxPixels)
+        throw FileFormatError("the image is " + std::to_string(int64_t(h.width)) + "×" +
+                              std::to_string(int64_t(h.height)) + " pixels; sketches of up to " +
+                              megapixels(maxPixels) + " megapixels are read: scale it down first");
+}
+
 // Any decoded layout → 8-bit BGR; transparent pixels are composited over white paper.
 cv::Mat toBgr8(const cv::Mat& in) {
     cv::Mat m = in;
@@ -142,15 +153,7 @@ cv::Mat toBgr8(const cv::Mat& in) {
 DecodedSketch decodeSketchImage(const std::vector<uint8_t>& bytes, int maxWorkingSide, double maxPixels) {
     if (bytes.empty()) throw FileFormatError("the image file is empty");
     const HeaderInfo h = readHeader(bytes);
-    if (h.known) {
-        if (h.width <= 0 || h.height <= 0)
-            throw FileFormatError("the image is empty (" + std::to_string(int64_t(h.width)) + "×" +
-                                  std::to_string(int64_t(h.height)) + " pixels)");
-        if (h.width * h.height > maxPixels)
-            throw FileFormatError("the image is " + std::to_string(int64_t(h.width)) + "×" +
-                                  std::to_string(int64_t(h.height)) + " pixels; sketches of up to " +
-                                  megapixels(maxPixels) + " megapixels are read: scale it down first");
-    }
+    checkSize(h, maxPixels);
     int flags = cv::IMREAD_UNCHANGED;
     int factor = 1;
     if (h.jpeg) {
@@ -192,6 +195,15 @@ DecodedSketch decodeSketchImage(const std::vector<uint8_t>& bytes, int maxWorkin
     out.originalWidth = bgr.cols * factor;
     out.originalHeight = bgr.rows * factor;
     return out;
+}
+
+void checkSketchImageHeader(const std::vector<uint8_t>& bytes, double maxPixels) {
+    if (bytes.empty()) throw FileFormatError("the image is empty");
+    const HeaderInfo h = readHeader(bytes);
+    if (!h.known)
+        throw FileFormatError(h.jpeg ? "the JPEG image has no frame header (damaged)"
+                                     : "this is not a PNG, JPEG, TIFF, BMP or WebP image");
+    checkSize(h, maxPixels);
 }
 
 std::vector<uint8_t> readImageFile(const std::string& path) {

@@ -18,6 +18,8 @@
 //     of its ink: red → convex, blue → concave, neutral (black, graphite) → convex.
 // Cost: O(P) in the working image's pixels P plus O(S log S) in skeleton pixels S.
 
+#include "project_state.h"
+
 #include <array>
 #include <cstdint>
 #include <string>
@@ -76,8 +78,11 @@ struct DecodedSketch {
 DecodedSketch decodeSketchImage(const std::vector<uint8_t>& bytes, int maxWorkingSide = 0,
                                 double maxPixels = 150e6);
 DecodedSketch loadSketchImage(const std::string& path, int maxWorkingSide = 0, double maxPixels = 150e6);
-// The raw bytes of a file (for keeping the image in a project), with the same size limits.
+// The raw bytes of a file (for keeping the image in a project), up to 512 MB.
 std::vector<uint8_t> readImageFile(const std::string& path);
+// Checks the bytes look like a supported image of a sane size without decoding them (for project
+// files): throws FileFormatError for anything else.
+void checkSketchImageHeader(const std::vector<uint8_t>& bytes, double maxPixels = 150e6);
 
 // Extracts the strokes. Coordinates are in the pixels of an image of size (outWidth, outHeight)
 // (0: the image's own size), so a reduced decode reports in the original file's pixels.
@@ -93,17 +98,8 @@ std::vector<uint8_t> thinZhangSuen(const std::vector<uint8_t>& mask, int width, 
 std::vector<std::array<double, 2>> resamplePolyline(const std::vector<std::array<double, 2>>& points,
                                                     double spacing);
 
-// Where the overlay image lies over the view: the image is fitted to the viewport's height (VTK's
-// view angle is vertical, so a drawing made over an exported render of this camera lines up at
-// any window aspect), centred, then scaled by `scale` and shifted by (offsetX, offsetY) viewport
-// heights.
-struct OverlayPlacement {
-    double offsetX = 0, offsetY = 0;
-    double scale = 1;
-    double opacity = 0.5;
-    bool operator==(const OverlayPlacement&) const = default;
-};
-// Image pixel (pixel-centre coordinates) → viewport position ((0, 0) the top-left corner).
+// Image pixel (pixel-centre coordinates) → viewport position ((0, 0) the top-left corner), for the
+// placement described at OverlayPlacement (project_state.h).
 std::array<double, 2> imageToViewport(const OverlayPlacement& placement, int imageWidth, int imageHeight,
                                       double viewportWidth, double viewportHeight,
                                       const std::array<double, 2>& imagePoint);

@@ -110,6 +110,28 @@ bool projectToScreen(const CameraState& c, double width, double height, const Ve
     return true;
 }
 
+CameraState fitCamera(const ClothMesh& mesh, const Vec3& toViewer, const Vec3& up, double viewAngle) {
+    if (mesh.n_vertices() == 0) throw InvalidInputError("the mesh is empty; there is nothing to frame");
+    if (!(toViewer.norm() > 0) || !(viewAngle > 0 && viewAngle < 180))
+        throw InvalidInputError("the view direction is zero or the view angle is outside (0, 180)");
+    Vec3 lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
+    for (auto v : mesh.vertices()) {
+        lo.minimize(mesh.point(v));
+        hi.maximize(mesh.point(v));
+    }
+    const Vec3 centre = (lo + hi) * 0.5;
+    double radius = (hi - lo).norm() * 0.5;
+    if (radius == 0) radius = 1;
+    const double distance = radius / std::sin(viewAngle * M_PI / 360.0) / 1.25;
+    CameraState c;
+    c.valid = true;
+    c.focalPoint = centre;
+    c.position = centre + toViewer.normalized() * distance;
+    c.viewUp = up;
+    c.viewAngle = viewAngle;
+    return c;
+}
+
 StrokeProjection projectScreenStroke(const TriangleBvh& bvh, const CameraState& camera, double width,
                                      double height, const std::vector<std::array<double, 2>>& screen) {
     std::vector<Vec3> hits(screen.size());

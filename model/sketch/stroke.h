@@ -28,6 +28,12 @@ Ray cameraRay(const CameraState& camera, double viewportWidth, double viewportHe
 bool projectToScreen(const CameraState& camera, double viewportWidth, double viewportHeight, const Vec3& p,
                      double& x, double& y);
 
+// The camera the view's "fit" gives (VTK's ResetCamera on the mesh's bounding box, then a 1.25
+// dolly): looking at the box's centre from `toViewer`, far enough that the bounding sphere fills
+// the vertical view angle. For tools without a view (the CLI) to match the editor's framing.
+CameraState fitCamera(const ClothMesh& mesh, const Vec3& toViewer = Vec3(0, 0, 1), const Vec3& up = Vec3(0, 1, 0),
+                      double viewAngle = 30.0);
+
 struct StrokeProjection {
     std::vector<Vec3> points;  // on the surface, in stroke order
     size_t missed = 0;         // samples that hit nothing

@@ -3,7 +3,9 @@
 #include "cli.h"
 #include "default_project.h"
 #include "io/project_io.h"
+#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
+#include "sketch_drawing.h"
 
 #include <QJsonDocument>
 #include <QFileInfo>
@@ -46,6 +48,57 @@ QJsonObject json(const std::string& s) { return QJsonDocument::fromJson(QByteArr
 class TestCli : public QObject {
     Q_OBJECT
 private slots:
+    void importSketch() {
+        // A drawing over the front view at the image's size: three folds, polarity from the ink,
+        // the image kept in the project as the overlay.
+        QTemporaryDir dir;
+        const CameraState camera = fitCamera(makeDefaultSkirt().mesh);
+        const int w = 1000, h = 750;
+        test::ClothDrawing drawing = test::strokesOverCloth(makeDefaultSkirt().mesh, camera, w, h);
+        cv::Mat img = test::drawLines(w, h, drawing.lines);
+        test::degrade(img, drawing.lines, {1.0, 6, 10, 0.35, 35, 0}, 4);
+        const std::string page = dir.filePath("page.jpg").toStdString();
+        QVERIFY(cv::imwrite(page, img));
+        const std::string out = dir.filePath("out.drapery").toStdString();
+        const Run r = cli({"import-sketch", "default", "--image", page, "--view", "front", "-o", out, "--json"});
+        QVERIFY2(r.status == 0, r.err.c_str());
+        const QJsonObject o = json(r.out);
+        QCOMPARE(o["strokes"].toArray().size(), 3);
+        QCOMPARE(o["folds"].toArray().size(), 3);
+        QCOMPARE(o["problems"].toArray().size(), 0);
+        int concave = 0;
+        for (const auto& f : o["folds"].toArray()) concave += f.toObject()["convex"].toBool() ? 0 : 1;
+        QCOMPARE(concave, 1);
+        const ProjectData back = loadProject(out);
+        QCOMPARE(back.state.folds.size(), size_t(3));
+        QVERIFY(!back.state.overlay.empty());
+        QCOMPARE(back.state.overlay.name, std::string("page.jpg"));
+        QCOMPARE(back.state.overlay.image->size(), size_t(QFileInfo(QString::fromStdString(page)).size()));
+
+        // --strokes-only: the strokes in image pixels, no mesh needed.
+        const Run s = cli({"import-sketch", "--image", page, "--strokes-only"});
+        QVERIFY2(s.status == 0, s.err.c_str());
+        const QJsonArray strokes = json(s.out)["strokes"].toArray();
+        QCOMPARE(strokes.size(), 3);
+        QCOMPARE(json(s.out)["image"].toObject()["width"].toInt(), w);
+        QVERIFY(strokes[0].toObject()["points"].toArray().size() >= 2);
+
+        // Refusals leave no output.
+        const std::string none = dir.filePath("none.drapery").toStdString();
+        const std::string text = dir.filePath("notes.png").toStdString();
+        std::ofstream(text) << "not an image";
+        const Run bad = cli({"import-sketch", "default", "--image", text, "-o", none});
+        QCOMPARE(bad.status, 3);
+        QVERIFY2(bad.err.find("not an image") != std::string::npos, bad.err.c_str());
+        const std::string blank = dir.filePath("blank.png").toStdString();
+        QVERIFY(cv::imwrite(blank, cv::Mat(300, 400, CV_8UC3, cv::Scalar::all(250))));
+        const Run empty = cli({"import-sketch", "default", "--image", blank, "-o", none});
+        QCOMPARE(empty.status, 3);
+        QVERIFY2(empty.err.find("no strokes found") != std::string::npos, empty.err.c_str());
+        QVERIFY(!QFileInfo::exists(QString::fromStdString(none)));
+        QCOMPARE(cli({"import-sketch", "default", "-o", none}).status, 2);  // no --image
+    }
+
     void infoJsonOnDefault() {
         const Run r = cli({"info", "default", "--json"});
         QCOMPARE(r.status, 0);

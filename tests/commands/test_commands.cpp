@@ -6,8 +6,10 @@
 #include "simulation_commands.h"
 #include "geometry_commands.h"
 #include "mesh/default_models.h"
+#include "mesh/mesh_stats.h"
 #include "mesh_commands.h"
 #include "settings_commands.h"
+#include "sketch_drawing.h"
 #include "test_meshes.h"
 #include "undo_harness.h"
 
@@ -31,6 +33,67 @@ std::vector<Vec3> horizontalStroke(double x0, double y, int n) {
 class TestCommands : public QObject {
     Q_OBJECT
 private slots:
+    void importSketchIsOneUndoStep() {
+        // A drawing made over the front view of the skirt: three strokes on the cloth (red, blue,
+        // black) and one off it. Extracted, imported, one undo step, bit-exact both ways.
+        Document doc;
+        doc.reset(makeDefaultSkirt().mesh, ProjectState{}, QString());
+        const CameraState camera = fitCamera(doc.mesh());
+        const int w = 900, h = 700;
+        test::ClothDrawing drawing = test::strokesOverCloth(doc.mesh(), camera, w, h);
+        std::vector<test::DrawnLine> lines = drawing.lines;
+        test::DrawnLine off;
+        off.points = test::bezier({20, 20}, {60, 22}, {100, 18}, {140, 20});
+        lines.push_back(off);
+        cv::Mat img = test::drawLines(w, h, lines);
+        test::degrade(img, lines, {0.8, 5, 8, 0.3, 40, 0}, 2);
+        const SketchExtraction ex = extractSketchStrokes(test::toSketchImage(img));
+        QCOMPARE(ex.strokes.size(), size_t(4));
+        std::vector<ImportStroke> strokes;
+        for (const auto& st : ex.strokes) {
+            ImportStroke is;
+            is.convex = st.convex;
+            for (const auto& q : st.points) is.screen.push_back(imageToViewport({}, w, h, w, h, q));
+            strokes.push_back(is);
+        }
+        ImportSketchReport report;
+        auto command = makeImportSketchCommand(&doc, strokes, camera, w, h, FoldParams{}, &report);
+        QCOMPARE(command->text(), QString("Import sketch"));
+        QVERIFY(test::checkRedoUndoRedo(doc, command.release()));
+        QCOMPARE(doc.undoStack()->count(), 1);
+        QCOMPARE(report.foldIds.size(), size_t(3));
+        QCOMPARE(report.problems.size(), size_t(1));
+        QVERIFY2(report.problems[0].find("misses the cloth") != std::string::npos, report.problems[0].c_str());
+        QCOMPARE(doc.state().folds.size(), size_t(3));
+        const double diag = computeStats(doc.mesh()).diagonal();
+        // Each drawn line became one fold of its ink's polarity, lying along the surface it was
+        // drawn over.
+        for (size_t li = 0; li < drawing.world.size(); ++li) {
+            int found = 0;
+            for (const Fold& f : doc.state().folds) {
+                double worst = 0;
+                for (const Vec3& p : f.stroke) {
+                    double best = 1e300;
+                    for (const Vec3& q : drawing.world[li]) best = std::min(best, (p - q).norm());
+                    worst = std::max(worst, best);
+                }
+                if (worst > 0.01 * diag) continue;
+                ++found;
+                QCOMPARE(f.convex, drawing.lines[li].ink != InkColour::Blue);
+                QVERIFY(f.height > 0);
+            }
+            QVERIFY2(found == 1, QByteArray::number(int(li)) + ": " + QByteArray::number(found));
+        }
+        // Nothing on the cloth: refused, document untouched.
+        const MeshSnapshot before = takeSnapshot(doc.mesh());
+        ImportStroke miss;
+        miss.screen = {{5, 5}, {60, 6}, {120, 5}};
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeImportSketchCommand(&doc, {miss}, camera, w, h, FoldParams{}));
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeImportSketchCommand(&doc, {}, camera, w, h, FoldParams{}));
+        QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), before));
+        QCOMPARE(doc.undoStack()->count(), 1);
+    }
+
     void setPositions() {
         Document doc;
         resetWithGrid(doc);

@@ -4,6 +4,7 @@
 // light, JPEG, a slight rotation, pencil instead of ink).
 
 #include "sketch/sketch_image.h"
+#include "sketch/stroke.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -14,7 +15,7 @@
 #include <random>
 #include <vector>
 
-namespace test {
+namespace drapery::test {
 
 struct DrawnLine {
     std::vector<cv::Point2d> points;  // the centre line, image pixels
@@ -165,4 +166,38 @@ inline std::vector<cv::Point2d> toCv(const std::vector<std::array<double, 2>>& p
     return out;
 }
 
-}  // namespace test
+// Three horizontal strokes across the middle of the cloth as the camera sees it (red, blue, black),
+// in a viewport of the given size, and the surface points they were drawn over.
+struct ClothDrawing {
+    std::vector<DrawnLine> lines;             // image pixels = viewport pixels
+    std::vector<std::vector<drapery::Vec3>> world;
+};
+
+inline ClothDrawing strokesOverCloth(const drapery::ClothMesh& mesh, const drapery::CameraState& camera, int w, int h) {
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (auto v : mesh.vertices()) {
+        double x, y;
+        if (!drapery::projectToScreen(camera, w, h, mesh.point(v), x, y)) continue;
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+    const drapery::TriangleBvh bvh(mesh);
+    ClothDrawing d;
+    const std::pair<cv::Scalar, drapery::InkColour> inks[3] = {
+        {kRed, drapery::InkColour::Red}, {kBlue, drapery::InkColour::Blue}, {kBlack, drapery::InkColour::Dark}};
+    for (int i = 0; i < 3; ++i) {
+        const double y = y0 + (y1 - y0) * (0.35 + 0.17 * i);
+        DrawnLine l;
+        l.points = bezier({x0 + 0.35 * (x1 - x0), y}, {x0 + 0.45 * (x1 - x0), y - 12},
+                          {x0 + 0.55 * (x1 - x0), y + 12}, {x0 + 0.65 * (x1 - x0), y}, 120);
+        l.width = 4;
+        l.colour = inks[i].first;
+        l.ink = inks[i].second;
+        std::vector<std::array<double, 2>> screen;
+        for (const auto& p : l.points) screen.push_back({p.x + 0.5, p.y + 0.5});
+        d.world.push_back(drapery::projectScreenStroke(bvh, camera, w, h, screen).points);
+        d.lines.push_back(l);
+    }
+    return d;
+}
+
+}  // namespace drapery::test

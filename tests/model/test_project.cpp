@@ -77,6 +77,12 @@ ProjectState richState() {
     s.render.style = RenderStyle::Toon;
     s.render.lightAzimuth = -20;
     s.render.wireframe = true;
+    // A PNG header of 640 × 480 pixels is all the reader checks of the overlay.
+    std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\x02\x80\0\0\x01\xe0", 24);
+    s.overlay.image = std::make_shared<const std::vector<uint8_t>>(png.begin(), png.end());
+    s.overlay.name = "scan.png";
+    s.overlay.placement = {0.1, -0.2, 1.5, 0.35};
+    s.overlay.visible = false;
     return s;
 }
 
@@ -279,6 +285,21 @@ private slots:
             r["style"] = 5;
             m["render"] = r;
         })) << "render.style";
+        QTest::newRow("overlay not an image")
+            << qb(replaceEntry(good, "overlay.image", "GIF89a")) << "sketch overlay";
+        QTest::newRow("overlay 0x0") << qb(replaceEntry(good, "overlay.image",
+                                                       std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16) +
+                                                           std::string(8, '\0'))) << "empty (0";
+        QTest::newRow("overlay opacity") << qb(manifestWith([](QJsonObject& m) {
+            QJsonObject o = m["overlay"].toObject();
+            o["opacity"] = 7;
+            m["overlay"] = o;
+        })) << "overlay.opacity";
+        QTest::newRow("overlay entry missing") << qb(manifestWith([](QJsonObject& m) {
+            QJsonObject o = m["overlay"].toObject();
+            o["image"] = "elsewhere.png";
+            m["overlay"] = o;
+        })) << "elsewhere.png";
     }
     void refusesBadProjects() {
         QFETCH(QByteArray, bytes);

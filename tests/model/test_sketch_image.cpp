@@ -65,7 +65,7 @@ void writeFile(const QString& path, const std::string& bytes) {
 
 }  // namespace
 
-Q_DECLARE_METATYPE(test::Degradation)
+Q_DECLARE_METATYPE(drapery::test::Degradation)
 
 class TestSketchImage : public QObject {
     Q_OBJECT
