@@ -8,6 +8,8 @@
 #include "simulation_commands.h"
 #include "simulation_panel.h"
 #include "simulation_runner.h"
+#include "sketch_import_panel.h"
+#include "sketch/sketch_image.h"
 #include "sketch/stroke.h"
 #include "simulation/colliders.h"
 #include "folds/eraser.h"
@@ -22,6 +24,9 @@
 #include "mesh/mesh_stats.h"
 
 #include <QActionGroup>
+#include <QEventLoop>
+#include <QFutureWatcher>
+#include <QtConcurrent/QtConcurrentRun>
 #include <QDateTime>
 #include <QCheckBox>
 #include <QColorDialog>
@@ -86,6 +91,14 @@ MainWindow::MainWindow(QWidget* parent)
     simDock->setWidget(m_simPanel);
     addDockWidget(Qt::LeftDockWidgetArea, simDock);
 
+    m_sketchPanel = new SketchImportPanel(this);
+    m_sketchDock = new QDockWidget(tr("Sketch Import"), this);
+    m_sketchDock->setObjectName("SketchImportDock");
+    m_sketchDock->setWidget(m_sketchPanel);
+    addDockWidget(Qt::LeftDockWidgetArea, m_sketchDock);
+    tabifyDockWidget(simDock, m_sketchDock);  // full height for the stroke list, one click away
+    m_sketchDock->hide();
+
     statusBar()->addPermanentWidget(m_counts);
     createActions();
     historyDock->toggleViewAction()->setShortcut(QKeySequence("Ctrl+H"));
@@ -94,6 +107,33 @@ MainWindow::MainWindow(QWidget* parent)
     viewMenu->addAction(foldsDock->toggleViewAction());
     viewMenu->addAction(shapeDock->toggleViewAction());
     viewMenu->addAction(simDock->toggleViewAction());
+    viewMenu->addAction(m_sketchDock->toggleViewAction());
+
+    auto overlayEdit = [this](const QString& text, SketchOverlay o) {
+        if (m_doc->state().overlay.empty()) return;
+        m_doc->undoStack()->push(new SetOverlayCommand(m_doc, text, std::move(o)));
+    };
+    connect(m_sketchPanel, &SketchImportPanel::placementEdited, this, [this, overlayEdit](const OverlayPlacement& p) {
+        SketchOverlay o = m_doc->state().overlay;
+        o.placement = p;
+        overlayEdit(tr("Place sketch image"), o);
+    });
+    connect(m_view, &ClothView::overlayPlacementEdited, this, [this, overlayEdit](const OverlayPlacement& p) {
+        SketchOverlay o = m_doc->state().overlay;
+        o.placement = p;
+        overlayEdit(tr("Place sketch image"), o);
+    });
+    connect(m_sketchPanel, &SketchImportPanel::visibilityEdited, this, [this, overlayEdit](bool on) {
+        SketchOverlay o = m_doc->state().overlay;
+        o.visible = on;
+        overlayEdit(on ? tr("Show sketch image") : tr("Hide sketch image"), o);
+    });
+    connect(m_view, &ClothView::overlayStrokeClicked, m_sketchPanel, &SketchImportPanel::toggleStroke);
+    connect(m_sketchPanel, &SketchImportPanel::strokesChanged, this,
+            [this] { m_view->setOverlayStrokes(m_sketchPanel->strokes()); });
+    connect(m_sketchPanel, &SketchImportPanel::findRequested, this, &MainWindow::findSketchStrokes);
+    connect(m_sketchPanel, &SketchImportPanel::applyRequested, this, &MainWindow::applySketch);
+    connect(m_sketchPanel, &SketchImportPanel::removeRequested, this, &MainWindow::removeSketchImage);
 
     connect(m_simPanel, &SimulationPanel::paramsEdited, this, [this](const ClothParams& p) {
         m_doc->undoStack()->push(new SetClothParamsCommand(m_doc, tr("Change simulation settings"), p));
@@ -154,6 +194,7 @@ MainWindow::MainWindow(QWidget* parent)
         }
         if (c & Document::Colliders) rebuildBodiesMenu();
         if (c & Document::Render) rebuildBookmarksMenu();
+        if (c & Document::Overlay) syncSketchPanel();
         // An edit of the cloth during a run makes the run's result meaningless.
         if (m_runner->running() && !m_applyingRun && (c & (Document::Geometry | Document::Topology | Document::Pins |
                                                           Document::Colliders))) {
@@ -177,6 +218,10 @@ MainWindow::MainWindow(QWidget* parent)
         rebuildBookmarksMenu();
         m_foldList->setFolds(m_doc->state().folds);
         syncFoldPanels();
+        m_sketchPanel->clearStrokes();
+        m_view->setOverlayStrokes({});
+        syncSketchPanel();
+        if (!m_doc->state().overlay.empty()) m_sketchDock->show();
     });
 
     connect(m_doc, &Document::modifiedChanged, this, &MainWindow::updateTitle);
@@ -215,6 +260,12 @@ void MainWindow::createActions() {
     rebuildRecentMenu();
     file->addAction(tr("&Import Mesh…"), QKeySequence("Ctrl+I"), this, &MainWindow::importDialog);
     file->addSeparator();
+    file->addAction(tr("Import S&ketch Image…"), QKeySequence("Ctrl+Shift+I"), this, [this] {
+        const QString path = QFileDialog::getOpenFileName(
+            this, tr("Import a sketch image"), QString(),
+            tr("Images (*.png *.jpg *.jpeg *.tif *.tiff *.bmp *.webp);;All files (*)"));
+        if (!path.isEmpty()) importSketchImage(path);
+    });
     file->addAction(tr("&Save"), QKeySequence::Save, this, &MainWindow::save);
     file->addAction(tr("Save &As…"), QKeySequence::SaveAs, this, &MainWindow::saveAsDialog);
     file->addAction(tr("&Export Mesh…"), QKeySequence("Ctrl+E"), this, &MainWindow::exportDialog);
@@ -270,6 +321,20 @@ void MainWindow::createActions() {
                                          6000);
         });
     }
+    m_overlayAction = folds->addAction(tr("&Place Sketch Image"));
+    m_overlayAction->setObjectName("OverlayTool");
+    m_overlayAction->setCheckable(true);
+    m_overlayAction->setShortcut(QKeySequence("K"));
+    m_overlayAction->setToolTip(tr("Drag the imported drawing onto the cloth, wheel scales it; click a stroke to flip "
+                                   "it, right click drops it (K)"));
+    connect(m_overlayAction, &QAction::toggled, this, [this](bool on) {
+        if (on) setTool(int(ClothView::Tool::Overlay));
+        else if (m_view->tool() == ClothView::Tool::Overlay) setTool(int(ClothView::Tool::Navigate));
+        if (on)
+            statusBar()->showMessage(tr("Sketch image: drag to move, wheel to scale; click a stroke to flip it, "
+                                        "right click to drop it"),
+                                     6000);
+    });
     m_fairAction = folds->addAction(tr("&Fair the Filled Area"));
     m_fairAction->setObjectName("FairFill");
     m_fairAction->setCheckable(true);
@@ -843,11 +908,164 @@ bool MainWindow::pinBrush(const QVector<QPointF>& points, bool unpin) {
 void MainWindow::setTool(int t) {
     const auto tool = ClothView::Tool(t);
     m_view->setTool(tool);
-    const QSignalBlocker b1(m_sketchAction), b2(m_pinAction), b3(m_lassoAction), b4(m_brushAction);
+    const QSignalBlocker b1(m_sketchAction), b2(m_pinAction), b3(m_lassoAction), b4(m_brushAction),
+        b5(m_overlayAction);
+    m_overlayAction->setChecked(tool == ClothView::Tool::Overlay);
     m_sketchAction->setChecked(tool == ClothView::Tool::Sketch);
     m_pinAction->setChecked(tool == ClothView::Tool::Pin);
     m_lassoAction->setChecked(tool == ClothView::Tool::EraseLasso);
     m_brushAction->setChecked(tool == ClothView::Tool::EraseBrush);
+}
+
+void MainWindow::syncSketchPanel() {
+    const SketchOverlay& o = m_doc->state().overlay;
+    m_sketchPanel->setOverlay(o, m_view->overlayImageSize());
+    if (o.empty()) {
+        m_view->setOverlayStrokes({});
+        if (m_view->tool() == ClothView::Tool::Overlay) setTool(int(ClothView::Tool::Navigate));
+    }
+    m_overlayAction->setEnabled(!o.empty());
+}
+
+bool MainWindow::extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes, const QString& name) {
+    struct Result {
+        SketchExtraction extraction;
+        QString error;
+    };
+    const SketchExtractParams params = m_sketchPanel->params();
+    // Decoding and tracing a large photo takes a moment: a worker does it while a busy dialog
+    // keeps the window painting and offers Cancel (the result is then dropped).
+    QFutureWatcher<Result> watcher;
+    QEventLoop loop;
+    connect(&watcher, &QFutureWatcher<Result>::finished, &loop, &QEventLoop::quit);
+    watcher.setFuture(QtConcurrent::run([bytes, params] {
+        Result r;
+        try {
+            const DecodedSketch d = decodeSketchImage(*bytes, params.maxWorkingSide);
+            r.extraction = extractSketchStrokes(d.image, params, d.originalWidth, d.originalHeight);
+        } catch (const std::exception& e) {
+            r.error = QString::fromStdString(e.what());
+        }
+        return r;
+    }));
+    QProgressDialog progress(tr("Finding strokes in %1…").arg(name), tr("Cancel"), 0, 0, this);
+    progress.setWindowModality(Qt::WindowModal);
+    progress.setMinimumDuration(400);
+    bool cancelled = false;
+    connect(&progress, &QProgressDialog::canceled, &loop, [&] {
+        cancelled = true;
+        loop.quit();
+    });
+    m_sketchPanel->setBusy(true);
+    if (!watcher.isFinished()) loop.exec();
+    m_sketchPanel->setBusy(false);
+    if (cancelled) {
+        statusBar()->showMessage(tr("Stroke search cancelled"), 5000);
+        watcher.disconnect();
+        return false;
+    }
+    const Result r = watcher.result();
+    if (!r.error.isEmpty()) {
+        showError(tr("Cannot read the sketch"), r.error);
+        return false;
+    }
+    m_sketchPanel->setStrokes(r.extraction);
+    m_view->setOverlayStrokes(m_sketchPanel->strokes());
+    if (r.extraction.strokes.empty()) {
+        showError(tr("No strokes found"),
+                  tr("No strokes were found in %1: the page looks empty, or the ink is too faint. Lower the ink "
+                     "threshold and press Find Strokes.")
+                      .arg(name));
+        return false;
+    }
+    statusBar()->showMessage(tr("%1 strokes found in %2: place the drawing over the cloth (K), then Apply as Folds")
+                                 .arg(r.extraction.strokes.size())
+                                 .arg(name),
+                             8000);
+    return true;
+}
+
+bool MainWindow::importSketchImage(const QString& path) {
+    std::shared_ptr<const std::vector<uint8_t>> bytes;
+    try {
+        auto data = std::make_shared<std::vector<uint8_t>>(readImageFile(path.toStdString()));
+        checkSketchImageHeader(*data);
+        bytes = std::move(data);
+    } catch (const std::exception& e) {
+        showError(tr("Cannot import the sketch"), tr("%1: %2").arg(QFileInfo(path).fileName(), QString::fromStdString(e.what())));
+        return false;
+    }
+    const QString name = QFileInfo(path).fileName();
+    SketchOverlay overlay;
+    overlay.image = bytes;
+    overlay.name = name.toStdString();
+    overlay.placement.opacity = m_doc->state().overlay.empty() ? 0.5 : m_doc->state().overlay.placement.opacity;
+    m_sketchPanel->clearStrokes();
+    m_view->setOverlayStrokes({});
+    m_doc->undoStack()->push(new ReplaceOverlayCommand(m_doc, tr("Import sketch image"), overlay));
+    if (m_view->overlayImageSize().isEmpty()) {
+        // The header looked right but the pixels do not decode: take the step back.
+        m_doc->undoStack()->undo();
+        showError(tr("Cannot import the sketch"), tr("%1 is damaged or in an unsupported variant").arg(name));
+        return false;
+    }
+    m_sketchDock->show();
+    m_sketchDock->raise();
+    setTool(int(ClothView::Tool::Overlay));
+    extractInBackground(bytes, name);
+    return true;
+}
+
+bool MainWindow::findSketchStrokes() {
+    const SketchOverlay& o = m_doc->state().overlay;
+    if (o.empty()) return false;
+    return extractInBackground(o.image, QString::fromStdString(o.name));
+}
+
+bool MainWindow::applySketch() {
+    const QSize imageSize = m_view->overlayImageSize();
+    if (imageSize.isEmpty()) return false;
+    std::vector<ImportStroke> strokes;
+    for (const auto& s : m_sketchPanel->strokes()) {
+        if (s.dropped) continue;
+        ImportStroke is;
+        is.convex = s.convex;
+        for (const auto& p : s.points) {
+            const QPointF q = m_view->overlayToView(p);
+            is.screen.push_back({q.x(), q.y()});
+        }
+        strokes.push_back(std::move(is));
+    }
+    ImportSketchReport report;
+    const CameraState camera = m_view->camera();
+    FoldParams params = m_foldShape->sketchParams();
+    if (!pushCommand(tr("Cannot import the sketch"), [&] {
+            return makeImportSketchCommand(m_doc, strokes, camera, m_view->width(), m_view->height(), params, &report);
+        }))
+        return false;
+    m_sketchPanel->clearStrokes();
+    m_view->setOverlayStrokes({});
+    QString note = tr("Imported %1 of %2 strokes as folds").arg(report.foldIds.size()).arg(strokes.size());
+    if (!report.problems.empty()) {
+        QStringList lines;
+        for (const std::string& p : report.problems) lines << QString::fromStdString(p);
+        note += tr("; not used: %1").arg(lines.join("; "));
+        if (m_modalDialogs)
+            QMessageBox::information(this, tr("Import sketch"),
+                                     tr("%1 of %2 strokes became folds. Not used:\n%3")
+                                         .arg(report.foldIds.size())
+                                         .arg(strokes.size())
+                                         .arg(lines.join("\n")));
+    }
+    m_lastError = report.problems.empty() ? QString() : QString::fromStdString(report.problems.front());
+    statusBar()->showMessage(note, 10000);
+    updateStatus();
+    return true;
+}
+
+void MainWindow::removeSketchImage() {
+    if (m_doc->state().overlay.empty()) return;
+    m_doc->undoStack()->push(new ReplaceOverlayCommand(m_doc, tr("Remove sketch image"), SketchOverlay{}));
 }
 
 size_t MainWindow::selectedFaceCount() const {

@@ -24,6 +24,7 @@ class FoldListPanel;
 class FoldShapePanel;
 class Autosaver;
 class SimulationPanel;
+class SketchImportPanel;
 class SimulationRunner;
 class TriangleBvh;
 
@@ -68,6 +69,16 @@ public:
     bool eraseSelected();
     size_t selectedFaceCount() const;
     void setTool(int tool);  // a ClothView::Tool
+
+    // Sketch import: the image becomes the document's overlay (one undoable step) and its strokes
+    // are found on a worker thread; false (with a message) for a file that is not a usable image.
+    bool importSketchImage(const QString& path);
+    // Finds the strokes again in the current overlay with the panel's parameters.
+    bool findSketchStrokes();
+    // Builds the pending, not dropped strokes as folds through the current camera (one step).
+    bool applySketch();
+    void removeSketchImage();
+    SketchImportPanel* sketchPanel() const { return m_sketchPanel; }
     bool setBodyEnabled(int index, bool enabled);
     QAction* pinAction() const { return m_pinAction; }
     // Camera bookmarks (saved in the project).
@@ -140,6 +151,11 @@ private:
     QMenu* m_bodiesMenu = nullptr;
     QMenu* m_bookmarksMenu = nullptr;
     SimulationPanel* m_simPanel;
+    SketchImportPanel* m_sketchPanel = nullptr;
+    class QDockWidget* m_sketchDock = nullptr;
+    QAction* m_overlayAction = nullptr;
+    void syncSketchPanel();
+    bool extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes, const QString& name);
     SimulationRunner* m_runner;
     class QTimer* m_frameTimer;
     bool m_applyingRun = false;   // our own Simulate push, not an edit during the run

@@ -24,7 +24,8 @@ drapery_test(test_project SOURCES model/test_project.cpp LIBS drapery_commands)
 drapery_test(test_commands SOURCES commands/test_commands.cpp
   LIBS drapery_commands opencv_core opencv_imgproc opencv_imgcodecs)
 drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib opencv_core opencv_imgproc opencv_imgcodecs)
-drapery_test(test_views GUI SOURCES views/test_main_window.cpp LIBS drapery_app_lib drapery_cli_lib)
+drapery_test(test_views GUI SOURCES views/test_main_window.cpp
+  LIBS drapery_app_lib drapery_cli_lib opencv_core opencv_imgproc opencv_imgcodecs)
 
 add_executable(drapery-bench bench/bench_main.cpp bench/bench_cgal.cpp)
 target_link_libraries(drapery-bench PRIVATE drapery_commands benchmark::benchmark PkgConfig::BULLET CGAL::CGAL

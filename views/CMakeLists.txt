@@ -4,6 +4,7 @@ add_library(drapery_views STATIC
   profile_editor.cpp profile_editor.h
   fold_panels.cpp fold_panels.h
   simulation_panel.cpp simulation_panel.h
+  sketch_import_panel.cpp sketch_import_panel.h
 )
 target_include_directories(drapery_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(drapery_views PUBLIC drapery_commands Qt6::Widgets Qt6::OpenGLWidgets

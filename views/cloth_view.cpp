@@ -3,6 +3,7 @@
 #include "mesh_to_polydata.h"
 
 #include "errors.h"
+#include "sketch/sketch_image.h"
 
 #include <QImage>
 #include <QMouseEvent>
@@ -59,6 +60,11 @@ struct ClothView::Impl {
     QPoint lastMouse;
     Qt::MouseButton dragButton = Qt::NoButton;
     Qt::KeyboardModifiers dragModifiers;
+    QPointF pressPosition;
+    // The overlay image, decoded once per imported file (reduced for display).
+    QImage overlayImage;
+    QSize overlaySize;  // in the file's pixels
+    const void* overlayKey = nullptr;
 };
 
 ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_unique<Impl>()) {
@@ -207,7 +213,86 @@ void ClothView::onDocumentChanged(Document::ChangeSet changes) {
     if (changes & Document::Colliders) rebuildColliders();
     if (changes & (Document::Settings | Document::Topology)) rebuildWind();
     if (changes & Document::Render) applyRenderSettings();
+    if (changes & Document::Overlay) reloadOverlay();
     update();
+}
+
+void ClothView::reloadOverlay() {
+    const SketchOverlay& o = m_doc->state().overlay;
+    const void* key = o.empty() ? nullptr : o.image.get();
+    if (key == m->overlayKey) return;
+    m->overlayKey = key;
+    m->overlayImage = QImage();
+    m->overlaySize = QSize();
+    if (!key) return;
+    try {
+        // The same decoder as the extraction, so orientation and size agree with the strokes.
+        const DecodedSketch d = decodeSketchImage(*o.image, 2048);
+        QImage img(d.image.bgr.data(), d.image.width, d.image.height, d.image.width * 3, QImage::Format_BGR888);
+        m->overlayImage = img.width() > 2048 || img.height() > 2048
+                              ? img.scaled(2048, 2048, Qt::KeepAspectRatio, Qt::SmoothTransformation)
+                              : img.copy();
+        m->overlaySize = QSize(d.originalWidth, d.originalHeight);
+    } catch (const DraperyError&) {
+        // An undecodable overlay is simply not drawn; the import panel reports why.
+    }
+}
+
+QSize ClothView::overlayImageSize() const { return m->overlaySize; }
+
+QPointF ClothView::overlayToView(const std::array<double, 2>& p) const {
+    if (!m_doc || m->overlaySize.isEmpty()) return {};
+    const auto q = imageToViewport(m_doc->state().overlay.placement, m->overlaySize.width(), m->overlaySize.height(),
+                                   width(), height(), p);
+    return {q[0], q[1]};
+}
+
+void ClothView::setOverlayStrokes(std::vector<OverlayStroke> strokes) {
+    m_overlayStrokes = std::move(strokes);
+    update();
+}
+
+void ClothView::paintOverlay(QPainter& painter) {
+    if (!m_doc || m->overlaySize.isEmpty()) return;
+    const SketchOverlay& o = m_doc->state().overlay;
+    const int iw = m->overlaySize.width(), ih = m->overlaySize.height();
+    if (o.visible && !m->overlayImage.isNull()) {
+        painter.save();
+        painter.setOpacity(o.placement.opacity);
+        painter.setRenderHint(QPainter::SmoothPixmapTransform);
+        // Multiply: the paper vanishes over the cloth and only the ink darkens it.
+        painter.setCompositionMode(QPainter::CompositionMode_Multiply);
+        painter.drawImage(QRectF(overlayToView({-0.5, -0.5}), overlayToView({iw - 0.5, ih - 0.5})), m->overlayImage);
+        painter.restore();
+    }
+    for (const OverlayStroke& st : m_overlayStrokes) {
+        QPolygonF line;
+        for (const auto& p : st.points) line << overlayToView(p);
+        const QColor colour = st.dropped ? QColor(110, 110, 110, 170) : st.convex ? QColor(220, 30, 30) : QColor(30, 70, 220);
+        painter.setPen(QPen(colour, st.dropped ? 1.5 : 2.5, st.dropped ? Qt::DashLine : Qt::SolidLine, Qt::RoundCap,
+                            Qt::RoundJoin));
+        painter.drawPolyline(line);
+    }
+}
+
+void ClothView::overlayClick(const QPointF& at, bool drop) {
+    int best = -1;
+    double bestDistance = 8.0;  // pixels
+    for (size_t i = 0; i < m_overlayStrokes.size(); ++i) {
+        const auto& pts = m_overlayStrokes[i].points;
+        for (size_t k = 0; k + 1 < pts.size(); ++k) {
+            const QPointF a = overlayToView(pts[k]), b = overlayToView(pts[k + 1]);
+            const QPointF d = b - a;
+            const double len2 = QPointF::dotProduct(d, d);
+            const double t = len2 > 0 ? std::clamp(QPointF::dotProduct(at - a, d) / len2, 0.0, 1.0) : 0.0;
+            const double dist = QLineF(at, a + t * d).length();
+            if (dist < bestDistance) {
+                bestDistance = dist;
+                best = int(i);
+            }
+        }
+    }
+    if (best >= 0) emit overlayStrokeClicked(best, drop);
 }
 
 void ClothView::rebuildPins() {
@@ -374,7 +459,7 @@ void ClothView::rebuildWind() {
 void ClothView::setTool(Tool tool) {
     m_tool = tool;
     m_stroke.clear();
-    setCursor(tool == Tool::Navigate ? Qt::ArrowCursor : Qt::CrossCursor);
+    setCursor(tool == Tool::Navigate ? Qt::ArrowCursor : tool == Tool::Overlay ? Qt::SizeAllCursor : Qt::CrossCursor);
     update();
 }
 
@@ -628,6 +713,11 @@ void ClothView::paintGL() {
     gl->glClear(GL_COLOR_BUFFER_BIT);
     gl->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     state->Pop();
+    if (!m->overlaySize.isEmpty()) {
+        QPainter painter(this);
+        painter.setRenderHint(QPainter::Antialiasing);
+        paintOverlay(painter);
+    }
     if (m_stroke.size() > 1) {
         QPainter painter(this);
         painter.setRenderHint(QPainter::Antialiasing);
@@ -648,6 +738,11 @@ void ClothView::mousePressEvent(QMouseEvent* e) {
     m->lastMouse = e->position().toPoint();
     m->dragButton = e->button();
     m->dragModifiers = e->modifiers();
+    m->pressPosition = e->position();
+    if (m_tool == Tool::Overlay) {
+        e->accept();
+        return;
+    }
     if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton && !(e->modifiers() & Qt::ControlModifier)) {
         m_strokeConcave = m_tool == Tool::Sketch ? m_concave != bool(e->modifiers() & Qt::ShiftModifier)
                                                  : bool(e->modifiers() & Qt::ShiftModifier);
@@ -659,6 +754,17 @@ void ClothView::mousePressEvent(QMouseEvent* e) {
 
 void ClothView::mouseMoveEvent(QMouseEvent* e) {
     if (m->dragButton == Qt::NoButton) return;
+    if (m_tool == Tool::Overlay && m->dragButton == Qt::LeftButton && !(m->dragModifiers & Qt::ControlModifier)) {
+        const QPointF delta = e->position() - QPointF(m->lastMouse);
+        m->lastMouse = e->position().toPoint();
+        if (m_doc && !m->overlaySize.isEmpty() && (delta.x() != 0 || delta.y() != 0)) {
+            OverlayPlacement p = m_doc->state().overlay.placement;
+            p.offsetX += delta.x() / std::max(1, height());
+            p.offsetY += delta.y() / std::max(1, height());
+            emit overlayPlacementEdited(p);
+        }
+        return;
+    }
     if (m_tool != Tool::Navigate && m->dragButton == Qt::LeftButton && !(m->dragModifiers & Qt::ControlModifier)) {
         const QPointF p = e->position();
         if (m_stroke.isEmpty() || QLineF(m_stroke.back(), p).length() >= 1.0) m_stroke.push_back(p);
@@ -715,6 +821,11 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
 void ClothView::mouseReleaseEvent(QMouseEvent* e) {
     if (e->button() != m->dragButton) return;
     m->dragButton = Qt::NoButton;
+    if (m_tool == Tool::Overlay && (e->button() == Qt::LeftButton || e->button() == Qt::RightButton) &&
+        QLineF(e->position(), m->pressPosition).length() < 4.0) {
+        overlayClick(e->position(), e->button() == Qt::RightButton || (e->modifiers() & Qt::ShiftModifier));
+        return;
+    }
     if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton && !m_stroke.isEmpty()) {
         const QVector<QPointF> stroke = std::move(m_stroke);
         m_stroke.clear();
@@ -724,13 +835,27 @@ void ClothView::mouseReleaseEvent(QMouseEvent* e) {
         case Tool::Pin: emit pinBrushed(stroke, m_strokeConcave); break;
         case Tool::EraseLasso: emit eraseLassoDrawn(stroke); break;
         case Tool::EraseBrush: emit eraseBrushed(stroke); break;
-        case Tool::Navigate: break;
+        case Tool::Navigate:
+        case Tool::Overlay: break;
         }
     }
 }
 
 void ClothView::wheelEvent(QWheelEvent* e) {
     const double steps = e->angleDelta().y() / 120.0;
+    if (m_tool == Tool::Overlay && m_doc && !m->overlaySize.isEmpty()) {
+        // Scale about the cursor: the image point under it stays there.
+        OverlayPlacement p = m_doc->state().overlay.placement;
+        const int iw = m->overlaySize.width(), ih = m->overlaySize.height();
+        const std::array<double, 2> at{e->position().x(), e->position().y()};
+        const auto under = viewportToImage(p, iw, ih, width(), height(), at);
+        p.scale = std::clamp(p.scale * std::pow(1.08, steps), 1e-2, 1e2);
+        const auto now = imageToViewport(p, iw, ih, width(), height(), under);
+        p.offsetX += (at[0] - now[0]) / std::max(1, height());
+        p.offsetY += (at[1] - now[1]) / std::max(1, height());
+        emit overlayPlacementEdited(p);
+        return;
+    }
     m->renderer->GetActiveCamera()->Dolly(std::pow(1.12, steps));
     m->renderer->ResetCameraClippingRange();
     emit cameraChanged();

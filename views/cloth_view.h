@@ -9,10 +9,16 @@
 // the camera and middle drag pans; on release strokeFinished hands the samples (widget pixels)
 // to whoever builds the fold. A pen tablet drives the same path through Qt's synthesized mouse
 // events. The Pin tool brushes pins on (Shift: off) with the left button the same way. Ctrl+left
-// drag turns the wind, shown as an arrow beside the cloth; Shift+right drag turns the light. The eraser tools draw a lasso or brush
-// a path with the left button. All VTK types stay behind the pimpl.
+// drag turns the wind, shown as an arrow beside the cloth; Shift+right drag turns the light. The
+// eraser tools draw a lasso or brush a path with the left button. The document's sketch overlay
+// (an imported drawing) is drawn over the cloth at its opacity, with the strokes found in it; the
+// Overlay tool moves it (left drag), scales it about the cursor (wheel) and flips a stroke's
+// polarity (click) or drops it (right click or Shift+click). All VTK types stay behind the pimpl.
 
 #include "document.h"
+
+#include <array>
+#include <vector>
 
 #include <QOpenGLWidget>
 
@@ -27,7 +33,13 @@ class ClothView : public QOpenGLWidget {
     Q_OBJECT
 public:
     enum class ViewDirection { Front, Back, Left, Right, Top };
-    enum class Tool { Navigate, Sketch, Pin, EraseLasso, EraseBrush };
+    enum class Tool { Navigate, Sketch, Pin, EraseLasso, EraseBrush, Overlay };
+    // A stroke found in the overlay image (image pixels), drawn in its polarity's colour.
+    struct OverlayStroke {
+        std::vector<std::array<double, 2>> points;
+        bool convex = true;
+        bool dropped = false;
+    };
 
     explicit ClothView(QWidget* parent = nullptr);
     ~ClothView() override;
@@ -63,6 +75,15 @@ public:
     void setHighlightedFold(int32_t id);
     int32_t highlightedFold() const { return m_highlight; }
 
+    // The strokes drawn over the overlay image (empty: none).
+    void setOverlayStrokes(std::vector<OverlayStroke> strokes);
+    const std::vector<OverlayStroke>& overlayStrokes() const { return m_overlayStrokes; }
+    // The overlay's size in image pixels (the frame of its strokes); empty without an overlay or
+    // when its image cannot be decoded.
+    QSize overlayImageSize() const;
+    // Viewport position of an overlay image pixel, for the current placement and widget size.
+    QPointF overlayToView(const std::array<double, 2>& imagePoint) const;
+
     // Renders the current view (style, camera, vertical framing) into an image of its own size,
     // up to 8192 pixels on a side, without the orientation axes, pins and other editing marks;
     // transparent: the background has
@@ -83,6 +104,10 @@ signals:
     void windDragged(double azimuth, double elevation);
     // Shift+right drag (any tool): turn the key light by these many degrees.
     void lightDragged(double azimuth, double elevation);
+    // Overlay tool: the placement the user dragged or scaled the overlay to.
+    void overlayPlacementEdited(const drapery::OverlayPlacement& placement);
+    // Overlay tool: a click on stroke `index`; drop: right click or Shift (else flip polarity).
+    void overlayStrokeClicked(int index, bool drop);
 
 protected:
     void initializeGL() override;
@@ -100,6 +125,9 @@ private:
     void applyRenderSettings();
     void rebuildHighlight();
     void rebuildWind();
+    void reloadOverlay();
+    void paintOverlay(QPainter& painter);
+    void overlayClick(const QPointF& at, bool drop);
 
     struct Impl;
     std::unique_ptr<Impl> m;
@@ -110,6 +138,7 @@ private:
     QVector<QPointF> m_stroke;
     double m_brushRadius = kPinBrushRadius;
     bool m_strokeConcave = false;
+    std::vector<OverlayStroke> m_overlayStrokes;
     QMetaObject::Connection m_changedConnection, m_replacedConnection, m_contextConnection;
 };
 

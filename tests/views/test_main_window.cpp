@@ -7,6 +7,8 @@
 #include "profile_editor.h"
 #include "simulation_panel.h"
 #include "simulation_runner.h"
+#include "sketch_drawing.h"
+#include "sketch_import_panel.h"
 #include "gl_format.h"
 #include "io/autosave.h"
 #include "main_window.h"
@@ -86,6 +88,86 @@ private slots:
     void initTestCase() {
         QCoreApplication::setOrganizationName("DraperyTest");
         QStandardPaths::setTestModeEnabled(true);
+    }
+
+    void importASketchImage() {
+        // A drawing made over this very view: imported, previewed over the cloth, one stroke
+        // flipped and one dropped with the mouse, applied as folds in one undo step.
+        auto w = shownWindow("skirt");
+        QVERIFY(w);
+        ClothView* view = w->view();
+        QTRY_VERIFY(view->isValid());
+        view->setViewDirection(ClothView::ViewDirection::Front);
+        QCoreApplication::processEvents();
+        const int vw = view->width(), vh = view->height();
+        test::ClothDrawing drawing = test::strokesOverCloth(w->document()->mesh(), view->camera(), vw, vh);
+        cv::Mat img = test::drawLines(vw, vh, drawing.lines);
+        test::degrade(img, drawing.lines, {0.8, 5, 8, 0.3, 50, 0}, 6);
+        QTemporaryDir dir;
+        const QString path = dir.filePath("folds.png");
+        QVERIFY(cv::imwrite(path.toStdString(), img));
+        const int undoBefore = w->document()->undoStack()->count();
+
+        QVERIFY2(w->importSketchImage(path), qPrintable(w->lastError()));
+        QCOMPARE(view->overlayImageSize(), QSize(vw, vh));
+        QCOMPARE(view->tool(), ClothView::Tool::Overlay);
+        const auto& strokes = w->sketchPanel()->strokes();
+        QCOMPARE(strokes.size(), size_t(3));
+        QCOMPARE(w->sketchPanel()->strokeList()->count(), 3);
+        QCOMPARE(w->document()->undoStack()->count(), undoBefore + 1);  // "Import sketch image"
+
+        // The preview draws each stroke in its polarity's colour over the view.
+        auto strokeAt = [&](size_t i) { return view->overlayToView(strokes[i].points[strokes[i].points.size() / 2]); };
+        QImage shot = view->grabFramebuffer();
+        int coloured = 0;
+        for (size_t i = 0; i < strokes.size(); ++i) {
+            const QColor c = shot.pixelColor(strokeAt(i).toPoint());
+            const bool red = c.red() > c.blue() + 60, blue = c.blue() > c.red() + 60;
+            coloured += (strokes[i].convex ? red : blue) ? 1 : 0;
+        }
+        QCOMPARE(coloured, 3);
+
+        // Click the first stroke to flip it, right click the second to drop it.
+        const bool firstConvex = strokes[0].convex;
+        QTest::mouseClick(view, Qt::LeftButton, {}, strokeAt(0).toPoint());
+        QCOMPARE(w->sketchPanel()->strokes()[0].convex, !firstConvex);
+        QTest::mouseClick(view, Qt::RightButton, {}, strokeAt(1).toPoint());
+        QVERIFY(w->sketchPanel()->strokes()[1].dropped);
+
+        // Dragging the drawing moves it (one merged undo step), and Ctrl+Z puts it back.
+        const OverlayPlacement home = w->document()->state().overlay.placement;
+        drag(view, segment(QPoint(40, 40), QPoint(70, 60), 6));
+        QVERIFY2(std::abs(w->document()->state().overlay.placement.offsetX - home.offsetX - 30.0 / view->height()) < 1e-9, QByteArray::number(w->document()->state().overlay.placement.offsetX * vh));
+        QCOMPARE(w->document()->undoStack()->count(), undoBefore + 2);
+        w->document()->undoStack()->undo();
+        QVERIFY(w->document()->state().overlay.placement == home);
+
+        int expectedConcave = 0;
+        for (const auto& st : w->sketchPanel()->strokes()) expectedConcave += !st.dropped && !st.convex ? 1 : 0;
+        QVERIFY2(w->applySketch(), qPrintable(w->lastError()));
+        QCOMPARE(w->document()->state().folds.size(), size_t(2));
+        int concave = 0;
+        for (const Fold& f : w->document()->state().folds) concave += f.convex ? 0 : 1;
+        QCOMPARE(concave, expectedConcave);
+        QVERIFY(w->sketchPanel()->strokes().empty());
+        // One Ctrl+Z removes both folds; the drawing stays until the next one.
+        w->document()->undoStack()->undo();
+        QCOMPARE(w->document()->state().folds.size(), size_t(0));
+        QVERIFY(!w->document()->state().overlay.empty());
+        w->document()->undoStack()->undo();
+        QVERIFY(w->document()->state().overlay.empty());
+        QVERIFY(view->overlayImageSize().isEmpty());
+
+        // A file that is not an image is refused and changes nothing.
+        const QString text = dir.filePath("notes.png");
+        QFile f(text);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write("these are my notes");
+        f.close();
+        const int count = w->document()->undoStack()->count();
+        QVERIFY(!w->importSketchImage(text));
+        QVERIFY(w->lastError().contains("not a PNG"));
+        QCOMPARE(w->document()->undoStack()->count(), count);
     }
 
     void showsDefaultCloth() {
