@@ -286,55 +286,27 @@ void MainWindow::createActions() {
     meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), this, &MainWindow::smoothDialog);
 
     QMenu* folds = menuBar()->addMenu(tr("F&olds"));
-    m_sketchAction = folds->addAction(tr("&Sketch Folds"));
-    m_sketchAction->setObjectName("SketchTool");
-    m_sketchAction->setCheckable(true);
-    m_sketchAction->setShortcut(QKeySequence("S"));
-    m_sketchAction->setToolTip(tr("Draw folds on the cloth (S). Shift while drawing flips convex/concave; "
-                                  "right drag turns the view"));
-    connect(m_sketchAction, &QAction::toggled, this, [this](bool on) {
-        if (on) setTool(int(ClothView::Tool::Sketch));
-        else if (m_view->tool() == ClothView::Tool::Sketch) setTool(int(ClothView::Tool::Navigate));
-        if (on) statusBar()->showMessage(tr("Sketch: drag over the cloth to draw a fold; right drag turns the view"), 5000);
-    });
+    m_sketchAction = addToolAction(folds, tr("&Sketch Folds"), "SketchTool", "S", ClothView::Tool::Sketch,
+                                   tr("Draw folds on the cloth (S). Shift while drawing flips convex/concave; "
+                                      "right drag turns the view"),
+                                   tr("Sketch: drag over the cloth to draw a fold; right drag turns the view"));
     m_concaveAction = folds->addAction(tr("&Concave Strokes"));
     m_concaveAction->setObjectName("ConcaveStrokes");
     m_concaveAction->setCheckable(true);
     m_concaveAction->setShortcut(QKeySequence("C"));
     connect(m_concaveAction, &QAction::toggled, m_view, &ClothView::setSketchConcave);
     folds->addSeparator();
-    m_lassoAction = folds->addAction(tr("&Eraser Lasso"));
-    m_lassoAction->setObjectName("EraserLasso");
-    m_lassoAction->setShortcut(QKeySequence("E"));
-    m_brushAction = folds->addAction(tr("Eraser &Brush"));
-    m_brushAction->setObjectName("EraserBrush");
-    m_brushAction->setShortcut(QKeySequence("B"));
-    for (QAction* a : {m_lassoAction, m_brushAction}) {
-        a->setCheckable(true);
-        const auto tool = a == m_lassoAction ? ClothView::Tool::EraseLasso : ClothView::Tool::EraseBrush;
-        connect(a, &QAction::toggled, this, [this, tool](bool on) {
-            if (on) setTool(int(tool));
-            else if (m_view->tool() == tool) setTool(int(ClothView::Tool::Navigate));
-            if (on)
-                statusBar()->showMessage(tr("Eraser: select the area (drags add to it), G grows it, Enter erases, "
-                                            "Esc clears"),
-                                         6000);
-        });
-    }
-    m_overlayAction = folds->addAction(tr("&Place Sketch Image"));
-    m_overlayAction->setObjectName("OverlayTool");
-    m_overlayAction->setCheckable(true);
-    m_overlayAction->setShortcut(QKeySequence("K"));
-    m_overlayAction->setToolTip(tr("Drag the imported drawing onto the cloth, wheel scales it; click a stroke to flip "
-                                   "it, right click drops it (K)"));
-    connect(m_overlayAction, &QAction::toggled, this, [this](bool on) {
-        if (on) setTool(int(ClothView::Tool::Overlay));
-        else if (m_view->tool() == ClothView::Tool::Overlay) setTool(int(ClothView::Tool::Navigate));
-        if (on)
-            statusBar()->showMessage(tr("Sketch image: drag to move, wheel to scale; click a stroke to flip it, "
-                                        "right click to drop it"),
-                                     6000);
-    });
+    const QString eraserHint =
+        tr("Eraser: select the area (drags add to it), G grows it, Enter erases, Esc clears");
+    m_lassoAction = addToolAction(folds, tr("&Eraser Lasso"), "EraserLasso", "E", ClothView::Tool::EraseLasso,
+                                  tr("Draw a loop around the folds to erase (E)"), eraserHint);
+    m_brushAction = addToolAction(folds, tr("Eraser &Brush"), "EraserBrush", "B", ClothView::Tool::EraseBrush,
+                                  tr("Paint over the folds to erase (B); [ and ] size the brush"), eraserHint);
+    m_overlayAction = addToolAction(
+        folds, tr("&Place Sketch Image"), "OverlayTool", "K", ClothView::Tool::Overlay,
+        tr("Drag the imported drawing onto the cloth, wheel scales it; click a stroke to flip it, right click "
+           "drops it (K)"),
+        tr("Sketch image: drag to move, wheel to scale; click a stroke to flip it, right click to drop it"));
     m_fairAction = folds->addAction(tr("&Fair the Filled Area"));
     m_fairAction->setObjectName("FairFill");
     m_fairAction->setCheckable(true);
@@ -366,16 +338,9 @@ void MainWindow::createActions() {
         else startSimulation(m_doc->state().cloth.steps);
     });
     sim->addAction(tr("S&tep"), QKeySequence("Ctrl+Space"), this, [this] { startSimulation(1, false); });
-    m_pinAction = sim->addAction(tr("&Pin Tool"));
-    m_pinAction->setObjectName("PinTool");
-    m_pinAction->setCheckable(true);
-    m_pinAction->setShortcut(QKeySequence("P"));
-    m_pinAction->setToolTip(tr("Brush over the cloth to pin it (P); Shift unpins"));
-    connect(m_pinAction, &QAction::toggled, this, [this](bool on) {
-        if (on) setTool(int(ClothView::Tool::Pin));
-        else if (m_view->tool() == ClothView::Tool::Pin) setTool(int(ClothView::Tool::Navigate));
-        if (on) statusBar()->showMessage(tr("Pin: brush over the cloth to pin, Shift+brush to unpin"), 5000);
-    });
+    m_pinAction = addToolAction(sim, tr("&Pin Tool"), "PinTool", "P", ClothView::Tool::Pin,
+                                tr("Brush over the cloth to pin it (P); Shift unpins"),
+                                tr("Pin: brush over the cloth to pin, Shift+brush to unpin"));
     m_bodiesMenu = sim->addMenu(tr("&Bodies"));
     rebuildBodiesMenu();
 
@@ -903,6 +868,21 @@ bool MainWindow::pinBrush(const QVector<QPointF>& points, bool unpin) {
     m_doc->undoStack()->push(command.release());
     updateStatus();
     return true;
+}
+
+QAction* MainWindow::addToolAction(QMenu* menu, const QString& text, const char* name, const char* shortcut,
+                                   ClothView::Tool tool, const QString& toolTip, const QString& hint) {
+    QAction* a = menu->addAction(text);
+    a->setObjectName(name);
+    a->setCheckable(true);
+    a->setShortcut(QKeySequence(shortcut));
+    a->setToolTip(toolTip);
+    connect(a, &QAction::toggled, this, [this, tool, hint](bool on) {
+        if (on) setTool(int(tool));
+        else if (m_view->tool() == tool) setTool(int(ClothView::Tool::Navigate));
+        if (on) statusBar()->showMessage(hint, 6000);
+    });
+    return a;
 }
 
 void MainWindow::setTool(int t) {

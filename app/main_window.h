@@ -1,6 +1,7 @@
 #pragma once
 // The editor's main window: menus, the 3D view, the History dock, the status bar, settings.
 
+#include "cloth_view.h"
 #include "document.h"
 #include "folds/fold_builder.h"
 #include "geometry/remeshing.h"
@@ -19,7 +20,7 @@ class QUndoView;
 
 namespace drapery {
 
-class ClothView;
+
 class FoldListPanel;
 class FoldShapePanel;
 class Autosaver;
@@ -155,6 +156,9 @@ private:
     class QDockWidget* m_sketchDock = nullptr;
     QAction* m_overlayAction = nullptr;
     void syncSketchPanel();
+    // A checkable action that selects a ClothView tool (and goes back to Navigate when unchecked).
+    QAction* addToolAction(QMenu* menu, const QString& text, const char* name, const char* shortcut,
+                           ClothView::Tool tool, const QString& toolTip, const QString& hint);
     bool extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes, const QString& name);
     SimulationRunner* m_runner;
     class QTimer* m_frameTimer;
