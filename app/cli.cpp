@@ -18,6 +18,7 @@
 #include "settings_commands.h"
 #include "sketch/sketch_image.h"
 #include "sketch/stroke.h"
+#include "geometry/line_art.h"
 #include "mesh/mesh_stats.h"
 
 #include <QApplication>
@@ -69,7 +70,8 @@ const char* kUsageText =
     "       [--ground Y] [--json]   (--wind: direction times strength in m/s)\n"
     "  erase INPUT -o OUTPUT (--faces FILE.json | --sphere x,y,z,r | --lasso LASSO.json)\n"
     "       [--paper-fill] [--json]   (--paper-fill: no fairing, Algorithm 1 as published)\n"
-    "  render INPUT -o IMAGE.png|.jpg [--size WxH] [--style shaded|flat] [--camera CAMERA.json |\n"
+    "  render INPUT -o IMAGE.png|.jpg|.svg [--size WxH] [--style shaded|flat|toon|lineart]\n"
+    "       [--camera CAMERA.json |\n"
     "       --view front|back|left|right] [--transparent] [--light azimuth,elevation]\n"
     "       (needs a display for OpenGL: xvfb-run -a drapery-cli render ...)\n"
     "       FILE.json: {\"faces\": [i, ...]}; LASSO.json: {\"camera\": {...}, \"viewport\": [w,h],\n"
@@ -630,10 +632,10 @@ int cmdRender(const Args& a) {
     checkValues(a, {"--size", "--style", "--camera", "--view", "--light"});
     if (a.output.empty()) throw UsageError("no output given (-o IMAGE.png)");
     const std::string ext = lowerExtension(a.output);
-    if (ext == ".svg") throw UsageError("SVG fold lines are not implemented yet; render .png or .jpg");
-    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg") throw UsageError("render writes .png or .jpg");
+    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".svg") throw UsageError("render writes .png, .jpg or .svg");
     if (a.values.count("--camera") && a.values.count("--view")) throw UsageError("give --camera or --view, not both");
-    if (!qobject_cast<QApplication*>(QCoreApplication::instance()))
+    const bool svg = ext == ".svg";
+    if (!svg && !qobject_cast<QApplication*>(QCoreApplication::instance()))
         throw InvalidInputError("render needs a display for OpenGL; run it under xvfb-run");
     const auto [width, height] = sizeOption(a, "--size", {1600, 1200}, 8192);
     ProjectData data = loadInput(a.input);
@@ -642,7 +644,9 @@ int cmdRender(const Args& a) {
         const std::string style = a.values.at("--style");
         if (style == "shaded") r.style = RenderStyle::Shaded;
         else if (style == "flat") r.style = RenderStyle::Flat;
-        else throw UsageError("--style is shaded or flat (toon and line art are not implemented yet)");
+        else if (style == "toon") r.style = RenderStyle::Toon;
+        else if (style == "lineart") r.style = RenderStyle::LineArt;
+        else throw UsageError("--style is shaded, flat, toon or lineart");
     }
     if (a.values.count("--light")) {
         const std::string l = a.values.at("--light");
@@ -657,6 +661,21 @@ int cmdRender(const Args& a) {
         if (!std::isfinite(r.lightAzimuth) || !std::isfinite(r.lightElevation) || std::abs(r.lightElevation) > 90)
             throw UsageError("--light needs a finite azimuth and an elevation in [-90, 90]");
     }
+    if (svg) {
+        // The line-art layer needs no OpenGL: hidden lines are removed by ray casting.
+        CameraState camera;
+        if (a.values.count("--camera"))
+            camera = cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20), a.values.at("--camera"));
+        else if (a.values.count("--view"))
+            camera = fitCamera(data.mesh, viewDirection(a.values.at("--view")));
+        else
+            camera = data.state.camera.valid ? data.state.camera : fitCamera(data.mesh);
+        LineArtParams params;
+        params.foldRidges = r.foldLines;
+        const auto paths = visibleLineArt(data.mesh, data.state.folds, camera, width, height, params);
+        atomicWriteFile(a.output, lineArtSvg(paths, width, height));
+        return 0;
+    }
     Document doc;
     doc.reset(std::move(data.mesh), std::move(data.state), QString());
     ClothView view;
@@ -670,13 +689,7 @@ int cmdRender(const Args& a) {
     if (a.values.count("--camera")) {
         view.setCamera(cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20), a.values.at("--camera")));
     } else if (a.values.count("--view")) {
-        const std::string v = a.values.at("--view");
-        using D = ClothView::ViewDirection;
-        if (v == "front") view.setViewDirection(D::Front);
-        else if (v == "back") view.setViewDirection(D::Back);
-        else if (v == "left") view.setViewDirection(D::Left);
-        else if (v == "right") view.setViewDirection(D::Right);
-        else throw UsageError("--view is front, back, left or right");
+        view.setCamera(fitCamera(doc.mesh(), viewDirection(a.values.at("--view"))));
     }
     const QImage image = view.renderImage(QSize(width, height), a.flag("--transparent") && ext == ".png");
     QByteArray bytes;

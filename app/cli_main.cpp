@@ -15,18 +15,35 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <string>
+
+namespace {
+
+// render to .svg draws its lines without OpenGL.
+bool writesSvg(int argc, char** argv) {
+    for (int i = 1; i + 1 < argc; ++i)
+        if (std::strcmp(argv[i], "-o") == 0 || std::strcmp(argv[i], "--output") == 0) {
+            const std::string out = argv[i + 1];
+            return out.size() > 4 && (out.compare(out.size() - 4, 4, ".svg") == 0 || out.compare(out.size() - 4, 4, ".SVG") == 0);
+        }
+    return false;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
     drapery::keepFreedMemoryForReuse();
     // render draws with OpenGL, which needs a display (X or Wayland; xvfb-run provides one).
-    if (argc > 1 && std::strcmp(argv[1], "render") == 0) {
+    if (argc > 1 && std::strcmp(argv[1], "render") == 0 && !writesSvg(argc, argv)) {
         if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY")) {
             std::cerr << "drapery-cli: render needs a display for OpenGL; run it under xvfb-run "
                          "(xvfb-run -a drapery-cli render ...)\n";
             return 3;
         }
         drapery::setDefaultGlFormat();
-        QApplication app(argc, argv);
+        // Only the program name: Qt would take our --style for its widget style.
+        int qtArgc = 1;
+        QApplication app(qtArgc, argv);
         return drapery::runCli(argc, argv);
     }
     return drapery::runCli(argc, argv);

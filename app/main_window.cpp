@@ -367,7 +367,8 @@ void MainWindow::createActions() {
     rebuildBookmarksMenu();
     QMenu* style = view->addMenu(tr("&Style"));
     auto* styles = new QActionGroup(this);
-    for (auto [label, value] : {std::pair{"&Shaded", RenderStyle::Shaded}, std::pair{"&Flat", RenderStyle::Flat}}) {
+    for (auto [label, value] : {std::pair{"&Shaded", RenderStyle::Shaded}, std::pair{"&Flat", RenderStyle::Flat},
+                                std::pair{"&Toon", RenderStyle::Toon}, std::pair{"&Line Art", RenderStyle::LineArt}}) {
         QAction* a = style->addAction(tr(label));
         a->setCheckable(true);
         a->setChecked(value == RenderSettings{}.style);
@@ -389,7 +390,8 @@ void MainWindow::createActions() {
         Color RenderSettings::*member;
     };
     for (const ColourChoice& choice : {ColourChoice{"Background &Colour…", "Change the background", &RenderSettings::background},
-                                       ColourChoice{"Cloth Colour…", "Change the cloth colour", &RenderSettings::clothFront}}) {
+                                       ColourChoice{"Cloth Colour…", "Change the cloth colour", &RenderSettings::clothFront},
+                                       ColourChoice{"Back Side Colour…", "Change the back colour", &RenderSettings::clothBack}}) {
         view->addAction(tr(choice.label), this, [this, choice] {
             const Color& now = m_doc->state().render.*choice.member;
             const QColor c = QColorDialog::getColor(QColor::fromRgbF(float(now[0]), float(now[1]), float(now[2])), this,
@@ -400,6 +402,35 @@ void MainWindow::createActions() {
             m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr(choice.step), r));
         });
     }
+    // Render switches kept in the document (undoable, saved).
+    struct RenderToggle {
+        const char* label;
+        const char* step;
+        bool RenderSettings::*member;
+    };
+    for (const RenderToggle& t : {RenderToggle{"&Ambient Occlusion", "Toggle ambient occlusion", &RenderSettings::ambientOcclusion},
+                                  RenderToggle{"Fold &Lines in Line Art", "Toggle fold lines", &RenderSettings::foldLines}}) {
+        QAction* a = view->addAction(tr(t.label));
+        a->setCheckable(true);
+        a->setChecked(RenderSettings{}.*t.member);
+        connect(a, &QAction::triggered, this, [this, t](bool on) {
+            RenderSettings r = m_doc->state().render;
+            r.*t.member = on;
+            m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr(t.step), r));
+        });
+        connect(m_doc, &Document::changed, a, [this, a, t](Document::ChangeSet c) {
+            if (c & Document::Render) a->setChecked(m_doc->state().render.*t.member);
+        });
+    }
+    view->addAction(tr("Light &Intensity…"), this, [this] {
+        bool ok = false;
+        const double v = QInputDialog::getDouble(this, tr("Light intensity"), tr("Key light intensity (1 = default):"),
+                                                 m_doc->state().render.lightIntensity, 0.05, 4.0, 2, &ok);
+        if (!ok) return;
+        RenderSettings r = m_doc->state().render;
+        r.lightIntensity = v;
+        m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Change the light intensity"), r));
+    });
     QAction* wire = view->addAction(tr("&Wireframe Overlay"));
     wire->setCheckable(true);
     wire->setShortcut(QKeySequence("W"));

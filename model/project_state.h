@@ -115,6 +115,9 @@ struct RenderSettings {
     double lightElevation = 40.0;  // degrees above the horizon
     double lightIntensity = 1.0;
     bool wireframe = false;
+    bool ambientOcclusion = true;  // shaded and toon: screen-space ambient occlusion in the folds
+    bool foldLines = true;         // line art: sketched fold ridges in their polarity's colour
+    int toonBands = 4;             // toon: number of hard shading bands (2..8)
     bool operator==(const RenderSettings&) const = default;
 };
 

@@ -3,6 +3,7 @@
 #include "mesh_to_polydata.h"
 
 #include "errors.h"
+#include "geometry/line_art.h"
 #include "sketch/sketch_image.h"
 
 #include <QImage>
@@ -28,7 +29,12 @@
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
+#include <vtkRenderStepsPass.h>
 #include <vtkRenderer.h>
+#include <vtkSSAOPass.h>
+#include <vtkShaderProperty.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkCellData.h>
 #include <vtkSphereSource.h>
 #include <vtkTransform.h>
 
@@ -49,6 +55,9 @@ struct ClothView::Impl {
     vtkSmartPointer<vtkActor> foldActor = vtkSmartPointer<vtkActor>::New();
     vtkSmartPointer<vtkActor> windActor = vtkSmartPointer<vtkActor>::New();
     vtkSmartPointer<vtkActor> selectionActor = vtkSmartPointer<vtkActor>::New();
+    vtkSmartPointer<vtkActor> lineActor = vtkSmartPointer<vtkActor>::New();  // the line-art layer
+    vtkSmartPointer<vtkSSAOPass> ssao;
+    int toonBands = 0;  // the bands the cloth's shader was built for (0: not toon)
     std::vector<vtkSmartPointer<vtkActor>> colliderActors;
     vtkSmartPointer<vtkLight> key = vtkSmartPointer<vtkLight>::New();
     vtkSmartPointer<vtkLight> fill = vtkSmartPointer<vtkLight>::New();
@@ -124,6 +133,22 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
     wireMapper->SetResolveCoincidentTopologyToPolygonOffset();
     m->wireActor->SetMapper(wireMapper);
     m->wireActor->GetProperty()->SetRepresentationToWireframe();
+    {
+        auto lineMapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+        lineMapper->SetInputData(vtkSmartPointer<vtkPolyData>::New());
+        lineMapper->SetScalarModeToUseCellData();
+        m->lineActor->SetMapper(lineMapper);
+        m->lineActor->GetProperty()->SetLineWidth(2.0);
+        m->lineActor->GetProperty()->SetLighting(false);
+        m->lineActor->GetProperty()->RenderLinesAsTubesOff();
+        m->lineActor->SetVisibility(false);
+        m->lineActor->PickableOff();
+        m->renderer->AddActor(m->lineActor);
+        // The silhouettes depend on where the camera is.
+        connect(this, &ClothView::cameraChanged, this, [this] {
+            if (m_doc && m_doc->state().render.style == RenderStyle::LineArt) rebuildLineArt();
+        });
+    }
     m->wireActor->GetProperty()->SetColor(0.15, 0.17, 0.22);
     m->wireActor->GetProperty()->SetOpacity(0.35);
     m->wireActor->GetProperty()->LightingOff();
@@ -210,6 +235,8 @@ void ClothView::onDocumentChanged(Document::ChangeSet changes) {
     else if (changes & Document::Geometry) m->cloth.updateGeometry(mesh);
     if (changes & (Document::Pins | Document::Geometry | Document::Topology)) rebuildPins();
     if (changes & (Document::Folds | Document::Geometry | Document::Topology)) rebuildHighlight();
+    if ((changes & (Document::Folds | Document::Geometry | Document::Topology)) && !(changes & Document::Render))
+        rebuildLineArt();
     if (changes & Document::Colliders) rebuildColliders();
     if (changes & (Document::Settings | Document::Topology)) rebuildWind();
     if (changes & Document::Render) applyRenderSettings();
@@ -542,25 +569,74 @@ void ClothView::rebuildColliders() {
         m->renderer->AddActor(actor);
         m->colliderActors.push_back(actor);
     }
+    styleColliders();
+}
+
+void ClothView::styleColliders() {
+    // Line art: bodies as flat, faint shapes, so the lines carry the drawing.
+    const bool flat = m_doc->state().render.style == RenderStyle::LineArt;
+    for (auto& a : m->colliderActors) {
+        a->GetProperty()->SetAmbient(flat ? 1.0 : 0.0);
+        a->GetProperty()->SetDiffuse(flat ? 0.0 : 1.0);
+    }
 }
 
 void ClothView::applyRenderSettings() {
     const RenderSettings& r = m_doc->state().render;
     auto* front = m->clothActor->GetProperty();
-    front->SetColor(r.clothFront[0], r.clothFront[1], r.clothFront[2]);
-    front->SetAmbient(0.12);
-    front->SetDiffuse(0.85);
-    front->SetSpecular(0.08);
-    front->SetSpecularPower(20);
-    front->SetInterpolationToPhong();
     auto* back = m->clothActor->GetBackfaceProperty();
+    front->SetColor(r.clothFront[0], r.clothFront[1], r.clothFront[2]);
     back->SetColor(r.clothBack[0], r.clothBack[1], r.clothBack[2]);
-    back->SetAmbient(0.12);
-    back->SetDiffuse(0.85);
-    back->SetInterpolationToPhong();
-    if (r.style == RenderStyle::Flat) {
-        front->SetInterpolationToFlat();
-        back->SetInterpolationToFlat();
+    for (vtkProperty* p : {front, back}) {
+        p->SetAmbient(0.12);
+        p->SetDiffuse(0.85);
+        p->SetSpecular(p == front ? 0.08 : 0.0);
+        p->SetSpecularPower(20);
+        p->SetInterpolationToPhong();
+        if (r.style == RenderStyle::Flat) p->SetInterpolationToFlat();
+        if (r.style == RenderStyle::LineArt) {
+            // Paper: the cloth only hides what is behind it; the lines carry the drawing.
+            p->SetColor(r.background[0], r.background[1], r.background[2]);
+            p->SetAmbient(1.0);
+            p->SetDiffuse(0.0);
+            p->SetSpecular(0.0);
+        }
+    }
+    // Toon: the lit colour is cut into hard bands of brightness in the fragment shader (hue kept).
+    const int bands = r.style == RenderStyle::Toon ? std::clamp(r.toonBands, 2, 8) : 0;
+    if (bands != m->toonBands) {
+        auto* sp = m->clothActor->GetShaderProperty();
+        sp->ClearAllFragmentShaderReplacements();
+        if (bands > 0) {
+            const std::string code =
+                "//VTK::Light::Impl\n"
+                "  {\n"
+                "    float toonL = max(max(fragOutput0.r, fragOutput0.g), fragOutput0.b);\n"
+                "    float toonQ = min(1.0, (floor(toonL * " + std::to_string(bands) + ".0) + 0.75) / " +
+                std::to_string(bands) + ".0);\n"
+                "    fragOutput0.rgb *= toonQ / max(toonL, 1e-4);\n"
+                "  }\n";
+            sp->AddFragmentShaderReplacement("//VTK::Light::Impl", true, code, false);
+        }
+        m->toonBands = bands;
+    }
+    // Ambient occlusion darkens the insides of folds, which is what makes them read.
+    const bool occlusion = r.ambientOcclusion && (r.style == RenderStyle::Shaded || r.style == RenderStyle::Toon);
+    if (occlusion && !m->ssao) {
+        m->ssao = vtkSmartPointer<vtkSSAOPass>::New();
+        auto steps = vtkSmartPointer<vtkRenderStepsPass>::New();
+        m->ssao->SetDelegatePass(steps);
+        m->ssao->SetKernelSize(48);
+        m->ssao->BlurOn();
+        m->renderer->SetPass(m->ssao);
+    } else if (!occlusion && m->ssao) {
+        m->renderer->SetPass(nullptr);
+        m->ssao = nullptr;
+    }
+    if (m->ssao) {
+        const double size = std::max(1e-6, m->cloth.polyData()->GetLength());
+        m->ssao->SetRadius(0.03 * size);
+        m->ssao->SetBias(0.002 * size);
     }
     m->renderer->SetBackground(r.background[0], r.background[1], r.background[2]);
     // A camera light: azimuth turns it around the view axis, elevation lifts it above it.
@@ -569,6 +645,48 @@ void ClothView::applyRenderSettings() {
     m->key->SetFocalPoint(0, 0, 0);
     m->key->SetIntensity(0.9 * r.lightIntensity);
     m->wireActor->SetVisibility(r.wireframe);
+    styleColliders();
+    rebuildLineArt();
+}
+
+void ClothView::rebuildLineArt() {
+    const RenderSettings& r = m_doc->state().render;
+    const bool on = r.style == RenderStyle::LineArt && m_doc->mesh().n_faces() > 0;
+    m->lineActor->SetVisibility(on);
+    auto* surface = vtkPolyDataMapper::SafeDownCast(m->clothActor->GetMapper());
+    // Lines on the surface must win the depth test against it.
+    if (on) {
+        surface->SetResolveCoincidentTopologyToPolygonOffset();
+        surface->SetRelativeCoincidentTopologyPolygonOffsetParameters(2.0, 2.0);
+    } else {
+        surface->SetResolveCoincidentTopologyToOff();
+    }
+    if (!on) return;
+    LineArtParams params;
+    params.foldRidges = r.foldLines;
+    const CameraState cam = camera();
+    const auto segments = lineArtSegments(m_doc->mesh(), m_doc->state().folds, cam.position, params);
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    auto cells = vtkSmartPointer<vtkCellArray>::New();
+    auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    colours->SetNumberOfComponents(3);
+    colours->SetName("colour");
+    for (const LineSegment3& l : segments) {
+        const vtkIdType a = points->InsertNextPoint(l.a[0], l.a[1], l.a[2]);
+        const vtkIdType b = points->InsertNextPoint(l.b[0], l.b[1], l.b[2]);
+        const vtkIdType ids[2] = {a, b};
+        cells->InsertNextCell(2, ids);
+        unsigned char c[3] = {30, 30, 30};
+        if (l.kind == LineKind::Crease) c[0] = c[1] = c[2] = 80;
+        if (l.kind == LineKind::ConvexRidge) c[0] = 210, c[1] = 30, c[2] = 30;
+        if (l.kind == LineKind::ConcaveRidge) c[0] = 30, c[1] = 70, c[2] = 220;
+        colours->InsertNextTypedTuple(c);
+    }
+    auto poly = vtkSmartPointer<vtkPolyData>::New();
+    poly->SetPoints(points);
+    poly->SetLines(cells);
+    poly->GetCellData()->SetScalars(colours);
+    vtkPolyDataMapper::SafeDownCast(m->lineActor->GetMapper())->SetInputData(poly);
 }
 
 CameraState ClothView::camera() const {

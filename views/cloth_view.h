@@ -126,6 +126,8 @@ private:
     void rebuildHighlight();
     void rebuildWind();
     void reloadOverlay();
+    void rebuildLineArt();
+    void styleColliders();
     void paintOverlay(QPainter& painter);
     void overlayClick(const QPointF& at, bool drop);
 

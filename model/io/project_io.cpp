@@ -135,7 +135,10 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
                        {"lightAzimuth", r.lightAzimuth},
                        {"lightElevation", r.lightElevation},
                        {"lightIntensity", r.lightIntensity},
-                       {"wireframe", r.wireframe}};
+                       {"wireframe", r.wireframe},
+                       {"ambientOcclusion", r.ambientOcclusion},
+                       {"foldLines", r.foldLines},
+                       {"toonBands", r.toonBands}};
     QJsonObject m{{"format", "drapery-project"},
                   {"version", kProjectFormatVersion},
                   {"generator", "Drapery " DRAPERY_VERSION},
@@ -541,6 +544,9 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     rs.lightElevation = r.number(render, "lightElevation", rp, rs.lightElevation, -90, 90);
     rs.lightIntensity = r.number(render, "lightIntensity", rp, rs.lightIntensity, 0, 10);
     rs.wireframe = r.boolean(render, "wireframe", rp, false);
+    rs.ambientOcclusion = r.boolean(render, "ambientOcclusion", rp, rs.ambientOcclusion);
+    rs.foldLines = r.boolean(render, "foldLines", rp, rs.foldLines);
+    rs.toonBands = int(r.number(render, "toonBands", rp, rs.toonBands, 2, 8));
 
     if (m.contains("overlay")) {
         const QJsonObject o = r.object(m, "overlay", "");

@@ -2,15 +2,19 @@
 // Taubin smoothing without shrinkage.
 
 #include "errors.h"
+#include "folds/fold_builder.h"
+#include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
+#include "sketch/stroke.h"
 #include "test_meshes.h"
 
 #include <QTest>
+#include <QXmlStreamReader>
 
 #include <random>
 
@@ -63,6 +67,78 @@ void checkQualityBars(const ClothMesh& input, double L, const char* what, double
 class TestGeometry : public QObject {
     Q_OBJECT
 private slots:
+    void lineArtOfAFoldAndASphere() {
+        // A flat sheet with one sketched convex fold, seen from above: the fold's ridge is drawn in
+        // the convex colour, the hem as a border, and the flat parts far from the fold carry no line.
+        ClothMesh sheet = test::makeGrid(30, 0.02);
+        std::vector<Fold> folds;
+        std::vector<Vec3> stroke;
+        for (int i = 0; i <= 20; ++i) stroke.push_back(Vec3(0.1 + 0.02 * i, 0.3, 0));
+        FoldParams fp;
+        fp.height = 0.03;
+        buildFold(sheet, folds, stroke, fp, 1);
+        const Vec3 viewer(0.3, 0.3, 2.0);
+        const auto lines = lineArtSegments(sheet, folds, viewer);
+        size_t ridge = 0, border = 0, creaseFar = 0;
+        for (const auto& l : lines) {
+            if (l.kind == LineKind::ConvexRidge) ++ridge;
+            if (l.kind == LineKind::Border) ++border;
+            const Vec3 mid = (l.a + l.b) * 0.5;
+            if (l.kind == LineKind::Crease && std::abs(mid[1] - 0.3) > 0.1) ++creaseFar;
+        }
+        QCOMPARE(ridge, folds[0].chain.size() - 1);
+        QCOMPARE(border, size_t(4 * 30));
+        QCOMPARE(creaseFar, size_t(0));
+
+        // A sphere in front of the camera: the silhouette is the visible outline, a circle on
+        // screen of the radius the pinhole gives; the back half's edges are hidden.
+        const ClothMesh sphere = test::makeIcosphere(3, 1.0);
+        CameraState cam;
+        cam.valid = true;
+        cam.position = Vec3(0, 0, 5);
+        cam.viewAngle = 30;
+        const double w = 600, h = 600;
+        const auto paths = visibleLineArt(sphere, {}, cam, w, h);
+        // The outline's screen radius: the tangent cone from the camera (sin = r / d).
+        const double angle = std::asin(1.0 / 5.0);
+        const double expected = std::tan(angle) / std::tan(15.0 * M_PI / 180.0) * h / 2;
+        size_t points = 0;
+        for (const auto& p : paths) {
+            QVERIFY(p.kind == LineKind::Silhouette || p.kind == LineKind::Crease);
+            if (p.kind != LineKind::Silhouette) continue;
+            for (const auto& q : p.points) {
+                const double r = std::hypot(q[0] - w / 2, q[1] - h / 2);
+                QVERIFY2(std::abs(r - expected) < 0.04 * expected, qPrintable(QString::number(r)));
+                ++points;
+            }
+        }
+        QVERIFY(points > 50);
+        // Hidden-line removal: seen through, every silhouette edge would be drawn; here roughly
+        // the front ring of them and no crease at all (a smooth sphere).
+        const auto all = lineArtSegments(sphere, {}, cam.position);
+        size_t silhouettes = 0;
+        for (const auto& l : all) silhouettes += l.kind == LineKind::Silhouette ? 1 : 0;
+        QVERIFY(silhouettes > 20);
+
+        // The SVG is well-formed and holds one polyline per path in its layer.
+        const std::string svg = lineArtSvg(visibleLineArt(sheet, folds, fitCamera(sheet), 400, 300), 400, 300);
+        QXmlStreamReader xml(QByteArray::fromStdString(svg));
+        int polylines = 0, convex = 0;
+        QString group;
+        while (!xml.atEnd()) {
+            xml.readNext();
+            if (xml.isStartElement() && xml.name() == QLatin1String("g")) group = xml.attributes().value("id").toString();
+            if (xml.isStartElement() && xml.name() == QLatin1String("polyline")) {
+                ++polylines;
+                if (group == "convex-folds") ++convex;
+            }
+        }
+        QVERIFY2(!xml.hasError(), qPrintable(xml.errorString()));
+        QVERIFY(polylines >= 2);
+        QVERIFY(convex >= 1);
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, visibleLineArt(sheet, folds, cam, 0, 10));
+    }
+
     void bvhMatchesBruteForce() {
         const ClothMesh m = test::makeIcosphere(2);
         const TriangleBvh bvh(m);

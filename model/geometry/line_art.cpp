@@ -1,0 +1,207 @@
+#include "line_art.h"
+
+#include "errors.h"
+#include "mesh/mesh_stats.h"
+#include "sketch/stroke.h"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <unordered_map>
+
+namespace drapery {
+
+namespace {
+
+Vec3 faceNormal(const ClothMesh& m, FaceHandle f) {
+    auto it = m.cfv_iter(f);
+    const Vec3 a = m.point(*it), b = m.point(*++it), c = m.point(*++it);
+    return (b - a) % (c - a);
+}
+
+Vec3 faceCentroid(const ClothMesh& m, FaceHandle f) {
+    Vec3 s(0, 0, 0);
+    for (auto v : m.fv_range(f)) s += m.point(v);
+    return s / 3.0;
+}
+
+}  // namespace
+
+std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vector<Fold>& folds, const Vec3& viewer,
+                                          const LineArtParams& params, const TriangleBvh* bvh) {
+    std::vector<LineSegment3> out;
+    const size_t nf = mesh.n_faces();
+    std::vector<Vec3> normal(nf);
+    std::vector<char> front(nf, 0);
+    for (auto f : mesh.faces()) {
+        normal[size_t(f.idx())] = faceNormal(mesh, f);
+        front[size_t(f.idx())] = (normal[size_t(f.idx())] | (viewer - faceCentroid(mesh, f))) > 0;
+    }
+    const double cosCrease = std::cos(params.creaseAngle * M_PI / 180.0);
+    for (auto e : mesh.edges()) {
+        const auto h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
+        const auto f0 = mesh.face_handle(h0), f1 = mesh.face_handle(h1);
+        LineKind kind;
+        if (!f0.is_valid() || !f1.is_valid()) {
+            if (!params.borders) continue;
+            kind = LineKind::Border;
+        } else if (front[size_t(f0.idx())] != front[size_t(f1.idx())]) {
+            if (!params.silhouettes) continue;
+            kind = LineKind::Silhouette;
+        } else {
+            if (!params.creases) continue;
+            const Vec3 &n0 = normal[size_t(f0.idx())], &n1 = normal[size_t(f1.idx())];
+            const double l = n0.norm() * n1.norm();
+            if (l <= 0 || (n0 | n1) / l > cosCrease) continue;
+            kind = LineKind::Crease;
+        }
+        out.push_back({mesh.point(mesh.from_vertex_handle(h0)), mesh.point(mesh.to_vertex_handle(h0)), kind});
+    }
+    if (!params.foldRidges) return out;
+    std::unique_ptr<TriangleBvh> own;
+    for (const Fold& f : folds) {
+        const LineKind kind = f.convex ? LineKind::ConvexRidge : LineKind::ConcaveRidge;
+        std::vector<Vec3> ridge;
+        if (f.editable()) {
+            for (uint32_t v : f.chain)
+                if (v < mesh.n_vertices()) ridge.push_back(mesh.point(VertexHandle(int(v))));
+            if (f.closed && ridge.size() > 2) ridge.push_back(ridge.front());
+        } else {
+            if (!bvh) {
+                if (!own) own = std::make_unique<TriangleBvh>(mesh);
+                bvh = own.get();
+            }
+            for (const Vec3& p : f.stroke) {
+                const auto hit = bvh->closest(p);
+                if (hit.triangle >= 0) ridge.push_back(hit.point);
+            }
+        }
+        for (size_t i = 1; i < ridge.size(); ++i) out.push_back({ridge[i - 1], ridge[i], kind});
+    }
+    return out;
+}
+
+std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fold>& folds, const CameraState& camera,
+                                     double width, double height, const LineArtParams& params) {
+    cameraRay(camera, width, height, width / 2, height / 2);  // validates the camera and viewport
+    std::vector<LinePath> out;
+    if (mesh.n_faces() == 0) return out;
+    const TriangleBvh bvh(mesh);
+    const double diag = computeStats(mesh).diagonal();
+    const double eps = 2e-3 * diag;
+    auto visible = [&](const Vec3& p) {
+        const Vec3 d = p - camera.position;
+        const double dist = d.norm();
+        if (dist <= eps) return false;
+        const auto hit = bvh.raycast(camera.position, d / dist, 0.0, dist - eps);
+        return hit.triangle < 0;
+    };
+    // Visible pieces of each segment, then pieces of one kind joined where they meet.
+    std::map<int, std::vector<std::array<std::array<double, 2>, 2>>> pieces;
+    for (const LineSegment3& s : lineArtSegments(mesh, folds, camera.position, params, &bvh)) {
+        double ax, ay, bx, by;
+        if (!projectToScreen(camera, width, height, s.a, ax, ay) || !projectToScreen(camera, width, height, s.b, bx, by))
+            continue;
+        const double pixels = std::hypot(bx - ax, by - ay);
+        const int n = std::max(1, int(std::ceil(pixels / 2.0)));
+        int runStart = -1;
+        auto close = [&](int endExclusive) {
+            if (runStart < 0) return;
+            const double t0 = runStart == 0 ? 0.0 : double(runStart) / n, t1 = endExclusive == n ? 1.0 : double(endExclusive) / n;
+            pieces[int(s.kind)].push_back({{{ax + (bx - ax) * t0, ay + (by - ay) * t0}, {ax + (bx - ax) * t1, ay + (by - ay) * t1}}});
+            runStart = -1;
+        };
+        for (int k = 0; k < n; ++k) {
+            const double t = (k + 0.5) / n;
+            if (visible(s.a + (s.b - s.a) * t)) {
+                if (runStart < 0) runStart = k;
+            } else {
+                close(k);
+            }
+        }
+        close(n);
+    }
+    for (auto& [kind, list] : pieces) {
+        // Chain at shared endpoints (quantized to 1/64 px).
+        auto key = [](const std::array<double, 2>& p) {
+            return (int64_t(std::llround(p[0] * 64)) << 32) ^ int64_t(uint32_t(std::llround(p[1] * 64)));
+        };
+        std::unordered_multimap<int64_t, size_t> at;
+        for (size_t i = 0; i < list.size(); ++i) {
+            at.emplace(key(list[i][0]), i);
+            at.emplace(key(list[i][1]), i);
+        }
+        std::vector<char> used(list.size(), 0);
+        auto take = [&](const std::array<double, 2>& end, size_t self) -> std::pair<size_t, bool> {
+            auto range = at.equal_range(key(end));
+            for (auto it = range.first; it != range.second; ++it)
+                if (it->second != self && !used[it->second]) {
+                    const bool reversed = key(list[it->second][1]) == key(end);
+                    return {it->second, reversed};
+                }
+            return {SIZE_MAX, false};
+        };
+        for (size_t i = 0; i < list.size(); ++i) {
+            if (used[i]) continue;
+            used[i] = 1;
+            std::vector<std::array<double, 2>> pts{list[i][0], list[i][1]};
+            for (int dir = 0; dir < 2; ++dir) {
+                while (true) {
+                    const auto end = dir == 0 ? pts.back() : pts.front();
+                    auto [j, reversed] = take(end, SIZE_MAX);
+                    if (j == SIZE_MAX) break;
+                    used[j] = 1;
+                    // The far end of piece j.
+                    const auto far = reversed ? list[j][0] : list[j][1];
+                    if (dir == 0) pts.push_back(far);
+                    else pts.insert(pts.begin(), far);
+                }
+            }
+            out.push_back({std::move(pts), LineKind(kind)});
+        }
+    }
+    return out;
+}
+
+std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double height) {
+    struct Layer {
+        LineKind kind;
+        const char* id;
+        const char* colour;
+        double stroke;
+    };
+    const Layer layers[] = {{LineKind::Silhouette, "silhouettes", "#1e1e1e", 1.6},
+                            {LineKind::Border, "borders", "#1e1e1e", 1.6},
+                            {LineKind::Crease, "creases", "#505050", 1.0},
+                            {LineKind::ConvexRidge, "convex-folds", "#d21e1e", 2.0},
+                            {LineKind::ConcaveRidge, "concave-folds", "#1e46dc", 2.0}};
+    std::string s;
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
+                  "width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\">\n",
+                  width, height, width, height);
+    s += buf;
+    s += "<title>Drapery fold lines</title>\n";
+    for (const Layer& layer : layers) {
+        std::snprintf(buf, sizeof buf,
+                      "<g id=\"%s\" fill=\"none\" stroke=\"%s\" stroke-width=\"%.1f\" stroke-linecap=\"round\" "
+                      "stroke-linejoin=\"round\">\n",
+                      layer.id, layer.colour, layer.stroke);
+        s += buf;
+        for (const LinePath& p : paths) {
+            if (p.kind != layer.kind || p.points.size() < 2) continue;
+            s += "<polyline points=\"";
+            for (size_t i = 0; i < p.points.size(); ++i) {
+                std::snprintf(buf, sizeof buf, "%s%.2f,%.2f", i ? " " : "", p.points[i][0], p.points[i][1]);
+                s += buf;
+            }
+            s += "\"/>\n";
+        }
+        s += "</g>\n";
+    }
+    s += "</svg>\n";
+    return s;
+}
+
+}  // namespace drapery

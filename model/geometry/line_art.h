@@ -1,0 +1,57 @@
+#pragma once
+// The line-art layer of the fold reference image: silhouettes (edges between a face turned toward
+// the viewer and one turned away), open borders (hems, openings), creases (dihedral angle above a
+// threshold) and the ridges of sketched folds, coloured by polarity. In 3D for the view, and as
+// visible 2D paths for SVG: each line is sampled every couple of pixels and a sample is kept when
+// the first surface a ray from the camera meets is the line itself (hidden-line removal by ray
+// casting against a TriangleBvh).
+//
+// Cost: O(E) for the 3D lines over E edges; O(S log F) for S samples of the visible paths.
+
+#include "geometry/triangle_bvh.h"
+#include "project_state.h"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace drapery {
+
+enum class LineKind { Silhouette, Border, Crease, ConvexRidge, ConcaveRidge };
+
+struct LineArtParams {
+    double creaseAngle = 40.0;  // degrees between face normals that make an edge a crease
+    bool silhouettes = true;
+    bool borders = true;
+    bool creases = true;
+    bool foldRidges = true;
+    bool operator==(const LineArtParams&) const = default;
+};
+
+struct LineSegment3 {
+    Vec3 a, b;
+    LineKind kind = LineKind::Silhouette;
+};
+
+// Lines of the mesh as seen from `viewer` (a camera position). Editable folds give their chain;
+// baked ones their stroke, moved onto the surface.
+std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vector<Fold>& folds,
+                                          const Vec3& viewer, const LineArtParams& params = {},
+                                          const TriangleBvh* bvh = nullptr);
+
+struct LinePath {
+    std::vector<std::array<double, 2>> points;  // viewport pixels, (0, 0) the top-left corner
+    LineKind kind = LineKind::Silhouette;
+};
+
+// The visible parts of the lines through the camera, chained into polylines. Throws
+// InvalidInputError for an invalid camera or viewport.
+std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fold>& folds,
+                                     const CameraState& camera, double viewportWidth, double viewportHeight,
+                                     const LineArtParams& params = {});
+
+// An SVG document of the paths (outlines dark, convex ridges red, concave blue), one group per
+// kind so illustrators can hide or recolour a layer.
+std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double height);
+
+}  // namespace drapery
