@@ -48,6 +48,25 @@ QJsonObject json(const std::string& s) { return QJsonDocument::fromJson(QByteArr
 class TestCli : public QObject {
     Q_OBJECT
 private slots:
+    void renderSvgWithoutADisplay() {
+        // The fold lines as SVG need no OpenGL: this test runs without a display.
+        QTemporaryDir dir;
+        const std::string stroke = dir.filePath("s.json").toStdString();
+        std::ofstream(stroke) << R"({"points": [[-0.2, 0.75, 0.33], [0.0, 0.73, 0.36], [0.2, 0.75, 0.33]]})";
+        const std::string folded = dir.filePath("f.drapery").toStdString();
+        QCOMPARE(cli({"fold", "default", "-o", folded, "--stroke", stroke}).status, 0);
+        const std::string svg = dir.filePath("lines.svg").toStdString();
+        const Run r = cli({"render", folded, "-o", svg, "--size", "600x500", "--view", "front"});
+        QVERIFY2(r.status == 0, r.err.c_str());
+        std::ifstream in(svg);
+        const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        QVERIFY(text.find("<svg") != std::string::npos && text.find("width=\"600\"") != std::string::npos);
+        const size_t convex = text.find("id=\"convex-folds\""), next = text.find("</g>", convex);
+        QVERIFY(convex != std::string::npos);
+        QVERIFY2(text.find("<polyline", convex) < next, "no convex fold line");
+        QVERIFY(text.find("<polyline", text.find("id=\"silhouettes\"")) < text.find("id=\"borders\""));
+    }
+
     void importSketch() {
         // A drawing over the front view at the image's size: three folds, polarity from the ink,
         // the image kept in the project as the overlay.

@@ -13,6 +13,10 @@
 #include "io/autosave.h"
 #include "main_window.h"
 #include "mesh_commands.h"
+#include "settings_commands.h"
+#include "folds/fold_builder.h"
+#include "sketch/stroke.h"
+#include "test_meshes.h"
 
 #include <QAction>
 #include <QMouseEvent>
@@ -29,6 +33,8 @@
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QTest>
+
+#include <map>
 
 using namespace drapery;
 
@@ -72,6 +78,27 @@ std::vector<QPoint> segment(QPoint a, QPoint b, int n) {
     std::vector<QPoint> out;
     for (int i = 0; i <= n; ++i) out.push_back(a + (b - a) * i / n);
     return out;
+}
+
+// A 1 m sheet with one convex fold across its middle, seen from straight above.
+struct FoldScene {
+    ClothMesh mesh;
+    ProjectState state;
+};
+FoldScene foldScene() {
+    FoldScene s;
+    s.mesh = test::makeGrid(40, 0.025);
+    std::vector<Vec3> stroke;
+    for (int i = 0; i <= 30; ++i) stroke.push_back(Vec3(0.2 + 0.02 * i, 0.5, 0));
+    FoldParams p;
+    p.height = 0.04;
+    p.width = 0.06;
+    buildFold(s.mesh, s.state.folds, stroke, p, 1);
+    s.state.camera.valid = true;
+    s.state.camera.position = Vec3(0.5, 0.5, 2.2);
+    s.state.camera.focalPoint = Vec3(0.5, 0.5, 0);
+    s.state.camera.viewUp = Vec3(0, 1, 0);
+    return s;
 }
 
 QAction* findAction(QWidget* w, const QString& prefix) {
@@ -170,6 +197,135 @@ private slots:
         QCOMPARE(w->document()->undoStack()->count(), count);
     }
 
+    void renderStylesShowTheFold() {
+        auto w = shownWindow("skirt");
+        QVERIFY(w);
+        ClothView* view = w->view();
+        QTRY_VERIFY(view->isValid());
+        FoldScene scene = foldScene();
+        w->document()->reset(scene.mesh, scene.state, QString());
+        view->setCamera(scene.state.camera);
+        const QSize size(400, 400);
+        auto render = [&](RenderStyle style, double elevation, bool occlusion) {
+            RenderSettings r = w->document()->state().render;
+            r.style = style;
+            r.lightAzimuth = 0;
+            r.lightElevation = elevation;
+            r.ambientOcclusion = occlusion;
+            w->document()->undoStack()->push(new SetRenderSettingsCommand(w->document(), "style", r));
+            return view->renderImage(size, false);
+        };
+        auto at = [&](const Vec3& p) {
+            double x, y;
+            projectToScreen(scene.state.camera, size.width(), size.height(), p, x, y);
+            return QPoint(int(x), int(y));
+        };
+        // Mean lightness of a small box around p.
+        auto lightness = [](const QImage& img, QPoint p, int r = 1) {
+            double sum = 0;
+            int n = 0;
+            for (int dy = -r; dy <= r; ++dy)
+                for (int dx = -r; dx <= r; ++dx) {
+                    sum += img.pixelColor(p + QPoint(dx, dy)).lightness();
+                    ++n;
+                }
+            return sum / n;
+        };
+        const Fold& fold = scene.state.folds.front();
+        std::vector<Vec3> ridge;
+        for (size_t i = fold.chain.size() / 4; i < 3 * fold.chain.size() / 4; ++i)
+            ridge.push_back(scene.mesh.point(VertexHandle(int(fold.chain[i]))));
+
+        // Line art: red along the ridge, dark along the hem, nothing on the flat parts.
+        const QImage lines = render(RenderStyle::LineArt, 40, false);
+        int red = 0;
+        for (const Vec3& p : ridge) {
+            bool found = false;
+            for (int dy = -2; dy <= 2 && !found; ++dy)
+                for (int dx = -2; dx <= 2 && !found; ++dx) {
+                    const QColor c = lines.pixelColor(at(p) + QPoint(dx, dy));
+                    found = c.red() > c.green() + 60 && c.red() > c.blue() + 60;
+                }
+            red += found ? 1 : 0;
+        }
+        QVERIFY2(red >= int(ridge.size()) * 9 / 10, qPrintable(QString("%1 of %2").arg(red).arg(ridge.size())));
+        int darkHem = 0;
+        for (double x : {0.2, 0.4, 0.6, 0.8}) {
+            double darkest = 255;
+            for (int dy = -3; dy <= 3; ++dy) darkest = std::min(darkest, lightness(lines, at(Vec3(x, 0, 0)) + QPoint(0, dy), 0));
+            darkHem += darkest < 110 ? 1 : 0;
+        }
+        QCOMPARE(darkHem, 4);
+        for (const Vec3& flat : {Vec3(0.5, 0.15, 0), Vec3(0.25, 0.8, 0), Vec3(0.8, 0.3, 0)})
+            QVERIFY2(lightness(lines, at(flat), 4) > 200, qPrintable(QString::number(lightness(lines, at(flat), 4))));
+
+        // The light from above, then from below: the fold's two flanks change in opposite ways.
+        const int flank = 3;  // pixels from the ridge, on the screen's y (the flanks face ±y)
+        auto flanks = [&](const QImage& img) {
+            double up = 0, down = 0;
+            for (const Vec3& p : ridge) {
+                up += lightness(img, at(p) - QPoint(0, flank), 0);
+                down += lightness(img, at(p) + QPoint(0, flank), 0);
+            }
+            return std::pair{up / ridge.size(), down / ridge.size()};
+        };
+        const auto above = flanks(render(RenderStyle::Shaded, 60, false));
+        const auto below = flanks(render(RenderStyle::Shaded, -60, false));
+        QVERIFY2(above.first - below.first > 10 && below.second - above.second > 10,
+                 qPrintable(QString("upper flank %1 → %2, lower %3 → %4")
+                                .arg(above.first).arg(below.first).arg(above.second).arg(below.second)));
+
+        // Ambient occlusion darkens the foot of the fold, not the open sheet.
+        const QImage plain = render(RenderStyle::Shaded, 40, false), occluded = render(RenderStyle::Shaded, 40, true);
+        double foot = 0, open = 0;
+        for (const Vec3& p : ridge)
+            for (double side : {-1.0, 1.0}) {
+                // The fold's foot: half its width from the ridge, on the sheet.
+                const QPoint q = at(Vec3(p[0], p[1] + side * 0.5 * fold.width, 0));
+                foot += lightness(plain, q, 1) - lightness(occluded, q, 1);
+            }
+        foot /= 2.0 * ridge.size();
+        for (const Vec3& flat : {Vec3(0.5, 0.15, 0), Vec3(0.25, 0.8, 0)})
+            open += (lightness(plain, at(flat), 3) - lightness(occluded, at(flat), 3)) / 2;
+        QVERIFY2(foot > 4 && foot > open + 3, qPrintable(QString("foot %1, open %2").arg(foot).arg(open)));
+
+        // Toon: the lit sheet falls into a few hard bands.
+        const QImage toon = render(RenderStyle::Toon, 40, false);
+        std::map<int, int> levels;
+        int cloth = 0;
+        for (int y = 60; y < 340; y += 2)
+            for (int x = 60; x < 340; x += 2) {
+                ++levels[toon.pixelColor(x, y).lightness() / 3];
+                ++cloth;
+            }
+        std::vector<int> counts;
+        for (auto [level, n] : levels) counts.push_back(n);
+        std::sort(counts.rbegin(), counts.rend());
+        int top = 0;
+        for (size_t i = 0; i < counts.size() && i < 5; ++i) top += counts[i];
+        QVERIFY2(top > 0.9 * cloth, qPrintable(QString("%1 of %2 in the 5 main levels").arg(top).arg(cloth)));
+
+        // A fixed scene stays within a tolerance of the baseline picture.
+        const QImage shot = render(RenderStyle::Shaded, 40, true).scaled(200, 200, Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
+        const QString baseline = QStringLiteral(DRAPERY_TEST_DATA "/baseline_fold_shaded.png");
+        if (qEnvironmentVariableIsSet("DRAPERY_WRITE_BASELINES")) QVERIFY(shot.save(baseline));
+        const QImage expected(baseline);
+        QCOMPARE(expected.size(), shot.size());
+        // Small drift (driver, anti-aliasing) is tolerated; a fold that moved or vanished is not:
+        // its pixels differ by far more than 16 levels and cover more than 1% of the picture.
+        double diff = 0;
+        int far = 0;
+        for (int y = 0; y < shot.height(); ++y)
+            for (int x = 0; x < shot.width(); ++x) {
+                const int d = std::abs(shot.pixelColor(x, y).lightness() - expected.pixelColor(x, y).lightness());
+                diff += d;
+                far += d > 16 ? 1 : 0;
+            }
+        diff /= shot.width() * shot.height();
+        QVERIFY2(diff < 2.0 && far < shot.width() * shot.height() / 100,
+                 qPrintable(QString("mean difference %1, %2 pixels far off the baseline").arg(diff).arg(far)));
+    }
+
     void showsDefaultCloth() {
         MainWindow w;
         w.setModalDialogs(false);
@@ -261,9 +417,14 @@ private slots:
         const QImage c(QString::fromStdString(clear));
         QCOMPARE(c.pixelColor(1, 1).alpha(), 0);
         QCOMPARE(c.pixelColor(150, 150).alpha(), 255);
-        QCOMPARE(run({"render", "default", "-o", dir.filePath("x.svg").toStdString()}), 2);
         QCOMPARE(run({"render", "default", "-o", png, "--size", "0x5"}), 2);
-        QCOMPARE(run({"render", "default", "-o", png, "--style", "toon"}), 2);
+        QCOMPARE(run({"render", "default", "-o", png, "--style", "watercolour"}), 2);
+        // Qt must not take --style for its widget style: toon and line art reach the view.
+        const std::string toon = dir.filePath("toon.png").toStdString(), lines = dir.filePath("lines.png").toStdString();
+        QCOMPARE(run({"render", "default", "-o", toon, "--size", "300x240", "--style", "toon"}), 0);
+        QCOMPARE(run({"render", "default", "-o", lines, "--size", "300x240", "--style", "lineart"}), 0);
+        QVERIFY(coverage(QImage(QString::fromStdString(lines)), RenderSettings{}.background) <
+                coverage(QImage(QString::fromStdString(toon)), RenderSettings{}.background));
     }
 
     void bookmarksSaveRestoreAndUndo() {
