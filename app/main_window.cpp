@@ -14,6 +14,7 @@
 #include "simulation/colliders.h"
 #include "folds/eraser.h"
 #include "errors.h"
+#include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
 #include "geometry_commands.h"
 #include "mesh_dialogs.h"
@@ -552,9 +553,27 @@ bool MainWindow::exportMeshTo(const QString& path) {
 
 bool MainWindow::exportImage(const QString& path, const QSize& size, bool transparent) {
     const QString ext = QFileInfo(path).suffix().toLower();
-    if (ext != "png" && ext != "jpg" && ext != "jpeg") {
-        showError(tr("Cannot export the image"), tr("Choose a .png or .jpg file name"));
+    if (ext != "png" && ext != "jpg" && ext != "jpeg" && ext != "svg") {
+        showError(tr("Cannot export the image"), tr("Choose a .png, .jpg or .svg file name"));
         return false;
+    }
+    if (ext == "svg") {
+        // The line-art layer (outlines, creases, fold ridges by polarity) as vectors to trace over.
+        try {
+            if (size.width() < 1 || size.height() < 1 || size.width() > 8192 || size.height() > 8192)
+                throw InvalidInputError("an image is 1 to 8192 pixels on a side");
+            LineArtParams params;
+            params.foldRidges = m_doc->state().render.foldLines;
+            const auto paths = visibleLineArt(m_doc->mesh(), m_doc->state().folds, m_view->camera(), size.width(),
+                                              size.height(), params);
+            atomicWriteFile(path.toStdString(), lineArtSvg(paths, size.width(), size.height()));
+            statusBar()->showMessage(tr("Exported the fold lines to %1 (%2 paths)").arg(QFileInfo(path).fileName()).arg(paths.size()),
+                                     6000);
+            return true;
+        } catch (const std::exception& e) {
+            showError(tr("Cannot export the fold lines"), QString::fromStdString(e.what()));
+            return false;
+        }
     }
     try {
         QApplication::setOverrideCursor(Qt::WaitCursor);
@@ -613,7 +632,7 @@ void MainWindow::exportImageDialog() {
     form->addRow(buttons);
     if (dialog.exec() != QDialog::Accepted) return;
     QString path = QFileDialog::getSaveFileName(this, tr("Export image"), QString(),
-                                                tr("PNG image (*.png);;JPEG image (*.jpg *.jpeg)"));
+                                                tr("PNG image (*.png);;JPEG image (*.jpg *.jpeg);;SVG fold lines (*.svg)"));
     if (path.isEmpty()) return;
     if (QFileInfo(path).suffix().isEmpty()) path += ".png";
     exportImage(path, QSize(width->value(), height->value()), transparent->isChecked());

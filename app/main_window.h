@@ -44,6 +44,7 @@ public:
     bool saveTo(const QString& path);
     bool exportMeshTo(const QString& path);
     // The current view as PNG or JPEG (by extension) at the given size; PNG may be transparent.
+    // SVG: the fold lines of the view (line art) as vectors.
     bool exportImage(const QString& path, const QSize& size, bool transparent);
     // Run a remesh or smooth and push it as one undoable step; false (with a message) on failure.
     bool remesh(const RemeshParams& params);

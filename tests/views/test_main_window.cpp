@@ -15,6 +15,7 @@
 #include "mesh_commands.h"
 #include "settings_commands.h"
 #include "folds/fold_builder.h"
+#include "geometry/line_art.h"
 #include "sketch/stroke.h"
 #include "test_meshes.h"
 
@@ -258,6 +259,19 @@ private slots:
         QCOMPARE(darkHem, 4);
         for (const Vec3& flat : {Vec3(0.5, 0.15, 0), Vec3(0.25, 0.8, 0), Vec3(0.8, 0.3, 0)})
             QVERIFY2(lightness(lines, at(flat), 4) > 200, qPrintable(QString::number(lightness(lines, at(flat), 4))));
+        // The SVG layer of the same camera and size lies on the rendered lines.
+        int onLine = 0, samples = 0;
+        for (const LinePath& path : visibleLineArt(scene.mesh, scene.state.folds, scene.state.camera, size.width(),
+                                                   size.height()))
+            for (const auto& q : path.points) {
+                double darkest = 255;
+                for (int dy = -2; dy <= 2; ++dy)
+                    for (int dx = -2; dx <= 2; ++dx)
+                        darkest = std::min(darkest, lightness(lines, QPoint(int(q[0]) + dx, int(q[1]) + dy), 0));
+                onLine += darkest < 170 ? 1 : 0;
+                ++samples;
+            }
+        QVERIFY2(samples > 20 && onLine >= samples * 95 / 100, qPrintable(QString("%1 of %2").arg(onLine).arg(samples)));
 
         // The light from above, then from below: the fold's two flanks change in opposite ways.
         const int flank = 3;  // pixels from the ridge, on the screen's y (the flanks face ±y)
@@ -476,6 +490,13 @@ private slots:
         QVERIFY(c.hasAlphaChannel());
         QCOMPARE(c.pixelColor(2, 2).alpha(), 0);
         QCOMPARE(c.pixelColor(150, 150).alpha(), 255);
+        // SVG fold lines of the same framing.
+        const QString svg = dir.filePath("lines.svg");
+        QVERIFY(window->exportImage(svg, QSize(320, 240), false));
+        QFile svgFile(svg);
+        QVERIFY(svgFile.open(QIODevice::ReadOnly));
+        const QByteArray text = svgFile.readAll();
+        QVERIFY(text.contains("<svg") && text.count("<polyline") > 3);
         // JPEG, and refusals.
         QVERIFY(window->exportImage(dir.filePath("pic.jpg"), QSize(200, 150), false));
         QVERIFY(!QImage(dir.filePath("pic.jpg")).isNull());
