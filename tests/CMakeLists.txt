@@ -18,6 +18,7 @@ drapery_test(test_geometry SOURCES model/test_geometry.cpp LIBS drapery_model)
 drapery_test(test_folds SOURCES model/test_folds.cpp LIBS drapery_model)
 drapery_test(test_simulation SOURCES model/test_simulation.cpp LIBS drapery_model)
 drapery_test(test_eraser SOURCES model/test_eraser.cpp LIBS drapery_model)
+drapery_test(test_malformed SOURCES model/test_malformed.cpp LIBS drapery_model)
 drapery_test(test_sketch_image SOURCES model/test_sketch_image.cpp
   LIBS drapery_model opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc)
 drapery_test(test_project SOURCES model/test_project.cpp LIBS drapery_commands)
@@ -32,4 +33,4 @@ target_link_libraries(drapery-bench PRIVATE drapery_commands benchmark::benchmar
   opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc)
 target_include_directories(drapery-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 # CGAL's hole fairing solves with Eigen.
-target_compile_definitions(drapery-bench PRIVATE CGAL_EIGEN3_ENABLED)
+target_compile_definitions(drapery-bench PRIVATE CGAL_EIGEN3_ENABLED DRAPERY_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <regex>
 #include <sstream>
 
 namespace drapery {
@@ -139,18 +140,40 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
     const std::string head = readHead(path, 4096);
     std::istringstream in(head);
     if (ext == ".off") {
+        // OpenMesh's OFF reader loops forever on a header it cannot parse: check it here.
         std::string magic;
         in >> magic;
-        if (magic.find("OFF") == std::string::npos) return;  // let the reader report it
+        static const std::regex offMagic("(ST)?C?N?4?n?OFF");
+        if (!std::regex_match(magic, offMagic))
+            throw FileFormatError(path + ": does not start with an OFF header (found '" + magic.substr(0, 24) + "')");
         const bool binary = lower(head.substr(0, 4096)).find("binary") != std::string::npos;
-        uint64_t nv = 0, nf = 0;
-        if (!(in >> nv >> nf)) return;
+        std::string w1, w2;
+        if (binary) in >> w1;  // "BINARY"
+        if (!(in >> w1 >> w2) || w1.find_first_not_of("0123456789") != std::string::npos ||
+            w2.find_first_not_of("0123456789") != std::string::npos || w1.empty() || w2.empty() || w1.size() > 19 ||
+            w2.size() > 19)
+            throw FileFormatError(path + ": the OFF header has no vertex and face counts (found '" + w1.substr(0, 24) +
+                                  " " + w2.substr(0, 24) + "')");
+        const uint64_t nv = std::stoull(w1), nf = std::stoull(w2);
         const uint64_t minBytes = binary ? nv * 12 + nf * 16 : nv * 6 + nf * 8;
         if (nv > (uint64_t(1) << 40) || nf > (uint64_t(1) << 40) || minBytes > size)
             throw FileFormatError(path + ": the header declares " + std::to_string(nv) +
                                   " vertices and " + std::to_string(nf) +
                                   " faces, more than the file can hold (truncated or corrupt)");
+    } else if (ext == ".stl") {
+        // Binary STL: 80 bytes of header, a triangle count, 50 bytes per triangle.
+        if (lower(head).rfind("solid", 0) != 0) {
+            if (size < 84) throw FileFormatError(path + ": too short for a binary STL (" + std::to_string(size) + " bytes)");
+            const auto* b = reinterpret_cast<const unsigned char*>(head.data());
+            const uint64_t n = uint64_t(b[80]) | uint64_t(b[81]) << 8 | uint64_t(b[82]) << 16 | uint64_t(b[83]) << 24;
+            if (84 + 50 * n != size)
+                throw FileFormatError(path + ": the header declares " + std::to_string(n) + " triangles but the file holds " +
+                                      std::to_string((size - 84) / 50) + " (truncated or corrupt)");
+            if (n == 0) throw FileFormatError(path + ": the STL has no triangles");
+        }
     } else if (ext == ".ply") {
+        if (readHead(path, 1 << 16).find("end_header") == std::string::npos)
+            throw FileFormatError(path + ": the PLY header has no end_header line (truncated or not a PLY)");
         std::string line;
         bool binary = false;
         uint64_t minBytes = 0;
@@ -194,6 +217,16 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
     size_t lineNo = 0;
     while (std::getline(in, line)) {
         ++lineNo;
+        if (ext == ".obj" && line.size() > 1 && line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
+            // OpenMesh drops faces with fewer than three corners without a word.
+            std::istringstream fs(line.substr(1));
+            std::string corner;
+            int corners = 0;
+            while (corners < 3 && fs >> corner) ++corners;
+            if (corners < 3)
+                throw FileFormatError(path + ": line " + std::to_string(lineNo) + " is a face with " +
+                                      std::to_string(corners) + " corners (at least 3; a truncated file?)");
+        }
         if (line.size() > 4096) continue;
         std::istringstream ls(line);
         std::string tok;
@@ -202,8 +235,8 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
             if (!t.empty() && (t[0] == '-' || t[0] == '+')) t.erase(0, 1);
             if (t == "nan" || t.rfind("nan(", 0) == 0 || t == "inf" || t == "infinity" ||
                 t == "1.#inf" || t == "1.#qnan" || t == "-nan")
-                throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has a " +
-                                      (t.find("nan") != std::string::npos ? "NaN" : "infinite") +
+                throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has " +
+                                      (t.find("nan") != std::string::npos ? "a NaN" : "an infinite") +
                                       " coordinate");
         }
     }

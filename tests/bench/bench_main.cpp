@@ -26,6 +26,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <filesystem>
+
 using namespace drapery;
 
 static void BM_SnapshotRestore(benchmark::State& state) {
@@ -405,6 +408,37 @@ static void BM_ThinMask2000x1500OpenCv(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_ThinMask2000x1500OpenCv)->Unit(benchmark::kMillisecond);
+
+// ---- Hostile inputs (issue 9) ----------------------------------------------------------------
+
+// Opening every file of tests/data/malformed (each is refused or repaired); the slowest one is the
+// figure that matters ("refused within 2 s").
+static void BM_MalformedCorpus(benchmark::State& state) {
+    namespace fs = std::filesystem;
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(DRAPERY_TEST_DATA "/malformed"))
+        if (e.path().extension() != ".py") files.push_back(e.path().string());
+    double slowest = 0;
+    for (auto _ : state) {
+        for (const std::string& f : files) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const std::string ext = fs::path(f).extension().string();
+            try {
+                if (ext == ".png" || ext == ".jpg" || ext == ".bmp" || ext == ".webp") {
+                    loadSketchImage(f);
+                } else {
+                    Document doc;
+                    doc.open(QString::fromStdString(f));
+                }
+            } catch (const std::exception&) {
+            }
+            slowest = std::max(slowest, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        }
+    }
+    state.counters["files"] = double(files.size());
+    state.counters["slowestMs"] = slowest;
+}
+BENCHMARK(BM_MalformedCorpus)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
     // As the editor and the CLI run (model/memory.h); DRAPERY_BENCH_DEFAULT_MALLOC=1 measures

@@ -1,0 +1,165 @@
+#!/usr/bin/env python3
+"""Writes Drapery's corpus of hostile inputs (issue 9) into this folder.
+
+Every file must be refused with a message that names the problem, or loaded with listed repairs,
+within 2 s and without unbounded memory, and must never change the open document
+(tests/model/test_malformed.cpp). Run from this folder with a built drapery-cli on PATH or in
+../../../build/bin: the OM and project cases corrupt small valid files the CLI writes.
+"""
+import io, os, random, struct, subprocess, sys, zipfile, zlib
+
+here = os.path.dirname(os.path.abspath(__file__))
+cli = os.environ.get("DRAPERY_CLI", os.path.join(here, "..", "..", "..", "build", "bin", "drapery-cli"))
+rng = random.Random(9)
+
+
+def write(name, data):
+    with open(os.path.join(here, name), "wb") as f:
+        f.write(data if isinstance(data, bytes) else data.encode())
+
+
+GRID = "".join(f"v {i % 3} {i // 3} 0\n" for i in range(9))
+GRID_FACES = "f 1 2 5\nf 1 5 4\nf 2 3 6\nf 2 6 5\nf 4 5 8\nf 4 8 7\nf 5 6 9\nf 5 9 8\n"
+
+# --- OBJ -----------------------------------------------------------------------------------
+write("obj_empty.obj", "")
+write("obj_binary_garbage.obj", bytes(rng.randrange(256) for _ in range(4096)))
+write("obj_truncated_mid_line.obj", GRID + "f 1 2 5\nf 1 5")
+write("obj_index_zero.obj", GRID + "f 0 1 2\n")
+write("obj_index_negative_out_of_range.obj", GRID + "f -10 -11 -12\n")
+write("obj_index_past_end.obj", GRID + "f 1 2 99\n")
+write("obj_index_2_pow_31.obj", GRID + "f 1 2 2147483648\n")
+write("obj_nan.obj", GRID.replace("v 1 1 0", "v nan 1 0") + GRID_FACES)
+write("obj_inf.obj", GRID.replace("v 1 1 0", "v 1 inf 0") + GRID_FACES)
+write("obj_1e38.obj", GRID.replace("v 1 1 0", "v 1e38 1e38 1e38") + GRID_FACES)
+write("obj_all_degenerate.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\nf 1 2 3\n")
+write("obj_duplicate_faces.obj", GRID + GRID_FACES * 3)
+write("obj_non_manifold_fan.obj", GRID + GRID_FACES + "v 1 0 1\nv 1 0 -1\nf 2 5 10\nf 5 2 11\n")
+write("obj_one_mb_face_line.obj", GRID + "f " + " ".join(str(i % 9000 + 1) for i in range(200000)) + "\n")
+write("obj_vertices_only.obj", GRID)
+write("obj_words_for_numbers.obj", "v a b c\nv 1 2 3\nv 4 5 6\nf 1 2 3\n")
+write("obj_two_vertex_face.obj", GRID + "f 1 2\n")
+
+# --- PLY -----------------------------------------------------------------------------------
+def ply_header(fmt, nv, nf, list_type="uchar int", extra=""):
+    return (f"ply\nformat {fmt} 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\n"
+            f"property float z\n{extra}element face {nf}\nproperty list {list_type} vertex_indices\nend_header\n")
+
+ascii_v = "".join(f"{i % 3} {i // 3} 0\n" for i in range(9))
+ascii_f = "".join("3 " + " ".join(str(int(x) - 1) for x in l.split()[1:]) + "\n" for l in GRID_FACES.splitlines())
+write("ply_claims_1e9_vertices.ply", ply_header("ascii", 10**9, 8) + ascii_v + ascii_f)
+write("ply_binary_claims_1e9.ply", ply_header("binary_little_endian", 10**9, 10**9) + "\0" * 64)
+write("ply_list_of_floats.ply", ply_header("ascii", 9, 8, "float float") + ascii_v + ascii_f)
+write("ply_truncated_binary.ply",
+      ply_header("binary_little_endian", 9, 8).encode() + b"".join(struct.pack("<3f", i % 3, i // 3, 0) for i in range(9))[:50])
+write("ply_no_end_header.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n")
+write("ply_index_negative.ply", ply_header("ascii", 9, 1) + ascii_v + "3 0 -4 2\n")
+write("ply_index_past_end.ply", ply_header("ascii", 9, 1) + ascii_v + "3 0 1 40\n")
+write("ply_nan.ply", ply_header("ascii", 9, 8) + ascii_v.replace("1 1 0", "nan 1 0") + ascii_f)
+write("ply_unknown_property_type.ply", ply_header("ascii", 9, 8, extra="property quaternion q\n") + ascii_v + ascii_f)
+write("ply_not_a_ply.ply", "plywood\n" + "x" * 100)
+write("ply_huge_list_count.ply",
+      ply_header("binary_little_endian", 3, 1).encode() + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + bytes([255]) + struct.pack("<i", 0) * 3)
+write("ply_empty.ply", "")
+
+# --- STL -----------------------------------------------------------------------------------
+def stl_binary(tris, claimed=None):
+    head = b"binary stl".ljust(80, b"\0")
+    body = b"".join(struct.pack("<12fH", 0, 0, 1, *t, 0) for t in tris)
+    return head + struct.pack("<I", len(tris) if claimed is None else claimed) + body
+
+tri = (0, 0, 0, 1, 0, 0, 0, 1, 0)
+write("stl_empty.stl", "")
+write("stl_header_only.stl", b"\0" * 80)
+write("stl_claims_1e9_triangles.stl", stl_binary([tri], claimed=10**9))
+write("stl_zero_triangles.stl", stl_binary([]))
+write("stl_nan_coordinates.stl", stl_binary([(0, 0, 0, float("nan"), 0, 0, 0, 1, 0)]))
+write("stl_ascii_truncated.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0")
+write("stl_ascii_garbage.stl", "solid x\n" + "".join(chr(rng.randrange(32, 127)) for _ in range(2000)))
+write("stl_all_degenerate.stl", stl_binary([(0, 0, 0, 0, 0, 0, 0, 0, 0)] * 4))
+
+# --- OFF -----------------------------------------------------------------------------------
+off_v = "".join(f"{i % 3} {i // 3} 0\n" for i in range(9))
+write("off_claims_1e9_vertices.off", f"OFF\n{10**9} 8 0\n" + off_v)
+write("off_negative_counts.off", "OFF\n-3 -1 0\n")
+write("off_two_vertex_face.off", "OFF\n9 1 0\n" + off_v + "2 0 1\n")
+write("off_index_past_end.off", "OFF\n9 1 0\n" + off_v + "3 0 1 77\n")
+write("off_truncated.off", "OFF\n9 8 0\n" + off_v[:20])
+write("off_inf.off", "OFF\n9 1 0\n" + off_v.replace("1 1 0", "1 -inf 0") + "3 0 1 4\n")
+write("off_face_of_a_million.off", "OFF\n9 1 0\n" + off_v + "1000000 0 1 2\n")
+write("off_not_off.off", "NOFF? no.\n")
+
+# --- OM and projects: corrupt small valid files the CLI writes --------------------------------
+tmp_obj = os.path.join(here, "_grid.obj")
+with open(tmp_obj, "w") as f:
+    f.write(GRID + GRID_FACES)
+om, project = os.path.join(here, "_grid.om"), os.path.join(here, "_grid.drapery")
+for out in (om, project):
+    subprocess.run([cli, "convert", tmp_obj, "-o", out], check=True, capture_output=True)
+good_om = open(om, "rb").read()
+good_project = open(project, "rb").read()
+for p in (tmp_obj, om, project):
+    os.remove(p)
+
+write("om_empty.om", "")
+write("om_garbage.om", bytes(rng.randrange(256) for _ in range(512)))
+write("om_truncated_half.om", good_om[: len(good_om) // 2])
+write("om_truncated_header.om", good_om[:12])
+write("om_header_claims_huge.om", good_om[:8] + struct.pack("<I", 0x7FFFFFFF) * 3 + good_om[20:])
+corrupt = bytearray(good_om)
+for i in range(len(corrupt) // 2, len(corrupt)):
+    corrupt[i] = rng.randrange(256)
+write("om_random_tail.om", bytes(corrupt))
+
+def project_with(change):
+    src = zipfile.ZipFile(io.BytesIO(good_project))
+    entries = {n: src.read(n) for n in src.namelist()}
+    change(entries)
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w") as z:
+        for n, d in entries.items():
+            z.writestr(n, d)
+    return out.getvalue()
+
+import json
+def manifest_edit(fn):
+    def change(entries):
+        m = json.loads(entries["manifest.json"])
+        fn(m)
+        entries["manifest.json"] = json.dumps(m).encode()
+    return change
+
+write("project_empty.drapery", "")
+write("project_not_a_zip.drapery", "PK\x03\x04 this is not really a zip archive")
+write("project_truncated.drapery", good_project[: len(good_project) * 2 // 3])
+write("project_no_manifest.drapery", project_with(lambda e: e.pop("manifest.json")))
+write("project_manifest_not_json.drapery", project_with(lambda e: e.__setitem__("manifest.json", b"{ nope")))
+write("project_future_version.drapery", project_with(manifest_edit(lambda m: m.__setitem__("version", 99))))
+write("project_missing_mesh.drapery", project_with(lambda e: e.pop("mesh.dmsh")))
+write("project_mistyped_k.drapery", project_with(manifest_edit(lambda m: m["cloth"].__setitem__("k", "stiff"))))
+write("project_negative_k.drapery", project_with(manifest_edit(lambda m: m["cloth"].__setitem__("k", -5))))
+write("project_corrupt_mesh.drapery", project_with(lambda e: e.__setitem__("mesh.dmsh", b"DRAPMSH1" + b"\xff" * 40)))
+write("project_fold_index_out_of_range.drapery", project_with(manifest_edit(lambda m: m.__setitem__("folds", [
+    {"id": 1, "convex": True, "height": 0.01, "width": 0.0, "preset": "triangle", "controls": [],
+     "stroke": [[0, 0, 0], [1, 1, 0]], "baked": False, "flipNormal": False, "closed": False,
+     "record": {"chain": [0, 900000], "weights": [0, 1], "origins": [[0, 0, 0], [1, 1, 0]],
+                "normals": [[0, 0, 1], [0, 0, 1]], "original": [[0, 0, 0], [1, 1, 0]], "spokes": [],
+                "replacedFaces": [], "addedFaces": []}}]))))
+write("project_wrong_format.drapery", project_with(manifest_edit(lambda m: m.__setitem__("format", "blender"))))
+write("project_overlay_not_image.drapery", project_with(lambda e: (
+    e.__setitem__("overlay.image", b"just text"),
+    e.__setitem__("manifest.json", json.dumps({**json.loads(e["manifest.json"]), "overlay": {"image": "overlay.image"}}).encode()))))
+
+# --- Images (sketch import) ----------------------------------------------------------------
+def png(width, height, body=b""):
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xFFFFFFFF)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + body
+write("image_0x0.png", png(0, 0))
+write("image_100000x100000.png", png(100000, 100000, b"\0" * 64))
+write("image_truncated.png", png(64, 64, b"\0\0\0\x10IDAT\x78\x9c"))
+write("image_jpeg_garbage.jpg", b"\xff\xd8\xff\xe0" + bytes(rng.randrange(256) for _ in range(2000)))
+write("image_bmp_huge.bmp", b"BM" + struct.pack("<IHHI", 0, 0, 0, 54) + struct.pack("<IiiHHIIiiII", 40, 200000, 200000, 1, 24, 0, 0, 0, 0, 0, 0))
+write("image_text.png", "this is not a picture")
+write("image_empty.webp", "")
+print(len([n for n in os.listdir(here) if not n.endswith(".py")]), "files")
