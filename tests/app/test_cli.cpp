@@ -11,11 +11,14 @@
 #include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonObject>
+#include <QElapsedTimer>
+#include <QProcess>
 #include <QTemporaryDir>
 #include <QTest>
 
 #include <fstream>
 #include <iostream>
+#include <random>
 #include <sstream>
 
 using namespace drapery;
@@ -48,6 +51,43 @@ QJsonObject json(const std::string& s) { return QJsonDocument::fromJson(QByteArr
 class TestCli : public QObject {
     Q_OBJECT
 private slots:
+    void killedSavesLeaveAValidFile() {
+        // kill -9 at random moments of a save: the target is always absent, the old project or the
+        // new one, complete (atomic replace); never a partial file.
+        QTemporaryDir dir;
+        const std::string big = dir.filePath("big.drapery").toStdString();
+        QCOMPARE(cli({"remesh", "default:skirt", "--target-faces", "60000", "-o", big}).status, 0);
+        const QString out = dir.filePath("out.drapery");
+        // How long one whole run takes here, so the kills fall across all of it.
+        QElapsedTimer clock;
+        clock.start();
+        QCOMPARE(QProcess::execute(QStringLiteral(DRAPERY_CLI_PATH), {"convert", QString::fromStdString(big), "-o",
+                                                                      dir.filePath("timing.drapery")}),
+                 0);
+        const int runtime = std::max(50, int(clock.elapsed()));
+        std::mt19937 rng(3);
+        int killed = 0, loaded = 0;
+        for (int i = 0; i < 24; ++i) {
+            QProcess p;
+            p.start(QStringLiteral(DRAPERY_CLI_PATH), {"convert", QString::fromStdString(big), "-o", out});
+            QVERIFY(p.waitForStarted());
+            const int delay = int(rng() % unsigned(runtime * 13 / 10));
+            if (!p.waitForFinished(delay)) {
+                p.kill();  // SIGKILL
+                p.waitForFinished();
+                ++killed;
+            }
+            if (QFileInfo::exists(out)) {
+                const ProjectData back = loadProject(out.toStdString());  // throws if partial
+                QVERIFY(back.mesh.n_faces() > 50000);
+                ++loaded;
+            }
+            const QString backup = out + "~";
+            if (QFileInfo::exists(backup)) QVERIFY(loadProject(backup.toStdString()).mesh.n_faces() > 50000);
+        }
+        QVERIFY2(killed >= 5 && loaded >= 5, qPrintable(QString("%1 killed, %2 loaded").arg(killed).arg(loaded)));
+    }
+
     void renderSvgWithoutADisplay() {
         // The fold lines as SVG need no OpenGL: this test runs without a display.
         QTemporaryDir dir;
