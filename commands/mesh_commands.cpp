@@ -1,13 +1,16 @@
 #include "mesh_commands.h"
 
 #include "errors.h"
+#include "folds/fold_builder.h"
 
 namespace drapery {
 
 std::optional<std::vector<Fold>> bakedFolds(const Document& doc) {
     if (doc.state().folds.empty()) return std::nullopt;
     std::vector<Fold> folds = doc.state().folds;
-    for (Fold& f : folds) f.baked = true;
+    // The record goes with the edit: a baked fold's vertices no longer follow it (and a saved
+    // project keeps no record for it, so the document must not either).
+    for (Fold& f : folds) bakeFold(f);
     return folds;
 }
 

@@ -2,6 +2,10 @@
 // harness; merging of slider drags.
 
 #include "errors.h"
+#include "geometry/triangle_bvh.h"
+#include "sketch/stroke.h"
+#include "io/project_io.h"
+#include "folds/eraser.h"
 #include "fold_commands.h"
 #include "simulation_commands.h"
 #include "geometry_commands.h"
@@ -16,6 +20,7 @@
 #include <QSignalSpy>
 #include <QTest>
 
+#include <random>
 #include <set>
 
 using namespace drapery;
@@ -33,6 +38,135 @@ std::vector<Vec3> horizontalStroke(double x0, double y, int n) {
 class TestCommands : public QObject {
     Q_OBJECT
 private slots:
+    void randomCommandSequencesUndoExactly() {
+        // Property: any sequence of the editor's commands, interleaved with undo, redo and a
+        // save/reload round trip, keeps the mesh valid; undoing everything gives the starting
+        // document bit for bit, redoing everything the final one. Fixed seeds; the count can be
+        // raised with DRAPERY_PROPERTY_SEQUENCES.
+        const int sequences = qEnvironmentVariableIsSet("DRAPERY_PROPERTY_SEQUENCES")
+                                  ? qEnvironmentVariableIntValue("DRAPERY_PROPERTY_SEQUENCES")
+                                  : 1000;
+        const int steps = 50;
+        int pushed = 0, refused = 0;
+        for (int seq = 0; seq < sequences; ++seq) {
+            std::mt19937 rng(unsigned(1000 + seq));
+            auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+            Document doc;
+            ClothMesh start = test::makeGrid(8, 0.05);
+            for (int i = 0; i <= 8; ++i) start.setPinned(VertexHandle(8 * 9 + i), true);  // the top row
+            ProjectState state;
+            state.cloth.steps = 2;
+            doc.reset(start, state, QString());
+            const MeshSnapshot initial = takeSnapshot(doc.mesh());
+            const ProjectState initialState = doc.state();
+            for (int step = 0; step < steps; ++step) {
+                const int op = int(rng() % 12);
+                const ClothMesh& m = doc.mesh();
+                try {
+                    std::unique_ptr<QUndoCommand> c;
+                    switch (op) {
+                    case 0:
+                    case 1: {  // sketch a fold across the sheet
+                        const double y = uniform(0.1, 0.3), x0 = uniform(0.0, 0.15), x1 = uniform(0.25, 0.4);
+                        std::vector<Vec3> stroke;
+                        for (int k = 0; k <= 12; ++k) stroke.push_back(Vec3(x0 + (x1 - x0) * k / 12, y + 0.02 * std::sin(k), 0));
+                        FoldParams p;
+                        p.convex = rng() % 2;
+                        c = makeSketchFoldCommand(&doc, projectWorldStroke(TriangleBvh(m), stroke).points, p);
+                        break;
+                    }
+                    case 2: {  // edit a fold's height or polarity
+                        for (const Fold& f : doc.state().folds)
+                            if (f.editable()) {
+                                FoldParams p = foldParams(f);
+                                p.height = f.height * uniform(0.5, 1.5);
+                                if (rng() % 3 == 0) p.convex = !p.convex;
+                                c = makeEditFoldCommand(&doc, f.id, p);
+                                break;
+                            }
+                        break;
+                    }
+                    case 3:
+                        if (!doc.state().folds.empty())
+                            c = makeDeleteFoldCommand(&doc, doc.state().folds[rng() % doc.state().folds.size()].id);
+                        break;
+                    case 4: {  // erase around a vertex
+                        const Vec3 centre = m.point(VertexHandle(int(rng() % m.n_vertices())));
+                        c = makeEraseCommand(&doc, facesInSphere(m, centre, uniform(0.04, 0.09)));
+                        break;
+                    }
+                    case 5:
+                        c = runSimulation(&doc, 2);
+                        break;
+                    case 6: {
+                        RemeshParams p;
+                        p.edgeLength = computeStats(m).meanEdgeLength * uniform(0.8, 1.25);
+                        p.iterations = 1;
+                        c = makeRemeshCommand(&doc, p);
+                        break;
+                    }
+                    case 7: {
+                        SmoothParams p;
+                        p.iterations = 1 + int(rng() % 2);
+                        c = makeSmoothCommand(&doc, p);
+                        break;
+                    }
+                    case 8: {
+                        std::vector<int> vs;
+                        for (int k = 0; k < 3; ++k) vs.push_back(int(rng() % m.n_vertices()));
+                        c = std::make_unique<SetPinsCommand>(&doc, vs, rng() % 2);
+                        break;
+                    }
+                    case 9: {
+                        ClothParams p = doc.state().cloth;
+                        p.k = uniform(100, 2000);
+                        c = std::make_unique<SetClothParamsCommand>(&doc, "k", p);
+                        break;
+                    }
+                    case 10:
+                        if (rng() % 2) doc.undoStack()->undo();
+                        else doc.undoStack()->redo();
+                        break;
+                    case 11: {  // save and reload: the project reads back as the document is
+                        const ProjectData back = decodeProject(encodeProject(doc.mesh(), doc.state()), "round trip");
+                        QVERIFY(bitIdentical(takeSnapshot(back.mesh), takeSnapshot(doc.mesh())));
+                        ProjectState a = back.state, b = doc.state();
+                        a.camera = b.camera = {};
+                        QVERIFY(a == b);
+                        break;
+                    }
+                    }
+                    if (c) {
+                        doc.undoStack()->push(c.release());
+                        ++pushed;
+                    }
+                } catch (const DraperyError&) {
+                    ++refused;  // a refused command leaves the document as it was (checked below)
+                }
+                const ClothMesh& now = doc.mesh();
+                QVERIFY(now.n_faces() > 0);
+                for (auto v : now.vertices()) {
+                    QVERIFY2(now.is_manifold(v), qPrintable(QString("sequence %1 step %2 op %3").arg(seq).arg(step).arg(op)));
+                    const Vec3& p = now.point(v);
+                    QVERIFY(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]));
+                }
+                for (const Fold& f : doc.state().folds)
+                    for (uint32_t idx : f.chain) QVERIFY(idx < now.n_vertices());
+            }
+            const MeshSnapshot final = takeSnapshot(doc.mesh());
+            const ProjectState finalState = doc.state();
+            const int index = doc.undoStack()->index();
+            doc.undoStack()->setIndex(0);
+            QVERIFY2(bitIdentical(takeSnapshot(doc.mesh()), initial) && doc.state() == initialState,
+                     qPrintable(QString("undo-all of sequence %1").arg(seq)));
+            doc.undoStack()->setIndex(index);
+            QVERIFY2(bitIdentical(takeSnapshot(doc.mesh()), final) && doc.state() == finalState,
+                     qPrintable(QString("redo of sequence %1").arg(seq)));
+        }
+        qInfo("%d commands pushed, %d refused", pushed, refused);
+        QVERIFY(pushed > sequences * steps / 2);
+    }
+
     void importSketchIsOneUndoStep() {
         // A drawing made over the front view of the skirt: three strokes on the cloth (red, blue,
         // black) and one off it. Extracted, imported, one undo step, bit-exact both ways.
