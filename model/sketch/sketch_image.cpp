@@ -423,15 +423,22 @@ private:
         cv::resize(m_work, small, cv::Size(std::max(1, m_w / f), std::max(1, m_h / f)), 0, 0, cv::INTER_AREA);
         if (small.cols >= 5 && small.rows >= 5) cv::medianBlur(small, small, 5);
         cv::dilate(small, small, cv::Mat());
+        const cv::Mat offPage = offPageMask(small);
         cv::GaussianBlur(small, small, cv::Size(0, 0), 1.5);
         cv::resize(small, m_paper, m_work.size(), 0, 0, cv::INTER_LINEAR);
         cv::GaussianBlur(m_work, m_blurred, cv::Size(3, 3), 0.8);
         m_strength.create(m_work.size(), CV_8U);
+        const double sx = double(offPage.cols) / m_w, sy = double(offPage.rows) / m_h;
         for (int y = 0; y < m_h; ++y) {
             const uint8_t* ip = m_blurred.ptr<uint8_t>(y);
             const uint8_t* pp = m_paper.ptr<uint8_t>(y);
             uint8_t* sp = m_strength.ptr<uint8_t>(y);
+            const uint8_t* off = offPage.ptr<uint8_t>(std::min(offPage.rows - 1, int(y * sy)));
             for (int x = 0; x < m_w; ++x, ip += 3, pp += 3) {
+                if (off[std::min(offPage.cols - 1, int(x * sx))]) {
+                    sp[x] = 0;
+                    continue;
+                }
                 int best = 0;
                 for (int c = 0; c < 3; ++c) {
                     const int paper = std::max<int>(pp[c], 5);
@@ -440,6 +447,48 @@ private:
                 sp[x] = uint8_t(std::min(best, 255));
             }
         }
+    }
+
+    // A phone photo shows the table around the page. Off the page is where the paper estimate is
+    // dark *and* that darkness begins at a sharp edge (the page's border): uneven light darkens a
+    // page smoothly and is kept. The border band itself goes too, where the estimate is unreliable.
+    static cv::Mat offPageMask(const cv::Mat& paper) {
+        cv::Mat grey(paper.size(), CV_8U);
+        for (int y = 0; y < paper.rows; ++y) {
+            const uint8_t* p = paper.ptr<uint8_t>(y);
+            uint8_t* g = grey.ptr<uint8_t>(y);
+            for (int x = 0; x < paper.cols; ++x, p += 3) g[x] = std::max({p[0], p[1], p[2]});
+        }
+        cv::Mat off = cv::Mat::zeros(paper.size(), CV_8U);
+        if (paper.cols < 8 || paper.rows < 8) return off;
+        std::vector<uint8_t> values(grey.begin<uint8_t>(), grey.end<uint8_t>());
+        std::nth_element(values.begin(), values.begin() + values.size() * 9 / 10, values.end());
+        const double level = values[values.size() * 9 / 10];
+        cv::Mat gx, gy, magnitude;
+        cv::Sobel(grey, gx, CV_32F, 1, 0, 3);
+        cv::Sobel(grey, gy, CV_32F, 0, 1, 3);
+        cv::magnitude(gx, gy, magnitude);
+        // Sobel's 3×3 kernel weighs a one-pixel step eightfold.
+        const cv::Mat edge = magnitude > 8.0 * 0.08 * level;
+        if (cv::countNonZero(edge) == 0) return off;
+        const cv::Mat dark = grey < 0.6 * level;
+        cv::Mat labels;
+        const int count = cv::connectedComponents(dark, labels, 8, CV_32S);
+        cv::Mat nearEdge;
+        cv::dilate(edge, nearEdge, cv::Mat(), cv::Point(-1, -1), 2);
+        std::vector<char> sharp(count, 0);
+        for (int y = 0; y < labels.rows; ++y)
+            for (int x = 0; x < labels.cols; ++x)
+                if (labels.at<int>(y, x) > 0 && nearEdge.at<uint8_t>(y, x)) sharp[labels.at<int>(y, x)] = 1;
+        for (int y = 0; y < labels.rows; ++y)
+            for (int x = 0; x < labels.cols; ++x)
+                if (sharp[labels.at<int>(y, x)]) off.at<uint8_t>(y, x) = 255;
+        if (cv::countNonZero(off) == 0) return off;
+        // The border band: edge pixels next to the dark side.
+        cv::Mat band;
+        cv::dilate(off, band, cv::Mat(), cv::Point(-1, -1), 3);
+        off |= band & nearEdge;
+        return off;
     }
 
     // Absorption per channel (B, G, R) at one pixel, for the ink's colour.

@@ -5,7 +5,8 @@
 // The pipeline, all on one downscaled working copy of the image:
 //  1. paper model: the page's colour is estimated at a coarse scale (median of a 1/8 image, so ink,
 //     which covers a small share of any neighbourhood, drops out) and every pixel is divided by it,
-//     which removes uneven lighting, tinted paper and most paper texture at once;
+//     which removes uneven lighting, tinted paper and most paper texture at once; where that
+//     estimate turns dark at a sharp edge (the table around a photographed page) nothing is ink;
 //  2. ink: per pixel the strongest per-channel absorption 1 - I/paper (red ink absorbs green and
 //     blue, blue ink red and green, graphite all three), thresholded with hysteresis (weak pixels
 //     are kept where they touch strong ones, as in Canny) above a level set from the measured noise;

@@ -113,6 +113,30 @@ private slots:
         checkRecovered(lines, extractSketchStrokes(toSketchImage(img)));
     }
 
+    void pageOnATableInAPhoto() {
+        // A photo of the page lying on a dark, grained table: the table and the page's edge give
+        // no strokes, the drawing on the page is found.
+        const int w = 1400, h = 1000;
+        auto lines = coloured(bandStrokes(900, 600, 4, 4, 21), {{kBlack, InkColour::Dark}, {kRed, InkColour::Red}});
+        for (auto& l : lines)
+            for (auto& p : l.points) p += cv::Point2d(250, 200);
+        cv::Mat img(h, w, CV_8UC3, cv::Scalar(40, 60, 85));  // wood
+        cv::RNG rng(5);
+        for (int i = 0; i < 160; ++i) {
+            const int y = rng.uniform(0, h);
+            cv::line(img, {0, y}, {w, y + rng.uniform(-30, 30)}, cv::Scalar(30, 48, 70), rng.uniform(1, 4), cv::LINE_AA);
+        }
+        const std::vector<cv::Point> page{{200, 150}, {1210, 175}, {1195, 860}, {185, 840}};
+        cv::fillConvexPoly(img, page, cv::Scalar(238, 240, 242), cv::LINE_AA);
+        for (const DrawnLine& l : lines) {
+            std::vector<cv::Point> fixed;
+            for (const auto& p : l.points) fixed.emplace_back(int(std::lround(p.x * 16)), int(std::lround(p.y * 16)));
+            cv::polylines(img, fixed, false, l.colour, int(l.width), cv::LINE_AA, 4);
+        }
+        degrade(img, lines, {1.0, 6, 8, 0.3, 60, 0}, 8);
+        checkRecovered(lines, extractSketchStrokes(toSketchImage(img)));
+    }
+
     void inkColourGivesPolarity() {
         auto lines = coloured(bandStrokes(1200, 900, 6, 4, 3),
                               {{kRed, InkColour::Red}, {kBlue, InkColour::Blue}, {kBlack, InkColour::Dark}});
