@@ -158,6 +158,12 @@ MainWindow::MainWindow(QWidget* parent)
     });
     connect(m_view, &ClothView::pinBrushed, this, &MainWindow::pinBrush);
     connect(m_view, &ClothView::eraseLassoDrawn, this, &MainWindow::eraseLasso);
+    connect(m_view, &ClothView::lightAimed, this, [this](double azimuth, double elevation) {
+        RenderSettings r = m_doc->state().render;
+        r.lightAzimuth = azimuth;
+        r.lightElevation = std::clamp(elevation, -89.0, 89.0);
+        m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Turn the light"), r));
+    });
     connect(m_view, &ClothView::lightDragged, this, [this](double azimuth, double elevation) {
         RenderSettings r = m_doc->state().render;
         r.lightAzimuth = std::remainder(r.lightAzimuth + azimuth, 360.0);

@@ -11,6 +11,7 @@
 #include <QOpenGLContext>
 #include <QOpenGLExtraFunctions>
 #include <QPainter>
+#include <QRadialGradient>
 #include <QWheelEvent>
 
 #include <vtkActor.h>
@@ -831,10 +832,11 @@ void ClothView::paintGL() {
     gl->glClear(GL_COLOR_BUFFER_BIT);
     gl->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     state->Pop();
-    if (!m->overlaySize.isEmpty()) {
+    {
         QPainter painter(this);
         painter.setRenderHint(QPainter::Antialiasing);
-        paintOverlay(painter);
+        if (!m->overlaySize.isEmpty()) paintOverlay(painter);
+        if (m_doc) paintLightBall(painter);
     }
     if (m_stroke.size() > 1) {
         QPainter painter(this);
@@ -852,7 +854,49 @@ void ClothView::paintGL() {
     m->inPaint = false;
 }
 
+QRectF ClothView::lightBall() const {
+    const double r = std::clamp(std::min(width(), height()) * 0.06, 18.0, 40.0);
+    return QRectF(width() - 2 * r - 10, 10, 2 * r, 2 * r);
+}
+
+void ClothView::paintLightBall(QPainter& painter) {
+    // A shaded ball lit from the key light's direction, with a dot where the light stands.
+    const QRectF ball = lightBall();
+    const RenderSettings& r = m_doc->state().render;
+    const double az = r.lightAzimuth * M_PI / 180, el = r.lightElevation * M_PI / 180;
+    const QPointF centre = ball.center();
+    const double radius = ball.width() / 2;
+    const QPointF light = centre + QPointF(std::sin(az) * std::cos(el), -std::sin(el)) * radius;
+    QRadialGradient shade(light, 1.6 * radius);
+    shade.setColorAt(0, QColor(250, 248, 240));
+    shade.setColorAt(1, QColor(90, 92, 100));
+    painter.setPen(QPen(QColor(60, 60, 60, 160), 1));
+    painter.setBrush(shade);
+    painter.drawEllipse(ball);
+    const bool behind = std::cos(az) * std::cos(el) < 0;  // the light is behind the cloth
+    painter.setBrush(behind ? QColor(120, 120, 120) : QColor(255, 200, 40));
+    painter.drawEllipse(light, 4, 4);
+}
+
+bool ClothView::aimLight(const QPointF& at) {
+    const QRectF ball = lightBall();
+    const double radius = ball.width() / 2;
+    QPointF d = (at - ball.center()) / radius;
+    const double len = std::hypot(d.x(), d.y());
+    if (len > 1) d /= len;  // outside the ball: the light at its rim
+    const double u = d.x(), v = -d.y();
+    const double z = std::sqrt(std::max(0.0, 1 - u * u - v * v));
+    emit lightAimed(std::atan2(u, z) * 180 / M_PI, std::asin(std::clamp(v, -1.0, 1.0)) * 180 / M_PI);
+    return true;
+}
+
 void ClothView::mousePressEvent(QMouseEvent* e) {
+    if (e->button() == Qt::LeftButton && m_doc && lightBall().contains(e->position())) {
+        m_aimingLight = true;
+        aimLight(e->position());
+        e->accept();
+        return;
+    }
     m->lastMouse = e->position().toPoint();
     m->dragButton = e->button();
     m->dragModifiers = e->modifiers();
@@ -871,6 +915,10 @@ void ClothView::mousePressEvent(QMouseEvent* e) {
 }
 
 void ClothView::mouseMoveEvent(QMouseEvent* e) {
+    if (m_aimingLight) {
+        aimLight(e->position());
+        return;
+    }
     if (m->dragButton == Qt::NoButton) return;
     if (m_tool == Tool::Overlay && m->dragButton == Qt::LeftButton && !(m->dragModifiers & Qt::ControlModifier)) {
         const QPointF delta = e->position() - QPointF(m->lastMouse);
@@ -937,6 +985,10 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void ClothView::mouseReleaseEvent(QMouseEvent* e) {
+    if (m_aimingLight && e->button() == Qt::LeftButton) {
+        m_aimingLight = false;
+        return;
+    }
     if (e->button() != m->dragButton) return;
     m->dragButton = Qt::NoButton;
     if (m_tool == Tool::Overlay && (e->button() == Qt::LeftButton || e->button() == Qt::RightButton) &&

@@ -104,6 +104,9 @@ signals:
     void windDragged(double azimuth, double elevation);
     // Shift+right drag (any tool): turn the key light by these many degrees.
     void lightDragged(double azimuth, double elevation);
+    // The light ball in the view's top-right corner: pressing or dragging in it aims the key light
+    // at that point of the visible hemisphere (degrees, as RenderSettings keeps them).
+    void lightAimed(double azimuth, double elevation);
     // Overlay tool: the placement the user dragged or scaled the overlay to.
     void overlayPlacementEdited(const drapery::OverlayPlacement& placement);
     // Overlay tool: a click on stroke `index`; drop: right click or Shift (else flip polarity).
@@ -130,6 +133,9 @@ private:
     void styleColliders();
     void paintOverlay(QPainter& painter);
     void overlayClick(const QPointF& at, bool drop);
+    QRectF lightBall() const;
+    void paintLightBall(QPainter& painter);
+    bool aimLight(const QPointF& at);
 
     struct Impl;
     std::unique_ptr<Impl> m;
@@ -141,6 +147,7 @@ private:
     double m_brushRadius = kPinBrushRadius;
     bool m_strokeConcave = false;
     std::vector<OverlayStroke> m_overlayStrokes;
+    bool m_aimingLight = false;
     QMetaObject::Connection m_changedConnection, m_replacedConnection, m_contextConnection;
 };
 

@@ -412,6 +412,33 @@ private slots:
         QVERIFY2(changed > 200, qPrintable(QString::number(changed)));
     }
 
+    void lightBallAimsTheLight() {
+        // The ball in the top-right corner: a press at its centre puts the light in front, a drag
+        // to its right rim swings it to the side (azimuth 90°); the drag is one undo step.
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        ClothView* view = window->view();
+        Document* doc = window->document();
+        const double r = std::clamp(std::min(view->width(), view->height()) * 0.06, 18.0, 40.0);
+        const QPointF centre(view->width() - r - 10, 10 + r);
+        const CameraState cameraBefore = view->camera();
+        QTest::mousePress(view, Qt::LeftButton, {}, centre.toPoint());
+        QVERIFY(std::abs(doc->state().render.lightAzimuth) < 4 && std::abs(doc->state().render.lightElevation) < 4);
+        for (int i = 1; i <= 8; ++i) {
+            const QPointF p = centre + QPointF(r * i / 8.0, 0);
+            QMouseEvent move(QEvent::MouseMove, p, view->mapToGlobal(p), Qt::NoButton, Qt::LeftButton, {});
+            QCoreApplication::sendEvent(view, &move);
+        }
+        QTest::mouseRelease(view, Qt::LeftButton, {}, (centre + QPointF(r, 0)).toPoint());
+        QVERIFY2(std::abs(doc->state().render.lightAzimuth - 90) < 8, qPrintable(QString::number(doc->state().render.lightAzimuth)));
+        QVERIFY(std::abs(doc->state().render.lightElevation) < 4);
+        QCOMPARE(doc->undoStack()->count(), 1);
+        // The camera did not move: the press went to the ball, not to navigation.
+        QVERIFY(view->camera() == cameraBefore);
+        doc->undoStack()->undo();
+        QCOMPARE(doc->state().render.lightAzimuth, RenderSettings{}.lightAzimuth);
+    }
+
     void cliRendersImages() {
         QTemporaryDir dir;
         auto run = [](std::vector<std::string> args) {
