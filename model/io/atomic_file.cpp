@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -41,6 +42,22 @@ void writeAll(int fd, std::string_view bytes, const std::string& tmp) {
     }
 }
 
+// A save holds an exclusive flock on its temporary file until the rename; the kernel drops it
+// when the process dies. So a temporary file of this target that can be locked belongs to a
+// save that crashed (power cut, kill -9), and goes.
+void removeStaleTemporaries(const std::filesystem::path& dir, const std::string& name) {
+    const std::string prefix = "." + name + ".";
+    std::error_code ec;
+    for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string entry = it->path().filename().string();
+        if (entry.size() != prefix.size() + 6 || entry.compare(0, prefix.size(), prefix) != 0) continue;
+        const int fd = ::open(it->path().c_str(), O_RDONLY | O_NOFOLLOW);
+        if (fd < 0) continue;
+        if (::flock(fd, LOCK_EX | LOCK_NB) == 0) ::unlink(it->path().c_str());
+        ::close(fd);
+    }
+}
+
 }  // namespace
 
 void atomicWriteFile(const std::string& path, std::string_view bytes,
@@ -49,6 +66,7 @@ void atomicWriteFile(const std::string& path, std::string_view bytes,
     const fs::path target(path);
     fs::path dir = target.parent_path();
     if (dir.empty()) dir = ".";
+    removeStaleTemporaries(dir, target.filename().string());
     std::string tmpl = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
     int fd = ::mkstemp(tmpl.data());
     if (fd < 0) {
@@ -56,6 +74,7 @@ void atomicWriteFile(const std::string& path, std::string_view bytes,
                              " (is the folder writable?)");
     }
     const std::string tmp = tmpl;
+    ::flock(fd, LOCK_EX);  // see removeStaleTemporaries
     ::fchmod(fd, 0644);
     crashPoint("opened");
     writeAll(fd, bytes, tmp);
@@ -64,11 +83,6 @@ void atomicWriteFile(const std::string& path, std::string_view bytes,
         ::close(fd);
         ::unlink(tmp.c_str());
         throw FileWriteError("could not flush " + path + " to disk: " + systemReason(err));
-    }
-    if (::close(fd) != 0) {
-        int err = errno;
-        ::unlink(tmp.c_str());
-        throw FileWriteError("could not save " + path + ": " + systemReason(err));
     }
     crashPoint("written");
     if (options.keepBackup && fs::exists(target)) {
@@ -82,8 +96,12 @@ void atomicWriteFile(const std::string& path, std::string_view bytes,
     if (::rename(tmp.c_str(), path.c_str()) != 0) {
         int err = errno;
         ::unlink(tmp.c_str());
+        ::close(fd);
         throw FileWriteError("could not replace " + path + ": " + systemReason(err));
     }
+    // Closed only now, so the temporary file stayed locked until it had its real name; the data
+    // is already on disk (fsync above).
+    ::close(fd);
     crashPoint("renamed");
     int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
     if (dfd >= 0) {

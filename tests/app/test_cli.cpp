@@ -12,10 +12,12 @@
 #include <QJsonArray>
 #include <QJsonObject>
 #include <QElapsedTimer>
+#include <QDir>
 #include <QProcess>
 #include <QTemporaryDir>
 #include <QTest>
 
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <random>
@@ -86,6 +88,28 @@ private slots:
             if (QFileInfo::exists(backup)) QVERIFY(loadProject(backup.toStdString()).mesh.n_faces() > 50000);
         }
         QVERIFY2(killed >= 5 && loaded >= 5, qPrintable(QString("%1 killed, %2 loaded").arg(killed).arg(loaded)));
+
+        // Killed at each marked stage of a save (the crash hook dies like kill -9 does): the
+        // target is the old project or the new one; the next save sweeps up what the dead one left.
+        auto strays = [&] {
+            return QDir(dir.path()).entryList({".out.drapery.*"}, QDir::Files | QDir::Hidden).size();
+        };
+        for (const char* stage : {"opened", "half-written", "written", "renamed"}) {
+            QProcess p;
+            QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+            env.insert("DRAPERY_SAVE_CRASH_AT", stage);
+            p.setProcessEnvironment(env);
+            p.start(QStringLiteral(DRAPERY_CLI_PATH), {"convert", QString::fromStdString(big), "-o", out});
+            QVERIFY(p.waitForFinished(60000));
+            QCOMPARE(p.exitCode(), 137);
+            QVERIFY(loadProject(out.toStdString()).mesh.n_faces() > 50000);
+            // A stage before the rename leaves its own temporary file (the earlier ones are gone).
+            QCOMPARE(strays(), std::strcmp(stage, "renamed") == 0 ? 0 : 1);
+            if (std::strcmp(stage, "written") == 0) {
+                QCOMPARE(QProcess::execute(QStringLiteral(DRAPERY_CLI_PATH), {"convert", QString::fromStdString(big), "-o", out}), 0);
+                QCOMPARE(strays(), 0);
+            }
+        }
     }
 
     void renderSvgWithoutADisplay() {
