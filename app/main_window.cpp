@@ -894,21 +894,28 @@ void MainWindow::onSimulationFinished(const std::vector<Vec3>& result, bool dive
     }
 }
 
+void MainWindow::forEachBrushHit(const QVector<QPointF>& points,
+                                 const std::function<void(const Vec3&, double)>& visit) {
+    const CameraState camera = m_view->camera();
+    for (const QPointF& pt : points) {
+        const Ray r = cameraRay(camera, m_view->width(), m_view->height(), pt.x(), pt.y());
+        const auto hit = surfaceIndex().raycast(r.origin, r.direction);
+        if (hit.triangle < 0) continue;
+        // The brush radius in world units at the hit's depth.
+        const double world =
+            2 * hit.t * std::tan(camera.viewAngle * M_PI / 360) / std::max(1, m_view->height()) * m_view->brushRadius();
+        visit(hit.point, world);
+    }
+}
+
 bool MainWindow::pinBrush(const QVector<QPointF>& points, bool unpin) {
     const ClothMesh& mesh = m_doc->mesh();
-    const CameraState camera = m_view->camera();
     std::vector<char> inBrush(mesh.n_vertices(), 0);
     try {
-        for (const QPointF& pt : points) {
-            const Ray r = cameraRay(camera, m_view->width(), m_view->height(), pt.x(), pt.y());
-            const auto hit = surfaceIndex().raycast(r.origin, r.direction);
-            if (hit.triangle < 0) continue;
-            // The brush radius in world units at the hit's depth.
-            const double world = 2 * hit.t * std::tan(camera.viewAngle * M_PI / 360) / std::max(1, m_view->height()) *
-                                 m_view->brushRadius();
+        forEachBrushHit(points, [&](const Vec3& at, double radius) {
             for (auto v : mesh.vertices())
-                if ((mesh.point(v) - hit.point).norm() <= world) inBrush[size_t(v.idx())] = 1;
-        }
+                if ((mesh.point(v) - at).norm() <= radius) inBrush[size_t(v.idx())] = 1;
+        });
     } catch (const std::exception& e) {
         showError(tr("Pin"), QString::fromStdString(e.what()));
         return false;
@@ -1145,22 +1152,16 @@ void MainWindow::eraseLasso(const QVector<QPointF>& polygon) {
 
 void MainWindow::eraseBrush(const QVector<QPointF>& points) {
     const ClothMesh& mesh = m_doc->mesh();
-    const CameraState camera = m_view->camera();
     m_selection.resize(mesh.n_faces(), 0);
     size_t added = 0;
     try {
-        for (const QPointF& pt : points) {
-            const Ray r = cameraRay(camera, m_view->width(), m_view->height(), pt.x(), pt.y());
-            const auto hit = surfaceIndex().raycast(r.origin, r.direction);
-            if (hit.triangle < 0) continue;
-            const double world = 2 * hit.t * std::tan(camera.viewAngle * M_PI / 360) / std::max(1, m_view->height()) *
-                                 m_view->brushRadius();
-            for (int f : facesInSphere(mesh, hit.point, world))
+        forEachBrushHit(points, [&](const Vec3& at, double radius) {
+            for (int f : facesInSphere(mesh, at, radius))
                 if (!m_selection[size_t(f)]) {
                     m_selection[size_t(f)] = 1;
                     ++added;
                 }
-        }
+        });
     } catch (const std::exception& e) {
         showError(tr("Eraser"), QString::fromStdString(e.what()));
         return;

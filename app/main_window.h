@@ -157,6 +157,8 @@ private:
     class QDockWidget* m_sketchDock = nullptr;
     QAction* m_overlayAction = nullptr;
     void syncSketchPanel();
+    // Where a brushed path (widget pixels) meets the cloth, with the brush radius in world units.
+    void forEachBrushHit(const QVector<QPointF>& points, const std::function<void(const Vec3&, double)>& visit);
     // A checkable action that selects a ClothView tool (and goes back to Navigate when unchecked).
     QAction* addToolAction(QMenu* menu, const QString& text, const char* name, const char* shortcut,
                            ClothView::Tool tool, const QString& toolTip, const QString& hint);
