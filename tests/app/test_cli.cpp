@@ -46,6 +46,13 @@ Run cli(std::vector<std::string> args) {
     return {status, out.str(), err.str()};
 }
 
+// Writes text to a file in dir and returns its path.
+std::string writeText(const QTemporaryDir& dir, const char* name, const std::string& text) {
+    const std::string path = dir.filePath(name).toStdString();
+    std::ofstream(path) << text;
+    return path;
+}
+
 QJsonObject json(const std::string& s) { return QJsonDocument::fromJson(QByteArray::fromStdString(s)).object(); }
 
 }  // namespace
@@ -253,11 +260,7 @@ private slots:
 
     void foldFromWorldAndScreenStrokes() {
         QTemporaryDir dir;
-        auto write = [&](const char* name, const std::string& text) {
-            const std::string path = dir.filePath(name).toStdString();
-            std::ofstream(path) << text;
-            return path;
-        };
+        auto write = [&](const char* name, const std::string& text) { return writeText(dir, name, text); };
         // World points near the front of the skirt; each moves to the closest surface point.
         const std::string world = write("w.json", R"({"points": [[0, 0.95, 0.5], [0.02, 0.8, 0.5], [0, 0.6, 0.5]]})");
         const std::string out = dir.filePath("f.drapery").toStdString();
@@ -336,11 +339,7 @@ private slots:
 
     void eraseBySphereFacesAndLasso() {
         QTemporaryDir dir;
-        auto write = [&](const char* name, const std::string& text) {
-            const std::string path = dir.filePath(name).toStdString();
-            std::ofstream(path) << text;
-            return path;
-        };
+        auto write = [&](const char* name, const std::string& text) { return writeText(dir, name, text); };
         const std::string folded = dir.filePath("f.drapery").toStdString();
         const std::string stroke = write("w.json", R"({"points": [[0, 0.95, 0.5], [0.02, 0.8, 0.5], [0, 0.6, 0.5]]})");
         QCOMPARE(cli({"fold", "default", "-o", folded, "--stroke", stroke}).status, 0);
