@@ -72,7 +72,7 @@ const char* kUsageText =
     "       [--paper-fill] [--json]   (--paper-fill: no fairing, Algorithm 1 as published)\n"
     "  render INPUT -o IMAGE.png|.jpg|.svg [--size WxH] [--style shaded|flat|toon|lineart]\n"
     "       [--camera CAMERA.json |\n"
-    "       --view front|back|left|right] [--transparent] [--light azimuth,elevation]\n"
+    "       --view front|back|left|right] [--transparent] [--light azimuth,elevation] [--no-shadows]\n"
     "       (needs a display for OpenGL: xvfb-run -a drapery-cli render ...)\n"
     "       FILE.json: {\"faces\": [i, ...]}; LASSO.json: {\"camera\": {...}, \"viewport\": [w,h],\n"
     "       \"polygon\": [[u,v], ...]} (pixels; the visible faces inside are erased)\n"
@@ -628,7 +628,7 @@ int cmdErase(const Args& a) {
 }
 
 int cmdRender(const Args& a) {
-    checkFlags(a, {"--transparent"});
+    checkFlags(a, {"--transparent", "--no-shadows"});
     checkValues(a, {"--size", "--style", "--camera", "--view", "--light"});
     if (a.output.empty()) throw UsageError("no output given (-o IMAGE.png)");
     const std::string ext = lowerExtension(a.output);
@@ -648,6 +648,7 @@ int cmdRender(const Args& a) {
         else if (style == "lineart") r.style = RenderStyle::LineArt;
         else throw UsageError("--style is shaded, flat, toon or lineart");
     }
+    if (a.flag("--no-shadows")) r.castShadows = false;
     if (a.values.count("--light")) {
         const std::string l = a.values.at("--light");
         const size_t c = l.find(',');

@@ -416,6 +416,7 @@ void MainWindow::createActions() {
         bool RenderSettings::*member;
     };
     for (const RenderToggle& t : {RenderToggle{"&Ambient Occlusion", "Toggle ambient occlusion", &RenderSettings::ambientOcclusion},
+                                  RenderToggle{"Cast &Shadows", "Toggle shadows", &RenderSettings::castShadows},
                                   RenderToggle{"Fold &Lines in Line Art", "Toggle fold lines", &RenderSettings::foldLines}}) {
         QAction* a = view->addAction(tr(t.label));
         a->setCheckable(true);

@@ -1,6 +1,8 @@
 #pragma once
-// Undoable parameter changes. Consecutive changes of the same parameter block (a slider drag)
-// merge into one step; a merge that ends where it started makes the step obsolete.
+// Undoable parameter changes. Consecutive changes of the same parameter block by the same action
+// (a slider drag: same block, same step name) merge into one step; a different action on the
+// same block (a style change, then a toggle) is a step of its own. A merge that ends where it
+// started makes the step obsolete.
 
 #include "command_ids.h"
 #include "document_command.h"
@@ -19,7 +21,7 @@ public:
     }
     int id() const override { return Id; }
     bool mergeWith(const QUndoCommand* other) override {
-        if (other->id() != id()) return false;
+        if (other->id() != id() || other->text() != text()) return false;
         m_after = static_cast<const SetStateValueCommand*>(other)->m_after;
         setObsolete(m_before == m_after);
         return true;

@@ -118,6 +118,7 @@ struct RenderSettings {
     bool ambientOcclusion = true;  // shaded and toon: screen-space ambient occlusion in the folds
     bool foldLines = true;         // line art: sketched fold ridges in their polarity's colour
     int toonBands = 4;             // toon: number of hard shading bands (2..8)
+    bool castShadows = true;       // shaded, flat and toon: the key light's shadows on cloth, bodies and ground
     bool operator==(const RenderSettings&) const = default;
 };
 

@@ -4,6 +4,8 @@
 
 #include "errors.h"
 #include "geometry/line_art.h"
+#include "geometry/shadows.h"
+#include "simulation/colliders.h"
 #include "sketch/sketch_image.h"
 
 #include <QImage>
@@ -12,21 +14,24 @@
 #include <QOpenGLExtraFunctions>
 #include <QPainter>
 #include <QRadialGradient>
+#include <QFutureWatcher>
+#include <QTimer>
 #include <QWheelEvent>
+#include <QtConcurrent/QtConcurrentRun>
 
 #include <vtkActor.h>
 #include <vtkArrowSource.h>
 #include <vtkAxesActor.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
-#include <vtkCapsuleSource.h>
 #include <vtkCellArray.h>
 #include <vtkPoints.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkLight.h>
 #include <vtkOpenGLFramebufferObject.h>
 #include <vtkOpenGLState.h>
-#include <vtkPlaneSource.h>
+#include <vtkFloatArray.h>
+#include <vtkPointData.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
@@ -36,12 +41,34 @@
 #include <vtkShaderProperty.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkCellData.h>
-#include <vtkSphereSource.h>
 #include <vtkTransform.h>
 
 #include <cmath>
 
 namespace drapery {
+
+namespace {
+
+struct ShadowJob {
+    std::vector<Vec3> cloth;
+    std::vector<std::array<uint32_t, 3>> clothTriangles;
+    std::vector<ColliderSurface> bodies;
+    std::vector<bool> casts, shown;
+    Vec3 light;
+    ShadowParams params;
+};
+
+std::vector<std::vector<float>> computeShadows(const ShadowJob& job) {
+    std::vector<ShadowSurface> scene{{&job.cloth, &job.clothTriangles, true}};
+    for (size_t i = 0; i < job.bodies.size(); ++i)
+        if (job.shown[i]) scene.push_back({&job.bodies[i].points, &job.bodies[i].triangles, job.casts[i]});
+    const auto vis = sceneLightVisibility(scene, job.light, job.params);
+    std::vector<std::vector<float>> out{vis[0]};
+    for (size_t i = 0, k = 1; i < job.bodies.size(); ++i) out.push_back(job.shown[i] ? vis[k++] : std::vector<float>());
+    return out;
+}
+
+}  // namespace
 
 struct ClothView::Impl {
     vtkSmartPointer<vtkGenericOpenGLRenderWindow> window =
@@ -60,6 +87,39 @@ struct ClothView::Impl {
     vtkSmartPointer<vtkSSAOPass> ssao;
     int toonBands = 0;  // the bands the cloth's shader was built for (0: not toon)
     std::vector<vtkSmartPointer<vtkActor>> colliderActors;
+    std::vector<ColliderSurface> colliderSurfaces;  // parallel to colliderActors
+    std::vector<bool> colliderCasts;                 // drawn bodies other than planes cast shadows
+    // Cast shadows: computed off the GUI thread from a snapshot of the scene, a quick one (one
+    // ray per vertex) at once and a soft one when the scene has been still for a moment.
+    struct ShadowResult {
+        uint64_t generation = 0;
+        std::vector<std::vector<float>> visibility;  // cloth, then each collider actor
+    };
+    QFutureWatcher<ShadowResult> shadowWatcher;
+    QTimer shadowSettle;
+    uint64_t shadowGeneration = 0, shadowApplied = 0;
+    bool shadowPending = false, shadowPendingSoft = false;
+    bool shadowShader = false;  // the shaders read the visibility attribute
+    ShadowJob snapshot(bool soft, const RenderSettings& r, const CameraState& camera) const {
+        ShadowJob job;
+        vtkPolyData* poly = cloth.polyData();
+        job.cloth.resize(size_t(poly->GetNumberOfPoints()));
+        for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
+            double p[3];
+            poly->GetPoint(i, p);
+            job.cloth[size_t(i)] = Vec3(p[0], p[1], p[2]);
+        }
+        const auto& tris = cloth.triangles();
+        for (size_t t = 0; t + 2 < tris.size(); t += 3) job.clothTriangles.push_back({tris[t], tris[t + 1], tris[t + 2]});
+        job.bodies = colliderSurfaces;
+        job.casts = colliderCasts;
+        for (auto& a : colliderActors) job.shown.push_back(a->GetVisibility() != 0);
+        job.light = keyLightDirection(camera, r.lightAzimuth, r.lightElevation);
+        // The quick pass keeps to one core: it runs beside a live simulation.
+        job.params.samples = soft ? 8 : 1;
+        job.params.threads = soft ? 0 : 1;
+        return job;
+    }
     vtkSmartPointer<vtkLight> key = vtkSmartPointer<vtkLight>::New();
     vtkSmartPointer<vtkLight> fill = vtkSmartPointer<vtkLight>::New();
     bool showColliders = true;
@@ -203,9 +263,28 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
     m->renderer->AddLight(m->fill);
     m->renderer->SetTwoSidedLighting(true);
     m->renderer->SetUseFXAA(false);
+
+    m->shadowSettle.setSingleShot(true);
+    m->shadowSettle.setInterval(250);
+    connect(&m->shadowSettle, &QTimer::timeout, this, [this] { startShadowJob(true); });
+    connect(&m->shadowWatcher, &QFutureWatcher<Impl::ShadowResult>::finished, this, [this] {
+        const Impl::ShadowResult r = m->shadowWatcher.result();
+        // A synchronous update may have overtaken this job.
+        if (r.generation > m->shadowApplied) {
+            m->shadowApplied = r.generation;
+            applyShadows(r.visibility);
+        }
+        if (m->shadowPending) {
+            const bool soft = m->shadowPendingSoft;
+            m->shadowPending = m->shadowPendingSoft = false;
+            startShadowJob(soft);
+        }
+    });
+    connect(this, &ClothView::cameraChanged, this, [this] { requestShadows(); });  // the key is a camera light
 }
 
 ClothView::~ClothView() {
+    m->shadowWatcher.waitForFinished();
     disconnect(m_contextConnection);
     makeCurrent();
     m->window->Finalize();
@@ -242,6 +321,8 @@ void ClothView::onDocumentChanged(Document::ChangeSet changes) {
     if (changes & (Document::Settings | Document::Topology)) rebuildWind();
     if (changes & Document::Render) applyRenderSettings();
     if (changes & Document::Overlay) reloadOverlay();
+    if (changes & (Document::Geometry | Document::Topology) && !(changes & (Document::Render | Document::Colliders)))
+        requestShadows();
     update();
 }
 
@@ -333,6 +414,7 @@ void ClothView::showPreview(const std::vector<Vec3>& positions) {
     if (!m_doc) return;
     if (positions.empty() || positions.size() != m_doc->mesh().n_vertices()) m->cloth.updateGeometry(m_doc->mesh());
     else m->cloth.updateGeometry(positions);
+    requestShadows();
     update();
 }
 
@@ -341,6 +423,7 @@ QImage ClothView::renderImage(const QSize& size, bool transparent) {
         throw InvalidInputError("an image is 1 to 8192 pixels on a side");
     if (!context() || !isValid()) throw InvalidInputError("the 3D view has no OpenGL context yet");
     if (m->needsFit) fitToView();
+    updateShadowsNow();
     makeCurrent();
     auto& w = *m->window;
     const int oldW = w.GetSize()[0], oldH = w.GetSize()[1];
@@ -491,71 +574,94 @@ void ClothView::setTool(Tool tool) {
     update();
 }
 
+namespace {
+
+// A triangle surface as VTK polydata with its normals and an all-lit visibility attribute.
+vtkSmartPointer<vtkPolyData> surfacePolyData(const ColliderSurface& s) {
+    auto pts = vtkSmartPointer<vtkPoints>::New();
+    auto normals = vtkSmartPointer<vtkFloatArray>::New();
+    normals->SetNumberOfComponents(3);
+    for (size_t i = 0; i < s.points.size(); ++i) {
+        pts->InsertNextPoint(s.points[i][0], s.points[i][1], s.points[i][2]);
+        normals->InsertNextTuple3(s.normals[i][0], s.normals[i][1], s.normals[i][2]);
+    }
+    auto cells = vtkSmartPointer<vtkCellArray>::New();
+    for (const auto& f : s.triangles) {
+        vtkIdType ids[3] = {f[0], f[1], f[2]};
+        cells->InsertNextCell(3, ids);
+    }
+    auto poly = vtkSmartPointer<vtkPolyData>::New();
+    poly->SetPoints(pts);
+    poly->SetPolys(cells);
+    poly->GetPointData()->SetNormals(normals);
+    return poly;
+}
+
+constexpr const char* kVisibility = "lightVisibility";
+
+// Makes sure the polydata carries a visibility value per point (1: lit) so the shader never
+// reads a missing attribute; returns the array.
+vtkFloatArray* visibilityArray(vtkPolyData* poly) {
+    auto* a = vtkFloatArray::SafeDownCast(poly->GetPointData()->GetArray(kVisibility));
+    const vtkIdType n = poly->GetNumberOfPoints();
+    if (!a || a->GetNumberOfTuples() != n) {
+        auto fresh = vtkSmartPointer<vtkFloatArray>::New();
+        fresh->SetName(kVisibility);
+        fresh->SetNumberOfTuples(n);
+        fresh->Fill(1.0);
+        poly->GetPointData()->AddArray(fresh);
+        a = fresh;
+    }
+    return a;
+}
+
+// After VTK's lighting: darken by the key light's cast shadow, then cut into toon bands.
+void setLightingShader(vtkActor* actor, bool shadows, int bands) {
+    auto* sp = actor->GetShaderProperty();
+    sp->ClearAllVertexShaderReplacements();
+    sp->ClearAllFragmentShaderReplacements();
+    auto* mapper = vtkPolyDataMapper::SafeDownCast(actor->GetMapper());
+    mapper->RemoveVertexAttributeMapping(kVisibility);
+    if (shadows) {
+        mapper->MapDataArrayToVertexAttribute(kVisibility, kVisibility, vtkDataObject::FIELD_ASSOCIATION_POINTS, -1);
+        sp->AddVertexShaderReplacement("//VTK::Normal::Dec", true,
+                                       "//VTK::Normal::Dec\nin float lightVisibility;\nout float lightVisibilityVSOut;\n", false);
+        sp->AddVertexShaderReplacement("//VTK::Normal::Impl", true,
+                                       "//VTK::Normal::Impl\n  lightVisibilityVSOut = lightVisibility;\n", false);
+        sp->AddFragmentShaderReplacement("//VTK::Normal::Dec", true, "//VTK::Normal::Dec\nin float lightVisibilityVSOut;\n",
+                                         false);
+    }
+    std::string code = "//VTK::Light::Impl\n";
+    // The key light is light 0 and a directional camera light: take away the diffuse light it
+    // would have given this fragment (on the side the viewer sees), as far as it is blocked.
+    if (shadows)
+        code += "  {\n"
+                "    float keyDf = max(0.0, dot(normalVCVSOutput, -lightDirectionVC0));\n"
+                "    fragOutput0.rgb = max(vec3(0.0), fragOutput0.rgb -\n"
+                "        (1.0 - lightVisibilityVSOut) * keyDf * diffuseColor * lightColor0);\n"
+                "  }\n";
+    if (bands > 0)
+        code += "  {\n"
+                "    float toonL = max(max(fragOutput0.r, fragOutput0.g), fragOutput0.b);\n"
+                "    float toonQ = min(1.0, (floor(toonL * " + std::to_string(bands) + ".0) + 0.75) / " +
+                std::to_string(bands) + ".0);\n"
+                "    fragOutput0.rgb *= toonQ / max(toonL, 1e-4);\n"
+                "  }\n";
+    if (shadows || bands > 0) sp->AddFragmentShaderReplacement("//VTK::Light::Impl", true, code, false);
+}
+
+}  // namespace
+
 void ClothView::rebuildColliders() {
     for (auto& a : m->colliderActors) m->renderer->RemoveActor(a);
     m->colliderActors.clear();
+    m->colliderSurfaces.clear();
+    m->colliderCasts.clear();
     const double size = std::max(1e-6, m->cloth.polyData()->GetLength());
     for (const Collider& c : m_doc->state().colliders) {
-        vtkSmartPointer<vtkPolyData> shape;
-        if (c.type == ColliderType::Sphere) {
-            auto s = vtkSmartPointer<vtkSphereSource>::New();
-            s->SetCenter(c.a[0], c.a[1], c.a[2]);
-            s->SetRadius(c.radius);
-            s->SetThetaResolution(48);
-            s->SetPhiResolution(32);
-            s->Update();
-            shape = s->GetOutput();
-        } else if (c.type == ColliderType::Capsule) {
-            // vtkCapsuleSource builds along y around the origin: move it onto the segment a-b.
-            const Vec3 axis = c.b - c.a;
-            const double len = axis.norm();
-            auto s = vtkSmartPointer<vtkCapsuleSource>::New();
-            s->SetRadius(c.radius);
-            s->SetCylinderLength(len);
-            s->SetThetaResolution(48);
-            s->SetPhiResolution(24);
-            s->Update();
-            auto t = vtkSmartPointer<vtkTransform>::New();
-            const Vec3 mid = (c.a + c.b) * 0.5;
-            t->Translate(mid[0], mid[1], mid[2]);
-            if (len > 0) {
-                const Vec3 dir = axis / len, y(0, 1, 0);
-                const Vec3 rot = y % dir;
-                const double angle = std::atan2(rot.norm(), y | dir) * 180.0 / M_PI;
-                if (rot.norm() > 1e-12) t->RotateWXYZ(angle, rot[0], rot[1], rot[2]);
-                else if ((y | dir) < 0) t->RotateX(180);
-            }
-            auto out = vtkSmartPointer<vtkPolyData>::New();
-            out->DeepCopy(s->GetOutput());
-            auto pts = vtkSmartPointer<vtkPoints>::New();
-            t->TransformPoints(s->GetOutput()->GetPoints(), pts);
-            out->SetPoints(pts);
-            shape = out;
-        } else if (c.type == ColliderType::Plane) {
-            auto s = vtkSmartPointer<vtkPlaneSource>::New();
-            s->SetCenter(c.a[0], c.a[1], c.a[2]);
-            s->SetNormal(c.b[0], c.b[1], c.b[2]);
-            s->SetOrigin(-size, 0, -size);
-            s->SetPoint1(size, 0, -size);
-            s->SetPoint2(-size, 0, size);
-            s->SetCenter(c.a[0], c.a[1], c.a[2]);
-            s->SetNormal(c.b[0], c.b[1], c.b[2]);
-            s->Update();
-            shape = s->GetOutput();
-        } else {
-            shape = vtkSmartPointer<vtkPolyData>::New();
-            auto pts = vtkSmartPointer<vtkPoints>::New();
-            for (const auto& p : c.points) pts->InsertNextPoint(p[0], p[1], p[2]);
-            auto cells = vtkSmartPointer<vtkCellArray>::New();
-            for (const auto& f : c.faces) {
-                vtkIdType ids[3] = {f[0], f[1], f[2]};
-                cells->InsertNextCell(3, ids);
-            }
-            shape->SetPoints(pts);
-            shape->SetPolys(cells);
-        }
+        m->colliderSurfaces.push_back(colliderSurface(c, size));
         auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-        mapper->SetInputData(shape);
+        mapper->SetInputData(surfacePolyData(m->colliderSurfaces.back()));
         auto actor = vtkSmartPointer<vtkActor>::New();
         actor->SetMapper(mapper);
         actor->SetPickable(false);
@@ -567,10 +673,83 @@ void ClothView::rebuildColliders() {
             actor->GetProperty()->SetOpacity(0.35);
         }
         actor->SetVisibility(m->showColliders && c.enabled);
+        m->colliderCasts.push_back(c.type != ColliderType::Plane);
         m->renderer->AddActor(actor);
         m->colliderActors.push_back(actor);
     }
+    m->shadowShader = false;  // new actors: their shaders are set up again
     styleColliders();
+    applyShadowShaders();
+    requestShadows();
+}
+
+bool ClothView::shadowsWanted() const {
+    if (!m_doc) return false;
+    const RenderSettings& r = m_doc->state().render;
+    return r.castShadows && r.style != RenderStyle::LineArt && m->cloth.polyData()->GetNumberOfPoints() > 0;
+}
+
+void ClothView::applyShadowShaders() {
+    const bool on = shadowsWanted();
+    const RenderSettings& r = m_doc->state().render;
+    const int bands = r.style == RenderStyle::Toon ? std::clamp(r.toonBands, 2, 8) : 0;
+    if (on == m->shadowShader && bands == m->toonBands) return;
+    visibilityArray(m->cloth.polyData());
+    setLightingShader(m->clothActor, on, bands);
+    for (auto& a : m->colliderActors) {
+        visibilityArray(vtkPolyData::SafeDownCast(a->GetMapper()->GetInput()));
+        setLightingShader(a, on, 0);
+    }
+    m->shadowShader = on;
+    m->toonBands = bands;
+}
+
+void ClothView::requestShadows() {
+    if (!shadowsWanted()) return;
+    visibilityArray(m->cloth.polyData());  // a rebuilt cloth starts lit until its shadows arrive
+    startShadowJob(false);
+    m->shadowSettle.start();
+}
+
+
+void ClothView::startShadowJob(bool soft) {
+    if (m->shadowWatcher.isRunning()) {
+        m->shadowPending = true;
+        m->shadowPendingSoft = m->shadowPendingSoft || soft;
+        return;
+    }
+    const uint64_t generation = ++m->shadowGeneration;
+    m->shadowWatcher.setFuture(QtConcurrent::run([job = m->snapshot(soft, m_doc->state().render, camera()), generation] {
+        return Impl::ShadowResult{generation, computeShadows(job)};
+    }));
+}
+
+void ClothView::applyShadows(const std::vector<std::vector<float>>& visibility) {
+    if (!shadowsWanted() || visibility.empty()) return;
+    const auto write = [](vtkPolyData* poly, const std::vector<float>& vis) {
+        vtkFloatArray* a = visibilityArray(poly);
+        if (vtkIdType(vis.size()) != a->GetNumberOfTuples()) return;  // the surface changed meanwhile
+        float* out = a->GetPointer(0);
+        std::copy(vis.begin(), vis.end(), out);
+        a->Modified();
+        poly->Modified();
+    };
+    write(m->cloth.polyData(), visibility[0]);
+    for (size_t i = 0; i + 1 < visibility.size() && i < m->colliderActors.size(); ++i)
+        if (!visibility[i + 1].empty())
+            write(vtkPolyData::SafeDownCast(m->colliderActors[i]->GetMapper()->GetInput()), visibility[i + 1]);
+    update();
+}
+
+void ClothView::updateShadowsNow() {
+    m->shadowSettle.stop();
+    m->shadowWatcher.waitForFinished();
+    m->shadowPending = false;
+    applyShadowShaders();
+    if (!shadowsWanted()) return;
+    const uint64_t generation = ++m->shadowGeneration;
+    applyShadows(computeShadows(m->snapshot(true, m_doc->state().render, camera())));
+    m->shadowApplied = generation;
 }
 
 void ClothView::styleColliders() {
@@ -603,24 +782,9 @@ void ClothView::applyRenderSettings() {
             p->SetSpecular(0.0);
         }
     }
-    // Toon: the lit colour is cut into hard bands of brightness in the fragment shader (hue kept).
-    const int bands = r.style == RenderStyle::Toon ? std::clamp(r.toonBands, 2, 8) : 0;
-    if (bands != m->toonBands) {
-        auto* sp = m->clothActor->GetShaderProperty();
-        sp->ClearAllFragmentShaderReplacements();
-        if (bands > 0) {
-            const std::string code =
-                "//VTK::Light::Impl\n"
-                "  {\n"
-                "    float toonL = max(max(fragOutput0.r, fragOutput0.g), fragOutput0.b);\n"
-                "    float toonQ = min(1.0, (floor(toonL * " + std::to_string(bands) + ".0) + 0.75) / " +
-                std::to_string(bands) + ".0);\n"
-                "    fragOutput0.rgb *= toonQ / max(toonL, 1e-4);\n"
-                "  }\n";
-            sp->AddFragmentShaderReplacement("//VTK::Light::Impl", true, code, false);
-        }
-        m->toonBands = bands;
-    }
+    // Toon bands and cast shadows live in the fragment shader (hue kept).
+    applyShadowShaders();
+    requestShadows();
     // Ambient occlusion darkens the insides of folds, which is what makes them read.
     const bool occlusion = r.ambientOcclusion && (r.style == RenderStyle::Shaded || r.style == RenderStyle::Toon);
     if (occlusion && !m->ssao) {

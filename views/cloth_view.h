@@ -57,6 +57,9 @@ public:
     void setWireframe(bool on);
     void setShowColliders(bool on);
     void setShowPins(bool on);
+    // Computes the cast shadows of the current scene at full quality now (they otherwise arrive
+    // from a worker thread shortly after a change). Exports call it; so can tests.
+    void updateShadowsNow();
 
     Tool tool() const { return m_tool; }
     void setTool(Tool tool);
@@ -131,6 +134,11 @@ private:
     void reloadOverlay();
     void rebuildLineArt();
     void styleColliders();
+    bool shadowsWanted() const;
+    void applyShadowShaders();
+    void requestShadows();
+    void startShadowJob(bool soft);
+    void applyShadows(const std::vector<std::vector<float>>& visibility);
     void paintOverlay(QPainter& painter);
     void overlayClick(const QPointF& at, bool drop);
     QRectF lightBall() const;

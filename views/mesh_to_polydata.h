@@ -21,6 +21,8 @@ public:
     // Positions not (yet) in the document, e.g. a running simulation's frames; normals are
     // computed from the faces of the last rebuild. \pre positions.size() == that vertex count.
     void updateGeometry(const std::vector<Vec3>& positions);
+    // Vertex indices, 3 per face, of the last rebuild.
+    const std::vector<uint32_t>& triangles() const { return m_tris; }
 
 private:
     vtkSmartPointer<vtkPolyData> m_poly;

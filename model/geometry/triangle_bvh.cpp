@@ -173,6 +173,14 @@ TriangleBvh::ClosestHit TriangleBvh::closest(const Vec3& p) const {
 }
 
 TriangleBvh::RayHit TriangleBvh::raycast(const Vec3& o, const Vec3& d, double tMin, double tMax) const {
+    return trace(o, d, tMin, tMax, false);
+}
+
+bool TriangleBvh::occluded(const Vec3& o, const Vec3& d, double tMin, double tMax) const {
+    return trace(o, d, tMin, tMax, true).triangle >= 0;
+}
+
+TriangleBvh::RayHit TriangleBvh::trace(const Vec3& o, const Vec3& d, double tMin, double tMax, bool anyHit) const {
     RayHit hit;
     if (m_nodes.empty()) return hit;
     const Vec3 inv(1.0 / d[0], 1.0 / d[1], 1.0 / d[2]);
@@ -207,6 +215,7 @@ TriangleBvh::RayHit TriangleBvh::raycast(const Vec3& o, const Vec3& d, double tM
                     hit.u = u;
                     hit.v = v;
                     hit.point = o + d * tt;
+                    if (anyHit) return hit;
                 }
             }
             continue;

@@ -40,6 +40,9 @@ public:
     RayHit raycast(const Vec3& origin, const Vec3& dir, double tMin = 0.0,
                    double tMax = std::numeric_limits<double>::infinity()) const;
 
+    // Whether anything lies on the ray within [tMin, tMax] (stops at the first hit found).
+    bool occluded(const Vec3& origin, const Vec3& dir, double tMin, double tMax) const;
+
     const std::vector<Vec3>& points() const { return m_points; }
     const std::array<uint32_t, 3>& triangle(int i) const { return m_tris[size_t(i)]; }
 
@@ -52,6 +55,7 @@ private:
         uint32_t count = 0;
     };
     void build();
+    RayHit trace(const Vec3& origin, const Vec3& dir, double tMin, double tMax, bool anyHit) const;
     int32_t buildNode(uint32_t first, uint32_t count, std::vector<Vec3>& centroids, int depth);
 
     std::vector<Vec3> m_points;

@@ -138,7 +138,8 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
                        {"wireframe", r.wireframe},
                        {"ambientOcclusion", r.ambientOcclusion},
                        {"foldLines", r.foldLines},
-                       {"toonBands", r.toonBands}};
+                       {"toonBands", r.toonBands},
+                       {"castShadows", r.castShadows}};
     QJsonObject m{{"format", "drapery-project"},
                   {"version", kProjectFormatVersion},
                   {"generator", "Drapery " DRAPERY_VERSION},
@@ -547,6 +548,7 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     rs.ambientOcclusion = r.boolean(render, "ambientOcclusion", rp, rs.ambientOcclusion);
     rs.foldLines = r.boolean(render, "foldLines", rp, rs.foldLines);
     rs.toonBands = int(r.number(render, "toonBands", rp, rs.toonBands, 2, 8));
+    rs.castShadows = r.boolean(render, "castShadows", rp, rs.castShadows);
 
     if (m.contains("overlay")) {
         const QJsonObject o = r.object(m, "overlay", "");

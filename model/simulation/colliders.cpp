@@ -176,3 +176,99 @@ double ColliderSet::distance(const Vec3& p) const {
 }
 
 }  // namespace drapery
+
+namespace drapery {
+
+namespace {
+
+// Two unit vectors completing n (unit) to a right-handed frame (u, v, n).
+void completeFrame(const Vec3& n, Vec3& u, Vec3& v) {
+    const Vec3 helper = std::abs(n[0]) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+    u = helper % n;
+    u /= u.norm();
+    v = n % u;
+}
+
+}  // namespace
+
+ColliderSurface colliderSurface(const Collider& c, double planeHalfSize) {
+    ColliderSurface s;
+    constexpr int around = 48, cells = 128;
+    auto quad = [&](uint32_t a, uint32_t b, uint32_t cc, uint32_t d) {  // a-b-c-d counter-clockwise
+        s.triangles.push_back({a, b, cc});
+        s.triangles.push_back({a, cc, d});
+    };
+    if (c.type == ColliderType::Plane) {
+        Vec3 n = c.b.norm() > 0 ? c.b / c.b.norm() : Vec3(0, 1, 0), u, v;
+        completeFrame(n, u, v);
+        const int g = cells;
+        for (int j = 0; j <= g; ++j)
+            for (int i = 0; i <= g; ++i) {
+                const double x = (2.0 * i / g - 1.0) * planeHalfSize, y = (2.0 * j / g - 1.0) * planeHalfSize;
+                s.points.push_back(c.a + u * x + v * y);
+                s.normals.push_back(n);
+            }
+        for (int j = 0; j < g; ++j)
+            for (int i = 0; i < g; ++i) {
+                const auto at = [&](int ii, int jj) { return uint32_t(jj * (g + 1) + ii); };
+                quad(at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            }
+        return s;
+    }
+    if (c.type == ColliderType::Mesh) {
+        s.points = c.points;
+        s.triangles = c.faces;
+        s.normals.assign(s.points.size(), Vec3(0, 0, 0));
+        for (const auto& t : s.triangles) {
+            if (t[0] >= s.points.size() || t[1] >= s.points.size() || t[2] >= s.points.size()) continue;
+            const Vec3 fn = (s.points[t[1]] - s.points[t[0]]) % (s.points[t[2]] - s.points[t[0]]);
+            for (uint32_t k : t) s.normals[k] += fn;
+        }
+        for (Vec3& n : s.normals) n = n.norm() > 0 ? n / n.norm() : Vec3(0, 1, 0);
+        return s;
+    }
+    // Sphere and capsule: rings of latitude over two hemispheres, the capsule's pulled apart
+    // along its axis (a sphere is a capsule of zero length).
+    const Vec3 axisVec = c.type == ColliderType::Capsule ? c.b - c.a : Vec3(0, 0, 0);
+    const double length = axisVec.norm();
+    const Vec3 axis = length > 0 ? axisVec / length : Vec3(0, 1, 0);
+    const Vec3 bottom = c.a, top = c.type == ColliderType::Capsule ? c.b : c.a;
+    Vec3 u, v;
+    completeFrame(axis, u, v);
+    constexpr int half = around / 4;  // rings per hemisphere
+    const double pi = std::acos(-1.0);
+    // Ring k = 0 is the top pole's first ring, down to the bottom pole; poles separately.
+    s.points.push_back(top + axis * c.radius);
+    s.normals.push_back(axis);
+    for (int k = 1; k <= 2 * half - 1; ++k) {
+        // Polar angle from the top; rings at or above the equator belong to the top cap.
+        const double phi = pi * k / (2 * half);
+        const Vec3 centre = k <= half ? top : bottom;
+        for (int i = 0; i < around; ++i) {
+            const double theta = 2 * pi * i / around;
+            const Vec3 n = axis * std::cos(phi) + (u * std::cos(theta) + v * std::sin(theta)) * std::sin(phi);
+            s.points.push_back(centre + n * c.radius);
+            s.normals.push_back(n);
+        }
+        if (k == half && length > 0) {  // the equator again at the bottom end: the cylinder
+            for (int i = 0; i < around; ++i) {
+                const double theta = 2 * pi * i / around;
+                const Vec3 n = u * std::cos(theta) + v * std::sin(theta);
+                s.points.push_back(bottom + n * c.radius);
+                s.normals.push_back(n);
+            }
+        }
+    }
+    s.points.push_back(bottom - axis * c.radius);
+    s.normals.push_back(-axis);
+    const int rings = 2 * half - 1 + (length > 0 ? 1 : 0);
+    const auto ring = [&](int r, int i) { return uint32_t(1 + r * around + (i % around)); };
+    for (int i = 0; i < around; ++i) s.triangles.push_back({0, ring(0, i), ring(0, i + 1)});
+    for (int r = 0; r + 1 < rings; ++r)
+        for (int i = 0; i < around; ++i) quad(ring(r, i), ring(r + 1, i), ring(r + 1, i + 1), ring(r, i + 1));
+    const uint32_t last = uint32_t(s.points.size() - 1);
+    for (int i = 0; i < around; ++i) s.triangles.push_back({last, ring(rings - 1, i + 1), ring(rings - 1, i)});
+    return s;
+}
+
+}  // namespace drapery

@@ -8,9 +8,23 @@
 
 #include "project_state.h"
 
+#include <array>
 #include <vector>
 
 namespace drapery {
+
+// A collider's surface as triangles, for drawing it and for casting shadows on and from it.
+struct ColliderSurface {
+    std::vector<Vec3> points;
+    std::vector<Vec3> normals;  // unit, per point, outward
+    std::vector<std::array<uint32_t, 3>> triangles;  // counter-clockwise seen from outside
+};
+
+// Spheres and capsules tessellated (48 segments around), a plane as a square grid of 128 × 128
+// cells (fine enough to carry a soft shadow) and half-size `planeHalfSize` centred on its point, a
+// mesh body as it is (normals area-weighted). Degenerate input gives what it can (a zero-length
+// capsule is a sphere; a zero plane normal is taken as +y).
+ColliderSurface colliderSurface(const Collider& collider, double planeHalfSize);
 
 class ColliderSet {
 public:

@@ -7,12 +7,14 @@
 #include "folds/fold_builder.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
+#include "geometry/shadows.h"
 #include "geometry/triangle_bvh.h"
 #include "io/mesh_binary.h"
 #include "mesh/default_models.h"
 #include "memory.h"
 #include "mesh/mesh_stats.h"
 #include "simulation/cloth_solver.h"
+#include "simulation/colliders.h"
 #include "sketch/sketch_image.h"
 #include "sketch/stroke.h"
 #include "sketch_drawing.h"
@@ -348,6 +350,48 @@ static void BM_EraseHole100(benchmark::State& state) {
     state.counters["deviation"] = r.deviation;
 }
 BENCHMARK(BM_EraseHole100)->Unit(benchmark::kMillisecond);
+
+// ---- Cast shadows (issue 8) ----------------------------------------------------------------
+
+// The default skirt, its hips and legs and the ground, lit from the view's default key light
+// through the front camera: Arg(0) rays per vertex.
+static void BM_SkirtShadows(benchmark::State& state) {
+    const DefaultModel skirt = makeDefaultSkirt();
+    std::vector<Vec3> clothPoints;
+    for (auto v : skirt.mesh.vertices()) clothPoints.push_back(skirt.mesh.point(v));
+    std::vector<std::array<uint32_t, 3>> clothTris;
+    for (auto f : skirt.mesh.faces()) {
+        std::array<uint32_t, 3> t{};
+        int k = 0;
+        for (auto v : skirt.mesh.fv_range(f)) t[size_t(k++)] = uint32_t(v.idx());
+        clothTris.push_back(t);
+    }
+    Vec3 lo = clothPoints[0], hi = clothPoints[0];
+    for (const Vec3& p : clothPoints) lo.minimize(p), hi.maximize(p);
+    std::vector<ColliderSurface> bodies;  // as the view draws them: the ground spans the cloth's diagonal
+    for (const Collider& c : skirt.colliders) bodies.push_back(colliderSurface(c, (hi - lo).norm()));
+    std::vector<ShadowSurface> scene{{&clothPoints, &clothTris, true}};
+    for (size_t i = 0; i < bodies.size(); ++i)
+        scene.push_back({&bodies[i].points, &bodies[i].triangles, skirt.colliders[i].type != ColliderType::Plane});
+    CameraState cam;
+    cam.valid = true;
+    cam.position = Vec3(0, 0.7, 3.0);
+    cam.focalPoint = Vec3(0, 0.7, 0);
+    const Vec3 light = keyLightDirection(cam, RenderSettings{}.lightAzimuth, RenderSettings{}.lightElevation);
+    ShadowParams params;
+    params.samples = int(state.range(0));
+    size_t receivers = 0, shadowed = 0;
+    for (auto _ : state) {
+        const auto vis = sceneLightVisibility(scene, light, params);
+        receivers = shadowed = 0;
+        for (const auto& v : vis)
+            for (float x : v) receivers++, shadowed += x < 0.5f ? 1 : 0;
+        benchmark::DoNotOptimize(shadowed);
+    }
+    state.counters["receivers"] = double(receivers);
+    state.counters["shadowedShare"] = double(shadowed) / double(std::max<size_t>(1, receivers));
+}
+BENCHMARK(BM_SkirtShadows)->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
 
 // ---- Scanned sketches (issue 7) -------------------------------------------------------------
 

@@ -6,16 +6,19 @@
 #include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
+#include "geometry/shadows.h"
 #include "geometry/smoothing.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
+#include "simulation/colliders.h"
 #include "sketch/stroke.h"
 #include "test_meshes.h"
 
 #include <QTest>
 #include <QXmlStreamReader>
 
+#include <map>
 #include <random>
 
 using namespace drapery;
@@ -67,6 +70,185 @@ void checkQualityBars(const ClothMesh& input, double L, const char* what, double
 class TestGeometry : public QObject {
     Q_OBJECT
 private slots:
+    void colliderSurfacesAreClosedAndOutward() {
+        // Spheres and capsules: every point on the body, normals outward, every edge shared by
+        // exactly two triangles (closed, manifold), and the enclosed volume the body's.
+        Collider sphere;
+        sphere.type = ColliderType::Sphere;
+        sphere.a = Vec3(0.3, -0.2, 1.0);
+        sphere.radius = 0.5;
+        Collider capsule;
+        capsule.type = ColliderType::Capsule;
+        capsule.a = Vec3(0, 0, 0);
+        capsule.b = Vec3(0.6, 0.8, 0);  // length 1, slanted
+        capsule.radius = 0.2;
+        const double pi = std::acos(-1.0);
+        for (const Collider& c : {sphere, capsule}) {
+            const ColliderSurface s = colliderSurface(c, 1.0);
+            QCOMPARE(s.normals.size(), s.points.size());
+            const Vec3 axis = c.type == ColliderType::Capsule ? c.b - c.a : Vec3(0, 0, 0);
+            for (size_t i = 0; i < s.points.size(); ++i) {
+                // Distance to the body's core segment is the radius.
+                const Vec3 d = s.points[i] - c.a;
+                const double t = axis.sqrnorm() > 0 ? std::clamp((d | axis) / axis.sqrnorm(), 0.0, 1.0) : 0.0;
+                const Vec3 core = c.a + axis * t;
+                QVERIFY(std::abs((s.points[i] - core).norm() - c.radius) < 1e-9);
+                QVERIFY(std::abs(s.normals[i].norm() - 1) < 1e-9);
+                QVERIFY(((s.points[i] - core) | s.normals[i]) > 0.99 * c.radius);
+            }
+            std::map<std::pair<uint32_t, uint32_t>, int> edges;
+            double volume = 0;
+            for (const auto& t : s.triangles) {
+                for (int k = 0; k < 3; ++k) ++edges[{t[size_t(k)], t[size_t((k + 1) % 3)]}];
+                volume += (s.points[t[0]] | (s.points[t[1]] % s.points[t[2]])) / 6.0;
+            }
+            for (const auto& [e, n] : edges) {
+                QCOMPARE(n, 1);  // each directed edge once ...
+                QVERIFY(edges.count({e.second, e.first}));  // ... and its twin once: consistent orientation
+            }
+            const double expected = 4.0 / 3.0 * pi * std::pow(c.radius, 3) + pi * c.radius * c.radius * axis.norm();
+            QVERIFY2(volume > 0.97 * expected && volume < expected, qPrintable(QString("%1 vs %2").arg(volume).arg(expected)));
+        }
+        // A plane: a flat square grid around its point, facing its normal.
+        Collider plane;
+        plane.type = ColliderType::Plane;
+        plane.a = Vec3(1, 2, 3);
+        plane.b = Vec3(0, 0, -2);
+        const ColliderSurface s = colliderSurface(plane, 0.5);
+        QCOMPARE(s.points.size(), size_t(129 * 129));
+        QCOMPARE(s.triangles.size(), size_t(2 * 128 * 128));
+        for (const Vec3& p : s.points) {
+            QVERIFY(std::abs(p[2] - 3) < 1e-12);
+            QVERIFY(std::abs(p[0] - 1) <= 0.5 + 1e-12 && std::abs(p[1] - 2) <= 0.5 + 1e-12);
+        }
+        for (const auto& t : s.triangles) {
+            const Vec3 n = (s.points[t[1]] - s.points[t[0]]) % (s.points[t[2]] - s.points[t[0]]);
+            QVERIFY(n[2] < 0);
+        }
+    }
+
+    void keyLightFollowsTheCamera() {
+        CameraState cam;
+        cam.valid = true;
+        cam.position = Vec3(0, 0, 5);
+        cam.focalPoint = Vec3(0, 0, 0);
+        cam.viewUp = Vec3(0, 1, 0);
+        const auto near = [](const Vec3& a, const Vec3& b) { return (a - b).norm() < 1e-12; };
+        QVERIFY(near(keyLightDirection(cam, 0, 0), Vec3(0, 0, 1)));   // a headlight
+        QVERIFY(near(keyLightDirection(cam, 90, 0), Vec3(1, 0, 0)));  // from the viewer's right
+        QVERIFY(near(keyLightDirection(cam, 0, 90), Vec3(0, 1, 0)));  // from above
+        cam.position = Vec3(-5, 0, 0);  // looking along +x: the viewer's right is +z
+        QVERIFY(near(keyLightDirection(cam, 90, 0), Vec3(0, 0, 1)));
+        QVERIFY(near(keyLightDirection(cam, -90, 0), Vec3(0, 0, -1)));
+    }
+
+    void castShadowsOfASphereOnTheGround() {
+        // A sphere of radius 0.25 at height 1 over a ground plane, lit from straight above.
+        Collider sphere;
+        sphere.type = ColliderType::Sphere;
+        sphere.a = Vec3(0, 1, 0);
+        sphere.radius = 0.25;
+        Collider ground;
+        ground.type = ColliderType::Plane;
+        ground.a = Vec3(0, 0, 0);
+        ground.b = Vec3(0, 1, 0);
+        const ColliderSurface ball = colliderSurface(sphere, 1.0), floor = colliderSurface(ground, 1.5);
+        const std::vector<ShadowSurface> scene{{&ball.points, &ball.triangles, true},
+                                                {&floor.points, &floor.triangles, false}};
+        ShadowParams hard;
+        hard.samples = 1;
+        hard.softness = 0;
+        const auto vis = sceneLightVisibility(scene, Vec3(0, 1, 0), hard);
+        QCOMPARE(vis.size(), size_t(2));
+        QCOMPARE(vis[1].size(), floor.points.size());
+        // The ground: dark exactly inside the sphere's outline (a disc of radius 0.25), lit outside.
+        int wrong = 0, dark = 0;
+        for (size_t i = 0; i < floor.points.size(); ++i) {
+            const double r = std::hypot(floor.points[i][0], floor.points[i][2]);
+            if (r < 0.23) wrong += vis[1][i] != 0.0f, ++dark;
+            if (r > 0.26) wrong += vis[1][i] != 1.0f;
+        }
+        QCOMPARE(wrong, 0);
+        QVERIFY(dark > 200);
+        // The sphere does not shadow itself on the side toward the light (no acne).
+        for (size_t i = 0; i < ball.points.size(); ++i)
+            if (ball.normals[i][1] > 0.2) QCOMPARE(vis[0][i], 1.0f);
+
+        // A soft light: the shadow's core stays dark, its edge is a gradient, far points lit; the
+        // penumbra lies where the light's disc is partly hidden (radius 0.25 ± 1 · tan 4°).
+        const auto soft = sceneLightVisibility(scene, Vec3(0, 1, 0));
+        int partial = 0;
+        for (size_t i = 0; i < floor.points.size(); ++i) {
+            const double r = std::hypot(floor.points[i][0], floor.points[i][2]);
+            const float v = soft[1][i];
+            if (r < 0.15) QCOMPARE(v, 0.0f);
+            if (r > 0.35) QCOMPARE(v, 1.0f);
+            if (v > 0.0f && v < 1.0f) {
+                ++partial;
+                QVERIFY2(r > 0.17 && r < 0.33, qPrintable(QString::number(r)));
+            }
+        }
+        QVERIFY(partial > 50);
+        // Deterministic (also across the worker threads).
+        QVERIFY(sceneLightVisibility(scene, Vec3(0, 1, 0)) == soft);
+
+        // A slanted light moves the shadow away from it: light from +x, 45°.
+        const auto slanted = sceneLightVisibility(scene, Vec3(1, 1, 0), hard);
+        double sx = 0;
+        int n = 0;
+        for (size_t i = 0; i < floor.points.size(); ++i)
+            if (slanted[1][i] < 0.5f) sx += floor.points[i][0], ++n;
+        QVERIFY(n > 100);
+        QVERIFY2(std::abs(sx / n + 1.0) < 0.05, qPrintable(QString::number(sx / n)));  // under (-1, 0, 0)
+    }
+
+    void castShadowsOfAFoldOnItsSheet() {
+        // A sheet with a sketched fold, lit at a low angle across the fold: the sheet behind the
+        // fold is in its shadow, the sheet before it and far from it is lit, the flat sheet alone
+        // never shadows itself.
+        ClothMesh m = test::makeGrid(40, 0.025);
+        std::vector<Vec3> points;
+        std::vector<std::array<uint32_t, 3>> tris;
+        const auto gather = [&] {
+            points.clear();
+            tris.clear();
+            for (auto v : m.vertices()) points.push_back(m.point(v));
+            for (auto f : m.faces()) {
+                std::array<uint32_t, 3> t{};
+                int k = 0;
+                for (auto v : m.fv_range(f)) t[size_t(k++)] = uint32_t(v.idx());
+                tris.push_back(t);
+            }
+        };
+        gather();
+        const double low = 15 * M_PI / 180;  // the light stands 15° above the sheet, toward -y
+        const Vec3 light(0, -std::cos(low), std::sin(low));
+        const auto flat = sceneLightVisibility({{&points, &tris, true}}, light)[0];
+        for (float v : flat) QCOMPARE(v, 1.0f);
+        std::vector<Fold> folds;
+        std::vector<Vec3> stroke;
+        for (int i = 0; i <= 30; ++i) stroke.push_back(Vec3(0.2 + 0.02 * i, 0.5, 0));
+        FoldParams p;
+        p.height = 0.04;
+        p.width = 0.06;
+        buildFold(m, folds, stroke, p, 1);
+        gather();
+        const auto vis = sceneLightVisibility({{&points, &tris, true}}, light)[0];
+        double behind = 0, before = 0, far = 0;
+        int nb = 0, nf = 0, nr = 0;
+        for (size_t i = 0; i < points.size(); ++i) {
+            const Vec3& q = points[i];
+            if (q[0] < 0.35 || q[0] > 0.65 || std::abs(q[2]) > 1e-9) continue;
+            // The fold's shadow reaches 0.04 / tan 15° ≈ 0.15 past its ridge, toward +y.
+            if (q[1] > 0.55 && q[1] < 0.62) behind += vis[i], ++nb;
+            if (q[1] < 0.45 && q[1] > 0.38) before += vis[i], ++nf;
+            if (q[1] > 0.75) far += vis[i], ++nr;
+        }
+        QVERIFY(nb > 20 && nf > 20 && nr > 20);
+        QVERIFY2(behind / nb < 0.2, qPrintable(QString::number(behind / nb)));
+        QCOMPARE(before / nf, 1.0);
+        QCOMPARE(far / nr, 1.0);
+    }
     void lineArtOfAFoldAndASphere() {
         // A flat sheet with one sketched convex fold, seen from above: the fold's ridge is drawn in
         // the convex colour, the hem as a border, and the flat parts far from the fold carry no line.

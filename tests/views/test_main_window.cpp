@@ -340,6 +340,77 @@ private slots:
                  qPrintable(QString("mean difference %1, %2 pixels far off the baseline").arg(diff).arg(far)));
     }
 
+    void castShadowsInTheView() {
+        // The fold sheet before a wall (a plane collider 0.3 behind it), lit from above at a low
+        // angle: the fold shadows the sheet below it, the sheet shadows the wall below it, and
+        // nothing changes where no shadow falls. The toggle is one undo step.
+        auto w = shownWindow("skirt");
+        QVERIFY(w);
+        ClothView* view = w->view();
+        QTRY_VERIFY(view->isValid());
+        FoldScene scene = foldScene();
+        Collider wall;
+        wall.type = ColliderType::Plane;
+        wall.name = "Wall";
+        wall.a = Vec3(0.5, 0.5, -0.3);
+        wall.b = Vec3(0, 0, 1);
+        scene.state.colliders = {wall};
+        w->document()->reset(scene.mesh, scene.state, QString());
+        view->setCamera(scene.state.camera);
+        const QSize size(400, 400);
+        auto render = [&](bool shadows, double elevation) {
+            RenderSettings r = w->document()->state().render;
+            r.lightAzimuth = 0;
+            r.lightElevation = elevation;
+            r.ambientOcclusion = false;
+            r.castShadows = shadows;
+            w->document()->undoStack()->push(new SetRenderSettingsCommand(w->document(), "shadows", r));
+            return view->renderImage(size, false);
+        };
+        auto lightness = [&](const QImage& img, const Vec3& p) {
+            double x, y, sum = 0;
+            projectToScreen(scene.state.camera, size.width(), size.height(), p, x, y);
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx) sum += img.pixelColor(int(x) + dx, int(y) + dy).lightness();
+            return sum / 25;
+        };
+        const QImage lit = render(false, 75), shaded = render(true, 75);
+        const double h = 0.04 / std::tan(15 * M_PI / 180);  // the fold's shadow length past the ridge
+        const Vec3 underFold(0.5, 0.5 - 0.6 * h, 0), overFold(0.5, 0.5 + 0.6 * h, 0), open(0.5, 0.15, 0);
+        const Vec3 wallLow(0.5, -0.12, -0.3), wallHigh(0.5, 1.12, -0.3);
+        const double dFold = lightness(lit, underFold) - lightness(shaded, underFold);
+        // The wall gets the light more squarely at 40° (the sheet's shadow 0.3 · tan 40° below it).
+        const QImage wallLit = render(false, 40), wallShaded = render(true, 40);
+        const double dWall = lightness(wallLit, wallLow) - lightness(wallShaded, wallLow);
+        const QString report = QString("under fold %1, over %2, open %3, wall low %4, high %5")
+                                   .arg(dFold)
+                                   .arg(lightness(lit, overFold) - lightness(shaded, overFold))
+                                   .arg(lightness(lit, open) - lightness(shaded, open))
+                                   .arg(dWall)
+                                   .arg(lightness(wallLit, wallHigh) - lightness(wallShaded, wallHigh));
+        QVERIFY2(dFold > 15 && dWall > 15, qPrintable(report));
+        for (const Vec3& p : {overFold, open})
+            QVERIFY2(std::abs(lightness(lit, p) - lightness(shaded, p)) < 2, qPrintable(report));
+        QVERIFY2(std::abs(lightness(wallLit, wallHigh) - lightness(wallShaded, wallHigh)) < 2, qPrintable(report));
+        // The light from below: the fold's shadow falls on its other side.
+        const QImage fromBelow = render(true, -75), fromBelowLit = render(false, -75);
+        QVERIFY2(lightness(fromBelowLit, overFold) - lightness(fromBelow, overFold) > 15, qPrintable(report));
+        QVERIFY(std::abs(lightness(fromBelowLit, underFold) - lightness(fromBelow, underFold)) < 2);
+        // The View menu's toggle, undone in one step.
+        QAction* toggle = findAction(w.get(), "Cast &Shadows");
+        QVERIFY(toggle);
+        const bool before = w->document()->state().render.castShadows;
+        QCOMPARE(toggle->isChecked(), before);
+        const int steps = w->document()->undoStack()->count();
+        toggle->trigger();
+        QCOMPARE(w->document()->state().render.castShadows, !before);
+        QCOMPARE(toggle->isChecked(), !before);
+        QCOMPARE(w->document()->undoStack()->count(), steps + 1);
+        w->document()->undoStack()->undo();
+        QCOMPARE(w->document()->state().render.castShadows, before);
+        QCOMPARE(toggle->isChecked(), before);
+    }
+
     void showsDefaultCloth() {
         MainWindow w;
         w.setModalDialogs(false);
