@@ -16,6 +16,17 @@ if(DRAPERY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# Fuzzing (clang): the whole build instrumented for libFuzzer with ASan and UBSan; only the
+# tests/fuzz targets are meant to be built in such a tree (scripts/fuzz).
+option(DRAPERY_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+if(DRAPERY_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DRAPERY_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 add_compile_definitions(_USE_MATH_DEFINES)
 
@@ -48,6 +59,9 @@ add_subdirectory(commands)
 add_subdirectory(views)
 add_subdirectory(app)
 add_subdirectory(tests)
+if(DRAPERY_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 install(FILES resources/drapery.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
 install(FILES resources/icons/drapery.svg

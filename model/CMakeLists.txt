@@ -18,6 +18,7 @@ add_library(drapery_core STATIC
   simulation/cloth_solver.cpp simulation/cloth_solver.h
   io/atomic_file.cpp io/atomic_file.h
   io/mesh_io.cpp io/mesh_io.h
+  io/om_reader.cpp io/om_reader.h
   io/mesh_binary.cpp io/mesh_binary.h
 )
 set_target_properties(drapery_core PROPERTIES AUTOMOC OFF AUTORCC OFF)

@@ -121,7 +121,9 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
         }
         close(n);
     }
-    for (auto& [kind, list] : pieces) {
+    for (auto& entry : pieces) {
+        const int kind = entry.first;
+        auto& list = entry.second;  // a plain reference: lambdas may capture it (C++20 bindings not in clang 14)
         // Chain at shared endpoints (quantized to 1/64 px).
         auto key = [](const std::array<double, 2>& p) {
             return (int64_t(std::llround(p[0] * 64)) << 32) ^ int64_t(uint32_t(std::llround(p[1] * 64)));

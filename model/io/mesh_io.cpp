@@ -1,4 +1,5 @@
 #include "io/mesh_io.h"
+#include "io/om_reader.h"
 
 #include "errors.h"
 #include "io/atomic_file.h"
@@ -263,6 +264,14 @@ PolygonSoup readPolygonSoup(const std::string& path) {
         throw FileFormatError(path + ": unknown mesh format '" + ext +
                               "' (Drapery reads .obj, .ply, .off, .stl and .om)");
 
+    if (ext == ".om") {
+        // Our own reader: OpenMesh's trusts the file's halfedge indices (see om_reader.h).
+        if (size > (uint64_t(1) << 31)) throw FileFormatError(path + ": larger than 2 GB");
+        std::ifstream file(path, std::ios::binary);
+        std::string bytes(size_t(size), '\0');
+        if (!file.read(bytes.data(), std::streamsize(bytes.size()))) throw FileFormatError(path + ": cannot read");
+        return readOmSoup(bytes, path);
+    }
     checkDeclaredCounts(path, ext, size);
     checkTextNumbers(path, ext, size);
     PolygonSoup soup;
@@ -273,22 +282,8 @@ PolygonSoup readPolygonSoup(const std::string& path) {
     auto* old = std::cerr.rdbuf(sink.rdbuf());
     bool ok = false;
     try {
-        if (ext == ".om") {
-            // OM stores halfedge connectivity; read it with OpenMesh's own importer.
-            PolyMeshD poly;
-            ok = OpenMesh::IO::read_mesh(poly, path, opt);
-            if (ok) {
-                for (auto v : poly.vertices()) soup.points.push_back(poly.point(v));
-                for (auto f : poly.faces()) {
-                    std::vector<int64_t> idx;
-                    for (auto v : poly.fv_range(f)) idx.push_back(v.idx());
-                    soup.faces.push_back(std::move(idx));
-                }
-            }
-        } else {
-            SoupImporter importer(soup, size_t(size) / 4 + 64);
-            ok = OpenMesh::IO::IOManager().read(path, importer, opt);
-        }
+        SoupImporter importer(soup, size_t(size) / 4 + 64);
+        ok = OpenMesh::IO::IOManager().read(path, importer, opt);
     } catch (const SoupOverflow&) {
         std::cerr.rdbuf(old);
         throw FileFormatError(path + ": the file declares more elements than it can contain "
@@ -426,7 +421,7 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
             for (size_t k = 1; k < fans.size(); ++k) {
                 std::vector<std::array<VertexHandle, 3>> tris;
                 for (auto f : fans[k]) {
-                    std::array<VertexHandle, 3> t{};
+                    std::array<VertexHandle, 3> t;
                     int c = 0;
                     for (auto fv : mesh.fv_range(f)) t[size_t(c++)] = fv;
                     tris.push_back(t);

@@ -345,26 +345,7 @@ std::string readEntry(zip_t* za, const char* name, const std::string& what, bool
 
 }  // namespace
 
-std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
-                          const std::string& thumbnailPng) {
-    // Every buffer handed to libzip must outlive zip_close.
-    std::vector<std::pair<std::string, std::string>> entries;
-    entries.emplace_back("manifest.json",
-                         QJsonDocument(manifest(state, !thumbnailPng.empty())).toJson().toStdString());
-    entries.emplace_back("mesh.dmsh", encodeMesh(takeSnapshot(mesh)));
-    for (size_t i = 0; i < state.colliders.size(); ++i) {
-        const Collider& c = state.colliders[i];
-        if (c.type != ColliderType::Mesh) continue;
-        MeshSnapshot body;
-        body.points = c.points;
-        body.faces = c.faces;
-        entries.emplace_back("bodies/" + std::to_string(i) + ".dmsh", encodeMesh(body));
-    }
-    if (!thumbnailPng.empty()) entries.emplace_back("thumbnail.png", thumbnailPng);
-    if (!state.overlay.empty())
-        entries.emplace_back("overlay.image",
-                             std::string(state.overlay.image->begin(), state.overlay.image->end()));
-
+std::string encodeProjectArchive(const std::vector<std::pair<std::string, std::string>>& entries) {
     zip_error_t err;
     zip_error_init(&err);
     zip_source_t* buffer = zip_source_buffer_create(nullptr, 0, 0, &err);
@@ -383,6 +364,7 @@ std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
             zip_source_free(buffer);
             throw FileWriteError("cannot add '" + name + "' to the project archive");
         }
+        // Images are compressed already.
         if (name == "thumbnail.png" || name == "overlay.image")
             zip_set_file_compression(za, zip_uint64_t(zip_name_locate(za, name.c_str(), 0)),
                                      ZIP_CM_STORE, 0);
@@ -405,6 +387,30 @@ std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
     zip_source_free(buffer);
     if (out.empty()) throw FileWriteError("cannot read back the project archive");
     return out;
+}
+
+
+std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
+                          const std::string& thumbnailPng) {
+    // Every buffer handed to libzip must outlive zip_close.
+    std::vector<std::pair<std::string, std::string>> entries;
+    entries.emplace_back("manifest.json",
+                         QJsonDocument(manifest(state, !thumbnailPng.empty())).toJson().toStdString());
+    entries.emplace_back("mesh.dmsh", encodeMesh(takeSnapshot(mesh)));
+    for (size_t i = 0; i < state.colliders.size(); ++i) {
+        const Collider& c = state.colliders[i];
+        if (c.type != ColliderType::Mesh) continue;
+        MeshSnapshot body;
+        body.points = c.points;
+        body.faces = c.faces;
+        entries.emplace_back("bodies/" + std::to_string(i) + ".dmsh", encodeMesh(body));
+    }
+    if (!thumbnailPng.empty()) entries.emplace_back("thumbnail.png", thumbnailPng);
+    if (!state.overlay.empty())
+        entries.emplace_back("overlay.image",
+                             std::string(state.overlay.image->begin(), state.overlay.image->end()));
+
+    return encodeProjectArchive(entries);
 }
 
 ProjectData decodeProject(std::string_view bytes, const std::string& what) {

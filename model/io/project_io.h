@@ -7,6 +7,8 @@
 #include "project_state.h"
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace drapery {
 
@@ -20,6 +22,9 @@ struct ProjectData {
 // Encodes a whole project in memory (what saveProject writes).
 std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
                           const std::string& thumbnailPng = {});
+// The zip container alone: these (name, bytes) entries, images stored, the rest deflated. For
+// encodeProject, and for tests and fuzzers that assemble projects from parts.
+std::string encodeProjectArchive(const std::vector<std::pair<std::string, std::string>>& entries);
 // Throws FileFormatError naming the problem; never returns a partial project.
 ProjectData decodeProject(std::string_view bytes, const std::string& what);
 
