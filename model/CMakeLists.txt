@@ -31,6 +31,7 @@ target_include_directories(drapery_core SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # drapery_model: the Document and the project files (Qt Core for JSON, Qt Gui for QUndoStack).
 add_library(drapery_model STATIC
   document.cpp document.h
+  undo_stack.cpp undo_stack.h
   default_project.cpp default_project.h
   io/project_io.cpp io/project_io.h
   io/stroke_file.cpp io/stroke_file.h

@@ -8,7 +8,7 @@
 
 #include <QObject>
 #include <QString>
-#include <QUndoStack>
+#include "undo_stack.h"
 
 namespace drapery {
 
@@ -41,8 +41,8 @@ public:
 
     const ClothMesh& mesh() const { return m_mesh; }
     const ProjectState& state() const { return m_state; }
-    QUndoStack* undoStack() { return &m_undo; }
-    const QUndoStack* undoStack() const { return &m_undo; }
+    UndoStack* undoStack() { return &m_undo; }
+    const UndoStack* undoStack() const { return &m_undo; }
 
     QString filePath() const { return m_path; }
     // Name for the title bar: the file name, or "Untitled".
@@ -80,7 +80,7 @@ signals:
 private:
     ClothMesh m_mesh;
     ProjectState m_state;
-    QUndoStack m_undo;
+    UndoStack m_undo;
     QString m_path;
     bool m_unsaved = false;
 };

@@ -175,28 +175,61 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
     } else if (ext == ".ply") {
         if (readHead(path, 1 << 16).find("end_header") == std::string::npos)
             throw FileFormatError(path + ": the PLY header has no end_header line (truncated or not a PLY)");
+        // OpenMesh's PLY reader loops forever on some malformed headers (an element without a
+        // count, found by fuzzing): every header line is checked here first.
+        static const std::set<std::string> types{"char", "uchar", "short", "ushort", "int", "uint", "float",
+                                                 "double", "int8", "uint8", "int16", "uint16", "int32",
+                                                 "uint32", "float32", "float64"};
         std::string line;
         bool binary = false;
         uint64_t minBytes = 0;
         uint64_t count = 0;
+        int lineNo = 0;
+        const auto bad = [&](const std::string& why) {
+            throw FileFormatError(path + ": line " + std::to_string(lineNo) + " of the PLY header " + why + " ('" +
+                                  line.substr(0, 40) + "')");
+        };
         while (std::getline(in, line)) {
+            ++lineNo;
+            if (!line.empty() && line.back() == '\r') line.pop_back();
             std::istringstream ls(line);
             std::string word;
             ls >> word;
-            if (word == "format") {
-                std::string fmt;
-                ls >> fmt;
+            if (lineNo == 1) {
+                if (word != "ply") bad("is not 'ply'");
+            } else if (word == "format") {
+                std::string fmt, version;
+                ls >> fmt >> version;
+                if (fmt != "ascii" && fmt != "binary_little_endian" && fmt != "binary_big_endian")
+                    bad("names an unknown format");
                 binary = fmt.rfind("binary", 0) == 0;
             } else if (word == "element") {
-                std::string name;
-                ls >> name >> count;
+                std::string name, number, extra;
+                ls >> name >> number;
+                if (name.empty() || number.empty() || number.size() > 19 ||
+                    number.find_first_not_of("0123456789") != std::string::npos || (ls >> extra))
+                    bad("is not 'element NAME COUNT'");
+                count = std::stoull(number);
                 if (count > (uint64_t(1) << 40))
                     throw FileFormatError(path + ": the header declares " + std::to_string(count) +
                                           " " + name + " elements (corrupt)");
             } else if (word == "property") {
+                std::string type, a, b, extra;
+                ls >> type >> a;
+                if (type == "list") {
+                    ls >> b;
+                    if (!types.count(a) || !types.count(b)) bad("has a list of an unknown type");
+                    ls >> extra;
+                    if (extra.empty()) bad("has a list without a name");
+                } else if (!types.count(type) || a.empty()) {
+                    bad("has a property of an unknown type");
+                }
                 minBytes += count * (binary ? 1 : 2);
+            } else if (word == "comment" || word == "obj_info" || word.empty()) {
             } else if (word == "end_header") {
                 break;
+            } else {
+                bad("is not a PLY header line");
             }
         }
         if (minBytes > size)
