@@ -75,6 +75,20 @@ MainWindow::MainWindow(QWidget* parent)
     auto* historyDock = new QDockWidget(tr("History"), this);
     historyDock->setObjectName("HistoryDock");
     m_history->setEmptyLabel(tr("<original>"));
+    m_doc->undoStack()->setMemoryBudget(size_t(undoBudgetMB()) << 20);
+    // The first row of the History dock says whether older steps had to go.
+    const auto historyLabel = [this] {
+        const int dropped = m_doc->undoStack()->droppedSteps();
+        m_history->setEmptyLabel(dropped == 0 ? tr("<original>")
+                                              : tr("<%n older step(s) dropped: undo memory budget %1 MB>", "", dropped)
+                                                    .arg(undoBudgetMB()));
+    };
+    connect(m_doc->undoStack(), &UndoStack::stepsDropped, this, [this, historyLabel](int count) {
+        historyLabel();
+        statusBar()->showMessage(tr("The %n oldest undo step(s) were dropped to stay within the undo memory "
+                                    "budget (Edit → Undo Memory Budget…)", "", count), 8000);
+    });
+    connect(m_doc, &Document::replaced, this, historyLabel);
     historyDock->setWidget(m_history);
     addDockWidget(Qt::RightDockWidgetArea, historyDock);
 
@@ -287,6 +301,14 @@ void MainWindow::createActions() {
     redo->setShortcuts({QKeySequence("Ctrl+Shift+Z"), QKeySequence::Redo});
     edit->addAction(undo);
     edit->addAction(redo);
+    edit->addSeparator();
+    edit->addAction(tr("Undo &Memory Budget…"), this, [this] {
+        bool ok = false;
+        const int mb = QInputDialog::getInt(this, tr("Undo Memory Budget"),
+                                            tr("Memory for undo steps (MB). When it is used up, the oldest steps go."),
+                                            undoBudgetMB(), 16, 65536, 16, &ok);
+        if (ok) setUndoBudgetMB(mb);
+    });
 
     QMenu* meshMenu = menuBar()->addMenu(tr("&Mesh"));
     meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), this, &MainWindow::remeshDialog);
@@ -1351,6 +1373,15 @@ void MainWindow::rebuildRecentMenu() {
         })->setToolTip(path);
     }
     m_recentMenu->setEnabled(!recent.isEmpty());
+}
+
+int MainWindow::undoBudgetMB() const {
+    return std::clamp(QSettings().value("undo/budgetMB", int(kDefaultUndoBudgetMB)).toInt(), 16, 65536);
+}
+
+void MainWindow::setUndoBudgetMB(int mb) {
+    QSettings().setValue("undo/budgetMB", std::clamp(mb, 16, 65536));
+    m_doc->undoStack()->setMemoryBudget(size_t(undoBudgetMB()) << 20);
 }
 
 }  // namespace drapery

@@ -102,6 +102,10 @@ public:
     // here and to the status bar.
     QString lastError() const { return m_lastError; }
     void setModalDialogs(bool on) { m_modalDialogs = on; }
+    // The undo memory budget (settings key "undo/budgetMB", 16 to 65536 MB).
+    int undoBudgetMB() const;
+    void setUndoBudgetMB(int mb);
+    QUndoView* historyView() const { return m_history; }
 
 protected:
     void closeEvent(QCloseEvent* event) override;

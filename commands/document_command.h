@@ -5,12 +5,16 @@
 
 #include <QUndoCommand>
 
+#include <vector>
+
 namespace drapery {
 
-class DocumentCommand : public QUndoCommand {
+class DocumentCommand : public QUndoCommand, public UndoFootprint {
 public:
     DocumentCommand(Document* doc, const QString& text, QUndoCommand* parent = nullptr)
         : QUndoCommand(text, parent), m_doc(doc) {}
+    // Commands holding more than a few bytes say how much (UndoStack's memory budget).
+    size_t undoBytes() const override { return 0; }
 
 protected:
     Document* document() const { return m_doc; }
@@ -21,5 +25,8 @@ protected:
 private:
     Document* m_doc;
 };
+
+// The memory a fold list holds (its strokes and construction records).
+size_t foldsBytes(const std::vector<Fold>& folds);
 
 }  // namespace drapery

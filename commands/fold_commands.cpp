@@ -111,7 +111,8 @@ EditFoldCommand::EditFoldCommand(Document* doc, int32_t foldId, int mergeKey, st
 bool EditFoldCommand::mergeWith(const QUndoCommand* other) {
     if (other->id() != id()) return false;
     const auto* o = static_cast<const EditFoldCommand*>(other);
-    if (m_mergeKey == 0 || o->m_mergeKey != m_mergeKey || o->m_foldId != m_foldId) return false;
+    if (m_mergeKey == 0 || o->m_mergeKey != m_mergeKey || o->m_foldId != m_foldId || compacted() || o->compacted())
+        return false;
     m_after = o->m_after;
     m_foldsAfter = o->m_foldsAfter;
     setObsolete(m_foldsAfter && *m_foldsAfter == m_foldsBefore);

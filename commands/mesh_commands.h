@@ -9,6 +9,8 @@
 
 #include "document_command.h"
 
+#include <QByteArray>
+
 #include <optional>
 
 namespace drapery {
@@ -21,11 +23,21 @@ public:
                         QUndoCommand* parent = nullptr);
     void undo() override;
     void redo() override;
+    size_t undoBytes() const override;
+    // Keeps only the vertices that moved (when fewer than half did), bit for bit.
+    void compactUndo() override;
 
 protected:
-    std::vector<Vec3> m_before, m_after;
+    bool compacted() const { return m_compact; }
+    std::vector<Vec3> m_before, m_after;  // every vertex (empty once compacted)
     std::vector<Fold> m_foldsBefore;
     std::optional<std::vector<Fold>> m_foldsAfter;
+
+private:
+    void apply(const std::vector<Vec3>& full, const std::vector<Vec3>& moved);
+    bool m_compact = false;
+    std::vector<uint32_t> m_moved;              // compacted: the vertices that moved ...
+    std::vector<Vec3> m_movedBefore, m_movedAfter;  // ... and where they were and went
 };
 
 // The fold list with every fold marked baked: what remeshing, smoothing and simulation leave.
@@ -39,12 +51,16 @@ public:
     void undo() override;
     void redo() override;
     size_t byteSize() const { return m_before.byteSize() + m_after.byteSize(); }
+    size_t undoBytes() const override;
+    // Keeps both snapshots deflated (zlib over Drapery's binary mesh encoding), bit for bit.
+    void compactUndo() override;
     // The "after" mesh already built (restoreSnapshot(after) would give it bit for bit): the first
     // redo moves it in instead of rebuilding it from the snapshot.
     void setPrebuilt(ClothMesh mesh) { m_prebuilt = std::move(mesh); }
 
 private:
     MeshSnapshot m_before, m_after;
+    QByteArray m_packedBefore, m_packedAfter;  // compacted: the snapshots, deflated
     std::optional<ClothMesh> m_prebuilt;
     std::vector<Fold> m_foldsBefore;
     std::optional<std::vector<Fold>> m_foldsAfter;
@@ -57,6 +73,7 @@ public:
     void undo() override;
     void redo() override;
     bool changesAnything() const { return !m_vertices.empty(); }
+    size_t undoBytes() const override { return m_vertices.size() * sizeof(int); }
 
 private:
     std::vector<int> m_vertices;  // only those whose flag actually changes

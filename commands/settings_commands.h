@@ -7,6 +7,8 @@
 #include "command_ids.h"
 #include "document_command.h"
 
+#include <type_traits>
+
 namespace drapery {
 
 template <typename T, T ProjectState::*Member, int Id, unsigned Change>
@@ -20,6 +22,7 @@ public:
         setObsolete(m_before == m_after);
     }
     int id() const override { return Id; }
+    size_t undoBytes() const override { return 2 * valueBytes(m_before); }
     bool mergeWith(const QUndoCommand* other) override {
         if (other->id() != id() || other->text() != text()) return false;
         m_after = static_cast<const SetStateValueCommand*>(other)->m_after;
@@ -28,6 +31,17 @@ public:
     }
 
 private:
+    static size_t valueBytes(const T& v) {
+        if constexpr (std::is_same_v<T, std::vector<Collider>>) {
+            size_t bytes = 0;
+            for (const Collider& c : v) bytes += sizeof(Collider) + c.points.size() * sizeof(Vec3) + c.faces.size() * 12;
+            return bytes;
+        } else if constexpr (std::is_same_v<T, std::vector<CameraBookmark>>) {
+            return v.size() * sizeof(CameraBookmark);
+        } else {
+            return sizeof(T);  // the overlay's image is shared between steps, not copied
+        }
+    }
     void apply(const T& value) {
         state().*Member = value;
         notify(Document::ChangeSet(Change));

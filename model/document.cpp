@@ -10,6 +10,7 @@
 namespace drapery {
 
 Document::Document(QObject* parent) : QObject(parent) {
+    m_undo.setMemoryBudget(kDefaultUndoBudgetMB << 20);
     connect(&m_undo, &QUndoStack::cleanChanged, this, [this](bool clean) { emit modifiedChanged(!clean || m_unsaved); });
 }
 

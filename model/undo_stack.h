@@ -14,6 +14,9 @@
 
 namespace drapery {
 
+// The default budget (the editor's setting "undo/budgetMB" overrides it).
+inline constexpr size_t kDefaultUndoBudgetMB = 300;
+
 class UndoFootprint {
 public:
     virtual ~UndoFootprint() = default;

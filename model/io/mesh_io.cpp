@@ -419,7 +419,11 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
         for (int mask = 1; mask < 8 && !added; ++mask) {
             std::array<VertexHandle, 3> use = corners;
             for (int k = 0; k < 3; ++k)
-                if (mask & (1 << k)) use[k] = mesh.add_vertex(mesh.point(corners[k]));
+                if (mask & (1 << k)) {
+                    // A copy: add_vertex may grow the point array under a reference (found by fuzzing).
+                    const Vec3 p = mesh.point(corners[k]);
+                    use[k] = mesh.add_vertex(p);
+                }
             if (mesh.add_face(use[0], use[1], use[2]).is_valid()) {
                 added = true;
                 split += size_t(__builtin_popcount(unsigned(mask)));
@@ -460,7 +464,8 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
                     tris.push_back(t);
                     mesh.delete_face(f, false);
                 }
-                const VertexHandle copy = mesh.add_vertex(mesh.point(v));
+                const Vec3 p = mesh.point(v);  // a copy: add_vertex may grow the point array
+                const VertexHandle copy = mesh.add_vertex(p);
                 for (auto& t : tris) {
                     for (auto& c : t)
                         if (c == v) c = copy;

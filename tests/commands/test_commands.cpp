@@ -38,6 +38,110 @@ std::vector<Vec3> horizontalStroke(double x0, double y, int n) {
 class TestCommands : public QObject {
     Q_OBJECT
 private slots:
+    void undoBudgetDropsTheOldestSteps() {
+        // Simulation-like steps (every vertex moves: nothing to compact) of ~0.2 MB each under a
+        // 1 MB budget: the oldest go, the newest stay exact, the clean mark follows its step.
+        Document doc;
+        doc.reset(test::makeGrid(60, 0.02), ProjectState{}, QString());  // 3721 vertices
+        UndoStack* stack = doc.undoStack();
+        stack->setMemoryBudget(1 << 20);
+        QSignalSpy dropped(stack, &UndoStack::stepsDropped);
+        std::vector<std::vector<Vec3>> states{positions(doc.mesh())};
+        for (int step = 1; step <= 10; ++step) {
+            std::vector<Vec3> next = states.back();
+            for (size_t i = 0; i < next.size(); ++i) next[i][2] += 0.001 * step * double(i % 7 + 1);
+            stack->push(new SetPositionsCommand(&doc, QString("Step %1").arg(step), states.back(), next));
+            states.push_back(next);
+            if (step == 7) stack->setClean();
+            QVERIFY2(stack->memoryUsed() <= stack->memoryBudget(), qPrintable(QString::number(stack->memoryUsed())));
+        }
+        const int kept = stack->count();
+        QVERIFY(kept >= 2 && kept < 10);
+        QCOMPARE(stack->droppedSteps(), 10 - kept);
+        QVERIFY(!dropped.isEmpty());
+        QCOMPARE(stack->index(), kept);
+        QVERIFY(stack->isClean() == false);
+        // The kept steps are the newest, in order, and undo exactly to the oldest kept one's start.
+        for (int i = 0; i < kept; ++i) QCOMPARE(stack->text(i), QString("Step %1").arg(10 - kept + 1 + i));
+        QCOMPARE(stack->cleanIndex(), 7 - (10 - kept));
+        stack->setIndex(stack->cleanIndex());
+        QVERIFY(stack->isClean());
+        QVERIFY(positions(doc.mesh()) == states[7]);
+        stack->setIndex(0);
+        QVERIFY(positions(doc.mesh()) == states[size_t(10 - kept)]);
+        stack->setIndex(kept);
+        QVERIFY(positions(doc.mesh()) == states[10]);
+
+        // Steps that can be redone never go; the newest done step always stays.
+        stack->setIndex(1);
+        stack->setMemoryBudget(1);
+        QCOMPARE(stack->count(), kept);
+        QCOMPARE(stack->index(), 1);
+        QVERIFY(positions(doc.mesh()) == states[size_t(10 - kept + 1)]);
+        stack->setIndex(kept);
+        QVERIFY(positions(doc.mesh()) == states[10]);
+        stack->setMemoryBudget(1);
+        QCOMPARE(stack->count(), 1);
+        QVERIFY(positions(doc.mesh()) == states[10]);
+        stack->undo();
+        QVERIFY(positions(doc.mesh()) == states[9]);
+        // A new document forgets what was dropped.
+        doc.reset(test::makeGrid(4, 0.1), ProjectState{}, QString());
+        QCOMPARE(stack->droppedSteps(), 0);
+        QCOMPARE(stack->count(), 0);
+    }
+
+    void undoStepsCompactWithoutLosingABit() {
+        Document doc;
+        doc.reset(makeDefaultSkirt().mesh, ProjectState{}, QString());
+        const MeshSnapshot start = takeSnapshot(doc.mesh());
+        // A local edit: a few vertices move.
+        std::vector<Vec3> moved = positions(doc.mesh());
+        for (size_t i = 100; i < 140; ++i) moved[i][0] += 0.01;
+        auto* local = new SetPositionsCommand(&doc, "Local", positions(doc.mesh()), moved);
+        const size_t full = local->undoBytes();
+        doc.undoStack()->push(local);
+        // A topology edit: a remesh.
+        RemeshParams rp;
+        rp.edgeLength = 0.03;
+        rp.iterations = 1;
+        doc.undoStack()->push(makeRemeshCommand(&doc, rp).release());
+        const MeshSnapshot remeshed = takeSnapshot(doc.mesh());
+        auto* topo = dynamic_cast<ReplaceMeshCommand*>(const_cast<QUndoCommand*>(doc.undoStack()->step(1)));
+        QVERIFY(topo);
+        const size_t topoFull = topo->undoBytes();
+        local->compactUndo();
+        topo->compactUndo();
+        QVERIFY2(local->undoBytes() * 20 < full, qPrintable(QString("%1 → %2").arg(full).arg(local->undoBytes())));
+        QVERIFY2(topo->undoBytes() * 2 < topoFull, qPrintable(QString("%1 → %2").arg(topoFull).arg(topo->undoBytes())));
+        for (int round = 0; round < 2; ++round) {
+            doc.undoStack()->undo();
+            QVERIFY(positions(doc.mesh()) == moved);
+            doc.undoStack()->undo();
+            QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), start));
+            doc.undoStack()->redo();
+            doc.undoStack()->redo();
+            QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), remeshed));
+        }
+        // The budget compacts before it drops: these two fit once compacted.
+        Document other;
+        other.reset(makeDefaultSkirt().mesh, ProjectState{}, QString());
+        std::vector<Vec3> a = positions(other.mesh()), b = a, c = a;
+        b[5][1] += 0.01;
+        c[6][1] += 0.01;
+        other.undoStack()->push(new SetPositionsCommand(&other, "b", a, b));
+        other.undoStack()->push(new SetPositionsCommand(&other, "c", b, c));
+        other.undoStack()->push(new SetPositionsCommand(&other, "d", c, a));
+        const size_t before = other.undoStack()->memoryUsed();
+        other.undoStack()->setMemoryBudget(before - 100000);
+        QCOMPARE(other.undoStack()->count(), 3);
+        QCOMPARE(other.undoStack()->droppedSteps(), 0);
+        QVERIFY(other.undoStack()->memoryUsed() < before - 100000);
+        other.undoStack()->setIndex(0);
+        QVERIFY(positions(other.mesh()) == a);
+        other.undoStack()->setIndex(2);
+        QVERIFY(positions(other.mesh()) == c);
+    }
     void randomCommandSequencesUndoExactly() {
         // Property: any sequence of the editor's commands, interleaved with undo, redo and a
         // save/reload round trip, keeps the mesh valid; undoing everything gives the starting

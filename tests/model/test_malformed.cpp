@@ -20,7 +20,7 @@ using namespace drapery;
 namespace {
 
 // Files a careful reader may load, listing what it repaired (the name says what is wrong).
-const char* kRepairable[] = {"obj_duplicate_faces.obj", "obj_non_manifold_fan.obj"};
+const char* kRepairable[] = {"obj_duplicate_faces.obj", "obj_non_manifold_fan.obj", "obj_fuzz_split_corner.obj"};
 
 double peakMegabytes() {
     rusage u{};

@@ -31,6 +31,7 @@
 #include <QSignalSpy>
 #include <QSlider>
 #include <QStatusBar>
+#include <QUndoView>
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QTest>
@@ -409,6 +410,29 @@ private slots:
         w->document()->undoStack()->undo();
         QCOMPARE(w->document()->state().render.castShadows, before);
         QCOMPARE(toggle->isChecked(), before);
+    }
+
+    void historySaysWhenOldStepsWereDropped() {
+        auto w = shownWindow("skirt");
+        QVERIFY(w);
+        const int budget = w->undoBudgetMB();
+        w->setUndoBudgetMB(16);
+        QCOMPARE(w->document()->undoStack()->memoryBudget(), size_t(16) << 20);
+        QVERIFY(!w->historyView()->emptyLabel().contains("dropped"));
+        // Steps that move every vertex (like simulation runs): about 0.3 MB each.
+        Document* doc = w->document();
+        for (int i = 0; i < 80; ++i) {
+            std::vector<Vec3> next = positions(doc->mesh());
+            for (Vec3& p : next) p[1] += 1e-4;
+            doc->undoStack()->push(new SetPositionsCommand(doc, "Nudge", positions(doc->mesh()), next));
+        }
+        QVERIFY(doc->undoStack()->droppedSteps() > 0);
+        QVERIFY(doc->undoStack()->memoryUsed() <= doc->undoStack()->memoryBudget());
+        QVERIFY2(w->historyView()->emptyLabel().contains("dropped") && w->historyView()->emptyLabel().contains("16 MB"),
+                 qPrintable(w->historyView()->emptyLabel()));
+        QVERIFY(w->statusBar()->currentMessage().contains("undo memory budget"));
+        QCOMPARE(w->historyView()->model()->rowCount(), doc->undoStack()->count() + 1);
+        w->setUndoBudgetMB(budget);
     }
 
     void showsDefaultCloth() {
