@@ -254,7 +254,18 @@ MainWindow::MainWindow(QWidget* parent)
     m_autosaver = std::make_unique<Autosaver>(m_doc);
     m_autosaveTimer = new QTimer(this);
     m_autosaveTimer->setInterval(std::max(1, QSettings().value("autosave/minutes", 2).toInt()) * 60 * 1000);
-    connect(m_autosaveTimer, &QTimer::timeout, this, &MainWindow::autosaveNow);
+    connect(m_autosaveTimer, &QTimer::timeout, this, [this] {
+        // Off the GUI thread: editing goes on while the copy is encoded and written.
+        const QFuture<QString> write = m_autosaver->saveInBackground();
+        if (!write.isValid()) return;
+        auto* watcher = new QFutureWatcher<QString>(this);
+        connect(watcher, &QFutureWatcher<QString>::finished, this, [this, watcher] {
+            const QString error = watcher->result();
+            if (!error.isEmpty()) statusBar()->showMessage(tr("Autosave failed: %1").arg(error), 10000);
+            watcher->deleteLater();
+        });
+        watcher->setFuture(write);
+    });
     m_autosaveTimer->start();
 
     QSettings settings;

@@ -37,4 +37,4 @@ add_library(drapery_model STATIC
   io/stroke_file.cpp io/stroke_file.h
   io/autosave.cpp io/autosave.h
 )
-target_link_libraries(drapery_model PUBLIC drapery_core Qt6::Core Qt6::Gui PRIVATE PkgConfig::LIBZIP)
+target_link_libraries(drapery_model PUBLIC drapery_core Qt6::Core Qt6::Gui PRIVATE Qt6::Concurrent PkgConfig::LIBZIP)

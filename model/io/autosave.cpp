@@ -9,6 +9,7 @@
 #include <QFileInfo>
 #include <QStandardPaths>
 #include <QUuid>
+#include <QtConcurrent/QtConcurrentRun>
 
 #include <algorithm>
 
@@ -32,26 +33,52 @@ Autosaver::Autosaver(const Document* doc, const QString& dir) : m_doc(doc), m_di
     m_lock->tryLock(0);
 }
 
-Autosaver::~Autosaver() = default;  // the lock goes with the session; an unsaved autosave stays for recovery
+Autosaver::~Autosaver() { wait(); }  // the lock goes with the session; an unsaved autosave stays for recovery
+
+void Autosaver::wait() {
+    if (m_writing.isValid()) m_writing.waitForFinished();
+}
+
+namespace {
+
+// Writes one autosave: the project, then the side file naming the original.
+QString writeAutosave(const QString& path, const ClothMesh& mesh, const ProjectState& state, const QString& original) {
+    try {
+        saveProject(path.toStdString(), mesh, state);
+        QFile side(sideFor(path));
+        if (side.open(QIODevice::WriteOnly | QIODevice::Truncate)) side.write(original.toUtf8());
+        QFile::remove(path + "~");  // the project writer's backup of the previous autosave
+        return {};
+    } catch (const std::exception& e) {
+        return QString::fromStdString(e.what());
+    }
+}
+
+}  // namespace
+
+QFuture<QString> Autosaver::saveInBackground() {
+    if (m_writing.isValid() && !m_writing.isFinished()) return {};
+    if (!m_doc->isModified()) {
+        discard();
+        return {};
+    }
+    m_writing = QtConcurrent::run(writeAutosave, m_path, m_doc->mesh(), m_doc->state(), m_doc->filePath());
+    return m_writing;
+}
 
 bool Autosaver::saveNow(QString* error) {
+    wait();
     if (!m_doc->isModified()) {
         discard();  // back at the saved state: nothing to recover
         return true;
     }
-    try {
-        saveProject(m_path.toStdString(), m_doc->mesh(), m_doc->state());
-        QFile side(sideFor(m_path));
-        if (side.open(QIODevice::WriteOnly | QIODevice::Truncate)) side.write(m_doc->filePath().toUtf8());
-        QFile::remove(m_path + "~");  // the project writer's backup of the previous autosave
-        return true;
-    } catch (const std::exception& e) {
-        if (error) *error = QString::fromStdString(e.what());
-        return false;
-    }
+    const QString failure = writeAutosave(m_path, m_doc->mesh(), m_doc->state(), m_doc->filePath());
+    if (error) *error = failure;
+    return failure.isEmpty();
 }
 
 void Autosaver::discard() {
+    wait();  // a write still running would bring the file back
     QFile::remove(m_path);
     QFile::remove(m_path + "~");
     QFile::remove(sideFor(m_path));

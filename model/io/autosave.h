@@ -7,6 +7,7 @@
 
 #include "document.h"
 
+#include <QFuture>
 #include <QLockFile>
 #include <QString>
 #include <QStringList>
@@ -23,6 +24,12 @@ public:
 
     // Writes the document if it has unsaved work; false (with the reason) when the write failed.
     bool saveNow(QString* error = nullptr);
+    // The same without blocking editing: the document is copied here (a few milliseconds on the
+    // default models), encoded and written on a worker thread. The future gives an empty string,
+    // or why the write failed; it is invalid when nothing was started (no unsaved work, or the
+    // previous write still running). discard(), saveNow() and the destructor wait for it.
+    QFuture<QString> saveInBackground();
+    void wait();
     // Removes this session's autosave (the work was saved or deliberately discarded).
     void discard();
     QString path() const { return m_path; }
@@ -40,6 +47,7 @@ private:
     const Document* m_doc;
     QString m_dir, m_path;
     std::unique_ptr<QLockFile> m_lock;
+    QFuture<QString> m_writing;
 };
 
 }  // namespace drapery

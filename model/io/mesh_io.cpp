@@ -192,16 +192,20 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
         while (std::getline(in, line)) {
             ++lineNo;
             if (!line.empty() && line.back() == '\r') line.pop_back();
+            for (char ch : line)
+                if ((unsigned char)ch < 32 && ch != '\t') bad("holds a control character");
+                else if ((unsigned char)ch > 126) bad("holds a byte that is not ASCII");
             std::istringstream ls(line);
             std::string word;
             ls >> word;
             if (lineNo == 1) {
                 if (word != "ply") bad("is not 'ply'");
             } else if (word == "format") {
-                std::string fmt, version;
+                std::string fmt, version, extra;
                 ls >> fmt >> version;
                 if (fmt != "ascii" && fmt != "binary_little_endian" && fmt != "binary_big_endian")
                     bad("names an unknown format");
+                if (version != "1.0" || (ls >> extra)) bad("is not 'format KIND 1.0'");
                 binary = fmt.rfind("binary", 0) == 0;
             } else if (word == "element") {
                 std::string name, number, extra;
@@ -408,8 +412,8 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
     auto* old = std::cerr.rdbuf(sink.rdbuf());  // add_face complains on stderr; we report instead
     for (const auto& t : kept) {
         VertexHandle a = handle[size_t(t[0])], b = handle[size_t(t[1])], c = handle[size_t(t[2])];
-        if (mesh.add_face(a, b, c).is_valid()) continue;
-        if (mesh.add_face(a, c, b).is_valid()) {
+        if (canAddTriangle(mesh, a, b, c) && mesh.add_face(a, b, c).is_valid()) continue;
+        if (canAddTriangle(mesh, a, c, b) && mesh.add_face(a, c, b).is_valid()) {
             ++flipped;
             continue;
         }
@@ -424,7 +428,7 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
                     const Vec3 p = mesh.point(corners[k]);
                     use[k] = mesh.add_vertex(p);
                 }
-            if (mesh.add_face(use[0], use[1], use[2]).is_valid()) {
+            if (canAddTriangle(mesh, use[0], use[1], use[2]) && mesh.add_face(use[0], use[1], use[2]).is_valid()) {
                 added = true;
                 split += size_t(__builtin_popcount(unsigned(mask)));
             } else {
@@ -469,7 +473,7 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
                 for (auto& t : tris) {
                     for (auto& c : t)
                         if (c == v) c = copy;
-                    mesh.add_face(t[0], t[1], t[2]);
+                    if (canAddTriangle(mesh, t[0], t[1], t[2])) mesh.add_face(t[0], t[1], t[2]);
                 }
                 ++splitHere;
             }

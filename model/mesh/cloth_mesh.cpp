@@ -87,13 +87,39 @@ void restoreSnapshot(ClothMesh& mesh, const MeshSnapshot& s) {
         const auto& t = s.faces[i];
         if (t[0] >= nv || t[1] >= nv || t[2] >= nv)
             throw TopologyError("snapshot face " + std::to_string(i) + " refers to a missing vertex");
-        auto f = rebuilt.add_face(VertexHandle(int(t[0])), VertexHandle(int(t[1])),
-                                  VertexHandle(int(t[2])));
-        if (!f.is_valid())
+        const VertexHandle a{int(t[0])}, b{int(t[1])}, c{int(t[2])};
+        if (!canAddTriangle(rebuilt, a, b, c) || !rebuilt.add_face(a, b, c).is_valid())
             throw TopologyError("snapshot face " + std::to_string(i) + " is not manifold");
     }
     rebuilt.update_normals();
     mesh = std::move(rebuilt);
+}
+
+bool canAddTriangle(const ClothMesh& m, VertexHandle a, VertexHandle b, VertexHandle c) {
+    const VertexHandle v[3] = {a, b, c};
+    if (a == b || b == c || a == c) return false;
+    for (VertexHandle x : v)
+        if (!x.is_valid() || size_t(x.idx()) >= m.n_vertices() || !m.is_boundary(x)) return false;
+    HalfedgeHandle h[3];
+    for (int i = 0; i < 3; ++i) {
+        h[i] = m.find_halfedge(v[i], v[(i + 1) % 3]);
+        if (h[i].is_valid() && !m.is_boundary(h[i])) return false;  // that side is taken
+    }
+    for (int i = 0; i < 3; ++i) {
+        const int j = (i + 1) % 3;
+        // Both edges at corner v[j] exist but do not follow each other: the faces between them
+        // must move to another free gap around v[j].
+        if (!h[i].is_valid() || !h[j].is_valid() || m.next_halfedge_handle(h[i]) == h[j]) continue;
+        const size_t limit = m.valence(v[j]) + 2;
+        HalfedgeHandle gap = m.opposite_halfedge_handle(h[j]);
+        size_t steps = 0;
+        do {
+            gap = m.opposite_halfedge_handle(m.next_halfedge_handle(gap));
+            if (++steps > limit || !gap.is_valid()) return false;
+        } while (!m.is_boundary(gap) || gap == h[i]);
+        if (m.next_halfedge_handle(gap) == h[j]) return false;
+    }
+    return true;
 }
 
 namespace {

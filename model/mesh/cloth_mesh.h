@@ -73,6 +73,13 @@ MeshSnapshot takeSnapshot(const ClothMesh& mesh);
 // Rebuilds the mesh from a snapshot. Throws TopologyError if the faces do not form a manifold
 // (only possible with a snapshot that did not come from takeSnapshot).
 void restoreSnapshot(ClothMesh& mesh, const MeshSnapshot& snapshot);
+
+// Whether OpenMesh's add_face(a, b, c) can insert this triangle. It refuses some impossible faces
+// by returning an invalid handle, but for others (two existing edges at a corner whose one-ring
+// has no free gap to relink into) it trips an assertion, which Debian's build keeps: this checks
+// every condition first (free or boundary corners, free directed edges, a gap to relink into).
+// Found by fuzzing project and mesh files; call it before any add_face on untrusted topology.
+bool canAddTriangle(const ClothMesh& mesh, VertexHandle a, VertexHandle b, VertexHandle c);
 // Compares every double by its bit pattern (so -0.0 != 0.0 and NaN == the same NaN).
 bool bitIdentical(const MeshSnapshot& a, const MeshSnapshot& b);
 

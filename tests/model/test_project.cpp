@@ -206,6 +206,28 @@ private slots:
         const ProjectData saved = loadProject(a.path().toStdString());
         QVERIFY(bitIdentical(takeSnapshot(saved.mesh), takeSnapshot(doc.mesh())));
         QCOMPARE(Autosaver::originalPath(a.path()), QString("/work/cloth.drapery"));
+        // In the background: what is written is the document when the write began, even if
+        // editing goes on meanwhile; a second request while one runs starts nothing.
+        {
+            ClothMesh again = doc.mesh();
+            again.point(VertexHandle(4))[2] = 0.5;
+            doc.undoStack()->push(new SetPositionsCommandForTest(&doc, positions(again)));
+            const MeshSnapshot atStart = takeSnapshot(doc.mesh());
+            QFuture<QString> write = a.saveInBackground();
+            QVERIFY(write.isValid());
+            const bool second = a.saveInBackground().isValid();
+            again.point(VertexHandle(5))[2] = 0.75;
+            doc.undoStack()->push(new SetPositionsCommandForTest(&doc, positions(again)));
+            write.waitForFinished();
+            QCOMPARE(write.result(), QString());
+            QVERIFY(!second || write.isFinished());
+            const ProjectData bg = loadProject(a.path().toStdString());
+            QVERIFY(bitIdentical(takeSnapshot(bg.mesh), atStart));
+            QVERIFY(!bitIdentical(takeSnapshot(bg.mesh), takeSnapshot(doc.mesh())));
+            doc.undoStack()->undo();
+            doc.undoStack()->undo();
+            QVERIFY(a.saveNow());
+        }
         // Live sessions are not orphans.
         QVERIFY(Autosaver::orphaned(dir.path()).isEmpty());
         // A session whose editor died: its lock names a process that no longer runs.
