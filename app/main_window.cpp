@@ -86,7 +86,7 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_doc->undoStack(), &UndoStack::stepsDropped, this, [this, historyLabel](int count) {
         historyLabel();
         statusBar()->showMessage(tr("The %n oldest undo step(s) were dropped to stay within the undo memory "
-                                    "budget (Edit → Undo Memory Budget…)", "", count), 8000);
+                                    "budget (Edit → Memory Budget for Undo…)", "", count), 8000);
     });
     connect(m_doc, &Document::replaced, this, historyLabel);
     historyDock->setWidget(m_history);
@@ -313,9 +313,9 @@ void MainWindow::createActions() {
     edit->addAction(undo);
     edit->addAction(redo);
     edit->addSeparator();
-    edit->addAction(tr("Undo &Memory Budget…"), this, [this] {
+    edit->addAction(tr("&Memory Budget for Undo…"), this, [this] {
         bool ok = false;
-        const int mb = QInputDialog::getInt(this, tr("Undo Memory Budget"),
+        const int mb = QInputDialog::getInt(this, tr("Memory Budget for Undo"),
                                             tr("Memory for undo steps (MB). When it is used up, the oldest steps go."),
                                             undoBudgetMB(), 16, 65536, 16, &ok);
         if (ok) setUndoBudgetMB(mb);
