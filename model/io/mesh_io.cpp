@@ -256,14 +256,31 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
     while (std::getline(in, line)) {
         ++lineNo;
         if (ext == ".obj" && line.size() > 1 && line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
-            // OpenMesh drops faces with fewer than three corners without a word.
+            // OpenMesh drops faces with fewer than three corners without a word, and trips an
+            // assertion on a corner without a vertex index ("/4", found by fuzzing).
+            static const std::regex cornerForm("-?[0-9]+(/-?[0-9]*(/-?[0-9]*)?)?");
             std::istringstream fs(line.substr(1));
             std::string corner;
             int corners = 0;
-            while (corners < 3 && fs >> corner) ++corners;
+            while (fs >> corner) {
+                if (corner[0] == '#') break;
+                if (corner.size() > 64 || !std::regex_match(corner, cornerForm))
+                    throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has a face corner '" +
+                                          corner.substr(0, 24) + "' that is not v, v/vt, v//vn or v/vt/vn");
+                ++corners;
+            }
             if (corners < 3)
                 throw FileFormatError(path + ": line " + std::to_string(lineNo) + " is a face with " +
                                       std::to_string(corners) + " corners (at least 3; a truncated file?)");
+        }
+        if (ext == ".obj" && line.size() > 1 && line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) {
+            std::istringstream vs(line.substr(1));
+            std::string word;
+            int coordinates = 0;
+            while (coordinates < 3 && vs >> word && word[0] != '#') ++coordinates;
+            if (coordinates < 3)
+                throw FileFormatError(path + ": line " + std::to_string(lineNo) + " is a vertex with " +
+                                      std::to_string(coordinates) + " coordinates (x y z needed)");
         }
         if (line.size() > 4096) continue;
         std::istringstream ls(line);
