@@ -185,6 +185,9 @@ MainWindow::MainWindow(QWidget* parent)
         m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Turn the light"), r));
     });
     connect(m_view, &ClothView::eraseBrushed, this, &MainWindow::eraseBrush);
+    connect(m_view, &ClothView::smoothBrushed, this, [this](const QVector<QPointF>& points) {
+        smoothBrush(points, QGuiApplication::keyboardModifiers() & Qt::ShiftModifier);
+    });
     connect(m_view, &ClothView::windDragged, this, [this](double azimuth, double elevation) {
         ClothParams p = m_doc->state().cloth;
         const Vec3 d = p.windDirection.norm() > 0 ? p.windDirection.normalized() : Vec3(1, 0, 0);
@@ -324,6 +327,11 @@ void MainWindow::createActions() {
     QMenu* meshMenu = menuBar()->addMenu(tr("&Mesh"));
     meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), this, &MainWindow::remeshDialog);
     meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), this, &MainWindow::smoothDialog);
+    m_smoothBrushAction = addToolAction(meshMenu, tr("Smoothing &Brush"), "SmoothBrush", "M", ClothView::Tool::SmoothBrush,
+                                        tr("Smooth the cloth where you drag (M); [ and ] set the brush size, Shift "
+                                           "smooths harder"),
+                                        tr("Smoothing brush: drag over the cloth to smooth it there; one undo step per "
+                                           "stroke"));
 
     QMenu* folds = menuBar()->addMenu(tr("F&olds"));
     m_sketchAction = addToolAction(folds, tr("&Sketch Folds"), "SketchTool", "S", ClothView::Tool::Sketch,
@@ -942,6 +950,36 @@ void MainWindow::forEachBrushHit(const QVector<QPointF>& points,
     }
 }
 
+bool MainWindow::smoothBrush(const QVector<QPointF>& points, bool harder) {
+    const ClothMesh& mesh = m_doc->mesh();
+    std::vector<char> inBrush(mesh.n_vertices(), 0);
+    size_t count = 0;
+    try {
+        forEachBrushHit(points, [&](const Vec3& at, double radius) {
+            for (auto v : mesh.vertices())
+                if (!inBrush[size_t(v.idx())] && (mesh.point(v) - at).norm() <= radius) {
+                    inBrush[size_t(v.idx())] = 1;
+                    ++count;
+                }
+        });
+        if (count == 0) {
+            statusBar()->showMessage(tr("The brush missed the cloth"), 4000);
+            return false;
+        }
+        SmoothParams params;
+        params.iterations = harder ? 15 : 5;
+        auto command = makeSmoothCommand(m_doc, params, inBrush);
+        command->setText(tr("Smooth brush"));
+        m_doc->undoStack()->push(command.release());
+    } catch (const std::exception& e) {
+        showError(tr("Smoothing brush"), QString::fromStdString(e.what()));
+        return false;
+    }
+    statusBar()->showMessage(tr("Smoothed %n vertices", "", int(count)), 4000);
+    updateStatus();
+    return true;
+}
+
 bool MainWindow::pinBrush(const QVector<QPointF>& points, bool unpin) {
     const ClothMesh& mesh = m_doc->mesh();
     std::vector<char> inBrush(mesh.n_vertices(), 0);
@@ -986,7 +1024,8 @@ void MainWindow::setTool(int t) {
     const auto tool = ClothView::Tool(t);
     m_view->setTool(tool);
     const QSignalBlocker b1(m_sketchAction), b2(m_pinAction), b3(m_lassoAction), b4(m_brushAction),
-        b5(m_overlayAction);
+        b5(m_overlayAction), b6(m_smoothBrushAction);
+    m_smoothBrushAction->setChecked(tool == ClothView::Tool::SmoothBrush);
     m_overlayAction->setChecked(tool == ClothView::Tool::Overlay);
     m_sketchAction->setChecked(tool == ClothView::Tool::Sketch);
     m_pinAction->setChecked(tool == ClothView::Tool::Pin);

@@ -62,6 +62,8 @@ public:
     SimulationPanel* simulationPanel() const { return m_simPanel; }
     // Pins (or unpins) the vertices under a brushed path (widget pixels).
     bool pinBrush(const QVector<QPointF>& points, bool unpin);
+    // Taubin-smooths the vertices under the brush path (5 iterations, 15 when harder): one undo step.
+    bool smoothBrush(const QVector<QPointF>& points, bool harder = false);
     bool importBody(const QString& path);
     // Eraser: selection by lasso or brush (widget pixels), grown, cleared, applied.
     void eraseLasso(const QVector<QPointF>& polygon);
@@ -151,6 +153,7 @@ private:
     QAction* m_pinAction = nullptr;
     QAction* m_lassoAction = nullptr;
     QAction* m_brushAction = nullptr;
+    QAction* m_smoothBrushAction = nullptr;
     QAction* m_fairAction = nullptr;
     std::vector<char> m_selection;  // per face of the document mesh: chosen for erasing
     void showSelection();

@@ -1005,10 +1005,11 @@ void ClothView::paintGL() {
     if (m_stroke.size() > 1) {
         QPainter painter(this);
         painter.setRenderHint(QPainter::Antialiasing);
-        const bool brush = m_tool == Tool::Pin || m_tool == Tool::EraseBrush;
+        const bool brush = m_tool == Tool::Pin || m_tool == Tool::EraseBrush || m_tool == Tool::SmoothBrush;
         QColor colour = m_strokeConcave ? QColor(30, 70, 220) : QColor(220, 30, 30);
         if (m_tool == Tool::Pin) colour = m_strokeConcave ? QColor(120, 120, 120, 150) : QColor(240, 190, 20, 150);
         if (m_tool == Tool::EraseBrush) colour = QColor(230, 40, 30, 110);
+        if (m_tool == Tool::SmoothBrush) colour = QColor(40, 170, 120, 110);
         if (m_tool == Tool::EraseLasso) colour = QColor(230, 40, 30);
         painter.setPen(QPen(colour, brush ? 2 * m_brushRadius : 2, m_tool == Tool::EraseLasso ? Qt::DashLine : Qt::SolidLine,
                             Qt::RoundCap, Qt::RoundJoin));
@@ -1169,6 +1170,7 @@ void ClothView::mouseReleaseEvent(QMouseEvent* e) {
         case Tool::Pin: emit pinBrushed(stroke, m_strokeConcave); break;
         case Tool::EraseLasso: emit eraseLassoDrawn(stroke); break;
         case Tool::EraseBrush: emit eraseBrushed(stroke); break;
+        case Tool::SmoothBrush: emit smoothBrushed(stroke); break;
         case Tool::Navigate:
         case Tool::Overlay: break;
         }

@@ -33,7 +33,7 @@ class ClothView : public QOpenGLWidget {
     Q_OBJECT
 public:
     enum class ViewDirection { Front, Back, Left, Right, Top };
-    enum class Tool { Navigate, Sketch, Pin, EraseLasso, EraseBrush, Overlay };
+    enum class Tool { Navigate, Sketch, Pin, EraseLasso, EraseBrush, Overlay, SmoothBrush };
     // A stroke found in the overlay image (image pixels), drawn in its polarity's colour.
     struct OverlayStroke {
         std::vector<std::array<double, 2>> points;
@@ -103,6 +103,8 @@ signals:
     // Eraser tools: a lasso (closed screen polygon) or a brushed path, widget pixels.
     void eraseLassoDrawn(const QVector<QPointF>& polygon);
     void eraseBrushed(const QVector<QPointF>& points);
+    // The smoothing brush's path (widget pixels), on release.
+    void smoothBrushed(const QVector<QPointF>& points);
     // Ctrl+left drag (any tool): turn the wind by these many degrees (azimuth, elevation).
     void windDragged(double azimuth, double elevation);
     // Shift+right drag (any tool): turn the key light by these many degrees.

@@ -185,6 +185,7 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
         uint64_t minBytes = 0;
         uint64_t count = 0;
         int lineNo = 0;
+        bool sawElement = false;
         const auto bad = [&](const std::string& why) {
             throw FileFormatError(path + ": line " + std::to_string(lineNo) + " of the PLY header " + why + " ('" +
                                   line.substr(0, 40) + "')");
@@ -214,10 +215,12 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
                     number.find_first_not_of("0123456789") != std::string::npos || (ls >> extra))
                     bad("is not 'element NAME COUNT'");
                 count = std::stoull(number);
+                sawElement = true;
                 if (count > (uint64_t(1) << 40))
                     throw FileFormatError(path + ": the header declares " + std::to_string(count) +
                                           " " + name + " elements (corrupt)");
             } else if (word == "property") {
+                if (!sawElement) bad("is a property before any element");  // crashed OpenMesh (fuzzing)
                 std::string type, a, b, extra;
                 ls >> type >> a;
                 if (type == "list") {

@@ -19,6 +19,8 @@
 #include "sketch/stroke.h"
 #include "test_meshes.h"
 
+#include <random>
+
 #include <QAction>
 #include <QMouseEvent>
 #include <QWheelEvent>
@@ -433,6 +435,61 @@ private slots:
         QVERIFY(w->statusBar()->currentMessage().contains("undo memory budget"));
         QCOMPARE(w->historyView()->model()->rowCount(), doc->undoStack()->count() + 1);
         w->setUndoBudgetMB(budget);
+    }
+
+    void smoothingBrushSmoothsWhereItIsDragged() {
+        // A noisy sheet seen from the front: a horizontal stroke across its middle with the
+        // smoothing brush calms the noise there, leaves the rest bit-identical, one undo step.
+        auto w = shownWindow("skirt");
+        QVERIFY(w);
+        ClothView* view = w->view();
+        QTRY_VERIFY(view->isValid());
+        ClothMesh sheet = test::makeGrid(40, 0.025);
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<double> noise(-0.004, 0.004);
+        for (auto v : sheet.vertices())
+            if (!sheet.is_boundary(v)) sheet.point(v)[2] = noise(rng);
+        sheet.update_normals();
+        ProjectState state;
+        state.camera.valid = true;
+        state.camera.position = Vec3(0.5, 0.5, 2.2);
+        state.camera.focalPoint = Vec3(0.5, 0.5, 0);
+        state.camera.viewUp = Vec3(0, 1, 0);
+        w->document()->reset(sheet, state, QString());
+        view->setCamera(state.camera);
+        QCoreApplication::processEvents();
+        QAction* tool = findAction(w.get(), "Smoothing &Brush");
+        QVERIFY(tool);
+        tool->trigger();
+        QCOMPARE(view->tool(), ClothView::Tool::SmoothBrush);
+        const auto at = [&](double x, double y) {
+            double px, py;
+            projectToScreen(state.camera, view->width(), view->height(), Vec3(x, y, 0), px, py);
+            return QPoint(int(px), int(py));
+        };
+        const std::vector<Vec3> before = positions(w->document()->mesh());
+        const int steps = w->document()->undoStack()->count();
+        drag(view, segment(at(0.25, 0.5), at(0.75, 0.5), 30));
+        QCOMPARE(w->document()->undoStack()->count(), steps + 1);
+        QCOMPARE(w->document()->undoStack()->text(steps), QString("Smooth brush"));
+        const std::vector<Vec3> after = positions(w->document()->mesh());
+        double roughBefore = 0, roughAfter = 0;
+        int under = 0, farChanged = 0;
+        for (size_t i = 0; i < before.size(); ++i) {
+            const Vec3& p = before[i];
+            if (p[0] > 0.35 && p[0] < 0.65 && std::abs(p[1] - 0.5) < 0.01) {
+                roughBefore += std::abs(p[2]);
+                roughAfter += std::abs(after[i][2]);
+                ++under;
+            }
+            if (std::abs(p[1] - 0.5) > 0.25 && !(p == after[i])) ++farChanged;
+        }
+        QVERIFY(under > 10);
+        QVERIFY2(roughAfter * 2 < roughBefore, qPrintable(QString("%1 → %2").arg(roughBefore).arg(roughAfter)));
+        QCOMPARE(farChanged, 0);
+        w->document()->undoStack()->undo();
+        QVERIFY(positions(w->document()->mesh()) == before);
+        view->setTool(ClothView::Tool::Navigate);
     }
 
     void showsDefaultCloth() {
