@@ -135,6 +135,47 @@ std::string lower(std::string s) {
     return s;
 }
 
+// ASCII OFF: OpenMesh's reader trusts each face's corner count and reads that many indices even
+// past the line (a garbage count of 74 million took seconds and gigabytes: found by fuzzing), so
+// every face line is checked to hold its count of indices first.
+void checkOffFaces(const std::string& path, uint64_t nv, uint64_t nf) {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    size_t lineNo = 0;
+    bool header = true;
+    uint64_t vertices = 0, faces = 0;
+    int countsSeen = 0;
+    while (faces < nf && std::getline(in, line)) {
+        ++lineNo;
+        const size_t hash = line.find('#');
+        if (hash != std::string::npos) line.resize(hash);
+        std::istringstream ls(line);
+        std::vector<std::string> tokens;
+        for (std::string t; ls >> t;) tokens.push_back(t);
+        if (tokens.empty()) continue;
+        if (header) {
+            // The magic word, then the counts: on its line, or the whole next line.
+            if (countsSeen++ == 0 && tokens.size() == 1) continue;
+            header = false;
+            continue;
+        }
+        if (vertices < nv) {
+            ++vertices;
+            continue;
+        }
+        const std::string& k = tokens[0];
+        if (k.empty() || k.size() > 9 || k.find_first_not_of("0123456789") != std::string::npos ||
+            std::stoull(k) + 1 > tokens.size())
+            throw FileFormatError(path + ": line " + std::to_string(lineNo) + " is a face whose corner count '" +
+                                  k.substr(0, 24) + "' does not match its " + std::to_string(tokens.size() - 1) +
+                                  " indices");
+        ++faces;
+    }
+    if (faces < nf)
+        throw FileFormatError(path + ": the file ends after " + std::to_string(faces) + " of its " + std::to_string(nf) +
+                              " faces (truncated)");
+}
+
 // OFF and PLY headers declare element counts that their readers trust; a header claiming more
 // elements than the file's bytes could hold is refused before any reader loops over it.
 void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64_t size) {
@@ -161,6 +202,7 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
             throw FileFormatError(path + ": the header declares " + std::to_string(nv) +
                                   " vertices and " + std::to_string(nf) +
                                   " faces, more than the file can hold (truncated or corrupt)");
+        if (!binary && size <= (uint64_t(512) << 20)) checkOffFaces(path, nv, nf);
     } else if (ext == ".stl") {
         // Binary STL: 80 bytes of header, a triangle count, 50 bytes per triangle.
         if (lower(head).rfind("solid", 0) != 0) {
