@@ -97,6 +97,7 @@ struct ClothView::Impl {
     };
     QFutureWatcher<ShadowResult> shadowWatcher;
     QTimer shadowSettle;
+    QTimer shadowThrottle;  // quick passes at most every 150 ms (a live run asks every frame)
     uint64_t shadowGeneration = 0, shadowApplied = 0;
     bool shadowPending = false, shadowPendingSoft = false;
     bool shadowShader = false;  // the shaders read the visibility attribute
@@ -267,18 +268,24 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
     m->shadowSettle.setSingleShot(true);
     m->shadowSettle.setInterval(250);
     connect(&m->shadowSettle, &QTimer::timeout, this, [this] { startShadowJob(true); });
-    connect(&m->shadowWatcher, &QFutureWatcher<Impl::ShadowResult>::finished, this, [this] {
+    m->shadowThrottle.setSingleShot(true);
+    m->shadowThrottle.setInterval(150);
+    // A request that had to wait (a job running, or too soon after the last quick one) goes now.
+    const auto runPending = [this] {
+        if (!m->shadowPending || m->shadowWatcher.isRunning()) return;
+        const bool soft = m->shadowPendingSoft;
+        m->shadowPending = m->shadowPendingSoft = false;
+        startShadowJob(soft);
+    };
+    connect(&m->shadowThrottle, &QTimer::timeout, this, runPending);
+    connect(&m->shadowWatcher, &QFutureWatcher<Impl::ShadowResult>::finished, this, [this, runPending] {
         const Impl::ShadowResult r = m->shadowWatcher.result();
         // A synchronous update may have overtaken this job.
         if (r.generation > m->shadowApplied) {
             m->shadowApplied = r.generation;
             applyShadows(r.visibility);
         }
-        if (m->shadowPending) {
-            const bool soft = m->shadowPendingSoft;
-            m->shadowPending = m->shadowPendingSoft = false;
-            startShadowJob(soft);
-        }
+        runPending();
     });
     connect(this, &ClothView::cameraChanged, this, [this] { requestShadows(); });  // the key is a camera light
 }
@@ -713,11 +720,12 @@ void ClothView::requestShadows() {
 
 
 void ClothView::startShadowJob(bool soft) {
-    if (m->shadowWatcher.isRunning()) {
+    if (m->shadowWatcher.isRunning() || (!soft && m->shadowThrottle.isActive())) {
         m->shadowPending = true;
         m->shadowPendingSoft = m->shadowPendingSoft || soft;
         return;
     }
+    if (!soft) m->shadowThrottle.start();
     const uint64_t generation = ++m->shadowGeneration;
     m->shadowWatcher.setFuture(QtConcurrent::run([job = m->snapshot(soft, m_doc->state().render, camera()), generation] {
         return Impl::ShadowResult{generation, computeShadows(job)};

@@ -399,6 +399,23 @@ private slots:
         const QImage fromBelow = render(true, -75), fromBelowLit = render(false, -75);
         QVERIFY2(lightness(fromBelowLit, overFold) - lightness(fromBelow, overFold) > 15, qPrintable(report));
         QVERIFY(std::abs(lightness(fromBelowLit, underFold) - lightness(fromBelow, underFold)) < 2);
+        // In the live view the shadows arrive from the worker thread by themselves.
+        {
+            render(false, 75);
+            const auto widgetLightness = [&](const QImage& img, const Vec3& p) {
+                double x, y, sum = 0;
+                projectToScreen(scene.state.camera, view->width(), view->height(), p, x, y);
+                for (int dy = -2; dy <= 2; ++dy)
+                    for (int dx = -2; dx <= 2; ++dx) sum += img.pixelColor(int(x) + dx, int(y) + dy).lightness();
+                return sum / 25;
+            };
+            QTest::qWait(400);
+            const double litLive = widgetLightness(view->grabFramebuffer(), underFold);
+            RenderSettings r = w->document()->state().render;
+            r.castShadows = true;
+            w->document()->undoStack()->push(new SetRenderSettingsCommand(w->document(), "live", r));
+            QTRY_VERIFY_WITH_TIMEOUT(litLive - widgetLightness(view->grabFramebuffer(), underFold) > 15, 5000);
+        }
         // The View menu's toggle, undone in one step.
         QAction* toggle = findAction(w.get(), "Cast &Shadows");
         QVERIFY(toggle);
