@@ -73,15 +73,9 @@ private slots:
     void colliderSurfacesAreClosedAndOutward() {
         // Spheres and capsules: every point on the body, normals outward, every edge shared by
         // exactly two triangles (closed, manifold), and the enclosed volume the body's.
-        Collider sphere;
-        sphere.type = ColliderType::Sphere;
-        sphere.a = Vec3(0.3, -0.2, 1.0);
-        sphere.radius = 0.5;
-        Collider capsule;
-        capsule.type = ColliderType::Capsule;
-        capsule.a = Vec3(0, 0, 0);
-        capsule.b = Vec3(0.6, 0.8, 0);  // length 1, slanted
-        capsule.radius = 0.2;
+        const Collider sphere{.type = ColliderType::Sphere, .a = Vec3(0.3, -0.2, 1.0), .radius = 0.5};
+        // Length 1, slanted.
+        const Collider capsule{.type = ColliderType::Capsule, .a = Vec3(0, 0, 0), .b = Vec3(0.6, 0.8, 0), .radius = 0.2};
         const double pi = std::acos(-1.0);
         for (const Collider& c : {sphere, capsule}) {
             const ColliderSurface s = colliderSurface(c, 1.0);
@@ -110,10 +104,7 @@ private slots:
             QVERIFY2(volume > 0.97 * expected && volume < expected, qPrintable(QString("%1 vs %2").arg(volume).arg(expected)));
         }
         // A plane: a flat square grid around its point, facing its normal.
-        Collider plane;
-        plane.type = ColliderType::Plane;
-        plane.a = Vec3(1, 2, 3);
-        plane.b = Vec3(0, 0, -2);
+        const Collider plane{.type = ColliderType::Plane, .a = Vec3(1, 2, 3), .b = Vec3(0, 0, -2)};
         const ColliderSurface s = colliderSurface(plane, 0.5);
         QCOMPARE(s.points.size(), size_t(129 * 129));
         QCOMPARE(s.triangles.size(), size_t(2 * 128 * 128));
@@ -128,11 +119,7 @@ private slots:
     }
 
     void keyLightFollowsTheCamera() {
-        CameraState cam;
-        cam.valid = true;
-        cam.position = Vec3(0, 0, 5);
-        cam.focalPoint = Vec3(0, 0, 0);
-        cam.viewUp = Vec3(0, 1, 0);
+        CameraState cam{.valid = true, .position = Vec3(0, 0, 5), .focalPoint = Vec3(0, 0, 0), .viewUp = Vec3(0, 1, 0)};
         const auto near = [](const Vec3& a, const Vec3& b) { return (a - b).norm() < 1e-12; };
         QVERIFY(near(keyLightDirection(cam, 0, 0), Vec3(0, 0, 1)));   // a headlight
         QVERIFY(near(keyLightDirection(cam, 90, 0), Vec3(1, 0, 0)));  // from the viewer's right
@@ -144,14 +131,8 @@ private slots:
 
     void castShadowsOfASphereOnTheGround() {
         // A sphere of radius 0.25 at height 1 over a ground plane, lit from straight above.
-        Collider sphere;
-        sphere.type = ColliderType::Sphere;
-        sphere.a = Vec3(0, 1, 0);
-        sphere.radius = 0.25;
-        Collider ground;
-        ground.type = ColliderType::Plane;
-        ground.a = Vec3(0, 0, 0);
-        ground.b = Vec3(0, 1, 0);
+        const Collider sphere{.type = ColliderType::Sphere, .a = Vec3(0, 1, 0), .radius = 0.25};
+        const Collider ground{.type = ColliderType::Plane, .a = Vec3(0, 0, 0), .b = Vec3(0, 1, 0)};
         const ColliderSurface ball = colliderSurface(sphere, 1.0), floor = colliderSurface(ground, 1.5);
         const std::vector<ShadowSurface> scene{{&ball.points, &ball.triangles, true},
                                                 {&floor.points, &floor.triangles, false}};
