@@ -3,6 +3,8 @@
 
 #include "document.h"
 #include "fold_commands.h"
+#include "geometry_commands.h"
+#include "mesh_commands.h"
 #include "folds/eraser.h"
 #include "folds/fold_builder.h"
 #include "geometry/remeshing.h"
@@ -350,6 +352,56 @@ static void BM_EraseHole100(benchmark::State& state) {
     state.counters["deviation"] = r.deviation;
 }
 BENCHMARK(BM_EraseHole100)->Unit(benchmark::kMillisecond);
+
+// ---- Undo memory (issue 9) ----------------------------------------------------------------
+
+namespace {
+
+// A remesh step on the default skirt and a simulated skirt: what a topology step holds.
+struct TopologyStep {
+    Document doc;
+    ReplaceMeshCommand* step = nullptr;
+    TopologyStep() {
+        doc.reset(makeDefaultSkirt().mesh, ProjectState{}, QString());
+        RemeshParams p;
+        p.iterations = 1;
+        doc.undoStack()->push(makeRemeshCommand(&doc, p).release());
+        step = dynamic_cast<ReplaceMeshCommand*>(const_cast<QUndoCommand*>(doc.undoStack()->step(0)));
+    }
+};
+
+}  // namespace
+
+// Compacting one remesh step of the default skirt (both snapshots deflated); counters give the
+// bytes before and after, and the cost of one undo + redo of the compacted step relative to a
+// plain one is BM_UndoRedoTopologyStep/1 against /0 in the same run.
+static void BM_CompactTopologyStep(benchmark::State& state) {
+    size_t before = 0, after = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        TopologyStep t;
+        before = t.step->undoBytes();
+        state.ResumeTiming();
+        t.step->compactUndo();
+        state.PauseTiming();
+        after = t.step->undoBytes();
+        state.ResumeTiming();
+    }
+    state.counters["bytesBefore"] = double(before);
+    state.counters["bytesAfter"] = double(after);
+    state.counters["ratio"] = double(before) / double(std::max<size_t>(after, 1));
+}
+BENCHMARK(BM_CompactTopologyStep)->Unit(benchmark::kMillisecond);
+
+static void BM_UndoRedoTopologyStep(benchmark::State& state) {
+    TopologyStep t;
+    if (state.range(0)) t.step->compactUndo();
+    for (auto _ : state) {
+        t.doc.undoStack()->undo();
+        t.doc.undoStack()->redo();
+    }
+}
+BENCHMARK(BM_UndoRedoTopologyStep)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // ---- Cast shadows (issue 8) ----------------------------------------------------------------
 
