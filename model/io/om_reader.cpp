@@ -44,9 +44,7 @@ public:
     // that -1 ("none") survives.
     int64_t index(size_t n, const char* what) {
         const uint64_t u = unsignedLE(n, what);
-        if (n == 4) return int64_t(int32_t(uint32_t(u)));
-        if (n == 8) return int64_t(u);
-        return int64_t(u);
+        return n == 4 ? int64_t(int32_t(uint32_t(u))) : int64_t(u);
     }
     double real(size_t n, const char* what) {
         const uint64_t u = unsignedLE(n, what);
@@ -63,12 +61,6 @@ public:
     void skip(uint64_t n, const char* what) {
         if (n > left()) fail(std::string("the file ends inside ") + what + " (truncated or corrupt)");
         m_pos += size_t(n);
-    }
-    std::string text(size_t n, const char* what) {
-        need(n, what);
-        std::string s(m_bytes.substr(m_pos, n));
-        m_pos += n;
-        return s;
     }
 
 private:
