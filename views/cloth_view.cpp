@@ -52,7 +52,7 @@ namespace {
 struct ShadowJob {
     std::vector<Vec3> cloth;
     std::vector<std::array<uint32_t, 3>> clothTriangles;
-    std::vector<ColliderSurface> bodies;
+    std::shared_ptr<const std::vector<ColliderSurface>> bodies;  // shared with the view, not copied
     std::vector<bool> casts, shown;
     Vec3 light;
     ShadowParams params;
@@ -60,11 +60,12 @@ struct ShadowJob {
 
 std::vector<std::vector<float>> computeShadows(const ShadowJob& job) {
     std::vector<ShadowSurface> scene{{&job.cloth, &job.clothTriangles, true}};
-    for (size_t i = 0; i < job.bodies.size(); ++i)
-        if (job.shown[i]) scene.push_back({&job.bodies[i].points, &job.bodies[i].triangles, job.casts[i]});
+    const std::vector<ColliderSurface>& bodies = *job.bodies;
+    for (size_t i = 0; i < bodies.size(); ++i)
+        if (job.shown[i]) scene.push_back({&bodies[i].points, &bodies[i].triangles, job.casts[i]});
     const auto vis = sceneLightVisibility(scene, job.light, job.params);
     std::vector<std::vector<float>> out{vis[0]};
-    for (size_t i = 0, k = 1; i < job.bodies.size(); ++i) out.push_back(job.shown[i] ? vis[k++] : std::vector<float>());
+    for (size_t i = 0, k = 1; i < bodies.size(); ++i) out.push_back(job.shown[i] ? vis[k++] : std::vector<float>());
     return out;
 }
 
@@ -87,7 +88,9 @@ struct ClothView::Impl {
     vtkSmartPointer<vtkSSAOPass> ssao;
     int toonBands = 0;  // the bands the cloth's shader was built for (0: not toon)
     std::vector<vtkSmartPointer<vtkActor>> colliderActors;
-    std::vector<ColliderSurface> colliderSurfaces;  // parallel to colliderActors
+    // Parallel to colliderActors; rebuilt (never changed in place) so shadow jobs can share it.
+    std::shared_ptr<const std::vector<ColliderSurface>> colliderSurfaces =
+        std::make_shared<const std::vector<ColliderSurface>>();
     std::vector<bool> colliderCasts;                 // drawn bodies other than planes cast shadows
     // Cast shadows: computed off the GUI thread from a snapshot of the scene, a quick one (one
     // ray per vertex) at once and a soft one when the scene has been still for a moment.
@@ -662,13 +665,13 @@ void setLightingShader(vtkActor* actor, bool shadows, int bands) {
 void ClothView::rebuildColliders() {
     for (auto& a : m->colliderActors) m->renderer->RemoveActor(a);
     m->colliderActors.clear();
-    m->colliderSurfaces.clear();
     m->colliderCasts.clear();
     const double size = std::max(1e-6, m->cloth.polyData()->GetLength());
+    std::vector<ColliderSurface> surfaces;
     for (const Collider& c : m_doc->state().colliders) {
-        m->colliderSurfaces.push_back(colliderSurface(c, size));
+        surfaces.push_back(colliderSurface(c, size));
         auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-        mapper->SetInputData(surfacePolyData(m->colliderSurfaces.back()));
+        mapper->SetInputData(surfacePolyData(surfaces.back()));
         auto actor = vtkSmartPointer<vtkActor>::New();
         actor->SetMapper(mapper);
         actor->SetPickable(false);
@@ -684,6 +687,7 @@ void ClothView::rebuildColliders() {
         m->renderer->AddActor(actor);
         m->colliderActors.push_back(actor);
     }
+    m->colliderSurfaces = std::make_shared<const std::vector<ColliderSurface>>(std::move(surfaces));
     m->shadowShader = false;  // new actors: their shaders are set up again
     styleColliders();
     applyShadowShaders();
