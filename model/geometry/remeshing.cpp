@@ -13,6 +13,7 @@ namespace {
 
 struct Segment {
     Vec3 a, b, restA, restB;
+    int prev = -1, next = -1;  // the neighbouring segments along the boundary loop
 };
 
 class Remesher {
@@ -21,6 +22,8 @@ public:
         : m(mesh), p(params) {
         m.add_property(m_inRegion);
         m.add_property(m_locked);
+        m.add_property(m_hint);
+        m.add_property(m_segmentHint);
         const bool local = region != nullptr;
         for (auto f : m.faces()) m.property(m_inRegion, f) = !local;
         if (local) {
@@ -31,12 +34,18 @@ public:
                 m.property(m_inRegion, FaceHandle(fi)) = 1;
             }
         }
+        for (auto v : m.vertices()) {
+            m.property(m_hint, v) = -1;
+            m.property(m_segmentHint, v) = -1;
+        }
         buildReference();
         for (auto v : m.vertices()) m.property(m_locked, v) = lockedInitially(v);
     }
     ~Remesher() {
         m.remove_property(m_inRegion);
         m.remove_property(m_locked);
+        m.remove_property(m_hint);
+        m.remove_property(m_segmentHint);
     }
 
     RemeshReport run(double L) {
@@ -63,8 +72,9 @@ public:
             r.flips += equalizeValences();
             m.update_normals();
             projectNewVertices(before);
+        } else {
+            m.garbage_collection();
         }
-        m.garbage_collection();
         m.update_normals();
         return r;
     }
@@ -79,10 +89,11 @@ public:
     void project(VertexHandle v, const Vec3& target) {
         Vec3 rest;
         if (m.is_boundary(v) && !m_boundary.empty()) {
-            m.set_point(v, projectBoundary(target, rest));
+            m.set_point(v, projectBoundary(target, rest, m.property(m_segmentHint, v)));
         } else {
-            const auto hit = m_bvh.closest(target);
+            const auto hit = closestOnReference(target, m.property(m_hint, v));
             if (hit.triangle < 0) return;
+            m.property(m_hint, v) = hit.triangle;
             const auto& t = m_refTris[size_t(hit.triangle)];
             rest = m_refRest[t[0]] * (1 - hit.u - hit.v) + m_refRest[t[1]] * hit.u + m_refRest[t[2]] * hit.v;
             m.set_point(v, hit.point);
@@ -91,6 +102,62 @@ public:
     }
 
 private:
+    // The closest point of the input surface to q. With a hint (the triangle this vertex was
+    // projected onto last time) it walks from there across the edge or around the corner its
+    // closest point lies on, to a local minimum of the distance: one to three triangle tests for a
+    // vertex that moved less than an edge, against a BVH descent (half the remesh's time before).
+    // The minimum is local by design: a vertex stays on its own layer where two layers of cloth
+    // lie closer than an edge. Without a hint, or when the walk ends far away, the BVH decides.
+    TriangleBvh::ClosestHit closestOnReference(const Vec3& q, int hint) const {
+        if (hint < 0 || size_t(hint) >= m_refTris.size()) return m_bvh.closest(q);
+        const auto& pts = m_bvh.points();
+        auto test = [&](int t, TriangleBvh::ClosestHit& h) {
+            const auto& c = m_refTris[size_t(t)];
+            h.triangle = t;
+            h.point = closestPointOnTriangle(q, pts[c[0]], pts[c[1]], pts[c[2]], h.u, h.v);
+            h.distance = (h.point - q).sqrnorm();  // squared until the end
+        };
+        TriangleBvh::ClosestHit best;
+        test(hint, best);
+        for (int step = 0; step < 32; ++step) {
+            const auto& c = m_refTris[size_t(best.triangle)];
+            // The feature the closest point lies on: interior (done), an edge (one neighbour) or a
+            // corner (its fan). closestPointOnTriangle returns exact 0 and 1 on features.
+            int corner = -1, edge = -1;
+            if (best.u == 0 && best.v == 0) corner = 0;
+            else if (best.u == 1) corner = 1;
+            else if (best.v == 1) corner = 2;
+            else if (best.v == 0) edge = 0;                    // corners 0-1
+            else if (best.u == 0) edge = 2;                    // 2-0
+            else if (best.u + best.v >= 1 - 1e-12) edge = 1;  // 1-2
+            else break;
+            TriangleBvh::ClosestHit next = best, h;
+            if (edge >= 0) {
+                const int n = m_refAcross[3 * size_t(best.triangle) + size_t(edge)];
+                if (n >= 0) {
+                    test(n, h);
+                    if (h.distance < next.distance) next = h;
+                }
+            } else {
+                const uint32_t v = c[size_t(corner)];
+                for (uint32_t k = m_refFanStart[v]; k < m_refFanStart[v + 1]; ++k) {
+                    const int n = int(m_refFan[k]);
+                    if (n == best.triangle) continue;
+                    test(n, h);
+                    if (h.distance < next.distance) next = h;
+                }
+            }
+            if (next.triangle == best.triangle) break;
+            best = next;
+        }
+        best.distance = std::sqrt(best.distance);
+        if (best.distance > 2 * m_high) {
+            const auto global = m_bvh.closest(q, best.triangle);
+            if (global.distance < best.distance) return global;
+        }
+        return best;
+    }
+
     bool faceIn(FaceHandle f) const { return f.is_valid() && m.property(m_inRegion, f); }
 
     // Every face around v is in the region (boundary gaps are allowed: they are the mesh's own).
@@ -142,12 +209,56 @@ private:
             tris.push_back(t);
         }
         m_refTris = tris;
+        // Adjacency of the reference triangles for the projection walk: the neighbour across
+        // each edge (corner k to k+1) and every vertex's fan.
+        {
+            std::vector<int> refOf(m.n_faces(), -1);
+            int next = 0;
+            for (auto f : m.faces())
+                if (m.property(m_inRegion, f)) refOf[size_t(f.idx())] = next++;
+            m_refAcross.assign(3 * m_refTris.size(), -1);
+            m_refFanStart.assign(pts.size() + 1, 0);
+            for (const auto& t : m_refTris)
+                for (uint32_t c : t) ++m_refFanStart[c + 1];
+            for (size_t i = 1; i < m_refFanStart.size(); ++i) m_refFanStart[i] += m_refFanStart[i - 1];
+            m_refFan.resize(m_refFanStart.back());
+            std::vector<uint32_t> fill(m_refFanStart.begin(), m_refFanStart.end() - 1);
+            for (auto f : m.faces()) {
+                const int r = refOf[size_t(f.idx())];
+                if (r < 0) continue;
+                for (auto h : m.fh_range(f)) {
+                    // The halfedge leaving corner k runs along edge k (corners are in circulation order).
+                    const uint32_t from = uint32_t(m.from_vertex_handle(h).idx());
+                    const auto& t = m_refTris[size_t(r)];
+                    const int corner = t[0] == from ? 0 : (t[1] == from ? 1 : 2);
+                    const auto g = m.face_handle(m.opposite_halfedge_handle(h));
+                    m_refAcross[3 * size_t(r) + size_t(corner)] = g.is_valid() ? refOf[size_t(g.idx())] : -1;
+                }
+                for (uint32_t c : m_refTris[size_t(r)]) m_refFan[fill[c]++] = uint32_t(r);
+            }
+            // Each vertex starts its walks from one of its own faces.
+            for (auto v : m.vertices()) {
+                const size_t i = size_t(v.idx());
+                if (m_refFanStart[i] < m_refFanStart[i + 1]) m.property(m_hint, v) = int(m_refFan[m_refFanStart[i]]);
+            }
+        }
         m_bvh = TriangleBvh(std::move(pts), std::move(tris));
+        std::vector<int> segmentOf(m.n_edges(), -1);
         for (auto e : m.edges()) {
             if (!m.is_boundary(e)) continue;
             const auto h = m.halfedge_handle(e, 0);
             const auto a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+            segmentOf[size_t(e.idx())] = int(m_boundary.size());
+            m.property(m_segmentHint, a) = m.property(m_segmentHint, b) = int(m_boundary.size());
             m_boundary.push_back({m.point(a), m.point(b), m.rest(a), m.rest(b)});
+        }
+        for (auto e : m.edges()) {
+            if (!m.is_boundary(e)) continue;
+            auto h = m.halfedge_handle(e, 0);
+            if (!m.is_boundary(h)) h = m.opposite_halfedge_handle(h);
+            Segment& seg = m_boundary[size_t(segmentOf[size_t(e.idx())])];
+            seg.next = segmentOf[size_t(m.edge_handle(m.next_halfedge_handle(h)).idx())];
+            seg.prev = segmentOf[size_t(m.edge_handle(m.prev_halfedge_handle(h)).idx())];
         }
     }
 
@@ -167,6 +278,8 @@ private:
                 m.rest(v) = (m.rest(a) + m.rest(b)) * 0.5;
                 m.setPinned(v, m.pinned(a) && m.pinned(b));
                 m.setFold(v, m.fold(a) == m.fold(b) ? m.fold(a) : kNoFold);
+                m.property(m_hint, v) = m.property(m_hint, a);
+                m.property(m_segmentHint, v) = m.property(m_segmentHint, a);
                 m.split_copy(e, v);
                 // A midpoint between two locked border vertices of a region is on the border too.
                 m.property(m_locked, v) = m.pinned(v) || !vertexInside(v);
@@ -249,18 +362,25 @@ private:
 
     size_t equalizeValences() {
         size_t count = 0;
+        // Valences and targets once per pass (flips keep them up to date): OpenMesh counts a
+        // valence by circulating, which was a sixth of the remesh's time when done per edge.
+        std::vector<int> valence(m.n_vertices()), target(m.n_vertices());
+        for (auto v : m.vertices()) {
+            valence[size_t(v.idx())] = int(m.valence(v));
+            target[size_t(v.idx())] = targetValence(v);
+        }
         for (auto e : m.edges()) {
-            if (m.is_boundary(e) || !edgeEditable(e) || !m.is_flip_ok(e)) continue;
+            if (m.is_boundary(e) || !edgeEditable(e)) continue;
             const auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
             const auto a = m.to_vertex_handle(h0), b = m.to_vertex_handle(h1);
             const auto c = m.to_vertex_handle(m.next_halfedge_handle(h0));
             const auto d = m.to_vertex_handle(m.next_halfedge_handle(h1));
             auto dev = [&](VertexHandle v, int delta) {
-                return std::abs(int(m.valence(v)) + delta - targetValence(v));
+                return std::abs(valence[size_t(v.idx())] + delta - target[size_t(v.idx())]);
             };
             const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
             const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
-            if (after >= before) continue;
+            if (after >= before || !m.is_flip_ok(e)) continue;
             // Face(h0) is b-a-c and face(h1) a-b-d; after the flip they are a-c-d and c-b-d, which
             // must keep the surface's orientation and not degenerate.
             const Vec3 n0 = m.calc_face_normal(m.face_handle(h0));
@@ -271,28 +391,54 @@ private:
             if ((t0 | avg) <= 0 || (t1 | avg) <= 0) continue;
             if (t0.norm() < 1e-12 * m_high * m_high || t1.norm() < 1e-12 * m_high * m_high) continue;
             m.flip(e);
+            --valence[size_t(a.idx())];
+            --valence[size_t(b.idx())];
+            ++valence[size_t(c.idx())];
+            ++valence[size_t(d.idx())];
             ++count;
         }
         return count;
     }
 
-    // Closest point on the input boundary polyline, with the interpolated rest position.
-    Vec3 projectBoundary(const Vec3& q, Vec3& rest) const {
-        double best = std::numeric_limits<double>::infinity();
-        Vec3 out = q;
-        for (const Segment& s : m_boundary) {
+    // Closest point on the input boundary polyline, with the interpolated rest position. With a
+    // hint (the segment found last time) it walks along the loop to a local minimum, as
+    // closestOnReference does on the surface; without one it scans every segment.
+    Vec3 projectBoundary(const Vec3& q, Vec3& rest, int& hint) const {
+        auto test = [&](int i, double& t) {
+            const Segment& s = m_boundary[size_t(i)];
             const Vec3 ab = s.b - s.a;
             const double len2 = ab.sqrnorm();
-            const double t = len2 > 0 ? std::clamp(((q - s.a) | ab) / len2, 0.0, 1.0) : 0.0;
-            const Vec3 c = s.a + ab * t;
-            const double d = (c - q).sqrnorm();
-            if (d < best) {
-                best = d;
-                out = c;
-                rest = s.restA + (s.restB - s.restA) * t;
+            t = len2 > 0 ? std::clamp(((q - s.a) | ab) / len2, 0.0, 1.0) : 0.0;
+            return (s.a + ab * t - q).sqrnorm();
+        };
+        int best = -1;
+        double bestD = std::numeric_limits<double>::infinity(), bestT = 0, t = 0;
+        if (hint >= 0 && size_t(hint) < m_boundary.size()) {
+            best = hint;
+            bestD = test(best, bestT);
+            for (int step = 0; step < 64 && (bestT == 0 || bestT == 1); ++step) {
+                const Segment& s = m_boundary[size_t(best)];
+                int next = best;
+                double nextD = bestD, nextT = bestT;
+                for (int n : {s.prev, s.next}) {
+                    if (n < 0) continue;
+                    const double d = test(n, t);
+                    if (d < nextD) next = n, nextD = d, nextT = t;
+                }
+                if (next == best) break;
+                best = next, bestD = nextD, bestT = nextT;
             }
         }
-        return out;
+        if (best < 0 || bestD > 4 * m_high * m_high) {
+            for (size_t i = 0; i < m_boundary.size(); ++i) {
+                const double d = test(int(i), t);
+                if (d < bestD) best = int(i), bestD = d, bestT = t;
+            }
+        }
+        hint = best;
+        const Segment& s = m_boundary[size_t(best)];
+        rest = s.restA + (s.restB - s.restA) * bestT;
+        return s.a + (s.b - s.a) * bestT;
     }
 
     void relaxAndProject() {
@@ -332,8 +478,12 @@ private:
     const RemeshParams& p;
     OpenMesh::FPropHandleT<char> m_inRegion;
     OpenMesh::VPropHandleT<char> m_locked;
+    OpenMesh::VPropHandleT<int> m_hint;         // the input triangle this vertex was last projected onto
+    OpenMesh::VPropHandleT<int> m_segmentHint;  // the same for boundary vertices and boundary segments
     TriangleBvh m_bvh;
     std::vector<std::array<uint32_t, 3>> m_refTris;
+    std::vector<int> m_refAcross;                       // 3 per triangle: across corner k to k+1
+    std::vector<uint32_t> m_refFanStart, m_refFan;      // triangles around each input vertex
     std::vector<Vec3> m_refRest;
     std::vector<Segment> m_boundary;
     double m_high = 0, m_low = 0;

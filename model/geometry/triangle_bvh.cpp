@@ -129,10 +129,16 @@ int32_t TriangleBvh::buildNode(uint32_t first, uint32_t count, std::vector<Vec3>
     return index;
 }
 
-TriangleBvh::ClosestHit TriangleBvh::closest(const Vec3& p) const {
+TriangleBvh::ClosestHit TriangleBvh::closest(const Vec3& p, int hint) const {
     ClosestHit best;
     if (m_nodes.empty()) return best;
     double best2 = std::numeric_limits<double>::infinity();
+    if (hint >= 0 && size_t(hint) < m_tris.size()) {
+        const auto& t = m_tris[size_t(hint)];
+        best.point = closestPointOnTriangle(p, m_points[t[0]], m_points[t[1]], m_points[t[2]], best.u, best.v);
+        best.triangle = hint;
+        best2 = (best.point - p).sqrnorm();
+    }
     int32_t stack[128];
     int sp = 0;
     stack[sp++] = 0;

@@ -34,8 +34,10 @@ public:
     explicit TriangleBvh(const ClothMesh& mesh);
 
     bool empty() const { return m_tris.empty(); }
-    // Closest point of the surface to p; triangle -1 when the tree is empty.
-    ClosestHit closest(const Vec3& p) const;
+    // Closest point of the surface to p; triangle -1 when the tree is empty. A hint (a triangle
+    // likely to be near, e.g. the one found for the same vertex last time) bounds the search from
+    // the start, so a point that moved a little costs a few node visits instead of a descent.
+    ClosestHit closest(const Vec3& p, int hint = -1) const;
     // First intersection of the ray origin + t * dir, t in [tMin, tMax]; triangle -1 if none.
     RayHit raycast(const Vec3& origin, const Vec3& dir, double tMin = 0.0,
                    double tMax = std::numeric_limits<double>::infinity()) const;

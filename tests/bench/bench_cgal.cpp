@@ -1,12 +1,16 @@
-// The eraser's peer baseline: CGAL's triangulate_refine_and_fair_hole (Liepa 2003) on the same
-// hole as BM_EraseHole100, with the same quality figures. In its own file: CGAL is heavy to
-// compile and nothing else uses it.
+// The peers a user would pick instead of Drapery, on the same inputs and with the same quality
+// figures: CGAL's triangulate_refine_and_fair_hole (Liepa 2003) for the eraser (BM_EraseHole100)
+// and CGAL's isotropic_remeshing for the global remesh (BM_RemeshSkirt). In its own file: CGAL is
+// heavy to compile and nothing else uses it.
 
 #include "folds/eraser.h"
+#include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/default_models.h"
+#include "mesh/mesh_stats.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
 #include <benchmark/benchmark.h>
@@ -108,3 +112,55 @@ static void BM_CgalRefineAndFairHole100(benchmark::State& state) {
     state.counters["deviation"] = deviation;
 }
 BENCHMARK(BM_CgalRefineAndFairHole100)->Unit(benchmark::kMillisecond);
+
+// CGAL 5.5's isotropic_remeshing (Botsch & Kobbelt with CGAL's own projection onto an AABB tree
+// of the input) on the default skirt at its mean edge length, 5 iterations, as BM_RemeshSkirt.
+// Called as its manual shows, with defaults: border edges are split and collapsed along the
+// border, border vertices stay on it. Conversion from and to the cloth mesh is not timed; the
+// quality counters are measured on the result with Drapery's own measureQuality.
+static void BM_CgalRemeshSkirt(benchmark::State& state) {
+    using namespace drapery;
+    const ClothMesh input = makeDefaultSkirt().mesh;
+    const double L = computeStats(input).meanEdgeLength;
+    Mesh base;
+    std::vector<Mesh::Vertex_index> vmap;
+    for (auto v : input.vertices())
+        vmap.push_back(base.add_vertex(Point(input.point(v)[0], input.point(v)[1], input.point(v)[2])));
+    for (auto f : input.faces()) {
+        std::vector<Mesh::Vertex_index> c;
+        for (auto v : input.fv_range(f)) c.push_back(vmap[size_t(v.idx())]);
+        base.add_face(c[0], c[1], c[2]);
+    }
+    Mesh result;
+    for (auto _ : state) {
+        state.PauseTiming();
+        Mesh work = base;
+        state.ResumeTiming();
+        CGAL::Polygon_mesh_processing::isotropic_remeshing(
+            faces(work), L, work, CGAL::parameters::number_of_iterations(5));
+        state.PauseTiming();
+        result = std::move(work);
+        state.ResumeTiming();
+    }
+    result.collect_garbage();
+    ClothMesh out;
+    std::vector<VertexHandle> handles;
+    for (auto v : result.vertices()) {
+        const Point& p = result.point(v);
+        handles.push_back(out.add_vertex(Vec3(p.x(), p.y(), p.z())));
+    }
+    for (auto f : result.faces()) {
+        std::vector<VertexHandle> c;
+        for (auto v : CGAL::vertices_around_face(result.halfedge(f), result)) c.push_back(handles[size_t(v.idx())]);
+        out.add_face(c);
+    }
+    const MeshQuality q = measureQuality(out, L);
+    state.counters["faces"] = double(out.n_faces());
+    state.counters["inBand"] = q.shareInRange;
+    state.counters["valence6"] = q.valence6Share;
+    state.counters["minAngle"] = q.minAngle;
+    state.counters["angle20"] = q.shareAngleAbove20;
+    state.counters["hausdorffL"] = hausdorffTo(out, TriangleBvh(input)) / L;
+    state.counters["boundaryLoops"] = double(computeStats(out).boundaryLoops);
+}
+BENCHMARK(BM_CgalRemeshSkirt)->Unit(benchmark::kMillisecond);

@@ -7,6 +7,7 @@
 #include "mesh_commands.h"
 #include "folds/eraser.h"
 #include "folds/fold_builder.h"
+#include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
 #include "geometry/shadows.h"
@@ -57,12 +58,25 @@ static void BM_RemeshSkirt(benchmark::State& state) {
     RemeshParams p;
     p.edgeLength = computeStats(input).meanEdgeLength;
     p.iterations = 5;
+    ClothMesh result;
     for (auto _ : state) {
+        state.PauseTiming();
         ClothMesh m = input;
+        state.ResumeTiming();
         remeshIsotropic(m, p);
-        benchmark::DoNotOptimize(m.n_faces());
+        state.PauseTiming();
+        result = std::move(m);
+        state.ResumeTiming();
     }
-    state.counters["faces"] = double(input.n_faces());
+    // The same quality counters as BM_CgalRemeshSkirt.
+    const MeshQuality q = measureQuality(result, p.edgeLength);
+    state.counters["faces"] = double(result.n_faces());
+    state.counters["inBand"] = q.shareInRange;
+    state.counters["valence6"] = q.valence6Share;
+    state.counters["minAngle"] = q.minAngle;
+    state.counters["angle20"] = q.shareAngleAbove20;
+    state.counters["hausdorffL"] = hausdorffTo(result, TriangleBvh(input)) / p.edgeLength;
+    state.counters["boundaryLoops"] = double(computeStats(result).boundaryLoops);
 }
 BENCHMARK(BM_RemeshSkirt)->Unit(benchmark::kMillisecond);
 
