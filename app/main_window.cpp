@@ -55,6 +55,8 @@
 #include <QToolBar>
 #include <QUndoView>
 
+#include <memory>
+
 namespace drapery {
 
 namespace {
@@ -687,41 +689,100 @@ void MainWindow::exportImageDialog() {
 }
 
 bool MainWindow::remesh(const RemeshParams& params) {
+    // The remesh runs on a worker on a copy of the mesh; this thread keeps drawing and answers
+    // Cancel. A window-modal progress dialog (after 300 ms) keeps edits out meanwhile, and an
+    // edit that still slips in before it shows discards the result rather than overwriting it.
+    struct Outcome {
+        ClothMesh mesh;
+        RemeshReport report;
+        QString error;
+        bool cancelled = false;
+    };
+    if (m_remeshCancel) return false;  // one at a time (a nested event loop could start another)
+    if (m_runner->running()) {
+        // A live run ends first and becomes its own undo step; the remesh then starts from it.
+        m_runner->stop();
+        m_runner->wait();
+        QCoreApplication::sendPostedEvents(m_runner, QEvent::MetaCall);  // delivers its finished()
+    }
+    auto fraction = std::make_shared<std::atomic<int>>(0);
+    auto cancel = std::make_shared<std::atomic<bool>>(false);
+    m_remeshCancel = cancel;
     RemeshParams p = params;
+    p.progress = [fraction, cancel](double done) {
+        fraction->store(int(done * 100));
+        return !cancel->load();
+    };
+    auto input = std::make_shared<ClothMesh>(m_doc->mesh());
+    QFutureWatcher<Outcome> watcher;
+    QEventLoop loop;
+    connect(&watcher, &QFutureWatcher<Outcome>::finished, &loop, &QEventLoop::quit);
+    bool stale = false;
+    const auto staleGuard = connect(m_doc, &Document::changed, &loop, [&] { stale = true; });
+    watcher.setFuture(QtConcurrent::run([input, p] {
+        Outcome o;
+        try {
+            o.report = remeshIsotropic(*input, p);
+            o.mesh = std::move(*input);
+        } catch (const OperationCancelled&) {
+            o.cancelled = true;
+        } catch (const std::exception& e) {
+            o.error = QString::fromStdString(e.what());
+        }
+        return o;
+    }));
     std::unique_ptr<QProgressDialog> progress;
-    if (m_modalDialogs && m_doc->mesh().n_faces() > 20000) {
-        progress = std::make_unique<QProgressDialog>(tr("Remeshing…"), tr("Cancel"), 0, 100, this);
+    QTimer poll;
+    if (m_modalDialogs) {
+        progress = std::make_unique<QProgressDialog>(
+            tr("Remeshing %1 faces…").arg(m_doc->mesh().n_faces()), tr("Cancel"), 0, 100, this);
         progress->setWindowModality(Qt::WindowModal);
         progress->setMinimumDuration(300);
-        p.progress = [&progress](double done) {
-            progress->setValue(int(done * 100));
-            QCoreApplication::processEvents();
-            return !progress->wasCanceled();
-        };
+        progress->setValue(0);
+        connect(progress.get(), &QProgressDialog::canceled, this, &MainWindow::cancelRemesh);
+        connect(&poll, &QTimer::timeout, progress.get(), [&progress, fraction] { progress->setValue(fraction->load()); });
+        poll.start(50);
     }
-    try {
-        QApplication::setOverrideCursor(Qt::WaitCursor);
-        RemeshReport report;
-        auto command = makeRemeshCommand(m_doc, p, &report);
-        QApplication::restoreOverrideCursor();
-        m_doc->undoStack()->push(command.release());
-        statusBar()->showMessage(tr("Remeshed at edge length %1: %2 splits, %3 collapses, %4 flips")
-                                     .arg(report.edgeLength, 0, 'g', 4)
-                                     .arg(report.splits)
-                                     .arg(report.collapses)
-                                     .arg(report.flips),
-                                 8000);
-        updateStatus();
-        return true;
-    } catch (const OperationCancelled&) {
-        QApplication::restoreOverrideCursor();
+    QApplication::setOverrideCursor(Qt::BusyCursor);
+    if (!watcher.isFinished()) loop.exec();
+    m_remeshCancel.reset();
+    QApplication::restoreOverrideCursor();
+    poll.stop();
+    disconnect(staleGuard);
+    progress.reset();
+    const Outcome o = watcher.result();
+    if (o.cancelled) {
         statusBar()->showMessage(tr("Remeshing cancelled; nothing changed"), 5000);
         return false;
+    }
+    if (!o.error.isEmpty()) {
+        showError(tr("Cannot remesh"), o.error);
+        return false;
+    }
+    if (stale) {
+        showError(tr("Remeshing discarded"),
+                  tr("The cloth changed while it was being remeshed, so the result no longer fits it. Run "
+                     "Remesh again."));
+        return false;
+    }
+    try {
+        m_doc->undoStack()->push(makeRemeshCommand(m_doc, o.mesh).release());
     } catch (const std::exception& e) {
-        QApplication::restoreOverrideCursor();
         showError(tr("Cannot remesh"), QString::fromStdString(e.what()));
         return false;
     }
+    statusBar()->showMessage(tr("Remeshed at edge length %1: %2 splits, %3 collapses, %4 flips")
+                                 .arg(o.report.edgeLength, 0, 'g', 4)
+                                 .arg(o.report.splits)
+                                 .arg(o.report.collapses)
+                                 .arg(o.report.flips),
+                             8000);
+    updateStatus();
+    return true;
+}
+
+void MainWindow::cancelRemesh() {
+    if (m_remeshCancel) m_remeshCancel->store(true);
 }
 
 bool MainWindow::pushCommand(const QString& failure, const std::function<std::unique_ptr<QUndoCommand>()>& make) {

@@ -47,7 +47,11 @@ public:
     // SVG: the fold lines of the view (line art) as vectors.
     bool exportImage(const QString& path, const QSize& size, bool transparent);
     // Run a remesh or smooth and push it as one undoable step; false (with a message) on failure.
+    // Runs on a worker thread while the window keeps drawing; returns when it is done (true when
+    // the Remesh step was pushed). cancelRemesh() (or the progress dialog's Cancel) stops it.
     bool remesh(const RemeshParams& params);
+    void cancelRemesh();
+    bool remeshing() const { return m_remeshCancel != nullptr; }
     bool smooth(const SmoothParams& params);
     // Builds a fold from a stroke drawn in the view (widget pixels) with the shape panel's
     // parameters; false (with a status-bar message) when the stroke misses or is refused.
@@ -180,6 +184,7 @@ private:
     class QTimer* m_autosaveTimer = nullptr;  // of the document's surface, rebuilt after it changes
     QString m_lastError;
     bool m_modalDialogs = true;
+    std::shared_ptr<std::atomic<bool>> m_remeshCancel;  // set while a remesh runs
 };
 
 }  // namespace drapery

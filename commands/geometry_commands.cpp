@@ -7,8 +7,12 @@ std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const RemeshParam
     ClothMesh work = doc->mesh();
     const RemeshReport r = remeshIsotropic(work, params);
     if (report) *report = r;
+    return makeRemeshCommand(doc, work);
+}
+
+std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const ClothMesh& remeshed) {
     return std::make_unique<ReplaceMeshCommand>(doc, QObject::tr("Remesh"), takeSnapshot(doc->mesh()),
-                                                takeSnapshot(work), bakedFolds(*doc));
+                                                takeSnapshot(remeshed), bakedFolds(*doc));
 }
 
 std::unique_ptr<QUndoCommand> makeSmoothCommand(Document* doc, const SmoothParams& params,

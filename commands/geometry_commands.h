@@ -13,6 +13,9 @@ namespace drapery {
 
 std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const RemeshParams& params,
                                                 RemeshReport* report = nullptr);
+// The command for a remesh already run (on a copy of the document's mesh, e.g. on a worker
+// thread): replaces the mesh by `remeshed`, bakes the folds.
+std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const ClothMesh& remeshed);
 std::unique_ptr<QUndoCommand> makeSmoothCommand(Document* doc, const SmoothParams& params,
                                                 const std::vector<char>& selection = {});
 

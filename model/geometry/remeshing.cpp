@@ -55,11 +55,21 @@ public:
         m_low = 4.0 / 5.0 * L;
         // Deleted elements stay in place until the end: every pass skips them, and one garbage
         // collection instead of one per iteration saved a sixth of the time.
+        // Progress (and the chance to cancel) after every phase, so a large mesh answers Cancel
+        // within a fraction of an iteration.
+        const double phases = 4.0 * p.iterations + 3.0;
+        double phase = 0;
+        auto step = [&] {
+            if (p.progress && !p.progress(phase++ / phases)) throw OperationCancelled();
+        };
         for (int it = 0; it < p.iterations; ++it) {
-            if (p.progress && !p.progress(double(it) / p.iterations)) throw OperationCancelled();
+            step();
             r.splits += splitLong();
+            step();
             r.collapses += collapseShort();
+            step();
             r.flips += equalizeValences();
+            step();
             updateNormals();
             relaxAndProject();
         }
@@ -67,8 +77,11 @@ public:
         // (midpoints are then projected onto the input so the surface error stays small).
         if (p.iterations > 0) {
             const size_t before = m.n_vertices();
+            step();
             r.splits += splitLong();
+            step();
             r.collapses += collapseShort();
+            step();
             r.flips += equalizeValences();
             projectNewVertices(before);
         }

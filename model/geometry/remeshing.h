@@ -22,7 +22,8 @@ struct RemeshParams {
     size_t targetFaces = 0;
     int iterations = 5;
     double featureAngle = 30.0;  // degrees of boundary turning that make a fixed corner
-    // Called between iterations with the fraction done; returning false cancels (throws
+    // Called after every phase of every iteration with the fraction done (from any thread the
+    // remesh runs on); returning false cancels (throws
     // OperationCancelled, the mesh untouched).
     std::function<bool(double)> progress;
 };

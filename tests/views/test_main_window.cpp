@@ -16,6 +16,7 @@
 #include "settings_commands.h"
 #include "folds/fold_builder.h"
 #include "geometry/line_art.h"
+#include "mesh/mesh_stats.h"
 #include "sketch/stroke.h"
 #include "test_meshes.h"
 
@@ -36,6 +37,7 @@
 #include <QUndoView>
 #include <QStandardPaths>
 #include <QTemporaryDir>
+#include <QTimer>
 #include <QTest>
 
 #include <map>
@@ -942,6 +944,50 @@ private slots:
         QCOMPARE(doc->undoStack()->index(), 1);
         QTest::keyClick(w.view(), Qt::Key_Z, Qt::ControlModifier);
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
+    }
+
+    // The remesh runs on a worker: the window's event loop keeps running meanwhile, Cancel leaves
+    // the document bit-identical, and an edit that slips in discards the stale result.
+    void remeshRunsOffTheGuiThread() {
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        MainWindow& w = *window;
+        Document* doc = w.document();
+        const MeshSnapshot before = takeSnapshot(doc->mesh());
+        RemeshParams p;
+        p.edgeLength = computeStats(doc->mesh()).meanEdgeLength / 2;  // ~4x the faces: a long run
+
+        bool sawItRunning = false;
+        QTimer::singleShot(0, &w, [&] { sawItRunning = w.remeshing() && doc->undoStack()->count() == 0; });
+        QVERIFY(w.remesh(p));
+        QVERIFY(sawItRunning);
+        QVERIFY(!w.remeshing());
+        QCOMPARE(doc->undoStack()->count(), 1);
+        QVERIFY(doc->mesh().n_faces() > 3 * before.faces.size());
+        doc->undoStack()->undo();
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
+
+        QTimer::singleShot(0, &w, [&] { w.cancelRemesh(); });
+        QVERIFY(!w.remesh(p));
+        QVERIFY(w.statusBar()->currentMessage().contains("cancelled"));
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
+        QCOMPARE(doc->undoStack()->index(), 0);
+
+        QTimer::singleShot(0, &w, [&] { doc->undoStack()->push(new SetPinsCommand(doc, {5, 6, 7}, true)); });
+        QVERIFY(!w.remesh(p));
+        QVERIFY(w.lastError().contains("changed while it was being remeshed"));
+        QCOMPARE(doc->undoStack()->count(), 1);
+        QCOMPARE(doc->undoStack()->text(0), QString("Pin vertices"));
+        QCOMPARE(doc->mesh().n_faces(), before.faces.size());
+
+        // Remeshing during a live run ends the run first, as its own step.
+        QVERIFY(w.startSimulation(100000, true));
+        QTest::qWait(100);
+        RemeshParams same;
+        QVERIFY(w.remesh(same));
+        QCOMPARE(doc->undoStack()->count(), 3);
+        QCOMPARE(doc->undoStack()->text(1), QString("Simulate"));
+        QCOMPARE(doc->undoStack()->text(2), QString("Remesh"));
     }
 
     void saveAsOpenWithUndo() {
