@@ -73,7 +73,126 @@ MeshSnapshot takeSnapshot(const ClothMesh& mesh) {
     return s;
 }
 
+namespace {
+
+// Builds the halfedge structure of a manifold, consistently oriented triangle list directly, in
+// O(V + F), with the edges created in the same order and orientation as face-by-face add_face
+// would create them, each face's halfedge where add_face puts it (so the snapshot round-trips),
+// and every boundary vertex's outgoing halfedge on the boundary. Returns false, with `out` in an
+// unspecified state, when the faces are not such a list (a repeated or unmatched directed edge, a
+// vertex with two fans); the caller then takes the checked face-by-face path, which names the
+// problem. add_face spends most of its time finding existing edges by circulating and relinking
+// fans; here a per-vertex table of outgoing corners answers that.
+bool buildDirect(ClothMesh& out, const MeshSnapshot& s) {
+    const size_t nv = s.points.size(), nf = s.faces.size();
+    // Outgoing directed edges per vertex (CSR): target vertex and the halfedge made for it.
+    std::vector<uint32_t> start(nv + 1, 0);
+    for (const auto& t : s.faces) {
+        if (t[0] >= nv || t[1] >= nv || t[2] >= nv || t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
+        for (uint32_t c : t) ++start[c + 1];
+    }
+    for (size_t i = 0; i < nv; ++i) start[i + 1] += start[i];
+    std::vector<uint32_t> target(start.back()), fill(start.begin(), start.end() - 1);
+    std::vector<int> halfedge(start.back(), -1);
+    for (const auto& t : s.faces)
+        for (int k = 0; k < 3; ++k) target[fill[t[size_t(k)]]++] = t[size_t((k + 1) % 3)];
+    auto find = [&](uint32_t a, uint32_t b) -> int {
+        for (uint32_t i = start[a]; i < start[a + 1]; ++i)
+            if (target[i] == b) return int(i);
+        return -1;
+    };
+    // A directed edge twice: two faces on the same side of an edge (non-manifold or flipped).
+    for (size_t a = 0; a < nv; ++a)
+        for (uint32_t i = start[a]; i < start[a + 1]; ++i)
+            for (uint32_t j = i + 1; j < start[a + 1]; ++j)
+                if (target[i] == target[j]) return false;
+
+    // Edges in order of first use, oriented as the first face that uses them (add_face's order);
+    // then the kernel is sized once instead of growing every property per element.
+    std::vector<std::array<uint32_t, 2>> edges;
+    edges.reserve(nf * 3 / 2 + nv);
+    for (const auto& t : s.faces)
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+            const int ab = find(a, b);
+            if (halfedge[size_t(ab)] >= 0) continue;
+            const int e = int(edges.size());
+            edges.push_back({a, b});
+            halfedge[size_t(ab)] = 2 * e;
+            const int ba = find(b, a);
+            if (ba >= 0) halfedge[size_t(ba)] = 2 * e + 1;
+        }
+    out.resize(nv, edges.size(), nf);
+    for (size_t i = 0; i < nv; ++i) {
+        const VertexHandle v{int(i)};
+        out.set_point(v, s.points[i]);
+        out.rest(v) = i < s.rest.size() ? s.rest[i] : s.points[i];
+        out.setPinned(v, i < s.pinned.size() && s.pinned[i] != 0);
+        out.setFold(v, i < s.fold.size() ? s.fold[i] : kNoFold);
+    }
+    for (size_t e = 0; e < edges.size(); ++e) {
+        out.set_vertex_handle(HalfedgeHandle{int(2 * e)}, VertexHandle{int(edges[e][1])});
+        out.set_vertex_handle(HalfedgeHandle{int(2 * e + 1)}, VertexHandle{int(edges[e][0])});
+    }
+    std::vector<HalfedgeHandle> boundaryOut(nv);  // the outgoing boundary halfedge of a vertex
+    for (size_t fi = 0; fi < nf; ++fi) {
+        const auto& t = s.faces[fi];
+        HalfedgeHandle h[3];
+        for (int k = 0; k < 3; ++k) h[k] = HalfedgeHandle{halfedge[size_t(find(t[size_t(k)], t[size_t((k + 1) % 3)]))]};
+        const FaceHandle f{int(fi)};
+        out.set_halfedge_handle(f, h[2]);
+        for (int k = 0; k < 3; ++k) {
+            out.set_face_handle(h[k], f);
+            out.set_next_halfedge_handle(h[k], h[(k + 1) % 3]);
+        }
+    }
+    // Boundary halfedges: the twins that got no face. Each goes b -> a for an inner a -> b; at a
+    // manifold vertex exactly one leaves and one arrives.
+    const size_t nh = out.n_halfedges();
+    for (size_t i = 0; i < nh; ++i) {
+        const HalfedgeHandle g{int(i)};
+        if (out.face_handle(g).is_valid()) continue;
+        const size_t from = size_t(out.from_vertex_handle(g).idx());
+        if (boundaryOut[from].is_valid()) return false;  // two gaps at one vertex
+        boundaryOut[from] = g;
+    }
+    for (size_t i = 0; i < nh; ++i) {
+        const HalfedgeHandle g{int(i)};
+        if (out.face_handle(g).is_valid()) continue;
+        const HalfedgeHandle next = boundaryOut[size_t(out.to_vertex_handle(g).idx())];
+        if (!next.is_valid()) return false;
+        out.set_next_halfedge_handle(g, next);
+    }
+    // Vertex halfedges: the boundary one, else the first corner's outgoing edge; then every fan
+    // must be one cycle covering all of the vertex's faces.
+    for (size_t v = 0; v < nv; ++v) {
+        HalfedgeHandle h = boundaryOut[v];
+        if (!h.is_valid() && start[v] < start[v + 1]) h = HalfedgeHandle(halfedge[start[v]]);
+        if (!h.is_valid()) continue;  // isolated vertex
+        out.set_halfedge_handle(VertexHandle(int(v)), h);
+        const size_t faces = start[v + 1] - start[v];
+        size_t seen = 0;
+        HalfedgeHandle g = h;
+        do {
+            if (out.face_handle(g).is_valid()) ++seen;
+            g = out.next_halfedge_handle(out.opposite_halfedge_handle(g));
+        } while (g != h && seen <= faces);
+        if (seen != faces) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
 void restoreSnapshot(ClothMesh& mesh, const MeshSnapshot& s) {
+    {
+        ClothMesh direct;
+        if (buildDirect(direct, s)) {
+            direct.update_normals();
+            mesh = std::move(direct);
+            return;
+        }
+    }
     ClothMesh rebuilt;
     rebuilt.reserve(s.points.size(), s.faces.size() * 3 / 2 + s.points.size(), s.faces.size());
     for (size_t i = 0; i < s.points.size(); ++i) {

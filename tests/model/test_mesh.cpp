@@ -11,6 +11,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 
+#include <algorithm>
 #include <fstream>
 
 using namespace drapery;
@@ -50,6 +51,84 @@ private slots:
         // A changed position is detected.
         r.point(VertexHandle(1))[0] += 1e-15;
         QVERIFY(!bitIdentical(takeSnapshot(r), s));
+    }
+
+    // restoreSnapshot builds the halfedge structure directly; it must equal what face-by-face
+    // add_face builds: the same edges in the same order and orientation, the same faces, next
+    // links and boundary, and boundary vertices pointing at their boundary halfedge.
+    void directRestoreMatchesFaceByFaceConstruction() {
+        std::vector<ClothMesh> meshes;
+        for (const auto& name : defaultModelNames()) meshes.push_back(makeDefaultModel(name).mesh);
+        {
+            // A grid with a hole in the middle, an isolated vertex and faces listed out of order.
+            ClothMesh g = test::makeGrid(8, 0.1);
+            MeshSnapshot s = takeSnapshot(g);
+            std::vector<char> drop(s.points.size(), 0);
+            drop[40] = 1;  // an interior vertex: its six faces go, leaving a hole
+            std::vector<int> oldToNew;
+            MeshSnapshot kept = keepVertices(s, drop, oldToNew);
+            for (const auto& t : s.faces)
+                if (oldToNew[t[0]] >= 0 && oldToNew[t[1]] >= 0 && oldToNew[t[2]] >= 0)
+                    kept.faces.push_back({uint32_t(oldToNew[t[0]]), uint32_t(oldToNew[t[1]]), uint32_t(oldToNew[t[2]])});
+            QCOMPARE(kept.faces.size(), s.faces.size() - 6);
+            s = kept;
+            std::reverse(s.faces.begin(), s.faces.end());
+            s.points.push_back(Vec3(5, 5, 5));
+            s.rest.push_back(Vec3(5, 5, 5));
+            s.pinned.push_back(0);
+            s.fold.push_back(kNoFold);
+            ClothMesh h;
+            restoreSnapshot(h, s);
+            meshes.push_back(h);
+        }
+        for (const ClothMesh& m : meshes) {
+            const MeshSnapshot s = takeSnapshot(m);
+            ClothMesh direct;
+            restoreSnapshot(direct, s);
+            ClothMesh reference;
+            for (const Vec3& p : s.points) reference.add_vertex(p);
+            for (const auto& t : s.faces)
+                QVERIFY(reference.add_face(VertexHandle(int(t[0])), VertexHandle(int(t[1])), VertexHandle(int(t[2]))).is_valid());
+            QVERIFY(bitIdentical(takeSnapshot(direct), s));
+            QCOMPARE(direct.n_edges(), reference.n_edges());
+            QCOMPARE(direct.n_faces(), reference.n_faces());
+            for (size_t i = 0; i < direct.n_halfedges(); ++i) {
+                const HalfedgeHandle h{int(i)};
+                QCOMPARE(direct.to_vertex_handle(h), reference.to_vertex_handle(h));
+                QCOMPARE(direct.face_handle(h), reference.face_handle(h));
+                QCOMPARE(direct.next_halfedge_handle(h), reference.next_halfedge_handle(h));
+                QCOMPARE(direct.prev_halfedge_handle(h), reference.prev_halfedge_handle(h));
+            }
+            for (auto f : direct.faces()) QCOMPARE(direct.halfedge_handle(f), reference.halfedge_handle(f));
+            size_t isolated = 0;
+            for (auto v : direct.vertices()) {
+                QCOMPARE(direct.is_boundary(v), reference.is_boundary(v));
+                QCOMPARE(direct.valence(v), reference.valence(v));
+                if (direct.is_isolated(v)) ++isolated;
+                else if (direct.is_boundary(v)) QCOMPARE(direct.halfedge_handle(v), reference.halfedge_handle(v));
+                else QCOMPARE(direct.from_vertex_handle(direct.halfedge_handle(v)), v);  // where circulation starts may differ
+            }
+            QCOMPARE(isolated, size_t(&m == &meshes.back() ? 1 : 0));
+            QCOMPARE(computeStats(direct).boundaryLoops, computeStats(reference).boundaryLoops);
+        }
+        QCOMPARE(computeStats(meshes.back()).boundaryLoops, size_t(2));  // the rim and the hole
+    }
+
+    // Faces that are not a manifold, consistently oriented list still go through the checked
+    // path, which names the face.
+    void restoreNamesTheFaceOfANonManifoldSnapshot() {
+        MeshSnapshot s = takeSnapshot(test::makeGrid(2));
+        s.faces.push_back(s.faces[0]);  // the same face twice: every directed edge repeated
+        ClothMesh r;
+        try {
+            restoreSnapshot(r, s);
+            QFAIL("a repeated face was accepted");
+        } catch (const TopologyError& e) {
+            QVERIFY(QString(e.what()).contains("face " + QString::number(s.faces.size() - 1)));
+        }
+        MeshSnapshot flipped = takeSnapshot(test::makeGrid(2));
+        std::swap(flipped.faces[1][0], flipped.faces[1][1]);  // one face against its neighbours
+        QVERIFY_THROWS_EXCEPTION(TopologyError, restoreSnapshot(r, flipped));
     }
 
     void restoreRejectsCorruptSnapshot() {
