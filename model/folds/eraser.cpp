@@ -121,33 +121,49 @@ void fairPatch(ClothMesh& m, const std::vector<char>& free) {
         if (free[size_t(v)] && !m.is_boundary(VertexHandle(v))) index[size_t(v)] = nf++;
     if (nf == 0) return;
     using Sparse = Eigen::SparseMatrix<double>;
-    // K = L D^-1 L with L = D - A the graph Laplacian: the uniform bi-Laplacian, written
-    // symmetric so the free block is positive definite (Cholesky instead of LU).
-    std::vector<Eigen::Triplet<double>> lt;
-    Eigen::VectorXd inverseValence(n);
-    for (auto v : m.vertices()) {
-        const double valence = double(m.valence(v));
-        inverseValence[v.idx()] = valence > 0 ? 1.0 / valence : 0.0;
-        lt.emplace_back(v.idx(), v.idx(), valence);
-        for (auto w : m.vv_range(v)) lt.emplace_back(v.idx(), w.idx(), -1.0);
+    // K = L D^-1 L with L = D - A the graph Laplacian: the uniform bi-Laplacian, symmetric so the
+    // free block is positive definite (Cholesky instead of LU). Assembled row by row for the free
+    // vertices only: K_ii = d_i + sum over neighbours k of 1/d_k, K_ik = -2 for a neighbour, and
+    // every j two steps away gets 1/d_k for each k between them (forming L D^-1 L as sparse
+    // products over the whole frame took most of the fairing's time).
+    std::vector<uint32_t> start(size_t(n) + 1, 0), ring;
+    for (int v = 0; v < n; ++v) {
+        for (auto w : m.vv_range(VertexHandle(v))) ring.push_back(uint32_t(w.idx()));
+        start[size_t(v) + 1] = uint32_t(ring.size());
     }
-    Sparse L(n, n);
-    L.setFromTriplets(lt.begin(), lt.end());
-    const Sparse L2 = Sparse(L * inverseValence.asDiagonal()) * L;
-    // Rows of the free vertices: L2_FF x_F = -L2_FC x_C.
+    auto degree = [&](uint32_t v) { return double(start[v + 1] - start[v]); };
     std::vector<Eigen::Triplet<double>> at;
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, 3);
-    for (int k = 0; k < L2.outerSize(); ++k)
-        for (Sparse::InnerIterator it(L2, k); it; ++it) {
-            const int row = int(it.row()), col = int(it.col());
-            if (index[size_t(row)] < 0) continue;
-            if (index[size_t(col)] >= 0) {
-                at.emplace_back(index[size_t(row)], index[size_t(col)], it.value());
+    std::vector<int> slot(size_t(n), -1);
+    std::vector<std::pair<uint32_t, double>> row;
+    for (int i = 0; i < n; ++i) {
+        const int r = index[size_t(i)];
+        if (r < 0) continue;
+        row.clear();
+        auto add = [&](uint32_t j, double value) {
+            if (slot[j] < 0) {
+                slot[j] = int(row.size());
+                row.push_back({j, 0.0});
+            }
+            row[size_t(slot[j])].second += value;
+        };
+        add(uint32_t(i), degree(uint32_t(i)));
+        for (uint32_t a = start[size_t(i)]; a < start[size_t(i) + 1]; ++a) {
+            const uint32_t k = ring[a];
+            const double inv = 1.0 / degree(k);
+            add(k, -2.0);
+            for (uint32_t b = start[k]; b < start[k + 1]; ++b) add(ring[b], inv);
+        }
+        for (const auto& [j, value] : row) {
+            slot[j] = -1;
+            if (index[j] >= 0) {
+                at.emplace_back(r, index[j], value);
             } else {
-                const Vec3& p = m.point(VertexHandle(col));
-                for (int d = 0; d < 3; ++d) rhs(index[size_t(row)], d) -= it.value() * p[d];
+                const Vec3& p = m.point(VertexHandle(int(j)));
+                for (int d = 0; d < 3; ++d) rhs(r, d) -= value * p[d];
             }
         }
+    }
     Sparse A(nf, nf);
     A.setFromTriplets(at.begin(), at.end());
     Eigen::SimplicialLDLT<Sparse> solver;
@@ -277,7 +293,13 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     };
     std::unordered_map<int, HalfedgeHandle> outgoing;  // loop vertex -> its loop halfedge
     std::vector<HalfedgeHandle> loopEdges;
-    for (auto h : mesh.halfedges()) {
+    // Loop edges lie on selected faces: visit those (in halfedge order) instead of the whole mesh.
+    std::vector<HalfedgeHandle> candidates;
+    for (size_t f = 0; f < nf; ++f)
+        if (selected[f])
+            for (auto h : mesh.fh_range(FaceHandle(int(f)))) candidates.push_back(h);
+    std::sort(candidates.begin(), candidates.end());
+    for (HalfedgeHandle h : candidates) {
         if (!isLoopEdge(h)) continue;
         const int v = mesh.from_vertex_handle(h).idx();
         if (outgoing.count(v))
@@ -310,9 +332,12 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
 
     // Vertices to delete: those inside the selection. Boundary vertices of the cloth stay: they
     // are on the loop, and the fill re-covers the boundary edges.
-    std::vector<char> drop(nv, 0);
+    std::vector<char> drop(nv, 0), touched(nv, 0);
+    for (size_t f = 0; f < nf; ++f)
+        if (selected[f])
+            for (auto v : mesh.fv_range(FaceHandle(int(f)))) touched[size_t(v.idx())] = 1;
     for (auto v : mesh.vertices()) {
-        if (mesh.is_boundary(v)) continue;
+        if (!touched[size_t(v.idx())] || mesh.is_boundary(v)) continue;
         bool inside = true;
         for (auto f : mesh.vf_range(v))
             if (!selected[size_t(f.idx())]) inside = false;
@@ -343,14 +368,19 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     // The patch is remeshed and smoothed as a small mesh of its own — the fill plus a frame of the
     // unselected faces around its outline, which keeps the outline fixed — so the cost follows
     // the patch, not the cloth; then the whole mesh is rebuilt once.
-    std::unordered_set<uint32_t> ring;
+    std::vector<char> onRing(nv, 0);  // loop vertices are all original ones
+    std::vector<uint32_t> ring;
     for (const auto& loop : loops)
-        for (uint32_t v : loop) ring.insert(v);
+        for (uint32_t v : loop)
+            if (!onRing[v]) {
+                onRing[v] = 1;
+                ring.push_back(v);
+            }
     std::vector<Tri> frame;
     for (size_t f = 0; f < nf; ++f) {
         if (selected[f]) continue;
         const Tri& t = s.faces[f];
-        if (ring.count(t[0]) || ring.count(t[1]) || ring.count(t[2])) frame.push_back(t);
+        if (onRing[t[0]] || onRing[t[1]] || onRing[t[2]]) frame.push_back(t);
     }
     std::unordered_map<uint32_t, uint32_t> toSub;  // full (pre-erase numbering + fill) -> sub
     MeshSnapshot sub;
@@ -470,7 +500,7 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         if (!k.editable()) continue;
         bool touches = false;
         for (const auto& t : k.addedFaces)
-            for (uint32_t v : t) touches = touches || ring.count(v) || (v < nv && drop[v]);
+            for (uint32_t v : t) touches = touches || (v < nv && (onRing[v] || drop[v]));
         if (touches) {
             bakeFold(k);
             report.foldsBaked.push_back(k.id);

@@ -92,10 +92,14 @@ bool buildDirect(ClothMesh& out, const MeshSnapshot& s) {
         for (uint32_t c : t) ++start[c + 1];
     }
     for (size_t i = 0; i < nv; ++i) start[i + 1] += start[i];
-    std::vector<uint32_t> target(start.back()), fill(start.begin(), start.end() - 1);
+    std::vector<uint32_t> target(start.back()), fill(start.begin(), start.end() - 1), corner(3 * nf);
     std::vector<int> halfedge(start.back(), -1);
-    for (const auto& t : s.faces)
-        for (int k = 0; k < 3; ++k) target[fill[t[size_t(k)]]++] = t[size_t((k + 1) % 3)];
+    for (size_t fi = 0; fi < nf; ++fi)
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t a = s.faces[fi][size_t(k)];
+            corner[3 * fi + size_t(k)] = fill[a];  // the table entry of this face's edge k
+            target[fill[a]++] = s.faces[fi][size_t((k + 1) % 3)];
+        }
     auto find = [&](uint32_t a, uint32_t b) -> int {
         for (uint32_t i = start[a]; i < start[a + 1]; ++i)
             if (target[i] == b) return int(i);
@@ -111,14 +115,14 @@ bool buildDirect(ClothMesh& out, const MeshSnapshot& s) {
     // then the kernel is sized once instead of growing every property per element.
     std::vector<std::array<uint32_t, 2>> edges;
     edges.reserve(nf * 3 / 2 + nv);
-    for (const auto& t : s.faces)
+    for (size_t fi = 0; fi < nf; ++fi)
         for (int k = 0; k < 3; ++k) {
-            const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-            const int ab = find(a, b);
-            if (halfedge[size_t(ab)] >= 0) continue;
+            const uint32_t a = s.faces[fi][size_t(k)], b = s.faces[fi][size_t((k + 1) % 3)];
+            const uint32_t ab = corner[3 * fi + size_t(k)];
+            if (halfedge[ab] >= 0) continue;
             const int e = int(edges.size());
             edges.push_back({a, b});
-            halfedge[size_t(ab)] = 2 * e;
+            halfedge[ab] = 2 * e;
             const int ba = find(b, a);
             if (ba >= 0) halfedge[size_t(ba)] = 2 * e + 1;
         }
@@ -136,9 +140,8 @@ bool buildDirect(ClothMesh& out, const MeshSnapshot& s) {
     }
     std::vector<HalfedgeHandle> boundaryOut(nv);  // the outgoing boundary halfedge of a vertex
     for (size_t fi = 0; fi < nf; ++fi) {
-        const auto& t = s.faces[fi];
         HalfedgeHandle h[3];
-        for (int k = 0; k < 3; ++k) h[k] = HalfedgeHandle{halfedge[size_t(find(t[size_t(k)], t[size_t((k + 1) % 3)]))]};
+        for (int k = 0; k < 3; ++k) h[k] = HalfedgeHandle{halfedge[corner[3 * fi + size_t(k)]]};
         const FaceHandle f{int(fi)};
         out.set_halfedge_handle(f, h[2]);
         for (int k = 0; k < 3; ++k) {
@@ -188,7 +191,20 @@ void restoreSnapshot(ClothMesh& mesh, const MeshSnapshot& s) {
     {
         ClothMesh direct;
         if (buildDirect(direct, s)) {
-            direct.update_normals();
+            // Face normals, then vertex normals as the normalised sum of their faces' (what
+            // OpenMesh's update_normals computes, summed in face order instead of circulating
+            // every vertex: a third of the restore's time before).
+            std::vector<Vec3> sum(s.points.size(), Vec3(0, 0, 0));
+            for (size_t fi = 0; fi < s.faces.size(); ++fi) {
+                const auto& t = s.faces[fi];  // the face's corners in circulation order
+                const Vec3 n = direct.TriMeshBase::PolyMesh::calc_face_normal(s.points[t[0]], s.points[t[1]], s.points[t[2]]);
+                direct.set_normal(FaceHandle{int(fi)}, n);
+                for (uint32_t c : t) sum[c] += n;
+            }
+            for (size_t i = 0; i < sum.size(); ++i) {
+                const double len = sum[i].norm();
+                direct.set_normal(VertexHandle{int(i)}, len != 0.0 ? sum[i] * (1.0 / len) : sum[i]);
+            }
             mesh = std::move(direct);
             return;
         }

@@ -338,16 +338,20 @@ std::vector<int> eraseSelection(const ClothMesh& m) {
 
 }  // namespace
 
+// Arg 1: the editor's default (the faired fill); arg 0: Algorithm 1 as published (fill, remesh
+// twice, Taubin once), the pipeline the issue's bar names.
 static void BM_EraseHole100(benchmark::State& state) {
     const ClothMesh m = makeDefaultSkirt().mesh;
     const auto faces = eraseSelection(m);
+    EraseParams params;
+    params.fair = state.range(0) != 0;
     EraseReport r;
     for (auto _ : state) {
         state.PauseTiming();
         ClothMesh work = m;
         std::vector<Fold> folds;
         state.ResumeTiming();
-        r = eraseFaces(work, folds, faces);
+        r = eraseFaces(work, folds, faces, params);
         benchmark::DoNotOptimize(work.n_faces());
     }
     // The hole's outline: vertices of removed faces that keep a face outside the selection.
@@ -365,7 +369,7 @@ static void BM_EraseHole100(benchmark::State& state) {
     state.counters["minAngle"] = r.minAngle;
     state.counters["deviation"] = r.deviation;
 }
-BENCHMARK(BM_EraseHole100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EraseHole100)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // ---- Undo memory (issue 9) ----------------------------------------------------------------
 
