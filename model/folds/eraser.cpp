@@ -34,13 +34,13 @@ double innerAngle(const Vec3& prev, const Vec3& v, const Vec3& next, const Vec3&
     return t;
 }
 
-double triangleMinAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
-    auto angle = [](const Vec3& p, const Vec3& q, const Vec3& r) {
-        const Vec3 u = q - p, w = r - p;
-        const double d = u.norm() * w.norm();
-        return d > 0 ? std::acos(std::clamp((u | w) / d, -1.0, 1.0)) : 0.0;
-    };
-    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+// The cosine of the triangle's smallest angle (the one opposite its shortest side, by the law of
+// cosines); 1 for a degenerate triangle. One square root instead of three arc cosines per face.
+double cosOfMinAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
+    double e[3] = {(b - c).sqrnorm(), (c - a).sqrnorm(), (a - b).sqrnorm()};
+    std::sort(e, e + 3);
+    const double d = 2.0 * std::sqrt(e[1] * e[2]);
+    return d > 0 ? std::clamp((e[1] + e[2] - e[0]) / d, -1.0, 1.0) : 1.0;
 }
 
 // Fills one hole loop (vertex ids, counter-clockwise around n) by the minimum-angle advancing
@@ -421,7 +421,7 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         RemeshParams rp;
         rp.edgeLength = sum / double(std::max<size_t>(count, 1));
         rp.iterations = params.remeshPasses;
-        remeshRegion(patch, region, rp);
+        remeshRegion(patch, region, rp, RegionMode::InPlace);  // the patch is ours to discard
     }
     // Patch vertices (free to smooth): not on any frame face.
     std::vector<char> free(patch.n_vertices(), 1);
@@ -460,7 +460,7 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         const Tri& t = s.faces[f];
         out.faces.push_back({uint32_t(oldToNew[t[0]]), uint32_t(oldToNew[t[1]]), uint32_t(oldToNew[t[2]])});
     }
-    double minAngle = M_PI;
+    double maxCos = -1;  // of the patch's smallest angle
     for (auto f : patch.faces()) {
         if (patch.property(isFrame, f)) continue;
         Tri t;
@@ -472,9 +472,9 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         }
         out.faces.push_back(t);
         ++report.facesAdded;
-        minAngle = std::min(minAngle, triangleMinAngle(c[0], c[1], c[2]));
+        maxCos = std::max(maxCos, cosOfMinAngle(c[0], c[1], c[2]));
     }
-    report.minAngle = minAngle * 180.0 / M_PI;
+    report.minAngle = std::acos(maxCos) * 180.0 / M_PI;
     // Deviation: how far the patch's free vertices stand from the plane of its outline.
     Vec3 centre(0, 0, 0), avgNormal(0, 0, 0);
     for (const auto& n : normals) avgNormal += n;

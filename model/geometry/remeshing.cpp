@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 namespace drapery {
 
@@ -126,8 +127,8 @@ private:
     // The minimum is local by design: a vertex stays on its own layer where two layers of cloth
     // lie closer than an edge. Without a hint, or when the walk ends far away, the BVH decides.
     TriangleBvh::ClosestHit closestOnReference(const Vec3& q, int hint) const {
-        if (hint < 0 || size_t(hint) >= m_refTris.size()) return m_bvh.closest(q);
-        const auto& pts = m_bvh.points();
+        if (hint < 0 || size_t(hint) >= m_refTris.size()) return bvh().closest(q);
+        const auto& pts = m_refPoints;
         auto test = [&](int t, TriangleBvh::ClosestHit& h) {
             const auto& c = m_refTris[size_t(t)];
             h.triangle = t;
@@ -169,7 +170,7 @@ private:
         }
         best.distance = std::sqrt(best.distance);
         if (best.distance > 2 * m_high) {
-            const auto global = m_bvh.closest(q, best.triangle);
+            const auto global = bvh().closest(q, best.triangle);
             if (global.distance < best.distance) return global;
         }
         return best;
@@ -259,7 +260,7 @@ private:
                 if (m_refFanStart[i] < m_refFanStart[i + 1]) m.property(m_hint, v) = int(m_refFan[m_refFanStart[i]]);
             }
         }
-        m_bvh = TriangleBvh(std::move(pts), std::move(tris));
+        m_refPoints = std::move(pts);
         std::vector<int> segmentOf(m.n_edges(), -1);
         for (auto e : m.edges()) {
             if (!m.is_boundary(e)) continue;
@@ -497,7 +498,15 @@ private:
     OpenMesh::VPropHandleT<char> m_locked;
     OpenMesh::VPropHandleT<int> m_hint;         // the input triangle this vertex was last projected onto
     OpenMesh::VPropHandleT<int> m_segmentHint;  // the same for boundary vertices and boundary segments
-    TriangleBvh m_bvh;
+    // The input surface: its points, and a BVH over it built only when a projection needs one
+    // (a vertex without a hint, or a walk that ended far away): on small regions the build cost
+    // more than all the walks.
+    const TriangleBvh& bvh() const {
+        if (!m_bvh) m_bvh = std::make_unique<TriangleBvh>(m_refPoints, m_refTris);
+        return *m_bvh;
+    }
+    std::vector<Vec3> m_refPoints;
+    mutable std::unique_ptr<TriangleBvh> m_bvh;
     std::vector<std::array<uint32_t, 3>> m_refTris;
     std::vector<int> m_refAcross;                       // 3 per triangle: across corner k to k+1
     std::vector<uint32_t> m_refFanStart, m_refFan;      // triangles around each input vertex
@@ -520,12 +529,17 @@ void checkTarget(const ClothMesh& mesh, double L) {
                                 std::to_string(size_t(faces)) + " faces; choose a longer one");
 }
 
-RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::vector<int>* region) {
+RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::vector<int>* region,
+                       bool inPlace = false) {
     if (mesh.n_faces() == 0) throw InvalidInputError("the mesh is empty");
     if (params.iterations < 0 || params.iterations > 100)
         throw InvalidInputError("iterations must be between 0 and 100");
     const double L = resolveEdgeLength(mesh, params);
     checkTarget(mesh, L);
+    if (inPlace) {
+        Remesher r(mesh, params, region);
+        return r.run(L);
+    }
     ClothMesh work = mesh;  // the caller's mesh changes only on success
     RemeshReport report;
     {
@@ -554,9 +568,10 @@ RemeshReport remeshIsotropic(ClothMesh& mesh, const RemeshParams& params) {
     return runRemesh(mesh, params, nullptr);
 }
 
-RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces, const RemeshParams& params) {
+RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces, const RemeshParams& params,
+                          RegionMode mode) {
     if (faces.empty()) throw InvalidInputError("the remesh region is empty");
-    return runRemesh(mesh, params, &faces);
+    return runRemesh(mesh, params, &faces, mode == RegionMode::InPlace);
 }
 
 }  // namespace drapery

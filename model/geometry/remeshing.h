@@ -52,6 +52,10 @@ RemeshReport remeshIsotropic(ClothMesh& mesh, const RemeshParams& params);
 // region change, and every vertex on the region's border stays fixed, so nothing outside the
 // region (and its border ring) moves. Returns the report; the region's new faces are those with
 // a vertex that was not there before or that moved.
-RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces, const RemeshParams& params);
+// Copy (the default) works on a copy and changes the mesh only on success; InPlace skips the copy
+// for a caller that discards the mesh when this throws (the fold eraser's private patch).
+enum class RegionMode { Copy, InPlace };
+RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces, const RemeshParams& params,
+                          RegionMode mode = RegionMode::Copy);
 
 }  // namespace drapery
