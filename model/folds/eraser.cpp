@@ -79,10 +79,11 @@ void advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>
                 const double half = 0.5 * bestAngle;
                 added = V + (std::cos(half) * b + std::sin(half) * side) * len;
                 // Too close to another part of the front: close the corner instead.
+                const double near2 = 0.25 * len * len;
                 for (size_t i = 0; i < k && !join; ++i) {
                     const uint32_t w = loop[i];
                     if (w == p || w == v || w == q) continue;
-                    if ((points[w] - added).norm() < 0.5 * len) join = true;
+                    if ((points[w] - added).sqrnorm() < near2) join = true;
                 }
             }
         }
@@ -246,10 +247,15 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
                 const FaceHandle f(int(stack.back()));
                 stack.pop_back();
                 ++size[size_t(id)];
-                for (auto h : mesh.fh_range(f)) {
-                    if (mesh.is_boundary(mesh.edge_handle(h))) touchesBoundary[size_t(id)] = 1;
-                    const auto g = mesh.opposite_face_handle(h);
-                    if (!g.is_valid() || selected[size_t(g.idx())] || component[size_t(g.idx())] >= 0) continue;
+                // The face's three halfedges by their links (the circulator costs more than the walk).
+                HalfedgeHandle h = mesh.halfedge_handle(f);
+                for (int k = 0; k < 3; ++k, h = mesh.next_halfedge_handle(h)) {
+                    const auto g = mesh.face_handle(mesh.opposite_halfedge_handle(h));
+                    if (!g.is_valid()) {
+                        touchesBoundary[size_t(id)] = 1;
+                        continue;
+                    }
+                    if (selected[size_t(g.idx())] || component[size_t(g.idx())] >= 0) continue;
                     component[size_t(g.idx())] = id;
                     stack.push_back(size_t(g.idx()));
                 }
@@ -484,9 +490,6 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     for (auto v : patch.vertices())
         if (free[size_t(v.idx())])
             report.deviation = std::max(report.deviation, std::abs((patch.point(v) - centre) | planeNormal));
-    ClothMesh rebuilt;
-    restoreSnapshot(rebuilt, out);
-
     // Folds: those inside leave the list; editable ones beside the area are baked; the rest are
     // renumbered.
     std::vector<Fold> keptFolds;
@@ -508,7 +511,9 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     }
     remapFolds(keptFolds, oldToNew);
 
-    mesh = std::move(rebuilt);
+    // Last, the mesh itself: restoreSnapshot changes it only when it succeeds (a ClothMesh cannot
+    // be moved, only copied, so building into a temporary would cost a whole extra copy).
+    restoreSnapshot(mesh, out);
     folds = std::move(keptFolds);
     return report;
 }

@@ -75,137 +75,155 @@ MeshSnapshot takeSnapshot(const ClothMesh& mesh) {
 
 namespace {
 
-// Builds the halfedge structure of a manifold, consistently oriented triangle list directly, in
-// O(V + F), with the edges created in the same order and orientation as face-by-face add_face
-// would create them, each face's halfedge where add_face puts it (so the snapshot round-trips),
-// and every boundary vertex's outgoing halfedge on the boundary. Returns false, with `out` in an
-// unspecified state, when the faces are not such a list (a repeated or unmatched directed edge, a
+// The halfedge structure of a manifold, consistently oriented triangle list, computed on plain
+// arrays in O(V + F): edges in the same order and orientation as face-by-face add_face would
+// create them (first use, oriented as that face), each face's halfedge where add_face puts it (so
+// the snapshot round-trips), every boundary vertex's outgoing halfedge on the boundary. Halfedge
+// 2e runs along edge e as created, 2e + 1 against it.
+struct HalfedgePlan {
+    std::vector<std::array<uint32_t, 2>> edges;
+    std::vector<int> next, face, vertexOut;
+    std::vector<int> faceHalfedge;
+};
+
+// False when the faces are not such a list (a bad index, a repeated or unmatched directed edge, a
 // vertex with two fans); the caller then takes the checked face-by-face path, which names the
-// problem. add_face spends most of its time finding existing edges by circulating and relinking
-// fans; here a per-vertex table of outgoing corners answers that.
-bool buildDirect(ClothMesh& out, const MeshSnapshot& s) {
+// problem. add_face spent most of its time finding existing edges by circulating and relinking
+// fans; a per-vertex table of outgoing corners answers that here.
+bool planHalfedges(const MeshSnapshot& s, HalfedgePlan& plan) {
     const size_t nv = s.points.size(), nf = s.faces.size();
-    // Outgoing directed edges per vertex (CSR): target vertex and the halfedge made for it.
     std::vector<uint32_t> start(nv + 1, 0);
     for (const auto& t : s.faces) {
         if (t[0] >= nv || t[1] >= nv || t[2] >= nv || t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
         for (uint32_t c : t) ++start[c + 1];
     }
     for (size_t i = 0; i < nv; ++i) start[i + 1] += start[i];
+    // Outgoing directed edges per vertex: target vertex, and which face corner made the entry.
     std::vector<uint32_t> target(start.back()), fill(start.begin(), start.end() - 1), corner(3 * nf);
-    std::vector<int> halfedge(start.back(), -1);
     for (size_t fi = 0; fi < nf; ++fi)
         for (int k = 0; k < 3; ++k) {
             const uint32_t a = s.faces[fi][size_t(k)];
-            corner[3 * fi + size_t(k)] = fill[a];  // the table entry of this face's edge k
+            corner[3 * fi + size_t(k)] = fill[a];
             target[fill[a]++] = s.faces[fi][size_t((k + 1) % 3)];
         }
-    auto find = [&](uint32_t a, uint32_t b) -> int {
-        for (uint32_t i = start[a]; i < start[a + 1]; ++i)
-            if (target[i] == b) return int(i);
-        return -1;
-    };
     // A directed edge twice: two faces on the same side of an edge (non-manifold or flipped).
     for (size_t a = 0; a < nv; ++a)
         for (uint32_t i = start[a]; i < start[a + 1]; ++i)
             for (uint32_t j = i + 1; j < start[a + 1]; ++j)
                 if (target[i] == target[j]) return false;
-
-    // Edges in order of first use, oriented as the first face that uses them (add_face's order);
-    // then the kernel is sized once instead of growing every property per element.
-    std::vector<std::array<uint32_t, 2>> edges;
-    edges.reserve(nf * 3 / 2 + nv);
+    auto find = [&](uint32_t a, uint32_t b) -> int {
+        for (uint32_t i = start[a]; i < start[a + 1]; ++i)
+            if (target[i] == b) return int(i);
+        return -1;
+    };
+    std::vector<int> halfedge(start.back(), -1);  // per entry
+    std::vector<int> boundary;                    // halfedges without a face
+    plan.edges.clear();
+    plan.edges.reserve(nf * 3 / 2 + nv);
     for (size_t fi = 0; fi < nf; ++fi)
         for (int k = 0; k < 3; ++k) {
-            const uint32_t a = s.faces[fi][size_t(k)], b = s.faces[fi][size_t((k + 1) % 3)];
             const uint32_t ab = corner[3 * fi + size_t(k)];
             if (halfedge[ab] >= 0) continue;
-            const int e = int(edges.size());
-            edges.push_back({a, b});
+            const uint32_t a = s.faces[fi][size_t(k)], b = s.faces[fi][size_t((k + 1) % 3)];
+            const int e = int(plan.edges.size());
+            plan.edges.push_back({a, b});
             halfedge[ab] = 2 * e;
             const int ba = find(b, a);
             if (ba >= 0) halfedge[size_t(ba)] = 2 * e + 1;
+            else boundary.push_back(2 * e + 1);
         }
-    out.resize(nv, edges.size(), nf);
-    for (size_t i = 0; i < nv; ++i) {
-        const VertexHandle v{int(i)};
-        out.set_point(v, s.points[i]);
-        out.rest(v) = i < s.rest.size() ? s.rest[i] : s.points[i];
-        out.setPinned(v, i < s.pinned.size() && s.pinned[i] != 0);
-        out.setFold(v, i < s.fold.size() ? s.fold[i] : kNoFold);
-    }
-    for (size_t e = 0; e < edges.size(); ++e) {
-        out.set_vertex_handle(HalfedgeHandle{int(2 * e)}, VertexHandle{int(edges[e][1])});
-        out.set_vertex_handle(HalfedgeHandle{int(2 * e + 1)}, VertexHandle{int(edges[e][0])});
-    }
-    std::vector<HalfedgeHandle> boundaryOut(nv);  // the outgoing boundary halfedge of a vertex
+    const size_t nh = 2 * plan.edges.size();
+    auto to = [&](int h) { return plan.edges[size_t(h) / 2][(h & 1) ? 0 : 1]; };
+    plan.next.assign(nh, -1);
+    plan.face.assign(nh, -1);
+    plan.faceHalfedge.resize(nf);
     for (size_t fi = 0; fi < nf; ++fi) {
-        HalfedgeHandle h[3];
-        for (int k = 0; k < 3; ++k) h[k] = HalfedgeHandle{halfedge[corner[3 * fi + size_t(k)]]};
-        const FaceHandle f{int(fi)};
-        out.set_halfedge_handle(f, h[2]);
+        int h[3];
+        for (int k = 0; k < 3; ++k) h[k] = halfedge[corner[3 * fi + size_t(k)]];
+        plan.faceHalfedge[fi] = h[2];
         for (int k = 0; k < 3; ++k) {
-            out.set_face_handle(h[k], f);
-            out.set_next_halfedge_handle(h[k], h[(k + 1) % 3]);
+            plan.face[size_t(h[k])] = int(fi);
+            plan.next[size_t(h[k])] = h[(k + 1) % 3];
         }
     }
-    // Boundary halfedges: the twins that got no face. Each goes b -> a for an inner a -> b; at a
-    // manifold vertex exactly one leaves and one arrives.
-    const size_t nh = out.n_halfedges();
-    for (size_t i = 0; i < nh; ++i) {
-        const HalfedgeHandle g{int(i)};
-        if (out.face_handle(g).is_valid()) continue;
-        const size_t from = size_t(out.from_vertex_handle(g).idx());
-        if (boundaryOut[from].is_valid()) return false;  // two gaps at one vertex
+    // At a manifold vertex exactly one boundary halfedge leaves and one arrives.
+    plan.vertexOut.assign(nv, -1);
+    std::vector<int> boundaryOut(nv, -1);
+    for (int g : boundary) {
+        const uint32_t from = to(g ^ 1);
+        if (boundaryOut[from] >= 0) return false;  // two gaps at one vertex
         boundaryOut[from] = g;
     }
-    for (size_t i = 0; i < nh; ++i) {
-        const HalfedgeHandle g{int(i)};
-        if (out.face_handle(g).is_valid()) continue;
-        const HalfedgeHandle next = boundaryOut[size_t(out.to_vertex_handle(g).idx())];
-        if (!next.is_valid()) return false;
-        out.set_next_halfedge_handle(g, next);
+    for (int g : boundary) {
+        const int next = boundaryOut[to(g)];
+        if (next < 0) return false;
+        plan.next[size_t(g)] = next;
     }
-    // Vertex halfedges: the boundary one, else the first corner's outgoing edge; then every fan
-    // must be one cycle covering all of the vertex's faces.
+    // Vertex halfedges: the boundary one, else the first corner's outgoing edge; every fan must be
+    // one cycle covering all of the vertex's faces.
     for (size_t v = 0; v < nv; ++v) {
-        HalfedgeHandle h = boundaryOut[v];
-        if (!h.is_valid() && start[v] < start[v + 1]) h = HalfedgeHandle(halfedge[start[v]]);
-        if (!h.is_valid()) continue;  // isolated vertex
-        out.set_halfedge_handle(VertexHandle(int(v)), h);
+        int h = boundaryOut[v];
+        if (h < 0 && start[v] < start[v + 1]) h = halfedge[start[v]];
+        if (h < 0) continue;  // isolated vertex
+        plan.vertexOut[v] = h;
         const size_t faces = start[v + 1] - start[v];
         size_t seen = 0;
-        HalfedgeHandle g = h;
+        int g = h;
         do {
-            if (out.face_handle(g).is_valid()) ++seen;
-            g = out.next_halfedge_handle(out.opposite_halfedge_handle(g));
+            if (plan.face[size_t(g)] >= 0) ++seen;
+            g = plan.next[size_t(g ^ 1)];
         } while (g != h && seen <= faces);
         if (seen != faces) return false;
     }
     return true;
 }
 
+// Writes a checked plan into the mesh (cleared first): the kernel is sized once instead of growing
+// every property element by element; normals as OpenMesh computes them, the vertex sums taken in
+// face order.
+void applyPlan(ClothMesh& mesh, const MeshSnapshot& s, const HalfedgePlan& plan) {
+    const size_t nv = s.points.size(), nf = s.faces.size();
+    mesh.clean_keep_reservation();
+    mesh.resize(nv, plan.edges.size(), nf);
+    for (size_t i = 0; i < nv; ++i) {
+        const VertexHandle v{int(i)};
+        mesh.set_point(v, s.points[i]);
+        mesh.rest(v) = i < s.rest.size() ? s.rest[i] : s.points[i];
+        mesh.setPinned(v, i < s.pinned.size() && s.pinned[i] != 0);
+        mesh.setFold(v, i < s.fold.size() ? s.fold[i] : kNoFold);
+        if (plan.vertexOut[i] >= 0) mesh.set_halfedge_handle(v, HalfedgeHandle{plan.vertexOut[i]});
+    }
+    for (size_t e = 0; e < plan.edges.size(); ++e) {
+        mesh.set_vertex_handle(HalfedgeHandle{int(2 * e)}, VertexHandle{int(plan.edges[e][1])});
+        mesh.set_vertex_handle(HalfedgeHandle{int(2 * e + 1)}, VertexHandle{int(plan.edges[e][0])});
+    }
+    for (size_t h = 0; h < plan.next.size(); ++h) {
+        const HalfedgeHandle hh{int(h)};
+        if (plan.face[h] >= 0) mesh.set_face_handle(hh, FaceHandle{plan.face[h]});
+        mesh.set_next_halfedge_handle(hh, HalfedgeHandle{plan.next[h]});
+    }
+    std::vector<Vec3> sum(nv, Vec3(0, 0, 0));
+    for (size_t fi = 0; fi < nf; ++fi) {
+        const FaceHandle f{int(fi)};
+        mesh.set_halfedge_handle(f, HalfedgeHandle{plan.faceHalfedge[fi]});
+        const auto& t = s.faces[fi];  // the face's corners in circulation order
+        const Vec3 n = mesh.TriMeshBase::PolyMesh::calc_face_normal(s.points[t[0]], s.points[t[1]], s.points[t[2]]);
+        mesh.set_normal(f, n);
+        for (uint32_t c : t) sum[c] += n;
+    }
+    for (size_t i = 0; i < nv; ++i) {
+        const double len = sum[i].norm();
+        mesh.set_normal(VertexHandle{int(i)}, len != 0.0 ? sum[i] * (1.0 / len) : sum[i]);
+    }
+}
+
 }  // namespace
 
 void restoreSnapshot(ClothMesh& mesh, const MeshSnapshot& s) {
     {
-        ClothMesh direct;
-        if (buildDirect(direct, s)) {
-            // Face normals, then vertex normals as the normalised sum of their faces' (what
-            // OpenMesh's update_normals computes, summed in face order instead of circulating
-            // every vertex: a third of the restore's time before).
-            std::vector<Vec3> sum(s.points.size(), Vec3(0, 0, 0));
-            for (size_t fi = 0; fi < s.faces.size(); ++fi) {
-                const auto& t = s.faces[fi];  // the face's corners in circulation order
-                const Vec3 n = direct.TriMeshBase::PolyMesh::calc_face_normal(s.points[t[0]], s.points[t[1]], s.points[t[2]]);
-                direct.set_normal(FaceHandle{int(fi)}, n);
-                for (uint32_t c : t) sum[c] += n;
-            }
-            for (size_t i = 0; i < sum.size(); ++i) {
-                const double len = sum[i].norm();
-                direct.set_normal(VertexHandle{int(i)}, len != 0.0 ? sum[i] * (1.0 / len) : sum[i]);
-            }
-            mesh = std::move(direct);
+        HalfedgePlan plan;
+        if (planHalfedges(s, plan)) {
+            applyPlan(mesh, s, plan);  // nothing above touched the mesh; this only writes it
             return;
         }
     }
