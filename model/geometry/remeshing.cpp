@@ -308,6 +308,34 @@ private:
         return count;
     }
 
+    // OpenMesh's topological test for collapsing v0 -> v1 on a triangle mesh, restated here: the
+    // library's copy checks every property access against its type name (Debian builds OpenMesh
+    // with assertions), which made it a tenth of the eraser's time. Refused: a side triangle whose
+    // two other edges are both boundary (it would be left dangling), equal opposite vertices, two
+    // boundary vertices joined through the interior, and one-rings that share a vertex other than
+    // the two opposite ones (the link condition).
+    bool collapseOk(HalfedgeHandle h) const {
+        const auto o = m.opposite_halfedge_handle(h);
+        const auto v0 = m.to_vertex_handle(o), v1 = m.to_vertex_handle(h);
+        if (m.status(m.edge_handle(h)).deleted() || m.status(v0).deleted() || m.status(v1).deleted()) return false;
+        VertexHandle vl, vr;
+        for (auto [side, opposite] : {std::pair{h, &vl}, std::pair{o, &vr}}) {
+            if (m.is_boundary(side)) continue;
+            const auto h1 = m.next_halfedge_handle(side), h2 = m.next_halfedge_handle(h1);
+            *opposite = m.to_vertex_handle(h1);
+            if (m.is_boundary(m.opposite_halfedge_handle(h1)) && m.is_boundary(m.opposite_halfedge_handle(h2)))
+                return false;
+        }
+        if (vl == vr) return false;
+        if (m.is_boundary(v0) && m.is_boundary(v1) && !m.is_boundary(h) && !m.is_boundary(o)) return false;
+        if (m_ringMark.size() < m.n_vertices()) m_ringMark.resize(m.n_vertices(), 0);
+        ++m_ringStamp;
+        for (auto w : m.vv_range(v1)) m_ringMark[size_t(w.idx())] = m_ringStamp;
+        for (auto w : m.vv_range(v0))
+            if (m_ringMark[size_t(w.idx())] == m_ringStamp && w != vl && w != vr) return false;
+        return true;
+    }
+
     // Where v0 -> v1 may collapse to: the edge midpoint when v1 may move too (as in Botsch and
     // Kobbelt), else v1's own position. False when the collapse is not allowed.
     bool collapseTarget(HalfedgeHandle h, Vec3& target) const {
@@ -315,7 +343,7 @@ private:
         if (m.property(m_locked, v0)) return false;
         const bool edgeOnBoundary = m.is_boundary(m.edge_handle(h));
         if (m.is_boundary(v0) && !edgeOnBoundary) return false;
-        if (!m.is_collapse_ok(h)) return false;
+        if (!collapseOk(h)) return false;
         const bool v1Free = !m.property(m_locked, v1) && (edgeOnBoundary || !m.is_boundary(v1));
         if (v1Free && targetOk(v0, v1, (m.point(v0) + m.point(v1)) * 0.5, true)) {
             target = (m.point(v0) + m.point(v1)) * 0.5;
@@ -398,7 +426,11 @@ private:
             };
             const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
             const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
-            if (after >= before || !m.is_flip_ok(e)) continue;
+            // OpenMesh's is_flip_ok, restated (see collapseOk): the new edge c-d must not exist.
+            if (after >= before || c == d) continue;
+            bool exists = false;
+            for (auto w : m.vv_range(c)) exists = exists || w == d;
+            if (exists) continue;
             // Face(h0) is b-a-c and face(h1) a-b-d; after the flip they are a-c-d and c-b-d, which
             // must keep the surface's orientation and not degenerate.
             const Vec3 n0 = m.calc_face_normal(m.face_handle(h0));
@@ -506,6 +538,8 @@ private:
         return *m_bvh;
     }
     std::vector<Vec3> m_refPoints;
+    mutable std::vector<uint32_t> m_ringMark;  // collapseOk's one-ring marks, by stamp
+    mutable uint32_t m_ringStamp = 0;
     mutable std::unique_ptr<TriangleBvh> m_bvh;
     std::vector<std::array<uint32_t, 3>> m_refTris;
     std::vector<int> m_refAcross;                       // 3 per triangle: across corner k to k+1
