@@ -73,11 +73,16 @@ private slots:
         QCOMPARE(QProcess::execute(QStringLiteral(DRAPERY_CLI_PATH), {"convert", QString::fromStdString(big), "-o",
                                                                       dir.filePath("timing.drapery")}),
                  0);
-        const int runtime = std::max(50, int(clock.elapsed()));
+        // A loaded machine (CI beside other jobs) makes later runs slower than the timed one, and
+        // then every kill could land before the first save completes: a run that is killed
+        // stretches the range of delays, one that finishes sets it to at least its own time.
+        int runtime = std::max(50, int(clock.elapsed()));
         std::mt19937 rng(3);
         int killed = 0, loaded = 0;
-        for (int i = 0; i < 24; ++i) {
+        for (int i = 0; i < 24 || (i < 96 && (killed < 5 || loaded < 5)); ++i) {
             QProcess p;
+            QElapsedTimer run;
+            run.start();
             p.start(QStringLiteral(DRAPERY_CLI_PATH), {"convert", QString::fromStdString(big), "-o", out});
             QVERIFY(p.waitForStarted());
             const int delay = int(rng() % unsigned(runtime * 13 / 10));
@@ -85,6 +90,9 @@ private slots:
                 p.kill();  // SIGKILL
                 p.waitForFinished();
                 ++killed;
+                runtime = std::max(runtime, delay + delay / 4);
+            } else {
+                runtime = std::max(runtime, int(run.elapsed()));
             }
             if (QFileInfo::exists(out)) {
                 const ProjectData back = loadProject(out.toStdString());  // throws if partial
