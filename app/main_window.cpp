@@ -718,7 +718,10 @@ bool MainWindow::remesh(const RemeshParams& params) {
     QEventLoop loop;
     connect(&watcher, &QFutureWatcher<Outcome>::finished, &loop, &QEventLoop::quit);
     bool stale = false;
-    const auto staleGuard = connect(m_doc, &Document::changed, &loop, [&] { stale = true; });
+    // Only what the remesh result replaces makes it stale (a light drag or a render toggle does not).
+    const auto staleGuard = connect(m_doc, &Document::changed, &loop, [&](Document::ChangeSet c) {
+        if (c & (Document::Geometry | Document::Topology | Document::Folds | Document::Pins)) stale = true;
+    });
     watcher.setFuture(QtConcurrent::run([input, p] {
         Outcome o;
         try {

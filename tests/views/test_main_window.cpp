@@ -980,6 +980,19 @@ private slots:
         QCOMPARE(doc->undoStack()->text(0), QString("Pin vertices"));
         QCOMPARE(doc->mesh().n_faces(), before.faces.size());
 
+        // A render-setting change meanwhile does not touch the mesh: the remesh still lands.
+        QTimer::singleShot(0, &w, [&] {
+            RenderSettings r = doc->state().render;
+            r.castShadows = !r.castShadows;
+            doc->undoStack()->push(new SetRenderSettingsCommand(doc, "shadows", r));
+        });
+        QVERIFY(w.remesh(p));
+        QCOMPARE(doc->undoStack()->count(), 3);
+        QCOMPARE(doc->undoStack()->text(2), QString("Remesh"));
+        doc->undoStack()->undo();
+        doc->undoStack()->undo();
+        QCOMPARE(doc->undoStack()->index(), 1);
+
         // Remeshing during a live run ends the run first, as its own step.
         QVERIFY(w.startSimulation(100000, true));
         QTest::qWait(100);
