@@ -176,6 +176,107 @@ void checkOffFaces(const std::string& path, uint64_t nv, uint64_t nf) {
                               " faces (truncated)");
 }
 
+// One element of a PLY header: its name, count and properties. A scalar property has its byte
+// size; a list has its count's size and the largest count that type holds, and its items' size.
+struct PlyProperty {
+    int size = 0;           // scalar, or a list's item
+    int countSize = 0;      // 0 for a scalar
+    uint64_t countMax = 0;  // a list's count must be ≤ this
+};
+struct PlyElement {
+    std::string name;
+    uint64_t count;
+    std::vector<PlyProperty> properties;
+};
+
+int plyTypeSize(const std::string& t) {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "double" || t == "float64") return 8;
+    return 4;
+}
+
+uint64_t plyCountMax(const std::string& t) {
+    if (t == "char" || t == "int8") return 127;
+    if (t == "uchar" || t == "uint8") return 255;
+    if (t == "short" || t == "int16") return 32767;
+    if (t == "ushort" || t == "uint16") return 65535;
+    return uint64_t(1) << 31;  // int, uint and (nonsensically) floats
+}
+
+// OpenMesh's PLY reader takes a list's count on trust: a negative or huge count made it read
+// billions of values from an exhausted stream (found by fuzzing). The body is walked here the way
+// that reader walks it, value by value, and every list count is checked to be a non-negative
+// integer within its type for which the file then holds that many values.
+void checkPlyBody(const std::string& path, const std::vector<PlyElement>& elements, bool binary,
+                  bool bigEndian) {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    size_t lineNo = 0;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        std::istringstream ls(line);
+        std::string word;
+        if (ls >> word && word == "end_header") break;
+    }
+    const auto truncated = [&](const PlyElement& e, uint64_t i) {
+        return FileFormatError(path + ": the file ends in " + e.name + " " + std::to_string(i) + " of " +
+                               std::to_string(e.count) + " (truncated)");
+    };
+    const auto badCount = [&](const PlyElement& e, uint64_t i, const std::string& count, uint64_t max) {
+        return FileFormatError(path + ": " + (binary ? std::string() : "line " + std::to_string(lineNo) + " of ") +
+                               e.name + " " + std::to_string(i) + " has a list count '" + count.substr(0, 24) +
+                               "' that is not a count from 0 to " + std::to_string(max));
+    };
+    if (binary) {
+        for (const PlyElement& e : elements) {
+            if (e.properties.empty()) continue;
+            for (uint64_t i = 0; i < e.count; ++i) {
+                for (const PlyProperty& p : e.properties) {
+                    if (p.countSize == 0) {
+                        if (!in.ignore(p.size) || in.gcount() != p.size) throw truncated(e, i);
+                        continue;
+                    }
+                    unsigned char raw[4] = {};
+                    if (!in.read(reinterpret_cast<char*>(raw), p.countSize)) throw truncated(e, i);
+                    uint64_t n = 0;
+                    for (int k = 0; k < p.countSize; ++k)
+                        n |= uint64_t(raw[bigEndian ? k : p.countSize - 1 - k]) << (8 * (p.countSize - 1 - k));
+                    if (n > p.countMax) throw badCount(e, i, std::to_string(n), p.countMax);
+                    const std::streamsize bytes = std::streamsize(n) * p.size;
+                    if (bytes > 0 && (!in.ignore(bytes) || in.gcount() != bytes)) throw truncated(e, i);
+                }
+            }
+        }
+        return;
+    }
+    std::istringstream ls;
+    std::string token;
+    const auto next = [&]() -> bool {
+        while (!(ls >> token)) {
+            if (!std::getline(in, line)) return false;
+            ++lineNo;
+            ls.clear();
+            ls.str(line);
+        }
+        return true;
+    };
+    for (const PlyElement& e : elements) {
+        if (e.properties.empty()) continue;
+        for (uint64_t i = 0; i < e.count; ++i) {
+            for (const PlyProperty& p : e.properties) {
+                if (!next()) throw truncated(e, i);
+                if (p.countSize == 0) continue;
+                if (token.empty() || token.size() > 10 || token.find_first_not_of("0123456789") != std::string::npos ||
+                    std::stoull(token) > p.countMax)
+                    throw badCount(e, i, token, p.countMax);
+                for (uint64_t k = std::stoull(token); k > 0; --k)
+                    if (!next()) throw truncated(e, i);
+            }
+        }
+    }
+}
+
 // OFF and PLY headers declare element counts that their readers trust; a header claiming more
 // elements than the file's bytes could hold is refused before any reader loops over it.
 void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64_t size) {
@@ -223,11 +324,12 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
                                                  "double", "int8", "uint8", "int16", "uint16", "int32",
                                                  "uint32", "float32", "float64"};
         std::string line;
-        bool binary = false;
+        bool binary = false, bigEndian = false;
         uint64_t minBytes = 0;
         uint64_t count = 0;
         int lineNo = 0;
         bool sawElement = false;
+        std::vector<PlyElement> elements;
         const auto bad = [&](const std::string& why) {
             throw FileFormatError(path + ": line " + std::to_string(lineNo) + " of the PLY header " + why + " ('" +
                                   line.substr(0, 40) + "')");
@@ -250,6 +352,7 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
                     bad("names an unknown format");
                 if (version != "1.0" || (ls >> extra)) bad("is not 'format KIND 1.0'");
                 binary = fmt.rfind("binary", 0) == 0;
+                bigEndian = fmt == "binary_big_endian";
             } else if (word == "element") {
                 std::string name, number, extra;
                 ls >> name >> number;
@@ -258,6 +361,7 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
                     bad("is not 'element NAME COUNT'");
                 count = std::stoull(number);
                 sawElement = true;
+                elements.push_back({name, count, {}});
                 if (count > (uint64_t(1) << 40))
                     throw FileFormatError(path + ": the header declares " + std::to_string(count) +
                                           " " + name + " elements (corrupt)");
@@ -270,8 +374,11 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
                     if (!types.count(a) || !types.count(b)) bad("has a list of an unknown type");
                     ls >> extra;
                     if (extra.empty()) bad("has a list without a name");
+                    elements.back().properties.push_back({plyTypeSize(b), plyTypeSize(a), plyCountMax(a)});
                 } else if (!types.count(type) || a.empty()) {
                     bad("has a property of an unknown type");
+                } else {
+                    elements.back().properties.push_back({plyTypeSize(type), 0, 0});
                 }
                 minBytes += count * (binary ? 1 : 2);
             } else if (word == "comment" || word == "obj_info" || word.empty()) {
@@ -284,6 +391,7 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
         if (minBytes > size)
             throw FileFormatError(path + ": the header declares more elements than the file can "
                                          "hold (truncated or corrupt)");
+        if (size <= (uint64_t(512) << 20)) checkPlyBody(path, elements, binary, bigEndian);
     }
 }
 
