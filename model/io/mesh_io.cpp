@@ -10,6 +10,7 @@
 #include <OpenMesh/Core/System/omstream.hh>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -176,16 +177,25 @@ void checkOffFaces(const std::string& path, uint64_t nv, uint64_t nf) {
                               " faces (truncated)");
 }
 
-// One element of a PLY header: its name, count and properties. A scalar property has its byte
-// size; a list has its count's size and the largest count that type holds, and its items' size.
+// ---- PLY ------------------------------------------------------------------------------------
+// OpenMesh's PLY reader trusts what it reads: an element without a count or a count beyond 32 bits
+// made it loop forever, a property before any element crashed it, and a list count that is
+// negative or larger than the file made it read billions of values or reserve gigabytes (all
+// found by fuzzing). So the file is checked first the way that reader will read it: the header
+// token by token (it reads the header as a stream of words, not as lines, so a line with extra
+// words is refused here rather than read two ways), the binary body from the byte OpenMesh seeks
+// to, and the body value by value, every list count checked against its type and the bytes left.
+
 struct PlyProperty {
-    int size = 0;           // scalar, or a list's item
-    int countSize = 0;      // 0 for a scalar
-    uint64_t countMax = 0;  // a list's count must be ≤ this
+    int size = 0;              // a scalar's or a list item's bytes
+    bool integer = false;      // a scalar's or a list item's type is an integer type
+    int countSize = 0;         // 0: a scalar; else the list count's bytes
+    uint64_t countMax = 0;     // the largest count the list's count type holds
 };
+
 struct PlyElement {
     std::string name;
-    uint64_t count;
+    uint64_t count = 0;
     std::vector<PlyProperty> properties;
 };
 
@@ -196,37 +206,121 @@ int plyTypeSize(const std::string& t) {
     return 4;
 }
 
+bool plyTypeIsInteger(const std::string& t) { return t != "float" && t != "double" && t != "float32" && t != "float64"; }
+
 uint64_t plyCountMax(const std::string& t) {
     if (t == "char" || t == "int8") return 127;
     if (t == "uchar" || t == "uint8") return 255;
     if (t == "short" || t == "int16") return 32767;
     if (t == "ushort" || t == "uint16") return 65535;
-    return uint64_t(1) << 31;  // int, uint and (nonsensically) floats
+    return 0x7fffffff;
 }
 
-// OpenMesh's PLY reader takes a list's count on trust: a negative or huge count made it read
-// billions of values from an exhausted stream (found by fuzzing). The body is walked here the way
-// that reader walks it, value by value, and every list count is checked to be a non-negative
-// integer within its type for which the file then holds that many values.
-void checkPlyBody(const std::string& path, const std::vector<PlyElement>& elements, bool binary,
-                  bool bigEndian) {
+bool isPlyInteger(const std::string& t) {
+    const size_t start = (!t.empty() && (t[0] == '-' || t[0] == '+')) ? 1 : 0;
+    return t.size() > start && t.size() <= 20 && t.find_first_not_of("0123456789", start) == std::string::npos;
+}
+
+bool isPlyReal(const std::string& t) {
+    if (t.empty() || t.size() > 64 || t.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
+    char* end = nullptr;
+    std::strtod(t.c_str(), &end);
+    return end == t.c_str() + t.size();
+}
+
+void checkPly(const std::string& path, uint64_t size) {
+    static const std::set<std::string> types{"char", "uchar", "short", "ushort", "int", "uint", "float",
+                                             "double", "int8", "uint8", "int16", "uint16", "int32",
+                                             "uint32", "float32", "float64"};
     std::ifstream in(path, std::ios::binary);
-    std::string line;
-    size_t lineNo = 0;
+    std::string line, previous;
+    bool binary = false, bigEndian = false, previousComment = false, previousCrlf = false;
+    uint64_t minBytes = 0, headerBytes = 0;
+    int lineNo = 0;
+    std::vector<PlyElement> elements;
+    const auto bad = [&](const std::string& why) {
+        throw FileFormatError(path + ": line " + std::to_string(lineNo) + " of the PLY header " + why + " ('" +
+                              line.substr(0, 40) + "')");
+    };
+    bool ended = false;
     while (std::getline(in, line)) {
         ++lineNo;
+        headerBytes += line.size() + 1;
+        if (headerBytes > (1u << 16)) break;
+        const bool crlf = !line.empty() && line.back() == '\r';
+        if (crlf) line.pop_back();
+        for (char ch : line)
+            if ((unsigned char)ch < 32 && ch != '\t') bad("holds a control character");
+            else if ((unsigned char)ch > 126) bad("holds a byte that is not ASCII");
         std::istringstream ls(line);
-        std::string word;
-        if (ls >> word && word == "end_header") break;
+        std::vector<std::string> w;
+        for (std::string t; ls >> t;) w.push_back(t);
+        const std::string word = w.empty() ? std::string() : w[0];
+        if (lineNo == 1) {
+            if (w.size() != 1 || word != "ply") bad("is not 'ply'");
+        } else if (lineNo == 2) {
+            if (w.size() != 3 || word != "format" || w[2] != "1.0" ||
+                (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
+                bad("is not 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+            binary = w[1] != "ascii";
+            bigEndian = w[1] == "binary_big_endian";
+        } else if (word == "element") {
+            if (w.size() != 3 || !isPlyInteger(w[2]) || w[2][0] == '-' || w[2][0] == '+')
+                bad("is not 'element NAME COUNT'");
+            const uint64_t count = std::stoull(w[2]);
+            if (count > 0xffffffffu)  // OpenMesh reads counts as 32 bits
+                throw FileFormatError(path + ": the header declares " + w[2] + " " + w[1] + " elements (corrupt)");
+            elements.push_back({w[1], count, {}});
+        } else if (word == "property") {
+            if (elements.empty()) bad("is a property before any element");
+            PlyProperty p;
+            if (w.size() >= 2 && w[1] == "list") {
+                if (w.size() != 5) bad("is not 'property list COUNT_TYPE ITEM_TYPE NAME'");
+                if (!types.count(w[2]) || !types.count(w[3])) bad("has a list of an unknown type");
+                if (!plyTypeIsInteger(w[2])) bad("has a list whose count is not an integer type");
+                p.countSize = plyTypeSize(w[2]);
+                p.countMax = plyCountMax(w[2]);
+                p.size = plyTypeSize(w[3]);
+                p.integer = plyTypeIsInteger(w[3]);
+            } else {
+                if (w.size() != 3) bad("is not 'property TYPE NAME'");
+                if (!types.count(w[1])) bad("has a property of an unknown type");
+                p.size = plyTypeSize(w[1]);
+                p.integer = plyTypeIsInteger(w[1]);
+            }
+            elements.back().properties.push_back(p);
+            minBytes += elements.back().count * (binary ? 1 : 2);
+        } else if (word == "comment") {
+        } else if (word == "obj_info" || word.empty()) {
+            // OpenMesh reads an obj_info line's words as keywords.
+            for (const std::string& t : w)
+                if (t == "element" || t == "property" || t == "end_header" || t == "comment") bad("is ambiguous");
+        } else if (word == "end_header") {
+            if (w.size() != 1) bad("is not 'end_header' alone");
+            // Binary data: OpenMesh seeks 12 bytes (14 with CR LF) past the end of the last word
+            // before end_header; that is where the data starts only if end_header directly follows
+            // a line that is not a comment and ends in its last word.
+            if (binary && (previousComment || previous.empty() || std::isspace((unsigned char)previous.back()) ||
+                           previousCrlf != crlf))
+                bad("follows a comment, a blank line, trailing spaces or another line ending (its binary data "
+                    "would be misread)");
+            ended = true;
+            break;
+        } else {
+            bad("is not a PLY header line");
+        }
+        previous = line;
+        previousComment = word == "comment";
+        previousCrlf = crlf;
     }
+    if (!ended) throw FileFormatError(path + ": the PLY header has no end_header line (truncated or not a PLY)");
+    if (minBytes > size)
+        throw FileFormatError(path + ": the header declares more elements than the file can hold (truncated or corrupt)");
+    if (size > (uint64_t(512) << 20)) return;
+
     const auto truncated = [&](const PlyElement& e, uint64_t i) {
         return FileFormatError(path + ": the file ends in " + e.name + " " + std::to_string(i) + " of " +
                                std::to_string(e.count) + " (truncated)");
-    };
-    const auto badCount = [&](const PlyElement& e, uint64_t i, const std::string& count, uint64_t max) {
-        return FileFormatError(path + ": " + (binary ? std::string() : "line " + std::to_string(lineNo) + " of ") +
-                               e.name + " " + std::to_string(i) + " has a list count '" + count.substr(0, 24) +
-                               "' that is not a count from 0 to " + std::to_string(max));
     };
     if (binary) {
         for (const PlyElement& e : elements) {
@@ -241,8 +335,11 @@ void checkPlyBody(const std::string& path, const std::vector<PlyElement>& elemen
                     if (!in.read(reinterpret_cast<char*>(raw), p.countSize)) throw truncated(e, i);
                     uint64_t n = 0;
                     for (int k = 0; k < p.countSize; ++k)
-                        n |= uint64_t(raw[bigEndian ? k : p.countSize - 1 - k]) << (8 * (p.countSize - 1 - k));
-                    if (n > p.countMax) throw badCount(e, i, std::to_string(n), p.countMax);
+                        n = n << 8 | raw[bigEndian ? k : p.countSize - 1 - k];
+                    if (n > p.countMax)
+                        throw FileFormatError(path + ": " + e.name + " " + std::to_string(i) + " has a list count " +
+                                              std::to_string(n) + ", beyond its type's " + std::to_string(p.countMax) +
+                                              " (negative or corrupt)");
                     const std::streamsize bytes = std::streamsize(n) * p.size;
                     if (bytes > 0 && (!in.ignore(bytes) || in.gcount() != bytes)) throw truncated(e, i);
                 }
@@ -261,17 +358,27 @@ void checkPlyBody(const std::string& path, const std::vector<PlyElement>& elemen
         }
         return true;
     };
+    const auto value = [&](const PlyElement& e, uint64_t i, bool integer) {
+        if (!next()) throw truncated(e, i);
+        if (!(integer ? isPlyInteger(token) : isPlyReal(token)))
+            throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has '" + token.substr(0, 24) + "' in " +
+                                  e.name + " " + std::to_string(i) + " where " +
+                                  (integer ? "an integer" : "a number") + " belongs");
+    };
     for (const PlyElement& e : elements) {
         if (e.properties.empty()) continue;
         for (uint64_t i = 0; i < e.count; ++i) {
             for (const PlyProperty& p : e.properties) {
-                if (!next()) throw truncated(e, i);
-                if (p.countSize == 0) continue;
-                if (token.empty() || token.size() > 10 || token.find_first_not_of("0123456789") != std::string::npos ||
-                    std::stoull(token) > p.countMax)
-                    throw badCount(e, i, token, p.countMax);
-                for (uint64_t k = std::stoull(token); k > 0; --k)
-                    if (!next()) throw truncated(e, i);
+                if (p.countSize == 0) {
+                    value(e, i, p.integer);
+                    continue;
+                }
+                value(e, i, true);
+                if (token[0] == '-' || token.size() > 10 || std::stoull(token.substr(token[0] == '+')) > p.countMax)
+                    throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has a list count '" +
+                                          token.substr(0, 24) + "' in " + e.name + " " + std::to_string(i) +
+                                          " that is not a count from 0 to " + std::to_string(p.countMax));
+                for (uint64_t k = std::stoull(token.substr(token[0] == '+')); k > 0; --k) value(e, i, p.integer);
             }
         }
     }
@@ -316,82 +423,7 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
             if (n == 0) throw FileFormatError(path + ": the STL has no triangles");
         }
     } else if (ext == ".ply") {
-        if (readHead(path, 1 << 16).find("end_header") == std::string::npos)
-            throw FileFormatError(path + ": the PLY header has no end_header line (truncated or not a PLY)");
-        // OpenMesh's PLY reader loops forever on some malformed headers (an element without a
-        // count, found by fuzzing): every header line is checked here first.
-        static const std::set<std::string> types{"char", "uchar", "short", "ushort", "int", "uint", "float",
-                                                 "double", "int8", "uint8", "int16", "uint16", "int32",
-                                                 "uint32", "float32", "float64"};
-        std::string line;
-        bool binary = false, bigEndian = false;
-        uint64_t minBytes = 0;
-        uint64_t count = 0;
-        int lineNo = 0;
-        bool sawElement = false;
-        std::vector<PlyElement> elements;
-        const auto bad = [&](const std::string& why) {
-            throw FileFormatError(path + ": line " + std::to_string(lineNo) + " of the PLY header " + why + " ('" +
-                                  line.substr(0, 40) + "')");
-        };
-        while (std::getline(in, line)) {
-            ++lineNo;
-            if (!line.empty() && line.back() == '\r') line.pop_back();
-            for (char ch : line)
-                if ((unsigned char)ch < 32 && ch != '\t') bad("holds a control character");
-                else if ((unsigned char)ch > 126) bad("holds a byte that is not ASCII");
-            std::istringstream ls(line);
-            std::string word;
-            ls >> word;
-            if (lineNo == 1) {
-                if (word != "ply") bad("is not 'ply'");
-            } else if (word == "format") {
-                std::string fmt, version, extra;
-                ls >> fmt >> version;
-                if (fmt != "ascii" && fmt != "binary_little_endian" && fmt != "binary_big_endian")
-                    bad("names an unknown format");
-                if (version != "1.0" || (ls >> extra)) bad("is not 'format KIND 1.0'");
-                binary = fmt.rfind("binary", 0) == 0;
-                bigEndian = fmt == "binary_big_endian";
-            } else if (word == "element") {
-                std::string name, number, extra;
-                ls >> name >> number;
-                if (name.empty() || number.empty() || number.size() > 19 ||
-                    number.find_first_not_of("0123456789") != std::string::npos || (ls >> extra))
-                    bad("is not 'element NAME COUNT'");
-                count = std::stoull(number);
-                sawElement = true;
-                elements.push_back({name, count, {}});
-                if (count > (uint64_t(1) << 40))
-                    throw FileFormatError(path + ": the header declares " + std::to_string(count) +
-                                          " " + name + " elements (corrupt)");
-            } else if (word == "property") {
-                if (!sawElement) bad("is a property before any element");  // crashed OpenMesh (fuzzing)
-                std::string type, a, b, extra;
-                ls >> type >> a;
-                if (type == "list") {
-                    ls >> b;
-                    if (!types.count(a) || !types.count(b)) bad("has a list of an unknown type");
-                    ls >> extra;
-                    if (extra.empty()) bad("has a list without a name");
-                    elements.back().properties.push_back({plyTypeSize(b), plyTypeSize(a), plyCountMax(a)});
-                } else if (!types.count(type) || a.empty()) {
-                    bad("has a property of an unknown type");
-                } else {
-                    elements.back().properties.push_back({plyTypeSize(type), 0, 0});
-                }
-                minBytes += count * (binary ? 1 : 2);
-            } else if (word == "comment" || word == "obj_info" || word.empty()) {
-            } else if (word == "end_header") {
-                break;
-            } else {
-                bad("is not a PLY header line");
-            }
-        }
-        if (minBytes > size)
-            throw FileFormatError(path + ": the header declares more elements than the file can "
-                                         "hold (truncated or corrupt)");
-        if (size <= (uint64_t(512) << 20)) checkPlyBody(path, elements, binary, bigEndian);
+        checkPly(path, size);
     }
 }
 
