@@ -4,6 +4,9 @@
 #include "mesh/mesh_stats.h"
 
 #include <algorithm>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <cmath>
 #include <deque>
 #include <queue>
@@ -40,7 +43,167 @@ double gust(const Vec3& p, double t, int k) {
            0.2 * std::sin(f[2] * 8.9 * t + f[0] * 6.1 * (p[0] + p[2]) + 0.4 * k);
 }
 
+// ---- The two hot loops, as plain C++ and as AVX ----------------------------------------------
+// Vertex arrays hold 4 doubles per vertex (x, y, z, 0). The AVX versions do exactly the plain
+// versions' arithmetic, operation for operation and in the same order (no fused multiply-add:
+// the "avx" target has none), so both give bit-identical results and a run does not depend on
+// which one the processor picks.
+
+// Structural or bending spring forces of springs [first, last): f[a] += c d, f[b] -= c d with
+// d = x[b] - x[a] and c = k (1 - L0 / |d|), in spring order.
+void springForcesPlain(const double* x, double* f, const uint32_t* A, const uint32_t* B, const double* L,
+                       size_t first, size_t last, double k) {
+    for (size_t s = first; s < last; ++s) {
+        const size_t a = 4 * size_t(A[s]), b = 4 * size_t(B[s]);
+        const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
+        const double len2 = dx * dx + dy * dy + dz * dz;
+        if (len2 <= 0) continue;
+        const double c = k * (1.0 - L[s] / std::sqrt(len2));
+        f[a] += c * dx;
+        f[a + 1] += c * dy;
+        f[a + 2] += c * dz;
+        f[b] -= c * dx;
+        f[b + 1] -= c * dy;
+        f[b + 2] -= c * dz;
+    }
+}
+
+// What one Provot sweep reads and writes.
+struct ProvotSweep {
+    double* x;
+    const ClothSolverProvotSpring* springs;
+    const double* rest;
+    const uint8_t* pinned;
+    double stretchRate;
+};
+
+// A spring over its limit is shortened to it: both ends half each, only the free end next to a
+// pin (Provot's rule). Returns whether any spring of the sweep was over its limit.
+bool provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+    double* __restrict x = p.x;
+    bool violated = false;
+    for (size_t n = first; n < last; ++n) {
+        const size_t i = backwards ? last - 1 - (n - first) : n;
+        const ClothSolverProvotSpring& c = p.springs[i];
+        const size_t a = 4 * size_t(c.a), b = 4 * size_t(c.b);
+        const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
+        const double len2 = dx * dx + dy * dy + dz * dz;
+        if (len2 <= c.limit2) continue;
+        violated = true;
+        const bool pa = p.pinned[c.a], pb = p.pinned[c.b];
+        const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
+        const double excess = 1.0 - p.stretchRate * p.rest[i] / std::sqrt(len2);
+        const double ea = wa * excess, eb = wb * excess;
+        x[a] += ea * dx;
+        x[a + 1] += ea * dy;
+        x[a + 2] += ea * dz;
+        x[b] -= eb * dx;
+        x[b + 1] -= eb * dy;
+        x[b + 2] -= eb * dz;
+    }
+    return violated;
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define DRAPERY_HAVE_AVX_PATH 1
+
+// Four springs at a time: the eight ends are loaded as whole vertices, the four differences
+// transposed into x, y and z lanes, the four lengths and coefficients computed at once; the
+// forces are then added back spring by spring in the plain loop's order.
+__attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, const uint32_t* A, const uint32_t* B,
+                                                     const double* L, size_t first, size_t last, double k) {
+    const __m256d kk = _mm256_set1_pd(k), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+    size_t s = first;
+    for (; s + 4 <= last; s += 4) {
+        const size_t a0 = 4 * size_t(A[s]), a1 = 4 * size_t(A[s + 1]), a2 = 4 * size_t(A[s + 2]), a3 = 4 * size_t(A[s + 3]);
+        const size_t b0 = 4 * size_t(B[s]), b1 = 4 * size_t(B[s + 1]), b2 = 4 * size_t(B[s + 2]), b3 = 4 * size_t(B[s + 3]);
+        const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + b0), _mm256_load_pd(x + a0));
+        const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + b1), _mm256_load_pd(x + a1));
+        const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + b2), _mm256_load_pd(x + a2));
+        const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + b3), _mm256_load_pd(x + a3));
+        // (x0 x1 z0 z1), (y0 y1 0 0), (x2 x3 z2 z3), (y2 y3 0 0) -> x, y, z of the four springs.
+        const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
+        const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
+        const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20), dz = _mm256_permute2f128_pd(t0, t2, 0x31);
+        const __m256d dy = _mm256_permute2f128_pd(t1, t3, 0x20);
+        const __m256d len2 =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+        const __m256d ratio = _mm256_div_pd(_mm256_loadu_pd(L + s), _mm256_sqrt_pd(len2));
+        // A zero-length spring exerts nothing (the plain loop skips it).
+        const __m256d c = _mm256_and_pd(_mm256_cmp_pd(len2, zero, _CMP_GT_OQ), _mm256_mul_pd(kk, _mm256_sub_pd(one, ratio)));
+        const __m256d lo = _mm256_permute2f128_pd(c, c, 0x00), hi = _mm256_permute2f128_pd(c, c, 0x11);
+        const __m256d c0 = _mm256_permute_pd(lo, 0x0), c1 = _mm256_permute_pd(lo, 0xF);
+        const __m256d c2 = _mm256_permute_pd(hi, 0x0), c3 = _mm256_permute_pd(hi, 0xF);
+        const __m256d f0 = _mm256_mul_pd(c0, d0), f1 = _mm256_mul_pd(c1, d1);
+        const __m256d f2 = _mm256_mul_pd(c2, d2), f3 = _mm256_mul_pd(c3, d3);
+        _mm256_store_pd(f + a0, _mm256_add_pd(_mm256_load_pd(f + a0), f0));
+        _mm256_store_pd(f + b0, _mm256_sub_pd(_mm256_load_pd(f + b0), f0));
+        _mm256_store_pd(f + a1, _mm256_add_pd(_mm256_load_pd(f + a1), f1));
+        _mm256_store_pd(f + b1, _mm256_sub_pd(_mm256_load_pd(f + b1), f1));
+        _mm256_store_pd(f + a2, _mm256_add_pd(_mm256_load_pd(f + a2), f2));
+        _mm256_store_pd(f + b2, _mm256_sub_pd(_mm256_load_pd(f + b2), f2));
+        _mm256_store_pd(f + a3, _mm256_add_pd(_mm256_load_pd(f + a3), f3));
+        _mm256_store_pd(f + b3, _mm256_sub_pd(_mm256_load_pd(f + b3), f3));
+    }
+    springForcesPlain(x, f, A, B, L, s, last, k);
+}
+
+// A vertex is one load and one store; the length test is scalar on the loaded lanes.
+__attribute__((target("avx"))) bool provotSweepAvx(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+    double* __restrict x = p.x;
+    bool violated = false;
+    for (size_t n = first; n < last; ++n) {
+        const size_t i = backwards ? last - 1 - (n - first) : n;
+        const ClothSolverProvotSpring& c = p.springs[i];
+        double* xa = x + 4 * size_t(c.a);
+        double* xb = x + 4 * size_t(c.b);
+        const __m256d va = _mm256_load_pd(xa), vb = _mm256_load_pd(xb);
+        const __m256d d = _mm256_sub_pd(vb, va);
+        const __m256d dd = _mm256_mul_pd(d, d);
+        const __m128d lo = _mm256_castpd256_pd128(dd);
+        const __m128d len2v = _mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), _mm256_extractf128_pd(dd, 1));
+        const double len2 = _mm_cvtsd_f64(len2v);
+        if (len2 <= c.limit2) continue;
+        violated = true;
+        const bool pa = p.pinned[c.a], pb = p.pinned[c.b];
+        const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
+        const double excess = 1.0 - p.stretchRate * p.rest[i] / _mm_cvtsd_f64(_mm_sqrt_sd(len2v, len2v));
+        _mm256_store_pd(xa, _mm256_add_pd(va, _mm256_mul_pd(_mm256_set1_pd(wa * excess), d)));
+        _mm256_store_pd(xb, _mm256_sub_pd(vb, _mm256_mul_pd(_mm256_set1_pd(wb * excess), d)));
+    }
+    return violated;
+}
+
+bool haveAvx() {
+    static const bool yes = __builtin_cpu_supports("avx");
+    return yes;
+}
+#endif
+
+void springForces(bool simd, const double* x, double* f, const uint32_t* A, const uint32_t* B, const double* L,
+                  size_t first, size_t last, double k) {
+#ifdef DRAPERY_HAVE_AVX_PATH
+    if (simd && haveAvx()) return springForcesAvx(x, f, A, B, L, first, last, k);
+#endif
+    springForcesPlain(x, f, A, B, L, first, last, k);
+}
+
+bool provotSweep(bool simd, const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+#ifdef DRAPERY_HAVE_AVX_PATH
+    if (simd && haveAvx()) return provotSweepAvx(p, first, last, backwards);
+#endif
+    return provotSweepPlain(p, first, last, backwards);
+}
+
 }  // namespace
+
+bool clothSolverHasSimd() {
+#ifdef DRAPERY_HAVE_AVX_PATH
+    return haveAvx();
+#else
+    return false;
+#endif
+}
 
 void validateClothParams(const ClothParams& p) {
     require(std::isfinite(p.k) && p.k > 0 && p.k <= 1e7, "the spring stiffness k must lie in (0, 1e7]");
@@ -64,16 +227,16 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
     validateClothParams(params);
     require(mesh.n_vertices() > 0 && mesh.n_faces() > 0, "the mesh is empty");
     m_n = mesh.n_vertices();
-    m_x.resize(3 * m_n);
+    m_x.assign(4 * m_n, 0.0);
     m_pinned.resize(m_n);
     for (auto v : mesh.vertices()) {
         const Vec3& p = mesh.point(v);
         require(finite(p), "vertex " + std::to_string(v.idx()) + " has a non-finite position");
-        for (int k = 0; k < 3; ++k) m_x[3 * size_t(v.idx()) + size_t(k)] = p[k];
+        for (int k = 0; k < 3; ++k) m_x[4 * size_t(v.idx()) + size_t(k)] = p[k];
         m_pinned[size_t(v.idx())] = mesh.pinned(v) ? 1 : 0;
     }
     m_prev = m_x;
-    m_f.assign(3 * m_n, 0.0);
+    m_f.assign(4 * m_n, 0.0);
 
     auto restPoint = [&](VertexHandle v) { return params.restFromStoredMesh ? mesh.rest(v) : mesh.point(v); };
     // Structural springs in breadth-first order from the pins, so Provot's sweeps carry a
@@ -224,30 +387,14 @@ void ClothSolver::accumulateForces(double h) {
     const double gx = m_params.gravity[0], gy = m_params.gravity[1], gz = m_params.gravity[2];
     const double* mass = m_mass.data();
     for (size_t i = 0; i < m_n; ++i) {
-        f[3 * i] = gx * mass[i];
-        f[3 * i + 1] = gy * mass[i];
-        f[3 * i + 2] = gz * mass[i];
+        f[4 * i] = gx * mass[i];
+        f[4 * i + 1] = gy * mass[i];
+        f[4 * i + 2] = gz * mass[i];
     }
-    const uint32_t* __restrict A = m_a.data();
-    const uint32_t* __restrict B = m_b.data();
-    const double* __restrict L = m_rest.data();
-    auto springs = [&](size_t first, size_t last, double k) {
-        for (size_t s = first; s < last; ++s) {
-            const size_t a = 3 * size_t(A[s]), b = 3 * size_t(B[s]);
-            const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
-            const double len2 = dx * dx + dy * dy + dz * dz;
-            if (len2 <= 0) continue;
-            const double c = k * (1.0 - L[s] / std::sqrt(len2));
-            f[a] += c * dx;
-            f[a + 1] += c * dy;
-            f[a + 2] += c * dz;
-            f[b] -= c * dx;
-            f[b + 1] -= c * dy;
-            f[b + 2] -= c * dz;
-        }
-    };
-    springs(0, m_structural, m_params.k);
-    if (m_params.bend > 0) springs(m_structural, m_a.size(), m_params.bend);
+    const bool simd = m_options.simd;
+    springForces(simd, x, f, m_a.data(), m_b.data(), m_rest.data(), 0, m_structural, m_params.k);
+    if (m_params.bend > 0)
+        springForces(simd, x, f, m_a.data(), m_b.data(), m_rest.data(), m_structural, m_a.size(), m_params.bend);
     if (m_params.windStrength > 0) {
         // Linear drag on the normal component: density * area * relative normal speed * rate,
         // shared by the three corners. Scalar code: this loop runs every sub-step.
@@ -258,7 +405,7 @@ void ClothSolver::accumulateForces(double h) {
         const uint32_t* tri = m_tris.data();
         const Vec3* wind = m_wind.data();
         for (size_t t = 0; t < nt; ++t) {
-            const size_t i0 = 3 * size_t(tri[3 * t]), i1 = 3 * size_t(tri[3 * t + 1]), i2 = 3 * size_t(tri[3 * t + 2]);
+            const size_t i0 = 4 * size_t(tri[3 * t]), i1 = 4 * size_t(tri[3 * t + 1]), i2 = 4 * size_t(tri[3 * t + 2]);
             const double ax = x[i1] - x[i0], ay = x[i1 + 1] - x[i0 + 1], az = x[i1 + 2] - x[i0 + 2];
             const double bx = x[i2] - x[i0], by = x[i2 + 1] - x[i0 + 1], bz = x[i2 + 2] - x[i0 + 2];
             const double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
@@ -282,43 +429,23 @@ void ClothSolver::accumulateForces(double h) {
 void ClothSolver::prepareProvot() {
     m_limits.resize(m_structural);
     for (size_t i = 0; i < m_structural; ++i) {
-        ProvotSpring& c = m_limits[i];
-        c.a = 3 * m_a[i];
-        c.b = 3 * m_b[i];
-        c.limit = m_params.stretchRate * m_rest[i];
-        c.limit2 = c.limit * c.limit * (1 + 1e-3);  // within 0.05% of the limit counts as held
-        // Provot's rule: both ends move half, only the free end next to a pin.
-        const bool pa = m_pinned[m_a[i]], pb = m_pinned[m_b[i]];
-        c.wa = pa ? 0.0 : (pb ? 1.0 : 0.5);
-        c.wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
+        ClothSolverProvotSpring& c = m_limits[i];
+        c.a = m_a[i];
+        c.b = m_b[i];
+        const double limit = m_params.stretchRate * m_rest[i];
+        c.limit2 = limit * limit * (1 + 1e-3);  // within 0.05% of the limit counts as held
     }
 }
 
 int ClothSolver::provot(int maxSweeps) {
     double* __restrict x = m_x.data();
     const uint8_t* pinned = m_pinned.data();
-    const ProvotSpring* springs = m_limits.data();
-    const size_t ns = m_limits.size();
-    auto correct = [x](const ProvotSpring& c) {
-        const double dx = x[c.b] - x[c.a], dy = x[c.b + 1] - x[c.a + 1], dz = x[c.b + 2] - x[c.a + 2];
-        const double len2 = dx * dx + dy * dy + dz * dz;
-        if (len2 <= c.limit2) return false;
-        const double excess = 1.0 - c.limit / std::sqrt(len2);
-        const double ea = c.wa * excess, eb = c.wb * excess;
-        x[c.a] += ea * dx;
-        x[c.a + 1] += ea * dy;
-        x[c.a + 2] += ea * dz;
-        x[c.b] -= eb * dx;
-        x[c.b + 1] -= eb * dy;
-        x[c.b + 2] -= eb * dz;
-        return true;
-    };
     // Tethers first (see the header).
     const double s = m_params.stretchRate;
     for (size_t i = 0; i < m_n; ++i) {
         const int pin = m_tetherPin[i];
         if (pin < 0 || pinned[i]) continue;
-        const size_t a = 3 * size_t(pin), b = 3 * i;
+        const size_t a = 4 * size_t(pin), b = 4 * i;
         const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
         const double len2 = dx * dx + dy * dy + dz * dz, limit = s * m_tetherLength[i];
         if (len2 <= limit * limit) continue;
@@ -329,16 +456,11 @@ int ClothSolver::provot(int maxSweeps) {
     }
     // Sweeps in breadth-first order from the pins, alternating direction (symmetric
     // Gauss-Seidel), until no spring is over its limit.
+    const ProvotSweep sweepArgs{x, m_limits.data(), m_rest.data(), pinned, s};
+    const size_t ns = m_limits.size();
     int sweep = 0;
-    for (; sweep < maxSweeps; ++sweep) {
-        bool violated = false;
-        if (sweep % 2 == 0) {
-            for (size_t i = 0; i < ns; ++i) violated |= correct(springs[i]);
-        } else {
-            for (size_t i = ns; i-- > 0;) violated |= correct(springs[i]);
-        }
-        if (!violated) break;
-    }
+    for (; sweep < maxSweeps; ++sweep)
+        if (!provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) break;
     return sweep;
 }
 
@@ -347,19 +469,19 @@ void ClothSolver::collide() {
     const double mu = m_params.friction;
     for (size_t i = 0; i < m_n; ++i) {
         if (m_pinned[i]) continue;
-        Vec3 p(m_x[3 * i], m_x[3 * i + 1], m_x[3 * i + 2]);
+        Vec3 p(m_x[4 * i], m_x[4 * i + 1], m_x[4 * i + 2]);
         Vec3 n;
         double depth;
         if (!m_colliders.resolve(p, m_thickness, n, depth)) continue;
         p += n * depth;
         // Inelastic contact: the normal motion stops, the tangential motion keeps (1 - mu).
-        const Vec3 prev(m_prev[3 * i], m_prev[3 * i + 1], m_prev[3 * i + 2]);
+        const Vec3 prev(m_prev[4 * i], m_prev[4 * i + 1], m_prev[4 * i + 2]);
         const Vec3 v = p - prev;
         const Vec3 vt = v - n * (v | n);
         const Vec3 newPrev = p - vt * (1.0 - mu);
         for (int k = 0; k < 3; ++k) {
-            m_x[3 * i + size_t(k)] = p[k];
-            m_prev[3 * i + size_t(k)] = newPrev[k];
+            m_x[4 * i + size_t(k)] = p[k];
+            m_prev[4 * i + size_t(k)] = newPrev[k];
         }
     }
 }
@@ -374,7 +496,7 @@ void ClothSolver::substep(double h, double damping, int provotSweeps) {
     for (size_t i = 0; i < m_n; ++i) {
         if (m_pinned[i]) continue;
         const double s = h2 * inv[i];
-        for (size_t k = 3 * i; k < 3 * i + 3; ++k) {
+        for (size_t k = 4 * i; k < 4 * i + 3; ++k) {
             const double next = x[k] + keep * (x[k] - xp[k]) + f[k] * s;
             xp[k] = x[k];
             x[k] = next;
@@ -388,11 +510,12 @@ void ClothSolver::substep(double h, double damping, int provotSweeps) {
 void ClothSolver::measure(double h) {
     double energy = 0, stretch = 1, penetration = 0, speed2 = 0;
     for (size_t i = 0; i < m_n; ++i) {
-        const double vx = m_x[3 * i] - m_prev[3 * i], vy = m_x[3 * i + 1] - m_prev[3 * i + 1],
-                     vz = m_x[3 * i + 2] - m_prev[3 * i + 2];
+        const double vx = m_x[4 * i] - m_prev[4 * i], vy = m_x[4 * i + 1] - m_prev[4 * i + 1],
+                     vz = m_x[4 * i + 2] - m_prev[4 * i + 2];
         speed2 = std::max(speed2, (vx * vx + vy * vy + vz * vz) / (h * h));
     }
-    for (size_t k = 0; k < 3 * m_n; ++k) {
+    for (size_t j = 0; j < 3 * m_n; ++j) {
+        const size_t k = 4 * (j / 3) + j % 3;
         if (!std::isfinite(m_x[k])) {
             std::ostringstream os;
             os << "the simulation diverged at frame " << m_stats.frames + 1
@@ -400,16 +523,16 @@ void ClothSolver::measure(double h) {
             throw SimulationDiverged(os.str());
         }
         const double v = (m_x[k] - m_prev[k]) / h;
-        energy += 0.5 * m_mass[k / 3] * v * v;
+        energy += 0.5 * m_mass[j / 3] * v * v;
     }
     for (size_t i = 0; i < m_structural; ++i) {
-        const size_t a = 3 * size_t(m_a[i]), b = 3 * size_t(m_b[i]);
+        const size_t a = 4 * size_t(m_a[i]), b = 4 * size_t(m_b[i]);
         const double dx = m_x[b] - m_x[a], dy = m_x[b + 1] - m_x[a + 1], dz = m_x[b + 2] - m_x[a + 2];
         if (m_rest[i] > 0) stretch = std::max(stretch, std::sqrt(dx * dx + dy * dy + dz * dz) / m_rest[i]);
     }
     if (!m_colliders.empty())
         for (size_t i = 0; i < m_n; ++i) {
-            const double d = m_colliders.distance(Vec3(m_x[3 * i], m_x[3 * i + 1], m_x[3 * i + 2]));
+            const double d = m_colliders.distance(Vec3(m_x[4 * i], m_x[4 * i + 1], m_x[4 * i + 2]));
             penetration = std::max(penetration, -d);
         }
     // Runaway: the integration is unstable when vertices race (Provot keeps the lengths bounded,
@@ -445,7 +568,7 @@ void ClothSolver::updateWind() {
         if (T > 0) {
             Vec3 c(0, 0, 0);
             for (int k = 0; k < 3; ++k) {
-                const size_t i = 3 * size_t(m_tris[3 * t + size_t(k)]);
+                const size_t i = 4 * size_t(m_tris[3 * t + size_t(k)]);
                 c += Vec3(m_x[i], m_x[i + 1], m_x[i + 2]);
             }
             c /= 3.0;
@@ -477,7 +600,7 @@ std::vector<Vec3> ClothSolver::positions() const {
 
 void ClothSolver::positions(std::vector<Vec3>& out) const {
     out.resize(m_n);
-    for (size_t i = 0; i < m_n; ++i) out[i] = Vec3(m_x[3 * i], m_x[3 * i + 1], m_x[3 * i + 2]);
+    for (size_t i = 0; i < m_n; ++i) out[i] = Vec3(m_x[4 * i], m_x[4 * i + 1], m_x[4 * i + 2]);
 }
 
 std::vector<Vec3> simulateCloth(const ClothMesh& mesh, const ClothParams& params,

@@ -25,9 +25,33 @@
 
 #include <cstdint>
 #include <functional>
+#include <new>
 #include <vector>
 
 namespace drapery {
+
+// An allocator for 32-byte aligned arrays (the solver's vertex arrays).
+template <class T>
+struct Aligned32Allocator {
+    using value_type = T;
+    Aligned32Allocator() = default;
+    template <class U>
+    Aligned32Allocator(const Aligned32Allocator<U>&) {}
+    T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(32))); }
+    void deallocate(T* p, size_t) noexcept { ::operator delete(p, std::align_val_t(32)); }
+    template <class U>
+    bool operator==(const Aligned32Allocator<U>&) const { return true; }
+    template <class U>
+    bool operator!=(const Aligned32Allocator<U>&) const { return false; }
+};
+using AlignedDoubles = std::vector<double, Aligned32Allocator<double>>;
+
+// A structural spring as Provot's correction sweeps it.
+struct ClothSolverProvotSpring {
+    uint32_t a, b;   // vertices
+    double limit2;   // (s L0)² with the tolerance; s L0 itself and the ends' shares are looked up
+                     // only for a spring over its limit
+};
 
 struct SolverOptions {
     double frameTime = 1.0 / 60.0;
@@ -36,7 +60,12 @@ struct SolverOptions {
     bool provot = true;          // false: springs only (tests of divergence detection, benchmarks)
     double thickness = 0.0;      // collider offset; 0: a quarter of the mean edge length
     double substepOverride = 0;  // > 0: force this sub-step (for tests of divergence detection)
+    bool simd = true;            // false: the plain loops even where AVX runs (the results are
+                                 // bit-identical either way; tests compare them)
 };
+
+// Whether this processor runs the solver's AVX loops (SolverOptions::simd).
+bool clothSolverHasSimd();
 
 struct SimulationStats {
     int frames = 0;
@@ -86,19 +115,16 @@ private:
     SolverOptions m_options;
     ColliderSet m_colliders;
     size_t m_n = 0;
-    std::vector<double> m_x, m_prev, m_f;  // 3 per vertex
+    // Positions, previous positions and forces: 4 doubles per vertex (x, y, z and a zero), aligned
+    // to 32 bytes, so a vertex is one AVX load and store in the hot loops.
+    AlignedDoubles m_x, m_prev, m_f;
     std::vector<uint8_t> m_pinned;
     std::vector<double> m_mass, m_invMass;
     std::vector<int> m_tetherPin;           // nearest pin by rest geodesic distance, or -1
     std::vector<double> m_tetherLength;
     std::vector<uint32_t> m_a, m_b;         // springs: structural first, then bending
     std::vector<double> m_rest;
-    struct ProvotSpring {
-        size_t a, b;            // offsets into m_x
-        double limit, limit2;   // s L0 and its square (with the tolerance)
-        double wa, wb;          // share of the correction each end takes
-    };
-    std::vector<ProvotSpring> m_limits;  // structural springs, breadth-first from the pins
+    std::vector<ClothSolverProvotSpring> m_limits;  // structural springs, breadth-first from the pins
     size_t m_structural = 0;
     std::vector<uint32_t> m_tris;           // 3 per triangle, for the wind
     std::vector<Vec3> m_wind;               // wind velocity per triangle, this frame

@@ -266,6 +266,30 @@ private slots:
         QVERIFY(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0);
     }
 
+    // The AVX loops do the plain loops' arithmetic in the same order: a run must not depend on
+    // the processor. The skirt over its bodies with turbulent wind exercises every loop (springs
+    // in batches of four and the tail, Provot's sweeps both ways, tethers, bodies, wind).
+    void simdAndPlainLoopsAgreeBitForBit() {
+        if (!clothSolverHasSimd()) QSKIP("this processor has no AVX: only the plain loops run");
+        const DefaultModel skirt = makeDefaultSkirt();
+        ClothParams p;
+        p.windStrength = 3;
+        p.windDirection = Vec3(1, 0, 0.5);
+        p.turbulence = 0.6;
+        SolverOptions plain;
+        plain.simd = false;
+        SimulationStats fast, slow;
+        const auto a = simulateCloth(skirt.mesh, p, skirt.colliders, 25, &fast);
+        const auto b = simulateCloth(skirt.mesh, p, skirt.colliders, 25, &slow, plain);
+        QCOMPARE(a.size(), b.size());
+        QVERIFY(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0);
+        QCOMPARE(fast.provotSweeps, slow.provotSweeps);
+        double moved = 0;
+        for (auto v : skirt.mesh.vertices())
+            moved = std::max(moved, (a[size_t(v.idx())] - skirt.mesh.point(v)).norm());
+        QVERIFY2(moved > 0.01, "the cloth did not move: the comparison would prove nothing");
+    }
+
     void parametersAreValidated() {
         const ClothMesh m = hangingSheet(4, 0.1);
         for (auto bad : std::vector<std::function<void(ClothParams&)>>{
