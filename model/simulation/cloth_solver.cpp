@@ -68,38 +68,68 @@ void springForcesPlain(const double* x, double* f, const uint32_t* A, const uint
     }
 }
 
-// What one Provot sweep reads and writes.
+// Position Verlet with damping for the free vertices: x' = x + keep (x - x_prev) + f h² / m.
+void verletPlain(double* x, double* xp, const double* f, const double* inv, const uint8_t* pinned, size_t n, double h2,
+                 double keep) {
+    for (size_t i = 0; i < n; ++i) {
+        if (pinned[i]) continue;
+        const double s = h2 * inv[i];
+        for (size_t k = 4 * i; k < 4 * i + 3; ++k) {
+            const double next = x[k] + keep * (x[k] - xp[k]) + f[k] * s;
+            xp[k] = x[k];
+            x[k] = next;
+        }
+    }
+}
+
+// What one Provot sweep reads and writes: the structural springs in sweep order (ends, squared
+// limits with the tolerance, rest lengths) and the pins.
 struct ProvotSweep {
     double* x;
-    const ClothSolverProvotSpring* springs;
+    const uint32_t* a;
+    const uint32_t* b;
+    const double* limit2;
     const double* rest;
     const uint8_t* pinned;
     double stretchRate;
 };
 
-// A spring over its limit is shortened to it: both ends half each, only the free end next to a
-// pin (Provot's rule). Returns whether any spring of the sweep was over its limit.
-bool provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+// Spring i over its limit is shortened to it: both ends half each, only the free end next to a
+// pin (Provot's rule).
+inline void provotCorrect(const ProvotSweep& p, size_t i, double dx, double dy, double dz, double len2) {
     double* __restrict x = p.x;
+    const size_t a = 4 * size_t(p.a[i]), b = 4 * size_t(p.b[i]);
+    const bool pa = p.pinned[p.a[i]], pb = p.pinned[p.b[i]];
+    const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
+    const double excess = 1.0 - p.stretchRate * p.rest[i] / std::sqrt(len2);
+    const double ea = wa * excess, eb = wb * excess;
+    x[a] += ea * dx;
+    x[a + 1] += ea * dy;
+    x[a + 2] += ea * dz;
+    x[b] -= eb * dx;
+    x[b + 1] -= eb * dy;
+    x[b + 2] -= eb * dz;
+}
+
+// Checks spring i against its limit and corrects it; returns whether it was over.
+inline bool provotSpring(const ProvotSweep& p, size_t i) {
+    const double* x = p.x;
+    const size_t a = 4 * size_t(p.a[i]), b = 4 * size_t(p.b[i]);
+    const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
+    const double len2 = dx * dx + dy * dy + dz * dz;
+    if (len2 <= p.limit2[i]) return false;
+    provotCorrect(p, i, dx, dy, dz, len2);
+    return true;
+}
+
+// One Gauss-Seidel sweep over springs [first, last), forwards or backwards. Returns whether any
+// spring was over its limit.
+bool provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
     bool violated = false;
-    for (size_t n = first; n < last; ++n) {
-        const size_t i = backwards ? last - 1 - (n - first) : n;
-        const ClothSolverProvotSpring& c = p.springs[i];
-        const size_t a = 4 * size_t(c.a), b = 4 * size_t(c.b);
-        const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
-        const double len2 = dx * dx + dy * dy + dz * dz;
-        if (len2 <= c.limit2) continue;
-        violated = true;
-        const bool pa = p.pinned[c.a], pb = p.pinned[c.b];
-        const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
-        const double excess = 1.0 - p.stretchRate * p.rest[i] / std::sqrt(len2);
-        const double ea = wa * excess, eb = wb * excess;
-        x[a] += ea * dx;
-        x[a + 1] += ea * dy;
-        x[a + 2] += ea * dz;
-        x[b] -= eb * dx;
-        x[b + 1] -= eb * dy;
-        x[b + 2] -= eb * dz;
+    if (backwards) {
+        for (size_t i = last; i-- > first;) violated |= provotSpring(p, i);
+    } else {
+        for (size_t i = first; i < last; ++i) violated |= provotSpring(p, i);
     }
     return violated;
 }
@@ -148,30 +178,70 @@ __attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, 
     springForcesPlain(x, f, A, B, L, s, last, k);
 }
 
-// A vertex is one load and one store; the length test is scalar on the loaded lanes.
+// Tests springs s0..s3 (in sweep order) against their squared limits; returns the first one
+// over its limit, or 4.
+__attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const ProvotSweep& p, size_t s0, size_t s1,
+                                                                         size_t s2, size_t s3, __m256d limit2) {
+    const double* x = p.x;
+    const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s0])), _mm256_load_pd(x + 4 * size_t(p.a[s0])));
+    const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s1])), _mm256_load_pd(x + 4 * size_t(p.a[s1])));
+    const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s2])), _mm256_load_pd(x + 4 * size_t(p.a[s2])));
+    const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s3])), _mm256_load_pd(x + 4 * size_t(p.a[s3])));
+    const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
+    const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
+    const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20), dz = _mm256_permute2f128_pd(t0, t2, 0x31);
+    const __m256d dy = _mm256_permute2f128_pd(t1, t3, 0x20);
+    const __m256d len2 =
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+    const int over = _mm256_movemask_pd(_mm256_cmp_pd(len2, limit2, _CMP_GT_OQ));
+    return over ? __builtin_ctz(unsigned(over)) : 4;
+}
+
+// Four springs are tested at once (most are within their limit: about 4% are over on the hanging
+// skirt); from the first one over its limit, in sweep order, the rest of the four are taken one
+// by one as the plain sweep takes them, so every test sees the corrections before it and the
+// result is the plain sweep's, bit for bit.
 __attribute__((target("avx"))) bool provotSweepAvx(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
-    double* __restrict x = p.x;
     bool violated = false;
-    for (size_t n = first; n < last; ++n) {
-        const size_t i = backwards ? last - 1 - (n - first) : n;
-        const ClothSolverProvotSpring& c = p.springs[i];
-        double* xa = x + 4 * size_t(c.a);
-        double* xb = x + 4 * size_t(c.b);
-        const __m256d va = _mm256_load_pd(xa), vb = _mm256_load_pd(xb);
-        const __m256d d = _mm256_sub_pd(vb, va);
-        const __m256d dd = _mm256_mul_pd(d, d);
-        const __m128d lo = _mm256_castpd256_pd128(dd);
-        const __m128d len2v = _mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), _mm256_extractf128_pd(dd, 1));
-        const double len2 = _mm_cvtsd_f64(len2v);
-        if (len2 <= c.limit2) continue;
-        violated = true;
-        const bool pa = p.pinned[c.a], pb = p.pinned[c.b];
-        const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
-        const double excess = 1.0 - p.stretchRate * p.rest[i] / _mm_cvtsd_f64(_mm_sqrt_sd(len2v, len2v));
-        _mm256_store_pd(xa, _mm256_add_pd(va, _mm256_mul_pd(_mm256_set1_pd(wa * excess), d)));
-        _mm256_store_pd(xb, _mm256_sub_pd(vb, _mm256_mul_pd(_mm256_set1_pd(wb * excess), d)));
+    if (!backwards) {
+        size_t i = first;
+        for (; i + 4 <= last; i += 4) {
+            const int lane = provotTest4Avx(p, i, i + 1, i + 2, i + 3, _mm256_loadu_pd(p.limit2 + i));
+            if (lane == 4) continue;
+            violated = true;
+            for (size_t j = i + size_t(lane); j < i + 4; ++j) provotSpring(p, j);
+        }
+        for (; i < last; ++i) violated |= provotSpring(p, i);
+    } else {
+        size_t i = last;
+        for (; i >= first + 4; i -= 4) {
+            // Springs i-1, i-2, i-3, i-4 in this order.
+            const __m256d forwards = _mm256_loadu_pd(p.limit2 + i - 4);
+            const __m256d limits = _mm256_permute_pd(_mm256_permute2f128_pd(forwards, forwards, 0x01), 0x5);
+            const int lane = provotTest4Avx(p, i - 1, i - 2, i - 3, i - 4, limits);
+            if (lane == 4) continue;
+            violated = true;
+            for (size_t j = i - 1 - size_t(lane); j + 4 >= i; --j) {
+                provotSpring(p, j);
+                if (j == i - 4) break;
+            }
+        }
+        while (i-- > first) violated |= provotSpring(p, i);
     }
     return violated;
+}
+
+__attribute__((target("avx"))) void verletAvx(double* x, double* xp, const double* f, const double* inv,
+                                               const uint8_t* pinned, size_t n, double h2, double keep) {
+    const __m256d k = _mm256_set1_pd(keep);
+    for (size_t i = 0; i < n; ++i) {
+        if (pinned[i]) continue;
+        const __m256d s = _mm256_set1_pd(h2 * inv[i]);
+        const __m256d xi = _mm256_load_pd(x + 4 * i), pi = _mm256_load_pd(xp + 4 * i), fi = _mm256_load_pd(f + 4 * i);
+        _mm256_store_pd(xp + 4 * i, xi);
+        _mm256_store_pd(x + 4 * i, _mm256_add_pd(_mm256_add_pd(xi, _mm256_mul_pd(k, _mm256_sub_pd(xi, pi))),
+                                                 _mm256_mul_pd(fi, s)));
+    }
 }
 
 bool haveAvx() {
@@ -186,6 +256,14 @@ void springForces(bool simd, const double* x, double* f, const uint32_t* A, cons
     if (simd && haveAvx()) return springForcesAvx(x, f, A, B, L, first, last, k);
 #endif
     springForcesPlain(x, f, A, B, L, first, last, k);
+}
+
+void verlet(bool simd, double* x, double* xp, const double* f, const double* inv, const uint8_t* pinned, size_t n,
+            double h2, double keep) {
+#ifdef DRAPERY_HAVE_AVX_PATH
+    if (simd && haveAvx()) return verletAvx(x, xp, f, inv, pinned, n, h2, keep);
+#endif
+    verletPlain(x, xp, f, inv, pinned, n, h2, keep);
 }
 
 bool provotSweep(bool simd, const ProvotSweep& p, size_t first, size_t last, bool backwards) {
@@ -427,13 +505,10 @@ void ClothSolver::accumulateForces(double h) {
 }
 
 void ClothSolver::prepareProvot() {
-    m_limits.resize(m_structural);
+    m_limit2.resize(m_structural);
     for (size_t i = 0; i < m_structural; ++i) {
-        ClothSolverProvotSpring& c = m_limits[i];
-        c.a = m_a[i];
-        c.b = m_b[i];
         const double limit = m_params.stretchRate * m_rest[i];
-        c.limit2 = limit * limit * (1 + 1e-3);  // within 0.05% of the limit counts as held
+        m_limit2[i] = limit * limit * (1 + 1e-3);  // within 0.05% of the limit counts as held
     }
 }
 
@@ -456,8 +531,8 @@ int ClothSolver::provot(int maxSweeps) {
     }
     // Sweeps in breadth-first order from the pins, alternating direction (symmetric
     // Gauss-Seidel), until no spring is over its limit.
-    const ProvotSweep sweepArgs{x, m_limits.data(), m_rest.data(), pinned, s};
-    const size_t ns = m_limits.size();
+    const ProvotSweep sweepArgs{x, m_a.data(), m_b.data(), m_limit2.data(), m_rest.data(), pinned, s};
+    const size_t ns = m_structural;
     int sweep = 0;
     for (; sweep < maxSweeps; ++sweep)
         if (!provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) break;
@@ -493,15 +568,7 @@ void ClothSolver::substep(double h, double damping, int provotSweeps) {
     double* xp = m_prev.data();
     const double* f = m_f.data();
     const double* inv = m_invMass.data();
-    for (size_t i = 0; i < m_n; ++i) {
-        if (m_pinned[i]) continue;
-        const double s = h2 * inv[i];
-        for (size_t k = 4 * i; k < 4 * i + 3; ++k) {
-            const double next = x[k] + keep * (x[k] - xp[k]) + f[k] * s;
-            xp[k] = x[k];
-            x[k] = next;
-        }
-    }
+    verlet(m_options.simd, x, xp, f, inv, m_pinned.data(), m_n, h2, keep);
     if (m_options.provot) m_stats.provotSweeps = provot(provotSweeps);
     collide();
     m_time += h;

@@ -46,13 +46,6 @@ struct Aligned32Allocator {
 };
 using AlignedDoubles = std::vector<double, Aligned32Allocator<double>>;
 
-// A structural spring as Provot's correction sweeps it.
-struct ClothSolverProvotSpring {
-    uint32_t a, b;   // vertices
-    double limit2;   // (s L0)² with the tolerance; s L0 itself and the ends' shares are looked up
-                     // only for a spring over its limit
-};
-
 struct SolverOptions {
     double frameTime = 1.0 / 60.0;
     int maxSubsteps = 400;
@@ -124,7 +117,8 @@ private:
     std::vector<double> m_tetherLength;
     std::vector<uint32_t> m_a, m_b;         // springs: structural first, then bending
     std::vector<double> m_rest;
-    std::vector<ClothSolverProvotSpring> m_limits;  // structural springs, breadth-first from the pins
+    // (s L0)² per structural spring, with the tolerance: what Provot's sweeps test against.
+    std::vector<double> m_limit2;
     size_t m_structural = 0;
     std::vector<uint32_t> m_tris;           // 3 per triangle, for the wind
     std::vector<Vec3> m_wind;               // wind velocity per triangle, this frame

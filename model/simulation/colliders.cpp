@@ -157,6 +157,19 @@ bool ColliderSet::resolve(const Vec3& p, double thickness, Vec3& normal, double&
         if (b.bounded && (p[0] < b.lo[0] - thickness || p[1] < b.lo[1] - thickness || p[2] < b.lo[2] - thickness ||
                           p[0] > b.hi[0] + thickness || p[1] > b.hi[1] + thickness || p[2] > b.hi[2] + thickness))
             continue;
+        // Spheres and capsules: clear unless within radius + thickness of the centre or axis,
+        // tested on the squared distance (most cloth vertices near a body are clear of it, and
+        // then no square root or normalisation is spent).
+        if (b.type == ColliderType::Sphere || b.type == ColliderType::Capsule) {
+            Vec3 core = b.a;
+            if (b.type == ColliderType::Capsule) {
+                const Vec3 ab = b.b - b.a;
+                const double len2 = ab.sqrnorm();
+                core += (len2 > 0 ? std::clamp(((p - b.a) | ab) / len2, 0.0, 1.0) : 0.0) * ab;
+            }
+            const double reach = b.radius + thickness;
+            if ((p - core).sqrnorm() >= reach * reach) continue;
+        }
         Vec3 g;
         const double d = bodyDistance(b, p, &g) - thickness;
         if (d >= 0 || -d <= depth) continue;
