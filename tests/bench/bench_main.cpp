@@ -281,6 +281,10 @@ BENCHMARK(BM_ClothFrame)->Unit(benchmark::kMillisecond);
 static void BM_ClothFrameStretch107(benchmark::State& state) { runFrames(state, false, 1.07); }
 BENCHMARK(BM_ClothFrameStretch107)->Unit(benchmark::kMillisecond);
 
+// Tighter still, for a point at or below Bullet's stretch at 132 iterations.
+static void BM_ClothFrameStretch106(benchmark::State& state) { runFrames(state, false, 1.06); }
+BENCHMARK(BM_ClothFrameStretch106)->Unit(benchmark::kMillisecond);
+
 // The same with the skirt's bodies (hips sphere, legs capsule, ground).
 static void BM_ClothFrameWithBodies(benchmark::State& state) { runFrames(state, true); }
 BENCHMARK(BM_ClothFrameWithBodies)->Unit(benchmark::kMillisecond);
