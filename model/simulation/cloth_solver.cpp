@@ -82,6 +82,34 @@ void verletPlain(double* x, double* xp, const double* f, const double* inv, cons
     }
 }
 
+// Tethers: vertex i is pulled back onto the sphere of radius s L_i around its anchor (its nearest
+// pin) when outside it. Each test reads only pinned anchors and writes only vertex i, so the
+// order does not matter and four can be tested at once.
+struct Tethers {
+    double* x;
+    const uint32_t* anchor;
+    const double* limit2;  // (s L_i)²; +inf for a vertex without a tether
+    const double* length;  // L_i
+    double stretchRate;
+};
+
+__attribute__((always_inline)) inline void tetherVertex(const Tethers& t, size_t i) {
+    double* __restrict x = t.x;
+    const size_t a = 4 * size_t(t.anchor[i]), b = 4 * i;
+    const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
+    const double len2 = dx * dx + dy * dy + dz * dz;
+    if (len2 <= t.limit2[i]) return;
+    const double limit = t.stretchRate * t.length[i];
+    const double scale = limit / std::sqrt(len2);
+    x[b] = x[a] + dx * scale;
+    x[b + 1] = x[a + 1] + dy * scale;
+    x[b + 2] = x[a + 2] + dz * scale;
+}
+
+void tethersPlain(const Tethers& t, size_t n) {
+    for (size_t i = 0; i < n; ++i) tetherVertex(t, i);
+}
+
 // What one Provot sweep reads and writes: the structural springs in sweep order (ends, squared
 // limits with the tolerance, rest lengths) and the pins.
 struct ProvotSweep {
@@ -244,6 +272,26 @@ __attribute__((target("avx"))) void verletAvx(double* x, double* xp, const doubl
     }
 }
 
+__attribute__((target("avx"))) void tethersAvx(const Tethers& t, size_t n) {
+    const double* x = t.x;
+    size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i), _mm256_load_pd(x + 4 * size_t(t.anchor[i])));
+        const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 4), _mm256_load_pd(x + 4 * size_t(t.anchor[i + 1])));
+        const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 8), _mm256_load_pd(x + 4 * size_t(t.anchor[i + 2])));
+        const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 12), _mm256_load_pd(x + 4 * size_t(t.anchor[i + 3])));
+        const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
+        const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
+        const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20), dz = _mm256_permute2f128_pd(t0, t2, 0x31);
+        const __m256d dy = _mm256_permute2f128_pd(t1, t3, 0x20);
+        const __m256d len2 =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+        int over = _mm256_movemask_pd(_mm256_cmp_pd(len2, _mm256_loadu_pd(t.limit2 + i), _CMP_GT_OQ));
+        for (; over; over &= over - 1) tetherVertex(t, i + size_t(__builtin_ctz(unsigned(over))));
+    }
+    for (; i < n; ++i) tetherVertex(t, i);
+}
+
 bool haveAvx() {
     static const bool yes = __builtin_cpu_supports("avx");
     return yes;
@@ -264,6 +312,13 @@ void verlet(bool simd, double* x, double* xp, const double* f, const double* inv
     if (simd && haveAvx()) return verletAvx(x, xp, f, inv, pinned, n, h2, keep);
 #endif
     verletPlain(x, xp, f, inv, pinned, n, h2, keep);
+}
+
+void tethers(bool simd, const Tethers& t, size_t n) {
+#ifdef DRAPERY_HAVE_AVX_PATH
+    if (simd && haveAvx()) return tethersAvx(t, n);
+#endif
+    tethersPlain(t, n);
 }
 
 bool provotSweep(bool simd, const ProvotSweep& p, size_t first, size_t last, bool backwards) {
@@ -505,6 +560,16 @@ void ClothSolver::accumulateForces(double h) {
 }
 
 void ClothSolver::prepareProvot() {
+    // Tethers: a vertex without a pin in reach, and a pinned one, is its own anchor at distance 0,
+    // so its test never fails (0 <= limit²).
+    m_tetherAnchor.resize(m_n);
+    m_tetherLimit2.resize(m_n);
+    for (size_t i = 0; i < m_n; ++i) {
+        const bool free = m_tetherPin[i] >= 0 && !m_pinned[i];
+        m_tetherAnchor[i] = free ? uint32_t(m_tetherPin[i]) : uint32_t(i);
+        const double limit = m_params.stretchRate * m_tetherLength[i];
+        m_tetherLimit2[i] = free ? limit * limit : std::numeric_limits<double>::infinity();
+    }
     m_limit2.resize(m_structural);
     for (size_t i = 0; i < m_structural; ++i) {
         const double limit = m_params.stretchRate * m_rest[i];
@@ -517,18 +582,7 @@ int ClothSolver::provot(int maxSweeps) {
     const uint8_t* pinned = m_pinned.data();
     // Tethers first (see the header).
     const double s = m_params.stretchRate;
-    for (size_t i = 0; i < m_n; ++i) {
-        const int pin = m_tetherPin[i];
-        if (pin < 0 || pinned[i]) continue;
-        const size_t a = 4 * size_t(pin), b = 4 * i;
-        const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
-        const double len2 = dx * dx + dy * dy + dz * dz, limit = s * m_tetherLength[i];
-        if (len2 <= limit * limit) continue;
-        const double scale = limit / std::sqrt(len2);
-        x[b] = x[a] + dx * scale;
-        x[b + 1] = x[a + 1] + dy * scale;
-        x[b + 2] = x[a + 2] + dz * scale;
-    }
+    tethers(m_options.simd, {x, m_tetherAnchor.data(), m_tetherLimit2.data(), m_tetherLength.data(), s}, m_n);
     // Sweeps in breadth-first order from the pins, alternating direction (symmetric
     // Gauss-Seidel), until no spring is over its limit.
     const ProvotSweep sweepArgs{x, m_a.data(), m_b.data(), m_limit2.data(), m_rest.data(), pinned, s};

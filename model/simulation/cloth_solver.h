@@ -115,6 +115,8 @@ private:
     std::vector<double> m_mass, m_invMass;
     std::vector<int> m_tetherPin;           // nearest pin by rest geodesic distance, or -1
     std::vector<double> m_tetherLength;
+    std::vector<uint32_t> m_tetherAnchor;   // the pin, or the vertex itself when it has no tether
+    std::vector<double> m_tetherLimit2;     // (s · length)², +inf without a tether
     std::vector<uint32_t> m_a, m_b;         // springs: structural first, then bending
     std::vector<double> m_rest;
     // (s L0)² per structural spring, with the tolerance: what Provot's sweeps test against.
