@@ -588,8 +588,19 @@ int ClothSolver::provot(int maxSweeps) {
     const ProvotSweep sweepArgs{x, m_a.data(), m_b.data(), m_limit2.data(), m_rest.data(), pinned, s};
     const size_t ns = m_structural;
     int sweep = 0;
+    for (; sweep < std::min(maxSweeps, kSubstepSweeps); ++sweep)
+        if (!provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) return sweep;
+    if (sweep == maxSweeps) return sweep;
+    // The frame's last sub-step runs on to convergence. Those extra sweeps are a projection of the
+    // positions only: the previous positions move with them, so they add no velocity. (Taken as
+    // velocity, as the regular sweeps' corrections are, a soft cloth's large end-of-frame
+    // correction kicked it once a frame and it never came to rest: at k 40 and s 1.3 the skirt
+    // kept 1 J of kinetic energy after 8 s, stretched to 1.38 s.)
+    m_scratch.assign(x, x + 4 * m_n);
     for (; sweep < maxSweeps; ++sweep)
         if (!provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) break;
+    double* xp = m_prev.data();
+    for (size_t k = 0; k < 4 * m_n; ++k) xp[k] += x[k] - m_scratch[k];
     return sweep;
 }
 

@@ -111,6 +111,7 @@ private:
     // Positions, previous positions and forces: 4 doubles per vertex (x, y, z and a zero), aligned
     // to 32 bytes, so a vertex is one AVX load and store in the hot loops.
     AlignedDoubles m_x, m_prev, m_f;
+    std::vector<double> m_scratch;  // positions before the end-of-frame Provot sweeps
     std::vector<uint8_t> m_pinned;
     std::vector<double> m_mass, m_invMass;
     std::vector<int> m_tetherPin;           // nearest pin by rest geodesic distance, or -1

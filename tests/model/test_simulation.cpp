@@ -120,27 +120,63 @@ private slots:
             return simulateCloth(m, p, skirt.colliders, 120);
         };
         const auto hard = run(4000, 1.02), normal = run(400, 1.1), soft = run(40, 1.3);
+        ClothParams limp;  // the default k and s, a tenth of the bending stiffness
+        limp.bend = 4;
+        limp.damping = 0.06;
+        const auto thin = simulateCloth(m, limp, skirt.colliders, 120);
         const double dHard = meanDisplacement(hard, start), dNormal = meanDisplacement(normal, start),
                      dSoft = meanDisplacement(soft, start);
-        // Folds at the scale of a few edges and up: the dihedral measure after Taubin smoothing has
-        // taken out edge-scale ripples.
-        auto folds = [&](const std::vector<Vec3>& p) {
+        // Folds measured two ways. The integrated |mean curvature| (|dihedral| × edge length, the
+        // issue's measure) at the mesh's own scale; and the same after 10 Taubin iterations, which
+        // takes out edge-scale wrinkles and keeps folds a few edges wide and up.
+        auto folds = [&](const std::vector<Vec3>& p, bool smoothed) {
+            if (!smoothed) return foldiness(m, p);
             ClothMesh copy = m;
             setPositions(copy, p);
             SmoothParams sp;
             sp.iterations = 10;
             return foldiness(m, smoothTaubin(copy, sp));
         };
-        const double f0 = folds(start);
-        const double fHard = folds(hard) - f0, fNormal = folds(normal) - f0, fSoft = folds(soft) - f0;
-        qInfo("mean displacement hard %.4f default %.4f soft %.4f; added folds (integrated |dihedral|) hard %.3f "
-              "default %.3f soft %.3f",
-              dHard, dNormal, dSoft, fHard, fNormal, fSoft);
+        const double r0 = folds(start, false), f0 = folds(start, true);
+        const double rHard = folds(hard, false) - r0, rNormal = folds(normal, false) - r0, rSoft = folds(soft, false) - r0;
+        const double fHard = folds(hard, true) - f0, fNormal = folds(normal, true) - f0, fSoft = folds(soft, true) - f0;
+        const double rThin = folds(thin, false) - r0, fThin = folds(thin, true) - f0;
+        qInfo("mean displacement hard %.4f default %.4f soft %.4f; added integrated |mean curvature| hard %.2f "
+              "default %.2f soft %.2f limp %.2f; after smoothing hard %.2f default %.2f soft %.2f limp %.2f",
+              dHard, dNormal, dSoft, rHard, rNormal, rSoft, rThin, fHard, fNormal, fSoft, fThin);
         QVERIFY(dHard < dNormal && dNormal < dSoft);
-        // Harder cloth folds less than the default. The softer one (s = 1.3) stretches and hangs
-        // lower; its added folds measure about as the default's (see docs/NOTES.md), so only the
-        // first half of the paper's ordering is asserted.
+        // Harder cloth folds less than the default, on both measures.
+        QVERIFY(rHard < 0.95 * rNormal);
         QVERIFY(fHard < 0.95 * fNormal);
+        // Softer k and larger s do not fold more here: the cloth stretches under its weight and
+        // hangs smoother (docs/NOTES.md), so that half of the paper's ordering is not asserted.
+        // What does fold more is a limper fabric: the default k and s with a tenth of the
+        // bending stiffness.
+        QVERIFY(rThin > 1.15 * rNormal);
+        QVERIFY(fThin > 1.1 * fNormal);
+    }
+
+    // A soft cloth (low k, large s) on the skirt's bodies settles. The end-of-frame Provot sweeps
+    // once took their correction as velocity and kicked the cloth every frame: it kept about 1 J
+    // of kinetic energy after 4 s and moved 4 cm in the next half second (now 0.008 J, 4 mm).
+    void softClothComesToRest() {
+        const DefaultModel skirt = makeDefaultSkirt();
+        ClothParams p;
+        p.k = 40;
+        p.stretchRate = 1.3;
+        p.bend = 4;
+        p.damping = 0.06;
+        ClothSolver solver(skirt.mesh, p, skirt.colliders);
+        for (int i = 0; i < 240; ++i) solver.frame();
+        const auto before = solver.positions();
+        for (int i = 0; i < 30; ++i) solver.frame();
+        const auto after = solver.positions();
+        double moved = 0;
+        for (size_t i = 0; i < before.size(); ++i) moved = std::max(moved, (after[i] - before[i]).norm());
+        qInfo("after 4 s: kinetic energy %.4f J, largest move over the next half second %.5f", 
+              solver.stats().kineticEnergy, moved);
+        QVERIFY(solver.stats().kineticEnergy < 0.05);
+        QVERIFY(moved < 0.015);
     }
 
     void windBlowsDownwindMoreWhenStronger() {
