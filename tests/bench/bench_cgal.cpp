@@ -8,6 +8,8 @@
 #include "geometry/triangle_bvh.h"
 #include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
+#include "remesh_quality.h"
+#include "test_meshes.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
@@ -114,14 +116,12 @@ static void BM_CgalRefineAndFairHole100(benchmark::State& state) {
 BENCHMARK(BM_CgalRefineAndFairHole100)->Unit(benchmark::kMillisecond);
 
 // CGAL 5.5's isotropic_remeshing (Botsch & Kobbelt with CGAL's own projection onto an AABB tree
-// of the input) on the default skirt at its mean edge length, 5 iterations, as BM_RemeshSkirt.
+// of the input) on `input` at target L, 5 iterations, as Drapery's runRemesh in bench_main.
 // Called as its manual shows, with defaults: border edges are split and collapsed along the
 // border, border vertices stay on it. Conversion from and to the cloth mesh is not timed; the
 // quality counters are measured on the result with Drapery's own measureQuality.
-static void BM_CgalRemeshSkirt(benchmark::State& state) {
+static void cgalRemesh(benchmark::State& state, const drapery::ClothMesh& input, double L) {
     using namespace drapery;
-    const ClothMesh input = makeDefaultSkirt().mesh;
-    const double L = computeStats(input).meanEdgeLength;
     Mesh base;
     std::vector<Mesh::Vertex_index> vmap;
     for (auto v : input.vertices())
@@ -154,13 +154,18 @@ static void BM_CgalRemeshSkirt(benchmark::State& state) {
         for (auto v : CGAL::vertices_around_face(result.halfedge(f), result)) c.push_back(handles[size_t(v.idx())]);
         out.add_face(c);
     }
-    const MeshQuality q = measureQuality(out, L);
-    state.counters["faces"] = double(out.n_faces());
-    state.counters["inBand"] = q.shareInRange;
-    state.counters["valence6"] = q.valence6Share;
-    state.counters["minAngle"] = q.minAngle;
-    state.counters["angle20"] = q.shareAngleAbove20;
-    state.counters["hausdorffL"] = hausdorffTo(out, TriangleBvh(input)) / L;
-    state.counters["boundaryLoops"] = double(computeStats(out).boundaryLoops);
+    reportRemeshQuality(state, out, input, L);
+}
+
+// The default skirt at its mean edge length, as BM_RemeshSkirt.
+static void BM_CgalRemeshSkirt(benchmark::State& state) {
+    const drapery::ClothMesh input = drapery::makeDefaultSkirt().mesh;
+    cgalRemesh(state, input, drapery::computeStats(input).meanEdgeLength);
 }
 BENCHMARK(BM_CgalRemeshSkirt)->Unit(benchmark::kMillisecond);
+
+// The coarsening case of BM_RemeshCurvedSheetCoarser.
+static void BM_CgalRemeshCurvedSheetCoarser(benchmark::State& state) {
+    cgalRemesh(state, drapery::test::makeCurvedSheet(30, 1.0), 0.05);
+}
+BENCHMARK(BM_CgalRemeshCurvedSheetCoarser)->Unit(benchmark::kMillisecond);

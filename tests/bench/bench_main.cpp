@@ -15,6 +15,8 @@
 #include "io/mesh_binary.h"
 #include "mesh/default_models.h"
 #include "memory.h"
+#include "remesh_quality.h"
+#include "test_meshes.h"
 #include "mesh/mesh_stats.h"
 #include "simulation/cloth_solver.h"
 #include "simulation/colliders.h"
@@ -52,11 +54,11 @@ static void BM_EncodeDecodeMesh(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodeDecodeMesh)->Unit(benchmark::kMillisecond);
 
-// The case: a ~13k-face garment remeshed at its own mean edge length, 5 iterations.
-static void BM_RemeshSkirt(benchmark::State& state) {
-    const ClothMesh input = makeDefaultSkirt().mesh;
+namespace {
+
+void runRemesh(benchmark::State& state, const ClothMesh& input, double L) {
     RemeshParams p;
-    p.edgeLength = computeStats(input).meanEdgeLength;
+    p.edgeLength = L;
     p.iterations = 5;
     ClothMesh result;
     for (auto _ : state) {
@@ -68,17 +70,24 @@ static void BM_RemeshSkirt(benchmark::State& state) {
         result = std::move(m);
         state.ResumeTiming();
     }
-    // The same quality counters as BM_CgalRemeshSkirt.
-    const MeshQuality q = measureQuality(result, p.edgeLength);
-    state.counters["faces"] = double(result.n_faces());
-    state.counters["inBand"] = q.shareInRange;
-    state.counters["valence6"] = q.valence6Share;
-    state.counters["minAngle"] = q.minAngle;
-    state.counters["angle20"] = q.shareAngleAbove20;
-    state.counters["hausdorffL"] = hausdorffTo(result, TriangleBvh(input)) / p.edgeLength;
-    state.counters["boundaryLoops"] = double(computeStats(result).boundaryLoops);
+    reportRemeshQuality(state, result, input, L);
+}
+
+}  // namespace
+
+// The case: a ~13k-face garment remeshed at its own mean edge length, 5 iterations.
+static void BM_RemeshSkirt(benchmark::State& state) {
+    const ClothMesh input = makeDefaultSkirt().mesh;
+    runRemesh(state, input, computeStats(input).meanEdgeLength);
 }
 BENCHMARK(BM_RemeshSkirt)->Unit(benchmark::kMillisecond);
+
+// Coarsening: test_geometry's curved sheet (a 30 × 30 grid on a quarter cylinder, edges 0.033
+// and 0.052 of the radius) remeshed at 0.05, where its quality test asserts 72% in band.
+static void BM_RemeshCurvedSheetCoarser(benchmark::State& state) {
+    runRemesh(state, test::makeCurvedSheet(30, 1.0), 0.05);
+}
+BENCHMARK(BM_RemeshCurvedSheetCoarser)->Unit(benchmark::kMillisecond);
 
 // Taubin, 10 iterations, on a ~100k-face sheet.
 static void BM_Taubin100k(benchmark::State& state) {

@@ -354,8 +354,12 @@ private slots:
         ClothView* view = w->view();
         QTRY_VERIFY(view->isValid());
         FoldScene scene = foldScene();
-        scene.state.colliders = {
-            Collider{.type = ColliderType::Plane, .name = "Wall", .a = Vec3(0.5, 0.5, -0.3), .b = Vec3(0, 0, 1)}};
+        Collider wall;
+        wall.type = ColliderType::Plane;
+        wall.name = "Wall";
+        wall.a = Vec3(0.5, 0.5, -0.3);
+        wall.b = Vec3(0, 0, 1);
+        scene.state.colliders = {wall};
         w->document()->reset(scene.mesh, scene.state, QString());
         view->setCamera(scene.state.camera);
         const QSize size(400, 400);
