@@ -49,22 +49,35 @@ double gust(const Vec3& p, double t, int k) {
 // the "avx" target has none), so both give bit-identical results and a run does not depend on
 // which one the processor picks.
 
+// d = x[b] - x[a] on the x, y, z lanes (a and b are offsets of vertices); returns |d|².
+inline double difference(const double* x, size_t a, size_t b, double& dx, double& dy, double& dz) {
+    dx = x[b] - x[a];
+    dy = x[b + 1] - x[a + 1];
+    dz = x[b + 2] - x[a + 2];
+    return dx * dx + dy * dy + dz * dz;
+}
+
+// p[a] += ea d, p[b] -= eb d on the x, y, z lanes.
+inline void moveEnds(double* p, size_t a, size_t b, double ea, double eb, double dx, double dy, double dz) {
+    p[a] += ea * dx;
+    p[a + 1] += ea * dy;
+    p[a + 2] += ea * dz;
+    p[b] -= eb * dx;
+    p[b + 1] -= eb * dy;
+    p[b + 2] -= eb * dz;
+}
+
 // Structural or bending spring forces of springs [first, last): f[a] += c d, f[b] -= c d with
 // d = x[b] - x[a] and c = k (1 - L0 / |d|), in spring order.
 void springForcesPlain(const double* x, double* f, const uint32_t* A, const uint32_t* B, const double* L,
                        size_t first, size_t last, double k) {
     for (size_t s = first; s < last; ++s) {
         const size_t a = 4 * size_t(A[s]), b = 4 * size_t(B[s]);
-        const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
-        const double len2 = dx * dx + dy * dy + dz * dz;
+        double dx, dy, dz;
+        const double len2 = difference(x, a, b, dx, dy, dz);
         if (len2 <= 0) continue;
         const double c = k * (1.0 - L[s] / std::sqrt(len2));
-        f[a] += c * dx;
-        f[a + 1] += c * dy;
-        f[a + 2] += c * dz;
-        f[b] -= c * dx;
-        f[b + 1] -= c * dy;
-        f[b + 2] -= c * dz;
+        moveEnds(f, a, b, c, c, dx, dy, dz);
     }
 }
 
@@ -96,8 +109,8 @@ struct Tethers {
 __attribute__((always_inline)) inline void tetherVertex(const Tethers& t, size_t i) {
     double* __restrict x = t.x;
     const size_t a = 4 * size_t(t.anchor[i]), b = 4 * i;
-    const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
-    const double len2 = dx * dx + dy * dy + dz * dz;
+    double dx, dy, dz;
+    const double len2 = difference(x, a, b, dx, dy, dz);
     if (len2 <= t.limit2[i]) return;
     const double limit = t.stretchRate * t.length[i];
     const double scale = limit / std::sqrt(len2);
@@ -130,21 +143,15 @@ inline void provotCorrect(const ProvotSweep& p, size_t i, double dx, double dy, 
     const bool pa = p.pinned[p.a[i]], pb = p.pinned[p.b[i]];
     const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
     const double excess = 1.0 - p.stretchRate * p.rest[i] / std::sqrt(len2);
-    const double ea = wa * excess, eb = wb * excess;
-    x[a] += ea * dx;
-    x[a + 1] += ea * dy;
-    x[a + 2] += ea * dz;
-    x[b] -= eb * dx;
-    x[b + 1] -= eb * dy;
-    x[b + 2] -= eb * dz;
+    moveEnds(x, a, b, wa * excess, wb * excess, dx, dy, dz);
 }
 
 // Checks spring i against its limit and corrects it; returns whether it was over.
 inline bool provotSpring(const ProvotSweep& p, size_t i) {
     const double* x = p.x;
     const size_t a = 4 * size_t(p.a[i]), b = 4 * size_t(p.b[i]);
-    const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
-    const double len2 = dx * dx + dy * dy + dz * dz;
+    double dx, dy, dz;
+    const double len2 = difference(x, a, b, dx, dy, dz);
     if (len2 <= p.limit2[i]) return false;
     provotCorrect(p, i, dx, dy, dz, len2);
     return true;
@@ -165,6 +172,17 @@ bool provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, bool back
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define DRAPERY_HAVE_AVX_PATH 1
 
+// |d_i|² of four differences d_i = (x, y, z, 0), as the plain loops compute it, (dx² + dy²) + dz²:
+// (x0 x1 z0 z1), (y0 y1 0 0), (x2 x3 z2 z3), (y2 y3 0 0) -> the x, y and z of the four.
+__attribute__((target("avx"), always_inline)) inline __m256d squaredLengths4(__m256d d0, __m256d d1, __m256d d2,
+                                                                             __m256d d3) {
+    const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
+    const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
+    const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20), dz = _mm256_permute2f128_pd(t0, t2, 0x31);
+    const __m256d dy = _mm256_permute2f128_pd(t1, t3, 0x20);
+    return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+}
+
 // Four springs at a time: the eight ends are loaded as whole vertices, the four differences
 // transposed into x, y and z lanes, the four lengths and coefficients computed at once; the
 // forces are then added back spring by spring in the plain loop's order.
@@ -179,13 +197,7 @@ __attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, 
         const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + b1), _mm256_load_pd(x + a1));
         const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + b2), _mm256_load_pd(x + a2));
         const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + b3), _mm256_load_pd(x + a3));
-        // (x0 x1 z0 z1), (y0 y1 0 0), (x2 x3 z2 z3), (y2 y3 0 0) -> x, y, z of the four springs.
-        const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
-        const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
-        const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20), dz = _mm256_permute2f128_pd(t0, t2, 0x31);
-        const __m256d dy = _mm256_permute2f128_pd(t1, t3, 0x20);
-        const __m256d len2 =
-            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+        const __m256d len2 = squaredLengths4(d0, d1, d2, d3);
         const __m256d ratio = _mm256_div_pd(_mm256_loadu_pd(L + s), _mm256_sqrt_pd(len2));
         // A zero-length spring exerts nothing (the plain loop skips it).
         const __m256d c = _mm256_and_pd(_mm256_cmp_pd(len2, zero, _CMP_GT_OQ), _mm256_mul_pd(kk, _mm256_sub_pd(one, ratio)));
@@ -215,12 +227,7 @@ __attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const Pr
     const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s1])), _mm256_load_pd(x + 4 * size_t(p.a[s1])));
     const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s2])), _mm256_load_pd(x + 4 * size_t(p.a[s2])));
     const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s3])), _mm256_load_pd(x + 4 * size_t(p.a[s3])));
-    const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
-    const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
-    const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20), dz = _mm256_permute2f128_pd(t0, t2, 0x31);
-    const __m256d dy = _mm256_permute2f128_pd(t1, t3, 0x20);
-    const __m256d len2 =
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+    const __m256d len2 = squaredLengths4(d0, d1, d2, d3);
     const int over = _mm256_movemask_pd(_mm256_cmp_pd(len2, limit2, _CMP_GT_OQ));
     return over ? __builtin_ctz(unsigned(over)) : 4;
 }
@@ -280,12 +287,7 @@ __attribute__((target("avx"))) void tethersAvx(const Tethers& t, size_t n) {
         const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 4), _mm256_load_pd(x + 4 * size_t(t.anchor[i + 1])));
         const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 8), _mm256_load_pd(x + 4 * size_t(t.anchor[i + 2])));
         const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 12), _mm256_load_pd(x + 4 * size_t(t.anchor[i + 3])));
-        const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
-        const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
-        const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20), dz = _mm256_permute2f128_pd(t0, t2, 0x31);
-        const __m256d dy = _mm256_permute2f128_pd(t1, t3, 0x20);
-        const __m256d len2 =
-            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+        const __m256d len2 = squaredLengths4(d0, d1, d2, d3);
         int over = _mm256_movemask_pd(_mm256_cmp_pd(len2, _mm256_loadu_pd(t.limit2 + i), _CMP_GT_OQ));
         for (; over; over &= over - 1) tetherVertex(t, i + size_t(__builtin_ctz(unsigned(over))));
     }
