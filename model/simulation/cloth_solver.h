@@ -11,7 +11,11 @@
 // end next to a pin — sweeping the springs in breadth-first order from the pins until the limit
 // holds (alternating the sweep direction). Before the sweeps, tethers keep each vertex within s
 // times its rest geodesic distance of its nearest pin (Kim et al., "Long Range Attachments",
-// SCA 2012), which removes the stretch a hanging cloth accumulates row by row. Then colliders push vertices out (with Coulomb-like friction on the tangential motion).
+// SCA 2012), which removes the stretch a hanging cloth accumulates row by row. Intermediate
+// sub-steps get two sweeps; the frame's last one runs on to convergence, and the sweeps beyond
+// the two move the previous positions too, so that projection adds no velocity (otherwise it
+// kicks a soft cloth once a frame). Then colliders push vertices out (with Coulomb-like
+// friction on the tangential motion).
 // Wind is a per-triangle force along the triangle normal, proportional to the normal component of
 // the wind velocity relative to the triangle and to its area (so the same wind moves a fine and a
 // coarse mesh alike); turbulence adds gusts that vary smoothly in time and space (a few travelling
