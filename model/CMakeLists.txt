@@ -22,6 +22,9 @@ add_library(drapery_core STATIC
   io/mesh_binary.cpp io/mesh_binary.h
 )
 set_target_properties(drapery_core PROPERTIES AUTOMOC OFF AUTORCC OFF)
+# The solver's plain and AVX loops must round alike (see cloth_solver.cpp): no contraction into
+# fused multiply-adds, whatever -march a build adds.
+set_source_files_properties(simulation/cloth_solver.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 target_include_directories(drapery_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(drapery_core PUBLIC DRAPERY_VERSION="${PROJECT_VERSION}")
 target_link_libraries(drapery_core PUBLIC OpenMeshCore Eigen3::Eigen

@@ -43,11 +43,12 @@ double gust(const Vec3& p, double t, int k) {
            0.2 * std::sin(f[2] * 8.9 * t + f[0] * 6.1 * (p[0] + p[2]) + 0.4 * k);
 }
 
-// ---- The two hot loops, as plain C++ and as AVX ----------------------------------------------
+// ---- The hot loops, as plain C++ and as AVX ---------------------------------------------------
 // Vertex arrays hold 4 doubles per vertex (x, y, z, 0). The AVX versions do exactly the plain
-// versions' arithmetic, operation for operation and in the same order (no fused multiply-add:
-// the "avx" target has none), so both give bit-identical results and a run does not depend on
-// which one the processor picks.
+// versions' arithmetic, operation for operation and in the same order, and nothing is fused (the
+// "avx" target has no FMA, and this file is built with -ffp-contract=off so a -march build cannot
+// contract the plain loops either), so both give bit-identical results and a run does not depend
+// on which one the processor picks.
 
 // d = x[b] - x[a] on the x, y, z lanes (a and b are offsets of vertices); returns |d|².
 inline double difference(const double* x, size_t a, size_t b, double& dx, double& dy, double& dz) {
