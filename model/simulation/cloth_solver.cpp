@@ -27,6 +27,14 @@ constexpr double kRunawaySpeed = 500.0;
 // holding the stretch at s — and a 5 m/s wind push about half as hard as gravity.
 constexpr double kArealDensity = 10.0;
 constexpr int kSubstepSweeps = 2;
+// A sub-step in which gravity alone moves a free vertex by more than this share of the mean rest
+// edge length (g h² / L̄) is too long for Provot's few sweeps per sub-step to hold the limit (see
+// chooseSubsteps). The default skirt's stability bound gives 1.93e-4.
+constexpr double kMaxSagPerSubstep = 2e-4;
+// The sweeps per sub-step adapt between kSubstepSweeps and this from frame to frame, rising while
+// frames end with springs beyond kStretchToAdapt · s (see frame()).
+constexpr int kMaxSubstepSweeps = 8;
+constexpr double kStretchToAdapt = 1.005;
 constexpr double kWindRate = 1.0;
 
 void require(bool ok, const std::string& what) {
@@ -419,6 +427,8 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
         m_valenceStructural[size_t(b.idx())] += 1;
     }
     m_structural = m_a.size();
+    for (size_t i = 0; i < m_structural; ++i) m_meanRest += m_rest[i];
+    m_meanRest /= double(std::max<size_t>(m_structural, 1));
     for (auto e : mesh.edges()) {
         if (mesh.is_boundary(e)) continue;
         const auto h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
@@ -488,6 +498,7 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
     m_thickness = options.thickness > 0 ? options.thickness : 0.25 * computeStats(mesh).meanEdgeLength;
     chooseSubsteps();
     prepareProvot();
+    m_stats.substepSweeps = m_substepSweeps;
 }
 
 void ClothSolver::setParams(const ClothParams& params) {
@@ -508,6 +519,13 @@ void ClothSolver::chooseSubsteps() {
     const double hMax = stiffest > 0 ? 0.8 * 2.0 / std::sqrt(stiffest) : m_options.frameTime;
     double h = m_options.substepOverride > 0 ? m_options.substepOverride : hMax;
     int n = int(std::ceil(m_options.frameTime / h - 1e-9));
+    // Provot's correction needs the cloth to move little between sweeps. A soft cloth's stability
+    // bound allows long sub-steps, in which gravity drags every vertex further than the sweeps can
+    // pull back: the skirt at k 40 ran 11 sub-steps a frame and ended its frames with springs at
+    // 1.057 s (s 1.3) and 1.077 s (s 1.1). Bounding the fall per sub-step holds it.
+    const double g = m_params.gravity.norm();
+    if (g > 0 && m_meanRest > 0)
+        n = std::max(n, int(std::ceil(m_options.frameTime / std::sqrt(kMaxSagPerSubstep * m_meanRest / g) - 1e-9)));
     n = std::clamp(n, 1, m_options.maxSubsteps);
     m_stats.substeps = n;
     m_stats.dt = m_options.frameTime / n;
@@ -591,7 +609,7 @@ int ClothSolver::provot(int maxSweeps) {
     const ProvotSweep sweepArgs{x, m_a.data(), m_b.data(), m_limit2.data(), m_rest.data(), pinned, s};
     const size_t ns = m_structural;
     int sweep = 0;
-    for (; sweep < std::min(maxSweeps, kSubstepSweeps); ++sweep)
+    for (; sweep < std::min(maxSweeps, m_substepSweeps); ++sweep)
         if (!provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) return sweep;
     if (sweep == maxSweeps) return sweep;
     // The frame's last sub-step runs on to convergence. Those extra sweeps are a projection of the
@@ -722,9 +740,21 @@ void ClothSolver::frame() {
     // Intermediate sub-steps get a few sweeps (what they leave, the next ones take up); the last
     // one runs them to convergence, so every frame ends within the limit.
     for (int i = 0; i < n; ++i)
-        substep(h, damping, i + 1 == n ? m_options.maxProvotSweeps : std::min(m_options.maxProvotSweeps, kSubstepSweeps));
+        substep(h, damping, i + 1 == n ? m_options.maxProvotSweeps : std::min(m_options.maxProvotSweeps, m_substepSweeps));
+    const double energyBefore = m_stats.kineticEnergy;
     measure(h);
     ++m_stats.frames;
+    // The sub-steps' sweeps adapt to the state: one more for the next frame when this one's last
+    // sub-step could not bring every spring within kStretchToAdapt · s, one fewer when it converged
+    // and the cloth is not gaining energy (a cloth still falling freely needs few corrections now
+    // and many when it lands). The limit then holds within 1% of s at any k and s: two sweeps
+    // left the default skirt falling without its bodies at 1.0106 s, and k 400, s 1.02 at 1.019 s.
+    const bool converged = m_stats.provotSweeps < m_options.maxProvotSweeps;
+    if (!converged && m_stats.maxStretch > kStretchToAdapt * m_params.stretchRate)
+        m_substepSweeps = std::min(m_substepSweeps + 1, kMaxSubstepSweeps);
+    else if (converged && m_stats.kineticEnergy <= energyBefore)
+        m_substepSweeps = std::max(m_substepSweeps - 1, kSubstepSweeps);
+    m_stats.substepSweeps = m_substepSweeps;
 }
 
 std::vector<Vec3> ClothSolver::positions() const {

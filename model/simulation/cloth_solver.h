@@ -4,18 +4,21 @@
 // with position Verlet.
 //
 // Springs: structural along every edge, bending across every interior edge (joining the two
-// vertices opposite it). Lumped masses from the triangle areas. Each frame (1/60 s of simulated time) runs as many
-// sub-steps as the stiffest vertex needs for explicit stability (dt < 2 / sqrt(sum 2k / m), taken
-// with a 0.8 margin), so no user ever picks a dt. After each sub-step Provot's correction shortens
-// every structural spring longer than s · L0 back to s · L0 — both ends half each, only the free
-// end next to a pin — sweeping the springs in breadth-first order from the pins until the limit
-// holds (alternating the sweep direction). Before the sweeps, tethers keep each vertex within s
-// times its rest geodesic distance of its nearest pin (Kim et al., "Long Range Attachments",
-// SCA 2012), which removes the stretch a hanging cloth accumulates row by row. Intermediate
-// sub-steps get two sweeps; the frame's last one runs on to convergence, and the sweeps beyond
-// the two move the previous positions too, so that projection adds no velocity (otherwise it
-// kicks a soft cloth once a frame). Then colliders push vertices out (with Coulomb-like
-// friction on the tangential motion).
+// vertices opposite it). Lumped masses from the triangle areas. Each frame (1/60 s of simulated
+// time) runs as many sub-steps as the stiffest vertex needs for explicit stability
+// (dt < 2 / sqrt(sum 2k / m), taken with a 0.8 margin), and no fewer than it takes to keep
+// gravity's pull within one sub-step small against the edges (g dt² <= 2e-4 of the mean edge: this
+// bounds a soft cloth's sub-step), so no user ever picks a dt. After each sub-step Provot's
+// correction shortens every structural spring longer than s · L0 back to s · L0 — both ends half
+// each, only the free end next to a pin — sweeping the springs in breadth-first order from the
+// pins until the limit holds (alternating the sweep direction). Before the sweeps, tethers keep
+// each vertex within s times its rest geodesic distance of its nearest pin (Kim et al., "Long
+// Range Attachments", SCA 2012), which removes the stretch a hanging cloth accumulates row by row.
+// Intermediate sub-steps get two to eight sweeps (more while frames end beyond the limit, fewer
+// once they converge); the frame's last one runs on to convergence, and its sweeps beyond those
+// move the previous positions too, so that projection adds no velocity (otherwise it kicks a soft
+// cloth once a frame). Then colliders push vertices out (with Coulomb-like friction on the
+// tangential motion).
 // Wind is a per-triangle force along the triangle normal, proportional to the normal component of
 // the wind velocity relative to the triangle and to its area (so the same wind moves a fine and a
 // coarse mesh alike); turbulence adds gusts that vary smoothly in time and space (a few travelling
@@ -72,6 +75,7 @@ struct SimulationStats {
     double maxStretch = 1;      // largest structural length / rest length
     double maxPenetration = 0;  // deepest vertex inside a body (after the push-out)
     int provotSweeps = 0;       // in the last sub-step
+    int substepSweeps = 2;      // Provot sweeps on each other sub-step, next frame (adaptive)
     double maxSpeed = 0;        // fastest vertex, m/s
 };
 
@@ -127,6 +131,10 @@ private:
     // (s L0)² per structural spring, with the tolerance: what Provot's sweeps test against.
     std::vector<double> m_limit2;
     size_t m_structural = 0;
+    double m_meanRest = 0;                  // mean structural rest length
+    // Provot sweeps on the sub-steps before a frame's last (adaptive: see frame()). A run starts at
+    // the most, as a cloth set free has its fall ahead of it.
+    int m_substepSweeps = 8;
     std::vector<uint32_t> m_tris;           // 3 per triangle, for the wind
     std::vector<Vec3> m_wind;               // wind velocity per triangle, this frame
     double m_meanArea = 1;

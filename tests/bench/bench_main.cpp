@@ -266,10 +266,13 @@ double maxStretch(const ClothMesh& mesh, const std::vector<Vec3>& p) {
     return s;
 }
 
-void runFrames(benchmark::State& state, bool colliders, double stretchRate = ClothParams{}.stretchRate) {
+void runFrames(benchmark::State& state, bool colliders, double stretchRate = ClothParams{}.stretchRate,
+               double k = ClothParams{}.k) {
     const DefaultModel skirt = makeDefaultSkirt();
     ClothParams params;
     params.stretchRate = stretchRate;
+    params.k = k;
+    params.bend = k * ClothParams{}.bend / ClothParams{}.k;
     ClothSolver solver(skirt.mesh, params, colliders ? skirt.colliders : std::vector<Collider>{});
     for (int i = 0; i < 30; ++i) solver.frame();  // past the first fall
     for (auto _ : state) solver.frame();
@@ -278,6 +281,7 @@ void runFrames(benchmark::State& state, bool colliders, double stretchRate = Clo
         benchmark::Counter(double(solver.stats().substeps) * double(state.iterations()),
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
     state.counters["maxStretch"] = solver.stats().maxStretch;
+    state.counters["sweeps"] = solver.stats().substepSweeps;
 }
 
 }  // namespace
@@ -293,6 +297,11 @@ BENCHMARK(BM_ClothFrameStretch107)->Unit(benchmark::kMillisecond);
 // Tighter still, for a point at or below Bullet's stretch at 132 iterations.
 static void BM_ClothFrameStretch106(benchmark::State& state) { runFrames(state, false, 1.06); }
 BENCHMARK(BM_ClothFrameStretch106)->Unit(benchmark::kMillisecond);
+
+// A soft cloth (k 40, s 1.3, bending scaled with k): more sub-steps than its stability needs and
+// more sweeps a sub-step, so Provot's limit holds (see chooseSubsteps and frame()).
+static void BM_ClothFrameSoft(benchmark::State& state) { runFrames(state, false, 1.3, 40); }
+BENCHMARK(BM_ClothFrameSoft)->Unit(benchmark::kMillisecond);
 
 // The same with the skirt's bodies (hips sphere, legs capsule, ground).
 static void BM_ClothFrameWithBodies(benchmark::State& state) { runFrames(state, true); }

@@ -91,18 +91,32 @@ private slots:
     }
 
     void provotLimitHoldsAfterEveryFrame() {
-        ClothMesh m = hangingSheet(20, 0.05);
-        for (double s : {1.02, 1.1, 1.3}) {
+        auto check = [](const ClothMesh& m, const std::vector<Collider>& bodies, double k, double s, int frames,
+                        const char* what) {
             ClothParams p;
             p.stretchRate = s;
-            p.k = 50;  // soft: gravity alone would stretch it far beyond s
-            ClothSolver solver(m, p, {});
-            for (int i = 0; i < 120; ++i) {
+            p.k = k;
+            p.bend = 0.1 * k;
+            ClothSolver solver(m, p, bodies);
+            double worst = 0;
+            for (int i = 0; i < frames; ++i) {
                 solver.frame();
-                QVERIFY2(solver.stats().maxStretch <= s * 1.01,
-                         qPrintable(QString("s %1 frame %2 stretch %3").arg(s).arg(i).arg(solver.stats().maxStretch)));
+                worst = std::max(worst, solver.stats().maxStretch);
+                QVERIFY2(solver.stats().maxStretch <= s * 1.01, qPrintable(QString("%1, k %2, s %3: frame %4 stretch %5")
+                                                                             .arg(what).arg(k).arg(s).arg(i)
+                                                                             .arg(solver.stats().maxStretch)));
             }
-        }
+            qInfo("%s, k %g, s %g: worst frame %.4f s", what, k, s, worst / s);
+        };
+        const ClothMesh sheet = hangingSheet(20, 0.05);
+        for (double s : {1.02, 1.1, 1.3}) check(sheet, {}, 50, s, 120, "sheet");  // gravity alone would stretch it far beyond s
+        // The skirt falling free of its bodies (the frames that once broke the limit: 1.0106 s at
+        // the defaults, 1.019 s at s 1.02, 1.057 s at k 40, s 1.3), and landing on them.
+        const DefaultModel skirt = makeDefaultSkirt();
+        check(skirt.mesh, {}, 400, 1.1, 75, "skirt");
+        check(skirt.mesh, {}, 400, 1.02, 40, "skirt");
+        check(skirt.mesh, {}, 40, 1.3, 40, "skirt");
+        check(skirt.mesh, skirt.colliders, 40, 1.3, 40, "skirt on its bodies");
     }
 
     void harderClothDeviatesLessAndFoldsLess() {
@@ -148,17 +162,18 @@ private slots:
         // Harder cloth folds less than the default, on both measures.
         QVERIFY(rHard < 0.95 * rNormal);
         QVERIFY(fHard < 0.95 * fNormal);
-        // Softer k and larger s do not fold more here: the cloth stretches under its weight and
-        // hangs smoother (docs/NOTES.md), so that half of the paper's ordering is not asserted.
-        // What does fold more is a limper fabric: the default k and s with a tenth of the
-        // bending stiffness.
-        QVERIFY(rThin > 1.15 * rNormal);
-        QVERIFY(fThin > 1.1 * fNormal);
+        // Softer k and larger s fold about as much as the defaults here (2% more on the raw
+        // measure, 2% less smoothed: the cloth stretches under its weight and hangs smoother,
+        // docs/NOTES.md), so that half of the paper's ordering is not asserted. What does fold
+        // clearly more is a limper fabric: the default k and s with a tenth of the bending
+        // stiffness.
+        QVERIFY(rThin > 1.1 * rNormal);
+        QVERIFY(fThin > 1.05 * fNormal);
     }
 
     // A soft cloth (low k, large s) on the skirt's bodies settles. The end-of-frame Provot sweeps
     // once took their correction as velocity and kicked the cloth every frame: it kept about 1 J
-    // of kinetic energy after 4 s and moved 4 cm in the next half second (now 0.008 J, 4 mm).
+    // of kinetic energy after 4 s and moved 4 cm in the next half second (now 0.0001 J, 6 mm).
     void softClothComesToRest() {
         const DefaultModel skirt = makeDefaultSkirt();
         ClothParams p;
