@@ -12,6 +12,13 @@ namespace drapery {
 
 namespace {
 
+// When the collapse pass stalls (see Remesher::run): the share of short edges left that counts as
+// stalled, the longest edge the second pass may make (in L), and how many of the last iterations
+// never run it (they even out what it leaves).
+constexpr double kStuckShare = 0.2;
+constexpr double kStuckGuard = 1.5;
+constexpr int kStuckIterationsLeft = 3;
+
 struct Segment {
     Vec3 a, b, restA, restB;
     int prev = -1, next = -1;  // the neighbouring segments along the boundary loop
@@ -63,11 +70,25 @@ public:
         auto step = [&] {
             if (p.progress && !p.progress(phase++ / phases)) throw OperationCancelled();
         };
+        m_guard = m_high;
         for (int it = 0; it < p.iterations; ++it) {
             step();
             r.splits += splitLong();
             step();
             r.collapses += collapseShort();
+            // Coarsening can stall: on a grid of 0.66 L by 1.04 L (edges two-thirds short) every
+            // collapse of a short edge would make a diagonal of 1.44 L, so the 4/3 L guard of
+            // Botsch and Kobbelt blocks them all and the mesh stays as it is (CGAL's remesher
+            // too: 66% of edges in band). When a fifth of the edges are still short after the
+            // collapse pass, an early iteration runs a second one that allows edges up to 1.5 L;
+            // the next splits, flips and relaxation even them out. (On the default skirt at its
+            // own edge length 7% are short and this never runs; allowed there it lowered the
+            // worst angle from 20° to 2°-10°.)
+            if (it + kStuckIterationsLeft < p.iterations && shortShare() > kStuckShare) {
+                m_guard = kStuckGuard * L;
+                r.collapses += collapseShort();
+                m_guard = m_high;
+            }
             step();
             r.flips += equalizeValences();
             step();
@@ -362,7 +383,7 @@ private:
         for (auto v : {v0, v1}) {
             if (v == v1 && !v1Moves) break;
             for (auto w : m.vv_range(v))
-                if (w != v0 && w != v1 && (m.point(w) - target).norm() > m_high) return false;
+                if (w != v0 && w != v1 && (m.point(w) - target).norm() > m_guard) return false;
             for (auto f : m.vf_range(v)) {
                 bool both = false;
                 Vec3 q[3];
@@ -379,6 +400,17 @@ private:
             }
         }
         return true;
+    }
+
+    // The share of the editable edges shorter than 4/5 L.
+    double shortShare() const {
+        size_t n = 0, shortOnes = 0;
+        for (auto e : m.edges()) {
+            if (m.status(e).deleted() || !edgeEditable(e)) continue;
+            ++n;
+            if (m.calc_edge_length(e) < m_low) ++shortOnes;
+        }
+        return n ? double(shortOnes) / double(n) : 0.0;
     }
 
     size_t collapseShort() {
@@ -547,6 +579,7 @@ private:
     std::vector<Vec3> m_refRest;
     std::vector<Segment> m_boundary;
     double m_high = 0, m_low = 0;
+    double m_guard = 0;  // the longest edge a collapse may create: 4/3 L, or kStuckGuard · L
 };
 
 double surfaceArea(const ClothMesh& mesh) {

@@ -334,9 +334,11 @@ private slots:
     void remeshQualityOverScales() {
         QFETCH(double, scale);
         ClothMesh sheet = test::makeCurvedSheet(30, scale);
-        // Coarsening an anisotropic grid 1.5-2.5x: collapses are blocked by the 4/3 L guard and
-        // 5 iterations reach ~75% in range, not the 95% (docs/NOTES.md).
-        checkQualityBars(sheet, 0.05 * scale, "curved sheet, coarser", 0.72);
+        // Coarsening an anisotropic grid (edges 0.66 L and 1.04 L), where the 4/3 L guard blocks
+        // every collapse until the stalled-collapse pass runs (it reached 77% in range without
+        // it, CGAL 66%: docs/NOTES.md); and coarsening it twice as far.
+        checkQualityBars(sheet, 0.05 * scale, "curved sheet, coarser");
+        checkQualityBars(sheet, 0.08 * scale, "curved sheet, much coarser");
         checkQualityBars(sheet, 0.02 * scale, "curved sheet, finer");
     }
 
