@@ -59,6 +59,7 @@ public:
     RemeshReport run(double L) {
         RemeshReport r;
         r.edgeLength = L;
+        std::vector<VertexHandle> merged;
         m_high = 4.0 / 3.0 * L;
         m_low = 4.0 / 5.0 * L;
         // Deleted elements stay in place until the end: every pass skips them, and one garbage
@@ -96,16 +97,19 @@ public:
             relaxAndProject();
         }
         // Relaxation moves lengths off the band; a last split/collapse/flip pass restores it
-        // (midpoints are then projected onto the input so the surface error stays small).
+        // (the split and collapse midpoints are then projected onto the input so the surface
+        // error stays small).
         if (p.iterations > 0) {
             const size_t before = m.n_vertices();
             step();
             r.splits += splitLong();
             step();
+            m_merged = &merged;
             r.collapses += collapseShort();
+            m_merged = nullptr;
             step();
             r.flips += equalizeValences();
-            projectNewVertices(before);
+            projectNewVertices(before, merged);
         }
         m.garbage_collection();
         m.update_normals();
@@ -118,9 +122,13 @@ public:
         for (auto v : m.vertices()) m.set_normal(v, m.calc_vertex_normal(v));
     }
 
-    void projectNewVertices(size_t firstNew) {
+    void projectNewVertices(size_t firstNew, const std::vector<VertexHandle>& merged) {
         for (auto v : m.vertices())
             if (size_t(v.idx()) >= firstNew && !m.property(m_locked, v)) project(v, m.point(v));
+        // A vertex merged at an edge midpoint (a vertex made by a split may have been merged
+        // since: projecting it again leaves it where it is).
+        for (auto v : merged)
+            if (!m.status(v).deleted() && !m.property(m_locked, v)) project(v, m.point(v));
     }
 
     // Moves v to the input surface point closest to target (the input boundary for boundary
@@ -431,6 +439,7 @@ private:
             m.collapse(h);
             m.set_point(v1, target);
             m.rest(v1) = rest;
+            if (m_merged) m_merged->push_back(v1);
             ++count;
         }
         return count;
@@ -579,6 +588,7 @@ private:
     std::vector<Vec3> m_refRest;
     std::vector<Segment> m_boundary;
     double m_high = 0, m_low = 0;
+    std::vector<VertexHandle>* m_merged = nullptr;  // where collapseShort lists the merged vertices
     double m_guard = 0;  // the longest edge a collapse may create: 4/3 L, or kStuckGuard · L
 };
 

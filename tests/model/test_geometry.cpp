@@ -63,6 +63,11 @@ void checkQualityBars(const ClothMesh& input, double L, const char* what, double
     QCOMPARE(computeStats(m).boundaryLoops, computeStats(input).boundaryLoops);
     QVERIFY2(h <= 0.2 * L, qPrintable(info));
     QVERIFY(consistentlyOriented(m, ref));
+    // Every vertex lies on the input (the last pass's collapse midpoints were once left off it,
+    // up to 0.06 L on the skirt's waist crease).
+    double offSurface = 0;
+    for (auto v : m.vertices()) offSurface = std::max(offSurface, ref.closest(m.point(v)).distance);
+    QVERIFY2(offSurface <= 1e-9 * L, qPrintable(QString("%1: a vertex %2 L off the input").arg(what).arg(offSurface / L)));
 }
 
 }  // namespace
