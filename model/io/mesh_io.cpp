@@ -228,6 +228,17 @@ bool isPlyReal(const std::string& t) {
     return end == t.c_str() + t.size();
 }
 
+// std::getline that stops after `limit` characters: a hostile file that is one multi-gigabyte
+// line is not read into memory. False at the end of the input with nothing read.
+bool getlineAtMost(std::istream& in, std::string& line, size_t limit) {
+    line.clear();
+    for (int c; line.size() < limit && (c = in.get()) != std::char_traits<char>::eof();) {
+        if (c == '\n') return true;
+        line.push_back(char(c));
+    }
+    return !line.empty();
+}
+
 void checkPly(const std::string& path, uint64_t size) {
     static const std::set<std::string> types{"char", "uchar", "short", "ushort", "int", "uint", "float",
                                              "double", "int8", "uint8", "int16", "uint16", "int32",
@@ -243,10 +254,11 @@ void checkPly(const std::string& path, uint64_t size) {
                               line.substr(0, 40) + "')");
     };
     bool ended = false;
-    while (std::getline(in, line)) {
+    constexpr uint64_t kMaxHeader = 1u << 16;
+    while (getlineAtMost(in, line, size_t(kMaxHeader + 1 - headerBytes))) {
         ++lineNo;
         headerBytes += line.size() + 1;
-        if (headerBytes > (1u << 16)) break;
+        if (headerBytes > kMaxHeader) break;
         const bool crlf = !line.empty() && line.back() == '\r';
         if (crlf) line.pop_back();
         for (char ch : line)
@@ -313,7 +325,11 @@ void checkPly(const std::string& path, uint64_t size) {
         previousComment = word == "comment";
         previousCrlf = crlf;
     }
-    if (!ended) throw FileFormatError(path + ": the PLY header has no end_header line (truncated or not a PLY)");
+    if (!ended) {
+        if (headerBytes > kMaxHeader)
+            throw FileFormatError(path + ": the PLY header runs past 64 KB without an end_header line (not a PLY)");
+        throw FileFormatError(path + ": the PLY header has no end_header line (truncated or not a PLY)");
+    }
     if (minBytes > size)
         throw FileFormatError(path + ": the header declares more elements than the file can hold (truncated or corrupt)");
     if (size > (uint64_t(512) << 20)) return;

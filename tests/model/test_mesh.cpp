@@ -236,6 +236,10 @@ private slots:
                                      << "";
         QTest::newRow("garbage ply") << "g.ply" << QByteArray("\x01\x02garbage\xff\xfe", 12) << "";
         QTest::newRow("unknown ext") << "m.xyz" << QByteArray("1 2 3") << "unknown mesh format";
+        // A header line of 4 MB: read no further than the 64 KB the header may take.
+        QTest::newRow("endless ply header line")
+            << "l.ply" << (QByteArray("ply\nformat binary_little_endian 1.0\ncomment ") + QByteArray(4 << 20, 'a'))
+            << "runs past 64 KB";
         QTest::newRow("all degenerate") << "d.obj" << QByteArray("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")
                                         << "degenerate";
     }
