@@ -138,7 +138,8 @@ std::string lower(std::string s) {
 
 // ASCII OFF: OpenMesh's reader trusts each face's corner count and reads that many indices even
 // past the line (a garbage count of 74 million took seconds and gigabytes: found by fuzzing), so
-// every face line is checked to hold its count of indices first.
+// every face line is checked to hold its count of indices first, and every vertex line its three
+// coordinates (so both read the same lines as faces).
 void checkOffFaces(const std::string& path, uint64_t nv, uint64_t nf) {
     std::ifstream in(path, std::ios::binary);
     std::string line;
@@ -161,6 +162,14 @@ void checkOffFaces(const std::string& path, uint64_t nv, uint64_t nf) {
             continue;
         }
         if (vertices < nv) {
+            // OpenMesh reads a vertex's three coordinates word by word, across lines, and then
+            // the rest of the line: a vertex line with fewer than three made it read one line
+            // more than this check, and then take a coordinate for a face's corner count
+            // (10^13 of them: found by fuzzing).
+            if (tokens.size() < 3)
+                throw FileFormatError(path + ": line " + std::to_string(lineNo) + " is a vertex with " +
+                                      std::to_string(tokens.size()) + " coordinate" + (tokens.size() == 1 ? "" : "s") +
+                                      ", not three");
             ++vertices;
             continue;
         }

@@ -88,6 +88,10 @@ write("off_truncated.off", "OFF\n9 8 0\n" + off_v[:20])
 write("off_inf.off", "OFF\n9 1 0\n" + off_v.replace("1 1 0", "1 -inf 0") + "3 0 1 4\n")
 write("off_face_of_a_million.off", "OFF\n9 1 0\n" + off_v + "1000000 0 1 2\n")
 write("off_not_off.off", "NOFF? no.\n")
+# Found by fuzzing: a vertex line of two coordinates made OpenMesh read one line more for the
+# vertices than the face check did, and take "10000006666984" for a face's corner count.
+write("off_fuzz_vertex_line_of_two.off",
+      "OFF\n9 1 0\n0 0 0\n1 0 0\n2 0 0\n01 0\n 1 0\n1 1 0\n2 1 0\n0 2 0\n1 2 0\n2 2 0\n10000006666984")
 
 # --- OM and projects: corrupt small valid files the CLI writes --------------------------------
 tmp_obj = os.path.join(here, "_grid.obj")
