@@ -104,9 +104,7 @@ public:
             step();
             r.splits += splitLong();
             step();
-            m_merged = &merged;
-            r.collapses += collapseShort();
-            m_merged = nullptr;
+            r.collapses += collapseShort(&merged);
             step();
             r.flips += equalizeValences();
             projectNewVertices(before, merged);
@@ -421,7 +419,8 @@ private:
         return n ? double(shortOnes) / double(n) : 0.0;
     }
 
-    size_t collapseShort() {
+    // Collapses the short edges; lists the merged vertices in `merged` when given.
+    size_t collapseShort(std::vector<VertexHandle>* merged = nullptr) {
         size_t count = 0;
         const size_t ne = m.n_edges();
         for (size_t i = 0; i < ne; ++i) {
@@ -439,7 +438,7 @@ private:
             m.collapse(h);
             m.set_point(v1, target);
             m.rest(v1) = rest;
-            if (m_merged) m_merged->push_back(v1);
+            if (merged) merged->push_back(v1);
             ++count;
         }
         return count;
@@ -588,7 +587,6 @@ private:
     std::vector<Vec3> m_refRest;
     std::vector<Segment> m_boundary;
     double m_high = 0, m_low = 0;
-    std::vector<VertexHandle>* m_merged = nullptr;  // where collapseShort lists the merged vertices
     double m_guard = 0;  // the longest edge a collapse may create: 4/3 L, or kStuckGuard · L
 };
 
