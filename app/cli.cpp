@@ -59,7 +59,8 @@ const char* kUsageText =
     "  info INPUT [--json]                 counts, boundary loops, bounding box, edge lengths\n"
     "  convert INPUT -o OUTPUT [--ascii]   mesh/project to mesh/project, by OUTPUT's extension\n"
     "  generate NAME -o OUTPUT.drapery     write an embedded default model from its generator\n"
-    "  remesh INPUT -o OUTPUT [--edge-length L | --target-faces N] [--iterations N] [--json]\n"
+    "  remesh INPUT -o OUTPUT [--edge-length L | --target-faces N] [--iterations N]\n"
+    "         [--crease-angle DEG (default 15; 180 keeps no creases)] [--json]\n"
     "  smooth INPUT -o OUTPUT [--iterations N] [--lambda l] [--mu m] [--cotangent] [--json]\n"
     "  fold INPUT -o OUTPUT --stroke STROKE.json [--concave] [--height H] [--width W]\n"
     "       [--profile triangle|round|slim|r1:r2,r1:r2,...] [--json]\n"
@@ -94,7 +95,7 @@ struct Args {
 
 // Options that take a value; everything else starting with "--" is a flag.
 const std::set<std::string> kValueOptions = {"-o", "--output", "--edge-length", "--target-faces",
-                                             "--iterations", "--lambda", "--mu",
+                                             "--iterations", "--crease-angle", "--lambda", "--mu",
                                              "--stroke", "--height", "--width", "--profile",
                                              "--steps", "--k", "--stretch", "--bend", "--damping", "--friction",
                                              "--gravity", "--wind", "--turbulence", "--body", "--ground",
@@ -261,7 +262,7 @@ int cmdGenerate(const Args& a) {
 
 int cmdRemesh(const Args& a) {
     checkFlags(a, {"--json", "--ascii"});
-    checkValues(a, {"--edge-length", "--target-faces", "--iterations"});
+    checkValues(a, {"--edge-length", "--target-faces", "--iterations", "--crease-angle"});
     if (a.values.count("--edge-length") && a.values.count("--target-faces"))
         throw UsageError("give --edge-length or --target-faces, not both");
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
@@ -270,6 +271,7 @@ int cmdRemesh(const Args& a) {
     p.edgeLength = numberOption(a, "--edge-length", 0, 1e-12, 1e12);
     p.targetFaces = size_t(numberOption(a, "--target-faces", 0, 1, 2e7));
     p.iterations = int(numberOption(a, "--iterations", 5, 0, 100));
+    p.creaseAngle = numberOption(a, "--crease-angle", p.creaseAngle, 0, 180);
     const ClothMesh input = data.mesh;
     const RemeshReport r = remeshIsotropic(data.mesh, p);
     writeOutput(a.output, data, a.flag("--ascii"));

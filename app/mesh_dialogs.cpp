@@ -2,6 +2,7 @@
 
 #include "mesh/mesh_stats.h"
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDialogButtonBox>
 #include <QDoubleSpinBox>
@@ -17,6 +18,7 @@ namespace drapery {
 RemeshDialog::RemeshDialog(const ClothMesh& mesh, QWidget* parent)
     : QDialog(parent), m_mesh(mesh), m_byLength(new QRadioButton(tr("Edge length"))),
       m_length(new QDoubleSpinBox), m_faces(new QSpinBox), m_iterations(new QSpinBox),
+      m_keepCreases(new QCheckBox(tr("Keep creases sharper than"))), m_creaseAngle(new QDoubleSpinBox),
       m_estimate(new QLabel) {
     setWindowTitle(tr("Remesh"));
     for (auto f : mesh.faces()) m_area += mesh.calc_face_area(f);
@@ -30,6 +32,16 @@ RemeshDialog::RemeshDialog(const ClothMesh& mesh, QWidget* parent)
     m_faces->setValue(int(mesh.n_faces()));
     m_iterations->setRange(1, 50);
     m_iterations->setValue(5);
+    const RemeshParams defaults;
+    m_keepCreases->setChecked(defaults.creaseAngle < 180);
+    m_keepCreases->setToolTip(tr("Edges where the surface bends this sharply (pressed pleats, seams, the\n"
+                                 "waistband's edge) stay edges of the new mesh, so it keeps its shape there.\n"
+                                 "Runs shorter than four target lengths are not creases."));
+    m_creaseAngle->setRange(1, 179);
+    m_creaseAngle->setDecimals(0);
+    m_creaseAngle->setSuffix(QStringLiteral("°"));
+    m_creaseAngle->setValue(defaults.creaseAngle < 180 ? defaults.creaseAngle : 15);
+    connect(m_keepCreases, &QCheckBox::toggled, m_creaseAngle, &QWidget::setEnabled);
     auto* byFaces = new QRadioButton(tr("Face count"));
     m_byLength->setChecked(true);
     m_faces->setEnabled(false);
@@ -45,6 +57,7 @@ RemeshDialog::RemeshDialog(const ClothMesh& mesh, QWidget* parent)
     form->addRow(m_byLength, m_length);
     form->addRow(byFaces, m_faces);
     form->addRow(tr("Iterations"), m_iterations);
+    form->addRow(m_keepCreases, m_creaseAngle);
     form->addRow(tr("Result"), m_estimate);
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
     connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
@@ -68,6 +81,7 @@ RemeshParams RemeshDialog::params() const {
     if (m_byLength->isChecked()) p.edgeLength = m_length->value();
     else p.targetFaces = size_t(m_faces->value());
     p.iterations = m_iterations->value();
+    p.creaseAngle = m_keepCreases->isChecked() ? m_creaseAngle->value() : 180.0;
     return p;
 }
 

@@ -12,6 +12,7 @@ class QSpinBox;
 class QRadioButton;
 class QLabel;
 class QComboBox;
+class QCheckBox;
 
 namespace drapery {
 
@@ -31,6 +32,8 @@ private:
     QDoubleSpinBox* m_length;
     QSpinBox* m_faces;
     QSpinBox* m_iterations;
+    QCheckBox* m_keepCreases;
+    QDoubleSpinBox* m_creaseAngle;
     QLabel* m_estimate;
 };
 

@@ -427,6 +427,7 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         RemeshParams rp;
         rp.edgeLength = sum / double(std::max<size_t>(count, 1));
         rp.iterations = params.remeshPasses;
+        rp.creaseAngle = 180;  // the fill is to come out smooth, whatever angles it was built with
         remeshRegion(patch, region, rp, RegionMode::InPlace);  // the patch is ours to discard
     }
     // Patch vertices (free to smooth): not on any frame face.

@@ -18,10 +18,19 @@ namespace {
 constexpr double kStuckShare = 0.2;
 constexpr double kStuckGuard = 1.5;
 constexpr int kStuckIterationsLeft = 3;
+// The shortest crease (a run of sharp edges) the remesh keeps, in L.
+constexpr double kMinCreaseLength = 4.0;
+// An edge shorter than this (in L) collapses even where a curve's corner or a curve vertex would
+// otherwise stop it (hostile input: two corners of a noisy hem a hundredth of L apart).
+constexpr double kTinyEdge = 0.1;
+// Why a vertex stays where it is: a corner, end or junction of the curves (may still merge along
+// a tiny edge), or pinned or on a local region's border (never moves).
+enum Lock : char { kFree = 0, kCorner = 1, kFixed = 2 };
 
 struct Segment {
     Vec3 a, b, restA, restB;
-    int prev = -1, next = -1;  // the neighbouring segments along the boundary loop
+    int prev = -1, next = -1;  // the neighbouring segments along the curve
+    int curve = -1;            // which curve (a boundary loop, or a crease between its ends)
 };
 
 class Remesher {
@@ -46,8 +55,6 @@ public:
             m.property(m_hint, v) = -1;
             m.property(m_segmentHint, v) = -1;
         }
-        buildReference();
-        for (auto v : m.vertices()) m.property(m_locked, v) = lockedInitially(v);
     }
     ~Remesher() {
         m.remove_property(m_inRegion);
@@ -60,8 +67,12 @@ public:
         RemeshReport r;
         r.edgeLength = L;
         std::vector<VertexHandle> merged;
+        m_length = L;
         m_high = 4.0 / 3.0 * L;
         m_low = 4.0 / 5.0 * L;
+        markFeatures(L);
+        buildReference();
+        for (auto v : m.vertices()) m.property(m_locked, v) = lockedInitially(v);
         // Deleted elements stay in place until the end: every pass skips them, and one garbage
         // collection instead of one per iteration saved a sixth of the time.
         // Progress (and the chance to cancel) after every phase, so a large mesh answers Cancel
@@ -92,6 +103,7 @@ public:
             }
             step();
             r.flips += equalizeValences();
+            r.flips += flipCurveCorners();
             step();
             updateNormals();
             relaxAndProject();
@@ -107,6 +119,7 @@ public:
             r.collapses += collapseShort(&merged);
             step();
             r.flips += equalizeValences();
+            r.flips += flipCurveCorners();
             projectNewVertices(before, merged);
         }
         m.garbage_collection();
@@ -133,7 +146,7 @@ public:
     // vertices) and carries the rest position there.
     void project(VertexHandle v, const Vec3& target) {
         Vec3 rest;
-        if (m.is_boundary(v) && !m_boundary.empty()) {
+        if (onCurve(v) && !m_boundary.empty()) {
             m.set_point(v, projectBoundary(target, rest, m.property(m_segmentHint, v)));
         } else {
             const auto hit = closestOnReference(target, m.property(m_hint, v));
@@ -222,20 +235,23 @@ private:
         return true;
     }
 
-    bool lockedInitially(VertexHandle v) const {
-        if (m.pinned(v) || !vertexInside(v)) return true;
-        if (!m.is_boundary(v)) return false;
-        if (!m.is_manifold(v)) return true;
-        // Boundary corner: the turn between the two boundary edges.
-        HalfedgeHandle out;
-        for (auto h : m.voh_range(v))
-            if (m.is_boundary(h)) out = h;
-        if (!out.is_valid()) return true;
-        const auto in = m.prev_halfedge_handle(out);
-        const Vec3 a = (m.point(v) - m.point(m.from_vertex_handle(in))).normalized();
-        const Vec3 b = (m.point(m.to_vertex_handle(out)) - m.point(v)).normalized();
+    char lockedInitially(VertexHandle v) const {
+        if (m.pinned(v) || !vertexInside(v)) return kFixed;
+        if (!onCurve(v)) return kFree;
+        // On a curve (a boundary or a crease): the ends and junctions of curves stay, and so do
+        // corners, where the curve turns by more than featureAngle.
+        VertexHandle ends[2];
+        int n = 0;
+        for (auto h : m.voh_range(v)) {
+            if (!feature(m.edge_handle(h))) continue;
+            if (n == 2) return m.is_manifold(v) ? kCorner : kFixed;
+            ends[n++] = m.to_vertex_handle(h);
+        }
+        if (n != 2) return kCorner;
+        const Vec3 a = (m.point(v) - m.point(ends[0])).normalized();
+        const Vec3 b = (m.point(ends[1]) - m.point(v)).normalized();
         const double turn = std::acos(std::clamp(a | b, -1.0, 1.0)) * 180.0 / M_PI;
-        return turn > p.featureAngle;
+        return turn > p.featureAngle ? kCorner : kFree;
     }
 
     void buildReference() {
@@ -290,11 +306,12 @@ private:
         m_refPoints = std::move(pts);
         std::vector<int> segmentOf(m.n_edges(), -1);
         for (auto e : m.edges()) {
-            if (!m.is_boundary(e)) continue;
+            if (!feature(e)) continue;
             const auto h = m.halfedge_handle(e, 0);
             const auto a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
             segmentOf[size_t(e.idx())] = int(m_boundary.size());
             m.property(m_segmentHint, a) = m.property(m_segmentHint, b) = int(m_boundary.size());
+            setFeature(e, true, int(m_boundary.size()));
             m_boundary.push_back({m.point(a), m.point(b), m.rest(a), m.rest(b)});
         }
         for (auto e : m.edges()) {
@@ -305,6 +322,142 @@ private:
             seg.next = segmentOf[size_t(m.edge_handle(m.next_halfedge_handle(h)).idx())];
             seg.prev = segmentOf[size_t(m.edge_handle(m.prev_halfedge_handle(h)).idx())];
         }
+        // A crease's segments link where exactly two curve edges meet (elsewhere its vertices
+        // stay put, see lockedInitially).
+        for (auto e : m.edges()) {
+            if (!feature(e) || m.is_boundary(e)) continue;
+            Segment& seg = m_boundary[size_t(segmentOf[size_t(e.idx())])];
+            const auto h = m.halfedge_handle(e, 0);
+            for (auto [end, link] : {std::pair{m.from_vertex_handle(h), &seg.prev}, std::pair{m.to_vertex_handle(h), &seg.next}}) {
+                int other = -1, n = 0;
+                for (auto g : m.voh_range(end)) {
+                    const auto ge = m.edge_handle(g);
+                    if (!feature(ge)) continue;
+                    ++n;
+                    if (ge != e) other = segmentOf[size_t(ge.idx())];
+                }
+                if (n == 2) *link = other;
+            }
+        }
+        // Number the curves, so a vertex is only ever projected onto its own.
+        int curves = 0;
+        for (size_t i = 0; i < m_boundary.size(); ++i) {
+            if (m_boundary[i].curve >= 0) continue;
+            std::vector<int> stack{int(i)};
+            m_boundary[i].curve = curves;
+            while (!stack.empty()) {
+                const Segment& s = m_boundary[size_t(stack.back())];
+                stack.pop_back();
+                for (int n : {s.prev, s.next})
+                    if (n >= 0 && m_boundary[size_t(n)].curve < 0) {
+                        m_boundary[size_t(n)].curve = curves;
+                        stack.push_back(n);
+                    }
+            }
+            ++curves;
+        }
+    }
+
+    // Plain arrays rather than OpenMesh properties: Debian's OpenMesh checks every property
+    // access (see collapseOk), which tripled the remesh's time with these.
+    bool feature(EdgeHandle e) const {
+        return size_t(e.idx()) < m_edgeFeature.size() && m_edgeFeature[size_t(e.idx())];
+    }
+    int edgeSegment(EdgeHandle e) const {
+        return size_t(e.idx()) < m_edgeSegment.size() ? m_edgeSegment[size_t(e.idx())] : -1;
+    }
+    void setFeature(EdgeHandle e, bool f, int segment = -1) {
+        if (m_edgeFeature.size() < m.n_edges()) {
+            m_edgeFeature.resize(m.n_edges(), 0);
+            m_edgeSegment.resize(m.n_edges(), -1);
+        }
+        m_edgeFeature[size_t(e.idx())] = f;
+        m_edgeSegment[size_t(e.idx())] = f ? segment : -1;
+    }
+    bool onCurve(VertexHandle v) const {
+        return size_t(v.idx()) < m_vertexOnCurve.size() && m_vertexOnCurve[size_t(v.idx())];
+    }
+    void setOnCurve(VertexHandle v, bool on) {
+        if (m_vertexOnCurve.size() < m.n_vertices()) m_vertexOnCurve.resize(m.n_vertices(), 0);
+        m_vertexOnCurve[size_t(v.idx())] = on;
+    }
+
+    // The curves the remesh keeps: the boundary, and (outside a local region's border) the
+    // creases, interior edges whose faces' normals differ by more than creaseAngle, in runs at
+    // least kMinCreaseLength · L long (a simulated cloth's edge-scale crinkles make short ones:
+    // kept, they locked their ends and left a fifth of the edges out of band).
+    void markFeatures(double L) {
+        const double cosCrease = std::cos(p.creaseAngle * M_PI / 180.0);
+        const bool creases = p.creaseAngle < 180.0;
+        m.update_face_normals();
+        m_vertexOnCurve.assign(m.n_vertices(), 0);
+        for (auto e : m.edges()) {
+            bool f = m.is_boundary(e);
+            if (!f && creases && edgeEditable(e)) {
+                const auto h = m.halfedge_handle(e, 0);
+                const Vec3 n0 = m.normal(m.face_handle(h)), n1 = m.normal(m.face_handle(m.opposite_halfedge_handle(h)));
+                // A degenerate face has no normal to differ from (OpenMesh leaves it zero).
+                f = n0.sqrnorm() > 0.5 && n1.sqrnorm() > 0.5 && (n0 | n1) < cosCrease;
+            }
+            setFeature(e, f);
+            if (f) {
+                const auto h = m.halfedge_handle(e, 0);
+                setOnCurve(m.from_vertex_handle(h), true);
+                setOnCurve(m.to_vertex_handle(h), true);
+            }
+        }
+        if (creases) dropShortCreases(L);
+    }
+
+    // A run: crease edges joined at vertices where exactly two curve edges meet and the crease
+    // turns by at most featureAngle.
+    void dropShortCreases(double L) {
+        std::vector<int> curveEdges(m.n_vertices(), 0);
+        for (auto e : m.edges())
+            if (feature(e)) {
+                const auto h = m.halfedge_handle(e, 0);
+                ++curveEdges[size_t(m.from_vertex_handle(h).idx())];
+                ++curveEdges[size_t(m.to_vertex_handle(h).idx())];
+            }
+        std::vector<char> seen(m.n_edges(), 0);
+        std::vector<EdgeHandle> run;
+        for (auto e0 : m.edges()) {
+            if (!feature(e0) || m.is_boundary(e0) || seen[size_t(e0.idx())]) continue;
+            run.assign(1, e0);
+            seen[size_t(e0.idx())] = 1;
+            double length = m.calc_edge_length(e0);
+            // Walk both ways from e0 while the run continues through a vertex of two curve edges.
+            for (int dir = 0; dir < 2; ++dir) {
+                HalfedgeHandle h = m.halfedge_handle(e0, dir);
+                for (;;) {
+                    const auto v = m.to_vertex_handle(h);
+                    if (curveEdges[size_t(v.idx())] != 2) break;
+                    HalfedgeHandle next;
+                    for (HalfedgeHandle g : m.voh_range(v))
+                        if (feature(m.edge_handle(g)) && m.edge_handle(g) != m.edge_handle(h)) next = g;
+                    const auto ne = m.edge_handle(next);
+                    if (!next.is_valid() || m.is_boundary(ne) || seen[size_t(ne.idx())]) break;
+                    // A corner ends the run too: a noisy sheet's sharp edges join into long
+                    // zigzags, which are no crease.
+                    const Vec3 in = (m.point(v) - m.point(m.from_vertex_handle(h))).normalized();
+                    const Vec3 out = (m.point(m.to_vertex_handle(next)) - m.point(v)).normalized();
+                    if (std::acos(std::clamp(in | out, -1.0, 1.0)) * 180.0 / M_PI > p.featureAngle) break;
+                    seen[size_t(ne.idx())] = 1;
+                    run.push_back(ne);
+                    length += m.calc_edge_length(ne);
+                    h = next;
+                }
+            }
+            if (length >= kMinCreaseLength * L) continue;
+            for (auto e : run) setFeature(e, false);
+        }
+        m_vertexOnCurve.assign(m.n_vertices(), 0);
+        for (auto e : m.edges())
+            if (feature(e)) {
+                const auto h = m.halfedge_handle(e, 0);
+                setOnCurve(m.from_vertex_handle(h), true);
+                setOnCurve(m.to_vertex_handle(h), true);
+            }
     }
 
     size_t splitLong() {
@@ -324,10 +477,22 @@ private:
                 m.setPinned(v, m.pinned(a) && m.pinned(b));
                 m.setFold(v, m.fold(a) == m.fold(b) ? m.fold(a) : kNoFold);
                 m.property(m_hint, v) = m.property(m_hint, a);
-                m.property(m_segmentHint, v) = m.property(m_segmentHint, a);
+                const bool onFeature = feature(e);
+                // A vertex on a curve starts its walks on the split edge's own curve (a's hint
+                // may lie on another curve that meets this one at a).
+                m.property(m_segmentHint, v) = onFeature ? edgeSegment(e) : m.property(m_segmentHint, a);
+                const int segment = edgeSegment(e);
                 m.split_copy(e, v);
+                // split_copy gave every edge at v the split edge's properties: only the two
+                // halves continue a curve.
+                for (auto g : m.voh_range(v)) {
+                    const auto w = m.to_vertex_handle(g);
+                    const bool half = onFeature && (w == a || w == b);
+                    setFeature(m.edge_handle(g), half, segment);
+                }
+                setOnCurve(v, onFeature);
                 // A midpoint between two locked border vertices of a region is on the border too.
-                m.property(m_locked, v) = m.pinned(v) || !vertexInside(v);
+                m.property(m_locked, v) = m.pinned(v) || !vertexInside(v) ? kFixed : kFree;
                 ++count;
                 any = true;
             }
@@ -367,11 +532,14 @@ private:
     // Kobbelt), else v1's own position. False when the collapse is not allowed.
     bool collapseTarget(HalfedgeHandle h, Vec3& target) const {
         const auto v0 = m.from_vertex_handle(h), v1 = m.to_vertex_handle(h);
-        if (m.property(m_locked, v0)) return false;
-        const bool edgeOnBoundary = m.is_boundary(m.edge_handle(h));
-        if (m.is_boundary(v0) && !edgeOnBoundary) return false;
+        const char lock = m.property(m_locked, v0);
+        // A vertex on a curve merges only along it; one off a curve merges onto a curve vertex
+        // where that vertex is. Along a tiny edge, corners and curve vertices merge too.
+        const bool edgeOnCurve = feature(m.edge_handle(h));
+        const bool bound = lock != kFree || (onCurve(v0) && !edgeOnCurve);
+        if (lock == kFixed || (bound && m.calc_edge_length(m.edge_handle(h)) >= kTinyEdge * m_length)) return false;
         if (!collapseOk(h)) return false;
-        const bool v1Free = !m.property(m_locked, v1) && (edgeOnBoundary || !m.is_boundary(v1));
+        const bool v1Free = !bound && !m.property(m_locked, v1) && (edgeOnCurve || !onCurve(v1));
         if (v1Free && targetOk(v0, v1, (m.point(v0) + m.point(v1)) * 0.5, true)) {
             target = (m.point(v0) + m.point(v1)) * 0.5;
             return true;
@@ -435,7 +603,30 @@ private:
             }
             const auto v0 = m.from_vertex_handle(h), v1 = m.to_vertex_handle(h);
             const Vec3 rest = target == m.point(v1) ? m.rest(v1) : (m.rest(v0) + m.rest(v1)) * 0.5;
+            // Each side triangle's two edges at the opposite vertex become one, a curve edge when
+            // either was.
+            VertexHandle sides[2];
+            int sideSegment[2] = {-1, -1};
+            for (int k = 0; k < 2; ++k) {
+                const auto side = k == 0 ? h : m.opposite_halfedge_handle(h);
+                if (m.is_boundary(side)) continue;
+                const auto n1 = m.next_halfedge_handle(side);
+                sides[k] = m.to_vertex_handle(n1);
+                const auto e1 = m.edge_handle(n1), e2 = m.edge_handle(m.next_halfedge_handle(n1));
+                sideSegment[k] = feature(e1) ? edgeSegment(e1) : feature(e2) ? edgeSegment(e2) : -1;
+            }
+            // A corner or curve vertex merged across a tiny edge makes v1 a corner of the curves.
+            const bool bound = m.property(m_locked, v0) != kFree || (onCurve(v0) && !feature(m.edge_handle(h)));
+            if (bound) {
+                m.property(m_locked, v1) = std::max(m.property(m_locked, v1), char(kCorner));
+                setOnCurve(v1, true);
+            }
             m.collapse(h);
+            for (int k = 0; k < 2; ++k)
+                if (sideSegment[k] >= 0) {
+                    const auto e = m.edge_handle(m.find_halfedge(v1, sides[k]));
+                    setFeature(e, true, sideSegment[k]);
+                }
             m.set_point(v1, target);
             m.rest(v1) = rest;
             if (merged) merged->push_back(v1);
@@ -445,6 +636,51 @@ private:
     }
 
     int targetValence(VertexHandle v) const { return m.is_boundary(v) ? 4 : 6; }
+
+    // Whether the interior edge e may flip: OpenMesh's is_flip_ok restated (see collapseOk: the
+    // new edge must not exist yet), and the two new faces keep the surface's orientation and do
+    // not degenerate.
+    bool flipOk(EdgeHandle e) const {
+        const auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
+        const auto a = m.to_vertex_handle(h0), b = m.to_vertex_handle(h1);
+        const auto c = m.to_vertex_handle(m.next_halfedge_handle(h0));
+        const auto d = m.to_vertex_handle(m.next_halfedge_handle(h1));
+        if (c == d) return false;
+        for (auto w : m.vv_range(c))
+            if (w == d) return false;
+        // Face(h0) is b-a-c and face(h1) a-b-d; after the flip they are a-c-d and c-b-d.
+        const Vec3 n0 = m.calc_face_normal(m.face_handle(h0));
+        const Vec3 n1 = m.calc_face_normal(m.face_handle(h1));
+        const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+        const Vec3 t0 = (pc - pa) % (pd - pa), t1 = (pb - pc) % (pd - pc);
+        const Vec3 avg = n0 + n1;
+        if ((t0 | avg) <= 0 || (t1 | avg) <= 0) return false;
+        return t0.norm() >= 1e-12 * m_high * m_high && t1.norm() >= 1e-12 * m_high * m_high;
+    }
+
+    // A crease that zigzags along the input's edges has triangles with two crease edges: as the
+    // crease straightens, their middle vertex slides onto the third edge and they flatten to
+    // nothing. Flipping that third edge gives the vertex a triangle on the far side instead.
+    size_t flipCurveCorners() {
+        size_t count = 0;
+        for (auto v : m.vertices()) {
+            if (m.status(v).deleted() || !onCurve(v) || m.is_boundary(v) || m.property(m_locked, v)) continue;
+            for (auto h : m.voh_range(v)) {
+                if (!feature(m.edge_handle(h))) continue;
+                // The face of h is v-a-x; it is a corner when x-v is a curve edge too.
+                if (m.is_boundary(h)) continue;
+                const auto ab = m.next_halfedge_handle(h);
+                const auto back = m.next_halfedge_handle(ab);
+                if (!feature(m.edge_handle(back))) continue;
+                const auto e = m.edge_handle(ab);
+                if (feature(e) || m.is_boundary(e) || !edgeEditable(e) || !flipOk(e)) continue;
+                m.flip(e);
+                ++count;
+                break;
+            }
+        }
+        return count;
+    }
 
     size_t equalizeValences() {
         size_t count = 0;
@@ -456,7 +692,7 @@ private:
             target[size_t(v.idx())] = targetValence(v);
         }
         for (auto e : m.edges()) {
-            if (m.is_boundary(e) || !edgeEditable(e)) continue;
+            if (feature(e) || !edgeEditable(e)) continue;
             const auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
             const auto a = m.to_vertex_handle(h0), b = m.to_vertex_handle(h1);
             const auto c = m.to_vertex_handle(m.next_halfedge_handle(h0));
@@ -466,20 +702,7 @@ private:
             };
             const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
             const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
-            // OpenMesh's is_flip_ok, restated (see collapseOk): the new edge c-d must not exist.
-            if (after >= before || c == d) continue;
-            bool exists = false;
-            for (auto w : m.vv_range(c)) exists = exists || w == d;
-            if (exists) continue;
-            // Face(h0) is b-a-c and face(h1) a-b-d; after the flip they are a-c-d and c-b-d, which
-            // must keep the surface's orientation and not degenerate.
-            const Vec3 n0 = m.calc_face_normal(m.face_handle(h0));
-            const Vec3 n1 = m.calc_face_normal(m.face_handle(h1));
-            const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
-            const Vec3 t0 = (pc - pa) % (pd - pa), t1 = (pb - pc) % (pd - pc);
-            const Vec3 avg = n0 + n1;
-            if ((t0 | avg) <= 0 || (t1 | avg) <= 0) continue;
-            if (t0.norm() < 1e-12 * m_high * m_high || t1.norm() < 1e-12 * m_high * m_high) continue;
+            if (after >= before || !flipOk(e)) continue;
             m.flip(e);
             --valence[size_t(a.idx())];
             --valence[size_t(b.idx())];
@@ -490,9 +713,10 @@ private:
         return count;
     }
 
-    // Closest point on the input boundary polyline, with the interpolated rest position. With a
-    // hint (the segment found last time) it walks along the loop to a local minimum, as
-    // closestOnReference does on the surface; without one it scans every segment.
+    // Closest point on the input curve (a boundary loop or a crease) of the hint segment, with the
+    // interpolated rest position. It walks from the hint (the segment found last time) along the
+    // curve to a local minimum, as closestOnReference does on the surface; when that ends far
+    // away it scans the curve's segments (every segment without a hint).
     Vec3 projectBoundary(const Vec3& q, Vec3& rest, int& hint) const {
         auto test = [&](int i, double& t) {
             const Segment& s = m_boundary[size_t(i)];
@@ -520,7 +744,9 @@ private:
             }
         }
         if (best < 0 || bestD > 4 * m_high * m_high) {
+            const int curve = best >= 0 ? m_boundary[size_t(best)].curve : -1;
             for (size_t i = 0; i < m_boundary.size(); ++i) {
+                if (curve >= 0 && m_boundary[i].curve != curve) continue;
                 const double d = test(int(i), t);
                 if (d < bestD) best = int(i), bestD = d, bestT = t;
             }
@@ -539,11 +765,10 @@ private:
             if (m.property(m_locked, v)) continue;
             Vec3 q(0, 0, 0);
             int n = 0;
-            if (m.is_boundary(v)) {
-                for (auto w : m.vv_range(v)) {
-                    if (!m.is_boundary(m.find_halfedge(v, w)) && !m.is_boundary(m.find_halfedge(w, v)))
-                        continue;
-                    q += m.point(w);
+            if (onCurve(v)) {
+                for (auto g : m.voh_range(v)) {
+                    if (!feature(m.edge_handle(g))) continue;
+                    q += m.point(m.to_vertex_handle(g));
                     ++n;
                 }
                 if (n != 2) continue;
@@ -569,7 +794,10 @@ private:
     OpenMesh::FPropHandleT<char> m_inRegion;
     OpenMesh::VPropHandleT<char> m_locked;
     OpenMesh::VPropHandleT<int> m_hint;         // the input triangle this vertex was last projected onto
-    OpenMesh::VPropHandleT<int> m_segmentHint;  // the same for boundary vertices and boundary segments
+    OpenMesh::VPropHandleT<int> m_segmentHint;  // the same for curve vertices and curve segments
+    std::vector<char> m_edgeFeature;    // by edge: a boundary or crease edge kept as a curve
+    std::vector<int> m_edgeSegment;     // by edge: for a curve edge, a segment of its input curve
+    std::vector<char> m_vertexOnCurve;  // by vertex: a vertex of such an edge
     // The input surface: its points, and a BVH over it built only when a projection needs one
     // (a vertex without a hint, or a walk that ended far away): on small regions the build cost
     // more than all the walks.
@@ -586,7 +814,7 @@ private:
     std::vector<uint32_t> m_refFanStart, m_refFan;      // triangles around each input vertex
     std::vector<Vec3> m_refRest;
     std::vector<Segment> m_boundary;
-    double m_high = 0, m_low = 0;
+    double m_length = 0, m_high = 0, m_low = 0;  // L, 4/3 L, 4/5 L
     double m_guard = 0;  // the longest edge a collapse may create: 4/3 L, or kStuckGuard · L
 };
 
@@ -609,6 +837,8 @@ RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::v
     if (mesh.n_faces() == 0) throw InvalidInputError("the mesh is empty");
     if (params.iterations < 0 || params.iterations > 100)
         throw InvalidInputError("iterations must be between 0 and 100");
+    if (!(params.creaseAngle >= 0 && params.creaseAngle <= 180))
+        throw InvalidInputError("the crease angle must be between 0 and 180 degrees");
     const double L = resolveEdgeLength(mesh, params);
     checkTarget(mesh, L);
     if (inPlace) {

@@ -5,6 +5,8 @@
 // tangentially and project them back onto the input surface (closest point through a BVH built
 // once per call). Boundary vertices slide along the input boundary polyline and boundary corners
 // sharper than featureAngle stay put, so hems and openings keep their shape and loop count.
+// Creases (runs of interior edges sharper than creaseAngle, at least 4 L long) are kept the same
+// way, so no triangle cuts across a pleat or a waistband's edge.
 // Pinned vertices never move and are never removed. Rest positions are carried by barycentric
 // interpolation on the input; pins and fold ids pass to split midpoints whose two ends share them.
 //
@@ -21,7 +23,11 @@ struct RemeshParams {
     double edgeLength = 0.0;   // target L; when 0, derived from targetFaces, else the mean edge length
     size_t targetFaces = 0;
     int iterations = 5;
-    double featureAngle = 30.0;  // degrees of boundary turning that make a fixed corner
+    double featureAngle = 30.0;  // degrees of turning that make a fixed corner of a boundary or crease
+    // Interior edges whose two faces' normals differ by more than this (degrees) are creases:
+    // kept as curves like the boundary (their vertices slide along them, they are never flipped
+    // or collapsed across). 180 keeps none.
+    double creaseAngle = 15.0;
     // Called after every phase of every iteration with the fraction done (from any thread the
     // remesh runs on); returning false cancels (throws
     // OperationCancelled, the mesh untouched).

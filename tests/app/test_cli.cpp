@@ -264,6 +264,14 @@ private slots:
         QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "1", "--target-faces", "9"}).status, 2);
         QCOMPARE(cli({"smooth", "default", "-o", out, "--mu", "0.2"}).status, 3);
         QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "0.00000001"}).status, 3);
+        // The skirt's waistband crease is kept by default, cut with --crease-angle 180.
+        const std::string ply = dir.filePath("c.ply").toStdString();
+        const Run kept = cli({"remesh", "default", "-o", ply, "--edge-length", "0.014", "--json"});
+        const Run cut = cli({"remesh", "default", "-o", ply, "--edge-length", "0.014", "--crease-angle", "180", "--json"});
+        QCOMPARE(kept.status, 0);
+        QCOMPARE(cut.status, 0);
+        QVERIFY(json(cut.out)["hausdorff"].toDouble() > 2 * json(kept.out)["hausdorff"].toDouble());
+        QCOMPARE(cli({"remesh", "default", "-o", ply, "--crease-angle", "200"}).status, 2);
     }
 
     void foldFromWorldAndScreenStrokes() {

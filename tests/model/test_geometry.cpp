@@ -354,6 +354,65 @@ private slots:
         }
     }
 
+    // Creases (runs of edges sharper than creaseAngle) stay as curves: no face straddles one, so
+    // the remesh lies on the input. Without them the same remesh cuts every crease's corner.
+    void remeshKeepsCreases() {
+        // A sheet pleated at 60 degrees: creases every three grid columns (x = 0.1 k).
+        ClothMesh pleats = test::makeGrid(30, 1.0 / 30);
+        for (auto v : pleats.vertices()) {
+            const Vec3 q = pleats.point(v);
+            const double phase = std::fmod(q[0] + 1e-12, 0.2);
+            const double tri = phase < 0.1 ? phase : 0.2 - phase;
+            pleats.set_point(v, Vec3(q[0], q[1], std::tan(M_PI / 6) * tri));
+        }
+        pleats.setRestFromCurrent();
+        pleats.update_normals();
+        const ClothMesh skirt = makeDefaultSkirt().mesh;  // a 20 degree crease at the waistband
+        struct Case { const ClothMesh* mesh; double L; double bound; const char* what; };
+        // (At L 0.045-0.05, 1.35-1.5 times the grid's spacing, the creases cost the pleats their
+        // band: 86% in range against 95% without them, the stalled-coarsening case of
+        // remeshQualityOverScales with fewer collapses allowed. docs/NOTES.md.)
+        for (const Case& c : {Case{&pleats, 0.035, 1e-9, "pleats"}, Case{&pleats, 0.06, 1e-9, "pleats, coarser"},
+                              Case{&skirt, 0.014, 0.03, "skirt"},
+                              Case{&skirt, 0.02, 0.03, "skirt, coarser"}}) {
+            checkQualityBars(*c.mesh, c.L, c.what);
+            const TriangleBvh ref(*c.mesh);
+            ClothMesh kept = *c.mesh, cut = *c.mesh;
+            RemeshParams p;
+            p.edgeLength = c.L;
+            remeshIsotropic(kept, p);
+            p.creaseAngle = 180;
+            remeshIsotropic(cut, p);
+            const double hKept = hausdorffTo(kept, ref) / c.L, hCut = hausdorffTo(cut, ref) / c.L;
+            qInfo("%s: Hausdorff %.3g L with creases, %.3g L without", c.what, hKept, hCut);
+            QVERIFY(hKept <= c.bound);
+            QVERIFY(hCut > 2 * std::max(hKept, 0.01));
+        }
+    }
+
+    // A simulated cloth's edge-scale crinkles and a noisy sheet's random sharp edges make only
+    // short runs: they are not creases, and the remesh keeps its quality (runs shorter than 4 L
+    // kept as creases left a fifth of the edges out of band on a draped skirt).
+    void remeshIgnoresShortSharpRuns() {
+        ClothMesh noisy = test::makeGrid(40, 1.0 / 40);
+        std::mt19937 rng(7);
+        std::normal_distribution<double> noise(0.0, 0.08 / 40);
+        for (auto v : noisy.vertices())
+            if (!noisy.is_boundary(v)) noisy.set_point(v, noisy.point(v) + Vec3(0, 0, noise(rng)));
+        noisy.setRestFromCurrent();
+        noisy.update_normals();
+        size_t sharp = 0;
+        for (auto e : noisy.edges()) {
+            if (noisy.is_boundary(e)) continue;
+            const auto h = noisy.halfedge_handle(e, 0);
+            const Vec3 n0 = noisy.normal(noisy.face_handle(h)), n1 = noisy.normal(noisy.opposite_face_handle(h));
+            if ((n0 | n1) < std::cos(15.0 * M_PI / 180)) ++sharp;
+        }
+        qInfo("%zu sharp edges", sharp);
+        QVERIFY2(sharp > 200, qPrintable(QString::number(sharp)));  // the test means something
+        checkQualityBars(noisy, 1.0 / 40, "noisy sheet");
+    }
+
     void remeshKeepsPinsAndIsDeterministic() {
         const ClothMesh input = makeDefaultSkirt().mesh;
         ClothMesh a = input, b = input;

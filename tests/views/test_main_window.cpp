@@ -13,9 +13,11 @@
 #include "io/autosave.h"
 #include "main_window.h"
 #include "mesh_commands.h"
+#include "mesh_dialogs.h"
 #include "settings_commands.h"
 #include "folds/fold_builder.h"
 #include "geometry/line_art.h"
+#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "sketch/stroke.h"
 #include "test_meshes.h"
@@ -23,6 +25,8 @@
 #include <random>
 
 #include <QAction>
+#include <QCheckBox>
+#include <QDoubleSpinBox>
 #include <QMouseEvent>
 #include <QWheelEvent>
 #include <QApplication>
@@ -918,6 +922,26 @@ private slots:
         }
         QVERIFY(!window->importBody(broken));
         QCOMPARE(doc->state().colliders.size(), bodies + 1);
+    }
+
+    // The Remesh dialog's crease option reaches the parameters: on by default at the library's
+    // angle, its angle when changed, none (180) when unticked.
+    void remeshDialogCreaseOption() {
+        const ClothMesh mesh = makeDefaultSkirt().mesh;
+        RemeshDialog dialog(mesh);
+        QCOMPARE(dialog.params().creaseAngle, RemeshParams{}.creaseAngle);
+        auto* keep = dialog.findChild<QCheckBox*>();
+        QVERIFY(keep && keep->isChecked());
+        auto spins = dialog.findChildren<QDoubleSpinBox*>();
+        QDoubleSpinBox* angle = nullptr;
+        for (auto* s : spins)
+            if (s->suffix() == QStringLiteral("°")) angle = s;
+        QVERIFY(angle);
+        angle->setValue(40);
+        QCOMPARE(dialog.params().creaseAngle, 40.0);
+        keep->setChecked(false);
+        QVERIFY(!angle->isEnabled());
+        QCOMPARE(dialog.params().creaseAngle, 180.0);
     }
 
     void remeshAndSmoothFromTheWindow() {
