@@ -18,6 +18,10 @@ namespace {
 constexpr double kStuckShare = 0.2;
 constexpr double kStuckGuard = 1.5;
 constexpr int kStuckIterationsLeft = 3;
+// The smallest angle (degrees) the last pass's valence flips may make (see run).
+constexpr double kFinalFlipAngle = 25.0;
+// A triangle corner wider than this (degrees) is a cap, flipped away (see removeCaps).
+constexpr double kCapAngle = 150.0;
 // The shortest crease (a run of sharp edges) the remesh keeps, in L.
 constexpr double kMinCreaseLength = 4.0;
 // An edge shorter than this (in L) collapses even where a curve's corner or a curve vertex would
@@ -118,8 +122,12 @@ public:
             step();
             r.collapses += collapseShort(&merged);
             step();
-            r.flips += equalizeValences();
+            // The last flips have no relaxation after them to even out the thin triangles they
+            // make: they may not go below kFinalFlipAngle (the skirt's worst angle 21.4° -> 26.6°,
+            // Hausdorff 0.0136 -> 0.0111 L, valence 6 90.2% -> 89.5%).
+            r.flips += equalizeValences(std::cos(kFinalFlipAngle * M_PI / 180.0));
             r.flips += flipCurveCorners();
+            r.flips += removeCaps();
             projectNewVertices(before, merged);
         }
         m.garbage_collection();
@@ -682,7 +690,46 @@ private:
         return count;
     }
 
-    size_t equalizeValences() {
+    // The cosine of the triangle's angle at `corner`, and the largest of its three (the cosine of
+    // its smallest angle).
+    static double cornerCos(const Vec3& corner, const Vec3& p, const Vec3& q) {
+        const Vec3 a = p - corner, b = q - corner;
+        const double n = std::sqrt(a.sqrnorm() * b.sqrnorm());
+        return n > 0 ? (a | b) / n : 1.0;
+    }
+    static double smallestAngleCos(const Vec3& p, const Vec3& q, const Vec3& r) {
+        return std::max({cornerCos(p, q, r), cornerCos(q, r, p), cornerCos(r, p, q)});
+    }
+
+    // Caps (a corner wider than kCapAngle): flipping the edge across from that corner replaces the
+    // two triangles by two with a larger smallest angle. The valence flips leave them where a
+    // ring of three nearly collinear vertices gives no valence gain either way (the skirt at
+    // L 0.012: 54 triangles of 8.9°).
+    size_t removeCaps() {
+        static const double cosCap = std::cos(kCapAngle * M_PI / 180.0);
+        size_t count = 0;
+        const size_t ne = m.n_edges();
+        for (size_t i = 0; i < ne; ++i) {
+            const EdgeHandle e{int(i)};
+            if (m.status(e).deleted() || m.is_boundary(e) || feature(e) || !edgeEditable(e)) continue;
+            const auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
+            const auto a = m.to_vertex_handle(h0), b = m.to_vertex_handle(h1);
+            const auto c = m.to_vertex_handle(m.next_halfedge_handle(h0));
+            const auto d = m.to_vertex_handle(m.next_halfedge_handle(h1));
+            const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+            if (cornerCos(pc, pa, pb) > cosCap && cornerCos(pd, pa, pb) > cosCap) continue;
+            const double before = std::max(smallestAngleCos(pa, pb, pc), smallestAngleCos(pa, pb, pd));
+            const double after = std::max(smallestAngleCos(pa, pc, pd), smallestAngleCos(pc, pb, pd));
+            if (after >= before || !flipOk(e)) continue;
+            m.flip(e);
+            ++count;
+        }
+        return count;
+    }
+
+    // Flips toward valence 6 (4 on the boundary). With floorCos below 1, a flip may not leave a
+    // triangle with a smaller angle than acos(floorCos) unless one was already that thin.
+    size_t equalizeValences(double floorCos = 1.0) {
         size_t count = 0;
         // Valences and targets once per pass (flips keep them up to date): OpenMesh counts a
         // valence by circulating, which was a sixth of the remesh's time when done per edge.
@@ -703,6 +750,11 @@ private:
             const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
             const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
             if (after >= before || !flipOk(e)) continue;
+            if (floorCos < 1) {
+                const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+                const double now = std::max(smallestAngleCos(pa, pb, pc), smallestAngleCos(pa, pb, pd));
+                if (std::max(smallestAngleCos(pa, pc, pd), smallestAngleCos(pc, pb, pd)) > std::max(now, floorCos)) continue;
+            }
             m.flip(e);
             --valence[size_t(a.idx())];
             --valence[size_t(b.idx())];

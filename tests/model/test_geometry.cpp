@@ -42,7 +42,9 @@ bool consistentlyOriented(const ClothMesh& m, const TriangleBvh& ref) {
     return true;
 }
 
-void checkQualityBars(const ClothMesh& input, double L, const char* what, double minInRange = 0.95) {
+// worstAngle: when given, no face may have a smaller angle (beyond the 99% at 20°).
+void checkQualityBars(const ClothMesh& input, double L, const char* what, double minInRange = 0.95,
+                      double worstAngle = 0) {
     ClothMesh m = input;
     RemeshParams p;
     p.edgeLength = L;
@@ -58,6 +60,7 @@ void checkQualityBars(const ClothMesh& input, double L, const char* what, double
     QVERIFY2(q.shareInRange >= minInRange, qPrintable(info));
     QVERIFY2(q.valence6Share >= 0.70, qPrintable(info));
     QVERIFY2(q.shareAngleAbove20 >= 0.99, qPrintable(info));
+    QVERIFY2(q.minAngle >= worstAngle, qPrintable(info));
     QCOMPARE(q.degenerateFaces, size_t(0));
     QVERIFY(manifold(m));
     QCOMPARE(computeStats(m).boundaryLoops, computeStats(input).boundaryLoops);
@@ -342,15 +345,16 @@ private slots:
         // Coarsening an anisotropic grid (edges 0.66 L and 1.04 L), where the 4/3 L guard blocks
         // every collapse until the stalled-collapse pass runs (it reached 77% in range without
         // it, CGAL 66%: docs/NOTES.md); and coarsening it twice as far.
-        checkQualityBars(sheet, 0.05 * scale, "curved sheet, coarser");
-        checkQualityBars(sheet, 0.08 * scale, "curved sheet, much coarser");
-        checkQualityBars(sheet, 0.02 * scale, "curved sheet, finer");
+        // Every face at 20° or more: the last pass's flips once left 16° there (docs/NOTES.md).
+        checkQualityBars(sheet, 0.05 * scale, "curved sheet, coarser", 0.95, 20);
+        checkQualityBars(sheet, 0.08 * scale, "curved sheet, much coarser", 0.95, 20);
+        checkQualityBars(sheet, 0.02 * scale, "curved sheet, finer", 0.95, 20);
     }
 
     void remeshDefaultModels() {
         for (const auto& name : defaultModelNames()) {
             const ClothMesh m = makeDefaultModel(name).mesh;
-            checkQualityBars(m, computeStats(m).meanEdgeLength, name.c_str());
+            checkQualityBars(m, computeStats(m).meanEdgeLength, name.c_str(), 0.95, 20);
         }
     }
 
