@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 namespace drapery {
 
@@ -884,6 +885,56 @@ void checkTarget(const ClothMesh& mesh, double L) {
                                 std::to_string(size_t(faces)) + " faces; choose a longer one");
 }
 
+// A face count is reached through the edge length an equilateral triangulation of the area
+// would have, but the remesh's edges average 2-5% longer than L and coarsening leaves more of
+// them long: the skirt (12,960 faces) asked for 11,000 made 9,848. While a run misses by more
+// than kFaceCountTolerance, another starts again from the input at a corrected L (first by the
+// square root of the miss, as faces go as 1/L², then along the secant through the last two runs
+// in log-log), up to kFaceCountRuns in all; the closest result is kept.
+constexpr double kFaceCountTolerance = 0.03;
+constexpr int kFaceCountRuns = 3;
+
+RemeshReport remeshToFaceCount(ClothMesh& mesh, const RemeshParams& params, double L) {
+    const double target = double(params.targetFaces);
+    RemeshParams part = params;
+    std::optional<ClothMesh> best;
+    RemeshReport bestReport;
+    double bestMiss = std::numeric_limits<double>::infinity();
+    double lastL = 0, lastFaces = 0;
+    for (int run = 0; run < kFaceCountRuns; ++run) {
+        if (params.progress) {
+            const double from = double(run) / kFaceCountRuns;
+            part.progress = [&params, from](double f) { return params.progress(from + f / kFaceCountRuns); };
+        }
+        ClothMesh work = mesh;
+        RemeshReport report;
+        {
+            Remesher r(work, part, nullptr);
+            report = r.run(L);
+        }
+        const double faces = double(work.n_faces());
+        const double miss = std::abs(faces / target - 1);
+        if (miss < bestMiss) {
+            best.emplace(std::move(work));
+            bestReport = report;
+            bestMiss = miss;
+        }
+        if (bestMiss <= kFaceCountTolerance) break;
+        // The slope of log faces over log L: -2 for a first correction, else the secant's.
+        double slope = -2;
+        if (lastL > 0 && L != lastL && faces > 0 && lastFaces > 0) {
+            const double secant = std::log(faces / lastFaces) / std::log(L / lastL);
+            if (secant < -0.5 && secant > -8) slope = secant;
+        }
+        lastL = L, lastFaces = faces;
+        L *= std::exp(std::log(target / std::max(faces, 1.0)) / slope);
+        checkTarget(mesh, L);
+    }
+    if (params.progress && !params.progress(1.0)) throw OperationCancelled();
+    mesh = std::move(*best);
+    return bestReport;
+}
+
 RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::vector<int>* region,
                        bool inPlace = false) {
     if (mesh.n_faces() == 0) throw InvalidInputError("the mesh is empty");
@@ -893,6 +944,7 @@ RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::v
         throw InvalidInputError("the crease angle must be between 0 and 180 degrees");
     const double L = resolveEdgeLength(mesh, params);
     checkTarget(mesh, L);
+    if (params.targetFaces > 0 && params.edgeLength == 0 && !region) return remeshToFaceCount(mesh, params, L);
     if (inPlace) {
         Remesher r(mesh, params, region);
         return r.run(L);

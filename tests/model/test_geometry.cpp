@@ -435,12 +435,27 @@ private slots:
         QCOMPARE(found, pins.size());
     }
 
+    // A face count is met within a few percent, coarsening or refining (one run at the
+    // equilateral estimate made 9,848 faces for 11,000 and 35,158 for 40,000 on the skirt).
     void remeshByFaceCount() {
-        ClothMesh m = test::makeCurvedSheet(20, 1.0);
-        RemeshParams p;
-        p.targetFaces = 3000;
-        remeshIsotropic(m, p);
-        QVERIFY2(m.n_faces() > 2400 && m.n_faces() < 3600, qPrintable(QString::number(m.n_faces())));
+        const ClothMesh skirt = makeDefaultSkirt().mesh;
+        struct Case { const ClothMesh mesh; size_t target; };
+        for (const Case& c : {Case{test::makeCurvedSheet(20, 1.0), 3000}, Case{skirt, 11000}, Case{skirt, 40000}}) {
+            ClothMesh m = c.mesh;
+            RemeshParams p;
+            p.targetFaces = c.target;
+            std::vector<double> progress;
+            p.progress = [&](double f) {
+                progress.push_back(f);
+                return true;
+            };
+            remeshIsotropic(m, p);
+            const double miss = double(m.n_faces()) / double(c.target) - 1;
+            qInfo("target %zu faces: %zu (%+.1f%%)", c.target, m.n_faces(), 100 * miss);
+            QVERIFY(std::abs(miss) <= 0.05);
+            QVERIFY(std::is_sorted(progress.begin(), progress.end()));
+            QCOMPARE(progress.back(), 1.0);
+        }
     }
 
     void remeshRejectsBadTargets() {
