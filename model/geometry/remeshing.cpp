@@ -367,8 +367,8 @@ private:
         }
     }
 
-    // Plain arrays rather than OpenMesh properties: Debian's OpenMesh checks every property
-    // access (see collapseOk), which tripled the remesh's time with these.
+    // Plain arrays rather than OpenMesh properties: they are read in every pass's inner loops,
+    // and Debian's OpenMesh checks every property access (see collapseOk).
     bool feature(EdgeHandle e) const {
         return size_t(e.idx()) < m_edgeFeature.size() && m_edgeFeature[size_t(e.idx())];
     }
