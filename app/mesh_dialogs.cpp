@@ -21,7 +21,6 @@ RemeshDialog::RemeshDialog(const ClothMesh& mesh, QWidget* parent)
       m_keepCreases(new QCheckBox(tr("Keep creases sharper than"))), m_creaseAngle(new QDoubleSpinBox),
       m_estimate(new QLabel) {
     setWindowTitle(tr("Remesh"));
-    for (auto f : mesh.faces()) m_area += mesh.calc_face_area(f);
     const MeshStats stats = computeStats(mesh);
     m_length->setDecimals(5);
     m_length->setRange(std::max(1e-6, stats.meanEdgeLength / 20), std::max(1.0, stats.diagonal()));
@@ -68,8 +67,10 @@ RemeshDialog::RemeshDialog(const ClothMesh& mesh, QWidget* parent)
 
 void RemeshDialog::updateEstimate() {
     const RemeshParams p = params();
+    // By face count the remesh corrects its length until the count is met (within 3%); by
+    // length the count is estimated.
     const double L = p.edgeLength > 0 ? p.edgeLength : edgeLengthForFaceCount(m_mesh, p.targetFaces);
-    const double faces = m_area / (std::sqrt(3.0) / 4.0 * L * L);
+    const double faces = p.edgeLength > 0 ? faceCountForEdgeLength(m_mesh, L) : double(p.targetFaces);
     m_estimate->setText(tr("about %L1 faces at edge length %2 (now %L3 faces)")
                             .arg(qint64(faces))
                             .arg(L, 0, 'g', 4)

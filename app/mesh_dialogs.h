@@ -27,7 +27,6 @@ public:
 private:
     void updateEstimate();
     const ClothMesh& m_mesh;
-    double m_area = 0;
     QRadioButton* m_byLength;
     QDoubleSpinBox* m_length;
     QSpinBox* m_faces;

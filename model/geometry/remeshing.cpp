@@ -13,6 +13,11 @@ namespace drapery {
 
 namespace {
 
+// The remesh's edges average this much longer than its target L (the band [4/5 L, 4/3 L] is
+// lopsided): 1.045 on the skirt at its mean length, 1.02-1.05 elsewhere. The face estimate for
+// a length uses it (see faceCountForEdgeLength).
+constexpr double kMeanEdgeOverTarget = 1.045;
+
 // When the collapse pass stalls (see Remesher::run): the share of short edges left that counts as
 // stalled, the longest edge the second pass may make (in L), and how many of the last iterations
 // never run it (they even out what it leaves).
@@ -887,7 +892,9 @@ void checkTarget(const ClothMesh& mesh, double L) {
 
 // A face count is reached through the edge length an equilateral triangulation of the area
 // would have, but the remesh's edges average 2-5% longer than L and coarsening leaves more of
-// them long: the skirt (12,960 faces) asked for 11,000 made 9,848. While a run misses by more
+// them long: the skirt (12,960 faces) asked for 11,000 made 9,848. (Scaling that first guess by
+// kMeanEdgeOverTarget overshot instead, 12,544 -> 13,098 and 15,794 -> 16,958: the count jumps
+// with L.) While a run misses by more
 // than kFaceCountTolerance, another starts again from the input at a corrected L (first by the
 // square root of the miss, as faces go as 1/L², then along the secant through the last two runs
 // in log-log), up to kFaceCountRuns in all; the closest result is kept.
@@ -964,6 +971,11 @@ RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::v
 double edgeLengthForFaceCount(const ClothMesh& mesh, size_t faces) {
     if (faces == 0) throw InvalidInputError("the target face count must be positive");
     return std::sqrt(4.0 * surfaceArea(mesh) / (std::sqrt(3.0) * double(faces)));
+}
+
+double faceCountForEdgeLength(const ClothMesh& mesh, double L) {
+    const double mean = kMeanEdgeOverTarget * L;
+    return surfaceArea(mesh) / (std::sqrt(3.0) / 4.0 * mean * mean);
 }
 
 double resolveEdgeLength(const ClothMesh& mesh, const RemeshParams& params) {

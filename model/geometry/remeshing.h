@@ -44,9 +44,12 @@ public:
     const char* what() const noexcept override { return "cancelled"; }
 };
 
-// The target edge length for which an equilateral triangulation of the mesh's area has
-// about `faces` faces.
+// The edge length of an equilateral triangulation of the mesh's area with `faces` faces (the
+// first guess of a remesh to a face count, which then corrects itself).
 double edgeLengthForFaceCount(const ClothMesh& mesh, size_t faces);
+// About how many faces a remesh at target L makes: the area over equilateral triangles of the
+// remesh's typical mean edge, 1.045 L (the skirt at its mean length: 12,470 for 12,544 made).
+double faceCountForEdgeLength(const ClothMesh& mesh, double L);
 // The resolved target length for these parameters on this mesh.
 double resolveEdgeLength(const ClothMesh& mesh, const RemeshParams& params);
 

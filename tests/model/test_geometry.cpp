@@ -456,6 +456,17 @@ private slots:
             QVERIFY(std::is_sorted(progress.begin(), progress.end()));
             QCOMPARE(progress.back(), 1.0);
         }
+        // The Remesh dialog's estimate for a length (the equilateral formula alone said 13,617
+        // for the 12,544 the skirt makes at its mean length).
+        for (double L : {0.012, computeStats(skirt).meanEdgeLength, 0.014}) {
+            ClothMesh m = skirt;
+            RemeshParams p;
+            p.edgeLength = L;
+            remeshIsotropic(m, p);
+            const double estimate = faceCountForEdgeLength(skirt, L);
+            qInfo("L %g: %zu faces, estimated %.0f", L, m.n_faces(), estimate);
+            QVERIFY(std::abs(estimate / double(m.n_faces()) - 1) < 0.03);
+        }
     }
 
     void remeshRejectsBadTargets() {
