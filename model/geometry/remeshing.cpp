@@ -404,7 +404,6 @@ private:
         const double cosCrease = std::cos(p.creaseAngle * M_PI / 180.0);
         const bool creases = p.creaseAngle < 180.0;
         m.update_face_normals();
-        m_vertexOnCurve.assign(m.n_vertices(), 0);
         for (auto e : m.edges()) {
             bool f = m.is_boundary(e);
             if (!f && creases && edgeEditable(e)) {
@@ -414,13 +413,15 @@ private:
                 f = n0.sqrnorm() > 0.5 && n1.sqrnorm() > 0.5 && (n0 | n1) < cosCrease;
             }
             setFeature(e, f);
-            if (f) {
+        }
+        if (creases) dropShortCreases(L);
+        m_vertexOnCurve.assign(m.n_vertices(), 0);
+        for (auto e : m.edges())
+            if (feature(e)) {
                 const auto h = m.halfedge_handle(e, 0);
                 setOnCurve(m.from_vertex_handle(h), true);
                 setOnCurve(m.to_vertex_handle(h), true);
             }
-        }
-        if (creases) dropShortCreases(L);
     }
 
     // A run: crease edges joined at vertices where exactly two curve edges meet and the crease
@@ -465,13 +466,6 @@ private:
             if (length >= kMinCreaseLength * L) continue;
             for (auto e : run) setFeature(e, false);
         }
-        m_vertexOnCurve.assign(m.n_vertices(), 0);
-        for (auto e : m.edges())
-            if (feature(e)) {
-                const auto h = m.halfedge_handle(e, 0);
-                setOnCurve(m.from_vertex_handle(h), true);
-                setOnCurve(m.to_vertex_handle(h), true);
-            }
     }
 
     size_t splitLong() {
@@ -492,10 +486,10 @@ private:
                 m.setFold(v, m.fold(a) == m.fold(b) ? m.fold(a) : kNoFold);
                 m.property(m_hint, v) = m.property(m_hint, a);
                 const bool onFeature = feature(e);
+                const int segment = edgeSegment(e);
                 // A vertex on a curve starts its walks on the split edge's own curve (a's hint
                 // may lie on another curve that meets this one at a).
-                m.property(m_segmentHint, v) = onFeature ? edgeSegment(e) : m.property(m_segmentHint, a);
-                const int segment = edgeSegment(e);
+                m.property(m_segmentHint, v) = onFeature ? segment : m.property(m_segmentHint, a);
                 m.split_copy(e, v);
                 // split_copy gave every edge at v the split edge's properties: only the two
                 // halves continue a curve.
@@ -542,16 +536,23 @@ private:
         return true;
     }
 
+    // Whether v0 of the collapse v0 -> v1 may not move: a corner, a fixed vertex, or a curve
+    // vertex leaving its curve.
+    bool heldInPlace(HalfedgeHandle h) const {
+        const auto v0 = m.from_vertex_handle(h);
+        return m.property(m_locked, v0) != kFree || (onCurve(v0) && !feature(m.edge_handle(h)));
+    }
+
     // Where v0 -> v1 may collapse to: the edge midpoint when v1 may move too (as in Botsch and
     // Kobbelt), else v1's own position. False when the collapse is not allowed.
     bool collapseTarget(HalfedgeHandle h, Vec3& target) const {
         const auto v0 = m.from_vertex_handle(h), v1 = m.to_vertex_handle(h);
-        const char lock = m.property(m_locked, v0);
         // A vertex on a curve merges only along it; one off a curve merges onto a curve vertex
         // where that vertex is. Along a tiny edge, corners and curve vertices merge too.
         const bool edgeOnCurve = feature(m.edge_handle(h));
-        const bool bound = lock != kFree || (onCurve(v0) && !edgeOnCurve);
-        if (lock == kFixed || (bound && m.calc_edge_length(m.edge_handle(h)) >= kTinyEdge * m_length)) return false;
+        const bool bound = heldInPlace(h);
+        if (m.property(m_locked, v0) == kFixed || (bound && m.calc_edge_length(m.edge_handle(h)) >= kTinyEdge * m_length))
+            return false;
         if (!collapseOk(h)) return false;
         const bool v1Free = !bound && !m.property(m_locked, v1) && (edgeOnCurve || !onCurve(v1));
         if (v1Free && targetOk(v0, v1, (m.point(v0) + m.point(v1)) * 0.5, true)) {
@@ -630,8 +631,7 @@ private:
                 sideSegment[k] = feature(e1) ? edgeSegment(e1) : feature(e2) ? edgeSegment(e2) : -1;
             }
             // A corner or curve vertex merged across a tiny edge makes v1 a corner of the curves.
-            const bool bound = m.property(m_locked, v0) != kFree || (onCurve(v0) && !feature(m.edge_handle(h)));
-            if (bound) {
+            if (heldInPlace(h)) {
                 m.property(m_locked, v1) = std::max(m.property(m_locked, v1), char(kCorner));
                 setOnCurve(v1, true);
             }
