@@ -939,7 +939,10 @@ private slots:
         QVERIFY(angle);
         angle->setValue(40);
         QCOMPARE(dialog.params().creaseAngle, 40.0);
-        keep->setChecked(false);
+        dialog.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&dialog));
+        QTest::mouseClick(keep, Qt::LeftButton, {}, keep->rect().center() - QPoint(keep->width() / 2 - 6, 0));
+        QVERIFY(!keep->isChecked());
         QVERIFY(!angle->isEnabled());
         QCOMPARE(dialog.params().creaseAngle, 180.0);
     }
