@@ -10,10 +10,12 @@
 #include <OpenMesh/Core/System/omstream.hh>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <regex>
@@ -507,6 +509,87 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
     }
 }
 
+// Garments from other tools often arrive as separate panels whose seam vertices coincide, or with
+// vertices duplicated along texture seams; simulated as they are, the panels would fall apart.
+// Vertices closer than a tolerance are welded: 1e-5 of the bounding-box diagonal (20 µm on a 2 m
+// garment, above the round-off of six written decimals or of single precision), and never more
+// than 5% of the shorter of the two vertices' shortest edges, so a fine mesh's real short edges
+// and cloth layers lying close together stay apart (edges under 1e-9 of the diagonal do not
+// count: they join duplicates within one face, left to the degenerate-face check). Returns, per
+// point, the point it is welded to (the nearest earlier point that stays; itself if none), and
+// how many points were welded away.
+size_t weldCoincidentPoints(const PolygonSoup& soup, std::vector<int64_t>& representative) {
+    const size_t n = soup.points.size();
+    representative.resize(n);
+    for (size_t i = 0; i < n; ++i) representative[i] = int64_t(i);
+    Vec3 lo = soup.points[0], hi = soup.points[0];
+    for (const auto& p : soup.points) {
+        lo.minimize(p);
+        hi.maximize(p);
+    }
+    const double tolerance = 1e-5 * (hi - lo).norm();
+    if (!(tolerance > 0)) return 0;
+
+    std::vector<double> shortest(n, std::numeric_limits<double>::infinity());
+    for (const auto& f : soup.faces)
+        for (size_t k = 0; k < f.size(); ++k) {
+            const int64_t a = f[k], b = f[(k + 1) % f.size()];
+            const double length = (soup.points[size_t(a)] - soup.points[size_t(b)]).norm();
+            if (length < 1e-4 * tolerance) continue;
+            shortest[size_t(a)] = std::min(shortest[size_t(a)], length);
+            shortest[size_t(b)] = std::min(shortest[size_t(b)], length);
+        }
+
+    // Each point is welded to the nearest earlier point within reach that was not itself welded,
+    // found through a hashed grid of cells 2 × tolerance wide: a partner then lies in the point's
+    // own cell or in the neighbour on its nearer side along each axis, 8 cells in all. Buckets
+    // are chains through flat arrays; only unwelded points enter them, so a pile of coincident
+    // points stays one entry, and a walk stops after kMaxChain entries, which bounds the work
+    // on a hostile file that crowds many distinct points into one cell.
+    constexpr int kMaxChain = 64;
+    const double cell = 2 * tolerance;
+    size_t buckets = 1;
+    while (buckets < 2 * n) buckets *= 2;
+    std::vector<int64_t> head(buckets, -1), next(n, -1);
+    auto bucketOf = [&](int64_t x, int64_t y, int64_t z) {
+        const uint64_t h = uint64_t(x) * 73856093u ^ uint64_t(y) * 19349663u ^ uint64_t(z) * 83492791u;
+        return size_t(h & (buckets - 1));
+    };
+    size_t welded = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const Vec3& p = soup.points[i];
+        int64_t c[3], side[3];
+        for (int k = 0; k < 3; ++k) {
+            const double u = (p[k] - lo[k]) / cell;  // box-relative, so below 5e4 + 1
+            c[k] = int64_t(std::floor(u));
+            side[k] = u - double(c[k]) < 0.5 ? -1 : 1;
+        }
+        int64_t best = -1;
+        double bestDistance = 0;
+        for (int corner = 0; corner < 8; ++corner) {
+            const size_t b = bucketOf(c[0] + ((corner & 1) ? side[0] : 0), c[1] + ((corner & 2) ? side[1] : 0),
+                                      c[2] + ((corner & 4) ? side[2] : 0));
+            int walked = 0;
+            for (int64_t j = head[b]; j >= 0 && walked < kMaxChain; j = next[size_t(j)], ++walked) {
+                const double d = (soup.points[size_t(j)] - p).norm();
+                const double limit = std::min(tolerance, 0.05 * std::min(shortest[i], shortest[size_t(j)]));
+                if (d > limit || (best >= 0 && (d > bestDistance || (d == bestDistance && j > best)))) continue;
+                best = j;
+                bestDistance = d;
+            }
+        }
+        if (best >= 0) {
+            representative[i] = best;
+            ++welded;
+            continue;
+        }
+        const size_t b = bucketOf(c[0], c[1], c[2]);
+        next[i] = head[b];
+        head[b] = int64_t(i);
+    }
+    return welded;
+}
+
 }  // namespace
 
 const std::vector<std::string>& supportedMeshExtensions() {
@@ -597,8 +680,14 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
                                       std::to_string(idx + 1) + " of " + std::to_string(nv));
         }
         if (f.size() > 3) ++polygons;
-        for (size_t k = 1; k + 1 < f.size(); ++k) tris.push_back({f[0], f[k], f[k + 1]});
     }
+    std::vector<int64_t> weld;
+    if (const size_t welded = weldCoincidentPoints(soup, weld))
+        report.repairs.push_back("welded " + plural(welded, "coincident vertex", "coincident vertices") +
+                                 " (pieces meeting at a seam are joined)");
+    for (const auto& f : soup.faces)
+        for (size_t k = 1; k + 1 < f.size(); ++k)
+            tris.push_back({weld[size_t(f[0])], weld[size_t(f[k])], weld[size_t(f[k + 1])]});
     if (polygons) report.repairs.push_back("triangulated " + plural(polygons, "polygon", "polygons"));
 
     // Drop degenerate (repeated corner or zero area) and duplicate faces.
@@ -632,7 +721,8 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
 
     ClothMesh mesh;
     std::vector<VertexHandle> handle(static_cast<size_t>(nv));
-    for (int64_t i = 0; i < nv; ++i) handle[size_t(i)] = mesh.add_vertex(soup.points[size_t(i)]);
+    for (int64_t i = 0; i < nv; ++i)
+        if (weld[size_t(i)] == i) handle[size_t(i)] = mesh.add_vertex(soup.points[size_t(i)]);
 
     size_t flipped = 0, split = 0;
     std::ostringstream sink;

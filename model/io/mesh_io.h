@@ -24,8 +24,10 @@ struct ImportReport {
 
 // Validates and repairs a soup: throws FileFormatError for an empty soup, no faces, non-finite or
 // absurd (> 1e15) coordinates, faces with fewer than 3 corners or indices out of range. Repairs
-// (each reported): polygons are triangulated, degenerate and duplicate faces dropped, faces
-// inconsistently oriented re-oriented, non-manifold vertices split, unreferenced vertices removed.
+// (each reported): coincident vertices welded (separate panels joined at their seams; within
+// 1e-5 of the bounding-box diagonal and 5% of the shortest edge), polygons triangulated,
+// degenerate and duplicate faces dropped, faces inconsistently oriented re-oriented, non-manifold
+// vertices split, unreferenced vertices removed.
 ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report);
 
 // Reads the raw soup of a file with OpenMesh's reader for its extension.

@@ -13,6 +13,7 @@
 #include "geometry/shadows.h"
 #include "geometry/triangle_bvh.h"
 #include "io/mesh_binary.h"
+#include "io/mesh_io.h"
 #include "mesh/default_models.h"
 #include "memory.h"
 #include "remesh_quality.h"
@@ -53,6 +54,39 @@ static void BM_EncodeDecodeMesh(benchmark::State& state) {
     for (auto _ : state) benchmark::DoNotOptimize(decodeMesh(encodeMesh(s), "bench").points.size());
 }
 BENCHMARK(BM_EncodeDecodeMesh)->Unit(benchmark::kMillisecond);
+
+// Building a document mesh from a 180k-triangle soup: Arg(0) with shared vertices (an OBJ or
+// PLY), Arg(1) with three points per triangle (an unmerged soup), where the coincident-vertex
+// weld does all the joining.
+static void BM_BuildClothMesh(benchmark::State& state) {
+    const int n = 300;
+    PolygonSoup soup;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) soup.points.emplace_back(i * 0.01, j * 0.01, 0.001 * std::sin(i + j));
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const int64_t a = j * (n + 1) + i;
+            soup.faces.push_back({a, a + 1, a + n + 2});
+            soup.faces.push_back({a, a + n + 2, a + n + 1});
+        }
+    if (state.range(0)) {
+        PolygonSoup split;
+        for (const auto& f : soup.faces) {
+            std::vector<int64_t> g;
+            for (auto v : f) {
+                g.push_back(int64_t(split.points.size()));
+                split.points.push_back(soup.points[size_t(v)]);
+            }
+            split.faces.push_back(g);
+        }
+        soup = std::move(split);
+    }
+    for (auto _ : state) {
+        ImportReport report;
+        benchmark::DoNotOptimize(buildClothMesh(soup, report).n_faces());
+    }
+}
+BENCHMARK(BM_BuildClothMesh)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 namespace {
 

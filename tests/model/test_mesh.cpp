@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <sstream>
 
 using namespace drapery;
 
@@ -279,6 +280,90 @@ private slots:
         QVERIFY2(all.contains("non-manifold"), qPrintable(all));
         QVERIFY(allManifold(m));
         for (auto v : m.vertices()) QVERIFY(!m.is_isolated(v));
+    }
+
+    // Two panels of a garment exported separately: their seam vertices coincide up to the
+    // writer's round-off. Import joins them into one piece with one boundary loop; a pair of
+    // tiny panels whose seam gap is small against the whole but not against their own edges
+    // stays apart, and so does a slit.
+    void coincidentSeamVerticesAreWelded() {
+        auto panels = [](double originX, double edge, double gap) {
+            std::ostringstream obj;
+            obj.precision(17);
+            // Left panel: columns 0..4, right panel: columns 4..8 (column 4 written twice).
+            for (int panel = 0; panel < 2; ++panel)
+                for (int j = 0; j <= 4; ++j)
+                    for (int i = 0; i <= 4; ++i)
+                        obj << "v " << originX + edge * (4 * panel + i) + (panel && i == 0 ? gap : 0.0)
+                            << ' ' << edge * j << " 0\n";
+            return obj.str();
+        };
+        auto faces = [](int base) {
+            std::ostringstream obj;
+            for (int panel = 0; panel < 2; ++panel)
+                for (int j = 0; j < 4; ++j)
+                    for (int i = 0; i < 4; ++i) {
+                        const int a = base + panel * 25 + j * 5 + i + 1;
+                        obj << "f " << a << ' ' << a + 1 << ' ' << a + 6 << ' ' << a + 5 << '\n';
+                    }
+            return obj.str();
+        };
+        auto components = [](const ClothMesh& m) {
+            std::vector<int> label(m.n_vertices(), -1);
+            int count = 0;
+            for (auto v : m.vertices()) {
+                if (label[size_t(v.idx())] >= 0) continue;
+                std::vector<VertexHandle> stack{v};
+                label[size_t(v.idx())] = count;
+                while (!stack.empty()) {
+                    const auto u = stack.back();
+                    stack.pop_back();
+                    for (auto w : m.vv_range(u))
+                        if (label[size_t(w.idx())] < 0) {
+                            label[size_t(w.idx())] = count;
+                            stack.push_back(w);
+                        }
+                }
+                ++count;
+            }
+            return count;
+        };
+        QTemporaryDir dir;
+        {
+            // Seam off by 1e-9 (round-off): welded.
+            const std::string path = writeText(dir, "seam.obj", panels(0, 0.1, 1e-9) + faces(0));
+            ImportReport report;
+            const ClothMesh m = importMesh(path, report);
+            QString all;
+            for (const auto& r : report.repairs) all += QString::fromStdString(r) + "\n";
+            QVERIFY2(all.contains("welded 5 coincident vertices"), qPrintable(all));
+            QCOMPARE(int(m.n_vertices()), 45);
+            QCOMPARE(int(m.n_faces()), 64);
+            QCOMPARE(components(m), 1);
+            QCOMPARE(computeStats(m).boundaryLoops, 1);
+            QVERIFY(allManifold(m));
+        }
+        {
+            // A gap of 0.3% of the edge (above 1e-5 of the diagonal): a real slit, kept.
+            const std::string path = writeText(dir, "slit.obj", panels(0, 0.1, 3e-4) + faces(0));
+            ImportReport report;
+            const ClothMesh m = importMesh(path, report);
+            for (const auto& r : report.repairs) QVERIFY2(r.find("welded") == std::string::npos, r.c_str());
+            QCOMPARE(int(m.n_vertices()), 50);
+            QCOMPARE(components(m), 2);
+        }
+        {
+            // A large triangle (diagonal ~14) and tiny panels (edge 1e-4) whose seam gap of 1e-5
+            // is under 1e-5 of the diagonal but 10% of their edge: kept apart.
+            std::string text = panels(0, 1e-4, 1e-5) + "v 1 1 0\nv 10 1 0\nv 10 10 0\n";
+            text += faces(0) + "f 51 52 53\n";
+            const std::string path = writeText(dir, "tiny.obj", text);
+            ImportReport report;
+            const ClothMesh m = importMesh(path, report);
+            for (const auto& r : report.repairs) QVERIFY2(r.find("welded") == std::string::npos, r.c_str());
+            QCOMPARE(int(m.n_vertices()), 53);
+            QCOMPARE(components(m), 3);
+        }
     }
 
     void exportRefusesEmptyAndUnknown() {
