@@ -498,8 +498,20 @@ void MainWindow::createActions() {
 
     QToolBar* bar = addToolBar(tr("Main"));
     bar->setObjectName("MainToolBar");
-    bar->addAction(undo);
-    bar->addAction(redo);
+    // The menu's actions read "Undo Remesh"; on the toolbar a label that changes length with
+    // every command squeezed the buttons at 1280 px ("do Reme"). The toolbar keeps short fixed
+    // labels and shows the command in the tooltip.
+    auto shortCopy = [bar](QAction* full, const QString& label) {
+        QAction* a = bar->addAction(label, full, &QAction::trigger);
+        auto sync = [a, full] {
+            a->setEnabled(full->isEnabled());
+            a->setToolTip(full->text());
+        };
+        QObject::connect(full, &QAction::changed, a, sync);
+        sync();
+    };
+    shortCopy(undo, tr("Undo"));
+    shortCopy(redo, tr("Redo"));
     bar->addSeparator();
     bar->addAction(m_sketchAction);
     bar->addAction(m_concaveAction);

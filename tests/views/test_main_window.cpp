@@ -42,6 +42,8 @@
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QTimer>
+#include <QToolBar>
+#include <QToolButton>
 #include <QTest>
 
 #include <map>
@@ -973,8 +975,21 @@ private slots:
         QVERIFY(QTest::qWaitForWindowActive(&w));
         QTest::keyClick(w.view(), Qt::Key_Z, Qt::ControlModifier);
         QCOMPARE(doc->undoStack()->index(), 1);
-        QTest::keyClick(w.view(), Qt::Key_Z, Qt::ControlModifier);
+        // The toolbar's Undo keeps a short label (a label growing with the command's name was
+        // squeezed at 1280 px), names the command in its tooltip, and undoes on a click.
+        w.resize(1280, 800);
+        auto* bar = w.findChild<QToolBar*>("MainToolBar");
+        QVERIFY(bar);
+        auto* undoButton = qobject_cast<QToolButton*>(bar->widgetForAction(bar->actions().at(0)));
+        QVERIFY(undoButton);
+        QCOMPARE(undoButton->text(), QString("Undo"));
+        QCOMPARE(undoButton->toolTip(), QString("Undo Remesh"));
+        QVERIFY(undoButton->isEnabled());
+        QTRY_VERIFY(undoButton->width() >= undoButton->sizeHint().width());
+        QTest::mouseClick(undoButton, Qt::LeftButton);
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
+        QTRY_VERIFY(!undoButton->isEnabled());
+        QCOMPARE(undoButton->toolTip(), QString("Undo"));
     }
 
     // The remesh runs on a worker: the window's event loop keeps running meanwhile, Cancel leaves
