@@ -31,6 +31,7 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -68,7 +69,8 @@ const char* kUsageText =
     "       {\"camera\": {...}, \"viewport\": [w,h], \"screen\": [[u,v],...]} (pixels)\n"
     "  simulate INPUT -o OUTPUT [--steps N] [--k K] [--stretch S] [--bend B] [--damping D]\n"
     "       [--friction F] [--gravity x,y,z] [--wind x,y,z] [--turbulence T] [--body MESH]\n"
-    "       [--ground Y] [--json]   (--wind: direction times strength in m/s)\n"
+    "       [--ground Y] [--units m|cm|mm|in] [--json]   (--wind: direction times strength in\n"
+    "       m/s; --units: the mesh's unit, guessed from its size when a mesh is imported)\n"
     "  erase INPUT -o OUTPUT (--faces FILE.json | --sphere x,y,z,r | --lasso LASSO.json)\n"
     "       [--paper-fill] [--json]   (--paper-fill: no fairing, Algorithm 1 as published)\n"
     "  render INPUT -o IMAGE.png|.jpg|.svg [--size WxH] [--style shaded|flat|toon|lineart]\n"
@@ -101,7 +103,7 @@ const std::set<std::string> kValueOptions = {"-o", "--output", "--edge-length", 
                                              "--gravity", "--wind", "--turbulence", "--body", "--ground",
                                              "--faces", "--sphere", "--lasso", "--size", "--style", "--camera",
                                              "--view", "--light", "--image", "--viewport", "--threshold",
-                                             "--min-length"};
+                                             "--min-length", "--units"};
 
 Args parseArgs(int argc, char** argv) {
     Args a;
@@ -144,8 +146,10 @@ ProjectData loadInput(const std::string& input) {
     }
     if (lowerExtension(input) == ".drapery") return loadProject(input);
     ImportReport report;
-    ProjectData data{importMesh(input, report), {}};
+    std::string units;
+    ProjectData data = importAsProject(input, report, units);
     for (const auto& r : report.repairs) std::cerr << "drapery-cli: repaired: " << r << "\n";
+    if (data.state.cloth.metresPerUnit != 1.0) std::cerr << "drapery-cli: " << units << " (--units changes it)\n";
     return data;
 }
 
@@ -489,7 +493,7 @@ Vec3 vectorOption(const Args& a, const char* name, const Vec3& def) {
 int cmdSimulate(const Args& a) {
     checkFlags(a, {"--json", "--ascii"});
     checkValues(a, {"--steps", "--k", "--stretch", "--bend", "--damping", "--friction", "--gravity", "--wind",
-                    "--turbulence", "--body", "--ground"});
+                    "--turbulence", "--body", "--ground", "--units"});
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
     ProjectData data = loadInput(a.input);
     ClothParams& p = data.state.cloth;
@@ -501,6 +505,13 @@ int cmdSimulate(const Args& a) {
     p.friction = numberOption(a, "--friction", p.friction, 0, 1);
     p.gravity = vectorOption(a, "--gravity", p.gravity);
     p.turbulence = numberOption(a, "--turbulence", p.turbulence, 0, 1);
+    if (a.values.count("--units")) {
+        const std::string& want = a.values.at("--units");
+        const auto& units = lengthUnits();
+        const auto it = std::find_if(units.begin(), units.end(), [&](const LengthUnit& u) { return want == u.symbol; });
+        if (it == units.end()) throw UsageError("--units must be m, cm, mm or in (got '" + want + "')");
+        p.metresPerUnit = it->metres;
+    }
     if (a.values.count("--wind")) {
         const Vec3 w = vectorOption(a, "--wind", Vec3(0, 0, 0));
         p.windStrength = w.norm();

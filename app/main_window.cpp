@@ -541,9 +541,11 @@ void MainWindow::showError(const QString& title, const QString& message) {
 
 bool MainWindow::openFile(const QString& path) {
     try {
-        const auto repairs = m_doc->open(path);
+        const auto report = m_doc->open(path);
+        const auto& repairs = report.repairs;
         if (!m_doc->filePath().isEmpty()) addRecentFile(path);
         QString note = tr("Opened %1").arg(QFileInfo(path).fileName());
+        if (!report.units.empty()) note += tr(", %1").arg(QString::fromStdString(report.units));
         if (!repairs.empty()) {
             QStringList lines;
             for (const auto& r : repairs) lines << QString::fromStdString(r);

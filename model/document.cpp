@@ -36,7 +36,7 @@ void Document::reset(ClothMesh mesh, ProjectState state, const QString& path) {
     emit modifiedChanged(false);
 }
 
-std::vector<std::string> Document::open(const QString& path) {
+Document::OpenReport Document::open(const QString& path) {
     const std::string p = path.toStdString();
     if (lowerExtension(p) == ".drapery") {
         ProjectData data = loadProject(p);
@@ -44,10 +44,11 @@ std::vector<std::string> Document::open(const QString& path) {
         return {};
     }
     ImportReport report;
-    ClothMesh mesh = importMesh(p, report);
+    std::string units;
+    ProjectData data = importAsProject(p, report, units);
     // An imported mesh is new work: it keeps no file path, so Save asks where to put the project.
-    reset(std::move(mesh), ProjectState{}, QString());
-    return report.repairs;
+    reset(std::move(data.mesh), std::move(data.state), QString());
+    return {report.repairs, units + "; the Simulation panel's Mesh units changes it"};
 }
 
 void Document::save(const QString& path, const std::string& thumbnailPng) {

@@ -53,9 +53,14 @@ public:
 
     // Replaces the whole document (File → New, Open, Import). Not undoable; clears history.
     void reset(ClothMesh mesh, ProjectState state, const QString& path);
+    // What opening a file found, for the user to read.
+    struct OpenReport {
+        std::vector<std::string> repairs;  // an imported mesh's repairs, one line per kind
+        std::string units;                 // an imported mesh: the unit it is read in, and why
+    };
     // Opens a project or imports a mesh (by extension). Throws on failure; the document is then
-    // untouched. Returns the import repairs, if any, for the user to read.
-    std::vector<std::string> open(const QString& path);
+    // untouched. An imported mesh's unit is guessed from its size (guessLengthUnit).
+    OpenReport open(const QString& path);
     // Saves as a project at path (atomic, with a backup). The thumbnail is a PNG (may be empty).
     void save(const QString& path, const std::string& thumbnailPng = {});
 

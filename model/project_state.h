@@ -13,7 +13,8 @@ namespace drapery {
 
 using Color = std::array<double, 3>;
 
-// Provot mass-spring cloth parameters (paper §3.1). Units: metres, seconds, unit mass per vertex.
+// Provot mass-spring cloth parameters (paper §3.1). Units: metres, seconds, newtons per metre for
+// the stiffnesses (the mesh's own unit is converted through metresPerUnit).
 struct ClothParams {
     double k = 400.0;             // structural spring stiffness ("k-value")
     double stretchRate = 1.10;    // Provot limit: springs never longer than stretchRate * rest
@@ -25,6 +26,9 @@ struct ClothParams {
     double windStrength = 0.0;    // m/s
     double turbulence = 0.0;      // 0..1, relative gust amplitude
     bool restFromStoredMesh = false;  // rest lengths from the stored rest mesh, not the current one
+    // The model's length unit in metres (0.01: the mesh is in centimetres, 0.001: millimetres).
+    // The physics runs in metres whatever the mesh's unit; an import guesses it from the size.
+    double metresPerUnit = 1.0;
     int steps = 600;              // steps of one run (CLI and "Run" until stopped)
     bool operator==(const ClothParams&) const = default;
 };

@@ -1,6 +1,7 @@
 #include "simulation_panel.h"
 
 #include <QCheckBox>
+#include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
 #include <QHBoxLayout>
@@ -9,6 +10,8 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QVBoxLayout>
+
+#include "mesh/mesh_stats.h"
 
 #include <cmath>
 
@@ -59,6 +62,10 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     m_restFromStored->setObjectName("RestFromStored");
     m_restLabel = new QLabel(this);
     m_restLabel->setWordWrap(true);
+    m_units = new QComboBox(this);
+    m_units->setObjectName("Units");
+    m_units->setToolTip(tr("The unit the mesh is modelled in: the simulation runs in metres, so a mesh in "
+                           "millimetres hangs as the same cloth in metres would. Guessed from the size on import."));
     m_steps = new QSpinBox(this);
     m_steps->setObjectName("Steps");
     m_steps->setRange(1, 1000000);
@@ -92,6 +99,7 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     form->addRow(tr("Wind elevation"), m_windElevation);
     form->addRow(tr("Turbulence"), m_turbulence);
     form->addRow(tr("Frames per run"), m_steps);
+    form->addRow(tr("Mesh units"), m_units);
     auto* buttons = new QHBoxLayout;
     buttons->addWidget(m_run);
     buttons->addWidget(m_stop);
@@ -133,6 +141,10 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     bindSpin(m_turbulence, [](ClothParams& p, double v) { p.turbulence = v; });
     connect(m_restFromStored, &QCheckBox::toggled, this,
             [this](bool on) { edit([on](ClothParams& p) { p.restFromStoredMesh = on; }); });
+    connect(m_units, qOverload<int>(&QComboBox::activated), this, [this](int index) {
+        const double metres = m_units->itemData(index).toDouble();
+        edit([metres](ClothParams& p) { p.metresPerUnit = metres; });
+    });
     connect(m_steps, qOverload<int>(&QSpinBox::valueChanged), this,
             [this](int v) { edit([v](ClothParams& p) { p.steps = v; }); });
     connect(m_run, &QPushButton::clicked, this, &SimulationPanel::runRequested);
@@ -177,6 +189,16 @@ void SimulationPanel::show(const ClothParams& p) {
                              ? tr("Active: rest lengths from the stored rest mesh (sketched folds relax away).")
                              : tr("Active: rest lengths from the current mesh (sketched folds keep their shape)."));
     m_steps->setValue(p.steps);
+    // The known units, and a unit from a project that is none of them (feet, say) as itself.
+    m_units->clear();
+    for (const LengthUnit& u : lengthUnits())
+        m_units->addItem(tr("%1 (%2)").arg(tr(u.name), u.symbol), u.metres);
+    if (const LengthUnit* known = findLengthUnit(p.metresPerUnit)) {
+        m_units->setCurrentIndex(int(known - lengthUnits().data()));
+    } else {
+        m_units->addItem(tr("%1 m").arg(p.metresPerUnit, 0, 'g', 6), p.metresPerUnit);
+        m_units->setCurrentIndex(m_units->count() - 1);
+    }
     m_updating = false;
 }
 
@@ -185,6 +207,7 @@ void SimulationPanel::setRunning(bool running) {
     m_step->setEnabled(!running);
     m_stop->setEnabled(running);
     m_restFromStored->setEnabled(!running);
+    m_units->setEnabled(!running);  // fixed for a run, as the masses are
 }
 
 void SimulationPanel::setStatus(const QString& text) { m_status->setText(text); }

@@ -9,6 +9,7 @@
 #include <QWidget>
 
 class QCheckBox;
+class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
 class QPushButton;
@@ -56,6 +57,7 @@ private:
     QDoubleSpinBox* m_turbulence;
     QCheckBox* m_restFromStored;
     QLabel* m_restLabel;
+    QComboBox* m_units;
     QSpinBox* m_steps;
     QPushButton* m_run;
     QPushButton* m_stop;

@@ -4,6 +4,7 @@
 #include "folds/fold_builder.h"
 #include "io/atomic_file.h"
 #include "io/mesh_binary.h"
+#include "mesh/mesh_stats.h"
 #include "sketch/sketch_image.h"
 
 #include <QJsonArray>
@@ -12,8 +13,10 @@
 
 #include <zip.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <sstream>
 
 namespace drapery {
 
@@ -94,6 +97,7 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
                       {"windStrength", p.windStrength},
                       {"turbulence", p.turbulence},
                       {"restFromStoredMesh", p.restFromStoredMesh},
+                      {"metresPerUnit", p.metresPerUnit},
                       {"steps", p.steps}};
     QJsonArray colliders;
     for (size_t i = 0; i < s.colliders.size(); ++i) {
@@ -462,6 +466,8 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     p.turbulence = r.number(cloth, "turbulence", cp, p.turbulence, 0.0, 1.0);
     p.restFromStoredMesh = r.boolean(cloth, "restFromStoredMesh", cp, p.restFromStoredMesh);
     p.steps = int(r.number(cloth, "steps", cp, p.steps, 1, 1e7));
+    // Projects from before the unit was stored were in metres (the default).
+    p.metresPerUnit = r.number(cloth, "metresPerUnit", cp, p.metresPerUnit, 1e-6, 1e3);
 
     const QJsonArray colliders = r.array(m, "colliders", "");
     for (int i = 0; i < colliders.size(); ++i) {
@@ -599,6 +605,22 @@ void saveProject(const std::string& path, const ClothMesh& mesh, const ProjectSt
 
 ProjectData loadProject(const std::string& path) {
     return decodeProject(readWholeFile(path, kMaxProjectBytes), path);
+}
+
+ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units) {
+    ProjectData data{importMesh(path, report), {}};
+    // Garment tools export in millimetres or centimetres as often as in metres; simulated as
+    // metres, a 1700 mm dress would be a 1.7 km one falling in slow motion.
+    const MeshStats stats = computeStats(data.mesh);
+    const LengthUnit& unit = guessLengthUnit(stats);
+    data.state.cloth.metresPerUnit = unit.metres;
+    const Vec3 size = stats.bboxMax - stats.bboxMin;
+    std::ostringstream note;
+    note.precision(4);
+    note << "read in " << unit.name << " (the mesh is " << std::max({size[0], size[1], size[2]})
+         << " units across)";
+    units = note.str();
+    return data;
 }
 
 std::string cameraToJson(const CameraState& camera) {

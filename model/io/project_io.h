@@ -3,6 +3,7 @@
 // current mesh in Drapery's binary mesh encoding, collider bodies and an optional thumbnail.
 // The format is described in docs/project-format.md.
 
+#include "io/mesh_io.h"
 #include "mesh/cloth_mesh.h"
 #include "project_state.h"
 
@@ -32,6 +33,11 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what);
 void saveProject(const std::string& path, const ClothMesh& mesh, const ProjectState& state,
                  const std::string& thumbnailPng = {});
 ProjectData loadProject(const std::string& path);
+
+// A mesh file imported as a new project: the mesh (importMesh, repairs in `report`) and a default
+// project state whose mesh unit is guessed from the size (guessLengthUnit); `units` says which
+// unit and why, for the user.
+ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units);
 
 // The JSON halves, exposed for the CLI's camera files and for tests.
 std::string cameraToJson(const CameraState& camera);

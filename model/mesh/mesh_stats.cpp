@@ -1,6 +1,7 @@
 #include "mesh/mesh_stats.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace drapery {
@@ -50,6 +51,27 @@ MeshStats computeStats(const ClothMesh& mesh) {
     if (s.edges) s.meanEdgeLength = sum / double(s.edges);
     else s.minEdgeLength = 0;
     return s;
+}
+
+const std::vector<LengthUnit>& lengthUnits() {
+    static const std::vector<LengthUnit> units{
+        {"m", "metres", 1.0}, {"cm", "centimetres", 0.01}, {"mm", "millimetres", 0.001}, {"in", "inches", 0.0254}};
+    return units;
+}
+
+const LengthUnit* findLengthUnit(double metresPerUnit) {
+    for (const LengthUnit& u : lengthUnits())
+        if (std::abs(u.metres - metresPerUnit) <= 1e-9 * u.metres) return &u;
+    return nullptr;
+}
+
+const LengthUnit& guessLengthUnit(const MeshStats& stats) {
+    const Vec3 size = stats.bboxMax - stats.bboxMin;
+    const double largest = std::max({size[0], size[1], size[2]});
+    const auto& units = lengthUnits();
+    if (largest <= 10) return units[0];
+    if (largest <= 400) return units[1];
+    return units[2];
 }
 
 }  // namespace drapery

@@ -24,6 +24,21 @@ struct MeshStats {
 
 MeshStats computeStats(const ClothMesh& mesh);
 
+// The length units a mesh may come in (the simulation converts them to metres).
+struct LengthUnit {
+    const char* symbol;  // "m", "cm", "mm", "in"
+    const char* name;    // "metres", ...
+    double metres;       // metres per unit
+};
+const std::vector<LengthUnit>& lengthUnits();
+// The unit whose metres match (within 1e-9 relative), or nullptr.
+const LengthUnit* findLengthUnit(double metresPerUnit);
+
+// The unit a mesh from another tool was most likely modelled in, judged by its largest
+// bounding-box side, as cloth models are 0.1-10 m: metres up to 10 units, centimetres up to 400,
+// millimetres beyond (inches cannot be told from centimetres by size: the user picks them).
+const LengthUnit& guessLengthUnit(const MeshStats& stats);
+
 // Each boundary loop as the ordered list of its vertices (following boundary halfedges).
 std::vector<std::vector<VertexHandle>> boundaryLoops(const ClothMesh& mesh);
 

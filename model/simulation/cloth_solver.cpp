@@ -363,12 +363,16 @@ void validateClothParams(const ClothParams& p) {
     require(p.windStrength == 0 || p.windDirection.norm() > 0, "the wind needs a non-zero direction");
     require(std::isfinite(p.turbulence) && p.turbulence >= 0 && p.turbulence <= 1, "turbulence must lie in [0, 1]");
     require(p.steps >= 1 && p.steps <= 10000000, "steps must lie in [1, 1e7]");
+    require(std::isfinite(p.metresPerUnit) && p.metresPerUnit >= 1e-6 && p.metresPerUnit <= 1e3,
+            "the model unit must lie between a micrometre and a kilometre (metresPerUnit in [1e-6, 1e3])");
 }
 
 ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const std::vector<Collider>& colliders,
                          const SolverOptions& options)
     : m_params(params), m_options(options), m_colliders(colliders) {
     validateClothParams(params);
+    m_unit = params.metresPerUnit;
+    m_density = kArealDensity * m_unit * m_unit;
     require(mesh.n_vertices() > 0 && mesh.n_faces() > 0, "the mesh is empty");
     m_n = mesh.n_vertices();
     m_x.assign(4 * m_n, 0.0);
@@ -484,7 +488,7 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
     // than a fifth of the mean (a sliver must not force a tiny time step on the whole cloth).
     m_mass.assign(m_n, 0.0);
     for (auto f : mesh.faces()) {
-        const double share = kArealDensity * mesh.calc_face_area(f) / 3.0;
+        const double share = m_density * mesh.calc_face_area(f) / 3.0;
         for (auto v : mesh.fv_range(f)) m_mass[size_t(v.idx())] += share;
     }
     double meanMass = 0;
@@ -504,8 +508,10 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
 void ClothSolver::setParams(const ClothParams& params) {
     validateClothParams(params);
     const bool rest = m_params.restFromStoredMesh;
+    const double unit = m_params.metresPerUnit;
     m_params = params;
     m_params.restFromStoredMesh = rest;
+    m_params.metresPerUnit = unit;
     chooseSubsteps();
     prepareProvot();
 }
@@ -523,7 +529,7 @@ void ClothSolver::chooseSubsteps() {
     // bound allows long sub-steps, in which gravity drags every vertex further than the sweeps can
     // pull back: the skirt at k 40 ran 11 sub-steps a frame and ended its frames with springs at
     // 1.057 s (s 1.3) and 1.077 s (s 1.1). Bounding the fall per sub-step holds it.
-    const double g = m_params.gravity.norm();
+    const double g = m_params.gravity.norm() / m_unit;  // model units / s²
     if (g > 0 && m_meanRest > 0)
         n = std::max(n, int(std::ceil(m_options.frameTime / std::sqrt(kMaxSagPerSubstep * m_meanRest / g) - 1e-9)));
     n = std::clamp(n, 1, m_options.maxSubsteps);
@@ -538,7 +544,8 @@ void ClothSolver::chooseSubsteps() {
 void ClothSolver::accumulateForces(double h) {
     double* f = m_f.data();
     const double* x = m_x.data();
-    const double gx = m_params.gravity[0], gy = m_params.gravity[1], gz = m_params.gravity[2];
+    // Everything runs in model units: gravity in units / s², masses in kg from the area in m².
+    const double gx = m_params.gravity[0] / m_unit, gy = m_params.gravity[1] / m_unit, gz = m_params.gravity[2] / m_unit;
     const double* mass = m_mass.data();
     for (size_t i = 0; i < m_n; ++i) {
         f[4 * i] = gx * mass[i];
@@ -554,7 +561,7 @@ void ClothSolver::accumulateForces(double h) {
         // shared by the three corners. Scalar code: this loop runs every sub-step.
         const double* xp = m_prev.data();
         const double inv = 1.0 / (3.0 * h);
-        const double scale = kWindRate * kArealDensity * 0.5 / 3.0;  // area = |cross| / 2
+        const double scale = kWindRate * m_density * 0.5 / 3.0;  // area = |cross| / 2
         const size_t nt = m_tris.size() / 3;
         const uint32_t* tri = m_tris.data();
         const Vec3* wind = m_wind.data();
@@ -676,7 +683,7 @@ void ClothSolver::measure(double h) {
             throw SimulationDiverged(os.str());
         }
         const double v = (m_x[k] - m_prev[k]) / h;
-        energy += 0.5 * m_mass[j / 3] * v * v;
+        energy += 0.5 * m_mass[j / 3] * v * v * m_unit * m_unit;  // joules
     }
     for (size_t i = 0; i < m_structural; ++i) {
         const size_t a = 4 * size_t(m_a[i]), b = 4 * size_t(m_b[i]);
@@ -690,7 +697,7 @@ void ClothSolver::measure(double h) {
         }
     // Runaway: the integration is unstable when vertices race (Provot keeps the lengths bounded,
     // so an unstable run shows as speed, not as stretch).
-    const double speed = std::sqrt(speed2);
+    const double speed = std::sqrt(speed2) * m_unit;  // m/s
     if (!std::isfinite(energy) || speed > kRunawaySpeed || stretch > 4 * m_params.stretchRate + 10) {
         std::ostringstream os;
         os << "the simulation diverged at frame " << m_stats.frames + 1 << " (";
@@ -715,7 +722,7 @@ void ClothSolver::updateWind() {
     const Vec3 dir = m_params.windDirection.normalized();
     const Vec3 side = std::abs(dir[1]) < 0.9 ? (dir % Vec3(0, 1, 0)).normalized() : (dir % Vec3(1, 0, 0)).normalized();
     const Vec3 up = side % dir;
-    const double S = m_params.windStrength, T = m_params.turbulence;
+    const double S = m_params.windStrength / m_unit, T = m_params.turbulence;  // units / s
     for (size_t t = 0; t < nt; ++t) {
         Vec3 w = dir * S;
         if (T > 0) {
@@ -724,7 +731,7 @@ void ClothSolver::updateWind() {
                 const size_t i = 4 * size_t(m_tris[3 * t + size_t(k)]);
                 c += Vec3(m_x[i], m_x[i + 1], m_x[i + 2]);
             }
-            c /= 3.0;
+            c *= m_unit / 3.0;  // the gusts' waves are metres long whatever the model's unit
             w += S * T * (dir * gust(c, m_time, 0) + side * 0.5 * gust(c, m_time, 1) + up * 0.3 * gust(c, m_time, 2));
         }
         m_wind[t] = w;

@@ -24,6 +24,10 @@
 // coarse mesh alike); turbulence adds gusts that vary smoothly in time and space (a few travelling
 // sine waves, no fluid).
 //
+// The mesh may be in any length unit (ClothParams::metresPerUnit): the solver keeps positions in
+// model units and converts gravity, wind and the areal density, so the motion is the metre
+// mesh's, scaled.
+//
 // Hot loops run on flat arrays; one thread; the same input gives the bit-identical result.
 // Cost per sub-step: O(V + E) plus the Provot sweeps, O(E) each.
 
@@ -73,7 +77,7 @@ struct SimulationStats {
     double dt = 0;              // sub-step
     double kineticEnergy = 0;   // sum of 1/2 m v^2 (J), end of the last frame
     double maxStretch = 1;      // largest structural length / rest length
-    double maxPenetration = 0;  // deepest vertex inside a body (after the push-out)
+    double maxPenetration = 0;  // deepest vertex inside a body (after the push-out), model units
     int provotSweeps = 0;       // in the last sub-step
     int substepSweeps = 2;      // Provot sweeps on each other sub-step, next frame (adaptive)
     double maxSpeed = 0;        // fastest vertex, m/s
@@ -139,6 +143,11 @@ private:
     std::vector<Vec3> m_wind;               // wind velocity per triangle, this frame
     double m_meanArea = 1;
     double m_thickness = 0;
+    // The model's unit in metres, and the areal density in kg per square model unit: the solver
+    // works in model units with gravity and wind converted, so a mesh in millimetres hangs as
+    // the same cloth in metres would (fixed at construction, like the rest-shape choice).
+    double m_unit = 1;
+    double m_density = 0;
     double m_time = 0;
     std::vector<double> m_valenceStructural, m_valenceBending;  // per vertex, for the stability bound
     SimulationStats m_stats;

@@ -2,6 +2,7 @@
 
 #include "cli.h"
 #include "default_project.h"
+#include "io/mesh_io.h"
 #include "io/project_io.h"
 #include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
@@ -351,6 +352,31 @@ private slots:
         QCOMPARE(cli({"simulate", "default", "-o", out, "--k", "-3"}).status, 2);
         QCOMPARE(cli({"simulate", "default", "-o", out, "--gravity", "0,x,0"}).status, 2);
         QCOMPARE(cli({"simulate", "default", "-o", out, "--gravity", "0,-900,0"}).status, 3);
+
+        // A mesh in millimetres is read as millimetres (and says so): it falls as the metre one
+        // does; --units m overrides the guess, an unknown unit is refused.
+        ClothMesh curtain = makeDefaultProject("curtain").mesh;
+        const std::string inMetres = dir.filePath("m.obj").toStdString();
+        exportMesh(curtain, inMetres);
+        for (auto v : curtain.vertices()) curtain.set_point(v, curtain.point(v) * 1000.0);
+        const std::string inMillimetres = dir.filePath("mm.obj").toStdString();
+        exportMesh(curtain, inMillimetres);
+        const std::string outM = dir.filePath("m.drapery").toStdString(), outMm = dir.filePath("mm.drapery").toStdString();
+        QCOMPARE(cli({"simulate", inMetres, "-o", outM, "--steps", "10"}).status, 0);
+        r = cli({"simulate", inMillimetres, "-o", outMm, "--steps", "10"});
+        QCOMPARE(r.status, 0);
+        QVERIFY2(QString::fromStdString(r.err).contains("millimetres"), r.err.c_str());
+        auto farthest = [&](const std::string& a, const std::string& b) {
+            const ClothMesh ma = loadProject(a).mesh, mb = loadProject(b).mesh;
+            double worst = 0;
+            for (auto v : ma.vertices()) worst = std::max(worst, (ma.point(v) - mb.point(v) / 1000.0).norm());
+            return worst;
+        };
+        QVERIFY(farthest(outM, outMm) < 1e-5);  // OBJ is read in single precision
+        QCOMPARE(loadProject(outMm).state.cloth.metresPerUnit, 0.001);
+        QCOMPARE(cli({"simulate", inMillimetres, "-o", outMm, "--steps", "10", "--units", "m"}).status, 0);
+        QVERIFY(farthest(outM, outMm) > 0.01);
+        QCOMPARE(cli({"simulate", inMillimetres, "-o", outMm, "--units", "ft"}).status, 2);
     }
 
     void eraseBySphereFacesAndLasso() {

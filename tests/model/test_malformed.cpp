@@ -71,7 +71,7 @@ private slots:
         QSignalSpy changed(&doc, &Document::changed);
         const double memoryBefore = peakMegabytes();
         try {
-            const auto repairs = doc.open(path);
+            const auto repairs = doc.open(path).repairs;
             QVERIFY2(repairable, "a hostile file was accepted");
             QVERIFY2(!repairs.empty(), "loaded without saying what was repaired");
             QVERIFY(doc.mesh().n_faces() > 0);

@@ -51,6 +51,7 @@ ProjectState richState() {
     s.cloth.stretchRate = 1.05;
     s.cloth.windStrength = 3;
     s.cloth.windDirection = Vec3(0, 0, 1);
+    s.cloth.metresPerUnit = 0.001;
     Collider sphere;
     sphere.name = "Ball";
     sphere.a = Vec3(1, 2, 3);
@@ -302,6 +303,11 @@ private slots:
             c["k"] = "stiff";
             m["cloth"] = c;
         })) << "cloth.k";
+        QTest::newRow("zero unit") << qb(manifestWith([](QJsonObject& m) {
+            QJsonObject c = m["cloth"].toObject();
+            c["metresPerUnit"] = 0;
+            m["cloth"] = c;
+        })) << "cloth.metresPerUnit";
         QTest::newRow("no mesh entry")
             << qb(manifestWith([](QJsonObject& m) { m["mesh"] = "missing.dmsh"; })) << "missing.dmsh";
         QTest::newRow("corrupt mesh") << qb(replaceEntry(good, "mesh.dmsh", "DRAPMSH1garbage")) << "mesh";
@@ -352,6 +358,47 @@ private slots:
         const std::string bytes = manifestWith([](QJsonObject& m) { m["futureThing"] = 1; });
         const ProjectData back = decodeProject(bytes, "x");
         QVERIFY(back.state == richState());
+    }
+
+    // A project written before the unit was stored is in metres.
+    void projectsWithoutAUnitAreInMetres() {
+        const ProjectData d = makeDefaultProject("curtain");
+        const std::string bytes = manifestWith([](QJsonObject& m) {
+            QJsonObject c = m["cloth"].toObject();
+            QVERIFY(c.contains("metresPerUnit"));
+            c.remove("metresPerUnit");
+            m["cloth"] = c;
+        });
+        const ProjectData back = decodeProject(bytes, "old.drapery");
+        QCOMPARE(back.state.cloth.metresPerUnit, 1.0);
+        QCOMPARE(back.state.cloth.k, richState().cloth.k);
+    }
+
+    // An imported mesh's unit is guessed from its size: the curtain as metres, centimetres and
+    // millimetres; the user is told which.
+    void importGuessesTheMeshUnit_data() {
+        QTest::addColumn<double>("scale");
+        QTest::addColumn<double>("metres");
+        QTest::addColumn<QString>("name");
+        QTest::newRow("m") << 1.0 << 1.0 << "metres";
+        QTest::newRow("cm") << 100.0 << 0.01 << "centimetres";
+        QTest::newRow("mm") << 1000.0 << 0.001 << "millimetres";
+    }
+    void importGuessesTheMeshUnit() {
+        QFETCH(double, scale);
+        QFETCH(double, metres);
+        QFETCH(QString, name);
+        QTemporaryDir dir;
+        ClothMesh mesh = makeDefaultProject("skirt").mesh;
+        for (auto v : mesh.vertices()) mesh.set_point(v, mesh.point(v) * scale);
+        const std::string path = dir.filePath("garment.obj").toStdString();
+        exportMesh(mesh, path);
+        Document doc;
+        const auto report = doc.open(QString::fromStdString(path));
+        QCOMPARE(doc.state().cloth.metresPerUnit, metres);
+        QVERIFY2(QString::fromStdString(report.units).contains(name), report.units.c_str());
+        QVERIFY(!doc.isModified());
+        QCOMPARE(doc.undoStack()->count(), 0);
     }
 
     void documentSaveOpenCleanState() {

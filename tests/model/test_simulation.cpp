@@ -216,6 +216,48 @@ private slots:
         QVERIFY(std::abs(gusty - strong) > 1e-6);  // the gusts change the result
     }
 
+    // A mesh in millimetres (or centimetres) with its unit set hangs, blows and drapes over a
+    // body exactly as the same mesh in metres; left in "metres" it is a 0.8 km sheet that has
+    // barely started to fall.
+    void meshUnitsAreConverted() {
+        const ClothMesh metres = hangingSheet(16, 0.05);
+        Collider ball;
+        ball.type = ColliderType::Sphere;
+        ball.a = Vec3(0.4, 0.3, 0.12);
+        ball.radius = 0.15;
+        ClothParams p;
+        p.windDirection = Vec3(0.3, 0, 1);
+        p.windStrength = 4;
+        p.turbulence = 0.5;
+        const auto reference = simulateCloth(metres, p, {ball}, 90);
+        const double size = 16 * 0.05;
+        auto scaled = [&](double unitsPerMetre, double metresPerUnit) {
+            ClothMesh m = metres;
+            for (auto v : m.vertices()) m.set_point(v, m.point(v) * unitsPerMetre);
+            m.setRestFromCurrent();
+            Collider b = ball;
+            b.a *= unitsPerMetre;
+            b.radius *= unitsPerMetre;
+            ClothParams q = p;
+            q.metresPerUnit = metresPerUnit;
+            SimulationStats stats;
+            auto end = simulateCloth(m, q, {b}, 90, &stats);
+            for (Vec3& x : end) x /= unitsPerMetre;
+            double worst = 0;
+            for (size_t i = 0; i < end.size(); ++i) worst = std::max(worst, (end[i] - reference[i]).norm());
+            return worst / size;
+        };
+        const double mm = scaled(1000, 0.001), cm = scaled(100, 0.01), mmAsMetres = scaled(1000, 1.0);
+        qInfo("largest difference to the metre run over the sheet's size: mm %.3g, cm %.3g, mm read as m %.3g", mm,
+              cm, mmAsMetres);
+        QVERIFY(mm < 1e-6);
+        QVERIFY(cm < 1e-6);
+        QVERIFY(mmAsMetres > 0.05);
+        ClothParams bad;
+        bad.metresPerUnit = 0;
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, simulateCloth(metres, bad, {}, 1));
+    }
+
     void noVertexEndsInsideABody() {
         // A sheet dropped onto a sphere, a capsule, and a mesh body over a ground plane.
         const ClothMesh m = horizontalSheet(20, 0.05, 0.6);

@@ -11,6 +11,7 @@
 #include "sketch_import_panel.h"
 #include "gl_format.h"
 #include "io/autosave.h"
+#include "io/mesh_io.h"
 #include "main_window.h"
 #include "mesh_commands.h"
 #include "mesh_dialogs.h"
@@ -26,6 +27,7 @@
 
 #include <QAction>
 #include <QCheckBox>
+#include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QMouseEvent>
 #include <QWheelEvent>
@@ -924,6 +926,34 @@ private slots:
         }
         QVERIFY(!window->importBody(broken));
         QCOMPARE(doc->state().colliders.size(), bodies + 1);
+    }
+
+    // A curtain exported in millimetres imports as millimetres, says so, and the panel's Mesh
+    // units is an undoable setting like the others.
+    void importedMeshUnitsInThePanel() {
+        auto window = shownWindow("curtain");
+        QVERIFY(window);
+        Document* doc = window->document();
+        QTemporaryDir dir;
+        ClothMesh mesh = doc->mesh();
+        for (auto v : mesh.vertices()) mesh.set_point(v, mesh.point(v) * 1000.0);
+        const QString path = dir.filePath("curtain_mm.obj");
+        exportMesh(mesh, path.toStdString());
+        QVERIFY(window->openFile(path));
+        QCOMPARE(doc->state().cloth.metresPerUnit, 0.001);
+        QVERIFY2(window->statusBar()->currentMessage().contains("millimetres"),
+                 qPrintable(window->statusBar()->currentMessage()));
+        auto* units = window->simulationPanel()->findChild<QComboBox*>("Units");
+        QVERIFY(units);
+        QCOMPARE(units->currentText(), QString("millimetres (mm)"));
+        units->setFocus();
+        QTest::keyClick(units, Qt::Key_Up);
+        QCOMPARE(units->currentText(), QString("centimetres (cm)"));
+        QCOMPARE(doc->state().cloth.metresPerUnit, 0.01);
+        QCOMPARE(doc->undoStack()->count(), 1);
+        doc->undoStack()->undo();
+        QCOMPARE(doc->state().cloth.metresPerUnit, 0.001);
+        QCOMPARE(units->currentText(), QString("millimetres (mm)"));
     }
 
     // The Remesh dialog's crease option reaches the parameters: on by default at the library's
