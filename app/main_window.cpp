@@ -24,6 +24,7 @@
 #include "io/mesh_io.h"
 #include "mesh/mesh_stats.h"
 
+#include <algorithm>
 #include <QActionGroup>
 #include <QEventLoop>
 #include <QFutureWatcher>
@@ -985,7 +986,15 @@ bool MainWindow::startSimulation(int frames, bool realTime) {
     }
     m_simPanel->setRunning(true);
     m_frameTimer->start();
-    statusBar()->showMessage(tr("Simulating… (Stop or Space ends the run; it becomes one undo step)"), 4000);
+    // A cloth with no pins and no bodies only falls: say so, as an imported mesh starts that way.
+    const auto& colliders = m_doc->state().colliders;
+    const bool held = m_doc->mesh().pinnedCount() > 0 ||
+                      std::any_of(colliders.begin(), colliders.end(), [](const Collider& c) { return c.enabled; });
+    statusBar()->showMessage(
+        held ? tr("Simulating… (Stop or Space ends the run; it becomes one undo step)")
+             : tr("Simulating, but nothing holds the cloth (no pins, no bodies): it falls freely. Pin vertices "
+                  "with the Pin Tool (P) or add a body under Simulation → Bodies."),
+        held ? 4000 : 12000);
     return true;
 }
 

@@ -877,6 +877,7 @@ private slots:
         const int steps = doc->undoStack()->count();
         QSignalSpy done(window->runner(), &SimulationRunner::finished);
         QVERIFY(window->startSimulation(40, false));
+        QVERIFY(!window->statusBar()->currentMessage().contains("nothing holds"));  // pinned
         QVERIFY(done.wait(60000));
         QCOMPARE(doc->undoStack()->count(), steps + 1);
         QCOMPARE(doc->undoStack()->undoText(), QString("Simulate"));
@@ -954,6 +955,12 @@ private slots:
         doc->undoStack()->undo();
         QCOMPARE(doc->state().cloth.metresPerUnit, 0.001);
         QCOMPARE(units->currentText(), QString("millimetres (mm)"));
+        // Imported meshes come without pins or bodies: a run says the cloth will only fall.
+        QSignalSpy done(window->runner(), &SimulationRunner::finished);
+        QVERIFY(window->startSimulation(2, false));
+        QVERIFY2(window->statusBar()->currentMessage().contains("nothing holds the cloth"),
+                 qPrintable(window->statusBar()->currentMessage()));
+        QVERIFY(done.wait(60000));
     }
 
     // The Remesh dialog's crease option reaches the parameters: on by default at the library's
