@@ -24,7 +24,6 @@
 #include "io/mesh_io.h"
 #include "mesh/mesh_stats.h"
 
-#include <algorithm>
 #include <QActionGroup>
 #include <QEventLoop>
 #include <QFutureWatcher>
@@ -55,6 +54,8 @@
 #include <QTimer>
 #include <QToolBar>
 #include <QUndoView>
+
+#include <algorithm>
 
 #include <memory>
 
