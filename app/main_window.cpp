@@ -56,7 +56,6 @@
 #include <QUndoView>
 
 #include <algorithm>
-
 #include <memory>
 
 namespace drapery {
