@@ -35,6 +35,13 @@ constexpr double kMaxSagPerSubstep = 2e-4;
 // frames end with springs beyond kStretchToAdapt · s (see frame()).
 constexpr int kMaxSubstepSweeps = 8;
 constexpr double kStretchToAdapt = 1.005;
+// Within a sub-step, sweeps go on past the planned count while the last one met a spring more
+// than 0.5% beyond its limit (kStretchToAdapt, squared against the tested limit², which carries a
+// 1e-3 tolerance), up to kMaxSweepsInASubstep: the frame-to-frame count lags a swinging or
+// landing cloth, and the issue asks for the limit after every step, not only at frame ends
+// (the default skirt swinging free reached 1.0115 s in a sub-step of frame 47 without this).
+constexpr double kBeyondFactor = kStretchToAdapt * kStretchToAdapt / 1.001;
+constexpr int kMaxSweepsInASubstep = 16;
 constexpr double kWindRate = 1.0;
 
 void require(bool ok, const std::string& what) {
@@ -155,27 +162,31 @@ inline void provotCorrect(const ProvotSweep& p, size_t i, double dx, double dy, 
     moveEnds(x, a, b, wa * excess, wb * excess, dx, dy, dz);
 }
 
-// Checks spring i against its limit and corrects it; returns whether it was over.
-inline bool provotSpring(const ProvotSweep& p, size_t i) {
+// What a sweep found: every spring within its limit, some over it, or some well beyond it (more
+// than kStretchToAdapt times the limit).
+enum SweepResult : int { kWithin = 0, kOver = 1, kBeyond = 2 };
+
+// Checks spring i against its limit and corrects it; returns what it found.
+inline int provotSpring(const ProvotSweep& p, size_t i) {
     const double* x = p.x;
     const size_t a = 4 * size_t(p.a[i]), b = 4 * size_t(p.b[i]);
     double dx, dy, dz;
     const double len2 = difference(x, a, b, dx, dy, dz);
-    if (len2 <= p.limit2[i]) return false;
+    if (len2 <= p.limit2[i]) return kWithin;
     provotCorrect(p, i, dx, dy, dz, len2);
-    return true;
+    return len2 > p.limit2[i] * kBeyondFactor ? kBeyond : kOver;
 }
 
-// One Gauss-Seidel sweep over springs [first, last), forwards or backwards. Returns whether any
-// spring was over its limit.
-bool provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
-    bool violated = false;
+// One Gauss-Seidel sweep over springs [first, last), forwards or backwards. Returns the worst
+// SweepResult of its springs.
+int provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+    int found = kWithin;
     if (backwards) {
-        for (size_t i = last; i-- > first;) violated |= provotSpring(p, i);
+        for (size_t i = last; i-- > first;) found = std::max(found, provotSpring(p, i));
     } else {
-        for (size_t i = first; i < last; ++i) violated |= provotSpring(p, i);
+        for (size_t i = first; i < last; ++i) found = std::max(found, provotSpring(p, i));
     }
-    return violated;
+    return found;
 }
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -245,17 +256,16 @@ __attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const Pr
 // skirt); from the first one over its limit, in sweep order, the rest of the four are taken one
 // by one as the plain sweep takes them, so every test sees the corrections before it and the
 // result is the plain sweep's, bit for bit.
-__attribute__((target("avx"))) bool provotSweepAvx(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
-    bool violated = false;
+__attribute__((target("avx"))) int provotSweepAvx(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+    int found = kWithin;
     if (!backwards) {
         size_t i = first;
         for (; i + 4 <= last; i += 4) {
             const int lane = provotTest4Avx(p, i, i + 1, i + 2, i + 3, _mm256_loadu_pd(p.limit2 + i));
             if (lane == 4) continue;
-            violated = true;
-            for (size_t j = i + size_t(lane); j < i + 4; ++j) provotSpring(p, j);
+            for (size_t j = i + size_t(lane); j < i + 4; ++j) found = std::max(found, provotSpring(p, j));
         }
-        for (; i < last; ++i) violated |= provotSpring(p, i);
+        for (; i < last; ++i) found = std::max(found, provotSpring(p, i));
     } else {
         size_t i = last;
         for (; i >= first + 4; i -= 4) {
@@ -264,15 +274,14 @@ __attribute__((target("avx"))) bool provotSweepAvx(const ProvotSweep& p, size_t 
             const __m256d limits = _mm256_permute_pd(_mm256_permute2f128_pd(forwards, forwards, 0x01), 0x5);
             const int lane = provotTest4Avx(p, i - 1, i - 2, i - 3, i - 4, limits);
             if (lane == 4) continue;
-            violated = true;
             for (size_t j = i - 1 - size_t(lane); j + 4 >= i; --j) {
-                provotSpring(p, j);
+                found = std::max(found, provotSpring(p, j));
                 if (j == i - 4) break;
             }
         }
-        while (i-- > first) violated |= provotSpring(p, i);
+        while (i-- > first) found = std::max(found, provotSpring(p, i));
     }
-    return violated;
+    return found;
 }
 
 __attribute__((target("avx"))) void verletAvx(double* x, double* xp, const double* f, const double* inv,
@@ -332,7 +341,7 @@ void tethers(bool simd, const Tethers& t, size_t n) {
     tethersPlain(t, n);
 }
 
-bool provotSweep(bool simd, const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+int provotSweep(bool simd, const ProvotSweep& p, size_t first, size_t last, bool backwards) {
 #ifdef DRAPERY_HAVE_AVX_PATH
     if (simd && haveAvx()) return provotSweepAvx(p, first, last, backwards);
 #endif
@@ -616,9 +625,14 @@ int ClothSolver::provot(int maxSweeps) {
     const ProvotSweep sweepArgs{x, m_a.data(), m_b.data(), m_limit2.data(), m_rest.data(), pinned, s};
     const size_t ns = m_structural;
     int sweep = 0;
+    int found = kWithin;
     for (; sweep < std::min(maxSweeps, m_substepSweeps); ++sweep)
-        if (!provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) return sweep;
-    if (sweep == maxSweeps) return sweep;
+        if ((found = provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) == kWithin) return sweep;
+    // More regular sweeps while the last one met a spring well beyond its limit (see
+    // kBeyondFactor): the limit holds after every sub-step, not only at the frame's end.
+    for (; found == kBeyond && sweep < kMaxSweepsInASubstep; ++sweep)
+        if ((found = provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) == kWithin) return sweep;
+    if (sweep >= maxSweeps) return sweep;
     // The frame's last sub-step runs on to convergence. Those extra sweeps are a projection of the
     // positions only: the previous positions move with them, so they add no velocity. (Taken as
     // velocity, as the regular sweeps' corrections are, a soft cloth's large end-of-frame
@@ -626,7 +640,7 @@ int ClothSolver::provot(int maxSweeps) {
     // kept 1 J of kinetic energy after 8 s, stretched to 1.38 s.)
     m_scratch.assign(x, x + 4 * m_n);
     for (; sweep < maxSweeps; ++sweep)
-        if (!provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) break;
+        if (provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1) == kWithin) break;
     double* xp = m_prev.data();
     for (size_t k = 0; k < 4 * m_n; ++k) xp[k] += x[k] - m_scratch[k];
     return sweep;
@@ -665,6 +679,7 @@ void ClothSolver::substep(double h, double damping, int provotSweeps) {
     if (m_options.provot) m_stats.provotSweeps = provot(provotSweeps);
     collide();
     m_time += h;
+    if (m_options.afterSubstep) m_options.afterSubstep(*this);
 }
 
 void ClothSolver::measure(double h) {

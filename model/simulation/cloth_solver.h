@@ -15,7 +15,8 @@
 // each vertex within s times its rest geodesic distance of its nearest pin (Kim et al., "Long
 // Range Attachments", SCA 2012), which removes the stretch a hanging cloth accumulates row by row.
 // Intermediate sub-steps get two to eight sweeps (more while frames end beyond the limit, fewer
-// once they converge); the frame's last one runs on to convergence, and its sweeps beyond those
+// once they converge), and up to 16 while a sweep still meets a spring 0.5% beyond its limit, so
+// the limit holds after every sub-step; the frame's last one runs on to convergence, and its sweeps beyond those
 // move the previous positions too, so that projection adds no velocity (otherwise it kicks a soft
 // cloth once a frame). Then colliders push vertices out (with Coulomb-like friction on the
 // tangential motion).
@@ -57,6 +58,8 @@ struct Aligned32Allocator {
 };
 using AlignedDoubles = std::vector<double, Aligned32Allocator<double>>;
 
+class ClothSolver;
+
 struct SolverOptions {
     double frameTime = 1.0 / 60.0;
     int maxSubsteps = 400;
@@ -66,6 +69,8 @@ struct SolverOptions {
     double substepOverride = 0;  // > 0: force this sub-step (for tests of divergence detection)
     bool simd = true;            // false: the plain loops even where AVX runs (the results are
                                  // bit-identical either way; tests compare them)
+    // Called after every sub-step with the solver (tests check invariants at that grain).
+    std::function<void(const ClothSolver&)> afterSubstep;
 };
 
 // Whether this processor runs the solver's AVX loops (SolverOptions::simd).

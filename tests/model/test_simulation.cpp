@@ -90,23 +90,43 @@ private slots:
         QVERIFY(lowest < -0.6 && lowest > -0.8 * p.stretchRate * 1.01);
     }
 
-    void provotLimitHoldsAfterEveryFrame() {
+    // The "after every step": checked after every sub-step (each Verlet step with its
+    // Provot sweeps), not only at the ends of frames.
+    void provotLimitHoldsAfterEverySubstep() {
         auto check = [](const ClothMesh& m, const std::vector<Collider>& bodies, double k, double s, int frames,
                         const char* what) {
             ClothParams p;
             p.stretchRate = s;
             p.k = k;
             p.bend = 0.1 * k;
-            ClothSolver solver(m, p, bodies);
+            std::vector<std::array<uint32_t, 2>> edges;
+            std::vector<double> rest;
+            for (auto e : m.edges()) {
+                const auto h = m.halfedge_handle(e, 0);
+                edges.push_back({uint32_t(m.from_vertex_handle(h).idx()), uint32_t(m.to_vertex_handle(h).idx())});
+                rest.push_back(m.calc_edge_length(e));
+            }
+            double worstSubstep = 0;
+            int substeps = 0;
+            std::vector<Vec3> x;
+            SolverOptions o;
+            o.afterSubstep = [&](const ClothSolver& solver) {
+                solver.positions(x);
+                for (size_t i = 0; i < edges.size(); ++i)
+                    worstSubstep = std::max(worstSubstep, (x[edges[i][1]] - x[edges[i][0]]).norm() / rest[i]);
+                ++substeps;
+            };
+            ClothSolver solver(m, p, bodies, o);
             double worst = 0;
             for (int i = 0; i < frames; ++i) {
                 solver.frame();
                 worst = std::max(worst, solver.stats().maxStretch);
-                QVERIFY2(solver.stats().maxStretch <= s * 1.01, qPrintable(QString("%1, k %2, s %3: frame %4 stretch %5")
-                                                                             .arg(what).arg(k).arg(s).arg(i)
-                                                                             .arg(solver.stats().maxStretch)));
+                QVERIFY2(worstSubstep <= s * 1.01, qPrintable(QString("%1, k %2, s %3: frame %4 stretch %5")
+                                                                  .arg(what).arg(k).arg(s).arg(i).arg(worstSubstep)));
             }
-            qInfo("%s, k %g, s %g: worst frame %.4f s", what, k, s, worst / s);
+            QCOMPARE(substeps, frames * solver.stats().substeps);
+            qInfo("%s, k %g, s %g: worst sub-step %.4f s, worst frame end %.4f s", what, k, s, worstSubstep / s,
+                  worst / s);
         };
         const ClothMesh sheet = hangingSheet(20, 0.05);
         for (double s : {1.02, 1.1, 1.3}) check(sheet, {}, 50, s, 120, "sheet");  // gravity alone would stretch it far beyond s
