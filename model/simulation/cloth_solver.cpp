@@ -26,7 +26,7 @@ constexpr double kRunawaySpeed = 500.0;
 // elastically — Provot's regime: springs soft enough for few sub-steps a frame, the correction
 // holding the stretch at s — and a 5 m/s wind push about half as hard as gravity.
 constexpr double kArealDensity = 10.0;
-constexpr int kSubstepSweeps = 2;
+constexpr int kSubstepSweeps = 1;
 // A sub-step in which gravity alone moves a free vertex by more than this share of the mean rest
 // edge length (g h² / L̄) is too long for Provot's few sweeps per sub-step to hold the limit (see
 // chooseSubsteps). The default skirt's stability bound gives 1.93e-4.

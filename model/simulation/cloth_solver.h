@@ -14,7 +14,7 @@
 // pins until the limit holds (alternating the sweep direction). Before the sweeps, tethers keep
 // each vertex within s times its rest geodesic distance of its nearest pin (Kim et al., "Long
 // Range Attachments", SCA 2012), which removes the stretch a hanging cloth accumulates row by row.
-// Intermediate sub-steps get two to eight sweeps (more while frames end beyond the limit, fewer
+// Intermediate sub-steps get one to eight sweeps (more while frames end beyond the limit, fewer
 // once they converge), and up to 16 while a sweep still meets a spring 0.5% beyond its limit, so
 // the limit holds after every sub-step; the frame's last one runs on to convergence, and its sweeps beyond those
 // move the previous positions too, so that projection adds no velocity (otherwise it kicks a soft
@@ -84,7 +84,7 @@ struct SimulationStats {
     double maxStretch = 1;      // largest structural length / rest length
     double maxPenetration = 0;  // deepest vertex inside a body (after the push-out), model units
     int provotSweeps = 0;       // in the last sub-step
-    int substepSweeps = 2;      // Provot sweeps on each other sub-step, next frame (adaptive)
+    int substepSweeps = 1;      // Provot sweeps planned on each other sub-step, next frame (adaptive)
     double maxSpeed = 0;        // fastest vertex, m/s
 };
 
