@@ -1,6 +1,7 @@
 #include "geometry/shadows.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <thread>
 
@@ -66,6 +67,36 @@ std::vector<float> lightVisibility(const TriangleBvh& occluders, const std::vect
     return out;
 }
 
+namespace {
+
+// Per-vertex visibility interpolated across triangles turns a shadow edge narrower than a
+// triangle (a fold's own shadow has a penumbra of millimetres) into a saw-tooth along the
+// triangles. Averaging each vertex with its neighbours a few times widens every edge to about
+// `passes` triangles, the least the mesh can show without teeth; regions fully lit or fully
+// dark keep exactly 1 and 0.
+void smoothOverSurface(std::vector<float>& value, const std::vector<std::array<uint32_t, 3>>& triangles, int passes) {
+    const size_t n = value.size();
+    std::vector<float> sum(n), next(n);
+    std::vector<uint32_t> count(n);
+    for (int pass = 0; pass < passes; ++pass) {
+        std::fill(sum.begin(), sum.end(), 0.0f);
+        std::fill(count.begin(), count.end(), 0u);
+        for (const auto& t : triangles) {
+            if (t[0] >= n || t[1] >= n || t[2] >= n) continue;
+            for (int k = 0; k < 3; ++k) {
+                const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+                sum[a] += value[b], ++count[a];
+                sum[b] += value[a], ++count[b];
+            }
+        }
+        for (size_t i = 0; i < n; ++i)
+            next[i] = count[i] ? 0.5f * value[i] + 0.5f * sum[i] / float(count[i]) : value[i];
+        value.swap(next);
+    }
+}
+
+}  // namespace
+
 std::vector<std::vector<float>> sceneLightVisibility(const std::vector<ShadowSurface>& surfaces, const Vec3& toLight,
                                                      const ShadowParams& params) {
     std::vector<Vec3> points;
@@ -98,6 +129,7 @@ std::vector<std::vector<float>> sceneLightVisibility(const std::vector<ShadowSur
                 }
         const double bias = count ? 0.5 * sum / double(count) : 0.0;
         out.push_back(lightVisibility(occluders, *s.points, toLight, bias, params));
+        if (s.triangles && params.softness > 0) smoothOverSurface(out.back(), *s.triangles, 2);
     }
     return out;
 }

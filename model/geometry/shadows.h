@@ -47,7 +47,10 @@ struct ShadowSurface {
 };
 
 // Light visibility of every point of every surface, with all casting surfaces as occluders (one
-// BVH). Each surface's bias is half its mean edge length. Returns one array per surface.
+// BVH). Each surface's bias is half its mean edge length. With a soft light (softness > 0) each
+// surface's values are then averaged with their neighbours twice, so a shadow edge sharper than
+// the triangles (a fold's own shadow) spreads over about two of them instead of showing them as
+// saw-teeth; wholly lit and wholly dark regions keep 1 and 0. Returns one array per surface.
 std::vector<std::vector<float>> sceneLightVisibility(const std::vector<ShadowSurface>& surfaces, const Vec3& toLight,
                                                      const ShadowParams& params = {});
 

@@ -164,17 +164,23 @@ private slots:
             if (ball.normals[i][1] > 0.2) QCOMPARE(vis[0][i], 1.0f);
 
         // A soft light: the shadow's core stays dark, its edge is a gradient, far points lit; the
-        // penumbra lies where the light's disc is partly hidden (radius 0.25 ± 1 · tan 4°).
+        // penumbra lies where the light's disc is partly hidden (radius 0.25 ± 1 · tan 4°),
+        // widened by the two smoothing passes over the surface (two rings of the floor's grid).
         const auto soft = sceneLightVisibility(scene, Vec3(0, 1, 0));
+        double longest = 0;
+        for (const auto& t : floor.triangles)
+            for (int k = 0; k < 3; ++k)
+                longest = std::max(longest, (floor.points[t[size_t(k)]] - floor.points[t[size_t((k + 1) % 3)]]).norm());
+        const double reach = 2 * longest, inner = 0.25 - std::tan(4 * M_PI / 180), outer = 0.25 + std::tan(4 * M_PI / 180);
         int partial = 0;
         for (size_t i = 0; i < floor.points.size(); ++i) {
             const double r = std::hypot(floor.points[i][0], floor.points[i][2]);
             const float v = soft[1][i];
-            if (r < 0.15) QCOMPARE(v, 0.0f);
-            if (r > 0.35) QCOMPARE(v, 1.0f);
+            if (r < inner - reach - 0.01) QCOMPARE(v, 0.0f);
+            if (r > outer + reach + 0.01) QCOMPARE(v, 1.0f);
             if (v > 0.0f && v < 1.0f) {
                 ++partial;
-                QVERIFY2(r > 0.17 && r < 0.33, qPrintable(QString::number(r)));
+                QVERIFY2(r > inner - reach && r < outer + reach, qPrintable(QString::number(r)));
             }
         }
         QVERIFY(partial > 50);
@@ -237,6 +243,20 @@ private slots:
         QVERIFY2(behind / nb < 0.2, qPrintable(QString::number(behind / nb)));
         QCOMPARE(before / nf, 1.0);
         QCOMPARE(far / nr, 1.0);
+        // No edge carries the whole step from light to shadow: the fold's shadow edge, a few
+        // millimetres of penumbra, would otherwise show the triangles as saw-teeth. The rays
+        // alone give such steps.
+        auto steepest = [&](const std::vector<float>& v) {
+            float worst = 0;
+            for (const auto& t : tris)
+                for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(v[t[size_t(k)]] - v[t[size_t((k + 1) % 3)]]));
+            return worst;
+        };
+        const TriangleBvh occluders(points, tris);
+        const float raw = steepest(lightVisibility(occluders, points, light, 0.0125));
+        qInfo("largest step in light visibility along an edge: %.3f from the rays, %.3f shown", raw, steepest(vis));
+        QVERIFY(raw > 0.9f);
+        QVERIFY(steepest(vis) < 0.65f);
     }
     void lineArtOfAFoldAndASphere() {
         // A flat sheet with one sketched convex fold, seen from above: the fold's ridge is drawn in
