@@ -142,6 +142,17 @@ std::string lower(std::string s) {
 // past the line (a garbage count of 74 million took seconds and gigabytes: found by fuzzing), so
 // every face line is checked to hold its count of indices first, and every vertex line its three
 // coordinates (so both read the same lines as faces).
+// Whether an OFF file is binary: the word BINARY right after the magic word, as OpenMesh's
+// reader decides. (Looking for "binary" anywhere in the head took a text file whose vertex lines
+// held the word for binary, skipped the check of its faces, and let OpenMesh read a face of 74
+// million corners: found by fuzzing.)
+bool offIsBinary(const std::string& head) {
+    std::istringstream in(head);
+    std::string magic, word;
+    in >> magic >> word;
+    return lower(word) == "binary";
+}
+
 void checkOffFaces(const std::string& path, uint64_t nv, uint64_t nf) {
     std::ifstream in(path, std::ios::binary);
     std::string line;
@@ -423,7 +434,7 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
         static const std::regex offMagic("(ST)?C?N?4?n?OFF");
         if (!std::regex_match(magic, offMagic))
             throw FileFormatError(path + ": does not start with an OFF header (found '" + magic.substr(0, 24) + "')");
-        const bool binary = lower(head.substr(0, 4096)).find("binary") != std::string::npos;
+        const bool binary = offIsBinary(head);
         std::string w1, w2;
         if (binary) in >> w1;  // "BINARY"
         if (!(in >> w1 >> w2) || w1.find_first_not_of("0123456789") != std::string::npos ||
@@ -461,7 +472,7 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
     const std::string head = readHead(path, 512);
     if (ext == ".ply" && head.find("format ascii") == std::string::npos) return;
     if (ext == ".stl" && lower(head).rfind("solid", 0) != 0) return;
-    if (ext == ".off" && lower(head).find("binary") != std::string::npos) return;
+    if (ext == ".off" && offIsBinary(head)) return;
     std::ifstream in(path, std::ios::binary);
     std::string line;
     size_t lineNo = 0;
