@@ -66,6 +66,8 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     m_units->setObjectName("Units");
     m_units->setToolTip(tr("The unit the mesh is modelled in: the simulation runs in metres, so a mesh in "
                            "millimetres hangs as the same cloth in metres would. Guessed from the size on import."));
+    for (const LengthUnit& u : lengthUnits())
+        m_units->addItem(tr("%1 (%2)").arg(tr(u.name), u.symbol), u.metres);
     m_steps = new QSpinBox(this);
     m_steps->setObjectName("Steps");
     m_steps->setRange(1, 1000000);
@@ -189,10 +191,10 @@ void SimulationPanel::show(const ClothParams& p) {
                              ? tr("Active: rest lengths from the stored rest mesh (sketched folds relax away).")
                              : tr("Active: rest lengths from the current mesh (sketched folds keep their shape)."));
     m_steps->setValue(p.steps);
-    // The known units, and a unit from a project that is none of them (feet, say) as itself.
-    m_units->clear();
-    for (const LengthUnit& u : lengthUnits())
-        m_units->addItem(tr("%1 (%2)").arg(tr(u.name), u.symbol), u.metres);
+    // The known units (filled once, so a refresh does not close an open list), and a unit from a
+    // project that is none of them (feet, say) as one more item.
+    const int knownUnits = int(lengthUnits().size());
+    while (m_units->count() > knownUnits) m_units->removeItem(m_units->count() - 1);
     if (const LengthUnit* known = findLengthUnit(p.metresPerUnit)) {
         m_units->setCurrentIndex(int(known - lengthUnits().data()));
     } else {

@@ -955,6 +955,27 @@ private slots:
         doc->undoStack()->undo();
         QCOMPARE(doc->state().cloth.metresPerUnit, 0.001);
         QCOMPARE(units->currentText(), QString("millimetres (mm)"));
+        // A unit none of the known ones (a project in feet) shows as one more item, which goes
+        // again when the unit is a known one; the known items stay, filled once.
+        const int known = int(lengthUnits().size());
+        QCOMPARE(units->count(), known);
+        // Another setting's change leaves the list's items alone (refilling them closed the
+        // list under the user's mouse whenever a parameter changed).
+        QSignalSpy removed(units->model(), &QAbstractItemModel::rowsRemoved);
+        QSignalSpy reset(units->model(), &QAbstractItemModel::modelReset);
+        ClothParams stiffer = doc->state().cloth;
+        stiffer.k *= 2;
+        doc->undoStack()->push(new SetClothParamsCommand(doc, "k", stiffer));
+        doc->undoStack()->undo();
+        QCOMPARE(removed.count() + reset.count(), 0);
+        ClothParams feet = doc->state().cloth;
+        feet.metresPerUnit = 0.3048;
+        doc->undoStack()->push(new SetClothParamsCommand(doc, "Units", feet));
+        QCOMPARE(units->count(), known + 1);
+        QCOMPARE(units->currentText(), QString("0.3048 m"));
+        doc->undoStack()->undo();
+        QCOMPARE(units->count(), known);
+        QCOMPARE(units->currentText(), QString("millimetres (mm)"));
         // Imported meshes come without pins or bodies: a run says the cloth will only fall.
         QSignalSpy done(window->runner(), &SimulationRunner::finished);
         QVERIFY(window->startSimulation(2, false));
