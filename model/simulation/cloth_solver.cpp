@@ -140,16 +140,25 @@ void tethersPlain(const Tethers& t, size_t n) {
 }
 
 // What one Provot sweep reads and writes: the structural springs in sweep order (ends, squared
-// limits with the tolerance, rest lengths) and the pins.
+// limits with the tolerance, their exact inverses, rest lengths) and the pins.
 struct ProvotSweep {
     double* x;
     const uint32_t* a;
     const uint32_t* b;
     const double* limit2;
+    const double* invLimit2;  // 1 / (s L0)², without the tolerance
     const double* rest;
     const uint8_t* pinned;
     double stretchRate;
 };
+
+// A spring over its limit by u = |d|² / (s L0)² ≤ kNearLimit has limit / |d| = u^(-1/2) taken
+// from its Taylor polynomial at 1, 1 - (u-1)/2 + 3/8 (u-1)², whose error 5/16 (u-1)³ leaves the
+// corrected spring at most 4e-5 over its limit (10 times inside the sweeps' tolerance) and saves
+// the square root and the division, which lie on the sweep's dependency chain from spring to
+// spring. On a hanging cloth most springs sit just over their limit every sub-step (the default
+// skirt: 80% of the springs a sweep tests are corrected, by u - 1 of a few 1e-4).
+constexpr double kNearLimit = 1.05;
 
 // Spring i over its limit is shortened to it: both ends half each, only the free end next to a
 // pin (Provot's rule).
@@ -158,7 +167,9 @@ inline void provotCorrect(const ProvotSweep& p, size_t i, double dx, double dy, 
     const size_t a = 4 * size_t(p.a[i]), b = 4 * size_t(p.b[i]);
     const bool pa = p.pinned[p.a[i]], pb = p.pinned[p.b[i]];
     const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
-    const double excess = 1.0 - p.stretchRate * p.rest[i] / std::sqrt(len2);
+    const double u = len2 * p.invLimit2[i];
+    const double ratio = u <= kNearLimit ? (0.375 * u - 1.25) * u + 1.875 : p.stretchRate * p.rest[i] / std::sqrt(len2);
+    const double excess = 1.0 - ratio;
     moveEnds(x, a, b, wa * excess, wb * excess, dx, dy, dz);
 }
 
@@ -608,9 +619,11 @@ void ClothSolver::prepareProvot() {
         m_tetherLimit2[i] = free ? limit * limit : std::numeric_limits<double>::infinity();
     }
     m_limit2.resize(m_structural);
+    m_invLimit2.resize(m_structural);
     for (size_t i = 0; i < m_structural; ++i) {
         const double limit = m_params.stretchRate * m_rest[i];
         m_limit2[i] = limit * limit * (1 + 1e-3);  // within 0.05% of the limit counts as held
+        m_invLimit2[i] = 1.0 / (limit * limit);    // +inf for a zero-length spring: corrected exactly
     }
 }
 
@@ -622,25 +635,31 @@ int ClothSolver::provot(int maxSweeps) {
     tethers(m_options.simd, {x, m_tetherAnchor.data(), m_tetherLimit2.data(), m_tetherLength.data(), s}, m_n);
     // Sweeps in breadth-first order from the pins, alternating direction (symmetric
     // Gauss-Seidel), until no spring is over its limit.
-    const ProvotSweep sweepArgs{x, m_a.data(), m_b.data(), m_limit2.data(), m_rest.data(), pinned, s};
+    const ProvotSweep sweepArgs{x, m_a.data(), m_b.data(), m_limit2.data(), m_invLimit2.data(), m_rest.data(), pinned, s};
     const size_t ns = m_structural;
+    auto sweepOnce = [&](int sweep) {
+        ++m_stats.sweepsRun;
+        return provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1);
+    };
     int sweep = 0;
     int found = kWithin;
     for (; sweep < std::min(maxSweeps, m_substepSweeps); ++sweep)
-        if ((found = provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) == kWithin) return sweep;
-    // More regular sweeps while the last one met a spring well beyond its limit (see
-    // kBeyondFactor): the limit holds after every sub-step, not only at the frame's end.
+        if ((found = sweepOnce(sweep)) == kWithin) return sweep;
+    // More sweeps while the last one met a spring well beyond its limit (see kBeyondFactor): the
+    // limit holds after every sub-step, not only at the frame's end.
     for (; found == kBeyond && sweep < kMaxSweepsInASubstep; ++sweep)
-        if ((found = provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1)) == kWithin) return sweep;
-    if (sweep >= maxSweeps) return sweep;
-    // The frame's last sub-step runs on to convergence. Those extra sweeps are a projection of the
-    // positions only: the previous positions move with them, so they add no velocity. (Taken as
-    // velocity, as the regular sweeps' corrections are, a soft cloth's large end-of-frame
-    // correction kicked it once a frame and it never came to rest: at k 40 and s 1.3 the skirt
-    // kept 1 J of kinetic energy after 8 s, stretched to 1.38 s.)
+        if ((found = sweepOnce(sweep)) == kWithin) return sweep;
+    if (found != kBeyond || sweep >= maxSweeps) return sweep;
+    // The frame's last sub-step may go on, up to maxSweeps, so that every frame ends within
+    // kStretchToAdapt of the limit. Those extra sweeps are a projection of the positions only:
+    // the previous positions move with them, so they add no velocity. (Taken as velocity, as the
+    // regular sweeps' corrections are, a soft cloth's large end-of-frame correction kicked it
+    // once a frame and it never came to rest: at k 40 and s 1.3 the skirt kept 1 J of kinetic
+    // energy after 8 s, stretched to 1.38 s.) Frames used to end converged to the sweeps'
+    // tolerance (0.05%), which took up to 60 sweeps of slow Gauss-Seidel convergence — 40% of
+    // all sweeps on the default skirt — for a stretch no one sees.
     m_scratch.assign(x, x + 4 * m_n);
-    for (; sweep < maxSweeps; ++sweep)
-        if (provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1) == kWithin) break;
+    for (; found == kBeyond && sweep < maxSweeps; ++sweep) found = sweepOnce(sweep);
     double* xp = m_prev.data();
     for (size_t k = 0; k < 4 * m_n; ++k) xp[k] += x[k] - m_scratch[k];
     return sweep;

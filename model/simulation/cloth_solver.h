@@ -16,9 +16,10 @@
 // Range Attachments", SCA 2012), which removes the stretch a hanging cloth accumulates row by row.
 // Intermediate sub-steps get one to eight sweeps (more while frames end beyond the limit, fewer
 // once they converge), and up to 16 while a sweep still meets a spring 0.5% beyond its limit, so
-// the limit holds after every sub-step; the frame's last one runs on to convergence, and its sweeps beyond those
-// move the previous positions too, so that projection adds no velocity (otherwise it kicks a soft
-// cloth once a frame). Then colliders push vertices out (with Coulomb-like friction on the
+// the limit holds after every sub-step; the frame's last one may go on up to maxProvotSweeps, and
+// its sweeps beyond those move the previous positions too, so that projection adds no velocity
+// (otherwise it kicks a soft cloth once a frame). A spring just over its limit is corrected with
+// a polynomial for limit / length instead of a square root and a division. Then colliders push vertices out (with Coulomb-like friction on the
 // tangential motion).
 // Wind is a per-triangle force along the triangle normal, proportional to the normal component of
 // the wind velocity relative to the triangle and to its area (so the same wind moves a fine and a
@@ -84,6 +85,7 @@ struct SimulationStats {
     double maxStretch = 1;      // largest structural length / rest length
     double maxPenetration = 0;  // deepest vertex inside a body (after the push-out), model units
     int provotSweeps = 0;       // in the last sub-step
+    long long sweepsRun = 0;    // Provot sweeps since the start (a measure of the work)
     int substepSweeps = 1;      // Provot sweeps planned on each other sub-step, next frame (adaptive)
     double maxSpeed = 0;        // fastest vertex, m/s
 };
@@ -139,6 +141,7 @@ private:
     std::vector<double> m_rest;
     // (s L0)² per structural spring, with the tolerance: what Provot's sweeps test against.
     std::vector<double> m_limit2;
+    std::vector<double> m_invLimit2;        // 1 / (s L0)², for the correction's polynomial
     size_t m_structural = 0;
     double m_meanRest = 0;                  // mean structural rest length
     // Provot sweeps on the sub-steps before a frame's last (adaptive: see frame()). A run starts at

@@ -309,7 +309,10 @@ void runFrames(benchmark::State& state, bool colliders, double stretchRate = Clo
     params.bend = k * ClothParams{}.bend / ClothParams{}.k;
     ClothSolver solver(skirt.mesh, params, colliders ? skirt.colliders : std::vector<Collider>{});
     for (int i = 0; i < 30; ++i) solver.frame();  // past the first fall
+    const long long sweepsBefore = solver.stats().sweepsRun;
     for (auto _ : state) solver.frame();
+    state.counters["sweeps_per_frame"] =
+        double(solver.stats().sweepsRun - sweepsBefore) / double(std::max<int64_t>(state.iterations(), 1));
     state.counters["substeps"] = solver.stats().substeps;
     state.counters["us_per_substep"] =
         benchmark::Counter(double(solver.stats().substeps) * double(state.iterations()),
