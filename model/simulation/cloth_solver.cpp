@@ -162,7 +162,7 @@ constexpr double kNearLimit = 1.05;
 
 // Spring i over its limit is shortened to it: both ends half each, only the free end next to a
 // pin (Provot's rule).
-inline void provotCorrect(const ProvotSweep& p, size_t i, double dx, double dy, double dz, double len2) {
+__attribute__((always_inline)) inline void provotCorrect(const ProvotSweep& p, size_t i, double dx, double dy, double dz, double len2) {
     double* __restrict x = p.x;
     const size_t a = 4 * size_t(p.a[i]), b = 4 * size_t(p.b[i]);
     const bool pa = p.pinned[p.a[i]], pb = p.pinned[p.b[i]];
@@ -178,7 +178,7 @@ inline void provotCorrect(const ProvotSweep& p, size_t i, double dx, double dy, 
 enum SweepResult : int { kWithin = 0, kOver = 1, kBeyond = 2 };
 
 // Checks spring i against its limit and corrects it; returns what it found.
-inline int provotSpring(const ProvotSweep& p, size_t i) {
+__attribute__((always_inline)) inline int provotSpring(const ProvotSweep& p, size_t i) {
     const double* x = p.x;
     const size_t a = 4 * size_t(p.a[i]), b = 4 * size_t(p.b[i]);
     double dx, dy, dz;

@@ -300,6 +300,10 @@ double maxStretch(const ClothMesh& mesh, const std::vector<Vec3>& p) {
     return s;
 }
 
+// A fixed number of frames after the same 30, so that every run does the same work and the
+// counters (sweeps, stretch) are the same from run to run: only the times vary.
+constexpr int kClothFrames = 150;
+
 void runFrames(benchmark::State& state, bool colliders, double stretchRate = ClothParams{}.stretchRate,
                double k = ClothParams{}.k) {
     const DefaultModel skirt = makeDefaultSkirt();
@@ -325,24 +329,24 @@ void runFrames(benchmark::State& state, bool colliders, double stretchRate = Clo
 
 // One frame (1/60 s) of the default skirt: springs, Provot's correction and tethers, no bodies.
 static void BM_ClothFrame(benchmark::State& state) { runFrames(state, false); }
-BENCHMARK(BM_ClothFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClothFrame)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // The same held to Bullet's stretch (s = 1.07), for the comparison at equal stretch.
 static void BM_ClothFrameStretch107(benchmark::State& state) { runFrames(state, false, 1.07); }
-BENCHMARK(BM_ClothFrameStretch107)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClothFrameStretch107)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // Tighter still, for a point at or below Bullet's stretch at 132 iterations.
 static void BM_ClothFrameStretch106(benchmark::State& state) { runFrames(state, false, 1.06); }
-BENCHMARK(BM_ClothFrameStretch106)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClothFrameStretch106)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // A soft cloth (k 40, s 1.3, bending scaled with k): more sub-steps than its stability needs and
 // more sweeps a sub-step, so Provot's limit holds (see chooseSubsteps and frame()).
 static void BM_ClothFrameSoft(benchmark::State& state) { runFrames(state, false, 1.3, 40); }
-BENCHMARK(BM_ClothFrameSoft)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClothFrameSoft)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // The same with the skirt's bodies (hips sphere, legs capsule, ground).
 static void BM_ClothFrameWithBodies(benchmark::State& state) { runFrames(state, true); }
-BENCHMARK(BM_ClothFrameWithBodies)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClothFrameWithBodies)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // The peer: Bullet's soft body on the same mesh, waist pinned, gravity, bending links, one frame
 // of 1/60 s as one internal step with state.range(0) position iterations (Drapery runs its
