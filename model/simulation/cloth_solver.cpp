@@ -88,7 +88,7 @@ inline void moveEnds(double* p, size_t a, size_t b, double ea, double eb, double
 void springForcesPlain(const double* x, double* f, const uint32_t* A, const uint32_t* B, const double* L,
                        size_t first, size_t last, double k) {
     for (size_t s = first; s < last; ++s) {
-        const size_t a = 4 * size_t(A[s]), b = 4 * size_t(B[s]);
+        const size_t a = A[s], b = B[s];
         double dx, dy, dz;
         const double len2 = difference(x, a, b, dx, dy, dz);
         if (len2 <= 0) continue;
@@ -124,7 +124,7 @@ struct Tethers {
 
 __attribute__((always_inline)) inline void tetherVertex(const Tethers& t, size_t i) {
     double* __restrict x = t.x;
-    const size_t a = 4 * size_t(t.anchor[i]), b = 4 * i;
+    const size_t a = t.anchor[i], b = 4 * i;
     double dx, dy, dz;
     const double len2 = difference(x, a, b, dx, dy, dz);
     if (len2 <= t.limit2[i]) return;
@@ -164,8 +164,8 @@ constexpr double kNearLimit = 1.05;
 // pin (Provot's rule).
 __attribute__((always_inline)) inline void provotCorrect(const ProvotSweep& p, size_t i, double dx, double dy, double dz, double len2) {
     double* __restrict x = p.x;
-    const size_t a = 4 * size_t(p.a[i]), b = 4 * size_t(p.b[i]);
-    const bool pa = p.pinned[p.a[i]], pb = p.pinned[p.b[i]];
+    const size_t a = p.a[i], b = p.b[i];
+    const bool pa = p.pinned[a / 4], pb = p.pinned[b / 4];
     const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
     const double u = len2 * p.invLimit2[i];
     const double ratio = u <= kNearLimit ? (0.375 * u - 1.25) * u + 1.875 : p.stretchRate * p.rest[i] / std::sqrt(len2);
@@ -180,7 +180,7 @@ enum SweepResult : int { kWithin = 0, kOver = 1, kBeyond = 2 };
 // Checks spring i against its limit and corrects it; returns what it found.
 __attribute__((always_inline)) inline int provotSpring(const ProvotSweep& p, size_t i) {
     const double* x = p.x;
-    const size_t a = 4 * size_t(p.a[i]), b = 4 * size_t(p.b[i]);
+    const size_t a = p.a[i], b = p.b[i];
     double dx, dy, dz;
     const double len2 = difference(x, a, b, dx, dy, dz);
     if (len2 <= p.limit2[i]) return kWithin;
@@ -222,8 +222,8 @@ __attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, 
     const __m256d kk = _mm256_set1_pd(k), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
     size_t s = first;
     for (; s + 4 <= last; s += 4) {
-        const size_t a0 = 4 * size_t(A[s]), a1 = 4 * size_t(A[s + 1]), a2 = 4 * size_t(A[s + 2]), a3 = 4 * size_t(A[s + 3]);
-        const size_t b0 = 4 * size_t(B[s]), b1 = 4 * size_t(B[s + 1]), b2 = 4 * size_t(B[s + 2]), b3 = 4 * size_t(B[s + 3]);
+        const size_t a0 = A[s], a1 = A[s + 1], a2 = A[s + 2], a3 = A[s + 3];
+        const size_t b0 = B[s], b1 = B[s + 1], b2 = B[s + 2], b3 = B[s + 3];
         const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + b0), _mm256_load_pd(x + a0));
         const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + b1), _mm256_load_pd(x + a1));
         const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + b2), _mm256_load_pd(x + a2));
@@ -254,10 +254,10 @@ __attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, 
 __attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const ProvotSweep& p, size_t s0, size_t s1,
                                                                          size_t s2, size_t s3, __m256d limit2) {
     const double* x = p.x;
-    const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s0])), _mm256_load_pd(x + 4 * size_t(p.a[s0])));
-    const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s1])), _mm256_load_pd(x + 4 * size_t(p.a[s1])));
-    const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s2])), _mm256_load_pd(x + 4 * size_t(p.a[s2])));
-    const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + 4 * size_t(p.b[s3])), _mm256_load_pd(x + 4 * size_t(p.a[s3])));
+    const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s0]), _mm256_load_pd(x + p.a[s0]));
+    const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s1]), _mm256_load_pd(x + p.a[s1]));
+    const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s2]), _mm256_load_pd(x + p.a[s2]));
+    const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s3]), _mm256_load_pd(x + p.a[s3]));
     const __m256d len2 = squaredLengths4(d0, d1, d2, d3);
     const int over = _mm256_movemask_pd(_mm256_cmp_pd(len2, limit2, _CMP_GT_OQ));
     return over ? __builtin_ctz(unsigned(over)) : 4;
@@ -312,10 +312,10 @@ __attribute__((target("avx"))) void tethersAvx(const Tethers& t, size_t n) {
     const double* x = t.x;
     size_t i = 0;
     for (; i + 4 <= n; i += 4) {
-        const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i), _mm256_load_pd(x + 4 * size_t(t.anchor[i])));
-        const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 4), _mm256_load_pd(x + 4 * size_t(t.anchor[i + 1])));
-        const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 8), _mm256_load_pd(x + 4 * size_t(t.anchor[i + 2])));
-        const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 12), _mm256_load_pd(x + 4 * size_t(t.anchor[i + 3])));
+        const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i), _mm256_load_pd(x + t.anchor[i]));
+        const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 4), _mm256_load_pd(x + t.anchor[i + 1]));
+        const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 8), _mm256_load_pd(x + t.anchor[i + 2]));
+        const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 12), _mm256_load_pd(x + t.anchor[i + 3]));
         const __m256d len2 = squaredLengths4(d0, d1, d2, d3);
         int over = _mm256_movemask_pd(_mm256_cmp_pd(len2, _mm256_loadu_pd(t.limit2 + i), _CMP_GT_OQ));
         for (; over; over &= over - 1) tetherVertex(t, i + size_t(__builtin_ctz(unsigned(over))));
@@ -395,6 +395,7 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
     m_density = kArealDensity * m_unit * m_unit;
     require(mesh.n_vertices() > 0 && mesh.n_faces() > 0, "the mesh is empty");
     m_n = mesh.n_vertices();
+    require(m_n < (size_t(1) << 30), "the mesh has too many vertices to simulate (at most 2^30)");
     m_x.assign(4 * m_n, 0.0);
     m_pinned.resize(m_n);
     for (auto v : mesh.vertices()) {
@@ -497,6 +498,10 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
                 }
         }
     }
+    // From here on the springs' ends are offsets into the vertex arrays (4 doubles a vertex), so
+    // the hot loops address a vertex without scaling its index.
+    for (uint32_t& end : m_a) end *= 4;
+    for (uint32_t& end : m_b) end *= 4;
 
     double area = 0;
     for (auto f : mesh.faces()) {
@@ -614,7 +619,7 @@ void ClothSolver::prepareProvot() {
     m_tetherLimit2.resize(m_n);
     for (size_t i = 0; i < m_n; ++i) {
         const bool free = m_tetherPin[i] >= 0 && !m_pinned[i];
-        m_tetherAnchor[i] = free ? uint32_t(m_tetherPin[i]) : uint32_t(i);
+        m_tetherAnchor[i] = 4 * (free ? uint32_t(m_tetherPin[i]) : uint32_t(i));
         const double limit = m_params.stretchRate * m_tetherLength[i];
         m_tetherLimit2[i] = free ? limit * limit : std::numeric_limits<double>::infinity();
     }
@@ -720,7 +725,7 @@ void ClothSolver::measure(double h) {
         energy += 0.5 * m_mass[j / 3] * v * v * m_unit * m_unit;  // joules
     }
     for (size_t i = 0; i < m_structural; ++i) {
-        const size_t a = 4 * size_t(m_a[i]), b = 4 * size_t(m_b[i]);
+        const size_t a = m_a[i], b = m_b[i];
         const double dx = m_x[b] - m_x[a], dy = m_x[b + 1] - m_x[a + 1], dz = m_x[b + 2] - m_x[a + 2];
         if (m_rest[i] > 0) stretch = std::max(stretch, std::sqrt(dx * dx + dy * dy + dz * dz) / m_rest[i]);
     }

@@ -135,9 +135,11 @@ private:
     std::vector<double> m_mass, m_invMass;
     std::vector<int> m_tetherPin;           // nearest pin by rest geodesic distance, or -1
     std::vector<double> m_tetherLength;
-    std::vector<uint32_t> m_tetherAnchor;   // the pin, or the vertex itself when it has no tether
+    std::vector<uint32_t> m_tetherAnchor;   // the pin, or the vertex itself without a tether (offset 4 i)
     std::vector<double> m_tetherLimit2;     // (s · length)², +inf without a tether
-    std::vector<uint32_t> m_a, m_b;         // springs: structural first, then bending
+    // Springs, structural first, then bending: their ends as offsets 4 i into the vertex arrays
+    // (vertex indices while the constructor builds the tethers).
+    std::vector<uint32_t> m_a, m_b;
     std::vector<double> m_rest;
     // (s L0)² per structural spring, with the tolerance: what Provot's sweeps test against.
     std::vector<double> m_limit2;
