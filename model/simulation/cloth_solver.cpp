@@ -440,6 +440,37 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
         edges.emplace_back(std::min(depth[size_t(a)], depth[size_t(b)]), e);
     }
     std::stable_sort(edges.begin(), edges.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    // Within a level, springs that share no vertex follow one another: a greedy edge colouring
+    // orders each level by colour. A correction's result is the next spring's input when they
+    // share a vertex, so a sweep in plain breadth-first order is one long dependency chain (a
+    // hanging cloth corrects 20-40% of the springs a sweep tests); independent neighbours let
+    // the processor work on several corrections at once. Levels keep their order, so a sweep
+    // still carries a correction from the pins down the cloth.
+    {
+        std::vector<uint64_t> used(m_n, 0);  // colours taken at a vertex within the current level
+        std::vector<std::pair<int, EdgeHandle>> coloured;
+        for (size_t begin = 0; begin < edges.size();) {
+            size_t end = begin;
+            while (end < edges.size() && edges[end].first == edges[begin].first) ++end;
+            coloured.clear();
+            for (size_t i = begin; i < end; ++i) {
+                const auto h = mesh.halfedge_handle(edges[i].second, 0);
+                const size_t a = size_t(mesh.from_vertex_handle(h).idx()), b = size_t(mesh.to_vertex_handle(h).idx());
+                const uint64_t taken = used[a] | used[b];
+                const int colour = ~taken ? __builtin_ctzll(~taken) : 63;
+                used[a] |= uint64_t(1) << colour;
+                used[b] |= uint64_t(1) << colour;
+                coloured.emplace_back(colour, edges[i].second);
+            }
+            for (size_t i = begin; i < end; ++i) {
+                const auto h = mesh.halfedge_handle(edges[i].second, 0);
+                used[size_t(mesh.from_vertex_handle(h).idx())] = used[size_t(mesh.to_vertex_handle(h).idx())] = 0;
+            }
+            std::stable_sort(coloured.begin(), coloured.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+            for (size_t i = begin; i < end; ++i) edges[i].second = coloured[i - begin].second;
+            begin = end;
+        }
+    }
     m_valenceStructural.assign(m_n, 0);
     m_valenceBending.assign(m_n, 0);
     for (const auto& [d, e] : edges) {
