@@ -359,6 +359,36 @@ int provotSweep(bool simd, const ProvotSweep& p, size_t first, size_t last, bool
     return provotSweepPlain(p, first, last, backwards);
 }
 
+// Orders springs [begin, end) by a greedy edge colouring (in their order, each takes the
+// smallest colour neither end has yet; stable within a colour), so that springs sharing a vertex
+// are apart. taken: a zero per vertex (scratch, left zero).
+void orderByColour(std::vector<uint32_t>& A, std::vector<uint32_t>& B, std::vector<double>& rest, size_t begin,
+                   size_t end, std::vector<uint64_t>& taken) {
+    std::vector<std::pair<int, size_t>> order;
+    order.reserve(end - begin);
+    for (size_t i = begin; i < end; ++i) {
+        uint64_t& ta = taken[A[i]];
+        uint64_t& tb = taken[B[i]];  // (a and b differ: no spring joins a vertex to itself)
+        const uint64_t both = ta | tb;
+        const int colour = ~both ? __builtin_ctzll(~both) : 63;  // a vertex of valence > 63 shares colour 63
+        ta |= uint64_t(1) << colour;
+        tb |= uint64_t(1) << colour;
+        order.emplace_back(colour, i);
+    }
+    std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::vector<uint32_t> a(end - begin), b(end - begin);
+    std::vector<double> r(end - begin);
+    for (size_t k = 0; k < order.size(); ++k) {
+        a[k] = A[order[k].second];
+        b[k] = B[order[k].second];
+        r[k] = rest[order[k].second];
+    }
+    for (size_t i = begin; i < end; ++i) taken[A[i]] = taken[B[i]] = 0;
+    std::copy(a.begin(), a.end(), A.begin() + long(begin));
+    std::copy(b.begin(), b.end(), B.begin() + long(begin));
+    std::copy(r.begin(), r.end(), rest.begin() + long(begin));
+}
+
 }  // namespace
 
 bool clothSolverHasSimd() {
@@ -440,37 +470,6 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
         edges.emplace_back(std::min(depth[size_t(a)], depth[size_t(b)]), e);
     }
     std::stable_sort(edges.begin(), edges.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    // Within a level, springs that share no vertex follow one another: a greedy edge colouring
-    // orders each level by colour. A correction's result is the next spring's input when they
-    // share a vertex, so a sweep in plain breadth-first order is one long dependency chain (a
-    // hanging cloth corrects 20-40% of the springs a sweep tests); independent neighbours let
-    // the processor work on several corrections at once. Levels keep their order, so a sweep
-    // still carries a correction from the pins down the cloth.
-    {
-        std::vector<uint64_t> used(m_n, 0);  // colours taken at a vertex within the current level
-        std::vector<std::pair<int, EdgeHandle>> coloured;
-        for (size_t begin = 0; begin < edges.size();) {
-            size_t end = begin;
-            while (end < edges.size() && edges[end].first == edges[begin].first) ++end;
-            coloured.clear();
-            for (size_t i = begin; i < end; ++i) {
-                const auto h = mesh.halfedge_handle(edges[i].second, 0);
-                const size_t a = size_t(mesh.from_vertex_handle(h).idx()), b = size_t(mesh.to_vertex_handle(h).idx());
-                const uint64_t taken = used[a] | used[b];
-                const int colour = ~taken ? __builtin_ctzll(~taken) : 63;
-                used[a] |= uint64_t(1) << colour;
-                used[b] |= uint64_t(1) << colour;
-                coloured.emplace_back(colour, edges[i].second);
-            }
-            for (size_t i = begin; i < end; ++i) {
-                const auto h = mesh.halfedge_handle(edges[i].second, 0);
-                used[size_t(mesh.from_vertex_handle(h).idx())] = used[size_t(mesh.to_vertex_handle(h).idx())] = 0;
-            }
-            std::stable_sort(coloured.begin(), coloured.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-            for (size_t i = begin; i < end; ++i) edges[i].second = coloured[i - begin].second;
-            begin = end;
-        }
-    }
     m_valenceStructural.assign(m_n, 0);
     m_valenceBending.assign(m_n, 0);
     for (const auto& [d, e] : edges) {
@@ -496,6 +495,20 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
         m_rest.push_back((restPoint(c) - restPoint(d)).norm());
         m_valenceBending[size_t(c.idx())] += 1;
         m_valenceBending[size_t(d.idx())] += 1;
+    }
+    // Within each level (levels keep their order, so a sweep still carries a correction from the
+    // pins down the cloth), structural springs that share no vertex follow one another. Where
+    // consecutive springs share a vertex, one correction's moved end is the next one's input and
+    // the processor waits for it; a hanging cloth corrects 20-40% of the springs a sweep tests.
+    // (Ordering the bending springs so for the force loop measured no gain.)
+    {
+        std::vector<uint64_t> taken(m_n, 0);
+        for (size_t begin = 0; begin < m_structural;) {
+            size_t end = begin;
+            while (end < m_structural && edges[end].first == edges[begin].first) ++end;
+            orderByColour(m_a, m_b, m_rest, begin, end, taken);
+            begin = end;
+        }
     }
     // Tethers (long-range attachments, Kim, Chentanez and Müller 2012): every free vertex may be at
     // most s times its rest geodesic distance from its nearest pin. A chain of springs each within
