@@ -301,7 +301,8 @@ double maxStretch(const ClothMesh& mesh, const std::vector<Vec3>& p) {
 }
 
 // A fixed number of frames after the same 30, so that every run does the same work and the
-// counters (sweeps, stretch) are the same from run to run: only the times vary.
+// counters (sweeps, stretch) are the same from run to run: only the times vary. maxStretch is
+// the largest at the end of any of those frames, for Drapery and Bullet alike.
 constexpr int kClothFrames = 150;
 
 void runFrames(benchmark::State& state, bool colliders, double stretchRate = ClothParams{}.stretchRate,
@@ -314,14 +315,18 @@ void runFrames(benchmark::State& state, bool colliders, double stretchRate = Clo
     ClothSolver solver(skirt.mesh, params, colliders ? skirt.colliders : std::vector<Collider>{});
     for (int i = 0; i < 30; ++i) solver.frame();  // past the first fall
     const long long sweepsBefore = solver.stats().sweepsRun;
-    for (auto _ : state) solver.frame();
+    double worst = 1;  // the largest stretch at the end of a timed frame
+    for (auto _ : state) {
+        solver.frame();
+        worst = std::max(worst, solver.stats().maxStretch);
+    }
     state.counters["sweeps_per_frame"] =
         double(solver.stats().sweepsRun - sweepsBefore) / double(std::max<int64_t>(state.iterations(), 1));
     state.counters["substeps"] = solver.stats().substeps;
     state.counters["us_per_substep"] =
         benchmark::Counter(double(solver.stats().substeps) * double(state.iterations()),
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-    state.counters["maxStretch"] = solver.stats().maxStretch;
+    state.counters["maxStretch"] = worst;
     state.counters["sweeps"] = solver.stats().substepSweeps;
 }
 
@@ -338,6 +343,10 @@ BENCHMARK(BM_ClothFrameStretch107)->Iterations(kClothFrames)->Unit(benchmark::kM
 // Tighter still, for a point at or below Bullet's stretch at 132 iterations.
 static void BM_ClothFrameStretch106(benchmark::State& state) { runFrames(state, false, 1.06); }
 BENCHMARK(BM_ClothFrameStretch106)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
+
+// Between the two: the loosest of the three whose worst frame stays within Bullet's.
+static void BM_ClothFrameStretch1065(benchmark::State& state) { runFrames(state, false, 1.065); }
+BENCHMARK(BM_ClothFrameStretch1065)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // A soft cloth (k 40, s 1.3, bending scaled with k): more sub-steps than its stability needs and
 // more sweeps a sub-step, so Provot's limit holds (see chooseSubsteps and frame()).
@@ -376,17 +385,23 @@ static void BM_BulletSoftBodyFrame(benchmark::State& state) {
         if (s.pinned[i]) body->setMass(int(i), 0);
     world.addSoftBody(body);
     for (int i = 0; i < 30; ++i) world.stepSimulation(1.0f / 60, 1, 1.0f / 60);
-    for (auto _ : state) world.stepSimulation(1.0f / 60, 1, 1.0f / 60);
     std::vector<Vec3> p(s.points.size());
-    for (int i = 0; i < body->m_nodes.size(); ++i) {
-        const btVector3& x = body->m_nodes[i].m_x;
-        p[size_t(i)] = Vec3(x.x(), x.y(), x.z());
+    double worst = 1;  // the largest stretch at the end of a timed frame, measured untimed
+    for (auto _ : state) {
+        world.stepSimulation(1.0f / 60, 1, 1.0f / 60);
+        state.PauseTiming();
+        for (int i = 0; i < body->m_nodes.size(); ++i) {
+            const btVector3& x = body->m_nodes[i].m_x;
+            p[size_t(i)] = Vec3(x.x(), x.y(), x.z());
+        }
+        worst = std::max(worst, maxStretch(skirt.mesh, p));
+        state.ResumeTiming();
     }
-    state.counters["maxStretch"] = maxStretch(skirt.mesh, p);
+    state.counters["maxStretch"] = worst;
     world.removeSoftBody(body);
     delete body;
 }
-BENCHMARK(BM_BulletSoftBodyFrame)->Arg(4)->Arg(132)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BulletSoftBodyFrame)->Arg(4)->Arg(132)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // ---- Fold eraser (issue 6) ------------------------------------------------------------------
 
