@@ -42,6 +42,7 @@ constexpr double kStretchToAdapt = 1.005;
 // (the default skirt swinging free reached 1.0115 s in a sub-step of frame 47 without this).
 constexpr double kBeyondFactor = kStretchToAdapt * kStretchToAdapt / 1.001;
 constexpr int kMaxSweepsInASubstep = 16;
+constexpr size_t kLevelsPast = 2;
 constexpr double kWindRate = 1.0;
 
 void require(bool ok, const std::string& what) {
@@ -188,14 +189,24 @@ __attribute__((always_inline)) inline int provotSpring(const ProvotSweep& p, siz
     return len2 > p.limit2[i] * kBeyondFactor ? kBeyond : kOver;
 }
 
-// One Gauss-Seidel sweep over springs [first, last), forwards or backwards. Returns the worst
-// SweepResult of its springs.
-int provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
-    int found = kWithin;
+// What a sweep found: the worst SweepResult of its springs, and the end of the springs it found
+// well beyond their limits (one past the highest such index; 0 if none).
+struct SweepFound {
+    int worst = kWithin;
+    size_t end = 0;
+    void add(int result, size_t i) {
+        worst = std::max(worst, result);
+        if (result == kBeyond) end = std::max(end, i + 1);
+    }
+};
+
+// One Gauss-Seidel sweep over springs [first, last), forwards or backwards.
+SweepFound provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+    SweepFound found;
     if (backwards) {
-        for (size_t i = last; i-- > first;) found = std::max(found, provotSpring(p, i));
+        for (size_t i = last; i-- > first;) found.add(provotSpring(p, i), i);
     } else {
-        for (size_t i = first; i < last; ++i) found = std::max(found, provotSpring(p, i));
+        for (size_t i = first; i < last; ++i) found.add(provotSpring(p, i), i);
     }
     return found;
 }
@@ -267,16 +278,16 @@ __attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const Pr
 // skirt); from the first one over its limit, in sweep order, the rest of the four are taken one
 // by one as the plain sweep takes them, so every test sees the corrections before it and the
 // result is the plain sweep's, bit for bit.
-__attribute__((target("avx"))) int provotSweepAvx(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
-    int found = kWithin;
+__attribute__((target("avx"))) SweepFound provotSweepAvx(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+    SweepFound found;
     if (!backwards) {
         size_t i = first;
         for (; i + 4 <= last; i += 4) {
             const int lane = provotTest4Avx(p, i, i + 1, i + 2, i + 3, _mm256_loadu_pd(p.limit2 + i));
             if (lane == 4) continue;
-            for (size_t j = i + size_t(lane); j < i + 4; ++j) found = std::max(found, provotSpring(p, j));
+            for (size_t j = i + size_t(lane); j < i + 4; ++j) found.add(provotSpring(p, j), j);
         }
-        for (; i < last; ++i) found = std::max(found, provotSpring(p, i));
+        for (; i < last; ++i) found.add(provotSpring(p, i), i);
     } else {
         size_t i = last;
         for (; i >= first + 4; i -= 4) {
@@ -286,11 +297,11 @@ __attribute__((target("avx"))) int provotSweepAvx(const ProvotSweep& p, size_t f
             const int lane = provotTest4Avx(p, i - 1, i - 2, i - 3, i - 4, limits);
             if (lane == 4) continue;
             for (size_t j = i - 1 - size_t(lane); j + 4 >= i; --j) {
-                found = std::max(found, provotSpring(p, j));
+                found.add(provotSpring(p, j), j);
                 if (j == i - 4) break;
             }
         }
-        while (i-- > first) found = std::max(found, provotSpring(p, i));
+        while (i-- > first) found.add(provotSpring(p, i), i);
     }
     return found;
 }
@@ -352,7 +363,7 @@ void tethers(bool simd, const Tethers& t, size_t n) {
     tethersPlain(t, n);
 }
 
-int provotSweep(bool simd, const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+SweepFound provotSweep(bool simd, const ProvotSweep& p, size_t first, size_t last, bool backwards) {
 #ifdef DRAPERY_HAVE_AVX_PATH
     if (simd && haveAvx()) return provotSweepAvx(p, first, last, backwards);
 #endif
@@ -507,6 +518,7 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
             size_t end = begin;
             while (end < m_structural && edges[end].first == edges[begin].first) ++end;
             orderByColour(m_a, m_b, m_rest, begin, end, taken);
+            m_levelEnd.push_back(uint32_t(end));
             begin = end;
         }
     }
@@ -686,18 +698,30 @@ int ClothSolver::provot(int maxSweeps) {
     // Gauss-Seidel), until no spring is over its limit.
     const ProvotSweep sweepArgs{x, m_a.data(), m_b.data(), m_limit2.data(), m_invLimit2.data(), m_rest.data(), pinned, s};
     const size_t ns = m_structural;
-    auto sweepOnce = [&](int sweep) {
+    // The planned sweeps take every spring; the ones after them, which run while a sweep found a
+    // spring well beyond its limit, take only the levels up to kLevelsPast past the deepest such
+    // spring. On a hanging cloth those few springs lie near the pins, which carry the weight (at
+    // s 1.065 the first 15% of the springs hold all of them), while springs just over their
+    // limits are everywhere: the next sub-step's sweeps correct those. A correction in level d
+    // moves vertices at depths d and d + 1, whose springs lie in levels d - 1 to d + 1.
+    size_t end = ns;  // where the next extra sweep stops
+    auto sweepOnce = [&](int sweep, bool extra) {
         ++m_stats.sweepsRun;
-        return provotSweep(m_options.simd, sweepArgs, 0, ns, sweep % 2 == 1);
+        const SweepFound found = provotSweep(m_options.simd, sweepArgs, 0, extra ? end : ns, sweep % 2 == 1);
+        if (found.end > 0) {
+            const auto level = std::upper_bound(m_levelEnd.begin(), m_levelEnd.end(), found.end - 1) - m_levelEnd.begin();
+            end = m_levelEnd[std::min(size_t(level) + kLevelsPast, m_levelEnd.size() - 1)];
+        }
+        return found.worst;
     };
     int sweep = 0;
     int found = kWithin;
     for (; sweep < std::min(maxSweeps, m_substepSweeps); ++sweep)
-        if ((found = sweepOnce(sweep)) == kWithin) return sweep;
+        if ((found = sweepOnce(sweep, false)) == kWithin) return sweep;
     // More sweeps while the last one met a spring well beyond its limit (see kBeyondFactor): the
     // limit holds after every sub-step, not only at the frame's end.
     for (; found == kBeyond && sweep < kMaxSweepsInASubstep; ++sweep)
-        if ((found = sweepOnce(sweep)) == kWithin) return sweep;
+        if ((found = sweepOnce(sweep, true)) == kWithin) return sweep;
     if (found != kBeyond || sweep >= maxSweeps) return sweep;
     // The frame's last sub-step may go on, up to maxSweeps, so that every frame ends within
     // kStretchToAdapt of the limit. Those extra sweeps are a projection of the positions only:
@@ -708,7 +732,7 @@ int ClothSolver::provot(int maxSweeps) {
     // tolerance (0.05%), which took up to 60 sweeps of slow Gauss-Seidel convergence — 40% of
     // all sweeps on the default skirt — for a stretch no one sees.
     m_scratch.assign(x, x + 4 * m_n);
-    for (; found == kBeyond && sweep < maxSweeps; ++sweep) found = sweepOnce(sweep);
+    for (; found == kBeyond && sweep < maxSweeps; ++sweep) found = sweepOnce(sweep, true);
     double* xp = m_prev.data();
     for (size_t k = 0; k < 4 * m_n; ++k) xp[k] += x[k] - m_scratch[k];
     return sweep;

@@ -15,12 +15,14 @@
 // each vertex within s times its rest geodesic distance of its nearest pin (Kim et al., "Long
 // Range Attachments", SCA 2012), which removes the stretch a hanging cloth accumulates row by row.
 // Intermediate sub-steps get one to eight sweeps (more while frames end beyond the limit, fewer
-// once they converge), and up to 16 while a sweep still meets a spring 0.5% beyond its limit, so
-// the limit holds after every sub-step; the frame's last one may go on up to maxProvotSweeps, and
-// its sweeps beyond those move the previous positions too, so that projection adds no velocity
-// (otherwise it kicks a soft cloth once a frame). A spring just over its limit is corrected with
-// a polynomial for limit / length instead of a square root and a division. Then colliders push vertices out (with Coulomb-like friction on the
-// tangential motion).
+// once they converge), and up to 16 while a sweep still meets a spring 0.5% beyond its limit —
+// those sweeps only over the levels near such springs — so the limit holds after every sub-step
+// (within 1%); the frame's last one may go on up to maxProvotSweeps, and its sweeps beyond those
+// move the previous positions too, so that projection adds no velocity (otherwise it kicks a soft
+// cloth once a frame). Within a level the springs are ordered so that consecutive ones seldom
+// share a vertex, and a spring just over its limit is corrected with a polynomial for
+// limit / length instead of a square root and a division. Then colliders push vertices out (with
+// Coulomb-like friction on the tangential motion).
 // Wind is a per-triangle force along the triangle normal, proportional to the normal component of
 // the wind velocity relative to the triangle and to its area (so the same wind moves a fine and a
 // coarse mesh alike); turbulence adds gusts that vary smoothly in time and space (a few travelling
@@ -145,6 +147,9 @@ private:
     std::vector<double> m_limit2;
     std::vector<double> m_invLimit2;        // 1 / (s L0)², for the correction's polynomial
     size_t m_structural = 0;
+    // Where each breadth-first level of the structural springs ends (increasing; the last is
+    // m_structural): Provot's later sweeps stop after the levels their corrections reach.
+    std::vector<uint32_t> m_levelEnd;
     double m_meanRest = 0;                  // mean structural rest length
     // Provot sweeps on the sub-steps before a frame's last (adaptive: see frame()). A run starts at
     // the most, as a cloth set free has its fall ahead of it.
