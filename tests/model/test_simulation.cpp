@@ -182,8 +182,8 @@ private slots:
         // Harder cloth folds less than the default, on both measures.
         QVERIFY(rHard < 0.95 * rNormal);
         QVERIFY(fHard < 0.95 * fNormal);
-        // Softer k and larger s fold about as much as the defaults here (2% more on the raw
-        // measure, 2% less smoothed: the cloth stretches under its weight and hangs smoother,
+        // Softer k and larger s fold about as much as the defaults here (6% less on the raw
+        // measure, 8% less smoothed: the cloth stretches under its weight and hangs smoother,
         // docs/NOTES.md), so that half of the paper's ordering is not asserted. What does fold
         // clearly more is a limper fabric: the default k and s with a tenth of the bending
         // stiffness.
@@ -193,7 +193,7 @@ private slots:
 
     // A soft cloth (low k, large s) on the skirt's bodies settles. The end-of-frame Provot sweeps
     // once took their correction as velocity and kicked the cloth every frame: it kept about 1 J
-    // of kinetic energy after 4 s and moved 4 cm in the next half second (now 0.0001 J, 6 mm).
+    // of kinetic energy after 4 s and moved 4 cm in the next half second (now about 0.001 J, 8 mm).
     void softClothComesToRest() {
         const DefaultModel skirt = makeDefaultSkirt();
         ClothParams p;
