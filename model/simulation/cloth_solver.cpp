@@ -41,7 +41,9 @@ constexpr double kStretchToAdapt = 1.005;
 // landing cloth, and the issue asks for the limit after every step, not only at frame ends
 // (the default skirt swinging free reached 1.0115 s in a sub-step of frame 47 without this).
 constexpr double kBeyondFactor = kStretchToAdapt * kStretchToAdapt / 1.001;
-constexpr int kMaxSweepsInASubstep = 16;
+// (40, not 16: most of those sweeps take only the levels near the springs beyond their limits,
+// and the curtain needed more than 16 in a few sub-steps, reaching 1.015 s.)
+constexpr int kMaxSweepsInASubstep = 40;
 constexpr size_t kLevelsPast = 2;
 constexpr double kWindRate = 1.0;
 

@@ -15,7 +15,7 @@
 // each vertex within s times its rest geodesic distance of its nearest pin (Kim et al., "Long
 // Range Attachments", SCA 2012), which removes the stretch a hanging cloth accumulates row by row.
 // Intermediate sub-steps get one to eight sweeps (more while frames end beyond the limit, fewer
-// once they converge), and up to 16 while a sweep still meets a spring 0.5% beyond its limit —
+// once they converge), and up to 40 while a sweep still meets a spring 0.5% beyond its limit —
 // those sweeps only over the levels near such springs — so the limit holds after every sub-step
 // (within 1%); the frame's last one may go on up to maxProvotSweeps, and its sweeps beyond those
 // move the previous positions too, so that projection adds no velocity (otherwise it kicks a soft

@@ -2,7 +2,9 @@
 // Fig. 1 comparison measured, wind, colliders and friction, divergence, determinism.
 
 #include "errors.h"
+#include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
+#include "mesh/mesh_stats.h"
 #include "mesh/default_models.h"
 #include "simulation/cloth_solver.h"
 #include "simulation/colliders.h"
@@ -137,6 +139,15 @@ private slots:
         check(skirt.mesh, {}, 400, 1.02, 40, "skirt");
         check(skirt.mesh, {}, 40, 1.3, 40, "skirt");
         check(skirt.mesh, skirt.colliders, 40, 1.3, 40, "skirt on its bodies");
+        // Other shapes: the curtain on its rod, and the skirt remeshed coarser, whose irregular
+        // valences and edge lengths are those of an imported garment.
+        const DefaultModel curtain = makeDefaultCurtain();
+        check(curtain.mesh, curtain.colliders, 400, 1.1, 40, "curtain");
+        ClothMesh irregular = skirt.mesh;
+        RemeshParams coarser;
+        coarser.edgeLength = 1.6 * computeStats(skirt.mesh).meanEdgeLength;
+        remeshIsotropic(irregular, coarser);
+        check(irregular, {}, 400, 1.05, 40, "remeshed skirt");
     }
 
     void harderClothDeviatesLessAndFoldsLess() {
