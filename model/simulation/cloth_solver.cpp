@@ -159,8 +159,7 @@ struct ProvotSweep {
 // from its Taylor polynomial at 1, 1 - (u-1)/2 + 3/8 (u-1)², whose error 5/16 (u-1)³ leaves the
 // corrected spring at most 4e-5 over its limit (10 times inside the sweeps' tolerance) and saves
 // the square root and the division, which lie on the sweep's dependency chain from spring to
-// spring. On a hanging cloth most springs sit just over their limit every sub-step (the default
-// skirt: 80% of the springs a sweep tests are corrected, by u - 1 of a few 1e-4).
+// spring. On a hanging cloth nearly every correction is of a spring just over its limit.
 constexpr double kNearLimit = 1.05;
 
 // Spring i over its limit is shortened to it: both ends half each, only the free end next to a
@@ -276,8 +275,8 @@ __attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const Pr
     return over ? __builtin_ctz(unsigned(over)) : 4;
 }
 
-// Four springs are tested at once (most are within their limit: about 4% are over on the hanging
-// skirt); from the first one over its limit, in sweep order, the rest of the four are taken one
+// Four springs are tested at once (most are within their limit: a sub-step's first sweep finds
+// about 2% over on the hanging skirt); from the first one over its limit, in sweep order, the rest of the four are taken one
 // by one as the plain sweep takes them, so every test sees the corrections before it and the
 // result is the plain sweep's, bit for bit.
 __attribute__((target("avx"))) SweepFound provotSweepAvx(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
@@ -512,7 +511,7 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
     // Within each level (levels keep their order, so a sweep still carries a correction from the
     // pins down the cloth), structural springs that share no vertex follow one another. Where
     // consecutive springs share a vertex, one correction's moved end is the next one's input and
-    // the processor waits for it; a hanging cloth corrects 20-40% of the springs a sweep tests.
+    // the processor waits for it; a sweep of the hanging skirt corrects several hundred springs.
     // (Ordering the bending springs so for the force loop measured no gain.)
     {
         std::vector<uint64_t> taken(m_n, 0);
