@@ -148,7 +148,8 @@ private:
     std::vector<double> m_invLimit2;        // 1 / (s L0)², for the correction's polynomial
     size_t m_structural = 0;
     // Where each breadth-first level of the structural springs ends (increasing; the last is
-    // m_structural): Provot's later sweeps stop after the levels their corrections reach.
+    // m_structural): Provot's extra sweeps stop two levels past the deepest spring found beyond
+    // its limit.
     std::vector<uint32_t> m_levelEnd;
     double m_meanRest = 0;                  // mean structural rest length
     // Provot sweeps on the sub-steps before a frame's last (adaptive: see frame()). A run starts at

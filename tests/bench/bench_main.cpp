@@ -336,7 +336,8 @@ void runFrames(benchmark::State& state, bool colliders, double stretchRate = Clo
 static void BM_ClothFrame(benchmark::State& state) { runFrames(state, false); }
 BENCHMARK(BM_ClothFrame)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
-// The same held to Bullet's stretch (s = 1.07), for the comparison at equal stretch.
+// The same at s = 1.07, about Bullet's stretch (its worst frame ends just over Bullet's, so the
+// comparison at equal or smaller stretch takes s 1.065 or 1.06).
 static void BM_ClothFrameStretch107(benchmark::State& state) { runFrames(state, false, 1.07); }
 BENCHMARK(BM_ClothFrameStretch107)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
