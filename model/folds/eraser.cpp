@@ -34,6 +34,143 @@ double innerAngle(const Vec3& prev, const Vec3& v, const Vec3& next, const Vec3&
     return t;
 }
 
+// Coordinates in the hole's plane (normal n): (u, w, n) is right-handed, so a loop running
+// counter-clockwise around n runs counter-clockwise in (u, w).
+struct HolePlane {
+    Vec3 u, w;
+    explicit HolePlane(const Vec3& n) {
+        u = (std::abs(n[0]) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)) % n;
+        u.normalize();
+        w = n % u;
+    }
+    std::array<double, 2> at(const Vec3& p) const { return {p | u, p | w}; }
+};
+
+using Point2 = std::array<double, 2>;
+
+double cross2(const Point2& a, const Point2& b, const Point2& c) {
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+std::vector<Point2> projectLoop(const std::vector<uint32_t>& loop, const std::vector<Vec3>& points, const HolePlane& plane,
+                                double& scale) {
+    std::vector<Point2> q(loop.size());
+    scale = 0;
+    for (size_t i = 0; i < loop.size(); ++i) {
+        q[i] = plane.at(points[loop[i]]);
+        scale = std::max({scale, std::abs(q[i][0]), std::abs(q[i][1])});
+    }
+    return q;
+}
+
+// Whether the loop, seen in the hole's plane, crosses or touches itself: then no triangulation in
+// that plane exists, and the front would build over itself. An area selected across a sharp fold
+// (a hairpin) has such an outline from every side. Every pair of non-adjacent sides is tested
+// (outlines have tens to hundreds of sides); a side seen end-on counts as touching.
+bool outlineOverlapsInPlane(const std::vector<uint32_t>& loop, const std::vector<Vec3>& points, const HolePlane& plane) {
+    const size_t k = loop.size();
+    double scale;
+    const std::vector<Point2> q = projectLoop(loop, points, plane, scale);
+    const double eps = 1e-12 * scale * scale;
+    auto orient = [&](const Point2& a, const Point2& b, const Point2& c) {
+        const double d = cross2(a, b, c);
+        return d > eps ? 1 : d < -eps ? -1 : 0;
+    };
+    auto within = [](const Point2& a, const Point2& b, const Point2& c) {  // c in a-b's box
+        return std::min(a[0], b[0]) <= c[0] && c[0] <= std::max(a[0], b[0]) && std::min(a[1], b[1]) <= c[1] &&
+               c[1] <= std::max(a[1], b[1]);
+    };
+    for (size_t i = 0; i < k; ++i) {
+        const Point2 &a = q[i], &b = q[(i + 1) % k];
+        if (std::hypot(b[0] - a[0], b[1] - a[1]) <= 1e-9 * scale) return true;
+        for (size_t j = i + 2; j < k; ++j) {
+            if (i == 0 && j == k - 1) continue;  // adjacent through the loop's start
+            const Point2 &c = q[j], &d = q[(j + 1) % k];
+            const int o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+            if (o1 * o2 < 0 && o3 * o4 < 0) return true;
+            if ((o1 == 0 && within(a, b, c)) || (o2 == 0 && within(a, b, d)) || (o3 == 0 && within(c, d, a)) ||
+                (o4 == 0 && within(c, d, b)))
+                return true;
+        }
+    }
+    return false;
+}
+
+// Whether faces [first, end) triangulate the (simple) loop in the hole's plane without overlap:
+// every triangle turns counter-clockwise and together they cover exactly the loop's area. The
+// front guarantees neither on a strongly concave outline (a new vertex can land outside it).
+bool fillCoversLoop(const std::vector<uint32_t>& loop, const std::vector<Vec3>& points, const std::vector<Tri>& faces,
+                    size_t first, const HolePlane& plane) {
+    double scale;
+    const std::vector<Point2> q = projectLoop(loop, points, plane, scale);
+    double area = 0;
+    for (size_t i = 0; i < q.size(); ++i) area += cross2({0, 0}, q[i], q[(i + 1) % q.size()]);
+    double covered = 0;
+    for (size_t f = first; f < faces.size(); ++f) {
+        const double a = cross2(plane.at(points[faces[f][0]]), plane.at(points[faces[f][1]]), plane.at(points[faces[f][2]]));
+        if (!(a > 1e-12 * area)) return false;
+        covered += a;
+    }
+    return area > 0 && std::abs(covered - area) <= 1e-9 * area;
+}
+
+// Ear clipping in the hole's plane: the fallback when the front fails on a concave outline. Cuts
+// the smallest convex corner whose triangle holds no other loop vertex and whose closing edge is
+// not taken; the patch's remeshing then refines the long triangles. False if it cannot finish.
+bool clipEars(std::vector<uint32_t> loop, std::vector<Vec3>& points, const HolePlane& plane,
+              const std::unordered_set<uint64_t>& taken, std::vector<Tri>& faces) {
+    double scale;
+    std::vector<Point2> q = projectLoop(loop, points, plane, scale);
+    const double eps = 1e-12 * scale * scale;
+    while (loop.size() > 3) {
+        const size_t k = loop.size();
+        size_t best = k;
+        double bestAngle = 0;
+        for (size_t i = 0; i < k; ++i) {
+            const size_t a = (i + k - 1) % k, b = (i + 1) % k;
+            if (cross2(q[a], q[i], q[b]) <= eps || taken.count(edgeKey(loop[a], loop[b]))) continue;
+            bool empty = true;
+            for (size_t j = 0; j < k && empty; ++j) {
+                if (j == a || j == i || j == b) continue;
+                empty = !(cross2(q[a], q[i], q[j]) >= -eps && cross2(q[i], q[b], q[j]) >= -eps &&
+                          cross2(q[b], q[a], q[j]) >= -eps);
+            }
+            if (!empty) continue;
+            const double angle = innerAngle(points[loop[a]], points[loop[i]], points[loop[b]], plane.u % plane.w);
+            if (best == k || angle < bestAngle) best = i, bestAngle = angle;
+        }
+        if (best == k) {
+            // No ear left: every diagonal is reflex or taken (a kept edge joins the only possible
+            // pair). A new vertex that sees the whole rest of the outline, fanned to it, fills it:
+            // tried at the outline's centre, then at the centre of each convex corner's triangle.
+            std::vector<Vec3> candidates(1, Vec3(0, 0, 0));
+            for (uint32_t v : loop) candidates[0] += points[v];
+            candidates[0] /= double(k);
+            for (size_t i = 0; i < k; ++i) {
+                const size_t a = (i + k - 1) % k, b = (i + 1) % k;
+                if (cross2(q[a], q[i], q[b]) > eps)
+                    candidates.push_back((points[loop[a]] + points[loop[i]] + points[loop[b]]) / 3.0);
+            }
+            for (const Vec3& centre : candidates) {
+                const Point2 c = plane.at(centre);
+                bool sees = true;
+                for (size_t i = 0; i < k && sees; ++i) sees = cross2(q[i], q[(i + 1) % k], c) > eps;
+                if (!sees) continue;
+                const uint32_t id = uint32_t(points.size());
+                points.push_back(centre);
+                for (size_t i = 0; i < k; ++i) faces.push_back({loop[i], loop[(i + 1) % k], id});
+                return true;
+            }
+            return false;
+        }
+        faces.push_back({loop[(best + k - 1) % k], loop[best], loop[(best + 1) % k]});
+        loop.erase(loop.begin() + long(best));
+        q.erase(q.begin() + long(best));
+    }
+    faces.push_back({loop[0], loop[1], loop[2]});
+    return true;
+}
+
 // The cosine of the triangle's smallest angle (the one opposite its shortest side, by the law of
 // cosines); 1 for a degenerate triangle. One square root instead of three arc cosines per face.
 double cosOfMinAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -44,8 +181,14 @@ double cosOfMinAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
 }
 
 // Fills one hole loop (vertex ids, counter-clockwise around n) by the minimum-angle advancing
-// front, appending new vertices to points and the triangles to faces.
-void advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>& points, std::vector<Tri>& faces) {
+// front, appending new vertices to points and the triangles to faces. Closing a corner joins its
+// two neighbours; taken (a, b) lists the pairs of loop vertices already joined by an edge the
+// erase keeps, which a closing may not join again (that edge would get a third face). Such a
+// corner waits, and the next smallest angle goes first. False when the front cannot go on (every
+// corner waits, or it went round without closing: it crossed itself); the caller then discards
+// what it appended.
+bool advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>& points, std::vector<Tri>& faces,
+                    const std::unordered_set<uint64_t>& taken) {
     const size_t start = loop.size();
     // Inner angles are cached per loop position; each step changes only the corner it works on
     // and its two neighbours.
@@ -57,36 +200,41 @@ void advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>
     for (size_t i = 0; i < loop.size(); ++i) angle[i] = angleAt(i);
     size_t guard = 0;
     while (loop.size() > 3) {
-        if (++guard > 40 * start + 1000)
-            throw TopologyError("the hole filling did not converge (the hole's outline crosses itself)");
+        if (++guard > 40 * start + 1000) return false;
         const size_t k = loop.size();
-        const size_t best = size_t(std::min_element(angle.begin(), angle.end()) - angle.begin());
-        const double bestAngle = angle[best];
-        const uint32_t p = loop[(best + k - 1) % k], v = loop[best], q = loop[(best + 1) % k];
-        const Vec3 P = points[p], V = points[v], Q = points[q];
-        bool join = bestAngle < M_PI / 2 || k == 4;
-        Vec3 added;
-        if (!join) {
-            // A new vertex on the bisector, in the plane of the hole, at the mean edge length.
+        // Whether corner i closes (joins its neighbours) or grows a new vertex on its bisector,
+        // in the plane of the hole at the mean edge length, and where.
+        auto decide = [&](size_t i, Vec3& added) {
+            if (angle[i] < M_PI / 2 || k == 4) return true;
+            const Vec3 P = points[loop[(i + k - 1) % k]], V = points[loop[i]], Q = points[loop[(i + 1) % k]];
             Vec3 b = Q - V;
             b -= n * (b | n);
-            const double len = 0.5 * ((P - V).norm() + (Q - V).norm());
-            if (b.norm() <= 0) {
-                join = true;
-            } else {
-                b.normalize();
-                const Vec3 side = n % b;
-                const double half = 0.5 * bestAngle;
-                added = V + (std::cos(half) * b + std::sin(half) * side) * len;
-                // Too close to another part of the front: close the corner instead.
-                const double near2 = 0.25 * len * len;
-                for (size_t i = 0; i < k && !join; ++i) {
-                    const uint32_t w = loop[i];
-                    if (w == p || w == v || w == q) continue;
-                    if ((points[w] - added).sqrnorm() < near2) join = true;
-                }
+            if (b.norm() <= 0) return true;
+            b.normalize();
+            const double len = 0.5 * ((P - V).norm() + (Q - V).norm()), half = 0.5 * angle[i];
+            added = V + (std::cos(half) * b + std::sin(half) * (n % b)) * len;
+            // Too close to another part of the front: close the corner instead.
+            const double near2 = 0.25 * len * len;
+            for (size_t j = 0; j < k; ++j) {
+                const size_t d = (j + k - i) % k;
+                if (d > 1 && d < k - 1 && (points[loop[j]] - added).sqrnorm() < near2) return true;
             }
+            return false;
+        };
+        std::vector<char> waits(k, 0);
+        size_t best;
+        bool join;
+        Vec3 added;
+        while (true) {
+            best = k;
+            for (size_t i = 0; i < k; ++i)
+                if (!waits[i] && (best == k || angle[i] < angle[best])) best = i;
+            if (best == k) return false;
+            join = decide(best, added);
+            if (!join || !taken.count(edgeKey(loop[(best + k - 1) % k], loop[(best + 1) % k]))) break;
+            waits[best] = 1;
         }
+        const uint32_t p = loop[(best + k - 1) % k], v = loop[best], q = loop[(best + 1) % k];
         size_t touched;
         if (join) {
             faces.push_back({p, v, q});
@@ -108,6 +256,7 @@ void advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>
         }
     }
     faces.push_back({loop[0], loop[1], loop[2]});
+    return true;
 }
 
 // Thin-plate fairing: the free vertices solve L D^-1 L x = 0 (uniform graph Laplacian), the others
@@ -361,12 +510,41 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     std::vector<Vec3> normals(size_t(regions), Vec3(0, 0, 0));
     for (auto f : mesh.faces())
         if (selected[size_t(f.idx())]) normals[size_t(region[size_t(f.idx())])] += mesh.calc_face_normal(f) * mesh.calc_face_area(f);
+    // Edges the erase keeps (on an unselected face) between two outline vertices: a fill may not
+    // make them again. An outline that folds over itself in the hole's plane would otherwise
+    // close a corner onto a kept triangle (found on a draped skirt).
+    std::unordered_set<uint64_t> taken;
+    {
+        std::vector<char> onLoop(nv, 0);
+        for (const auto& loop : loops)
+            for (uint32_t v : loop) onLoop[v] = 1;
+        for (const auto& loop : loops)
+            for (uint32_t v : loop)
+                for (auto h : mesh.voh_range(VertexHandle(int(v)))) {
+                    const uint32_t w = uint32_t(mesh.to_vertex_handle(h).idx());
+                    const auto f = mesh.face_handle(h), g = mesh.opposite_face_handle(h);
+                    const bool kept = (f.is_valid() && !selected[size_t(f.idx())]) ||
+                                      (g.is_valid() && !selected[size_t(g.idx())]);
+                    if (onLoop[w] && kept) taken.insert(edgeKey(v, w));
+                }
+    }
     std::vector<Tri> added;
     std::vector<Vec3> points = s.points;
     for (size_t i = 0; i < loops.size(); ++i) {
         Vec3 n = normals[size_t(loopRegion[i])];
         if (n.norm() <= 0) throw InvalidInputError("the selected area has no surface to measure a plane on");
-        advancingFront(loops[i], n.normalized(), points, added);
+        const HolePlane plane(n.normalized());
+        if (outlineOverlapsInPlane(loops[i], points, plane))
+            throw InvalidInputError("the selected area folds over itself (seen from any side its outline crosses "
+                                    "itself), so it cannot be filled flat; erase each side of the fold on its own");
+        const size_t pointsBefore = points.size(), facesBefore = added.size();
+        if (advancingFront(loops[i], n.normalized(), points, added, taken) &&
+            fillCoversLoop(loops[i], points, added, facesBefore, plane))
+            continue;
+        points.resize(pointsBefore);
+        added.resize(facesBefore);
+        if (!clipEars(loops[i], points, plane, taken, added))
+            throw InvalidInputError("the hole's outline is too irregular to fill; grow or shrink the selection");
     }
     report.holes = loops.size();
     for (char c : selected) report.facesRemoved += c ? 1 : 0;

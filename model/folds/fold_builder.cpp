@@ -47,11 +47,6 @@ double smoothstep(double x) {
     return x * x * (3 - 2 * x);
 }
 
-uint64_t edgeKey(int a, int b) {
-    if (a > b) std::swap(a, b);
-    return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
-}
-
 // Closest point to p on the polyline, by brute force over its segments (strokes are short).
 Vec3 closestOnPolyline(const std::vector<Vec3>& line, const Vec3& p) {
     if (line.size() == 1) return line[0];
@@ -250,7 +245,7 @@ private:
             if (m.to_vertex_handle(m.next_halfedge_handle(opp)) != b) continue;
             const auto e = m.edge_handle(cd);
             const auto c = m.from_vertex_handle(cd), d = m.to_vertex_handle(cd);
-            if (m_chainEdges.count(edgeKey(c.idx(), d.idx())) || !m.is_flip_ok(e)) return false;
+            if (m_chainEdges.count(edgeKey(uint32_t(c.idx()), uint32_t(d.idx()))) || !m.is_flip_ok(e)) return false;
             // Only when the quad is convex enough that both new triangles face the old way.
             const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
             const Vec3 nOld = ((pc - pa) % (pd - pa)) + ((pd - pb) % (pc - pb));
@@ -320,12 +315,12 @@ private:
                 return;
             }
             for (auto v : path) {
-                m_chainEdges.insert(edgeKey(chain.back().idx(), v.idx()));
+                m_chainEdges.insert(edgeKey(uint32_t(chain.back().idx()), uint32_t(v.idx())));
                 chain.push_back(v);
             }
             return;
         }
-        m_chainEdges.insert(edgeKey(a.idx(), b.idx()));
+        m_chainEdges.insert(edgeKey(uint32_t(a.idx()), uint32_t(b.idx())));
     }
 
     void buildChain(const TriangleBvh& bvh, const std::vector<Vec3>& samples, bool closed) {
@@ -517,13 +512,13 @@ private:
                     s.pinned.push_back(0);
                     s.fold.push_back(m_id);
                 }
-                spokeOf[edgeKey(vi.idx(), vj.idx())] = uint32_t(m_fold.spokes.size());
+                spokeOf[edgeKey(uint32_t(vi.idx()), uint32_t(vj.idx()))] = uint32_t(m_fold.spokes.size());
                 m_fold.spokes.push_back(std::move(sp));
             }
         }
         for (uint32_t v : m_fold.chain) s.fold[v] = m_id;
         auto spoke = [&](uint32_t a, uint32_t b) -> const std::vector<uint32_t>& {
-            return m_fold.spokes[spokeOf.at(edgeKey(int(a), int(b)))].points;
+            return m_fold.spokes[spokeOf.at(edgeKey(uint32_t(a), uint32_t(b)))].points;
         };
 
         std::vector<Tri> faces;

@@ -80,6 +80,10 @@ void restoreSnapshot(ClothMesh& mesh, const MeshSnapshot& snapshot);
 // every condition first (free or boundary corners, free directed edges, a gap to relink into).
 // Found by fuzzing project and mesh files; call it before any add_face on untrusted topology.
 bool canAddTriangle(const ClothMesh& mesh, VertexHandle a, VertexHandle b, VertexHandle c);
+// A key for the undirected edge between vertex ids a and b, for hash sets of edges.
+inline uint64_t edgeKey(uint32_t a, uint32_t b) {
+    return a < b ? (uint64_t(a) << 32) | b : (uint64_t(b) << 32) | a;
+}
 // Compares every double by its bit pattern (so -0.0 != 0.0 and NaN == the same NaN).
 bool bitIdentical(const MeshSnapshot& a, const MeshSnapshot& b);
 

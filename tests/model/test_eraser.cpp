@@ -63,6 +63,52 @@ std::vector<Vec3> line(Vec3 a, Vec3 b, int n) {
 class TestEraser : public QObject {
     Q_OBJECT
 private slots:
+    // Areas selected across a sharp fold: a grid folded back on itself (a hairpin of radius r),
+    // erased in balls of several sizes around the bend. Seen from any side, most such outlines
+    // cross themselves; others are concave or have a kept edge across them. Each erase either
+    // leaves a sound mesh or refuses with a message and leaves the mesh as it was. (The fill once
+    // closed a corner onto a kept triangle — a non-manifold patch, thrown as a TopologyError —
+    // and on a crossing outline grew without end: 19 GB and 100 s for one erase.)
+    void eraseAcrossASharpFold() {
+        int erased = 0, refused = 0;
+        for (double r : {0.8, 1.2, 1.6, 2.0, 2.5, 3.0})
+            for (double radius : {2.0, 2.5, 3.0, 3.5, 4.0, 5.0})
+                for (double dx : {-1.0, 0.0, 1.0, 2.0})
+                    for (double y : {7.3, 15.0}) {
+                        ClothMesh m = makeGrid(30);
+                        const double x0 = 12;
+                        for (auto v : m.vertices()) {
+                            Vec3 p = m.point(v);
+                            const double t = (p[0] - x0) / r;
+                            if (t > M_PI) p = Vec3(x0 - (p[0] - x0 - M_PI * r), p[1], 2 * r);
+                            else if (t > 0) p = Vec3(x0 + r * std::sin(t), p[1], r * (1 - std::cos(t)));
+                            m.set_point(v, p);
+                        }
+                        m.update_normals();
+                        const Vec3 centre(x0 + dx, y, r);
+                        std::vector<int> selection;
+                        for (auto f : m.faces())
+                            if ((m.calc_face_centroid(f) - centre).norm() < radius) selection.push_back(f.idx());
+                        if (selection.empty()) continue;
+                        const MeshSnapshot before = takeSnapshot(m);
+                        std::vector<Fold> folds;
+                        try {
+                            eraseFaces(m, folds, selection);
+                        } catch (const InvalidInputError&) {
+                            ++refused;
+                            QVERIFY(bitIdentical(takeSnapshot(m), before));
+                            continue;
+                        }
+                        ++erased;
+                        for (auto v : m.vertices()) QVERIFY(m.is_manifold(v));
+                        for (auto f : m.faces()) QVERIFY(m.calc_face_area(f) > 1e-9);
+                        QVERIFY(m.n_faces() > 0);
+                    }
+        qInfo("across a hairpin fold: %d erased, %d refused with a message", erased, refused);
+        QVERIFY(erased >= 100);
+        QVERIFY(refused >= 100);
+    }
+
     void erasingASketchedFoldRestoresTheSurface() {
         ClothMesh flat = makeGrid(30);
         ClothMesh m = flat;
