@@ -67,9 +67,10 @@ const char* kUsageText =
     "       [--profile triangle|round|slim|r1:r2,r1:r2,...] [--json]\n"
     "       STROKE.json: {\"points\": [[x,y,z],...]} or\n"
     "       {\"camera\": {...}, \"viewport\": [w,h], \"screen\": [[u,v],...]} (pixels)\n"
-    "  simulate INPUT -o OUTPUT [--steps N] [--k K] [--stretch S] [--bend B] [--damping D]\n"
-    "       [--friction F] [--gravity x,y,z] [--wind x,y,z] [--turbulence T] [--body MESH]\n"
-    "       [--ground Y] [--units m|cm|mm|in] [--json]   (--wind: direction times strength in\n"
+    "  simulate INPUT -o OUTPUT [--steps N] [--k K] [--stretch S] [--compression C] [--bend B]\n"
+    "       [--damping D] [--friction F] [--gravity x,y,z] [--wind x,y,z] [--turbulence T]\n"
+    "       [--body MESH] [--ground Y] [--units m|cm|mm|in] [--json]   (--compression: no spring\n"
+    "       shorter than C times its rest length, 0 off; --wind: direction times strength in\n"
     "       m/s; --units: the mesh's unit, guessed from its size when a mesh is imported)\n"
     "  erase INPUT -o OUTPUT (--faces FILE.json | --sphere x,y,z,r | --lasso LASSO.json)\n"
     "       [--paper-fill] [--json]   (--paper-fill: no fairing, Algorithm 1 as published)\n"
@@ -99,8 +100,8 @@ struct Args {
 const std::set<std::string> kValueOptions = {"-o", "--output", "--edge-length", "--target-faces",
                                              "--iterations", "--crease-angle", "--lambda", "--mu",
                                              "--stroke", "--height", "--width", "--profile",
-                                             "--steps", "--k", "--stretch", "--bend", "--damping", "--friction",
-                                             "--gravity", "--wind", "--turbulence", "--body", "--ground",
+                                             "--steps", "--k", "--stretch", "--compression", "--bend", "--damping",
+                                             "--friction", "--gravity", "--wind", "--turbulence", "--body", "--ground",
                                              "--faces", "--sphere", "--lasso", "--size", "--style", "--camera",
                                              "--view", "--light", "--image", "--viewport", "--threshold",
                                              "--min-length", "--units"};
@@ -492,14 +493,15 @@ Vec3 vectorOption(const Args& a, const char* name, const Vec3& def) {
 
 int cmdSimulate(const Args& a) {
     checkFlags(a, {"--json", "--ascii"});
-    checkValues(a, {"--steps", "--k", "--stretch", "--bend", "--damping", "--friction", "--gravity", "--wind",
-                    "--turbulence", "--body", "--ground", "--units"});
+    checkValues(a, {"--steps", "--k", "--stretch", "--compression", "--bend", "--damping", "--friction", "--gravity",
+                    "--wind", "--turbulence", "--body", "--ground", "--units"});
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
     ProjectData data = loadInput(a.input);
     ClothParams& p = data.state.cloth;
     const int steps = int(numberOption(a, "--steps", p.steps, 1, 1e7));
     p.k = numberOption(a, "--k", p.k, 1e-9, 1e7);
     p.stretchRate = numberOption(a, "--stretch", p.stretchRate, 1, 10);
+    p.compressionLimit = numberOption(a, "--compression", p.compressionLimit, 0, 0.999);
     p.bend = numberOption(a, "--bend", p.bend, 0, 1e7);
     p.damping = numberOption(a, "--damping", p.damping, 0, 0.999);
     p.friction = numberOption(a, "--friction", p.friction, 0, 1);

@@ -18,6 +18,10 @@ using Color = std::array<double, 3>;
 struct ClothParams {
     double k = 400.0;             // structural spring stiffness ("k-value")
     double stretchRate = 1.10;    // Provot limit: springs never longer than stretchRate * rest
+    // The same correction the other way: springs never shorter than compressionLimit * rest (0:
+    // off). Woven cloth buckles out of its plane long before it shrinks in it; without this a
+    // soft k lets the cloth shrink where it gathers instead of folding (docs/NOTES.md).
+    double compressionLimit = 0.95;
     double bend = 40.0;           // bending spring stiffness
     double damping = 0.02;        // velocity damping per step, 0..1
     double friction = 0.4;        // Coulomb-like friction against colliders, 0..1

@@ -50,6 +50,9 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     m_stretchLabel = new QLabel(this);
     auto* defaults = new QPushButton(tr("Defaults"), this);
     defaults->setObjectName("SpringDefaults");
+    m_compression = spin(this, "Compression", 0, 0.99, 0.01, 2,
+                         tr("No spring grows shorter than this times its rest length (0: off): cloth "
+                            "buckles into folds instead of shrinking"));
     m_bend = spin(this, "Bend", 0, 1e5, 5, 1, tr("Bending stiffness: resists folding"));
     m_damping = spin(this, "Damping", 0, 0.99, 0.01, 3, tr("Velocity lost per frame"));
     m_friction = spin(this, "Friction", 0, 1, 0.05, 2, tr("Against the bodies: 0 slides freely, 1 sticks"));
@@ -92,6 +95,7 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     form->addRow(tr("k-value"), kRow);
     form->addRow(tr("Stretch rate"), sRow);
     form->addRow(QString(), defaults);
+    form->addRow(tr("Compression limit"), m_compression);
     form->addRow(tr("Bending"), m_bend);
     form->addRow(tr("Damping"), m_damping);
     form->addRow(tr("Friction"), m_friction);
@@ -129,6 +133,7 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
         connect(s, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
                 [this, set](double v) { edit([&](ClothParams& p) { set(p, v); }); });
     };
+    bindSpin(m_compression, [](ClothParams& p, double v) { p.compressionLimit = v; });
     bindSpin(m_bend, [](ClothParams& p, double v) { p.bend = v; });
     bindSpin(m_damping, [](ClothParams& p, double v) { p.damping = v; });
     bindSpin(m_friction, [](ClothParams& p, double v) { p.friction = v; });
@@ -177,6 +182,7 @@ void SimulationPanel::show(const ClothParams& p) {
     m_kLabel->setText(QString::number(p.k, 'g', 4));
     m_stretch->setValue(int(std::lround((p.stretchRate - 1.0) * 1000)));
     m_stretchLabel->setText(QString::number(p.stretchRate, 'f', 3));
+    m_compression->setValue(p.compressionLimit);
     m_bend->setValue(p.bend);
     m_damping->setValue(p.damping);
     m_friction->setValue(p.friction);

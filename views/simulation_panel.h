@@ -47,6 +47,7 @@ private:
     QLabel* m_kLabel;
     QSlider* m_stretch;
     QLabel* m_stretchLabel;
+    QDoubleSpinBox* m_compression;
     QDoubleSpinBox* m_bend;
     QDoubleSpinBox* m_damping;
     QDoubleSpinBox* m_friction;

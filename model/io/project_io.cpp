@@ -89,6 +89,7 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
     const ClothParams& p = s.cloth;
     QJsonObject cloth{{"k", p.k},
                       {"stretchRate", p.stretchRate},
+                      {"compressionLimit", p.compressionLimit},
                       {"bend", p.bend},
                       {"damping", p.damping},
                       {"friction", p.friction},
@@ -457,6 +458,8 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     const QString cp = "cloth";
     p.k = r.number(cloth, "k", cp, p.k, 0.0, 1e9);
     p.stretchRate = r.number(cloth, "stretchRate", cp, p.stretchRate, 1.0, 10.0);
+    // Projects from before the compression limit take the default.
+    p.compressionLimit = r.number(cloth, "compressionLimit", cp, p.compressionLimit, 0.0, 0.999);
     p.bend = r.number(cloth, "bend", cp, p.bend, 0.0, 1e9);
     p.damping = r.number(cloth, "damping", cp, p.damping, 0.0, 1.0);
     p.friction = r.number(cloth, "friction", cp, p.friction, 0.0, 1.0);

@@ -153,6 +153,8 @@ struct ProvotSweep {
     const double* rest;
     const uint8_t* pinned;
     double stretchRate;
+    double compression;   // compressionLimit: the shortest a spring may be, over its rest length
+    double floorFactor;   // a spring's tested squared floor over its tested squared limit
 };
 
 // A spring over its limit by u = |d|² / (s L0)² ≤ kNearLimit has limit / |d| = u^(-1/2) taken
@@ -179,15 +181,34 @@ __attribute__((always_inline)) inline void provotCorrect(const ProvotSweep& p, s
 // than kStretchToAdapt times the limit).
 enum SweepResult : int { kWithin = 0, kOver = 1, kBeyond = 2 };
 
-// Checks spring i against its limit and corrects it; returns what it found.
+// Spring i shorter than its floor is lengthened to it, the same way. Rare (a soft cloth gathering
+// where it lands), so exactly. A spring of length zero has no direction to grow in and is left.
+__attribute__((noinline)) void provotLengthen(const ProvotSweep& p, size_t i, double dx, double dy, double dz,
+                                              double len2) {
+    if (len2 == 0) return;
+    double* __restrict x = p.x;
+    const size_t a = p.a[i], b = p.b[i];
+    const bool pa = p.pinned[a / 4], pb = p.pinned[b / 4];
+    const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
+    const double excess = 1.0 - p.compression * p.rest[i] / std::sqrt(len2);  // negative: the ends part
+    moveEnds(x, a, b, wa * excess, wb * excess, dx, dy, dz);
+}
+
+// Checks spring i against its limit and its floor and corrects it; returns what it found. Only a
+// stretched spring counts as beyond (the extra sweeps are for the stretch limit).
 __attribute__((always_inline)) inline int provotSpring(const ProvotSweep& p, size_t i) {
     const double* x = p.x;
     const size_t a = p.a[i], b = p.b[i];
     double dx, dy, dz;
     const double len2 = difference(x, a, b, dx, dy, dz);
-    if (len2 <= p.limit2[i]) return kWithin;
+    const double limit2 = p.limit2[i];
+    if (len2 <= limit2) {
+        if (len2 >= limit2 * p.floorFactor) return kWithin;
+        provotLengthen(p, i, dx, dy, dz, len2);
+        return len2 > 0 ? kOver : kWithin;
+    }
     provotCorrect(p, i, dx, dy, dz, len2);
-    return len2 > p.limit2[i] * kBeyondFactor ? kBeyond : kOver;
+    return len2 > limit2 * kBeyondFactor ? kBeyond : kOver;
 }
 
 // What a sweep found: the worst SweepResult of its springs, and the end of the springs it found
@@ -261,8 +282,8 @@ __attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, 
     springForcesPlain(x, f, A, B, L, s, last, k);
 }
 
-// Tests springs s0..s3 (in sweep order) against their squared limits; returns the first one
-// over its limit, or 4.
+// Tests springs s0..s3 (in sweep order) against their squared limits and floors; returns the
+// first one outside them, or 4.
 __attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const ProvotSweep& p, size_t s0, size_t s1,
                                                                          size_t s2, size_t s3, __m256d limit2) {
     const double* x = p.x;
@@ -271,7 +292,9 @@ __attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const Pr
     const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s2]), _mm256_load_pd(x + p.a[s2]));
     const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s3]), _mm256_load_pd(x + p.a[s3]));
     const __m256d len2 = squaredLengths4(d0, d1, d2, d3);
-    const int over = _mm256_movemask_pd(_mm256_cmp_pd(len2, limit2, _CMP_GT_OQ));
+    const __m256d floor2 = _mm256_mul_pd(limit2, _mm256_set1_pd(p.floorFactor));
+    const int over = _mm256_movemask_pd(
+        _mm256_or_pd(_mm256_cmp_pd(len2, limit2, _CMP_GT_OQ), _mm256_cmp_pd(len2, floor2, _CMP_LT_OQ)));
     return over ? __builtin_ctz(unsigned(over)) : 4;
 }
 
@@ -415,6 +438,8 @@ void validateClothParams(const ClothParams& p) {
     require(std::isfinite(p.k) && p.k > 0 && p.k <= 1e7, "the spring stiffness k must lie in (0, 1e7]");
     require(std::isfinite(p.stretchRate) && p.stretchRate >= 1.0 && p.stretchRate <= 10.0,
             "the stretch rate must lie in [1, 10]");
+    require(std::isfinite(p.compressionLimit) && p.compressionLimit >= 0 && p.compressionLimit < 1,
+            "the compression limit must lie in [0, 1) (0 turns it off)");
     require(std::isfinite(p.bend) && p.bend >= 0 && p.bend <= 1e7, "the bending stiffness must lie in [0, 1e7]");
     require(std::isfinite(p.damping) && p.damping >= 0 && p.damping < 1, "damping must lie in [0, 1)");
     require(std::isfinite(p.friction) && p.friction >= 0 && p.friction <= 1, "friction must lie in [0, 1]");
@@ -687,6 +712,8 @@ void ClothSolver::prepareProvot() {
         m_limit2[i] = limit * limit * (1 + 1e-3);  // within 0.05% of the limit counts as held
         m_invLimit2[i] = 1.0 / (limit * limit);    // +inf for a zero-length spring: corrected exactly
     }
+    // The floor, (c L0)² less the same tolerance, is tested as limit2 times one factor (provot()),
+    // so the sweeps load nothing more for it.
 }
 
 int ClothSolver::provot(int maxSweeps) {
@@ -697,7 +724,10 @@ int ClothSolver::provot(int maxSweeps) {
     tethers(m_options.simd, {x, m_tetherAnchor.data(), m_tetherLimit2.data(), m_tetherLength.data(), s}, m_n);
     // Sweeps in breadth-first order from the pins, alternating direction (symmetric
     // Gauss-Seidel), until no spring is over its limit.
-    const ProvotSweep sweepArgs{x, m_a.data(), m_b.data(), m_limit2.data(), m_invLimit2.data(), m_rest.data(), pinned, s};
+    const double c = m_params.compressionLimit;
+    const double floorFactor = (c / s) * (c / s) * (1 - 1e-3) / (1 + 1e-3);  // see prepareProvot
+    const ProvotSweep sweepArgs{x,      m_a.data(), m_b.data(), m_limit2.data(), m_invLimit2.data(), m_rest.data(),
+                                pinned, s,          c,          floorFactor};
     const size_t ns = m_structural;
     // The planned sweeps take every spring; the ones after them, which run while a sweep found a
     // spring well beyond its limit, take only the levels up to kLevelsPast past the deepest such

@@ -21,7 +21,11 @@
 // move the previous positions too, so that projection adds no velocity (otherwise it kicks a soft
 // cloth once a frame). Within a level the springs are ordered so that consecutive ones seldom
 // share a vertex, and a spring just over its limit is corrected with a polynomial for
-// limit / length instead of a square root and a division. Then colliders push vertices out (with
+// limit / length instead of a square root and a division. The same sweeps lengthen a spring
+// shorter than compressionLimit · L0 back to that (not in Provot's paper: a soft k otherwise let
+// the cloth shrink in its plane where it gathered instead of folding); a compressed spring never
+// asks for extra sweeps, so that floor holds only within a few percent after a sub-step (the
+// curtain: 0.86 L0 at a 0.95 floor). Then colliders push vertices out (with
 // Coulomb-like friction on the tangential motion).
 // Wind is a per-triangle force along the triangle normal, proportional to the normal component of
 // the wind velocity relative to the triangle and to its area (so the same wind moves a fine and a

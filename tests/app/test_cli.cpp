@@ -323,7 +323,7 @@ private slots:
         QTemporaryDir dir;
         const std::string out = dir.filePath("s.drapery").toStdString();
         Run r = cli({"simulate", "default:curtain", "-o", out, "--steps", "20", "--k", "800", "--stretch", "1.05",
-                     "--wind", "0,0,4", "--turbulence", "0.3", "--ground", "0.2", "--json"});
+                     "--compression", "0.9", "--wind", "0,0,4", "--turbulence", "0.3", "--ground", "0.2", "--json"});
         QCOMPARE(r.status, 0);
         const QJsonObject o = json(r.out);
         QCOMPARE(o["steps"].toInt(), 20);
@@ -333,6 +333,7 @@ private slots:
         QVERIFY(o["seconds"].toDouble() > 0);
         const ProjectData back = loadProject(out);
         QCOMPARE(back.state.cloth.k, 800.0);
+        QCOMPARE(back.state.cloth.compressionLimit, 0.9);
         QCOMPARE(back.state.cloth.windStrength, 4.0);
         // The curtain moved; its pins did not.
         const ProjectData start = makeDefaultProject("curtain");

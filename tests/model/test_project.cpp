@@ -49,6 +49,7 @@ ProjectState richState() {
     ProjectState s;
     s.cloth.k = 1234.5;
     s.cloth.stretchRate = 1.05;
+    s.cloth.compressionLimit = 0.8;
     s.cloth.windStrength = 3;
     s.cloth.windDirection = Vec3(0, 0, 1);
     s.cloth.metresPerUnit = 0.001;

@@ -69,6 +69,7 @@ double meanDisplacement(const std::vector<Vec3>& a, const std::vector<Vec3>& b) 
 class TestSimulation : public QObject {
     Q_OBJECT
 private slots:
+
     void sheetComesToRestBelowItsPins() {
         ClothMesh m = horizontalSheet(16, 0.05);
         for (auto v : m.vertices())
@@ -108,14 +109,17 @@ private slots:
                 edges.push_back({uint32_t(m.from_vertex_handle(h).idx()), uint32_t(m.to_vertex_handle(h).idx())});
                 rest.push_back(m.calc_edge_length(e));
             }
-            double worstSubstep = 0;
+            double worstSubstep = 0, shortest = 1e9;
             int substeps = 0;
             std::vector<Vec3> x;
             SolverOptions o;
             o.afterSubstep = [&](const ClothSolver& solver) {
                 solver.positions(x);
-                for (size_t i = 0; i < edges.size(); ++i)
-                    worstSubstep = std::max(worstSubstep, (x[edges[i][1]] - x[edges[i][0]]).norm() / rest[i]);
+                for (size_t i = 0; i < edges.size(); ++i) {
+                    const double ratio = (x[edges[i][1]] - x[edges[i][0]]).norm() / rest[i];
+                    worstSubstep = std::max(worstSubstep, ratio);
+                    shortest = std::min(shortest, ratio);
+                }
                 ++substeps;
             };
             ClothSolver solver(m, p, bodies, o);
@@ -127,8 +131,14 @@ private slots:
                                                                   .arg(what).arg(k).arg(s).arg(i).arg(worstSubstep)));
             }
             QCOMPARE(substeps, frames * solver.stats().substeps);
-            qInfo("%s, k %g, s %g: worst sub-step %.4f s, worst frame end %.4f s", what, k, s, worstSubstep / s,
-                  worst / s);
+            // The compression limit is held by the same sweeps, but a compressed spring never
+            // calls for extra ones (those are local to the stretched springs near the pins, and
+            // taking compressed ones too broke the stretch limit): within 10% after every sub-step.
+            QVERIFY2(shortest >= p.compressionLimit * 0.9,
+                     qPrintable(QString("%1, k %2, s %3: a spring at %4 of its rest length")
+                                    .arg(what).arg(k).arg(s).arg(shortest)));
+            qInfo("%s, k %g, s %g: worst sub-step %.4f s, worst frame end %.4f s, shortest %.4f L0", what, k, s,
+                  worstSubstep / s, worst / s, shortest);
         };
         const ClothMesh sheet = hangingSheet(20, 0.05);
         for (double s : {1.02, 1.1, 1.3}) check(sheet, {}, 50, s, 120, "sheet");  // gravity alone would stretch it far beyond s
@@ -193,13 +203,42 @@ private slots:
         // Harder cloth folds less than the default, on both measures.
         QVERIFY(rHard < 0.95 * rNormal);
         QVERIFY(fHard < 0.95 * fNormal);
-        // Softer k and larger s fold about as much as the defaults here (6% less on the raw
-        // measure, 8% less smoothed: the cloth stretches under its weight and hangs smoother,
-        // docs/NOTES.md), so that half of the paper's ordering is not asserted. What does fold
-        // clearly more is a limper fabric: the default k and s with a tenth of the bending
-        // stiffness.
+        // Softer k and larger s fold more than the defaults, on both measures (raw 1.46 times,
+        // smoothed 1.33 times when written). Without the compression limit they folded less (0.83
+        // and 0.86 times): the soft springs let the cloth shrink in its plane where it gathered, a
+        // tenth of its springs by more than 10%, instead of buckling (docs/NOTES.md).
+        QVERIFY(rSoft > 1.2 * rNormal);
+        QVERIFY(fSoft > 1.15 * fNormal);
+        // A limper fabric (the default k and s, a tenth of the bending stiffness) folds more too.
         QVERIFY(rThin > 1.1 * rNormal);
         QVERIFY(fThin > 1.05 * fNormal);
+        // And the compression limit is what makes the soft cloth fold: without it, it folds less
+        // than with it.
+        ClothParams shrinking;
+        shrinking.k = 40;
+        shrinking.stretchRate = 1.3;
+        shrinking.bend = 4;
+        shrinking.damping = 0.06;
+        shrinking.compressionLimit = 0;
+        const auto shrunk = simulateCloth(m, shrinking, skirt.colliders, 120);
+        const double rShrunk = folds(shrunk, false) - r0;
+        double shortest = 1e9;
+        for (auto e : m.edges()) {
+            const auto h = m.halfedge_handle(e, 0);
+            const size_t a = size_t(m.from_vertex_handle(h).idx()), b = size_t(m.to_vertex_handle(h).idx());
+            shortest = std::min(shortest, (shrunk[b] - shrunk[a]).norm() / (start[b] - start[a]).norm());
+        }
+        double shortestSoft = 1e9;
+        for (auto e : m.edges()) {
+            const auto h = m.halfedge_handle(e, 0);
+            const size_t a = size_t(m.from_vertex_handle(h).idx()), b = size_t(m.to_vertex_handle(h).idx());
+            shortestSoft = std::min(shortestSoft, (soft[b] - soft[a]).norm() / (start[b] - start[a]).norm());
+        }
+        qInfo("soft without the compression limit: added integrated |mean curvature| %.2f, shortest spring %.3f L0 "
+              "(with it %.3f L0)", rShrunk, shortest, shortestSoft);
+        QVERIFY(rShrunk < 0.9 * rSoft);
+        QVERIFY(shortest < 0.9);
+        QVERIFY(shortestSoft > 0.95 * 0.99);
     }
 
     // A soft cloth (low k, large s) on the skirt's bodies settles. The end-of-frame Provot sweeps
@@ -419,6 +458,8 @@ private slots:
         for (auto bad : std::vector<std::function<void(ClothParams&)>>{
                  [](ClothParams& p) { p.k = -1; }, [](ClothParams& p) { p.stretchRate = 0.5; },
                  [](ClothParams& p) { p.damping = 1; }, [](ClothParams& p) { p.gravity[1] = NAN; },
+                 [](ClothParams& p) { p.compressionLimit = 1; }, [](ClothParams& p) { p.compressionLimit = -0.1; },
+                 [](ClothParams& p) { p.compressionLimit = NAN; },
                  [](ClothParams& p) { p.windStrength = 3, p.windDirection = Vec3(0, 0, 0); }}) {
             ClothParams p;
             bad(p);

@@ -872,6 +872,20 @@ private slots:
         auto* defaults = window->simulationPanel()->findChild<QPushButton*>("SpringDefaults");
         QTest::mouseClick(defaults, Qt::LeftButton);
         QCOMPARE(doc->state().cloth.k, ClothParams{}.k);
+        // The compression limit, typed into its box, is a settings step of its own.
+        auto* compression = window->simulationPanel()->findChild<QDoubleSpinBox*>("Compression");
+        QVERIFY(compression);
+        QCOMPARE(compression->value(), ClothParams{}.compressionLimit);
+        const int before = doc->undoStack()->count();
+        compression->setValue(0.8);
+        QCOMPARE(doc->state().cloth.compressionLimit, 0.8);
+        QCOMPARE(doc->undoStack()->count(), before + 1);
+        doc->undoStack()->undo();
+        QCOMPARE(doc->state().cloth.compressionLimit, ClothParams{}.compressionLimit);
+        QCOMPARE(compression->value(), ClothParams{}.compressionLimit);
+        doc->undoStack()->redo();
+        QCOMPARE(compression->value(), 0.8);
+        compression->setValue(ClothParams{}.compressionLimit);
 
         // Run 40 frames as fast as possible; the result is one "Simulate" step.
         const int steps = doc->undoStack()->count();
