@@ -528,17 +528,40 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
                     if (onLoop[w] && kept) taken.insert(edgeKey(v, w));
                 }
     }
+    // The plane each hole is filled in: the area's mean normal (its outline's vector area, the
+    // direction it looks largest from) when the outline seen along it is simple; otherwise the
+    // first of its faces' own normals (up to 48 of them, spread over the area) along which it is,
+    // turned so that the outline runs counter-clockwise. An area over a fold can cross itself
+    // seen along its mean normal yet not along a face's.
+    std::vector<std::vector<Vec3>> faceNormals(static_cast<size_t>(regions));
+    for (size_t f = 0; f < nf; ++f)
+        if (selected[f]) faceNormals[size_t(region[f])].push_back(mesh.calc_face_normal(FaceHandle(int(f))));
+    auto fillNormal = [&](const std::vector<uint32_t>& loop, const Vec3& mean, const std::vector<Vec3>& faces) {
+        std::vector<Vec3> candidates;
+        if (mean.norm() > 0) candidates.push_back(mean.normalized());
+        const size_t stride = std::max<size_t>(1, faces.size() / 48);
+        for (size_t j = 0; j < faces.size(); j += stride)
+            if (faces[j].norm() > 0) candidates.push_back(faces[j].normalized());
+        for (Vec3 n : candidates) {
+            const HolePlane plane(n);
+            if (outlineOverlapsInPlane(loop, s.points, plane)) continue;
+            double area = 0;
+            for (size_t j = 0; j < loop.size(); ++j) {
+                const auto a = plane.at(s.points[loop[j]]), b = plane.at(s.points[loop[(j + 1) % loop.size()]]);
+                area += a[0] * b[1] - a[1] * b[0];
+            }
+            return area > 0 ? n : -n;
+        }
+        throw InvalidInputError("the selected area folds over itself (seen from any side its outline crosses "
+                                "itself), so it cannot be filled flat; erase each side of the fold on its own");
+    };
     std::vector<Tri> added;
     std::vector<Vec3> points = s.points;
     for (size_t i = 0; i < loops.size(); ++i) {
-        Vec3 n = normals[size_t(loopRegion[i])];
-        if (n.norm() <= 0) throw InvalidInputError("the selected area has no surface to measure a plane on");
-        const HolePlane plane(n.normalized());
-        if (outlineOverlapsInPlane(loops[i], points, plane))
-            throw InvalidInputError("the selected area folds over itself (seen from any side its outline crosses "
-                                    "itself), so it cannot be filled flat; erase each side of the fold on its own");
+        const Vec3 n = fillNormal(loops[i], normals[size_t(loopRegion[i])], faceNormals[size_t(loopRegion[i])]);
+        const HolePlane plane(n);
         const size_t pointsBefore = points.size(), facesBefore = added.size();
-        if (advancingFront(loops[i], n.normalized(), points, added, taken) &&
+        if (advancingFront(loops[i], n, points, added, taken) &&
             fillCoversLoop(loops[i], points, added, facesBefore, plane))
             continue;
         points.resize(pointsBefore);

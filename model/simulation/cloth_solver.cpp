@@ -194,8 +194,9 @@ __attribute__((noinline)) void provotLengthen(const ProvotSweep& p, size_t i, do
     moveEnds(x, a, b, wa * excess, wb * excess, dx, dy, dz);
 }
 
-// Checks spring i against its limit and its floor and corrects it; returns what it found. Only a
-// stretched spring counts as beyond (the extra sweeps are for the stretch limit).
+// Checks spring i against its limit (and its floor, with Floor) and corrects it; returns what it
+// found. Only a stretched spring counts as beyond (the extra sweeps are for the stretch limit).
+template <bool Floor>
 __attribute__((always_inline)) inline int provotSpring(const ProvotSweep& p, size_t i) {
     const double* x = p.x;
     const size_t a = p.a[i], b = p.b[i];
@@ -203,7 +204,7 @@ __attribute__((always_inline)) inline int provotSpring(const ProvotSweep& p, siz
     const double len2 = difference(x, a, b, dx, dy, dz);
     const double limit2 = p.limit2[i];
     if (len2 <= limit2) {
-        if (len2 >= limit2 * p.floorFactor) return kWithin;
+        if (!Floor || len2 >= limit2 * p.floorFactor) return kWithin;
         provotLengthen(p, i, dx, dy, dz, len2);
         return len2 > 0 ? kOver : kWithin;
     }
@@ -223,12 +224,13 @@ struct SweepFound {
 };
 
 // One Gauss-Seidel sweep over springs [first, last), forwards or backwards.
+template <bool Floor>
 SweepFound provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
     SweepFound found;
     if (backwards) {
-        for (size_t i = last; i-- > first;) found.add(provotSpring(p, i), i);
+        for (size_t i = last; i-- > first;) found.add(provotSpring<Floor>(p, i), i);
     } else {
-        for (size_t i = first; i < last; ++i) found.add(provotSpring(p, i), i);
+        for (size_t i = first; i < last; ++i) found.add(provotSpring<Floor>(p, i), i);
     }
     return found;
 }
@@ -282,19 +284,21 @@ __attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, 
     springForcesPlain(x, f, A, B, L, s, last, k);
 }
 
-// Tests springs s0..s3 (in sweep order) against their squared limits and floors; returns the
-// first one outside them, or 4.
+// Tests springs s0..s3 (in sweep order) against their squared limits (and floors, with Floor);
+// returns the first one outside them, or 4.
+template <bool Floor>
 __attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const ProvotSweep& p, size_t s0, size_t s1,
-                                                                         size_t s2, size_t s3, __m256d limit2) {
+                                                                         size_t s2, size_t s3, __m256d limit2,
+                                                                         __m256d floorFactor) {
     const double* x = p.x;
     const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s0]), _mm256_load_pd(x + p.a[s0]));
     const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s1]), _mm256_load_pd(x + p.a[s1]));
     const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s2]), _mm256_load_pd(x + p.a[s2]));
     const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s3]), _mm256_load_pd(x + p.a[s3]));
     const __m256d len2 = squaredLengths4(d0, d1, d2, d3);
-    const __m256d floor2 = _mm256_mul_pd(limit2, _mm256_set1_pd(p.floorFactor));
-    const int over = _mm256_movemask_pd(
-        _mm256_or_pd(_mm256_cmp_pd(len2, limit2, _CMP_GT_OQ), _mm256_cmp_pd(len2, floor2, _CMP_LT_OQ)));
+    __m256d outside = _mm256_cmp_pd(len2, limit2, _CMP_GT_OQ);
+    if (Floor) outside = _mm256_or_pd(outside, _mm256_cmp_pd(len2, _mm256_mul_pd(limit2, floorFactor), _CMP_LT_OQ));
+    const int over = _mm256_movemask_pd(outside);
     return over ? __builtin_ctz(unsigned(over)) : 4;
 }
 
@@ -302,30 +306,33 @@ __attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const Pr
 // about 2% over on the hanging skirt); from the first one over its limit, in sweep order, the rest of the four are taken one
 // by one as the plain sweep takes them, so every test sees the corrections before it and the
 // result is the plain sweep's, bit for bit.
+template <bool Floor>
 __attribute__((target("avx"))) SweepFound provotSweepAvx(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
     SweepFound found;
+    // In a register for the whole sweep (read through p, it is reloaded after every store to x).
+    const __m256d floorFactor = _mm256_set1_pd(p.floorFactor);
     if (!backwards) {
         size_t i = first;
         for (; i + 4 <= last; i += 4) {
-            const int lane = provotTest4Avx(p, i, i + 1, i + 2, i + 3, _mm256_loadu_pd(p.limit2 + i));
+            const int lane = provotTest4Avx<Floor>(p, i, i + 1, i + 2, i + 3, _mm256_loadu_pd(p.limit2 + i), floorFactor);
             if (lane == 4) continue;
-            for (size_t j = i + size_t(lane); j < i + 4; ++j) found.add(provotSpring(p, j), j);
+            for (size_t j = i + size_t(lane); j < i + 4; ++j) found.add(provotSpring<Floor>(p, j), j);
         }
-        for (; i < last; ++i) found.add(provotSpring(p, i), i);
+        for (; i < last; ++i) found.add(provotSpring<Floor>(p, i), i);
     } else {
         size_t i = last;
         for (; i >= first + 4; i -= 4) {
             // Springs i-1, i-2, i-3, i-4 in this order.
             const __m256d forwards = _mm256_loadu_pd(p.limit2 + i - 4);
             const __m256d limits = _mm256_permute_pd(_mm256_permute2f128_pd(forwards, forwards, 0x01), 0x5);
-            const int lane = provotTest4Avx(p, i - 1, i - 2, i - 3, i - 4, limits);
+            const int lane = provotTest4Avx<Floor>(p, i - 1, i - 2, i - 3, i - 4, limits, floorFactor);
             if (lane == 4) continue;
             for (size_t j = i - 1 - size_t(lane); j + 4 >= i; --j) {
-                found.add(provotSpring(p, j), j);
+                found.add(provotSpring<Floor>(p, j), j);
                 if (j == i - 4) break;
             }
         }
-        while (i-- > first) found.add(provotSpring(p, i), i);
+        while (i-- > first) found.add(provotSpring<Floor>(p, i), i);
     }
     return found;
 }
@@ -387,11 +394,14 @@ void tethers(bool simd, const Tethers& t, size_t n) {
     tethersPlain(t, n);
 }
 
-SweepFound provotSweep(bool simd, const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+// floor: test the compression limit too (the planned, whole sweeps; the extra ones, local to the
+// stretched springs, do not, as the floor's test costs a quarter of a sweep).
+SweepFound provotSweep(bool simd, bool floor, const ProvotSweep& p, size_t first, size_t last, bool backwards) {
 #ifdef DRAPERY_HAVE_AVX_PATH
-    if (simd && haveAvx()) return provotSweepAvx(p, first, last, backwards);
+    if (simd && haveAvx())
+        return floor ? provotSweepAvx<true>(p, first, last, backwards) : provotSweepAvx<false>(p, first, last, backwards);
 #endif
-    return provotSweepPlain(p, first, last, backwards);
+    return floor ? provotSweepPlain<true>(p, first, last, backwards) : provotSweepPlain<false>(p, first, last, backwards);
 }
 
 // Orders springs [begin, end) by a greedy edge colouring (in their order, each takes the
@@ -738,7 +748,8 @@ int ClothSolver::provot(int maxSweeps) {
     size_t end = ns;  // where the next extra sweep stops
     auto sweepOnce = [&](int sweep, bool extra) {
         ++m_stats.sweepsRun;
-        const SweepFound found = provotSweep(m_options.simd, sweepArgs, 0, extra ? end : ns, sweep % 2 == 1);
+        const bool floor = !extra && c > 0;
+        const SweepFound found = provotSweep(m_options.simd, floor, sweepArgs, 0, extra ? end : ns, sweep % 2 == 1);
         if (found.end > 0) {
             const auto level = std::upper_bound(m_levelEnd.begin(), m_levelEnd.end(), found.end - 1) - m_levelEnd.begin();
             end = m_levelEnd[std::min(size_t(level) + kLevelsPast, m_levelEnd.size() - 1)];

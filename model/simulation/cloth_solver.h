@@ -24,8 +24,8 @@
 // limit / length instead of a square root and a division. The same sweeps lengthen a spring
 // shorter than compressionLimit · L0 back to that (not in Provot's paper: a soft k otherwise let
 // the cloth shrink in its plane where it gathered instead of folding); a compressed spring never
-// asks for extra sweeps, so that floor holds only within a few percent after a sub-step (the
-// curtain: 0.86 L0 at a 0.95 floor). Then colliders push vertices out (with
+// asks for extra sweeps (only the planned ones test it), so that floor holds only within a few
+// percent after a sub-step (the curtain: 0.86 L0 at a 0.95 floor). Then colliders push vertices out (with
 // Coulomb-like friction on the tangential motion).
 // Wind is a per-triangle force along the triangle normal, proportional to the normal component of
 // the wind velocity relative to the triangle and to its area (so the same wind moves a fine and a

@@ -203,8 +203,8 @@ private slots:
         // Harder cloth folds less than the default, on both measures.
         QVERIFY(rHard < 0.95 * rNormal);
         QVERIFY(fHard < 0.95 * fNormal);
-        // Softer k and larger s fold more than the defaults, on both measures (raw 1.46 times,
-        // smoothed 1.33 times when written). Without the compression limit they folded less (0.83
+        // Softer k and larger s fold more than the defaults, on both measures (raw 1.38 times,
+        // smoothed 1.29 times when written). Without the compression limit they folded less (0.83
         // and 0.86 times): the soft springs let the cloth shrink in its plane where it gathered, a
         // tenth of its springs by more than 10%, instead of buckling (docs/NOTES.md).
         QVERIFY(rSoft > 1.2 * rNormal);
