@@ -116,19 +116,24 @@ bool fillCoversLoop(const std::vector<uint32_t>& loop, const std::vector<Vec3>& 
 
 // Ear clipping in the hole's plane: the fallback when the front fails on a concave outline. Cuts
 // the smallest convex corner whose triangle holds no other loop vertex and whose closing edge is
-// not taken; the patch's remeshing then refines the long triangles. False if it cannot finish.
+// not taken; the patch's remeshing then refines the long triangles. When every ear left would
+// close onto a kept edge, a new vertex inside the smallest such ear replaces its corner (two
+// triangles), which gives its neighbours new diagonals. False if it cannot finish.
 bool clipEars(std::vector<uint32_t> loop, std::vector<Vec3>& points, const HolePlane& plane,
               const std::unordered_set<uint64_t>& taken, std::vector<Tri>& faces) {
     double scale;
     std::vector<Point2> q = projectLoop(loop, points, plane, scale);
     const double eps = 1e-12 * scale * scale;
-    while (loop.size() > 3) {
+    const Vec3 n = plane.u % plane.w;
+    const size_t limit = 8 * loop.size() + 64;  // each step cuts an ear or adds one vertex
+    for (size_t step = 0; loop.size() > 3; ++step) {
+        if (step > limit) return false;
         const size_t k = loop.size();
-        size_t best = k;
-        double bestAngle = 0;
+        size_t best = k, blocked = k;  // the smallest ear, and the smallest one onto a kept edge
+        double bestAngle = 0, blockedAngle = 0;
         for (size_t i = 0; i < k; ++i) {
             const size_t a = (i + k - 1) % k, b = (i + 1) % k;
-            if (cross2(q[a], q[i], q[b]) <= eps || taken.count(edgeKey(loop[a], loop[b]))) continue;
+            if (cross2(q[a], q[i], q[b]) <= eps) continue;
             bool empty = true;
             for (size_t j = 0; j < k && empty; ++j) {
                 if (j == a || j == i || j == b) continue;
@@ -136,36 +141,27 @@ bool clipEars(std::vector<uint32_t> loop, std::vector<Vec3>& points, const HoleP
                           cross2(q[b], q[a], q[j]) >= -eps);
             }
             if (!empty) continue;
-            const double angle = innerAngle(points[loop[a]], points[loop[i]], points[loop[b]], plane.u % plane.w);
-            if (best == k || angle < bestAngle) best = i, bestAngle = angle;
-        }
-        if (best == k) {
-            // No ear left: every diagonal is reflex or taken (a kept edge joins the only possible
-            // pair). A new vertex that sees the whole rest of the outline, fanned to it, fills it:
-            // tried at the outline's centre, then at the centre of each convex corner's triangle.
-            std::vector<Vec3> candidates(1, Vec3(0, 0, 0));
-            for (uint32_t v : loop) candidates[0] += points[v];
-            candidates[0] /= double(k);
-            for (size_t i = 0; i < k; ++i) {
-                const size_t a = (i + k - 1) % k, b = (i + 1) % k;
-                if (cross2(q[a], q[i], q[b]) > eps)
-                    candidates.push_back((points[loop[a]] + points[loop[i]] + points[loop[b]]) / 3.0);
+            const double angle = innerAngle(points[loop[a]], points[loop[i]], points[loop[b]], n);
+            if (taken.count(edgeKey(loop[a], loop[b]))) {
+                if (blocked == k || angle < blockedAngle) blocked = i, blockedAngle = angle;
+            } else if (best == k || angle < bestAngle) {
+                best = i, bestAngle = angle;
             }
-            for (const Vec3& centre : candidates) {
-                const Point2 c = plane.at(centre);
-                bool sees = true;
-                for (size_t i = 0; i < k && sees; ++i) sees = cross2(q[i], q[(i + 1) % k], c) > eps;
-                if (!sees) continue;
-                const uint32_t id = uint32_t(points.size());
-                points.push_back(centre);
-                for (size_t i = 0; i < k; ++i) faces.push_back({loop[i], loop[(i + 1) % k], id});
-                return true;
-            }
-            return false;
         }
-        faces.push_back({loop[(best + k - 1) % k], loop[best], loop[(best + 1) % k]});
-        loop.erase(loop.begin() + long(best));
-        q.erase(q.begin() + long(best));
+        if (best < k) {
+            faces.push_back({loop[(best + k - 1) % k], loop[best], loop[(best + 1) % k]});
+            loop.erase(loop.begin() + long(best));
+            q.erase(q.begin() + long(best));
+            continue;
+        }
+        if (blocked == k) return false;
+        const size_t a = (blocked + k - 1) % k, b = (blocked + 1) % k;
+        const uint32_t id = uint32_t(points.size());
+        points.push_back((points[loop[a]] + points[loop[blocked]] + points[loop[b]]) / 3.0);
+        faces.push_back({loop[a], loop[blocked], id});
+        faces.push_back({loop[blocked], loop[b], id});
+        loop[blocked] = id;
+        q[blocked] = plane.at(points[id]);
     }
     faces.push_back({loop[0], loop[1], loop[2]});
     return true;

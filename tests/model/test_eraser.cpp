@@ -63,6 +63,40 @@ std::vector<Vec3> line(Vec3 a, Vec3 b, int n) {
 class TestEraser : public QObject {
     Q_OBJECT
 private slots:
+    // Erases all over the draped skirt, as a user would make them: 60 spots spread over it, balls
+    // of 0.03, 0.06 and 0.1. Before this test, 22 of these 180 failed on this drape (6 with a
+    // non-manifold fill, 16 with a front that never closed).
+    void erasesAllOverTheDrapedSkirt() {
+        const DefaultModel skirt = makeDefaultSkirt();
+        ClothMesh draped = skirt.mesh;
+        setPositions(draped, simulateCloth(draped, ClothParams{}, skirt.colliders, 120));
+        draped.update_normals();
+        const TriangleBvh bvh(draped);
+        int erased = 0, refused = 0, below20 = 0;
+        double worst = 90;
+        for (int i = 0; i < 60; ++i) {
+            const double a = i * 2.399, y = 0.35 + 0.6 * ((i * 37) % 60) / 60.0;
+            const Vec3 on = bvh.closest(Vec3(0.5 * std::cos(a), y, 0.5 * std::sin(a))).point;
+            for (double radius : {0.03, 0.06, 0.1}) {
+                ClothMesh work = draped;
+                std::vector<Fold> folds;
+                try {
+                    const EraseReport r = eraseFaces(work, folds, facesInSphere(work, on, radius));
+                    ++erased;
+                    worst = std::min(worst, r.minAngle);
+                    below20 += r.minAngle < 20 ? 1 : 0;
+                    for (auto v : work.vertices()) QVERIFY(work.is_manifold(v));
+                } catch (const InvalidInputError&) {
+                    ++refused;
+                    QVERIFY(bitIdentical(takeSnapshot(work), takeSnapshot(draped)));
+                }
+            }
+        }
+        qInfo("draped skirt: %d erased (%d with a triangle under 20°, worst %.1f°), %d refused", erased, below20, worst,
+              refused);
+        QVERIFY(erased >= 175);
+    }
+
     // Areas selected across a sharp fold: a grid folded back on itself (a hairpin of radius r),
     // erased in balls of several sizes around the bend. Seen from any side, most such outlines
     // cross themselves; others are concave or have a kept edge across them. Each erase either
