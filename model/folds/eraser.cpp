@@ -611,6 +611,7 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     patch.add_property(isFrame);
     for (auto v : patch.vertices()) patch.property(origin, v) = int(fromSub[size_t(v.idx())]) + 1;
     for (auto f : patch.faces()) patch.property(isFrame, f) = size_t(f.idx()) < frameFaces ? 1 : 0;
+    RemeshParams rp;
     if (params.remeshPasses > 0) {
         std::vector<int> region;
         for (size_t f = frameFaces; f < patch.n_faces(); ++f) region.push_back(int(f));
@@ -621,7 +622,6 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
                 sum += (s.points[loop[i]] - s.points[loop[(i + 1) % loop.size()]]).norm();
                 ++count;
             }
-        RemeshParams rp;
         rp.edgeLength = sum / double(std::max<size_t>(count, 1));
         rp.iterations = params.remeshPasses;
         rp.creaseAngle = 180;  // the fill is to come out smooth, whatever angles it was built with
@@ -632,8 +632,19 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     for (auto f : patch.faces())
         if (patch.property(isFrame, f))
             for (auto v : patch.fv_range(f)) free[size_t(v.idx())] = 0;
-    if (params.fair) fairPatch(patch, free);
-    else if (params.smoothPasses > 0) {
+    if (params.fair) {
+        fairPatch(patch, free);
+        // The fairing moves the flat fill's vertices onto a curved surface, which squeezes some
+        // triangles (over a strongly curved hole on the draped skirt down to 3°); one more remesh
+        // iteration, onto the faired surface, evens them out (worst over 180 erases there 9°).
+        if (params.remeshPasses > 0) {
+            std::vector<int> region;
+            for (auto f : patch.faces())
+                if (!patch.property(isFrame, f)) region.push_back(f.idx());
+            rp.iterations = 1;
+            remeshRegion(patch, region, rp, RegionMode::InPlace);
+        }
+    } else if (params.smoothPasses > 0) {
         SmoothParams sp;
         sp.iterations = params.smoothPasses;
         setPositions(patch, smoothTaubin(patch, sp, free));
