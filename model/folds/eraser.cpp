@@ -635,8 +635,10 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     if (params.fair) {
         fairPatch(patch, free);
         // The fairing moves the flat fill's vertices onto a curved surface, which squeezes some
-        // triangles (over a strongly curved hole on the draped skirt down to 3°); one more remesh
-        // iteration, onto the faired surface, evens them out (worst over 180 erases there 9°).
+        // triangles (over strongly curved holes on the draped skirt down to 3°). One more remesh
+        // iteration onto the faired surface evens the vertices out, and flips for larger angles
+        // then undo the thin triangles its valence flips leave (over 180 erases on the skirt:
+        // worst 3.2° as faired, 9.3° remeshed, 16.2° remeshed and flipped).
         if (params.remeshPasses > 0) {
             std::vector<int> region;
             for (auto f : patch.faces())
@@ -644,6 +646,9 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
             rp.iterations = 1;
             remeshRegion(patch, region, rp, RegionMode::InPlace);
         }
+        std::vector<char> editable(patch.n_faces(), 0);
+        for (auto f : patch.faces()) editable[size_t(f.idx())] = patch.property(isFrame, f) ? 0 : 1;
+        flipForAngles(patch, editable);
     } else if (params.smoothPasses > 0) {
         SmoothParams sp;
         sp.iterations = params.smoothPasses;

@@ -13,6 +13,27 @@ namespace drapery {
 
 namespace {
 
+// Whether the interior edge e may flip: OpenMesh's is_flip_ok restated (the new edge must not
+// exist yet), and the two new faces keep the surface's orientation and are not degenerate (twice
+// their area at least minTwiceArea).
+bool flipKeepsSurface(const ClothMesh& m, EdgeHandle e, double minTwiceArea) {
+    const auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
+    const auto a = m.to_vertex_handle(h0), b = m.to_vertex_handle(h1);
+    const auto c = m.to_vertex_handle(m.next_halfedge_handle(h0));
+    const auto d = m.to_vertex_handle(m.next_halfedge_handle(h1));
+    if (c == d) return false;
+    for (auto w : m.vv_range(c))
+        if (w == d) return false;
+    // Face(h0) is b-a-c and face(h1) a-b-d; after the flip they are a-c-d and c-b-d.
+    const Vec3 n0 = m.calc_face_normal(m.face_handle(h0));
+    const Vec3 n1 = m.calc_face_normal(m.face_handle(h1));
+    const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+    const Vec3 t0 = (pc - pa) % (pd - pa), t1 = (pb - pc) % (pd - pc);
+    const Vec3 avg = n0 + n1;
+    if ((t0 | avg) <= 0 || (t1 | avg) <= 0) return false;
+    return t0.norm() >= minTwiceArea && t1.norm() >= minTwiceArea;
+}
+
 // The remesh's edges average this much longer than its target L (the band [4/5 L, 4/3 L] is
 // lopsided): 1.045 on the skirt at its mean length, 1.02-1.05 elsewhere. The face estimate for
 // a length uses it (see faceCountForEdgeLength).
@@ -654,23 +675,7 @@ private:
     // Whether the interior edge e may flip: OpenMesh's is_flip_ok restated (see collapseOk: the
     // new edge must not exist yet), and the two new faces keep the surface's orientation and do
     // not degenerate.
-    bool flipOk(EdgeHandle e) const {
-        const auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
-        const auto a = m.to_vertex_handle(h0), b = m.to_vertex_handle(h1);
-        const auto c = m.to_vertex_handle(m.next_halfedge_handle(h0));
-        const auto d = m.to_vertex_handle(m.next_halfedge_handle(h1));
-        if (c == d) return false;
-        for (auto w : m.vv_range(c))
-            if (w == d) return false;
-        // Face(h0) is b-a-c and face(h1) a-b-d; after the flip they are a-c-d and c-b-d.
-        const Vec3 n0 = m.calc_face_normal(m.face_handle(h0));
-        const Vec3 n1 = m.calc_face_normal(m.face_handle(h1));
-        const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
-        const Vec3 t0 = (pc - pa) % (pd - pa), t1 = (pb - pc) % (pd - pc);
-        const Vec3 avg = n0 + n1;
-        if ((t0 | avg) <= 0 || (t1 | avg) <= 0) return false;
-        return t0.norm() >= 1e-12 * m_high * m_high && t1.norm() >= 1e-12 * m_high * m_high;
-    }
+    bool flipOk(EdgeHandle e) const { return flipKeepsSurface(m, e, 1e-12 * m_high * m_high); }
 
     // A crease that zigzags along the input's edges has triangles with two crease edges: as the
     // crease straightens, their middle vertex slides onto the third edge and they flatten to
@@ -983,6 +988,41 @@ double resolveEdgeLength(const ClothMesh& mesh, const RemeshParams& params) {
     if (params.edgeLength > 0) return params.edgeLength;
     if (params.targetFaces > 0) return edgeLengthForFaceCount(mesh, params.targetFaces);
     return computeStats(mesh).meanEdgeLength;
+}
+
+size_t flipForAngles(ClothMesh& m, const std::vector<char>& editable, int passes) {
+    auto smallestCos = [](const Vec3& p, const Vec3& q, const Vec3& r) {
+        auto corner = [](const Vec3& c, const Vec3& x, const Vec3& y) {
+            const Vec3 u = x - c, w = y - c;
+            const double n = std::sqrt(u.sqrnorm() * w.sqrnorm());
+            return n > 0 ? (u | w) / n : 1.0;
+        };
+        return std::max({corner(p, q, r), corner(q, r, p), corner(r, p, q)});
+    };
+    double scale = 0;
+    for (auto v : m.vertices()) scale = std::max(scale, m.point(v).norm());
+    size_t flips = 0;
+    for (int pass = 0; pass < passes; ++pass) {
+        size_t made = 0;
+        for (auto e : m.edges()) {
+            if (m.is_boundary(e)) continue;
+            const auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
+            const auto f0 = m.face_handle(h0), f1 = m.face_handle(h1);
+            if (!editable[size_t(f0.idx())] || !editable[size_t(f1.idx())]) continue;
+            const Vec3 pa = m.point(m.to_vertex_handle(h0)), pb = m.point(m.to_vertex_handle(h1));
+            const Vec3 pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(h0)));
+            const Vec3 pd = m.point(m.to_vertex_handle(m.next_halfedge_handle(h1)));
+            const double before = std::max(smallestCos(pa, pb, pc), smallestCos(pa, pb, pd));
+            const double after = std::max(smallestCos(pa, pc, pd), smallestCos(pc, pb, pd));
+            // A clear gain only, so that two near-equal diagonals do not flip back and forth.
+            if (after >= before - 1e-9 || !flipKeepsSurface(m, e, 1e-12 * scale * scale)) continue;
+            m.flip(e);
+            ++made;
+        }
+        flips += made;
+        if (made == 0) break;
+    }
+    return flips;
 }
 
 RemeshReport remeshIsotropic(ClothMesh& mesh, const RemeshParams& params) {

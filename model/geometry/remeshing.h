@@ -67,4 +67,10 @@ enum class RegionMode { Copy, InPlace };
 RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces, const RemeshParams& params,
                           RegionMode mode = RegionMode::Copy);
 
+// Flips each interior edge between two faces marked in editable (by face index) when that
+// raises the smaller of the two faces' smallest angles, pass after pass until none does or
+// `passes` are done; never an edge whose flip would fold the surface or exists already. Returns
+// the flips made. Vertices do not move.
+size_t flipForAngles(ClothMesh& mesh, const std::vector<char>& editable, int passes = 8);
+
 }  // namespace drapery

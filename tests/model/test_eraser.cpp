@@ -95,10 +95,10 @@ private slots:
         qInfo("draped skirt: %d erased (%d with a triangle under 20°, worst %.1f°), %d refused", erased, below20, worst,
               refused);
         QVERIFY(erased >= 175);
-        // Large patches over folds once had triangles down to 3° (22 under 20°) before the fill was
-        // remeshed once more after its fairing.
-        QVERIFY(below20 <= 8);
-        QVERIFY(worst > 5);
+        // Large patches over folds once had triangles down to 3° (22 under 20°), before the faired
+        // fill was remeshed once more and flipped for larger angles.
+        QVERIFY(below20 <= 3);
+        QVERIFY(worst > 12);
     }
 
     // Areas selected across a sharp fold: a grid folded back on itself (a hairpin of radius r),
