@@ -114,6 +114,8 @@ bool fillCoversLoop(const std::vector<uint32_t>& loop, const std::vector<Vec3>& 
     return area > 0 && std::abs(covered - area) <= 1e-9 * area;
 }
 
+constexpr size_t kMaxEarClipping = 600;
+
 // Ear clipping in the hole's plane: the fallback when the front fails on a concave outline. Cuts
 // the smallest convex corner whose triangle holds no other loop vertex and whose closing edge is
 // not taken; the patch's remeshing then refines the long triangles. When every ear left would
@@ -535,8 +537,12 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     auto fillNormal = [&](const std::vector<uint32_t>& loop, const Vec3& mean, const std::vector<Vec3>& faces) {
         std::vector<Vec3> candidates;
         if (mean.norm() > 0) candidates.push_back(mean.normalized());
-        const size_t stride = std::max<size_t>(1, faces.size() / 48);
-        for (size_t j = 0; j < faces.size(); j += stride)
+        // Each test costs k² for an outline of k sides: a long outline tries fewer directions
+        // (3,000 sides: four).
+        const double k = double(loop.size());
+        const size_t tries = size_t(std::clamp(4e7 / (k * k), 0.0, 48.0));
+        const size_t stride = std::max<size_t>(1, faces.size() / std::max<size_t>(tries, 1));
+        for (size_t j = 0; tries > 0 && j < faces.size(); j += stride)
             if (faces[j].norm() > 0) candidates.push_back(faces[j].normalized());
         for (Vec3 n : candidates) {
             const HolePlane plane(n);
@@ -562,7 +568,9 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
             continue;
         points.resize(pointsBefore);
         added.resize(facesBefore);
-        if (!clipEars(loops[i], points, plane, taken, added))
+        // Ear clipping costs up to k³ on an outline of k sides: only for outlines that take well
+        // under a second.
+        if (loops[i].size() > kMaxEarClipping || !clipEars(loops[i], points, plane, taken, added))
             throw InvalidInputError("the hole's outline is too irregular to fill; grow or shrink the selection");
     }
     report.holes = loops.size();

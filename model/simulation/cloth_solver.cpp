@@ -181,8 +181,9 @@ __attribute__((always_inline)) inline void provotCorrect(const ProvotSweep& p, s
 // than kStretchToAdapt times the limit).
 enum SweepResult : int { kWithin = 0, kOver = 1, kBeyond = 2 };
 
-// Spring i shorter than its floor is lengthened to it, the same way. Rare (a soft cloth gathering
-// where it lands), so exactly. A spring of length zero has no direction to grow in and is left.
+// Spring i shorter than its floor is lengthened to it, the same way, with an exact square root
+// (few springs on the default cloth; a soft one keeps many at the floor). A spring of length zero
+// has no direction to grow in and is left.
 __attribute__((noinline)) void provotLengthen(const ProvotSweep& p, size_t i, double dx, double dy, double dz,
                                               double len2) {
     if (len2 == 0) return;
