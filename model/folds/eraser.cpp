@@ -635,11 +635,16 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         rp.creaseAngle = 180;  // the fill is to come out smooth, whatever angles it was built with
         remeshRegion(patch, region, rp, RegionMode::InPlace);  // the patch is ours to discard
     }
-    // Patch vertices (free to smooth): not on any frame face.
-    std::vector<char> free(patch.n_vertices(), 1);
-    for (auto f : patch.faces())
-        if (patch.property(isFrame, f))
-            for (auto v : patch.fv_range(f)) free[size_t(v.idx())] = 0;
+    // Patch vertices (free to smooth): not on any frame face. (Recomputed after a remesh, which
+    // adds vertices and renumbers them.)
+    std::vector<char> free;
+    auto findFree = [&] {
+        free.assign(patch.n_vertices(), 1);
+        for (auto f : patch.faces())
+            if (patch.property(isFrame, f))
+                for (auto v : patch.fv_range(f)) free[size_t(v.idx())] = 0;
+    };
+    findFree();
     if (params.fair) {
         fairPatch(patch, free);
         // The fairing moves the flat fill's vertices onto a curved surface, which squeezes some
@@ -653,6 +658,7 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
                 if (!patch.property(isFrame, f)) region.push_back(f.idx());
             rp.iterations = 1;
             remeshRegion(patch, region, rp, RegionMode::InPlace);
+            findFree();
         }
         std::vector<char> editable(patch.n_faces(), 0);
         for (auto f : patch.faces()) editable[size_t(f.idx())] = patch.property(isFrame, f) ? 0 : 1;
