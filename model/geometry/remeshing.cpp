@@ -47,6 +47,9 @@ constexpr double kStuckGuard = 1.5;
 constexpr int kStuckIterationsLeft = 3;
 // The smallest angle (degrees) the last pass's valence flips may make (see run).
 constexpr double kFinalFlipAngle = 25.0;
+// How much a valence-neutral flip must lower the cosine of its two triangles' smallest angle to
+// go ahead (see equalizeValences): about 1° at 27°, so round-off never flips an edge back.
+constexpr double kTieCos = 0.01;
 // A triangle corner wider than this (degrees) is a cap, flipped away (see removeCaps).
 constexpr double kCapAngle = 150.0;
 // The shortest crease (a run of sharp edges) the remesh keeps, in L.
@@ -760,12 +763,20 @@ private:
             };
             const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
             const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
-            if (after >= before || !flipOk(e)) continue;
-            if (floorCos < 1) {
+            if (after > before) continue;
+            // A flip that leaves the valences' deviation as it is still goes ahead when it widens
+            // the two triangles' smallest angle clearly (its cosine falls by kTieCos): a pair of
+            // valence 5 and 7 then drifts to where it lies better and can meet a pair that
+            // cancels it, instead of staying where the last flip left it (skirt at its mean L:
+            // valence 6 89.5% -> 90.8%, worst angle 26.6° -> 27.2°).
+            const bool tie = after == before;
+            if (tie || floorCos < 1) {
                 const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
                 const double now = std::max(smallestAngleCos(pa, pb, pc), smallestAngleCos(pa, pb, pd));
-                if (std::max(smallestAngleCos(pa, pc, pd), smallestAngleCos(pc, pb, pd)) > std::max(now, floorCos)) continue;
+                const double then = std::max(smallestAngleCos(pa, pc, pd), smallestAngleCos(pc, pb, pd));
+                if (tie ? !(then < now - kTieCos) : then > std::max(now, floorCos)) continue;
             }
+            if (!flipOk(e)) continue;
             m.flip(e);
             --valence[size_t(a.idx())];
             --valence[size_t(b.idx())];

@@ -37,6 +37,21 @@ double minAngleDegrees(const Point& a, const Point& b, const Point& c) {
     return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)}) * 180.0 / M_PI;
 }
 
+// The cloth mesh as a CGAL surface mesh, without the faces marked in skipFaces (if given).
+Mesh toCgal(const drapery::ClothMesh& input, const std::vector<char>* skipFaces = nullptr) {
+    Mesh out;
+    std::vector<Mesh::Vertex_index> vmap;
+    for (auto v : input.vertices())
+        vmap.push_back(out.add_vertex(Point(input.point(v)[0], input.point(v)[1], input.point(v)[2])));
+    for (auto f : input.faces()) {
+        if (skipFaces && (*skipFaces)[size_t(f.idx())]) continue;
+        std::vector<Mesh::Vertex_index> c;
+        for (auto v : input.fv_range(f)) c.push_back(vmap[size_t(v.idx())]);
+        out.add_face(c[0], c[1], c[2]);
+    }
+    return out;
+}
+
 }  // namespace
 
 static void BM_CgalRefineAndFairHole100(benchmark::State& state) {
@@ -46,15 +61,7 @@ static void BM_CgalRefineAndFairHole100(benchmark::State& state) {
     const auto faces = facesInSphere(m, bvh.closest(Vec3(0, 0.72, 0.4)).point, 0.18);  // as BM_EraseHole100
     std::vector<char> selected(m.n_faces(), 0);
     for (int f : faces) selected[size_t(f)] = 1;
-    Mesh base;
-    std::vector<Mesh::Vertex_index> vmap;
-    for (auto v : m.vertices()) vmap.push_back(base.add_vertex(Point(m.point(v)[0], m.point(v)[1], m.point(v)[2])));
-    for (auto f : m.faces()) {
-        if (selected[size_t(f.idx())]) continue;
-        std::vector<Mesh::Vertex_index> c;
-        for (auto v : m.fv_range(f)) c.push_back(vmap[size_t(v.idx())]);
-        base.add_face(c[0], c[1], c[2]);
-    }
+    Mesh base = toCgal(m, &selected);
     base.collect_garbage();
     // The hole: the border loop that is not one of the skirt's two openings (the longest two).
     std::vector<std::pair<size_t, Mesh::Halfedge_index>> borders;
@@ -115,47 +122,66 @@ static void BM_CgalRefineAndFairHole100(benchmark::State& state) {
 }
 BENCHMARK(BM_CgalRefineAndFairHole100)->Unit(benchmark::kMillisecond);
 
-// CGAL 5.5's isotropic_remeshing (Botsch & Kobbelt with CGAL's own projection onto an AABB tree
-// of the input) on `input` at target L, 5 iterations, as Drapery's runRemesh in bench_main.
-// Called as its manual shows, with defaults: border edges are split and collapsed along the
-// border, border vertices stay on it. Conversion from and to the cloth mesh is not timed; the
-// quality counters are measured on the result with Drapery's own measureQuality.
-static void cgalRemesh(benchmark::State& state, const drapery::ClothMesh& input, double L) {
+namespace {
+
+drapery::ClothMesh fromCgal(Mesh& mesh) {
     using namespace drapery;
-    Mesh base;
-    std::vector<Mesh::Vertex_index> vmap;
-    for (auto v : input.vertices())
-        vmap.push_back(base.add_vertex(Point(input.point(v)[0], input.point(v)[1], input.point(v)[2])));
-    for (auto f : input.faces()) {
-        std::vector<Mesh::Vertex_index> c;
-        for (auto v : input.fv_range(f)) c.push_back(vmap[size_t(v.idx())]);
-        base.add_face(c[0], c[1], c[2]);
+    mesh.collect_garbage();
+    ClothMesh out;
+    std::vector<VertexHandle> handles;
+    for (auto v : mesh.vertices()) {
+        const Point& p = mesh.point(v);
+        handles.push_back(out.add_vertex(Vec3(p.x(), p.y(), p.z())));
     }
+    for (auto f : mesh.faces()) {
+        std::vector<VertexHandle> c;
+        for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) c.push_back(handles[size_t(v.idx())]);
+        out.add_face(c);
+    }
+    return out;
+}
+
+// CGAL 5.5's isotropic_remeshing (Botsch & Kobbelt with CGAL's own projection onto an AABB tree
+// of the input) at target L, 5 iterations, as Drapery's runRemesh. Called as its manual shows,
+// with defaults: border edges are split and collapsed along the border, border vertices stay on
+// it.
+void cgalRemeshInPlace(Mesh& mesh, double L) {
+    CGAL::Polygon_mesh_processing::isotropic_remeshing(faces(mesh), L, mesh,
+                                                        CGAL::parameters::number_of_iterations(5));
+}
+
+size_t cgalFaces(const drapery::ClothMesh& input, double L) {
+    Mesh m = toCgal(input);
+    cgalRemeshInPlace(m, L);
+    return m.number_of_faces();
+}
+
+// Timed CGAL remesh of `input` at L. Conversion from and to the cloth mesh is not timed; the
+// quality counters are measured on the result with Drapery's own measureQuality.
+void cgalRemesh(benchmark::State& state, const drapery::ClothMesh& input, double L) {
+    const Mesh base = toCgal(input);
     Mesh result;
     for (auto _ : state) {
         state.PauseTiming();
         Mesh work = base;
         state.ResumeTiming();
-        CGAL::Polygon_mesh_processing::isotropic_remeshing(
-            faces(work), L, work, CGAL::parameters::number_of_iterations(5));
+        cgalRemeshInPlace(work, L);
         state.PauseTiming();
         result = std::move(work);
         state.ResumeTiming();
     }
-    result.collect_garbage();
-    ClothMesh out;
-    std::vector<VertexHandle> handles;
-    for (auto v : result.vertices()) {
-        const Point& p = result.point(v);
-        handles.push_back(out.add_vertex(Vec3(p.x(), p.y(), p.z())));
-    }
-    for (auto f : result.faces()) {
-        std::vector<VertexHandle> c;
-        for (auto v : CGAL::vertices_around_face(result.halfedge(f), result)) c.push_back(handles[size_t(v.idx())]);
-        out.add_face(c);
-    }
-    reportRemeshQuality(state, out, input, L);
+    drapery::reportRemeshQuality(state, fromCgal(result), input, L);
 }
+
+// The target length at which `faces(L)` gives `wanted` faces: the count goes as 1 / L², so two
+// corrections from L land within about 1% (the result's exact count is in the row's counters).
+template <class Faces>
+double lengthForFaces(double L, size_t wanted, Faces faces) {
+    for (int i = 0; i < 2; ++i) L *= std::sqrt(double(faces(L)) / double(wanted));
+    return L;
+}
+
+}  // namespace
 
 // The default skirt at its mean edge length, as BM_RemeshSkirt.
 static void BM_CgalRemeshSkirt(benchmark::State& state) {
@@ -163,6 +189,34 @@ static void BM_CgalRemeshSkirt(benchmark::State& state) {
     cgalRemesh(state, input, drapery::computeStats(input).meanEdgeLength);
 }
 BENCHMARK(BM_CgalRemeshSkirt)->Unit(benchmark::kMillisecond);
+
+// At equal resolution rather than equal target: at the same target length CGAL's result has
+// about a quarter more faces than Drapery's, which by itself lies closer to the input. These two
+// rows remesh the skirt to the other one's face count at the mean edge length: Drapery's remesher
+// at CGAL's count, CGAL's at Drapery's (the lengths found untimed, by lengthForFaces).
+static void BM_RemeshSkirtAtCgalFaces(benchmark::State& state) {
+    using namespace drapery;
+    const ClothMesh input = makeDefaultSkirt().mesh;
+    const double L = computeStats(input).meanEdgeLength;
+    const double at = lengthForFaces(L, cgalFaces(input, L), [&](double l) {
+        ClothMesh m = input;
+        remeshIsotropic(m, benchRemeshParams(l));
+        return size_t(m.n_faces());
+    });
+    runRemesh(state, input, at);
+}
+BENCHMARK(BM_RemeshSkirtAtCgalFaces)->Unit(benchmark::kMillisecond);
+
+static void BM_CgalRemeshSkirtAtDraperyFaces(benchmark::State& state) {
+    using namespace drapery;
+    const ClothMesh input = makeDefaultSkirt().mesh;
+    const double L = computeStats(input).meanEdgeLength;
+    ClothMesh ours = input;
+    remeshIsotropic(ours, benchRemeshParams(L));
+    const double at = lengthForFaces(L, ours.n_faces(), [&](double l) { return cgalFaces(input, l); });
+    cgalRemesh(state, input, at);
+}
+BENCHMARK(BM_CgalRemeshSkirtAtDraperyFaces)->Unit(benchmark::kMillisecond);
 
 // The coarsening case of BM_RemeshCurvedSheetCoarser.
 static void BM_CgalRemeshCurvedSheetCoarser(benchmark::State& state) {

@@ -88,26 +88,6 @@ static void BM_BuildClothMesh(benchmark::State& state) {
 }
 BENCHMARK(BM_BuildClothMesh)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-namespace {
-
-void runRemesh(benchmark::State& state, const ClothMesh& input, double L) {
-    RemeshParams p;
-    p.edgeLength = L;
-    p.iterations = 5;
-    ClothMesh result;
-    for (auto _ : state) {
-        state.PauseTiming();
-        ClothMesh m = input;
-        state.ResumeTiming();
-        remeshIsotropic(m, p);
-        state.PauseTiming();
-        result = std::move(m);
-        state.ResumeTiming();
-    }
-    reportRemeshQuality(state, result, input, L);
-}
-
-}  // namespace
 
 // The case: a ~13k-face garment remeshed at its own mean edge length, 5 iterations.
 static void BM_RemeshSkirt(benchmark::State& state) {

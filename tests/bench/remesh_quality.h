@@ -1,8 +1,10 @@
 #pragma once
-// The quality counters both remeshing benchmarks report (Drapery's and CGAL's), measured on the
-// result with Drapery's own measureQuality, so the two rows compare like with like.
+// What the remeshing benchmarks share (Drapery's and CGAL's rows): the quality counters, measured
+// on the result with Drapery's own measureQuality so the rows compare like with like, and
+// Drapery's timed run.
 
 #include "geometry/mesh_quality.h"
+#include "geometry/remeshing.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/mesh_stats.h"
 
@@ -17,8 +19,34 @@ inline void reportRemeshQuality(benchmark::State& state, const ClothMesh& result
     state.counters["valence6"] = q.valence6Share;
     state.counters["minAngle"] = q.minAngle;
     state.counters["angle20"] = q.shareAngleAbove20;
-    state.counters["hausdorffL"] = hausdorffTo(result, TriangleBvh(input)) / L;
+    const double hausdorff = hausdorffTo(result, TriangleBvh(input));
+    state.counters["hausdorffL"] = hausdorff / L;
+    // In model units too, for rows remeshed at different lengths to the same face count.
+    state.counters["hausdorff"] = hausdorff;
     state.counters["boundaryLoops"] = double(computeStats(result).boundaryLoops);
+}
+
+// Drapery's remesh at L: 5 iterations, as the benchmark asks.
+inline RemeshParams benchRemeshParams(double L) {
+    RemeshParams p;
+    p.edgeLength = L;
+    p.iterations = 5;
+    return p;
+}
+
+// Drapery's remesh of `input` at L; only remeshIsotropic is timed.
+inline void runRemesh(benchmark::State& state, const ClothMesh& input, double L) {
+    ClothMesh result;
+    for (auto _ : state) {
+        state.PauseTiming();
+        ClothMesh m = input;
+        state.ResumeTiming();
+        remeshIsotropic(m, benchRemeshParams(L));
+        state.PauseTiming();
+        result = std::move(m);
+        state.ResumeTiming();
+    }
+    reportRemeshQuality(state, result, input, L);
 }
 
 }  // namespace drapery
