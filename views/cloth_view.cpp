@@ -127,6 +127,7 @@ struct ClothView::Impl {
     vtkSmartPointer<vtkLight> key = vtkSmartPointer<vtkLight>::New();
     vtkSmartPointer<vtkLight> fill = vtkSmartPointer<vtkLight>::New();
     bool showColliders = true;
+    bool wireframe = false;  // the View menu's overlay (a project may also ask for it)
     bool showPins = true;
     bool inPaint = false;
     QSurface* surface = nullptr;  // the widget context's surface, captured in initializeGL
@@ -214,9 +215,13 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
             if (m_doc && m_doc->state().render.style == RenderStyle::LineArt) rebuildLineArt();
         });
     }
-    m->wireActor->GetProperty()->SetColor(0.15, 0.17, 0.22);
-    m->wireActor->GetProperty()->SetOpacity(0.35);
+    // Opaque, in a darker grey than the cloth, and 1.5 pixels wide: drawn translucent (35% of a
+    // dark grey) and one pixel wide, the lines lost up to 40% of their pixels to the multisampled
+    // surface (whole diagonals of the skirt seen from the front; test
+    // wireframeOverlayDrawsEveryEdge).
+    m->wireActor->GetProperty()->SetColor(0.3, 0.32, 0.38);
     m->wireActor->GetProperty()->LightingOff();
+    m->wireActor->GetProperty()->SetLineWidth(1.5);
     m->wireActor->SetVisibility(false);
     m->renderer->AddActor(m->wireActor);
 
@@ -797,8 +802,27 @@ void ClothView::applyRenderSettings() {
     // Toon bands and cast shadows live in the fragment shader (hue kept).
     applyShadowShaders();
     requestShadows();
-    // Ambient occlusion darkens the insides of folds, which is what makes them read.
-    const bool occlusion = r.ambientOcclusion && (r.style == RenderStyle::Shaded || r.style == RenderStyle::Toon);
+    applyOverlayAndOcclusion();
+    m->renderer->SetBackground(r.background[0], r.background[1], r.background[2]);
+    // A camera light: azimuth turns it around the view axis, elevation lifts it above it.
+    const double az = r.lightAzimuth * M_PI / 180, el = r.lightElevation * M_PI / 180;
+    m->key->SetPosition(std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el));
+    m->key->SetFocalPoint(0, 0, 0);
+    m->key->SetIntensity(0.9 * r.lightIntensity);
+    styleColliders();
+    rebuildLineArt();
+}
+
+// The wireframe overlay, and the ambient occlusion pass that is on without it. Ambient occlusion
+// darkens the insides of folds, which is what makes them read. It is off under the overlay: VTK's
+// SSAO pass renders the lines into its own buffers with the surface, and most of their pixels came
+// out missing, in a moiré of false edges.
+void ClothView::applyOverlayAndOcclusion() {
+    const RenderSettings& r = m_doc->state().render;
+    const bool wire = m->wireframe || r.wireframe;
+    m->wireActor->SetVisibility(wire);
+    const bool occlusion = r.ambientOcclusion && !wire &&
+                           (r.style == RenderStyle::Shaded || r.style == RenderStyle::Toon);
     if (occlusion && !m->ssao) {
         m->ssao = vtkSmartPointer<vtkSSAOPass>::New();
         auto steps = vtkSmartPointer<vtkRenderStepsPass>::New();
@@ -815,15 +839,6 @@ void ClothView::applyRenderSettings() {
         m->ssao->SetRadius(0.03 * size);
         m->ssao->SetBias(0.002 * size);
     }
-    m->renderer->SetBackground(r.background[0], r.background[1], r.background[2]);
-    // A camera light: azimuth turns it around the view axis, elevation lifts it above it.
-    const double az = r.lightAzimuth * M_PI / 180, el = r.lightElevation * M_PI / 180;
-    m->key->SetPosition(std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el));
-    m->key->SetFocalPoint(0, 0, 0);
-    m->key->SetIntensity(0.9 * r.lightIntensity);
-    m->wireActor->SetVisibility(r.wireframe);
-    styleColliders();
-    rebuildLineArt();
 }
 
 void ClothView::rebuildLineArt() {
@@ -925,8 +940,12 @@ void ClothView::setViewDirection(ViewDirection d) {
 }
 
 bool ClothView::wireframe() const { return m->wireActor->GetVisibility(); }
+// A view setting, not an edit: kept here so that applying the document's render settings (any
+// light or style change) keeps the overlay the menu shows.
 void ClothView::setWireframe(bool on) {
-    m->wireActor->SetVisibility(on);
+    m->wireframe = on;
+    if (m_doc) applyOverlayAndOcclusion();
+    else m->wireActor->SetVisibility(on);
     update();
 }
 void ClothView::setShowColliders(bool on) {

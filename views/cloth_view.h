@@ -131,6 +131,7 @@ private:
     void rebuildColliders();
     void rebuildPins();
     void applyRenderSettings();
+    void applyOverlayAndOcclusion();
     void rebuildHighlight();
     void rebuildWind();
     void reloadOverlay();

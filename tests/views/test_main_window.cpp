@@ -441,6 +441,81 @@ private slots:
         QCOMPARE(toggle->isChecked(), before);
     }
 
+    // The wireframe overlay draws every edge, with ambient occlusion on (the default) and after a
+    // render setting changes; off, it leaves the surface as it was. (It used to miss a fifth of
+    // the edges' pixels here: translucent one-pixel lines, and VTK's SSAO pass, which leaves
+    // gaps in a moiré pattern. And any light or style change hid it behind a checked menu.)
+    void wireframeOverlayDrawsEveryEdge() {
+        auto w = shownWindow("skirt");
+        QVERIFY(w);
+        ClothView* view = w->view();
+        QTRY_VERIFY(view->isValid());
+        QVERIFY(w->document()->state().render.ambientOcclusion);
+        // Close in front of the skirt: cells of about 20 pixels.
+        CameraState camera;
+        camera.valid = true;
+        camera.position = Vec3(0, 0.72, 1.15);
+        camera.focalPoint = Vec3(0, 0.72, 0);
+        camera.viewUp = Vec3(0, 1, 0);
+        view->setCamera(camera);
+        QAction* wire = findAction(w.get(), QStringLiteral("&Wireframe"));
+        QVERIFY(wire);
+        const QSize size(600, 600);
+        const ClothMesh& mesh = w->document()->mesh();
+        auto at = [&](const Vec3& p) {
+            double x, y;
+            projectToScreen(view->camera(), size.width(), size.height(), p, x, y);
+            return QPoint(int(std::lround(x)), int(std::lround(y)));
+        };
+        // On the near side of the skirt (around the y axis; the camera is on +z), facing the camera.
+        auto facing = [&](FaceHandle f) {
+            const Vec3 c = mesh.calc_face_centroid(f), n = mesh.calc_face_normal(f);
+            const Vec3 toEye = (camera.position - c).normalized();
+            return c[2] > 0 && std::abs(n | toEye) > 0.8;
+        };
+        // The share of points along the edges in the middle of the picture, between two faces
+        // that face the camera, where the darkest pixel within one of the point is clearly darker
+        // than the two faces' middles.
+        auto edgeShare = [&](const QImage& img) {
+            int dark = 0, n = 0;
+            const QRect middle(150, 150, 300, 300);
+            for (auto e : mesh.edges()) {
+                if (mesh.is_boundary(e)) continue;
+                const auto h = mesh.halfedge_handle(e, 0);
+                const FaceHandle f0 = mesh.face_handle(h), f1 = mesh.face_handle(mesh.opposite_halfedge_handle(h));
+                const Vec3 a = mesh.point(mesh.from_vertex_handle(h)), b = mesh.point(mesh.to_vertex_handle(h));
+                if (!facing(f0) || !facing(f1) || !middle.contains(at(a)) || !middle.contains(at(b))) continue;
+                const int reference = std::min(img.pixelColor(at(mesh.calc_face_centroid(f0))).lightness(),
+                                               img.pixelColor(at(mesh.calc_face_centroid(f1))).lightness());
+                for (double t : {0.3, 0.5, 0.7}) {
+                    int darkest = 255;
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx)
+                            darkest = std::min(darkest, img.pixelColor(at(a + (b - a) * t) + QPoint(dx, dy)).lightness());
+                    if (darkest < reference - 15) ++dark;
+                    ++n;
+                }
+            }
+            return n > 300 ? double(dark) / n : -1.0;
+        };
+        const double without = edgeShare(view->renderImage(size, false));
+        wire->setChecked(true);
+        const double with = edgeShare(view->renderImage(size, false));
+        RenderSettings r = w->document()->state().render;
+        r.lightIntensity = 1.3;
+        w->document()->undoStack()->push(new SetRenderSettingsCommand(w->document(), "light", r));
+        QVERIFY(wire->isChecked());
+        const double afterLight = edgeShare(view->renderImage(size, false));
+        wire->setChecked(false);
+        const double off = edgeShare(view->renderImage(size, false));
+        qInfo("edges drawn: %.3f without the overlay, %.3f with it, %.3f after a light change, %.3f off again",
+              without, with, afterLight, off);
+        QVERIFY(without >= 0 && without < 0.05);
+        QVERIFY(with > 0.95);
+        QVERIFY(afterLight > 0.95);
+        QVERIFY(off >= 0 && off < 0.05);
+    }
+
     void historySaysWhenOldStepsWereDropped() {
         auto w = shownWindow("skirt");
         QVERIFY(w);
