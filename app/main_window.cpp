@@ -315,7 +315,13 @@ void MainWindow::createActions() {
     QAction* undo = m_doc->undoStack()->createUndoAction(this, tr("Undo"));
     undo->setShortcut(QKeySequence::Undo);
     QAction* redo = m_doc->undoStack()->createRedoAction(this, tr("Redo"));
-    redo->setShortcuts({QKeySequence("Ctrl+Shift+Z"), QKeySequence::Redo});
+    // Ctrl+Shift+Z and Ctrl+Y everywhere, and the platform's own redo keys once each: a key
+    // listed twice makes Qt's shortcut ambiguous, and then it triggers nothing (on X11 the
+    // platform's redo is Ctrl+Shift+Z, and the redo keys did nothing).
+    QList<QKeySequence> redoKeys{QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")};
+    for (const QKeySequence& key : QKeySequence::keyBindings(QKeySequence::Redo))
+        if (!redoKeys.contains(key)) redoKeys.append(key);
+    redo->setShortcuts(redoKeys);
     edit->addAction(undo);
     edit->addAction(redo);
     edit->addSeparator();

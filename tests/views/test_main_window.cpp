@@ -594,6 +594,38 @@ private slots:
         view->setTool(ClothView::Tool::Navigate);
     }
 
+    // No key is bound twice in the window (Qt then calls the shortcut ambiguous and triggers
+    // nothing: Ctrl+Shift+Z, listed for redo and again as the platform's redo key, did nothing),
+    // and undo and redo answer their keys.
+    void everyShortcutIsBoundOnce() {
+        auto w = shownWindow("skirt");
+        QVERIFY(w);
+        QMap<QString, QStringList> owners;
+        for (QAction* a : w->findChildren<QAction*>())
+            for (const QKeySequence& key : a->shortcuts()) owners[key.toString()].append(a->text());
+        QStringList twice;
+        for (auto it = owners.begin(); it != owners.end(); ++it)
+            if (it.value().size() > 1) twice.append(it.key() + ": " + it.value().join(", "));
+        QVERIFY2(twice.isEmpty(), qPrintable(twice.join("; ")));
+        QVERIFY(owners.size() > 20);
+
+        w->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(w.get()));
+        Document* doc = w->document();
+        RenderSettings r = doc->state().render;
+        r.lightIntensity = 1.4;
+        doc->undoStack()->push(new SetRenderSettingsCommand(doc, "light", r));
+        QCOMPARE(doc->undoStack()->index(), 1);
+        QTest::keyClick(w->view(), Qt::Key_Z, Qt::ControlModifier);
+        QCOMPARE(doc->undoStack()->index(), 0);
+        QTest::keyClick(w->view(), Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
+        QCOMPARE(doc->undoStack()->index(), 1);
+        QCOMPARE(doc->state().render.lightIntensity, 1.4);
+        QTest::keyClick(w->view(), Qt::Key_Z, Qt::ControlModifier);
+        QTest::keyClick(w->view(), Qt::Key_Y, Qt::ControlModifier);
+        QCOMPARE(doc->undoStack()->index(), 1);
+    }
+
     void showsDefaultCloth() {
         MainWindow w;
         w.setModalDialogs(false);
