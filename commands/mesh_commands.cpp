@@ -32,8 +32,10 @@ SetPositionsCommand::SetPositionsCommand(Document* doc, const QString& text, std
 size_t foldsBytes(const std::vector<Fold>& folds) {
     size_t bytes = 0;
     for (const Fold& f : folds) {
-        bytes += sizeof(Fold) + (f.stroke.size() + f.origins.size() + f.normals.size() + f.original.size()) * sizeof(Vec3) +
-                 f.chain.size() * sizeof(uint32_t) + f.weights.size() * sizeof(double) +
+        bytes += sizeof(Fold) +
+                 (f.stroke.size() + f.origins.size() + f.normals.size() + f.original.size() + f.evenedFrom.size()) *
+                     sizeof(Vec3) +
+                 (f.chain.size() + f.evened.size()) * sizeof(uint32_t) + f.weights.size() * sizeof(double) +
                  (f.replacedFaces.size() + f.addedFaces.size()) * sizeof(f.addedFaces[0]);
         for (const FoldSpoke& s : f.spokes) bytes += sizeof(FoldSpoke) + s.points.size() * sizeof(uint32_t);
     }

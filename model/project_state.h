@@ -88,6 +88,10 @@ struct Fold {
     std::vector<Vec3> normals;     // unit lift direction per chain vertex (for a convex fold)
     std::vector<Vec3> original;    // chain positions before they were moved onto the stroke
     std::vector<FoldSpoke> spokes;
+    // Base vertices (the chain's neighbours) the builder slid across the stroke to even the
+    // fold's width, and where they were before: deleting the fold puts them back.
+    std::vector<uint32_t> evened;
+    std::vector<Vec3> evenedFrom;
     // Faces (vertex index triples, oriented) the fold replaced, and those it added: deleting the
     // fold swaps them back.
     std::vector<std::array<uint32_t, 3>> replacedFaces, addedFaces;

@@ -126,6 +126,7 @@ public:
         const std::vector<Vec3> samples = resample(line, m_localL / 4);
         buildChain(bvh, samples, closed);
         snapChain(samples);
+        evenBase(samples, closed);
         computeLift(viewer);
         retriangulate();
         return m_report;
@@ -427,6 +428,63 @@ private:
         }
     }
 
+    // The fold's base is the chain's ring of neighbours. The chain is a path of mesh edges that
+    // steps from one row of the mesh to the next wherever the stroke crosses the rows at a slant,
+    // so its ring lies nearer the stroke on one side and farther on the other, and the fold's
+    // flanks changed slope at every step (a ridge in offset segments, the notches plain to see in
+    // any close-up). The ring vertices slide, across the stroke only and as far as their faces
+    // allow (slide), to half the fold's width from it: the base becomes two even curves. A
+    // vertex past an open stroke's ends, or nearly on the stroke, stays.
+    // Vertices of other editable folds' records (chains, bases, intermediate points) stay, so
+    // those records still describe the mesh.
+    void evenBase(const std::vector<Vec3>& samples, bool closed) {
+        const double half = p.width > 0 ? 0.5 * p.width : m_localL;
+        std::unordered_set<int> keep;
+        for (VertexHandle v : m_chain) keep.insert(v.idx());
+        for (const Fold& f : m_folds) {
+            if (!f.editable()) continue;
+            for (uint32_t v : f.chain) keep.insert(int(v));
+            for (uint32_t v : f.evened) keep.insert(int(v));
+            for (const FoldSpoke& sp : f.spokes) {
+                keep.insert(int(sp.ring));
+                for (uint32_t v : sp.points) keep.insert(int(v));
+            }
+        }
+        // The base, once each, in chain order.
+        std::vector<VertexHandle> base;
+        std::unordered_set<int> seen;
+        for (VertexHandle c : m_chain)
+            for (auto r : m.vv_range(c))
+                if (!keep.count(r.idx()) && !m.is_boundary(r) && !m.pinned(r) && seen.insert(r.idx()).second)
+                    base.push_back(r);
+        std::unordered_map<int, Vec3> from;
+        // A few passes: a vertex its faces hold back may go on once its neighbours have moved.
+        for (int pass = 0; pass < 3; ++pass)
+            for (VertexHandle r : base) {
+                const Vec3 q = m.point(r);
+                const Vec3 on = closestOnPolyline(samples, q);
+                if (!closed && ((on - samples.front()).sqrnorm() == 0 || (on - samples.back()).sqrnorm() == 0)) continue;
+                const Vec3 across = q - on;
+                const double d = across.norm();
+                if (d < 0.25 * half || std::abs(d - half) < 1e-3 * half) continue;
+                // In the vertex's tangent plane, so the surface stays where it is.
+                Vec3 n(0, 0, 0);
+                for (auto f : m.vf_range(r)) n += m.calc_face_normal(f);
+                if (!(n.norm() > 0)) continue;
+                n.normalize();
+                Vec3 target = on + across * (half / d);
+                target -= n * ((target - q) | n);
+                slide(r, target);
+                if (m.point(r) != q) from.emplace(r.idx(), q);
+            }
+        for (VertexHandle r : base) {
+            const auto it = from.find(r.idx());
+            if (it == from.end()) continue;
+            m_fold.evened.push_back(uint32_t(r.idx()));
+            m_fold.evenedFrom.push_back(it->second);
+        }
+    }
+
     void computeLift(const Vec3* viewer) {
         const size_t n = m_chain.size();
         if (n < 3)
@@ -702,6 +760,8 @@ void bakeFold(Fold& f) {
     f.normals.clear();
     f.original.clear();
     f.spokes.clear();
+    f.evened.clear();
+    f.evenedFrom.clear();
     f.replacedFaces.clear();
     f.addedFaces.clear();
 }
@@ -719,6 +779,7 @@ void remapFolds(std::vector<Fold>& folds, const std::vector<int>& oldToNew) {
             map(s.ring);
             for (auto& v : s.points) map(v);
         }
+        for (auto& v : f.evened) map(v);
         for (auto& t : f.replacedFaces)
             for (auto& v : t) map(v);
         for (auto& t : f.addedFaces) {
@@ -783,6 +844,7 @@ void removeFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id) {
         s.points[fold.chain[i]] = fold.original[i];
         if (s.fold[fold.chain[i]] == id) s.fold[fold.chain[i]] = kNoFold;
     }
+    for (size_t i = 0; i < fold.evened.size(); ++i) s.points[fold.evened[i]] = fold.evenedFrom[i];
     // Vertices: drop the intermediate ones and renumber the rest.
     std::vector<char> drop(nv, 0);
     for (const FoldSpoke& sp : fold.spokes)

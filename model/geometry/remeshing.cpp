@@ -958,6 +958,17 @@ RemeshReport remeshToFaceCount(ClothMesh& mesh, const RemeshParams& params, doub
     return bestReport;
 }
 
+// The last line of defence: a remesh that ends with a position that is not a number (seen once,
+// on a mesh with a zero-area triangle left by a chain of random edits) is refused rather than
+// handed on. (The in-place variant's caller restores its snapshot on the error.)
+void requireFinite(const ClothMesh& mesh) {
+    for (auto v : mesh.vertices()) {
+        const Vec3& p = mesh.point(v);
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+            throw TopologyError("the remesh failed on this mesh (a degenerate triangle in it?); the mesh is unchanged");
+    }
+}
+
 RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::vector<int>* region,
                        bool inPlace = false) {
     if (mesh.n_faces() == 0) throw InvalidInputError("the mesh is empty");
@@ -970,7 +981,9 @@ RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::v
     if (params.targetFaces > 0 && params.edgeLength == 0 && !region) return remeshToFaceCount(mesh, params, L);
     if (inPlace) {
         Remesher r(mesh, params, region);
-        return r.run(L);
+        const RemeshReport report = r.run(L);
+        requireFinite(mesh);
+        return report;
     }
     ClothMesh work = mesh;  // the caller's mesh changes only on success
     RemeshReport report;
@@ -978,6 +991,7 @@ RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::v
         Remesher r(work, params, region);
         report = r.run(L);
     }
+    requireFinite(work);
     mesh = std::move(work);
     return report;
 }

@@ -60,7 +60,7 @@ QJsonObject cameraObject(const CameraState& c) {
 
 // The construction record of an editable fold (see Fold in project_state.h).
 QJsonObject foldRecordObject(const Fold& f) {
-    QJsonArray chain, weights, origins, normals, original, spokes, replaced, added;
+    QJsonArray chain, weights, origins, normals, original, spokes, replaced, added, evened, evenedFrom;
     for (size_t i = 0; i < f.chain.size(); ++i) {
         chain.append(qint64(f.chain[i]));
         weights.append(f.weights[i]);
@@ -73,6 +73,10 @@ QJsonObject foldRecordObject(const Fold& f) {
         for (uint32_t v : sp.points) pts.append(qint64(v));
         spokes.append(QJsonArray{qint64(sp.chainIndex), qint64(sp.ring), pts});
     }
+    for (size_t i = 0; i < f.evened.size(); ++i) {
+        evened.append(qint64(f.evened[i]));
+        evenedFrom.append(vec(f.evenedFrom[i]));
+    }
     auto faces = [](const std::vector<std::array<uint32_t, 3>>& list) {
         QJsonArray a;
         for (const auto& t : list) a.append(QJsonArray{qint64(t[0]), qint64(t[1]), qint64(t[2])});
@@ -81,6 +85,7 @@ QJsonObject foldRecordObject(const Fold& f) {
     return QJsonObject{{"chain", chain},           {"weights", weights},
                        {"origins", origins},       {"normals", normals},
                        {"original", original},     {"spokes", spokes},
+                       {"evened", evened},         {"evenedFrom", evenedFrom},
                        {"replacedFaces", faces(f.replacedFaces)},
                        {"addedFaces", faces(f.addedFaces)}};
 }
@@ -287,6 +292,15 @@ void readFoldRecord(const Reader& r, const QJsonObject& o, const QString& path, 
         for (int k = 0; k < pts.size(); ++k) s.points.push_back(readIndex(r, pts[k], sp + "[2]"));
         f.spokes.push_back(std::move(s));
     }
+    // Older projects have no evened base: their folds were built without it.
+    if (o.contains("evened") || o.contains("evenedFrom")) {
+        const QJsonArray evened = r.array(o, "evened", path), from = r.array(o, "evenedFrom", path);
+        if (evened.size() != from.size()) r.fail(path, "has evened arrays of different lengths");
+        for (int i = 0; i < evened.size(); ++i) {
+            f.evened.push_back(readIndex(r, evened[i], QString("%1.evened[%2]").arg(path).arg(i)));
+            f.evenedFrom.push_back(vec3At(from, i, "evenedFrom"));
+        }
+    }
     auto faces = [&](const char* key) {
         std::vector<std::array<uint32_t, 3>> out;
         const QJsonArray a = r.array(o, key, path);
@@ -311,7 +325,7 @@ void checkFoldRecord(const Reader& r, const Fold& f, size_t vertices, const QStr
         r.fail(path, e.what());
     }
     auto in = [&](uint32_t v) { return v < vertices; };
-    bool ok = std::all_of(f.chain.begin(), f.chain.end(), in);
+    bool ok = std::all_of(f.chain.begin(), f.chain.end(), in) && std::all_of(f.evened.begin(), f.evened.end(), in);
     for (const FoldSpoke& s : f.spokes)
         ok = ok && s.chainIndex < f.chain.size() && in(s.ring) && s.points.size() == f.profile.controls.size() &&
              std::all_of(s.points.begin(), s.points.end(), in);

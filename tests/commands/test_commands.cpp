@@ -252,7 +252,8 @@ private slots:
                 for (auto v : now.vertices()) {
                     QVERIFY2(now.is_manifold(v), qPrintable(QString("sequence %1 step %2 op %3").arg(seq).arg(step).arg(op)));
                     const Vec3& p = now.point(v);
-                    QVERIFY(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]));
+                    QVERIFY2(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]),
+                             qPrintable(QString("sequence %1 step %2 op %3").arg(seq).arg(step).arg(op)));
                 }
                 for (const Fold& f : doc.state().folds)
                     for (uint32_t idx : f.chain) QVERIFY(idx < now.n_vertices());

@@ -76,6 +76,7 @@ class TestFolds : public QObject {
 private slots:
     void convexAndConcaveLiftByTheHeight();
     void verticesOutsideTheBandDoNotMove();
+    void baseLiesEvenlyBesideTheStroke();
     void profilesGiveMeasuredCrossSections();
     void placeFoldMovesOnlyIntermediatePoints();
     void removeRestoresTheSurface();
@@ -130,6 +131,8 @@ void TestFolds::verticesOutsideTheBandDoNotMove() {
     buildFold(m, folds, line({4, 4, 0}, {24, 20, 0}, 25), p, 3);
     const Fold& f = folds[0];
     std::set<uint32_t> band(f.chain.begin(), f.chain.end());
+    band.insert(f.evened.begin(), f.evened.end());  // the base, evened (next test)
+    QVERIFY(!f.evened.empty());
     const auto after = positions(m);
     QVERIFY(after.size() > before.size());
     size_t same = 0;
@@ -140,10 +143,49 @@ void TestFolds::verticesOutsideTheBandDoNotMove() {
     }
     QVERIFY(same > 900);
     // Fold ids mark exactly the chain and the new vertices.
+    const std::set<uint32_t> chain(f.chain.begin(), f.chain.end());
     for (auto v : m.vertices()) {
-        const bool mine = band.count(uint32_t(v.idx())) || size_t(v.idx()) >= before.size();
+        const bool mine = chain.count(uint32_t(v.idx())) || size_t(v.idx()) >= before.size();
         QCOMPARE(m.fold(v) == 3, mine);
     }
+}
+
+// A stroke at a slant to the grid: the chain steps from row to row, and its ring of neighbours,
+// the fold's base, lay 0.3 to 1.2 cells from the stroke (the flanks changed slope at every step).
+// The base is slid across the stroke to an even distance; deleting the fold puts it back.
+void TestFolds::baseLiesEvenlyBesideTheStroke() {
+    ClothMesh m = makeGrid(30);
+    const auto before = positions(m);
+    std::vector<Fold> folds;
+    const Vec3 a(4, 4.3, 0), b(25, 19.1, 0);
+    buildFold(m, folds, line(a, b, 40), withHeight(1.5), 1);
+    const Fold& f = folds[0];
+    const Vec3 along = (b - a).normalized();
+    auto across = [&](const Vec3& q) { return ((q - a) - along * ((q - a) | along)).norm(); };
+    std::set<uint32_t> base;
+    for (const FoldSpoke& sp : f.spokes)
+        if (f.weights[sp.chainIndex] == 1.0) base.insert(sp.ring);
+    qInfo("%zu base vertices beside the full-height chain", base.size());
+    QVERIFY(base.size() > 20);
+    // The share of them within 10% of their median distance from the stroke (a few next to the
+    // chain's steps lie nearly on the stroke and stay).
+    auto even = [&](const std::vector<Vec3>& P) {
+        std::vector<double> d;
+        for (uint32_t v : base) d.push_back(across(P[v]));
+        std::sort(d.begin(), d.end());
+        const double median = d[d.size() / 2];
+        return double(std::count_if(d.begin(), d.end(), [&](double x) { return std::abs(x - median) < 0.1 * median; })) /
+               double(d.size());
+    };
+    const double was = even(before), now = even(positions(m));
+    qInfo("base within 10%% of its median distance from the stroke: %.2f before evening, %.2f after", was, now);
+    QVERIFY(was < 0.4);
+    QVERIFY(now > 0.9);
+    for (uint32_t v : f.evened) QCOMPARE(m.point(VertexHandle(int(v)))[2], 0.0);  // still on the sheet
+    removeFold(m, folds, 1);
+    const auto restored = positions(m);
+    QCOMPARE(restored.size(), before.size());
+    QVERIFY(std::memcmp(restored.data(), before.data(), before.size() * sizeof(Vec3)) == 0);
 }
 
 void TestFolds::profilesGiveMeasuredCrossSections() {
