@@ -636,7 +636,6 @@ private slots:
         QCOMPARE(w.document()->mesh().n_faces() > 10000, true);
         const QImage image = w.view()->grabFramebuffer();
         QVERIFY(!image.isNull());
-        image.save("/tmp/grab.png");
         const double share = coverage(image, w.document()->state().render.background);
         QVERIFY2(share > 0.05 && share < 0.9, qPrintable(QString("cloth covers %1").arg(share)));
         // The centre of the view is cloth, the corner is background.
