@@ -501,7 +501,9 @@ private:
             for (size_t i = 0; i < ne; ++i) {
                 const EdgeHandle e{int(i)};
                 if (m.status(e).deleted() || !edgeEditable(e)) continue;
-                if (m.calc_edge_length(e) <= m_high) continue;
+                // (Written so that a length that is not a number is not long: such an edge split
+                // in every pass, 2^10 times over.)
+                if (!(m.calc_edge_length(e) > m_high)) continue;
                 const auto h = m.halfedge_handle(e, 0);
                 const auto a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
                 const auto v = m.add_vertex((m.point(a) + m.point(b)) * 0.5);
@@ -958,9 +960,9 @@ RemeshReport remeshToFaceCount(ClothMesh& mesh, const RemeshParams& params, doub
     return bestReport;
 }
 
-// The last line of defence: a remesh that ends with a position that is not a number (seen once,
-// on a mesh with a zero-area triangle left by a chain of random edits) is refused rather than
-// handed on. (The in-place variant's caller restores its snapshot on the error.)
+// The last line of defence: a remesh that ends with a position that is not a number is refused
+// rather than handed on. (Seen once, from a zero-area triangle's closest point, since fixed in
+// closestPointOnTriangle. The in-place variant's caller discards its patch on the error.)
 void requireFinite(const ClothMesh& mesh) {
     for (auto v : mesh.vertices()) {
         const Vec3& p = mesh.point(v);

@@ -32,6 +32,31 @@ double rayBox(const Vec3& o, const Vec3& inv, const Vec3& lo, const Vec3& hi, do
 
 }  // namespace
 
+namespace {
+
+// The closest point to p on segment a-b, as its parameter t in [0, 1].
+double closestOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
+    const Vec3 ab = b - a;
+    const double len2 = ab | ab;
+    return len2 > 0 ? std::clamp(((p - a) | ab) / len2, 0.0, 1.0) : 0.0;
+}
+
+// A triangle without an interior (a corner on another, or the three on a line): the closest of
+// its three edges' closest points.
+Vec3 closestOnDegenerate(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u, double& v) {
+    const double tab = closestOnSegment(p, a, b), tac = closestOnSegment(p, a, c), tbc = closestOnSegment(p, b, c);
+    const Vec3 qab = a + (b - a) * tab, qac = a + (c - a) * tac, qbc = b + (c - b) * tbc;
+    const double eab = (qab - p).sqrnorm(), eac = (qac - p).sqrnorm(), ebc = (qbc - p).sqrnorm();
+    if (eab <= eac && eab <= ebc) return u = tab, v = 0, qab;
+    if (eac <= ebc) return u = 0, v = tac, qac;
+    return u = 1 - tbc, v = tbc, qbc;
+}
+
+}  // namespace
+
+// Ericson's regions (Real-Time Collision Detection, 5.1.5). Each division's denominator is zero
+// only on a degenerate triangle, which goes to closestOnDegenerate instead: a zero-area triangle
+// left by an edit gave 0 / 0 here, and the NaN then spread through a whole remesh.
 Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u,
                             double& v) {
     const Vec3 ab = b - a, ac = c - a, ap = p - a;
@@ -42,6 +67,7 @@ Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
     if (d3 >= 0 && d4 <= d3) return u = 1, v = 0, b;
     const double vc = d1 * d4 - d3 * d2;
     if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        if (!(d1 - d3 > 0)) return closestOnDegenerate(p, a, b, c, u, v);
         const double t = d1 / (d1 - d3);
         return u = t, v = 0, a + ab * t;
     }
@@ -50,15 +76,19 @@ Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
     if (d6 >= 0 && d5 <= d6) return u = 0, v = 1, c;
     const double vb = d5 * d2 - d1 * d6;
     if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        if (!(d2 - d6 > 0)) return closestOnDegenerate(p, a, b, c, u, v);
         const double t = d2 / (d2 - d6);
         return u = 0, v = t, a + ac * t;
     }
     const double va = d3 * d6 - d5 * d4;
     if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        if (!((d4 - d3) + (d5 - d6) > 0)) return closestOnDegenerate(p, a, b, c, u, v);
         const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
         return u = 1 - t, v = t, b + (c - b) * t;
     }
-    const double denom = 1.0 / (va + vb + vc);
+    const double sum = va + vb + vc;  // the squared cross product: zero without an interior
+    if (!(sum > 0)) return closestOnDegenerate(p, a, b, c, u, v);
+    const double denom = 1.0 / sum;
     u = vb * denom;
     v = vc * denom;
     return a + ab * u + ac * v;

@@ -417,6 +417,46 @@ private slots:
     // A simulated cloth's edge-scale crinkles and a noisy sheet's random sharp edges make only
     // short runs: they are not creases, and the remesh keeps its quality (runs shorter than 4 L
     // kept as creases left a fifth of the edges out of band on a draped skirt).
+    // Zero-area triangles (a corner on another, or three corners on a line) have a closest point
+    // like any other triangle's, and a remesh of a mesh that has them ends finite and sound. (The
+    // closest point was 0 / 0 on them; the NaN spread through the remesh, whose splits then ran
+    // 2^10 times over: 111,428 faces.)
+    void degenerateTrianglesRemeshSoundly() {
+        const Vec3 a(0, 0, 0), b(1, 0, 0), c(2, 0, 0);
+        for (const Vec3& p : {Vec3(0.5, 1, 0), Vec3(-1, 0.5, 0), Vec3(3, -1, 0), Vec3(1.5, 0, 2)}) {
+            double u, v;
+            for (const auto& t : {std::array<Vec3, 3>{a, a, c}, std::array<Vec3, 3>{a, b, c}, std::array<Vec3, 3>{c, a, b},
+                                  std::array<Vec3, 3>{a, a, a}}) {
+                const Vec3 q = closestPointOnTriangle(p, t[0], t[1], t[2], u, v);
+                QVERIFY(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]));
+                QVERIFY(std::isfinite(u) && std::isfinite(v));
+                // On the segment the degenerate triangle spans, at its closest point.
+                const double hi = t[0] == t[2] ? 0.0 : 2.0;
+                QVERIFY(std::abs(q[1]) < 1e-15 && std::abs(q[2]) < 1e-15);
+                QVERIFY(std::abs(q[0] - std::clamp(p[0], 0.0, hi)) < 1e-12);
+                // u and v give the same point.
+                const Vec3 back = t[0] * (1 - u - v) + t[1] * u + t[2] * v;
+                QVERIFY((back - q).norm() < 1e-12);
+            }
+        }
+        for (int variant = 0; variant < 2; ++variant) {
+            ClothMesh m = test::makeGrid(8, 0.05);
+            if (variant == 0) m.set_point(VertexHandle(40), m.point(VertexHandle(41)));  // a zero-length edge
+            else m.set_point(VertexHandle(40), (m.point(VertexHandle(41)) + m.point(VertexHandle(50))) * 0.5);  // a flat triangle
+            double smallest = 1;
+            for (auto f : m.faces()) smallest = std::min(smallest, m.calc_face_area(f));
+            QCOMPARE(smallest, 0.0);
+            RemeshParams p;
+            p.edgeLength = 0.05;
+            remeshIsotropic(m, p);
+            for (auto v : m.vertices()) {
+                QVERIFY(m.is_manifold(v));
+                for (int k = 0; k < 3; ++k) QVERIFY(std::isfinite(m.point(v)[k]));
+            }
+            QVERIFY(m.n_faces() > 100 && m.n_faces() < 200);  // the 8 x 8 grid's 128, about
+        }
+    }
+
     void remeshIgnoresShortSharpRuns() {
         ClothMesh noisy = test::makeGrid(40, 1.0 / 40);
         std::mt19937 rng(7);
