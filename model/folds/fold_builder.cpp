@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <memory>
 #include <cmath>
+#include <cstdint>
 #include <queue>
 #include <unordered_map>
 #include <unordered_set>
@@ -47,12 +48,14 @@ double smoothstep(double x) {
     return x * x * (3 - 2 * x);
 }
 
-// Closest point to p on the polyline, by brute force over its segments (strokes are short).
-Vec3 closestOnPolyline(const std::vector<Vec3>& line, const Vec3& p) {
+// Closest point to p on segments [first, last) of the polyline (all of them by default), by brute
+// force (strokes are short); `segment` gets the index of the segment it lies on.
+Vec3 closestOnPolyline(const std::vector<Vec3>& line, const Vec3& p, size_t* segment = nullptr, size_t first = 0,
+                       size_t last = SIZE_MAX) {
     if (line.size() == 1) return line[0];
     Vec3 best = line[0];
     double bestD = std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i + 1 < line.size(); ++i) {
+    for (size_t i = first; i + 1 < line.size() && i < last; ++i) {
         const Vec3 a = line[i], d = line[i + 1] - a;
         const double len2 = d.sqrnorm();
         const double t = len2 > 0 ? std::clamp(((p - a) | d) / len2, 0.0, 1.0) : 0.0;
@@ -61,6 +64,7 @@ Vec3 closestOnPolyline(const std::vector<Vec3>& line, const Vec3& p) {
         if (dist < bestD) {
             bestD = dist;
             best = q;
+            if (segment) *segment = i;
         }
     }
     return best;
@@ -459,10 +463,16 @@ private:
                     base.push_back(r);
         std::unordered_map<int, Vec3> from;
         // A few passes: a vertex its faces hold back may go on once its neighbours have moved.
+        // Moving across the stroke, a vertex keeps its closest segment, give or take a few: the
+        // later passes look only near the one the first found.
+        std::vector<size_t> segment(base.size(), 0);
         for (int pass = 0; pass < 3; ++pass)
-            for (VertexHandle r : base) {
+            for (size_t i = 0; i < base.size(); ++i) {
+                const VertexHandle r = base[i];
                 const Vec3 q = m.point(r);
-                const Vec3 on = closestOnPolyline(samples, q);
+                const size_t from0 = pass == 0 ? 0 : segment[i] - std::min<size_t>(segment[i], 8);
+                const size_t to = pass == 0 ? SIZE_MAX : segment[i] + 9;
+                const Vec3 on = closestOnPolyline(samples, q, &segment[i], from0, to);
                 if (!closed && ((on - samples.front()).sqrnorm() == 0 || (on - samples.back()).sqrnorm() == 0)) continue;
                 const Vec3 across = q - on;
                 const double d = across.norm();
