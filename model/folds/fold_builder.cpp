@@ -57,9 +57,7 @@ Vec3 closestOnPolyline(const std::vector<Vec3>& line, const Vec3& p, size_t* seg
     double bestD = std::numeric_limits<double>::infinity();
     for (size_t i = first; i + 1 < line.size() && i < last; ++i) {
         const Vec3 a = line[i], d = line[i + 1] - a;
-        const double len2 = d.sqrnorm();
-        const double t = len2 > 0 ? std::clamp(((p - a) | d) / len2, 0.0, 1.0) : 0.0;
-        const Vec3 q = a + t * d;
+        const Vec3 q = a + closestOnSegment(p, a, line[i + 1]) * d;
         const double dist = (q - p).sqrnorm();
         if (dist < bestD) {
             bestD = dist;

@@ -796,10 +796,8 @@ private:
     Vec3 projectBoundary(const Vec3& q, Vec3& rest, int& hint) const {
         auto test = [&](int i, double& t) {
             const Segment& s = m_boundary[size_t(i)];
-            const Vec3 ab = s.b - s.a;
-            const double len2 = ab.sqrnorm();
-            t = len2 > 0 ? std::clamp(((q - s.a) | ab) / len2, 0.0, 1.0) : 0.0;
-            return (s.a + ab * t - q).sqrnorm();
+            t = closestOnSegment(q, s.a, s.b);
+            return (s.a + (s.b - s.a) * t - q).sqrnorm();
         };
         int best = -1;
         double bestD = std::numeric_limits<double>::infinity(), bestT = 0, t = 0;

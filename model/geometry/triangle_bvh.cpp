@@ -34,13 +34,6 @@ double rayBox(const Vec3& o, const Vec3& inv, const Vec3& lo, const Vec3& hi, do
 
 namespace {
 
-// The closest point to p on segment a-b, as its parameter t in [0, 1].
-double closestOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
-    const Vec3 ab = b - a;
-    const double len2 = ab | ab;
-    return len2 > 0 ? std::clamp(((p - a) | ab) / len2, 0.0, 1.0) : 0.0;
-}
-
 // A triangle without an interior (a corner on another, or the three on a line): the closest of
 // its three edges' closest points.
 Vec3 closestOnDegenerate(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u, double& v) {

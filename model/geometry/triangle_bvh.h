@@ -6,6 +6,7 @@
 
 #include "mesh/cloth_mesh.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -65,6 +66,14 @@ private:
     std::vector<uint32_t> m_order;
     std::vector<Node> m_nodes;
 };
+
+// The closest point to p on segment a-b, as its parameter t in [0, 1] (0 for a segment of length
+// zero).
+inline double closestOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
+    const Vec3 ab = b - a;
+    const double len2 = ab | ab;
+    return len2 > 0 ? std::clamp(((p - a) | ab) / len2, 0.0, 1.0) : 0.0;
+}
 
 // Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, §5.1.5), with the
 // barycentric weights of b and c.

@@ -135,10 +135,7 @@ double ColliderSet::bodyDistance(const Body& b, const Vec3& p, Vec3* gradient) {
         return len - b.radius;
     }
     case ColliderType::Capsule: {
-        const Vec3 ab = b.b - b.a;
-        const double len2 = ab.sqrnorm();
-        const double t = len2 > 0 ? std::clamp(((p - b.a) | ab) / len2, 0.0, 1.0) : 0.0;
-        const Vec3 d = p - (b.a + t * ab);
+        const Vec3 d = p - (b.a + closestOnSegment(p, b.a, b.b) * (b.b - b.a));
         const double len = d.norm();
         if (gradient) *gradient = len > 0 ? d / len : Vec3(0, 1, 0);
         return len - b.radius;
@@ -163,9 +160,7 @@ bool ColliderSet::resolve(const Vec3& p, double thickness, Vec3& normal, double&
         if (b.type == ColliderType::Sphere || b.type == ColliderType::Capsule) {
             Vec3 core = b.a;
             if (b.type == ColliderType::Capsule) {
-                const Vec3 ab = b.b - b.a;
-                const double len2 = ab.sqrnorm();
-                core += (len2 > 0 ? std::clamp(((p - b.a) | ab) / len2, 0.0, 1.0) : 0.0) * ab;
+                core += closestOnSegment(p, b.a, b.b) * (b.b - b.a);
             }
             const double reach = b.radius + thickness;
             if ((p - core).sqrnorm() >= reach * reach) continue;
