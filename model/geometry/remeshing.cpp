@@ -50,6 +50,9 @@ constexpr double kFinalFlipAngle = 25.0;
 // How much a valence-neutral flip must lower the cosine of its two triangles' smallest angle to
 // go ahead (see equalizeValences): about 1° at 27°, so round-off never flips an edge back.
 constexpr double kTieCos = 0.01;
+// Relaxation and projection moves may not leave a face with a smaller angle than this (degrees)
+// unless it already had one (see projectUnlessThinning).
+constexpr double kMoveFloorAngle = 2.0;
 // A triangle corner wider than this (degrees) is a cap, flipped away (see removeCaps).
 constexpr double kCapAngle = 150.0;
 // The shortest crease (a run of sharp edges) the remesh keeps, in L.
@@ -119,7 +122,9 @@ public:
         m_guard = m_high;
         for (int it = 0; it < p.iterations; ++it) {
             step();
-            r.splits += splitLong();
+            // (No split may make a triangle under kMoveFloorAngle thinner than the one it cuts:
+            // one beside a fixed border edge became a needle that nothing after could mend.)
+            r.splits += splitLong(kMoveFloorAngle);
             step();
             r.collapses += collapseShort();
             // Coarsening can stall: on a grid of 0.66 L by 1.04 L (edges two-thirds short) every
@@ -148,7 +153,10 @@ public:
         if (p.iterations > 0) {
             const size_t before = m.n_vertices();
             step();
-            r.splits += splitLong();
+            // Its splits may not make a thinner triangle than they cut either, below the same
+            // angle: a midpoint next to a fixed border edge halves the height over it, and with
+            // no relaxation after, erases came out with triangles of 0.0004°.
+            r.splits += splitLong(kFinalFlipAngle);
             step();
             r.collapses += collapseShort(&merged);
             step();
@@ -172,12 +180,16 @@ public:
     }
 
     void projectNewVertices(size_t firstNew, const std::vector<VertexHandle>& merged) {
+        std::vector<char> moves(m.n_vertices(), 0);
+        std::vector<Vec3> target(m.n_vertices());
         for (auto v : m.vertices())
-            if (size_t(v.idx()) >= firstNew && !m.property(m_locked, v)) project(v, m.point(v));
+            if (size_t(v.idx()) >= firstNew && !m.property(m_locked, v)) moves[size_t(v.idx())] = 1;
         // A vertex merged at an edge midpoint (a vertex made by a split may have been merged
         // since: projecting it again leaves it where it is).
         for (auto v : merged)
-            if (!m.status(v).deleted() && !m.property(m_locked, v)) project(v, m.point(v));
+            if (!m.status(v).deleted() && !m.property(m_locked, v)) moves[size_t(v.idx())] = 1;
+        for (auto v : m.vertices()) target[size_t(v.idx())] = m.point(v);
+        projectUnlessThinning(moves, target);
     }
 
     // Moves v to the input surface point closest to target (the input boundary for boundary
@@ -352,29 +364,23 @@ private:
             setFeature(e, true, int(m_boundary.size()));
             m_boundary.push_back({m.point(a), m.point(b), m.rest(a), m.rest(b)});
         }
+        // Segments link only through a vertex that may slide along its curve (two curve edges, no
+        // sharp turn, not pinned, inside the region): a free curve vertex then stays on its own
+        // stretch between locked ones. Walks used to pass corners, and where a crease turns back
+        // on itself (a fold's end) a vertex from one side landed on the other side's segment, in
+        // line with the corner and its neighbour there: a triangle of area zero.
+        std::vector<char> slides(m.n_vertices());
+        for (auto v : m.vertices()) slides[size_t(v.idx())] = onCurve(v) && lockedInitially(v) == kFree;
         for (auto e : m.edges()) {
-            if (!m.is_boundary(e)) continue;
-            auto h = m.halfedge_handle(e, 0);
-            if (!m.is_boundary(h)) h = m.opposite_halfedge_handle(h);
-            Segment& seg = m_boundary[size_t(segmentOf[size_t(e.idx())])];
-            seg.next = segmentOf[size_t(m.edge_handle(m.next_halfedge_handle(h)).idx())];
-            seg.prev = segmentOf[size_t(m.edge_handle(m.prev_halfedge_handle(h)).idx())];
-        }
-        // A crease's segments link where exactly two curve edges meet (elsewhere its vertices
-        // stay put, see lockedInitially).
-        for (auto e : m.edges()) {
-            if (!feature(e) || m.is_boundary(e)) continue;
+            if (!feature(e)) continue;
             Segment& seg = m_boundary[size_t(segmentOf[size_t(e.idx())])];
             const auto h = m.halfedge_handle(e, 0);
             for (auto [end, link] : {std::pair{m.from_vertex_handle(h), &seg.prev}, std::pair{m.to_vertex_handle(h), &seg.next}}) {
-                int other = -1, n = 0;
+                if (!slides[size_t(end.idx())]) continue;
                 for (auto g : m.voh_range(end)) {
                     const auto ge = m.edge_handle(g);
-                    if (!feature(ge)) continue;
-                    ++n;
-                    if (ge != e) other = segmentOf[size_t(ge.idx())];
+                    if (ge != e && feature(ge)) *link = segmentOf[size_t(ge.idx())];
                 }
-                if (n == 2) *link = other;
             }
         }
         // Number the curves, so a vertex is only ever projected onto its own.
@@ -492,7 +498,10 @@ private:
         }
     }
 
-    size_t splitLong() {
+    // Splits edges longer than 4/3 L at their midpoints, but not where one of the new triangles
+    // would have a smaller angle than floorAngle (degrees) and than the triangle it comes from.
+    size_t splitLong(double floorAngle) {
+        const double floorSin = std::sin(floorAngle * M_PI / 180.0), floor2 = floorSin * floorSin;
         size_t count = 0;
         bool any = true;
         for (int pass = 0; any && pass < 10; ++pass) {
@@ -504,9 +513,19 @@ private:
                 // (Written so that a length that is not a number is not long: such an edge split
                 // in every pass, 2^10 times over.)
                 if (!(m.calc_edge_length(e) > m_high)) continue;
+                // The long edge of a cap is flipped rather than split: its midpoint would land
+                // next to the cap's corner and leave two needles, which no later pass removes
+                // when that corner may not move (a fixed border next to a filled hole: erases
+                // made triangles of 0.0004°). The flipped edge is looked at again.
+                if (flipCap(e)) {
+                    any = true;
+                    continue;
+                }
                 const auto h = m.halfedge_handle(e, 0);
                 const auto a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
-                const auto v = m.add_vertex((m.point(a) + m.point(b)) * 0.5);
+                const Vec3 pa = m.point(a), pb = m.point(b), mid = (pa + pb) * 0.5;
+                if (splitThins(h, pa, pb, mid, floor2)) continue;
+                const auto v = m.add_vertex(mid);
                 m.rest(v) = (m.rest(a) + m.rest(b)) * 0.5;
                 m.setPinned(v, m.pinned(a) && m.pinned(b));
                 m.setFold(v, m.fold(a) == m.fold(b) ? m.fold(a) : kNoFold);
@@ -713,6 +732,14 @@ private:
         const double n = std::sqrt(a.sqrnorm() * b.sqrnorm());
         return n > 0 ? (a | b) / n : 1.0;
     }
+    // Whether the corner's angle is wider than kCapAngle (no square root: the edges that test
+    // it are many).
+    static bool isCap(const Vec3& corner, const Vec3& p, const Vec3& q) {
+        static const double cosCap = std::cos(kCapAngle * M_PI / 180.0);
+        const Vec3 a = p - corner, b = q - corner;
+        const double dot = a | b;
+        return dot < 0 && dot * dot > cosCap * cosCap * a.sqrnorm() * b.sqrnorm();
+    }
     static double smallestAngleCos(const Vec3& p, const Vec3& q, const Vec3& r) {
         return std::max({cornerCos(p, q, r), cornerCos(q, r, p), cornerCos(r, p, q)});
     }
@@ -722,25 +749,42 @@ private:
     // ring of three nearly collinear vertices gives no valence gain either way (the skirt at
     // L 0.012: 54 triangles of 8.9°).
     size_t removeCaps() {
-        static const double cosCap = std::cos(kCapAngle * M_PI / 180.0);
         size_t count = 0;
         const size_t ne = m.n_edges();
         for (size_t i = 0; i < ne; ++i) {
             const EdgeHandle e{int(i)};
-            if (m.status(e).deleted() || m.is_boundary(e) || feature(e) || !edgeEditable(e)) continue;
-            const auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
-            const auto a = m.to_vertex_handle(h0), b = m.to_vertex_handle(h1);
-            const auto c = m.to_vertex_handle(m.next_halfedge_handle(h0));
-            const auto d = m.to_vertex_handle(m.next_halfedge_handle(h1));
-            const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
-            if (cornerCos(pc, pa, pb) > cosCap && cornerCos(pd, pa, pb) > cosCap) continue;
-            const double before = std::max(smallestAngleCos(pa, pb, pc), smallestAngleCos(pa, pb, pd));
-            const double after = std::max(smallestAngleCos(pa, pc, pd), smallestAngleCos(pc, pb, pd));
-            if (after >= before || !flipOk(e)) continue;
-            m.flip(e);
-            ++count;
+            if (!m.status(e).deleted() && flipCap(e)) ++count;
         }
         return count;
+    }
+
+    // Whether splitting the edge of h (from pa to pb) at mid makes, on either side, a triangle
+    // whose smallest angle has a sine² below floor2 and below that of the triangle it splits.
+    bool splitThins(HalfedgeHandle h, const Vec3& pa, const Vec3& pb, const Vec3& mid, double floor2) const {
+        for (auto g : {h, m.opposite_halfedge_handle(h)}) {
+            if (m.is_boundary(g)) continue;
+            const Vec3 pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(g)));
+            const double split = std::min(smallestSin2(pa, mid, pc), smallestSin2(mid, pb, pc));
+            if (split < floor2 && split < smallestSin2(pa, pb, pc)) return true;
+        }
+        return false;
+    }
+
+    // Flips e when it lies across from a cap and the flip raises the two triangles' smallest
+    // angle; returns whether it did.
+    bool flipCap(EdgeHandle e) {
+        if (m.is_boundary(e) || feature(e) || !edgeEditable(e)) return false;
+        const auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
+        const auto a = m.to_vertex_handle(h0), b = m.to_vertex_handle(h1);
+        const auto c = m.to_vertex_handle(m.next_halfedge_handle(h0));
+        const auto d = m.to_vertex_handle(m.next_halfedge_handle(h1));
+        const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+        if (!isCap(pc, pa, pb) && !isCap(pd, pa, pb)) return false;
+        const double before = std::max(smallestAngleCos(pa, pb, pc), smallestAngleCos(pa, pb, pd));
+        const double after = std::max(smallestAngleCos(pa, pc, pd), smallestAngleCos(pc, pb, pd));
+        if (after >= before || !flipOk(e)) return false;
+        m.flip(e);
+        return true;
     }
 
     // Flips toward valence 6 (4 on the boundary). With floorCos below 1, a flip may not leave a
@@ -859,8 +903,68 @@ private:
             }
             moves[size_t(v.idx())] = 1;
         }
-        for (auto v : m.vertices())
-            if (moves[size_t(v.idx())]) project(v, target[size_t(v.idx())]);
+        projectUnlessThinning(moves, target);
+    }
+
+    // Projects each vertex marked in `moves` from its target, then undoes the moves of every
+    // vertex of a face they left with a smaller angle than kMoveFloorAngle and than it had,
+    // until none is (a few rounds: an undone move can spoil a neighbour's face). Judged once all
+    // have moved, so a move that only works together with its neighbours' is kept. Without it,
+    // two free vertices beside a fixed one could land in line (where a crease doubled back, or
+    // over a filled hole's border) and make a face of area zero.
+    void projectUnlessThinning(const std::vector<char>& moves, const std::vector<Vec3>& target) {
+        static const double floorSin = std::sin(kMoveFloorAngle * M_PI / 180.0);
+        static const double floor2 = floorSin * floorSin;
+        const size_t nv = m.n_vertices();
+        m_saved.resize(nv);
+        m_moved.assign(nv, 0);
+        for (auto v : m.vertices()) {
+            const size_t i = size_t(v.idx());
+            if (!moves[i]) continue;
+            m_saved[i] = {m.point(v), m.rest(v), m.property(m_hint, v), m.property(m_segmentHint, v)};
+            project(v, target[i]);
+            m_moved[i] = 1;
+        }
+        for (int round = 0; round < 8; ++round) {
+            bool undone = false;
+            for (auto f : m.faces()) {
+                const auto h = m.halfedge_handle(f);
+                const VertexHandle c[3] = {m.from_vertex_handle(h), m.to_vertex_handle(h),
+                                           m.to_vertex_handle(m.next_halfedge_handle(h))};
+                const size_t i0 = size_t(c[0].idx()), i1 = size_t(c[1].idx()), i2 = size_t(c[2].idx());
+                if (!m_moved[i0] && !m_moved[i1] && !m_moved[i2]) continue;
+                const double now = smallestSin2(m.point(c[0]), m.point(c[1]), m.point(c[2]));
+                if (now >= floor2) continue;
+                auto was = [&](size_t i, VertexHandle v) { return m_moved[i] ? m_saved[i].point : m.point(v); };
+                if (now >= smallestSin2(was(i0, c[0]), was(i1, c[1]), was(i2, c[2]))) continue;
+                for (auto v : c) {
+                    const size_t i = size_t(v.idx());
+                    if (!m_moved[i]) continue;
+                    m.set_point(v, m_saved[i].point);
+                    m.rest(v) = m_saved[i].rest;
+                    m.property(m_hint, v) = m_saved[i].hint;
+                    m.property(m_segmentHint, v) = m_saved[i].segmentHint;
+                    m_moved[i] = 0;
+                    undone = true;
+                }
+            }
+            if (!undone) break;
+        }
+    }
+
+    // sin² of the triangle's smallest angle (the angle between its two longest edges), without
+    // a square root, in plain doubles (it runs on every face after every relaxation).
+    static double smallestSin2(const Vec3& a, const Vec3& b, const Vec3& c) {
+        const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+        const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+        const double wx = c[0] - b[0], wy = c[1] - b[1], wz = c[2] - b[2];
+        const double lu = ux * ux + uy * uy + uz * uz, lv = vx * vx + vy * vy + vz * vz;
+        const double lw = wx * wx + wy * wy + wz * wz;
+        const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+        // The product of the two longest squared lengths: all three over the shortest.
+        const double shortest = std::min({lu, lv, lw});
+        const double d = shortest > 0 ? lu * lv * lw / shortest : 0.0;
+        return d > 0 ? (nx * nx + ny * ny + nz * nz) / d : 0.0;
     }
 
     ClothMesh& m;
@@ -882,6 +986,12 @@ private:
     std::vector<Vec3> m_refPoints;
     mutable std::vector<uint32_t> m_ringMark;  // collapseOk's one-ring marks, by stamp
     mutable uint32_t m_ringStamp = 0;
+    struct Saved {  // a vertex before projectUnlessThinning moved it
+        Vec3 point, rest;
+        int hint = -1, segmentHint = -1;
+    };
+    std::vector<Saved> m_saved;
+    std::vector<char> m_moved;
     mutable std::unique_ptr<TriangleBvh> m_bvh;
     std::vector<std::array<uint32_t, 3>> m_refTris;
     std::vector<int> m_refAcross;                       // 3 per triangle: across corner k to k+1

@@ -2,6 +2,7 @@
 // harness; merging of slider drags.
 
 #include "errors.h"
+#include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
 #include "sketch/stroke.h"
 #include "io/project_io.h"
@@ -166,6 +167,7 @@ private slots:
             for (int step = 0; step < steps; ++step) {
                 const int op = int(rng() % 12);
                 const ClothMesh& m = doc.mesh();
+                const double thinnest = measureQuality(m, 1.0).minAngle;
                 try {
                     std::unique_ptr<QUndoCommand> c;
                     switch (op) {
@@ -249,6 +251,14 @@ private slots:
                 }
                 const ClothMesh& now = doc.mesh();
                 QVERIFY(now.n_faces() > 0);
+                // An erase or a remesh makes no face thinner than the thinnest there was, or 0.5°
+                // (they made needles down to 0.0004° and faces of area zero: 39% of these
+                // sequences had a face under 0.3° after an erase).
+                if (op == 4 || op == 6) {
+                    const double after = measureQuality(now, 1.0).minAngle;
+                    QVERIFY2(after >= 0.99 * std::min(0.5, thinnest),
+                             qPrintable(QString("sequence %1 step %2 op %3: %4° -> %5°").arg(seq).arg(step).arg(op).arg(thinnest).arg(after)));
+                }
                 for (auto v : now.vertices()) {
                     QVERIFY2(now.is_manifold(v), qPrintable(QString("sequence %1 step %2 op %3").arg(seq).arg(step).arg(op)));
                     const Vec3& p = now.point(v);

@@ -5,6 +5,7 @@
 #include "errors.h"
 #include "folds/eraser.h"
 #include "folds/fold_builder.h"
+#include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
@@ -99,6 +100,49 @@ private slots:
         // fill was remeshed once more and flipped for larger angles.
         QVERIFY(below20 <= 3);
         QVERIFY(worst > 12);
+    }
+
+    // Erases over a coarse sheet with folds sketched across it, every vertex a centre, balls of
+    // one to two cells: the filled holes' borders have long edges and meet the folds' sheared
+    // triangles. The local remesh once left needles there (a split beside a fixed border edge, or
+    // relaxation bringing two free vertices in line with a fixed one): 39% of the command
+    // property test's sequences made a face under 0.3°, down to 0.0004°.
+    void erasesOverACoarseFoldedSheet() {
+        ClothMesh sheet = makeGrid(8, 0.05);
+        std::vector<Fold> folds;
+        FoldParams convex, concave;
+        concave.convex = false;
+        std::vector<Vec3> first, second;
+        for (int k = 0; k <= 12; ++k) {
+            first.push_back(Vec3(0.03 + 0.3 * k / 12, 0.17 + 0.02 * std::sin(k), 0));
+            second.push_back(Vec3(0.12 + 0.02 * std::cos(k), 0.05 + 0.3 * k / 12, 0));
+        }
+        buildFold(sheet, folds, first, convex, 1);
+        buildFold(sheet, folds, second, concave, 2);
+        auto smallestAngle = [](const ClothMesh& m) { return measureQuality(m, 1.0).minAngle; };
+        const double before = smallestAngle(sheet);
+        int erased = 0, refused = 0;
+        double worstPatch = 90, worstMesh = 90;
+        for (auto centre : sheet.vertices())
+            for (double radius : {0.04, 0.06, 0.09}) {
+                ClothMesh work = sheet;
+                std::vector<Fold> kept = folds;
+                try {
+                    const EraseReport r = eraseFaces(work, kept, facesInSphere(work, sheet.point(centre), radius));
+                    ++erased;
+                    worstPatch = std::min(worstPatch, r.minAngle);
+                    worstMesh = std::min(worstMesh, smallestAngle(work));
+                    checkSound(work, 1);
+                } catch (const InvalidInputError&) {
+                    ++refused;
+                }
+            }
+        qInfo("coarse folded sheet (smallest angle %.2f°): %d erased, %d refused, patches' smallest angle %.2f°, "
+              "meshes' %.2f°", before, erased, refused, worstPatch, worstMesh);
+        QVERIFY(erased >= 600);
+        // No erase makes a face thinner than the sheet's thinnest (a fold's, 0.65°; 0.00° before).
+        const double bar = 0.99 * std::min(2.0, before);
+        QVERIFY2(worstPatch >= bar && worstMesh >= bar, qPrintable(QString("%1 %2").arg(worstPatch).arg(worstMesh)));
     }
 
     // Areas selected across a sharp fold: a grid folded back on itself (a hairpin of radius r),
