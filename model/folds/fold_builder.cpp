@@ -1,6 +1,7 @@
 #include "folds/fold_builder.h"
 
 #include "errors.h"
+#include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 
 #include <algorithm>
@@ -16,6 +17,11 @@ namespace drapery {
 namespace {
 
 using Tri = std::array<uint32_t, 3>;
+
+// A slide (see FoldBuilder::slide) may not leave a face with a smallest angle under 5° (this is
+// its sine²) unless it already had one: repeated slides each allowed a face a quarter of its area
+// and squeezed triangles beside the fold's base to 0.65°.
+constexpr double kSlideFloorSin2 = 0.007596123493895969;  // sin²(5°)
 
 bool finite(const Vec3& p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
 
@@ -393,7 +399,8 @@ private:
         return {chain.begin() + long(bestStart), chain.begin() + long(bestStart + bestLen)};
     }
 
-    // Moves a vertex toward target as far as (all, half, none) keeps its faces from turning over.
+    // Moves a vertex toward target as far as (all, half, none) keeps its faces from turning over
+    // or squeezing (kSlideFloorSin2).
     void slide(VertexHandle v, const Vec3& target) {
         const Vec3 old = m.point(v);
         for (double f : {1.0, 0.5}) {
@@ -409,7 +416,9 @@ private:
                     ++k;
                 }
                 const Vec3 n0 = (c[1] - c[0]) % (c[2] - c[0]), n1 = (cn[1] - cn[0]) % (cn[2] - cn[0]);
-                if ((n1 | n0) < 0.5 * n0.norm() * n1.norm() || n1.norm() < 0.25 * n0.norm()) {
+                const double thin = smallestAngleSin2(cn[0], cn[1], cn[2]);
+                if ((n1 | n0) < 0.5 * n0.norm() * n1.norm() || n1.norm() < 0.25 * n0.norm() ||
+                    (thin < kSlideFloorSin2 && thin < smallestAngleSin2(c[0], c[1], c[2]))) {
                     ok = false;
                     break;
                 }

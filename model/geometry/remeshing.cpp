@@ -1,6 +1,7 @@
 #include "geometry/remeshing.h"
 
 #include "errors.h"
+#include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/mesh_stats.h"
 
@@ -764,8 +765,8 @@ private:
         for (auto g : {h, m.opposite_halfedge_handle(h)}) {
             if (m.is_boundary(g)) continue;
             const Vec3 pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(g)));
-            const double split = std::min(smallestSin2(pa, mid, pc), smallestSin2(mid, pb, pc));
-            if (split < floor2 && split < smallestSin2(pa, pb, pc)) return true;
+            const double split = std::min(smallestAngleSin2(pa, mid, pc), smallestAngleSin2(mid, pb, pc));
+            if (split < floor2 && split < smallestAngleSin2(pa, pb, pc)) return true;
         }
         return false;
     }
@@ -933,10 +934,10 @@ private:
                                            m.to_vertex_handle(m.next_halfedge_handle(h))};
                 const size_t i0 = size_t(c[0].idx()), i1 = size_t(c[1].idx()), i2 = size_t(c[2].idx());
                 if (!m_moved[i0] && !m_moved[i1] && !m_moved[i2]) continue;
-                const double now = smallestSin2(m.point(c[0]), m.point(c[1]), m.point(c[2]));
+                const double now = smallestAngleSin2(m.point(c[0]), m.point(c[1]), m.point(c[2]));
                 if (now >= floor2) continue;
                 auto was = [&](size_t i, VertexHandle v) { return m_moved[i] ? m_saved[i].point : m.point(v); };
-                if (now >= smallestSin2(was(i0, c[0]), was(i1, c[1]), was(i2, c[2]))) continue;
+                if (now >= smallestAngleSin2(was(i0, c[0]), was(i1, c[1]), was(i2, c[2]))) continue;
                 for (auto v : c) {
                     const size_t i = size_t(v.idx());
                     if (!m_moved[i]) continue;
@@ -950,21 +951,6 @@ private:
             }
             if (!undone) break;
         }
-    }
-
-    // sin² of the triangle's smallest angle (the angle between its two longest edges), without
-    // a square root, in plain doubles (it runs on every face after every relaxation).
-    static double smallestSin2(const Vec3& a, const Vec3& b, const Vec3& c) {
-        const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
-        const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
-        const double wx = c[0] - b[0], wy = c[1] - b[1], wz = c[2] - b[2];
-        const double lu = ux * ux + uy * uy + uz * uz, lv = vx * vx + vy * vy + vz * vz;
-        const double lw = wx * wx + wy * wy + wz * wz;
-        const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-        // The product of the two longest squared lengths: all three over the shortest.
-        const double shortest = std::min({lu, lv, lw});
-        const double d = shortest > 0 ? lu * lv * lw / shortest : 0.0;
-        return d > 0 ? (nx * nx + ny * ny + nz * nz) / d : 0.0;
     }
 
     ClothMesh& m;
