@@ -167,11 +167,7 @@ MainWindow::MainWindow(QWidget* parent)
         if (!m_runner->latest(p, stats)) return;
         m_view->showPreview(p);
         ++m_shownFrames;
-        m_simPanel->setStatus(tr("Frame %1 · %2 sub-steps · stretch %3 · energy %4 J")
-                                  .arg(stats.frames)
-                                  .arg(stats.substeps)
-                                  .arg(stats.maxStretch, 0, 'f', 3)
-                                  .arg(stats.kineticEnergy, 0, 'g', 3));
+        showRunStats(stats);
     });
     connect(m_view, &ClothView::pinBrushed, this, &MainWindow::pinBrush);
     connect(m_view, &ClothView::eraseLassoDrawn, this, &MainWindow::eraseLasso);
@@ -228,6 +224,10 @@ MainWindow::MainWindow(QWidget* parent)
             m_runInvalidated = true;
             m_runner->stop();
         }
+        // The panel's frame, stretch and energy describe the cloth the last run left; once the
+        // cloth is another (an undo of the run, an edit), they go.
+        if (!m_runner->running() && !m_applyingRun && (c & (Document::Geometry | Document::Topology)))
+            m_simPanel->setStatus(QString());
         if (c & (Document::Folds | Document::Topology)) {
             m_foldList->setFolds(m_doc->state().folds);
             syncFoldPanels();
@@ -1006,6 +1006,14 @@ bool MainWindow::startSimulation(int frames, bool realTime) {
 
 void MainWindow::stopSimulation() { m_runner->stop(); }
 
+void MainWindow::showRunStats(const SimulationStats& stats) {
+    m_simPanel->setStatus(tr("Frame %1 · %2 sub-steps · stretch %3 · energy %4 J")
+                              .arg(stats.frames)
+                              .arg(stats.substeps)
+                              .arg(stats.maxStretch, 0, 'f', 3)
+                              .arg(stats.kineticEnergy, 0, 'g', 3));
+}
+
 void MainWindow::onSimulationFinished(const std::vector<Vec3>& result, bool diverged, const QString& message) {
     m_frameTimer->stop();
     m_simPanel->setRunning(false);
@@ -1018,6 +1026,11 @@ void MainWindow::onSimulationFinished(const std::vector<Vec3>& result, bool dive
         showError(tr("Simulation stopped"), message + tr(". The cloth is as it was before the run."));
         return;
     }
+    // The last frame's figures, if the frame timer has not shown them yet (a short run can end
+    // between two ticks).
+    std::vector<Vec3> last;
+    SimulationStats stats;
+    if (m_runner->latest(last, stats)) showRunStats(stats);
     try {
         m_applyingRun = true;
         m_doc->undoStack()->push(makeSimulateCommand(m_doc, result).release());

@@ -25,6 +25,7 @@ class FoldListPanel;
 class FoldShapePanel;
 class Autosaver;
 class SimulationPanel;
+struct SimulationStats;
 class SketchImportPanel;
 class SimulationRunner;
 class TriangleBvh;
@@ -143,6 +144,7 @@ private:
     void rebuildBodiesMenu();
     void rebuildBookmarksMenu();
     void onSimulationFinished(const std::vector<Vec3>& positions, bool diverged, const QString& message);
+    void showRunStats(const SimulationStats& stats);
     const TriangleBvh& surfaceIndex();
 
     Document* m_doc;

@@ -86,6 +86,15 @@ void Autosaver::discard() {
 
 QStringList Autosaver::orphaned(const QString& dirPath) {
     const QDir dir(dirPath.isEmpty() ? defaultDirectory() : dirPath);
+    // A session that died with nothing unsaved left only its lock: those go (taking a dead
+    // owner's lock and dropping it removes the file; a live session's cannot be taken).
+    for (const QFileInfo& f : dir.entryInfoList({"session-*.lock"}, QDir::Files)) {
+        const QString base = f.absoluteFilePath().chopped(int(strlen(".lock")));
+        if (QFileInfo::exists(base + ".drapery")) continue;
+        QLockFile lock(f.absoluteFilePath());
+        lock.setStaleLockTime(0);
+        if (lock.tryLock(0)) lock.unlock();
+    }
     QFileInfoList files = dir.entryInfoList({"session-*.drapery"}, QDir::Files, QDir::Time);
     QStringList out;
     for (const QFileInfo& f : files) {

@@ -35,7 +35,8 @@ public:
     QString path() const { return m_path; }
     QString directory() const { return m_dir; }
 
-    // Autosaves of sessions whose editor is no longer running, newest first.
+    // Autosaves of sessions whose editor is no longer running, newest first. Removes the lock
+    // files such sessions left without an autosave.
     static QStringList orphaned(const QString& dir = {});
     // The original file of an autosave (empty for untitled work), from its side file.
     static QString originalPath(const QString& autosave);

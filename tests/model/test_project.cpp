@@ -246,7 +246,11 @@ private slots:
             lock.write(QByteArray::number(deadPid) + "\n" + QCoreApplication::applicationName().toUtf8() + "\n" +
                        QSysInfo::machineHostName().toUtf8() + "\n");
         }
+        // One that died with nothing unsaved left only its lock (they piled up, one a session).
+        const QString lone = dir.filePath("session-lone.lock");
+        QVERIFY(QFile::copy(dir.filePath("session-dead.lock"), lone));
         const QStringList orphans = Autosaver::orphaned(dir.path());
+        QVERIFY(!QFileInfo::exists(lone));
         QCOMPARE(orphans.size(), 1);
         QCOMPARE(QFileInfo(orphans.first()).fileName(), QString("session-dead.drapery"));
         Autosaver::remove(orphans.first());

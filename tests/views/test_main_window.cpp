@@ -34,6 +34,7 @@
 #include <QApplication>
 #include <QFile>
 #include <QFileInfo>
+#include <QLabel>
 #include <QListWidget>
 #include <QMenuBar>
 #include <QPushButton>
@@ -1002,8 +1003,14 @@ private slots:
         QCOMPARE(doc->undoStack()->count(), steps + 1);
         QCOMPARE(doc->undoStack()->undoText(), QString("Simulate"));
         QVERIFY(!bitIdentical(takeSnapshot(doc->mesh()), original));
+        // The panel shows the run's last frame until the cloth is another (it kept a run's
+        // figures after that run was undone).
+        auto* status = window->simulationPanel()->findChild<QLabel*>("SimulationStatus");
+        QVERIFY(status);
+        QVERIFY2(status->text().startsWith("Frame "), qPrintable(status->text()));
         doc->undoStack()->undo();
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), original));
+        QVERIFY2(status->text().isEmpty(), qPrintable(status->text()));
 
         // Stop ends a long run early and still gives one step.
         QSignalSpy stopped(window->runner(), &SimulationRunner::finished);
