@@ -41,6 +41,7 @@
 #include <QBuffer>
 #include <QCloseEvent>
 #include <QDockWidget>
+#include <QDir>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QLabel>
@@ -49,6 +50,7 @@
 #include <QMessageBox>
 #include <QProgressDialog>
 #include <QSettings>
+#include <QStandardPaths>
 #include <QStatusBar>
 #include <QSignalBlocker>
 #include <QTimer>
@@ -702,10 +704,11 @@ void MainWindow::exportImageDialog() {
     form->addRow(transparent);
     form->addRow(buttons);
     if (dialog.exec() != QDialog::Accepted) return;
-    QString path = QFileDialog::getSaveFileName(this, tr("Export image"), QString(),
+    QString path = QFileDialog::getSaveFileName(this, tr("Export image"), suggestedPath("image", "png"),
                                                 tr("PNG image (*.png);;JPEG image (*.jpg *.jpeg);;SVG fold lines (*.svg)"));
     if (path.isEmpty()) return;
     if (QFileInfo(path).suffix().isEmpty()) path += ".png";
+    rememberFolder("image", path);
     exportImage(path, QSize(width->value(), height->value()), transparent->isChecked());
 }
 
@@ -1477,14 +1480,33 @@ bool MainWindow::save() {
 }
 
 bool MainWindow::saveAsDialog() {
-    const QString path = QFileDialog::getSaveFileName(this, tr("Save As"), m_doc->filePath(), kProjectFilter);
+    const QString path = QFileDialog::getSaveFileName(
+        this, tr("Save As"), m_doc->filePath().isEmpty() ? suggestedPath("project", "drapery") : m_doc->filePath(),
+        kProjectFilter);
     if (path.isEmpty()) return false;
+    rememberFolder("project", path);
     return saveTo(path);
 }
 
 void MainWindow::exportDialog() {
-    const QString path = QFileDialog::getSaveFileName(this, tr("Export Mesh"), QString(), kMeshFilter);
-    if (!path.isEmpty()) exportMeshTo(path);
+    const QString path = QFileDialog::getSaveFileName(this, tr("Export Mesh"), suggestedPath("mesh", "obj"), kMeshFilter);
+    if (path.isEmpty()) return;
+    rememberFolder("mesh", path);
+    exportMeshTo(path);
+}
+
+QString MainWindow::suggestedPath(const QString& kind, const QString& extension) const {
+    QString folder = QSettings().value("folders/" + kind).toString();
+    if (folder.isEmpty() || !QFileInfo(folder).isDir()) {
+        folder = m_doc->filePath().isEmpty() ? QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation)
+                                             : QFileInfo(m_doc->filePath()).absolutePath();
+    }
+    const QString name = m_doc->filePath().isEmpty() ? tr("Untitled") : QFileInfo(m_doc->filePath()).completeBaseName();
+    return QDir(folder).filePath(name + "." + extension);
+}
+
+void MainWindow::rememberFolder(const QString& kind, const QString& path) {
+    QSettings().setValue("folders/" + kind, QFileInfo(path).absolutePath());
 }
 
 bool MainWindow::maybeSave() {

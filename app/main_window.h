@@ -47,6 +47,10 @@ public:
     // The current view as PNG or JPEG (by extension) at the given size; PNG may be transparent.
     // SVG: the fold lines of the view (line art) as vectors.
     bool exportImage(const QString& path, const QSize& size, bool transparent);
+    // Where a save dialog of this kind ("image", "mesh", "project") starts: the folder last
+    // chosen in one, else the project's folder, else Documents; named after the project.
+    QString suggestedPath(const QString& kind, const QString& extension) const;
+    void rememberFolder(const QString& kind, const QString& path);
     // Run a remesh or smooth and push it as one undoable step; false (with a message) on failure.
     // Runs on a worker thread while the window keeps drawing; returns when it is done (true when
     // the Remesh step was pushed). cancelRemesh() (or the progress dialog's Cancel) stops it.

@@ -32,12 +32,14 @@
 #include <QMouseEvent>
 #include <QWheelEvent>
 #include <QApplication>
+#include <QDir>
 #include <QFile>
 #include <QFileInfo>
 #include <QLabel>
 #include <QListWidget>
 #include <QMenuBar>
 #include <QPushButton>
+#include <QSettings>
 #include <QSignalSpy>
 #include <QSlider>
 #include <QStatusBar>
@@ -593,6 +595,27 @@ private slots:
         w->document()->undoStack()->undo();
         QVERIFY(positions(w->document()->mesh()) == before);
         view->setTool(ClothView::Tool::Navigate);
+    }
+
+    // Save and export dialogs start with a name and a folder: the project's (untitled work in
+    // Documents), then the folder last chosen for that kind of file (they opened in the working
+    // directory with no name).
+    void saveDialogsSuggestNameAndFolder() {
+        auto w = shownWindow("skirt");
+        QVERIFY(w);
+        QSettings().remove("folders");
+        const QString documents = QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation);
+        QCOMPARE(w->suggestedPath("image", "png"), QDir(documents).filePath("Untitled.png"));
+        QTemporaryDir dir;
+        QVERIFY(QDir(dir.path()).mkpath("renders"));
+        const QString project = dir.filePath("coat.drapery");
+        QVERIFY2(w->saveTo(project), qPrintable(w->lastError()));
+        QCOMPARE(w->suggestedPath("image", "png"), dir.filePath("coat.png"));
+        QCOMPARE(w->suggestedPath("mesh", "obj"), dir.filePath("coat.obj"));
+        w->rememberFolder("image", dir.filePath("renders/front.png"));
+        QCOMPARE(w->suggestedPath("image", "png"), dir.filePath("renders/coat.png"));
+        QCOMPARE(w->suggestedPath("mesh", "obj"), dir.filePath("coat.obj"));  // its own kind's folder
+        QSettings().remove("folders");
     }
 
     // No key is bound twice in the window (Qt then calls the shortcut ambiguous and triggers
