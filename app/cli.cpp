@@ -1,36 +1,14 @@
 #include "cli.h"
 
-#include "cloth_view.h"
-
-#include "document.h"
-#include "embedded_models.h"
-#include "errors.h"
-#include "io/atomic_file.h"
-#include "io/mesh_io.h"
-#include "io/project_io.h"
-#include "default_project.h"
-#include "geometry/mesh_quality.h"
-#include "geometry/remeshing.h"
-#include "geometry/smoothing.h"
-#include "fold_commands.h"
-#include "simulation_commands.h"
-#include "io/stroke_file.h"
-#include "settings_commands.h"
-#include "sketch/sketch_image.h"
-#include "sketch/stroke.h"
-#include "geometry/line_art.h"
-#include "mesh/mesh_stats.h"
-
 #include <QApplication>
 #include <QBuffer>
 #include <QCoreApplication>
-#include <QImage>
 #include <QElapsedTimer>
 #include <QFileInfo>
+#include <QImage>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -39,6 +17,26 @@
 #include <map>
 #include <set>
 #include <sstream>
+
+#include "cloth_view.h"
+#include "default_project.h"
+#include "document.h"
+#include "embedded_models.h"
+#include "errors.h"
+#include "fold_commands.h"
+#include "geometry/line_art.h"
+#include "geometry/mesh_quality.h"
+#include "geometry/remeshing.h"
+#include "geometry/smoothing.h"
+#include "io/atomic_file.h"
+#include "io/mesh_io.h"
+#include "io/project_io.h"
+#include "io/stroke_file.h"
+#include "mesh/mesh_stats.h"
+#include "settings_commands.h"
+#include "simulation_commands.h"
+#include "sketch/sketch_image.h"
+#include "sketch/stroke.h"
 
 namespace drapery {
 
@@ -76,9 +74,11 @@ const char* kUsageText =
     "       [--paper-fill] [--json]   (--paper-fill: no fairing, Algorithm 1 as published)\n"
     "  render INPUT -o IMAGE.png|.jpg|.svg [--size WxH] [--style shaded|flat|toon|lineart]\n"
     "       [--camera CAMERA.json |\n"
-    "       --view front|back|left|right] [--transparent] [--light azimuth,elevation] [--no-shadows]\n"
+    "       --view front|back|left|right] [--transparent] [--light azimuth,elevation] "
+    "[--no-shadows]\n"
     "       (needs a display for OpenGL: xvfb-run -a drapery-cli render ...)\n"
-    "       FILE.json: {\"faces\": [i, ...]}; LASSO.json: {\"camera\": {...}, \"viewport\": [w,h],\n"
+    "       FILE.json: {\"faces\": [i, ...]}; LASSO.json: {\"camera\": {...}, \"viewport\": "
+    "[w,h],\n"
     "       \"polygon\": [[u,v], ...]} (pixels; the visible faces inside are erased)\n"
     "  import-sketch INPUT --image SCAN.png -o OUTPUT [--camera CAMERA.json | --view front|back|\n"
     "       left|right] [--viewport WxH] [--threshold T] [--min-length L] [--height H]\n"
@@ -97,14 +97,14 @@ struct Args {
 };
 
 // Options that take a value; everything else starting with "--" is a flag.
-const std::set<std::string> kValueOptions = {"-o", "--output", "--edge-length", "--target-faces",
-                                             "--iterations", "--crease-angle", "--lambda", "--mu",
-                                             "--stroke", "--height", "--width", "--profile",
-                                             "--steps", "--k", "--stretch", "--compression", "--bend", "--damping",
-                                             "--friction", "--gravity", "--wind", "--turbulence", "--body", "--ground",
-                                             "--faces", "--sphere", "--lasso", "--size", "--style", "--camera",
-                                             "--view", "--light", "--image", "--viewport", "--threshold",
-                                             "--min-length", "--units"};
+const std::set<std::string> kValueOptions = {
+    "-o",         "--output",  "--edge-length", "--target-faces", "--iterations", "--crease-angle",
+    "--lambda",   "--mu",      "--stroke",      "--height",       "--width",      "--profile",
+    "--steps",    "--k",       "--stretch",     "--compression",  "--bend",       "--damping",
+    "--friction", "--gravity", "--wind",        "--turbulence",   "--body",       "--ground",
+    "--faces",    "--sphere",  "--lasso",       "--size",         "--style",      "--camera",
+    "--view",     "--light",   "--image",       "--viewport",     "--threshold",  "--min-length",
+    "--units"};
 
 Args parseArgs(int argc, char** argv) {
     Args a;
@@ -118,8 +118,10 @@ Args parseArgs(int argc, char** argv) {
         if (kValueOptions.count(s)) {
             if (i + 1 >= argc) throw UsageError(s + " needs a value");
             const std::string v = argv[++i];
-            if (s == "-o" || s == "--output") a.output = v;
-            else a.values[s] = v;
+            if (s == "-o" || s == "--output")
+                a.output = v;
+            else
+                a.values[s] = v;
         } else if (s.rfind("--", 0) == 0 && s.size() > 2) {
             a.flags.insert(s);
         } else {
@@ -150,17 +152,22 @@ ProjectData loadInput(const std::string& input) {
     std::string units;
     ProjectData data = importAsProject(input, report, units);
     for (const auto& r : report.repairs) std::cerr << "drapery-cli: repaired: " << r << "\n";
-    if (data.state.cloth.metresPerUnit != 1.0) std::cerr << "drapery-cli: " << units << " (--units changes it)\n";
+    if (data.state.cloth.metresPerUnit != 1.0)
+        std::cerr << "drapery-cli: " << units << " (--units changes it)\n";
     return data;
 }
 
 void writeOutput(const std::string& path, const ProjectData& data, bool ascii) {
     if (path.empty()) throw UsageError("no output given (-o OUTPUT)");
-    if (lowerExtension(path) == ".drapery") saveProject(path, data.mesh, data.state);
-    else exportMesh(data.mesh, path, MeshExportOptions{!ascii});
+    if (lowerExtension(path) == ".drapery")
+        saveProject(path, data.mesh, data.state);
+    else
+        exportMesh(data.mesh, path, MeshExportOptions{!ascii});
 }
 
-QJsonArray jsonVec(const Vec3& v) { return QJsonArray{v[0], v[1], v[2]}; }
+QJsonArray jsonVec(const Vec3& v) {
+    return QJsonArray{v[0], v[1], v[2]};
+}
 
 double numberOption(const Args& a, const char* name, double def, double lo, double hi) {
     auto it = a.values.find(name);
@@ -260,7 +267,8 @@ int cmdGenerate(const Args& a) {
     checkFlags(a, {});
     if (a.input.empty()) throw UsageError("generate needs a model name (skirt or curtain)");
     const ProjectData data = makeDefaultProject(a.input);
-    if (lowerExtension(a.output) != ".drapery") throw UsageError("generate writes a .drapery project");
+    if (lowerExtension(a.output) != ".drapery")
+        throw UsageError("generate writes a .drapery project");
     writeOutput(a.output, data, false);
     return 0;
 }
@@ -303,7 +311,8 @@ int cmdSmooth(const Args& a) {
     const ClothMesh input = data.mesh;
     setPositions(data.mesh, smoothTaubin(data.mesh, p));
     writeOutput(a.output, data, a.flag("--ascii"));
-    if (a.flag("--json")) printJson(qualityJson(data.mesh, input, computeStats(input).meanEdgeLength));
+    if (a.flag("--json"))
+        printJson(qualityJson(data.mesh, input, computeStats(input).meanEdgeLength));
     return 0;
 }
 
@@ -327,29 +336,31 @@ int cmdFold(const Args& a) {
     const StrokeProjection proj = projectStrokeFile(strokeFile, bvh, &viewer);
     if (proj.points.empty())
         throw InvalidInputError("the stroke misses the cloth: none of its " +
-                                std::to_string(strokeFile.screen ? strokeFile.screenPoints.size() : strokeFile.points.size()) +
+                                std::to_string(strokeFile.screen ? strokeFile.screenPoints.size()
+                                                                 : strokeFile.points.size()) +
                                 " samples lies on the surface");
     FoldReport r;
     doc.undoStack()->push(
-        makeSketchFoldCommand(&doc, proj.points, p, strokeFile.screen ? &viewer : nullptr, &r, &bvh).release());
+        makeSketchFoldCommand(&doc, proj.points, p, strokeFile.screen ? &viewer : nullptr, &r, &bvh)
+            .release());
     writeOutput(a.output, ProjectData{doc.mesh(), doc.state()}, a.flag("--ascii"));
     if (a.flag("--json")) {
         QJsonArray baked;
         for (int32_t id : r.baked) baked.append(id);
         printJson(withCounts(QJsonObject{{"id", r.id},
-                              {"chainVertices", qint64(r.chainVertices)},
-                              {"liftedVertices", qint64(r.liftedVertices)},
-                              {"addedVertices", qint64(r.addedVertices)},
-                              {"addedFaces", qint64(r.addedFaces)},
-                              {"removedFaces", qint64(r.removedFaces)},
-                              {"flips", qint64(r.flips)},
-                              {"height", doc.state().folds.back().height},
-                              {"measuredHeight", r.measuredHeight},
-                              {"remeshed", r.remeshed},
-                              {"missedSamples", qint64(proj.missed)},
-                              {"discardedSamples", qint64(proj.discarded)},
-                              {"bakedFolds", baked}},
-                              doc.mesh()));
+                                         {"chainVertices", qint64(r.chainVertices)},
+                                         {"liftedVertices", qint64(r.liftedVertices)},
+                                         {"addedVertices", qint64(r.addedVertices)},
+                                         {"addedFaces", qint64(r.addedFaces)},
+                                         {"removedFaces", qint64(r.removedFaces)},
+                                         {"flips", qint64(r.flips)},
+                                         {"height", doc.state().folds.back().height},
+                                         {"measuredHeight", r.measuredHeight},
+                                         {"remeshed", r.remeshed},
+                                         {"missedSamples", qint64(proj.missed)},
+                                         {"discardedSamples", qint64(proj.discarded)},
+                                         {"bakedFolds", baked}},
+                             doc.mesh()));
     }
     return 0;
 }
@@ -359,13 +370,14 @@ const char* inkName(InkColour ink) {
 }
 
 // "WxH" with both in [1, largest].
-std::pair<int, int> sizeOption(const Args& a, const char* name, std::pair<int, int> def, int largest = 16384) {
+std::pair<int, int> sizeOption(const Args& a, const char* name, std::pair<int, int> def,
+                               int largest = 16384) {
     auto it = a.values.find(name);
     if (it == a.values.end()) return def;
     int w = 0, h = 0;
     char x = 0, extra = 0;
-    if (std::sscanf(it->second.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 1 ||
-        h < 1 || w > largest || h > largest)
+    if (std::sscanf(it->second.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 ||
+        (x != 'x' && x != 'X') || w < 1 || h < 1 || w > largest || h > largest)
         throw UsageError(std::string(name) + " needs WIDTHxHEIGHT in pixels, each from 1 to " +
                          std::to_string(largest) + ", not '" + it->second + "'");
     return {w, h};
@@ -381,8 +393,8 @@ Vec3 viewDirection(const std::string& v) {
 
 int cmdImportSketch(const Args& a) {
     checkFlags(a, {"--json", "--ascii", "--strokes-only"});
-    checkValues(a, {"--image", "--camera", "--view", "--viewport", "--threshold", "--min-length", "--height",
-                    "--width", "--profile"});
+    checkValues(a, {"--image", "--camera", "--view", "--viewport", "--threshold", "--min-length",
+                    "--height", "--width", "--profile"});
     if (!a.values.count("--image")) throw UsageError("import-sketch needs --image SCAN.png");
     SketchExtractParams sp;
     sp.threshold = numberOption(a, "--threshold", sp.threshold, 0.01, 0.95);
@@ -408,24 +420,32 @@ int cmdImportSketch(const Args& a) {
                                    {"length", st.length},
                                    {"lineWidth", st.lineWidth}});
     }
-    const QJsonObject image{{"width", ex.width}, {"height", ex.height}, {"workingScale", ex.workingScale},
-                            {"specksRemoved", qint64(ex.specksRemoved)}, {"shortDropped", qint64(ex.shortDropped)},
+    const QJsonObject image{{"width", ex.width},
+                            {"height", ex.height},
+                            {"workingScale", ex.workingScale},
+                            {"specksRemoved", qint64(ex.specksRemoved)},
+                            {"shortDropped", qint64(ex.shortDropped)},
                             {"gapsBridged", qint64(ex.gapsBridged)}};
     if (a.flag("--strokes-only")) {
         if (!a.output.empty()) throw UsageError("--strokes-only writes no OUTPUT");
-        if (ex.strokes.empty()) std::cerr << "drapery-cli: no strokes found in " << imagePath << "\n";
+        if (ex.strokes.empty())
+            std::cerr << "drapery-cli: no strokes found in " << imagePath << "\n";
         printJson(QJsonObject{{"image", image}, {"strokes", strokes}});
         return 0;
     }
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
     if (ex.strokes.empty())
-        throw InvalidInputError(imagePath + ": no strokes found (an empty page, or ink too faint: try a lower --threshold)");
-    if (a.values.count("--camera") && a.values.count("--view")) throw UsageError("give --camera or --view, not both");
+        throw InvalidInputError(
+            imagePath +
+            ": no strokes found (an empty page, or ink too faint: try a lower --threshold)");
+    if (a.values.count("--camera") && a.values.count("--view"))
+        throw UsageError("give --camera or --view, not both");
 
     ProjectData data = loadInput(a.input);
     CameraState camera;
     if (a.values.count("--camera"))
-        camera = cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20), a.values.at("--camera"));
+        camera = cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20),
+                                a.values.at("--camera"));
     else if (a.values.count("--view"))
         camera = fitCamera(data.mesh, viewDirection(a.values.at("--view")));
     else if (data.state.camera.valid)
@@ -443,27 +463,34 @@ int cmdImportSketch(const Args& a) {
     for (const SketchStroke& st : ex.strokes) {
         ImportStroke is;
         is.convex = st.convex;
-        for (const auto& q : st.points) is.screen.push_back(imageToViewport({}, ex.width, ex.height, vw, vh, q));
+        for (const auto& q : st.points)
+            is.screen.push_back(imageToViewport({}, ex.width, ex.height, vw, vh, q));
         input.push_back(std::move(is));
     }
     Document doc;
     doc.reset(std::move(data.mesh), std::move(data.state), QString());
     ImportSketchReport report;
-    doc.undoStack()->push(makeImportSketchCommand(&doc, input, camera, vw, vh, fp, &report).release());
+    doc.undoStack()->push(
+        makeImportSketchCommand(&doc, input, camera, vw, vh, fp, &report).release());
     SketchOverlay overlay;
     overlay.image = std::make_shared<const std::vector<uint8_t>>(bytes);
     overlay.name = QFileInfo(QString::fromStdString(imagePath)).fileName().toStdString();
-    doc.undoStack()->push(new ReplaceOverlayCommand(&doc, QObject::tr("Import sketch image"), overlay));
+    doc.undoStack()->push(
+        new ReplaceOverlayCommand(&doc, QObject::tr("Import sketch image"), overlay));
     writeOutput(a.output, ProjectData{doc.mesh(), doc.state()}, a.flag("--ascii"));
     for (const std::string& p : report.problems) std::cerr << "drapery-cli: " << p << "\n";
     if (a.flag("--json")) {
         QJsonArray folds, problems;
         for (size_t i = 0; i < report.foldIds.size(); ++i)
-            folds.append(QJsonObject{{"id", report.foldIds[i]}, {"stroke", report.builtStrokes[i]},
-                                     {"convex", ex.strokes[size_t(report.builtStrokes[i])].convex}});
+            folds.append(
+                QJsonObject{{"id", report.foldIds[i]},
+                            {"stroke", report.builtStrokes[i]},
+                            {"convex", ex.strokes[size_t(report.builtStrokes[i])].convex}});
         for (const std::string& p : report.problems) problems.append(QString::fromStdString(p));
-        printJson(withCounts(QJsonObject{{"image", image}, {"strokes", strokes}, {"folds", folds}, {"problems", problems}},
-                             doc.mesh()));
+        printJson(withCounts(
+            QJsonObject{
+                {"image", image}, {"strokes", strokes}, {"folds", folds}, {"problems", problems}},
+            doc.mesh()));
     }
     return 0;
 }
@@ -493,8 +520,9 @@ Vec3 vectorOption(const Args& a, const char* name, const Vec3& def) {
 
 int cmdSimulate(const Args& a) {
     checkFlags(a, {"--json", "--ascii"});
-    checkValues(a, {"--steps", "--k", "--stretch", "--compression", "--bend", "--damping", "--friction", "--gravity",
-                    "--wind", "--turbulence", "--body", "--ground", "--units"});
+    checkValues(
+        a, {"--steps", "--k", "--stretch", "--compression", "--bend", "--damping", "--friction",
+            "--gravity", "--wind", "--turbulence", "--body", "--ground", "--units"});
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
     ProjectData data = loadInput(a.input);
     ClothParams& p = data.state.cloth;
@@ -510,8 +538,10 @@ int cmdSimulate(const Args& a) {
     if (a.values.count("--units")) {
         const std::string& want = a.values.at("--units");
         const auto& units = lengthUnits();
-        const auto it = std::find_if(units.begin(), units.end(), [&](const LengthUnit& u) { return want == u.symbol; });
-        if (it == units.end()) throw UsageError("--units must be m, cm, mm or in (got '" + want + "')");
+        const auto it = std::find_if(units.begin(), units.end(),
+                                     [&](const LengthUnit& u) { return want == u.symbol; });
+        if (it == units.end())
+            throw UsageError("--units must be m, cm, mm or in (got '" + want + "')");
         p.metresPerUnit = it->metres;
     }
     if (a.values.count("--wind")) {
@@ -532,7 +562,8 @@ int cmdSimulate(const Args& a) {
     }
     if (a.values.count("--ground")) {
         const double y = numberOption(a, "--ground", 0, -1e6, 1e6);
-        std::erase_if(data.state.colliders, [](const Collider& c) { return c.type == ColliderType::Plane; });
+        std::erase_if(data.state.colliders,
+                      [](const Collider& c) { return c.type == ColliderType::Plane; });
         Collider g;
         g.type = ColliderType::Plane;
         g.name = "Ground";
@@ -560,9 +591,11 @@ int cmdSimulate(const Args& a) {
 
 QJsonObject readJsonObject(const std::string& path) {
     QJsonParseError err;
-    const QJsonDocument d = QJsonDocument::fromJson(QByteArray::fromStdString(readWholeFile(path, 64u << 20)), &err);
+    const QJsonDocument d =
+        QJsonDocument::fromJson(QByteArray::fromStdString(readWholeFile(path, 64u << 20)), &err);
     if (err.error != QJsonParseError::NoError || !d.isObject())
-        throw FileFormatError(path + ": not a JSON object (" + err.errorString().toStdString() + ")");
+        throw FileFormatError(path + ": not a JSON object (" + err.errorString().toStdString() +
+                              ")");
     return d.object();
 }
 
@@ -577,7 +610,8 @@ int cmdErase(const Args& a) {
     if (a.values.count("--faces")) {
         const std::string path = a.values.at("--faces");
         const QJsonValue list = readJsonObject(path).value("faces");
-        if (!list.isArray()) throw FileFormatError(path + ": 'faces' must be an array of face indices");
+        if (!list.isArray())
+            throw FileFormatError(path + ": 'faces' must be an array of face indices");
         for (const QJsonValue& v : list.toArray()) {
             const double d = v.toDouble(-1);
             if (!v.isDouble() || d < 0 || d != std::floor(d) || d > 2e9)
@@ -596,7 +630,8 @@ int cmdErase(const Args& a) {
             } catch (const std::exception&) {
                 used = 0;
             }
-            if (used != part.size() || !std::isfinite(d)) throw UsageError("--sphere needs x,y,z,r");
+            if (used != part.size() || !std::isfinite(d))
+                throw UsageError("--sphere needs x,y,z,r");
             v.push_back(d);
         }
         if (v.size() != 4 || v[3] <= 0) throw UsageError("--sphere needs x,y,z,r with r > 0");
@@ -604,10 +639,13 @@ int cmdErase(const Args& a) {
     } else {
         const std::string path = a.values.at("--lasso");
         const QJsonObject o = readJsonObject(path);
-        if (!o.value("camera").isObject()) throw FileFormatError(path + ": a lasso needs a 'camera' object");
-        const CameraState camera = cameraFromJson(QJsonDocument(o.value("camera").toObject()).toJson().toStdString(), path);
+        if (!o.value("camera").isObject())
+            throw FileFormatError(path + ": a lasso needs a 'camera' object");
+        const CameraState camera = cameraFromJson(
+            QJsonDocument(o.value("camera").toObject()).toJson().toStdString(), path);
         const QJsonArray vp = o.value("viewport").toArray();
-        if (vp.size() != 2 || !vp[0].isDouble() || !vp[1].isDouble() || vp[0].toDouble() < 1 || vp[1].toDouble() < 1)
+        if (vp.size() != 2 || !vp[0].isDouble() || !vp[1].isDouble() || vp[0].toDouble() < 1 ||
+            vp[1].toDouble() < 1)
             throw FileFormatError(path + ": 'viewport' must be [width, height] in pixels");
         std::vector<std::array<double, 2>> polygon;
         for (const QJsonValue& p : o.value("polygon").toArray()) {
@@ -630,14 +668,14 @@ int cmdErase(const Args& a) {
         QJsonArray removed;
         for (int32_t id : r.foldsRemoved) removed.append(id);
         printJson(withCounts(QJsonObject{{"holesFilled", qint64(r.holes)},
-                              {"facesRemoved", qint64(r.facesRemoved)},
-                              {"facesAdded", qint64(r.facesAdded)},
-                              {"minAngle", r.minAngle},
-                              {"deviation", r.deviation},
-                              {"pinsDropped", qint64(r.pinsDropped)},
-                              {"islandsErased", qint64(r.islandsErased)},
-                              {"foldsRemoved", removed}},
-                              doc.mesh()));
+                                         {"facesRemoved", qint64(r.facesRemoved)},
+                                         {"facesAdded", qint64(r.facesAdded)},
+                                         {"minAngle", r.minAngle},
+                                         {"deviation", r.deviation},
+                                         {"pinsDropped", qint64(r.pinsDropped)},
+                                         {"islandsErased", qint64(r.islandsErased)},
+                                         {"foldsRemoved", removed}},
+                             doc.mesh()));
     }
     return 0;
 }
@@ -647,8 +685,10 @@ int cmdRender(const Args& a) {
     checkValues(a, {"--size", "--style", "--camera", "--view", "--light"});
     if (a.output.empty()) throw UsageError("no output given (-o IMAGE.png)");
     const std::string ext = lowerExtension(a.output);
-    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".svg") throw UsageError("render writes .png, .jpg or .svg");
-    if (a.values.count("--camera") && a.values.count("--view")) throw UsageError("give --camera or --view, not both");
+    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".svg")
+        throw UsageError("render writes .png, .jpg or .svg");
+    if (a.values.count("--camera") && a.values.count("--view"))
+        throw UsageError("give --camera or --view, not both");
     const bool svg = ext == ".svg";
     if (!svg && !qobject_cast<QApplication*>(QCoreApplication::instance()))
         throw InvalidInputError("render needs a display for OpenGL; run it under xvfb-run");
@@ -657,11 +697,16 @@ int cmdRender(const Args& a) {
     RenderSettings& r = data.state.render;
     if (a.values.count("--style")) {
         const std::string style = a.values.at("--style");
-        if (style == "shaded") r.style = RenderStyle::Shaded;
-        else if (style == "flat") r.style = RenderStyle::Flat;
-        else if (style == "toon") r.style = RenderStyle::Toon;
-        else if (style == "lineart") r.style = RenderStyle::LineArt;
-        else throw UsageError("--style is shaded, flat, toon or lineart");
+        if (style == "shaded")
+            r.style = RenderStyle::Shaded;
+        else if (style == "flat")
+            r.style = RenderStyle::Flat;
+        else if (style == "toon")
+            r.style = RenderStyle::Toon;
+        else if (style == "lineart")
+            r.style = RenderStyle::LineArt;
+        else
+            throw UsageError("--style is shaded, flat, toon or lineart");
     }
     if (a.flag("--no-shadows")) r.castShadows = false;
     if (a.values.count("--light")) {
@@ -674,21 +719,24 @@ int cmdRender(const Args& a) {
         } catch (const std::logic_error&) {
             throw UsageError("--light needs azimuth,elevation in degrees");
         }
-        if (!std::isfinite(r.lightAzimuth) || !std::isfinite(r.lightElevation) || std::abs(r.lightElevation) > 90)
+        if (!std::isfinite(r.lightAzimuth) || !std::isfinite(r.lightElevation) ||
+            std::abs(r.lightElevation) > 90)
             throw UsageError("--light needs a finite azimuth and an elevation in [-90, 90]");
     }
     if (svg) {
         // The line-art layer needs no OpenGL: hidden lines are removed by ray casting.
         CameraState camera;
         if (a.values.count("--camera"))
-            camera = cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20), a.values.at("--camera"));
+            camera = cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20),
+                                    a.values.at("--camera"));
         else if (a.values.count("--view"))
             camera = fitCamera(data.mesh, viewDirection(a.values.at("--view")));
         else
             camera = data.state.camera.valid ? data.state.camera : fitCamera(data.mesh);
         LineArtParams params;
         params.foldRidges = r.foldLines;
-        const auto paths = visibleLineArt(data.mesh, data.state.folds, camera, width, height, params);
+        const auto paths =
+            visibleLineArt(data.mesh, data.state.folds, camera, width, height, params);
         atomicWriteFile(a.output, lineArtSvg(paths, width, height));
         return 0;
     }
@@ -701,13 +749,16 @@ int cmdRender(const Args& a) {
     view.resize(std::max(16, int(width * scale)), std::max(16, int(height * scale)));
     view.setDocument(&doc);
     view.show();
-    for (int i = 0; i < 200 && !view.isValid(); ++i) QCoreApplication::processEvents(QEventLoop::AllEvents, 10);
+    for (int i = 0; i < 200 && !view.isValid(); ++i)
+        QCoreApplication::processEvents(QEventLoop::AllEvents, 10);
     if (a.values.count("--camera")) {
-        view.setCamera(cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20), a.values.at("--camera")));
+        view.setCamera(cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20),
+                                      a.values.at("--camera")));
     } else if (a.values.count("--view")) {
         view.setCamera(fitCamera(doc.mesh(), viewDirection(a.values.at("--view"))));
     }
-    const QImage image = view.renderImage(QSize(width, height), a.flag("--transparent") && ext == ".png");
+    const QImage image =
+        view.renderImage(QSize(width, height), a.flag("--transparent") && ext == ".png");
     QByteArray bytes;
     QBuffer buffer(&bytes);
     buffer.open(QIODevice::WriteOnly);
@@ -723,9 +774,11 @@ int runCli(int argc, char** argv) {
     std::unique_ptr<QCoreApplication> app;
     if (!QCoreApplication::instance()) app = std::make_unique<QCoreApplication>(argc, argv);
     const std::map<std::string, std::function<int(const Args&)>> verbs = {
-        {"info", cmdInfo}, {"convert", cmdConvert}, {"generate", cmdGenerate},
-        {"remesh", cmdRemesh}, {"smooth", cmdSmooth}, {"fold", cmdFold}, {"simulate", cmdSimulate}, {"erase", cmdErase}, {"render", cmdRender},
-        {"import-sketch", cmdImportSketch}};
+        {"info", cmdInfo},         {"convert", cmdConvert},
+        {"generate", cmdGenerate}, {"remesh", cmdRemesh},
+        {"smooth", cmdSmooth},     {"fold", cmdFold},
+        {"simulate", cmdSimulate}, {"erase", cmdErase},
+        {"render", cmdRender},     {"import-sketch", cmdImportSketch}};
     try {
         const Args args = parseArgs(argc, argv);
         if (args.verb == "help") {

@@ -6,16 +6,15 @@
 // Exit status: 0 success, 2 usage error, 3 invalid input or failed operation. Outputs are written
 // atomically, so a failure never leaves a partial file.
 
-#include "cli.h"
-#include "gl_format.h"
-#include "memory.h"
-
 #include <QApplication>
-
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
+
+#include "cli.h"
+#include "gl_format.h"
+#include "memory.h"
 
 namespace {
 
@@ -24,7 +23,8 @@ bool writesSvg(int argc, char** argv) {
     for (int i = 1; i + 1 < argc; ++i)
         if (std::strcmp(argv[i], "-o") == 0 || std::strcmp(argv[i], "--output") == 0) {
             const std::string out = argv[i + 1];
-            return out.size() > 4 && (out.compare(out.size() - 4, 4, ".svg") == 0 || out.compare(out.size() - 4, 4, ".SVG") == 0);
+            return out.size() > 4 && (out.compare(out.size() - 4, 4, ".svg") == 0 ||
+                                      out.compare(out.size() - 4, 4, ".SVG") == 0);
         }
     return false;
 }

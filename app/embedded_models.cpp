@@ -1,12 +1,14 @@
 #include "embedded_models.h"
 
-#include "errors.h"
-
 #include <QFile>
+
+#include "errors.h"
 
 namespace drapery {
 
-QStringList embeddedModelNames() { return {"skirt", "curtain"}; }
+QStringList embeddedModelNames() {
+    return {"skirt", "curtain"};
+}
 
 ProjectData loadEmbeddedModel(const QString& name) {
     if (!embeddedModelNames().contains(name))

@@ -2,9 +2,9 @@
 // The default cloth models embedded in the binaries (resources/models/*.drapery, written by
 // `drapery-cli generate`), shared by the editor and the CLI.
 
-#include "io/project_io.h"
-
 #include <QStringList>
+
+#include "io/project_io.h"
 
 namespace drapery {
 

@@ -1,13 +1,13 @@
 // drapery: the editor. `drapery [FILE]` opens a project or mesh, or the default skirt.
 
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QTimer>
+
 #include "embedded_models.h"
 #include "gl_format.h"
 #include "main_window.h"
 #include "memory.h"
-
-#include <QApplication>
-#include <QCommandLineParser>
-#include <QTimer>
 
 int main(int argc, char** argv) {
     drapery::keepFreedMemoryForReuse();
@@ -23,17 +23,21 @@ int main(int argc, char** argv) {
     parser.addHelpOption();
     parser.addVersionOption();
     parser.addPositionalArgument("file", "A .drapery project or a mesh (.obj .ply .off .stl .om).");
-    QCommandLineOption model("model", "Start on an embedded default model: skirt or curtain.", "name", "skirt");
+    QCommandLineOption model("model", "Start on an embedded default model: skirt or curtain.",
+                             "name", "skirt");
     parser.addOption(model);
-    QCommandLineOption screenshot("screenshot", "Save a picture of the window to FILE and quit.", "file");
+    QCommandLineOption screenshot("screenshot", "Save a picture of the window to FILE and quit.",
+                                  "file");
     parser.addOption(screenshot);
     parser.process(app);
 
     drapery::MainWindow window;
     window.show();
     const QStringList files = parser.positionalArguments();
-    if (files.isEmpty() || !window.openFile(files.first())) window.openEmbedded(parser.value(model));
-    if (!parser.isSet(screenshot)) QTimer::singleShot(0, &window, &drapery::MainWindow::offerRecovery);
+    if (files.isEmpty() || !window.openFile(files.first()))
+        window.openEmbedded(parser.value(model));
+    if (!parser.isSet(screenshot))
+        QTimer::singleShot(0, &window, &drapery::MainWindow::offerRecovery);
     if (parser.isSet(screenshot)) {
         // For documentation and checks: let the window settle, grab it, quit.
         QTimer::singleShot(1500, &window, [&] {

@@ -1,64 +1,63 @@
 #include "main_window.h"
 
-#include "cloth_view.h"
-#include "embedded_models.h"
-#include "fold_commands.h"
-#include "fold_panels.h"
-#include "settings_commands.h"
-#include "simulation_commands.h"
-#include "simulation_panel.h"
-#include "simulation_runner.h"
-#include "sketch_import_panel.h"
-#include "sketch/sketch_image.h"
-#include "sketch/stroke.h"
-#include "simulation/colliders.h"
-#include "folds/eraser.h"
-#include "errors.h"
-#include "geometry/line_art.h"
-#include "geometry/mesh_quality.h"
-#include "geometry_commands.h"
-#include "mesh_dialogs.h"
-#include "io/atomic_file.h"
-#include "io/autosave.h"
-#include "io/project_io.h"
-#include "io/mesh_io.h"
-#include "mesh/mesh_stats.h"
-
 #include <QActionGroup>
-#include <QEventLoop>
-#include <QFutureWatcher>
-#include <QtConcurrent/QtConcurrentRun>
-#include <QDateTime>
-#include <QCheckBox>
-#include <QColorDialog>
-#include <QInputDialog>
-#include <QLineEdit>
-#include <QDialog>
-#include <QDialogButtonBox>
-#include <QFormLayout>
-#include <QSpinBox>
 #include <QApplication>
 #include <QBuffer>
+#include <QCheckBox>
 #include <QCloseEvent>
-#include <QDockWidget>
+#include <QColorDialog>
+#include <QDateTime>
+#include <QDialog>
+#include <QDialogButtonBox>
 #include <QDir>
+#include <QDockWidget>
+#include <QEventLoop>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QFormLayout>
+#include <QFutureWatcher>
+#include <QInputDialog>
 #include <QLabel>
+#include <QLineEdit>
 #include <QMenuBar>
-#include <QPointF>
 #include <QMessageBox>
+#include <QPointF>
 #include <QProgressDialog>
 #include <QSettings>
+#include <QSignalBlocker>
+#include <QSpinBox>
 #include <QStandardPaths>
 #include <QStatusBar>
-#include <QSignalBlocker>
 #include <QTimer>
 #include <QToolBar>
 #include <QUndoView>
-
+#include <QtConcurrent/QtConcurrentRun>
 #include <algorithm>
 #include <memory>
+
+#include "cloth_view.h"
+#include "embedded_models.h"
+#include "errors.h"
+#include "fold_commands.h"
+#include "fold_panels.h"
+#include "folds/eraser.h"
+#include "geometry/line_art.h"
+#include "geometry/mesh_quality.h"
+#include "geometry_commands.h"
+#include "io/atomic_file.h"
+#include "io/autosave.h"
+#include "io/mesh_io.h"
+#include "io/project_io.h"
+#include "mesh/mesh_stats.h"
+#include "mesh_dialogs.h"
+#include "settings_commands.h"
+#include "simulation/colliders.h"
+#include "simulation_commands.h"
+#include "simulation_panel.h"
+#include "simulation_runner.h"
+#include "sketch/sketch_image.h"
+#include "sketch/stroke.h"
+#include "sketch_import_panel.h"
 
 namespace drapery {
 
@@ -69,10 +68,16 @@ const char* kProjectFilter = "Drapery projects (*.drapery)";
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent)
-    : QMainWindow(parent), m_doc(new Document(this)), m_view(new ClothView(this)),
-      m_history(new QUndoView(m_doc->undoStack())), m_counts(new QLabel(this)),
-      m_foldList(new FoldListPanel(this)), m_foldShape(new FoldShapePanel(this)),
-      m_simPanel(new SimulationPanel(this)), m_runner(new SimulationRunner(this)), m_frameTimer(new QTimer(this)) {
+    : QMainWindow(parent),
+      m_doc(new Document(this)),
+      m_view(new ClothView(this)),
+      m_history(new QUndoView(m_doc->undoStack())),
+      m_counts(new QLabel(this)),
+      m_foldList(new FoldListPanel(this)),
+      m_foldShape(new FoldShapePanel(this)),
+      m_simPanel(new SimulationPanel(this)),
+      m_runner(new SimulationRunner(this)),
+      m_frameTimer(new QTimer(this)) {
     setObjectName("MainWindow");
     setCentralWidget(m_view);
     m_view->setDocument(m_doc);
@@ -84,14 +89,18 @@ MainWindow::MainWindow(QWidget* parent)
     // The first row of the History dock says whether older steps had to go.
     const auto historyLabel = [this] {
         const int dropped = m_doc->undoStack()->droppedSteps();
-        m_history->setEmptyLabel(dropped == 0 ? tr("<original>")
-                                              : tr("<%n older step(s) dropped: undo memory budget %1 MB>", "", dropped)
-                                                    .arg(undoBudgetMB()));
+        m_history->setEmptyLabel(
+            dropped == 0 ? tr("<original>")
+                         : tr("<%n older step(s) dropped: undo memory budget %1 MB>", "", dropped)
+                               .arg(undoBudgetMB()));
     };
     connect(m_doc->undoStack(), &UndoStack::stepsDropped, this, [this, historyLabel](int count) {
         historyLabel();
-        statusBar()->showMessage(tr("The %n oldest undo step(s) were dropped to stay within the undo memory "
-                                    "budget (Edit → Memory Budget for Undo…)", "", count), 8000);
+        statusBar()->showMessage(
+            tr("The %n oldest undo step(s) were dropped to stay within the undo memory "
+               "budget (Edit → Memory Budget for Undo…)",
+               "", count),
+            8000);
     });
     connect(m_doc, &Document::replaced, this, historyLabel);
     historyDock->setWidget(m_history);
@@ -133,33 +142,41 @@ MainWindow::MainWindow(QWidget* parent)
         if (m_doc->state().overlay.empty()) return;
         m_doc->undoStack()->push(new SetOverlayCommand(m_doc, text, std::move(o)));
     };
-    connect(m_sketchPanel, &SketchImportPanel::placementEdited, this, [this, overlayEdit](const OverlayPlacement& p) {
-        SketchOverlay o = m_doc->state().overlay;
-        o.placement = p;
-        overlayEdit(tr("Place sketch image"), o);
-    });
-    connect(m_view, &ClothView::overlayPlacementEdited, this, [this, overlayEdit](const OverlayPlacement& p) {
-        SketchOverlay o = m_doc->state().overlay;
-        o.placement = p;
-        overlayEdit(tr("Place sketch image"), o);
-    });
-    connect(m_sketchPanel, &SketchImportPanel::visibilityEdited, this, [this, overlayEdit](bool on) {
-        SketchOverlay o = m_doc->state().overlay;
-        o.visible = on;
-        overlayEdit(on ? tr("Show sketch image") : tr("Hide sketch image"), o);
-    });
-    connect(m_view, &ClothView::overlayStrokeClicked, m_sketchPanel, &SketchImportPanel::toggleStroke);
+    connect(m_sketchPanel, &SketchImportPanel::placementEdited, this,
+            [this, overlayEdit](const OverlayPlacement& p) {
+                SketchOverlay o = m_doc->state().overlay;
+                o.placement = p;
+                overlayEdit(tr("Place sketch image"), o);
+            });
+    connect(m_view, &ClothView::overlayPlacementEdited, this,
+            [this, overlayEdit](const OverlayPlacement& p) {
+                SketchOverlay o = m_doc->state().overlay;
+                o.placement = p;
+                overlayEdit(tr("Place sketch image"), o);
+            });
+    connect(m_sketchPanel, &SketchImportPanel::visibilityEdited, this,
+            [this, overlayEdit](bool on) {
+                SketchOverlay o = m_doc->state().overlay;
+                o.visible = on;
+                overlayEdit(on ? tr("Show sketch image") : tr("Hide sketch image"), o);
+            });
+    connect(m_view, &ClothView::overlayStrokeClicked, m_sketchPanel,
+            &SketchImportPanel::toggleStroke);
     connect(m_sketchPanel, &SketchImportPanel::strokesChanged, this,
             [this] { m_view->setOverlayStrokes(m_sketchPanel->strokes()); });
     connect(m_sketchPanel, &SketchImportPanel::findRequested, this, &MainWindow::findSketchStrokes);
     connect(m_sketchPanel, &SketchImportPanel::applyRequested, this, &MainWindow::applySketch);
-    connect(m_sketchPanel, &SketchImportPanel::removeRequested, this, &MainWindow::removeSketchImage);
+    connect(m_sketchPanel, &SketchImportPanel::removeRequested, this,
+            &MainWindow::removeSketchImage);
 
     connect(m_simPanel, &SimulationPanel::paramsEdited, this, [this](const ClothParams& p) {
-        m_doc->undoStack()->push(new SetClothParamsCommand(m_doc, tr("Change simulation settings"), p));
+        m_doc->undoStack()->push(
+            new SetClothParamsCommand(m_doc, tr("Change simulation settings"), p));
     });
-    connect(m_simPanel, &SimulationPanel::runRequested, this, [this] { startSimulation(m_doc->state().cloth.steps); });
-    connect(m_simPanel, &SimulationPanel::stepRequested, this, [this] { startSimulation(1, false); });
+    connect(m_simPanel, &SimulationPanel::runRequested, this,
+            [this] { startSimulation(m_doc->state().cloth.steps); });
+    connect(m_simPanel, &SimulationPanel::stepRequested, this,
+            [this] { startSimulation(1, false); });
     connect(m_simPanel, &SimulationPanel::stopRequested, this, &MainWindow::stopSimulation);
     connect(m_runner, &SimulationRunner::finished, this, &MainWindow::onSimulationFinished);
     m_frameTimer->setInterval(16);
@@ -193,20 +210,27 @@ MainWindow::MainWindow(QWidget* parent)
         ClothParams p = m_doc->state().cloth;
         const Vec3 d = p.windDirection.norm() > 0 ? p.windDirection.normalized() : Vec3(1, 0, 0);
         double az = std::atan2(-d[2], d[0]) + azimuth * M_PI / 180;
-        double el = std::clamp(std::asin(std::clamp(d[1], -1.0, 1.0)) + elevation * M_PI / 180, -M_PI / 2, M_PI / 2);
-        p.windDirection = Vec3(std::cos(el) * std::cos(az), std::sin(el), -std::cos(el) * std::sin(az));
-        if (p.windStrength == 0) statusBar()->showMessage(tr("Wind direction set; give the wind a strength in the Simulation panel"), 4000);
+        double el = std::clamp(std::asin(std::clamp(d[1], -1.0, 1.0)) + elevation * M_PI / 180,
+                               -M_PI / 2, M_PI / 2);
+        p.windDirection =
+            Vec3(std::cos(el) * std::cos(az), std::sin(el), -std::cos(el) * std::sin(az));
+        if (p.windStrength == 0)
+            statusBar()->showMessage(
+                tr("Wind direction set; give the wind a strength in the Simulation panel"), 4000);
         m_doc->undoStack()->push(new SetClothParamsCommand(m_doc, tr("Turn the wind"), p));
     });
 
     connect(m_view, &ClothView::strokeFinished, this, &MainWindow::sketchStroke);
-    connect(m_foldList, &FoldListPanel::selectionChanged, this, [this](int32_t) { syncFoldPanels(); });
+    connect(m_foldList, &FoldListPanel::selectionChanged, this,
+            [this](int32_t) { syncFoldPanels(); });
     connect(m_foldList, &FoldListPanel::deleteRequested, this, &MainWindow::deleteFold);
     connect(m_foldShape, &FoldShapePanel::foldEdited, this, &MainWindow::editFold);
     connect(m_doc, &Document::changed, this, [this](Document::ChangeSet c) {
         if (c & (Document::Geometry | Document::Topology)) m_bvh.reset();
-        if (c & Document::Topology) clearSelection();
-        else if ((c & Document::Geometry) && !m_selection.empty()) showSelection();
+        if (c & Document::Topology)
+            clearSelection();
+        else if ((c & Document::Geometry) && !m_selection.empty())
+            showSelection();
         if (c & Document::Settings) {
             m_simPanel->setParams(m_doc->state().cloth);
             if (m_runner->running()) {
@@ -221,14 +245,16 @@ MainWindow::MainWindow(QWidget* parent)
         if (c & Document::Render) rebuildBookmarksMenu();
         if (c & Document::Overlay) syncSketchPanel();
         // An edit of the cloth during a run makes the run's result meaningless.
-        if (m_runner->running() && !m_applyingRun && (c & (Document::Geometry | Document::Topology | Document::Pins |
-                                                          Document::Colliders))) {
+        if (m_runner->running() && !m_applyingRun &&
+            (c &
+             (Document::Geometry | Document::Topology | Document::Pins | Document::Colliders))) {
             m_runInvalidated = true;
             m_runner->stop();
         }
         // The panel's frame, stretch and energy describe the cloth the last run left; once the
         // cloth is another (an undo of the run, an edit), they go.
-        if (!m_runner->running() && !m_applyingRun && (c & (Document::Geometry | Document::Topology)))
+        if (!m_runner->running() && !m_applyingRun &&
+            (c & (Document::Geometry | Document::Topology)))
             m_simPanel->setStatus(QString());
         if (c & (Document::Folds | Document::Topology)) {
             m_foldList->setFolds(m_doc->state().folds);
@@ -261,7 +287,8 @@ MainWindow::MainWindow(QWidget* parent)
 
     m_autosaver = std::make_unique<Autosaver>(m_doc);
     m_autosaveTimer = new QTimer(this);
-    m_autosaveTimer->setInterval(std::max(1, QSettings().value("autosave/minutes", 2).toInt()) * 60 * 1000);
+    m_autosaveTimer->setInterval(std::max(1, QSettings().value("autosave/minutes", 2).toInt()) *
+                                 60 * 1000);
     connect(m_autosaveTimer, &QTimer::timeout, this, [this] {
         // Off the GUI thread: editing goes on while the copy is encoded and written.
         const QFuture<QString> write = m_autosaver->saveInBackground();
@@ -269,7 +296,8 @@ MainWindow::MainWindow(QWidget* parent)
         auto* watcher = new QFutureWatcher<QString>(this);
         connect(watcher, &QFutureWatcher<QString>::finished, this, [this, watcher] {
             const QString error = watcher->result();
-            if (!error.isEmpty()) statusBar()->showMessage(tr("Autosave failed: %1").arg(error), 10000);
+            if (!error.isEmpty())
+                statusBar()->showMessage(tr("Autosave failed: %1").arg(error), 10000);
             watcher->deleteLater();
         });
         watcher->setFuture(write);
@@ -309,7 +337,8 @@ void MainWindow::createActions() {
     file->addAction(tr("&Save"), QKeySequence::Save, this, &MainWindow::save);
     file->addAction(tr("Save &As…"), QKeySequence::SaveAs, this, &MainWindow::saveAsDialog);
     file->addAction(tr("&Export Mesh…"), QKeySequence("Ctrl+E"), this, &MainWindow::exportDialog);
-    file->addAction(tr("Export &Image…"), QKeySequence("Ctrl+Shift+E"), this, &MainWindow::exportImageDialog);
+    file->addAction(tr("Export &Image…"), QKeySequence("Ctrl+Shift+E"), this,
+                    &MainWindow::exportImageDialog);
     file->addSeparator();
     file->addAction(tr("&Quit"), QKeySequence::Quit, this, &QWidget::close);
 
@@ -329,26 +358,30 @@ void MainWindow::createActions() {
     edit->addSeparator();
     edit->addAction(tr("&Memory Budget for Undo…"), this, [this] {
         bool ok = false;
-        const int mb = QInputDialog::getInt(this, tr("Memory Budget for Undo"),
-                                            tr("Memory for undo steps (MB). When it is used up, the oldest steps go."),
-                                            undoBudgetMB(), 16, 65536, 16, &ok);
+        const int mb = QInputDialog::getInt(
+            this, tr("Memory Budget for Undo"),
+            tr("Memory for undo steps (MB). When it is used up, the oldest steps go."),
+            undoBudgetMB(), 16, 65536, 16, &ok);
         if (ok) setUndoBudgetMB(mb);
     });
 
     QMenu* meshMenu = menuBar()->addMenu(tr("&Mesh"));
     meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), this, &MainWindow::remeshDialog);
-    meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), this, &MainWindow::smoothDialog);
-    m_smoothBrushAction = addToolAction(meshMenu, tr("Smoothing &Brush"), "SmoothBrush", "M", ClothView::Tool::SmoothBrush,
-                                        tr("Smooth the cloth where you drag (M); [ and ] set the brush size, Shift "
-                                           "smooths harder"),
-                                        tr("Smoothing brush: drag over the cloth to smooth it there; one undo step per "
-                                           "stroke"));
+    meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), this,
+                        &MainWindow::smoothDialog);
+    m_smoothBrushAction = addToolAction(
+        meshMenu, tr("Smoothing &Brush"), "SmoothBrush", "M", ClothView::Tool::SmoothBrush,
+        tr("Smooth the cloth where you drag (M); [ and ] set the brush size, Shift "
+           "smooths harder"),
+        tr("Smoothing brush: drag over the cloth to smooth it there; one undo step per "
+           "stroke"));
 
     QMenu* folds = menuBar()->addMenu(tr("F&olds"));
-    m_sketchAction = addToolAction(folds, tr("&Sketch Folds"), "SketchTool", "S", ClothView::Tool::Sketch,
-                                   tr("Draw folds on the cloth (S). Shift while drawing flips convex/concave; "
-                                      "right drag turns the view"),
-                                   tr("Sketch: drag over the cloth to draw a fold; right drag turns the view"));
+    m_sketchAction =
+        addToolAction(folds, tr("&Sketch Folds"), "SketchTool", "S", ClothView::Tool::Sketch,
+                      tr("Draw folds on the cloth (S). Shift while drawing flips convex/concave; "
+                         "right drag turns the view"),
+                      tr("Sketch: drag over the cloth to draw a fold; right drag turns the view"));
     m_concaveAction = folds->addAction(tr("&Concave Strokes"));
     m_concaveAction->setObjectName("ConcaveStrokes");
     m_concaveAction->setCheckable(true);
@@ -357,25 +390,32 @@ void MainWindow::createActions() {
     folds->addSeparator();
     const QString eraserHint =
         tr("Eraser: select the area (drags add to it), G grows it, Enter erases, Esc clears");
-    m_lassoAction = addToolAction(folds, tr("&Eraser Lasso"), "EraserLasso", "E", ClothView::Tool::EraseLasso,
-                                  tr("Draw a loop around the folds to erase (E)"), eraserHint);
-    m_brushAction = addToolAction(folds, tr("Eraser &Brush"), "EraserBrush", "B", ClothView::Tool::EraseBrush,
-                                  tr("Paint over the folds to erase (B); [ and ] size the brush"), eraserHint);
-    m_overlayAction = addToolAction(
-        folds, tr("&Place Sketch Image"), "OverlayTool", "K", ClothView::Tool::Overlay,
-        tr("Drag the imported drawing onto the cloth, wheel scales it; click a stroke to flip it, right click "
-           "drops it (K)"),
-        tr("Sketch image: drag to move, wheel to scale; click a stroke to flip it, right click to drop it"));
+    m_lassoAction =
+        addToolAction(folds, tr("&Eraser Lasso"), "EraserLasso", "E", ClothView::Tool::EraseLasso,
+                      tr("Draw a loop around the folds to erase (E)"), eraserHint);
+    m_brushAction =
+        addToolAction(folds, tr("Eraser &Brush"), "EraserBrush", "B", ClothView::Tool::EraseBrush,
+                      tr("Paint over the folds to erase (B); [ and ] size the brush"), eraserHint);
+    m_overlayAction = addToolAction(folds, tr("&Place Sketch Image"), "OverlayTool", "K",
+                                    ClothView::Tool::Overlay,
+                                    tr("Drag the imported drawing onto the cloth, wheel scales it; "
+                                       "click a stroke to flip it, right click "
+                                       "drops it (K)"),
+                                    tr("Sketch image: drag to move, wheel to scale; click a stroke "
+                                       "to flip it, right click to drop it"));
     m_fairAction = folds->addAction(tr("&Fair the Filled Area"));
     m_fairAction->setObjectName("FairFill");
     m_fairAction->setCheckable(true);
     m_fairAction->setChecked(EraseParams{}.fair);
-    m_fairAction->setToolTip(tr("On: the filled area continues the surrounding curvature (thin-plate fairing). "
-                                "Off: the paper's fill (remesh twice, Taubin once)."));
+    m_fairAction->setToolTip(
+        tr("On: the filled area continues the surrounding curvature (thin-plate fairing). "
+           "Off: the paper's fill (remesh twice, Taubin once)."));
     QAction* apply = folds->addAction(tr("E&rase Selection"), this, [this] { eraseSelected(); });
     apply->setShortcuts({QKeySequence(Qt::Key_Return), QKeySequence(Qt::Key_Enter)});
-    QAction* grow = folds->addAction(tr("&Grow Selection"), QKeySequence("G"), this, &MainWindow::growSelection);
-    QAction* clear = folds->addAction(tr("C&lear Selection"), QKeySequence(Qt::Key_Escape), this, &MainWindow::clearSelection);
+    QAction* grow = folds->addAction(tr("&Grow Selection"), QKeySequence("G"), this,
+                                     &MainWindow::growSelection);
+    QAction* clear = folds->addAction(tr("C&lear Selection"), QKeySequence(Qt::Key_Escape), this,
+                                      &MainWindow::clearSelection);
     // Enter, G and Esc act on the selection only while the view has the focus (not in a spin box).
     for (QAction* a : {apply, grow, clear}) {
         a->setShortcutContext(Qt::WidgetWithChildrenShortcut);
@@ -393,10 +433,13 @@ void MainWindow::createActions() {
 
     QMenu* sim = menuBar()->addMenu(tr("&Simulation"));
     sim->addAction(tr("&Run"), QKeySequence("Space"), this, [this] {
-        if (m_runner->running()) stopSimulation();
-        else startSimulation(m_doc->state().cloth.steps);
+        if (m_runner->running())
+            stopSimulation();
+        else
+            startSimulation(m_doc->state().cloth.steps);
     });
-    sim->addAction(tr("S&tep"), QKeySequence("Ctrl+Space"), this, [this] { startSimulation(1, false); });
+    sim->addAction(tr("S&tep"), QKeySequence("Ctrl+Space"), this,
+                   [this] { startSimulation(1, false); });
     m_pinAction = addToolAction(sim, tr("&Pin Tool"), "PinTool", "P", ClothView::Tool::Pin,
                                 tr("Brush over the cloth to pin it (P); Shift unpins"),
                                 tr("Pin: brush over the cloth to pin, Shift+brush to unpin"));
@@ -419,15 +462,17 @@ void MainWindow::createActions() {
     QMenu* views = view->addMenu(tr("&Camera"));
     for (const Dir& d : dirs) {
         auto dir = d.d;
-        views->addAction(tr(d.label), QKeySequence(d.key), this, [this, dir] { m_view->setViewDirection(dir); });
+        views->addAction(tr(d.label), QKeySequence(d.key), this,
+                         [this, dir] { m_view->setViewDirection(dir); });
     }
     view->addSeparator();
     m_bookmarksMenu = view->addMenu(tr("Boo&kmarks"));
     rebuildBookmarksMenu();
     QMenu* style = view->addMenu(tr("&Style"));
     auto* styles = new QActionGroup(this);
-    for (auto [label, value] : {std::pair{"&Shaded", RenderStyle::Shaded}, std::pair{"&Flat", RenderStyle::Flat},
-                                std::pair{"&Toon", RenderStyle::Toon}, std::pair{"&Line Art", RenderStyle::LineArt}}) {
+    for (auto [label, value] :
+         {std::pair{"&Shaded", RenderStyle::Shaded}, std::pair{"&Flat", RenderStyle::Flat},
+          std::pair{"&Toon", RenderStyle::Toon}, std::pair{"&Line Art", RenderStyle::LineArt}}) {
         QAction* a = style->addAction(tr(label));
         a->setCheckable(true);
         a->setChecked(value == RenderSettings{}.style);
@@ -436,7 +481,8 @@ void MainWindow::createActions() {
         connect(a, &QAction::triggered, this, [this, v] {
             RenderSettings r = m_doc->state().render;
             r.style = v;
-            m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Change the style"), r));
+            m_doc->undoStack()->push(
+                new SetRenderSettingsCommand(m_doc, tr("Change the style"), r));
         });
         connect(m_doc, &Document::changed, a, [this, a, v](Document::ChangeSet c) {
             if (c & Document::Render) a->setChecked(m_doc->state().render.style == v);
@@ -448,13 +494,16 @@ void MainWindow::createActions() {
         const char* step;
         Color RenderSettings::*member;
     };
-    for (const ColourChoice& choice : {ColourChoice{"Background &Colour…", "Change the background", &RenderSettings::background},
-                                       ColourChoice{"Cloth Colour…", "Change the cloth colour", &RenderSettings::clothFront},
-                                       ColourChoice{"Back Side Colour…", "Change the back colour", &RenderSettings::clothBack}}) {
+    for (const ColourChoice& choice :
+         {ColourChoice{"Background &Colour…", "Change the background", &RenderSettings::background},
+          ColourChoice{"Cloth Colour…", "Change the cloth colour", &RenderSettings::clothFront},
+          ColourChoice{"Back Side Colour…", "Change the back colour",
+                       &RenderSettings::clothBack}}) {
         view->addAction(tr(choice.label), this, [this, choice] {
             const Color& now = m_doc->state().render.*choice.member;
-            const QColor c = QColorDialog::getColor(QColor::fromRgbF(float(now[0]), float(now[1]), float(now[2])), this,
-                                                    tr(choice.label).remove('&').remove(QChar(0x2026)));
+            const QColor c = QColorDialog::getColor(
+                QColor::fromRgbF(float(now[0]), float(now[1]), float(now[2])), this,
+                tr(choice.label).remove('&').remove(QChar(0x2026)));
             if (!c.isValid()) return;
             RenderSettings r = m_doc->state().render;
             r.*choice.member = {c.redF(), c.greenF(), c.blueF()};
@@ -467,9 +516,12 @@ void MainWindow::createActions() {
         const char* step;
         bool RenderSettings::*member;
     };
-    for (const RenderToggle& t : {RenderToggle{"&Ambient Occlusion", "Toggle ambient occlusion", &RenderSettings::ambientOcclusion},
-                                  RenderToggle{"Cast &Shadows", "Toggle shadows", &RenderSettings::castShadows},
-                                  RenderToggle{"Fold &Lines in Line Art", "Toggle fold lines", &RenderSettings::foldLines}}) {
+    for (const RenderToggle& t :
+         {RenderToggle{"&Ambient Occlusion", "Toggle ambient occlusion",
+                       &RenderSettings::ambientOcclusion},
+          RenderToggle{"Cast &Shadows", "Toggle shadows", &RenderSettings::castShadows},
+          RenderToggle{"Fold &Lines in Line Art", "Toggle fold lines",
+                       &RenderSettings::foldLines}}) {
         QAction* a = view->addAction(tr(t.label));
         a->setCheckable(true);
         a->setChecked(RenderSettings{}.*t.member);
@@ -484,12 +536,14 @@ void MainWindow::createActions() {
     }
     view->addAction(tr("Light &Intensity…"), this, [this] {
         bool ok = false;
-        const double v = QInputDialog::getDouble(this, tr("Light intensity"), tr("Key light intensity (1 = default):"),
-                                                 m_doc->state().render.lightIntensity, 0.05, 4.0, 2, &ok);
+        const double v = QInputDialog::getDouble(
+            this, tr("Light intensity"), tr("Key light intensity (1 = default):"),
+            m_doc->state().render.lightIntensity, 0.05, 4.0, 2, &ok);
         if (!ok) return;
         RenderSettings r = m_doc->state().render;
         r.lightIntensity = v;
-        m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Change the light intensity"), r));
+        m_doc->undoStack()->push(
+            new SetRenderSettingsCommand(m_doc, tr("Change the light intensity"), r));
     });
     QAction* wire = view->addAction(tr("&Wireframe Overlay"));
     wire->setCheckable(true);
@@ -588,8 +642,8 @@ bool MainWindow::openEmbedded(const QString& name) {
 
 std::string MainWindow::thumbnailPng() {
     if (!m_view->isVisible()) return {};
-    const QImage image = m_view->grabFramebuffer().scaled(256, 256, Qt::KeepAspectRatio,
-                                                          Qt::SmoothTransformation);
+    const QImage image =
+        m_view->grabFramebuffer().scaled(256, 256, Qt::KeepAspectRatio, Qt::SmoothTransformation);
     QByteArray bytes;
     QBuffer buffer(&bytes);
     buffer.open(QIODevice::WriteOnly);
@@ -633,14 +687,17 @@ bool MainWindow::exportImage(const QString& path, const QSize& size, bool transp
     if (ext == "svg") {
         // The line-art layer (outlines, creases, fold ridges by polarity) as vectors to trace over.
         try {
-            if (size.width() < 1 || size.height() < 1 || size.width() > 8192 || size.height() > 8192)
+            if (size.width() < 1 || size.height() < 1 || size.width() > 8192 ||
+                size.height() > 8192)
                 throw InvalidInputError("an image is 1 to 8192 pixels on a side");
             LineArtParams params;
             params.foldRidges = m_doc->state().render.foldLines;
-            const auto paths = visibleLineArt(m_doc->mesh(), m_doc->state().folds, m_view->camera(), size.width(),
-                                              size.height(), params);
+            const auto paths = visibleLineArt(m_doc->mesh(), m_doc->state().folds, m_view->camera(),
+                                              size.width(), size.height(), params);
             atomicWriteFile(path.toStdString(), lineArtSvg(paths, size.width(), size.height()));
-            statusBar()->showMessage(tr("Exported the fold lines to %1 (%2 paths)").arg(QFileInfo(path).fileName()).arg(paths.size()),
+            statusBar()->showMessage(tr("Exported the fold lines to %1 (%2 paths)")
+                                         .arg(QFileInfo(path).fileName())
+                                         .arg(paths.size()),
                                      6000);
             return true;
         } catch (const std::exception& e) {
@@ -660,7 +717,10 @@ bool MainWindow::exportImage(const QString& path, const QSize& size, bool transp
             throw FileWriteError("the image could not be encoded");
         atomicWriteFile(path.toStdString(), bytes.toStdString());
         QApplication::restoreOverrideCursor();
-        statusBar()->showMessage(tr("Exported %1 (%2 x %3)").arg(QFileInfo(path).fileName()).arg(size.width()).arg(size.height()),
+        statusBar()->showMessage(tr("Exported %1 (%2 x %3)")
+                                     .arg(QFileInfo(path).fileName())
+                                     .arg(size.width())
+                                     .arg(size.height()),
                                  6000);
         return true;
     } catch (const std::exception& e) {
@@ -704,8 +764,9 @@ void MainWindow::exportImageDialog() {
     form->addRow(transparent);
     form->addRow(buttons);
     if (dialog.exec() != QDialog::Accepted) return;
-    QString path = QFileDialog::getSaveFileName(this, tr("Export image"), suggestedPath("image", "png"),
-                                                tr("PNG image (*.png);;JPEG image (*.jpg *.jpeg);;SVG fold lines (*.svg)"));
+    QString path = QFileDialog::getSaveFileName(
+        this, tr("Export image"), suggestedPath("image", "png"),
+        tr("PNG image (*.png);;JPEG image (*.jpg *.jpeg);;SVG fold lines (*.svg)"));
     if (path.isEmpty()) return;
     if (QFileInfo(path).suffix().isEmpty()) path += ".png";
     rememberFolder("image", path);
@@ -742,9 +803,11 @@ bool MainWindow::remesh(const RemeshParams& params) {
     QEventLoop loop;
     connect(&watcher, &QFutureWatcher<Outcome>::finished, &loop, &QEventLoop::quit);
     bool stale = false;
-    // Only what the remesh result replaces makes it stale (a light drag or a render toggle does not).
+    // Only what the remesh result replaces makes it stale (a light drag or a render toggle does
+    // not).
     const auto staleGuard = connect(m_doc, &Document::changed, &loop, [&](Document::ChangeSet c) {
-        if (c & (Document::Geometry | Document::Topology | Document::Folds | Document::Pins)) stale = true;
+        if (c & (Document::Geometry | Document::Topology | Document::Folds | Document::Pins))
+            stale = true;
     });
     watcher.setFuture(QtConcurrent::run([input, p] {
         Outcome o;
@@ -767,7 +830,8 @@ bool MainWindow::remesh(const RemeshParams& params) {
         progress->setMinimumDuration(300);
         progress->setValue(0);
         connect(progress.get(), &QProgressDialog::canceled, this, &MainWindow::cancelRemesh);
-        connect(&poll, &QTimer::timeout, progress.get(), [&progress, fraction] { progress->setValue(fraction->load()); });
+        connect(&poll, &QTimer::timeout, progress.get(),
+                [&progress, fraction] { progress->setValue(fraction->load()); });
         poll.start(50);
     }
     QApplication::setOverrideCursor(Qt::BusyCursor);
@@ -787,9 +851,9 @@ bool MainWindow::remesh(const RemeshParams& params) {
         return false;
     }
     if (stale) {
-        showError(tr("Remeshing discarded"),
-                  tr("The cloth changed while it was being remeshed, so the result no longer fits it. Run "
-                     "Remesh again."));
+        showError(tr("Remeshing discarded"), tr("The cloth changed while it was being remeshed, so "
+                                                "the result no longer fits it. Run "
+                                                "Remesh again."));
         return false;
     }
     try {
@@ -812,7 +876,8 @@ void MainWindow::cancelRemesh() {
     if (m_remeshCancel) m_remeshCancel->store(true);
 }
 
-bool MainWindow::pushCommand(const QString& failure, const std::function<std::unique_ptr<QUndoCommand>()>& make) {
+bool MainWindow::pushCommand(const QString& failure,
+                             const std::function<std::unique_ptr<QUndoCommand>()>& make) {
     try {
         m_doc->undoStack()->push(make().release());
         updateStatus();
@@ -855,15 +920,20 @@ bool MainWindow::sketchStroke(const QVector<QPointF>& points, bool concave) {
         FoldParams params = m_foldShape->sketchParams();
         params.convex = !concave;
         FoldReport report;
-        auto command =
-            makeSketchFoldCommand(m_doc, proj.points, params, &camera.position, &report, &surfaceIndex());
+        auto command = makeSketchFoldCommand(m_doc, proj.points, params, &camera.position, &report,
+                                             &surfaceIndex());
         m_doc->undoStack()->push(command.release());
         m_foldList->selectFold(report.id);
         syncFoldPanels();
-        QString note = tr("Fold %1: %2 vertices lifted, %3 added").arg(report.id).arg(report.liftedVertices).arg(report.addedVertices);
+        QString note = tr("Fold %1: %2 vertices lifted, %3 added")
+                           .arg(report.id)
+                           .arg(report.liftedVertices)
+                           .arg(report.addedVertices);
         if (proj.missed + proj.discarded > 0)
-            note += tr(" (%1 samples off the cloth were dropped)").arg(proj.missed + proj.discarded);
-        if (!report.baked.empty()) note += tr("; %1 crossed fold(s) baked").arg(report.baked.size());
+            note +=
+                tr(" (%1 samples off the cloth were dropped)").arg(proj.missed + proj.discarded);
+        if (!report.baked.empty())
+            note += tr("; %1 crossed fold(s) baked").arg(report.baked.size());
         statusBar()->showMessage(note, 8000);
         updateStatus();
         return true;
@@ -875,14 +945,16 @@ bool MainWindow::sketchStroke(const QVector<QPointF>& points, bool concave) {
 }
 
 bool MainWindow::editFold(int32_t id, const FoldParams& params, int mergeKey) {
-    if (pushCommand(tr("Cannot edit the fold"), [&] { return makeEditFoldCommand(m_doc, id, params, mergeKey); }))
+    if (pushCommand(tr("Cannot edit the fold"),
+                    [&] { return makeEditFoldCommand(m_doc, id, params, mergeKey); }))
         return true;
     syncFoldPanels();  // show the fold as it still is
     return false;
 }
 
 bool MainWindow::deleteFold(int32_t id) {
-    return pushCommand(tr("Cannot delete the fold"), [&] { return makeDeleteFoldCommand(m_doc, id); });
+    return pushCommand(tr("Cannot delete the fold"),
+                       [&] { return makeDeleteFoldCommand(m_doc, id); });
 }
 
 void MainWindow::rebuildBookmarksMenu() {
@@ -890,8 +962,9 @@ void MainWindow::rebuildBookmarksMenu() {
     m_bookmarksMenu->clear();
     m_bookmarksMenu->addAction(tr("&Save This View…"), this, [this] {
         bool ok = false;
-        const QString name = QInputDialog::getText(this, tr("Save view"), tr("Name:"), QLineEdit::Normal,
-                                                   tr("View %1").arg(m_doc->state().bookmarks.size() + 1), &ok);
+        const QString name =
+            QInputDialog::getText(this, tr("Save view"), tr("Name:"), QLineEdit::Normal,
+                                  tr("View %1").arg(m_doc->state().bookmarks.size() + 1), &ok);
         if (ok) addBookmark(name);
     });
     const auto& marks = m_doc->state().bookmarks;
@@ -906,7 +979,8 @@ void MainWindow::rebuildBookmarksMenu() {
         QMenu* remove = m_bookmarksMenu->addMenu(tr("&Remove"));
         for (size_t i = 0; i < marks.size(); ++i) {
             const int index = int(i);
-            remove->addAction(QString::fromStdString(marks[i].name), this, [this, index] { removeBookmark(index); });
+            remove->addAction(QString::fromStdString(marks[i].name), this,
+                              [this, index] { removeBookmark(index); });
         }
     }
 }
@@ -940,7 +1014,8 @@ void MainWindow::rebuildBodiesMenu() {
     const auto& colliders = m_doc->state().colliders;
     for (size_t i = 0; i < colliders.size(); ++i) {
         const Collider& c = colliders[i];
-        QAction* a = m_bodiesMenu->addAction(QString::fromStdString(c.name.empty() ? "Body" : c.name));
+        QAction* a =
+            m_bodiesMenu->addAction(QString::fromStdString(c.name.empty() ? "Body" : c.name));
         a->setCheckable(true);
         a->setChecked(c.enabled);
         const int index = int(i);
@@ -948,16 +1023,20 @@ void MainWindow::rebuildBodiesMenu() {
     }
     if (!colliders.empty()) m_bodiesMenu->addSeparator();
     m_bodiesMenu->addAction(tr("&Import Body Mesh…"), this, [this] {
-        const QString path = QFileDialog::getOpenFileName(this, tr("Import a body"), QString(), tr(kMeshFilter));
+        const QString path =
+            QFileDialog::getOpenFileName(this, tr("Import a body"), QString(), tr(kMeshFilter));
         if (!path.isEmpty()) importBody(path);
     });
 }
 
 bool MainWindow::setBodyEnabled(int index, bool enabled) {
     auto colliders = m_doc->state().colliders;
-    if (index < 0 || size_t(index) >= colliders.size() || colliders[size_t(index)].enabled == enabled) return false;
+    if (index < 0 || size_t(index) >= colliders.size() ||
+        colliders[size_t(index)].enabled == enabled)
+        return false;
     colliders[size_t(index)].enabled = enabled;
-    m_doc->undoStack()->push(new SetCollidersCommand(m_doc, enabled ? tr("Enable body") : tr("Disable body"), colliders));
+    m_doc->undoStack()->push(new SetCollidersCommand(
+        m_doc, enabled ? tr("Enable body") : tr("Disable body"), colliders));
     return true;
 }
 
@@ -975,7 +1054,9 @@ bool MainWindow::importBody(const QString& path) {
         auto colliders = m_doc->state().colliders;
         colliders.push_back(std::move(c));
         m_doc->undoStack()->push(new SetCollidersCommand(m_doc, tr("Import body"), colliders));
-        statusBar()->showMessage(tr("Body %1 imported (%2 faces)").arg(QFileInfo(path).fileName()).arg(s.faces.size()), 6000);
+        statusBar()->showMessage(
+            tr("Body %1 imported (%2 faces)").arg(QFileInfo(path).fileName()).arg(s.faces.size()),
+            6000);
         return true;
     } catch (const std::exception& e) {
         showError(tr("Cannot import the body"), QString::fromStdString(e.what()));
@@ -988,7 +1069,8 @@ bool MainWindow::startSimulation(int frames, bool realTime) {
     try {
         m_runInvalidated = false;
         m_shownFrames = 0;
-        m_runner->start(m_doc->mesh(), m_doc->state().cloth, m_doc->state().colliders, frames, realTime);
+        m_runner->start(m_doc->mesh(), m_doc->state().cloth, m_doc->state().colliders, frames,
+                        realTime);
     } catch (const std::exception& e) {
         showError(tr("Cannot simulate"), QString::fromStdString(e.what()));
         return false;
@@ -997,17 +1079,21 @@ bool MainWindow::startSimulation(int frames, bool realTime) {
     m_frameTimer->start();
     // A cloth with no pins and no bodies only falls: say so, as an imported mesh starts that way.
     const auto& colliders = m_doc->state().colliders;
-    const bool held = m_doc->mesh().pinnedCount() > 0 ||
-                      std::any_of(colliders.begin(), colliders.end(), [](const Collider& c) { return c.enabled; });
+    const bool held =
+        m_doc->mesh().pinnedCount() > 0 || std::any_of(colliders.begin(), colliders.end(),
+                                                       [](const Collider& c) { return c.enabled; });
     statusBar()->showMessage(
         held ? tr("Simulating… (Stop or Space ends the run; it becomes one undo step)")
-             : tr("Simulating, but nothing holds the cloth (no pins, no bodies): it falls freely. Pin vertices "
+             : tr("Simulating, but nothing holds the cloth (no pins, no bodies): it falls freely. "
+                  "Pin vertices "
                   "with the Pin Tool (P) or add a body under Simulation → Bodies."),
         held ? 4000 : 12000);
     return true;
 }
 
-void MainWindow::stopSimulation() { m_runner->stop(); }
+void MainWindow::stopSimulation() {
+    m_runner->stop();
+}
 
 void MainWindow::showRunStats(const SimulationStats& stats) {
     m_simPanel->setStatus(tr("Frame %1 · %2 sub-steps · stretch %3 · energy %4 J")
@@ -1017,16 +1103,19 @@ void MainWindow::showRunStats(const SimulationStats& stats) {
                               .arg(stats.kineticEnergy, 0, 'g', 3));
 }
 
-void MainWindow::onSimulationFinished(const std::vector<Vec3>& result, bool diverged, const QString& message) {
+void MainWindow::onSimulationFinished(const std::vector<Vec3>& result, bool diverged,
+                                      const QString& message) {
     m_frameTimer->stop();
     m_simPanel->setRunning(false);
     m_view->showPreview({});
     if (m_runInvalidated) {
-        statusBar()->showMessage(tr("The cloth changed during the run; the run was discarded"), 8000);
+        statusBar()->showMessage(tr("The cloth changed during the run; the run was discarded"),
+                                 8000);
         return;
     }
     if (diverged) {
-        showError(tr("Simulation stopped"), message + tr(". The cloth is as it was before the run."));
+        showError(tr("Simulation stopped"),
+                  message + tr(". The cloth is as it was before the run."));
         return;
     }
     // The last frame's figures, if the frame timer has not shown them yet (a short run can end
@@ -1053,8 +1142,8 @@ void MainWindow::forEachBrushHit(const QVector<QPointF>& points,
         const auto hit = surfaceIndex().raycast(r.origin, r.direction);
         if (hit.triangle < 0) continue;
         // The brush radius in world units at the hit's depth.
-        const double world =
-            2 * hit.t * std::tan(camera.viewAngle * M_PI / 360) / std::max(1, m_view->height()) * m_view->brushRadius();
+        const double world = 2 * hit.t * std::tan(camera.viewAngle * M_PI / 360) /
+                             std::max(1, m_view->height()) * m_view->brushRadius();
         visit(hit.point, world);
     }
 }
@@ -1106,7 +1195,8 @@ bool MainWindow::pinBrush(const QVector<QPointF>& points, bool unpin) {
         if (inBrush[i]) vertices.push_back(int(i));
     auto command = std::make_unique<SetPinsCommand>(m_doc, vertices, !unpin);
     if (!command->changesAnything()) {
-        statusBar()->showMessage(vertices.empty() ? tr("The brush missed the cloth") : tr("No pins changed"), 4000);
+        statusBar()->showMessage(
+            vertices.empty() ? tr("The brush missed the cloth") : tr("No pins changed"), 4000);
         return false;
     }
     m_doc->undoStack()->push(command.release());
@@ -1114,16 +1204,19 @@ bool MainWindow::pinBrush(const QVector<QPointF>& points, bool unpin) {
     return true;
 }
 
-QAction* MainWindow::addToolAction(QMenu* menu, const QString& text, const char* name, const char* shortcut,
-                                   ClothView::Tool tool, const QString& toolTip, const QString& hint) {
+QAction* MainWindow::addToolAction(QMenu* menu, const QString& text, const char* name,
+                                   const char* shortcut, ClothView::Tool tool,
+                                   const QString& toolTip, const QString& hint) {
     QAction* a = menu->addAction(text);
     a->setObjectName(name);
     a->setCheckable(true);
     a->setShortcut(QKeySequence(shortcut));
     a->setToolTip(toolTip);
     connect(a, &QAction::toggled, this, [this, tool, hint](bool on) {
-        if (on) setTool(int(tool));
-        else if (m_view->tool() == tool) setTool(int(ClothView::Tool::Navigate));
+        if (on)
+            setTool(int(tool));
+        else if (m_view->tool() == tool)
+            setTool(int(ClothView::Tool::Navigate));
         if (on) statusBar()->showMessage(hint, 6000);
     });
     return a;
@@ -1152,7 +1245,8 @@ void MainWindow::syncSketchPanel() {
     m_overlayAction->setEnabled(!o.empty());
 }
 
-bool MainWindow::extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes, const QString& name) {
+bool MainWindow::extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes,
+                                     const QString& name) {
     struct Result {
         SketchExtraction extraction;
         QString error;
@@ -1197,16 +1291,17 @@ bool MainWindow::extractInBackground(std::shared_ptr<const std::vector<uint8_t>>
     m_sketchPanel->setStrokes(r.extraction);
     m_view->setOverlayStrokes(m_sketchPanel->strokes());
     if (r.extraction.strokes.empty()) {
-        showError(tr("No strokes found"),
-                  tr("No strokes were found in %1: the page looks empty, or the ink is too faint. Lower the ink "
-                     "threshold and press Find Strokes.")
-                      .arg(name));
+        showError(tr("No strokes found"), tr("No strokes were found in %1: the page looks empty, "
+                                             "or the ink is too faint. Lower the ink "
+                                             "threshold and press Find Strokes.")
+                                              .arg(name));
         return false;
     }
-    statusBar()->showMessage(tr("%1 strokes found in %2: place the drawing over the cloth (K), then Apply as Folds")
-                                 .arg(r.extraction.strokes.size())
-                                 .arg(name),
-                             8000);
+    statusBar()->showMessage(
+        tr("%1 strokes found in %2: place the drawing over the cloth (K), then Apply as Folds")
+            .arg(r.extraction.strokes.size())
+            .arg(name),
+        8000);
     return true;
 }
 
@@ -1217,21 +1312,24 @@ bool MainWindow::importSketchImage(const QString& path) {
         checkSketchImageHeader(*data);
         bytes = std::move(data);
     } catch (const std::exception& e) {
-        showError(tr("Cannot import the sketch"), tr("%1: %2").arg(QFileInfo(path).fileName(), QString::fromStdString(e.what())));
+        showError(tr("Cannot import the sketch"),
+                  tr("%1: %2").arg(QFileInfo(path).fileName(), QString::fromStdString(e.what())));
         return false;
     }
     const QString name = QFileInfo(path).fileName();
     SketchOverlay overlay;
     overlay.image = bytes;
     overlay.name = name.toStdString();
-    overlay.placement.opacity = m_doc->state().overlay.empty() ? 0.5 : m_doc->state().overlay.placement.opacity;
+    overlay.placement.opacity =
+        m_doc->state().overlay.empty() ? 0.5 : m_doc->state().overlay.placement.opacity;
     m_sketchPanel->clearStrokes();
     m_view->setOverlayStrokes({});
     m_doc->undoStack()->push(new ReplaceOverlayCommand(m_doc, tr("Import sketch image"), overlay));
     if (m_view->overlayImageSize().isEmpty()) {
         // The header looked right but the pixels do not decode: take the step back.
         m_doc->undoStack()->undo();
-        showError(tr("Cannot import the sketch"), tr("%1 is damaged or in an unsupported variant").arg(name));
+        showError(tr("Cannot import the sketch"),
+                  tr("%1 is damaged or in an unsupported variant").arg(name));
         return false;
     }
     m_sketchDock->show();
@@ -1265,12 +1363,14 @@ bool MainWindow::applySketch() {
     const CameraState camera = m_view->camera();
     FoldParams params = m_foldShape->sketchParams();
     if (!pushCommand(tr("Cannot import the sketch"), [&] {
-            return makeImportSketchCommand(m_doc, strokes, camera, m_view->width(), m_view->height(), params, &report);
+            return makeImportSketchCommand(m_doc, strokes, camera, m_view->width(),
+                                           m_view->height(), params, &report);
         }))
         return false;
     m_sketchPanel->clearStrokes();
     m_view->setOverlayStrokes({});
-    QString note = tr("Imported %1 of %2 strokes as folds").arg(report.foldIds.size()).arg(strokes.size());
+    QString note =
+        tr("Imported %1 of %2 strokes as folds").arg(report.foldIds.size()).arg(strokes.size());
     if (!report.problems.empty()) {
         QStringList lines;
         for (const std::string& p : report.problems) lines << QString::fromStdString(p);
@@ -1282,7 +1382,8 @@ bool MainWindow::applySketch() {
                                          .arg(strokes.size())
                                          .arg(lines.join("\n")));
     }
-    m_lastError = report.problems.empty() ? QString() : QString::fromStdString(report.problems.front());
+    m_lastError =
+        report.problems.empty() ? QString() : QString::fromStdString(report.problems.front());
     statusBar()->showMessage(note, 10000);
     updateStatus();
     return true;
@@ -1290,7 +1391,8 @@ bool MainWindow::applySketch() {
 
 void MainWindow::removeSketchImage() {
     if (m_doc->state().overlay.empty()) return;
-    m_doc->undoStack()->push(new ReplaceOverlayCommand(m_doc, tr("Remove sketch image"), SketchOverlay{}));
+    m_doc->undoStack()->push(
+        new ReplaceOverlayCommand(m_doc, tr("Remove sketch image"), SketchOverlay{}));
 }
 
 size_t MainWindow::selectedFaceCount() const {
@@ -1303,7 +1405,8 @@ void MainWindow::showSelection() {
         if (m_selection[f]) faces.push_back(int(f));
     m_view->setSelectedFaces(faces);
     if (!faces.empty())
-        statusBar()->showMessage(tr("%1 faces selected: Enter erases, G grows, Esc clears").arg(faces.size()), 6000);
+        statusBar()->showMessage(
+            tr("%1 faces selected: Enter erases, G grows, Esc clears").arg(faces.size()), 6000);
 }
 
 void MainWindow::clearSelection() {
@@ -1319,7 +1422,8 @@ void MainWindow::eraseLasso(const QVector<QPointF>& polygon) {
         return;
     }
     try {
-        const auto faces = facesInLasso(m_doc->mesh(), m_view->camera(), m_view->width(), m_view->height(), poly);
+        const auto faces =
+            facesInLasso(m_doc->mesh(), m_view->camera(), m_view->width(), m_view->height(), poly);
         if (faces.empty()) {
             statusBar()->showMessage(tr("The lasso holds no visible part of the cloth"), 4000);
             return;
@@ -1373,19 +1477,23 @@ bool MainWindow::eraseSelected() {
     for (size_t f = 0; f < m_selection.size(); ++f)
         if (m_selection[f]) faces.push_back(int(f));
     if (faces.empty()) {
-        statusBar()->showMessage(tr("Nothing is selected to erase (use the Eraser Lasso or Brush)"), 4000);
+        statusBar()->showMessage(tr("Nothing is selected to erase (use the Eraser Lasso or Brush)"),
+                                 4000);
         return false;
     }
     EraseReport r;
     EraseParams params;
     params.fair = m_fairAction->isChecked();
-    if (!pushCommand(tr("Cannot erase"), [&] { return makeEraseCommand(m_doc, faces, params, &r); })) return false;
+    if (!pushCommand(tr("Cannot erase"),
+                     [&] { return makeEraseCommand(m_doc, faces, params, &r); }))
+        return false;
     QString note = tr("Erased %1 faces, filled %2 hole(s) with %3 faces (smallest angle %4°)")
                        .arg(r.facesRemoved)
                        .arg(r.holes)
                        .arg(r.facesAdded)
                        .arg(r.minAngle, 0, 'f', 1);
-    if (!r.foldsRemoved.empty()) note += tr("; %1 fold(s) removed from the list").arg(r.foldsRemoved.size());
+    if (!r.foldsRemoved.empty())
+        note += tr("; %1 fold(s) removed from the list").arg(r.foldsRemoved.size());
     if (r.pinsDropped) note += tr("; %1 pin(s) dropped").arg(r.pinsDropped);
     if (r.islandsErased) note += tr("; %1 enclosed island(s) erased too").arg(r.islandsErased);
     statusBar()->showMessage(note, 10000);
@@ -1426,8 +1534,10 @@ void MainWindow::offerRecovery() {
             .arg(original.isEmpty() ? tr("an untitled cloth") : QFileInfo(original).fileName(),
                  QFileInfo(newest).lastModified().toString()),
         QMessageBox::Yes | QMessageBox::Discard | QMessageBox::Ignore, QMessageBox::Yes);
-    if (answer == QMessageBox::Yes) recover(newest);
-    else if (answer == QMessageBox::Discard) Autosaver::remove(newest);
+    if (answer == QMessageBox::Yes)
+        recover(newest);
+    else if (answer == QMessageBox::Discard)
+        Autosaver::remove(newest);
 }
 
 void MainWindow::remeshDialog() {
@@ -1470,7 +1580,8 @@ void MainWindow::openDialog() {
 
 void MainWindow::importDialog() {
     if (!maybeSave()) return;
-    const QString path = QFileDialog::getOpenFileName(this, tr("Import Mesh"), QString(), kMeshFilter);
+    const QString path =
+        QFileDialog::getOpenFileName(this, tr("Import Mesh"), QString(), kMeshFilter);
     if (!path.isEmpty()) openFile(path);
 }
 
@@ -1481,7 +1592,8 @@ bool MainWindow::save() {
 
 bool MainWindow::saveAsDialog() {
     const QString path = QFileDialog::getSaveFileName(
-        this, tr("Save As"), m_doc->filePath().isEmpty() ? suggestedPath("project", "drapery") : m_doc->filePath(),
+        this, tr("Save As"),
+        m_doc->filePath().isEmpty() ? suggestedPath("project", "drapery") : m_doc->filePath(),
         kProjectFilter);
     if (path.isEmpty()) return false;
     rememberFolder("project", path);
@@ -1489,7 +1601,8 @@ bool MainWindow::saveAsDialog() {
 }
 
 void MainWindow::exportDialog() {
-    const QString path = QFileDialog::getSaveFileName(this, tr("Export Mesh"), suggestedPath("mesh", "obj"), kMeshFilter);
+    const QString path = QFileDialog::getSaveFileName(this, tr("Export Mesh"),
+                                                      suggestedPath("mesh", "obj"), kMeshFilter);
     if (path.isEmpty()) return;
     rememberFolder("mesh", path);
     exportMeshTo(path);
@@ -1498,10 +1611,13 @@ void MainWindow::exportDialog() {
 QString MainWindow::suggestedPath(const QString& kind, const QString& extension) const {
     QString folder = QSettings().value("folders/" + kind).toString();
     if (folder.isEmpty() || !QFileInfo(folder).isDir()) {
-        folder = m_doc->filePath().isEmpty() ? QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation)
-                                             : QFileInfo(m_doc->filePath()).absolutePath();
+        folder = m_doc->filePath().isEmpty()
+                     ? QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation)
+                     : QFileInfo(m_doc->filePath()).absolutePath();
     }
-    const QString name = m_doc->filePath().isEmpty() ? tr("Untitled") : QFileInfo(m_doc->filePath()).completeBaseName();
+    const QString name = m_doc->filePath().isEmpty()
+                             ? tr("Untitled")
+                             : QFileInfo(m_doc->filePath()).completeBaseName();
     return QDir(folder).filePath(name + "." + extension);
 }
 
@@ -1512,7 +1628,8 @@ void MainWindow::rememberFolder(const QString& kind, const QString& path) {
 bool MainWindow::maybeSave() {
     if (!m_doc->isModified() || !m_modalDialogs) return true;
     const auto answer = QMessageBox::warning(
-        this, tr("Unsaved changes"), tr("%1 has unsaved changes. Save them?").arg(m_doc->displayName()),
+        this, tr("Unsaved changes"),
+        tr("%1 has unsaved changes. Save them?").arg(m_doc->displayName()),
         QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
     if (answer == QMessageBox::Save) return save();
     return answer == QMessageBox::Discard;
@@ -1546,15 +1663,19 @@ void MainWindow::rebuildRecentMenu() {
     m_recentMenu->clear();
     const QStringList recent = QSettings().value("recentFiles").toStringList();
     for (const QString& path : recent) {
-        m_recentMenu->addAction(QFileInfo(path).fileName(), this, [this, path] {
-            if (maybeSave()) openFile(path);
-        })->setToolTip(path);
+        m_recentMenu
+            ->addAction(QFileInfo(path).fileName(), this,
+                        [this, path] {
+                            if (maybeSave()) openFile(path);
+                        })
+            ->setToolTip(path);
     }
     m_recentMenu->setEnabled(!recent.isEmpty());
 }
 
 int MainWindow::undoBudgetMB() const {
-    return std::clamp(QSettings().value("undo/budgetMB", int(kDefaultUndoBudgetMB)).toInt(), 16, 65536);
+    return std::clamp(QSettings().value("undo/budgetMB", int(kDefaultUndoBudgetMB)).toInt(), 16,
+                      65536);
 }
 
 void MainWindow::setUndoBudgetMB(int mb) {

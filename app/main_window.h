@@ -1,16 +1,15 @@
 #pragma once
 // The editor's main window: menus, the 3D view, the History dock, the status bar, settings.
 
+#include <QMainWindow>
+#include <functional>
+#include <memory>
+
 #include "cloth_view.h"
 #include "document.h"
 #include "folds/fold_builder.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
-
-#include <QMainWindow>
-
-#include <functional>
-#include <memory>
 
 class QAction;
 class QLabel;
@@ -19,7 +18,6 @@ class QUndoCommand;
 class QUndoView;
 
 namespace drapery {
-
 
 class FoldListPanel;
 class FoldShapePanel;
@@ -71,7 +69,8 @@ public:
     SimulationPanel* simulationPanel() const { return m_simPanel; }
     // Pins (or unpins) the vertices under a brushed path (widget pixels).
     bool pinBrush(const QVector<QPointF>& points, bool unpin);
-    // Taubin-smooths the vertices under the brush path (5 iterations, 15 when harder): one undo step.
+    // Taubin-smooths the vertices under the brush path (5 iterations, 15 when harder): one undo
+    // step.
     bool smoothBrush(const QVector<QPointF>& points, bool harder = false);
     bool importBody(const QString& path);
     // Eraser: selection by lasso or brush (widget pixels), grown, cleared, applied.
@@ -144,10 +143,12 @@ private:
     std::string thumbnailPng();
     void syncFoldPanels();
     // Builds a command and pushes it; a refusal is shown under the title and nothing changes.
-    bool pushCommand(const QString& failure, const std::function<std::unique_ptr<QUndoCommand>()>& make);
+    bool pushCommand(const QString& failure,
+                     const std::function<std::unique_ptr<QUndoCommand>()>& make);
     void rebuildBodiesMenu();
     void rebuildBookmarksMenu();
-    void onSimulationFinished(const std::vector<Vec3>& positions, bool diverged, const QString& message);
+    void onSimulationFinished(const std::vector<Vec3>& positions, bool diverged,
+                              const QString& message);
     void showRunStats(const SimulationStats& stats);
     const TriangleBvh& surfaceIndex();
 
@@ -175,14 +176,16 @@ private:
     QAction* m_overlayAction = nullptr;
     void syncSketchPanel();
     // Where a brushed path (widget pixels) meets the cloth, with the brush radius in world units.
-    void forEachBrushHit(const QVector<QPointF>& points, const std::function<void(const Vec3&, double)>& visit);
+    void forEachBrushHit(const QVector<QPointF>& points,
+                         const std::function<void(const Vec3&, double)>& visit);
     // A checkable action that selects a ClothView tool (and goes back to Navigate when unchecked).
     QAction* addToolAction(QMenu* menu, const QString& text, const char* name, const char* shortcut,
                            ClothView::Tool tool, const QString& toolTip, const QString& hint);
-    bool extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes, const QString& name);
+    bool extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes,
+                             const QString& name);
     SimulationRunner* m_runner;
     class QTimer* m_frameTimer;
-    bool m_applyingRun = false;   // our own Simulate push, not an edit during the run
+    bool m_applyingRun = false;  // our own Simulate push, not an edit during the run
     bool m_runInvalidated = false;
     int m_shownFrames = 0;
     std::unique_ptr<TriangleBvh> m_bvh;

@@ -1,7 +1,5 @@
 #include "mesh_dialogs.h"
 
-#include "mesh/mesh_stats.h"
-
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDialogButtonBox>
@@ -10,15 +8,21 @@
 #include <QLabel>
 #include <QRadioButton>
 #include <QSpinBox>
-
 #include <cmath>
+
+#include "mesh/mesh_stats.h"
 
 namespace drapery {
 
 RemeshDialog::RemeshDialog(const ClothMesh& mesh, QWidget* parent)
-    : QDialog(parent), m_mesh(mesh), m_byLength(new QRadioButton(tr("Edge length"))),
-      m_length(new QDoubleSpinBox), m_faces(new QSpinBox), m_iterations(new QSpinBox),
-      m_keepCreases(new QCheckBox(tr("Keep creases sharper than"))), m_creaseAngle(new QDoubleSpinBox),
+    : QDialog(parent),
+      m_mesh(mesh),
+      m_byLength(new QRadioButton(tr("Edge length"))),
+      m_length(new QDoubleSpinBox),
+      m_faces(new QSpinBox),
+      m_iterations(new QSpinBox),
+      m_keepCreases(new QCheckBox(tr("Keep creases sharper than"))),
+      m_creaseAngle(new QDoubleSpinBox),
       m_estimate(new QLabel) {
     setWindowTitle(tr("Remesh"));
     const MeshStats stats = computeStats(mesh);
@@ -33,9 +37,10 @@ RemeshDialog::RemeshDialog(const ClothMesh& mesh, QWidget* parent)
     m_iterations->setValue(5);
     const RemeshParams defaults;
     m_keepCreases->setChecked(defaults.creaseAngle < 180);
-    m_keepCreases->setToolTip(tr("Edges where the surface bends this sharply (pressed pleats, seams, the\n"
-                                 "waistband's edge) stay edges of the new mesh, so it keeps its shape there.\n"
-                                 "Runs shorter than four target lengths are not creases."));
+    m_keepCreases->setToolTip(
+        tr("Edges where the surface bends this sharply (pressed pleats, seams, the\n"
+           "waistband's edge) stay edges of the new mesh, so it keeps its shape there.\n"
+           "Runs shorter than four target lengths are not creases."));
     m_creaseAngle->setRange(1, 179);
     m_creaseAngle->setDecimals(0);
     m_creaseAngle->setSuffix(QStringLiteral("°"));
@@ -69,8 +74,10 @@ void RemeshDialog::updateEstimate() {
     const RemeshParams p = params();
     // By face count the remesh corrects its length until the count is met (within 3%); by
     // length the count is estimated.
-    const double L = p.edgeLength > 0 ? p.edgeLength : edgeLengthForFaceCount(m_mesh, p.targetFaces);
-    const double faces = p.edgeLength > 0 ? faceCountForEdgeLength(m_mesh, L) : double(p.targetFaces);
+    const double L =
+        p.edgeLength > 0 ? p.edgeLength : edgeLengthForFaceCount(m_mesh, p.targetFaces);
+    const double faces =
+        p.edgeLength > 0 ? faceCountForEdgeLength(m_mesh, L) : double(p.targetFaces);
     m_estimate->setText(tr("about %L1 faces at edge length %2 (now %L3 faces)")
                             .arg(qint64(faces))
                             .arg(L, 0, 'g', 4)
@@ -79,16 +86,21 @@ void RemeshDialog::updateEstimate() {
 
 RemeshParams RemeshDialog::params() const {
     RemeshParams p;
-    if (m_byLength->isChecked()) p.edgeLength = m_length->value();
-    else p.targetFaces = size_t(m_faces->value());
+    if (m_byLength->isChecked())
+        p.edgeLength = m_length->value();
+    else
+        p.targetFaces = size_t(m_faces->value());
     p.iterations = m_iterations->value();
     p.creaseAngle = m_keepCreases->isChecked() ? m_creaseAngle->value() : 180.0;
     return p;
 }
 
 SmoothDialog::SmoothDialog(QWidget* parent)
-    : QDialog(parent), m_iterations(new QSpinBox), m_lambda(new QDoubleSpinBox),
-      m_mu(new QDoubleSpinBox), m_weights(new QComboBox) {
+    : QDialog(parent),
+      m_iterations(new QSpinBox),
+      m_lambda(new QDoubleSpinBox),
+      m_mu(new QDoubleSpinBox),
+      m_weights(new QComboBox) {
     setWindowTitle(tr("Smooth"));
     const SmoothParams d;
     m_iterations->setRange(1, 1000);
@@ -105,8 +117,9 @@ SmoothDialog::SmoothDialog(QWidget* parent)
     form->addRow(tr("λ (shrink step)"), m_lambda);
     form->addRow(tr("μ (inflate step)"), m_mu);
     form->addRow(tr("Weights"), m_weights);
-    form->addRow(new QLabel(tr("Taubin λ|μ smoothing of the whole cloth; the hems and pinned\n"
-                               "vertices stay fixed. μ must be below −λ.")));
+    form->addRow(
+        new QLabel(tr("Taubin λ|μ smoothing of the whole cloth; the hems and pinned\n"
+                      "vertices stay fixed. μ must be below −λ.")));
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
     connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
     connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
@@ -118,7 +131,8 @@ SmoothParams SmoothDialog::params() const {
     p.iterations = m_iterations->value();
     p.lambda = m_lambda->value();
     p.mu = m_mu->value();
-    p.weights = m_weights->currentIndex() == 1 ? SmoothParams::Weights::Cotangent : SmoothParams::Weights::Uniform;
+    p.weights = m_weights->currentIndex() == 1 ? SmoothParams::Weights::Cotangent
+                                               : SmoothParams::Weights::Uniform;
     return p;
 }
 

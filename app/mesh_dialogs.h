@@ -2,10 +2,10 @@
 // Dialogs of the Mesh menu: Remesh… and Smooth…. They only collect parameters; the main window
 // runs the command.
 
+#include <QDialog>
+
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
-
-#include <QDialog>
 
 class QDoubleSpinBox;
 class QSpinBox;

@@ -1,11 +1,11 @@
 // drapery-modelgen OUTDIR: writes every default model as OUTDIR/NAME.drapery. The build runs it
 // to produce the models it embeds, so the embedded files always match their generator.
 
-#include "default_project.h"
-#include "mesh/default_models.h"
-
 #include <exception>
 #include <iostream>
+
+#include "default_project.h"
+#include "mesh/default_models.h"
 
 int main(int argc, char** argv) {
     if (argc != 2) {
@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
     try {
         for (const auto& name : drapery::defaultModelNames()) {
             const auto data = drapery::makeDefaultProject(name);
-            drapery::saveProject(std::string(argv[1]) + "/" + name + ".drapery", data.mesh, data.state);
+            drapery::saveProject(std::string(argv[1]) + "/" + name + ".drapery", data.mesh,
+                                 data.state);
         }
     } catch (const std::exception& e) {
         std::cerr << "drapery-modelgen: " << e.what() << "\n";

@@ -1,10 +1,9 @@
 #include "simulation_runner.h"
 
-#include "errors.h"
-
 #include <QMetaObject>
-
 #include <chrono>
+
+#include "errors.h"
 
 namespace drapery {
 
@@ -17,8 +16,8 @@ SimulationRunner::~SimulationRunner() {
     if (m_thread.joinable()) m_thread.join();
 }
 
-void SimulationRunner::start(const ClothMesh& mesh, const ClothParams& params, const std::vector<Collider>& colliders,
-                             int frames, bool realTime) {
+void SimulationRunner::start(const ClothMesh& mesh, const ClothParams& params,
+                             const std::vector<Collider>& colliders, int frames, bool realTime) {
     if (m_running) throw InvalidInputError("a simulation is already running");
     if (m_thread.joinable()) m_thread.join();
     m_solver = std::make_unique<ClothSolver>(mesh, params, colliders);  // throws on bad input
@@ -56,8 +55,10 @@ void SimulationRunner::run(int frames, bool realTime) {
             if (realTime) {
                 next += frameTime;
                 const auto now = Clock::now();
-                if (next > now) std::this_thread::sleep_until(next);
-                else next = now;
+                if (next > now)
+                    std::this_thread::sleep_until(next);
+                else
+                    next = now;
             }
         }
     } catch (const std::exception& e) {
@@ -67,15 +68,21 @@ void SimulationRunner::run(int frames, bool realTime) {
     std::vector<Vec3> result;
     {
         std::lock_guard lock(m_mutex);
-        result = diverged ? m_start : (m_solver->stats().frames > 0 ? m_solver->positions() : m_start);
+        result =
+            diverged ? m_start : (m_solver->stats().frames > 0 ? m_solver->positions() : m_start);
     }
     m_running = false;
     QMetaObject::invokeMethod(
-        this, [this, result = std::move(result), diverged, message] { emit finished(result, diverged, message); },
+        this,
+        [this, result = std::move(result), diverged, message] {
+            emit finished(result, diverged, message);
+        },
         Qt::QueuedConnection);
 }
 
-void SimulationRunner::stop() { m_stop = true; }
+void SimulationRunner::stop() {
+    m_stop = true;
+}
 
 void SimulationRunner::wait() {
     if (m_thread.joinable()) m_thread.join();

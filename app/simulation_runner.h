@@ -5,15 +5,14 @@
 // count reached, stopped, or diverged) finished() is emitted on the GUI thread with the final
 // positions; nothing touches the Document here — the caller turns the result into a command.
 
-#include "simulation/cloth_solver.h"
-
 #include <QObject>
 #include <QString>
-
 #include <atomic>
 #include <mutex>
 #include <optional>
 #include <thread>
+
+#include "simulation/cloth_solver.h"
 
 namespace drapery {
 
@@ -25,8 +24,8 @@ public:
 
     // frames == 0 runs until stop(). Throws InvalidInputError (bad parameters or bodies) before
     // anything starts. realTime == false runs as fast as it can (tests, "Step").
-    void start(const ClothMesh& mesh, const ClothParams& params, const std::vector<Collider>& colliders,
-               int frames, bool realTime = true);
+    void start(const ClothMesh& mesh, const ClothParams& params,
+               const std::vector<Collider>& colliders, int frames, bool realTime = true);
     void stop();
     bool running() const { return m_running.load(); }
     void setParams(const ClothParams& params);
@@ -37,7 +36,8 @@ public:
 
 signals:
     // diverged: the run failed and message says why; positions are then the pre-run ones.
-    void finished(const std::vector<drapery::Vec3>& positions, bool diverged, const QString& message);
+    void finished(const std::vector<drapery::Vec3>& positions, bool diverged,
+                  const QString& message);
 
 private:
     void run(int frames, bool realTime);

@@ -1,11 +1,10 @@
 #pragma once
 // Base of every Drapery command: the only holder of the Document's edit key.
 
-#include "document.h"
-
 #include <QUndoCommand>
-
 #include <vector>
+
+#include "document.h"
 
 namespace drapery {
 

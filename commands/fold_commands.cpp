@@ -1,12 +1,11 @@
 #include "fold_commands.h"
 
+#include <QObject>
+#include <algorithm>
+
 #include "errors.h"
 #include "sketch/sketch_image.h"
 #include "sketch/stroke.h"
-
-#include <QObject>
-
-#include <algorithm>
 
 namespace drapery {
 
@@ -20,8 +19,8 @@ const Fold& findFold(const Document& doc, int32_t id) {
 
 std::unique_ptr<QUndoCommand> replaceWith(Document* doc, const QString& text, ClothMesh mesh,
                                           std::vector<Fold> folds) {
-    auto command = std::make_unique<ReplaceMeshCommand>(doc, text, takeSnapshot(doc->mesh()), takeSnapshot(mesh),
-                                                        std::move(folds));
+    auto command = std::make_unique<ReplaceMeshCommand>(doc, text, takeSnapshot(doc->mesh()),
+                                                        takeSnapshot(mesh), std::move(folds));
     command->setPrebuilt(std::move(mesh));
     return command;
 }
@@ -38,9 +37,11 @@ std::unique_ptr<QUndoCommand> makeSketchFoldCommand(Document* doc, const std::ve
     return replaceWith(doc, QObject::tr("Sketch fold"), std::move(mesh), std::move(folds));
 }
 
-std::unique_ptr<QUndoCommand> makeImportSketchCommand(Document* doc, const std::vector<ImportStroke>& strokes,
-                                                      const CameraState& camera, double width, double height,
-                                                      const FoldParams& params, ImportSketchReport* report) {
+std::unique_ptr<QUndoCommand> makeImportSketchCommand(Document* doc,
+                                                      const std::vector<ImportStroke>& strokes,
+                                                      const CameraState& camera, double width,
+                                                      double height, const FoldParams& params,
+                                                      ImportSketchReport* report) {
     if (strokes.empty()) throw InvalidInputError("the sketch has no strokes to import");
     ImportSketchReport r;
     auto label = [](size_t i) { return "stroke " + std::to_string(i + 1); };
@@ -102,16 +103,19 @@ FoldParams foldParams(const Fold& f) {
     return p;
 }
 
-EditFoldCommand::EditFoldCommand(Document* doc, int32_t foldId, int mergeKey, std::vector<Vec3> before,
-                                 std::vector<Vec3> after, std::vector<Fold> foldsAfter)
-    : SetPositionsCommand(doc, QObject::tr("Edit fold"), std::move(before), std::move(after), std::move(foldsAfter)),
+EditFoldCommand::EditFoldCommand(Document* doc, int32_t foldId, int mergeKey,
+                                 std::vector<Vec3> before, std::vector<Vec3> after,
+                                 std::vector<Fold> foldsAfter)
+    : SetPositionsCommand(doc, QObject::tr("Edit fold"), std::move(before), std::move(after),
+                          std::move(foldsAfter)),
       m_foldId(foldId),
       m_mergeKey(mergeKey) {}
 
 bool EditFoldCommand::mergeWith(const QUndoCommand* other) {
     if (other->id() != id()) return false;
     const auto* o = static_cast<const EditFoldCommand*>(other);
-    if (m_mergeKey == 0 || o->m_mergeKey != m_mergeKey || o->m_foldId != m_foldId || compacted() || o->compacted())
+    if (m_mergeKey == 0 || o->m_mergeKey != m_mergeKey || o->m_foldId != m_foldId || compacted() ||
+        o->compacted())
         return false;
     m_after = o->m_after;
     m_foldsAfter = o->m_foldsAfter;
@@ -119,34 +123,37 @@ bool EditFoldCommand::mergeWith(const QUndoCommand* other) {
     return true;
 }
 
-std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId, const FoldParams& params,
-                                                  int mergeKey) {
+std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId,
+                                                  const FoldParams& params, int mergeKey) {
     const Fold& fold = findFold(*doc, foldId);
     if (!fold.editable())
-        throw InvalidInputError("fold " + std::to_string(foldId) +
-                                " is baked (another operation has moved its vertices) and can no longer be edited");
+        throw InvalidInputError(
+            "fold " + std::to_string(foldId) +
+            " is baked (another operation has moved its vertices) and can no longer be edited");
     if (!std::isfinite(params.height) || params.height <= 0)
         throw InvalidInputError("the fold height must be a positive number");
     if (!std::isfinite(params.width) || params.width < 0)
         throw InvalidInputError("the fold width must be a non-negative number");
     validateProfile(params.profile);
 
-    if (params.width != fold.width || params.profile.controls.size() != fold.profile.controls.size()) {
+    if (params.width != fold.width ||
+        params.profile.controls.size() != fold.profile.controls.size()) {
         ClothMesh mesh = doc->mesh();
         std::vector<Fold> folds = doc->state().folds;
         rebuildFold(mesh, folds, foldId, params);
         return replaceWith(doc, QObject::tr("Edit fold"), std::move(mesh), std::move(folds));
     }
     std::vector<Fold> folds = doc->state().folds;
-    auto it = std::find_if(folds.begin(), folds.end(), [&](const Fold& f) { return f.id == foldId; });
+    auto it =
+        std::find_if(folds.begin(), folds.end(), [&](const Fold& f) { return f.id == foldId; });
     it->convex = params.convex;
     it->height = params.height;
     it->profile = params.profile;
     std::vector<Vec3> before = positions(doc->mesh());
     std::vector<Vec3> after = before;
     placeFold(*it, after);
-    return std::make_unique<EditFoldCommand>(doc, foldId, mergeKey, std::move(before), std::move(after),
-                                             std::move(folds));
+    return std::make_unique<EditFoldCommand>(doc, foldId, mergeKey, std::move(before),
+                                             std::move(after), std::move(folds));
 }
 
 std::unique_ptr<QUndoCommand> makeDeleteFoldCommand(Document* doc, int32_t foldId) {
@@ -157,7 +164,8 @@ std::unique_ptr<QUndoCommand> makeDeleteFoldCommand(Document* doc, int32_t foldI
         // A baked fold is part of the surface now: it only leaves the list.
         removeFold(mesh, folds, foldId);
         const auto p = positions(doc->mesh());
-        return std::make_unique<SetPositionsCommand>(doc, QObject::tr("Delete fold"), p, p, std::move(folds));
+        return std::make_unique<SetPositionsCommand>(doc, QObject::tr("Delete fold"), p, p,
+                                                     std::move(folds));
     }
     removeFold(mesh, folds, foldId);
     return replaceWith(doc, QObject::tr("Delete fold"), std::move(mesh), std::move(folds));

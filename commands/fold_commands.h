@@ -9,19 +9,20 @@
 // Edits that need new topology (another number of control points, another width) rebuild the
 // fold and keep snapshots.
 
+#include <memory>
+
 #include "command_ids.h"
 #include "folds/eraser.h"
 #include "folds/fold_builder.h"
 #include "mesh_commands.h"
-
-#include <memory>
 
 namespace drapery {
 
 // stroke: points on the surface in drawing order; viewer: the camera position it was drawn from;
 // bvh: an index of the document's current surface, if the caller keeps one.
 std::unique_ptr<QUndoCommand> makeSketchFoldCommand(Document* doc, const std::vector<Vec3>& stroke,
-                                                    const FoldParams& params, const Vec3* viewer = nullptr,
+                                                    const FoldParams& params,
+                                                    const Vec3* viewer = nullptr,
                                                     FoldReport* report = nullptr,
                                                     const TriangleBvh* bvh = nullptr);
 
@@ -29,15 +30,16 @@ std::unique_ptr<QUndoCommand> makeSketchFoldCommand(Document* doc, const std::ve
 FoldParams foldParams(const Fold& fold);
 
 // mergeKey: edits with the same non-zero key and fold merge into one undo step (one drag).
-std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId, const FoldParams& params,
-                                                  int mergeKey = 0);
+std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId,
+                                                  const FoldParams& params, int mergeKey = 0);
 
 std::unique_ptr<QUndoCommand> makeDeleteFoldCommand(Document* doc, int32_t foldId);
 
 // "Erase folds" (paper §3.2.1): the selected faces are erased and the holes filled, remeshed and
 // smoothed; undo restores the area bit-exactly.
 std::unique_ptr<QUndoCommand> makeEraseCommand(Document* doc, const std::vector<int>& faces,
-                                               const EraseParams& params = {}, EraseReport* report = nullptr);
+                                               const EraseParams& params = {},
+                                               EraseReport* report = nullptr);
 
 // "Import sketch": strokes found in a drawing (sketch/sketch_image.h), in viewport pixels of the
 // given camera, each projected onto the cloth as it is now and built as a fold with its own
@@ -49,14 +51,16 @@ struct ImportStroke {
 };
 
 struct ImportSketchReport {
-    std::vector<int32_t> foldIds;            // per built fold, in stroke order
-    std::vector<int> builtStrokes;           // the stroke index of each built fold
-    std::vector<std::string> problems;       // "stroke 3 misses the cloth", ...
+    std::vector<int32_t> foldIds;       // per built fold, in stroke order
+    std::vector<int> builtStrokes;      // the stroke index of each built fold
+    std::vector<std::string> problems;  // "stroke 3 misses the cloth", ...
 };
 
-std::unique_ptr<QUndoCommand> makeImportSketchCommand(Document* doc, const std::vector<ImportStroke>& strokes,
-                                                      const CameraState& camera, double viewportWidth,
-                                                      double viewportHeight, const FoldParams& params,
+std::unique_ptr<QUndoCommand> makeImportSketchCommand(Document* doc,
+                                                      const std::vector<ImportStroke>& strokes,
+                                                      const CameraState& camera,
+                                                      double viewportWidth, double viewportHeight,
+                                                      const FoldParams& params,
                                                       ImportSketchReport* report = nullptr);
 
 class EditFoldCommand : public SetPositionsCommand {

@@ -11,8 +11,9 @@ std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const RemeshParam
 }
 
 std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const ClothMesh& remeshed) {
-    return std::make_unique<ReplaceMeshCommand>(doc, QObject::tr("Remesh"), takeSnapshot(doc->mesh()),
-                                                takeSnapshot(remeshed), bakedFolds(*doc));
+    return std::make_unique<ReplaceMeshCommand>(doc, QObject::tr("Remesh"),
+                                                takeSnapshot(doc->mesh()), takeSnapshot(remeshed),
+                                                bakedFolds(*doc));
 }
 
 std::unique_ptr<QUndoCommand> makeSmoothCommand(Document* doc, const SmoothParams& params,

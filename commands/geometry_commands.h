@@ -3,11 +3,11 @@
 // if it throws, nothing is created and the document is unchanged. Remeshing keeps topology
 // snapshots; smoothing keeps position arrays. Either bakes the document's folds.
 
+#include <memory>
+
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
 #include "mesh_commands.h"
-
-#include <memory>
 
 namespace drapery {
 

@@ -1,10 +1,10 @@
 #include "mesh_commands.h"
 
+#include <cstring>
+
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "io/mesh_binary.h"
-
-#include <cstring>
 
 namespace drapery {
 
@@ -17,8 +17,9 @@ std::optional<std::vector<Fold>> bakedFolds(const Document& doc) {
     return folds;
 }
 
-SetPositionsCommand::SetPositionsCommand(Document* doc, const QString& text, std::vector<Vec3> before,
-                                         std::vector<Vec3> after, std::optional<std::vector<Fold>> foldsAfter,
+SetPositionsCommand::SetPositionsCommand(Document* doc, const QString& text,
+                                         std::vector<Vec3> before, std::vector<Vec3> after,
+                                         std::optional<std::vector<Fold>> foldsAfter,
                                          QUndoCommand* parent)
     : DocumentCommand(doc, text, parent),
       m_before(std::move(before)),
@@ -33,18 +34,23 @@ size_t foldsBytes(const std::vector<Fold>& folds) {
     size_t bytes = 0;
     for (const Fold& f : folds) {
         bytes += sizeof(Fold) +
-                 (f.stroke.size() + f.origins.size() + f.normals.size() + f.original.size() + f.evenedFrom.size()) *
+                 (f.stroke.size() + f.origins.size() + f.normals.size() + f.original.size() +
+                  f.evenedFrom.size()) *
                      sizeof(Vec3) +
-                 (f.chain.size() + f.evened.size()) * sizeof(uint32_t) + f.weights.size() * sizeof(double) +
+                 (f.chain.size() + f.evened.size()) * sizeof(uint32_t) +
+                 f.weights.size() * sizeof(double) +
                  (f.replacedFaces.size() + f.addedFaces.size()) * sizeof(f.addedFaces[0]);
-        for (const FoldSpoke& s : f.spokes) bytes += sizeof(FoldSpoke) + s.points.size() * sizeof(uint32_t);
+        for (const FoldSpoke& s : f.spokes)
+            bytes += sizeof(FoldSpoke) + s.points.size() * sizeof(uint32_t);
     }
     return bytes;
 }
 
 size_t SetPositionsCommand::undoBytes() const {
-    return (m_before.size() + m_after.size() + m_movedBefore.size() + m_movedAfter.size()) * sizeof(Vec3) +
-           m_moved.size() * sizeof(uint32_t) + foldsBytes(m_foldsBefore) + (m_foldsAfter ? foldsBytes(*m_foldsAfter) : 0);
+    return (m_before.size() + m_after.size() + m_movedBefore.size() + m_movedAfter.size()) *
+               sizeof(Vec3) +
+           m_moved.size() * sizeof(uint32_t) + foldsBytes(m_foldsBefore) +
+           (m_foldsAfter ? foldsBytes(*m_foldsAfter) : 0);
 }
 
 void SetPositionsCommand::compactUndo() {
@@ -52,7 +58,8 @@ void SetPositionsCommand::compactUndo() {
     std::vector<uint32_t> moved;
     for (size_t i = 0; i < m_before.size(); ++i)
         if (std::memcmp(&m_before[i], &m_after[i], sizeof(Vec3)) != 0) moved.push_back(uint32_t(i));
-    if (moved.size() * 2 > m_before.size()) return;  // a simulation moves everything: nothing to gain
+    if (moved.size() * 2 > m_before.size())
+        return;  // a simulation moves everything: nothing to gain
     for (uint32_t i : moved) {
         m_movedBefore.push_back(m_before[i]);
         m_movedAfter.push_back(m_after[i]);
@@ -69,24 +76,28 @@ void SetPositionsCommand::apply(const std::vector<Vec3>& full, const std::vector
         return;
     }
     ClothMesh& m = mesh();
-    for (size_t k = 0; k < m_moved.size(); ++k) m.set_point(VertexHandle(int(m_moved[k])), moved[k]);
+    for (size_t k = 0; k < m_moved.size(); ++k)
+        m.set_point(VertexHandle(int(m_moved[k])), moved[k]);
     m.update_normals();
 }
 
 void SetPositionsCommand::undo() {
     apply(m_before, m_movedBefore);
     if (m_foldsAfter) state().folds = m_foldsBefore;
-    notify(m_foldsAfter ? Document::Geometry | Document::Folds : Document::ChangeSet(Document::Geometry));
+    notify(m_foldsAfter ? Document::Geometry | Document::Folds
+                        : Document::ChangeSet(Document::Geometry));
 }
 
 void SetPositionsCommand::redo() {
     apply(m_after, m_movedAfter);
     if (m_foldsAfter) state().folds = *m_foldsAfter;
-    notify(m_foldsAfter ? Document::Geometry | Document::Folds : Document::ChangeSet(Document::Geometry));
+    notify(m_foldsAfter ? Document::Geometry | Document::Folds
+                        : Document::ChangeSet(Document::Geometry));
 }
 
 ReplaceMeshCommand::ReplaceMeshCommand(Document* doc, const QString& text, MeshSnapshot before,
-                                       MeshSnapshot after, std::optional<std::vector<Fold>> foldsAfter,
+                                       MeshSnapshot after,
+                                       std::optional<std::vector<Fold>> foldsAfter,
                                        QUndoCommand* parent)
     : DocumentCommand(doc, text, parent),
       m_before(std::move(before)),
@@ -95,8 +106,9 @@ ReplaceMeshCommand::ReplaceMeshCommand(Document* doc, const QString& text, MeshS
       m_foldsAfter(std::move(foldsAfter)) {}
 
 size_t ReplaceMeshCommand::undoBytes() const {
-    return m_before.byteSize() + m_after.byteSize() + size_t(m_packedBefore.size() + m_packedAfter.size()) +
-           foldsBytes(m_foldsBefore) + (m_foldsAfter ? foldsBytes(*m_foldsAfter) : 0);
+    return m_before.byteSize() + m_after.byteSize() +
+           size_t(m_packedBefore.size() + m_packedAfter.size()) + foldsBytes(m_foldsBefore) +
+           (m_foldsAfter ? foldsBytes(*m_foldsAfter) : 0);
 }
 
 void ReplaceMeshCommand::compactUndo() {
@@ -122,8 +134,10 @@ MeshSnapshot unpack(const MeshSnapshot& plain, const QByteArray& packed) {
 }  // namespace
 
 void ReplaceMeshCommand::undo() {
-    if (m_packedBefore.isEmpty()) restoreSnapshot(mesh(), m_before);
-    else restoreSnapshot(mesh(), unpack(m_before, m_packedBefore));
+    if (m_packedBefore.isEmpty())
+        restoreSnapshot(mesh(), m_before);
+    else
+        restoreSnapshot(mesh(), unpack(m_before, m_packedBefore));
     Document::ChangeSet changes = Document::Topology | Document::Geometry | Document::Pins;
     if (m_foldsAfter) {
         state().folds = m_foldsBefore;
@@ -149,8 +163,10 @@ void ReplaceMeshCommand::redo() {
     notify(changes);
 }
 
-SetPinsCommand::SetPinsCommand(Document* doc, std::vector<int> vertices, bool pin, QUndoCommand* parent)
-    : DocumentCommand(doc, pin ? QObject::tr("Pin vertices") : QObject::tr("Unpin vertices"), parent),
+SetPinsCommand::SetPinsCommand(Document* doc, std::vector<int> vertices, bool pin,
+                               QUndoCommand* parent)
+    : DocumentCommand(doc, pin ? QObject::tr("Pin vertices") : QObject::tr("Unpin vertices"),
+                      parent),
       m_pin(pin) {
     const auto& m = doc->mesh();
     for (int v : vertices) {

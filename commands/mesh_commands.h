@@ -7,11 +7,10 @@
 // Both are handed their "after" state already computed (rule 2): redo only applies it, so redo
 // after undo is bit-identical by construction.
 
-#include "document_command.h"
-
 #include <QByteArray>
-
 #include <optional>
+
+#include "document_command.h"
 
 namespace drapery {
 
@@ -19,7 +18,8 @@ class SetPositionsCommand : public DocumentCommand {
 public:
     // \pre before.size() == after.size() == the document's vertex count
     SetPositionsCommand(Document* doc, const QString& text, std::vector<Vec3> before,
-                        std::vector<Vec3> after, std::optional<std::vector<Fold>> foldsAfter = std::nullopt,
+                        std::vector<Vec3> after,
+                        std::optional<std::vector<Fold>> foldsAfter = std::nullopt,
                         QUndoCommand* parent = nullptr);
     void undo() override;
     void redo() override;
@@ -36,7 +36,7 @@ protected:
 private:
     void apply(const std::vector<Vec3>& full, const std::vector<Vec3>& moved);
     bool m_compact = false;
-    std::vector<uint32_t> m_moved;              // compacted: the vertices that moved ...
+    std::vector<uint32_t> m_moved;                  // compacted: the vertices that moved ...
     std::vector<Vec3> m_movedBefore, m_movedAfter;  // ... and where they were and went
 };
 
@@ -69,7 +69,8 @@ private:
 // Pins or unpins a set of vertices (by index).
 class SetPinsCommand : public DocumentCommand {
 public:
-    SetPinsCommand(Document* doc, std::vector<int> vertices, bool pin, QUndoCommand* parent = nullptr);
+    SetPinsCommand(Document* doc, std::vector<int> vertices, bool pin,
+                   QUndoCommand* parent = nullptr);
     void undo() override;
     void redo() override;
     bool changesAnything() const { return !m_vertices.empty(); }

@@ -4,18 +4,21 @@
 // same block (a style change, then a toggle) is a step of its own. A merge that ends where it
 // started makes the step obsolete.
 
+#include <type_traits>
+
 #include "command_ids.h"
 #include "document_command.h"
-
-#include <type_traits>
 
 namespace drapery {
 
 template <typename T, T ProjectState::*Member, int Id, unsigned Change>
 class SetStateValueCommand : public DocumentCommand {
 public:
-    SetStateValueCommand(Document* doc, const QString& text, T value, QUndoCommand* parent = nullptr)
-        : DocumentCommand(doc, text, parent), m_before(doc->state().*Member), m_after(std::move(value)) {}
+    SetStateValueCommand(Document* doc, const QString& text, T value,
+                         QUndoCommand* parent = nullptr)
+        : DocumentCommand(doc, text, parent),
+          m_before(doc->state().*Member),
+          m_after(std::move(value)) {}
     void undo() override { apply(m_before); }
     void redo() override {
         apply(m_after);
@@ -34,7 +37,8 @@ private:
     static size_t valueBytes(const T& v) {
         if constexpr (std::is_same_v<T, std::vector<Collider>>) {
             size_t bytes = 0;
-            for (const Collider& c : v) bytes += sizeof(Collider) + c.points.size() * sizeof(Vec3) + c.faces.size() * 12;
+            for (const Collider& c : v)
+                bytes += sizeof(Collider) + c.points.size() * sizeof(Vec3) + c.faces.size() * 12;
             return bytes;
         } else if constexpr (std::is_same_v<T, std::vector<CameraBookmark>>) {
             return v.size() * sizeof(CameraBookmark);
@@ -51,16 +55,17 @@ private:
 
 using SetClothParamsCommand =
     SetStateValueCommand<ClothParams, &ProjectState::cloth, kSetClothParamsId, Document::Settings>;
-using SetCollidersCommand =
-    SetStateValueCommand<std::vector<Collider>, &ProjectState::colliders, kSetCollidersId, Document::Colliders>;
+using SetCollidersCommand = SetStateValueCommand<std::vector<Collider>, &ProjectState::colliders,
+                                                 kSetCollidersId, Document::Colliders>;
 // Bookmarks never merge (id -1): each save or removal is its own step.
-using SetBookmarksCommand =
-    SetStateValueCommand<std::vector<CameraBookmark>, &ProjectState::bookmarks, -1, Document::Render>;
+using SetBookmarksCommand = SetStateValueCommand<std::vector<CameraBookmark>,
+                                                 &ProjectState::bookmarks, -1, Document::Render>;
 // Moving, scaling or fading the sketch overlay merges per drag; importing or removing it does not.
 using SetOverlayCommand =
     SetStateValueCommand<SketchOverlay, &ProjectState::overlay, kSetOverlayId, Document::Overlay>;
-using ReplaceOverlayCommand = SetStateValueCommand<SketchOverlay, &ProjectState::overlay, -1, Document::Overlay>;
-using SetRenderSettingsCommand =
-    SetStateValueCommand<RenderSettings, &ProjectState::render, kSetRenderSettingsId, Document::Render>;
+using ReplaceOverlayCommand =
+    SetStateValueCommand<SketchOverlay, &ProjectState::overlay, -1, Document::Overlay>;
+using SetRenderSettingsCommand = SetStateValueCommand<RenderSettings, &ProjectState::render,
+                                                      kSetRenderSettingsId, Document::Render>;
 
 }  // namespace drapery

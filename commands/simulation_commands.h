@@ -2,11 +2,11 @@
 // The Simulate command: a finished (or stopped) run becomes one undoable step that keeps the
 // pre-run and final position arrays; it bakes the folds (their vertices moved).
 
-#include "mesh_commands.h"
-#include "simulation/cloth_solver.h"
-
 #include <functional>
 #include <memory>
+
+#include "mesh_commands.h"
+#include "simulation/cloth_solver.h"
 
 namespace drapery {
 
@@ -16,8 +16,9 @@ std::unique_ptr<QUndoCommand> makeSimulateCommand(Document* doc, std::vector<Vec
 // Runs `frames` frames on the document's cloth with its parameters and bodies and returns the
 // command (nothing is pushed; on SimulationDiverged or bad input it throws and the document is
 // untouched). progress(frame) may stop the run early by returning false.
-std::unique_ptr<QUndoCommand> runSimulation(Document* doc, int frames, SimulationStats* stats = nullptr,
-                                           const SolverOptions& options = {},
-                                           const std::function<bool(int)>& progress = {});
+std::unique_ptr<QUndoCommand> runSimulation(Document* doc, int frames,
+                                            SimulationStats* stats = nullptr,
+                                            const SolverOptions& options = {},
+                                            const std::function<bool(int)>& progress = {});
 
 }  // namespace drapery

@@ -1,17 +1,18 @@
 #include "document.h"
 
+#include <QFileInfo>
+
 #include "errors.h"
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
 
-#include <QFileInfo>
-
 namespace drapery {
 
 Document::Document(QObject* parent) : QObject(parent) {
     m_undo.setMemoryBudget(kDefaultUndoBudgetMB << 20);
-    connect(&m_undo, &QUndoStack::cleanChanged, this, [this](bool clean) { emit modifiedChanged(!clean || m_unsaved); });
+    connect(&m_undo, &QUndoStack::cleanChanged, this,
+            [this](bool clean) { emit modifiedChanged(!clean || m_unsaved); });
 }
 
 QString Document::displayName() const {

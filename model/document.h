@@ -3,11 +3,11 @@
 // stack, the file it belongs to and whether it has unsaved changes. Views read it and subscribe to
 // changed(); only commands (through DocumentCommand's key) may write it (STYLE.md rule 1).
 
-#include "mesh/cloth_mesh.h"
-#include "project_state.h"
-
 #include <QObject>
 #include <QString>
+
+#include "mesh/cloth_mesh.h"
+#include "project_state.h"
 #include "undo_stack.h"
 
 namespace drapery {
@@ -25,14 +25,14 @@ class Document : public QObject {
     Q_OBJECT
 public:
     enum Change : unsigned {
-        Geometry = 1u << 0,   // vertex positions moved
-        Topology = 1u << 1,   // vertices or faces added or removed
+        Geometry = 1u << 0,  // vertex positions moved
+        Topology = 1u << 1,  // vertices or faces added or removed
         Folds = 1u << 2,
         Pins = 1u << 3,
-        Settings = 1u << 4,   // simulation parameters
+        Settings = 1u << 4,  // simulation parameters
         Colliders = 1u << 5,
-        Render = 1u << 6,     // render settings, bookmarks
-        Overlay = 1u << 7,    // the sketch image over the view
+        Render = 1u << 6,   // render settings, bookmarks
+        Overlay = 1u << 7,  // the sketch image over the view
         All = 0xffu,
     };
     Q_DECLARE_FLAGS(ChangeSet, Change)

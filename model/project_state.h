@@ -2,12 +2,12 @@
 // Plain parameter and state structs shared by the panels, the commands, the project file, the CLI
 // and the tests (STYLE.md rule 4). Defaults live on the fields. No Qt here.
 
-#include "mesh/cloth_mesh.h"
-
 #include <array>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "mesh/cloth_mesh.h"
 
 namespace drapery {
 
@@ -16,24 +16,24 @@ using Color = std::array<double, 3>;
 // Provot mass-spring cloth parameters (paper §3.1). Units: metres, seconds, newtons per metre for
 // the stiffnesses (the mesh's own unit is converted through metresPerUnit).
 struct ClothParams {
-    double k = 400.0;             // structural spring stiffness ("k-value")
-    double stretchRate = 1.10;    // Provot limit: springs never longer than stretchRate * rest
+    double k = 400.0;           // structural spring stiffness ("k-value")
+    double stretchRate = 1.10;  // Provot limit: springs never longer than stretchRate * rest
     // The same correction the other way: springs never shorter than compressionLimit * rest (0:
     // off). Woven cloth buckles out of its plane long before it shrinks in it; without this a
     // soft k lets the cloth shrink where it gathers instead of folding (docs/NOTES.md).
     double compressionLimit = 0.95;
-    double bend = 40.0;           // bending spring stiffness
-    double damping = 0.02;        // velocity damping per step, 0..1
-    double friction = 0.4;        // Coulomb-like friction against colliders, 0..1
+    double bend = 40.0;     // bending spring stiffness
+    double damping = 0.02;  // velocity damping per step, 0..1
+    double friction = 0.4;  // Coulomb-like friction against colliders, 0..1
     Vec3 gravity{0.0, -9.81, 0.0};
     Vec3 windDirection{1.0, 0.0, 0.0};
-    double windStrength = 0.0;    // m/s
-    double turbulence = 0.0;      // 0..1, relative gust amplitude
+    double windStrength = 0.0;        // m/s
+    double turbulence = 0.0;          // 0..1, relative gust amplitude
     bool restFromStoredMesh = false;  // rest lengths from the stored rest mesh, not the current one
     // The model's length unit in metres (0.01: the mesh is in centimetres, 0.001: millimetres).
     // The physics runs in metres whatever the mesh's unit; an import guesses it from the size.
     double metresPerUnit = 1.0;
-    int steps = 600;              // steps of one run (CLI and "Run" until stopped)
+    int steps = 600;  // steps of one run (CLI and "Run" until stopped)
     bool operator==(const ClothParams&) const = default;
 };
 
@@ -43,9 +43,9 @@ struct Collider {
     ColliderType type = ColliderType::Sphere;
     std::string name;
     bool enabled = true;
-    Vec3 a{0, 0, 0};        // plane: a point on it; sphere: centre; capsule: first end
-    Vec3 b{0, 1, 0};        // plane: normal; capsule: second end
-    double radius = 0.1;    // sphere and capsule
+    Vec3 a{0, 0, 0};      // plane: a point on it; sphere: centre; capsule: first end
+    Vec3 b{0, 1, 0};      // plane: normal; capsule: second end
+    double radius = 0.1;  // sphere and capsule
     // Mesh bodies only: a closed triangle mesh.
     std::vector<Vec3> points;
     std::vector<std::array<uint32_t, 3>> faces;
@@ -72,8 +72,8 @@ struct FoldSpoke {
 struct Fold {
     int32_t id = 0;
     bool convex = true;
-    double height = 0.0;       // model units, along the lift direction
-    double width = 0.0;        // requested width (0: follow the mesh density)
+    double height = 0.0;  // model units, along the lift direction
+    double width = 0.0;   // requested width (0: follow the mesh density)
     FoldProfile profile;
     std::vector<Vec3> stroke;  // surface points the user drew, world space
     bool baked = false;        // true once another operation moved or rebuilt its vertices
@@ -82,11 +82,12 @@ struct Fold {
 
     // Construction record, kept while the fold is editable (cleared when baked). Indices are mesh
     // vertex indices; commands that renumber vertices remap them.
-    std::vector<uint32_t> chain;   // the edge chain along the stroke, in stroke order
-    std::vector<double> weights;   // lift weight per chain vertex: 1 inside, tapering to 0 at open ends
-    std::vector<Vec3> origins;     // chain positions on the surface before lifting
-    std::vector<Vec3> normals;     // unit lift direction per chain vertex (for a convex fold)
-    std::vector<Vec3> original;    // chain positions before they were moved onto the stroke
+    std::vector<uint32_t> chain;  // the edge chain along the stroke, in stroke order
+    std::vector<double>
+        weights;  // lift weight per chain vertex: 1 inside, tapering to 0 at open ends
+    std::vector<Vec3> origins;   // chain positions on the surface before lifting
+    std::vector<Vec3> normals;   // unit lift direction per chain vertex (for a convex fold)
+    std::vector<Vec3> original;  // chain positions before they were moved onto the stroke
     std::vector<FoldSpoke> spokes;
     // Base vertices (the chain's neighbours) the builder slid across the stroke to even the
     // fold's width, and where they were before: deleting the fold puts them back.
@@ -130,7 +131,8 @@ struct RenderSettings {
     bool ambientOcclusion = true;  // shaded and toon: screen-space ambient occlusion in the folds
     bool foldLines = true;         // line art: sketched fold ridges in their polarity's colour
     int toonBands = 4;             // toon: number of hard shading bands (2..8)
-    bool castShadows = true;       // shaded, flat and toon: the key light's shadows on cloth, bodies and ground
+    bool castShadows =
+        true;  // shaded, flat and toon: the key light's shadows on cloth, bodies and ground
     bool operator==(const RenderSettings&) const = default;
 };
 
@@ -154,7 +156,8 @@ struct SketchOverlay {
     bool visible = true;
     bool empty() const { return !image || image->empty(); }
     bool operator==(const SketchOverlay& o) const {
-        const bool sameImage = empty() == o.empty() && (empty() || image == o.image || *image == *o.image);
+        const bool sameImage =
+            empty() == o.empty() && (empty() || image == o.image || *image == *o.image);
         return sameImage && name == o.name && placement == o.placement && visible == o.visible;
     }
 };

@@ -9,7 +9,6 @@
 // Commands report their memory through UndoFootprint; others count as a few bytes.
 
 #include <QUndoStack>
-
 #include <cstddef>
 
 namespace drapery {

@@ -1,37 +1,19 @@
 #include "cloth_view.h"
 
-#include "mesh_to_polydata.h"
-
-#include "errors.h"
-#include "geometry/line_art.h"
-#include "geometry/shadows.h"
-#include "simulation/colliders.h"
-#include "sketch/sketch_image.h"
-
-#include <QImage>
-#include <QMouseEvent>
-#include <QOpenGLContext>
-#include <QOpenGLExtraFunctions>
-#include <QPainter>
-#include <QRadialGradient>
-#include <QFutureWatcher>
-#include <QTimer>
-#include <QWheelEvent>
-#include <QtConcurrent/QtConcurrentRun>
-
 #include <vtkActor.h>
 #include <vtkArrowSource.h>
 #include <vtkAxesActor.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
-#include <vtkPoints.h>
+#include <vtkCellData.h>
+#include <vtkFloatArray.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkLight.h>
 #include <vtkOpenGLFramebufferObject.h>
 #include <vtkOpenGLState.h>
-#include <vtkFloatArray.h>
 #include <vtkPointData.h>
+#include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
@@ -39,11 +21,27 @@
 #include <vtkRenderer.h>
 #include <vtkSSAOPass.h>
 #include <vtkShaderProperty.h>
-#include <vtkUnsignedCharArray.h>
-#include <vtkCellData.h>
 #include <vtkTransform.h>
+#include <vtkUnsignedCharArray.h>
 
+#include <QFutureWatcher>
+#include <QImage>
+#include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QOpenGLExtraFunctions>
+#include <QPainter>
+#include <QRadialGradient>
+#include <QTimer>
+#include <QWheelEvent>
+#include <QtConcurrent/QtConcurrentRun>
 #include <cmath>
+
+#include "errors.h"
+#include "geometry/line_art.h"
+#include "geometry/shadows.h"
+#include "mesh_to_polydata.h"
+#include "simulation/colliders.h"
+#include "sketch/sketch_image.h"
 
 namespace drapery {
 
@@ -65,7 +63,8 @@ std::vector<std::vector<float>> computeShadows(const ShadowJob& job) {
         if (job.shown[i]) scene.push_back({&bodies[i].points, &bodies[i].triangles, job.casts[i]});
     const auto vis = sceneLightVisibility(scene, job.light, job.params);
     std::vector<std::vector<float>> out{vis[0]};
-    for (size_t i = 0, k = 1; i < bodies.size(); ++i) out.push_back(job.shown[i] ? vis[k++] : std::vector<float>());
+    for (size_t i = 0, k = 1; i < bodies.size(); ++i)
+        out.push_back(job.shown[i] ? vis[k++] : std::vector<float>());
     return out;
 }
 
@@ -91,7 +90,7 @@ struct ClothView::Impl {
     // Parallel to colliderActors; rebuilt (never changed in place) so shadow jobs can share it.
     std::shared_ptr<const std::vector<ColliderSurface>> colliderSurfaces =
         std::make_shared<const std::vector<ColliderSurface>>();
-    std::vector<bool> colliderCasts;                 // drawn bodies other than planes cast shadows
+    std::vector<bool> colliderCasts;  // drawn bodies other than planes cast shadows
     // Cast shadows: computed off the GUI thread from a snapshot of the scene, a quick one (one
     // ray per vertex) at once and a soft one when the scene has been still for a moment.
     struct ShadowResult {
@@ -114,7 +113,8 @@ struct ClothView::Impl {
             job.cloth[size_t(i)] = Vec3(p[0], p[1], p[2]);
         }
         const auto& tris = cloth.triangles();
-        for (size_t t = 0; t + 2 < tris.size(); t += 3) job.clothTriangles.push_back({tris[t], tris[t + 1], tris[t + 2]});
+        for (size_t t = 0; t + 2 < tris.size(); t += 3)
+            job.clothTriangles.push_back({tris[t], tris[t + 1], tris[t + 2]});
         job.bodies = colliderSurfaces;
         job.casts = colliderCasts;
         for (auto& a : colliderActors) job.shown.push_back(a->GetVisibility() != 0);
@@ -167,7 +167,8 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
         // Make the raw context current, not QOpenGLWidget::makeCurrent(): that would also
         // rebind Qt's framebuffer behind the back of VTK's state cache in the middle of a render.
         auto* view = static_cast<ClothView*>(self);
-        if (view->context() && view->m->surface && QOpenGLContext::currentContext() != view->context())
+        if (view->context() && view->m->surface &&
+            QOpenGLContext::currentContext() != view->context())
             view->context()->makeCurrent(view->m->surface);
     });
     w.AddObserver(vtkCommand::WindowMakeCurrentEvent, makeCurrent);
@@ -286,16 +287,18 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
         startShadowJob(soft);
     };
     connect(&m->shadowThrottle, &QTimer::timeout, this, runPending);
-    connect(&m->shadowWatcher, &QFutureWatcher<Impl::ShadowResult>::finished, this, [this, runPending] {
-        const Impl::ShadowResult r = m->shadowWatcher.result();
-        // A synchronous update may have overtaken this job.
-        if (r.generation > m->shadowApplied) {
-            m->shadowApplied = r.generation;
-            applyShadows(r.visibility);
-        }
-        runPending();
-    });
-    connect(this, &ClothView::cameraChanged, this, [this] { requestShadows(); });  // the key is a camera light
+    connect(&m->shadowWatcher, &QFutureWatcher<Impl::ShadowResult>::finished, this,
+            [this, runPending] {
+                const Impl::ShadowResult r = m->shadowWatcher.result();
+                // A synchronous update may have overtaken this job.
+                if (r.generation > m->shadowApplied) {
+                    m->shadowApplied = r.generation;
+                    applyShadows(r.visibility);
+                }
+                runPending();
+            });
+    connect(this, &ClothView::cameraChanged, this,
+            [this] { requestShadows(); });  // the key is a camera light
 }
 
 ClothView::~ClothView() {
@@ -316,8 +319,10 @@ void ClothView::setDocument(Document* doc) {
     if (!m_doc) return;
     m_changedConnection = connect(m_doc, &Document::changed, this, &ClothView::onDocumentChanged);
     m_replacedConnection = connect(m_doc, &Document::replaced, this, [this] {
-        if (m_doc->state().camera.valid) setCamera(m_doc->state().camera);
-        else m->needsFit = true;
+        if (m_doc->state().camera.valid)
+            setCamera(m_doc->state().camera);
+        else
+            m->needsFit = true;
     });
     onDocumentChanged(Document::All);
     if (m_doc->state().camera.valid) setCamera(m_doc->state().camera);
@@ -326,17 +331,21 @@ void ClothView::setDocument(Document* doc) {
 void ClothView::onDocumentChanged(Document::ChangeSet changes) {
     if (!m_doc) return;
     const ClothMesh& mesh = m_doc->mesh();
-    if (changes & Document::Topology) m->cloth.rebuild(mesh);
-    else if (changes & Document::Geometry) m->cloth.updateGeometry(mesh);
+    if (changes & Document::Topology)
+        m->cloth.rebuild(mesh);
+    else if (changes & Document::Geometry)
+        m->cloth.updateGeometry(mesh);
     if (changes & (Document::Pins | Document::Geometry | Document::Topology)) rebuildPins();
     if (changes & (Document::Folds | Document::Geometry | Document::Topology)) rebuildHighlight();
-    if ((changes & (Document::Folds | Document::Geometry | Document::Topology)) && !(changes & Document::Render))
+    if ((changes & (Document::Folds | Document::Geometry | Document::Topology)) &&
+        !(changes & Document::Render))
         rebuildLineArt();
     if (changes & Document::Colliders) rebuildColliders();
     if (changes & (Document::Settings | Document::Topology)) rebuildWind();
     if (changes & Document::Render) applyRenderSettings();
     if (changes & Document::Overlay) reloadOverlay();
-    if (changes & (Document::Geometry | Document::Topology) && !(changes & (Document::Render | Document::Colliders)))
+    if (changes & (Document::Geometry | Document::Topology) &&
+        !(changes & (Document::Render | Document::Colliders)))
         requestShadows();
     update();
 }
@@ -352,22 +361,26 @@ void ClothView::reloadOverlay() {
     try {
         // The same decoder as the extraction, so orientation and size agree with the strokes.
         const DecodedSketch d = decodeSketchImage(*o.image, 2048);
-        QImage img(d.image.bgr.data(), d.image.width, d.image.height, d.image.width * 3, QImage::Format_BGR888);
-        m->overlayImage = img.width() > 2048 || img.height() > 2048
-                              ? img.scaled(2048, 2048, Qt::KeepAspectRatio, Qt::SmoothTransformation)
-                              : img.copy();
+        QImage img(d.image.bgr.data(), d.image.width, d.image.height, d.image.width * 3,
+                   QImage::Format_BGR888);
+        m->overlayImage =
+            img.width() > 2048 || img.height() > 2048
+                ? img.scaled(2048, 2048, Qt::KeepAspectRatio, Qt::SmoothTransformation)
+                : img.copy();
         m->overlaySize = QSize(d.originalWidth, d.originalHeight);
     } catch (const DraperyError&) {
         // An undecodable overlay is simply not drawn; the import panel reports why.
     }
 }
 
-QSize ClothView::overlayImageSize() const { return m->overlaySize; }
+QSize ClothView::overlayImageSize() const {
+    return m->overlaySize;
+}
 
 QPointF ClothView::overlayToView(const std::array<double, 2>& p) const {
     if (!m_doc || m->overlaySize.isEmpty()) return {};
-    const auto q = imageToViewport(m_doc->state().overlay.placement, m->overlaySize.width(), m->overlaySize.height(),
-                                   width(), height(), p);
+    const auto q = imageToViewport(m_doc->state().overlay.placement, m->overlaySize.width(),
+                                   m->overlaySize.height(), width(), height(), p);
     return {q[0], q[1]};
 }
 
@@ -386,14 +399,18 @@ void ClothView::paintOverlay(QPainter& painter) {
         painter.setRenderHint(QPainter::SmoothPixmapTransform);
         // Multiply: the paper vanishes over the cloth and only the ink darkens it.
         painter.setCompositionMode(QPainter::CompositionMode_Multiply);
-        painter.drawImage(QRectF(overlayToView({-0.5, -0.5}), overlayToView({iw - 0.5, ih - 0.5})), m->overlayImage);
+        painter.drawImage(QRectF(overlayToView({-0.5, -0.5}), overlayToView({iw - 0.5, ih - 0.5})),
+                          m->overlayImage);
         painter.restore();
     }
     for (const OverlayStroke& st : m_overlayStrokes) {
         QPolygonF line;
         for (const auto& p : st.points) line << overlayToView(p);
-        const QColor colour = st.dropped ? QColor(110, 110, 110, 170) : st.convex ? QColor(220, 30, 30) : QColor(30, 70, 220);
-        painter.setPen(QPen(colour, st.dropped ? 1.5 : 2.5, st.dropped ? Qt::DashLine : Qt::SolidLine, Qt::RoundCap,
+        const QColor colour = st.dropped  ? QColor(110, 110, 110, 170)
+                              : st.convex ? QColor(220, 30, 30)
+                                          : QColor(30, 70, 220);
+        painter.setPen(QPen(colour, st.dropped ? 1.5 : 2.5,
+                            st.dropped ? Qt::DashLine : Qt::SolidLine, Qt::RoundCap,
                             Qt::RoundJoin));
         painter.drawPolyline(line);
     }
@@ -408,7 +425,8 @@ void ClothView::overlayClick(const QPointF& at, bool drop) {
             const QPointF a = overlayToView(pts[k]), b = overlayToView(pts[k + 1]);
             const QPointF d = b - a;
             const double len2 = QPointF::dotProduct(d, d);
-            const double t = len2 > 0 ? std::clamp(QPointF::dotProduct(at - a, d) / len2, 0.0, 1.0) : 0.0;
+            const double t =
+                len2 > 0 ? std::clamp(QPointF::dotProduct(at - a, d) / len2, 0.0, 1.0) : 0.0;
             const double dist = QLineF(at, a + t * d).length();
             if (dist < bestDistance) {
                 bestDistance = dist;
@@ -427,8 +445,10 @@ void ClothView::rebuildPins() {
 
 void ClothView::showPreview(const std::vector<Vec3>& positions) {
     if (!m_doc) return;
-    if (positions.empty() || positions.size() != m_doc->mesh().n_vertices()) m->cloth.updateGeometry(m_doc->mesh());
-    else m->cloth.updateGeometry(positions);
+    if (positions.empty() || positions.size() != m_doc->mesh().n_vertices())
+        m->cloth.updateGeometry(m_doc->mesh());
+    else
+        m->cloth.updateGeometry(positions);
     requestShadows();
     update();
 }
@@ -481,8 +501,9 @@ QImage ClothView::renderImage(const QSize& size, bool transparent) {
     doneCurrent();
     update();
     if (error != GL_NO_ERROR)
-        throw InvalidInputError("OpenGL could not render a " + std::to_string(size.width()) + " x " +
-                                std::to_string(size.height()) + " image (error " + std::to_string(error) + ")");
+        throw InvalidInputError("OpenGL could not render a " + std::to_string(size.width()) +
+                                " x " + std::to_string(size.height()) + " image (error " +
+                                std::to_string(error) + ")");
     image = image.mirrored();  // OpenGL rows run bottom-up
     if (!transparent) return image.convertToFormat(QImage::Format_RGB32);
     return image;
@@ -502,7 +523,8 @@ void ClothView::rebuildHighlight() {
     std::vector<Vec3> line;
     if (fold && fold->editable()) {
         for (uint32_t v : fold->chain)
-            if (v < m_doc->mesh().n_vertices()) line.push_back(m_doc->mesh().point(VertexHandle(int(v))));
+            if (v < m_doc->mesh().n_vertices())
+                line.push_back(m_doc->mesh().point(VertexHandle(int(v))));
         if (fold->closed && !line.empty()) line.push_back(line.front());
     } else if (fold) {
         line = fold->stroke;
@@ -520,8 +542,10 @@ void ClothView::rebuildHighlight() {
     poly->SetPoints(pts);
     poly->SetLines(cells);
     vtkPolyDataMapper::SafeDownCast(m->foldActor->GetMapper())->SetInputData(poly);
-    if (fold->convex) m->foldActor->GetProperty()->SetColor(0.85, 0.15, 0.12);
-    else m->foldActor->GetProperty()->SetColor(0.15, 0.3, 0.85);
+    if (fold->convex)
+        m->foldActor->GetProperty()->SetColor(0.85, 0.15, 0.12);
+    else
+        m->foldActor->GetProperty()->SetColor(0.15, 0.3, 0.85);
     m->foldActor->SetVisibility(true);
 }
 
@@ -569,14 +593,17 @@ void ClothView::rebuildWind() {
     const double size = std::max({b[1] - b[0], b[3] - b[2], b[5] - b[4], 1e-6});
     const Vec3 d = p.windDirection.normalized();
     const double length = size * (0.15 + 0.25 * std::min(1.0, p.windStrength / 20.0));
-    const Vec3 start = Vec3(b[0], b[3], 0.5 * (b[4] + b[5])) - d * length - Vec3(0.1, -0.05, 0) * size;
+    const Vec3 start =
+        Vec3(b[0], b[3], 0.5 * (b[4] + b[5])) - d * length - Vec3(0.1, -0.05, 0) * size;
     auto t = vtkSmartPointer<vtkTransform>::New();
     t->Translate(start[0], start[1], start[2]);
     const Vec3 x(1, 0, 0);
     const Vec3 axis = x % d;
     const double angle = std::atan2(axis.norm(), x | d) * 180.0 / M_PI;
-    if (axis.norm() > 1e-12) t->RotateWXYZ(angle, axis[0], axis[1], axis[2]);
-    else if ((x | d) < 0) t->RotateZ(180);
+    if (axis.norm() > 1e-12)
+        t->RotateWXYZ(angle, axis[0], axis[1], axis[2]);
+    else if ((x | d) < 0)
+        t->RotateZ(180);
     t->Scale(length, length, length);
     m->windActor->SetUserTransform(t);
     m->windActor->SetVisibility(true);
@@ -585,7 +612,9 @@ void ClothView::rebuildWind() {
 void ClothView::setTool(Tool tool) {
     m_tool = tool;
     m_stroke.clear();
-    setCursor(tool == Tool::Navigate ? Qt::ArrowCursor : tool == Tool::Overlay ? Qt::SizeAllCursor : Qt::CrossCursor);
+    setCursor(tool == Tool::Navigate  ? Qt::ArrowCursor
+              : tool == Tool::Overlay ? Qt::SizeAllCursor
+                                      : Qt::CrossCursor);
     update();
 }
 
@@ -638,31 +667,40 @@ void setLightingShader(vtkActor* actor, bool shadows, int bands) {
     auto* mapper = vtkPolyDataMapper::SafeDownCast(actor->GetMapper());
     mapper->RemoveVertexAttributeMapping(kVisibility);
     if (shadows) {
-        mapper->MapDataArrayToVertexAttribute(kVisibility, kVisibility, vtkDataObject::FIELD_ASSOCIATION_POINTS, -1);
-        sp->AddVertexShaderReplacement("//VTK::Normal::Dec", true,
-                                       "//VTK::Normal::Dec\nin float lightVisibility;\nout float lightVisibilityVSOut;\n", false);
-        sp->AddVertexShaderReplacement("//VTK::Normal::Impl", true,
-                                       "//VTK::Normal::Impl\n  lightVisibilityVSOut = lightVisibility;\n", false);
-        sp->AddFragmentShaderReplacement("//VTK::Normal::Dec", true, "//VTK::Normal::Dec\nin float lightVisibilityVSOut;\n",
+        mapper->MapDataArrayToVertexAttribute(kVisibility, kVisibility,
+                                              vtkDataObject::FIELD_ASSOCIATION_POINTS, -1);
+        sp->AddVertexShaderReplacement(
+            "//VTK::Normal::Dec", true,
+            "//VTK::Normal::Dec\nin float lightVisibility;\nout float lightVisibilityVSOut;\n",
+            false);
+        sp->AddVertexShaderReplacement(
+            "//VTK::Normal::Impl", true,
+            "//VTK::Normal::Impl\n  lightVisibilityVSOut = lightVisibility;\n", false);
+        sp->AddFragmentShaderReplacement("//VTK::Normal::Dec", true,
+                                         "//VTK::Normal::Dec\nin float lightVisibilityVSOut;\n",
                                          false);
     }
     std::string code = "//VTK::Light::Impl\n";
     // The key light is light 0 and a directional camera light: take away the diffuse light it
     // would have given this fragment (on the side the viewer sees), as far as it is blocked.
     if (shadows)
-        code += "  {\n"
-                "    float keyDf = max(0.0, dot(normalVCVSOutput, -lightDirectionVC0));\n"
-                "    fragOutput0.rgb = max(vec3(0.0), fragOutput0.rgb -\n"
-                "        (1.0 - lightVisibilityVSOut) * keyDf * diffuseColor * lightColor0);\n"
-                "  }\n";
+        code +=
+            "  {\n"
+            "    float keyDf = max(0.0, dot(normalVCVSOutput, -lightDirectionVC0));\n"
+            "    fragOutput0.rgb = max(vec3(0.0), fragOutput0.rgb -\n"
+            "        (1.0 - lightVisibilityVSOut) * keyDf * diffuseColor * lightColor0);\n"
+            "  }\n";
     if (bands > 0)
-        code += "  {\n"
-                "    float toonL = max(max(fragOutput0.r, fragOutput0.g), fragOutput0.b);\n"
-                "    float toonQ = min(1.0, (floor(toonL * " + std::to_string(bands) + ".0) + 0.75) / " +
-                std::to_string(bands) + ".0);\n"
-                "    fragOutput0.rgb *= toonQ / max(toonL, 1e-4);\n"
-                "  }\n";
-    if (shadows || bands > 0) sp->AddFragmentShaderReplacement("//VTK::Light::Impl", true, code, false);
+        code +=
+            "  {\n"
+            "    float toonL = max(max(fragOutput0.r, fragOutput0.g), fragOutput0.b);\n"
+            "    float toonQ = min(1.0, (floor(toonL * " +
+            std::to_string(bands) + ".0) + 0.75) / " + std::to_string(bands) +
+            ".0);\n"
+            "    fragOutput0.rgb *= toonQ / max(toonL, 1e-4);\n"
+            "  }\n";
+    if (shadows || bands > 0)
+        sp->AddFragmentShaderReplacement("//VTK::Light::Impl", true, code, false);
 }
 
 }  // namespace
@@ -702,7 +740,8 @@ void ClothView::rebuildColliders() {
 bool ClothView::shadowsWanted() const {
     if (!m_doc) return false;
     const RenderSettings& r = m_doc->state().render;
-    return r.castShadows && r.style != RenderStyle::LineArt && m->cloth.polyData()->GetNumberOfPoints() > 0;
+    return r.castShadows && r.style != RenderStyle::LineArt &&
+           m->cloth.polyData()->GetNumberOfPoints() > 0;
 }
 
 void ClothView::applyShadowShaders() {
@@ -727,7 +766,6 @@ void ClothView::requestShadows() {
     m->shadowSettle.start();
 }
 
-
 void ClothView::startShadowJob(bool soft) {
     if (m->shadowWatcher.isRunning() || (!soft && m->shadowThrottle.isActive())) {
         m->shadowPending = true;
@@ -736,16 +774,18 @@ void ClothView::startShadowJob(bool soft) {
     }
     if (!soft) m->shadowThrottle.start();
     const uint64_t generation = ++m->shadowGeneration;
-    m->shadowWatcher.setFuture(QtConcurrent::run([job = m->snapshot(soft, m_doc->state().render, camera()), generation] {
-        return Impl::ShadowResult{generation, computeShadows(job)};
-    }));
+    m->shadowWatcher.setFuture(
+        QtConcurrent::run([job = m->snapshot(soft, m_doc->state().render, camera()), generation] {
+            return Impl::ShadowResult{generation, computeShadows(job)};
+        }));
 }
 
 void ClothView::applyShadows(const std::vector<std::vector<float>>& visibility) {
     if (!shadowsWanted() || visibility.empty()) return;
     const auto write = [](vtkPolyData* poly, const std::vector<float>& vis) {
         vtkFloatArray* a = visibilityArray(poly);
-        if (vtkIdType(vis.size()) != a->GetNumberOfTuples()) return;  // the surface changed meanwhile
+        if (vtkIdType(vis.size()) != a->GetNumberOfTuples())
+            return;  // the surface changed meanwhile
         float* out = a->GetPointer(0);
         std::copy(vis.begin(), vis.end(), out);
         a->Modified();
@@ -754,7 +794,8 @@ void ClothView::applyShadows(const std::vector<std::vector<float>>& visibility) 
     write(m->cloth.polyData(), visibility[0]);
     for (size_t i = 0; i + 1 < visibility.size() && i < m->colliderActors.size(); ++i)
         if (!visibility[i + 1].empty())
-            write(vtkPolyData::SafeDownCast(m->colliderActors[i]->GetMapper()->GetInput()), visibility[i + 1]);
+            write(vtkPolyData::SafeDownCast(m->colliderActors[i]->GetMapper()->GetInput()),
+                  visibility[i + 1]);
     update();
 }
 
@@ -857,7 +898,8 @@ void ClothView::rebuildLineArt() {
     LineArtParams params;
     params.foldRidges = r.foldLines;
     const CameraState cam = camera();
-    const auto segments = lineArtSegments(m_doc->mesh(), m_doc->state().folds, cam.position, params);
+    const auto segments =
+        lineArtSegments(m_doc->mesh(), m_doc->state().folds, cam.position, params);
     auto points = vtkSmartPointer<vtkPoints>::New();
     auto cells = vtkSmartPointer<vtkCellArray>::New();
     auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
@@ -939,13 +981,17 @@ void ClothView::setViewDirection(ViewDirection d) {
     fitToView();
 }
 
-bool ClothView::wireframe() const { return m->wireActor->GetVisibility(); }
+bool ClothView::wireframe() const {
+    return m->wireActor->GetVisibility();
+}
 // A view setting, not an edit: kept here so that applying the document's render settings (any
 // light or style change) keeps the overlay the menu shows.
 void ClothView::setWireframe(bool on) {
     m->wireframe = on;
-    if (m_doc) applyOverlayAndOcclusion();
-    else m->wireActor->SetVisibility(on);
+    if (m_doc)
+        applyOverlayAndOcclusion();
+    else
+        m->wireActor->SetVisibility(on);
     update();
 }
 void ClothView::setShowColliders(bool on) {
@@ -1020,7 +1066,8 @@ void ClothView::paintGL() {
     state->vtkglDisable(GL_SCISSOR_TEST);
     gl->glDisable(GL_SCISSOR_TEST);
     int* size = w.GetRenderFramebuffer()->GetLastSize();
-    w.BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0, dw, dh, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    w.BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0, dw, dh, GL_COLOR_BUFFER_BIT,
+                             GL_LINEAR);
     // Opaque alpha: Mesa otherwise lets the desktop show through the widget.
     gl->glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
     gl->glClearColor(0, 0, 0, 1);
@@ -1036,16 +1083,21 @@ void ClothView::paintGL() {
     if (m_stroke.size() > 1) {
         QPainter painter(this);
         painter.setRenderHint(QPainter::Antialiasing);
-        const bool brush = m_tool == Tool::Pin || m_tool == Tool::EraseBrush || m_tool == Tool::SmoothBrush;
+        const bool brush =
+            m_tool == Tool::Pin || m_tool == Tool::EraseBrush || m_tool == Tool::SmoothBrush;
         QColor colour = m_strokeConcave ? QColor(30, 70, 220) : QColor(220, 30, 30);
-        if (m_tool == Tool::Pin) colour = m_strokeConcave ? QColor(120, 120, 120, 150) : QColor(240, 190, 20, 150);
+        if (m_tool == Tool::Pin)
+            colour = m_strokeConcave ? QColor(120, 120, 120, 150) : QColor(240, 190, 20, 150);
         if (m_tool == Tool::EraseBrush) colour = QColor(230, 40, 30, 110);
         if (m_tool == Tool::SmoothBrush) colour = QColor(40, 170, 120, 110);
         if (m_tool == Tool::EraseLasso) colour = QColor(230, 40, 30);
-        painter.setPen(QPen(colour, brush ? 2 * m_brushRadius : 2, m_tool == Tool::EraseLasso ? Qt::DashLine : Qt::SolidLine,
-                            Qt::RoundCap, Qt::RoundJoin));
-        if (m_tool == Tool::EraseLasso) painter.drawPolygon(m_stroke.constData(), int(m_stroke.size()));
-        else painter.drawPolyline(m_stroke.constData(), int(m_stroke.size()));
+        painter.setPen(QPen(colour, brush ? 2 * m_brushRadius : 2,
+                            m_tool == Tool::EraseLasso ? Qt::DashLine : Qt::SolidLine, Qt::RoundCap,
+                            Qt::RoundJoin));
+        if (m_tool == Tool::EraseLasso)
+            painter.drawPolygon(m_stroke.constData(), int(m_stroke.size()));
+        else
+            painter.drawPolyline(m_stroke.constData(), int(m_stroke.size()));
     }
     m->inPaint = false;
 }
@@ -1082,7 +1134,8 @@ bool ClothView::aimLight(const QPointF& at) {
     if (len > 1) d /= len;  // outside the ball: the light at its rim
     const double u = d.x(), v = -d.y();
     const double z = std::sqrt(std::max(0.0, 1 - u * u - v * v));
-    emit lightAimed(std::atan2(u, z) * 180 / M_PI, std::asin(std::clamp(v, -1.0, 1.0)) * 180 / M_PI);
+    emit lightAimed(std::atan2(u, z) * 180 / M_PI,
+                    std::asin(std::clamp(v, -1.0, 1.0)) * 180 / M_PI);
     return true;
 }
 
@@ -1101,9 +1154,11 @@ void ClothView::mousePressEvent(QMouseEvent* e) {
         e->accept();
         return;
     }
-    if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton && !(e->modifiers() & Qt::ControlModifier)) {
-        m_strokeConcave = m_tool == Tool::Sketch ? m_concave != bool(e->modifiers() & Qt::ShiftModifier)
-                                                 : bool(e->modifiers() & Qt::ShiftModifier);
+    if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton &&
+        !(e->modifiers() & Qt::ControlModifier)) {
+        m_strokeConcave = m_tool == Tool::Sketch
+                              ? m_concave != bool(e->modifiers() & Qt::ShiftModifier)
+                              : bool(e->modifiers() & Qt::ShiftModifier);
         m_stroke = {e->position()};
         update();
     }
@@ -1116,7 +1171,8 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
         return;
     }
     if (m->dragButton == Qt::NoButton) return;
-    if (m_tool == Tool::Overlay && m->dragButton == Qt::LeftButton && !(m->dragModifiers & Qt::ControlModifier)) {
+    if (m_tool == Tool::Overlay && m->dragButton == Qt::LeftButton &&
+        !(m->dragModifiers & Qt::ControlModifier)) {
         const QPointF delta = e->position() - QPointF(m->lastMouse);
         m->lastMouse = e->position().toPoint();
         if (m_doc && !m->overlaySize.isEmpty() && (delta.x() != 0 || delta.y() != 0)) {
@@ -1127,7 +1183,8 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
         }
         return;
     }
-    if (m_tool != Tool::Navigate && m->dragButton == Qt::LeftButton && !(m->dragModifiers & Qt::ControlModifier)) {
+    if (m_tool != Tool::Navigate && m->dragButton == Qt::LeftButton &&
+        !(m->dragModifiers & Qt::ControlModifier)) {
         const QPointF p = e->position();
         if (m_stroke.isEmpty() || QLineF(m_stroke.back(), p).length() >= 1.0) m_stroke.push_back(p);
         update();
@@ -1146,9 +1203,11 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
         return;
     }
     const bool sketching = m_tool != Tool::Navigate;
-    const bool pan = m->dragButton == Qt::MiddleButton ||
-                     (!sketching && m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ShiftModifier));
-    const bool orbit = sketching ? m->dragButton == Qt::RightButton : m->dragButton == Qt::LeftButton;
+    const bool pan =
+        m->dragButton == Qt::MiddleButton ||
+        (!sketching && m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ShiftModifier));
+    const bool orbit =
+        sketching ? m->dragButton == Qt::RightButton : m->dragButton == Qt::LeftButton;
     if (pan) {
         // Move focal point and position together, in the view plane, by the pixel distance.
         double f[3], p[3], u[3];
@@ -1156,13 +1215,16 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
         cam->GetPosition(p);
         cam->GetViewUp(u);
         const double dist = cam->GetDistance();
-        const double scale = 2.0 * dist * std::tan(cam->GetViewAngle() * M_PI / 360.0) / std::max(1, height());
+        const double scale =
+            2.0 * dist * std::tan(cam->GetViewAngle() * M_PI / 360.0) / std::max(1, height());
         double dir[3] = {f[0] - p[0], f[1] - p[1], f[2] - p[2]};
         double right[3] = {dir[1] * u[2] - dir[2] * u[1], dir[2] * u[0] - dir[0] * u[2],
                            dir[0] * u[1] - dir[1] * u[0]};
-        const double rn = std::sqrt(right[0] * right[0] + right[1] * right[1] + right[2] * right[2]);
+        const double rn =
+            std::sqrt(right[0] * right[0] + right[1] * right[1] + right[2] * right[2]);
         for (int i = 0; i < 3; ++i) {
-            const double move = (-delta.x() * right[i] / std::max(rn, 1e-12) + delta.y() * u[i]) * scale;
+            const double move =
+                (-delta.x() * right[i] / std::max(rn, 1e-12) + delta.y() * u[i]) * scale;
             f[i] += move;
             p[i] += move;
         }
@@ -1187,9 +1249,11 @@ void ClothView::mouseReleaseEvent(QMouseEvent* e) {
     }
     if (e->button() != m->dragButton) return;
     m->dragButton = Qt::NoButton;
-    if (m_tool == Tool::Overlay && (e->button() == Qt::LeftButton || e->button() == Qt::RightButton) &&
+    if (m_tool == Tool::Overlay &&
+        (e->button() == Qt::LeftButton || e->button() == Qt::RightButton) &&
         QLineF(e->position(), m->pressPosition).length() < 4.0) {
-        overlayClick(e->position(), e->button() == Qt::RightButton || (e->modifiers() & Qt::ShiftModifier));
+        overlayClick(e->position(),
+                     e->button() == Qt::RightButton || (e->modifiers() & Qt::ShiftModifier));
         return;
     }
     if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton && !m_stroke.isEmpty()) {
@@ -1197,13 +1261,24 @@ void ClothView::mouseReleaseEvent(QMouseEvent* e) {
         m_stroke.clear();
         update();
         switch (m_tool) {
-        case Tool::Sketch: emit strokeFinished(stroke, m_strokeConcave); break;
-        case Tool::Pin: emit pinBrushed(stroke, m_strokeConcave); break;
-        case Tool::EraseLasso: emit eraseLassoDrawn(stroke); break;
-        case Tool::EraseBrush: emit eraseBrushed(stroke); break;
-        case Tool::SmoothBrush: emit smoothBrushed(stroke); break;
-        case Tool::Navigate:
-        case Tool::Overlay: break;
+            case Tool::Sketch:
+                emit strokeFinished(stroke, m_strokeConcave);
+                break;
+            case Tool::Pin:
+                emit pinBrushed(stroke, m_strokeConcave);
+                break;
+            case Tool::EraseLasso:
+                emit eraseLassoDrawn(stroke);
+                break;
+            case Tool::EraseBrush:
+                emit eraseBrushed(stroke);
+                break;
+            case Tool::SmoothBrush:
+                emit smoothBrushed(stroke);
+                break;
+            case Tool::Navigate:
+            case Tool::Overlay:
+                break;
         }
     }
 }

@@ -15,14 +15,12 @@
 // Overlay tool moves it (left drag), scales it about the cursor (wheel) and flips a stroke's
 // polarity (click) or drops it (right click or Shift+click). All VTK types stay behind the pimpl.
 
-#include "document.h"
-
+#include <QOpenGLWidget>
 #include <array>
+#include <memory>
 #include <vector>
 
-#include <QOpenGLWidget>
-
-#include <memory>
+#include "document.h"
 
 namespace drapery {
 

@@ -1,7 +1,5 @@
 #include "fold_panels.h"
 
-#include "profile_editor.h"
-
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
@@ -12,6 +10,8 @@
 #include <QSpinBox>
 #include <QVBoxLayout>
 
+#include "profile_editor.h"
+
 namespace drapery {
 
 namespace {
@@ -20,7 +20,9 @@ constexpr int kHeightMergeKey = -1;
 }  // namespace
 
 FoldListPanel::FoldListPanel(QWidget* parent)
-    : QWidget(parent), m_list(new QListWidget(this)), m_delete(new QPushButton(tr("Delete Fold"), this)) {
+    : QWidget(parent),
+      m_list(new QListWidget(this)),
+      m_delete(new QPushButton(tr("Delete Fold"), this)) {
     setObjectName("FoldListPanel");
     m_list->setObjectName("FoldList");
     m_delete->setObjectName("DeleteFold");
@@ -51,10 +53,11 @@ void FoldListPanel::setFolds(const std::vector<Fold>& folds) {
                                              .arg(f.height, 0, 'g', 3)
                                              .arg(QString::fromStdString(f.profile.preset))
                                              .arg(state));
-        item->setToolTip(tr("Fold %1: %2 chain vertices, width %3")
-                             .arg(f.id)
-                             .arg(f.chain.size())
-                             .arg(f.width > 0 ? QString::number(f.width, 'g', 3) : tr("mesh density")));
+        item->setToolTip(
+            tr("Fold %1: %2 chain vertices, width %3")
+                .arg(f.id)
+                .arg(f.chain.size())
+                .arg(f.width > 0 ? QString::number(f.width, 'g', 3) : tr("mesh density")));
         item->setData(Qt::UserRole, f.id);
         item->setForeground(f.convex ? QColor(170, 30, 30) : QColor(30, 60, 170));
         m_list->addItem(item);
@@ -91,7 +94,8 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
     m_sketch.profile = profilePreset("triangle", 2);
     m_count->setObjectName("ControlCount");
     m_count->setRange(1, 8);
-    m_count->setToolTip(tr("Intermediate points on each edge from the ridge to its neighbour (n_c)"));
+    m_count->setToolTip(
+        tr("Intermediate points on each edge from the ridge to its neighbour (n_c)"));
     m_height->setObjectName("FoldHeight");
     m_height->setDecimals(4);
     m_height->setRange(0.0001, 1e4);
@@ -99,14 +103,16 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
     m_width->setDecimals(4);
     m_width->setRange(0, 1e4);
     m_width->setSpecialValueText(tr("Mesh density"));
-    m_width->setToolTip(tr("Width across the fold; the band is remeshed locally when the mesh there is "
-                           "much coarser or finer. 'Mesh density' keeps the mesh as it is."));
+    m_width->setToolTip(
+        tr("Width across the fold; the band is remeshed locally when the mesh there is "
+           "much coarser or finer. 'Mesh density' keeps the mesh as it is."));
     m_polarity->setObjectName("Polarity");
     m_polarity->addItems({tr("Convex (lift)"), tr("Concave (push)")});
 
     auto* presets = new QHBoxLayout;
     for (const char* name : {"triangle", "round", "slim"}) {
-        auto* b = new QPushButton(QString(name).replace(0, 1, QString(name).left(1).toUpper()), this);
+        auto* b =
+            new QPushButton(QString(name).replace(0, 1, QString(name).left(1).toUpper()), this);
         b->setObjectName(QString("Preset_%1").arg(name));
         presets->addWidget(b);
         const std::string preset = name;
@@ -128,11 +134,12 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
     layout->addLayout(presets);
     layout->addLayout(form);
 
-    connect(m_editor, &ProfileEditor::profileEdited, this, [this](const FoldProfile& profile, int key) {
-        FoldParams p = current();
-        p.profile = profile;
-        apply(p, key);
-    });
+    connect(m_editor, &ProfileEditor::profileEdited, this,
+            [this](const FoldProfile& profile, int key) {
+                FoldParams p = current();
+                p.profile = profile;
+                apply(p, key);
+            });
     connect(m_count, qOverload<int>(&QSpinBox::valueChanged), this, [this](int n) {
         if (m_updating) return;
         FoldParams p = current();
@@ -161,7 +168,9 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
     setTarget(nullptr, 0.01, 0.03);
 }
 
-FoldParams FoldShapePanel::current() const { return m_shown; }
+FoldParams FoldShapePanel::current() const {
+    return m_shown;
+}
 
 void FoldShapePanel::setTarget(const Fold* fold, double defaultHeight, double defaultWidth) {
     m_height->setSingleStep(std::max(1e-4, defaultHeight / 10));
@@ -171,8 +180,9 @@ void FoldShapePanel::setTarget(const Fold* fold, double defaultHeight, double de
     if (!m_sketchWidthChosen) m_sketch.width = defaultWidth;
     if (fold) {
         m_target = fold->id;
-        m_title->setText(fold->editable() ? tr("Fold %1").arg(fold->id)
-                                          : tr("Fold %1 (baked: no longer editable)").arg(fold->id));
+        m_title->setText(fold->editable()
+                             ? tr("Fold %1").arg(fold->id)
+                             : tr("Fold %1 (baked: no longer editable)").arg(fold->id));
         FoldParams p;
         p.convex = fold->convex;
         p.height = fold->height;

@@ -4,10 +4,10 @@
 // count, height, width and polarity). With no fold selected the shape panel edits the parameters
 // of the next fold to be sketched.
 
+#include <QWidget>
+
 #include "folds/fold_builder.h"
 #include "project_state.h"
-
-#include <QWidget>
 
 class QComboBox;
 class QDoubleSpinBox;

@@ -71,7 +71,9 @@ void MeshPolyData::rebuild(const ClothMesh& mesh) {
     m_poly->Modified();
 }
 
-void MeshPolyData::updateGeometry(const ClothMesh& mesh) { fillPointsAndNormals(m_poly, mesh); }
+void MeshPolyData::updateGeometry(const ClothMesh& mesh) {
+    fillPointsAndNormals(m_poly, mesh);
+}
 
 void MeshPolyData::updateGeometry(const std::vector<Vec3>& positions) {
     auto* coords = vtkDoubleArray::SafeDownCast(m_poly->GetPoints()->GetData());
@@ -90,7 +92,8 @@ void MeshPolyData::updateGeometry(const std::vector<Vec3>& positions) {
     }
     double* out = normals->GetPointer(0);
     for (size_t i = 0; i < positions.size(); ++i) {
-        const double len = std::sqrt(n[3 * i] * n[3 * i] + n[3 * i + 1] * n[3 * i + 1] + n[3 * i + 2] * n[3 * i + 2]);
+        const double len = std::sqrt(n[3 * i] * n[3 * i] + n[3 * i + 1] * n[3 * i + 1] +
+                                     n[3 * i + 2] * n[3 * i + 2]);
         for (size_t k = 0; k < 3; ++k) out[3 * i + k] = len > 0 ? n[3 * i + k] / len : 0.0;
     }
     coords->Modified();

@@ -3,9 +3,9 @@
 // On a geometry change only the point and normal buffers are rewritten and marked modified; on a
 // topology change the cells are rebuilt too. Never rebuild the pipeline for a vertex move.
 
-#include "mesh/cloth_mesh.h"
-
 #include <vtkSmartPointer.h>
+
+#include "mesh/cloth_mesh.h"
 
 class vtkPolyData;
 class vtkPoints;

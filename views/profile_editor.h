@@ -5,9 +5,9 @@
 // profile; every move emits profileEdited with the drag's merge key, so the caller can push one
 // merging command per drag.
 
-#include "project_state.h"
-
 #include <QWidget>
+
+#include "project_state.h"
 
 namespace drapery {
 
@@ -41,7 +41,7 @@ private:
 
     FoldProfile m_profile;
     bool m_convex = true;
-    int m_drag = -1;       // control point being dragged
+    int m_drag = -1;  // control point being dragged
     bool m_dragMirrored = false;
     int m_mergeKey = 0;
     static int s_nextKey;

@@ -10,21 +10,23 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QVBoxLayout>
+#include <cmath>
 
 #include "mesh/mesh_stats.h"
 
-#include <cmath>
-
 namespace drapery {
 
-double SimulationPanel::kFromSlider(int v) { return std::pow(10.0, 1.0 + 4.0 * v / 1000.0); }
+double SimulationPanel::kFromSlider(int v) {
+    return std::pow(10.0, 1.0 + 4.0 * v / 1000.0);
+}
 int SimulationPanel::sliderFromK(double k) {
-    return int(std::lround(std::clamp((std::log10(std::max(k, 1e-9)) - 1.0) / 4.0, 0.0, 1.0) * 1000));
+    return int(
+        std::lround(std::clamp((std::log10(std::max(k, 1e-9)) - 1.0) / 4.0, 0.0, 1.0) * 1000));
 }
 
 namespace {
-QDoubleSpinBox* spin(QWidget* parent, const char* name, double lo, double hi, double step, int decimals,
-                     const QString& tip) {
+QDoubleSpinBox* spin(QWidget* parent, const char* name, double lo, double hi, double step,
+                     int decimals, const QString& tip) {
     auto* s = new QDoubleSpinBox(parent);
     s->setObjectName(name);
     s->setRange(lo, hi);
@@ -46,20 +48,25 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     m_stretch = new QSlider(Qt::Horizontal, this);
     m_stretch->setObjectName("StretchSlider");
     m_stretch->setRange(0, 500);  // s = 1 + v / 1000
-    m_stretch->setToolTip(tr("Stretch rate s: no spring grows longer than s times its rest length (Provot)"));
+    m_stretch->setToolTip(
+        tr("Stretch rate s: no spring grows longer than s times its rest length (Provot)"));
     m_stretchLabel = new QLabel(this);
     auto* defaults = new QPushButton(tr("Defaults"), this);
     defaults->setObjectName("SpringDefaults");
-    m_compression = spin(this, "Compression", 0, 0.99, 0.01, 2,
-                         tr("No spring grows shorter than this times its rest length (0: off): cloth "
-                            "buckles into folds instead of shrinking"));
+    m_compression =
+        spin(this, "Compression", 0, 0.99, 0.01, 2,
+             tr("No spring grows shorter than this times its rest length (0: off): cloth "
+                "buckles into folds instead of shrinking"));
     m_bend = spin(this, "Bend", 0, 1e5, 5, 1, tr("Bending stiffness: resists folding"));
     m_damping = spin(this, "Damping", 0, 0.99, 0.01, 3, tr("Velocity lost per frame"));
-    m_friction = spin(this, "Friction", 0, 1, 0.05, 2, tr("Against the bodies: 0 slides freely, 1 sticks"));
+    m_friction =
+        spin(this, "Friction", 0, 1, 0.05, 2, tr("Against the bodies: 0 slides freely, 1 sticks"));
     m_gravity = spin(this, "Gravity", 0, 100, 0.5, 2, tr("Downward acceleration, m/s²"));
     m_windStrength = spin(this, "WindStrength", 0, 100, 0.5, 2, tr("Wind speed, m/s"));
-    m_windAzimuth = spin(this, "WindAzimuth", -180, 180, 15, 0, tr("Wind direction around the vertical, degrees (0: +x)"));
-    m_windElevation = spin(this, "WindElevation", -90, 90, 15, 0, tr("Wind direction above the horizon, degrees"));
+    m_windAzimuth = spin(this, "WindAzimuth", -180, 180, 15, 0,
+                         tr("Wind direction around the vertical, degrees (0: +x)"));
+    m_windElevation = spin(this, "WindElevation", -90, 90, 15, 0,
+                           tr("Wind direction above the horizon, degrees"));
     m_turbulence = spin(this, "Turbulence", 0, 1, 0.05, 2, tr("Gusts: 0 steady, 1 strong gusts"));
     m_restFromStored = new QCheckBox(tr("Rest shape from the stored rest mesh"), this);
     m_restFromStored->setObjectName("RestFromStored");
@@ -67,8 +74,9 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     m_restLabel->setWordWrap(true);
     m_units = new QComboBox(this);
     m_units->setObjectName("Units");
-    m_units->setToolTip(tr("The unit the mesh is modelled in: the simulation runs in metres, so a mesh in "
-                           "millimetres hangs as the same cloth in metres would. Guessed from the size on import."));
+    m_units->setToolTip(tr(
+        "The unit the mesh is modelled in: the simulation runs in metres, so a mesh in "
+        "millimetres hangs as the same cloth in metres would. Guessed from the size on import."));
     for (const LengthUnit& u : lengthUnits())
         m_units->addItem(tr("%1 (%2)").arg(tr(u.name), u.symbol), u.metres);
     m_steps = new QSpinBox(this);
@@ -119,7 +127,8 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     layout->addWidget(m_status);
     layout->addStretch(1);
 
-    connect(m_k, &QSlider::valueChanged, this, [this](int v) { edit([v](ClothParams& p) { p.k = kFromSlider(v); }); });
+    connect(m_k, &QSlider::valueChanged, this,
+            [this](int v) { edit([v](ClothParams& p) { p.k = kFromSlider(v); }); });
     connect(m_stretch, &QSlider::valueChanged, this,
             [this](int v) { edit([v](ClothParams& p) { p.stretchRate = 1.0 + v / 1000.0; }); });
     connect(defaults, &QPushButton::clicked, this, [this] {
@@ -140,8 +149,10 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     bindSpin(m_gravity, [](ClothParams& p, double v) { p.gravity = Vec3(0, -v, 0); });
     bindSpin(m_windStrength, [](ClothParams& p, double v) { p.windStrength = v; });
     auto direction = [this](ClothParams& p) {
-        const double az = m_windAzimuth->value() * M_PI / 180, el = m_windElevation->value() * M_PI / 180;
-        p.windDirection = Vec3(std::cos(el) * std::cos(az), std::sin(el), -std::cos(el) * std::sin(az));
+        const double az = m_windAzimuth->value() * M_PI / 180,
+                     el = m_windElevation->value() * M_PI / 180;
+        p.windDirection =
+            Vec3(std::cos(el) * std::cos(az), std::sin(el), -std::cos(el) * std::sin(az));
     };
     bindSpin(m_windAzimuth, [direction](ClothParams& p, double) { direction(p); });
     bindSpin(m_windElevation, [direction](ClothParams& p, double) { direction(p); });
@@ -193,9 +204,10 @@ void SimulationPanel::show(const ClothParams& p) {
     m_windElevation->setValue(std::asin(std::clamp(d[1], -1.0, 1.0)) * 180 / M_PI);
     m_turbulence->setValue(p.turbulence);
     m_restFromStored->setChecked(p.restFromStoredMesh);
-    m_restLabel->setText(p.restFromStoredMesh
-                             ? tr("Active: rest lengths from the stored rest mesh (sketched folds relax away).")
-                             : tr("Active: rest lengths from the current mesh (sketched folds keep their shape)."));
+    m_restLabel->setText(
+        p.restFromStoredMesh
+            ? tr("Active: rest lengths from the stored rest mesh (sketched folds relax away).")
+            : tr("Active: rest lengths from the current mesh (sketched folds keep their shape)."));
     m_steps->setValue(p.steps);
     // The known units (filled once, so a refresh does not close an open list), and a unit from a
     // project that is none of them (feet, say) as one more item.
@@ -218,6 +230,8 @@ void SimulationPanel::setRunning(bool running) {
     m_units->setEnabled(!running);  // fixed for a run, as the masses are
 }
 
-void SimulationPanel::setStatus(const QString& text) { m_status->setText(text); }
+void SimulationPanel::setStatus(const QString& text) {
+    m_status->setText(text);
+}
 
 }  // namespace drapery

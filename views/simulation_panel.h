@@ -4,9 +4,9 @@
 // choice, the run length and Run / Stop / Step. Every edit is reported with paramsEdited; a
 // slider drag reports many and the caller's command merges them into one step.
 
-#include "project_state.h"
-
 #include <QWidget>
+
+#include "project_state.h"
 
 class QCheckBox;
 class QComboBox;

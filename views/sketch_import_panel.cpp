@@ -10,18 +10,26 @@
 #include <QSignalBlocker>
 #include <QSlider>
 #include <QVBoxLayout>
-
 #include <algorithm>
 
 namespace drapery {
 
 SketchImportPanel::SketchImportPanel(QWidget* parent)
-    : QWidget(parent), m_file(new QLabel(this)), m_summary(new QLabel(this)), m_visible(new QCheckBox(tr("Show drawing"), this)),
-      m_opacity(new QSlider(Qt::Horizontal, this)), m_scale(new QDoubleSpinBox(this)),
-      m_threshold(new QDoubleSpinBox(this)), m_minLength(new QDoubleSpinBox(this)), m_list(new QListWidget(this)),
-      m_find(new QPushButton(tr("Find Strokes"), this)), m_flip(new QPushButton(tr("Flip"), this)),
-      m_drop(new QPushButton(tr("Drop / Restore"), this)), m_apply(new QPushButton(tr("Apply as Folds"), this)),
-      m_remove(new QPushButton(tr("Remove Drawing"), this)), m_reset(new QPushButton(tr("Reset Placement"), this)) {
+    : QWidget(parent),
+      m_file(new QLabel(this)),
+      m_summary(new QLabel(this)),
+      m_visible(new QCheckBox(tr("Show drawing"), this)),
+      m_opacity(new QSlider(Qt::Horizontal, this)),
+      m_scale(new QDoubleSpinBox(this)),
+      m_threshold(new QDoubleSpinBox(this)),
+      m_minLength(new QDoubleSpinBox(this)),
+      m_list(new QListWidget(this)),
+      m_find(new QPushButton(tr("Find Strokes"), this)),
+      m_flip(new QPushButton(tr("Flip"), this)),
+      m_drop(new QPushButton(tr("Drop / Restore"), this)),
+      m_apply(new QPushButton(tr("Apply as Folds"), this)),
+      m_remove(new QPushButton(tr("Remove Drawing"), this)),
+      m_reset(new QPushButton(tr("Reset Placement"), this)) {
     setObjectName("SketchImportPanel");
     m_file->setWordWrap(true);
     m_summary->setWordWrap(true);
@@ -36,14 +44,17 @@ SketchImportPanel::SketchImportPanel(QWidget* parent)
     m_threshold->setDecimals(2);
     m_threshold->setSingleStep(0.01);
     m_threshold->setValue(defaults.threshold);
-    m_threshold->setToolTip(tr("Least ink darkness counted as a stroke (0–1); lower it for faint pencil"));
+    m_threshold->setToolTip(
+        tr("Least ink darkness counted as a stroke (0–1); lower it for faint pencil"));
     m_minLength->setRange(0, 50);
     m_minLength->setDecimals(1);
     m_minLength->setSuffix(tr(" %"));
     m_minLength->setValue(defaults.minStrokeLength * 100);
-    m_minLength->setToolTip(tr("Strokes shorter than this share of the image diagonal are ignored"));
+    m_minLength->setToolTip(
+        tr("Strokes shorter than this share of the image diagonal are ignored"));
     m_list->setObjectName("SketchStrokes");
-    m_list->setToolTip(tr("Click a stroke in the view (Overlay tool) to flip it; right click drops it"));
+    m_list->setToolTip(
+        tr("Click a stroke in the view (Overlay tool) to flip it; right click drops it"));
     m_apply->setObjectName("ApplySketch");
     m_apply->setDefault(true);
 
@@ -90,9 +101,8 @@ SketchImportPanel::SketchImportPanel(QWidget* parent)
     connect(m_drop, &QPushButton::clicked, this, [this] {
         if (m_list->currentRow() >= 0) toggleStroke(m_list->currentRow(), true);
     });
-    connect(m_list, &QListWidget::itemDoubleClicked, this, [this](QListWidgetItem* item) {
-        toggleStroke(m_list->row(item), false);
-    });
+    connect(m_list, &QListWidget::itemDoubleClicked, this,
+            [this](QListWidgetItem* item) { toggleStroke(m_list->row(item), false); });
     setOverlay({}, {});
 }
 
@@ -103,16 +113,19 @@ void SketchImportPanel::setOverlay(const SketchOverlay& overlay, QSize imageSize
     m_opacity->setValue(int(std::lround(overlay.placement.opacity * 100)));
     m_scale->setValue(overlay.placement.scale);
     const bool has = !overlay.empty();
-    if (!has) m_file->setText(tr("No drawing. File → Import Sketch Image… brings in a scan or photo of folds "
-                                 "drawn in red (convex), blue (concave) or pencil."));
-    else if (imageSize.isEmpty()) m_file->setText(tr("%1 cannot be decoded").arg(QString::fromStdString(overlay.name)));
+    if (!has)
+        m_file->setText(
+            tr("No drawing. File → Import Sketch Image… brings in a scan or photo of folds "
+               "drawn in red (convex), blue (concave) or pencil."));
+    else if (imageSize.isEmpty())
+        m_file->setText(tr("%1 cannot be decoded").arg(QString::fromStdString(overlay.name)));
     else
         m_file->setText(tr("%1 · %2 × %3 pixels")
                             .arg(QString::fromStdString(overlay.name))
                             .arg(imageSize.width())
                             .arg(imageSize.height()));
-    for (QWidget* w : std::initializer_list<QWidget*>{m_visible, m_opacity, m_scale, m_reset, m_threshold, m_minLength,
-                                                      m_find, m_remove})
+    for (QWidget* w : std::initializer_list<QWidget*>{m_visible, m_opacity, m_scale, m_reset,
+                                                      m_threshold, m_minLength, m_find, m_remove})
         w->setEnabled(has);
     if (!has) clearStrokes();
 }
@@ -139,8 +152,10 @@ void SketchImportPanel::clearStrokes() {
 void SketchImportPanel::toggleStroke(int index, bool drop) {
     if (index < 0 || index >= int(m_strokes.size())) return;
     auto& s = m_strokes[size_t(index)];
-    if (drop) s.dropped = !s.dropped;
-    else s.convex = !s.convex;
+    if (drop)
+        s.dropped = !s.dropped;
+    else
+        s.convex = !s.convex;
     rebuildList();
     m_list->setCurrentRow(index);
     emit strokesChanged();
@@ -164,7 +179,9 @@ void SketchImportPanel::rebuildList() {
     int used = 0, concave = 0;
     for (size_t i = 0; i < m_strokes.size(); ++i) {
         const auto& s = m_strokes[i];
-        const QString ink = m_inks[i] == InkColour::Red ? tr("red") : m_inks[i] == InkColour::Blue ? tr("blue") : tr("dark");
+        const QString ink = m_inks[i] == InkColour::Red    ? tr("red")
+                            : m_inks[i] == InkColour::Blue ? tr("blue")
+                                                           : tr("dark");
         auto* item = new QListWidgetItem(tr("%1. %2 · %3 ink · %4 px%5")
                                              .arg(i + 1)
                                              .arg(s.convex ? tr("convex") : tr("concave"))
@@ -172,19 +189,22 @@ void SketchImportPanel::rebuildList() {
                                              .arg(std::lround(m_lengths[i]))
                                              .arg(s.dropped ? tr(" · dropped") : QString()),
                                          m_list);
-        item->setForeground(s.dropped ? QColor(120, 120, 120) : s.convex ? QColor(190, 20, 20) : QColor(20, 60, 200));
+        item->setForeground(s.dropped  ? QColor(120, 120, 120)
+                            : s.convex ? QColor(190, 20, 20)
+                                       : QColor(20, 60, 200));
         if (!s.dropped) {
             ++used;
             concave += s.convex ? 0 : 1;
         }
     }
     if (row >= 0 && row < m_list->count()) m_list->setCurrentRow(row);
-    m_summary->setText(m_strokes.empty() ? QString()
-                                         : tr("%1 strokes found; %2 to apply (%3 convex, %4 concave)")
-                                               .arg(m_strokes.size())
-                                               .arg(used)
-                                               .arg(used - concave)
-                                               .arg(concave));
+    m_summary->setText(m_strokes.empty()
+                           ? QString()
+                           : tr("%1 strokes found; %2 to apply (%3 convex, %4 concave)")
+                                 .arg(m_strokes.size())
+                                 .arg(used)
+                                 .arg(used - concave)
+                                 .arg(concave));
     m_apply->setEnabled(used > 0);
     m_flip->setEnabled(!m_strokes.empty());
     m_drop->setEnabled(!m_strokes.empty());

@@ -4,10 +4,10 @@
 // Apply turns them into folds. The strokes are a pending choice, like the eraser's selection, not
 // part of the document; the placement is (edits go out as signals the window turns into commands).
 
+#include <QWidget>
+
 #include "cloth_view.h"
 #include "sketch/sketch_image.h"
-
-#include <QWidget>
 
 class QCheckBox;
 class QDoubleSpinBox;

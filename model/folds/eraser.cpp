@@ -1,21 +1,20 @@
 #include "folds/eraser.h"
 
-#include "errors.h"
-#include "folds/fold_builder.h"
-#include "geometry/remeshing.h"
-#include "geometry/smoothing.h"
-#include "geometry/triangle_bvh.h"
-#include "sketch/stroke.h"
-
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
+
+#include "errors.h"
+#include "folds/fold_builder.h"
+#include "geometry/remeshing.h"
+#include "geometry/smoothing.h"
+#include "geometry/triangle_bvh.h"
+#include "sketch/stroke.h"
 
 namespace drapery {
 
@@ -52,8 +51,8 @@ double cross2(const Point2& a, const Point2& b, const Point2& c) {
     return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
 }
 
-std::vector<Point2> projectLoop(const std::vector<uint32_t>& loop, const std::vector<Vec3>& points, const HolePlane& plane,
-                                double& scale) {
+std::vector<Point2> projectLoop(const std::vector<uint32_t>& loop, const std::vector<Vec3>& points,
+                                const HolePlane& plane, double& scale) {
     std::vector<Point2> q(loop.size());
     scale = 0;
     for (size_t i = 0; i < loop.size(); ++i) {
@@ -67,7 +66,8 @@ std::vector<Point2> projectLoop(const std::vector<uint32_t>& loop, const std::ve
 // that plane exists, and the front would build over itself. An area selected across a sharp fold
 // (a hairpin) has such an outline from every side. Every pair of non-adjacent sides is tested
 // (outlines have tens to hundreds of sides); a side seen end-on counts as touching.
-bool outlineOverlapsInPlane(const std::vector<uint32_t>& loop, const std::vector<Vec3>& points, const HolePlane& plane) {
+bool outlineOverlapsInPlane(const std::vector<uint32_t>& loop, const std::vector<Vec3>& points,
+                            const HolePlane& plane) {
     const size_t k = loop.size();
     double scale;
     const std::vector<Point2> q = projectLoop(loop, points, plane, scale);
@@ -77,8 +77,8 @@ bool outlineOverlapsInPlane(const std::vector<uint32_t>& loop, const std::vector
         return d > eps ? 1 : d < -eps ? -1 : 0;
     };
     auto within = [](const Point2& a, const Point2& b, const Point2& c) {  // c in a-b's box
-        return std::min(a[0], b[0]) <= c[0] && c[0] <= std::max(a[0], b[0]) && std::min(a[1], b[1]) <= c[1] &&
-               c[1] <= std::max(a[1], b[1]);
+        return std::min(a[0], b[0]) <= c[0] && c[0] <= std::max(a[0], b[0]) &&
+               std::min(a[1], b[1]) <= c[1] && c[1] <= std::max(a[1], b[1]);
     };
     for (size_t i = 0; i < k; ++i) {
         const Point2 &a = q[i], &b = q[(i + 1) % k];
@@ -86,10 +86,11 @@ bool outlineOverlapsInPlane(const std::vector<uint32_t>& loop, const std::vector
         for (size_t j = i + 2; j < k; ++j) {
             if (i == 0 && j == k - 1) continue;  // adjacent through the loop's start
             const Point2 &c = q[j], &d = q[(j + 1) % k];
-            const int o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+            const int o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a),
+                      o4 = orient(c, d, b);
             if (o1 * o2 < 0 && o3 * o4 < 0) return true;
-            if ((o1 == 0 && within(a, b, c)) || (o2 == 0 && within(a, b, d)) || (o3 == 0 && within(c, d, a)) ||
-                (o4 == 0 && within(c, d, b)))
+            if ((o1 == 0 && within(a, b, c)) || (o2 == 0 && within(a, b, d)) ||
+                (o3 == 0 && within(c, d, a)) || (o4 == 0 && within(c, d, b)))
                 return true;
         }
     }
@@ -99,15 +100,16 @@ bool outlineOverlapsInPlane(const std::vector<uint32_t>& loop, const std::vector
 // Whether faces [first, end) triangulate the (simple) loop in the hole's plane without overlap:
 // every triangle turns counter-clockwise and together they cover exactly the loop's area. The
 // front guarantees neither on a strongly concave outline (a new vertex can land outside it).
-bool fillCoversLoop(const std::vector<uint32_t>& loop, const std::vector<Vec3>& points, const std::vector<Tri>& faces,
-                    size_t first, const HolePlane& plane) {
+bool fillCoversLoop(const std::vector<uint32_t>& loop, const std::vector<Vec3>& points,
+                    const std::vector<Tri>& faces, size_t first, const HolePlane& plane) {
     double scale;
     const std::vector<Point2> q = projectLoop(loop, points, plane, scale);
     double area = 0;
     for (size_t i = 0; i < q.size(); ++i) area += cross2({0, 0}, q[i], q[(i + 1) % q.size()]);
     double covered = 0;
     for (size_t f = first; f < faces.size(); ++f) {
-        const double a = cross2(plane.at(points[faces[f][0]]), plane.at(points[faces[f][1]]), plane.at(points[faces[f][2]]));
+        const double a = cross2(plane.at(points[faces[f][0]]), plane.at(points[faces[f][1]]),
+                                plane.at(points[faces[f][2]]));
         if (!(a > 1e-12 * area)) return false;
         covered += a;
     }
@@ -185,15 +187,16 @@ double cosOfMinAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
 // corner waits, and the next smallest angle goes first. False when the front cannot go on (every
 // corner waits, or it went round without closing: it crossed itself); the caller then discards
 // what it appended.
-bool advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>& points, std::vector<Tri>& faces,
-                    const std::unordered_set<uint64_t>& taken) {
+bool advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>& points,
+                    std::vector<Tri>& faces, const std::unordered_set<uint64_t>& taken) {
     const size_t start = loop.size();
     // Inner angles are cached per loop position; each step changes only the corner it works on
     // and its two neighbours.
     std::vector<double> angle(loop.size());
     auto angleAt = [&](size_t i) {
         const size_t k = loop.size();
-        return innerAngle(points[loop[(i + k - 1) % k]], points[loop[i]], points[loop[(i + 1) % k]], n);
+        return innerAngle(points[loop[(i + k - 1) % k]], points[loop[i]], points[loop[(i + 1) % k]],
+                          n);
     };
     for (size_t i = 0; i < loop.size(); ++i) angle[i] = angleAt(i);
     size_t guard = 0;
@@ -204,7 +207,8 @@ bool advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>
         // in the plane of the hole at the mean edge length, and where.
         auto decide = [&](size_t i, Vec3& added) {
             if (angle[i] < M_PI / 2 || k == 4) return true;
-            const Vec3 P = points[loop[(i + k - 1) % k]], V = points[loop[i]], Q = points[loop[(i + 1) % k]];
+            const Vec3 P = points[loop[(i + k - 1) % k]], V = points[loop[i]],
+                       Q = points[loop[(i + 1) % k]];
             Vec3 b = Q - V;
             b -= n * (b | n);
             if (b.norm() <= 0) return true;
@@ -229,7 +233,8 @@ bool advancingFront(std::vector<uint32_t> loop, const Vec3& n, std::vector<Vec3>
                 if (!waits[i] && (best == k || angle[i] < angle[best])) best = i;
             if (best == k) return false;
             join = decide(best, added);
-            if (!join || !taken.count(edgeKey(loop[(best + k - 1) % k], loop[(best + 1) % k]))) break;
+            if (!join || !taken.count(edgeKey(loop[(best + k - 1) % k], loop[(best + 1) % k])))
+                break;
             waits[best] = 1;
         }
         const uint32_t p = loop[(best + k - 1) % k], v = loop[best], q = loop[(best + 1) % k];
@@ -335,15 +340,16 @@ std::vector<int> facesInSphere(const ClothMesh& mesh, const Vec3& centre, double
     return out;
 }
 
-std::vector<int> facesInLasso(const ClothMesh& mesh, const CameraState& camera, double width, double height,
-                              const std::vector<std::array<double, 2>>& polygon) {
+std::vector<int> facesInLasso(const ClothMesh& mesh, const CameraState& camera, double width,
+                              double height, const std::vector<std::array<double, 2>>& polygon) {
     if (polygon.size() < 3) throw InvalidInputError("a lasso needs at least three points");
     auto inside = [&](double x, double y) {
         bool in = false;
         for (size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
             const auto& a = polygon[i];
             const auto& b = polygon[j];
-            if ((a[1] > y) != (b[1] > y) && x < (b[0] - a[0]) * (y - a[1]) / (b[1] - a[1]) + a[0]) in = !in;
+            if ((a[1] > y) != (b[1] > y) && x < (b[0] - a[0]) * (y - a[1]) / (b[1] - a[1]) + a[0])
+                in = !in;
         }
         return in;
     };
@@ -356,7 +362,8 @@ std::vector<int> facesInLasso(const ClothMesh& mesh, const CameraState& camera, 
         // Visible: the first hit along the ray through the centroid is this face (or right at it).
         const Vec3 dir = (c - camera.position).normalized();
         const auto hit = bvh.raycast(camera.position, dir);
-        if (hit.triangle == f.idx() || (hit.triangle >= 0 && hit.t >= (c - camera.position).norm() * (1 - 1e-6)))
+        if (hit.triangle == f.idx() ||
+            (hit.triangle >= 0 && hit.t >= (c - camera.position).norm() * (1 - 1e-6)))
             out.push_back(f.idx());
     }
     return out;
@@ -367,12 +374,15 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     const size_t nf = mesh.n_faces(), nv = mesh.n_vertices();
     if (nf == 0) throw InvalidInputError("the mesh has no faces");
     if (faceList.empty()) throw InvalidInputError("nothing is selected to erase");
-    if (params.remeshPasses < 0 || params.remeshPasses > 20 || params.smoothPasses < 0 || params.smoothPasses > 100)
-        throw InvalidInputError("remesh passes must lie in [0, 20] and smoothing passes in [0, 100]");
+    if (params.remeshPasses < 0 || params.remeshPasses > 20 || params.smoothPasses < 0 ||
+        params.smoothPasses > 100)
+        throw InvalidInputError(
+            "remesh passes must lie in [0, 20] and smoothing passes in [0, 100]");
     std::vector<char> selected(nf, 0);
     for (int f : faceList) {
         if (f < 0 || size_t(f) >= nf)
-            throw InvalidInputError("face " + std::to_string(f) + " does not exist (the mesh has " + std::to_string(nf) + ")");
+            throw InvalidInputError("face " + std::to_string(f) + " does not exist (the mesh has " +
+                                    std::to_string(nf) + ")");
         selected[size_t(f)] = 1;
     }
     EraseReport report;
@@ -394,7 +404,8 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
                 const FaceHandle f(int(stack.back()));
                 stack.pop_back();
                 ++size[size_t(id)];
-                // The face's three halfedges by their links (the circulator costs more than the walk).
+                // The face's three halfedges by their links (the circulator costs more than the
+                // walk).
                 HalfedgeHandle h = mesh.halfedge_handle(f);
                 for (int k = 0; k < 3; ++k, h = mesh.next_halfedge_handle(h)) {
                     const auto g = mesh.face_handle(mesh.opposite_halfedge_handle(h));
@@ -408,7 +419,8 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
                 }
             }
         }
-        if (size.empty()) throw InvalidInputError("the selection covers the whole cloth; nothing would be left");
+        if (size.empty())
+            throw InvalidInputError("the selection covers the whole cloth; nothing would be left");
         const size_t largest = size_t(std::max_element(size.begin(), size.end()) - size.begin());
         for (size_t f = 0; f < nf; ++f) {
             const int c = component[f];
@@ -431,7 +443,8 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
             stack.pop_back();
             for (auto h : mesh.fh_range(f)) {
                 const auto g = mesh.opposite_face_handle(h);
-                if (!g.is_valid() || !selected[size_t(g.idx())] || region[size_t(g.idx())] >= 0) continue;
+                if (!g.is_valid() || !selected[size_t(g.idx())] || region[size_t(g.idx())] >= 0)
+                    continue;
                 region[size_t(g.idx())] = regions;
                 stack.push_back(size_t(g.idx()));
             }
@@ -456,8 +469,8 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         if (!isLoopEdge(h)) continue;
         const int v = mesh.from_vertex_handle(h).idx();
         if (outgoing.count(v))
-            throw InvalidInputError("the selected area touches itself at vertex " + std::to_string(v) +
-                                    "; grow or shrink the selection there");
+            throw InvalidInputError("the selected area touches itself at vertex " +
+                                    std::to_string(v) + "; grow or shrink the selection there");
         outgoing[v] = h;
         loopEdges.push_back(h);
     }
@@ -480,8 +493,9 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     }
     for (int r = 0; r < regions; ++r)
         if (std::count(loopRegion.begin(), loopRegion.end(), r) != 1)
-            throw InvalidInputError("a selected area goes all the way around the cloth (its outline has two loops); "
-                                    "erase it in two parts");
+            throw InvalidInputError(
+                "a selected area goes all the way around the cloth (its outline has two loops); "
+                "erase it in two parts");
 
     // Vertices to delete: those inside the selection. Boundary vertices of the cloth stay: they
     // are on the loop, and the fill re-covers the boundary edges.
@@ -507,7 +521,9 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     MeshSnapshot s = takeSnapshot(mesh);
     std::vector<Vec3> normals(size_t(regions), Vec3(0, 0, 0));
     for (auto f : mesh.faces())
-        if (selected[size_t(f.idx())]) normals[size_t(region[size_t(f.idx())])] += mesh.calc_face_normal(f) * mesh.calc_face_area(f);
+        if (selected[size_t(f.idx())])
+            normals[size_t(region[size_t(f.idx())])] +=
+                mesh.calc_face_normal(f) * mesh.calc_face_area(f);
     // Edges the erase keeps (on an unselected face) between two outline vertices: a fill may not
     // make them again. An outline that folds over itself in the hole's plane would otherwise
     // close a corner onto a kept triangle (found on a draped skirt).
@@ -533,8 +549,10 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     // seen along its mean normal yet not along a face's.
     std::vector<std::vector<Vec3>> faceNormals(static_cast<size_t>(regions));
     for (size_t f = 0; f < nf; ++f)
-        if (selected[f]) faceNormals[size_t(region[f])].push_back(mesh.calc_face_normal(FaceHandle(int(f))));
-    auto fillNormal = [&](const std::vector<uint32_t>& loop, const Vec3& mean, const std::vector<Vec3>& faces) {
+        if (selected[f])
+            faceNormals[size_t(region[f])].push_back(mesh.calc_face_normal(FaceHandle(int(f))));
+    auto fillNormal = [&](const std::vector<uint32_t>& loop, const Vec3& mean,
+                          const std::vector<Vec3>& faces) {
         std::vector<Vec3> candidates;
         if (mean.norm() > 0) candidates.push_back(mean.normalized());
         // Each test costs k² for an outline of k sides: a long outline tries fewer directions
@@ -549,18 +567,21 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
             if (outlineOverlapsInPlane(loop, s.points, plane)) continue;
             double area = 0;
             for (size_t j = 0; j < loop.size(); ++j) {
-                const auto a = plane.at(s.points[loop[j]]), b = plane.at(s.points[loop[(j + 1) % loop.size()]]);
+                const auto a = plane.at(s.points[loop[j]]),
+                           b = plane.at(s.points[loop[(j + 1) % loop.size()]]);
                 area += a[0] * b[1] - a[1] * b[0];
             }
             return area > 0 ? n : -n;
         }
-        throw InvalidInputError("the selected area folds over itself (seen from any side its outline crosses "
-                                "itself), so it cannot be filled flat; erase each side of the fold on its own");
+        throw InvalidInputError(
+            "the selected area folds over itself (seen from any side its outline crosses "
+            "itself), so it cannot be filled flat; erase each side of the fold on its own");
     };
     std::vector<Tri> added;
     std::vector<Vec3> points = s.points;
     for (size_t i = 0; i < loops.size(); ++i) {
-        const Vec3 n = fillNormal(loops[i], normals[size_t(loopRegion[i])], faceNormals[size_t(loopRegion[i])]);
+        const Vec3 n = fillNormal(loops[i], normals[size_t(loopRegion[i])],
+                                  faceNormals[size_t(loopRegion[i])]);
         const HolePlane plane(n);
         const size_t pointsBefore = points.size(), facesBefore = added.size();
         if (advancingFront(loops[i], n, points, added, taken) &&
@@ -571,7 +592,8 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         // Ear clipping costs up to k³ on an outline of k sides: only for outlines that take well
         // under a second.
         if (loops[i].size() > kMaxEarClipping || !clipEars(loops[i], points, plane, taken, added))
-            throw InvalidInputError("the hole's outline is too irregular to fill; grow or shrink the selection");
+            throw InvalidInputError(
+                "the hole's outline is too irregular to fill; grow or shrink the selection");
     }
     report.holes = loops.size();
     for (char c : selected) report.facesRemoved += c ? 1 : 0;
@@ -606,9 +628,11 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         sub.fold.push_back(kNoFold);
         return id;
     };
-    for (const Tri& t : frame) sub.faces.push_back({subVertex(t[0]), subVertex(t[1]), subVertex(t[2])});
+    for (const Tri& t : frame)
+        sub.faces.push_back({subVertex(t[0]), subVertex(t[1]), subVertex(t[2])});
     const size_t frameFaces = sub.faces.size();
-    for (const Tri& t : added) sub.faces.push_back({subVertex(t[0]), subVertex(t[1]), subVertex(t[2])});
+    for (const Tri& t : added)
+        sub.faces.push_back({subVertex(t[0]), subVertex(t[1]), subVertex(t[2])});
     std::vector<uint32_t> fromSub(sub.points.size());
     for (const auto& [full, id] : toSub) fromSub[id] = full;
     ClothMesh patch;
@@ -692,7 +716,8 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     for (size_t f = 0; f < nf; ++f) {
         if (selected[f]) continue;
         const Tri& t = s.faces[f];
-        out.faces.push_back({uint32_t(oldToNew[t[0]]), uint32_t(oldToNew[t[1]]), uint32_t(oldToNew[t[2]])});
+        out.faces.push_back(
+            {uint32_t(oldToNew[t[0]]), uint32_t(oldToNew[t[1]]), uint32_t(oldToNew[t[2]])});
     }
     double maxCos = -1;  // of the patch's smallest angle
     for (auto f : patch.faces()) {
@@ -717,7 +742,8 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     const Vec3 planeNormal = avgNormal.norm() > 0 ? avgNormal.normalized() : Vec3(0, 0, 1);
     for (auto v : patch.vertices())
         if (free[size_t(v.idx())])
-            report.deviation = std::max(report.deviation, std::abs((patch.point(v) - centre) | planeNormal));
+            report.deviation =
+                std::max(report.deviation, std::abs((patch.point(v) - centre) | planeNormal));
     // Folds: those inside leave the list; editable ones beside the area are baked; the rest are
     // renumbered.
     std::vector<Fold> keptFolds;

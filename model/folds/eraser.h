@@ -16,9 +16,9 @@
 // Cost: O(F) for the rebuild, O(h^2) per hole of h boundary vertices for the front, plus the
 // local remesh of the patch.
 
-#include "project_state.h"
-
 #include <vector>
+
+#include "project_state.h"
 
 namespace drapery {
 
@@ -55,7 +55,8 @@ std::vector<int> facesInSphere(const ClothMesh& mesh, const Vec3& centre, double
 
 // Faces whose centroid projects inside the closed screen polygon (pixels, viewport-sized) and is
 // the first surface hit along its camera ray: what a lasso selects of the visible cloth.
-std::vector<int> facesInLasso(const ClothMesh& mesh, const CameraState& camera, double viewportWidth,
-                              double viewportHeight, const std::vector<std::array<double, 2>>& polygon);
+std::vector<int> facesInLasso(const ClothMesh& mesh, const CameraState& camera,
+                              double viewportWidth, double viewportHeight,
+                              const std::vector<std::array<double, 2>>& polygon);
 
 }  // namespace drapery

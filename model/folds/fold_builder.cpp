@@ -1,16 +1,16 @@
 #include "folds/fold_builder.h"
 
-#include "errors.h"
-#include "geometry/mesh_quality.h"
-#include "geometry/remeshing.h"
-
 #include <algorithm>
-#include <memory>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <queue>
 #include <unordered_map>
 #include <unordered_set>
+
+#include "errors.h"
+#include "geometry/mesh_quality.h"
+#include "geometry/remeshing.h"
 
 namespace drapery {
 
@@ -23,7 +23,9 @@ using Tri = std::array<uint32_t, 3>;
 // and squeezed triangles beside the fold's base to 0.65°.
 constexpr double kSlideFloorSin2 = 0.007596123493895969;  // sin²(5°)
 
-bool finite(const Vec3& p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+bool finite(const Vec3& p) {
+    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
 
 double diagonal(const ClothMesh& mesh) {
     if (mesh.n_vertices() == 0) return 0;
@@ -56,8 +58,8 @@ double smoothstep(double x) {
 
 // Closest point to p on segments [first, last) of the polyline (all of them by default), by brute
 // force (strokes are short); `segment` gets the index of the segment it lies on.
-Vec3 closestOnPolyline(const std::vector<Vec3>& line, const Vec3& p, size_t* segment = nullptr, size_t first = 0,
-                       size_t last = SIZE_MAX) {
+Vec3 closestOnPolyline(const std::vector<Vec3>& line, const Vec3& p, size_t* segment = nullptr,
+                       size_t first = 0, size_t last = SIZE_MAX) {
     if (line.size() == 1) return line[0];
     Vec3 best = line[0];
     double bestD = std::numeric_limits<double>::infinity();
@@ -93,7 +95,8 @@ void bakeOverlapping(std::vector<Fold>& folds, const std::unordered_set<uint32_t
     for (Fold& f : folds) {
         if (!f.editable()) continue;
         const auto mine = footprint(f);
-        const bool overlaps = std::any_of(mine.begin(), mine.end(), [&](uint32_t v) { return touched.count(v); });
+        const bool overlaps =
+            std::any_of(mine.begin(), mine.end(), [&](uint32_t v) { return touched.count(v); });
         if (!overlaps) continue;
         bakeFold(f);
         if (baked) baked->push_back(f.id);
@@ -128,9 +131,11 @@ public:
         const TriangleBvh& bvh = *bvhp;
         const double strokeLength = polylineLength(line);
         if (strokeLength < 1e-12 * std::max(1.0, diagonal(m)))
-            throw InvalidInputError("the stroke is a single point; drag across the cloth to draw a fold");
-        const bool closed = line.size() > 3 && strokeLength > 6 * m_localL &&
-                            (line.front() - line.back()).norm() < std::max(1.5 * m_localL, 0.05 * strokeLength);
+            throw InvalidInputError(
+                "the stroke is a single point; drag across the cloth to draw a fold");
+        const bool closed =
+            line.size() > 3 && strokeLength > 6 * m_localL &&
+            (line.front() - line.back()).norm() < std::max(1.5 * m_localL, 0.05 * strokeLength);
         const std::vector<Vec3> samples = resample(line, m_localL / 4);
         buildChain(bvh, samples, closed);
         snapChain(samples);
@@ -146,8 +151,10 @@ private:
         if (stroke.empty()) throw InvalidInputError("the stroke has no points on the cloth");
         for (const Vec3& q : stroke)
             if (!finite(q)) throw InvalidInputError("the stroke has a non-finite point");
-        if (!std::isfinite(p.height) || p.height < 0) throw InvalidInputError("the fold height must be a non-negative number");
-        if (!std::isfinite(p.width) || p.width < 0) throw InvalidInputError("the fold width must be a non-negative number");
+        if (!std::isfinite(p.height) || p.height < 0)
+            throw InvalidInputError("the fold height must be a non-negative number");
+        if (!std::isfinite(p.width) || p.width < 0)
+            throw InvalidInputError("the fold width must be a non-negative number");
         validateProfile(p.profile);
         for (const Fold& f : m_folds)
             if (f.id == m_id) throw std::logic_error("fold id already in use");
@@ -171,7 +178,8 @@ private:
             const auto hit = bvh.closest(q);
             const auto& t = bvh.triangle(hit.triangle);
             const auto& P = bvh.points();
-            sum += (P[t[0]] - P[t[1]]).norm() + (P[t[1]] - P[t[2]]).norm() + (P[t[2]] - P[t[0]]).norm();
+            sum += (P[t[0]] - P[t[1]]).norm() + (P[t[1]] - P[t[2]]).norm() +
+                   (P[t[2]] - P[t[0]]).norm();
             n += 3;
         }
         const double L = n ? sum / double(n) : 0;
@@ -254,13 +262,16 @@ private:
             if (m.to_vertex_handle(m.next_halfedge_handle(opp)) != b) continue;
             const auto e = m.edge_handle(cd);
             const auto c = m.from_vertex_handle(cd), d = m.to_vertex_handle(cd);
-            if (m_chainEdges.count(edgeKey(uint32_t(c.idx()), uint32_t(d.idx()))) || !m.is_flip_ok(e)) return false;
+            if (m_chainEdges.count(edgeKey(uint32_t(c.idx()), uint32_t(d.idx()))) ||
+                !m.is_flip_ok(e))
+                return false;
             // Only when the quad is convex enough that both new triangles face the old way.
             const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
             const Vec3 nOld = ((pc - pa) % (pd - pa)) + ((pd - pb) % (pc - pb));
             const Vec3 n1 = (pb - pa) % (pd - pa), n2 = (pc - pa) % (pb - pa);
             const double scale = (pb - pa).sqrnorm() + (pd - pc).sqrnorm();
-            if ((n1 | nOld) <= 0 || (n2 | nOld) <= 0 || n1.norm() < 0.02 * scale || n2.norm() < 0.02 * scale)
+            if ((n1 | nOld) <= 0 || (n2 | nOld) <= 0 || n1.norm() < 0.02 * scale ||
+                n2.norm() < 0.02 * scale)
                 return false;
             m.flip(e);
             ++m_report.flips;
@@ -339,9 +350,11 @@ private:
             const auto& t = bvh.triangle(hit.triangle);
             int best = int(t[0]);
             for (uint32_t c : t)
-                if ((m.point(VertexHandle(int(c))) - s).sqrnorm() < (m.point(VertexHandle(best)) - s).sqrnorm())
+                if ((m.point(VertexHandle(int(c))) - s).sqrnorm() <
+                    (m.point(VertexHandle(best)) - s).sqrnorm())
                     best = int(c);
-            if (candidates.empty() || candidates.back().idx() != best) candidates.push_back(VertexHandle(best));
+            if (candidates.empty() || candidates.back().idx() != best)
+                candidates.push_back(VertexHandle(best));
         }
         std::vector<VertexHandle> chain{candidates.front()};
         for (size_t i = 1; i < candidates.size(); ++i) appendJoined(chain, candidates[i]);
@@ -415,7 +428,8 @@ private:
                     cn[k] = w == v ? q : c[k];
                     ++k;
                 }
-                const Vec3 n0 = (c[1] - c[0]) % (c[2] - c[0]), n1 = (cn[1] - cn[0]) % (cn[2] - cn[0]);
+                const Vec3 n0 = (c[1] - c[0]) % (c[2] - c[0]),
+                           n1 = (cn[1] - cn[0]) % (cn[2] - cn[0]);
                 const double thin = smallestAngleSin2(cn[0], cn[1], cn[2]);
                 if ((n1 | n0) < 0.5 * n0.norm() * n1.norm() || n1.norm() < 0.25 * n0.norm() ||
                     (thin < kSlideFloorSin2 && thin < smallestAngleSin2(c[0], c[1], c[2]))) {
@@ -466,7 +480,8 @@ private:
         std::unordered_set<int> seen;
         for (VertexHandle c : m_chain)
             for (auto r : m.vv_range(c))
-                if (!keep.count(r.idx()) && !m.is_boundary(r) && !m.pinned(r) && seen.insert(r.idx()).second)
+                if (!keep.count(r.idx()) && !m.is_boundary(r) && !m.pinned(r) &&
+                    seen.insert(r.idx()).second)
                     base.push_back(r);
         std::unordered_map<int, Vec3> from;
         // A few passes: a vertex its faces hold back may go on once its neighbours have moved.
@@ -480,7 +495,9 @@ private:
                 const size_t from0 = pass == 0 ? 0 : segment[i] - std::min<size_t>(segment[i], 8);
                 const size_t to = pass == 0 ? SIZE_MAX : segment[i] + 9;
                 const Vec3 on = closestOnPolyline(samples, q, &segment[i], from0, to);
-                if (!closed && ((on - samples.front()).sqrnorm() == 0 || (on - samples.back()).sqrnorm() == 0)) continue;
+                if (!closed &&
+                    ((on - samples.front()).sqrnorm() == 0 || (on - samples.back()).sqrnorm() == 0))
+                    continue;
                 const Vec3 across = q - on;
                 const double d = across.norm();
                 if (d < 0.25 * half || std::abs(d - half) < 1e-3 * half) continue;
@@ -505,7 +522,8 @@ private:
     void computeLift(const Vec3* viewer) {
         const size_t n = m_chain.size();
         if (n < 3)
-            throw InvalidInputError("the stroke is too short for a fold: draw it across at least three mesh vertices");
+            throw InvalidInputError(
+                "the stroke is too short for a fold: draw it across at least three mesh vertices");
         m_fold.id = m_id;
         m_fold.closed = m_closed;
         m_fold.convex = p.convex;
@@ -551,14 +569,17 @@ private:
         for (auto& nv : normals) m_fold.normals.push_back(flip ? -nv : nv);
         // Weights: a smooth taper over about a fold width at each open end.
         std::vector<double> s(n, 0.0);
-        for (size_t i = 1; i < n; ++i) s[i] = s[i - 1] + (m_fold.origins[i] - m_fold.origins[i - 1]).norm();
+        for (size_t i = 1; i < n; ++i)
+            s[i] = s[i - 1] + (m_fold.origins[i] - m_fold.origins[i - 1]).norm();
         const double S = s.back();
         const double width = p.width > 0 ? p.width : 2 * m_localL;
         const double taper = std::min(0.5 * S, std::max(1.5 * width, 2 * m_localL));
         for (size_t i = 0; i < n; ++i)
             m_fold.weights.push_back(m_closed ? 1.0 : smoothstep(std::min(s[i], S - s[i]) / taper));
-        if (std::none_of(m_fold.weights.begin(), m_fold.weights.end(), [](double w) { return w > 1e-6; }))
-            throw InvalidInputError("the stroke is too short for a fold: draw it across at least three mesh vertices");
+        if (std::none_of(m_fold.weights.begin(), m_fold.weights.end(),
+                         [](double w) { return w > 1e-6; }))
+            throw InvalidInputError(
+                "the stroke is too short for a fold: draw it across at least three mesh vertices");
     }
 
     void retriangulate() {
@@ -583,11 +604,13 @@ private:
                     const double t = double(k + 1) / double(nc + 1);
                     sp.points.push_back(uint32_t(s.points.size()));
                     s.points.push_back(m.point(vi));
-                    s.rest.push_back(s.rest[size_t(vi.idx())] * (1 - t) + s.rest[size_t(vj.idx())] * t);
+                    s.rest.push_back(s.rest[size_t(vi.idx())] * (1 - t) +
+                                     s.rest[size_t(vj.idx())] * t);
                     s.pinned.push_back(0);
                     s.fold.push_back(m_id);
                 }
-                spokeOf[edgeKey(uint32_t(vi.idx()), uint32_t(vj.idx()))] = uint32_t(m_fold.spokes.size());
+                spokeOf[edgeKey(uint32_t(vi.idx()), uint32_t(vj.idx()))] =
+                    uint32_t(m_fold.spokes.size());
                 m_fold.spokes.push_back(std::move(sp));
             }
         }
@@ -607,7 +630,8 @@ private:
             if (count == 1) {
                 int r = 0;
                 while (lifted[t[size_t(r)]] < 0) ++r;
-                const uint32_t i = t[size_t(r)], j1 = t[size_t((r + 1) % 3)], j2 = t[size_t((r + 2) % 3)];
+                const uint32_t i = t[size_t(r)], j1 = t[size_t((r + 1) % 3)],
+                               j2 = t[size_t((r + 2) % 3)];
                 const auto& a = spoke(i, j1);
                 const auto& b = spoke(i, j2);
                 faces.push_back({i, a[0], b[0]});
@@ -620,7 +644,8 @@ private:
             } else {
                 int r = 0;
                 while (lifted[t[size_t(r)]] >= 0) ++r;  // the unlifted corner
-                const uint32_t j = t[size_t(r)], i1 = t[size_t((r + 1) % 3)], i2 = t[size_t((r + 2) % 3)];
+                const uint32_t j = t[size_t(r)], i1 = t[size_t((r + 1) % 3)],
+                               i2 = t[size_t((r + 2) % 3)];
                 const auto& a = spoke(i1, j);
                 const auto& b = spoke(i2, j);
                 faces.push_back({i1, i2, b[0]});
@@ -660,7 +685,7 @@ private:
         bakeOverlapping(m_folds, touched, &m_report.baked);
         m_report.chainVertices = m_fold.chain.size();
         m_report.liftedVertices = size_t(std::count_if(m_fold.weights.begin(), m_fold.weights.end(),
-                                                        [](double w) { return w > 1e-6; }));
+                                                       [](double w) { return w > 1e-6; }));
         m_report.addedVertices = s.points.size() - nv;
         m_report.addedFaces = m_fold.addedFaces.size();
         m_report.removedFaces = m_fold.replacedFaces.size();
@@ -677,7 +702,8 @@ private:
     const MeshSnapshot* m_baseline = nullptr;  // the mesh before the chain was made
     std::vector<VertexHandle> m_chain;
     std::unordered_set<uint64_t> m_chainEdges;
-    std::unordered_set<uint32_t> m_touched;  // vertices whose faces the chain making may have changed
+    std::unordered_set<uint32_t>
+        m_touched;  // vertices whose faces the chain making may have changed
     bool m_closed = false, m_gap = false;
     Fold m_fold;
     FoldReport m_report;
@@ -685,21 +711,31 @@ private:
 
 }  // namespace
 
-double defaultFoldHeight(const ClothMesh& mesh) { return 0.012 * diagonal(mesh); }
-double defaultFoldWidth(const ClothMesh& mesh) { return 0.025 * diagonal(mesh); }
+double defaultFoldHeight(const ClothMesh& mesh) {
+    return 0.012 * diagonal(mesh);
+}
+double defaultFoldWidth(const ClothMesh& mesh) {
+    return 0.025 * diagonal(mesh);
+}
 
 FoldProfile profilePreset(const std::string& name, int controls) {
-    if (controls < 1 || controls > 8) throw InvalidInputError("a fold profile has 1 to 8 control points");
+    if (controls < 1 || controls > 8)
+        throw InvalidInputError("a fold profile has 1 to 8 control points");
     FoldProfile p;
     p.preset = name;
     p.controls.clear();
     for (int k = 1; k <= controls; ++k) {
-        const double t = double(k) / double(controls + 1);  // along the base, from the lifted vertex
+        const double t =
+            double(k) / double(controls + 1);  // along the base, from the lifted vertex
         double r1;
-        if (name == "triangle") r1 = 1 - t;
-        else if (name == "round") r1 = 1 - t * t;
-        else if (name == "slim") r1 = (1 - t) * (1 - t);
-        else throw InvalidInputError("unknown fold profile '" + name + "' (triangle, round, slim)");
+        if (name == "triangle")
+            r1 = 1 - t;
+        else if (name == "round")
+            r1 = 1 - t * t;
+        else if (name == "slim")
+            r1 = (1 - t) * (1 - t);
+        else
+            throw InvalidInputError("unknown fold profile '" + name + "' (triangle, round, slim)");
         p.controls.push_back({r1, t});
     }
     return p;
@@ -716,12 +752,14 @@ FoldProfile parseProfile(const std::string& text) {
         const std::string item = text.substr(pos, end - pos);
         const size_t colon = item.find(':');
         if (colon == std::string::npos)
-            throw InvalidInputError("profile '" + text + "': expected triangle, round, slim or r1:r2,r1:r2,...");
+            throw InvalidInputError("profile '" + text +
+                                    "': expected triangle, round, slim or r1:r2,r1:r2,...");
         try {
             size_t used1 = 0, used2 = 0;
             const double r1 = std::stod(item.substr(0, colon), &used1);
             const double r2 = std::stod(item.substr(colon + 1), &used2);
-            if (used1 != colon || used2 != item.size() - colon - 1) throw std::invalid_argument("trailing");
+            if (used1 != colon || used2 != item.size() - colon - 1)
+                throw std::invalid_argument("trailing");
             p.controls.push_back({r1, r2});
         } catch (const std::logic_error&) {
             throw InvalidInputError("profile '" + text + "': '" + item + "' is not r1:r2");
@@ -734,13 +772,16 @@ FoldProfile parseProfile(const std::string& text) {
 
 void validateProfile(const FoldProfile& profile) {
     const auto& c = profile.controls;
-    if (c.empty() || c.size() > 8) throw InvalidInputError("a fold profile has 1 to 8 control points");
+    if (c.empty() || c.size() > 8)
+        throw InvalidInputError("a fold profile has 1 to 8 control points");
     double last = 0;
     for (size_t k = 0; k < c.size(); ++k) {
         if (!std::isfinite(c[k][0]) || !std::isfinite(c[k][1]))
-            throw InvalidInputError("fold profile point " + std::to_string(k + 1) + " is not finite");
+            throw InvalidInputError("fold profile point " + std::to_string(k + 1) +
+                                    " is not finite");
         if (c[k][0] < -1 || c[k][0] > 3)
-            throw InvalidInputError("fold profile point " + std::to_string(k + 1) + ": r1 must lie in [-1, 3]");
+            throw InvalidInputError("fold profile point " + std::to_string(k + 1) +
+                                    ": r1 must lie in [-1, 3]");
         if (!(c[k][1] > last && c[k][1] < 1))
             throw InvalidInputError("fold profile point " + std::to_string(k + 1) +
                                     ": r2 must increase from point to point inside (0, 1)");
@@ -788,8 +829,10 @@ void remapFolds(std::vector<Fold>& folds, const std::vector<int>& oldToNew) {
         if (!f.editable()) continue;
         bool lost = false;
         auto map = [&](uint32_t& v) {
-            if (v >= oldToNew.size() || oldToNew[v] < 0) lost = true;
-            else v = uint32_t(oldToNew[v]);
+            if (v >= oldToNew.size() || oldToNew[v] < 0)
+                lost = true;
+            else
+                v = uint32_t(oldToNew[v]);
         };
         for (auto& v : f.chain) map(v);
         for (auto& s : f.spokes) {
@@ -809,7 +852,8 @@ void remapFolds(std::vector<Fold>& folds, const std::vector<int>& oldToNew) {
 }
 
 FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vector<Vec3>& stroke,
-                     const FoldParams& params, int32_t id, const Vec3* viewer, const TriangleBvh* bvh) {
+                     const FoldParams& params, int32_t id, const Vec3* viewer,
+                     const TriangleBvh* bvh) {
     // The mesh is edited in place (chain flips, then the rebuild); a refusal puts it back from
     // this snapshot, bit for bit, which is cheaper than working on a copy every time.
     const MeshSnapshot original = takeSnapshot(mesh);
@@ -840,7 +884,8 @@ void removeFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id) {
     auto inRange = [&](uint32_t v) { return v < nv; };
     for (const Tri& t : fold.addedFaces)
         if (!std::all_of(t.begin(), t.end(), inRange))
-            throw TopologyError("fold " + std::to_string(id) + " refers to vertices the mesh no longer has");
+            throw TopologyError("fold " + std::to_string(id) +
+                                " refers to vertices the mesh no longer has");
 
     // Faces: drop the added ones, put the replaced ones back.
     const auto added = sortedCanonical(fold.addedFaces);
@@ -855,7 +900,8 @@ void removeFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id) {
         faces.push_back(t);
     }
     if (dropped != added.size())
-        throw TopologyError("fold " + std::to_string(id) + " was changed by another edit and cannot be removed");
+        throw TopologyError("fold " + std::to_string(id) +
+                            " was changed by another edit and cannot be removed");
     faces.insert(faces.end(), fold.replacedFaces.begin(), fold.replacedFaces.end());
     for (size_t i = 0; i < fold.chain.size(); ++i) {
         s.points[fold.chain[i]] = fold.original[i];
@@ -873,7 +919,9 @@ void removeFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id) {
         Tri r;
         for (int k = 0; k < 3; ++k) {
             const int n = oldToNew[t[size_t(k)]];
-            if (n < 0) throw TopologyError("fold " + std::to_string(id) + " shares vertices with another edit");
+            if (n < 0)
+                throw TopologyError("fold " + std::to_string(id) +
+                                    " shares vertices with another edit");
             r[size_t(k)] = uint32_t(n);
         }
         out.faces.push_back(r);
@@ -888,10 +936,12 @@ void removeFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id) {
     folds = std::move(rest);
 }
 
-FoldReport rebuildFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id, const FoldParams& params) {
+FoldReport rebuildFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id,
+                       const FoldParams& params) {
     auto it = std::find_if(folds.begin(), folds.end(), [&](const Fold& f) { return f.id == id; });
     if (it == folds.end()) throw InvalidInputError("there is no fold " + std::to_string(id));
-    if (!it->editable()) throw InvalidInputError("fold " + std::to_string(id) + " is baked and cannot be rebuilt");
+    if (!it->editable())
+        throw InvalidInputError("fold " + std::to_string(id) + " is baked and cannot be rebuilt");
     const std::vector<Vec3> stroke = it->stroke;
     FoldParams fp = params;
     fp.flipNormal = it->flipNormal;
@@ -900,7 +950,9 @@ FoldReport rebuildFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id, co
     removeFold(work, workFolds, id);
     FoldReport report = buildFold(work, workFolds, stroke, fp, id, nullptr);
     // Keep the fold's place in the list.
-    const auto pos = std::find_if(folds.begin(), folds.end(), [&](const Fold& f) { return f.id == id; }) - folds.begin();
+    const auto pos =
+        std::find_if(folds.begin(), folds.end(), [&](const Fold& f) { return f.id == id; }) -
+        folds.begin();
     std::rotate(workFolds.begin() + pos, workFolds.end() - 1, workFolds.end());
     mesh = std::move(work);
     folds = std::move(workFolds);

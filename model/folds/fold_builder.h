@@ -24,11 +24,11 @@
 // restore the surface it replaced. Cost: O(F) per build or removal (one mesh rebuild), O(spokes)
 // per placement.
 
-#include "geometry/triangle_bvh.h"
-#include "project_state.h"
-
 #include <string>
 #include <vector>
+
+#include "geometry/triangle_bvh.h"
+#include "project_state.h"
 
 namespace drapery {
 
@@ -44,11 +44,12 @@ struct FoldParams {
 
 struct FoldReport {
     int32_t id = 0;
-    size_t chainVertices = 0, liftedVertices = 0, addedVertices = 0, addedFaces = 0, removedFaces = 0;
+    size_t chainVertices = 0, liftedVertices = 0, addedVertices = 0, addedFaces = 0,
+           removedFaces = 0;
     size_t flips = 0;
-    double measuredHeight = 0;  // largest lift of a chain vertex along its normal
-    bool remeshed = false;      // the band was remeshed for the requested width
-    std::vector<int32_t> baked; // other folds this one overlapped, now baked
+    double measuredHeight = 0;   // largest lift of a chain vertex along its normal
+    bool remeshed = false;       // the band was remeshed for the requested width
+    std::vector<int32_t> baked;  // other folds this one overlapped, now baked
 };
 
 // Sensible defaults relative to the model's size (its bounding-box diagonal).
@@ -87,7 +88,8 @@ void removeFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id);
 
 // Rebuilds an editable fold from its stroke with new parameters (width or control count
 // changes need new topology): removeFold, then buildFold with the same id.
-FoldReport rebuildFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id, const FoldParams& params);
+FoldReport rebuildFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id,
+                       const FoldParams& params);
 
 // Marks a fold baked and drops its construction record.
 void bakeFold(Fold& fold);

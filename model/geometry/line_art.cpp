@@ -1,13 +1,13 @@
 #include "line_art.h"
 
-#include "errors.h"
-#include "mesh/mesh_stats.h"
-#include "sketch/stroke.h"
-
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <unordered_map>
+
+#include "errors.h"
+#include "mesh/mesh_stats.h"
+#include "sketch/stroke.h"
 
 namespace drapery {
 
@@ -27,8 +27,9 @@ Vec3 faceCentroid(const ClothMesh& m, FaceHandle f) {
 
 }  // namespace
 
-std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vector<Fold>& folds, const Vec3& viewer,
-                                          const LineArtParams& params, const TriangleBvh* bvh) {
+std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vector<Fold>& folds,
+                                          const Vec3& viewer, const LineArtParams& params,
+                                          const TriangleBvh* bvh) {
     std::vector<LineSegment3> out;
     const size_t nf = mesh.n_faces();
     std::vector<Vec3> normal(nf);
@@ -55,7 +56,8 @@ std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vect
             if (l <= 0 || (n0 | n1) / l > cosCrease) continue;
             kind = LineKind::Crease;
         }
-        out.push_back({mesh.point(mesh.from_vertex_handle(h0)), mesh.point(mesh.to_vertex_handle(h0)), kind});
+        out.push_back(
+            {mesh.point(mesh.from_vertex_handle(h0)), mesh.point(mesh.to_vertex_handle(h0)), kind});
     }
     if (!params.foldRidges) return out;
     std::unique_ptr<TriangleBvh> own;
@@ -81,8 +83,9 @@ std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vect
     return out;
 }
 
-std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fold>& folds, const CameraState& camera,
-                                     double width, double height, const LineArtParams& params) {
+std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fold>& folds,
+                                     const CameraState& camera, double width, double height,
+                                     const LineArtParams& params) {
     cameraRay(camera, width, height, width / 2, height / 2);  // validates the camera and viewport
     std::vector<LinePath> out;
     if (mesh.n_faces() == 0) return out;
@@ -100,15 +103,18 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
     std::map<int, std::vector<std::array<std::array<double, 2>, 2>>> pieces;
     for (const LineSegment3& s : lineArtSegments(mesh, folds, camera.position, params, &bvh)) {
         double ax, ay, bx, by;
-        if (!projectToScreen(camera, width, height, s.a, ax, ay) || !projectToScreen(camera, width, height, s.b, bx, by))
+        if (!projectToScreen(camera, width, height, s.a, ax, ay) ||
+            !projectToScreen(camera, width, height, s.b, bx, by))
             continue;
         const double pixels = std::hypot(bx - ax, by - ay);
         const int n = std::max(1, int(std::ceil(pixels / 2.0)));
         int runStart = -1;
         auto close = [&](int endExclusive) {
             if (runStart < 0) return;
-            const double t0 = runStart == 0 ? 0.0 : double(runStart) / n, t1 = endExclusive == n ? 1.0 : double(endExclusive) / n;
-            pieces[int(s.kind)].push_back({{{ax + (bx - ax) * t0, ay + (by - ay) * t0}, {ax + (bx - ax) * t1, ay + (by - ay) * t1}}});
+            const double t0 = runStart == 0 ? 0.0 : double(runStart) / n,
+                         t1 = endExclusive == n ? 1.0 : double(endExclusive) / n;
+            pieces[int(s.kind)].push_back({{{ax + (bx - ax) * t0, ay + (by - ay) * t0},
+                                            {ax + (bx - ax) * t1, ay + (by - ay) * t1}}});
             runStart = -1;
         };
         for (int k = 0; k < n; ++k) {
@@ -123,10 +129,12 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
     }
     for (auto& entry : pieces) {
         const int kind = entry.first;
-        auto& list = entry.second;  // a plain reference: lambdas may capture it (C++20 bindings not in clang 14)
+        auto& list = entry.second;  // a plain reference: lambdas may capture it (C++20 bindings not
+                                    // in clang 14)
         // Chain at shared endpoints (quantized to 1/64 px).
         auto key = [](const std::array<double, 2>& p) {
-            return (int64_t(std::llround(p[0] * 64)) << 32) ^ int64_t(uint32_t(std::llround(p[1] * 64)));
+            return (int64_t(std::llround(p[0] * 64)) << 32) ^
+                   int64_t(uint32_t(std::llround(p[1] * 64)));
         };
         std::unordered_multimap<int64_t, size_t> at;
         for (size_t i = 0; i < list.size(); ++i) {
@@ -155,8 +163,10 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
                     used[j] = 1;
                     // The far end of piece j.
                     const auto far = reversed ? list[j][0] : list[j][1];
-                    if (dir == 0) pts.push_back(far);
-                    else pts.insert(pts.begin(), far);
+                    if (dir == 0)
+                        pts.push_back(far);
+                    else
+                        pts.insert(pts.begin(), far);
                 }
             }
             out.push_back({std::move(pts), LineKind(kind)});
@@ -179,15 +189,17 @@ std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double 
                             {LineKind::ConcaveRidge, "concave-folds", "#1e46dc", 2.0}};
     std::string s;
     char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
-                  "width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\">\n",
-                  width, height, width, height);
+    std::snprintf(
+        buf, sizeof buf,
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
+        "width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\">\n",
+        width, height, width, height);
     s += buf;
     s += "<title>Drapery fold lines</title>\n";
     for (const Layer& layer : layers) {
         std::snprintf(buf, sizeof buf,
-                      "<g id=\"%s\" fill=\"none\" stroke=\"%s\" stroke-width=\"%.1f\" stroke-linecap=\"round\" "
+                      "<g id=\"%s\" fill=\"none\" stroke=\"%s\" stroke-width=\"%.1f\" "
+                      "stroke-linecap=\"round\" "
                       "stroke-linejoin=\"round\">\n",
                       layer.id, layer.colour, layer.stroke);
         s += buf;
@@ -195,7 +207,8 @@ std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double 
             if (p.kind != layer.kind || p.points.size() < 2) continue;
             s += "<polyline points=\"";
             for (size_t i = 0; i < p.points.size(); ++i) {
-                std::snprintf(buf, sizeof buf, "%s%.2f,%.2f", i ? " " : "", p.points[i][0], p.points[i][1]);
+                std::snprintf(buf, sizeof buf, "%s%.2f,%.2f", i ? " " : "", p.points[i][0],
+                              p.points[i][1]);
                 s += buf;
             }
             s += "\"/>\n";

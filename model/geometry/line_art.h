@@ -8,12 +8,12 @@
 //
 // Cost: O(E) for the 3D lines over E edges; O(S log F) for S samples of the visible paths.
 
-#include "geometry/triangle_bvh.h"
-#include "project_state.h"
-
 #include <array>
 #include <string>
 #include <vector>
+
+#include "geometry/triangle_bvh.h"
+#include "project_state.h"
 
 namespace drapery {
 
@@ -47,8 +47,8 @@ struct LinePath {
 // The visible parts of the lines through the camera, chained into polylines. Throws
 // InvalidInputError for an invalid camera or viewport.
 std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fold>& folds,
-                                     const CameraState& camera, double viewportWidth, double viewportHeight,
-                                     const LineArtParams& params = {});
+                                     const CameraState& camera, double viewportWidth,
+                                     double viewportHeight, const LineArtParams& params = {});
 
 // An SVG document of the paths (outlines dark, convex ridges red, concave blue), one group per
 // kind so illustrators can hide or recolour a layer.

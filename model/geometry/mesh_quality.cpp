@@ -17,9 +17,12 @@ MeshQuality measureQuality(const ClothMesh& mesh, double L) {
         sum += len;
         q.minEdge = std::min(q.minEdge, len);
         q.maxEdge = std::max(q.maxEdge, len);
-        if (len < 0.8 * L) ++shorter;
-        else if (len > 4.0 / 3.0 * L) ++longer;
-        else ++inRange;
+        if (len < 0.8 * L)
+            ++shorter;
+        else if (len > 4.0 / 3.0 * L)
+            ++longer;
+        else
+            ++inRange;
     }
     q.meanEdge = sum / double(mesh.n_edges());
     q.shareInRange = double(inRange) / double(mesh.n_edges());
@@ -29,7 +32,8 @@ MeshQuality measureQuality(const ClothMesh& mesh, double L) {
     size_t good = 0;
     for (auto f : mesh.faces()) {
         double fmin = 180;
-        for (auto h : mesh.fh_range(f)) fmin = std::min(fmin, mesh.calc_sector_angle(h) * 180.0 / M_PI);
+        for (auto h : mesh.fh_range(f))
+            fmin = std::min(fmin, mesh.calc_sector_angle(h) * 180.0 / M_PI);
         if (!(mesh.calc_face_area(f) > 0)) ++q.degenerateFaces;
         q.minAngle = std::min(q.minAngle, fmin);
         if (fmin >= 20.0) ++good;
@@ -47,7 +51,8 @@ MeshQuality measureQuality(const ClothMesh& mesh, double L) {
 
 double hausdorffTo(const ClothMesh& mesh, const TriangleBvh& reference) {
     double worst = 0;
-    for (auto v : mesh.vertices()) worst = std::max(worst, reference.closest(mesh.point(v)).distance);
+    for (auto v : mesh.vertices())
+        worst = std::max(worst, reference.closest(mesh.point(v)).distance);
     for (auto f : mesh.faces())
         worst = std::max(worst, reference.closest(mesh.calc_face_centroid(f)).distance);
     return worst;

@@ -1,14 +1,14 @@
 #include "geometry/remeshing.h"
 
-#include "errors.h"
-#include "geometry/mesh_quality.h"
-#include "geometry/triangle_bvh.h"
-#include "mesh/mesh_stats.h"
-
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <optional>
+
+#include "errors.h"
+#include "geometry/mesh_quality.h"
+#include "geometry/triangle_bvh.h"
+#include "mesh/mesh_stats.h"
 
 namespace drapery {
 
@@ -204,7 +204,8 @@ public:
             if (hit.triangle < 0) return;
             m.property(m_hint, v) = hit.triangle;
             const auto& t = m_refTris[size_t(hit.triangle)];
-            rest = m_refRest[t[0]] * (1 - hit.u - hit.v) + m_refRest[t[1]] * hit.u + m_refRest[t[2]] * hit.v;
+            rest = m_refRest[t[0]] * (1 - hit.u - hit.v) + m_refRest[t[1]] * hit.u +
+                   m_refRest[t[2]] * hit.v;
             m.set_point(v, hit.point);
         }
         m.rest(v) = rest;
@@ -233,13 +234,20 @@ private:
             // The feature the closest point lies on: interior (done), an edge (one neighbour) or a
             // corner (its fan). closestPointOnTriangle returns exact 0 and 1 on features.
             int corner = -1, edge = -1;
-            if (best.u == 0 && best.v == 0) corner = 0;
-            else if (best.u == 1) corner = 1;
-            else if (best.v == 1) corner = 2;
-            else if (best.v == 0) edge = 0;                    // corners 0-1
-            else if (best.u == 0) edge = 2;                    // 2-0
-            else if (best.u + best.v >= 1 - 1e-12) edge = 1;  // 1-2
-            else break;
+            if (best.u == 0 && best.v == 0)
+                corner = 0;
+            else if (best.u == 1)
+                corner = 1;
+            else if (best.v == 1)
+                corner = 2;
+            else if (best.v == 0)
+                edge = 0;  // corners 0-1
+            else if (best.u == 0)
+                edge = 2;  // 2-0
+            else if (best.u + best.v >= 1 - 1e-12)
+                edge = 1;  // 1-2
+            else
+                break;
             TriangleBvh::ClosestHit next = best, h;
             if (edge >= 0) {
                 const int n = m_refAcross[3 * size_t(best.triangle) + size_t(edge)];
@@ -332,26 +340,30 @@ private:
             m_refFanStart.assign(pts.size() + 1, 0);
             for (const auto& t : m_refTris)
                 for (uint32_t c : t) ++m_refFanStart[c + 1];
-            for (size_t i = 1; i < m_refFanStart.size(); ++i) m_refFanStart[i] += m_refFanStart[i - 1];
+            for (size_t i = 1; i < m_refFanStart.size(); ++i)
+                m_refFanStart[i] += m_refFanStart[i - 1];
             m_refFan.resize(m_refFanStart.back());
             std::vector<uint32_t> fill(m_refFanStart.begin(), m_refFanStart.end() - 1);
             for (auto f : m.faces()) {
                 const int r = refOf[size_t(f.idx())];
                 if (r < 0) continue;
                 for (auto h : m.fh_range(f)) {
-                    // The halfedge leaving corner k runs along edge k (corners are in circulation order).
+                    // The halfedge leaving corner k runs along edge k (corners are in circulation
+                    // order).
                     const uint32_t from = uint32_t(m.from_vertex_handle(h).idx());
                     const auto& t = m_refTris[size_t(r)];
                     const int corner = t[0] == from ? 0 : (t[1] == from ? 1 : 2);
                     const auto g = m.face_handle(m.opposite_halfedge_handle(h));
-                    m_refAcross[3 * size_t(r) + size_t(corner)] = g.is_valid() ? refOf[size_t(g.idx())] : -1;
+                    m_refAcross[3 * size_t(r) + size_t(corner)] =
+                        g.is_valid() ? refOf[size_t(g.idx())] : -1;
                 }
                 for (uint32_t c : m_refTris[size_t(r)]) m_refFan[fill[c]++] = uint32_t(r);
             }
             // Each vertex starts its walks from one of its own faces.
             for (auto v : m.vertices()) {
                 const size_t i = size_t(v.idx());
-                if (m_refFanStart[i] < m_refFanStart[i + 1]) m.property(m_hint, v) = int(m_refFan[m_refFanStart[i]]);
+                if (m_refFanStart[i] < m_refFanStart[i + 1])
+                    m.property(m_hint, v) = int(m_refFan[m_refFanStart[i]]);
             }
         }
         m_refPoints = std::move(pts);
@@ -371,12 +383,14 @@ private:
         // on itself (a fold's end) a vertex from one side landed on the other side's segment, in
         // line with the corner and its neighbour there: a triangle of area zero.
         std::vector<char> slides(m.n_vertices());
-        for (auto v : m.vertices()) slides[size_t(v.idx())] = onCurve(v) && lockedInitially(v) == kFree;
+        for (auto v : m.vertices())
+            slides[size_t(v.idx())] = onCurve(v) && lockedInitially(v) == kFree;
         for (auto e : m.edges()) {
             if (!feature(e)) continue;
             Segment& seg = m_boundary[size_t(segmentOf[size_t(e.idx())])];
             const auto h = m.halfedge_handle(e, 0);
-            for (auto [end, link] : {std::pair{m.from_vertex_handle(h), &seg.prev}, std::pair{m.to_vertex_handle(h), &seg.next}}) {
+            for (auto [end, link] : {std::pair{m.from_vertex_handle(h), &seg.prev},
+                                     std::pair{m.to_vertex_handle(h), &seg.next}}) {
                 if (!slides[size_t(end.idx())]) continue;
                 for (auto g : m.voh_range(end)) {
                     const auto ge = m.edge_handle(g);
@@ -439,7 +453,8 @@ private:
             bool f = m.is_boundary(e);
             if (!f && creases && edgeEditable(e)) {
                 const auto h = m.halfedge_handle(e, 0);
-                const Vec3 n0 = m.normal(m.face_handle(h)), n1 = m.normal(m.face_handle(m.opposite_halfedge_handle(h)));
+                const Vec3 n0 = m.normal(m.face_handle(h)),
+                           n1 = m.normal(m.face_handle(m.opposite_halfedge_handle(h)));
                 // A degenerate face has no normal to differ from (OpenMesh leaves it zero).
                 f = n0.sqrnorm() > 0.5 && n1.sqrnorm() > 0.5 && (n0 | n1) < cosCrease;
             }
@@ -480,14 +495,16 @@ private:
                     if (curveEdges[size_t(v.idx())] != 2) break;
                     HalfedgeHandle next;
                     for (HalfedgeHandle g : m.voh_range(v))
-                        if (feature(m.edge_handle(g)) && m.edge_handle(g) != m.edge_handle(h)) next = g;
+                        if (feature(m.edge_handle(g)) && m.edge_handle(g) != m.edge_handle(h))
+                            next = g;
                     const auto ne = m.edge_handle(next);
                     if (!next.is_valid() || m.is_boundary(ne) || seen[size_t(ne.idx())]) break;
                     // A corner ends the run too: a noisy sheet's sharp edges join into long
                     // zigzags, which are no crease.
                     const Vec3 in = (m.point(v) - m.point(m.from_vertex_handle(h))).normalized();
                     const Vec3 out = (m.point(m.to_vertex_handle(next)) - m.point(v)).normalized();
-                    if (std::acos(std::clamp(in | out, -1.0, 1.0)) * 180.0 / M_PI > p.featureAngle) break;
+                    if (std::acos(std::clamp(in | out, -1.0, 1.0)) * 180.0 / M_PI > p.featureAngle)
+                        break;
                     seen[size_t(ne.idx())] = 1;
                     run.push_back(ne);
                     length += m.calc_edge_length(ne);
@@ -563,17 +580,21 @@ private:
     bool collapseOk(HalfedgeHandle h) const {
         const auto o = m.opposite_halfedge_handle(h);
         const auto v0 = m.to_vertex_handle(o), v1 = m.to_vertex_handle(h);
-        if (m.status(m.edge_handle(h)).deleted() || m.status(v0).deleted() || m.status(v1).deleted()) return false;
+        if (m.status(m.edge_handle(h)).deleted() || m.status(v0).deleted() ||
+            m.status(v1).deleted())
+            return false;
         VertexHandle vl, vr;
         for (auto [side, opposite] : {std::pair{h, &vl}, std::pair{o, &vr}}) {
             if (m.is_boundary(side)) continue;
             const auto h1 = m.next_halfedge_handle(side), h2 = m.next_halfedge_handle(h1);
             *opposite = m.to_vertex_handle(h1);
-            if (m.is_boundary(m.opposite_halfedge_handle(h1)) && m.is_boundary(m.opposite_halfedge_handle(h2)))
+            if (m.is_boundary(m.opposite_halfedge_handle(h1)) &&
+                m.is_boundary(m.opposite_halfedge_handle(h2)))
                 return false;
         }
         if (vl == vr) return false;
-        if (m.is_boundary(v0) && m.is_boundary(v1) && !m.is_boundary(h) && !m.is_boundary(o)) return false;
+        if (m.is_boundary(v0) && m.is_boundary(v1) && !m.is_boundary(h) && !m.is_boundary(o))
+            return false;
         if (m_ringMark.size() < m.n_vertices()) m_ringMark.resize(m.n_vertices(), 0);
         ++m_ringStamp;
         for (auto w : m.vv_range(v1)) m_ringMark[size_t(w.idx())] = m_ringStamp;
@@ -597,7 +618,8 @@ private:
         // where that vertex is. Along a tiny edge, corners and curve vertices merge too.
         const bool edgeOnCurve = feature(m.edge_handle(h));
         const bool bound = heldInPlace(h);
-        if (m.property(m_locked, v0) == kFixed || (bound && m.calc_edge_length(m.edge_handle(h)) >= kTinyEdge * m_length))
+        if (m.property(m_locked, v0) == kFixed ||
+            (bound && m.calc_edge_length(m.edge_handle(h)) >= kTinyEdge * m_length))
             return false;
         if (!collapseOk(h)) return false;
         const bool v1Free = !bound && !m.property(m_locked, v1) && (edgeOnCurve || !onCurve(v1));
@@ -708,7 +730,8 @@ private:
     size_t flipCurveCorners() {
         size_t count = 0;
         for (auto v : m.vertices()) {
-            if (m.status(v).deleted() || !onCurve(v) || m.is_boundary(v) || m.property(m_locked, v)) continue;
+            if (m.status(v).deleted() || !onCurve(v) || m.is_boundary(v) || m.property(m_locked, v))
+                continue;
             for (auto h : m.voh_range(v)) {
                 if (!feature(m.edge_handle(h))) continue;
                 // The face of h is v-a-x; it is a corner when x-v is a curve edge too.
@@ -761,11 +784,13 @@ private:
 
     // Whether splitting the edge of h (from pa to pb) at mid makes, on either side, a triangle
     // whose smallest angle has a sine² below floor2 and below that of the triangle it splits.
-    bool splitThins(HalfedgeHandle h, const Vec3& pa, const Vec3& pb, const Vec3& mid, double floor2) const {
+    bool splitThins(HalfedgeHandle h, const Vec3& pa, const Vec3& pb, const Vec3& mid,
+                    double floor2) const {
         for (auto g : {h, m.opposite_halfedge_handle(h)}) {
             if (m.is_boundary(g)) continue;
             const Vec3 pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(g)));
-            const double split = std::min(smallestAngleSin2(pa, mid, pc), smallestAngleSin2(mid, pb, pc));
+            const double split =
+                std::min(smallestAngleSin2(pa, mid, pc), smallestAngleSin2(mid, pb, pc));
             if (split < floor2 && split < smallestAngleSin2(pa, pb, pc)) return true;
         }
         return false;
@@ -819,8 +844,10 @@ private:
             const bool tie = after == before;
             if (tie || floorCos < 1) {
                 const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
-                const double now = std::max(smallestAngleCos(pa, pb, pc), smallestAngleCos(pa, pb, pd));
-                const double then = std::max(smallestAngleCos(pa, pc, pd), smallestAngleCos(pc, pb, pd));
+                const double now =
+                    std::max(smallestAngleCos(pa, pb, pc), smallestAngleCos(pa, pb, pd));
+                const double then =
+                    std::max(smallestAngleCos(pa, pc, pd), smallestAngleCos(pc, pb, pd));
                 if (tie ? !(then < now - kTieCos) : then > std::max(now, floorCos)) continue;
             }
             if (!flipOk(e)) continue;
@@ -922,7 +949,8 @@ private:
         for (auto v : m.vertices()) {
             const size_t i = size_t(v.idx());
             if (!moves[i]) continue;
-            m_saved[i] = {m.point(v), m.rest(v), m.property(m_hint, v), m.property(m_segmentHint, v)};
+            m_saved[i] = {m.point(v), m.rest(v), m.property(m_hint, v),
+                          m.property(m_segmentHint, v)};
             project(v, target[i]);
             m_moved[i] = 1;
         }
@@ -932,11 +960,14 @@ private:
                 const auto h = m.halfedge_handle(f);
                 const VertexHandle c[3] = {m.from_vertex_handle(h), m.to_vertex_handle(h),
                                            m.to_vertex_handle(m.next_halfedge_handle(h))};
-                const size_t i0 = size_t(c[0].idx()), i1 = size_t(c[1].idx()), i2 = size_t(c[2].idx());
+                const size_t i0 = size_t(c[0].idx()), i1 = size_t(c[1].idx()),
+                             i2 = size_t(c[2].idx());
                 if (!m_moved[i0] && !m_moved[i1] && !m_moved[i2]) continue;
                 const double now = smallestAngleSin2(m.point(c[0]), m.point(c[1]), m.point(c[2]));
                 if (now >= floor2) continue;
-                auto was = [&](size_t i, VertexHandle v) { return m_moved[i] ? m_saved[i].point : m.point(v); };
+                auto was = [&](size_t i, VertexHandle v) {
+                    return m_moved[i] ? m_saved[i].point : m.point(v);
+                };
                 if (now >= smallestAngleSin2(was(i0, c[0]), was(i1, c[1]), was(i2, c[2]))) continue;
                 for (auto v : c) {
                     const size_t i = size_t(v.idx());
@@ -957,7 +988,7 @@ private:
     const RemeshParams& p;
     OpenMesh::FPropHandleT<char> m_inRegion;
     OpenMesh::VPropHandleT<char> m_locked;
-    OpenMesh::VPropHandleT<int> m_hint;         // the input triangle this vertex was last projected onto
+    OpenMesh::VPropHandleT<int> m_hint;  // the input triangle this vertex was last projected onto
     OpenMesh::VPropHandleT<int> m_segmentHint;  // the same for curve vertices and curve segments
     std::vector<char> m_edgeFeature;    // by edge: a boundary or crease edge kept as a curve
     std::vector<int> m_edgeSegment;     // by edge: for a curve edge, a segment of its input curve
@@ -980,8 +1011,8 @@ private:
     std::vector<char> m_moved;
     mutable std::unique_ptr<TriangleBvh> m_bvh;
     std::vector<std::array<uint32_t, 3>> m_refTris;
-    std::vector<int> m_refAcross;                       // 3 per triangle: across corner k to k+1
-    std::vector<uint32_t> m_refFanStart, m_refFan;      // triangles around each input vertex
+    std::vector<int> m_refAcross;                   // 3 per triangle: across corner k to k+1
+    std::vector<uint32_t> m_refFanStart, m_refFan;  // triangles around each input vertex
     std::vector<Vec3> m_refRest;
     std::vector<Segment> m_boundary;
     double m_length = 0, m_high = 0, m_low = 0;  // L, 4/3 L, 4/5 L
@@ -995,7 +1026,8 @@ double surfaceArea(const ClothMesh& mesh) {
 }
 
 void checkTarget(const ClothMesh& mesh, double L) {
-    if (!std::isfinite(L) || L <= 0) throw InvalidInputError("the target edge length must be a positive number");
+    if (!std::isfinite(L) || L <= 0)
+        throw InvalidInputError("the target edge length must be a positive number");
     const double faces = surfaceArea(mesh) / (std::sqrt(3.0) / 4.0 * L * L);
     if (faces > 2e7)
         throw InvalidInputError("an edge length of " + std::to_string(L) + " would make about " +
@@ -1023,7 +1055,9 @@ RemeshReport remeshToFaceCount(ClothMesh& mesh, const RemeshParams& params, doub
     for (int run = 0; run < kFaceCountRuns; ++run) {
         if (params.progress) {
             const double from = double(run) / kFaceCountRuns;
-            part.progress = [&params, from](double f) { return params.progress(from + f / kFaceCountRuns); };
+            part.progress = [&params, from](double f) {
+                return params.progress(from + f / kFaceCountRuns);
+            };
         }
         ClothMesh work = mesh;
         RemeshReport report;
@@ -1061,7 +1095,9 @@ void requireFinite(const ClothMesh& mesh) {
     for (auto v : mesh.vertices()) {
         const Vec3& p = mesh.point(v);
         if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-            throw TopologyError("the remesh failed on this mesh (a degenerate triangle in it?); the mesh is unchanged");
+            throw TopologyError(
+                "the remesh failed on this mesh (a degenerate triangle in it?); the mesh is "
+                "unchanged");
     }
 }
 
@@ -1074,7 +1110,8 @@ RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::v
         throw InvalidInputError("the crease angle must be between 0 and 180 degrees");
     const double L = resolveEdgeLength(mesh, params);
     checkTarget(mesh, L);
-    if (params.targetFaces > 0 && params.edgeLength == 0 && !region) return remeshToFaceCount(mesh, params, L);
+    if (params.targetFaces > 0 && params.edgeLength == 0 && !region)
+        return remeshToFaceCount(mesh, params, L);
     if (inPlace) {
         Remesher r(mesh, params, region);
         const RemeshReport report = r.run(L);
@@ -1105,7 +1142,8 @@ double faceCountForEdgeLength(const ClothMesh& mesh, double L) {
 }
 
 double resolveEdgeLength(const ClothMesh& mesh, const RemeshParams& params) {
-    if (!(params.edgeLength >= 0)) throw InvalidInputError("the target edge length must be a positive number");
+    if (!(params.edgeLength >= 0))
+        throw InvalidInputError("the target edge length must be a positive number");
     if (params.edgeLength > 0) return params.edgeLength;
     if (params.targetFaces > 0) return edgeLengthForFaceCount(mesh, params.targetFaces);
     return computeStats(mesh).meanEdgeLength;
@@ -1150,8 +1188,8 @@ RemeshReport remeshIsotropic(ClothMesh& mesh, const RemeshParams& params) {
     return runRemesh(mesh, params, nullptr);
 }
 
-RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces, const RemeshParams& params,
-                          RegionMode mode) {
+RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces,
+                          const RemeshParams& params, RegionMode mode) {
     if (faces.empty()) throw InvalidInputError("the remesh region is empty");
     return runRemesh(mesh, params, &faces, mode == RegionMode::InPlace);
 }

@@ -12,18 +12,20 @@
 //
 // Cost: O(k (V + F) log F) for k iterations. Invalidates all handles (garbage-collects).
 
-#include "mesh/cloth_mesh.h"
-
 #include <functional>
 #include <vector>
+
+#include "mesh/cloth_mesh.h"
 
 namespace drapery {
 
 struct RemeshParams {
-    double edgeLength = 0.0;   // target L; when 0, derived from targetFaces, else the mean edge length
+    double edgeLength =
+        0.0;  // target L; when 0, derived from targetFaces, else the mean edge length
     size_t targetFaces = 0;
     int iterations = 5;
-    double featureAngle = 30.0;  // degrees of turning that make a fixed corner of a boundary or crease
+    double featureAngle =
+        30.0;  // degrees of turning that make a fixed corner of a boundary or crease
     // Interior edges whose two faces' normals differ by more than this (degrees) are creases:
     // kept as curves like the boundary (their vertices slide along them, they are never flipped
     // or collapsed across). 180 keeps none.
@@ -64,8 +66,8 @@ RemeshReport remeshIsotropic(ClothMesh& mesh, const RemeshParams& params);
 // Copy (the default) works on a copy and changes the mesh only on success; InPlace skips the copy
 // for a caller that discards the mesh when this throws (the fold eraser's private patch).
 enum class RegionMode { Copy, InPlace };
-RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces, const RemeshParams& params,
-                          RegionMode mode = RegionMode::Copy);
+RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces,
+                          const RemeshParams& params, RegionMode mode = RegionMode::Copy);
 
 // Flips each interior edge between two faces marked in editable (by face index) when that
 // raises the smaller of the two faces' smallest angles, pass after pass until none does or

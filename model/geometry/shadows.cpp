@@ -12,11 +12,14 @@ Vec3 keyLightDirection(const CameraState& camera, double azimuthDeg, double elev
     Vec3 back = camera.position - camera.focalPoint;
     back = back.norm() > 0 ? back / back.norm() : Vec3(0, 0, 1);
     Vec3 up = camera.viewUp - back * (camera.viewUp | back);
-    if (up.norm() < 1e-12) up = std::abs(back[1]) < 0.9 ? Vec3(0, 1, 0) - back * back[1] : Vec3(1, 0, 0) - back * back[0];
+    if (up.norm() < 1e-12)
+        up = std::abs(back[1]) < 0.9 ? Vec3(0, 1, 0) - back * back[1]
+                                     : Vec3(1, 0, 0) - back * back[0];
     up /= up.norm();
     const Vec3 right = up % back;
     const double az = azimuthDeg * M_PI / 180, el = elevationDeg * M_PI / 180;
-    Vec3 d = right * (std::sin(az) * std::cos(el)) + up * std::sin(el) + back * (std::cos(az) * std::cos(el));
+    Vec3 d = right * (std::sin(az) * std::cos(el)) + up * std::sin(el) +
+             back * (std::cos(az) * std::cos(el));
     return d / d.norm();
 }
 
@@ -56,12 +59,14 @@ std::vector<float> lightVisibility(const TriangleBvh& occluders, const std::vect
     };
     // Every point is independent: split them over the cores (the result does not depend on how).
     const size_t work = points.size() * size_t(n);
-    const size_t cores = params.threads > 0 ? size_t(params.threads) : std::thread::hardware_concurrency();
+    const size_t cores =
+        params.threads > 0 ? size_t(params.threads) : std::thread::hardware_concurrency();
     const size_t threads = work < 20000 ? 1 : std::clamp<size_t>(cores, 1, 8);
     std::vector<std::thread> pool;
     const size_t chunk = (points.size() + threads - 1) / threads;
     for (size_t t = 1; t < threads; ++t)
-        pool.emplace_back(range, std::min(points.size(), t * chunk), std::min(points.size(), (t + 1) * chunk));
+        pool.emplace_back(range, std::min(points.size(), t * chunk),
+                          std::min(points.size(), (t + 1) * chunk));
     range(0, std::min(points.size(), chunk));
     for (auto& t : pool) t.join();
     return out;
@@ -74,7 +79,8 @@ namespace {
 // triangles. Averaging each vertex with its neighbours a few times widens every edge to about
 // `passes` triangles, the least the mesh can show without teeth; regions fully lit or fully
 // dark keep exactly 1 and 0.
-void smoothOverSurface(std::vector<float>& value, const std::vector<std::array<uint32_t, 3>>& triangles, int passes) {
+void smoothOverSurface(std::vector<float>& value,
+                       const std::vector<std::array<uint32_t, 3>>& triangles, int passes) {
     const size_t n = value.size();
     std::vector<float> sum(n), next(n);
     std::vector<uint32_t> count(n);
@@ -97,7 +103,8 @@ void smoothOverSurface(std::vector<float>& value, const std::vector<std::array<u
 
 }  // namespace
 
-std::vector<std::vector<float>> sceneLightVisibility(const std::vector<ShadowSurface>& surfaces, const Vec3& toLight,
+std::vector<std::vector<float>> sceneLightVisibility(const std::vector<ShadowSurface>& surfaces,
+                                                     const Vec3& toLight,
                                                      const ShadowParams& params) {
     std::vector<Vec3> points;
     std::vector<std::array<uint32_t, 3>> triangles;

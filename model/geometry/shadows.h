@@ -12,10 +12,10 @@
 //
 // Cost: O(V · S · log F) for V receivers, S samples and F occluding triangles.
 
+#include <vector>
+
 #include "geometry/triangle_bvh.h"
 #include "project_state.h"
-
-#include <vector>
 
 namespace drapery {
 
@@ -36,7 +36,8 @@ Vec3 keyLightDirection(const CameraState& camera, double azimuthDeg, double elev
 // not shadow itself through its own neighbouring triangles; pass about a quarter of its edge
 // length. Deterministic: the same input gives the same values.
 std::vector<float> lightVisibility(const TriangleBvh& occluders, const std::vector<Vec3>& points,
-                                   const Vec3& toLight, double bias, const ShadowParams& params = {});
+                                   const Vec3& toLight, double bias,
+                                   const ShadowParams& params = {});
 
 // One surface of a scene: its points and triangles (indices into its points); a surface that does
 // not cast (a ground plane below everything) only receives.
@@ -51,7 +52,8 @@ struct ShadowSurface {
 // surface's values are then averaged with their neighbours twice, so a shadow edge sharper than
 // the triangles (a fold's own shadow) spreads over about two of them instead of showing them as
 // saw-teeth; wholly lit and wholly dark regions keep 1 and 0. Returns one array per surface.
-std::vector<std::vector<float>> sceneLightVisibility(const std::vector<ShadowSurface>& surfaces, const Vec3& toLight,
+std::vector<std::vector<float>> sceneLightVisibility(const std::vector<ShadowSurface>& surfaces,
+                                                     const Vec3& toLight,
                                                      const ShadowParams& params = {});
 
 }  // namespace drapery

@@ -1,8 +1,8 @@
 #include "geometry/smoothing.h"
 
-#include "errors.h"
-
 #include <cmath>
+
+#include "errors.h"
 
 namespace drapery {
 

@@ -5,9 +5,9 @@
 // without the shrinkage of plain Laplacian smoothing. Boundary and pinned vertices, and vertices
 // outside the selection, stay fixed. Runs on flat arrays (CSR adjacency), O(iterations * E).
 
-#include "mesh/cloth_mesh.h"
-
 #include <vector>
+
+#include "mesh/cloth_mesh.h"
 
 namespace drapery {
 

@@ -19,7 +19,8 @@ double boxDistance2(const Vec3& p, const Vec3& lo, const Vec3& hi) {
 }
 
 // Slab test; returns the entry distance or +inf when the ray misses the box within [t0, t1].
-double rayBox(const Vec3& o, const Vec3& inv, const Vec3& lo, const Vec3& hi, double t0, double t1) {
+double rayBox(const Vec3& o, const Vec3& inv, const Vec3& lo, const Vec3& hi, double t0,
+              double t1) {
     for (int i = 0; i < 3; ++i) {
         double a = (lo[i] - o[i]) * inv[i], b = (hi[i] - o[i]) * inv[i];
         if (a > b) std::swap(a, b);
@@ -36,8 +37,10 @@ namespace {
 
 // A triangle without an interior (a corner on another, or the three on a line): the closest of
 // its three edges' closest points.
-Vec3 closestOnDegenerate(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u, double& v) {
-    const double tab = closestOnSegment(p, a, b), tac = closestOnSegment(p, a, c), tbc = closestOnSegment(p, b, c);
+Vec3 closestOnDegenerate(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u,
+                         double& v) {
+    const double tab = closestOnSegment(p, a, b), tac = closestOnSegment(p, a, c),
+                 tbc = closestOnSegment(p, b, c);
     const Vec3 qab = a + (b - a) * tab, qac = a + (c - a) * tac, qbc = b + (c - b) * tbc;
     const double eab = (qab - p).sqrnorm(), eac = (qac - p).sqrnorm(), ebc = (qbc - p).sqrnorm();
     if (eab <= eac && eab <= ebc) return u = tab, v = 0, qab;
@@ -119,7 +122,8 @@ void TriangleBvh::build() {
     buildNode(0, uint32_t(m_tris.size()), centroids, 0);
 }
 
-int32_t TriangleBvh::buildNode(uint32_t first, uint32_t count, std::vector<Vec3>& centroids, int depth) {
+int32_t TriangleBvh::buildNode(uint32_t first, uint32_t count, std::vector<Vec3>& centroids,
+                               int depth) {
     const int32_t index = int32_t(m_nodes.size());
     m_nodes.emplace_back();
     constexpr double inf = std::numeric_limits<double>::infinity();
@@ -143,8 +147,9 @@ int32_t TriangleBvh::buildNode(uint32_t first, uint32_t count, std::vector<Vec3>
     const Vec3 ext = chi - clo;
     const int axis = ext[0] > ext[1] ? (ext[0] > ext[2] ? 0 : 2) : (ext[1] > ext[2] ? 1 : 2);
     const uint32_t mid = first + count / 2;
-    std::nth_element(m_order.begin() + first, m_order.begin() + mid, m_order.begin() + first + count,
-                     [&](uint32_t a, uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
+    std::nth_element(
+        m_order.begin() + first, m_order.begin() + mid, m_order.begin() + first + count,
+        [&](uint32_t a, uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
     const int32_t left = buildNode(first, mid - first, centroids, depth + 1);
     const int32_t right = buildNode(mid, first + count - mid, centroids, depth + 1);
     m_nodes[size_t(index)].left = left;
@@ -158,7 +163,8 @@ TriangleBvh::ClosestHit TriangleBvh::closest(const Vec3& p, int hint) const {
     double best2 = std::numeric_limits<double>::infinity();
     if (hint >= 0 && size_t(hint) < m_tris.size()) {
         const auto& t = m_tris[size_t(hint)];
-        best.point = closestPointOnTriangle(p, m_points[t[0]], m_points[t[1]], m_points[t[2]], best.u, best.v);
+        best.point = closestPointOnTriangle(p, m_points[t[0]], m_points[t[1]], m_points[t[2]],
+                                            best.u, best.v);
         best.triangle = hint;
         best2 = (best.point - p).sqrnorm();
     }
@@ -172,7 +178,8 @@ TriangleBvh::ClosestHit TriangleBvh::closest(const Vec3& p, int hint) const {
             for (uint32_t i = n.first; i < n.first + n.count; ++i) {
                 const auto& t = m_tris[m_order[i]];
                 double u, v;
-                const Vec3 q = closestPointOnTriangle(p, m_points[t[0]], m_points[t[1]], m_points[t[2]], u, v);
+                const Vec3 q =
+                    closestPointOnTriangle(p, m_points[t[0]], m_points[t[1]], m_points[t[2]], u, v);
                 const double d2 = (q - p).sqrnorm();
                 if (d2 < best2) {
                     best2 = d2;
@@ -201,7 +208,8 @@ TriangleBvh::ClosestHit TriangleBvh::closest(const Vec3& p, int hint) const {
     return best;
 }
 
-TriangleBvh::RayHit TriangleBvh::raycast(const Vec3& o, const Vec3& d, double tMin, double tMax) const {
+TriangleBvh::RayHit TriangleBvh::raycast(const Vec3& o, const Vec3& d, double tMin,
+                                         double tMax) const {
     return trace(o, d, tMin, tMax, false);
 }
 
@@ -209,7 +217,8 @@ bool TriangleBvh::occluded(const Vec3& o, const Vec3& d, double tMin, double tMa
     return trace(o, d, tMin, tMax, true).triangle >= 0;
 }
 
-TriangleBvh::RayHit TriangleBvh::trace(const Vec3& o, const Vec3& d, double tMin, double tMax, bool anyHit) const {
+TriangleBvh::RayHit TriangleBvh::trace(const Vec3& o, const Vec3& d, double tMin, double tMax,
+                                       bool anyHit) const {
     RayHit hit;
     if (m_nodes.empty()) return hit;
     const Vec3 inv(1.0 / d[0], 1.0 / d[1], 1.0 / d[2]);
@@ -219,7 +228,8 @@ TriangleBvh::RayHit TriangleBvh::trace(const Vec3& o, const Vec3& d, double tMin
     stack[sp++] = 0;
     while (sp > 0) {
         const Node& n = m_nodes[size_t(stack[--sp])];
-        if (rayBox(o, inv, n.lo, n.hi, tMin, bestT) == std::numeric_limits<double>::infinity()) continue;
+        if (rayBox(o, inv, n.lo, n.hi, tMin, bestT) == std::numeric_limits<double>::infinity())
+            continue;
         if (n.left < 0) {
             for (uint32_t i = n.first; i < n.first + n.count; ++i) {
                 // Moeller-Trumbore, both sides.

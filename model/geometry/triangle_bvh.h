@@ -4,13 +4,13 @@
 // the first hit of a ray. Used by remeshing (projection onto the input surface) and by sketching
 // (rays from the camera). Flat arrays, no OpenMesh types in the hot paths.
 
-#include "mesh/cloth_mesh.h"
-
 #include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
 #include <vector>
+
+#include "mesh/cloth_mesh.h"
 
 namespace drapery {
 
@@ -52,7 +52,7 @@ public:
 private:
     struct Node {
         Vec3 lo, hi;
-        int32_t left = -1;   // child index, or -1 for a leaf
+        int32_t left = -1;  // child index, or -1 for a leaf
         int32_t right = -1;
         uint32_t first = 0;  // leaf: range in m_order
         uint32_t count = 0;

@@ -1,22 +1,25 @@
 #include "io/atomic_file.h"
 
-#include "errors.h"
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
-#include <sys/file.h>
-#include <sys/stat.h>
-#include <unistd.h>
+
+#include "errors.h"
 
 namespace drapery {
 
 namespace {
 
-std::string systemReason(int err) { return std::strerror(err); }
+std::string systemReason(int err) {
+    return std::strerror(err);
+}
 
 // Hook for the crash-safety test: when DRAPERY_SAVE_CRASH_AT names a stage, the process dies
 // there with SIGKILL semantics (_exit without cleanup), as a power cut would.
@@ -50,7 +53,8 @@ void removeStaleTemporaries(const std::filesystem::path& dir, const std::string&
     std::error_code ec;
     for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
         const std::string entry = it->path().filename().string();
-        if (entry.size() != prefix.size() + 6 || entry.compare(0, prefix.size(), prefix) != 0) continue;
+        if (entry.size() != prefix.size() + 6 || entry.compare(0, prefix.size(), prefix) != 0)
+            continue;
         const int fd = ::open(it->path().c_str(), O_RDONLY | O_NOFOLLOW);
         if (fd < 0) continue;
         if (::flock(fd, LOCK_EX | LOCK_NB) == 0) ::unlink(it->path().c_str());
@@ -112,8 +116,7 @@ void atomicWriteFile(const std::string& path, std::string_view bytes,
 
 std::string readWholeFile(const std::string& path, size_t maxBytes) {
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        throw FileFormatError(path + ": no such file");
+    if (!std::filesystem::is_regular_file(path, ec)) throw FileFormatError(path + ": no such file");
     const auto size = std::filesystem::file_size(path, ec);
     if (ec) throw FileFormatError(path + ": cannot read (" + ec.message() + ")");
     if (size > maxBytes)
@@ -128,7 +131,8 @@ std::string readWholeFile(const std::string& path, size_t maxBytes) {
 
 std::string lowerExtension(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     return ext;
 }
 

@@ -1,8 +1,5 @@
 #include "io/autosave.h"
 
-#include "io/atomic_file.h"
-#include "io/project_io.h"
-
 #include <QDateTime>
 #include <QDir>
 #include <QFile>
@@ -10,21 +7,28 @@
 #include <QStandardPaths>
 #include <QUuid>
 #include <QtConcurrent/QtConcurrentRun>
-
 #include <algorithm>
+
+#include "io/atomic_file.h"
+#include "io/project_io.h"
 
 namespace drapery {
 
 namespace {
-QString lockFor(const QString& autosave) { return autosave.left(autosave.size() - int(strlen(".drapery"))) + ".lock"; }
-QString sideFor(const QString& autosave) { return autosave.left(autosave.size() - int(strlen(".drapery"))) + ".origin"; }
+QString lockFor(const QString& autosave) {
+    return autosave.left(autosave.size() - int(strlen(".drapery"))) + ".lock";
+}
+QString sideFor(const QString& autosave) {
+    return autosave.left(autosave.size() - int(strlen(".drapery"))) + ".origin";
+}
 }  // namespace
 
 QString Autosaver::defaultDirectory() {
     return QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) + "/autosave";
 }
 
-Autosaver::Autosaver(const Document* doc, const QString& dir) : m_doc(doc), m_dir(dir.isEmpty() ? defaultDirectory() : dir) {
+Autosaver::Autosaver(const Document* doc, const QString& dir)
+    : m_doc(doc), m_dir(dir.isEmpty() ? defaultDirectory() : dir) {
     QDir().mkpath(m_dir);
     const QString base = m_dir + "/session-" + QUuid::createUuid().toString(QUuid::WithoutBraces);
     m_path = base + ".drapery";
@@ -33,7 +37,9 @@ Autosaver::Autosaver(const Document* doc, const QString& dir) : m_doc(doc), m_di
     m_lock->tryLock(0);
 }
 
-Autosaver::~Autosaver() { wait(); }  // the lock goes with the session; an unsaved autosave stays for recovery
+Autosaver::~Autosaver() {
+    wait();
+}  // the lock goes with the session; an unsaved autosave stays for recovery
 
 void Autosaver::wait() {
     if (m_writing.isValid()) m_writing.waitForFinished();
@@ -42,7 +48,8 @@ void Autosaver::wait() {
 namespace {
 
 // Writes one autosave: the project, then the side file naming the original.
-QString writeAutosave(const QString& path, const ClothMesh& mesh, const ProjectState& state, const QString& original) {
+QString writeAutosave(const QString& path, const ClothMesh& mesh, const ProjectState& state,
+                      const QString& original) {
     try {
         saveProject(path.toStdString(), mesh, state);
         QFile side(sideFor(path));
@@ -62,7 +69,8 @@ QFuture<QString> Autosaver::saveInBackground() {
         discard();
         return {};
     }
-    m_writing = QtConcurrent::run(writeAutosave, m_path, m_doc->mesh(), m_doc->state(), m_doc->filePath());
+    m_writing =
+        QtConcurrent::run(writeAutosave, m_path, m_doc->mesh(), m_doc->state(), m_doc->filePath());
     return m_writing;
 }
 

@@ -5,14 +5,13 @@
 // stale — its editor crashed or was killed — is what the next start offers to recover. A normal
 // quit (or saving the work) removes the session's files. Two editors never share a session.
 
-#include "document.h"
-
 #include <QFuture>
 #include <QLockFile>
 #include <QString>
 #include <QStringList>
-
 #include <memory>
+
+#include "document.h"
 
 namespace drapery {
 

@@ -1,14 +1,15 @@
 #include "io/mesh_binary.h"
 
-#include "errors.h"
-
 #include <bit>
 #include <cmath>
 #include <cstring>
 
+#include "errors.h"
+
 namespace drapery {
 
-static_assert(std::endian::native == std::endian::little, "the mesh encoding assumes little-endian");
+static_assert(std::endian::native == std::endian::little,
+              "the mesh encoding assumes little-endian");
 
 namespace {
 
@@ -40,8 +41,10 @@ std::string encodeMesh(const MeshSnapshot& s) {
     put(out, nv);
     put(out, nf);
     putArray(out, s.points);
-    if (s.rest.size() == nv) putArray(out, s.rest);
-    else putArray(out, s.points);
+    if (s.rest.size() == nv)
+        putArray(out, s.rest);
+    else
+        putArray(out, s.points);
     std::vector<uint8_t> pinned = s.pinned;
     pinned.resize(nv, 0);
     putArray(out, pinned);

@@ -2,10 +2,10 @@
 // Drapery's compact binary mesh encoding, used inside project files (docs/project-format.md).
 // Little-endian; every size is checked against the buffer before anything is trusted.
 
-#include "mesh/cloth_mesh.h"
-
 #include <string>
 #include <string_view>
+
+#include "mesh/cloth_mesh.h"
 
 namespace drapery {
 

@@ -1,14 +1,9 @@
 #include "io/mesh_io.h"
-#include "io/om_reader.h"
-
-#include "errors.h"
-#include "io/atomic_file.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
-
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -17,9 +12,13 @@
 #include <fstream>
 #include <limits>
 #include <map>
-#include <set>
 #include <regex>
+#include <set>
 #include <sstream>
+
+#include "errors.h"
+#include "io/atomic_file.h"
+#include "io/om_reader.h"
 
 namespace drapery {
 
@@ -64,8 +63,10 @@ public:
         return FaceHandle(int(m_soup.faces.size() - 1));
     }
     FaceHandle add_face(HalfedgeHandle) override { return FaceHandle(); }
-    void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec2f>&) override {}
-    void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec3f>&) override {}
+    void add_face_texcoords(FaceHandle, VertexHandle,
+                            const std::vector<OpenMesh::Vec2f>&) override {}
+    void add_face_texcoords(FaceHandle, VertexHandle,
+                            const std::vector<OpenMesh::Vec3f>&) override {}
     void set_face_texindex(FaceHandle, int) override {}
     void set_point(VertexHandle v, const OpenMesh::Vec3f& p) override {
         if (v.is_valid() && size_t(v.idx()) < m_soup.points.size())
@@ -123,7 +124,6 @@ std::string plural(size_t n, const char* one, const char* many) {
     return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 
-
 // Reads the first bytes of a file (headers are small).
 std::string readHead(const std::string& path, size_t n) {
     std::ifstream in(path, std::ios::binary);
@@ -180,8 +180,9 @@ void checkOffFaces(const std::string& path, uint64_t nv, uint64_t nf) {
             // more than this check, and then take a coordinate for a face's corner count
             // (10^13 of them: found by fuzzing).
             if (tokens.size() < 3)
-                throw FileFormatError(path + ": line " + std::to_string(lineNo) + " is a vertex with " +
-                                      std::to_string(tokens.size()) + " coordinate" + (tokens.size() == 1 ? "" : "s") +
+                throw FileFormatError(path + ": line " + std::to_string(lineNo) +
+                                      " is a vertex with " + std::to_string(tokens.size()) +
+                                      " coordinate" + (tokens.size() == 1 ? "" : "s") +
                                       ", not three");
             ++vertices;
             continue;
@@ -189,14 +190,15 @@ void checkOffFaces(const std::string& path, uint64_t nv, uint64_t nf) {
         const std::string& k = tokens[0];
         if (k.empty() || k.size() > 9 || k.find_first_not_of("0123456789") != std::string::npos ||
             std::stoull(k) + 1 > tokens.size())
-            throw FileFormatError(path + ": line " + std::to_string(lineNo) + " is a face whose corner count '" +
-                                  k.substr(0, 24) + "' does not match its " + std::to_string(tokens.size() - 1) +
+            throw FileFormatError(path + ": line " + std::to_string(lineNo) +
+                                  " is a face whose corner count '" + k.substr(0, 24) +
+                                  "' does not match its " + std::to_string(tokens.size() - 1) +
                                   " indices");
         ++faces;
     }
     if (faces < nf)
-        throw FileFormatError(path + ": the file ends after " + std::to_string(faces) + " of its " + std::to_string(nf) +
-                              " faces (truncated)");
+        throw FileFormatError(path + ": the file ends after " + std::to_string(faces) + " of its " +
+                              std::to_string(nf) + " faces (truncated)");
 }
 
 // ---- PLY ------------------------------------------------------------------------------------
@@ -209,10 +211,10 @@ void checkOffFaces(const std::string& path, uint64_t nv, uint64_t nf) {
 // to, and the body value by value, every list count checked against its type and the bytes left.
 
 struct PlyProperty {
-    int size = 0;              // a scalar's or a list item's bytes
-    bool integer = false;      // a scalar's or a list item's type is an integer type
-    int countSize = 0;         // 0: a scalar; else the list count's bytes
-    uint64_t countMax = 0;     // the largest count the list's count type holds
+    int size = 0;           // a scalar's or a list item's bytes
+    bool integer = false;   // a scalar's or a list item's type is an integer type
+    int countSize = 0;      // 0: a scalar; else the list count's bytes
+    uint64_t countMax = 0;  // the largest count the list's count type holds
 };
 
 struct PlyElement {
@@ -228,7 +230,9 @@ int plyTypeSize(const std::string& t) {
     return 4;
 }
 
-bool plyTypeIsInteger(const std::string& t) { return t != "float" && t != "double" && t != "float32" && t != "float64"; }
+bool plyTypeIsInteger(const std::string& t) {
+    return t != "float" && t != "double" && t != "float32" && t != "float64";
+}
 
 uint64_t plyCountMax(const std::string& t) {
     if (t == "char" || t == "int8") return 127;
@@ -240,11 +244,13 @@ uint64_t plyCountMax(const std::string& t) {
 
 bool isPlyInteger(const std::string& t) {
     const size_t start = (!t.empty() && (t[0] == '-' || t[0] == '+')) ? 1 : 0;
-    return t.size() > start && t.size() <= 20 && t.find_first_not_of("0123456789", start) == std::string::npos;
+    return t.size() > start && t.size() <= 20 &&
+           t.find_first_not_of("0123456789", start) == std::string::npos;
 }
 
 bool isPlyReal(const std::string& t) {
-    if (t.empty() || t.size() > 64 || t.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
+    if (t.empty() || t.size() > 64 || t.find_first_not_of("0123456789+-.eE") != std::string::npos)
+        return false;
     char* end = nullptr;
     std::strtod(t.c_str(), &end);
     return end == t.c_str() + t.size();
@@ -262,9 +268,9 @@ bool getlineAtMost(std::istream& in, std::string& line, size_t limit) {
 }
 
 void checkPly(const std::string& path, uint64_t size) {
-    static const std::set<std::string> types{"char", "uchar", "short", "ushort", "int", "uint", "float",
-                                             "double", "int8", "uint8", "int16", "uint16", "int32",
-                                             "uint32", "float32", "float64"};
+    static const std::set<std::string> types{
+        "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+        "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
     std::ifstream in(path, std::ios::binary);
     std::string line, previous;
     bool binary = false, bigEndian = false, previousComment = false, previousCrlf = false;
@@ -272,8 +278,8 @@ void checkPly(const std::string& path, uint64_t size) {
     int lineNo = 0;
     std::vector<PlyElement> elements;
     const auto bad = [&](const std::string& why) {
-        throw FileFormatError(path + ": line " + std::to_string(lineNo) + " of the PLY header " + why + " ('" +
-                              line.substr(0, 40) + "')");
+        throw FileFormatError(path + ": line " + std::to_string(lineNo) + " of the PLY header " +
+                              why + " ('" + line.substr(0, 40) + "')");
     };
     bool ended = false;
     constexpr uint64_t kMaxHeader = 1u << 16;
@@ -284,8 +290,10 @@ void checkPly(const std::string& path, uint64_t size) {
         const bool crlf = !line.empty() && line.back() == '\r';
         if (crlf) line.pop_back();
         for (char ch : line)
-            if ((unsigned char)ch < 32 && ch != '\t') bad("holds a control character");
-            else if ((unsigned char)ch > 126) bad("holds a byte that is not ASCII");
+            if ((unsigned char)ch < 32 && ch != '\t')
+                bad("holds a control character");
+            else if ((unsigned char)ch > 126)
+                bad("holds a byte that is not ASCII");
         std::istringstream ls(line);
         std::vector<std::string> w;
         for (std::string t; ls >> t;) w.push_back(t);
@@ -303,7 +311,8 @@ void checkPly(const std::string& path, uint64_t size) {
                 bad("is not 'element NAME COUNT'");
             const uint64_t count = std::stoull(w[2]);
             if (count > 0xffffffffu)  // OpenMesh reads counts as 32 bits
-                throw FileFormatError(path + ": the header declares " + w[2] + " " + w[1] + " elements (corrupt)");
+                throw FileFormatError(path + ": the header declares " + w[2] + " " + w[1] +
+                                      " elements (corrupt)");
             elements.push_back({w[1], count, {}});
         } else if (word == "property") {
             if (elements.empty()) bad("is a property before any element");
@@ -328,15 +337,17 @@ void checkPly(const std::string& path, uint64_t size) {
         } else if (word == "obj_info" || word.empty()) {
             // OpenMesh reads an obj_info line's words as keywords.
             for (const std::string& t : w)
-                if (t == "element" || t == "property" || t == "end_header" || t == "comment") bad("is ambiguous");
+                if (t == "element" || t == "property" || t == "end_header" || t == "comment")
+                    bad("is ambiguous");
         } else if (word == "end_header") {
             if (w.size() != 1) bad("is not 'end_header' alone");
             // Binary data: OpenMesh seeks 12 bytes (14 with CR LF) past the end of the last word
             // before end_header; that is where the data starts only if end_header directly follows
             // a line that is not a comment and ends in its last word.
-            if (binary && (previousComment || previous.empty() || std::isspace((unsigned char)previous.back()) ||
-                           previousCrlf != crlf))
-                bad("follows a comment, a blank line, trailing spaces or another line ending (its binary data "
+            if (binary && (previousComment || previous.empty() ||
+                           std::isspace((unsigned char)previous.back()) || previousCrlf != crlf))
+                bad("follows a comment, a blank line, trailing spaces or another line ending (its "
+                    "binary data "
                     "would be misread)");
             ended = true;
             break;
@@ -349,16 +360,20 @@ void checkPly(const std::string& path, uint64_t size) {
     }
     if (!ended) {
         if (headerBytes > kMaxHeader)
-            throw FileFormatError(path + ": the PLY header runs past 64 KB without an end_header line (not a PLY)");
-        throw FileFormatError(path + ": the PLY header has no end_header line (truncated or not a PLY)");
+            throw FileFormatError(
+                path + ": the PLY header runs past 64 KB without an end_header line (not a PLY)");
+        throw FileFormatError(path +
+                              ": the PLY header has no end_header line (truncated or not a PLY)");
     }
     if (minBytes > size)
-        throw FileFormatError(path + ": the header declares more elements than the file can hold (truncated or corrupt)");
+        throw FileFormatError(
+            path +
+            ": the header declares more elements than the file can hold (truncated or corrupt)");
     if (size > (uint64_t(512) << 20)) return;
 
     const auto truncated = [&](const PlyElement& e, uint64_t i) {
-        return FileFormatError(path + ": the file ends in " + e.name + " " + std::to_string(i) + " of " +
-                               std::to_string(e.count) + " (truncated)");
+        return FileFormatError(path + ": the file ends in " + e.name + " " + std::to_string(i) +
+                               " of " + std::to_string(e.count) + " (truncated)");
     };
     if (binary) {
         for (const PlyElement& e : elements) {
@@ -375,11 +390,13 @@ void checkPly(const std::string& path, uint64_t size) {
                     for (int k = 0; k < p.countSize; ++k)
                         n = n << 8 | raw[bigEndian ? k : p.countSize - 1 - k];
                     if (n > p.countMax)
-                        throw FileFormatError(path + ": " + e.name + " " + std::to_string(i) + " has a list count " +
-                                              std::to_string(n) + ", beyond its type's " + std::to_string(p.countMax) +
+                        throw FileFormatError(path + ": " + e.name + " " + std::to_string(i) +
+                                              " has a list count " + std::to_string(n) +
+                                              ", beyond its type's " + std::to_string(p.countMax) +
                                               " (negative or corrupt)");
                     const std::streamsize bytes = std::streamsize(n) * p.size;
-                    if (bytes > 0 && (!in.ignore(bytes) || in.gcount() != bytes)) throw truncated(e, i);
+                    if (bytes > 0 && (!in.ignore(bytes) || in.gcount() != bytes))
+                        throw truncated(e, i);
                 }
             }
         }
@@ -399,9 +416,9 @@ void checkPly(const std::string& path, uint64_t size) {
     const auto value = [&](const PlyElement& e, uint64_t i, bool integer) {
         if (!next()) throw truncated(e, i);
         if (!(integer ? isPlyInteger(token) : isPlyReal(token)))
-            throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has '" + token.substr(0, 24) + "' in " +
-                                  e.name + " " + std::to_string(i) + " where " +
-                                  (integer ? "an integer" : "a number") + " belongs");
+            throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has '" +
+                                  token.substr(0, 24) + "' in " + e.name + " " + std::to_string(i) +
+                                  " where " + (integer ? "an integer" : "a number") + " belongs");
     };
     for (const PlyElement& e : elements) {
         if (e.properties.empty()) continue;
@@ -412,11 +429,14 @@ void checkPly(const std::string& path, uint64_t size) {
                     continue;
                 }
                 value(e, i, true);
-                if (token[0] == '-' || token.size() > 10 || std::stoull(token.substr(token[0] == '+')) > p.countMax)
-                    throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has a list count '" +
-                                          token.substr(0, 24) + "' in " + e.name + " " + std::to_string(i) +
-                                          " that is not a count from 0 to " + std::to_string(p.countMax));
-                for (uint64_t k = std::stoull(token.substr(token[0] == '+')); k > 0; --k) value(e, i, p.integer);
+                if (token[0] == '-' || token.size() > 10 ||
+                    std::stoull(token.substr(token[0] == '+')) > p.countMax)
+                    throw FileFormatError(
+                        path + ": line " + std::to_string(lineNo) + " has a list count '" +
+                        token.substr(0, 24) + "' in " + e.name + " " + std::to_string(i) +
+                        " that is not a count from 0 to " + std::to_string(p.countMax));
+                for (uint64_t k = std::stoull(token.substr(token[0] == '+')); k > 0; --k)
+                    value(e, i, p.integer);
             }
         }
     }
@@ -433,15 +453,16 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
         in >> magic;
         static const std::regex offMagic("(ST)?C?N?4?n?OFF");
         if (!std::regex_match(magic, offMagic))
-            throw FileFormatError(path + ": does not start with an OFF header (found '" + magic.substr(0, 24) + "')");
+            throw FileFormatError(path + ": does not start with an OFF header (found '" +
+                                  magic.substr(0, 24) + "')");
         const bool binary = offIsBinary(head);
         std::string w1, w2;
         if (binary) in >> w1;  // "BINARY"
         if (!(in >> w1 >> w2) || w1.find_first_not_of("0123456789") != std::string::npos ||
-            w2.find_first_not_of("0123456789") != std::string::npos || w1.empty() || w2.empty() || w1.size() > 19 ||
-            w2.size() > 19)
-            throw FileFormatError(path + ": the OFF header has no vertex and face counts (found '" + w1.substr(0, 24) +
-                                  " " + w2.substr(0, 24) + "')");
+            w2.find_first_not_of("0123456789") != std::string::npos || w1.empty() || w2.empty() ||
+            w1.size() > 19 || w2.size() > 19)
+            throw FileFormatError(path + ": the OFF header has no vertex and face counts (found '" +
+                                  w1.substr(0, 24) + " " + w2.substr(0, 24) + "')");
         const uint64_t nv = std::stoull(w1), nf = std::stoull(w2);
         const uint64_t minBytes = binary ? nv * 12 + nf * 16 : nv * 6 + nf * 8;
         if (nv > (uint64_t(1) << 40) || nf > (uint64_t(1) << 40) || minBytes > size)
@@ -452,11 +473,15 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
     } else if (ext == ".stl") {
         // Binary STL: 80 bytes of header, a triangle count, 50 bytes per triangle.
         if (lower(head).rfind("solid", 0) != 0) {
-            if (size < 84) throw FileFormatError(path + ": too short for a binary STL (" + std::to_string(size) + " bytes)");
+            if (size < 84)
+                throw FileFormatError(path + ": too short for a binary STL (" +
+                                      std::to_string(size) + " bytes)");
             const auto* b = reinterpret_cast<const unsigned char*>(head.data());
-            const uint64_t n = uint64_t(b[80]) | uint64_t(b[81]) << 8 | uint64_t(b[82]) << 16 | uint64_t(b[83]) << 24;
+            const uint64_t n = uint64_t(b[80]) | uint64_t(b[81]) << 8 | uint64_t(b[82]) << 16 |
+                               uint64_t(b[83]) << 24;
             if (84 + 50 * n != size)
-                throw FileFormatError(path + ": the header declares " + std::to_string(n) + " triangles but the file holds " +
+                throw FileFormatError(path + ": the header declares " + std::to_string(n) +
+                                      " triangles but the file holds " +
                                       std::to_string((size - 84) / 50) + " (truncated or corrupt)");
             if (n == 0) throw FileFormatError(path + ": the STL has no triangles");
         }
@@ -478,7 +503,8 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
     size_t lineNo = 0;
     while (std::getline(in, line)) {
         ++lineNo;
-        if (ext == ".obj" && line.size() > 1 && line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
+        if (ext == ".obj" && line.size() > 1 && line[0] == 'f' &&
+            (line[1] == ' ' || line[1] == '\t')) {
             // OpenMesh drops faces with fewer than three corners without a word, and trips an
             // assertion on a corner without a vertex index ("/4", found by fuzzing).
             static const std::regex cornerForm("-?[0-9]+(/-?[0-9]*(/-?[0-9]*)?)?");
@@ -488,22 +514,26 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
             while (fs >> corner) {
                 if (corner[0] == '#') break;
                 if (corner.size() > 64 || !std::regex_match(corner, cornerForm))
-                    throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has a face corner '" +
-                                          corner.substr(0, 24) + "' that is not v, v/vt, v//vn or v/vt/vn");
+                    throw FileFormatError(path + ": line " + std::to_string(lineNo) +
+                                          " has a face corner '" + corner.substr(0, 24) +
+                                          "' that is not v, v/vt, v//vn or v/vt/vn");
                 ++corners;
             }
             if (corners < 3)
-                throw FileFormatError(path + ": line " + std::to_string(lineNo) + " is a face with " +
-                                      std::to_string(corners) + " corners (at least 3; a truncated file?)");
+                throw FileFormatError(path + ": line " + std::to_string(lineNo) +
+                                      " is a face with " + std::to_string(corners) +
+                                      " corners (at least 3; a truncated file?)");
         }
-        if (ext == ".obj" && line.size() > 1 && line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) {
+        if (ext == ".obj" && line.size() > 1 && line[0] == 'v' &&
+            (line[1] == ' ' || line[1] == '\t')) {
             std::istringstream vs(line.substr(1));
             std::string word;
             int coordinates = 0;
             while (coordinates < 3 && vs >> word && word[0] != '#') ++coordinates;
             if (coordinates < 3)
-                throw FileFormatError(path + ": line " + std::to_string(lineNo) + " is a vertex with " +
-                                      std::to_string(coordinates) + " coordinates (x y z needed)");
+                throw FileFormatError(path + ": line " + std::to_string(lineNo) +
+                                      " is a vertex with " + std::to_string(coordinates) +
+                                      " coordinates (x y z needed)");
         }
         if (line.size() > 4096) continue;
         std::istringstream ls(line);
@@ -513,9 +543,9 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
             if (!t.empty() && (t[0] == '-' || t[0] == '+')) t.erase(0, 1);
             if (t == "nan" || t.rfind("nan(", 0) == 0 || t == "inf" || t == "infinity" ||
                 t == "1.#inf" || t == "1.#qnan" || t == "-nan")
-                throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has " +
-                                      (t.find("nan") != std::string::npos ? "a NaN" : "an infinite") +
-                                      " coordinate");
+                throw FileFormatError(
+                    path + ": line " + std::to_string(lineNo) + " has " +
+                    (t.find("nan") != std::string::npos ? "a NaN" : "an infinite") + " coordinate");
         }
     }
 }
@@ -563,7 +593,8 @@ size_t weldCoincidentPoints(const PolygonSoup& soup, std::vector<int64_t>& repre
     while (buckets < 2 * n) buckets *= 2;
     std::vector<int64_t> head(buckets, -1), next(n, -1);
     auto bucketOf = [&](int64_t x, int64_t y, int64_t z) {
-        const uint64_t h = uint64_t(x) * 73856093u ^ uint64_t(y) * 19349663u ^ uint64_t(z) * 83492791u;
+        const uint64_t h =
+            uint64_t(x) * 73856093u ^ uint64_t(y) * 19349663u ^ uint64_t(z) * 83492791u;
         return size_t(h & (buckets - 1));
     };
     size_t welded = 0;
@@ -578,13 +609,17 @@ size_t weldCoincidentPoints(const PolygonSoup& soup, std::vector<int64_t>& repre
         int64_t best = -1;
         double bestDistance = 0;
         for (int corner = 0; corner < 8; ++corner) {
-            const size_t b = bucketOf(c[0] + ((corner & 1) ? side[0] : 0), c[1] + ((corner & 2) ? side[1] : 0),
-                                      c[2] + ((corner & 4) ? side[2] : 0));
+            const size_t b =
+                bucketOf(c[0] + ((corner & 1) ? side[0] : 0), c[1] + ((corner & 2) ? side[1] : 0),
+                         c[2] + ((corner & 4) ? side[2] : 0));
             int walked = 0;
             for (int64_t j = head[b]; j >= 0 && walked < kMaxChain; j = next[size_t(j)], ++walked) {
                 const double d = (soup.points[size_t(j)] - p).norm();
-                const double limit = std::min(tolerance, 0.05 * std::min(shortest[i], shortest[size_t(j)]));
-                if (d > limit || (best >= 0 && (d > bestDistance || (d == bestDistance && j > best)))) continue;
+                const double limit =
+                    std::min(tolerance, 0.05 * std::min(shortest[i], shortest[size_t(j)]));
+                if (d > limit ||
+                    (best >= 0 && (d > bestDistance || (d == bestDistance && j > best))))
+                    continue;
                 best = j;
                 bestDistance = d;
             }
@@ -627,7 +662,8 @@ PolygonSoup readPolygonSoup(const std::string& path) {
         if (size > (uint64_t(1) << 31)) throw FileFormatError(path + ": larger than 2 GB");
         std::ifstream file(path, std::ios::binary);
         std::string bytes(size_t(size), '\0');
-        if (!file.read(bytes.data(), std::streamsize(bytes.size()))) throw FileFormatError(path + ": cannot read");
+        if (!file.read(bytes.data(), std::streamsize(bytes.size())))
+            throw FileFormatError(path + ": cannot read");
         return readOmSoup(bytes, path);
     }
     checkDeclaredCounts(path, ext, size);
@@ -644,8 +680,9 @@ PolygonSoup readPolygonSoup(const std::string& path) {
         ok = OpenMesh::IO::IOManager().read(path, importer, opt);
     } catch (const SoupOverflow&) {
         std::cerr.rdbuf(old);
-        throw FileFormatError(path + ": the file declares more elements than it can contain "
-                                     "(corrupt or truncated header)");
+        throw FileFormatError(path +
+                              ": the file declares more elements than it can contain "
+                              "(corrupt or truncated header)");
     } catch (const std::exception& e) {
         std::cerr.rdbuf(old);
         throw FileFormatError(path + ": unreadable " + ext + " file (" + e.what() + ")");
@@ -694,12 +731,14 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
     }
     std::vector<int64_t> weld;
     if (const size_t welded = weldCoincidentPoints(soup, weld))
-        report.repairs.push_back("welded " + plural(welded, "coincident vertex", "coincident vertices") +
+        report.repairs.push_back("welded " +
+                                 plural(welded, "coincident vertex", "coincident vertices") +
                                  " (pieces meeting at a seam are joined)");
     for (const auto& f : soup.faces)
         for (size_t k = 1; k + 1 < f.size(); ++k)
             tris.push_back({weld[size_t(f[0])], weld[size_t(f[k])], weld[size_t(f[k + 1])]});
-    if (polygons) report.repairs.push_back("triangulated " + plural(polygons, "polygon", "polygons"));
+    if (polygons)
+        report.repairs.push_back("triangulated " + plural(polygons, "polygon", "polygons"));
 
     // Drop degenerate (repeated corner or zero area) and duplicate faces.
     size_t degenerate = 0, duplicate = 0;
@@ -725,9 +764,11 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
         kept.push_back(t);
     }
     if (degenerate)
-        report.repairs.push_back("removed " + plural(degenerate, "degenerate face", "degenerate faces"));
+        report.repairs.push_back("removed " +
+                                 plural(degenerate, "degenerate face", "degenerate faces"));
     if (duplicate)
-        report.repairs.push_back("removed " + plural(duplicate, "duplicate face", "duplicate faces"));
+        report.repairs.push_back("removed " +
+                                 plural(duplicate, "duplicate face", "duplicate faces"));
     if (kept.empty()) throw FileFormatError("every face of the mesh is degenerate");
 
     ClothMesh mesh;
@@ -752,11 +793,13 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
             std::array<VertexHandle, 3> use = corners;
             for (int k = 0; k < 3; ++k)
                 if (mask & (1 << k)) {
-                    // A copy: add_vertex may grow the point array under a reference (found by fuzzing).
+                    // A copy: add_vertex may grow the point array under a reference (found by
+                    // fuzzing).
                     const Vec3 p = mesh.point(corners[k]);
                     use[k] = mesh.add_vertex(p);
                 }
-            if (canAddTriangle(mesh, use[0], use[1], use[2]) && mesh.add_face(use[0], use[1], use[2]).is_valid()) {
+            if (canAddTriangle(mesh, use[0], use[1], use[2]) &&
+                mesh.add_face(use[0], use[1], use[2]).is_valid()) {
                 added = true;
                 split += size_t(__builtin_popcount(unsigned(mask)));
             } else {
@@ -825,7 +868,8 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
         }
     }
     if (isolated)
-        report.repairs.push_back("removed " + plural(isolated, "unreferenced vertex", "unreferenced vertices"));
+        report.repairs.push_back("removed " +
+                                 plural(isolated, "unreferenced vertex", "unreferenced vertices"));
     mesh.garbage_collection();
     mesh.setRestFromCurrent();
     for (auto v : mesh.vertices()) mesh.setFold(v, kNoFold);

@@ -6,10 +6,10 @@
 // buildClothMesh() validates and repairs it with every finding reported. Nothing half-loaded is
 // ever returned: import either returns a complete mesh with a list of repairs, or throws.
 
-#include "mesh/cloth_mesh.h"
-
 #include <string>
 #include <vector>
+
+#include "mesh/cloth_mesh.h"
 
 namespace drapery {
 
@@ -40,7 +40,8 @@ struct MeshExportOptions {
 };
 
 // Writes atomically. Throws InvalidInputError for an unknown extension, FileWriteError on failure.
-void exportMesh(const ClothMesh& mesh, const std::string& path, const MeshExportOptions& options = {});
+void exportMesh(const ClothMesh& mesh, const std::string& path,
+                const MeshExportOptions& options = {});
 
 // The extensions importMesh and exportMesh understand, with dot, lower case.
 const std::vector<std::string>& supportedMeshExtensions();

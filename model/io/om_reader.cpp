@@ -1,8 +1,8 @@
 #include "io/om_reader.h"
 
-#include "errors.h"
-
 #include <cstring>
+
+#include "errors.h"
 
 namespace drapery {
 
@@ -20,7 +20,15 @@ struct ChunkHeader {
 };
 
 enum Entity { kVertex = 0, kMesh = 1, kFace = 2, kEdge = 4, kHalfedge = 6, kSentinel = 7 };
-enum Type { kPos = 0, kNormal = 1, kTexcoord = 2, kStatus = 3, kColor = 4, kCustom = 6, kTopology = 7 };
+enum Type {
+    kPos = 0,
+    kNormal = 1,
+    kTexcoord = 2,
+    kStatus = 3,
+    kColor = 4,
+    kCustom = 6,
+    kTopology = 7
+};
 
 class Cursor {
 public:
@@ -31,7 +39,8 @@ public:
         throw FileFormatError(m_what + ": " + why + " (at byte " + std::to_string(m_pos) + ")");
     }
     void need(size_t n, const char* what) const {
-        if (n > left()) fail(std::string("the file ends inside ") + what + " (truncated or corrupt)");
+        if (n > left())
+            fail(std::string("the file ends inside ") + what + " (truncated or corrupt)");
     }
     uint64_t unsignedLE(size_t n, const char* what) {
         need(n, what);
@@ -59,7 +68,8 @@ public:
         return d;
     }
     void skip(uint64_t n, const char* what) {
-        if (n > left()) fail(std::string("the file ends inside ") + what + " (truncated or corrupt)");
+        if (n > left())
+            fail(std::string("the file ends inside ") + what + " (truncated or corrupt)");
         m_pos += size_t(n);
     }
 
@@ -69,7 +79,9 @@ private:
     size_t m_pos = 0;
 };
 
-int version(int major, int minor) { return ((major & 0x07) << 5) | (minor & 0x1f); }
+int version(int major, int minor) {
+    return ((major & 0x07) << 5) | (minor & 0x1f);
+}
 
 }  // namespace
 
@@ -80,7 +92,8 @@ PolygonSoup readOmSoup(std::string_view bytes, const std::string& what) {
     in.skip(2, "the header");
     const char kind = char(in.unsignedLE(1, "the header"));
     if (kind != 'T' && kind != 'Q' && kind != 'P')
-        in.fail(std::string("unknown mesh kind '") + (kind >= 32 && kind < 127 ? std::string(1, kind) : "?") + "'");
+        in.fail(std::string("unknown mesh kind '") +
+                (kind >= 32 && kind < 127 ? std::string(1, kind) : "?") + "'");
     const int fileVersion = int(in.unsignedLE(1, "the header"));
     if (fileVersion > version(2, 2))
         in.fail("written by a newer OpenMesh (format " + std::to_string(fileVersion >> 5) + "." +
@@ -90,13 +103,13 @@ PolygonSoup readOmSoup(std::string_view bytes, const std::string& what) {
     // Every element takes at least a byte in some chunk: counts beyond the file's size are lies.
     const uint64_t limit = bytes.size();
     if (nv > limit || nf > limit || ne > limit)
-        in.fail("the header declares " + std::to_string(nv) + " vertices, " + std::to_string(nf) + " faces and " +
-                std::to_string(ne) + " edges, more than the file can hold");
+        in.fail("the header declares " + std::to_string(nv) + " vertices, " + std::to_string(nf) +
+                " faces and " + std::to_string(ne) + " edges, more than the file can hold");
 
     PolygonSoup soup;
     bool havePositions = false, haveFaces = false;
-    std::vector<int64_t> faceHalfedge;                 // format >= 2.0
-    std::vector<int64_t> next, target;                 // per halfedge
+    std::vector<int64_t> faceHalfedge;  // format >= 2.0
+    std::vector<int64_t> next, target;  // per halfedge
     bool haveHalfedges = false;
     while (!in.atEnd()) {
         const uint64_t raw = in.unsignedLE(2, "a chunk header");
@@ -111,16 +124,28 @@ PolygonSoup readOmSoup(std::string_view bytes, const std::string& what) {
         if (h.named) in.skip(in.unsignedLE(1, "a property name"), "a property name");
         uint64_t count = 0;
         switch (h.entity) {
-        case kVertex: count = nv; break;
-        case kFace: count = nf; break;
-        case kEdge: count = ne; break;
-        case kHalfedge: count = 2 * ne; break;
-        case kMesh: count = 1; break;
-        default: in.fail("a chunk of unknown kind " + std::to_string(h.entity));
+            case kVertex:
+                count = nv;
+                break;
+            case kFace:
+                count = nf;
+                break;
+            case kEdge:
+                count = ne;
+                break;
+            case kHalfedge:
+                count = 2 * ne;
+                break;
+            case kMesh:
+                count = 1;
+                break;
+            default:
+                in.fail("a chunk of unknown kind " + std::to_string(h.entity));
         }
         if (h.type == kCustom) {
             // [type name, format > 2.1] a 32-bit byte count, then the bytes.
-            if (fileVersion > version(2, 1)) in.skip(in.unsignedLE(1, "a property type"), "a property type");
+            if (fileVersion > version(2, 1))
+                in.skip(in.unsignedLE(1, "a property type"), "a property type");
             in.skip(in.unsignedLE(4, "a custom property"), "a custom property");
             continue;
         }
@@ -131,7 +156,9 @@ PolygonSoup readOmSoup(std::string_view bytes, const std::string& what) {
                 // Faces as vertex indices: a 16-bit corner count per face for polygon meshes.
                 soup.faces.reserve(size_t(std::min<uint64_t>(nf, in.left())));
                 for (uint64_t f = 0; f < nf; ++f) {
-                    const uint64_t corners = kind == 'T' ? 3 : kind == 'Q' ? 4 : in.unsignedLE(2, "a face");
+                    const uint64_t corners = kind == 'T'   ? 3
+                                             : kind == 'Q' ? 4
+                                                           : in.unsignedLE(2, "a face");
                     in.need(size_t(corners) * width, "a face");
                     std::vector<int64_t> face(static_cast<size_t>(corners));
                     for (auto& v : face) v = in.index(width, "a face");
@@ -151,7 +178,8 @@ PolygonSoup readOmSoup(std::string_view bytes, const std::string& what) {
                 for (uint64_t e = 0; e < 2 * ne; ++e) {
                     next[size_t(e)] = in.index(width, "the halfedge topology");
                     target[size_t(e)] = in.index(width, "the halfedge topology");
-                    in.index(width, "the halfedge topology");  // its face: implied by the face loops
+                    in.index(width,
+                             "the halfedge topology");  // its face: implied by the face loops
                 }
                 haveHalfedges = true;
             } else {
@@ -171,13 +199,15 @@ PolygonSoup readOmSoup(std::string_view bytes, const std::string& what) {
             havePositions = true;
             continue;
         }
-        if (count > 0 && itemBytes > in.left() / count) in.fail("a chunk larger than the rest of the file");
+        if (count > 0 && itemBytes > in.left() / count)
+            in.fail("a chunk larger than the rest of the file");
         in.skip(count * itemBytes, "a property chunk");
     }
     if (!havePositions) throw FileFormatError(what + ": the .om file has no vertex positions");
     if (!haveFaces) throw FileFormatError(what + ": the .om file has no faces");
     if (!faceHalfedge.empty()) {
-        if (!haveHalfedges) throw FileFormatError(what + ": the .om file has faces but no halfedge topology");
+        if (!haveHalfedges)
+            throw FileFormatError(what + ": the .om file has faces but no halfedge topology");
         const int64_t nh = int64_t(next.size());
         for (size_t f = 0; f < faceHalfedge.size(); ++f) {
             std::vector<int64_t> face;

@@ -1,5 +1,15 @@
 #include "io/project_io.h"
 
+#include <zip.h>
+
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "io/atomic_file.h"
@@ -7,45 +17,46 @@
 #include "mesh/mesh_stats.h"
 #include "sketch/sketch_image.h"
 
-#include <QJsonArray>
-#include <QJsonDocument>
-#include <QJsonObject>
-
-#include <zip.h>
-
-#include <algorithm>
-#include <cmath>
-#include <memory>
-#include <sstream>
-
 namespace drapery {
 
 namespace {
 
-constexpr size_t kMaxEntryBytes = size_t(2) << 30;   // 2 GiB uncompressed per entry
+constexpr size_t kMaxEntryBytes = size_t(2) << 30;  // 2 GiB uncompressed per entry
 constexpr size_t kMaxProjectBytes = size_t(4) << 30;
 
 // ---- JSON writing ---------------------------------------------------------------------------
 
-QJsonArray vec(const Vec3& v) { return QJsonArray{v[0], v[1], v[2]}; }
-QJsonArray color(const Color& c) { return QJsonArray{c[0], c[1], c[2]}; }
+QJsonArray vec(const Vec3& v) {
+    return QJsonArray{v[0], v[1], v[2]};
+}
+QJsonArray color(const Color& c) {
+    return QJsonArray{c[0], c[1], c[2]};
+}
 
 const char* colliderTypeName(ColliderType t) {
     switch (t) {
-        case ColliderType::Plane: return "plane";
-        case ColliderType::Sphere: return "sphere";
-        case ColliderType::Capsule: return "capsule";
-        case ColliderType::Mesh: return "mesh";
+        case ColliderType::Plane:
+            return "plane";
+        case ColliderType::Sphere:
+            return "sphere";
+        case ColliderType::Capsule:
+            return "capsule";
+        case ColliderType::Mesh:
+            return "mesh";
     }
     return "sphere";
 }
 
 const char* styleName(RenderStyle s) {
     switch (s) {
-        case RenderStyle::Shaded: return "shaded";
-        case RenderStyle::Flat: return "flat";
-        case RenderStyle::Toon: return "toon";
-        case RenderStyle::LineArt: return "lineart";
+        case RenderStyle::Shaded:
+            return "shaded";
+        case RenderStyle::Flat:
+            return "flat";
+        case RenderStyle::Toon:
+            return "toon";
+        case RenderStyle::LineArt:
+            return "lineart";
     }
     return "shaded";
 }
@@ -60,7 +71,8 @@ QJsonObject cameraObject(const CameraState& c) {
 
 // The construction record of an editable fold (see Fold in project_state.h).
 QJsonObject foldRecordObject(const Fold& f) {
-    QJsonArray chain, weights, origins, normals, original, spokes, replaced, added, evened, evenedFrom;
+    QJsonArray chain, weights, origins, normals, original, spokes, replaced, added, evened,
+        evenedFrom;
     for (size_t i = 0; i < f.chain.size(); ++i) {
         chain.append(qint64(f.chain[i]));
         weights.append(f.weights[i]);
@@ -82,10 +94,14 @@ QJsonObject foldRecordObject(const Fold& f) {
         for (const auto& t : list) a.append(QJsonArray{qint64(t[0]), qint64(t[1]), qint64(t[2])});
         return a;
     };
-    return QJsonObject{{"chain", chain},           {"weights", weights},
-                       {"origins", origins},       {"normals", normals},
-                       {"original", original},     {"spokes", spokes},
-                       {"evened", evened},         {"evenedFrom", evenedFrom},
+    return QJsonObject{{"chain", chain},
+                       {"weights", weights},
+                       {"origins", origins},
+                       {"normals", normals},
+                       {"original", original},
+                       {"spokes", spokes},
+                       {"evened", evened},
+                       {"evenedFrom", evenedFrom},
                        {"replacedFaces", faces(f.replacedFaces)},
                        {"addedFaces", faces(f.addedFaces)}};
 }
@@ -108,9 +124,12 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
     QJsonArray colliders;
     for (size_t i = 0; i < s.colliders.size(); ++i) {
         const Collider& c = s.colliders[i];
-        QJsonObject o{{"type", colliderTypeName(c.type)}, {"name", QString::fromStdString(c.name)},
-                      {"enabled", c.enabled},           {"a", vec(c.a)},
-                      {"b", vec(c.b)},                  {"radius", c.radius}};
+        QJsonObject o{{"type", colliderTypeName(c.type)},
+                      {"name", QString::fromStdString(c.name)},
+                      {"enabled", c.enabled},
+                      {"a", vec(c.a)},
+                      {"b", vec(c.b)},
+                      {"radius", c.radius}};
         if (c.type == ColliderType::Mesh) o["body"] = QString("bodies/%1.dmsh").arg(i);
         colliders.append(o);
     }
@@ -230,7 +249,8 @@ public:
         auto t = triple(o.value(key), path + "." + key);
         return Vec3(t[0], t[1], t[2]);
     }
-    Color color(const QJsonObject& o, const char* key, const QString& path, const Color& def) const {
+    Color color(const QJsonObject& o, const char* key, const QString& path,
+                const Color& def) const {
         if (!o.contains(key)) return def;
         auto t = triple(o.value(key), path + "." + key);
         for (double c : t)
@@ -256,7 +276,8 @@ CameraState readCamera(const Reader& r, const QJsonObject& o, const QString& pat
 
 uint32_t readIndex(const Reader& r, const QJsonValue& v, const QString& path) {
     const double d = v.toDouble(-1);
-    if (!v.isDouble() || d < 0 || d > 4e9 || d != std::floor(d)) r.fail(path, "must be a vertex index");
+    if (!v.isDouble() || d < 0 || d > 4e9 || d != std::floor(d))
+        r.fail(path, "must be a vertex index");
     return uint32_t(d);
 }
 
@@ -264,8 +285,8 @@ void readFoldRecord(const Reader& r, const QJsonObject& o, const QString& path, 
     const QJsonArray chain = r.array(o, "chain", path), weights = r.array(o, "weights", path),
                      origins = r.array(o, "origins", path), normals = r.array(o, "normals", path),
                      original = r.array(o, "original", path);
-    if (weights.size() != chain.size() || origins.size() != chain.size() || normals.size() != chain.size() ||
-        original.size() != chain.size())
+    if (weights.size() != chain.size() || origins.size() != chain.size() ||
+        normals.size() != chain.size() || original.size() != chain.size())
         r.fail(path, "has chain arrays of different lengths");
     auto vec3At = [&](const QJsonArray& a, int i, const char* name) {
         const auto t = r.triple(a[i], QString("%1.%2[%3]").arg(path, name).arg(i));
@@ -274,7 +295,8 @@ void readFoldRecord(const Reader& r, const QJsonObject& o, const QString& path, 
     for (int i = 0; i < chain.size(); ++i) {
         f.chain.push_back(readIndex(r, chain[i], QString("%1.chain[%2]").arg(path).arg(i)));
         const double w = weights[i].toDouble(-1);
-        if (!weights[i].isDouble() || !(w >= 0 && w <= 1)) r.fail(QString("%1.weights[%2]").arg(path).arg(i), "must lie in [0, 1]");
+        if (!weights[i].isDouble() || !(w >= 0 && w <= 1))
+            r.fail(QString("%1.weights[%2]").arg(path).arg(i), "must lie in [0, 1]");
         f.weights.push_back(w);
         f.origins.push_back(vec3At(origins, i, "origins"));
         f.normals.push_back(vec3At(normals, i, "normals"));
@@ -284,7 +306,8 @@ void readFoldRecord(const Reader& r, const QJsonObject& o, const QString& path, 
     for (int i = 0; i < spokes.size(); ++i) {
         const QString sp = QString("%1.spokes[%2]").arg(path).arg(i);
         const QJsonArray a = spokes[i].toArray();
-        if (!spokes[i].isArray() || a.size() != 3 || !a[2].isArray()) r.fail(sp, "must be [chainIndex, ring, [points]]");
+        if (!spokes[i].isArray() || a.size() != 3 || !a[2].isArray())
+            r.fail(sp, "must be [chainIndex, ring, [points]]");
         FoldSpoke s;
         s.chainIndex = readIndex(r, a[0], sp + "[0]");
         s.ring = readIndex(r, a[1], sp + "[1]");
@@ -325,9 +348,11 @@ void checkFoldRecord(const Reader& r, const Fold& f, size_t vertices, const QStr
         r.fail(path, e.what());
     }
     auto in = [&](uint32_t v) { return v < vertices; };
-    bool ok = std::all_of(f.chain.begin(), f.chain.end(), in) && std::all_of(f.evened.begin(), f.evened.end(), in);
+    bool ok = std::all_of(f.chain.begin(), f.chain.end(), in) &&
+              std::all_of(f.evened.begin(), f.evened.end(), in);
     for (const FoldSpoke& s : f.spokes)
-        ok = ok && s.chainIndex < f.chain.size() && in(s.ring) && s.points.size() == f.profile.controls.size() &&
+        ok = ok && s.chainIndex < f.chain.size() && in(s.ring) &&
+             s.points.size() == f.profile.controls.size() &&
              std::all_of(s.points.begin(), s.points.end(), in);
     for (const auto* list : {&f.replacedFaces, &f.addedFaces})
         for (const auto& t : *list) ok = ok && std::all_of(t.begin(), t.end(), in);
@@ -353,7 +378,8 @@ std::string readEntry(zip_t* za, const char* name, const std::string& what, bool
     if (st.size > kMaxEntryBytes)
         throw FileFormatError(what + ": entry '" + name + "' is implausibly large");
     zip_file_t* zf = zip_fopen_index(za, zip_uint64_t(idx), 0);
-    if (!zf) throw FileFormatError(what + ": cannot open '" + name + "' (" + zip_strerror(za) + ")");
+    if (!zf)
+        throw FileFormatError(what + ": cannot open '" + name + "' (" + zip_strerror(za) + ")");
     std::string data(size_t(st.size), '\0');
     zip_int64_t got = st.size ? zip_fread(zf, data.data(), st.size) : 0;
     zip_fclose(zf);
@@ -408,13 +434,13 @@ std::string encodeProjectArchive(const std::vector<std::pair<std::string, std::s
     return out;
 }
 
-
 std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
                           const std::string& thumbnailPng) {
     // Every buffer handed to libzip must outlive zip_close.
     std::vector<std::pair<std::string, std::string>> entries;
-    entries.emplace_back("manifest.json",
-                         QJsonDocument(manifest(state, !thumbnailPng.empty())).toJson().toStdString());
+    entries.emplace_back(
+        "manifest.json",
+        QJsonDocument(manifest(state, !thumbnailPng.empty())).toJson().toStdString());
     entries.emplace_back("mesh.dmsh", encodeMesh(takeSnapshot(mesh)));
     for (size_t i = 0; i < state.colliders.size(); ++i) {
         const Collider& c = state.colliders[i];
@@ -493,11 +519,16 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
         const QJsonObject o = colliders[i].toObject();
         Collider c;
         const std::string type = r.string(o, "type", path, "");
-        if (type == "plane") c.type = ColliderType::Plane;
-        else if (type == "sphere") c.type = ColliderType::Sphere;
-        else if (type == "capsule") c.type = ColliderType::Capsule;
-        else if (type == "mesh") c.type = ColliderType::Mesh;
-        else r.fail(path + ".type", "must be plane, sphere, capsule or mesh");
+        if (type == "plane")
+            c.type = ColliderType::Plane;
+        else if (type == "sphere")
+            c.type = ColliderType::Sphere;
+        else if (type == "capsule")
+            c.type = ColliderType::Capsule;
+        else if (type == "mesh")
+            c.type = ColliderType::Mesh;
+        else
+            r.fail(path + ".type", "must be plane, sphere, capsule or mesh");
         c.name = r.string(o, "name", path, "");
         c.enabled = r.boolean(o, "enabled", path, true);
         c.a = r.vec3(o, "a", path, c.a);
@@ -506,8 +537,8 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
         if (c.type == ColliderType::Mesh) {
             const std::string entry = r.string(o, "body", path, "");
             if (entry.empty()) r.fail(path + ".body", "is missing");
-            MeshSnapshot body = decodeMesh(readEntry(za.get(), entry.c_str(), what, true),
-                                           what + ": " + entry);
+            MeshSnapshot body =
+                decodeMesh(readEntry(za.get(), entry.c_str(), what, true), what + ": " + entry);
             c.points = std::move(body.points);
             c.faces = std::move(body.faces);
         }
@@ -544,7 +575,8 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
         f.baked = r.boolean(o, "baked", path, false);
         f.flipNormal = r.boolean(o, "flipNormal", path, false);
         f.closed = r.boolean(o, "closed", path, false);
-        if (o.contains("record") && !f.baked) readFoldRecord(r, r.object(o, "record", path), path + ".record", f);
+        if (o.contains("record") && !f.baked)
+            readFoldRecord(r, r.object(o, "record", path), path + ".record", f);
         s.folds.push_back(std::move(f));
     }
 
@@ -561,11 +593,16 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     RenderSettings& rs = s.render;
     const QString rp = "render";
     const std::string style = r.string(render, "style", rp, "shaded");
-    if (style == "shaded") rs.style = RenderStyle::Shaded;
-    else if (style == "flat") rs.style = RenderStyle::Flat;
-    else if (style == "toon") rs.style = RenderStyle::Toon;
-    else if (style == "lineart") rs.style = RenderStyle::LineArt;
-    else r.fail("render.style", "must be shaded, flat, toon or lineart");
+    if (style == "shaded")
+        rs.style = RenderStyle::Shaded;
+    else if (style == "flat")
+        rs.style = RenderStyle::Flat;
+    else if (style == "toon")
+        rs.style = RenderStyle::Toon;
+    else if (style == "lineart")
+        rs.style = RenderStyle::LineArt;
+    else
+        r.fail("render.style", "must be shaded, flat, toon or lineart");
     rs.background = r.color(render, "background", rp, rs.background);
     rs.transparentBackground = r.boolean(render, "transparentBackground", rp, false);
     rs.clothFront = r.color(render, "clothFront", rp, rs.clothFront);
@@ -589,7 +626,8 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
         try {
             checkSketchImageHeader(*image);
         } catch (const FileFormatError& e) {
-            throw FileFormatError(what + ": the sketch overlay '" + entry + "' is unusable (" + e.what() + ")");
+            throw FileFormatError(what + ": the sketch overlay '" + entry + "' is unusable (" +
+                                  e.what() + ")");
         }
         s.overlay.image = std::move(image);
         s.overlay.name = r.string(o, "name", op, "");
@@ -602,8 +640,8 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     }
 
     const std::string meshEntry = r.string(m, "mesh", "", "mesh.dmsh");
-    MeshSnapshot snap = decodeMesh(readEntry(za.get(), meshEntry.c_str(), what, true),
-                                   what + ": " + meshEntry);
+    MeshSnapshot snap =
+        decodeMesh(readEntry(za.get(), meshEntry.c_str(), what, true), what + ": " + meshEntry);
     if (snap.faces.empty()) throw FileFormatError(what + ": the project's mesh has no faces");
     for (size_t i = 0; i < s.folds.size(); ++i)
         checkFoldRecord(r, s.folds[i], snap.points.size(), QString("folds[%1].record").arg(i));

@@ -3,13 +3,13 @@
 // current mesh in Drapery's binary mesh encoding, collider bodies and an optional thumbnail.
 // The format is described in docs/project-format.md.
 
-#include "io/mesh_io.h"
-#include "mesh/cloth_mesh.h"
-#include "project_state.h"
-
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "io/mesh_io.h"
+#include "mesh/cloth_mesh.h"
+#include "project_state.h"
 
 namespace drapery {
 

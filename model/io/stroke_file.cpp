@@ -1,14 +1,13 @@
 #include "io/stroke_file.h"
 
-#include "errors.h"
-#include "io/atomic_file.h"
-#include "io/project_io.h"
-
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
-
 #include <cmath>
+
+#include "errors.h"
+#include "io/atomic_file.h"
+#include "io/project_io.h"
 
 namespace drapery {
 
@@ -16,12 +15,15 @@ StrokeFile parseStrokeFile(const std::string& json, const std::string& what) {
     QJsonParseError perr;
     const QJsonDocument doc = QJsonDocument::fromJson(QByteArray::fromStdString(json), &perr);
     if (perr.error != QJsonParseError::NoError || !doc.isObject())
-        throw FileFormatError(what + ": not a JSON object (" + perr.errorString().toStdString() + ")");
+        throw FileFormatError(what + ": not a JSON object (" + perr.errorString().toStdString() +
+                              ")");
     const QJsonObject o = doc.object();
     StrokeFile s;
     auto numbers = [&](const QJsonValue& v, int n, const std::string& path) {
         const QJsonArray a = v.toArray();
-        if (!v.isArray() || a.size() != n) throw FileFormatError(what + ": '" + path + "' must hold " + std::to_string(n) + " numbers");
+        if (!v.isArray() || a.size() != n)
+            throw FileFormatError(what + ": '" + path + "' must hold " + std::to_string(n) +
+                                  " numbers");
         std::vector<double> out;
         for (const auto& e : a) {
             if (!e.isDouble() || !std::isfinite(e.toDouble()) || std::abs(e.toDouble()) > 1e12)
@@ -31,7 +33,8 @@ StrokeFile parseStrokeFile(const std::string& json, const std::string& what) {
         return out;
     };
     if (o.contains("points")) {
-        if (!o.value("points").isArray()) throw FileFormatError(what + ": 'points' must be an array");
+        if (!o.value("points").isArray())
+            throw FileFormatError(what + ": 'points' must be an array");
         const QJsonArray a = o.value("points").toArray();
         for (int i = 0; i < a.size(); ++i) {
             const auto p = numbers(a[i], 3, "points[" + std::to_string(i) + "]");
@@ -39,13 +42,17 @@ StrokeFile parseStrokeFile(const std::string& json, const std::string& what) {
         }
     } else if (o.contains("screen")) {
         s.screen = true;
-        if (!o.value("camera").isObject()) throw FileFormatError(what + ": a screen stroke needs a 'camera' object");
-        s.camera = cameraFromJson(QJsonDocument(o.value("camera").toObject()).toJson().toStdString(), what);
+        if (!o.value("camera").isObject())
+            throw FileFormatError(what + ": a screen stroke needs a 'camera' object");
+        s.camera = cameraFromJson(
+            QJsonDocument(o.value("camera").toObject()).toJson().toStdString(), what);
         const auto vp = numbers(o.value("viewport"), 2, "viewport");
-        if (vp[0] < 1 || vp[1] < 1) throw FileFormatError(what + ": 'viewport' must be at least 1 x 1 pixels");
+        if (vp[0] < 1 || vp[1] < 1)
+            throw FileFormatError(what + ": 'viewport' must be at least 1 x 1 pixels");
         s.viewportWidth = vp[0];
         s.viewportHeight = vp[1];
-        if (!o.value("screen").isArray()) throw FileFormatError(what + ": 'screen' must be an array");
+        if (!o.value("screen").isArray())
+            throw FileFormatError(what + ": 'screen' must be an array");
         const QJsonArray a = o.value("screen").toArray();
         for (int i = 0; i < a.size(); ++i) {
             const auto p = numbers(a[i], 2, "screen[" + std::to_string(i) + "]");
@@ -57,7 +64,9 @@ StrokeFile parseStrokeFile(const std::string& json, const std::string& what) {
     return s;
 }
 
-StrokeFile readStrokeFile(const std::string& path) { return parseStrokeFile(readWholeFile(path, 64u << 20), path); }
+StrokeFile readStrokeFile(const std::string& path) {
+    return parseStrokeFile(readWholeFile(path, 64u << 20), path);
+}
 
 StrokeProjection projectStrokeFile(const StrokeFile& s, const TriangleBvh& bvh, Vec3* viewer) {
     if (!s.screen) return projectWorldStroke(bvh, s.points);

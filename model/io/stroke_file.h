@@ -5,13 +5,13 @@
 // in pixels from the viewport's top-left corner
 //   {"camera": {...}, "viewport": [width, height], "screen": [[u, v], ...]}.
 
-#include "geometry/triangle_bvh.h"
-#include "project_state.h"
-#include "sketch/stroke.h"
-
 #include <array>
 #include <string>
 #include <vector>
+
+#include "geometry/triangle_bvh.h"
+#include "project_state.h"
+#include "sketch/stroke.h"
 
 namespace drapery {
 

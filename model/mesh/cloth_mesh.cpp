@@ -1,13 +1,15 @@
 #include "mesh/cloth_mesh.h"
 
-#include "errors.h"
-
 #include <cstring>
 #include <string>
 
+#include "errors.h"
+
 namespace drapery {
 
-ClothMesh::ClothMesh() { addProperties(); }
+ClothMesh::ClothMesh() {
+    addProperties();
+}
 
 ClothMesh::ClothMesh(const ClothMesh& other) : TriMeshBase(other) {
     // The base copy brings the property containers; the handles are plain indices into them.
@@ -94,12 +96,14 @@ bool planHalfedges(const MeshSnapshot& s, HalfedgePlan& plan) {
     const size_t nv = s.points.size(), nf = s.faces.size();
     std::vector<uint32_t> start(nv + 1, 0);
     for (const auto& t : s.faces) {
-        if (t[0] >= nv || t[1] >= nv || t[2] >= nv || t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
+        if (t[0] >= nv || t[1] >= nv || t[2] >= nv || t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+            return false;
         for (uint32_t c : t) ++start[c + 1];
     }
     for (size_t i = 0; i < nv; ++i) start[i + 1] += start[i];
     // Outgoing directed edges per vertex: target vertex, and which face corner made the entry.
-    std::vector<uint32_t> target(start.back()), fill(start.begin(), start.end() - 1), corner(3 * nf);
+    std::vector<uint32_t> target(start.back()), fill(start.begin(), start.end() - 1),
+        corner(3 * nf);
     for (size_t fi = 0; fi < nf; ++fi)
         for (int k = 0; k < 3; ++k) {
             const uint32_t a = s.faces[fi][size_t(k)];
@@ -129,8 +133,10 @@ bool planHalfedges(const MeshSnapshot& s, HalfedgePlan& plan) {
             plan.edges.push_back({a, b});
             halfedge[ab] = 2 * e;
             const int ba = find(b, a);
-            if (ba >= 0) halfedge[size_t(ba)] = 2 * e + 1;
-            else boundary.push_back(2 * e + 1);
+            if (ba >= 0)
+                halfedge[size_t(ba)] = 2 * e + 1;
+            else
+                boundary.push_back(2 * e + 1);
         }
     const size_t nh = 2 * plan.edges.size();
     auto to = [&](int h) { return plan.edges[size_t(h) / 2][(h & 1) ? 0 : 1]; };
@@ -207,7 +213,8 @@ void applyPlan(ClothMesh& mesh, const MeshSnapshot& s, const HalfedgePlan& plan)
         const FaceHandle f{int(fi)};
         mesh.set_halfedge_handle(f, HalfedgeHandle{plan.faceHalfedge[fi]});
         const auto& t = s.faces[fi];  // the face's corners in circulation order
-        const Vec3 n = mesh.TriMeshBase::PolyMesh::calc_face_normal(s.points[t[0]], s.points[t[1]], s.points[t[2]]);
+        const Vec3 n = mesh.TriMeshBase::PolyMesh::calc_face_normal(s.points[t[0]], s.points[t[1]],
+                                                                    s.points[t[2]]);
         mesh.set_normal(f, n);
         for (uint32_t c : t) sum[c] += n;
     }
@@ -239,7 +246,8 @@ void restoreSnapshot(ClothMesh& mesh, const MeshSnapshot& s) {
     for (size_t i = 0; i < s.faces.size(); ++i) {
         const auto& t = s.faces[i];
         if (t[0] >= nv || t[1] >= nv || t[2] >= nv)
-            throw TopologyError("snapshot face " + std::to_string(i) + " refers to a missing vertex");
+            throw TopologyError("snapshot face " + std::to_string(i) +
+                                " refers to a missing vertex");
         const VertexHandle a{int(t[0])}, b{int(t[1])}, c{int(t[2])};
         if (!canAddTriangle(rebuilt, a, b, c) || !rebuilt.add_face(a, b, c).is_valid())
             throw TopologyError("snapshot face " + std::to_string(i) + " is not manifold");
@@ -278,16 +286,18 @@ bool canAddTriangle(const ClothMesh& m, VertexHandle a, VertexHandle b, VertexHa
 namespace {
 template <typename T>
 bool sameBytes(const std::vector<T>& a, const std::vector<T>& b) {
-    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+    return a.size() == b.size() &&
+           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 }  // namespace
 
 bool bitIdentical(const MeshSnapshot& a, const MeshSnapshot& b) {
-    return sameBytes(a.points, b.points) && sameBytes(a.faces, b.faces) && sameBytes(a.rest, b.rest) &&
-           sameBytes(a.pinned, b.pinned) && sameBytes(a.fold, b.fold);
+    return sameBytes(a.points, b.points) && sameBytes(a.faces, b.faces) &&
+           sameBytes(a.rest, b.rest) && sameBytes(a.pinned, b.pinned) && sameBytes(a.fold, b.fold);
 }
 
-MeshSnapshot keepVertices(const MeshSnapshot& s, const std::vector<char>& drop, std::vector<int>& oldToNew) {
+MeshSnapshot keepVertices(const MeshSnapshot& s, const std::vector<char>& drop,
+                          std::vector<int>& oldToNew) {
     const size_t nv = s.points.size();
     oldToNew.assign(nv, -1);
     MeshSnapshot out;

@@ -4,7 +4,6 @@
 // that undo stores in place of handles (handles do not survive garbage collection).
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -89,7 +88,8 @@ bool bitIdentical(const MeshSnapshot& a, const MeshSnapshot& b);
 
 // The vertices of s without those marked in drop, in order, with their properties; faces are left
 // to the caller. oldToNew[v] is v's new index, or -1 for a dropped vertex.
-MeshSnapshot keepVertices(const MeshSnapshot& s, const std::vector<char>& drop, std::vector<int>& oldToNew);
+MeshSnapshot keepVertices(const MeshSnapshot& s, const std::vector<char>& drop,
+                          std::vector<int>& oldToNew);
 
 std::vector<Vec3> positions(const ClothMesh& mesh);
 // \pre points.size() == mesh.n_vertices()

@@ -1,8 +1,8 @@
 #include "mesh/default_models.h"
 
-#include "errors.h"
-
 #include <cmath>
+
+#include "errors.h"
 
 namespace drapery {
 
@@ -88,7 +88,8 @@ DefaultModel makeDefaultSkirt() {
     };
     const double bandStep = std::sqrt(3.0) / 2 * edgeAt(kWaistR);
     int index = 0;
-    for (int b = 0; b < kBandRows; ++b, ++index) addRing(kWaistY + (kBandRows - b) * bandStep, kWaistR, index);
+    for (int b = 0; b < kBandRows; ++b, ++index)
+        addRing(kWaistY + (kBandRows - b) * bandStep, kWaistR, index);
     for (double s : rowS) {
         const double t = s / slant;
         addRing(kWaistY + (kHemY - kWaistY) * t, kWaistR + (kHemR - kWaistR) * t, index++);
@@ -103,8 +104,10 @@ DefaultModel makeDefaultSkirt() {
     };
     for (size_t r = 0; r + 1 < rows.size(); ++r) {
         Row a = rows[r], b = rows[r + 1];
-        if (a.u.front() > b.u.front()) wrapFront(a);
-        else if (b.u.front() > a.u.front()) wrapFront(b);
+        if (a.u.front() > b.u.front())
+            wrapFront(a);
+        else if (b.u.front() > a.u.front())
+            wrapFront(b);
         zipRows(mesh, a, b);
     }
     for (auto v : rows.front().v) mesh.setPinned(v, true);

@@ -6,11 +6,11 @@
 // about the paper's size (its shirt: 6073 vertices, 11898 faces), with their supports as
 // colliders and their hanging vertices pinned.
 
-#include "mesh/cloth_mesh.h"
-#include "project_state.h"
-
 #include <string>
 #include <vector>
+
+#include "mesh/cloth_mesh.h"
+#include "project_state.h"
 
 namespace drapery {
 
@@ -25,7 +25,8 @@ DefaultModel makeDefaultSkirt();
 // A curtain hanging from a rod by rings (every sixth top vertex pinned); ground plane.
 DefaultModel makeDefaultCurtain();
 
-const std::vector<std::string>& defaultModelNames();  // {"skirt", "curtain"}; the first is the default
+const std::vector<std::string>&
+defaultModelNames();  // {"skirt", "curtain"}; the first is the default
 // Throws InvalidInputError for an unknown name.
 DefaultModel makeDefaultModel(const std::string& name);
 

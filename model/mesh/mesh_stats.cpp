@@ -48,14 +48,18 @@ MeshStats computeStats(const ClothMesh& mesh) {
         s.minEdgeLength = std::min(s.minEdgeLength, len);
         s.maxEdgeLength = std::max(s.maxEdgeLength, len);
     }
-    if (s.edges) s.meanEdgeLength = sum / double(s.edges);
-    else s.minEdgeLength = 0;
+    if (s.edges)
+        s.meanEdgeLength = sum / double(s.edges);
+    else
+        s.minEdgeLength = 0;
     return s;
 }
 
 const std::vector<LengthUnit>& lengthUnits() {
-    static const std::vector<LengthUnit> units{
-        {"m", "metres", 1.0}, {"cm", "centimetres", 0.01}, {"mm", "millimetres", 0.001}, {"in", "inches", 0.0254}};
+    static const std::vector<LengthUnit> units{{"m", "metres", 1.0},
+                                               {"cm", "centimetres", 0.01},
+                                               {"mm", "millimetres", 0.001},
+                                               {"in", "inches", 0.0254}};
     return units;
 }
 

@@ -1,9 +1,9 @@
 #pragma once
 // Summary figures of a mesh, as `drapery-cli info` and the status bar report them. O(V + F).
 
-#include "mesh/cloth_mesh.h"
-
 #include <vector>
+
+#include "mesh/cloth_mesh.h"
 
 namespace drapery {
 

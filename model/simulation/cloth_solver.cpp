@@ -1,23 +1,25 @@
 #include "simulation/cloth_solver.h"
 
+#include <algorithm>
+
 #include "errors.h"
 #include "mesh/mesh_stats.h"
-
-#include <algorithm>
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
 #include <cmath>
 #include <deque>
-#include <queue>
 #include <limits>
+#include <queue>
 #include <sstream>
 
 namespace drapery {
 
 namespace {
 
-bool finite(const Vec3& p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+bool finite(const Vec3& p) {
+    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
 
 // No draping cloth moves this fast (m/s); a vertex that does is an unstable integration.
 constexpr double kRunawaySpeed = 500.0;
@@ -54,7 +56,8 @@ void require(bool ok, const std::string& what) {
 // Wind gusts: a few sine waves travelling along the wind, with incommensurate frequencies, so
 // the force varies smoothly and without a visible period. Values in about [-1, 1].
 double gust(const Vec3& p, double t, int k) {
-    static const double freq[3][4] = {{1.3, 2.1, 0.7, 0.0}, {0.9, 1.7, 2.9, 1.1}, {2.3, 0.5, 1.9, 2.2}};
+    static const double freq[3][4] = {
+        {1.3, 2.1, 0.7, 0.0}, {0.9, 1.7, 2.9, 1.1}, {2.3, 0.5, 1.9, 2.2}};
     const double* f = freq[k % 3];
     return 0.5 * std::sin(f[0] * 3.1 * t + f[1] * 2.0 * p[0] + f[2] * 1.3 * p[1] + f[3]) +
            0.3 * std::sin(f[1] * 5.3 * t - f[2] * 3.7 * p[2] + f[0] * 2.9 * p[1] + 1.7 * k) +
@@ -77,7 +80,8 @@ inline double difference(const double* x, size_t a, size_t b, double& dx, double
 }
 
 // p[a] += ea d, p[b] -= eb d on the x, y, z lanes.
-inline void moveEnds(double* p, size_t a, size_t b, double ea, double eb, double dx, double dy, double dz) {
+inline void moveEnds(double* p, size_t a, size_t b, double ea, double eb, double dx, double dy,
+                     double dz) {
     p[a] += ea * dx;
     p[a + 1] += ea * dy;
     p[a + 2] += ea * dz;
@@ -88,8 +92,8 @@ inline void moveEnds(double* p, size_t a, size_t b, double ea, double eb, double
 
 // Structural or bending spring forces of springs [first, last): f[a] += c d, f[b] -= c d with
 // d = x[b] - x[a] and c = k (1 - L0 / |d|), in spring order.
-void springForcesPlain(const double* x, double* f, const uint32_t* A, const uint32_t* B, const double* L,
-                       size_t first, size_t last, double k) {
+void springForcesPlain(const double* x, double* f, const uint32_t* A, const uint32_t* B,
+                       const double* L, size_t first, size_t last, double k) {
     for (size_t s = first; s < last; ++s) {
         const size_t a = A[s], b = B[s];
         double dx, dy, dz;
@@ -101,8 +105,8 @@ void springForcesPlain(const double* x, double* f, const uint32_t* A, const uint
 }
 
 // Position Verlet with damping for the free vertices: x' = x + keep (x - x_prev) + f h² / m.
-void verletPlain(double* x, double* xp, const double* f, const double* inv, const uint8_t* pinned, size_t n, double h2,
-                 double keep) {
+void verletPlain(double* x, double* xp, const double* f, const double* inv, const uint8_t* pinned,
+                 size_t n, double h2, double keep) {
     for (size_t i = 0; i < n; ++i) {
         if (pinned[i]) continue;
         const double s = h2 * inv[i];
@@ -153,8 +157,8 @@ struct ProvotSweep {
     const double* rest;
     const uint8_t* pinned;
     double stretchRate;
-    double compression;   // compressionLimit: the shortest a spring may be, over its rest length
-    double floorFactor;   // a spring's tested squared floor over its tested squared limit
+    double compression;  // compressionLimit: the shortest a spring may be, over its rest length
+    double floorFactor;  // a spring's tested squared floor over its tested squared limit
 };
 
 // A spring over its limit by u = |d|² / (s L0)² ≤ kNearLimit has limit / |d| = u^(-1/2) taken
@@ -166,13 +170,15 @@ constexpr double kNearLimit = 1.05;
 
 // Spring i over its limit is shortened to it: both ends half each, only the free end next to a
 // pin (Provot's rule).
-__attribute__((always_inline)) inline void provotCorrect(const ProvotSweep& p, size_t i, double dx, double dy, double dz, double len2) {
+__attribute__((always_inline)) inline void provotCorrect(const ProvotSweep& p, size_t i, double dx,
+                                                         double dy, double dz, double len2) {
     double* __restrict x = p.x;
     const size_t a = p.a[i], b = p.b[i];
     const bool pa = p.pinned[a / 4], pb = p.pinned[b / 4];
     const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
     const double u = len2 * p.invLimit2[i];
-    const double ratio = u <= kNearLimit ? (0.375 * u - 1.25) * u + 1.875 : p.stretchRate * p.rest[i] / std::sqrt(len2);
+    const double ratio = u <= kNearLimit ? (0.375 * u - 1.25) * u + 1.875
+                                         : p.stretchRate * p.rest[i] / std::sqrt(len2);
     const double excess = 1.0 - ratio;
     moveEnds(x, a, b, wa * excess, wb * excess, dx, dy, dz);
 }
@@ -184,14 +190,15 @@ enum SweepResult : int { kWithin = 0, kOver = 1, kBeyond = 2 };
 // Spring i shorter than its floor is lengthened to it, the same way, with an exact square root
 // (few springs on the default cloth; a soft one keeps many at the floor). A spring of length zero
 // has no direction to grow in and is left.
-__attribute__((noinline)) void provotLengthen(const ProvotSweep& p, size_t i, double dx, double dy, double dz,
-                                              double len2) {
+__attribute__((noinline)) void provotLengthen(const ProvotSweep& p, size_t i, double dx, double dy,
+                                              double dz, double len2) {
     if (len2 == 0) return;
     double* __restrict x = p.x;
     const size_t a = p.a[i], b = p.b[i];
     const bool pa = p.pinned[a / 4], pb = p.pinned[b / 4];
     const double wa = pa ? 0.0 : (pb ? 1.0 : 0.5), wb = pb ? 0.0 : (pa ? 1.0 : 0.5);
-    const double excess = 1.0 - p.compression * p.rest[i] / std::sqrt(len2);  // negative: the ends part
+    const double excess =
+        1.0 - p.compression * p.rest[i] / std::sqrt(len2);  // negative: the ends part
     moveEnds(x, a, b, wa * excess, wb * excess, dx, dy, dz);
 }
 
@@ -241,20 +248,24 @@ SweepFound provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, boo
 
 // |d_i|² of four differences d_i = (x, y, z, 0), as the plain loops compute it, (dx² + dy²) + dz²:
 // (x0 x1 z0 z1), (y0 y1 0 0), (x2 x3 z2 z3), (y2 y3 0 0) -> the x, y and z of the four.
-__attribute__((target("avx"), always_inline)) inline __m256d squaredLengths4(__m256d d0, __m256d d1, __m256d d2,
+__attribute__((target("avx"), always_inline)) inline __m256d squaredLengths4(__m256d d0, __m256d d1,
+                                                                             __m256d d2,
                                                                              __m256d d3) {
     const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
     const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
-    const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20), dz = _mm256_permute2f128_pd(t0, t2, 0x31);
+    const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20),
+                  dz = _mm256_permute2f128_pd(t0, t2, 0x31);
     const __m256d dy = _mm256_permute2f128_pd(t1, t3, 0x20);
-    return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+    return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                         _mm256_mul_pd(dz, dz));
 }
 
 // Four springs at a time: the eight ends are loaded as whole vertices, the four differences
 // transposed into x, y and z lanes, the four lengths and coefficients computed at once; the
 // forces are then added back spring by spring in the plain loop's order.
-__attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, const uint32_t* A, const uint32_t* B,
-                                                     const double* L, size_t first, size_t last, double k) {
+__attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, const uint32_t* A,
+                                                    const uint32_t* B, const double* L,
+                                                    size_t first, size_t last, double k) {
     const __m256d kk = _mm256_set1_pd(k), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
     size_t s = first;
     for (; s + 4 <= last; s += 4) {
@@ -267,8 +278,10 @@ __attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, 
         const __m256d len2 = squaredLengths4(d0, d1, d2, d3);
         const __m256d ratio = _mm256_div_pd(_mm256_loadu_pd(L + s), _mm256_sqrt_pd(len2));
         // A zero-length spring exerts nothing (the plain loop skips it).
-        const __m256d c = _mm256_and_pd(_mm256_cmp_pd(len2, zero, _CMP_GT_OQ), _mm256_mul_pd(kk, _mm256_sub_pd(one, ratio)));
-        const __m256d lo = _mm256_permute2f128_pd(c, c, 0x00), hi = _mm256_permute2f128_pd(c, c, 0x11);
+        const __m256d c = _mm256_and_pd(_mm256_cmp_pd(len2, zero, _CMP_GT_OQ),
+                                        _mm256_mul_pd(kk, _mm256_sub_pd(one, ratio)));
+        const __m256d lo = _mm256_permute2f128_pd(c, c, 0x00),
+                      hi = _mm256_permute2f128_pd(c, c, 0x11);
         const __m256d c0 = _mm256_permute_pd(lo, 0x0), c1 = _mm256_permute_pd(lo, 0xF);
         const __m256d c2 = _mm256_permute_pd(hi, 0x0), c3 = _mm256_permute_pd(hi, 0xF);
         const __m256d f0 = _mm256_mul_pd(c0, d0), f1 = _mm256_mul_pd(c1, d1);
@@ -288,9 +301,11 @@ __attribute__((target("avx"))) void springForcesAvx(const double* x, double* f, 
 // Tests springs s0..s3 (in sweep order) against their squared limits (and floors, with Floor);
 // returns the first one outside them, or 4.
 template <bool Floor>
-__attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const ProvotSweep& p, size_t s0, size_t s1,
-                                                                         size_t s2, size_t s3, __m256d limit2,
-                                                                         __m256d floorFactor) {
+__attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const ProvotSweep& p,
+                                                                        size_t s0, size_t s1,
+                                                                        size_t s2, size_t s3,
+                                                                        __m256d limit2,
+                                                                        __m256d floorFactor) {
     const double* x = p.x;
     const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s0]), _mm256_load_pd(x + p.a[s0]));
     const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s1]), _mm256_load_pd(x + p.a[s1]));
@@ -298,26 +313,31 @@ __attribute__((target("avx"), always_inline)) inline int provotTest4Avx(const Pr
     const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + p.b[s3]), _mm256_load_pd(x + p.a[s3]));
     const __m256d len2 = squaredLengths4(d0, d1, d2, d3);
     __m256d outside = _mm256_cmp_pd(len2, limit2, _CMP_GT_OQ);
-    if (Floor) outside = _mm256_or_pd(outside, _mm256_cmp_pd(len2, _mm256_mul_pd(limit2, floorFactor), _CMP_LT_OQ));
+    if (Floor)
+        outside = _mm256_or_pd(outside,
+                               _mm256_cmp_pd(len2, _mm256_mul_pd(limit2, floorFactor), _CMP_LT_OQ));
     const int over = _mm256_movemask_pd(outside);
     return over ? __builtin_ctz(unsigned(over)) : 4;
 }
 
 // Four springs are tested at once (most are within their limit: a sub-step's first sweep finds
-// about 2% over on the hanging skirt); from the first one over its limit, in sweep order, the rest of the four are taken one
-// by one as the plain sweep takes them, so every test sees the corrections before it and the
-// result is the plain sweep's, bit for bit.
+// about 2% over on the hanging skirt); from the first one over its limit, in sweep order, the rest
+// of the four are taken one by one as the plain sweep takes them, so every test sees the
+// corrections before it and the result is the plain sweep's, bit for bit.
 template <bool Floor>
-__attribute__((target("avx"))) SweepFound provotSweepAvx(const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+__attribute__((target("avx"))) SweepFound provotSweepAvx(const ProvotSweep& p, size_t first,
+                                                         size_t last, bool backwards) {
     SweepFound found;
     // In a register for the whole sweep (read through p, it is reloaded after every store to x).
     const __m256d floorFactor = _mm256_set1_pd(p.floorFactor);
     if (!backwards) {
         size_t i = first;
         for (; i + 4 <= last; i += 4) {
-            const int lane = provotTest4Avx<Floor>(p, i, i + 1, i + 2, i + 3, _mm256_loadu_pd(p.limit2 + i), floorFactor);
+            const int lane = provotTest4Avx<Floor>(p, i, i + 1, i + 2, i + 3,
+                                                   _mm256_loadu_pd(p.limit2 + i), floorFactor);
             if (lane == 4) continue;
-            for (size_t j = i + size_t(lane); j < i + 4; ++j) found.add(provotSpring<Floor>(p, j), j);
+            for (size_t j = i + size_t(lane); j < i + 4; ++j)
+                found.add(provotSpring<Floor>(p, j), j);
         }
         for (; i < last; ++i) found.add(provotSpring<Floor>(p, i), i);
     } else {
@@ -325,8 +345,10 @@ __attribute__((target("avx"))) SweepFound provotSweepAvx(const ProvotSweep& p, s
         for (; i >= first + 4; i -= 4) {
             // Springs i-1, i-2, i-3, i-4 in this order.
             const __m256d forwards = _mm256_loadu_pd(p.limit2 + i - 4);
-            const __m256d limits = _mm256_permute_pd(_mm256_permute2f128_pd(forwards, forwards, 0x01), 0x5);
-            const int lane = provotTest4Avx<Floor>(p, i - 1, i - 2, i - 3, i - 4, limits, floorFactor);
+            const __m256d limits =
+                _mm256_permute_pd(_mm256_permute2f128_pd(forwards, forwards, 0x01), 0x5);
+            const int lane =
+                provotTest4Avx<Floor>(p, i - 1, i - 2, i - 3, i - 4, limits, floorFactor);
             if (lane == 4) continue;
             for (size_t j = i - 1 - size_t(lane); j + 4 >= i; --j) {
                 found.add(provotSpring<Floor>(p, j), j);
@@ -338,16 +360,19 @@ __attribute__((target("avx"))) SweepFound provotSweepAvx(const ProvotSweep& p, s
     return found;
 }
 
-__attribute__((target("avx"))) void verletAvx(double* x, double* xp, const double* f, const double* inv,
-                                               const uint8_t* pinned, size_t n, double h2, double keep) {
+__attribute__((target("avx"))) void verletAvx(double* x, double* xp, const double* f,
+                                              const double* inv, const uint8_t* pinned, size_t n,
+                                              double h2, double keep) {
     const __m256d k = _mm256_set1_pd(keep);
     for (size_t i = 0; i < n; ++i) {
         if (pinned[i]) continue;
         const __m256d s = _mm256_set1_pd(h2 * inv[i]);
-        const __m256d xi = _mm256_load_pd(x + 4 * i), pi = _mm256_load_pd(xp + 4 * i), fi = _mm256_load_pd(f + 4 * i);
+        const __m256d xi = _mm256_load_pd(x + 4 * i), pi = _mm256_load_pd(xp + 4 * i),
+                      fi = _mm256_load_pd(f + 4 * i);
         _mm256_store_pd(xp + 4 * i, xi);
-        _mm256_store_pd(x + 4 * i, _mm256_add_pd(_mm256_add_pd(xi, _mm256_mul_pd(k, _mm256_sub_pd(xi, pi))),
-                                                 _mm256_mul_pd(fi, s)));
+        _mm256_store_pd(x + 4 * i,
+                        _mm256_add_pd(_mm256_add_pd(xi, _mm256_mul_pd(k, _mm256_sub_pd(xi, pi))),
+                                      _mm256_mul_pd(fi, s)));
     }
 }
 
@@ -355,12 +380,17 @@ __attribute__((target("avx"))) void tethersAvx(const Tethers& t, size_t n) {
     const double* x = t.x;
     size_t i = 0;
     for (; i + 4 <= n; i += 4) {
-        const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i), _mm256_load_pd(x + t.anchor[i]));
-        const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 4), _mm256_load_pd(x + t.anchor[i + 1]));
-        const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 8), _mm256_load_pd(x + t.anchor[i + 2]));
-        const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 12), _mm256_load_pd(x + t.anchor[i + 3]));
+        const __m256d d0 =
+            _mm256_sub_pd(_mm256_load_pd(x + 4 * i), _mm256_load_pd(x + t.anchor[i]));
+        const __m256d d1 =
+            _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 4), _mm256_load_pd(x + t.anchor[i + 1]));
+        const __m256d d2 =
+            _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 8), _mm256_load_pd(x + t.anchor[i + 2]));
+        const __m256d d3 =
+            _mm256_sub_pd(_mm256_load_pd(x + 4 * i + 12), _mm256_load_pd(x + t.anchor[i + 3]));
         const __m256d len2 = squaredLengths4(d0, d1, d2, d3);
-        int over = _mm256_movemask_pd(_mm256_cmp_pd(len2, _mm256_loadu_pd(t.limit2 + i), _CMP_GT_OQ));
+        int over =
+            _mm256_movemask_pd(_mm256_cmp_pd(len2, _mm256_loadu_pd(t.limit2 + i), _CMP_GT_OQ));
         for (; over; over &= over - 1) tetherVertex(t, i + size_t(__builtin_ctz(unsigned(over))));
     }
     for (; i < n; ++i) tetherVertex(t, i);
@@ -372,16 +402,16 @@ bool haveAvx() {
 }
 #endif
 
-void springForces(bool simd, const double* x, double* f, const uint32_t* A, const uint32_t* B, const double* L,
-                  size_t first, size_t last, double k) {
+void springForces(bool simd, const double* x, double* f, const uint32_t* A, const uint32_t* B,
+                  const double* L, size_t first, size_t last, double k) {
 #ifdef DRAPERY_HAVE_AVX_PATH
     if (simd && haveAvx()) return springForcesAvx(x, f, A, B, L, first, last, k);
 #endif
     springForcesPlain(x, f, A, B, L, first, last, k);
 }
 
-void verlet(bool simd, double* x, double* xp, const double* f, const double* inv, const uint8_t* pinned, size_t n,
-            double h2, double keep) {
+void verlet(bool simd, double* x, double* xp, const double* f, const double* inv,
+            const uint8_t* pinned, size_t n, double h2, double keep) {
 #ifdef DRAPERY_HAVE_AVX_PATH
     if (simd && haveAvx()) return verletAvx(x, xp, f, inv, pinned, n, h2, keep);
 #endif
@@ -397,31 +427,36 @@ void tethers(bool simd, const Tethers& t, size_t n) {
 
 // floor: test the compression limit too (the planned, whole sweeps; the extra ones, local to the
 // stretched springs, do not, as the floor's test costs a quarter of a sweep).
-SweepFound provotSweep(bool simd, bool floor, const ProvotSweep& p, size_t first, size_t last, bool backwards) {
+SweepFound provotSweep(bool simd, bool floor, const ProvotSweep& p, size_t first, size_t last,
+                       bool backwards) {
 #ifdef DRAPERY_HAVE_AVX_PATH
     if (simd && haveAvx())
-        return floor ? provotSweepAvx<true>(p, first, last, backwards) : provotSweepAvx<false>(p, first, last, backwards);
+        return floor ? provotSweepAvx<true>(p, first, last, backwards)
+                     : provotSweepAvx<false>(p, first, last, backwards);
 #endif
-    return floor ? provotSweepPlain<true>(p, first, last, backwards) : provotSweepPlain<false>(p, first, last, backwards);
+    return floor ? provotSweepPlain<true>(p, first, last, backwards)
+                 : provotSweepPlain<false>(p, first, last, backwards);
 }
 
 // Orders springs [begin, end) by a greedy edge colouring (in their order, each takes the
 // smallest colour neither end has yet; stable within a colour), so that springs sharing a vertex
 // are apart. taken: a zero per vertex (scratch, left zero).
-void orderByColour(std::vector<uint32_t>& A, std::vector<uint32_t>& B, std::vector<double>& rest, size_t begin,
-                   size_t end, std::vector<uint64_t>& taken) {
+void orderByColour(std::vector<uint32_t>& A, std::vector<uint32_t>& B, std::vector<double>& rest,
+                   size_t begin, size_t end, std::vector<uint64_t>& taken) {
     std::vector<std::pair<int, size_t>> order;
     order.reserve(end - begin);
     for (size_t i = begin; i < end; ++i) {
         uint64_t& ta = taken[A[i]];
         uint64_t& tb = taken[B[i]];  // (a and b differ: no spring joins a vertex to itself)
         const uint64_t both = ta | tb;
-        const int colour = ~both ? __builtin_ctzll(~both) : 63;  // a vertex of valence > 63 shares colour 63
+        const int colour =
+            ~both ? __builtin_ctzll(~both) : 63;  // a vertex of valence > 63 shares colour 63
         ta |= uint64_t(1) << colour;
         tb |= uint64_t(1) << colour;
         order.emplace_back(colour, i);
     }
-    std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::stable_sort(order.begin(), order.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
     std::vector<uint32_t> a(end - begin), b(end - begin);
     std::vector<double> r(end - begin);
     for (size_t k = 0; k < order.size(); ++k) {
@@ -446,27 +481,35 @@ bool clothSolverHasSimd() {
 }
 
 void validateClothParams(const ClothParams& p) {
-    require(std::isfinite(p.k) && p.k > 0 && p.k <= 1e7, "the spring stiffness k must lie in (0, 1e7]");
+    require(std::isfinite(p.k) && p.k > 0 && p.k <= 1e7,
+            "the spring stiffness k must lie in (0, 1e7]");
     require(std::isfinite(p.stretchRate) && p.stretchRate >= 1.0 && p.stretchRate <= 10.0,
             "the stretch rate must lie in [1, 10]");
     require(std::isfinite(p.compressionLimit) && p.compressionLimit >= 0 && p.compressionLimit < 1,
             "the compression limit must lie in [0, 1) (0 turns it off)");
-    require(std::isfinite(p.bend) && p.bend >= 0 && p.bend <= 1e7, "the bending stiffness must lie in [0, 1e7]");
-    require(std::isfinite(p.damping) && p.damping >= 0 && p.damping < 1, "damping must lie in [0, 1)");
-    require(std::isfinite(p.friction) && p.friction >= 0 && p.friction <= 1, "friction must lie in [0, 1]");
-    require(finite(p.gravity) && p.gravity.norm() <= 100, "gravity must be a finite vector of at most 100 m/s²");
+    require(std::isfinite(p.bend) && p.bend >= 0 && p.bend <= 1e7,
+            "the bending stiffness must lie in [0, 1e7]");
+    require(std::isfinite(p.damping) && p.damping >= 0 && p.damping < 1,
+            "damping must lie in [0, 1)");
+    require(std::isfinite(p.friction) && p.friction >= 0 && p.friction <= 1,
+            "friction must lie in [0, 1]");
+    require(finite(p.gravity) && p.gravity.norm() <= 100,
+            "gravity must be a finite vector of at most 100 m/s²");
     require(finite(p.windDirection), "the wind direction must be finite");
     require(std::isfinite(p.windStrength) && p.windStrength >= 0 && p.windStrength <= 100,
             "the wind strength must lie in [0, 100] m/s");
-    require(p.windStrength == 0 || p.windDirection.norm() > 0, "the wind needs a non-zero direction");
-    require(std::isfinite(p.turbulence) && p.turbulence >= 0 && p.turbulence <= 1, "turbulence must lie in [0, 1]");
+    require(p.windStrength == 0 || p.windDirection.norm() > 0,
+            "the wind needs a non-zero direction");
+    require(std::isfinite(p.turbulence) && p.turbulence >= 0 && p.turbulence <= 1,
+            "turbulence must lie in [0, 1]");
     require(p.steps >= 1 && p.steps <= 10000000, "steps must lie in [1, 1e7]");
     require(std::isfinite(p.metresPerUnit) && p.metresPerUnit >= 1e-6 && p.metresPerUnit <= 1e3,
-            "the model unit must lie between a micrometre and a kilometre (metresPerUnit in [1e-6, 1e3])");
+            "the model unit must lie between a micrometre and a kilometre (metresPerUnit in [1e-6, "
+            "1e3])");
 }
 
-ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const std::vector<Collider>& colliders,
-                         const SolverOptions& options)
+ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params,
+                         const std::vector<Collider>& colliders, const SolverOptions& options)
     : m_params(params), m_options(options), m_colliders(colliders) {
     validateClothParams(params);
     m_unit = params.metresPerUnit;
@@ -485,7 +528,9 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
     m_prev = m_x;
     m_f.assign(4 * m_n, 0.0);
 
-    auto restPoint = [&](VertexHandle v) { return params.restFromStoredMesh ? mesh.rest(v) : mesh.point(v); };
+    auto restPoint = [&](VertexHandle v) {
+        return params.restFromStoredMesh ? mesh.rest(v) : mesh.point(v);
+    };
     // Structural springs in breadth-first order from the pins, so Provot's sweeps carry a
     // correction from a pin down the cloth in one pass.
     std::vector<int> depth(m_n, -1);
@@ -517,7 +562,8 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
         const int a = mesh.from_vertex_handle(h).idx(), b = mesh.to_vertex_handle(h).idx();
         edges.emplace_back(std::min(depth[size_t(a)], depth[size_t(b)]), e);
     }
-    std::stable_sort(edges.begin(), edges.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::stable_sort(edges.begin(), edges.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
     m_valenceStructural.assign(m_n, 0);
     m_valenceBending.assign(m_n, 0);
     for (const auto& [d, e] : edges) {
@@ -617,7 +663,8 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params, const
         m_mass[i] = std::max(m_mass[i], 0.2 * meanMass);
         m_invMass[i] = 1.0 / m_mass[i];
     }
-    m_thickness = options.thickness > 0 ? options.thickness : 0.25 * computeStats(mesh).meanEdgeLength;
+    m_thickness =
+        options.thickness > 0 ? options.thickness : 0.25 * computeStats(mesh).meanEdgeLength;
     chooseSubsteps();
     prepareProvot();
     m_stats.substepSweeps = m_substepSweeps;
@@ -638,8 +685,10 @@ void ClothSolver::chooseSubsteps() {
     // Gershgorin bound on the stiffest vertex: omega^2 <= sum of 2k / m over its springs.
     double stiffest = 0;
     for (size_t i = 0; i < m_n; ++i)
-        stiffest = std::max(stiffest, 2 * (m_params.k * m_valenceStructural[i] + m_params.bend * m_valenceBending[i]) *
-                                          m_invMass[i]);
+        stiffest = std::max(
+            stiffest,
+            2 * (m_params.k * m_valenceStructural[i] + m_params.bend * m_valenceBending[i]) *
+                m_invMass[i]);
     const double hMax = stiffest > 0 ? 0.8 * 2.0 / std::sqrt(stiffest) : m_options.frameTime;
     double h = m_options.substepOverride > 0 ? m_options.substepOverride : hMax;
     int n = int(std::ceil(m_options.frameTime / h - 1e-9));
@@ -649,12 +698,15 @@ void ClothSolver::chooseSubsteps() {
     // 1.057 s (s 1.3) and 1.077 s (s 1.1). Bounding the fall per sub-step holds it.
     const double g = m_params.gravity.norm() / m_unit;  // model units / s²
     if (g > 0 && m_meanRest > 0)
-        n = std::max(n, int(std::ceil(m_options.frameTime / std::sqrt(kMaxSagPerSubstep * m_meanRest / g) - 1e-9)));
+        n = std::max(
+            n, int(std::ceil(m_options.frameTime / std::sqrt(kMaxSagPerSubstep * m_meanRest / g) -
+                             1e-9)));
     n = std::clamp(n, 1, m_options.maxSubsteps);
     m_stats.substeps = n;
     m_stats.dt = m_options.frameTime / n;
     if (m_options.substepOverride > 0) {
-        m_stats.substeps = std::max(1, int(std::lround(m_options.frameTime / m_options.substepOverride)));
+        m_stats.substeps =
+            std::max(1, int(std::lround(m_options.frameTime / m_options.substepOverride)));
         m_stats.dt = m_options.substepOverride;
     }
 }
@@ -663,7 +715,8 @@ void ClothSolver::accumulateForces(double h) {
     double* f = m_f.data();
     const double* x = m_x.data();
     // Everything runs in model units: gravity in units / s², masses in kg from the area in m².
-    const double gx = m_params.gravity[0] / m_unit, gy = m_params.gravity[1] / m_unit, gz = m_params.gravity[2] / m_unit;
+    const double gx = m_params.gravity[0] / m_unit, gy = m_params.gravity[1] / m_unit,
+                 gz = m_params.gravity[2] / m_unit;
     const double* mass = m_mass.data();
     for (size_t i = 0; i < m_n; ++i) {
         f[4 * i] = gx * mass[i];
@@ -673,7 +726,8 @@ void ClothSolver::accumulateForces(double h) {
     const bool simd = m_options.simd;
     springForces(simd, x, f, m_a.data(), m_b.data(), m_rest.data(), 0, m_structural, m_params.k);
     if (m_params.bend > 0)
-        springForces(simd, x, f, m_a.data(), m_b.data(), m_rest.data(), m_structural, m_a.size(), m_params.bend);
+        springForces(simd, x, f, m_a.data(), m_b.data(), m_rest.data(), m_structural, m_a.size(),
+                     m_params.bend);
     if (m_params.windStrength > 0) {
         // Linear drag on the normal component: density * area * relative normal speed * rate,
         // shared by the three corners. Scalar code: this loop runs every sub-step.
@@ -684,7 +738,8 @@ void ClothSolver::accumulateForces(double h) {
         const uint32_t* tri = m_tris.data();
         const Vec3* wind = m_wind.data();
         for (size_t t = 0; t < nt; ++t) {
-            const size_t i0 = 4 * size_t(tri[3 * t]), i1 = 4 * size_t(tri[3 * t + 1]), i2 = 4 * size_t(tri[3 * t + 2]);
+            const size_t i0 = 4 * size_t(tri[3 * t]), i1 = 4 * size_t(tri[3 * t + 1]),
+                         i2 = 4 * size_t(tri[3 * t + 2]);
             const double ax = x[i1] - x[i0], ay = x[i1 + 1] - x[i0 + 1], az = x[i1 + 2] - x[i0 + 2];
             const double bx = x[i2] - x[i0], by = x[i2 + 1] - x[i0 + 1], bz = x[i2 + 2] - x[i0 + 2];
             const double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
@@ -692,11 +747,14 @@ void ClothSolver::accumulateForces(double h) {
             if (twice <= 0) continue;
             // The triangle's velocity from the Verlet history.
             const double vx = (x[i0] - xp[i0] + x[i1] - xp[i1] + x[i2] - xp[i2]) * inv;
-            const double vy = (x[i0 + 1] - xp[i0 + 1] + x[i1 + 1] - xp[i1 + 1] + x[i2 + 1] - xp[i2 + 1]) * inv;
-            const double vz = (x[i0 + 2] - xp[i0 + 2] + x[i1 + 2] - xp[i1 + 2] + x[i2 + 2] - xp[i2 + 2]) * inv;
+            const double vy =
+                (x[i0 + 1] - xp[i0 + 1] + x[i1 + 1] - xp[i1 + 1] + x[i2 + 1] - xp[i2 + 1]) * inv;
+            const double vz =
+                (x[i0 + 2] - xp[i0 + 2] + x[i1 + 2] - xp[i1 + 2] + x[i2 + 2] - xp[i2 + 2]) * inv;
             const Vec3& w = wind[t];
             // (w - v) . n * area, with n = c / twice and area = twice / 2: the twice cancels.
-            const double g = scale * ((w[0] - vx) * cx + (w[1] - vy) * cy + (w[2] - vz) * cz) / twice;
+            const double g =
+                scale * ((w[0] - vx) * cx + (w[1] - vy) * cy + (w[2] - vz) * cz) / twice;
             const double fx = g * cx, fy = g * cy, fz = g * cz;
             f[i0] += fx, f[i0 + 1] += fy, f[i0 + 2] += fz;
             f[i1] += fx, f[i1 + 1] += fy, f[i1 + 2] += fz;
@@ -721,7 +779,7 @@ void ClothSolver::prepareProvot() {
     for (size_t i = 0; i < m_structural; ++i) {
         const double limit = m_params.stretchRate * m_rest[i];
         m_limit2[i] = limit * limit * (1 + 1e-3);  // within 0.05% of the limit counts as held
-        m_invLimit2[i] = 1.0 / (limit * limit);    // +inf for a zero-length spring: corrected exactly
+        m_invLimit2[i] = 1.0 / (limit * limit);  // +inf for a zero-length spring: corrected exactly
     }
     // The floor, (c L0)² less the same tolerance, is tested as limit2 times one factor (provot()),
     // so the sweeps load nothing more for it.
@@ -732,13 +790,15 @@ int ClothSolver::provot(int maxSweeps) {
     const uint8_t* pinned = m_pinned.data();
     // Tethers first (see the header).
     const double s = m_params.stretchRate;
-    tethers(m_options.simd, {x, m_tetherAnchor.data(), m_tetherLimit2.data(), m_tetherLength.data(), s}, m_n);
+    tethers(m_options.simd,
+            {x, m_tetherAnchor.data(), m_tetherLimit2.data(), m_tetherLength.data(), s}, m_n);
     // Sweeps in breadth-first order from the pins, alternating direction (symmetric
     // Gauss-Seidel), until no spring is over its limit.
     const double c = m_params.compressionLimit;
     const double floorFactor = (c / s) * (c / s) * (1 - 1e-3) / (1 + 1e-3);  // see prepareProvot
-    const ProvotSweep sweepArgs{x,      m_a.data(), m_b.data(), m_limit2.data(), m_invLimit2.data(), m_rest.data(),
-                                pinned, s,          c,          floorFactor};
+    const ProvotSweep sweepArgs{
+        x,      m_a.data(), m_b.data(), m_limit2.data(), m_invLimit2.data(), m_rest.data(),
+        pinned, s,          c,          floorFactor};
     const size_t ns = m_structural;
     // The planned sweeps take every spring; the ones after them, which run while a sweep found a
     // spring well beyond its limit, take only the levels up to kLevelsPast past the deepest such
@@ -750,9 +810,12 @@ int ClothSolver::provot(int maxSweeps) {
     auto sweepOnce = [&](int sweep, bool extra) {
         ++m_stats.sweepsRun;
         const bool floor = !extra && c > 0;
-        const SweepFound found = provotSweep(m_options.simd, floor, sweepArgs, 0, extra ? end : ns, sweep % 2 == 1);
+        const SweepFound found =
+            provotSweep(m_options.simd, floor, sweepArgs, 0, extra ? end : ns, sweep % 2 == 1);
         if (found.end > 0) {
-            const auto level = std::upper_bound(m_levelEnd.begin(), m_levelEnd.end(), found.end - 1) - m_levelEnd.begin();
+            const auto level =
+                std::upper_bound(m_levelEnd.begin(), m_levelEnd.end(), found.end - 1) -
+                m_levelEnd.begin();
             end = m_levelEnd[std::min(size_t(level) + kLevelsPast, m_levelEnd.size() - 1)];
         }
         return found.worst;
@@ -829,7 +892,8 @@ void ClothSolver::measure(double h) {
         if (!std::isfinite(m_x[k])) {
             std::ostringstream os;
             os << "the simulation diverged at frame " << m_stats.frames + 1
-               << " (a vertex position became infinite or NaN); lower k or the bending stiffness, or raise damping";
+               << " (a vertex position became infinite or NaN); lower k or the bending stiffness, "
+                  "or raise damping";
             throw SimulationDiverged(os.str());
         }
         const double v = (m_x[k] - m_prev[k]) / h;
@@ -837,8 +901,10 @@ void ClothSolver::measure(double h) {
     }
     for (size_t i = 0; i < m_structural; ++i) {
         const size_t a = m_a[i], b = m_b[i];
-        const double dx = m_x[b] - m_x[a], dy = m_x[b + 1] - m_x[a + 1], dz = m_x[b + 2] - m_x[a + 2];
-        if (m_rest[i] > 0) stretch = std::max(stretch, std::sqrt(dx * dx + dy * dy + dz * dz) / m_rest[i]);
+        const double dx = m_x[b] - m_x[a], dy = m_x[b + 1] - m_x[a + 1],
+                     dz = m_x[b + 2] - m_x[a + 2];
+        if (m_rest[i] > 0)
+            stretch = std::max(stretch, std::sqrt(dx * dx + dy * dy + dz * dz) / m_rest[i]);
     }
     if (!m_colliders.empty())
         for (size_t i = 0; i < m_n; ++i) {
@@ -848,11 +914,14 @@ void ClothSolver::measure(double h) {
     // Runaway: the integration is unstable when vertices race (Provot keeps the lengths bounded,
     // so an unstable run shows as speed, not as stretch).
     const double speed = std::sqrt(speed2) * m_unit;  // m/s
-    if (!std::isfinite(energy) || speed > kRunawaySpeed || stretch > 4 * m_params.stretchRate + 10) {
+    if (!std::isfinite(energy) || speed > kRunawaySpeed ||
+        stretch > 4 * m_params.stretchRate + 10) {
         std::ostringstream os;
         os << "the simulation diverged at frame " << m_stats.frames + 1 << " (";
-        if (!(speed <= kRunawaySpeed)) os << "vertices moved at " << speed << " m/s";
-        else os << "springs stretched to " << stretch << " times their rest length";
+        if (!(speed <= kRunawaySpeed))
+            os << "vertices moved at " << speed << " m/s";
+        else
+            os << "springs stretched to " << stretch << " times their rest length";
         os << "); lower k or the bending stiffness, or raise damping";
         throw SimulationDiverged(os.str());
     }
@@ -870,7 +939,8 @@ void ClothSolver::updateWind() {
     m_wind.resize(nt);
     if (m_params.windStrength <= 0) return;
     const Vec3 dir = m_params.windDirection.normalized();
-    const Vec3 side = std::abs(dir[1]) < 0.9 ? (dir % Vec3(0, 1, 0)).normalized() : (dir % Vec3(1, 0, 0)).normalized();
+    const Vec3 side = std::abs(dir[1]) < 0.9 ? (dir % Vec3(0, 1, 0)).normalized()
+                                             : (dir % Vec3(1, 0, 0)).normalized();
     const Vec3 up = side % dir;
     const double S = m_params.windStrength / m_unit, T = m_params.turbulence;  // units / s
     for (size_t t = 0; t < nt; ++t) {
@@ -882,7 +952,9 @@ void ClothSolver::updateWind() {
                 c += Vec3(m_x[i], m_x[i + 1], m_x[i + 2]);
             }
             c *= m_unit / 3.0;  // the gusts' waves are metres long whatever the model's unit
-            w += S * T * (dir * gust(c, m_time, 0) + side * 0.5 * gust(c, m_time, 1) + up * 0.3 * gust(c, m_time, 2));
+            w += S * T *
+                 (dir * gust(c, m_time, 0) + side * 0.5 * gust(c, m_time, 1) +
+                  up * 0.3 * gust(c, m_time, 2));
         }
         m_wind[t] = w;
     }
@@ -897,7 +969,9 @@ void ClothSolver::frame() {
     // Intermediate sub-steps get a few sweeps (what they leave, the next ones take up); the last
     // one runs them to convergence, so every frame ends within the limit.
     for (int i = 0; i < n; ++i)
-        substep(h, damping, i + 1 == n ? m_options.maxProvotSweeps : std::min(m_options.maxProvotSweeps, m_substepSweeps));
+        substep(h, damping,
+                i + 1 == n ? m_options.maxProvotSweeps
+                           : std::min(m_options.maxProvotSweeps, m_substepSweeps));
     const double energyBefore = m_stats.kineticEnergy;
     measure(h);
     ++m_stats.frames;
@@ -926,8 +1000,9 @@ void ClothSolver::positions(std::vector<Vec3>& out) const {
 }
 
 std::vector<Vec3> simulateCloth(const ClothMesh& mesh, const ClothParams& params,
-                                const std::vector<Collider>& colliders, int frames, SimulationStats* stats,
-                                const SolverOptions& options, const std::function<bool(int)>& progress) {
+                                const std::vector<Collider>& colliders, int frames,
+                                SimulationStats* stats, const SolverOptions& options,
+                                const std::function<bool(int)>& progress) {
     ClothSolver solver(mesh, params, colliders, options);
     for (int i = 0; i < frames; ++i) {
         solver.frame();

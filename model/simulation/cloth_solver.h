@@ -25,12 +25,11 @@
 // shorter than compressionLimit · L0 back to that (not in Provot's paper: a soft k otherwise let
 // the cloth shrink in its plane where it gathered instead of folding); a compressed spring never
 // asks for extra sweeps (only the planned ones test it), so that floor holds only within a few
-// percent after a sub-step (the curtain: 0.86 L0 at a 0.95 floor). Then colliders push vertices out (with
-// Coulomb-like friction on the tangential motion).
-// Wind is a per-triangle force along the triangle normal, proportional to the normal component of
-// the wind velocity relative to the triangle and to its area (so the same wind moves a fine and a
-// coarse mesh alike); turbulence adds gusts that vary smoothly in time and space (a few travelling
-// sine waves, no fluid).
+// percent after a sub-step (the curtain: 0.86 L0 at a 0.95 floor). Then colliders push vertices out
+// (with Coulomb-like friction on the tangential motion). Wind is a per-triangle force along the
+// triangle normal, proportional to the normal component of the wind velocity relative to the
+// triangle and to its area (so the same wind moves a fine and a coarse mesh alike); turbulence adds
+// gusts that vary smoothly in time and space (a few travelling sine waves, no fluid).
 //
 // The mesh may be in any length unit (ClothParams::metresPerUnit): the solver keeps positions in
 // model units and converts gravity, wind and the areal density, so the motion is the metre
@@ -39,13 +38,13 @@
 // Hot loops run on flat arrays; one thread; the same input gives the bit-identical result.
 // Cost per sub-step: O(V + E) plus the Provot sweeps, O(E) each.
 
-#include "project_state.h"
-#include "simulation/colliders.h"
-
 #include <cstdint>
 #include <functional>
 #include <new>
 #include <vector>
+
+#include "project_state.h"
+#include "simulation/colliders.h"
 
 namespace drapery {
 
@@ -56,12 +55,18 @@ struct Aligned32Allocator {
     Aligned32Allocator() = default;
     template <class U>
     Aligned32Allocator(const Aligned32Allocator<U>&) {}
-    T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(32))); }
+    T* allocate(size_t n) {
+        return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(32)));
+    }
     void deallocate(T* p, size_t) noexcept { ::operator delete(p, std::align_val_t(32)); }
     template <class U>
-    bool operator==(const Aligned32Allocator<U>&) const { return true; }
+    bool operator==(const Aligned32Allocator<U>&) const {
+        return true;
+    }
     template <class U>
-    bool operator!=(const Aligned32Allocator<U>&) const { return false; }
+    bool operator!=(const Aligned32Allocator<U>&) const {
+        return false;
+    }
 };
 using AlignedDoubles = std::vector<double, Aligned32Allocator<double>>;
 
@@ -92,8 +97,8 @@ struct SimulationStats {
     double maxPenetration = 0;  // deepest vertex inside a body (after the push-out), model units
     int provotSweeps = 0;       // in the last sub-step
     long long sweepsRun = 0;    // Provot sweeps since the start (a measure of the work)
-    int substepSweeps = 1;      // Provot sweeps planned on each other sub-step, next frame (adaptive)
-    double maxSpeed = 0;        // fastest vertex, m/s
+    int substepSweeps = 1;  // Provot sweeps planned on each other sub-step, next frame (adaptive)
+    double maxSpeed = 0;    // fastest vertex, m/s
 };
 
 class ClothSolver {
@@ -101,8 +106,8 @@ public:
     // Rest lengths from the mesh's current positions, or from its rest positions when
     // params.restFromStoredMesh. Throws InvalidInputError for an empty mesh, non-finite
     // positions or parameters out of range, and for degenerate colliders.
-    ClothSolver(const ClothMesh& mesh, const ClothParams& params, const std::vector<Collider>& colliders,
-                const SolverOptions& options = {});
+    ClothSolver(const ClothMesh& mesh, const ClothParams& params,
+                const std::vector<Collider>& colliders, const SolverOptions& options = {});
 
     // New parameters for the next frames (a live slider). Rest lengths and the rest-shape choice
     // stay as they were at construction.
@@ -139,28 +144,29 @@ private:
     std::vector<double> m_scratch;  // positions before the end-of-frame Provot sweeps
     std::vector<uint8_t> m_pinned;
     std::vector<double> m_mass, m_invMass;
-    std::vector<int> m_tetherPin;           // nearest pin by rest geodesic distance, or -1
+    std::vector<int> m_tetherPin;  // nearest pin by rest geodesic distance, or -1
     std::vector<double> m_tetherLength;
-    std::vector<uint32_t> m_tetherAnchor;   // the pin, or the vertex itself without a tether (offset 4 i)
-    std::vector<double> m_tetherLimit2;     // (s · length)², +inf without a tether
+    std::vector<uint32_t>
+        m_tetherAnchor;  // the pin, or the vertex itself without a tether (offset 4 i)
+    std::vector<double> m_tetherLimit2;  // (s · length)², +inf without a tether
     // Springs, structural first, then bending: their ends as offsets 4 i into the vertex arrays
     // (vertex indices while the constructor builds the tethers).
     std::vector<uint32_t> m_a, m_b;
     std::vector<double> m_rest;
     // (s L0)² per structural spring, with the tolerance: what Provot's sweeps test against.
     std::vector<double> m_limit2;
-    std::vector<double> m_invLimit2;        // 1 / (s L0)², for the correction's polynomial
+    std::vector<double> m_invLimit2;  // 1 / (s L0)², for the correction's polynomial
     size_t m_structural = 0;
     // Where each breadth-first level of the structural springs ends (increasing; the last is
     // m_structural): Provot's extra sweeps stop two levels past the deepest spring found beyond
     // its limit.
     std::vector<uint32_t> m_levelEnd;
-    double m_meanRest = 0;                  // mean structural rest length
+    double m_meanRest = 0;  // mean structural rest length
     // Provot sweeps on the sub-steps before a frame's last (adaptive: see frame()). A run starts at
     // the most, as a cloth set free has its fall ahead of it.
     int m_substepSweeps = 8;
-    std::vector<uint32_t> m_tris;           // 3 per triangle, for the wind
-    std::vector<Vec3> m_wind;               // wind velocity per triangle, this frame
+    std::vector<uint32_t> m_tris;  // 3 per triangle, for the wind
+    std::vector<Vec3> m_wind;      // wind velocity per triangle, this frame
     double m_meanArea = 1;
     double m_thickness = 0;
     // The model's unit in metres, and the areal density in kg per square model unit: the solver
@@ -169,7 +175,8 @@ private:
     double m_unit = 1;
     double m_density = 0;
     double m_time = 0;
-    std::vector<double> m_valenceStructural, m_valenceBending;  // per vertex, for the stability bound
+    std::vector<double> m_valenceStructural,
+        m_valenceBending;  // per vertex, for the stability bound
     SimulationStats m_stats;
 };
 

@@ -1,17 +1,19 @@
 #include "simulation/colliders.h"
 
-#include "errors.h"
-#include "geometry/triangle_bvh.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "errors.h"
+#include "geometry/triangle_bvh.h"
 
 namespace drapery {
 
 namespace {
 
-bool finite(const Vec3& p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+bool finite(const Vec3& p) {
+    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
 
 }  // namespace
 
@@ -27,45 +29,49 @@ ColliderSet::ColliderSet(const std::vector<Collider>& colliders, int G) {
         if (!finite(c.a) || !finite(c.b) || !std::isfinite(c.radius))
             throw InvalidInputError(what + " has non-finite values");
         switch (c.type) {
-        case ColliderType::Plane:
-            if (c.b.norm() <= 0) throw InvalidInputError(what + ": a plane needs a non-zero normal");
-            b.b = c.b.normalized();
-            break;
-        case ColliderType::Sphere:
-        case ColliderType::Capsule:
-            if (!(c.radius > 0)) throw InvalidInputError(what + " needs a positive radius");
-            break;
-        case ColliderType::Mesh: {
-            if (c.faces.empty() || c.points.empty()) throw InvalidInputError(what + " has no faces");
-            for (const Vec3& p : c.points)
-                if (!finite(p)) throw InvalidInputError(what + " has a non-finite point");
-            for (const auto& f : c.faces)
-                for (uint32_t v : f)
-                    if (v >= c.points.size()) throw InvalidInputError(what + " has a face with a missing vertex");
-            const TriangleBvh bvh(c.points, c.faces);
-            Vec3 lo = c.points[0], hi = lo;
-            for (const Vec3& p : c.points) {
-                lo.minimize(p);
-                hi.maximize(p);
+            case ColliderType::Plane:
+                if (c.b.norm() <= 0)
+                    throw InvalidInputError(what + ": a plane needs a non-zero normal");
+                b.b = c.b.normalized();
+                break;
+            case ColliderType::Sphere:
+            case ColliderType::Capsule:
+                if (!(c.radius > 0)) throw InvalidInputError(what + " needs a positive radius");
+                break;
+            case ColliderType::Mesh: {
+                if (c.faces.empty() || c.points.empty())
+                    throw InvalidInputError(what + " has no faces");
+                for (const Vec3& p : c.points)
+                    if (!finite(p)) throw InvalidInputError(what + " has a non-finite point");
+                for (const auto& f : c.faces)
+                    for (uint32_t v : f)
+                        if (v >= c.points.size())
+                            throw InvalidInputError(what + " has a face with a missing vertex");
+                const TriangleBvh bvh(c.points, c.faces);
+                Vec3 lo = c.points[0], hi = lo;
+                for (const Vec3& p : c.points) {
+                    lo.minimize(p);
+                    hi.maximize(p);
+                }
+                const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-9});
+                b.cell = extent / double(G - 5);
+                b.origin = lo - Vec3(2, 2, 2) * b.cell;
+                for (int k = 0; k < 3; ++k) b.n[k] = int(std::ceil((hi[k] - lo[k]) / b.cell)) + 5;
+                b.sdf.resize(size_t(b.n[0]) * size_t(b.n[1]) * size_t(b.n[2]));
+                size_t i = 0;
+                for (int z = 0; z < b.n[2]; ++z)
+                    for (int y = 0; y < b.n[1]; ++y)
+                        for (int x = 0; x < b.n[0]; ++x, ++i) {
+                            const Vec3 p = b.origin + Vec3(x, y, z) * b.cell;
+                            const auto hit = bvh.closest(p);
+                            const auto& t = bvh.triangle(hit.triangle);
+                            const Vec3 n = (c.points[t[1]] - c.points[t[0]]) %
+                                           (c.points[t[2]] - c.points[t[0]]);
+                            const double side = (p - hit.point) | n;
+                            b.sdf[i] = float(side < 0 ? -hit.distance : hit.distance);
+                        }
+                break;
             }
-            const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-9});
-            b.cell = extent / double(G - 5);
-            b.origin = lo - Vec3(2, 2, 2) * b.cell;
-            for (int k = 0; k < 3; ++k) b.n[k] = int(std::ceil((hi[k] - lo[k]) / b.cell)) + 5;
-            b.sdf.resize(size_t(b.n[0]) * size_t(b.n[1]) * size_t(b.n[2]));
-            size_t i = 0;
-            for (int z = 0; z < b.n[2]; ++z)
-                for (int y = 0; y < b.n[1]; ++y)
-                    for (int x = 0; x < b.n[0]; ++x, ++i) {
-                        const Vec3 p = b.origin + Vec3(x, y, z) * b.cell;
-                        const auto hit = bvh.closest(p);
-                        const auto& t = bvh.triangle(hit.triangle);
-                        const Vec3 n = (c.points[t[1]] - c.points[t[0]]) % (c.points[t[2]] - c.points[t[0]]);
-                        const double side = (p - hit.point) | n;
-                        b.sdf[i] = float(side < 0 ? -hit.distance : hit.distance);
-                    }
-            break;
-        }
         }
         if (b.type == ColliderType::Sphere) {
             b.bounded = true;
@@ -124,24 +130,24 @@ double ColliderSet::gridDistance(const Body& b, const Vec3& p, Vec3* gradient) {
 
 double ColliderSet::bodyDistance(const Body& b, const Vec3& p, Vec3* gradient) {
     switch (b.type) {
-    case ColliderType::Plane: {
-        if (gradient) *gradient = b.b;
-        return (p - b.a) | b.b;
-    }
-    case ColliderType::Sphere: {
-        const Vec3 d = p - b.a;
-        const double len = d.norm();
-        if (gradient) *gradient = len > 0 ? d / len : Vec3(0, 1, 0);
-        return len - b.radius;
-    }
-    case ColliderType::Capsule: {
-        const Vec3 d = p - (b.a + closestOnSegment(p, b.a, b.b) * (b.b - b.a));
-        const double len = d.norm();
-        if (gradient) *gradient = len > 0 ? d / len : Vec3(0, 1, 0);
-        return len - b.radius;
-    }
-    case ColliderType::Mesh:
-        return gridDistance(b, p, gradient);
+        case ColliderType::Plane: {
+            if (gradient) *gradient = b.b;
+            return (p - b.a) | b.b;
+        }
+        case ColliderType::Sphere: {
+            const Vec3 d = p - b.a;
+            const double len = d.norm();
+            if (gradient) *gradient = len > 0 ? d / len : Vec3(0, 1, 0);
+            return len - b.radius;
+        }
+        case ColliderType::Capsule: {
+            const Vec3 d = p - (b.a + closestOnSegment(p, b.a, b.b) * (b.b - b.a));
+            const double len = d.norm();
+            if (gradient) *gradient = len > 0 ? d / len : Vec3(0, 1, 0);
+            return len - b.radius;
+        }
+        case ColliderType::Mesh:
+            return gridDistance(b, p, gradient);
     }
     return std::numeric_limits<double>::infinity();
 }
@@ -151,8 +157,9 @@ bool ColliderSet::resolve(const Vec3& p, double thickness, Vec3& normal, double&
     depth = 0;
     for (const Body& b : m_bodies) {
         // Cheap rejection: outside the body's box grown by the thickness.
-        if (b.bounded && (p[0] < b.lo[0] - thickness || p[1] < b.lo[1] - thickness || p[2] < b.lo[2] - thickness ||
-                          p[0] > b.hi[0] + thickness || p[1] > b.hi[1] + thickness || p[2] > b.hi[2] + thickness))
+        if (b.bounded && (p[0] < b.lo[0] - thickness || p[1] < b.lo[1] - thickness ||
+                          p[2] < b.lo[2] - thickness || p[0] > b.hi[0] + thickness ||
+                          p[1] > b.hi[1] + thickness || p[2] > b.hi[2] + thickness))
             continue;
         // Spheres and capsules: clear unless within radius + thickness of the centre or axis,
         // tested on the squared distance (most cloth vertices near a body are clear of it, and
@@ -212,7 +219,8 @@ ColliderSurface colliderSurface(const Collider& c, double planeHalfSize) {
         const int g = cells;
         for (int j = 0; j <= g; ++j)
             for (int i = 0; i <= g; ++i) {
-                const double x = (2.0 * i / g - 1.0) * planeHalfSize, y = (2.0 * j / g - 1.0) * planeHalfSize;
+                const double x = (2.0 * i / g - 1.0) * planeHalfSize,
+                             y = (2.0 * j / g - 1.0) * planeHalfSize;
                 s.points.push_back(c.a + u * x + v * y);
                 s.normals.push_back(n);
             }
@@ -228,7 +236,8 @@ ColliderSurface colliderSurface(const Collider& c, double planeHalfSize) {
         s.triangles = c.faces;
         s.normals.assign(s.points.size(), Vec3(0, 0, 0));
         for (const auto& t : s.triangles) {
-            if (t[0] >= s.points.size() || t[1] >= s.points.size() || t[2] >= s.points.size()) continue;
+            if (t[0] >= s.points.size() || t[1] >= s.points.size() || t[2] >= s.points.size())
+                continue;
             const Vec3 fn = (s.points[t[1]] - s.points[t[0]]) % (s.points[t[2]] - s.points[t[0]]);
             for (uint32_t k : t) s.normals[k] += fn;
         }
@@ -254,7 +263,8 @@ ColliderSurface colliderSurface(const Collider& c, double planeHalfSize) {
         const Vec3 centre = k <= half ? top : bottom;
         for (int i = 0; i < around; ++i) {
             const double theta = 2 * pi * i / around;
-            const Vec3 n = axis * std::cos(phi) + (u * std::cos(theta) + v * std::sin(theta)) * std::sin(phi);
+            const Vec3 n =
+                axis * std::cos(phi) + (u * std::cos(theta) + v * std::sin(theta)) * std::sin(phi);
             s.points.push_back(centre + n * c.radius);
             s.normals.push_back(n);
         }
@@ -273,9 +283,11 @@ ColliderSurface colliderSurface(const Collider& c, double planeHalfSize) {
     const auto ring = [&](int r, int i) { return uint32_t(1 + r * around + (i % around)); };
     for (int i = 0; i < around; ++i) s.triangles.push_back({0, ring(0, i), ring(0, i + 1)});
     for (int r = 0; r + 1 < rings; ++r)
-        for (int i = 0; i < around; ++i) quad(ring(r, i), ring(r + 1, i), ring(r + 1, i + 1), ring(r, i + 1));
+        for (int i = 0; i < around; ++i)
+            quad(ring(r, i), ring(r + 1, i), ring(r + 1, i + 1), ring(r, i + 1));
     const uint32_t last = uint32_t(s.points.size() - 1);
-    for (int i = 0; i < around; ++i) s.triangles.push_back({last, ring(rings - 1, i + 1), ring(rings - 1, i)});
+    for (int i = 0; i < around; ++i)
+        s.triangles.push_back({last, ring(rings - 1, i + 1), ring(rings - 1, i)});
     return s;
 }
 

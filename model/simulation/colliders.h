@@ -6,17 +6,17 @@
 //
 // Cost: building a mesh body O(G^3 log F) for a G^3 grid; every query O(1).
 
-#include "project_state.h"
-
 #include <array>
 #include <vector>
+
+#include "project_state.h"
 
 namespace drapery {
 
 // A collider's surface as triangles, for drawing it and for casting shadows on and from it.
 struct ColliderSurface {
     std::vector<Vec3> points;
-    std::vector<Vec3> normals;  // unit, per point, outward
+    std::vector<Vec3> normals;                       // unit, per point, outward
     std::vector<std::array<uint32_t, 3>> triangles;  // counter-clockwise seen from outside
 };
 

@@ -1,17 +1,16 @@
 #include "sketch_image.h"
 
-#include "errors.h"
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <numeric>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <unordered_map>
+
+#include "errors.h"
 
 namespace drapery {
 
@@ -25,11 +24,21 @@ struct HeaderInfo {
     double width = 0, height = 0;
 };
 
-uint32_t be16(const uint8_t* p) { return uint32_t(p[0]) << 8 | p[1]; }
-uint32_t be32(const uint8_t* p) { return be16(p) << 16 | be16(p + 2); }
-uint32_t le16(const uint8_t* p) { return uint32_t(p[1]) << 8 | p[0]; }
-uint32_t le24(const uint8_t* p) { return uint32_t(p[2]) << 16 | le16(p); }
-uint32_t le32(const uint8_t* p) { return le16(p + 2) << 16 | le16(p); }
+uint32_t be16(const uint8_t* p) {
+    return uint32_t(p[0]) << 8 | p[1];
+}
+uint32_t be32(const uint8_t* p) {
+    return be16(p) << 16 | be16(p + 2);
+}
+uint32_t le16(const uint8_t* p) {
+    return uint32_t(p[1]) << 8 | p[0];
+}
+uint32_t le24(const uint8_t* p) {
+    return uint32_t(p[2]) << 16 | le16(p);
+}
+uint32_t le32(const uint8_t* p) {
+    return le16(p + 2) << 16 | le16(p);
+}
 
 HeaderInfo readHeader(const std::vector<uint8_t>& b) {
     HeaderInfo h;
@@ -126,7 +135,9 @@ void checkSize(const HeaderInfo& h, double maxPixels) {
 cv::Mat toBgr8(const cv::Mat& in) {
     cv::Mat m = in;
     if (m.depth() != CV_8U) {
-        const double scale = m.depth() == CV_16U ? 1.0 / 257.0 : (m.depth() == CV_32F || m.depth() == CV_64F) ? 255.0 : 1.0;
+        const double scale = m.depth() == CV_16U                            ? 1.0 / 257.0
+                             : (m.depth() == CV_32F || m.depth() == CV_64F) ? 255.0
+                                                                            : 1.0;
         m.convertTo(m, CV_8U, scale);
     }
     if (m.channels() == 1) {
@@ -138,19 +149,22 @@ cv::Mat toBgr8(const cv::Mat& in) {
             uint8_t* o = bgr.ptr<uint8_t>(y);
             for (int x = 0; x < m.cols; ++x, s += 4, o += 3) {
                 const int a = s[3];
-                for (int c = 0; c < 3; ++c) o[c] = uint8_t((s[c] * a + 255 * (255 - a) + 127) / 255);
+                for (int c = 0; c < 3; ++c)
+                    o[c] = uint8_t((s[c] * a + 255 * (255 - a) + 127) / 255);
             }
         }
         m = bgr;
     } else if (m.channels() != 3) {
-        throw FileFormatError("the image has " + std::to_string(m.channels()) + " channels; Drapery reads grey, colour or colour with alpha");
+        throw FileFormatError("the image has " + std::to_string(m.channels()) +
+                              " channels; Drapery reads grey, colour or colour with alpha");
     }
     return m;
 }
 
 }  // namespace
 
-DecodedSketch decodeSketchImage(const std::vector<uint8_t>& bytes, int maxWorkingSide, double maxPixels) {
+DecodedSketch decodeSketchImage(const std::vector<uint8_t>& bytes, int maxWorkingSide,
+                                double maxPixels) {
     if (bytes.empty()) throw FileFormatError("the image file is empty");
     const HeaderInfo h = readHeader(bytes);
     checkSize(h, maxPixels);
@@ -176,14 +190,17 @@ DecodedSketch decodeSketchImage(const std::vector<uint8_t>& bytes, int maxWorkin
         const cv::Mat buffer(1, int(bytes.size()), CV_8U, const_cast<uint8_t*>(bytes.data()));
         decoded = cv::imdecode(buffer, flags);
     } catch (const cv::Exception& e) {
-        throw FileFormatError("the image is damaged or uses an unsupported variant (" + e.err + ")");
+        throw FileFormatError("the image is damaged or uses an unsupported variant (" + e.err +
+                              ")");
     }
     if (decoded.empty())
-        throw FileFormatError("this is not an image Drapery can read (PNG, JPEG, TIFF, BMP or WebP), or it is damaged");
+        throw FileFormatError(
+            "this is not an image Drapery can read (PNG, JPEG, TIFF, BMP or WebP), or it is "
+            "damaged");
     if (double(decoded.cols) * decoded.rows > maxPixels)
-        throw FileFormatError("the image is " + std::to_string(decoded.cols) + "×" + std::to_string(decoded.rows) +
-                              " pixels; sketches of up to " + megapixels(maxPixels) +
-                              " megapixels are read: scale it down first");
+        throw FileFormatError("the image is " + std::to_string(decoded.cols) + "×" +
+                              std::to_string(decoded.rows) + " pixels; sketches of up to " +
+                              megapixels(maxPixels) + " megapixels are read: scale it down first");
     const cv::Mat bgr = toBgr8(decoded);
     DecodedSketch out;
     out.image.width = bgr.cols;
@@ -191,7 +208,8 @@ DecodedSketch decodeSketchImage(const std::vector<uint8_t>& bytes, int maxWorkin
     out.image.channels = 3;
     out.image.bgr.resize(size_t(bgr.cols) * bgr.rows * 3);
     for (int y = 0; y < bgr.rows; ++y)
-        std::memcpy(out.image.bgr.data() + size_t(y) * bgr.cols * 3, bgr.ptr<uint8_t>(y), size_t(bgr.cols) * 3);
+        std::memcpy(out.image.bgr.data() + size_t(y) * bgr.cols * 3, bgr.ptr<uint8_t>(y),
+                    size_t(bgr.cols) * 3);
     out.originalWidth = bgr.cols * factor;
     out.originalHeight = bgr.rows * factor;
     return out;
@@ -212,7 +230,8 @@ std::vector<uint8_t> readImageFile(const std::string& path) {
     const std::streamoff size = in.tellg();
     if (size < 0) throw FileFormatError("cannot read " + path);
     constexpr std::streamoff kMaxBytes = std::streamoff(512) << 20;
-    if (size > kMaxBytes) throw FileFormatError(path + " is larger than 512 MB; scale the sketch down first");
+    if (size > kMaxBytes)
+        throw FileFormatError(path + " is larger than 512 MB; scale the sketch down first");
     std::vector<uint8_t> bytes(static_cast<size_t>(size));
     in.seekg(0);
     if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
@@ -344,7 +363,8 @@ cv::Mat thinImage(const cv::Mat& mask) {  // mask: CV_8U, non-zero is ink
     std::vector<int> border, next, removed;
     std::vector<uint8_t> queued(img.size(), 0);
     for (int i = w; i < int(img.size()) - w; ++i)
-        if (img[i] && (!img[i - w] || !img[i + 1] || !img[i + w] || !img[i - 1])) border.push_back(i);
+        if (img[i] && (!img[i - w] || !img[i + 1] || !img[i + w] || !img[i - 1]))
+            border.push_back(i);
     bool changed = true;
     while (changed) {
         changed = false;
@@ -420,7 +440,8 @@ private:
     void absorption() {
         const int f = 8;
         cv::Mat small;
-        cv::resize(m_work, small, cv::Size(std::max(1, m_w / f), std::max(1, m_h / f)), 0, 0, cv::INTER_AREA);
+        cv::resize(m_work, small, cv::Size(std::max(1, m_w / f), std::max(1, m_h / f)), 0, 0,
+                   cv::INTER_AREA);
         if (small.cols >= 5 && small.rows >= 5) cv::medianBlur(small, small, 5);
         cv::dilate(small, small, cv::Mat());
         const cv::Mat offPage = offPageMask(small);
@@ -479,7 +500,8 @@ private:
         std::vector<char> sharp(count, 0);
         for (int y = 0; y < labels.rows; ++y)
             for (int x = 0; x < labels.cols; ++x)
-                if (labels.at<int>(y, x) > 0 && nearEdge.at<uint8_t>(y, x)) sharp[labels.at<int>(y, x)] = 1;
+                if (labels.at<int>(y, x) > 0 && nearEdge.at<uint8_t>(y, x))
+                    sharp[labels.at<int>(y, x)] = 1;
         for (int y = 0; y < labels.rows; ++y)
             for (int x = 0; x < labels.cols; ++x)
                 if (sharp[labels.at<int>(y, x)]) off.at<uint8_t>(y, x) = 255;
@@ -496,12 +518,14 @@ private:
         const uint8_t* ip = m_blurred.ptr<uint8_t>(y) + 3 * x;
         const uint8_t* pp = m_paper.ptr<uint8_t>(y) + 3 * x;
         cv::Vec3d a;
-        for (int c = 0; c < 3; ++c) a[c] = std::clamp(1.0 - double(ip[c]) / std::max<int>(pp[c], 5), 0.0, 1.0);
+        for (int c = 0; c < 3; ++c)
+            a[c] = std::clamp(1.0 - double(ip[c]) / std::max<int>(pp[c], 5), 0.0, 1.0);
         return a;
     }
 
     void inkMask(SketchExtraction& out) {
-        // Noise from the (mostly paper) pixels: the median and the scaled median absolute deviation.
+        // Noise from the (mostly paper) pixels: the median and the scaled median absolute
+        // deviation.
         std::array<double, 256> hist{};
         for (int y = 0; y < m_h; ++y) {
             const uint8_t* sp = m_strength.ptr<uint8_t>(y);
@@ -538,7 +562,8 @@ private:
                     stack.pop_back();
                     component.push_back(i);
                     const int x = i % m_w, y = i / m_w;
-                    minX = std::min(minX, x), maxX = std::max(maxX, x), minY = std::min(minY, y), maxY = std::max(maxY, y);
+                    minX = std::min(minX, x), maxX = std::max(maxX, x), minY = std::min(minY, y),
+                    maxY = std::max(maxY, y);
                     for (int dy = -1; dy <= 1; ++dy)
                         for (int dx = -1; dx <= 1; ++dx) {
                             const int nx = x + dx, ny = y + dy;
@@ -549,7 +574,8 @@ private:
                             stack.push_back(ny * m_w + nx);
                         }
                 }
-                const bool isSpeck = std::hypot(double(maxX - minX + 1), double(maxY - minY + 1)) < speck;
+                const bool isSpeck =
+                    std::hypot(double(maxX - minX + 1), double(maxY - minY + 1)) < speck;
                 if (isSpeck) ++out.specksRemoved;
                 for (int i : component) m_mask.data[i] = isSpeck ? 2 : 255;
             }
@@ -683,8 +709,10 @@ private:
                 int cur = first[k];
                 const int other = nodeAt(cur);
                 if (other >= 0) {
-                    // Node next to node: a branch of two pixels, recorded once, none inside a cluster.
-                    if (other != from && start < cur) addBranch({unpadded(start), unpadded(cur)}, from, other);
+                    // Node next to node: a branch of two pixels, recorded once, none inside a
+                    // cluster.
+                    if (other != from && start < cur)
+                        addBranch({unpadded(start), unpadded(cur)}, from, other);
                     continue;
                 }
                 if (m_grid[cur] == 2) continue;
@@ -758,7 +786,8 @@ private:
 
     static double pixelLength(const std::vector<cv::Point>& px) {
         double l = 0;
-        for (size_t i = 1; i < px.size(); ++i) l += std::hypot(double(px[i].x - px[i - 1].x), double(px[i].y - px[i - 1].y));
+        for (size_t i = 1; i < px.size(); ++i)
+            l += std::hypot(double(px[i].x - px[i - 1].x), double(px[i].y - px[i - 1].y));
         return l;
     }
 
@@ -842,8 +871,10 @@ private:
             std::vector<Pair> pairs;
             for (size_t i = 0; i < ends.size(); ++i)
                 for (size_t j = i + 1; j < ends.size(); ++j)
-                    if (!(ends[i].first == ends[j].first)) pairs.push_back({dir[i].dot(dir[j]), i, j});
-            std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.dot < b.dot; });
+                    if (!(ends[i].first == ends[j].first))
+                        pairs.push_back({dir[i].dot(dir[j]), i, j});
+            std::sort(pairs.begin(), pairs.end(),
+                      [](const Pair& a, const Pair& b) { return a.dot < b.dot; });
             std::vector<char> used(ends.size(), 0);
             const double straight = -std::cos(50.0 * M_PI / 180.0);
             for (const Pair& pr : pairs) {
@@ -947,7 +978,8 @@ private:
             const Trace& t = traces[i];
             if (t.closed || t.pts.size() < 2) continue;
             for (int e = 0; e < 2; ++e)
-                ends.push_back({int(i), e, e == 0 ? t.pts.front() : t.pts.back(), endTangent(t.pts, e, reach)});
+                ends.push_back({int(i), e, e == 0 ? t.pts.front() : t.pts.back(),
+                                endTangent(t.pts, e, reach)});
         }
         struct Candidate {
             double score;
@@ -965,22 +997,28 @@ private:
                 const double turnA = d > 1e-9 ? angleBetween(a.dir, g) : 0;
                 const double turnB = d > 1e-9 ? angleBetween(b.dir, -g) : 0;
                 const double facing = angleBetween(a.dir, -b.dir);
-                // Ends that touch only need to continue each other; farther ones must face each other.
-                const bool ok = d <= lineWidth + 1.0 ? facing <= 2 * m_p.gapAngle
-                                                     : turnA <= m_p.gapAngle && turnB <= m_p.gapAngle;
+                // Ends that touch only need to continue each other; farther ones must face each
+                // other.
+                const bool ok = d <= lineWidth + 1.0
+                                    ? facing <= 2 * m_p.gapAngle
+                                    : turnA <= m_p.gapAngle && turnB <= m_p.gapAngle;
                 if (!ok) continue;
-                cand.push_back({d / gap + (turnA + turnB) / (2 * std::max(1.0, m_p.gapAngle)), i, j});
+                cand.push_back(
+                    {d / gap + (turnA + turnB) / (2 * std::max(1.0, m_p.gapAngle)), i, j});
             }
-        std::sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) { return x.score < y.score; });
+        std::sort(cand.begin(), cand.end(),
+                  [](const Candidate& x, const Candidate& y) { return x.score < y.score; });
         // Union of traces as chains: each end joins at most once.
         std::vector<char> endUsed(ends.size(), 0);
-        std::vector<std::array<int, 2>> joinedTo(traces.size(), {-1, -1});  // end index of the partner
+        std::vector<std::array<int, 2>> joinedTo(traces.size(),
+                                                 {-1, -1});  // end index of the partner
         DSU dsu(traces.size());
         std::vector<std::pair<size_t, size_t>> joins;
         for (const Candidate& c : cand) {
             if (endUsed[c.a] || endUsed[c.b]) continue;
             const int ta = ends[c.a].trace, tb = ends[c.b].trace;
-            if (dsu.find(ta) == dsu.find(tb)) continue;  // would close a chain of pieces into a loop
+            if (dsu.find(ta) == dsu.find(tb))
+                continue;  // would close a chain of pieces into a loop
             endUsed[c.a] = endUsed[c.b] = 1;
             dsu.unite(ta, tb);
             joinedTo[ta][ends[c.a].end] = int(c.b);
@@ -1032,22 +1070,32 @@ void validate(const SketchExtractParams& p) {
     auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
     if (p.maxWorkingSide < 64 || p.maxWorkingSide > 16384)
         throw InvalidInputError("the working size must be between 64 and 16384 pixels");
-    if (!in(p.threshold, 0.01, 0.95)) throw InvalidInputError("the ink threshold must be between 0.01 and 0.95");
-    if (!in(p.minStrokeLength, 0, 0.9)) throw InvalidInputError("the minimum stroke length must be between 0 and 0.9 of the diagonal");
-    if (!in(p.maxGap, 0, 0.5)) throw InvalidInputError("the largest gap must be between 0 and 0.5 of the diagonal");
-    if (!in(p.gapAngle, 0, 90)) throw InvalidInputError("the gap angle must be between 0 and 90 degrees");
-    if (!in(p.colourTolerance, 0.01, 1)) throw InvalidInputError("the colour tolerance must be between 0.01 and 1");
-    if (!in(p.smoothing, 0, 10)) throw InvalidInputError("the smoothing must be between 0 and 10 line widths");
-    if (!in(p.simplifyTolerance, 0, 10)) throw InvalidInputError("the simplification tolerance must be between 0 and 10 pixels");
+    if (!in(p.threshold, 0.01, 0.95))
+        throw InvalidInputError("the ink threshold must be between 0.01 and 0.95");
+    if (!in(p.minStrokeLength, 0, 0.9))
+        throw InvalidInputError(
+            "the minimum stroke length must be between 0 and 0.9 of the diagonal");
+    if (!in(p.maxGap, 0, 0.5))
+        throw InvalidInputError("the largest gap must be between 0 and 0.5 of the diagonal");
+    if (!in(p.gapAngle, 0, 90))
+        throw InvalidInputError("the gap angle must be between 0 and 90 degrees");
+    if (!in(p.colourTolerance, 0.01, 1))
+        throw InvalidInputError("the colour tolerance must be between 0.01 and 1");
+    if (!in(p.smoothing, 0, 10))
+        throw InvalidInputError("the smoothing must be between 0 and 10 line widths");
+    if (!in(p.simplifyTolerance, 0, 10))
+        throw InvalidInputError("the simplification tolerance must be between 0 and 10 pixels");
 }
 
 }  // namespace
 
-SketchExtraction extractSketchStrokes(const SketchImage& image, const SketchExtractParams& params, int outWidth,
-                                      int outHeight) {
+SketchExtraction extractSketchStrokes(const SketchImage& image, const SketchExtractParams& params,
+                                      int outWidth, int outHeight) {
     validate(params);
-    if (image.width <= 0 || image.height <= 0 || image.bgr.size() != size_t(image.width) * image.height * 3)
-        throw InvalidInputError("the sketch image is empty or its pixel buffer does not match its size");
+    if (image.width <= 0 || image.height <= 0 ||
+        image.bgr.size() != size_t(image.width) * image.height * 3)
+        throw InvalidInputError(
+            "the sketch image is empty or its pixel buffer does not match its size");
     if (outWidth <= 0) outWidth = image.width;
     if (outHeight <= 0) outHeight = image.height;
 
@@ -1055,11 +1103,13 @@ SketchExtraction extractSketchStrokes(const SketchImage& image, const SketchExtr
     out.width = outWidth;
     out.height = outHeight;
     const cv::Mat src(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.bgr.data()));
-    const double s = std::min(1.0, double(params.maxWorkingSide) / std::max(image.width, image.height));
+    const double s =
+        std::min(1.0, double(params.maxWorkingSide) / std::max(image.width, image.height));
     cv::Mat work = src;
     if (s < 1)
         cv::resize(src, work,
-                   cv::Size(std::max(1, int(std::lround(image.width * s))), std::max(1, int(std::lround(image.height * s)))),
+                   cv::Size(std::max(1, int(std::lround(image.width * s))),
+                            std::max(1, int(std::lround(image.height * s)))),
                    0, 0, cv::INTER_AREA);
     out.workingScale = double(work.cols) / outWidth;
 
@@ -1067,7 +1117,8 @@ SketchExtraction extractSketchStrokes(const SketchImage& image, const SketchExtr
     ex.run(out);
 
     const double fx = double(outWidth) / work.cols, fy = double(outHeight) / work.rows;
-    const double minLength = params.minStrokeLength * std::hypot(double(outWidth), double(outHeight));
+    const double minLength =
+        params.minStrokeLength * std::hypot(double(outWidth), double(outHeight));
     for (Trace& t : ex.traces) {
         if (t.pts.size() < 2) {
             ++out.shortDropped;
@@ -1080,10 +1131,12 @@ SketchExtraction extractSketchStrokes(const SketchImage& image, const SketchExtr
         else
             simple = in;
         SketchStroke st;
-        for (const cv::Point2f& p : simple) st.points.push_back({(p.x + 0.5) * fx - 0.5, (p.y + 0.5) * fy - 0.5});
+        for (const cv::Point2f& p : simple)
+            st.points.push_back({(p.x + 0.5) * fx - 0.5, (p.y + 0.5) * fy - 0.5});
         if (t.closed && st.points.size() > 2) st.points.push_back(st.points.front());
         for (size_t i = 1; i < st.points.size(); ++i)
-            st.length += std::hypot(st.points[i][0] - st.points[i - 1][0], st.points[i][1] - st.points[i - 1][1]);
+            st.length += std::hypot(st.points[i][0] - st.points[i - 1][0],
+                                    st.points[i][1] - st.points[i - 1][1]);
         if (st.length < minLength || st.points.size() < 2) {
             ++out.shortDropped;
             continue;
@@ -1094,8 +1147,9 @@ SketchExtraction extractSketchStrokes(const SketchImage& image, const SketchExtr
         out.strokes.push_back(std::move(st));
     }
     // Longest first: the order the folds are built in and listed.
-    std::stable_sort(out.strokes.begin(), out.strokes.end(),
-                     [](const SketchStroke& a, const SketchStroke& b) { return a.length > b.length; });
+    std::stable_sort(
+        out.strokes.begin(), out.strokes.end(),
+        [](const SketchStroke& a, const SketchStroke& b) { return a.length > b.length; });
     return out;
 }
 
@@ -1107,7 +1161,8 @@ std::vector<uint8_t> thinZhangSuen(const std::vector<uint8_t>& mask, int width, 
     return std::vector<uint8_t>(out.data, out.data + mask.size());
 }
 
-std::vector<std::array<double, 2>> resamplePolyline(const std::vector<std::array<double, 2>>& points, double spacing) {
+std::vector<std::array<double, 2>> resamplePolyline(
+    const std::vector<std::array<double, 2>>& points, double spacing) {
     if (points.size() < 2 || !(spacing > 0)) return points;
     std::vector<std::array<double, 2>> out{points.front()};
     double carry = 0;  // arc length since the last emitted sample
@@ -1126,16 +1181,18 @@ std::vector<std::array<double, 2>> resamplePolyline(const std::vector<std::array
     return out;
 }
 
-std::array<double, 2> imageToViewport(const OverlayPlacement& pl, int iw, int ih, double vw, double vh,
-                                      const std::array<double, 2>& p) {
+std::array<double, 2> imageToViewport(const OverlayPlacement& pl, int iw, int ih, double vw,
+                                      double vh, const std::array<double, 2>& p) {
     const double s = vh / std::max(1, ih) * pl.scale;
-    return {vw / 2 + pl.offsetX * vh + (p[0] + 0.5 - iw / 2.0) * s, vh / 2 + pl.offsetY * vh + (p[1] + 0.5 - ih / 2.0) * s};
+    return {vw / 2 + pl.offsetX * vh + (p[0] + 0.5 - iw / 2.0) * s,
+            vh / 2 + pl.offsetY * vh + (p[1] + 0.5 - ih / 2.0) * s};
 }
 
-std::array<double, 2> viewportToImage(const OverlayPlacement& pl, int iw, int ih, double vw, double vh,
-                                      const std::array<double, 2>& q) {
+std::array<double, 2> viewportToImage(const OverlayPlacement& pl, int iw, int ih, double vw,
+                                      double vh, const std::array<double, 2>& q) {
     const double s = vh / std::max(1, ih) * pl.scale;
-    return {(q[0] - vw / 2 - pl.offsetX * vh) / s + iw / 2.0 - 0.5, (q[1] - vh / 2 - pl.offsetY * vh) / s + ih / 2.0 - 0.5};
+    return {(q[0] - vw / 2 - pl.offsetX * vh) / s + iw / 2.0 - 0.5,
+            (q[1] - vh / 2 - pl.offsetY * vh) / s + ih / 2.0 - 0.5};
 }
 
 }  // namespace drapery

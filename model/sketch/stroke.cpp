@@ -1,15 +1,17 @@
 #include "stroke.h"
 
-#include "errors.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "errors.h"
 
 namespace drapery {
 
 namespace {
 
-bool finite(const Vec3& p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+bool finite(const Vec3& p) {
+    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
 
 // Splits hits into runs at misses and at jumps much longer than the typical sample step (the ray
 // slid off one layer of cloth onto another), and keeps the longest run by arc length.
@@ -46,7 +48,8 @@ StrokeProjection keepLongestRun(const std::vector<Vec3>& hits, const std::vector
         }
         if (start != SIZE_MAX) {
             const double step = (hits[i] - hits[prev]).norm();
-            // A miss in between always splits; a jump splits when it is far beyond the typical step.
+            // A miss in between always splits; a jump splits when it is far beyond the typical
+            // step.
             if (prev + 1 != i || (splitJumps && typical > 0 && step > 12 * typical)) {
                 close(prev);
             } else {
@@ -75,14 +78,17 @@ StrokeProjection keepLongestRun(const std::vector<Vec3>& hits, const std::vector
 Ray cameraRay(const CameraState& c, double width, double height, double x, double y) {
     if (!(width >= 1 && height >= 1) || !std::isfinite(width) || !std::isfinite(height))
         throw InvalidInputError("the viewport must be at least one pixel wide and high");
-    if (!finite(c.position) || !finite(c.focalPoint) || !finite(c.viewUp) || !std::isfinite(c.viewAngle) ||
-        c.viewAngle <= 0 || c.viewAngle >= 180)
-        throw InvalidInputError("the camera has non-finite values or a view angle outside (0, 180)");
+    if (!finite(c.position) || !finite(c.focalPoint) || !finite(c.viewUp) ||
+        !std::isfinite(c.viewAngle) || c.viewAngle <= 0 || c.viewAngle >= 180)
+        throw InvalidInputError(
+            "the camera has non-finite values or a view angle outside (0, 180)");
     Vec3 forward = c.focalPoint - c.position;
-    if (forward.norm() <= 0) throw InvalidInputError("the camera's position equals its focal point");
+    if (forward.norm() <= 0)
+        throw InvalidInputError("the camera's position equals its focal point");
     forward.normalize();
     Vec3 right = forward % c.viewUp;
-    if (right.norm() < 1e-12) throw InvalidInputError("the camera's view-up is parallel to its view direction");
+    if (right.norm() < 1e-12)
+        throw InvalidInputError("the camera's view-up is parallel to its view direction");
     right.normalize();
     const Vec3 up = right % forward;
     const double t = std::tan(c.viewAngle * M_PI / 360.0);
@@ -94,7 +100,8 @@ Ray cameraRay(const CameraState& c, double width, double height, double x, doubl
     return r;
 }
 
-bool projectToScreen(const CameraState& c, double width, double height, const Vec3& p, double& x, double& y) {
+bool projectToScreen(const CameraState& c, double width, double height, const Vec3& p, double& x,
+                     double& y) {
     // The inverse of cameraRay.
     const Ray centre = cameraRay(c, width, height, width / 2, height / 2);
     const Vec3 forward = centre.direction;
@@ -110,8 +117,10 @@ bool projectToScreen(const CameraState& c, double width, double height, const Ve
     return true;
 }
 
-CameraState fitCamera(const ClothMesh& mesh, const Vec3& toViewer, const Vec3& up, double viewAngle) {
-    if (mesh.n_vertices() == 0) throw InvalidInputError("the mesh is empty; there is nothing to frame");
+CameraState fitCamera(const ClothMesh& mesh, const Vec3& toViewer, const Vec3& up,
+                      double viewAngle) {
+    if (mesh.n_vertices() == 0)
+        throw InvalidInputError("the mesh is empty; there is nothing to frame");
     if (!(toViewer.norm() > 0) || !(viewAngle > 0 && viewAngle < 180))
         throw InvalidInputError("the view direction is zero or the view angle is outside (0, 180)");
     Vec3 lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
@@ -132,8 +141,9 @@ CameraState fitCamera(const ClothMesh& mesh, const Vec3& toViewer, const Vec3& u
     return c;
 }
 
-StrokeProjection projectScreenStroke(const TriangleBvh& bvh, const CameraState& camera, double width,
-                                     double height, const std::vector<std::array<double, 2>>& screen) {
+StrokeProjection projectScreenStroke(const TriangleBvh& bvh, const CameraState& camera,
+                                     double width, double height,
+                                     const std::vector<std::array<double, 2>>& screen) {
     std::vector<Vec3> hits(screen.size());
     std::vector<char> hit(screen.size(), 0);
     for (size_t i = 0; i < screen.size(); ++i) {

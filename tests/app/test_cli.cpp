@@ -1,5 +1,20 @@
 // drapery-cli: verbs, JSON, exit statuses, and no partial outputs.
 
+#include <QDir>
+#include <QElapsedTimer>
+#include <QFileInfo>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QTest>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+
 #include "cli.h"
 #include "default_project.h"
 #include "io/mesh_io.h"
@@ -7,22 +22,6 @@
 #include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "sketch_drawing.h"
-
-#include <QJsonDocument>
-#include <QFileInfo>
-#include <QJsonArray>
-#include <QJsonObject>
-#include <QElapsedTimer>
-#include <QDir>
-#include <QProcess>
-#include <QTemporaryDir>
-#include <QTest>
-
-#include <cstring>
-#include <fstream>
-#include <iostream>
-#include <random>
-#include <sstream>
 
 using namespace drapery;
 
@@ -54,7 +53,9 @@ std::string writeText(const QTemporaryDir& dir, const char* name, const std::str
     return path;
 }
 
-QJsonObject json(const std::string& s) { return QJsonDocument::fromJson(QByteArray::fromStdString(s)).object(); }
+QJsonObject json(const std::string& s) {
+    return QJsonDocument::fromJson(QByteArray::fromStdString(s)).object();
+}
 
 }  // namespace
 
@@ -71,8 +72,9 @@ private slots:
         // How long one whole run takes here, so the kills fall across all of it.
         QElapsedTimer clock;
         clock.start();
-        QCOMPARE(QProcess::execute(QStringLiteral(DRAPERY_CLI_PATH), {"convert", QString::fromStdString(big), "-o",
-                                                                      dir.filePath("timing.drapery")}),
+        QCOMPARE(QProcess::execute(QStringLiteral(DRAPERY_CLI_PATH),
+                                   {"convert", QString::fromStdString(big), "-o",
+                                    dir.filePath("timing.drapery")}),
                  0);
         // A loaded machine (CI beside other jobs) makes later runs slower than the timed one, and
         // then every kill could land before the first save completes: a run that is killed
@@ -84,7 +86,8 @@ private slots:
             QProcess p;
             QElapsedTimer run;
             run.start();
-            p.start(QStringLiteral(DRAPERY_CLI_PATH), {"convert", QString::fromStdString(big), "-o", out});
+            p.start(QStringLiteral(DRAPERY_CLI_PATH),
+                    {"convert", QString::fromStdString(big), "-o", out});
             QVERIFY(p.waitForStarted());
             const int delay = int(rng() % unsigned(runtime * 13 / 10));
             if (!p.waitForFinished(delay)) {
@@ -101,28 +104,35 @@ private slots:
                 ++loaded;
             }
             const QString backup = out + "~";
-            if (QFileInfo::exists(backup)) QVERIFY(loadProject(backup.toStdString()).mesh.n_faces() > 50000);
+            if (QFileInfo::exists(backup))
+                QVERIFY(loadProject(backup.toStdString()).mesh.n_faces() > 50000);
         }
-        QVERIFY2(killed >= 5 && loaded >= 5, qPrintable(QString("%1 killed, %2 loaded").arg(killed).arg(loaded)));
+        QVERIFY2(killed >= 5 && loaded >= 5,
+                 qPrintable(QString("%1 killed, %2 loaded").arg(killed).arg(loaded)));
 
         // Killed at each marked stage of a save (the crash hook dies like kill -9 does): the
         // target is the old project or the new one; the next save sweeps up what the dead one left.
         auto strays = [&] {
-            return QDir(dir.path()).entryList({".out.drapery.*"}, QDir::Files | QDir::Hidden).size();
+            return QDir(dir.path())
+                .entryList({".out.drapery.*"}, QDir::Files | QDir::Hidden)
+                .size();
         };
         for (const char* stage : {"opened", "half-written", "written", "renamed"}) {
             QProcess p;
             QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
             env.insert("DRAPERY_SAVE_CRASH_AT", stage);
             p.setProcessEnvironment(env);
-            p.start(QStringLiteral(DRAPERY_CLI_PATH), {"convert", QString::fromStdString(big), "-o", out});
+            p.start(QStringLiteral(DRAPERY_CLI_PATH),
+                    {"convert", QString::fromStdString(big), "-o", out});
             QVERIFY(p.waitForFinished(60000));
             QCOMPARE(p.exitCode(), 137);
             QVERIFY(loadProject(out.toStdString()).mesh.n_faces() > 50000);
             // A stage before the rename leaves its own temporary file (the earlier ones are gone).
             QCOMPARE(strays(), std::strcmp(stage, "renamed") == 0 ? 0 : 1);
             if (std::strcmp(stage, "written") == 0) {
-                QCOMPARE(QProcess::execute(QStringLiteral(DRAPERY_CLI_PATH), {"convert", QString::fromStdString(big), "-o", out}), 0);
+                QCOMPARE(QProcess::execute(QStringLiteral(DRAPERY_CLI_PATH),
+                                           {"convert", QString::fromStdString(big), "-o", out}),
+                         0);
                 QCOMPARE(strays(), 0);
             }
         }
@@ -132,19 +142,23 @@ private slots:
         // The fold lines as SVG need no OpenGL: this test runs without a display.
         QTemporaryDir dir;
         const std::string stroke = dir.filePath("s.json").toStdString();
-        std::ofstream(stroke) << R"({"points": [[-0.2, 0.75, 0.33], [0.0, 0.73, 0.36], [0.2, 0.75, 0.33]]})";
+        std::ofstream(stroke)
+            << R"({"points": [[-0.2, 0.75, 0.33], [0.0, 0.73, 0.36], [0.2, 0.75, 0.33]]})";
         const std::string folded = dir.filePath("f.drapery").toStdString();
         QCOMPARE(cli({"fold", "default", "-o", folded, "--stroke", stroke}).status, 0);
         const std::string svg = dir.filePath("lines.svg").toStdString();
         const Run r = cli({"render", folded, "-o", svg, "--size", "600x500", "--view", "front"});
         QVERIFY2(r.status == 0, r.err.c_str());
         std::ifstream in(svg);
-        const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        QVERIFY(text.find("<svg") != std::string::npos && text.find("width=\"600\"") != std::string::npos);
+        const std::string text((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+        QVERIFY(text.find("<svg") != std::string::npos &&
+                text.find("width=\"600\"") != std::string::npos);
         const size_t convex = text.find("id=\"convex-folds\""), next = text.find("</g>", convex);
         QVERIFY(convex != std::string::npos);
         QVERIFY2(text.find("<polyline", convex) < next, "no convex fold line");
-        QVERIFY(text.find("<polyline", text.find("id=\"silhouettes\"")) < text.find("id=\"borders\""));
+        QVERIFY(text.find("<polyline", text.find("id=\"silhouettes\"")) <
+                text.find("id=\"borders\""));
     }
 
     void importSketch() {
@@ -159,20 +173,23 @@ private slots:
         const std::string page = dir.filePath("page.jpg").toStdString();
         QVERIFY(cv::imwrite(page, img));
         const std::string out = dir.filePath("out.drapery").toStdString();
-        const Run r = cli({"import-sketch", "default", "--image", page, "--view", "front", "-o", out, "--json"});
+        const Run r = cli(
+            {"import-sketch", "default", "--image", page, "--view", "front", "-o", out, "--json"});
         QVERIFY2(r.status == 0, r.err.c_str());
         const QJsonObject o = json(r.out);
         QCOMPARE(o["strokes"].toArray().size(), 3);
         QCOMPARE(o["folds"].toArray().size(), 3);
         QCOMPARE(o["problems"].toArray().size(), 0);
         int concave = 0;
-        for (const auto& f : o["folds"].toArray()) concave += f.toObject()["convex"].toBool() ? 0 : 1;
+        for (const auto& f : o["folds"].toArray())
+            concave += f.toObject()["convex"].toBool() ? 0 : 1;
         QCOMPARE(concave, 1);
         const ProjectData back = loadProject(out);
         QCOMPARE(back.state.folds.size(), size_t(3));
         QVERIFY(!back.state.overlay.empty());
         QCOMPARE(back.state.overlay.name, std::string("page.jpg"));
-        QCOMPARE(back.state.overlay.image->size(), size_t(QFileInfo(QString::fromStdString(page)).size()));
+        QCOMPARE(back.state.overlay.image->size(),
+                 size_t(QFileInfo(QString::fromStdString(page)).size()));
 
         // --strokes-only: the strokes in image pixels, no mesh needed.
         const Run s = cli({"import-sketch", "--image", page, "--strokes-only"});
@@ -249,7 +266,8 @@ private slots:
     void remeshAndSmooth() {
         QTemporaryDir dir;
         const std::string out = dir.filePath("r.drapery").toStdString();
-        const Run r = cli({"remesh", "default:curtain", "-o", out, "--edge-length", "0.03", "--json"});
+        const Run r =
+            cli({"remesh", "default:curtain", "-o", out, "--edge-length", "0.03", "--json"});
         QCOMPARE(r.status, 0);
         const QJsonObject o = json(r.out);
         QCOMPARE(o["targetEdgeLength"].toDouble(), 0.03);
@@ -258,17 +276,21 @@ private slots:
         QVERIFY(o["shareMinAngleAbove20"].toDouble() > 0.99);
         QCOMPARE(qint64(loadProject(out).mesh.n_faces()), qint64(o["faces"].toInt()));
         QCOMPARE(loadProject(out).state.colliders.size(), size_t(2));  // the project survives
-        const Run s = cli({"smooth", out, "-o", dir.filePath("s.obj").toStdString(), "--iterations", "3", "--json"});
+        const Run s = cli({"smooth", out, "-o", dir.filePath("s.obj").toStdString(), "--iterations",
+                           "3", "--json"});
         QCOMPARE(s.status, 0);
         QVERIFY(json(s.out)["hausdorff"].toDouble() < 1e-3);
         QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "abc"}).status, 2);
-        QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "1", "--target-faces", "9"}).status, 2);
+        QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "1", "--target-faces", "9"})
+                     .status,
+                 2);
         QCOMPARE(cli({"smooth", "default", "-o", out, "--mu", "0.2"}).status, 3);
         QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "0.00000001"}).status, 3);
         // The skirt's waistband crease is kept by default, cut with --crease-angle 180.
         const std::string ply = dir.filePath("c.ply").toStdString();
         const Run kept = cli({"remesh", "default", "-o", ply, "--edge-length", "0.014", "--json"});
-        const Run cut = cli({"remesh", "default", "-o", ply, "--edge-length", "0.014", "--crease-angle", "180", "--json"});
+        const Run cut = cli({"remesh", "default", "-o", ply, "--edge-length", "0.014",
+                             "--crease-angle", "180", "--json"});
         QCOMPARE(kept.status, 0);
         QCOMPARE(cut.status, 0);
         QVERIFY(json(cut.out)["hausdorff"].toDouble() > 2 * json(kept.out)["hausdorff"].toDouble());
@@ -277,11 +299,15 @@ private slots:
 
     void foldFromWorldAndScreenStrokes() {
         QTemporaryDir dir;
-        auto write = [&](const char* name, const std::string& text) { return writeText(dir, name, text); };
+        auto write = [&](const char* name, const std::string& text) {
+            return writeText(dir, name, text);
+        };
         // World points near the front of the skirt; each moves to the closest surface point.
-        const std::string world = write("w.json", R"({"points": [[0, 0.95, 0.5], [0.02, 0.8, 0.5], [0, 0.6, 0.5]]})");
+        const std::string world =
+            write("w.json", R"({"points": [[0, 0.95, 0.5], [0.02, 0.8, 0.5], [0, 0.6, 0.5]]})");
         const std::string out = dir.filePath("f.drapery").toStdString();
-        Run r = cli({"fold", "default", "-o", out, "--stroke", world, "--height", "0.02", "--profile", "round", "--json"});
+        Run r = cli({"fold", "default", "-o", out, "--stroke", world, "--height", "0.02",
+                     "--profile", "round", "--json"});
         QCOMPARE(r.status, 0);
         QJsonObject o = json(r.out);
         QVERIFY(o["liftedVertices"].toInt() > 10);
@@ -294,10 +320,12 @@ private slots:
         QCOMPARE(qint64(back.mesh.n_vertices()), qint64(o["vertices"].toInt()));
 
         // A camera and screen samples (the camera in the project file's format); concave.
-        const std::string screen = write("s.json", R"({"camera": {"position": [0, 0.74, 3.2], "focalPoint": [0, 0.74, 0],
+        const std::string screen =
+            write("s.json", R"({"camera": {"position": [0, 0.74, 3.2], "focalPoint": [0, 0.74, 0],
             "viewUp": [0, 1, 0], "viewAngle": 30}, "viewport": [1000, 800],
             "screen": [[480, 300], [490, 360], [500, 420], [505, 480], [2000, 490]]})");
-        r = cli({"fold", out, "-o", dir.filePath("g.drapery").toStdString(), "--stroke", screen, "--concave", "--json"});
+        r = cli({"fold", out, "-o", dir.filePath("g.drapery").toStdString(), "--stroke", screen,
+                 "--concave", "--json"});
         QCOMPARE(r.status, 0);
         o = json(r.out);
         QCOMPARE(o["missedSamples"].toInt(), 1);
@@ -307,14 +335,20 @@ private slots:
         QVERIFY(!two.state.folds[1].convex);
 
         // Off the cloth, a bad profile, a broken file: refused, nothing written.
-        const std::string off = write("o.json", R"({"camera": {"position": [0, 0.74, 3.2], "focalPoint": [0, 0.74, 0],
+        const std::string off =
+            write("o.json", R"({"camera": {"position": [0, 0.74, 3.2], "focalPoint": [0, 0.74, 0],
             "viewUp": [0, 1, 0], "viewAngle": 30}, "viewport": [1000, 800], "screen": [[5, 5], [20, 8]]})");
         const std::string none = dir.filePath("none.drapery").toStdString();
         r = cli({"fold", "default", "-o", none, "--stroke", off});
         QCOMPARE(r.status, 3);
         QVERIFY(QString::fromStdString(r.err).contains("misses the cloth"));
-        QCOMPARE(cli({"fold", "default", "-o", none, "--stroke", world, "--profile", "square"}).status, 3);
-        QCOMPARE(cli({"fold", "default", "-o", none, "--stroke", write("b.json", "{\"points\": [[1, 2]]}")}).status, 3);
+        QCOMPARE(
+            cli({"fold", "default", "-o", none, "--stroke", world, "--profile", "square"}).status,
+            3);
+        QCOMPARE(cli({"fold", "default", "-o", none, "--stroke",
+                      write("b.json", "{\"points\": [[1, 2]]}")})
+                     .status,
+                 3);
         QCOMPARE(cli({"fold", "default", "-o", none}).status, 2);
         QVERIFY(!QFileInfo::exists(QString::fromStdString(none)));
     }
@@ -322,8 +356,9 @@ private slots:
     void simulateReportsAndWrites() {
         QTemporaryDir dir;
         const std::string out = dir.filePath("s.drapery").toStdString();
-        Run r = cli({"simulate", "default:curtain", "-o", out, "--steps", "20", "--k", "800", "--stretch", "1.05",
-                     "--compression", "0.9", "--wind", "0,0,4", "--turbulence", "0.3", "--ground", "0.2", "--json"});
+        Run r = cli({"simulate", "default:curtain", "-o", out, "--steps", "20", "--k", "800",
+                     "--stretch", "1.05", "--compression", "0.9", "--wind", "0,0,4", "--turbulence",
+                     "0.3", "--ground", "0.2", "--json"});
         QCOMPARE(r.status, 0);
         const QJsonObject o = json(r.out);
         QCOMPARE(o["steps"].toInt(), 20);
@@ -340,15 +375,20 @@ private slots:
         double moved = 0;
         for (auto v : start.mesh.vertices()) {
             const Vec3 a = start.mesh.point(v), b = back.mesh.point(v);
-            if (start.mesh.pinned(v)) QVERIFY(std::memcmp(&a, &b, sizeof(Vec3)) == 0);
-            else moved = std::max(moved, (a - b).norm());
+            if (start.mesh.pinned(v))
+                QVERIFY(std::memcmp(&a, &b, sizeof(Vec3)) == 0);
+            else
+                moved = std::max(moved, (a - b).norm());
         }
         QVERIFY(moved > 1e-3);
 
         // A body mesh from a file, and bad values.
         const std::string body = dir.filePath("b.obj").toStdString();
-        std::ofstream(body) << "v -1 0 -1\nv 1 0 -1\nv 0 0 1\nv 0 0.3 0\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
-        QCOMPARE(cli({"simulate", "default:curtain", "-o", out, "--steps", "2", "--body", body}).status, 0);
+        std::ofstream(body)
+            << "v -1 0 -1\nv 1 0 -1\nv 0 0 1\nv 0 0.3 0\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+        QCOMPARE(
+            cli({"simulate", "default:curtain", "-o", out, "--steps", "2", "--body", body}).status,
+            0);
         QCOMPARE(loadProject(out).state.colliders.back().type, ColliderType::Mesh);
         QCOMPARE(cli({"simulate", "default", "-o", out, "--k", "-3"}).status, 2);
         QCOMPARE(cli({"simulate", "default", "-o", out, "--gravity", "0,x,0"}).status, 2);
@@ -362,7 +402,8 @@ private slots:
         for (auto v : curtain.vertices()) curtain.set_point(v, curtain.point(v) * 1000.0);
         const std::string inMillimetres = dir.filePath("mm.obj").toStdString();
         exportMesh(curtain, inMillimetres);
-        const std::string outM = dir.filePath("m.drapery").toStdString(), outMm = dir.filePath("mm.drapery").toStdString();
+        const std::string outM = dir.filePath("m.drapery").toStdString(),
+                          outMm = dir.filePath("mm.drapery").toStdString();
         QCOMPARE(cli({"simulate", inMetres, "-o", outM, "--steps", "10"}).status, 0);
         r = cli({"simulate", inMillimetres, "-o", outMm, "--steps", "10"});
         QCOMPARE(r.status, 0);
@@ -370,21 +411,27 @@ private slots:
         auto farthest = [&](const std::string& a, const std::string& b) {
             const ClothMesh ma = loadProject(a).mesh, mb = loadProject(b).mesh;
             double worst = 0;
-            for (auto v : ma.vertices()) worst = std::max(worst, (ma.point(v) - mb.point(v) / 1000.0).norm());
+            for (auto v : ma.vertices())
+                worst = std::max(worst, (ma.point(v) - mb.point(v) / 1000.0).norm());
             return worst;
         };
         QVERIFY(farthest(outM, outMm) < 1e-5);  // OBJ is read in single precision
         QCOMPARE(loadProject(outMm).state.cloth.metresPerUnit, 0.001);
-        QCOMPARE(cli({"simulate", inMillimetres, "-o", outMm, "--steps", "10", "--units", "m"}).status, 0);
+        QCOMPARE(
+            cli({"simulate", inMillimetres, "-o", outMm, "--steps", "10", "--units", "m"}).status,
+            0);
         QVERIFY(farthest(outM, outMm) > 0.01);
         QCOMPARE(cli({"simulate", inMillimetres, "-o", outMm, "--units", "ft"}).status, 2);
     }
 
     void eraseBySphereFacesAndLasso() {
         QTemporaryDir dir;
-        auto write = [&](const char* name, const std::string& text) { return writeText(dir, name, text); };
+        auto write = [&](const char* name, const std::string& text) {
+            return writeText(dir, name, text);
+        };
         const std::string folded = dir.filePath("f.drapery").toStdString();
-        const std::string stroke = write("w.json", R"({"points": [[0, 0.95, 0.5], [0.02, 0.8, 0.5], [0, 0.6, 0.5]]})");
+        const std::string stroke =
+            write("w.json", R"({"points": [[0, 0.95, 0.5], [0.02, 0.8, 0.5], [0, 0.6, 0.5]]})");
         QCOMPARE(cli({"fold", "default", "-o", folded, "--stroke", stroke}).status, 0);
         const std::string out = dir.filePath("e.drapery").toStdString();
         Run r = cli({"erase", folded, "-o", out, "--sphere", "0,0.78,0.3,0.25", "--json"});
@@ -399,8 +446,12 @@ private slots:
         QVERIFY(back.state.folds.empty());
         QCOMPARE(computeStats(back.mesh).boundaryLoops, size_t(2));
         // Faces by index, and a lasso through the front camera.
-        QCOMPARE(cli({"erase", "default", "-o", out, "--faces", write("f.json", R"({"faces": [10, 11, 12]})")}).status, 0);
-        const std::string lasso = write("l.json", R"({"camera": {"position": [0, 0.74, 3.2], "focalPoint": [0, 0.74, 0],
+        QCOMPARE(cli({"erase", "default", "-o", out, "--faces",
+                      write("f.json", R"({"faces": [10, 11, 12]})")})
+                     .status,
+                 0);
+        const std::string lasso =
+            write("l.json", R"({"camera": {"position": [0, 0.74, 3.2], "focalPoint": [0, 0.74, 0],
             "viewUp": [0, 1, 0], "viewAngle": 30}, "viewport": [1000, 800],
             "polygon": [[470, 380], [530, 380], [530, 440], [470, 440]]})");
         r = cli({"erase", "default", "-o", out, "--lasso", lasso, "--json"});
@@ -408,8 +459,12 @@ private slots:
         QVERIFY(json(r.out)["facesRemoved"].toInt() > 10);
         // Refusals: nothing selected, a bad index, two selections.
         QCOMPARE(cli({"erase", "default", "-o", out, "--sphere", "5,5,5,0.1"}).status, 3);
-        QCOMPARE(cli({"erase", "default", "-o", out, "--faces", write("g.json", R"({"faces": [99999999]})")}).status, 3);
-        QCOMPARE(cli({"erase", "default", "-o", out, "--sphere", "0,0,0,1", "--faces", "x"}).status, 2);
+        QCOMPARE(cli({"erase", "default", "-o", out, "--faces",
+                      write("g.json", R"({"faces": [99999999]})")})
+                     .status,
+                 3);
+        QCOMPARE(cli({"erase", "default", "-o", out, "--sphere", "0,0,0,1", "--faces", "x"}).status,
+                 2);
     }
 
     void renderWithoutADisplaySaysSo() {

@@ -3,14 +3,6 @@
 // and CGAL's isotropic_remeshing for the global remesh (BM_RemeshSkirt). In its own file: CGAL is
 // heavy to compile and nothing else uses it.
 
-#include "folds/eraser.h"
-#include "geometry/mesh_quality.h"
-#include "geometry/triangle_bvh.h"
-#include "mesh/default_models.h"
-#include "mesh/mesh_stats.h"
-#include "remesh_quality.h"
-#include "test_meshes.h"
-
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
@@ -19,8 +11,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <iterator>
+#include <set>
+
+#include "folds/eraser.h"
+#include "geometry/mesh_quality.h"
+#include "geometry/triangle_bvh.h"
+#include "mesh/default_models.h"
+#include "mesh/mesh_stats.h"
+#include "remesh_quality.h"
+#include "test_meshes.h"
 
 namespace {
 
@@ -42,7 +42,8 @@ Mesh toCgal(const drapery::ClothMesh& input, const std::vector<char>* skipFaces 
     Mesh out;
     std::vector<Mesh::Vertex_index> vmap;
     for (auto v : input.vertices())
-        vmap.push_back(out.add_vertex(Point(input.point(v)[0], input.point(v)[1], input.point(v)[2])));
+        vmap.push_back(
+            out.add_vertex(Point(input.point(v)[0], input.point(v)[1], input.point(v)[2])));
     for (auto f : input.faces()) {
         if (skipFaces && (*skipFaces)[size_t(f.idx())]) continue;
         std::vector<Mesh::Vertex_index> c;
@@ -58,7 +59,8 @@ static void BM_CgalRefineAndFairHole100(benchmark::State& state) {
     using namespace drapery;
     const ClothMesh m = makeDefaultSkirt().mesh;
     const TriangleBvh bvh(m);
-    const auto faces = facesInSphere(m, bvh.closest(Vec3(0, 0.72, 0.4)).point, 0.18);  // as BM_EraseHole100
+    const auto faces =
+        facesInSphere(m, bvh.closest(Vec3(0, 0.72, 0.4)).point, 0.18);  // as BM_EraseHole100
     std::vector<char> selected(m.n_faces(), 0);
     for (int f : faces) selected[size_t(f)] = 1;
     Mesh base = toCgal(m, &selected);
@@ -91,7 +93,8 @@ static void BM_CgalRefineAndFairHole100(benchmark::State& state) {
         minAngle = 180;
         for (auto f : newFaces) {
             std::vector<Point> p;
-            for (auto v : CGAL::vertices_around_face(work.halfedge(f), work)) p.push_back(work.point(v));
+            for (auto v : CGAL::vertices_around_face(work.halfedge(f), work))
+                p.push_back(work.point(v));
             minAngle = std::min(minAngle, minAngleDegrees(p[0], p[1], p[2]));
         }
         added = newFaces.size();
@@ -106,13 +109,15 @@ static void BM_CgalRefineAndFairHole100(benchmark::State& state) {
         centre = centre / double(n);
         for (auto f : newFaces) {
             std::vector<Point> p;
-            for (auto v : CGAL::vertices_around_face(work.halfedge(f), work)) p.push_back(work.point(v));
+            for (auto v : CGAL::vertices_around_face(work.halfedge(f), work))
+                p.push_back(work.point(v));
             normal = normal + CGAL::cross_product(p[1] - p[0], p[2] - p[0]);
         }
         normal = normal / std::sqrt(normal.squared_length());
         deviation = 0;
         for (auto v : newVertices)
-            deviation = std::max(deviation, std::abs(double((work.point(v) - CGAL::ORIGIN - centre) * normal)));
+            deviation = std::max(
+                deviation, std::abs(double((work.point(v) - CGAL::ORIGIN - centre) * normal)));
         state.ResumeTiming();
     }
     state.counters["holeVertices"] = double(borders.front().first);
@@ -135,7 +140,8 @@ drapery::ClothMesh fromCgal(Mesh& mesh) {
     }
     for (auto f : mesh.faces()) {
         std::vector<VertexHandle> c;
-        for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) c.push_back(handles[size_t(v.idx())]);
+        for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+            c.push_back(handles[size_t(v.idx())]);
         out.add_face(c);
     }
     return out;
@@ -147,7 +153,7 @@ drapery::ClothMesh fromCgal(Mesh& mesh) {
 // it.
 void cgalRemeshInPlace(Mesh& mesh, double L) {
     CGAL::Polygon_mesh_processing::isotropic_remeshing(faces(mesh), L, mesh,
-                                                        CGAL::parameters::number_of_iterations(5));
+                                                       CGAL::parameters::number_of_iterations(5));
 }
 
 size_t cgalFaces(const drapery::ClothMesh& input, double L) {
@@ -213,7 +219,8 @@ static void BM_CgalRemeshSkirtAtDraperyFaces(benchmark::State& state) {
     const double L = computeStats(input).meanEdgeLength;
     ClothMesh ours = input;
     remeshIsotropic(ours, benchRemeshParams(L));
-    const double at = lengthForFaces(L, ours.n_faces(), [&](double l) { return cgalFaces(input, l); });
+    const double at =
+        lengthForFaces(L, ours.n_faces(), [&](double l) { return cgalFaces(input, l); });
     cgalRemesh(state, input, at);
 }
 BENCHMARK(BM_CgalRemeshSkirtAtDraperyFaces)->Unit(benchmark::kMillisecond);

@@ -1,41 +1,39 @@
 // drapery-bench: Google Benchmark figures for Drapery's algorithms. Each issue adds its own cases;
 // where a peer library is the baseline it runs in the same binary on the same input.
 
+#include <BulletSoftBody/btSoftBodyHelpers.h>
+#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
+#include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
+#include <benchmark/benchmark.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <chrono>
+#include <filesystem>
+#include <opencv2/ximgproc.hpp>
+
 #include "document.h"
 #include "fold_commands.h"
-#include "geometry_commands.h"
-#include "mesh_commands.h"
 #include "folds/eraser.h"
 #include "folds/fold_builder.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
-#include "geometry/smoothing.h"
 #include "geometry/shadows.h"
+#include "geometry/smoothing.h"
 #include "geometry/triangle_bvh.h"
+#include "geometry_commands.h"
 #include "io/mesh_binary.h"
 #include "io/mesh_io.h"
-#include "mesh/default_models.h"
 #include "memory.h"
-#include "remesh_quality.h"
-#include "test_meshes.h"
+#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
+#include "mesh_commands.h"
+#include "remesh_quality.h"
 #include "simulation/cloth_solver.h"
 #include "simulation/colliders.h"
 #include "sketch/sketch_image.h"
 #include "sketch/stroke.h"
 #include "sketch_drawing.h"
-
-#include <opencv2/ximgproc.hpp>
-
-#include <BulletSoftBody/btSoftBodyHelpers.h>
-#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
-#include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
-#include <btBulletDynamicsCommon.h>
-
-#include <benchmark/benchmark.h>
-
-#include <chrono>
-#include <filesystem>
+#include "test_meshes.h"
 
 using namespace drapery;
 
@@ -62,7 +60,8 @@ static void BM_BuildClothMesh(benchmark::State& state) {
     const int n = 300;
     PolygonSoup soup;
     for (int j = 0; j <= n; ++j)
-        for (int i = 0; i <= n; ++i) soup.points.emplace_back(i * 0.01, j * 0.01, 0.001 * std::sin(i + j));
+        for (int i = 0; i <= n; ++i)
+            soup.points.emplace_back(i * 0.01, j * 0.01, 0.001 * std::sin(i + j));
     for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
             const int64_t a = j * (n + 1) + i;
@@ -88,7 +87,6 @@ static void BM_BuildClothMesh(benchmark::State& state) {
 }
 BENCHMARK(BM_BuildClothMesh)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-
 // The issue's case: a ~13k-face garment remeshed at its own mean edge length, 5 iterations.
 static void BM_RemeshSkirt(benchmark::State& state) {
     const ClothMesh input = makeDefaultSkirt().mesh;
@@ -109,11 +107,13 @@ static void BM_Taubin100k(benchmark::State& state) {
     const int n = 224;  // 2 * 224^2 = 100352 faces
     std::vector<VertexHandle> v;
     for (int j = 0; j <= n; ++j)
-        for (int i = 0; i <= n; ++i) v.push_back(m.add_vertex(Vec3(i, j, ((i * 31 + j * 17) % 7) * 0.05)));
+        for (int i = 0; i <= n; ++i)
+            v.push_back(m.add_vertex(Vec3(i, j, ((i * 31 + j * 17) % 7) * 0.05)));
     for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
             const auto a = v[size_t(j * (n + 1) + i)], b = v[size_t(j * (n + 1) + i + 1)];
-            const auto c = v[size_t((j + 1) * (n + 1) + i + 1)], d = v[size_t((j + 1) * (n + 1) + i)];
+            const auto c = v[size_t((j + 1) * (n + 1) + i + 1)],
+                       d = v[size_t((j + 1) * (n + 1) + i)];
             m.add_face(a, b, c);
             m.add_face(a, c, d);
         }
@@ -159,7 +159,8 @@ std::vector<std::array<double, 2>> strokeAcrossTheSkirt() {
 }
 
 std::vector<Vec3> surfaceStroke(const ClothMesh& m) {
-    return projectScreenStroke(TriangleBvh(m), frontCamera(), 1000, 800, strokeAcrossTheSkirt()).points;
+    return projectScreenStroke(TriangleBvh(m), frontCamera(), 1000, 800, strokeAcrossTheSkirt())
+        .points;
 }
 
 }  // namespace
@@ -239,7 +240,8 @@ static void BM_SketchFoldCommand(benchmark::State& state) {
     doc.reset(skirt.mesh, ProjectState{}, QString());
     const TriangleBvh bvh(doc.mesh());
     for (auto _ : state) {
-        doc.undoStack()->push(makeSketchFoldCommand(&doc, stroke, FoldParams{}, &eye, nullptr, &bvh).release());
+        doc.undoStack()->push(
+            makeSketchFoldCommand(&doc, stroke, FoldParams{}, &eye, nullptr, &bvh).release());
         state.PauseTiming();
         doc.undoStack()->undo();
         state.ResumeTiming();
@@ -285,8 +287,8 @@ double maxStretch(const ClothMesh& mesh, const std::vector<Vec3>& p) {
 // the largest at the end of any of those frames, for Drapery and Bullet alike.
 constexpr int kClothFrames = 150;
 
-void runFrames(benchmark::State& state, bool colliders, double stretchRate = ClothParams{}.stretchRate,
-               double k = ClothParams{}.k) {
+void runFrames(benchmark::State& state, bool colliders,
+               double stretchRate = ClothParams{}.stretchRate, double k = ClothParams{}.k) {
     const DefaultModel skirt = makeDefaultSkirt();
     ClothParams params;
     params.stretchRate = stretchRate;
@@ -300,8 +302,8 @@ void runFrames(benchmark::State& state, bool colliders, double stretchRate = Clo
         solver.frame();
         worst = std::max(worst, solver.stats().maxStretch);
     }
-    state.counters["sweeps_per_frame"] =
-        double(solver.stats().sweepsRun - sweepsBefore) / double(std::max<int64_t>(state.iterations(), 1));
+    state.counters["sweeps_per_frame"] = double(solver.stats().sweepsRun - sweepsBefore) /
+                                         double(std::max<int64_t>(state.iterations(), 1));
     state.counters["substeps"] = solver.stats().substeps;
     state.counters["us_per_substep"] =
         benchmark::Counter(double(solver.stats().substeps) * double(state.iterations()),
@@ -313,29 +315,41 @@ void runFrames(benchmark::State& state, bool colliders, double stretchRate = Clo
 }  // namespace
 
 // One frame (1/60 s) of the default skirt: springs, Provot's correction and tethers, no bodies.
-static void BM_ClothFrame(benchmark::State& state) { runFrames(state, false); }
+static void BM_ClothFrame(benchmark::State& state) {
+    runFrames(state, false);
+}
 BENCHMARK(BM_ClothFrame)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // The same at s = 1.07, about Bullet's stretch (its worst frame ends just over Bullet's, so the
 // comparison at equal or smaller stretch takes s 1.065 or 1.06).
-static void BM_ClothFrameStretch107(benchmark::State& state) { runFrames(state, false, 1.07); }
+static void BM_ClothFrameStretch107(benchmark::State& state) {
+    runFrames(state, false, 1.07);
+}
 BENCHMARK(BM_ClothFrameStretch107)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // Tighter still, for a point at or below Bullet's stretch at 132 iterations.
-static void BM_ClothFrameStretch106(benchmark::State& state) { runFrames(state, false, 1.06); }
+static void BM_ClothFrameStretch106(benchmark::State& state) {
+    runFrames(state, false, 1.06);
+}
 BENCHMARK(BM_ClothFrameStretch106)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // Between the two: the loosest of the three whose worst frame stays within Bullet's.
-static void BM_ClothFrameStretch1065(benchmark::State& state) { runFrames(state, false, 1.065); }
+static void BM_ClothFrameStretch1065(benchmark::State& state) {
+    runFrames(state, false, 1.065);
+}
 BENCHMARK(BM_ClothFrameStretch1065)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // A soft cloth (k 40, s 1.3, bending scaled with k): more sub-steps than its stability needs and
 // more sweeps a sub-step, so Provot's limit holds (see chooseSubsteps and frame()).
-static void BM_ClothFrameSoft(benchmark::State& state) { runFrames(state, false, 1.3, 40); }
+static void BM_ClothFrameSoft(benchmark::State& state) {
+    runFrames(state, false, 1.3, 40);
+}
 BENCHMARK(BM_ClothFrameSoft)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // The same with the skirt's bodies (hips sphere, legs capsule, ground).
-static void BM_ClothFrameWithBodies(benchmark::State& state) { runFrames(state, true); }
+static void BM_ClothFrameWithBodies(benchmark::State& state) {
+    runFrames(state, true);
+}
 BENCHMARK(BM_ClothFrameWithBodies)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // The peer: Bullet's soft body on the same mesh, waist pinned, gravity, bending links, one frame
@@ -354,10 +368,12 @@ static void BM_BulletSoftBodyFrame(benchmark::State& state) {
     info.m_gravity = btVector3(0, -9.81, 0);
     info.m_sparsesdf.Initialize();
     std::vector<btScalar> verts;
-    for (const Vec3& p : s.points) verts.insert(verts.end(), {btScalar(p[0]), btScalar(p[1]), btScalar(p[2])});
+    for (const Vec3& p : s.points)
+        verts.insert(verts.end(), {btScalar(p[0]), btScalar(p[1]), btScalar(p[2])});
     std::vector<int> tris;
     for (const auto& t : s.faces) tris.insert(tris.end(), {int(t[0]), int(t[1]), int(t[2])});
-    btSoftBody* body = btSoftBodyHelpers::CreateFromTriMesh(info, verts.data(), tris.data(), int(s.faces.size()));
+    btSoftBody* body =
+        btSoftBodyHelpers::CreateFromTriMesh(info, verts.data(), tris.data(), int(s.faces.size()));
     body->generateBendingConstraints(2);
     body->m_cfg.piterations = int(state.range(0));
     body->m_cfg.kDP = 0.02;
@@ -382,7 +398,11 @@ static void BM_BulletSoftBodyFrame(benchmark::State& state) {
     world.removeSoftBody(body);
     delete body;
 }
-BENCHMARK(BM_BulletSoftBodyFrame)->Arg(4)->Arg(132)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BulletSoftBodyFrame)
+    ->Arg(4)
+    ->Arg(132)
+    ->Iterations(kClothFrames)
+    ->Unit(benchmark::kMillisecond);
 
 // ---- Fold eraser (issue 6) ------------------------------------------------------------------
 
@@ -443,7 +463,8 @@ struct TopologyStep {
         RemeshParams p;
         p.iterations = 1;
         doc.undoStack()->push(makeRemeshCommand(&doc, p).release());
-        step = dynamic_cast<ReplaceMeshCommand*>(const_cast<QUndoCommand*>(doc.undoStack()->step(0)));
+        step =
+            dynamic_cast<ReplaceMeshCommand*>(const_cast<QUndoCommand*>(doc.undoStack()->step(0)));
     }
 };
 
@@ -497,16 +518,20 @@ static void BM_SkirtShadows(benchmark::State& state) {
     }
     Vec3 lo = clothPoints[0], hi = clothPoints[0];
     for (const Vec3& p : clothPoints) lo.minimize(p), hi.maximize(p);
-    std::vector<ColliderSurface> bodies;  // as the view draws them: the ground spans the cloth's diagonal
-    for (const Collider& c : skirt.colliders) bodies.push_back(colliderSurface(c, (hi - lo).norm()));
+    std::vector<ColliderSurface>
+        bodies;  // as the view draws them: the ground spans the cloth's diagonal
+    for (const Collider& c : skirt.colliders)
+        bodies.push_back(colliderSurface(c, (hi - lo).norm()));
     std::vector<ShadowSurface> scene{{&clothPoints, &clothTris, true}};
     for (size_t i = 0; i < bodies.size(); ++i)
-        scene.push_back({&bodies[i].points, &bodies[i].triangles, skirt.colliders[i].type != ColliderType::Plane});
+        scene.push_back({&bodies[i].points, &bodies[i].triangles,
+                         skirt.colliders[i].type != ColliderType::Plane});
     CameraState cam;
     cam.valid = true;
     cam.position = Vec3(0, 0.7, 3.0);
     cam.focalPoint = Vec3(0, 0.7, 0);
-    const Vec3 light = keyLightDirection(cam, RenderSettings{}.lightAzimuth, RenderSettings{}.lightElevation);
+    const Vec3 light =
+        keyLightDirection(cam, RenderSettings{}.lightAzimuth, RenderSettings{}.lightElevation);
     ShadowParams params;
     params.samples = int(state.range(0));
     size_t receivers = 0, shadowed = 0;
@@ -558,7 +583,8 @@ cv::Mat workingMask() {
     cv::Mat small, grey, mask;
     cv::resize(scan4000(), small, cv::Size(2000, 1500), 0, 0, cv::INTER_AREA);
     cv::cvtColor(small, grey, cv::COLOR_BGR2GRAY);
-    cv::adaptiveThreshold(grey, mask, 255, cv::ADAPTIVE_THRESH_MEAN_C, cv::THRESH_BINARY_INV, 31, 25);
+    cv::adaptiveThreshold(grey, mask, 255, cv::ADAPTIVE_THRESH_MEAN_C, cv::THRESH_BINARY_INV, 31,
+                          25);
     return mask;
 }
 }  // namespace
@@ -605,7 +631,9 @@ static void BM_MalformedCorpus(benchmark::State& state) {
                 }
             } catch (const std::exception&) {
             }
-            slowest = std::max(slowest, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+            slowest = std::max(slowest, std::chrono::duration<double, std::milli>(
+                                            std::chrono::steady_clock::now() - t0)
+                                            .count());
         }
     }
     state.counters["files"] = double(files.size());

@@ -3,16 +3,17 @@
 // on the result with Drapery's own measureQuality so the rows compare like with like, and
 // Drapery's timed run.
 
+#include <benchmark/benchmark.h>
+
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/mesh_stats.h"
 
-#include <benchmark/benchmark.h>
-
 namespace drapery {
 
-inline void reportRemeshQuality(benchmark::State& state, const ClothMesh& result, const ClothMesh& input, double L) {
+inline void reportRemeshQuality(benchmark::State& state, const ClothMesh& result,
+                                const ClothMesh& input, double L) {
     const MeshQuality q = measureQuality(result, L);
     state.counters["faces"] = double(result.n_faces());
     state.counters["inBand"] = q.shareInRange;

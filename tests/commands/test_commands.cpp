@@ -1,33 +1,34 @@
 // Commands: the two undo kinds, pins and parameter changes, each through the redo -> undo -> redo
 // harness; merging of slider drags.
 
+#include <QSignalSpy>
+#include <QTest>
+#include <random>
+#include <set>
+
 #include "errors.h"
+#include "fold_commands.h"
+#include "folds/eraser.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
-#include "sketch/stroke.h"
-#include "io/project_io.h"
-#include "folds/eraser.h"
-#include "fold_commands.h"
-#include "simulation_commands.h"
 #include "geometry_commands.h"
+#include "io/project_io.h"
 #include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "mesh_commands.h"
 #include "settings_commands.h"
+#include "simulation_commands.h"
+#include "sketch/stroke.h"
 #include "sketch_drawing.h"
 #include "test_meshes.h"
 #include "undo_harness.h"
 
-#include <QSignalSpy>
-#include <QTest>
-
-#include <random>
-#include <set>
-
 using namespace drapery;
 
 namespace {
-void resetWithGrid(Document& doc, int n = 6) { doc.reset(test::makeGrid(n, 0.1), ProjectState{}, QString()); }
+void resetWithGrid(Document& doc, int n = 6) {
+    doc.reset(test::makeGrid(n, 0.1), ProjectState{}, QString());
+}
 // n points 0.07 apart along +x from (x0, y).
 std::vector<Vec3> horizontalStroke(double x0, double y, int n) {
     std::vector<Vec3> s;
@@ -51,10 +52,12 @@ private slots:
         for (int step = 1; step <= 10; ++step) {
             std::vector<Vec3> next = states.back();
             for (size_t i = 0; i < next.size(); ++i) next[i][2] += 0.001 * step * double(i % 7 + 1);
-            stack->push(new SetPositionsCommand(&doc, QString("Step %1").arg(step), states.back(), next));
+            stack->push(
+                new SetPositionsCommand(&doc, QString("Step %1").arg(step), states.back(), next));
             states.push_back(next);
             if (step == 7) stack->setClean();
-            QVERIFY2(stack->memoryUsed() <= stack->memoryBudget(), qPrintable(QString::number(stack->memoryUsed())));
+            QVERIFY2(stack->memoryUsed() <= stack->memoryBudget(),
+                     qPrintable(QString::number(stack->memoryUsed())));
         }
         const int kept = stack->count();
         QVERIFY(kept >= 2 && kept < 10);
@@ -63,7 +66,8 @@ private slots:
         QCOMPARE(stack->index(), kept);
         QVERIFY(stack->isClean() == false);
         // The kept steps are the newest, in order, and undo exactly to the oldest kept one's start.
-        for (int i = 0; i < kept; ++i) QCOMPARE(stack->text(i), QString("Step %1").arg(10 - kept + 1 + i));
+        for (int i = 0; i < kept; ++i)
+            QCOMPARE(stack->text(i), QString("Step %1").arg(10 - kept + 1 + i));
         QCOMPARE(stack->cleanIndex(), 7 - (10 - kept));
         stack->setIndex(stack->cleanIndex());
         QVERIFY(stack->isClean());
@@ -108,13 +112,16 @@ private slots:
         rp.iterations = 1;
         doc.undoStack()->push(makeRemeshCommand(&doc, rp).release());
         const MeshSnapshot remeshed = takeSnapshot(doc.mesh());
-        auto* topo = dynamic_cast<ReplaceMeshCommand*>(const_cast<QUndoCommand*>(doc.undoStack()->step(1)));
+        auto* topo =
+            dynamic_cast<ReplaceMeshCommand*>(const_cast<QUndoCommand*>(doc.undoStack()->step(1)));
         QVERIFY(topo);
         const size_t topoFull = topo->undoBytes();
         local->compactUndo();
         topo->compactUndo();
-        QVERIFY2(local->undoBytes() * 20 < full, qPrintable(QString("%1 → %2").arg(full).arg(local->undoBytes())));
-        QVERIFY2(topo->undoBytes() * 2 < topoFull, qPrintable(QString("%1 → %2").arg(topoFull).arg(topo->undoBytes())));
+        QVERIFY2(local->undoBytes() * 20 < full,
+                 qPrintable(QString("%1 → %2").arg(full).arg(local->undoBytes())));
+        QVERIFY2(topo->undoBytes() * 2 < topoFull,
+                 qPrintable(QString("%1 → %2").arg(topoFull).arg(topo->undoBytes())));
         for (int round = 0; round < 2; ++round) {
             doc.undoStack()->undo();
             QVERIFY(positions(doc.mesh()) == moved);
@@ -155,10 +162,13 @@ private slots:
         int pushed = 0, refused = 0;
         for (int seq = 0; seq < sequences; ++seq) {
             std::mt19937 rng(unsigned(1000 + seq));
-            auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+            auto uniform = [&](double a, double b) {
+                return std::uniform_real_distribution<double>(a, b)(rng);
+            };
             Document doc;
             ClothMesh start = test::makeGrid(8, 0.05);
-            for (int i = 0; i <= 8; ++i) start.setPinned(VertexHandle(8 * 9 + i), true);  // the top row
+            for (int i = 0; i <= 8; ++i)
+                start.setPinned(VertexHandle(8 * 9 + i), true);  // the top row
             ProjectState state;
             state.cloth.steps = 2;
             doc.reset(start, state, QString());
@@ -171,76 +181,86 @@ private slots:
                 try {
                     std::unique_ptr<QUndoCommand> c;
                     switch (op) {
-                    case 0:
-                    case 1: {  // sketch a fold across the sheet
-                        const double y = uniform(0.1, 0.3), x0 = uniform(0.0, 0.15), x1 = uniform(0.25, 0.4);
-                        std::vector<Vec3> stroke;
-                        for (int k = 0; k <= 12; ++k) stroke.push_back(Vec3(x0 + (x1 - x0) * k / 12, y + 0.02 * std::sin(k), 0));
-                        FoldParams p;
-                        p.convex = rng() % 2;
-                        c = makeSketchFoldCommand(&doc, projectWorldStroke(TriangleBvh(m), stroke).points, p);
-                        break;
-                    }
-                    case 2: {  // edit a fold's height or polarity
-                        for (const Fold& f : doc.state().folds)
-                            if (f.editable()) {
-                                FoldParams p = foldParams(f);
-                                p.height = f.height * uniform(0.5, 1.5);
-                                if (rng() % 3 == 0) p.convex = !p.convex;
-                                c = makeEditFoldCommand(&doc, f.id, p);
-                                break;
-                            }
-                        break;
-                    }
-                    case 3:
-                        if (!doc.state().folds.empty())
-                            c = makeDeleteFoldCommand(&doc, doc.state().folds[rng() % doc.state().folds.size()].id);
-                        break;
-                    case 4: {  // erase around a vertex
-                        const Vec3 centre = m.point(VertexHandle(int(rng() % m.n_vertices())));
-                        c = makeEraseCommand(&doc, facesInSphere(m, centre, uniform(0.04, 0.09)));
-                        break;
-                    }
-                    case 5:
-                        c = runSimulation(&doc, 2);
-                        break;
-                    case 6: {
-                        RemeshParams p;
-                        p.edgeLength = computeStats(m).meanEdgeLength * uniform(0.8, 1.25);
-                        p.iterations = 1;
-                        c = makeRemeshCommand(&doc, p);
-                        break;
-                    }
-                    case 7: {
-                        SmoothParams p;
-                        p.iterations = 1 + int(rng() % 2);
-                        c = makeSmoothCommand(&doc, p);
-                        break;
-                    }
-                    case 8: {
-                        std::vector<int> vs;
-                        for (int k = 0; k < 3; ++k) vs.push_back(int(rng() % m.n_vertices()));
-                        c = std::make_unique<SetPinsCommand>(&doc, vs, rng() % 2);
-                        break;
-                    }
-                    case 9: {
-                        ClothParams p = doc.state().cloth;
-                        p.k = uniform(100, 2000);
-                        c = std::make_unique<SetClothParamsCommand>(&doc, "k", p);
-                        break;
-                    }
-                    case 10:
-                        if (rng() % 2) doc.undoStack()->undo();
-                        else doc.undoStack()->redo();
-                        break;
-                    case 11: {  // save and reload: the project reads back as the document is
-                        const ProjectData back = decodeProject(encodeProject(doc.mesh(), doc.state()), "round trip");
-                        QVERIFY(bitIdentical(takeSnapshot(back.mesh), takeSnapshot(doc.mesh())));
-                        ProjectState a = back.state, b = doc.state();
-                        a.camera = b.camera = {};
-                        QVERIFY(a == b);
-                        break;
-                    }
+                        case 0:
+                        case 1: {  // sketch a fold across the sheet
+                            const double y = uniform(0.1, 0.3), x0 = uniform(0.0, 0.15),
+                                         x1 = uniform(0.25, 0.4);
+                            std::vector<Vec3> stroke;
+                            for (int k = 0; k <= 12; ++k)
+                                stroke.push_back(
+                                    Vec3(x0 + (x1 - x0) * k / 12, y + 0.02 * std::sin(k), 0));
+                            FoldParams p;
+                            p.convex = rng() % 2;
+                            c = makeSketchFoldCommand(
+                                &doc, projectWorldStroke(TriangleBvh(m), stroke).points, p);
+                            break;
+                        }
+                        case 2: {  // edit a fold's height or polarity
+                            for (const Fold& f : doc.state().folds)
+                                if (f.editable()) {
+                                    FoldParams p = foldParams(f);
+                                    p.height = f.height * uniform(0.5, 1.5);
+                                    if (rng() % 3 == 0) p.convex = !p.convex;
+                                    c = makeEditFoldCommand(&doc, f.id, p);
+                                    break;
+                                }
+                            break;
+                        }
+                        case 3:
+                            if (!doc.state().folds.empty())
+                                c = makeDeleteFoldCommand(
+                                    &doc, doc.state().folds[rng() % doc.state().folds.size()].id);
+                            break;
+                        case 4: {  // erase around a vertex
+                            const Vec3 centre = m.point(VertexHandle(int(rng() % m.n_vertices())));
+                            c = makeEraseCommand(&doc,
+                                                 facesInSphere(m, centre, uniform(0.04, 0.09)));
+                            break;
+                        }
+                        case 5:
+                            c = runSimulation(&doc, 2);
+                            break;
+                        case 6: {
+                            RemeshParams p;
+                            p.edgeLength = computeStats(m).meanEdgeLength * uniform(0.8, 1.25);
+                            p.iterations = 1;
+                            c = makeRemeshCommand(&doc, p);
+                            break;
+                        }
+                        case 7: {
+                            SmoothParams p;
+                            p.iterations = 1 + int(rng() % 2);
+                            c = makeSmoothCommand(&doc, p);
+                            break;
+                        }
+                        case 8: {
+                            std::vector<int> vs;
+                            for (int k = 0; k < 3; ++k) vs.push_back(int(rng() % m.n_vertices()));
+                            c = std::make_unique<SetPinsCommand>(&doc, vs, rng() % 2);
+                            break;
+                        }
+                        case 9: {
+                            ClothParams p = doc.state().cloth;
+                            p.k = uniform(100, 2000);
+                            c = std::make_unique<SetClothParamsCommand>(&doc, "k", p);
+                            break;
+                        }
+                        case 10:
+                            if (rng() % 2)
+                                doc.undoStack()->undo();
+                            else
+                                doc.undoStack()->redo();
+                            break;
+                        case 11: {  // save and reload: the project reads back as the document is
+                            const ProjectData back =
+                                decodeProject(encodeProject(doc.mesh(), doc.state()), "round trip");
+                            QVERIFY(
+                                bitIdentical(takeSnapshot(back.mesh), takeSnapshot(doc.mesh())));
+                            ProjectState a = back.state, b = doc.state();
+                            a.camera = b.camera = {};
+                            QVERIFY(a == b);
+                            break;
+                        }
                     }
                     if (c) {
                         doc.undoStack()->push(c.release());
@@ -257,13 +277,21 @@ private slots:
                 if (op == 4 || op == 6) {
                     const double after = measureQuality(now, 1.0).minAngle;
                     QVERIFY2(after >= 0.99 * std::min(0.5, thinnest),
-                             qPrintable(QString("sequence %1 step %2 op %3: %4° -> %5°").arg(seq).arg(step).arg(op).arg(thinnest).arg(after)));
+                             qPrintable(QString("sequence %1 step %2 op %3: %4° -> %5°")
+                                            .arg(seq)
+                                            .arg(step)
+                                            .arg(op)
+                                            .arg(thinnest)
+                                            .arg(after)));
                 }
                 for (auto v : now.vertices()) {
-                    QVERIFY2(now.is_manifold(v), qPrintable(QString("sequence %1 step %2 op %3").arg(seq).arg(step).arg(op)));
+                    QVERIFY2(now.is_manifold(v),
+                             qPrintable(
+                                 QString("sequence %1 step %2 op %3").arg(seq).arg(step).arg(op)));
                     const Vec3& p = now.point(v);
                     QVERIFY2(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]),
-                             qPrintable(QString("sequence %1 step %2 op %3").arg(seq).arg(step).arg(op)));
+                             qPrintable(
+                                 QString("sequence %1 step %2 op %3").arg(seq).arg(step).arg(op)));
                 }
                 for (const Fold& f : doc.state().folds)
                     for (uint32_t idx : f.chain) QVERIFY(idx < now.n_vertices());
@@ -312,7 +340,8 @@ private slots:
         QCOMPARE(doc.undoStack()->count(), 1);
         QCOMPARE(report.foldIds.size(), size_t(3));
         QCOMPARE(report.problems.size(), size_t(1));
-        QVERIFY2(report.problems[0].find("misses the cloth") != std::string::npos, report.problems[0].c_str());
+        QVERIFY2(report.problems[0].find("misses the cloth") != std::string::npos,
+                 report.problems[0].c_str());
         QCOMPARE(doc.state().folds.size(), size_t(3));
         const double diag = computeStats(doc.mesh()).diagonal();
         // Each drawn line became one fold of its ink's polarity, lying along the surface it was
@@ -337,8 +366,10 @@ private slots:
         const MeshSnapshot before = takeSnapshot(doc.mesh());
         ImportStroke miss;
         miss.screen = {{5, 5}, {60, 6}, {120, 5}};
-        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeImportSketchCommand(&doc, {miss}, camera, w, h, FoldParams{}));
-        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeImportSketchCommand(&doc, {}, camera, w, h, FoldParams{}));
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError,
+                                 makeImportSketchCommand(&doc, {miss}, camera, w, h, FoldParams{}));
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError,
+                                 makeImportSketchCommand(&doc, {}, camera, w, h, FoldParams{}));
         QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), before));
         QCOMPARE(doc.undoStack()->count(), 1);
     }
@@ -350,9 +381,11 @@ private slots:
         auto after = before;
         for (auto& p : after) p[2] += 0.5 * p[0] * p[1];
         QSignalSpy spy(&doc, &Document::changed);
-        QVERIFY(test::checkRedoUndoRedo(doc, new SetPositionsCommand(&doc, "Smooth", before, after)));
+        QVERIFY(
+            test::checkRedoUndoRedo(doc, new SetPositionsCommand(&doc, "Smooth", before, after)));
         QCOMPARE(spy.count(), 3);
-        QCOMPARE(spy.first().first().value<Document::ChangeSet>(), Document::ChangeSet(Document::Geometry));
+        QCOMPARE(spy.first().first().value<Document::ChangeSet>(),
+                 Document::ChangeSet(Document::Geometry));
         QCOMPARE(doc.mesh().point(VertexHandle(48))[2], after[48][2]);
         QVERIFY(doc.isModified());
         QCOMPARE(doc.undoStack()->undoText(), QString("Smooth"));
@@ -376,7 +409,10 @@ private slots:
         f.id = 1;
         test::UndoCheck c;
         QVERIFY(test::checkRedoUndoRedo(
-            doc, new ReplaceMeshCommand(&doc, "Remesh", before, takeSnapshot(other), std::vector<Fold>{f}), &c));
+            doc,
+            new ReplaceMeshCommand(&doc, "Remesh", before, takeSnapshot(other),
+                                   std::vector<Fold>{f}),
+            &c));
         QCOMPARE(doc.mesh().n_vertices(), size_t(64));
         QCOMPARE(doc.state().folds.size(), size_t(1));
         QVERIFY(doc.mesh().pinned(VertexHandle(2)));
@@ -428,7 +464,8 @@ private slots:
         r.style = RenderStyle::LineArt;
         QSignalSpy spy(&doc, &Document::changed);
         QVERIFY(test::checkRedoUndoRedo(doc, new SetRenderSettingsCommand(&doc, "Style", r)));
-        QCOMPARE(spy.first().first().value<Document::ChangeSet>(), Document::ChangeSet(Document::Render));
+        QCOMPARE(spy.first().first().value<Document::ChangeSet>(),
+                 Document::ChangeSet(Document::Render));
     }
 
     void remeshAndSmoothUndoRedo() {
@@ -441,7 +478,8 @@ private slots:
         {
             // A fold is baked by remeshing; undo makes it editable again.
             doc.undoStack()->push(new ReplaceMeshCommand(&doc, "x", takeSnapshot(doc.mesh()),
-                                                         takeSnapshot(doc.mesh()), std::vector<Fold>{f}));
+                                                         takeSnapshot(doc.mesh()),
+                                                         std::vector<Fold>{f}));
         }
         RemeshParams rp;
         rp.edgeLength = 0.04;
@@ -490,7 +528,8 @@ private slots:
         QCOMPARE(doc.undoStack()->count(), steps + 1);
         QCOMPARE(doc.undoStack()->undoText(), QString("Edit fold"));
         std::set<uint32_t> spoke;
-        for (const auto& sp : doc.state().folds[0].spokes) spoke.insert(sp.points.begin(), sp.points.end());
+        for (const auto& sp : doc.state().folds[0].spokes)
+            spoke.insert(sp.points.begin(), sp.points.end());
         const auto edited = positions(doc.mesh());
         size_t moved = 0;
         for (size_t v = 0; v < start.size(); ++v) {
@@ -523,7 +562,8 @@ private slots:
     void eraseUndoRedoIsBitExact() {
         Document doc;
         doc.reset(test::makeGrid(24, 0.1), ProjectState{}, QString());
-        doc.undoStack()->push(makeSketchFoldCommand(&doc, horizontalStroke(0.5, 1.22, 20), FoldParams{}).release());
+        doc.undoStack()->push(
+            makeSketchFoldCommand(&doc, horizontalStroke(0.5, 1.22, 20), FoldParams{}).release());
         const auto faces = facesInSphere(doc.mesh(), Vec3(1.2, 1.2, 0), 0.4);
         EraseReport report;
         auto erase = makeEraseCommand(&doc, faces, EraseParams{}, &report);
@@ -560,8 +600,9 @@ private slots:
         QVERIFY(doc.state().folds[0].editable());
         doc.undoStack()->push(makeSmoothCommand(&doc, SmoothParams{}).release());
         QVERIFY(doc.state().folds[0].baked);
-        QVERIFY_THROWS_EXCEPTION(InvalidInputError,
-                                 makeEditFoldCommand(&doc, doc.state().folds[0].id, foldParams(doc.state().folds[0])));
+        QVERIFY_THROWS_EXCEPTION(
+            InvalidInputError,
+            makeEditFoldCommand(&doc, doc.state().folds[0].id, foldParams(doc.state().folds[0])));
         // A baked fold can leave the list; the surface stays.
         const auto surface = positions(doc.mesh());
         doc.undoStack()->push(makeDeleteFoldCommand(&doc, doc.state().folds[0].id).release());
@@ -586,7 +627,8 @@ private slots:
         QVERIFY(!bitIdentical(check.after, before));  // the cloth moved
         // Pinned vertices did not.
         for (size_t i = 0; i < before.points.size(); ++i)
-            if (before.pinned[i]) QVERIFY(std::memcmp(&before.points[i], &check.after.points[i], sizeof(Vec3)) == 0);
+            if (before.pinned[i])
+                QVERIFY(std::memcmp(&before.points[i], &check.after.points[i], sizeof(Vec3)) == 0);
         // The same run again from the same state gives the same bits.
         doc.undoStack()->undo();
         auto again = runSimulation(&doc, 30);

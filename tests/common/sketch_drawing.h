@@ -3,17 +3,16 @@
 // OpenCV, then degraded the way scans and phone photos are (blur, sensor noise, paper grain, uneven
 // light, JPEG, a slight rotation, pencil instead of ink).
 
-#include "sketch/sketch_image.h"
-#include "sketch/stroke.h"
-
+#include <algorithm>
+#include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include <algorithm>
-#include <cmath>
 #include <random>
 #include <vector>
+
+#include "sketch/sketch_image.h"
+#include "sketch/stroke.h"
 
 namespace drapery::test {
 
@@ -24,10 +23,12 @@ struct DrawnLine {
     drapery::InkColour ink = drapery::InkColour::Dark;
 };
 
-inline const cv::Scalar kBlack{25, 25, 25}, kRed{40, 35, 205}, kBlue{190, 70, 35}, kPencil{120, 120, 120};
+inline const cv::Scalar kBlack{25, 25, 25}, kRed{40, 35, 205}, kBlue{190, 70, 35},
+    kPencil{120, 120, 120};
 
 // A cubic Bézier from a to d through the control points b and c, sampled densely.
-inline std::vector<cv::Point2d> bezier(cv::Point2d a, cv::Point2d b, cv::Point2d c, cv::Point2d d, int n = 200) {
+inline std::vector<cv::Point2d> bezier(cv::Point2d a, cv::Point2d b, cv::Point2d c, cv::Point2d d,
+                                       int n = 200) {
     std::vector<cv::Point2d> out;
     for (int i = 0; i <= n; ++i) {
         const double t = double(i) / n, u = 1 - t;
@@ -37,7 +38,8 @@ inline std::vector<cv::Point2d> bezier(cv::Point2d a, cv::Point2d b, cv::Point2d
 }
 
 // `count` gently curved strokes in horizontal bands of the page, so neighbours stay apart.
-inline std::vector<DrawnLine> bandStrokes(int width, int height, int count, double lineWidth, unsigned seed) {
+inline std::vector<DrawnLine> bandStrokes(int width, int height, int count, double lineWidth,
+                                          unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(0, 1);
     std::vector<DrawnLine> out;
@@ -46,11 +48,14 @@ inline std::vector<DrawnLine> bandStrokes(int width, int height, int count, doub
     const double cw = double(width) / columns, rh = double(height) / rows;
     for (int i = 0; i < count; ++i) {
         const int col = i % columns, row = i / columns;
-        const double x0 = col * cw + cw * (0.08 + 0.08 * u(rng)), x1 = (col + 1) * cw - cw * (0.08 + 0.08 * u(rng));
+        const double x0 = col * cw + cw * (0.08 + 0.08 * u(rng)),
+                     x1 = (col + 1) * cw - cw * (0.08 + 0.08 * u(rng));
         const double yc = (row + 0.5) * rh, amp = 0.3 * rh;
         DrawnLine l;
-        l.points = bezier({x0, yc + amp * (u(rng) - 0.5)}, {x0 + (x1 - x0) / 3, yc + amp * (u(rng) - 0.5) * 2},
-                          {x0 + 2 * (x1 - x0) / 3, yc + amp * (u(rng) - 0.5) * 2}, {x1, yc + amp * (u(rng) - 0.5)});
+        l.points = bezier({x0, yc + amp * (u(rng) - 0.5)},
+                          {x0 + (x1 - x0) / 3, yc + amp * (u(rng) - 0.5) * 2},
+                          {x0 + 2 * (x1 - x0) / 3, yc + amp * (u(rng) - 0.5) * 2},
+                          {x1, yc + amp * (u(rng) - 0.5)});
         l.width = lineWidth;
         out.push_back(l);
     }
@@ -62,23 +67,25 @@ inline cv::Mat drawLines(int width, int height, const std::vector<DrawnLine>& li
     cv::Mat img(height, width, CV_8UC3, paper);
     for (const DrawnLine& l : lines) {
         std::vector<cv::Point> fixed;
-        for (const auto& p : l.points) fixed.emplace_back(int(std::lround(p.x * 16)), int(std::lround(p.y * 16)));
+        for (const auto& p : l.points)
+            fixed.emplace_back(int(std::lround(p.x * 16)), int(std::lround(p.y * 16)));
         cv::polylines(img, fixed, false, l.colour, int(std::lround(l.width)), cv::LINE_AA, 4);
     }
     return img;
 }
 
 struct Degradation {
-    double blur = 0;            // Gaussian sigma, pixels
-    double noise = 0;           // sensor noise sigma, grey levels
-    double paperGrain = 0;      // amplitude of a smooth paper texture, grey levels
-    double lightFalloff = 0;    // share of light lost toward one corner (0..1)
-    int jpegQuality = 0;        // 0: no JPEG round trip
-    double rotation = 0;        // degrees about the centre
+    double blur = 0;          // Gaussian sigma, pixels
+    double noise = 0;         // sensor noise sigma, grey levels
+    double paperGrain = 0;    // amplitude of a smooth paper texture, grey levels
+    double lightFalloff = 0;  // share of light lost toward one corner (0..1)
+    int jpegQuality = 0;      // 0: no JPEG round trip
+    double rotation = 0;      // degrees about the centre
 };
 
 // Degrades in place; rotates the known lines along with the page.
-inline void degrade(cv::Mat& img, std::vector<DrawnLine>& lines, const Degradation& d, unsigned seed) {
+inline void degrade(cv::Mat& img, std::vector<DrawnLine>& lines, const Degradation& d,
+                    unsigned seed) {
     std::mt19937 rng(seed);
     if (d.rotation != 0) {
         const cv::Point2f centre(img.cols / 2.0f, img.rows / 2.0f);
@@ -86,8 +93,10 @@ inline void degrade(cv::Mat& img, std::vector<DrawnLine>& lines, const Degradati
         cv::warpAffine(img, img, r, img.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
         for (DrawnLine& l : lines)
             for (auto& p : l.points) {
-                const double x = r.at<double>(0, 0) * p.x + r.at<double>(0, 1) * p.y + r.at<double>(0, 2);
-                const double y = r.at<double>(1, 0) * p.x + r.at<double>(1, 1) * p.y + r.at<double>(1, 2);
+                const double x =
+                    r.at<double>(0, 0) * p.x + r.at<double>(0, 1) * p.y + r.at<double>(0, 2);
+                const double y =
+                    r.at<double>(1, 0) * p.x + r.at<double>(1, 1) * p.y + r.at<double>(1, 2);
                 p = {x, y};
             }
     }
@@ -107,7 +116,8 @@ inline void degrade(cv::Mat& img, std::vector<DrawnLine>& lines, const Degradati
     if (d.lightFalloff > 0) {
         const double diag = std::hypot(img.cols, img.rows);
         for (int y = 0; y < f.rows; ++y)
-            for (int x = 0; x < f.cols; ++x) f.at<cv::Vec3f>(y, x) *= float(1 - d.lightFalloff * std::hypot(x, y) / diag);
+            for (int x = 0; x < f.cols; ++x)
+                f.at<cv::Vec3f>(y, x) *= float(1 - d.lightFalloff * std::hypot(x, y) / diag);
     }
     if (d.noise > 0) {
         cv::Mat n(f.size(), CV_32FC3);
@@ -146,12 +156,14 @@ inline double distanceToPolyline(const cv::Point2d& p, const std::vector<cv::Poi
 }
 
 // The largest distance from the polyline x (sampled every half pixel) to the polyline y.
-inline double directedHausdorff(const std::vector<cv::Point2d>& x, const std::vector<cv::Point2d>& y) {
+inline double directedHausdorff(const std::vector<cv::Point2d>& x,
+                                const std::vector<cv::Point2d>& y) {
     double worst = 0;
     for (size_t i = 0; i < x.size(); ++i) {
         const cv::Point2d next = i + 1 < x.size() ? x[i + 1] : x[i];
         const int n = std::max(1, int(std::ceil(cv::norm(next - x[i]) / 0.5)));
-        for (int k = 0; k < n; ++k) worst = std::max(worst, distanceToPolyline(x[i] + (next - x[i]) * (double(k) / n), y));
+        for (int k = 0; k < n; ++k)
+            worst = std::max(worst, distanceToPolyline(x[i] + (next - x[i]) * (double(k) / n), y));
     }
     return worst;
 }
@@ -169,11 +181,12 @@ inline std::vector<cv::Point2d> toCv(const std::vector<std::array<double, 2>>& p
 // Three horizontal strokes across the middle of the cloth as the camera sees it (red, blue, black),
 // in a viewport of the given size, and the surface points they were drawn over.
 struct ClothDrawing {
-    std::vector<DrawnLine> lines;             // image pixels = viewport pixels
+    std::vector<DrawnLine> lines;  // image pixels = viewport pixels
     std::vector<std::vector<drapery::Vec3>> world;
 };
 
-inline ClothDrawing strokesOverCloth(const drapery::ClothMesh& mesh, const drapery::CameraState& camera, int w, int h) {
+inline ClothDrawing strokesOverCloth(const drapery::ClothMesh& mesh,
+                                     const drapery::CameraState& camera, int w, int h) {
     double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
     for (auto v : mesh.vertices()) {
         double x, y;
@@ -182,8 +195,9 @@ inline ClothDrawing strokesOverCloth(const drapery::ClothMesh& mesh, const drape
     }
     const drapery::TriangleBvh bvh(mesh);
     ClothDrawing d;
-    const std::pair<cv::Scalar, drapery::InkColour> inks[3] = {
-        {kRed, drapery::InkColour::Red}, {kBlue, drapery::InkColour::Blue}, {kBlack, drapery::InkColour::Dark}};
+    const std::pair<cv::Scalar, drapery::InkColour> inks[3] = {{kRed, drapery::InkColour::Red},
+                                                               {kBlue, drapery::InkColour::Blue},
+                                                               {kBlack, drapery::InkColour::Dark}};
     for (int i = 0; i < 3; ++i) {
         const double y = y0 + (y1 - y0) * (0.35 + 0.17 * i);
         DrawnLine l;

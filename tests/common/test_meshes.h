@@ -1,9 +1,9 @@
 #pragma once
 // Small meshes built in code for tests.
 
-#include "mesh/cloth_mesh.h"
-
 #include <cmath>
+
+#include "mesh/cloth_mesh.h"
 
 namespace drapery::test {
 
@@ -34,12 +34,13 @@ namespace drapery::test {
 // A unit-radius icosphere with `levels` rounds of 4:1 subdivision (10 * 4^levels + 2 vertices).
 inline ClothMesh makeIcosphere(int levels, double radius = 1.0) {
     const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-    std::vector<Vec3> p = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                           {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-    std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                         {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                         {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                         {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+    std::vector<Vec3> p = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                           {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                           {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    std::vector<std::array<int, 3>> f = {
+        {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+        {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+        {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
     for (auto& q : p) q.normalize();
     for (int l = 0; l < levels; ++l) {
         std::map<std::pair<int, int>, int> mid;
@@ -52,7 +53,8 @@ inline ClothMesh makeIcosphere(int levels, double radius = 1.0) {
         };
         std::vector<std::array<int, 3>> next;
         for (auto& tri : f) {
-            const int a = midpoint(tri[0], tri[1]), b = midpoint(tri[1], tri[2]), c = midpoint(tri[2], tri[0]);
+            const int a = midpoint(tri[0], tri[1]), b = midpoint(tri[1], tri[2]),
+                      c = midpoint(tri[2], tri[0]);
             next.push_back({tri[0], a, c});
             next.push_back({tri[1], b, a});
             next.push_back({tri[2], c, b});
@@ -62,7 +64,8 @@ inline ClothMesh makeIcosphere(int levels, double radius = 1.0) {
     }
     ClothMesh m;
     for (auto& q : p) m.add_vertex(q * radius);
-    for (auto& tri : f) m.add_face(VertexHandle(tri[0]), VertexHandle(tri[1]), VertexHandle(tri[2]));
+    for (auto& tri : f)
+        m.add_face(VertexHandle(tri[0]), VertexHandle(tri[1]), VertexHandle(tri[2]));
     m.setRestFromCurrent();
     for (auto vh : m.vertices()) m.setFold(vh, kNoFold);
     m.update_normals();

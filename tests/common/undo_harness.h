@@ -3,10 +3,10 @@
 // command must change the document to "after"; undo must restore "before" bit for bit; redo must
 // give "after" again bit for bit.
 
-#include "document.h"
-
 #include <QTest>
 #include <QUndoCommand>
+
+#include "document.h"
 
 namespace drapery::test {
 

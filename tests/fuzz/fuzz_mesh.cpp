@@ -5,10 +5,7 @@
 // throw a DraperyError; so must the remesh, and what it returns must be a manifold triangle mesh
 // with finite points and as many boundary loops.
 
-#include "errors.h"
-#include "geometry/remeshing.h"
-#include "io/mesh_io.h"
-#include "mesh/mesh_stats.h"
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
@@ -16,7 +13,11 @@
 #include <cstdlib>
 #include <fstream>
 #include <string>
-#include <unistd.h>
+
+#include "errors.h"
+#include "geometry/remeshing.h"
+#include "io/mesh_io.h"
+#include "mesh/mesh_stats.h"
 
 namespace {
 

@@ -7,15 +7,15 @@
 // Loading must either return a project that saves and loads back to the same state, or throw a
 // DraperyError.
 
-#include "errors.h"
-#include "io/mesh_binary.h"
-#include "io/project_io.h"
-#include "mesh/cloth_mesh.h"
-
 #include <cstdint>
 #include <cstdlib>
 #include <string>
 #include <string_view>
+
+#include "errors.h"
+#include "io/mesh_binary.h"
+#include "io/project_io.h"
+#include "mesh/cloth_mesh.h"
 
 namespace {
 
@@ -41,19 +41,30 @@ std::string validMesh() {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size < 1) return 0;
     static const std::string mesh = validMesh();
-    static const std::string minimalManifest = R"({"format": "drapery-project", "version": 1, "mesh": "mesh.dmsh"})";
+    static const std::string minimalManifest =
+        R"({"format": "drapery-project", "version": 1, "mesh": "mesh.dmsh"})";
     const std::string rest(reinterpret_cast<const char*>(data + 1), size - 1);
     try {
         std::string file;
         switch (data[0] % 3) {
-        case 0: file = rest; break;
-        case 1: file = drapery::encodeProjectArchive({{"manifest.json", rest}, {"mesh.dmsh", mesh}}); break;
-        default: file = drapery::encodeProjectArchive({{"manifest.json", minimalManifest}, {"mesh.dmsh", rest}}); break;
+            case 0:
+                file = rest;
+                break;
+            case 1:
+                file =
+                    drapery::encodeProjectArchive({{"manifest.json", rest}, {"mesh.dmsh", mesh}});
+                break;
+            default:
+                file = drapery::encodeProjectArchive(
+                    {{"manifest.json", minimalManifest}, {"mesh.dmsh", rest}});
+                break;
         }
         const drapery::ProjectData p = drapery::decodeProject(file, "fuzz input");
         // What loads must save and load back unchanged.
-        const drapery::ProjectData q = drapery::decodeProject(drapery::encodeProject(p.mesh, p.state), "re-encoded");
-        if (!(q.state == p.state) || q.mesh.n_vertices() != p.mesh.n_vertices() || q.mesh.n_faces() != p.mesh.n_faces())
+        const drapery::ProjectData q =
+            drapery::decodeProject(drapery::encodeProject(p.mesh, p.state), "re-encoded");
+        if (!(q.state == p.state) || q.mesh.n_vertices() != p.mesh.n_vertices() ||
+            q.mesh.n_faces() != p.mesh.n_faces())
             std::abort();
     } catch (const drapery::DraperyError&) {
     }

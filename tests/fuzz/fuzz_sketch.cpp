@@ -3,12 +3,12 @@
 // width and height up to 96 and the rest raw grey pixels, so the stroke extraction itself (masks,
 // thinning, the pixel graph, pairing, bridging) is fuzzed without the decoder in the way.
 
-#include "errors.h"
-#include "sketch/sketch_image.h"
-
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+
+#include "errors.h"
+#include "sketch/sketch_image.h"
 
 namespace {
 

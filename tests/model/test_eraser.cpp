@@ -2,6 +2,11 @@
 // the pre-fold surface with sound triangles; outside the patch nothing moves; odd selections are
 // handled or refused with the mesh untouched.
 
+#include <QTest>
+#include <cmath>
+#include <cstring>
+#include <set>
+
 #include "errors.h"
 #include "folds/eraser.h"
 #include "folds/fold_builder.h"
@@ -11,12 +16,6 @@
 #include "mesh/mesh_stats.h"
 #include "simulation/cloth_solver.h"
 #include "test_meshes.h"
-
-#include <QTest>
-
-#include <cmath>
-#include <cstring>
-#include <set>
 
 using namespace drapery;
 using test::makeGrid;
@@ -31,7 +30,8 @@ std::vector<int> facesNear(const ClothMesh& m, const std::vector<Vec3>& line, do
         double best = 1e300;
         for (size_t i = 0; i + 1 < line.size(); ++i) {
             const Vec3 a = line[i], d = line[i + 1] - a;
-            const double t = d.sqrnorm() > 0 ? std::clamp(((c - a) | d) / d.sqrnorm(), 0.0, 1.0) : 0.0;
+            const double t =
+                d.sqrnorm() > 0 ? std::clamp(((c - a) | d) / d.sqrnorm(), 0.0, 1.0) : 0.0;
             best = std::min(best, (a + t * d - c).norm());
         }
         if (best <= r) out.push_back(f.idx());
@@ -93,8 +93,8 @@ private slots:
                 }
             }
         }
-        qInfo("draped skirt: %d erased (%d with a triangle under 20°, worst %.1f°), %d refused", erased, below20, worst,
-              refused);
+        qInfo("draped skirt: %d erased (%d with a triangle under 20°, worst %.1f°), %d refused",
+              erased, below20, worst, refused);
         QVERIFY(erased >= 175);
         // Large patches over folds once had triangles down to 3° (22 under 20°), before the faired
         // fill was remeshed once more and flipped for larger angles.
@@ -128,7 +128,8 @@ private slots:
                 ClothMesh work = sheet;
                 std::vector<Fold> kept = folds;
                 try {
-                    const EraseReport r = eraseFaces(work, kept, facesInSphere(work, sheet.point(centre), radius));
+                    const EraseReport r =
+                        eraseFaces(work, kept, facesInSphere(work, sheet.point(centre), radius));
                     ++erased;
                     worstPatch = std::min(worstPatch, r.minAngle);
                     worstMesh = std::min(worstMesh, smallestAngle(work));
@@ -137,14 +138,18 @@ private slots:
                     ++refused;
                 }
             }
-        qInfo("coarse folded sheet (smallest angle %.2f°): %d erased, %d refused, patches' smallest angle %.2f°, "
-              "meshes' %.2f°", before, erased, refused, worstPatch, worstMesh);
+        qInfo(
+            "coarse folded sheet (smallest angle %.2f°): %d erased, %d refused, patches' smallest "
+            "angle %.2f°, "
+            "meshes' %.2f°",
+            before, erased, refused, worstPatch, worstMesh);
         QVERIFY(erased >= 600);
         // The folds' thinnest face is 5.5° (0.65° before the fold builder's slides kept 5°). No
         // erase leaves a face under 1.5° (1.67° is the worst: a fill's thin corner that the
         // remesh does not widen; 0.00° before the remesh's guards).
         QVERIFY(before >= 5.0);
-        QVERIFY2(worstPatch >= 1.5 && worstMesh >= 1.5, qPrintable(QString("%1 %2").arg(worstPatch).arg(worstMesh)));
+        QVERIFY2(worstPatch >= 1.5 && worstMesh >= 1.5,
+                 qPrintable(QString("%1 %2").arg(worstPatch).arg(worstMesh)));
     }
 
     // Areas selected across a sharp fold: a grid folded back on itself (a hairpin of radius r),
@@ -164,15 +169,18 @@ private slots:
                         for (auto v : m.vertices()) {
                             Vec3 p = m.point(v);
                             const double t = (p[0] - x0) / r;
-                            if (t > M_PI) p = Vec3(x0 - (p[0] - x0 - M_PI * r), p[1], 2 * r);
-                            else if (t > 0) p = Vec3(x0 + r * std::sin(t), p[1], r * (1 - std::cos(t)));
+                            if (t > M_PI)
+                                p = Vec3(x0 - (p[0] - x0 - M_PI * r), p[1], 2 * r);
+                            else if (t > 0)
+                                p = Vec3(x0 + r * std::sin(t), p[1], r * (1 - std::cos(t)));
                             m.set_point(v, p);
                         }
                         m.update_normals();
                         const Vec3 centre(x0 + dx, y, r);
                         std::vector<int> selection;
                         for (auto f : m.faces())
-                            if ((m.calc_face_centroid(f) - centre).norm() < radius) selection.push_back(f.idx());
+                            if ((m.calc_face_centroid(f) - centre).norm() < radius)
+                                selection.push_back(f.idx());
                         if (selection.empty()) continue;
                         const MeshSnapshot before = takeSnapshot(m);
                         std::vector<Fold> folds;
@@ -204,8 +212,8 @@ private slots:
         const MeshSnapshot before = takeSnapshot(m);
         const auto selection = facesNear(m, stroke, 2.0);
         const auto r = eraseFaces(m, folds, selection);
-        qInfo("erase: %zu faces out, %zu in, min angle %.1f°, deviation %.3f", r.facesRemoved, r.facesAdded,
-              r.minAngle, r.deviation);
+        qInfo("erase: %zu faces out, %zu in, min angle %.1f°, deviation %.3f", r.facesRemoved,
+              r.facesAdded, r.minAngle, r.deviation);
         QCOMPARE(r.holes, size_t(1));
         QVERIFY(folds.empty());
         QCOMPARE(r.foldsRemoved, std::vector<int32_t>{1});
@@ -254,9 +262,11 @@ private slots:
             minAngle[fair] = r.minAngle;
             checkSound(m, 1);
         }
-        qInfo("max distance to the pre-fold cylinder: paper fill %.5f, faired %.5f (fold height 0.06); "
-              "min angle %.1f° / %.1f°",
-              deviation[0], deviation[1], minAngle[0], minAngle[1]);
+        qInfo(
+            "max distance to the pre-fold cylinder: paper fill %.5f, faired %.5f (fold height "
+            "0.06); "
+            "min angle %.1f° / %.1f°",
+            deviation[0], deviation[1], minAngle[0], minAngle[1]);
         // The bar: within 15% of the fold height of the pre-fold surface. Only the faired
         // fill meets it on a curved surface, which is why it is the default.
         QVERIFY(deviation[1] <= 0.15 * 0.06);
@@ -307,7 +317,8 @@ private slots:
         for (const auto& loop : boundaryLoops(m))
             for (auto v : loop) {
                 const Vec3 q = m.point(v);
-                if (q[0] > 7 && q[0] < 13 && q[1] < 5) QVERIFY2(std::abs(q[1]) < 1e-9, qPrintable(QString::number(q[1])));
+                if (q[0] > 7 && q[0] < 13 && q[1] < 5)
+                    QVERIFY2(std::abs(q[1]) < 1e-9, qPrintable(QString::number(q[1])));
             }
     }
 
@@ -390,7 +401,8 @@ private slots:
             const auto r = eraseFaces(work, folds, facesInSphere(work, c, 0.1));
             checkSound(work, loops);
             QVERIFY(r.minAngle >= 15);
-            QVERIFY(maxDistanceTo(work, m) < 1e-6);  // the curtain is flat: the patch stays in its plane
+            QVERIFY(maxDistanceTo(work, m) <
+                    1e-6);  // the curtain is flat: the patch stays in its plane
         }
     }
 
@@ -409,8 +421,10 @@ private slots:
             const Vec3 on = bvh.closest(centre).point;
             const auto r = eraseFaces(work, folds, facesInSphere(work, on, 0.05));
             const double away = maxDistanceTo(work, draped);
-            qInfo("skirt erase at (%.2f, %.2f, %.2f): %zu out, %zu in, min angle %.1f°, %.4f from the draped surface",
-                  on[0], on[1], on[2], r.facesRemoved, r.facesAdded, r.minAngle, away);
+            qInfo(
+                "skirt erase at (%.2f, %.2f, %.2f): %zu out, %zu in, min angle %.1f°, %.4f from "
+                "the draped surface",
+                on[0], on[1], on[2], r.facesRemoved, r.facesAdded, r.minAngle, away);
             checkSound(work, 2);
             QVERIFY(r.minAngle >= 15);
             // The patch spans the hole instead of following the folds it replaced, but stays

@@ -1,6 +1,10 @@
 // Sketched folds (paper §3.2.2, Algorithm 2) and stroke projection: lift heights, locality,
 // manifoldness, measured cross-sections of the profiles, editing, removal and hostile strokes.
 
+#include <QTest>
+#include <cmath>
+#include <set>
+
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "geometry/triangle_bvh.h"
@@ -8,11 +12,6 @@
 #include "mesh/mesh_stats.h"
 #include "sketch/stroke.h"
 #include "test_meshes.h"
-
-#include <QTest>
-
-#include <cmath>
-#include <set>
 
 using namespace drapery;
 using test::makeGrid;
@@ -44,11 +43,14 @@ void checkSound(const ClothMesh& m, size_t loopsBefore) {
     const auto stats = computeStats(m);
     double minArea = 1e300;
     for (auto f : m.faces()) minArea = std::min(minArea, m.calc_face_area(f));
-    QVERIFY2(minArea > 1e-6 * stats.meanEdgeLength * stats.meanEdgeLength, "a face has (almost) no area");
+    QVERIFY2(minArea > 1e-6 * stats.meanEdgeLength * stats.meanEdgeLength,
+             "a face has (almost) no area");
     QCOMPARE(boundaryLoops(m).size(), loopsBefore);
 }
 
-size_t loopCount(const ClothMesh& m) { return boundaryLoops(m).size(); }
+size_t loopCount(const ClothMesh& m) {
+    return boundaryLoops(m).size();
+}
 
 FoldParams withHeight(double h) {
     FoldParams p;
@@ -174,14 +176,19 @@ void TestFolds::baseLiesEvenlyBesideTheStroke() {
         for (uint32_t v : base) d.push_back(across(P[v]));
         std::sort(d.begin(), d.end());
         const double median = d[d.size() / 2];
-        return double(std::count_if(d.begin(), d.end(), [&](double x) { return std::abs(x - median) < 0.1 * median; })) /
+        return double(
+                   std::count_if(d.begin(), d.end(),
+                                 [&](double x) { return std::abs(x - median) < 0.1 * median; })) /
                double(d.size());
     };
     const double was = even(before), now = even(positions(m));
-    qInfo("base within 10%% of its median distance from the stroke: %.2f before evening, %.2f after", was, now);
+    qInfo(
+        "base within 10%% of its median distance from the stroke: %.2f before evening, %.2f after",
+        was, now);
     QVERIFY(was < 0.4);
     QVERIFY(now > 0.9);
-    for (uint32_t v : f.evened) QCOMPARE(m.point(VertexHandle(int(v)))[2], 0.0);  // still on the sheet
+    for (uint32_t v : f.evened)
+        QCOMPARE(m.point(VertexHandle(int(v)))[2], 0.0);  // still on the sheet
     removeFold(m, folds, 1);
     const auto restored = positions(m);
     QCOMPARE(restored.size(), before.size());
@@ -222,8 +229,10 @@ void TestFolds::placeFoldMovesOnlyIntermediatePoints() {
     size_t moved = 0;
     for (size_t v = 0; v < pos.size(); ++v) {
         const bool same = std::memcmp(&pos[v], &before[v], sizeof(Vec3)) == 0;
-        if (!movingSet.count(uint32_t(v))) QVERIFY(same);
-        else moved += same ? 0 : 1;
+        if (!movingSet.count(uint32_t(v)))
+            QVERIFY(same);
+        else
+            moved += same ? 0 : 1;
     }
     QCOMPARE(moved, moving.size());
 }
@@ -273,7 +282,8 @@ void TestFolds::strokeAcrossAFoldBakesIt() {
     buildFold(m, folds, line({3, 15.2, 0}, {27, 15.2, 0}, 30), p, 1);
     TriangleBvh bvh(m);
     std::vector<Vec3> across;
-    for (const Vec3& q : line({15.3, 3, 5}, {15.3, 27, 5}, 40)) across.push_back(bvh.raycast(q, {0, 0, -1}).point);
+    for (const Vec3& q : line({15.3, 3, 5}, {15.3, 27, 5}, 40))
+        across.push_back(bvh.raycast(q, {0, 0, -1}).point);
     const auto r = buildFold(m, folds, across, p, 2);
     QCOMPARE(folds.size(), size_t(2));
     QVERIFY(folds[0].baked && !folds[0].editable());
@@ -324,7 +334,7 @@ void TestFolds::hostileStrokesAreRefused() {
         return threw && bitIdentical(takeSnapshot(m), snap) && folds.empty();
     };
     QVERIFY(refused({}, p));
-    QVERIFY(refused({Vec3(5, 5, 0)}, p));                  // a single sample
+    QVERIFY(refused({Vec3(5, 5, 0)}, p));                   // a single sample
     QVERIFY(refused({Vec3(5, 5, 0), Vec3(5.1, 5, 0)}, p));  // shorter than the mesh spacing
     QVERIFY(refused({Vec3(1, 1, 0), Vec3(NAN, 2, 0)}, p));
     FoldParams bad = p;
@@ -334,7 +344,8 @@ void TestFolds::hostileStrokesAreRefused() {
     bad.profile.controls = {{0.5, 0.7}, {0.5, 0.3}};
     QVERIFY(refused(line({1, 5, 0}, {9, 5, 0}, 10), bad));
     ClothMesh empty;
-    QVERIFY_THROWS_EXCEPTION(InvalidInputError, buildFold(empty, folds, line({1, 5, 0}, {9, 5, 0}, 10), p, 1));
+    QVERIFY_THROWS_EXCEPTION(InvalidInputError,
+                             buildFold(empty, folds, line({1, 5, 0}, {9, 5, 0}, 10), p, 1));
 }
 
 void TestFolds::widthRemeshesTheBand() {
@@ -379,7 +390,8 @@ void TestFolds::foldOnTheDefaultSkirt() {
     QVERIFY(r.liftedVertices >= 8);
     // Convex toward the viewer: the ridge moved toward +z.
     for (size_t i = 0; i < f.chain.size(); ++i)
-        if (f.weights[i] == 1.0) QVERIFY(m.point(VertexHandle(int(f.chain[i])))[2] > f.origins[i][2]);
+        if (f.weights[i] == 1.0)
+            QVERIFY(m.point(VertexHandle(int(f.chain[i])))[2] > f.origins[i][2]);
     QVERIFY(std::abs(r.measuredHeight - defaultFoldHeight(m)) < 0.05 * defaultFoldHeight(m));
 }
 
@@ -394,7 +406,8 @@ void TestFolds::profilesParseAndValidate() {
     QVERIFY_THROWS_EXCEPTION(InvalidInputError, parseProfile("0.5:x"));
     QVERIFY_THROWS_EXCEPTION(InvalidInputError, profilePreset("round", 0));
     // Triangle points lie on the straight line r1 + r2 = 1; round above it, slim below.
-    for (const auto& q : profilePreset("triangle", 4).controls) QVERIFY(std::abs(q[0] + q[1] - 1) < 1e-12);
+    for (const auto& q : profilePreset("triangle", 4).controls)
+        QVERIFY(std::abs(q[0] + q[1] - 1) < 1e-12);
     for (const auto& q : profilePreset("round", 4).controls) QVERIFY(q[0] + q[1] > 1);
     for (const auto& q : profilePreset("slim", 4).controls) QVERIFY(q[0] + q[1] < 1);
 }
@@ -411,7 +424,8 @@ void TestFolds::screenStrokesProjectThroughTheCamera() {
     const Ray centre = cameraRay(cam, 400, 300, 200, 150);
     QVERIFY((centre.direction - Vec3(0, 0, -1)).norm() < 1e-12);
     // The top edge of the viewport is tan(15°) * 20 above the focal point.
-    const auto top = bvh.raycast(cameraRay(cam, 400, 300, 200, 0).origin, cameraRay(cam, 400, 300, 200, 0).direction);
+    const auto top = bvh.raycast(cameraRay(cam, 400, 300, 200, 0).origin,
+                                 cameraRay(cam, 400, 300, 200, 0).direction);
     QVERIFY(std::abs(top.point[1] - (10 + 20 * std::tan(M_PI / 12))) < 1e-9);
     // A horizontal drag across the centre that starts and ends off the grid.
     std::vector<std::array<double, 2>> screen;

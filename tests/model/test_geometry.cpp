@@ -1,6 +1,11 @@
 // BVH queries, isotropic remeshing quality bars (over scales), region remeshing locality, and
 // Taubin smoothing without shrinkage.
 
+#include <QTest>
+#include <QXmlStreamReader>
+#include <map>
+#include <random>
+
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "geometry/line_art.h"
@@ -14,12 +19,6 @@
 #include "simulation/colliders.h"
 #include "sketch/stroke.h"
 #include "test_meshes.h"
-
-#include <QTest>
-#include <QXmlStreamReader>
-
-#include <map>
-#include <random>
 
 using namespace drapery;
 
@@ -36,7 +35,8 @@ bool consistentlyOriented(const ClothMesh& m, const TriangleBvh& ref) {
     for (auto f : m.faces()) {
         const auto hit = ref.closest(m.calc_face_centroid(f));
         const auto& t = ref.triangle(hit.triangle);
-        const Vec3 n = (ref.points()[t[1]] - ref.points()[t[0]]) % (ref.points()[t[2]] - ref.points()[t[0]]);
+        const Vec3 n =
+            (ref.points()[t[1]] - ref.points()[t[0]]) % (ref.points()[t[2]] - ref.points()[t[0]]);
         if ((n | m.calc_face_normal(f)) <= 0) return false;
     }
     return true;
@@ -53,9 +53,18 @@ void checkQualityBars(const ClothMesh& input, double L, const char* what, double
     const MeshQuality q = measureQuality(m, L);
     const TriangleBvh ref(input);
     const double h = hausdorffTo(m, ref);
-    const QString info = QString("%1: short %8 long %9 in range %2, valence6 %3, angle>=20 %4, min angle %5, hausdorff/L %6, faces %7")
-                             .arg(what).arg(q.shareInRange).arg(q.valence6Share).arg(q.shareAngleAbove20)
-                             .arg(q.minAngle).arg(h / L).arg(m.n_faces()).arg(q.shareShort).arg(q.shareLong);
+    const QString info = QString(
+                             "%1: short %8 long %9 in range %2, valence6 %3, angle>=20 %4, min "
+                             "angle %5, hausdorff/L %6, faces %7")
+                             .arg(what)
+                             .arg(q.shareInRange)
+                             .arg(q.valence6Share)
+                             .arg(q.shareAngleAbove20)
+                             .arg(q.minAngle)
+                             .arg(h / L)
+                             .arg(m.n_faces())
+                             .arg(q.shareShort)
+                             .arg(q.shareLong);
     qInfo("%s", qPrintable(info));
     QVERIFY2(q.shareInRange >= minInRange, qPrintable(info));
     QVERIFY2(q.valence6Share >= 0.70, qPrintable(info));
@@ -70,7 +79,8 @@ void checkQualityBars(const ClothMesh& input, double L, const char* what, double
     // up to 0.06 L on the skirt's waist crease).
     double offSurface = 0;
     for (auto v : m.vertices()) offSurface = std::max(offSurface, ref.closest(m.point(v)).distance);
-    QVERIFY2(offSurface <= 1e-9 * L, qPrintable(QString("%1: a vertex %2 L off the input").arg(what).arg(offSurface / L)));
+    QVERIFY2(offSurface <= 1e-9 * L,
+             qPrintable(QString("%1: a vertex %2 L off the input").arg(what).arg(offSurface / L)));
 }
 
 }  // namespace
@@ -81,9 +91,13 @@ private slots:
     void colliderSurfacesAreClosedAndOutward() {
         // Spheres and capsules: every point on the body, normals outward, every edge shared by
         // exactly two triangles (closed, manifold), and the enclosed volume the body's.
-        const Collider sphere{.type = ColliderType::Sphere, .a = Vec3(0.3, -0.2, 1.0), .radius = 0.5};
+        const Collider sphere{
+            .type = ColliderType::Sphere, .a = Vec3(0.3, -0.2, 1.0), .radius = 0.5};
         // Length 1, slanted.
-        const Collider capsule{.type = ColliderType::Capsule, .a = Vec3(0, 0, 0), .b = Vec3(0.6, 0.8, 0), .radius = 0.2};
+        const Collider capsule{.type = ColliderType::Capsule,
+                               .a = Vec3(0, 0, 0),
+                               .b = Vec3(0.6, 0.8, 0),
+                               .radius = 0.2};
         const double pi = std::acos(-1.0);
         for (const Collider& c : {sphere, capsule}) {
             const ColliderSurface s = colliderSurface(c, 1.0);
@@ -92,7 +106,8 @@ private slots:
             for (size_t i = 0; i < s.points.size(); ++i) {
                 // Distance to the body's core segment is the radius.
                 const Vec3 d = s.points[i] - c.a;
-                const double t = axis.sqrnorm() > 0 ? std::clamp((d | axis) / axis.sqrnorm(), 0.0, 1.0) : 0.0;
+                const double t =
+                    axis.sqrnorm() > 0 ? std::clamp((d | axis) / axis.sqrnorm(), 0.0, 1.0) : 0.0;
                 const Vec3 core = c.a + axis * t;
                 QVERIFY(std::abs((s.points[i] - core).norm() - c.radius) < 1e-9);
                 QVERIFY(std::abs(s.normals[i].norm() - 1) < 1e-9);
@@ -106,10 +121,13 @@ private slots:
             }
             for (const auto& [e, n] : edges) {
                 QCOMPARE(n, 1);  // each directed edge once ...
-                QVERIFY(edges.count({e.second, e.first}));  // ... and its twin once: consistent orientation
+                QVERIFY(edges.count(
+                    {e.second, e.first}));  // ... and its twin once: consistent orientation
             }
-            const double expected = 4.0 / 3.0 * pi * std::pow(c.radius, 3) + pi * c.radius * c.radius * axis.norm();
-            QVERIFY2(volume > 0.97 * expected && volume < expected, qPrintable(QString("%1 vs %2").arg(volume).arg(expected)));
+            const double expected =
+                4.0 / 3.0 * pi * std::pow(c.radius, 3) + pi * c.radius * c.radius * axis.norm();
+            QVERIFY2(volume > 0.97 * expected && volume < expected,
+                     qPrintable(QString("%1 vs %2").arg(volume).arg(expected)));
         }
         // A plane: a flat square grid around its point, facing its normal.
         const Collider plane{.type = ColliderType::Plane, .a = Vec3(1, 2, 3), .b = Vec3(0, 0, -2)};
@@ -127,7 +145,10 @@ private slots:
     }
 
     void keyLightFollowsTheCamera() {
-        CameraState cam{.valid = true, .position = Vec3(0, 0, 5), .focalPoint = Vec3(0, 0, 0), .viewUp = Vec3(0, 1, 0)};
+        CameraState cam{.valid = true,
+                        .position = Vec3(0, 0, 5),
+                        .focalPoint = Vec3(0, 0, 0),
+                        .viewUp = Vec3(0, 1, 0)};
         const auto near = [](const Vec3& a, const Vec3& b) { return (a - b).norm() < 1e-12; };
         QVERIFY(near(keyLightDirection(cam, 0, 0), Vec3(0, 0, 1)));   // a headlight
         QVERIFY(near(keyLightDirection(cam, 90, 0), Vec3(1, 0, 0)));  // from the viewer's right
@@ -141,16 +162,18 @@ private slots:
         // A sphere of radius 0.25 at height 1 over a ground plane, lit from straight above.
         const Collider sphere{.type = ColliderType::Sphere, .a = Vec3(0, 1, 0), .radius = 0.25};
         const Collider ground{.type = ColliderType::Plane, .a = Vec3(0, 0, 0), .b = Vec3(0, 1, 0)};
-        const ColliderSurface ball = colliderSurface(sphere, 1.0), floor = colliderSurface(ground, 1.5);
+        const ColliderSurface ball = colliderSurface(sphere, 1.0),
+                              floor = colliderSurface(ground, 1.5);
         const std::vector<ShadowSurface> scene{{&ball.points, &ball.triangles, true},
-                                                {&floor.points, &floor.triangles, false}};
+                                               {&floor.points, &floor.triangles, false}};
         ShadowParams hard;
         hard.samples = 1;
         hard.softness = 0;
         const auto vis = sceneLightVisibility(scene, Vec3(0, 1, 0), hard);
         QCOMPARE(vis.size(), size_t(2));
         QCOMPARE(vis[1].size(), floor.points.size());
-        // The ground: dark exactly inside the sphere's outline (a disc of radius 0.25), lit outside.
+        // The ground: dark exactly inside the sphere's outline (a disc of radius 0.25), lit
+        // outside.
         int wrong = 0, dark = 0;
         for (size_t i = 0; i < floor.points.size(); ++i) {
             const double r = std::hypot(floor.points[i][0], floor.points[i][2]);
@@ -170,8 +193,11 @@ private slots:
         double longest = 0;
         for (const auto& t : floor.triangles)
             for (int k = 0; k < 3; ++k)
-                longest = std::max(longest, (floor.points[t[size_t(k)]] - floor.points[t[size_t((k + 1) % 3)]]).norm());
-        const double reach = 2 * longest, inner = 0.25 - std::tan(4 * M_PI / 180), outer = 0.25 + std::tan(4 * M_PI / 180);
+                longest = std::max(
+                    longest,
+                    (floor.points[t[size_t(k)]] - floor.points[t[size_t((k + 1) % 3)]]).norm());
+        const double reach = 2 * longest, inner = 0.25 - std::tan(4 * M_PI / 180),
+                     outer = 0.25 + std::tan(4 * M_PI / 180);
         int partial = 0;
         for (size_t i = 0; i < floor.points.size(); ++i) {
             const double r = std::hypot(floor.points[i][0], floor.points[i][2]);
@@ -194,7 +220,8 @@ private slots:
         for (size_t i = 0; i < floor.points.size(); ++i)
             if (slanted[1][i] < 0.5f) sx += floor.points[i][0], ++n;
         QVERIFY(n > 100);
-        QVERIFY2(std::abs(sx / n + 1.0) < 0.05, qPrintable(QString::number(sx / n)));  // under (-1, 0, 0)
+        QVERIFY2(std::abs(sx / n + 1.0) < 0.05,
+                 qPrintable(QString::number(sx / n)));  // under (-1, 0, 0)
     }
 
     void castShadowsOfAFoldOnItsSheet() {
@@ -249,18 +276,21 @@ private slots:
         auto steepest = [&](const std::vector<float>& v) {
             float worst = 0;
             for (const auto& t : tris)
-                for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(v[t[size_t(k)]] - v[t[size_t((k + 1) % 3)]]));
+                for (int k = 0; k < 3; ++k)
+                    worst = std::max(worst, std::abs(v[t[size_t(k)]] - v[t[size_t((k + 1) % 3)]]));
             return worst;
         };
         const TriangleBvh occluders(points, tris);
         const float raw = steepest(lightVisibility(occluders, points, light, 0.0125));
-        qInfo("largest step in light visibility along an edge: %.3f from the rays, %.3f shown", raw, steepest(vis));
+        qInfo("largest step in light visibility along an edge: %.3f from the rays, %.3f shown", raw,
+              steepest(vis));
         QVERIFY(raw > 0.9f);
         QVERIFY(steepest(vis) < 0.65f);
     }
     void lineArtOfAFoldAndASphere() {
         // A flat sheet with one sketched convex fold, seen from above: the fold's ridge is drawn in
-        // the convex colour, the hem as a border, and the flat parts far from the fold carry no line.
+        // the convex colour, the hem as a border, and the flat parts far from the fold carry no
+        // line.
         ClothMesh sheet = test::makeGrid(30, 0.02);
         std::vector<Fold> folds;
         std::vector<Vec3> stroke;
@@ -312,13 +342,15 @@ private slots:
         QVERIFY(silhouettes > 20);
 
         // The SVG is well-formed and holds one polyline per path in its layer.
-        const std::string svg = lineArtSvg(visibleLineArt(sheet, folds, fitCamera(sheet), 400, 300), 400, 300);
+        const std::string svg =
+            lineArtSvg(visibleLineArt(sheet, folds, fitCamera(sheet), 400, 300), 400, 300);
         QXmlStreamReader xml(QByteArray::fromStdString(svg));
         int polylines = 0, convex = 0;
         QString group;
         while (!xml.atEnd()) {
             xml.readNext();
-            if (xml.isStartElement() && xml.name() == QLatin1String("g")) group = xml.attributes().value("id").toString();
+            if (xml.isStartElement() && xml.name() == QLatin1String("g"))
+                group = xml.attributes().value("id").toString();
             if (xml.isStartElement() && xml.name() == QLatin1String("polyline")) {
                 ++polylines;
                 if (group == "convex-folds") ++convex;
@@ -343,7 +375,8 @@ private slots:
                 int k = 0;
                 for (auto v : m.fv_range(f)) c[size_t(k++)] = m.point(v);
                 double u, w;
-                best = std::min(best, (closestPointOnTriangle(p, c[0], c[1], c[2], u, w) - p).norm());
+                best =
+                    std::min(best, (closestPointOnTriangle(p, c[0], c[1], c[2], u, w) - p).norm());
             }
             QVERIFY(std::abs(bvh.closest(p).distance - best) < 1e-12);
         }
@@ -392,13 +425,18 @@ private slots:
         pleats.setRestFromCurrent();
         pleats.update_normals();
         const ClothMesh skirt = makeDefaultSkirt().mesh;  // a 20 degree crease at the waistband
-        struct Case { const ClothMesh* mesh; double L; double bound; const char* what; };
+        struct Case {
+            const ClothMesh* mesh;
+            double L;
+            double bound;
+            const char* what;
+        };
         // (At L 0.045-0.05, 1.35-1.5 times the grid's spacing, the creases cost the pleats their
         // band: 86% in range against 95% without them, the stalled-coarsening case of
         // remeshQualityOverScales with fewer collapses allowed. docs/NOTES.md.)
-        for (const Case& c : {Case{&pleats, 0.035, 1e-9, "pleats"}, Case{&pleats, 0.06, 1e-9, "pleats, coarser"},
-                              Case{&skirt, 0.014, 0.03, "skirt"},
-                              Case{&skirt, 0.02, 0.03, "skirt, coarser"}}) {
+        for (const Case& c :
+             {Case{&pleats, 0.035, 1e-9, "pleats"}, Case{&pleats, 0.06, 1e-9, "pleats, coarser"},
+              Case{&skirt, 0.014, 0.03, "skirt"}, Case{&skirt, 0.02, 0.03, "skirt, coarser"}}) {
             checkQualityBars(*c.mesh, c.L, c.what);
             const TriangleBvh ref(*c.mesh);
             ClothMesh kept = *c.mesh, cut = *c.mesh;
@@ -425,8 +463,8 @@ private slots:
         const Vec3 a(0, 0, 0), b(1, 0, 0), c(2, 0, 0);
         for (const Vec3& p : {Vec3(0.5, 1, 0), Vec3(-1, 0.5, 0), Vec3(3, -1, 0), Vec3(1.5, 0, 2)}) {
             double u, v;
-            for (const auto& t : {std::array<Vec3, 3>{a, a, c}, std::array<Vec3, 3>{a, b, c}, std::array<Vec3, 3>{c, a, b},
-                                  std::array<Vec3, 3>{a, a, a}}) {
+            for (const auto& t : {std::array<Vec3, 3>{a, a, c}, std::array<Vec3, 3>{a, b, c},
+                                  std::array<Vec3, 3>{c, a, b}, std::array<Vec3, 3>{a, a, a}}) {
                 const Vec3 q = closestPointOnTriangle(p, t[0], t[1], t[2], u, v);
                 QVERIFY(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]));
                 QVERIFY(std::isfinite(u) && std::isfinite(v));
@@ -441,8 +479,12 @@ private slots:
         }
         for (int variant = 0; variant < 2; ++variant) {
             ClothMesh m = test::makeGrid(8, 0.05);
-            if (variant == 0) m.set_point(VertexHandle(40), m.point(VertexHandle(41)));  // a zero-length edge
-            else m.set_point(VertexHandle(40), (m.point(VertexHandle(41)) + m.point(VertexHandle(50))) * 0.5);  // a flat triangle
+            if (variant == 0)
+                m.set_point(VertexHandle(40), m.point(VertexHandle(41)));  // a zero-length edge
+            else
+                m.set_point(VertexHandle(40),
+                            (m.point(VertexHandle(41)) + m.point(VertexHandle(50))) *
+                                0.5);  // a flat triangle
             double smallest = 1;
             for (auto f : m.faces()) smallest = std::min(smallest, m.calc_face_area(f));
             QCOMPARE(smallest, 0.0);
@@ -469,7 +511,8 @@ private slots:
         for (auto e : noisy.edges()) {
             if (noisy.is_boundary(e)) continue;
             const auto h = noisy.halfedge_handle(e, 0);
-            const Vec3 n0 = noisy.normal(noisy.face_handle(h)), n1 = noisy.normal(noisy.opposite_face_handle(h));
+            const Vec3 n0 = noisy.normal(noisy.face_handle(h)),
+                       n1 = noisy.normal(noisy.opposite_face_handle(h));
             if ((n0 | n1) < std::cos(15.0 * M_PI / 180)) ++sharp;
         }
         qInfo("%zu sharp edges", sharp);
@@ -491,7 +534,8 @@ private slots:
             if (input.pinned(v)) pins.push_back(input.point(v));
         size_t found = 0;
         for (auto v : a.vertices())
-            if (a.pinned(v) && std::find(pins.begin(), pins.end(), a.point(v)) != pins.end()) ++found;
+            if (a.pinned(v) && std::find(pins.begin(), pins.end(), a.point(v)) != pins.end())
+                ++found;
         QCOMPARE(found, pins.size());
     }
 
@@ -499,8 +543,12 @@ private slots:
     // equilateral estimate made 9,848 faces for 11,000 and 35,158 for 40,000 on the skirt).
     void remeshByFaceCount() {
         const ClothMesh skirt = makeDefaultSkirt().mesh;
-        struct Case { const ClothMesh mesh; size_t target; };
-        for (const Case& c : {Case{test::makeCurvedSheet(20, 1.0), 3000}, Case{skirt, 11000}, Case{skirt, 40000}}) {
+        struct Case {
+            const ClothMesh mesh;
+            size_t target;
+        };
+        for (const Case& c :
+             {Case{test::makeCurvedSheet(20, 1.0), 3000}, Case{skirt, 11000}, Case{skirt, 40000}}) {
             ClothMesh m = c.mesh;
             RemeshParams p;
             p.targetFaces = c.target;
@@ -550,7 +598,8 @@ private slots:
         // Region: faces whose centroid lies in the disc of radius 0.3 around the centre.
         std::vector<int> region;
         for (auto f : m.faces())
-            if ((m.calc_face_centroid(f) - Vec3(0.5, 0.5, 0)).norm() < 0.3) region.push_back(f.idx());
+            if ((m.calc_face_centroid(f) - Vec3(0.5, 0.5, 0)).norm() < 0.3)
+                region.push_back(f.idx());
         // Vertices touched by no region face must keep position; faces made only of them survive.
         std::vector<char> touched(m.n_vertices(), 0);
         for (int fi : region)
@@ -618,9 +667,12 @@ private slots:
         qInfo("noise %g -> %g, radius %g -> %g", before, after, r0, r1);
         // White noise keeps its low-frequency part through a lambda/mu filter: 10 iterations at
         // the defaults remove about 60% of it (the issue asks 5x; see docs/NOTES.md).
-        QVERIFY2(before / after >= 2.2, qPrintable(QString("noise %1 -> %2").arg(before).arg(after)));
-        QVERIFY2(std::abs(r1 - r0) / r0 < 0.01, qPrintable(QString("radius %1 -> %2").arg(r0).arg(r1)));
-        // Plain Laplacian smoothing (mu = 0 would be refused; emulate with lambda steps) shrinks more.
+        QVERIFY2(before / after >= 2.2,
+                 qPrintable(QString("noise %1 -> %2").arg(before).arg(after)));
+        QVERIFY2(std::abs(r1 - r0) / r0 < 0.01,
+                 qPrintable(QString("radius %1 -> %2").arg(r0).arg(r1)));
+        // Plain Laplacian smoothing (mu = 0 would be refused; emulate with lambda steps) shrinks
+        // more.
         SmoothParams cot;
         cot.weights = SmoothParams::Weights::Cotangent;
         double r2;
@@ -636,10 +688,12 @@ private slots:
         const auto before = positions(m);
         const auto after = smoothTaubin(m, SmoothParams{}, sel);
         for (auto v : m.vertices())
-            if (m.is_boundary(v) || v.idx() == 60 || v.idx() == 50) QCOMPARE(after[size_t(v.idx())], before[size_t(v.idx())]);
+            if (m.is_boundary(v) || v.idx() == 60 || v.idx() == 50)
+                QCOMPARE(after[size_t(v.idx())], before[size_t(v.idx())]);
         QVERIFY(after[40] != before[40]);
         QVERIFY_THROWS_EXCEPTION(InvalidInputError, smoothTaubin(m, SmoothParams{10, 0.5, -0.4}));
-        QVERIFY_THROWS_EXCEPTION(InvalidInputError, smoothTaubin(m, SmoothParams{}, std::vector<char>(3, 1)));
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError,
+                                 smoothTaubin(m, SmoothParams{}, std::vector<char>(3, 1)));
     }
 };
 

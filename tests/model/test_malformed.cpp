@@ -3,24 +3,25 @@
 // repairs listed; a refusal leaves the open document exactly as it was; memory stays bounded.
 // (How long each file takes is a benchmark figure, BM_MalformedCorpus, not an assertion.)
 
-#include "document.h"
-#include "default_project.h"
-#include "errors.h"
-#include "sketch/sketch_image.h"
+#include <sys/resource.h>
 
 #include <QDir>
 #include <QFileInfo>
 #include <QSignalSpy>
 #include <QTest>
 
-#include <sys/resource.h>
+#include "default_project.h"
+#include "document.h"
+#include "errors.h"
+#include "sketch/sketch_image.h"
 
 using namespace drapery;
 
 namespace {
 
 // Files a careful reader may load, listing what it repaired (the name says what is wrong).
-const char* kRepairable[] = {"obj_duplicate_faces.obj", "obj_non_manifold_fan.obj", "obj_fuzz_split_corner.obj"};
+const char* kRepairable[] = {"obj_duplicate_faces.obj", "obj_non_manifold_fan.obj",
+                             "obj_fuzz_split_corner.obj"};
 
 double peakMegabytes() {
     rusage u{};
@@ -79,15 +80,18 @@ private slots:
             QVERIFY2(!repairable, e.what());
             const std::string what = e.what();
             // The message names the file and says more than "error".
-            QVERIFY2(what.find(name.toStdString()) != std::string::npos && what.size() > name.size() + 12, e.what());
+            QVERIFY2(what.find(name.toStdString()) != std::string::npos &&
+                         what.size() > name.size() + 12,
+                     e.what());
             QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), before));
             QVERIFY(doc.state() == stateBefore);
             QCOMPARE(doc.filePath(), QString("/somewhere/kept.drapery"));
             QCOMPARE(changed.count(), 0);
         }
         // Headers that claim 10^9 elements must not be believed.
-        QVERIFY2(peakMegabytes() - memoryBefore < 1024,
-                 qPrintable(QString("peak memory grew by %1 MB").arg(peakMegabytes() - memoryBefore)));
+        QVERIFY2(
+            peakMegabytes() - memoryBefore < 1024,
+            qPrintable(QString("peak memory grew by %1 MB").arg(peakMegabytes() - memoryBefore)));
     }
 };
 

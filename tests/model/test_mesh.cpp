@@ -1,19 +1,18 @@
 // ClothMesh snapshots, default models, mesh statistics, and mesh import/export through OpenMesh
 // IO with every validation finding.
 
+#include <QTemporaryDir>
+#include <QTest>
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
 #include "errors.h"
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
 #include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "test_meshes.h"
-
-#include <QTemporaryDir>
-#include <QTest>
-
-#include <algorithm>
-#include <fstream>
-#include <sstream>
 
 using namespace drapery;
 
@@ -70,7 +69,8 @@ private slots:
             MeshSnapshot kept = keepVertices(s, drop, oldToNew);
             for (const auto& t : s.faces)
                 if (oldToNew[t[0]] >= 0 && oldToNew[t[1]] >= 0 && oldToNew[t[2]] >= 0)
-                    kept.faces.push_back({uint32_t(oldToNew[t[0]]), uint32_t(oldToNew[t[1]]), uint32_t(oldToNew[t[2]])});
+                    kept.faces.push_back({uint32_t(oldToNew[t[0]]), uint32_t(oldToNew[t[1]]),
+                                          uint32_t(oldToNew[t[2]])});
             QCOMPARE(kept.faces.size(), s.faces.size() - 6);
             s = kept;
             std::reverse(s.faces.begin(), s.faces.end());
@@ -89,7 +89,10 @@ private slots:
             ClothMesh reference;
             for (const Vec3& p : s.points) reference.add_vertex(p);
             for (const auto& t : s.faces)
-                QVERIFY(reference.add_face(VertexHandle(int(t[0])), VertexHandle(int(t[1])), VertexHandle(int(t[2]))).is_valid());
+                QVERIFY(reference
+                            .add_face(VertexHandle(int(t[0])), VertexHandle(int(t[1])),
+                                      VertexHandle(int(t[2])))
+                            .is_valid());
             QVERIFY(bitIdentical(takeSnapshot(direct), s));
             QCOMPARE(direct.n_edges(), reference.n_edges());
             QCOMPARE(direct.n_faces(), reference.n_faces());
@@ -100,14 +103,19 @@ private slots:
                 QCOMPARE(direct.next_halfedge_handle(h), reference.next_halfedge_handle(h));
                 QCOMPARE(direct.prev_halfedge_handle(h), reference.prev_halfedge_handle(h));
             }
-            for (auto f : direct.faces()) QCOMPARE(direct.halfedge_handle(f), reference.halfedge_handle(f));
+            for (auto f : direct.faces())
+                QCOMPARE(direct.halfedge_handle(f), reference.halfedge_handle(f));
             size_t isolated = 0;
             for (auto v : direct.vertices()) {
                 QCOMPARE(direct.is_boundary(v), reference.is_boundary(v));
                 QCOMPARE(direct.valence(v), reference.valence(v));
-                if (direct.is_isolated(v)) ++isolated;
-                else if (direct.is_boundary(v)) QCOMPARE(direct.halfedge_handle(v), reference.halfedge_handle(v));
-                else QCOMPARE(direct.from_vertex_handle(direct.halfedge_handle(v)), v);  // where circulation starts may differ
+                if (direct.is_isolated(v))
+                    ++isolated;
+                else if (direct.is_boundary(v))
+                    QCOMPARE(direct.halfedge_handle(v), reference.halfedge_handle(v));
+                else
+                    QCOMPARE(direct.from_vertex_handle(direct.halfedge_handle(v)),
+                             v);  // where circulation starts may differ
             }
             QCOMPARE(isolated, size_t(&m == &meshes.back() ? 1 : 0));
             QCOMPARE(computeStats(direct).boundaryLoops, computeStats(reference).boundaryLoops);
@@ -226,23 +234,28 @@ private slots:
         QTest::addColumn<QByteArray>("content");
         QTest::addColumn<QString>("expected");
         QTest::newRow("empty") << "e.obj" << QByteArray() << "empty";
-        QTest::newRow("no faces") << "p.obj" << QByteArray("v 0 0 0\nv 1 0 0\nv 0 1 0\n") << "no faces";
+        QTest::newRow("no faces") << "p.obj" << QByteArray("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
+                                  << "no faces";
         QTest::newRow("nan") << "n.obj" << QByteArray("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
                              << "NaN";
-        QTest::newRow("inf") << "i.off" << QByteArray("OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n")
+        QTest::newRow("inf") << "i.off"
+                             << QByteArray("OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n")
                              << "infinite";
-        QTest::newRow("index past end") << "x.off" << QByteArray("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
-                                        << "refers to vertex";
-        QTest::newRow("huge header") << "h.off" << QByteArray("OFF\n1000000000 1000000000 0\n0 0 0\n")
-                                     << "";
+        QTest::newRow("index past end")
+            << "x.off" << QByteArray("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
+            << "refers to vertex";
+        QTest::newRow("huge header")
+            << "h.off" << QByteArray("OFF\n1000000000 1000000000 0\n0 0 0\n") << "";
         QTest::newRow("garbage ply") << "g.ply" << QByteArray("\x01\x02garbage\xff\xfe", 12) << "";
         QTest::newRow("unknown ext") << "m.xyz" << QByteArray("1 2 3") << "unknown mesh format";
         // A header line of 4 MB: read no further than the 64 KB the header may take.
         QTest::newRow("endless ply header line")
-            << "l.ply" << (QByteArray("ply\nformat binary_little_endian 1.0\ncomment ") + QByteArray(4 << 20, 'a'))
+            << "l.ply"
+            << (QByteArray("ply\nformat binary_little_endian 1.0\ncomment ") +
+                QByteArray(4 << 20, 'a'))
             << "runs past 64 KB";
-        QTest::newRow("all degenerate") << "d.obj" << QByteArray("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")
-                                        << "degenerate";
+        QTest::newRow("all degenerate")
+            << "d.obj" << QByteArray("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n") << "degenerate";
     }
     void rejectsBadInput() {
         QFETCH(QString, name);
@@ -264,11 +277,12 @@ private slots:
         QTemporaryDir dir;
         // A quad (triangulated), a duplicate triangle, a degenerate one, an unused vertex, and a
         // fin: three triangles on one edge (non-manifold, split).
-        const std::string path = writeText(dir, "r.obj",
-                                           "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 0.5 1\nv 0.5 0.5 -1\n"
-                                           "v 0.5 -1 0\nv 9 9 9\nv 2 0 0\n"
-                                           "f 1 2 3 4\nf 1 2 7\nf 2 1 7\nf 1 2 9\n"
-                                           "f 1 3 5\nf 3 1 6\n");
+        const std::string path =
+            writeText(dir, "r.obj",
+                      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 0.5 1\nv 0.5 0.5 -1\n"
+                      "v 0.5 -1 0\nv 9 9 9\nv 2 0 0\n"
+                      "f 1 2 3 4\nf 1 2 7\nf 2 1 7\nf 1 2 9\n"
+                      "f 1 3 5\nf 3 1 6\n");
         ImportReport report;
         const ClothMesh m = importMesh(path, report);
         QString all;
@@ -294,7 +308,8 @@ private slots:
             for (int panel = 0; panel < 2; ++panel)
                 for (int j = 0; j <= 4; ++j)
                     for (int i = 0; i <= 4; ++i)
-                        obj << "v " << originX + edge * (4 * panel + i) + (panel && i == 0 ? gap : 0.0)
+                        obj << "v "
+                            << originX + edge * (4 * panel + i) + (panel && i == 0 ? gap : 0.0)
                             << ' ' << edge * j << " 0\n";
             return obj.str();
         };
@@ -348,7 +363,8 @@ private slots:
             const std::string path = writeText(dir, "slit.obj", panels(0, 0.1, 3e-4) + faces(0));
             ImportReport report;
             const ClothMesh m = importMesh(path, report);
-            for (const auto& r : report.repairs) QVERIFY2(r.find("welded") == std::string::npos, r.c_str());
+            for (const auto& r : report.repairs)
+                QVERIFY2(r.find("welded") == std::string::npos, r.c_str());
             QCOMPARE(int(m.n_vertices()), 50);
             QCOMPARE(components(m), 2);
         }
@@ -360,7 +376,8 @@ private slots:
             const std::string path = writeText(dir, "tiny.obj", text);
             ImportReport report;
             const ClothMesh m = importMesh(path, report);
-            for (const auto& r : report.repairs) QVERIFY2(r.find("welded") == std::string::npos, r.c_str());
+            for (const auto& r : report.repairs)
+                QVERIFY2(r.find("welded") == std::string::npos, r.c_str());
             QCOMPARE(int(m.n_vertices()), 53);
             QCOMPARE(components(m), 3);
         }
@@ -371,8 +388,8 @@ private slots:
         ClothMesh empty;
         QVERIFY_THROWS_EXCEPTION(InvalidInputError,
                                  exportMesh(empty, dir.filePath("a.obj").toStdString()));
-        QVERIFY_THROWS_EXCEPTION(InvalidInputError,
-                                 exportMesh(test::makeGrid(2), dir.filePath("a.dae").toStdString()));
+        QVERIFY_THROWS_EXCEPTION(
+            InvalidInputError, exportMesh(test::makeGrid(2), dir.filePath("a.dae").toStdString()));
         QVERIFY(!QFile::exists(dir.filePath("a.obj")));
     }
 
@@ -384,7 +401,8 @@ private slots:
         QCOMPARE(readWholeFile(path, 100), std::string("two"));
         QCOMPARE(readWholeFile(path + "~", 100), std::string("one"));
         QVERIFY_THROWS_EXCEPTION(FileWriteError, atomicWriteFile("/proc/drapery/x", "y"));
-        QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden).size(), 2);  // no temp files
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden).size(),
+                 2);  // no temp files
     }
 };
 

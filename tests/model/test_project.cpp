@@ -1,5 +1,15 @@
 // Project files: save -> load equality, corrupt and future files refused, the document untouched.
 
+#include <zip.h>
+
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QSignalSpy>
+#include <QSysInfo>
+#include <QTemporaryDir>
+#include <QTest>
+
 #include "default_project.h"
 #include "document.h"
 #include "document_command.h"
@@ -11,16 +21,6 @@
 #include "io/project_io.h"
 #include "test_meshes.h"
 
-#include <QSysInfo>
-#include <QJsonDocument>
-#include <QProcess>
-#include <QJsonObject>
-#include <QSignalSpy>
-#include <QTemporaryDir>
-#include <QTest>
-
-#include <zip.h>
-
 using namespace drapery;
 
 namespace drapery {
@@ -28,7 +28,9 @@ namespace drapery {
 class SetPositionsCommandForTest : public DocumentCommand {
 public:
     SetPositionsCommandForTest(Document* doc, std::vector<Vec3> after)
-        : DocumentCommand(doc, "move"), m_before(positions(doc->mesh())), m_after(std::move(after)) {}
+        : DocumentCommand(doc, "move"),
+          m_before(positions(doc->mesh())),
+          m_after(std::move(after)) {}
     void undo() override {
         setPositions(mesh(), m_before);
         notify(Document::Geometry);
@@ -243,7 +245,8 @@ private slots:
         {
             QFile lock(dir.filePath("session-dead.lock"));
             QVERIFY(lock.open(QIODevice::WriteOnly));
-            lock.write(QByteArray::number(deadPid) + "\n" + QCoreApplication::applicationName().toUtf8() + "\n" +
+            lock.write(QByteArray::number(deadPid) + "\n" +
+                       QCoreApplication::applicationName().toUtf8() + "\n" +
                        QSysInfo::machineHostName().toUtf8() + "\n");
         }
         // One that died with nothing unsaved left only its lock (they piled up, one a session).
@@ -299,10 +302,12 @@ private slots:
         QTest::newRow("garbage") << QByteArray("PK\x03\x04 not really a zip") << "zip";
         QTest::newRow("truncated half") << qb(good.substr(0, good.size() / 2)) << "";
         QTest::newRow("truncated end") << qb(good.substr(0, good.size() - 10)) << "";
-        QTest::newRow("bad json") << qb(replaceEntry(good, "manifest.json", "{ not json")) << "JSON";
-        QTest::newRow("future") << qb(manifestWith([](QJsonObject& m) { m["version"] = 99; })) << "newer";
-        QTest::newRow("wrong format") << qb(manifestWith([](QJsonObject& m) { m["format"] = "x"; }))
-                                      << "not describe";
+        QTest::newRow("bad json") << qb(replaceEntry(good, "manifest.json", "{ not json"))
+                                  << "JSON";
+        QTest::newRow("future") << qb(manifestWith([](QJsonObject& m) { m["version"] = 99; }))
+                                << "newer";
+        QTest::newRow("wrong format")
+            << qb(manifestWith([](QJsonObject& m) { m["format"] = "x"; })) << "not describe";
         QTest::newRow("mistyped k") << qb(manifestWith([](QJsonObject& m) {
             QJsonObject c = m["cloth"].toObject();
             c["k"] = "stiff";
@@ -314,8 +319,10 @@ private slots:
             m["cloth"] = c;
         })) << "cloth.metresPerUnit";
         QTest::newRow("no mesh entry")
-            << qb(manifestWith([](QJsonObject& m) { m["mesh"] = "missing.dmsh"; })) << "missing.dmsh";
-        QTest::newRow("corrupt mesh") << qb(replaceEntry(good, "mesh.dmsh", "DRAPMSH1garbage")) << "mesh";
+            << qb(manifestWith([](QJsonObject& m) { m["mesh"] = "missing.dmsh"; }))
+            << "missing.dmsh";
+        QTest::newRow("corrupt mesh")
+            << qb(replaceEntry(good, "mesh.dmsh", "DRAPMSH1garbage")) << "mesh";
         QTest::newRow("bad style") << qb(manifestWith([](QJsonObject& m) {
             QJsonObject r = m["render"].toObject();
             r["style"] = 5;
@@ -323,9 +330,11 @@ private slots:
         })) << "render.style";
         QTest::newRow("overlay not an image")
             << qb(replaceEntry(good, "overlay.image", "GIF89a")) << "sketch overlay";
-        QTest::newRow("overlay 0x0") << qb(replaceEntry(good, "overlay.image",
-                                                       std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16) +
-                                                           std::string(8, '\0'))) << "empty (0";
+        QTest::newRow("overlay 0x0")
+            << qb(replaceEntry(
+                   good, "overlay.image",
+                   std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16) + std::string(8, '\0')))
+            << "empty (0";
         QTest::newRow("overlay opacity") << qb(manifestWith([](QJsonObject& m) {
             QJsonObject o = m["overlay"].toObject();
             o["opacity"] = 7;

@@ -1,19 +1,18 @@
 // Provot mass-spring cloth: rest under gravity, the stretch limit after every frame, the paper's
 // Fig. 1 comparison measured, wind, colliders and friction, divergence, determinism.
 
+#include <QTest>
+#include <cmath>
+#include <cstring>
+
 #include "errors.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
-#include "mesh/mesh_stats.h"
 #include "mesh/default_models.h"
+#include "mesh/mesh_stats.h"
 #include "simulation/cloth_solver.h"
 #include "simulation/colliders.h"
 #include "test_meshes.h"
-
-#include <QTest>
-
-#include <cmath>
-#include <cstring>
 
 using namespace drapery;
 using test::makeGrid;
@@ -47,12 +46,14 @@ double foldiness(const ClothMesh& mesh, const std::vector<Vec3>& p) {
         if (mesh.is_boundary(e)) continue;
         const auto h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
         auto normal = [&](HalfedgeHandle h) {
-            const Vec3 a = p[size_t(mesh.from_vertex_handle(h).idx())], b = p[size_t(mesh.to_vertex_handle(h).idx())],
+            const Vec3 a = p[size_t(mesh.from_vertex_handle(h).idx())],
+                       b = p[size_t(mesh.to_vertex_handle(h).idx())],
                        c = p[size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx())];
             return ((b - a) % (c - a)).normalized();
         };
         const double cosine = std::clamp(normal(h0) | normal(h1), -1.0, 1.0);
-        const Vec3 a = p[size_t(mesh.from_vertex_handle(h0).idx())], b = p[size_t(mesh.to_vertex_handle(h0).idx())];
+        const Vec3 a = p[size_t(mesh.from_vertex_handle(h0).idx())],
+                   b = p[size_t(mesh.to_vertex_handle(h0).idx())];
         sum += std::acos(cosine) * (b - a).norm();
     }
     return sum;
@@ -84,8 +85,10 @@ private slots:
         const auto end = solver.positions();
         for (auto v : m.vertices()) {
             const size_t i = size_t(v.idx());
-            if (m.pinned(v)) QVERIFY(std::memcmp(&start[i], &end[i], sizeof(Vec3)) == 0);
-            else QVERIFY(end[i][1] < -1e-3);  // hangs below the pinned edge
+            if (m.pinned(v))
+                QVERIFY(std::memcmp(&start[i], &end[i], sizeof(Vec3)) == 0);
+            else
+                QVERIFY(end[i][1] < -1e-3);  // hangs below the pinned edge
         }
         // The far edge hangs about a sheet length (stretched at most s) below the pins.
         double lowest = 0;
@@ -96,8 +99,8 @@ private slots:
     // The "after every step": checked after every sub-step (each Verlet step with its
     // Provot sweeps), not only at the ends of frames.
     void provotLimitHoldsAfterEverySubstep() {
-        auto check = [](const ClothMesh& m, const std::vector<Collider>& bodies, double k, double s, int frames,
-                        const char* what) {
+        auto check = [](const ClothMesh& m, const std::vector<Collider>& bodies, double k, double s,
+                        int frames, const char* what) {
             ClothParams p;
             p.stretchRate = s;
             p.k = k;
@@ -106,7 +109,8 @@ private slots:
             std::vector<double> rest;
             for (auto e : m.edges()) {
                 const auto h = m.halfedge_handle(e, 0);
-                edges.push_back({uint32_t(m.from_vertex_handle(h).idx()), uint32_t(m.to_vertex_handle(h).idx())});
+                edges.push_back({uint32_t(m.from_vertex_handle(h).idx()),
+                                 uint32_t(m.to_vertex_handle(h).idx())});
                 rest.push_back(m.calc_edge_length(e));
             }
             double worstSubstep = 0, shortest = 1e9;
@@ -127,8 +131,13 @@ private slots:
             for (int i = 0; i < frames; ++i) {
                 solver.frame();
                 worst = std::max(worst, solver.stats().maxStretch);
-                QVERIFY2(worstSubstep <= s * 1.01, qPrintable(QString("%1, k %2, s %3: frame %4 stretch %5")
-                                                                  .arg(what).arg(k).arg(s).arg(i).arg(worstSubstep)));
+                QVERIFY2(worstSubstep <= s * 1.01,
+                         qPrintable(QString("%1, k %2, s %3: frame %4 stretch %5")
+                                        .arg(what)
+                                        .arg(k)
+                                        .arg(s)
+                                        .arg(i)
+                                        .arg(worstSubstep)));
             }
             QCOMPARE(substeps, frames * solver.stats().substeps);
             // The compression limit is held by the same sweeps, but a compressed spring never
@@ -136,12 +145,16 @@ private slots:
             // taking compressed ones too broke the stretch limit): within 10% after every sub-step.
             QVERIFY2(shortest >= p.compressionLimit * 0.9,
                      qPrintable(QString("%1, k %2, s %3: a spring at %4 of its rest length")
-                                    .arg(what).arg(k).arg(s).arg(shortest)));
-            qInfo("%s, k %g, s %g: worst sub-step %.4f s, worst frame end %.4f s, shortest %.4f L0", what, k, s,
-                  worstSubstep / s, worst / s, shortest);
+                                    .arg(what)
+                                    .arg(k)
+                                    .arg(s)
+                                    .arg(shortest)));
+            qInfo("%s, k %g, s %g: worst sub-step %.4f s, worst frame end %.4f s, shortest %.4f L0",
+                  what, k, s, worstSubstep / s, worst / s, shortest);
         };
         const ClothMesh sheet = hangingSheet(20, 0.05);
-        for (double s : {1.02, 1.1, 1.3}) check(sheet, {}, 50, s, 120, "sheet");  // gravity alone would stretch it far beyond s
+        for (double s : {1.02, 1.1, 1.3})
+            check(sheet, {}, 50, s, 120, "sheet");  // gravity alone would stretch it far beyond s
         // The skirt falling free of its bodies (the frames that once broke the limit: 1.0106 s at
         // the defaults, 1.019 s at s 1.02, 1.057 s at k 40, s 1.3), and landing on them.
         const DefaultModel skirt = makeDefaultSkirt();
@@ -179,7 +192,8 @@ private slots:
         limp.bend = 4;
         limp.damping = 0.06;
         const auto thin = simulateCloth(m, limp, skirt.colliders, 120);
-        const double dHard = meanDisplacement(hard, start), dNormal = meanDisplacement(normal, start),
+        const double dHard = meanDisplacement(hard, start),
+                     dNormal = meanDisplacement(normal, start),
                      dSoft = meanDisplacement(soft, start);
         // Folds measured two ways. The integrated |mean curvature| (|dihedral| × edge length, the
         // issue's measure) at the mesh's own scale; and the same after 10 Taubin iterations, which
@@ -193,12 +207,17 @@ private slots:
             return foldiness(m, smoothTaubin(copy, sp));
         };
         const double r0 = folds(start, false), f0 = folds(start, true);
-        const double rHard = folds(hard, false) - r0, rNormal = folds(normal, false) - r0, rSoft = folds(soft, false) - r0;
-        const double fHard = folds(hard, true) - f0, fNormal = folds(normal, true) - f0, fSoft = folds(soft, true) - f0;
+        const double rHard = folds(hard, false) - r0, rNormal = folds(normal, false) - r0,
+                     rSoft = folds(soft, false) - r0;
+        const double fHard = folds(hard, true) - f0, fNormal = folds(normal, true) - f0,
+                     fSoft = folds(soft, true) - f0;
         const double rThin = folds(thin, false) - r0, fThin = folds(thin, true) - f0;
-        qInfo("mean displacement hard %.4f default %.4f soft %.4f; added integrated |mean curvature| hard %.2f "
-              "default %.2f soft %.2f limp %.2f; after smoothing hard %.2f default %.2f soft %.2f limp %.2f",
-              dHard, dNormal, dSoft, rHard, rNormal, rSoft, rThin, fHard, fNormal, fSoft, fThin);
+        qInfo(
+            "mean displacement hard %.4f default %.4f soft %.4f; added integrated |mean curvature| "
+            "hard %.2f "
+            "default %.2f soft %.2f limp %.2f; after smoothing hard %.2f default %.2f soft %.2f "
+            "limp %.2f",
+            dHard, dNormal, dSoft, rHard, rNormal, rSoft, rThin, fHard, fNormal, fSoft, fThin);
         QVERIFY(dHard < dNormal && dNormal < dSoft);
         // Harder cloth folds less than the default, on both measures.
         QVERIFY(rHard < 0.95 * rNormal);
@@ -225,17 +244,24 @@ private slots:
         double shortest = 1e9;
         for (auto e : m.edges()) {
             const auto h = m.halfedge_handle(e, 0);
-            const size_t a = size_t(m.from_vertex_handle(h).idx()), b = size_t(m.to_vertex_handle(h).idx());
-            shortest = std::min(shortest, (shrunk[b] - shrunk[a]).norm() / (start[b] - start[a]).norm());
+            const size_t a = size_t(m.from_vertex_handle(h).idx()),
+                         b = size_t(m.to_vertex_handle(h).idx());
+            shortest =
+                std::min(shortest, (shrunk[b] - shrunk[a]).norm() / (start[b] - start[a]).norm());
         }
         double shortestSoft = 1e9;
         for (auto e : m.edges()) {
             const auto h = m.halfedge_handle(e, 0);
-            const size_t a = size_t(m.from_vertex_handle(h).idx()), b = size_t(m.to_vertex_handle(h).idx());
-            shortestSoft = std::min(shortestSoft, (soft[b] - soft[a]).norm() / (start[b] - start[a]).norm());
+            const size_t a = size_t(m.from_vertex_handle(h).idx()),
+                         b = size_t(m.to_vertex_handle(h).idx());
+            shortestSoft =
+                std::min(shortestSoft, (soft[b] - soft[a]).norm() / (start[b] - start[a]).norm());
         }
-        qInfo("soft without the compression limit: added integrated |mean curvature| %.2f, shortest spring %.3f L0 "
-              "(with it %.3f L0)", rShrunk, shortest, shortestSoft);
+        qInfo(
+            "soft without the compression limit: added integrated |mean curvature| %.2f, shortest "
+            "spring %.3f L0 "
+            "(with it %.3f L0)",
+            rShrunk, shortest, shortestSoft);
         QVERIFY(rShrunk < 0.9 * rSoft);
         QVERIFY(shortest < 0.9);
         QVERIFY(shortestSoft > 0.95 * 0.99);
@@ -257,8 +283,9 @@ private slots:
         for (int i = 0; i < 30; ++i) solver.frame();
         const auto after = solver.positions();
         double moved = 0;
-        for (size_t i = 0; i < before.size(); ++i) moved = std::max(moved, (after[i] - before[i]).norm());
-        qInfo("after 4 s: kinetic energy %.4f J, largest move over the next half second %.5f", 
+        for (size_t i = 0; i < before.size(); ++i)
+            moved = std::max(moved, (after[i] - before[i]).norm());
+        qInfo("after 4 s: kinetic energy %.4f J, largest move over the next half second %.5f",
               solver.stats().kineticEnergy, moved);
         QVERIFY(solver.stats().kineticEnergy < 0.05);
         QVERIFY(moved < 0.015);
@@ -277,8 +304,10 @@ private slots:
             for (size_t i = 0; i < end.size(); ++i) z += end[i][2] - start[i][2];
             return z / double(end.size());
         };
-        const double none = drift(0, 0), light = drift(3, 0), strong = drift(8, 0), gusty = drift(8, 0.8);
-        qInfo("mean downwind drift: none %.5f, 3 m/s %.4f, 8 m/s %.4f, 8 m/s gusty %.4f", none, light, strong, gusty);
+        const double none = drift(0, 0), light = drift(3, 0), strong = drift(8, 0),
+                     gusty = drift(8, 0.8);
+        qInfo("mean downwind drift: none %.5f, 3 m/s %.4f, 8 m/s %.4f, 8 m/s gusty %.4f", none,
+              light, strong, gusty);
         QVERIFY(std::abs(none) < 1e-9);
         QVERIFY(light > 0.01);
         QVERIFY(strong > 1.5 * light);
@@ -314,12 +343,16 @@ private slots:
             auto end = simulateCloth(m, q, {b}, 90, &stats);
             for (Vec3& x : end) x /= unitsPerMetre;
             double worst = 0;
-            for (size_t i = 0; i < end.size(); ++i) worst = std::max(worst, (end[i] - reference[i]).norm());
+            for (size_t i = 0; i < end.size(); ++i)
+                worst = std::max(worst, (end[i] - reference[i]).norm());
             return worst / size;
         };
-        const double mm = scaled(1000, 0.001), cm = scaled(100, 0.01), mmAsMetres = scaled(1000, 1.0);
-        qInfo("largest difference to the metre run over the sheet's size: mm %.3g, cm %.3g, mm read as m %.3g", mm,
-              cm, mmAsMetres);
+        const double mm = scaled(1000, 0.001), cm = scaled(100, 0.01),
+                     mmAsMetres = scaled(1000, 1.0);
+        qInfo(
+            "largest difference to the metre run over the sheet's size: mm %.3g, cm %.3g, mm read "
+            "as m %.3g",
+            mm, cm, mmAsMetres);
         QVERIFY(mm < 1e-6);
         QVERIFY(cm < 1e-6);
         QVERIFY(mmAsMetres > 0.05);
@@ -358,13 +391,15 @@ private slots:
         const ColliderSet set(colliders);
         double worst = 1e9;
         for (const Vec3& q : end) worst = std::min(worst, set.distance(q));
-        qInfo("closest vertex to a body: %.5f (thickness 0.01), reported penetration %.5f", worst, stats.maxPenetration);
+        qInfo("closest vertex to a body: %.5f (thickness 0.01), reported penetration %.5f", worst,
+              stats.maxPenetration);
         QVERIFY(worst > -0.002);  // inside by less than a fifth of the thickness, at worst
         QVERIFY(stats.maxPenetration < 0.002);
         // The cloth rests on the bodies: the vertex over the sphere's top stays up there.
         double overSphere = 0;
         for (const Vec3& q : end)
-            if (std::abs(q[0] - 0.5) < 0.03 && std::abs(q[2] - 0.5) < 0.03) overSphere = std::max(overSphere, q[1]);
+            if (std::abs(q[0] - 0.5) < 0.03 && std::abs(q[2] - 0.5) < 0.03)
+                overSphere = std::max(overSphere, q[1]);
         QVERIFY2(overSphere > 0.49, qPrintable(QString::number(overSphere)));
     }
 
@@ -458,7 +493,8 @@ private slots:
         for (auto bad : std::vector<std::function<void(ClothParams&)>>{
                  [](ClothParams& p) { p.k = -1; }, [](ClothParams& p) { p.stretchRate = 0.5; },
                  [](ClothParams& p) { p.damping = 1; }, [](ClothParams& p) { p.gravity[1] = NAN; },
-                 [](ClothParams& p) { p.compressionLimit = 1; }, [](ClothParams& p) { p.compressionLimit = -0.1; },
+                 [](ClothParams& p) { p.compressionLimit = 1; },
+                 [](ClothParams& p) { p.compressionLimit = -0.1; },
                  [](ClothParams& p) { p.compressionLimit = NAN; },
                  [](ClothParams& p) { p.windStrength = 3, p.windDirection = Vec3(0, 0, 0); }}) {
             ClothParams p;

@@ -2,16 +2,14 @@
 // give each line back as one stroke within 3 px (Hausdorff) with the right polarity and nothing
 // spurious; hostile files are refused with a message.
 
+#include <QTemporaryDir>
+#include <QTest>
+#include <fstream>
+#include <opencv2/ximgproc.hpp>
+
 #include "errors.h"
 #include "sketch/sketch_image.h"
 #include "sketch_drawing.h"
-
-#include <opencv2/ximgproc.hpp>
-
-#include <QTemporaryDir>
-#include <QTest>
-
-#include <fstream>
 
 using namespace drapery;
 using namespace test;
@@ -19,14 +17,15 @@ using namespace test;
 namespace {
 
 struct Match {
-    int strokes = 0;          // strokes lying along the line
+    int strokes = 0;           // strokes lying along the line
     double hausdorff = 1e300;  // of the best one
     bool convex = true;
 };
 
 // Every known line must be exactly one stroke within `tolerance`, and every stroke must lie on a
 // known line.
-void checkRecovered(const std::vector<DrawnLine>& lines, const SketchExtraction& ex, double tolerance = 3.0) {
+void checkRecovered(const std::vector<DrawnLine>& lines, const SketchExtraction& ex,
+                    double tolerance = 3.0) {
     std::vector<char> explained(ex.strokes.size(), 0);
     for (size_t li = 0; li < lines.size(); ++li) {
         Match m;
@@ -42,15 +41,19 @@ void checkRecovered(const std::vector<DrawnLine>& lines, const SketchExtraction&
             }
         }
         const QByteArray where = "line " + QByteArray::number(int(li));
-        QVERIFY2(m.strokes == 1, where + ": " + QByteArray::number(m.strokes) + " strokes along it");
-        QVERIFY2(m.hausdorff <= tolerance, where + ": Hausdorff " + QByteArray::number(m.hausdorff));
+        QVERIFY2(m.strokes == 1,
+                 where + ": " + QByteArray::number(m.strokes) + " strokes along it");
+        QVERIFY2(m.hausdorff <= tolerance,
+                 where + ": Hausdorff " + QByteArray::number(m.hausdorff));
         QVERIFY2(m.convex == (lines[li].ink != InkColour::Blue), where + ": wrong polarity");
     }
     for (size_t si = 0; si < ex.strokes.size(); ++si)
-        QVERIFY2(explained[si], "spurious stroke of length " + QByteArray::number(ex.strokes[si].length));
+        QVERIFY2(explained[si],
+                 "spurious stroke of length " + QByteArray::number(ex.strokes[si].length));
 }
 
-std::vector<DrawnLine> coloured(std::vector<DrawnLine> lines, const std::vector<std::pair<cv::Scalar, InkColour>>& inks) {
+std::vector<DrawnLine> coloured(std::vector<DrawnLine> lines,
+                                const std::vector<std::pair<cv::Scalar, InkColour>>& inks) {
     for (size_t i = 0; i < lines.size(); ++i) {
         lines[i].colour = inks[i % inks.size()].first;
         lines[i].ink = inks[i % inks.size()].second;
@@ -100,7 +103,8 @@ private slots:
         QTest::newRow("rotated") << 4.0 << Degradation{0, 0, 0, 0, 0, 3.0} << false;
         QTest::newRow("pencil") << 2.0 << Degradation{0.8, 4, 8, 0.2, 0, 0} << true;
         QTest::newRow("phone photo") << 5.0 << Degradation{1.2, 8, 12, 0.45, 30, -2.0} << true;
-        QTest::newRow("thick marker, poor scan") << 8.0 << Degradation{1.5, 10, 15, 0.3, 30, 1.5} << false;
+        QTest::newRow("thick marker, poor scan")
+            << 8.0 << Degradation{1.5, 10, 15, 0.3, 30, 1.5} << false;
     }
     void degradedScans() {
         QFETCH(double, width);
@@ -117,20 +121,23 @@ private slots:
         // A photo of the page lying on a dark, grained table: the table and the page's edge give
         // no strokes, the drawing on the page is found.
         const int w = 1400, h = 1000;
-        auto lines = coloured(bandStrokes(900, 600, 4, 4, 21), {{kBlack, InkColour::Dark}, {kRed, InkColour::Red}});
+        auto lines = coloured(bandStrokes(900, 600, 4, 4, 21),
+                              {{kBlack, InkColour::Dark}, {kRed, InkColour::Red}});
         for (auto& l : lines)
             for (auto& p : l.points) p += cv::Point2d(250, 200);
         cv::Mat img(h, w, CV_8UC3, cv::Scalar(40, 60, 85));  // wood
         cv::RNG rng(5);
         for (int i = 0; i < 160; ++i) {
             const int y = rng.uniform(0, h);
-            cv::line(img, {0, y}, {w, y + rng.uniform(-30, 30)}, cv::Scalar(30, 48, 70), rng.uniform(1, 4), cv::LINE_AA);
+            cv::line(img, {0, y}, {w, y + rng.uniform(-30, 30)}, cv::Scalar(30, 48, 70),
+                     rng.uniform(1, 4), cv::LINE_AA);
         }
         const std::vector<cv::Point> page{{200, 150}, {1210, 175}, {1195, 860}, {185, 840}};
         cv::fillConvexPoly(img, page, cv::Scalar(238, 240, 242), cv::LINE_AA);
         for (const DrawnLine& l : lines) {
             std::vector<cv::Point> fixed;
-            for (const auto& p : l.points) fixed.emplace_back(int(std::lround(p.x * 16)), int(std::lround(p.y * 16)));
+            for (const auto& p : l.points)
+                fixed.emplace_back(int(std::lround(p.x * 16)), int(std::lround(p.y * 16)));
             cv::polylines(img, fixed, false, l.colour, int(l.width), cv::LINE_AA, 4);
         }
         degrade(img, lines, {1.0, 6, 8, 0.3, 60, 0}, 8);
@@ -138,14 +145,16 @@ private slots:
     }
 
     void inkColourGivesPolarity() {
-        auto lines = coloured(bandStrokes(1200, 900, 6, 4, 3),
-                              {{kRed, InkColour::Red}, {kBlue, InkColour::Blue}, {kBlack, InkColour::Dark}});
+        auto lines =
+            coloured(bandStrokes(1200, 900, 6, 4, 3),
+                     {{kRed, InkColour::Red}, {kBlue, InkColour::Blue}, {kBlack, InkColour::Dark}});
         cv::Mat img = drawLines(1200, 900, lines);
         degrade(img, lines, {1.0, 6, 10, 0.35, 40, 0}, 9);
         const auto ex = extractSketchStrokes(toSketchImage(img));
         checkRecovered(lines, ex);
         int red = 0, blue = 0, dark = 0;
-        for (const auto& s : ex.strokes) (s.ink == InkColour::Red ? red : s.ink == InkColour::Blue ? blue : dark)++;
+        for (const auto& s : ex.strokes)
+            (s.ink == InkColour::Red ? red : s.ink == InkColour::Blue ? blue : dark)++;
         QCOMPARE(red, 2);
         QCOMPARE(blue, 2);
         QCOMPARE(dark, 2);
@@ -177,8 +186,8 @@ private slots:
             const double step = cv::norm(full.points[i + 1] - full.points[i]);
             if (std::fmod(along, 68.0) < 60.0)
                 cv::line(img, cv::Point(int(full.points[i].x * 16), int(full.points[i].y * 16)),
-                         cv::Point(int(full.points[i + 1].x * 16), int(full.points[i + 1].y * 16)), kPencil, 3,
-                         cv::LINE_AA, 4);
+                         cv::Point(int(full.points[i + 1].x * 16), int(full.points[i + 1].y * 16)),
+                         kPencil, 3, cv::LINE_AA, 4);
             along += step;
         }
         const auto ex = extractSketchStrokes(toSketchImage(img));
@@ -189,7 +198,8 @@ private slots:
     void closedLoopIsOneClosedStroke() {
         DrawnLine loop;
         for (int i = 0; i <= 360; ++i)
-            loop.points.emplace_back(400 + 220 * std::cos(i * M_PI / 180), 300 + 150 * std::sin(i * M_PI / 180));
+            loop.points.emplace_back(400 + 220 * std::cos(i * M_PI / 180),
+                                     300 + 150 * std::sin(i * M_PI / 180));
         loop.width = 4;
         cv::Mat img = drawLines(800, 600, {loop});
         const auto ex = extractSketchStrokes(toSketchImage(img));
@@ -203,8 +213,10 @@ private slots:
         cv::Mat img = drawLines(1000, 800, lines);
         cv::RNG rng(4);
         for (int i = 0; i < 300; ++i)
-            cv::circle(img, cv::Point(rng.uniform(0, 1000), rng.uniform(0, 800)), rng.uniform(1, 3), kBlack, -1);
-        for (int i = 0; i < 10; ++i) {  // short ticks, shorter than the minimum length (2% of 1280 px)
+            cv::circle(img, cv::Point(rng.uniform(0, 1000), rng.uniform(0, 800)), rng.uniform(1, 3),
+                       kBlack, -1);
+        for (int i = 0; i < 10;
+             ++i) {  // short ticks, shorter than the minimum length (2% of 1280 px)
             const cv::Point a(rng.uniform(0, 980), rng.uniform(0, 780));
             cv::line(img, a, a + cv::Point(12, 6), kBlack, 2, cv::LINE_AA);
         }
@@ -253,7 +265,8 @@ private slots:
         cv::line(rgba, {50, 200}, {550, 220}, cv::Scalar(0, 0, 0, 255), 4, cv::LINE_AA);
         const QString alpha = dir.filePath("alpha.png");
         QVERIFY(cv::imwrite(alpha.toStdString(), rgba));
-        QCOMPARE(extractSketchStrokes(loadSketchImage(alpha.toStdString()).image).strokes.size(), size_t(1));
+        QCOMPARE(extractSketchStrokes(loadSketchImage(alpha.toStdString()).image).strokes.size(),
+                 size_t(1));
 
         auto refused = [&](const std::string& bytes, const char* expected) {
             const QString path = dir.filePath("bad.bin");
@@ -268,7 +281,9 @@ private slots:
         };
         refused("", "empty");
         refused("solid 3d model\nfacet normal 0 0 1\n", "not an image");
-        refused(std::string("\x89PNG\r\n\x1a\n", 8) + std::string("\0\0\0\rIHDR\0\0\0\0\0\0\0\0", 16), "empty (0");
+        refused(
+            std::string("\x89PNG\r\n\x1a\n", 8) + std::string("\0\0\0\rIHDR\0\0\0\0\0\0\0\0", 16),
+            "empty (0");
         std::string huge("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16);
         huge += std::string("\x00\x01\x86\xa0\x00\x01\x86\xa0", 8);  // 100000 × 100000
         refused(huge + std::string(64, '\0'), "100000×100000");
@@ -302,20 +317,24 @@ private slots:
         cv::Mat mask = cv::Mat::zeros(300, 400, CV_8U);
         cv::RNG rng(12);
         for (int i = 0; i < 25; ++i)
-            cv::line(mask, {rng.uniform(0, 400), rng.uniform(0, 300)}, {rng.uniform(0, 400), rng.uniform(0, 300)},
-                     255, rng.uniform(1, 12));
+            cv::line(mask, {rng.uniform(0, 400), rng.uniform(0, 300)},
+                     {rng.uniform(0, 400), rng.uniform(0, 300)}, 255, rng.uniform(1, 12));
         for (int i = 0; i < 15; ++i)
-            cv::circle(mask, {rng.uniform(0, 400), rng.uniform(0, 300)}, rng.uniform(1, 20), 255, -1);
-        for (int i = 0; i < 200; ++i) mask.at<uint8_t>(rng.uniform(0, 300), rng.uniform(0, 400)) = 255;
+            cv::circle(mask, {rng.uniform(0, 400), rng.uniform(0, 300)}, rng.uniform(1, 20), 255,
+                       -1);
+        for (int i = 0; i < 200; ++i)
+            mask.at<uint8_t>(rng.uniform(0, 300), rng.uniform(0, 400)) = 255;
         // OpenCV never deletes pixels on the image's outer rim; we treat the outside as paper, so
         // ink touching the edge thins too. Compare on a page with an empty rim.
-        mask.row(0).setTo(0), mask.row(mask.rows - 1).setTo(0), mask.col(0).setTo(0), mask.col(mask.cols - 1).setTo(0);
+        mask.row(0).setTo(0), mask.row(mask.rows - 1).setTo(0), mask.col(0).setTo(0),
+            mask.col(mask.cols - 1).setTo(0);
         cv::Mat reference;
         cv::ximgproc::thinning(mask, reference, cv::ximgproc::THINNING_ZHANGSUEN);
-        const std::vector<uint8_t> ours =
-            thinZhangSuen(std::vector<uint8_t>(mask.data, mask.data + mask.total()), mask.cols, mask.rows);
+        const std::vector<uint8_t> ours = thinZhangSuen(
+            std::vector<uint8_t>(mask.data, mask.data + mask.total()), mask.cols, mask.rows);
         int differ = 0;
-        for (size_t i = 0; i < ours.size(); ++i) differ += (ours[i] != 0) != (reference.data[i] != 0);
+        for (size_t i = 0; i < ours.size(); ++i)
+            differ += (ours[i] != 0) != (reference.data[i] != 0);
         QCOMPARE(differ, 0);
         QVERIFY(cv::countNonZero(reference) > 1000);
     }
@@ -327,7 +346,8 @@ private slots:
             const auto back = viewportToImage(pl, 1600, 900, 1000, 700, v);
             QVERIFY(std::abs(back[0] - p[0]) < 1e-9 && std::abs(back[1] - p[1]) < 1e-9);
         }
-        // At the default placement an image the viewport's size maps pixel centres to pixel centres.
+        // At the default placement an image the viewport's size maps pixel centres to pixel
+        // centres.
         const auto c = imageToViewport({}, 800, 600, 800, 600, {10, 20});
         QCOMPARE(c[0], 10.5);
         QCOMPARE(c[1], 20.5);

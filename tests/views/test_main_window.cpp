@@ -1,57 +1,55 @@
 // GUI: the main window on the default model shows the cloth, and Save As / Open round-trip with
 // an undo in between. Renders through Mesa under xvfb-run.
 
-#include "cli.h"
-#include "cloth_view.h"
-#include "fold_panels.h"
-#include "profile_editor.h"
-#include "simulation_panel.h"
-#include "simulation_runner.h"
-#include "sketch_drawing.h"
-#include "sketch_import_panel.h"
-#include "gl_format.h"
-#include "io/autosave.h"
-#include "io/mesh_io.h"
-#include "main_window.h"
-#include "mesh_commands.h"
-#include "mesh_dialogs.h"
-#include "settings_commands.h"
-#include "folds/fold_builder.h"
-#include "geometry/line_art.h"
-#include "mesh/default_models.h"
-#include "mesh/mesh_stats.h"
-#include "sketch/stroke.h"
-#include "test_meshes.h"
-
-#include <random>
-
 #include <QAction>
+#include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
-#include <QDoubleSpinBox>
-#include <QMouseEvent>
-#include <QWheelEvent>
-#include <QApplication>
 #include <QDir>
+#include <QDoubleSpinBox>
 #include <QFile>
 #include <QFileInfo>
 #include <QLabel>
 #include <QListWidget>
 #include <QMenuBar>
+#include <QMouseEvent>
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSlider>
-#include <QStatusBar>
-#include <QUndoView>
 #include <QStandardPaths>
+#include <QStatusBar>
 #include <QTemporaryDir>
+#include <QTest>
 #include <QTimer>
 #include <QToolBar>
 #include <QToolButton>
-#include <QTest>
-
+#include <QUndoView>
+#include <QWheelEvent>
 #include <map>
+#include <random>
+
+#include "cli.h"
+#include "cloth_view.h"
+#include "fold_panels.h"
+#include "folds/fold_builder.h"
+#include "geometry/line_art.h"
+#include "gl_format.h"
+#include "io/autosave.h"
+#include "io/mesh_io.h"
+#include "main_window.h"
+#include "mesh/default_models.h"
+#include "mesh/mesh_stats.h"
+#include "mesh_commands.h"
+#include "mesh_dialogs.h"
+#include "profile_editor.h"
+#include "settings_commands.h"
+#include "simulation_panel.h"
+#include "simulation_runner.h"
+#include "sketch/stroke.h"
+#include "sketch_drawing.h"
+#include "sketch_import_panel.h"
+#include "test_meshes.h"
 
 using namespace drapery;
 
@@ -59,13 +57,15 @@ namespace {
 
 // Share of pixels that differ clearly from the background colour.
 double coverage(const QImage& image, const Color& background) {
-    const QColor bg = QColor::fromRgbF(float(background[0]), float(background[1]), float(background[2]));
+    const QColor bg =
+        QColor::fromRgbF(float(background[0]), float(background[1]), float(background[2]));
     qint64 differ = 0;
     for (int y = 0; y < image.height(); ++y)
         for (int x = 0; x < image.width(); ++x) {
             const QColor c = image.pixelColor(x, y);
             if (std::abs(c.red() - bg.red()) + std::abs(c.green() - bg.green()) +
-                    std::abs(c.blue() - bg.blue()) > 30)
+                    std::abs(c.blue() - bg.blue()) >
+                30)
                 ++differ;
         }
     return double(differ) / double(image.width() * image.height());
@@ -84,8 +84,8 @@ std::unique_ptr<MainWindow> shownWindow(const QString& model) {
 void drag(QWidget* w, const std::vector<QPoint>& points, Qt::KeyboardModifiers mods = {}) {
     QTest::mousePress(w, Qt::LeftButton, mods, points.front());
     for (size_t i = 1; i < points.size(); ++i) {
-        QMouseEvent move(QEvent::MouseMove, QPointF(points[i]), w->mapToGlobal(QPointF(points[i])), Qt::NoButton,
-                         Qt::LeftButton, mods);
+        QMouseEvent move(QEvent::MouseMove, QPointF(points[i]), w->mapToGlobal(QPointF(points[i])),
+                         Qt::NoButton, Qt::LeftButton, mods);
         QCoreApplication::sendEvent(w, &move);
     }
     QTest::mouseRelease(w, Qt::LeftButton, mods, points.back());
@@ -144,7 +144,8 @@ private slots:
         view->setViewDirection(ClothView::ViewDirection::Front);
         QCoreApplication::processEvents();
         const int vw = view->width(), vh = view->height();
-        test::ClothDrawing drawing = test::strokesOverCloth(w->document()->mesh(), view->camera(), vw, vh);
+        test::ClothDrawing drawing =
+            test::strokesOverCloth(w->document()->mesh(), view->camera(), vw, vh);
         cv::Mat img = test::drawLines(vw, vh, drawing.lines);
         test::degrade(img, drawing.lines, {0.8, 5, 8, 0.3, 50, 0}, 6);
         QTemporaryDir dir;
@@ -161,7 +162,9 @@ private slots:
         QCOMPARE(w->document()->undoStack()->count(), undoBefore + 1);  // "Import sketch image"
 
         // The preview draws each stroke in its polarity's colour over the view.
-        auto strokeAt = [&](size_t i) { return view->overlayToView(strokes[i].points[strokes[i].points.size() / 2]); };
+        auto strokeAt = [&](size_t i) {
+            return view->overlayToView(strokes[i].points[strokes[i].points.size() / 2]);
+        };
         QImage shot = view->grabFramebuffer();
         int coloured = 0;
         for (size_t i = 0; i < strokes.size(); ++i) {
@@ -181,13 +184,16 @@ private slots:
         // Dragging the drawing moves it (one merged undo step), and Ctrl+Z puts it back.
         const OverlayPlacement home = w->document()->state().overlay.placement;
         drag(view, segment(QPoint(40, 40), QPoint(70, 60), 6));
-        QVERIFY2(std::abs(w->document()->state().overlay.placement.offsetX - home.offsetX - 30.0 / view->height()) < 1e-9, QByteArray::number(w->document()->state().overlay.placement.offsetX * vh));
+        QVERIFY2(std::abs(w->document()->state().overlay.placement.offsetX - home.offsetX -
+                          30.0 / view->height()) < 1e-9,
+                 QByteArray::number(w->document()->state().overlay.placement.offsetX * vh));
         QCOMPARE(w->document()->undoStack()->count(), undoBefore + 2);
         w->document()->undoStack()->undo();
         QVERIFY(w->document()->state().overlay.placement == home);
 
         int expectedConcave = 0;
-        for (const auto& st : w->sketchPanel()->strokes()) expectedConcave += !st.dropped && !st.convex ? 1 : 0;
+        for (const auto& st : w->sketchPanel()->strokes())
+            expectedConcave += !st.dropped && !st.convex ? 1 : 0;
         QVERIFY2(w->applySketch(), qPrintable(w->lastError()));
         QCOMPARE(w->document()->state().folds.size(), size_t(2));
         int concave = 0;
@@ -229,7 +235,8 @@ private slots:
             r.lightAzimuth = 0;
             r.lightElevation = elevation;
             r.ambientOcclusion = occlusion;
-            w->document()->undoStack()->push(new SetRenderSettingsCommand(w->document(), "style", r));
+            w->document()->undoStack()->push(
+                new SetRenderSettingsCommand(w->document(), "style", r));
             return view->renderImage(size, false);
         };
         auto at = [&](const Vec3& p) {
@@ -265,29 +272,34 @@ private slots:
                 }
             red += found ? 1 : 0;
         }
-        QVERIFY2(red >= int(ridge.size()) * 9 / 10, qPrintable(QString("%1 of %2").arg(red).arg(ridge.size())));
+        QVERIFY2(red >= int(ridge.size()) * 9 / 10,
+                 qPrintable(QString("%1 of %2").arg(red).arg(ridge.size())));
         int darkHem = 0;
         for (double x : {0.2, 0.4, 0.6, 0.8}) {
             double darkest = 255;
-            for (int dy = -3; dy <= 3; ++dy) darkest = std::min(darkest, lightness(lines, at(Vec3(x, 0, 0)) + QPoint(0, dy), 0));
+            for (int dy = -3; dy <= 3; ++dy)
+                darkest = std::min(darkest, lightness(lines, at(Vec3(x, 0, 0)) + QPoint(0, dy), 0));
             darkHem += darkest < 110 ? 1 : 0;
         }
         QCOMPARE(darkHem, 4);
         for (const Vec3& flat : {Vec3(0.5, 0.15, 0), Vec3(0.25, 0.8, 0), Vec3(0.8, 0.3, 0)})
-            QVERIFY2(lightness(lines, at(flat), 4) > 200, qPrintable(QString::number(lightness(lines, at(flat), 4))));
+            QVERIFY2(lightness(lines, at(flat), 4) > 200,
+                     qPrintable(QString::number(lightness(lines, at(flat), 4))));
         // The SVG layer of the same camera and size lies on the rendered lines.
         int onLine = 0, samples = 0;
-        for (const LinePath& path : visibleLineArt(scene.mesh, scene.state.folds, scene.state.camera, size.width(),
-                                                   size.height()))
+        for (const LinePath& path : visibleLineArt(scene.mesh, scene.state.folds,
+                                                   scene.state.camera, size.width(), size.height()))
             for (const auto& q : path.points) {
                 double darkest = 255;
                 for (int dy = -2; dy <= 2; ++dy)
                     for (int dx = -2; dx <= 2; ++dx)
-                        darkest = std::min(darkest, lightness(lines, QPoint(int(q[0]) + dx, int(q[1]) + dy), 0));
+                        darkest = std::min(
+                            darkest, lightness(lines, QPoint(int(q[0]) + dx, int(q[1]) + dy), 0));
                 onLine += darkest < 170 ? 1 : 0;
                 ++samples;
             }
-        QVERIFY2(samples > 20 && onLine >= samples * 95 / 100, qPrintable(QString("%1 of %2").arg(onLine).arg(samples)));
+        QVERIFY2(samples > 20 && onLine >= samples * 95 / 100,
+                 qPrintable(QString("%1 of %2").arg(onLine).arg(samples)));
 
         // The light from above, then from below: the fold's two flanks change in opposite ways.
         const int flank = 3;  // pixels from the ridge, on the screen's y (the flanks face ±y)
@@ -303,10 +315,14 @@ private slots:
         const auto below = flanks(render(RenderStyle::Shaded, -60, false));
         QVERIFY2(above.first - below.first > 10 && below.second - above.second > 10,
                  qPrintable(QString("upper flank %1 → %2, lower %3 → %4")
-                                .arg(above.first).arg(below.first).arg(above.second).arg(below.second)));
+                                .arg(above.first)
+                                .arg(below.first)
+                                .arg(above.second)
+                                .arg(below.second)));
 
         // Ambient occlusion darkens the foot of the fold, not the open sheet.
-        const QImage plain = render(RenderStyle::Shaded, 40, false), occluded = render(RenderStyle::Shaded, 40, true);
+        const QImage plain = render(RenderStyle::Shaded, 40, false),
+                     occluded = render(RenderStyle::Shaded, 40, true);
         double foot = 0, open = 0;
         for (const Vec3& p : ridge)
             for (double side : {-1.0, 1.0}) {
@@ -317,7 +333,8 @@ private slots:
         foot /= 2.0 * ridge.size();
         for (const Vec3& flat : {Vec3(0.5, 0.15, 0), Vec3(0.25, 0.8, 0)})
             open += (lightness(plain, at(flat), 3) - lightness(occluded, at(flat), 3)) / 2;
-        QVERIFY2(foot > 4 && foot > open + 3, qPrintable(QString("foot %1, open %2").arg(foot).arg(open)));
+        QVERIFY2(foot > 4 && foot > open + 3,
+                 qPrintable(QString("foot %1, open %2").arg(foot).arg(open)));
 
         // Toon: the lit sheet falls into a few hard bands.
         const QImage toon = render(RenderStyle::Toon, 40, false);
@@ -333,10 +350,12 @@ private slots:
         std::sort(counts.rbegin(), counts.rend());
         int top = 0;
         for (size_t i = 0; i < counts.size() && i < 5; ++i) top += counts[i];
-        QVERIFY2(top > 0.9 * cloth, qPrintable(QString("%1 of %2 in the 5 main levels").arg(top).arg(cloth)));
+        QVERIFY2(top > 0.9 * cloth,
+                 qPrintable(QString("%1 of %2 in the 5 main levels").arg(top).arg(cloth)));
 
         // A fixed scene stays within a tolerance of the baseline picture.
-        const QImage shot = render(RenderStyle::Shaded, 40, true).scaled(200, 200, Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
+        const QImage shot = render(RenderStyle::Shaded, 40, true)
+                                .scaled(200, 200, Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
         const QString baseline = QStringLiteral(DRAPERY_TEST_DATA "/baseline_fold_shaded.png");
         if (qEnvironmentVariableIsSet("DRAPERY_WRITE_BASELINES")) QVERIFY(shot.save(baseline));
         const QImage expected(baseline);
@@ -347,13 +366,16 @@ private slots:
         int far = 0;
         for (int y = 0; y < shot.height(); ++y)
             for (int x = 0; x < shot.width(); ++x) {
-                const int d = std::abs(shot.pixelColor(x, y).lightness() - expected.pixelColor(x, y).lightness());
+                const int d = std::abs(shot.pixelColor(x, y).lightness() -
+                                       expected.pixelColor(x, y).lightness());
                 diff += d;
                 far += d > 16 ? 1 : 0;
             }
         diff /= shot.width() * shot.height();
-        QVERIFY2(diff < 2.0 && far < shot.width() * shot.height() / 100,
-                 qPrintable(QString("mean difference %1, %2 pixels far off the baseline").arg(diff).arg(far)));
+        QVERIFY2(
+            diff < 2.0 && far < shot.width() * shot.height() / 100,
+            qPrintable(
+                QString("mean difference %1, %2 pixels far off the baseline").arg(diff).arg(far)));
     }
 
     void castShadowsInTheView() {
@@ -380,37 +402,44 @@ private slots:
             r.lightElevation = elevation;
             r.ambientOcclusion = false;
             r.castShadows = shadows;
-            w->document()->undoStack()->push(new SetRenderSettingsCommand(w->document(), "shadows", r));
+            w->document()->undoStack()->push(
+                new SetRenderSettingsCommand(w->document(), "shadows", r));
             return view->renderImage(size, false);
         };
         auto lightness = [&](const QImage& img, const Vec3& p) {
             double x, y, sum = 0;
             projectToScreen(scene.state.camera, size.width(), size.height(), p, x, y);
             for (int dy = -2; dy <= 2; ++dy)
-                for (int dx = -2; dx <= 2; ++dx) sum += img.pixelColor(int(x) + dx, int(y) + dy).lightness();
+                for (int dx = -2; dx <= 2; ++dx)
+                    sum += img.pixelColor(int(x) + dx, int(y) + dy).lightness();
             return sum / 25;
         };
         const QImage lit = render(false, 75), shaded = render(true, 75);
-        const double h = 0.04 / std::tan(15 * M_PI / 180);  // the fold's shadow length past the ridge
-        const Vec3 underFold(0.5, 0.5 - 0.6 * h, 0), overFold(0.5, 0.5 + 0.6 * h, 0), open(0.5, 0.15, 0);
+        const double h =
+            0.04 / std::tan(15 * M_PI / 180);  // the fold's shadow length past the ridge
+        const Vec3 underFold(0.5, 0.5 - 0.6 * h, 0), overFold(0.5, 0.5 + 0.6 * h, 0),
+            open(0.5, 0.15, 0);
         const Vec3 wallLow(0.5, -0.12, -0.3), wallHigh(0.5, 1.12, -0.3);
         const double dFold = lightness(lit, underFold) - lightness(shaded, underFold);
         // The wall gets the light more squarely at 40° (the sheet's shadow 0.3 · tan 40° below it).
         const QImage wallLit = render(false, 40), wallShaded = render(true, 40);
         const double dWall = lightness(wallLit, wallLow) - lightness(wallShaded, wallLow);
-        const QString report = QString("under fold %1, over %2, open %3, wall low %4, high %5")
-                                   .arg(dFold)
-                                   .arg(lightness(lit, overFold) - lightness(shaded, overFold))
-                                   .arg(lightness(lit, open) - lightness(shaded, open))
-                                   .arg(dWall)
-                                   .arg(lightness(wallLit, wallHigh) - lightness(wallShaded, wallHigh));
+        const QString report =
+            QString("under fold %1, over %2, open %3, wall low %4, high %5")
+                .arg(dFold)
+                .arg(lightness(lit, overFold) - lightness(shaded, overFold))
+                .arg(lightness(lit, open) - lightness(shaded, open))
+                .arg(dWall)
+                .arg(lightness(wallLit, wallHigh) - lightness(wallShaded, wallHigh));
         QVERIFY2(dFold > 15 && dWall > 15, qPrintable(report));
         for (const Vec3& p : {overFold, open})
             QVERIFY2(std::abs(lightness(lit, p) - lightness(shaded, p)) < 2, qPrintable(report));
-        QVERIFY2(std::abs(lightness(wallLit, wallHigh) - lightness(wallShaded, wallHigh)) < 2, qPrintable(report));
+        QVERIFY2(std::abs(lightness(wallLit, wallHigh) - lightness(wallShaded, wallHigh)) < 2,
+                 qPrintable(report));
         // The light from below: the fold's shadow falls on its other side.
         const QImage fromBelow = render(true, -75), fromBelowLit = render(false, -75);
-        QVERIFY2(lightness(fromBelowLit, overFold) - lightness(fromBelow, overFold) > 15, qPrintable(report));
+        QVERIFY2(lightness(fromBelowLit, overFold) - lightness(fromBelow, overFold) > 15,
+                 qPrintable(report));
         QVERIFY(std::abs(lightness(fromBelowLit, underFold) - lightness(fromBelow, underFold)) < 2);
         // In the live view the shadows arrive from the worker thread by themselves.
         {
@@ -419,15 +448,18 @@ private slots:
                 double x, y, sum = 0;
                 projectToScreen(scene.state.camera, view->width(), view->height(), p, x, y);
                 for (int dy = -2; dy <= 2; ++dy)
-                    for (int dx = -2; dx <= 2; ++dx) sum += img.pixelColor(int(x) + dx, int(y) + dy).lightness();
+                    for (int dx = -2; dx <= 2; ++dx)
+                        sum += img.pixelColor(int(x) + dx, int(y) + dy).lightness();
                 return sum / 25;
             };
             QTest::qWait(400);
             const double litLive = widgetLightness(view->grabFramebuffer(), underFold);
             RenderSettings r = w->document()->state().render;
             r.castShadows = true;
-            w->document()->undoStack()->push(new SetRenderSettingsCommand(w->document(), "live", r));
-            QTRY_VERIFY_WITH_TIMEOUT(litLive - widgetLightness(view->grabFramebuffer(), underFold) > 15, 5000);
+            w->document()->undoStack()->push(
+                new SetRenderSettingsCommand(w->document(), "live", r));
+            QTRY_VERIFY_WITH_TIMEOUT(
+                litLive - widgetLightness(view->grabFramebuffer(), underFold) > 15, 5000);
         }
         // The View menu's toggle, undone in one step.
         QAction* toggle = findAction(w.get(), "Cast &Shadows");
@@ -470,7 +502,8 @@ private slots:
             projectToScreen(view->camera(), size.width(), size.height(), p, x, y);
             return QPoint(int(std::lround(x)), int(std::lround(y)));
         };
-        // On the near side of the skirt (around the y axis; the camera is on +z), facing the camera.
+        // On the near side of the skirt (around the y axis; the camera is on +z), facing the
+        // camera.
         auto facing = [&](FaceHandle f) {
             const Vec3 c = mesh.calc_face_centroid(f), n = mesh.calc_face_normal(f);
             const Vec3 toEye = (camera.position - c).normalized();
@@ -485,16 +518,23 @@ private slots:
             for (auto e : mesh.edges()) {
                 if (mesh.is_boundary(e)) continue;
                 const auto h = mesh.halfedge_handle(e, 0);
-                const FaceHandle f0 = mesh.face_handle(h), f1 = mesh.face_handle(mesh.opposite_halfedge_handle(h));
-                const Vec3 a = mesh.point(mesh.from_vertex_handle(h)), b = mesh.point(mesh.to_vertex_handle(h));
-                if (!facing(f0) || !facing(f1) || !middle.contains(at(a)) || !middle.contains(at(b))) continue;
-                const int reference = std::min(img.pixelColor(at(mesh.calc_face_centroid(f0))).lightness(),
-                                               img.pixelColor(at(mesh.calc_face_centroid(f1))).lightness());
+                const FaceHandle f0 = mesh.face_handle(h),
+                                 f1 = mesh.face_handle(mesh.opposite_halfedge_handle(h));
+                const Vec3 a = mesh.point(mesh.from_vertex_handle(h)),
+                           b = mesh.point(mesh.to_vertex_handle(h));
+                if (!facing(f0) || !facing(f1) || !middle.contains(at(a)) ||
+                    !middle.contains(at(b)))
+                    continue;
+                const int reference =
+                    std::min(img.pixelColor(at(mesh.calc_face_centroid(f0))).lightness(),
+                             img.pixelColor(at(mesh.calc_face_centroid(f1))).lightness());
                 for (double t : {0.3, 0.5, 0.7}) {
                     int darkest = 255;
                     for (int dy = -1; dy <= 1; ++dy)
                         for (int dx = -1; dx <= 1; ++dx)
-                            darkest = std::min(darkest, img.pixelColor(at(a + (b - a) * t) + QPoint(dx, dy)).lightness());
+                            darkest = std::min(
+                                darkest,
+                                img.pixelColor(at(a + (b - a) * t) + QPoint(dx, dy)).lightness());
                     if (darkest < reference - 15) ++dark;
                     ++n;
                 }
@@ -511,8 +551,10 @@ private slots:
         const double afterLight = edgeShare(view->renderImage(size, false));
         wire->setChecked(false);
         const double off = edgeShare(view->renderImage(size, false));
-        qInfo("edges drawn: %.3f without the overlay, %.3f with it, %.3f after a light change, %.3f off again",
-              without, with, afterLight, off);
+        qInfo(
+            "edges drawn: %.3f without the overlay, %.3f with it, %.3f after a light change, %.3f "
+            "off again",
+            without, with, afterLight, off);
         QVERIFY(without >= 0 && without < 0.05);
         QVERIFY(with > 0.95);
         QVERIFY(afterLight > 0.95);
@@ -531,11 +573,13 @@ private slots:
         for (int i = 0; i < 80; ++i) {
             std::vector<Vec3> next = positions(doc->mesh());
             for (Vec3& p : next) p[1] += 1e-4;
-            doc->undoStack()->push(new SetPositionsCommand(doc, "Nudge", positions(doc->mesh()), next));
+            doc->undoStack()->push(
+                new SetPositionsCommand(doc, "Nudge", positions(doc->mesh()), next));
         }
         QVERIFY(doc->undoStack()->droppedSteps() > 0);
         QVERIFY(doc->undoStack()->memoryUsed() <= doc->undoStack()->memoryBudget());
-        QVERIFY2(w->historyView()->emptyLabel().contains("dropped") && w->historyView()->emptyLabel().contains("16 MB"),
+        QVERIFY2(w->historyView()->emptyLabel().contains("dropped") &&
+                     w->historyView()->emptyLabel().contains("16 MB"),
                  qPrintable(w->historyView()->emptyLabel()));
         QVERIFY(w->statusBar()->currentMessage().contains("undo memory budget"));
         QCOMPARE(w->historyView()->model()->rowCount(), doc->undoStack()->count() + 1);
@@ -590,7 +634,8 @@ private slots:
             if (std::abs(p[1] - 0.5) > 0.25 && !(p == after[i])) ++farChanged;
         }
         QVERIFY(under > 10);
-        QVERIFY2(roughAfter * 2 < roughBefore, qPrintable(QString("%1 → %2").arg(roughBefore).arg(roughAfter)));
+        QVERIFY2(roughAfter * 2 < roughBefore,
+                 qPrintable(QString("%1 → %2").arg(roughBefore).arg(roughAfter)));
         QCOMPARE(farChanged, 0);
         w->document()->undoStack()->undo();
         QVERIFY(positions(w->document()->mesh()) == before);
@@ -604,7 +649,8 @@ private slots:
         auto w = shownWindow("skirt");
         QVERIFY(w);
         QSettings().remove("folders");
-        const QString documents = QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation);
+        const QString documents =
+            QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation);
         QCOMPARE(w->suggestedPath("image", "png"), QDir(documents).filePath("Untitled.png"));
         QTemporaryDir dir;
         QVERIFY(QDir(dir.path()).mkpath("renders"));
@@ -614,7 +660,8 @@ private slots:
         QCOMPARE(w->suggestedPath("mesh", "obj"), dir.filePath("coat.obj"));
         w->rememberFolder("image", dir.filePath("renders/front.png"));
         QCOMPARE(w->suggestedPath("image", "png"), dir.filePath("renders/coat.png"));
-        QCOMPARE(w->suggestedPath("mesh", "obj"), dir.filePath("coat.obj"));  // its own kind's folder
+        QCOMPARE(w->suggestedPath("mesh", "obj"),
+                 dir.filePath("coat.obj"));  // its own kind's folder
         QSettings().remove("folders");
     }
 
@@ -665,8 +712,9 @@ private slots:
         // The centre of the view is cloth, the corner is background.
         const QColor centre = image.pixelColor(image.width() / 2, image.height() / 2);
         const QColor corner = image.pixelColor(image.width() - 3, 3);
-        QVERIFY2(std::abs(centre.red() - corner.red()) + std::abs(centre.blue() - corner.blue()) > 20,
-                 qPrintable(QString("centre %1 corner %2").arg(centre.name(), corner.name())));
+        QVERIFY2(
+            std::abs(centre.red() - corner.red()) + std::abs(centre.blue() - corner.blue()) > 20,
+            qPrintable(QString("centre %1 corner %2").arg(centre.name(), corner.name())));
         QVERIFY(w.windowTitle().startsWith("Untitled"));
     }
 
@@ -706,8 +754,9 @@ private slots:
         const QPoint c = view->rect().center();
         QTest::mousePress(view, Qt::RightButton, Qt::ShiftModifier, c);
         for (int i = 1; i <= 10; ++i) {
-            QMouseEvent move(QEvent::MouseMove, QPointF(c + QPoint(i * 12, 0)), view->mapToGlobal(QPointF(c + QPoint(i * 12, 0))),
-                             Qt::NoButton, Qt::RightButton, Qt::ShiftModifier);
+            QMouseEvent move(QEvent::MouseMove, QPointF(c + QPoint(i * 12, 0)),
+                             view->mapToGlobal(QPointF(c + QPoint(i * 12, 0))), Qt::NoButton,
+                             Qt::RightButton, Qt::ShiftModifier);
             QCoreApplication::sendEvent(view, &move);
         }
         QTest::mouseRelease(view, Qt::RightButton, Qt::ShiftModifier, c + QPoint(120, 0));
@@ -717,7 +766,9 @@ private slots:
         int changed = 0;
         for (int y = 0; y < before.height(); y += 4)
             for (int x = 0; x < before.width(); x += 4)
-                if (std::abs(before.pixelColor(x, y).lightness() - after.pixelColor(x, y).lightness()) > 8) ++changed;
+                if (std::abs(before.pixelColor(x, y).lightness() -
+                             after.pixelColor(x, y).lightness()) > 8)
+                    ++changed;
         QVERIFY2(changed > 200, qPrintable(QString::number(changed)));
     }
 
@@ -732,14 +783,17 @@ private slots:
         const QPointF centre(view->width() - r - 10, 10 + r);
         const CameraState cameraBefore = view->camera();
         QTest::mousePress(view, Qt::LeftButton, {}, centre.toPoint());
-        QVERIFY(std::abs(doc->state().render.lightAzimuth) < 4 && std::abs(doc->state().render.lightElevation) < 4);
+        QVERIFY(std::abs(doc->state().render.lightAzimuth) < 4 &&
+                std::abs(doc->state().render.lightElevation) < 4);
         for (int i = 1; i <= 8; ++i) {
             const QPointF p = centre + QPointF(r * i / 8.0, 0);
-            QMouseEvent move(QEvent::MouseMove, p, view->mapToGlobal(p), Qt::NoButton, Qt::LeftButton, {});
+            QMouseEvent move(QEvent::MouseMove, p, view->mapToGlobal(p), Qt::NoButton,
+                             Qt::LeftButton, {});
             QCoreApplication::sendEvent(view, &move);
         }
         QTest::mouseRelease(view, Qt::LeftButton, {}, (centre + QPointF(r, 0)).toPoint());
-        QVERIFY2(std::abs(doc->state().render.lightAzimuth - 90) < 8, qPrintable(QString::number(doc->state().render.lightAzimuth)));
+        QVERIFY2(std::abs(doc->state().render.lightAzimuth - 90) < 8,
+                 qPrintable(QString::number(doc->state().render.lightAzimuth)));
         QVERIFY(std::abs(doc->state().render.lightElevation) < 4);
         QCOMPARE(doc->undoStack()->count(), 1);
         // The camera did not move: the press went to the ball, not to navigation.
@@ -757,22 +811,28 @@ private slots:
             return runCli(int(argv.size()), argv.data());
         };
         const std::string png = dir.filePath("front.png").toStdString();
-        QCOMPARE(run({"render", "default", "-o", png, "--size", "400x300", "--view", "front", "--light", "-30,20"}), 0);
+        QCOMPARE(run({"render", "default", "-o", png, "--size", "400x300", "--view", "front",
+                      "--light", "-30,20"}),
+                 0);
         const QImage image(QString::fromStdString(png));
         QCOMPARE(image.size(), QSize(400, 300));
         const double share = coverage(image, RenderSettings{}.background);
         QVERIFY2(share > 0.05 && share < 0.9, qPrintable(QString::number(share)));
         const std::string clear = dir.filePath("clear.png").toStdString();
-        QCOMPARE(run({"render", "default:curtain", "-o", clear, "--size", "300x300", "--transparent", "--style", "flat"}), 0);
+        QCOMPARE(run({"render", "default:curtain", "-o", clear, "--size", "300x300",
+                      "--transparent", "--style", "flat"}),
+                 0);
         const QImage c(QString::fromStdString(clear));
         QCOMPARE(c.pixelColor(1, 1).alpha(), 0);
         QCOMPARE(c.pixelColor(150, 150).alpha(), 255);
         QCOMPARE(run({"render", "default", "-o", png, "--size", "0x5"}), 2);
         QCOMPARE(run({"render", "default", "-o", png, "--style", "watercolour"}), 2);
         // Qt must not take --style for its widget style: toon and line art reach the view.
-        const std::string toon = dir.filePath("toon.png").toStdString(), lines = dir.filePath("lines.png").toStdString();
+        const std::string toon = dir.filePath("toon.png").toStdString(),
+                          lines = dir.filePath("lines.png").toStdString();
         QCOMPARE(run({"render", "default", "-o", toon, "--size", "300x240", "--style", "toon"}), 0);
-        QCOMPARE(run({"render", "default", "-o", lines, "--size", "300x240", "--style", "lineart"}), 0);
+        QCOMPARE(run({"render", "default", "-o", lines, "--size", "300x240", "--style", "lineart"}),
+                 0);
         QVERIFY(coverage(QImage(QString::fromStdString(lines)), RenderSettings{}.background) <
                 coverage(QImage(QString::fromStdString(toon)), RenderSettings{}.background));
     }
@@ -816,7 +876,8 @@ private slots:
         double diff = 0;
         for (int y = 0; y < a.height(); ++y)
             for (int x = 0; x < a.width(); ++x)
-                diff += std::abs(a.pixelColor(x, y).lightness() - down.pixelColor(x, y).lightness());
+                diff +=
+                    std::abs(a.pixelColor(x, y).lightness() - down.pixelColor(x, y).lightness());
         diff /= double(a.width() * a.height());
         QVERIFY2(diff < 6, qPrintable(QString("mean difference %1").arg(diff)));
         // Transparent PNG: alpha 0 in the corner, opaque cloth in the middle.
@@ -840,7 +901,8 @@ private slots:
         QVERIFY(!window->exportImage(dir.filePath("huge.png"), QSize(9000, 100), false));
         QVERIFY(!QFileInfo::exists(dir.filePath("huge.png")));
         // The view itself is unchanged afterwards.
-        QCOMPARE(window->view()->grabFramebuffer().size(), window->view()->size() * window->view()->devicePixelRatio());
+        QCOMPARE(window->view()->grabFramebuffer().size(),
+                 window->view()->size() * window->view()->devicePixelRatio());
     }
 
     void mouseDragTurnsAndWheelZooms() {
@@ -863,8 +925,8 @@ private slots:
         QVERIFY(std::abs((turned.position - turned.focalPoint).norm() -
                          (start.position - start.focalPoint).norm()) < 1e-9);
         QVERIFY((turned.position - start.position).norm() > 0.1);
-        QWheelEvent wheel(QPointF(centre), view->mapToGlobal(QPointF(centre)), QPoint(), QPoint(0, 240),
-                          Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
+        QWheelEvent wheel(QPointF(centre), view->mapToGlobal(QPointF(centre)), QPoint(),
+                          QPoint(0, 240), Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
         QCoreApplication::sendEvent(view, &wheel);
         QVERIFY((view->camera().position - view->camera().focalPoint).norm() <
                 (turned.position - turned.focalPoint).norm());
@@ -895,7 +957,9 @@ private slots:
         int changed = 0;
         for (int y = c.y() - 90; y < c.y() + 70; ++y)
             for (int x = c.x() - 30; x < c.x() + 30; ++x)
-                if (std::abs(before.pixelColor(x, y).lightness() - after.pixelColor(x, y).lightness()) > 12) ++changed;
+                if (std::abs(before.pixelColor(x, y).lightness() -
+                             after.pixelColor(x, y).lightness()) > 12)
+                    ++changed;
         QVERIFY2(changed > 100, qPrintable(QString("%1 pixels changed").arg(changed)));
         // It is selected: listed, highlighted and loaded into the shape panel.
         QCOMPARE(window->foldList()->list()->count(), 1);
@@ -955,7 +1019,8 @@ private slots:
         window->sketchAction()->trigger();
         const QPoint c = view->rect().center();
         drag(view, segment(c + QPoint(0, -100), c + QPoint(0, 60), 30));
-        QVERIFY2(doc->state().folds.size() == 1, qPrintable(window->statusBar()->currentMessage() + " / " + window->lastError()));
+        QVERIFY2(doc->state().folds.size() == 1,
+                 qPrintable(window->statusBar()->currentMessage() + " / " + window->lastError()));
         const MeshSnapshot folded = takeSnapshot(doc->mesh());
         const int steps = doc->undoStack()->count();
         // A lasso loop around the fold, then Enter in the view.
@@ -1151,7 +1216,8 @@ private slots:
         QCOMPARE(dialog.params().creaseAngle, 40.0);
         dialog.show();
         QVERIFY(QTest::qWaitForWindowExposed(&dialog));
-        QTest::mouseClick(keep, Qt::LeftButton, {}, keep->rect().center() - QPoint(keep->width() / 2 - 6, 0));
+        QTest::mouseClick(keep, Qt::LeftButton, {},
+                          keep->rect().center() - QPoint(keep->width() / 2 - 6, 0));
         QVERIFY(!keep->isChecked());
         QVERIFY(!angle->isEnabled());
         QCOMPARE(dialog.params().creaseAngle, 180.0);
@@ -1212,7 +1278,8 @@ private slots:
         p.edgeLength = computeStats(doc->mesh()).meanEdgeLength / 2;  // ~4x the faces: a long run
 
         bool sawItRunning = false;
-        QTimer::singleShot(0, &w, [&] { sawItRunning = w.remeshing() && doc->undoStack()->count() == 0; });
+        QTimer::singleShot(0, &w,
+                           [&] { sawItRunning = w.remeshing() && doc->undoStack()->count() == 0; });
         QVERIFY(w.remesh(p));
         QVERIFY(sawItRunning);
         QVERIFY(!w.remeshing());
@@ -1227,7 +1294,9 @@ private slots:
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
         QCOMPARE(doc->undoStack()->index(), 0);
 
-        QTimer::singleShot(0, &w, [&] { doc->undoStack()->push(new SetPinsCommand(doc, {5, 6, 7}, true)); });
+        QTimer::singleShot(0, &w, [&] {
+            doc->undoStack()->push(new SetPinsCommand(doc, {5, 6, 7}, true));
+        });
         QVERIFY(!w.remesh(p));
         QVERIFY(w.lastError().contains("changed while it was being remeshed"));
         QCOMPARE(doc->undoStack()->count(), 1);
