@@ -35,6 +35,7 @@
 #include <algorithm>
 #include <memory>
 
+#include "autosave.h"
 #include "cloth_view.h"
 #include "embedded_models.h"
 #include "errors.h"
@@ -45,7 +46,6 @@
 #include "geometry/mesh_quality.h"
 #include "geometry_commands.h"
 #include "io/atomic_file.h"
-#include "io/autosave.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
 #include "mesh/mesh_stats.h"
@@ -58,6 +58,7 @@
 #include "sketch/sketch_image.h"
 #include "sketch/stroke.h"
 #include "sketch_import_panel.h"
+#include "tools/tool_box.h"
 
 namespace drapery {
 
@@ -81,6 +82,7 @@ MainWindow::MainWindow(QWidget* parent)
     setObjectName("MainWindow");
     setCentralWidget(m_view);
     m_view->setDocument(m_doc);
+    m_tools = new ToolBox(m_view, this);
 
     auto* historyDock = new QDockWidget(tr("History"), this);
     historyDock->setObjectName("HistoryDock");
@@ -148,19 +150,13 @@ MainWindow::MainWindow(QWidget* parent)
                 o.placement = p;
                 overlayEdit(tr("Place sketch image"), o);
             });
-    connect(m_view, &ClothView::overlayPlacementEdited, this,
-            [this, overlayEdit](const OverlayPlacement& p) {
-                SketchOverlay o = m_doc->state().overlay;
-                o.placement = p;
-                overlayEdit(tr("Place sketch image"), o);
-            });
     connect(m_sketchPanel, &SketchImportPanel::visibilityEdited, this,
             [this, overlayEdit](bool on) {
                 SketchOverlay o = m_doc->state().overlay;
                 o.visible = on;
                 overlayEdit(on ? tr("Show sketch image") : tr("Hide sketch image"), o);
             });
-    connect(m_view, &ClothView::overlayStrokeClicked, m_sketchPanel,
+    connect(m_tools->overlay(), &OverlayTool::strokeClicked, m_sketchPanel,
             &SketchImportPanel::toggleStroke);
     connect(m_sketchPanel, &SketchImportPanel::strokesChanged, this,
             [this] { m_view->setOverlayStrokes(m_sketchPanel->strokes()); });
@@ -188,49 +184,24 @@ MainWindow::MainWindow(QWidget* parent)
         ++m_shownFrames;
         showRunStats(stats);
     });
-    connect(m_view, &ClothView::pinBrushed, this, &MainWindow::pinBrush);
-    connect(m_view, &ClothView::eraseLassoDrawn, this, &MainWindow::eraseLasso);
-    connect(m_view, &ClothView::lightAimed, this, [this](double azimuth, double elevation) {
-        RenderSettings r = m_doc->state().render;
-        r.lightAzimuth = azimuth;
-        r.lightElevation = std::clamp(elevation, -89.0, 89.0);
-        m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Turn the light"), r));
+    m_tools->sketch()->setParamsSource([this] { return m_foldShape->sketchParams(); });
+    connect(m_tools->sketch(), &SketchTool::foldBuilt, this, [this](int32_t id) {
+        m_foldList->selectFold(id);
+        syncFoldPanels();
     });
-    connect(m_view, &ClothView::lightDragged, this, [this](double azimuth, double elevation) {
-        RenderSettings r = m_doc->state().render;
-        r.lightAzimuth = std::remainder(r.lightAzimuth + azimuth, 360.0);
-        r.lightElevation = std::clamp(r.lightElevation + elevation, -89.0, 89.0);
-        m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr("Turn the light"), r));
+    connect(m_tools, &ToolBox::message, this,
+            [this](const QString& text, int ms) { statusBar()->showMessage(text, ms); });
+    connect(m_tools, &ToolBox::failed, this, &MainWindow::showError);
+    connect(m_tools, &ToolBox::declined, this, [this](const QString& reason) {
+        m_lastError = reason;
+        statusBar()->showMessage(reason, 8000);
     });
-    connect(m_view, &ClothView::eraseBrushed, this, &MainWindow::eraseBrush);
-    connect(m_view, &ClothView::smoothBrushed, this, [this](const QVector<QPointF>& points) {
-        smoothBrush(points, QGuiApplication::keyboardModifiers() & Qt::ShiftModifier);
-    });
-    connect(m_view, &ClothView::windDragged, this, [this](double azimuth, double elevation) {
-        ClothParams p = m_doc->state().cloth;
-        const Vec3 d = p.windDirection.norm() > 0 ? p.windDirection.normalized() : Vec3(1, 0, 0);
-        double az = std::atan2(-d[2], d[0]) + azimuth * M_PI / 180;
-        double el = std::clamp(std::asin(std::clamp(d[1], -1.0, 1.0)) + elevation * M_PI / 180,
-                               -M_PI / 2, M_PI / 2);
-        p.windDirection =
-            Vec3(std::cos(el) * std::cos(az), std::sin(el), -std::cos(el) * std::sin(az));
-        if (p.windStrength == 0)
-            statusBar()->showMessage(
-                tr("Wind direction set; give the wind a strength in the Simulation panel"), 4000);
-        m_doc->undoStack()->push(new SetClothParamsCommand(m_doc, tr("Turn the wind"), p));
-    });
-
-    connect(m_view, &ClothView::strokeFinished, this, &MainWindow::sketchStroke);
+    connect(m_view, &ClothView::toolChanged, this, &MainWindow::syncToolActions);
     connect(m_foldList, &FoldListPanel::selectionChanged, this,
             [this](int32_t) { syncFoldPanels(); });
     connect(m_foldList, &FoldListPanel::deleteRequested, this, &MainWindow::deleteFold);
     connect(m_foldShape, &FoldShapePanel::foldEdited, this, &MainWindow::editFold);
     connect(m_doc, &Document::changed, this, [this](Document::ChangeSet c) {
-        if (c & (Document::Geometry | Document::Topology)) m_bvh.reset();
-        if (c & Document::Topology)
-            clearSelection();
-        else if ((c & Document::Geometry) && !m_selection.empty())
-            showSelection();
         if (c & Document::Settings) {
             m_simPanel->setParams(m_doc->state().cloth);
             if (m_runner->running()) {
@@ -262,8 +233,6 @@ MainWindow::MainWindow(QWidget* parent)
         }
     });
     connect(m_doc, &Document::replaced, this, [this] {
-        m_bvh.reset();
-        clearSelection();
         if (m_runner->running()) {
             m_runInvalidated = true;
             m_runner->stop();
@@ -370,7 +339,7 @@ void MainWindow::createActions() {
     meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), this,
                         &MainWindow::smoothDialog);
     m_smoothBrushAction = addToolAction(
-        meshMenu, tr("Smoothing &Brush"), "SmoothBrush", "M", ClothView::Tool::SmoothBrush,
+        meshMenu, tr("Smoothing &Brush"), "SmoothBrush", "M", ToolId::SmoothBrush,
         tr("Smooth the cloth where you drag (M); [ and ] set the brush size, Shift "
            "smooths harder"),
         tr("Smoothing brush: drag over the cloth to smooth it there; one undo step per "
@@ -378,7 +347,7 @@ void MainWindow::createActions() {
 
     QMenu* folds = menuBar()->addMenu(tr("F&olds"));
     m_sketchAction =
-        addToolAction(folds, tr("&Sketch Folds"), "SketchTool", "S", ClothView::Tool::Sketch,
+        addToolAction(folds, tr("&Sketch Folds"), "SketchTool", "S", ToolId::Sketch,
                       tr("Draw folds on the cloth (S). Shift while drawing flips convex/concave; "
                          "right drag turns the view"),
                       tr("Sketch: drag over the cloth to draw a fold; right drag turns the view"));
@@ -386,23 +355,23 @@ void MainWindow::createActions() {
     m_concaveAction->setObjectName("ConcaveStrokes");
     m_concaveAction->setCheckable(true);
     m_concaveAction->setShortcut(QKeySequence("C"));
-    connect(m_concaveAction, &QAction::toggled, m_view, &ClothView::setSketchConcave);
+    connect(m_concaveAction, &QAction::toggled, m_tools->sketch(), &SketchTool::setConcave);
     folds->addSeparator();
     const QString eraserHint =
         tr("Eraser: select the area (drags add to it), G grows it, Enter erases, Esc clears");
     m_lassoAction =
-        addToolAction(folds, tr("&Eraser Lasso"), "EraserLasso", "E", ClothView::Tool::EraseLasso,
+        addToolAction(folds, tr("&Eraser Lasso"), "EraserLasso", "E", ToolId::EraseLasso,
                       tr("Draw a loop around the folds to erase (E)"), eraserHint);
     m_brushAction =
-        addToolAction(folds, tr("Eraser &Brush"), "EraserBrush", "B", ClothView::Tool::EraseBrush,
+        addToolAction(folds, tr("Eraser &Brush"), "EraserBrush", "B", ToolId::EraseBrush,
                       tr("Paint over the folds to erase (B); [ and ] size the brush"), eraserHint);
-    m_overlayAction = addToolAction(folds, tr("&Place Sketch Image"), "OverlayTool", "K",
-                                    ClothView::Tool::Overlay,
-                                    tr("Drag the imported drawing onto the cloth, wheel scales it; "
-                                       "click a stroke to flip it, right click "
-                                       "drops it (K)"),
-                                    tr("Sketch image: drag to move, wheel to scale; click a stroke "
-                                       "to flip it, right click to drop it"));
+    m_overlayAction =
+        addToolAction(folds, tr("&Place Sketch Image"), "OverlayTool", "K", ToolId::Overlay,
+                      tr("Drag the imported drawing onto the cloth, wheel scales it; "
+                         "click a stroke to flip it, right click "
+                         "drops it (K)"),
+                      tr("Sketch image: drag to move, wheel to scale; click a stroke "
+                         "to flip it, right click to drop it"));
     m_fairAction = folds->addAction(tr("&Fair the Filled Area"));
     m_fairAction->setObjectName("FairFill");
     m_fairAction->setCheckable(true);
@@ -410,21 +379,26 @@ void MainWindow::createActions() {
     m_fairAction->setToolTip(
         tr("On: the filled area continues the surrounding curvature (thin-plate fairing). "
            "Off: the paper's fill (remesh twice, Taubin once)."));
-    QAction* apply = folds->addAction(tr("E&rase Selection"), this, [this] { eraseSelected(); });
+    EraseSelection* selection = m_tools->selection();
+    QAction* apply = folds->addAction(tr("E&rase Selection"), this, [this] {
+        EraseParams params;
+        params.fair = m_fairAction->isChecked();
+        m_tools->selection()->erase(params);
+    });
     apply->setShortcuts({QKeySequence(Qt::Key_Return), QKeySequence(Qt::Key_Enter)});
-    QAction* grow = folds->addAction(tr("&Grow Selection"), QKeySequence("G"), this,
-                                     &MainWindow::growSelection);
-    QAction* clear = folds->addAction(tr("C&lear Selection"), QKeySequence(Qt::Key_Escape), this,
-                                      &MainWindow::clearSelection);
+    QAction* grow = folds->addAction(tr("&Grow Selection"), QKeySequence("G"), selection,
+                                     &EraseSelection::grow);
+    QAction* clear = folds->addAction(tr("C&lear Selection"), QKeySequence(Qt::Key_Escape),
+                                      selection, &EraseSelection::clear);
     // Enter, G and Esc act on the selection only while the view has the focus (not in a spin box).
     for (QAction* a : {apply, grow, clear}) {
         a->setShortcutContext(Qt::WidgetWithChildrenShortcut);
         m_view->addAction(a);
     }
     folds->addAction(tr("Larger Brush"), QKeySequence("]"), this,
-                     [this] { m_view->setBrushRadius(m_view->brushRadius() * 1.25); });
+                     [this] { m_tools->setBrushRadius(m_tools->brushRadius() * 1.25); });
     folds->addAction(tr("Smaller Brush"), QKeySequence("["), this,
-                     [this] { m_view->setBrushRadius(m_view->brushRadius() / 1.25); });
+                     [this] { m_tools->setBrushRadius(m_tools->brushRadius() / 1.25); });
     folds->addSeparator();
     QAction* del = folds->addAction(tr("&Delete Fold"), QKeySequence::Delete, this, [this] {
         if (m_foldList->selectedFold() >= 0) deleteFold(m_foldList->selectedFold());
@@ -440,7 +414,7 @@ void MainWindow::createActions() {
     });
     sim->addAction(tr("S&tep"), QKeySequence("Ctrl+Space"), this,
                    [this] { startSimulation(1, false); });
-    m_pinAction = addToolAction(sim, tr("&Pin Tool"), "PinTool", "P", ClothView::Tool::Pin,
+    m_pinAction = addToolAction(sim, tr("&Pin Tool"), "PinTool", "P", ToolId::Pin,
                                 tr("Brush over the cloth to pin it (P); Shift unpins"),
                                 tr("Pin: brush over the cloth to pin, Shift+brush to unpin"));
     m_bodiesMenu = sim->addMenu(tr("&Bodies"));
@@ -892,11 +866,6 @@ bool MainWindow::smooth(const SmoothParams& params) {
     return pushCommand(tr("Cannot smooth"), [&] { return makeSmoothCommand(m_doc, params); });
 }
 
-const TriangleBvh& MainWindow::surfaceIndex() {
-    if (!m_bvh) m_bvh = std::make_unique<TriangleBvh>(m_doc->mesh());
-    return *m_bvh;
-}
-
 void MainWindow::syncFoldPanels() {
     const int32_t id = m_foldList->selectedFold();
     const Fold* fold = nullptr;
@@ -904,44 +873,6 @@ void MainWindow::syncFoldPanels() {
         if (f.id == id) fold = &f;
     m_view->setHighlightedFold(fold ? id : -1);
     m_foldShape->setTarget(fold, defaultFoldHeight(m_doc->mesh()), defaultFoldWidth(m_doc->mesh()));
-}
-
-bool MainWindow::sketchStroke(const QVector<QPointF>& points, bool concave) {
-    std::vector<std::array<double, 2>> screen;
-    for (const QPointF& p : points) screen.push_back({p.x(), p.y()});
-    try {
-        const CameraState camera = m_view->camera();
-        const StrokeProjection proj =
-            projectScreenStroke(surfaceIndex(), camera, m_view->width(), m_view->height(), screen);
-        if (proj.points.empty()) {
-            statusBar()->showMessage(tr("The stroke missed the cloth; nothing changed"), 6000);
-            return false;
-        }
-        FoldParams params = m_foldShape->sketchParams();
-        params.convex = !concave;
-        FoldReport report;
-        auto command = makeSketchFoldCommand(m_doc, proj.points, params, &camera.position, &report,
-                                             &surfaceIndex());
-        m_doc->undoStack()->push(command.release());
-        m_foldList->selectFold(report.id);
-        syncFoldPanels();
-        QString note = tr("Fold %1: %2 vertices lifted, %3 added")
-                           .arg(report.id)
-                           .arg(report.liftedVertices)
-                           .arg(report.addedVertices);
-        if (proj.missed + proj.discarded > 0)
-            note +=
-                tr(" (%1 samples off the cloth were dropped)").arg(proj.missed + proj.discarded);
-        if (!report.baked.empty())
-            note += tr("; %1 crossed fold(s) baked").arg(report.baked.size());
-        statusBar()->showMessage(note, 8000);
-        updateStatus();
-        return true;
-    } catch (const std::exception& e) {
-        m_lastError = QString::fromStdString(e.what());
-        statusBar()->showMessage(tr("No fold: %1").arg(m_lastError), 8000);
-        return false;
-    }
 }
 
 bool MainWindow::editFold(int32_t id, const FoldParams& params, int mergeKey) {
@@ -1134,105 +1065,30 @@ void MainWindow::onSimulationFinished(const std::vector<Vec3>& result, bool dive
     }
 }
 
-void MainWindow::forEachBrushHit(const QVector<QPointF>& points,
-                                 const std::function<void(const Vec3&, double)>& visit) {
-    const CameraState camera = m_view->camera();
-    for (const QPointF& pt : points) {
-        const Ray r = cameraRay(camera, m_view->width(), m_view->height(), pt.x(), pt.y());
-        const auto hit = surfaceIndex().raycast(r.origin, r.direction);
-        if (hit.triangle < 0) continue;
-        // The brush radius in world units at the hit's depth.
-        const double world = 2 * hit.t * std::tan(camera.viewAngle * M_PI / 360) /
-                             std::max(1, m_view->height()) * m_view->brushRadius();
-        visit(hit.point, world);
-    }
-}
-
-bool MainWindow::smoothBrush(const QVector<QPointF>& points, bool harder) {
-    const ClothMesh& mesh = m_doc->mesh();
-    std::vector<char> inBrush(mesh.n_vertices(), 0);
-    size_t count = 0;
-    try {
-        forEachBrushHit(points, [&](const Vec3& at, double radius) {
-            for (auto v : mesh.vertices())
-                if (!inBrush[size_t(v.idx())] && (mesh.point(v) - at).norm() <= radius) {
-                    inBrush[size_t(v.idx())] = 1;
-                    ++count;
-                }
-        });
-        if (count == 0) {
-            statusBar()->showMessage(tr("The brush missed the cloth"), 4000);
-            return false;
-        }
-        SmoothParams params;
-        params.iterations = harder ? 15 : 5;
-        auto command = makeSmoothCommand(m_doc, params, inBrush);
-        command->setText(tr("Smooth brush"));
-        m_doc->undoStack()->push(command.release());
-    } catch (const std::exception& e) {
-        showError(tr("Smoothing brush"), QString::fromStdString(e.what()));
-        return false;
-    }
-    statusBar()->showMessage(tr("Smoothed %n vertices", "", int(count)), 4000);
-    updateStatus();
-    return true;
-}
-
-bool MainWindow::pinBrush(const QVector<QPointF>& points, bool unpin) {
-    const ClothMesh& mesh = m_doc->mesh();
-    std::vector<char> inBrush(mesh.n_vertices(), 0);
-    try {
-        forEachBrushHit(points, [&](const Vec3& at, double radius) {
-            for (auto v : mesh.vertices())
-                if ((mesh.point(v) - at).norm() <= radius) inBrush[size_t(v.idx())] = 1;
-        });
-    } catch (const std::exception& e) {
-        showError(tr("Pin"), QString::fromStdString(e.what()));
-        return false;
-    }
-    std::vector<int> vertices;
-    for (size_t i = 0; i < inBrush.size(); ++i)
-        if (inBrush[i]) vertices.push_back(int(i));
-    auto command = std::make_unique<SetPinsCommand>(m_doc, vertices, !unpin);
-    if (!command->changesAnything()) {
-        statusBar()->showMessage(
-            vertices.empty() ? tr("The brush missed the cloth") : tr("No pins changed"), 4000);
-        return false;
-    }
-    m_doc->undoStack()->push(command.release());
-    updateStatus();
-    return true;
-}
-
 QAction* MainWindow::addToolAction(QMenu* menu, const QString& text, const char* name,
-                                   const char* shortcut, ClothView::Tool tool,
-                                   const QString& toolTip, const QString& hint) {
+                                   const char* shortcut, ToolId tool, const QString& toolTip,
+                                   const QString& hint) {
     QAction* a = menu->addAction(text);
     a->setObjectName(name);
     a->setCheckable(true);
     a->setShortcut(QKeySequence(shortcut));
     a->setToolTip(toolTip);
+    m_toolActions[tool] = a;
     connect(a, &QAction::toggled, this, [this, tool, hint](bool on) {
         if (on)
-            setTool(int(tool));
+            m_view->setTool(tool);
         else if (m_view->tool() == tool)
-            setTool(int(ClothView::Tool::Navigate));
+            m_view->setTool(ToolId::Navigate);
         if (on) statusBar()->showMessage(hint, 6000);
     });
     return a;
 }
 
-void MainWindow::setTool(int t) {
-    const auto tool = ClothView::Tool(t);
-    m_view->setTool(tool);
-    const QSignalBlocker b1(m_sketchAction), b2(m_pinAction), b3(m_lassoAction), b4(m_brushAction),
-        b5(m_overlayAction), b6(m_smoothBrushAction);
-    m_smoothBrushAction->setChecked(tool == ClothView::Tool::SmoothBrush);
-    m_overlayAction->setChecked(tool == ClothView::Tool::Overlay);
-    m_sketchAction->setChecked(tool == ClothView::Tool::Sketch);
-    m_pinAction->setChecked(tool == ClothView::Tool::Pin);
-    m_lassoAction->setChecked(tool == ClothView::Tool::EraseLasso);
-    m_brushAction->setChecked(tool == ClothView::Tool::EraseBrush);
+void MainWindow::syncToolActions(ToolId tool) {
+    for (const auto& [id, action] : m_toolActions) {
+        const QSignalBlocker block(action);
+        action->setChecked(id == tool);
+    }
 }
 
 void MainWindow::syncSketchPanel() {
@@ -1240,7 +1096,7 @@ void MainWindow::syncSketchPanel() {
     m_sketchPanel->setOverlay(o, m_view->overlayImageSize());
     if (o.empty()) {
         m_view->setOverlayStrokes({});
-        if (m_view->tool() == ClothView::Tool::Overlay) setTool(int(ClothView::Tool::Navigate));
+        if (m_view->tool() == ToolId::Overlay) m_view->setTool(ToolId::Navigate);
     }
     m_overlayAction->setEnabled(!o.empty());
 }
@@ -1334,7 +1190,7 @@ bool MainWindow::importSketchImage(const QString& path) {
     }
     m_sketchDock->show();
     m_sketchDock->raise();
-    setTool(int(ClothView::Tool::Overlay));
+    m_view->setTool(ToolId::Overlay);
     extractInBackground(bytes, name);
     return true;
 }
@@ -1393,111 +1249,6 @@ void MainWindow::removeSketchImage() {
     if (m_doc->state().overlay.empty()) return;
     m_doc->undoStack()->push(
         new ReplaceOverlayCommand(m_doc, tr("Remove sketch image"), SketchOverlay{}));
-}
-
-size_t MainWindow::selectedFaceCount() const {
-    return size_t(std::count(m_selection.begin(), m_selection.end(), 1));
-}
-
-void MainWindow::showSelection() {
-    std::vector<int> faces;
-    for (size_t f = 0; f < m_selection.size(); ++f)
-        if (m_selection[f]) faces.push_back(int(f));
-    m_view->setSelectedFaces(faces);
-    if (!faces.empty())
-        statusBar()->showMessage(
-            tr("%1 faces selected: Enter erases, G grows, Esc clears").arg(faces.size()), 6000);
-}
-
-void MainWindow::clearSelection() {
-    m_selection.clear();
-    m_view->setSelectedFaces({});
-}
-
-void MainWindow::eraseLasso(const QVector<QPointF>& polygon) {
-    std::vector<std::array<double, 2>> poly;
-    for (const QPointF& p : polygon) poly.push_back({p.x(), p.y()});
-    if (poly.size() < 3) {
-        statusBar()->showMessage(tr("Draw a loop around the area to erase"), 4000);
-        return;
-    }
-    try {
-        const auto faces =
-            facesInLasso(m_doc->mesh(), m_view->camera(), m_view->width(), m_view->height(), poly);
-        if (faces.empty()) {
-            statusBar()->showMessage(tr("The lasso holds no visible part of the cloth"), 4000);
-            return;
-        }
-        m_selection.resize(m_doc->mesh().n_faces(), 0);
-        for (int f : faces) m_selection[size_t(f)] = 1;
-        showSelection();
-    } catch (const std::exception& e) {
-        showError(tr("Eraser"), QString::fromStdString(e.what()));
-    }
-}
-
-void MainWindow::eraseBrush(const QVector<QPointF>& points) {
-    const ClothMesh& mesh = m_doc->mesh();
-    m_selection.resize(mesh.n_faces(), 0);
-    size_t added = 0;
-    try {
-        forEachBrushHit(points, [&](const Vec3& at, double radius) {
-            for (int f : facesInSphere(mesh, at, radius))
-                if (!m_selection[size_t(f)]) {
-                    m_selection[size_t(f)] = 1;
-                    ++added;
-                }
-        });
-    } catch (const std::exception& e) {
-        showError(tr("Eraser"), QString::fromStdString(e.what()));
-        return;
-    }
-    if (added == 0 && selectedFaceCount() == 0) {
-        statusBar()->showMessage(tr("The brush missed the cloth"), 4000);
-        return;
-    }
-    showSelection();
-}
-
-void MainWindow::growSelection() {
-    if (m_selection.empty()) return;
-    const ClothMesh& mesh = m_doc->mesh();
-    std::vector<char> grown = m_selection;
-    for (auto f : mesh.faces()) {
-        if (!m_selection[size_t(f.idx())]) continue;
-        for (auto v : mesh.fv_range(f))
-            for (auto g : mesh.vf_range(v)) grown[size_t(g.idx())] = 1;
-    }
-    m_selection = std::move(grown);
-    showSelection();
-}
-
-bool MainWindow::eraseSelected() {
-    std::vector<int> faces;
-    for (size_t f = 0; f < m_selection.size(); ++f)
-        if (m_selection[f]) faces.push_back(int(f));
-    if (faces.empty()) {
-        statusBar()->showMessage(tr("Nothing is selected to erase (use the Eraser Lasso or Brush)"),
-                                 4000);
-        return false;
-    }
-    EraseReport r;
-    EraseParams params;
-    params.fair = m_fairAction->isChecked();
-    if (!pushCommand(tr("Cannot erase"),
-                     [&] { return makeEraseCommand(m_doc, faces, params, &r); }))
-        return false;
-    QString note = tr("Erased %1 faces, filled %2 hole(s) with %3 faces (smallest angle %4°)")
-                       .arg(r.facesRemoved)
-                       .arg(r.holes)
-                       .arg(r.facesAdded)
-                       .arg(r.minAngle, 0, 'f', 1);
-    if (!r.foldsRemoved.empty())
-        note += tr("; %1 fold(s) removed from the list").arg(r.foldsRemoved.size());
-    if (r.pinsDropped) note += tr("; %1 pin(s) dropped").arg(r.pinsDropped);
-    if (r.islandsErased) note += tr("; %1 enclosed island(s) erased too").arg(r.islandsErased);
-    statusBar()->showMessage(note, 10000);
-    return true;
 }
 
 bool MainWindow::autosaveNow() {

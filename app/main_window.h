@@ -3,6 +3,7 @@
 
 #include <QMainWindow>
 #include <functional>
+#include <map>
 #include <memory>
 
 #include "cloth_view.h"
@@ -26,7 +27,7 @@ class SimulationPanel;
 struct SimulationStats;
 class SketchImportPanel;
 class SimulationRunner;
-class TriangleBvh;
+class ToolBox;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -56,9 +57,6 @@ public:
     void cancelRemesh();
     bool remeshing() const { return m_remeshCancel != nullptr; }
     bool smooth(const SmoothParams& params);
-    // Builds a fold from a stroke drawn in the view (widget pixels) with the shape panel's
-    // parameters; false (with a status-bar message) when the stroke misses or is refused.
-    bool sketchStroke(const QVector<QPointF>& points, bool concave);
     bool editFold(int32_t id, const FoldParams& params, int mergeKey = 0);
     bool deleteFold(int32_t id);
 
@@ -67,20 +65,9 @@ public:
     void stopSimulation();
     SimulationRunner* runner() const { return m_runner; }
     SimulationPanel* simulationPanel() const { return m_simPanel; }
-    // Pins (or unpins) the vertices under a brushed path (widget pixels).
-    bool pinBrush(const QVector<QPointF>& points, bool unpin);
-    // Taubin-smooths the vertices under the brush path (5 iterations, 15 when harder): one undo
-    // step.
-    bool smoothBrush(const QVector<QPointF>& points, bool harder = false);
     bool importBody(const QString& path);
-    // Eraser: selection by lasso or brush (widget pixels), grown, cleared, applied.
-    void eraseLasso(const QVector<QPointF>& polygon);
-    void eraseBrush(const QVector<QPointF>& points);
-    void growSelection();
-    void clearSelection();
-    bool eraseSelected();
-    size_t selectedFaceCount() const;
-    void setTool(int tool);  // a ClothView::Tool
+    // The view's tools and the eraser's selection.
+    ToolBox* tools() const { return m_tools; }
 
     // Sketch import: the image becomes the document's overlay (one undoable step) and its strokes
     // are found on a worker thread; false (with a message) for a file that is not a usable image.
@@ -150,7 +137,7 @@ private:
     void onSimulationFinished(const std::vector<Vec3>& positions, bool diverged,
                               const QString& message);
     void showRunStats(const SimulationStats& stats);
-    const TriangleBvh& surfaceIndex();
+    void syncToolActions(ToolId tool);
 
     Document* m_doc;
     ClothView* m_view;
@@ -166,8 +153,6 @@ private:
     QAction* m_brushAction = nullptr;
     QAction* m_smoothBrushAction = nullptr;
     QAction* m_fairAction = nullptr;
-    std::vector<char> m_selection;  // per face of the document mesh: chosen for erasing
-    void showSelection();
     QMenu* m_bodiesMenu = nullptr;
     QMenu* m_bookmarksMenu = nullptr;
     SimulationPanel* m_simPanel;
@@ -175,12 +160,9 @@ private:
     class QDockWidget* m_sketchDock = nullptr;
     QAction* m_overlayAction = nullptr;
     void syncSketchPanel();
-    // Where a brushed path (widget pixels) meets the cloth, with the brush radius in world units.
-    void forEachBrushHit(const QVector<QPointF>& points,
-                         const std::function<void(const Vec3&, double)>& visit);
     // A checkable action that selects a ClothView tool (and goes back to Navigate when unchecked).
     QAction* addToolAction(QMenu* menu, const QString& text, const char* name, const char* shortcut,
-                           ClothView::Tool tool, const QString& toolTip, const QString& hint);
+                           ToolId tool, const QString& toolTip, const QString& hint);
     bool extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes,
                              const QString& name);
     SimulationRunner* m_runner;
@@ -188,7 +170,8 @@ private:
     bool m_applyingRun = false;  // our own Simulate push, not an edit during the run
     bool m_runInvalidated = false;
     int m_shownFrames = 0;
-    std::unique_ptr<TriangleBvh> m_bvh;
+    ToolBox* m_tools;
+    std::map<ToolId, QAction*> m_toolActions;
     std::unique_ptr<Autosaver> m_autosaver;
     class QTimer* m_autosaveTimer = nullptr;  // of the document's surface, rebuilt after it changes
     QString m_lastError;

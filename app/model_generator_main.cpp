@@ -4,8 +4,8 @@
 #include <exception>
 #include <iostream>
 
+#include "default_models.h"
 #include "default_project.h"
-#include "mesh/default_models.h"
 
 int main(int argc, char** argv) {
     if (argc != 2) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "errors.h"
+#include "geometry/polyline.h"
 #include "sketch/sketch_image.h"
 #include "sketch/stroke.h"
 

@@ -3,7 +3,9 @@ add_library(drapery_core STATIC
   errors.h project_state.h memory.cpp memory.h
   mesh/cloth_mesh.cpp mesh/cloth_mesh.h
   mesh/mesh_stats.cpp mesh/mesh_stats.h
-  mesh/default_models.cpp mesh/default_models.h
+  default_models.cpp default_models.h
+  geometry/camera.cpp geometry/camera.h
+  geometry/polyline.cpp geometry/polyline.h
   geometry/triangle_bvh.cpp geometry/triangle_bvh.h
   geometry/remeshing.cpp geometry/remeshing.h
   geometry/smoothing.cpp geometry/smoothing.h
@@ -38,6 +40,6 @@ add_library(drapery_model STATIC
   default_project.cpp default_project.h
   io/project_io.cpp io/project_io.h
   io/stroke_file.cpp io/stroke_file.h
-  io/autosave.cpp io/autosave.h
+  autosave.cpp autosave.h
 )
 target_link_libraries(drapery_model PUBLIC drapery_core Qt6::Core Qt6::Gui PRIVATE Qt6::Concurrent PkgConfig::LIBZIP)

@@ -1,6 +1,6 @@
 #include "default_project.h"
 
-#include "mesh/default_models.h"
+#include "default_models.h"
 
 namespace drapery {
 

@@ -42,4 +42,10 @@ public:
     using DraperyError::DraperyError;
 };
 
+// Long work stopped because the user cancelled it; whatever it worked on is untouched.
+class OperationCancelled : public DraperyError {
+public:
+    OperationCancelled() : DraperyError("cancelled") {}
+};
+
 }  // namespace drapery

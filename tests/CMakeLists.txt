@@ -36,3 +36,8 @@ target_link_libraries(drapery-bench PRIVATE drapery_commands benchmark::benchmar
 target_include_directories(drapery-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 # CGAL's hole fairing solves with Eigen.
 target_compile_definitions(drapery-bench PRIVATE CGAL_EIGEN3_ENABLED DRAPERY_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# No include from a lower layer into a higher one, and no Qt or VTK in the pure algorithms.
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+set_tests_properties(layering PROPERTIES LABELS model)

@@ -132,10 +132,10 @@ struct ClothView::Impl {
     bool inPaint = false;
     QSurface* surface = nullptr;  // the widget context's surface, captured in initializeGL
     bool needsFit = true;
+    // The camera drag no tool took.
     QPoint lastMouse;
-    Qt::MouseButton dragButton = Qt::NoButton;
-    Qt::KeyboardModifiers dragModifiers;
     QPointF pressPosition;
+    Qt::KeyboardModifiers dragModifiers;
     // The overlay image, decoded once per imported file (reduced for display).
     QImage overlayImage;
     QSize overlaySize;  // in the file's pixels
@@ -145,7 +145,7 @@ struct ClothView::Impl {
 ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_unique<Impl>()) {
     setFocusPolicy(Qt::StrongFocus);
     setMinimumSize(200, 150);
-    setMouseTracking(false);
+    setMouseTracking(true);  // brushes show their outline under the pointer
 
     auto& w = *m->window;
     w.SetMultiSamples(4);
@@ -316,6 +316,8 @@ void ClothView::setDocument(Document* doc) {
     }
     m_doc = doc;
     m->needsFit = true;
+    m_picker.invalidate();
+    emit documentSet(doc);
     if (!m_doc) return;
     m_changedConnection = connect(m_doc, &Document::changed, this, &ClothView::onDocumentChanged);
     m_replacedConnection = connect(m_doc, &Document::replaced, this, [this] {
@@ -414,27 +416,6 @@ void ClothView::paintOverlay(QPainter& painter) {
                             Qt::RoundJoin));
         painter.drawPolyline(line);
     }
-}
-
-void ClothView::overlayClick(const QPointF& at, bool drop) {
-    int best = -1;
-    double bestDistance = 8.0;  // pixels
-    for (size_t i = 0; i < m_overlayStrokes.size(); ++i) {
-        const auto& pts = m_overlayStrokes[i].points;
-        for (size_t k = 0; k + 1 < pts.size(); ++k) {
-            const QPointF a = overlayToView(pts[k]), b = overlayToView(pts[k + 1]);
-            const QPointF d = b - a;
-            const double len2 = QPointF::dotProduct(d, d);
-            const double t =
-                len2 > 0 ? std::clamp(QPointF::dotProduct(at - a, d) / len2, 0.0, 1.0) : 0.0;
-            const double dist = QLineF(at, a + t * d).length();
-            if (dist < bestDistance) {
-                bestDistance = dist;
-                best = int(i);
-            }
-        }
-    }
-    if (best >= 0) emit overlayStrokeClicked(best, drop);
 }
 
 void ClothView::rebuildPins() {
@@ -576,11 +557,6 @@ void ClothView::setSelectedFaces(const std::vector<int>& faces) {
     update();
 }
 
-void ClothView::setBrushRadius(double pixels) {
-    m_brushRadius = std::clamp(pixels, 2.0, 200.0);
-    update();
-}
-
 void ClothView::rebuildWind() {
     const ClothParams& p = m_doc->state().cloth;
     if (p.windStrength <= 0 || p.windDirection.norm() <= 0) {
@@ -609,13 +585,25 @@ void ClothView::rebuildWind() {
     m->windActor->SetVisibility(true);
 }
 
-void ClothView::setTool(Tool tool) {
-    m_tool = tool;
-    m_stroke.clear();
-    setCursor(tool == Tool::Navigate  ? Qt::ArrowCursor
-              : tool == Tool::Overlay ? Qt::SizeAllCursor
-                                      : Qt::CrossCursor);
+void ClothView::addTool(ToolId id, Tool* tool) {
+    m_tools[id] = tool;
+    connect(tool, &Tool::repaint, this, qOverload<>(&QWidget::update));
+}
+
+void ClothView::addGesture(Tool* gesture) {
+    m_gestures.push_back(gesture);
+    connect(gesture, &Tool::repaint, this, qOverload<>(&QWidget::update));
+}
+
+void ClothView::setTool(ToolId id) {
+    if (m_active) m_active->deactivate();
+    const auto found = m_tools.find(id);
+    m_toolId = found == m_tools.end() ? ToolId::Navigate : id;
+    m_active = found == m_tools.end() ? nullptr : found->second;
+    m_dragOwner = nullptr;
+    setCursor(m_active ? m_active->cursor() : QCursor(Qt::ArrowCursor));
     update();
+    emit toolChanged(m_toolId);
 }
 
 namespace {
@@ -1078,136 +1066,72 @@ void ClothView::paintGL() {
         QPainter painter(this);
         painter.setRenderHint(QPainter::Antialiasing);
         if (!m->overlaySize.isEmpty()) paintOverlay(painter);
-        if (m_doc) paintLightBall(painter);
-    }
-    if (m_stroke.size() > 1) {
-        QPainter painter(this);
-        painter.setRenderHint(QPainter::Antialiasing);
-        const bool brush =
-            m_tool == Tool::Pin || m_tool == Tool::EraseBrush || m_tool == Tool::SmoothBrush;
-        QColor colour = m_strokeConcave ? QColor(30, 70, 220) : QColor(220, 30, 30);
-        if (m_tool == Tool::Pin)
-            colour = m_strokeConcave ? QColor(120, 120, 120, 150) : QColor(240, 190, 20, 150);
-        if (m_tool == Tool::EraseBrush) colour = QColor(230, 40, 30, 110);
-        if (m_tool == Tool::SmoothBrush) colour = QColor(40, 170, 120, 110);
-        if (m_tool == Tool::EraseLasso) colour = QColor(230, 40, 30);
-        painter.setPen(QPen(colour, brush ? 2 * m_brushRadius : 2,
-                            m_tool == Tool::EraseLasso ? Qt::DashLine : Qt::SolidLine, Qt::RoundCap,
-                            Qt::RoundJoin));
-        if (m_tool == Tool::EraseLasso)
-            painter.drawPolygon(m_stroke.constData(), int(m_stroke.size()));
-        else
-            painter.drawPolyline(m_stroke.constData(), int(m_stroke.size()));
+        if (m_doc) {
+            for (const Tool* g : m_gestures) g->paint(painter);
+            if (m_active) m_active->paint(painter);
+        }
     }
     m->inPaint = false;
 }
 
-QRectF ClothView::lightBall() const {
-    const double r = std::clamp(std::min(width(), height()) * 0.06, 18.0, 40.0);
-    return QRectF(width() - 2 * r - 10, 10, 2 * r, 2 * r);
+namespace {
+
+ToolEvent toolEvent(const QMouseEvent* e) {
+    ToolEvent t;
+    t.position = e->position();
+    t.button = e->button();
+    t.modifiers = e->modifiers();
+    return t;
 }
 
-void ClothView::paintLightBall(QPainter& painter) {
-    // A shaded ball lit from the key light's direction, with a dot where the light stands.
-    const QRectF ball = lightBall();
-    const RenderSettings& r = m_doc->state().render;
-    const double az = r.lightAzimuth * M_PI / 180, el = r.lightElevation * M_PI / 180;
-    const QPointF centre = ball.center();
-    const double radius = ball.width() / 2;
-    const QPointF light = centre + QPointF(std::sin(az) * std::cos(el), -std::sin(el)) * radius;
-    QRadialGradient shade(light, 1.6 * radius);
-    shade.setColorAt(0, QColor(250, 248, 240));
-    shade.setColorAt(1, QColor(90, 92, 100));
-    painter.setPen(QPen(QColor(60, 60, 60, 160), 1));
-    painter.setBrush(shade);
-    painter.drawEllipse(ball);
-    const bool behind = std::cos(az) * std::cos(el) < 0;  // the light is behind the cloth
-    painter.setBrush(behind ? QColor(120, 120, 120) : QColor(255, 200, 40));
-    painter.drawEllipse(light, 4, 4);
-}
+constexpr double kClickTravel = 4.0;  // pixels: a press and release closer than this is a click
 
-bool ClothView::aimLight(const QPointF& at) {
-    const QRectF ball = lightBall();
-    const double radius = ball.width() / 2;
-    QPointF d = (at - ball.center()) / radius;
-    const double len = std::hypot(d.x(), d.y());
-    if (len > 1) d /= len;  // outside the ball: the light at its rim
-    const double u = d.x(), v = -d.y();
-    const double z = std::sqrt(std::max(0.0, 1 - u * u - v * v));
-    emit lightAimed(std::atan2(u, z) * 180 / M_PI,
-                    std::asin(std::clamp(v, -1.0, 1.0)) * 180 / M_PI);
-    return true;
-}
+}  // namespace
 
 void ClothView::mousePressEvent(QMouseEvent* e) {
-    if (e->button() == Qt::LeftButton && m_doc && lightBall().contains(e->position())) {
-        m_aimingLight = true;
-        aimLight(e->position());
-        e->accept();
-        return;
+    e->accept();
+    if (m_dragButton != Qt::NoButton) return;  // one drag at a time
+    m_dragButton = e->button();
+    const ToolEvent te = toolEvent(e);
+    if (m_doc) {
+        for (Tool* g : m_gestures)
+            if (g->press(te)) {
+                m_dragOwner = g;
+                return;
+            }
+        if (m_active && m_active->press(te)) {
+            m_dragOwner = m_active;
+            return;
+        }
     }
     m->lastMouse = e->position().toPoint();
-    m->dragButton = e->button();
-    m->dragModifiers = e->modifiers();
     m->pressPosition = e->position();
-    if (m_tool == Tool::Overlay) {
-        e->accept();
-        return;
-    }
-    if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton &&
-        !(e->modifiers() & Qt::ControlModifier)) {
-        m_strokeConcave = m_tool == Tool::Sketch
-                              ? m_concave != bool(e->modifiers() & Qt::ShiftModifier)
-                              : bool(e->modifiers() & Qt::ShiftModifier);
-        m_stroke = {e->position()};
-        update();
-    }
-    e->accept();
+    m->dragModifiers = e->modifiers();
 }
 
 void ClothView::mouseMoveEvent(QMouseEvent* e) {
-    if (m_aimingLight) {
-        aimLight(e->position());
+    if (m_dragOwner) {
+        m_dragOwner->move(toolEvent(e));
         return;
     }
-    if (m->dragButton == Qt::NoButton) return;
-    if (m_tool == Tool::Overlay && m->dragButton == Qt::LeftButton &&
-        !(m->dragModifiers & Qt::ControlModifier)) {
-        const QPointF delta = e->position() - QPointF(m->lastMouse);
-        m->lastMouse = e->position().toPoint();
-        if (m_doc && !m->overlaySize.isEmpty() && (delta.x() != 0 || delta.y() != 0)) {
-            OverlayPlacement p = m_doc->state().overlay.placement;
-            p.offsetX += delta.x() / std::max(1, height());
-            p.offsetY += delta.y() / std::max(1, height());
-            emit overlayPlacementEdited(p);
-        }
-        return;
-    }
-    if (m_tool != Tool::Navigate && m->dragButton == Qt::LeftButton &&
-        !(m->dragModifiers & Qt::ControlModifier)) {
-        const QPointF p = e->position();
-        if (m_stroke.isEmpty() || QLineF(m_stroke.back(), p).length() >= 1.0) m_stroke.push_back(p);
-        update();
+    if (m_dragButton == Qt::NoButton) {
+        if (m_active) m_active->hover(e->position());
         return;
     }
     const QPoint pos = e->position().toPoint();
     const QPoint delta = pos - m->lastMouse;
     m->lastMouse = pos;
+    moveCamera(delta);
+}
+
+void ClothView::moveCamera(const QPoint& delta) {
     auto* cam = m->renderer->GetActiveCamera();
-    if (m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ControlModifier)) {
-        emit windDragged(-delta.x() * 0.5, -delta.y() * 0.5);
-        return;
-    }
-    if (m->dragButton == Qt::RightButton && (m->dragModifiers & Qt::ShiftModifier)) {
-        emit lightDragged(delta.x() * 0.5, -delta.y() * 0.5);
-        return;
-    }
-    const bool sketching = m_tool != Tool::Navigate;
+    const bool withTool = m_active != nullptr;
+    const bool shift = m->dragModifiers & Qt::ShiftModifier;
     const bool pan =
-        m->dragButton == Qt::MiddleButton ||
-        (!sketching && m->dragButton == Qt::LeftButton && (m->dragModifiers & Qt::ShiftModifier));
-    const bool orbit =
-        sketching ? m->dragButton == Qt::RightButton : m->dragButton == Qt::LeftButton;
+        m_dragButton == Qt::MiddleButton || (!withTool && m_dragButton == Qt::LeftButton && shift);
+    const bool orbit = withTool ? m_dragButton == Qt::RightButton && m_active->rightDragOrbits()
+                                : m_dragButton == Qt::LeftButton;
     if (pan) {
         // Move focal point and position together, in the view plane, by the pixel distance.
         double f[3], p[3], u[3];
@@ -1234,8 +1158,10 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
         cam->Azimuth(-delta.x() * 0.4);
         cam->Elevation(delta.y() * 0.4);
         cam->OrthogonalizeViewUp();
-    } else if (m->dragButton == Qt::RightButton) {
+    } else if (m_dragButton == Qt::RightButton) {
         cam->Dolly(std::pow(1.01, -delta.y()));
+    } else {
+        return;
     }
     m->renderer->ResetCameraClippingRange();
     emit cameraChanged();
@@ -1243,65 +1169,33 @@ void ClothView::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void ClothView::mouseReleaseEvent(QMouseEvent* e) {
-    if (m_aimingLight && e->button() == Qt::LeftButton) {
-        m_aimingLight = false;
+    if (e->button() != m_dragButton) return;
+    m_dragButton = Qt::NoButton;
+    if (Tool* owner = std::exchange(m_dragOwner, nullptr)) {
+        owner->release(toolEvent(e));
         return;
     }
-    if (e->button() != m->dragButton) return;
-    m->dragButton = Qt::NoButton;
-    if (m_tool == Tool::Overlay &&
-        (e->button() == Qt::LeftButton || e->button() == Qt::RightButton) &&
-        QLineF(e->position(), m->pressPosition).length() < 4.0) {
-        overlayClick(e->position(),
-                     e->button() == Qt::RightButton || (e->modifiers() & Qt::ShiftModifier));
-        return;
-    }
-    if (m_tool != Tool::Navigate && e->button() == Qt::LeftButton && !m_stroke.isEmpty()) {
-        const QVector<QPointF> stroke = std::move(m_stroke);
-        m_stroke.clear();
-        update();
-        switch (m_tool) {
-            case Tool::Sketch:
-                emit strokeFinished(stroke, m_strokeConcave);
-                break;
-            case Tool::Pin:
-                emit pinBrushed(stroke, m_strokeConcave);
-                break;
-            case Tool::EraseLasso:
-                emit eraseLassoDrawn(stroke);
-                break;
-            case Tool::EraseBrush:
-                emit eraseBrushed(stroke);
-                break;
-            case Tool::SmoothBrush:
-                emit smoothBrushed(stroke);
-                break;
-            case Tool::Navigate:
-            case Tool::Overlay:
-                break;
-        }
-    }
+    if (m_active && QLineF(e->position(), m->pressPosition).length() < kClickTravel)
+        m_active->click(toolEvent(e));
 }
 
 void ClothView::wheelEvent(QWheelEvent* e) {
     const double steps = e->angleDelta().y() / 120.0;
-    if (m_tool == Tool::Overlay && m_doc && !m->overlaySize.isEmpty()) {
-        // Scale about the cursor: the image point under it stays there.
-        OverlayPlacement p = m_doc->state().overlay.placement;
-        const int iw = m->overlaySize.width(), ih = m->overlaySize.height();
-        const std::array<double, 2> at{e->position().x(), e->position().y()};
-        const auto under = viewportToImage(p, iw, ih, width(), height(), at);
-        p.scale = std::clamp(p.scale * std::pow(1.08, steps), 1e-2, 1e2);
-        const auto now = imageToViewport(p, iw, ih, width(), height(), under);
-        p.offsetX += (at[0] - now[0]) / std::max(1, height());
-        p.offsetY += (at[1] - now[1]) / std::max(1, height());
-        emit overlayPlacementEdited(p);
-        return;
-    }
+    if (m_active && m_doc && m_active->wheel(e->position(), steps)) return;
     m->renderer->GetActiveCamera()->Dolly(std::pow(1.12, steps));
     m->renderer->ResetCameraClippingRange();
     emit cameraChanged();
     update();
+}
+
+void ClothView::keyPressEvent(QKeyEvent* e) {
+    if (m_active && m_active->key(e)) return;
+    QOpenGLWidget::keyPressEvent(e);
+}
+
+void ClothView::leaveEvent(QEvent* e) {
+    if (m_active) m_active->leave();
+    QOpenGLWidget::leaveEvent(e);
 }
 
 }  // namespace drapery

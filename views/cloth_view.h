@@ -3,41 +3,30 @@
 // (Debian's VTK Qt widget is built against Qt5, so Drapery hosts VTK itself). VTK renders into its
 // own framebuffer; paintGL blits that into the widget's framebuffer.
 //
-// Navigation: left drag turns the camera around the cloth, middle drag (or Shift+left) pans,
-// the wheel (or right drag) zooms. With the Sketch tool, left drag draws a stroke over the view
-// (red for convex, blue for concave; Shift while drawing flips the polarity), right drag turns
-// the camera and middle drag pans; on release strokeFinished hands the samples (widget pixels)
-// to whoever builds the fold. A pen tablet drives the same path through Qt's synthesized mouse
-// events. The Pin tool brushes pins on (Shift: off) with the left button the same way. Ctrl+left
-// drag turns the wind, shown as an arrow beside the cloth; Shift+right drag turns the light. The
-// eraser tools draw a lasso or brush a path with the left button. The document's sketch overlay
-// (an imported drawing) is drawn over the cloth at its opacity, with the strokes found in it; the
-// Overlay tool moves it (left drag), scales it about the cursor (wheel) and flips a stroke's
-// polarity (click) or drops it (right click or Shift+click). All VTK types stay behind the pimpl.
+// Interaction lives in tools (views/tools/): each pointer event goes first to the gestures (wind
+// and light drags), then to the active tool; what none takes moves the camera. Navigation: left
+// drag turns the camera around the cloth, middle drag (or Shift+left) pans, the wheel (or right
+// drag) zooms; with a tool active, right drag turns the camera and middle drag pans. The
+// document's sketch overlay (an imported drawing) is drawn over the cloth at its opacity, with the
+// strokes found in it. All VTK types stay behind the pimpl.
 
 #include <QOpenGLWidget>
-#include <array>
+#include <map>
 #include <memory>
 #include <vector>
 
 #include "document.h"
+#include "overlay_stroke.h"
+#include "tools/tool.h"
+#include "tools/view_picker.h"
 
 namespace drapery {
-
-// Radius of the pin brush, in widget pixels.
-inline constexpr double kPinBrushRadius = 10.0;
 
 class ClothView : public QOpenGLWidget {
     Q_OBJECT
 public:
     enum class ViewDirection { Front, Back, Left, Right, Top };
-    enum class Tool { Navigate, Sketch, Pin, EraseLasso, EraseBrush, Overlay, SmoothBrush };
-    // A stroke found in the overlay image (image pixels), drawn in its polarity's colour.
-    struct OverlayStroke {
-        std::vector<std::array<double, 2>> points;
-        bool convex = true;
-        bool dropped = false;
-    };
+    using OverlayStroke = drapery::OverlayStroke;
 
     explicit ClothView(QWidget* parent = nullptr);
     ~ClothView() override;
@@ -59,19 +48,18 @@ public:
     // from a worker thread shortly after a change). Exports call it; so can tests.
     void updateShadowsNow();
 
-    Tool tool() const { return m_tool; }
-    void setTool(Tool tool);
-    // Polarity of new strokes (Shift while drawing gives the other one).
-    void setSketchConcave(bool concave) { m_concave = concave; }
-    bool sketchConcave() const { return m_concave; }
+    // Tools: registered once (the view does not own them), one active at a time.
+    ViewPicker* picker() { return &m_picker; }
+    void addTool(ToolId id, Tool* tool);
+    void addGesture(Tool* gesture);
+    ToolId tool() const { return m_toolId; }
+    void setTool(ToolId id);
+
     // Shows these positions instead of the document's (a live simulation); an empty vector goes
     // back to the document.
     void showPreview(const std::vector<Vec3>& positions);
     // Faces shown in red as the eraser's selection (indices into the document mesh).
     void setSelectedFaces(const std::vector<int>& faces);
-    // The pin and eraser brush radius, widget pixels.
-    double brushRadius() const { return m_brushRadius; }
-    void setBrushRadius(double pixels);
     // Draws this fold's chain over the surface (-1: none).
     void setHighlightedFold(int32_t id);
     int32_t highlightedFold() const { return m_highlight; }
@@ -87,33 +75,16 @@ public:
 
     // Renders the current view (style, camera, vertical framing) into an image of its own size,
     // up to 8192 pixels on a side, without the orientation axes, pins and other editing marks;
-    // transparent: the background has
-    // alpha 0. Throws InvalidInputError for a size out of range or when OpenGL cannot provide it.
+    // transparent: the background has alpha 0. Throws InvalidInputError for a size out of range
+    // or when OpenGL cannot provide it.
     QImage renderImage(const QSize& size, bool transparent);
 
     QSize sizeHint() const override { return {900, 700}; }
 
 signals:
     void cameraChanged();
-    void strokeFinished(const QVector<QPointF>& points, bool concave);
-    // Pin tool: the path the brush covered (widget pixels); Shift unpins.
-    void pinBrushed(const QVector<QPointF>& points, bool unpin);
-    // Eraser tools: a lasso (closed screen polygon) or a brushed path, widget pixels.
-    void eraseLassoDrawn(const QVector<QPointF>& polygon);
-    void eraseBrushed(const QVector<QPointF>& points);
-    // The smoothing brush's path (widget pixels), on release.
-    void smoothBrushed(const QVector<QPointF>& points);
-    // Ctrl+left drag (any tool): turn the wind by these many degrees (azimuth, elevation).
-    void windDragged(double azimuth, double elevation);
-    // Shift+right drag (any tool): turn the key light by these many degrees.
-    void lightDragged(double azimuth, double elevation);
-    // The light ball in the view's top-right corner: pressing or dragging in it aims the key light
-    // at that point of the visible hemisphere (degrees, as RenderSettings keeps them).
-    void lightAimed(double azimuth, double elevation);
-    // Overlay tool: the placement the user dragged or scaled the overlay to.
-    void overlayPlacementEdited(const drapery::OverlayPlacement& placement);
-    // Overlay tool: a click on stroke `index`; drop: right click or Shift (else flip polarity).
-    void overlayStrokeClicked(int index, bool drop);
+    void toolChanged(drapery::ToolId tool);
+    void documentSet(drapery::Document* doc);
 
 protected:
     void initializeGL() override;
@@ -123,6 +94,8 @@ protected:
     void mouseMoveEvent(QMouseEvent* event) override;
     void mouseReleaseEvent(QMouseEvent* event) override;
     void wheelEvent(QWheelEvent* event) override;
+    void keyPressEvent(QKeyEvent* event) override;
+    void leaveEvent(QEvent* event) override;
 
 private:
     void onDocumentChanged(Document::ChangeSet changes);
@@ -141,22 +114,22 @@ private:
     void startShadowJob(bool soft);
     void applyShadows(const std::vector<std::vector<float>>& visibility);
     void paintOverlay(QPainter& painter);
-    void overlayClick(const QPointF& at, bool drop);
-    QRectF lightBall() const;
-    void paintLightBall(QPainter& painter);
-    bool aimLight(const QPointF& at);
+    void moveCamera(const QPoint& delta);
+    void setupActors();
+    void blitToWidget();
 
     struct Impl;
     std::unique_ptr<Impl> m;
     Document* m_doc = nullptr;
-    Tool m_tool = Tool::Navigate;
-    bool m_concave = false;
+    ViewPicker m_picker{this};
+    std::map<ToolId, Tool*> m_tools;
+    std::vector<Tool*> m_gestures;
+    ToolId m_toolId = ToolId::Navigate;
+    Tool* m_active = nullptr;     // the tool of m_toolId (null for Navigate)
+    Tool* m_dragOwner = nullptr;  // the gesture or tool that took the current drag
+    Qt::MouseButton m_dragButton = Qt::NoButton;
     int32_t m_highlight = -1;
-    QVector<QPointF> m_stroke;
-    double m_brushRadius = kPinBrushRadius;
-    bool m_strokeConcave = false;
     std::vector<OverlayStroke> m_overlayStrokes;
-    bool m_aimingLight = false;
     QMetaObject::Connection m_changedConnection, m_replacedConnection, m_contextConnection;
 };
 

@@ -11,10 +11,10 @@
 
 #include "errors.h"
 #include "folds/fold_builder.h"
+#include "geometry/camera.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
 #include "geometry/triangle_bvh.h"
-#include "sketch/stroke.h"
 
 namespace drapery {
 

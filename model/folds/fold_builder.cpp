@@ -23,10 +23,6 @@ using Tri = std::array<uint32_t, 3>;
 // and squeezed triangles beside the fold's base to 0.65°.
 constexpr double kSlideFloorSin2 = 0.007596123493895969;  // sin²(5°)
 
-bool finite(const Vec3& p) {
-    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-}
-
 double diagonal(const ClothMesh& mesh) {
     if (mesh.n_vertices() == 0) return 0;
     Vec3 lo = mesh.point(VertexHandle(0)), hi = lo;

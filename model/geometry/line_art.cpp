@@ -6,8 +6,8 @@
 #include <unordered_map>
 
 #include "errors.h"
+#include "geometry/camera.h"
 #include "mesh/mesh_stats.h"
-#include "sketch/stroke.h"
 
 namespace drapery {
 

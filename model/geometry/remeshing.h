@@ -41,11 +41,6 @@ struct RemeshReport {
     size_t splits = 0, collapses = 0, flips = 0;
 };
 
-class OperationCancelled : public std::exception {
-public:
-    const char* what() const noexcept override { return "cancelled"; }
-};
-
 // The edge length of an equilateral triangulation of the mesh's area with `faces` faces (the
 // first guess of a remesh to a face count, which then corrects itself).
 double edgeLengthForFaceCount(const ClothMesh& mesh, size_t faces);

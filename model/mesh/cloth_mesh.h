@@ -5,6 +5,7 @@
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +22,11 @@ struct ClothTraits : public OpenMesh::DefaultTraits {
 
 using TriMeshBase = OpenMesh::TriMesh_ArrayKernelT<ClothTraits>;
 using Vec3 = OpenMesh::Vec3d;
+
+// Whether every coordinate is a finite number.
+inline bool finite(const Vec3& p) {
+    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
 using VertexHandle = TriMeshBase::VertexHandle;
 using FaceHandle = TriMeshBase::FaceHandle;
 using EdgeHandle = TriMeshBase::EdgeHandle;

@@ -17,10 +17,6 @@ namespace drapery {
 
 namespace {
 
-bool finite(const Vec3& p) {
-    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-}
-
 // No draping cloth moves this fast (m/s); a vertex that does is an unstable integration.
 constexpr double kRunawaySpeed = 500.0;
 // The cloth's areal density (kg/m²) and the wind's drag rate (1/s). Only their ratio to k matters

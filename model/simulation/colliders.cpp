@@ -11,10 +11,6 @@ namespace drapery {
 
 namespace {
 
-bool finite(const Vec3& p) {
-    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-}
-
 }  // namespace
 
 ColliderSet::ColliderSet(const std::vector<Collider>& colliders, int G) {

@@ -98,10 +98,6 @@ SketchExtraction extractSketchStrokes(const SketchImage& image,
 // OpenCV's ximgproc::thinning at a cost proportional to the ink rather than the image.
 std::vector<uint8_t> thinZhangSuen(const std::vector<uint8_t>& mask, int width, int height);
 
-// Resamples a polyline at equal arc-length steps (its ends kept), for projecting onto the cloth.
-std::vector<std::array<double, 2>> resamplePolyline(
-    const std::vector<std::array<double, 2>>& points, double spacing);
-
 // Image pixel (pixel-centre coordinates) → viewport position ((0, 0) the top-left corner), for the
 // placement described at OverlayPlacement (project_state.h).
 std::array<double, 2> imageToViewport(const OverlayPlacement& placement, int imageWidth,

@@ -10,30 +10,11 @@
 #include <array>
 #include <vector>
 
+#include "geometry/camera.h"
 #include "geometry/triangle_bvh.h"
 #include "project_state.h"
 
 namespace drapery {
-
-struct Ray {
-    Vec3 origin{0, 0, 0};
-    Vec3 direction{0, 0, -1};  // unit
-};
-
-// The ray through pixel (x, y) of a viewport of the given size, (0, 0) at its top-left corner.
-// Throws InvalidInputError for an invalid camera or an empty viewport.
-Ray cameraRay(const CameraState& camera, double viewportWidth, double viewportHeight, double x,
-              double y);
-
-// The pixel (x, y) of a world point in that viewport; false when it is behind the camera.
-bool projectToScreen(const CameraState& camera, double viewportWidth, double viewportHeight,
-                     const Vec3& p, double& x, double& y);
-
-// The camera the view's "fit" gives (VTK's ResetCamera on the mesh's bounding box, then a 1.25
-// dolly): looking at the box's centre from `toViewer`, far enough that the bounding sphere fills
-// the vertical view angle. For tools without a view (the CLI) to match the editor's framing.
-CameraState fitCamera(const ClothMesh& mesh, const Vec3& toViewer = Vec3(0, 0, 1),
-                      const Vec3& up = Vec3(0, 1, 0), double viewAngle = 30.0);
 
 struct StrokeProjection {
     std::vector<Vec3> points;  // on the surface, in stroke order

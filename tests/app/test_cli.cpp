@@ -16,10 +16,10 @@
 #include <sstream>
 
 #include "cli.h"
+#include "default_models.h"
 #include "default_project.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
-#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "sketch_drawing.h"
 

@@ -14,10 +14,10 @@
 #include <iterator>
 #include <set>
 
+#include "default_models.h"
 #include "folds/eraser.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
-#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "remesh_quality.h"
 #include "test_meshes.h"

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <opencv2/ximgproc.hpp>
 
+#include "default_models.h"
 #include "document.h"
 #include "fold_commands.h"
 #include "folds/eraser.h"
@@ -24,7 +25,6 @@
 #include "io/mesh_binary.h"
 #include "io/mesh_io.h"
 #include "memory.h"
-#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "mesh_commands.h"
 #include "remesh_quality.h"

@@ -6,6 +6,7 @@
 #include <random>
 #include <set>
 
+#include "default_models.h"
 #include "errors.h"
 #include "fold_commands.h"
 #include "folds/eraser.h"
@@ -13,7 +14,6 @@
 #include "geometry/triangle_bvh.h"
 #include "geometry_commands.h"
 #include "io/project_io.h"
-#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "mesh_commands.h"
 #include "settings_commands.h"

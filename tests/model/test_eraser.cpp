@@ -7,12 +7,12 @@
 #include <cstring>
 #include <set>
 
+#include "default_models.h"
 #include "errors.h"
 #include "folds/eraser.h"
 #include "folds/fold_builder.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
-#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "simulation/cloth_solver.h"
 #include "test_meshes.h"

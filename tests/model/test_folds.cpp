@@ -5,10 +5,10 @@
 #include <cmath>
 #include <set>
 
+#include "default_models.h"
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "geometry/triangle_bvh.h"
-#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "sketch/stroke.h"
 #include "test_meshes.h"

@@ -6,18 +6,18 @@
 #include <map>
 #include <random>
 
+#include "default_models.h"
 #include "errors.h"
 #include "folds/fold_builder.h"
+#include "geometry/camera.h"
 #include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 #include "geometry/shadows.h"
 #include "geometry/smoothing.h"
 #include "geometry/triangle_bvh.h"
-#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "simulation/colliders.h"
-#include "sketch/stroke.h"
 #include "test_meshes.h"
 
 using namespace drapery;

@@ -7,10 +7,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "default_models.h"
 #include "errors.h"
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
-#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "test_meshes.h"
 

@@ -10,13 +10,13 @@
 #include <QTemporaryDir>
 #include <QTest>
 
+#include "autosave.h"
 #include "default_project.h"
 #include "document.h"
 #include "document_command.h"
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "io/atomic_file.h"
-#include "io/autosave.h"
 #include "io/mesh_binary.h"
 #include "io/project_io.h"
 #include "test_meshes.h"

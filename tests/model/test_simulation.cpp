@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstring>
 
+#include "default_models.h"
 #include "errors.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
-#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "simulation/cloth_solver.h"
 #include "simulation/colliders.h"

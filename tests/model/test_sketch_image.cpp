@@ -8,6 +8,7 @@
 #include <opencv2/ximgproc.hpp>
 
 #include "errors.h"
+#include "geometry/polyline.h"
 #include "sketch/sketch_image.h"
 #include "sketch_drawing.h"
 

@@ -29,16 +29,17 @@
 #include <map>
 #include <random>
 
+#include "autosave.h"
 #include "cli.h"
 #include "cloth_view.h"
+#include "default_models.h"
 #include "fold_panels.h"
 #include "folds/fold_builder.h"
+#include "geometry/camera.h"
 #include "geometry/line_art.h"
 #include "gl_format.h"
-#include "io/autosave.h"
 #include "io/mesh_io.h"
 #include "main_window.h"
-#include "mesh/default_models.h"
 #include "mesh/mesh_stats.h"
 #include "mesh_commands.h"
 #include "mesh_dialogs.h"
@@ -46,10 +47,10 @@
 #include "settings_commands.h"
 #include "simulation_panel.h"
 #include "simulation_runner.h"
-#include "sketch/stroke.h"
 #include "sketch_drawing.h"
 #include "sketch_import_panel.h"
 #include "test_meshes.h"
+#include "tools/tool_box.h"
 
 using namespace drapery;
 
@@ -155,7 +156,7 @@ private slots:
 
         QVERIFY2(w->importSketchImage(path), qPrintable(w->lastError()));
         QCOMPARE(view->overlayImageSize(), QSize(vw, vh));
-        QCOMPARE(view->tool(), ClothView::Tool::Overlay);
+        QCOMPARE(view->tool(), ToolId::Overlay);
         const auto& strokes = w->sketchPanel()->strokes();
         QCOMPARE(strokes.size(), size_t(3));
         QCOMPARE(w->sketchPanel()->strokeList()->count(), 3);
@@ -610,7 +611,7 @@ private slots:
         QAction* tool = findAction(w.get(), "Smoothing &Brush");
         QVERIFY(tool);
         tool->trigger();
-        QCOMPARE(view->tool(), ClothView::Tool::SmoothBrush);
+        QCOMPARE(view->tool(), ToolId::SmoothBrush);
         const auto at = [&](double x, double y) {
             double px, py;
             projectToScreen(state.camera, view->width(), view->height(), Vec3(x, y, 0), px, py);
@@ -639,7 +640,7 @@ private slots:
         QCOMPARE(farChanged, 0);
         w->document()->undoStack()->undo();
         QVERIFY(positions(w->document()->mesh()) == before);
-        view->setTool(ClothView::Tool::Navigate);
+        view->setTool(ToolId::Navigate);
     }
 
     // Save and export dialogs start with a name and a folder: the project's (untitled work in
@@ -941,7 +942,7 @@ private slots:
         const MeshSnapshot original = takeSnapshot(doc->mesh());
         const QImage before = view->grabFramebuffer();
         window->sketchAction()->trigger();
-        QCOMPARE(view->tool(), ClothView::Tool::Sketch);
+        QCOMPARE(view->tool(), ToolId::Sketch);
         const QPoint c = view->rect().center();
         drag(view, segment(c + QPoint(-10, -110), c + QPoint(10, 90), 40));
         QCOMPARE(doc->state().folds.size(), size_t(1));
@@ -1027,14 +1028,14 @@ private slots:
         auto* lasso = window->findChild<QAction*>("EraserLasso");
         QVERIFY(lasso);
         lasso->trigger();
-        QCOMPARE(view->tool(), ClothView::Tool::EraseLasso);
+        QCOMPARE(view->tool(), ToolId::EraseLasso);
         std::vector<QPoint> loop;
         for (int i = 0; i <= 40; ++i) {
             const double a = 2 * M_PI * i / 40;
             loop.push_back(c + QPoint(int(30 * std::cos(a)), -20 + int(110 * std::sin(a))));
         }
         drag(view, loop);
-        QVERIFY(window->selectedFaceCount() > 50);
+        QVERIFY(window->tools()->selection()->count() > 50);
         window->activateWindow();
         QVERIFY(QTest::qWaitForWindowActive(window.get()));
         view->setFocus();
@@ -1042,7 +1043,7 @@ private slots:
         QCOMPARE(doc->undoStack()->count(), steps + 1);
         QCOMPARE(doc->undoStack()->undoText(), QString("Erase folds"));
         QVERIFY(doc->state().folds.empty());
-        QCOMPARE(window->selectedFaceCount(), size_t(0));
+        QCOMPARE(window->tools()->selection()->count(), size_t(0));
         // The surface there is smooth again: no vertex stands out of the skirt's cone by more
         // than a fraction of the fold height.
         doc->undoStack()->undo();
@@ -1050,7 +1051,7 @@ private slots:
         QCOMPARE(doc->state().folds.size(), size_t(1));
         // A lasso over the background selects nothing and says so.
         drag(view, segment(QPoint(5, 5), QPoint(40, 5), 4));
-        QCOMPARE(window->selectedFaceCount(), size_t(0));
+        QCOMPARE(window->tools()->selection()->count(), size_t(0));
     }
 
     void simulateFromTheWindow() {

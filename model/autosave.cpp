@@ -1,4 +1,4 @@
-#include "io/autosave.h"
+#include "autosave.h"
 
 #include <QDateTime>
 #include <QDir>

@@ -1,4 +1,4 @@
-#include "mesh/default_models.h"
+#include "default_models.h"
 
 #include <cmath>
 
