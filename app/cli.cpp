@@ -15,9 +15,11 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
+#include "cloth_param_table.h"
 #include "cloth_view.h"
 #include "default_project.h"
 #include "document.h"
@@ -28,6 +30,7 @@
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
+#include "geometry_commands.h"
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
@@ -169,9 +172,18 @@ QJsonArray jsonVec(const Vec3& v) {
     return QJsonArray{v[0], v[1], v[2]};
 }
 
-double numberOption(const Args& a, const char* name, double def, double lo, double hi) {
+// A number in the shortest form that reads back as the same value ("0.999", "1e+07").
+std::string shortNumber(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.15g", v);
+    return text;
+}
+
+// The option's text as a finite number; nullopt when it is missing.
+std::optional<double> parsedNumber(const Args& a, const std::string& name,
+                                   const std::string& needs) {
     auto it = a.values.find(name);
-    if (it == a.values.end()) return def;
+    if (it == a.values.end()) return std::nullopt;
     size_t used = 0;
     double v = 0;
     try {
@@ -179,10 +191,29 @@ double numberOption(const Args& a, const char* name, double def, double lo, doub
     } catch (const std::exception&) {
         used = 0;
     }
-    if (used != it->second.size() || !std::isfinite(v) || v < lo || v > hi)
-        throw UsageError(std::string(name) + " needs a number in [" + std::to_string(lo) + ", " +
-                         std::to_string(hi) + "], not '" + it->second + "'");
+    if (used != it->second.size() || !std::isfinite(v))
+        throw UsageError(name + " needs " + needs + ", not '" + it->second + "'");
     return v;
+}
+
+double numberOption(const Args& a, const char* name, double def, double lo, double hi) {
+    const std::string needs = "a number in [" + shortNumber(lo) + ", " + shortNumber(hi) + "]";
+    const auto v = parsedNumber(a, name, needs);
+    if (!v) return def;
+    if (*v < lo || *v > hi)
+        throw UsageError(std::string(name) + " needs " + needs + ", not '" + a.values.at(name) +
+                         "'");
+    return *v;
+}
+
+// A simulation parameter, with the limits and words of the parameter table.
+double paramOption(const Args& a, const ClothParamSpec& spec, double def) {
+    const auto v = parsedNumber(a, spec.flag, spec.refusal());
+    if (!v) return def;
+    if (!spec.accepts(*v))
+        throw UsageError(std::string(spec.flag) + ": " + spec.refusal() + ", not '" +
+                         a.values.at(spec.flag) + "'");
+    return *v;
 }
 
 void checkValues(const Args& a, std::initializer_list<const char*> allowed) {
@@ -285,11 +316,16 @@ int cmdRemesh(const Args& a) {
     p.targetFaces = size_t(numberOption(a, "--target-faces", 0, 1, 2e7));
     p.iterations = int(numberOption(a, "--iterations", 5, 0, 100));
     p.creaseAngle = numberOption(a, "--crease-angle", p.creaseAngle, 0, 180);
-    const ClothMesh input = data.mesh;
-    const RemeshReport r = remeshIsotropic(data.mesh, p);
-    writeOutput(a.output, data, a.flag("--ascii"));
+    // The editor's path: the remesh job on a document, its command pushed (folds baked).
+    Document doc;
+    doc.reset(std::move(data.mesh), std::move(data.state), QString());
+    const ClothMesh input = doc.mesh();
+    RemeshReport r;
+    Job job = makeRemeshJob(&doc, p, &r);
+    doc.undoStack()->push(runJobNow(job).command.release());
+    writeOutput(a.output, ProjectData{doc.mesh(), doc.state()}, a.flag("--ascii"));
     if (a.flag("--json")) {
-        QJsonObject o = qualityJson(data.mesh, input, r.edgeLength);
+        QJsonObject o = qualityJson(doc.mesh(), input, r.edgeLength);
         o["splits"] = qint64(r.splits);
         o["collapses"] = qint64(r.collapses);
         o["flips"] = qint64(r.flips);
@@ -526,15 +562,11 @@ int cmdSimulate(const Args& a) {
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
     ProjectData data = loadInput(a.input);
     ClothParams& p = data.state.cloth;
-    const int steps = int(numberOption(a, "--steps", p.steps, 1, 1e7));
-    p.k = numberOption(a, "--k", p.k, 1e-9, 1e7);
-    p.stretchRate = numberOption(a, "--stretch", p.stretchRate, 1, 10);
-    p.compressionLimit = numberOption(a, "--compression", p.compressionLimit, 0, 0.999);
-    p.bend = numberOption(a, "--bend", p.bend, 0, 1e7);
-    p.damping = numberOption(a, "--damping", p.damping, 0, 0.999);
-    p.friction = numberOption(a, "--friction", p.friction, 0, 1);
+    const int steps = int(paramOption(a, clothParam("steps"), p.steps));
+    for (const ClothParamSpec& spec : clothParamTable())
+        if (spec.flag && std::string_view(spec.flag) != "--steps")
+            spec.set(p, paramOption(a, spec, spec.get(p)));
     p.gravity = vectorOption(a, "--gravity", p.gravity);
-    p.turbulence = numberOption(a, "--turbulence", p.turbulence, 0, 1);
     if (a.values.count("--units")) {
         const std::string& want = a.values.at("--units");
         const auto& units = lengthUnits();
@@ -548,6 +580,11 @@ int cmdSimulate(const Args& a) {
         const Vec3 w = vectorOption(a, "--wind", Vec3(0, 0, 0));
         p.windStrength = w.norm();
         if (p.windStrength > 0) p.windDirection = w / p.windStrength;
+    }
+    try {
+        validateClothParams(p);  // what the flags cannot say alone: the wind's speed, gravity
+    } catch (const InvalidInputError& e) {
+        throw UsageError(e.what());
     }
     if (a.values.count("--body")) {
         ImportReport report;

@@ -36,6 +36,7 @@
 #include <memory>
 
 #include "autosave.h"
+#include "background_jobs.h"
 #include "cloth_view.h"
 #include "embedded_models.h"
 #include "errors.h"
@@ -83,6 +84,21 @@ MainWindow::MainWindow(QWidget* parent)
     setCentralWidget(m_view);
     m_view->setDocument(m_doc);
     m_tools = new ToolBox(m_view, this);
+    m_jobs = new BackgroundJobs(statusBar(), this);
+    connect(m_jobs, &BackgroundJobs::succeeded, this, [this](const QString&, const QString& what) {
+        m_sketchPanel->setBusy(false);
+        if (!what.isEmpty()) statusBar()->showMessage(what, 8000);
+        updateStatus();
+    });
+    connect(m_jobs, &BackgroundJobs::cancelled, this, [this](const QString& title) {
+        m_sketchPanel->setBusy(false);
+        statusBar()->showMessage(tr("%1 cancelled; nothing changed").arg(title), 5000);
+    });
+    connect(m_jobs, &BackgroundJobs::failed, this,
+            [this](const QString& title, const QString& message) {
+                m_sketchPanel->setBusy(false);
+                showError(title, message);
+            });
 
     auto* historyDock = new QDockWidget(tr("History"), this);
     historyDock->setObjectName("HistoryDock");
@@ -165,10 +181,9 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_sketchPanel, &SketchImportPanel::removeRequested, this,
             &MainWindow::removeSketchImage);
 
-    connect(m_simPanel, &SimulationPanel::paramsEdited, this, [this](const ClothParams& p) {
-        m_doc->undoStack()->push(
-            new SetClothParamsCommand(m_doc, tr("Change simulation settings"), p));
-    });
+    m_simPanel->setDocument(m_doc);
+    m_foldList->setDocument(m_doc);
+    m_foldShape->setDocument(m_doc);
     connect(m_simPanel, &SimulationPanel::runRequested, this,
             [this] { startSimulation(m_doc->state().cloth.steps); });
     connect(m_simPanel, &SimulationPanel::stepRequested, this,
@@ -187,7 +202,7 @@ MainWindow::MainWindow(QWidget* parent)
     m_tools->sketch()->setParamsSource([this] { return m_foldShape->sketchParams(); });
     connect(m_tools->sketch(), &SketchTool::foldBuilt, this, [this](int32_t id) {
         m_foldList->selectFold(id);
-        syncFoldPanels();
+        showFold(id);
     });
     connect(m_tools, &ToolBox::message, this,
             [this](const QString& text, int ms) { statusBar()->showMessage(text, ms); });
@@ -197,13 +212,11 @@ MainWindow::MainWindow(QWidget* parent)
         statusBar()->showMessage(reason, 8000);
     });
     connect(m_view, &ClothView::toolChanged, this, &MainWindow::syncToolActions);
-    connect(m_foldList, &FoldListPanel::selectionChanged, this,
-            [this](int32_t) { syncFoldPanels(); });
-    connect(m_foldList, &FoldListPanel::deleteRequested, this, &MainWindow::deleteFold);
-    connect(m_foldShape, &FoldShapePanel::foldEdited, this, &MainWindow::editFold);
+    connect(m_foldList, &FoldListPanel::selectionChanged, this, &MainWindow::showFold);
+    connect(m_foldList, &FoldListPanel::failed, this, &MainWindow::showError);
+    connect(m_foldShape, &FoldShapePanel::failed, this, &MainWindow::showError);
     connect(m_doc, &Document::changed, this, [this](Document::ChangeSet c) {
         if (c & Document::Settings) {
-            m_simPanel->setParams(m_doc->state().cloth);
             if (m_runner->running()) {
                 try {
                     m_runner->setParams(m_doc->state().cloth);
@@ -227,21 +240,16 @@ MainWindow::MainWindow(QWidget* parent)
         if (!m_runner->running() && !m_applyingRun &&
             (c & (Document::Geometry | Document::Topology)))
             m_simPanel->setStatus(QString());
-        if (c & (Document::Folds | Document::Topology)) {
-            m_foldList->setFolds(m_doc->state().folds);
-            syncFoldPanels();
-        }
+        if (c & (Document::Folds | Document::Topology)) showFold(m_foldList->selectedFold());
     });
     connect(m_doc, &Document::replaced, this, [this] {
         if (m_runner->running()) {
             m_runInvalidated = true;
             m_runner->stop();
         }
-        m_simPanel->setParams(m_doc->state().cloth);
         rebuildBodiesMenu();
         rebuildBookmarksMenu();
-        m_foldList->setFolds(m_doc->state().folds);
-        syncFoldPanels();
+        showFold(m_foldList->selectedFold());
         m_sketchPanel->clearStrokes();
         m_view->setOverlayStrokes({});
         syncSketchPanel();
@@ -400,9 +408,8 @@ void MainWindow::createActions() {
     folds->addAction(tr("Smaller Brush"), QKeySequence("["), this,
                      [this] { m_tools->setBrushRadius(m_tools->brushRadius() / 1.25); });
     folds->addSeparator();
-    QAction* del = folds->addAction(tr("&Delete Fold"), QKeySequence::Delete, this, [this] {
-        if (m_foldList->selectedFold() >= 0) deleteFold(m_foldList->selectedFold());
-    });
+    QAction* del = folds->addAction(tr("&Delete Fold"), QKeySequence::Delete, this,
+                                    [this] { m_foldList->deleteSelected(); });
     del->setObjectName("DeleteFoldAction");
 
     QMenu* sim = menuBar()->addMenu(tr("&Simulation"));
@@ -748,106 +755,22 @@ void MainWindow::exportImageDialog() {
 }
 
 bool MainWindow::remesh(const RemeshParams& params) {
-    // The remesh runs on a worker on a copy of the mesh; this thread keeps drawing and answers
-    // Cancel. A window-modal progress dialog (after 300 ms) keeps edits out meanwhile, and an
-    // edit that still slips in before it shows discards the result rather than overwriting it.
-    struct Outcome {
-        ClothMesh mesh;
-        RemeshReport report;
-        QString error;
-        bool cancelled = false;
-    };
-    if (m_remeshCancel) return false;  // one at a time (a nested event loop could start another)
+    if (m_jobs->busy()) return false;
     if (m_runner->running()) {
         // A live run ends first and becomes its own undo step; the remesh then starts from it.
         m_runner->stop();
         m_runner->wait();
         QCoreApplication::sendPostedEvents(m_runner, QEvent::MetaCall);  // delivers its finished()
     }
-    auto fraction = std::make_shared<std::atomic<int>>(0);
-    auto cancel = std::make_shared<std::atomic<bool>>(false);
-    m_remeshCancel = cancel;
-    RemeshParams p = params;
-    p.progress = [fraction, cancel](double done) {
-        fraction->store(int(done * 100));
-        return !cancel->load();
-    };
-    auto input = std::make_shared<ClothMesh>(m_doc->mesh());
-    QFutureWatcher<Outcome> watcher;
-    QEventLoop loop;
-    connect(&watcher, &QFutureWatcher<Outcome>::finished, &loop, &QEventLoop::quit);
-    bool stale = false;
-    // Only what the remesh result replaces makes it stale (a light drag or a render toggle does
-    // not).
-    const auto staleGuard = connect(m_doc, &Document::changed, &loop, [&](Document::ChangeSet c) {
-        if (c & (Document::Geometry | Document::Topology | Document::Folds | Document::Pins))
-            stale = true;
-    });
-    watcher.setFuture(QtConcurrent::run([input, p] {
-        Outcome o;
-        try {
-            o.report = remeshIsotropic(*input, p);
-            o.mesh = std::move(*input);
-        } catch (const OperationCancelled&) {
-            o.cancelled = true;
-        } catch (const std::exception& e) {
-            o.error = QString::fromStdString(e.what());
-        }
-        return o;
-    }));
-    std::unique_ptr<QProgressDialog> progress;
-    QTimer poll;
-    if (m_modalDialogs) {
-        progress = std::make_unique<QProgressDialog>(
-            tr("Remeshing %1 faces…").arg(m_doc->mesh().n_faces()), tr("Cancel"), 0, 100, this);
-        progress->setWindowModality(Qt::WindowModal);
-        progress->setMinimumDuration(300);
-        progress->setValue(0);
-        connect(progress.get(), &QProgressDialog::canceled, this, &MainWindow::cancelRemesh);
-        connect(&poll, &QTimer::timeout, progress.get(),
-                [&progress, fraction] { progress->setValue(fraction->load()); });
-        poll.start(50);
-    }
-    QApplication::setOverrideCursor(Qt::BusyCursor);
-    if (!watcher.isFinished()) loop.exec();
-    m_remeshCancel.reset();
-    QApplication::restoreOverrideCursor();
-    poll.stop();
-    disconnect(staleGuard);
-    progress.reset();
-    const Outcome o = watcher.result();
-    if (o.cancelled) {
-        statusBar()->showMessage(tr("Remeshing cancelled; nothing changed"), 5000);
-        return false;
-    }
-    if (!o.error.isEmpty()) {
-        showError(tr("Cannot remesh"), o.error);
-        return false;
-    }
-    if (stale) {
-        showError(tr("Remeshing discarded"), tr("The cloth changed while it was being remeshed, so "
-                                                "the result no longer fits it. Run "
-                                                "Remesh again."));
-        return false;
-    }
-    try {
-        m_doc->undoStack()->push(makeRemeshCommand(m_doc, o.mesh).release());
-    } catch (const std::exception& e) {
-        showError(tr("Cannot remesh"), QString::fromStdString(e.what()));
-        return false;
-    }
-    statusBar()->showMessage(tr("Remeshed at edge length %1: %2 splits, %3 collapses, %4 flips")
-                                 .arg(o.report.edgeLength, 0, 'g', 4)
-                                 .arg(o.report.splits)
-                                 .arg(o.report.collapses)
-                                 .arg(o.report.flips),
-                             8000);
-    updateStatus();
-    return true;
+    return m_jobs->start(makeRemeshJob(m_doc, params), m_doc);
+}
+
+bool MainWindow::remeshing() const {
+    return m_jobs->busy();
 }
 
 void MainWindow::cancelRemesh() {
-    if (m_remeshCancel) m_remeshCancel->store(true);
+    m_jobs->cancel();
 }
 
 bool MainWindow::pushCommand(const QString& failure,
@@ -866,26 +789,12 @@ bool MainWindow::smooth(const SmoothParams& params) {
     return pushCommand(tr("Cannot smooth"), [&] { return makeSmoothCommand(m_doc, params); });
 }
 
-void MainWindow::syncFoldPanels() {
-    const int32_t id = m_foldList->selectedFold();
-    const Fold* fold = nullptr;
-    for (const Fold& f : m_doc->state().folds)
-        if (f.id == id) fold = &f;
-    m_view->setHighlightedFold(fold ? id : -1);
-    m_foldShape->setTarget(fold, defaultFoldHeight(m_doc->mesh()), defaultFoldWidth(m_doc->mesh()));
-}
-
-bool MainWindow::editFold(int32_t id, const FoldParams& params, int mergeKey) {
-    if (pushCommand(tr("Cannot edit the fold"),
-                    [&] { return makeEditFoldCommand(m_doc, id, params, mergeKey); }))
-        return true;
-    syncFoldPanels();  // show the fold as it still is
-    return false;
-}
-
-bool MainWindow::deleteFold(int32_t id) {
-    return pushCommand(tr("Cannot delete the fold"),
-                       [&] { return makeDeleteFoldCommand(m_doc, id); });
+void MainWindow::showFold(int32_t id) {
+    const auto& folds = m_doc->state().folds;
+    const bool exists =
+        std::any_of(folds.begin(), folds.end(), [id](const Fold& f) { return f.id == id; });
+    m_view->setHighlightedFold(exists ? id : -1);
+    m_foldShape->setTargetFold(exists ? id : -1);
 }
 
 void MainWindow::rebuildBookmarksMenu() {
@@ -1103,62 +1012,33 @@ void MainWindow::syncSketchPanel() {
 
 bool MainWindow::extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes,
                                      const QString& name) {
-    struct Result {
-        SketchExtraction extraction;
-        QString error;
-    };
+    // Decoding and tracing a large photo takes a moment: a job does it while the window goes on.
     const SketchExtractParams params = m_sketchPanel->params();
-    // Decoding and tracing a large photo takes a moment: a worker does it while a busy dialog
-    // keeps the window painting and offers Cancel (the result is then dropped).
-    QFutureWatcher<Result> watcher;
-    QEventLoop loop;
-    connect(&watcher, &QFutureWatcher<Result>::finished, &loop, &QEventLoop::quit);
-    watcher.setFuture(QtConcurrent::run([bytes, params] {
-        Result r;
-        try {
-            const DecodedSketch d = decodeSketchImage(*bytes, params.maxWorkingSide);
-            r.extraction = extractSketchStrokes(d.image, params, d.originalWidth, d.originalHeight);
-        } catch (const std::exception& e) {
-            r.error = QString::fromStdString(e.what());
-        }
-        return r;
-    }));
-    QProgressDialog progress(tr("Finding strokes in %1…").arg(name), tr("Cancel"), 0, 0, this);
-    progress.setWindowModality(Qt::WindowModal);
-    progress.setMinimumDuration(400);
-    bool cancelled = false;
-    connect(&progress, &QProgressDialog::canceled, &loop, [&] {
-        cancelled = true;
-        loop.quit();
-    });
+    auto found = std::make_shared<SketchExtraction>();
+    Job job;
+    job.title = tr("Finding strokes in %1").arg(name);
+    job.work = [bytes, params, found](JobControl&) {
+        const DecodedSketch d = decodeSketchImage(*bytes, params.maxWorkingSide);
+        *found = extractSketchStrokes(d.image, params, d.originalWidth, d.originalHeight);
+    };
+    job.finish = [this, found, name, overlay = m_doc->state().overlay.image] {
+        if (m_doc->state().overlay.image != overlay)
+            throw InvalidInputError("the sketch image was replaced while its strokes were found");
+        m_sketchPanel->setStrokes(*found);
+        m_view->setOverlayStrokes(m_sketchPanel->strokes());
+        if (found->strokes.empty())
+            throw InvalidInputError(tr("No strokes were found in %1: the page looks empty, or the "
+                                       "ink is too faint. Lower the ink threshold and press Find "
+                                       "Strokes.")
+                                        .arg(name)
+                                        .toStdString());
+        return JobResult{nullptr, tr("%1 strokes found in %2: place the drawing over the cloth "
+                                     "(K), then Apply as Folds")
+                                      .arg(found->strokes.size())
+                                      .arg(name)};
+    };
     m_sketchPanel->setBusy(true);
-    if (!watcher.isFinished()) loop.exec();
-    m_sketchPanel->setBusy(false);
-    if (cancelled) {
-        statusBar()->showMessage(tr("Stroke search cancelled"), 5000);
-        watcher.disconnect();
-        return false;
-    }
-    const Result r = watcher.result();
-    if (!r.error.isEmpty()) {
-        showError(tr("Cannot read the sketch"), r.error);
-        return false;
-    }
-    m_sketchPanel->setStrokes(r.extraction);
-    m_view->setOverlayStrokes(m_sketchPanel->strokes());
-    if (r.extraction.strokes.empty()) {
-        showError(tr("No strokes found"), tr("No strokes were found in %1: the page looks empty, "
-                                             "or the ink is too faint. Lower the ink "
-                                             "threshold and press Find Strokes.")
-                                              .arg(name));
-        return false;
-    }
-    statusBar()->showMessage(
-        tr("%1 strokes found in %2: place the drawing over the cloth (K), then Apply as Folds")
-            .arg(r.extraction.strokes.size())
-            .arg(name),
-        8000);
-    return true;
+    return m_jobs->start(std::move(job), m_doc);
 }
 
 bool MainWindow::importSketchImage(const QString& path) {

@@ -28,6 +28,7 @@ struct SimulationStats;
 class SketchImportPanel;
 class SimulationRunner;
 class ToolBox;
+class BackgroundJobs;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -50,15 +51,13 @@ public:
     // chosen in one, else the project's folder, else Documents; named after the project.
     QString suggestedPath(const QString& kind, const QString& extension) const;
     void rememberFolder(const QString& kind, const QString& path);
-    // Run a remesh or smooth and push it as one undoable step; false (with a message) on failure.
-    // Runs on a worker thread while the window keeps drawing; returns when it is done (true when
-    // the Remesh step was pushed). cancelRemesh() (or the progress dialog's Cancel) stops it.
+    // Starts a remesh as a background job (progress in the status bar, Esc or Cancel stops it);
+    // it becomes one undo step when it ends. False when other long work is running.
     bool remesh(const RemeshParams& params);
     void cancelRemesh();
-    bool remeshing() const { return m_remeshCancel != nullptr; }
+    bool remeshing() const;
+    BackgroundJobs* jobs() const { return m_jobs; }
     bool smooth(const SmoothParams& params);
-    bool editFold(int32_t id, const FoldParams& params, int mergeKey = 0);
-    bool deleteFold(int32_t id);
 
     // Simulation: Run (frames = the panel's count), Stop; the run becomes one "Simulate" step.
     bool startSimulation(int frames, bool realTime = true);
@@ -128,7 +127,8 @@ private:
     void offerRemeshIfPoor();
     void showError(const QString& title, const QString& message);
     std::string thumbnailPng();
-    void syncFoldPanels();
+    // Highlights a fold in the view and edits it in the Fold Shape panel (-1: new folds).
+    void showFold(int32_t id);
     // Builds a command and pushes it; a refusal is shown under the title and nothing changes.
     bool pushCommand(const QString& failure,
                      const std::function<std::unique_ptr<QUndoCommand>()>& make);
@@ -176,7 +176,7 @@ private:
     class QTimer* m_autosaveTimer = nullptr;  // of the document's surface, rebuilt after it changes
     QString m_lastError;
     bool m_modalDialogs = true;
-    std::shared_ptr<std::atomic<bool>> m_remeshCancel;  // set while a remesh runs
+    BackgroundJobs* m_jobs;
 };
 
 }  // namespace drapery

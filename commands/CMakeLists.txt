@@ -1,5 +1,6 @@
 add_library(drapery_commands STATIC
   command_ids.h document_command.h settings_commands.h
+  job.cpp job.h
   mesh_commands.cpp mesh_commands.h
   geometry_commands.cpp geometry_commands.h
   fold_commands.cpp fold_commands.h

@@ -1,19 +1,54 @@
 #include "geometry_commands.h"
 
+#include "errors.h"
+
 namespace drapery {
 
 std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const RemeshParams& params,
                                                 RemeshReport* report) {
-    ClothMesh work = doc->mesh();
-    const RemeshReport r = remeshIsotropic(work, params);
-    if (report) *report = r;
-    return makeRemeshCommand(doc, work);
+    Job job = makeRemeshJob(doc, params, report);
+    return runJobNow(job).command;
 }
 
 std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const ClothMesh& remeshed) {
     return std::make_unique<ReplaceMeshCommand>(doc, QObject::tr("Remesh"),
                                                 takeSnapshot(doc->mesh()), takeSnapshot(remeshed),
                                                 bakedFolds(*doc));
+}
+
+Job makeRemeshJob(Document* doc, const RemeshParams& params, RemeshReport* report) {
+    struct Work {
+        ClothMesh mesh;
+        RemeshReport report;
+    };
+    auto state = std::make_shared<Work>();
+    state->mesh = doc->mesh();
+    const uint64_t revision = doc->revision();
+    Job job;
+    job.title = QObject::tr("Remeshing %1 faces").arg(doc->mesh().n_faces());
+    job.work = [state, params](JobControl& control) {
+        RemeshParams p = params;
+        p.progress = [&control, user = params.progress](double done) {
+            return control.progress(done) && (!user || user(done));
+        };
+        state->report = remeshIsotropic(state->mesh, p);
+    };
+    job.finish = [doc, state, revision, report] {
+        if (doc->revision() != revision)
+            throw InvalidInputError(
+                "The cloth changed while it was being remeshed, so the result no longer fits it. "
+                "Run Remesh again.");
+        if (report) *report = state->report;
+        JobResult r;
+        r.command = makeRemeshCommand(doc, state->mesh);
+        r.summary = QObject::tr("Remeshed at edge length %1: %2 splits, %3 collapses, %4 flips")
+                        .arg(state->report.edgeLength, 0, 'g', 4)
+                        .arg(state->report.splits)
+                        .arg(state->report.collapses)
+                        .arg(state->report.flips);
+        return r;
+    };
+    return job;
 }
 
 std::unique_ptr<QUndoCommand> makeSmoothCommand(Document* doc, const SmoothParams& params,

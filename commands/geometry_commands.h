@@ -7,6 +7,7 @@
 
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
+#include "job.h"
 #include "mesh_commands.h"
 
 namespace drapery {
@@ -16,6 +17,10 @@ std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const RemeshParam
 // The command for a remesh already run (on a copy of the document's mesh, e.g. on a worker
 // thread): replaces the mesh by `remeshed`, bakes the folds.
 std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const ClothMesh& remeshed);
+// The remesh as a job (commands/job.h): the work remeshes a copy of the document's mesh; finish
+// makes the Remesh command, or refuses when the cloth changed meanwhile. `report`, when given,
+// receives the remesher's figures in finish.
+Job makeRemeshJob(Document* doc, const RemeshParams& params, RemeshReport* report = nullptr);
 std::unique_ptr<QUndoCommand> makeSmoothCommand(Document* doc, const SmoothParams& params,
                                                 const std::vector<char>& selection = {});
 

@@ -6,6 +6,7 @@
 
 #include <type_traits>
 
+#include "cloth_param_table.h"
 #include "command_ids.h"
 #include "document_command.h"
 
@@ -14,11 +15,15 @@ namespace drapery {
 template <typename T, T ProjectState::*Member, int Id, unsigned Change>
 class SetStateValueCommand : public DocumentCommand {
 public:
+    // Throws InvalidInputError, before anything is pushed, for a value the document cannot hold
+    // (simulation parameters beyond the parameter table's limits).
     SetStateValueCommand(Document* doc, const QString& text, T value,
                          QUndoCommand* parent = nullptr)
         : DocumentCommand(doc, text, parent),
           m_before(doc->state().*Member),
-          m_after(std::move(value)) {}
+          m_after(std::move(value)) {
+        if constexpr (std::is_same_v<T, ClothParams>) validateClothParams(m_after);
+    }
     void undo() override { apply(m_before); }
     void redo() override {
         apply(m_after);

@@ -1,6 +1,7 @@
 # drapery_core: the pure algorithms (OpenMesh, Eigen, OpenCV, the standard library; no Qt, no VTK).
 add_library(drapery_core STATIC
   errors.h project_state.h memory.cpp memory.h
+  cloth_param_table.cpp cloth_param_table.h
   mesh/cloth_mesh.cpp mesh/cloth_mesh.h
   mesh/mesh_stats.cpp mesh/mesh_stats.h
   default_models.cpp default_models.h

@@ -31,6 +31,7 @@ void Document::reset(ClothMesh mesh, ProjectState state, const QString& path) {
     m_state = std::move(state);
     m_path = path;
     m_undo.setClean();
+    ++m_revision;
     emit replaced();
     emit changed(All);
     emit filePathChanged(m_path);

@@ -70,7 +70,13 @@ public:
     // Mutable access, for commands only.
     ClothMesh& mesh(EditKey) { return m_mesh; }
     ProjectState& state(EditKey) { return m_state; }
-    void notify(ChangeSet changes, EditKey) { emit changed(changes); }
+    void notify(ChangeSet changes, EditKey) {
+        if (changes & (Geometry | Topology | Folds | Pins)) ++m_revision;
+        emit changed(changes);
+    }
+    // Counts the changes of the cloth itself (its vertices, faces, folds and pins; not settings,
+    // bodies or the view): work computed from one revision fits only that revision.
+    uint64_t revision() const { return m_revision; }
 
     // A fold id no fold in the document uses.
     int32_t nextFoldId() const;
@@ -88,6 +94,7 @@ private:
     UndoStack m_undo;
     QString m_path;
     bool m_unsaved = false;
+    uint64_t m_revision = 0;
 };
 
 }  // namespace drapery

@@ -27,7 +27,7 @@ drapery_test(test_commands SOURCES commands/test_commands.cpp
 drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(test_cli PRIVATE DRAPERY_CLI_PATH="$<TARGET_FILE:drapery-cli>")
 add_dependencies(test_cli drapery-cli)
-drapery_test(test_views GUI SOURCES views/test_main_window.cpp
+drapery_test(test_main_window GUI SOURCES app/test_main_window.cpp
   LIBS drapery_app_lib drapery_cli_lib opencv_core opencv_imgproc opencv_imgcodecs)
 
 add_executable(drapery-bench bench/bench_main.cpp bench/bench_cgal.cpp)

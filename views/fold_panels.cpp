@@ -10,6 +10,8 @@
 #include <QSpinBox>
 #include <QVBoxLayout>
 
+#include "document.h"
+#include "fold_commands.h"
 #include "profile_editor.h"
 
 namespace drapery {
@@ -36,9 +38,32 @@ FoldListPanel::FoldListPanel(QWidget* parent)
         m_delete->setEnabled(selectedFold() >= 0);
         if (!m_updating) emit selectionChanged(selectedFold());
     });
-    connect(m_delete, &QPushButton::clicked, this, [this] {
-        if (selectedFold() >= 0) emit deleteRequested(selectedFold());
+    connect(m_delete, &QPushButton::clicked, this, &FoldListPanel::deleteSelected);
+}
+
+void FoldListPanel::setDocument(Document* doc) {
+    disconnect(m_changed);
+    disconnect(m_replaced);
+    m_doc = doc;
+    if (!doc) return;
+    m_changed = connect(doc, &Document::changed, this, [this](Document::ChangeSet c) {
+        if (c & (Document::Folds | Document::Topology)) setFolds(m_doc->state().folds);
     });
+    m_replaced =
+        connect(doc, &Document::replaced, this, [this] { setFolds(m_doc->state().folds); });
+    setFolds(doc->state().folds);
+}
+
+bool FoldListPanel::deleteSelected() {
+    const int32_t id = selectedFold();
+    if (!m_doc || id < 0) return false;
+    try {
+        m_doc->undoStack()->push(makeDeleteFoldCommand(m_doc, id).release());
+        return true;
+    } catch (const std::exception& e) {
+        emit failed(tr("Cannot delete the fold"), QString::fromStdString(e.what()));
+        return false;
+    }
 }
 
 void FoldListPanel::setFolds(const std::vector<Fold>& folds) {
@@ -165,14 +190,42 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
         p.convex = i == 0;
         apply(p, 0);
     });
-    setTarget(nullptr, 0.01, 0.03);
+    refresh();
+}
+
+void FoldShapePanel::setDocument(Document* doc) {
+    disconnect(m_changed);
+    disconnect(m_replaced);
+    m_doc = doc;
+    m_target = -1;
+    if (doc) {
+        m_changed = connect(doc, &Document::changed, this, [this](Document::ChangeSet c) {
+            if (c & (Document::Folds | Document::Topology)) refresh();
+        });
+        m_replaced = connect(doc, &Document::replaced, this, [this] {
+            m_target = -1;
+            refresh();
+        });
+    }
+    refresh();
+}
+
+void FoldShapePanel::setTargetFold(int32_t id) {
+    m_target = id;
+    refresh();
 }
 
 FoldParams FoldShapePanel::current() const {
     return m_shown;
 }
 
-void FoldShapePanel::setTarget(const Fold* fold, double defaultHeight, double defaultWidth) {
+void FoldShapePanel::refresh() {
+    const Fold* fold = nullptr;
+    if (m_doc)
+        for (const Fold& f : m_doc->state().folds)
+            if (f.id == m_target) fold = &f;
+    const double defaultHeight = m_doc ? defaultFoldHeight(m_doc->mesh()) : 0.01;
+    const double defaultWidth = m_doc ? defaultFoldWidth(m_doc->mesh()) : 0.03;
     m_height->setSingleStep(std::max(1e-4, defaultHeight / 10));
     m_width->setSingleStep(std::max(1e-4, defaultWidth / 10));
     // New folds follow the model's size until the user picks a height or width of their own.
@@ -219,7 +272,12 @@ void FoldShapePanel::apply(const FoldParams& p, int mergeKey) {
         return;
     }
     m_shown = p;
-    emit foldEdited(m_target, p, mergeKey);
+    try {
+        m_doc->undoStack()->push(makeEditFoldCommand(m_doc, m_target, p, mergeKey).release());
+    } catch (const std::exception& e) {
+        emit failed(tr("Cannot edit the fold"), QString::fromStdString(e.what()));
+        refresh();  // show the fold as it still is
+    }
 }
 
 }  // namespace drapery

@@ -18,22 +18,29 @@ class QSpinBox;
 
 namespace drapery {
 
+class Document;
 class ProfileEditor;
 
 class FoldListPanel : public QWidget {
     Q_OBJECT
 public:
     explicit FoldListPanel(QWidget* parent = nullptr);
+    // The panel lists this document's folds, following its changes.
+    void setDocument(Document* doc);
     void setFolds(const std::vector<Fold>& folds);
+    // Deletes the selected fold (one undo step); false when none is selected or it is refused.
+    bool deleteSelected();
     int32_t selectedFold() const;  // -1 when none
     void selectFold(int32_t id);
     QListWidget* list() const { return m_list; }
 
 signals:
     void selectionChanged(int32_t id);
-    void deleteRequested(int32_t id);
+    void failed(const QString& title, const QString& message);
 
 private:
+    Document* m_doc = nullptr;
+    QMetaObject::Connection m_changed, m_replaced;
     QListWidget* m_list;
     QPushButton* m_delete;
     bool m_updating = false;
@@ -44,23 +51,27 @@ class FoldShapePanel : public QWidget {
 public:
     explicit FoldShapePanel(QWidget* parent = nullptr);
 
-    // fold == nullptr: edit the parameters of new folds. scale: the model's default fold height
-    // (sets the spin boxes' steps).
-    void setTarget(const Fold* fold, double defaultHeight, double defaultWidth);
+    // Edits of a selected fold are pushed onto this document as commands; the panel follows its
+    // changes.
+    void setDocument(Document* doc);
+    // The fold to edit (-1: the parameters of new folds).
+    void setTargetFold(int32_t id);
     int32_t targetFold() const { return m_target; }
     // The parameters new strokes get.
     const FoldParams& sketchParams() const { return m_sketch; }
     ProfileEditor* editor() const { return m_editor; }
 
 signals:
-    // A change of the selected fold (mergeKey 0: its own undo step).
-    void foldEdited(int32_t id, const drapery::FoldParams& params, int mergeKey);
+    void failed(const QString& title, const QString& message);
 
 private:
+    void refresh();
     void showParams(const FoldParams& p);
     void apply(const FoldParams& p, int mergeKey);
     FoldParams current() const;
 
+    Document* m_doc = nullptr;
+    QMetaObject::Connection m_changed, m_replaced;
     ProfileEditor* m_editor;
     QLabel* m_title;
     QSpinBox* m_count;

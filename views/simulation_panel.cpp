@@ -1,5 +1,6 @@
 #include "simulation_panel.h"
 
+#include <QAbstractSpinBox>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -12,7 +13,10 @@
 #include <QVBoxLayout>
 #include <cmath>
 
+#include "cloth_param_table.h"
+#include "document.h"
 #include "mesh/mesh_stats.h"
+#include "settings_commands.h"
 
 namespace drapery {
 
@@ -25,6 +29,32 @@ int SimulationPanel::sliderFromK(double k) {
 }
 
 namespace {
+// A spin box over a parameter's whole range in the table (an open end one step inside it), with
+// the table's explanation as its tooltip.
+QDoubleSpinBox* paramSpin(QWidget* parent, const char* key, const char* name, double step,
+                          int decimals) {
+    const ClothParamSpec& spec = clothParam(key);
+    const double tick = std::pow(10.0, -decimals);
+    auto* s = new QDoubleSpinBox(parent);
+    s->setObjectName(name);
+    s->setRange(spec.minOpen ? spec.min + tick : spec.min,
+                spec.maxOpen ? spec.max - tick : spec.max);
+    s->setSingleStep(step);
+    s->setDecimals(decimals);
+    QString tip = QObject::tr(spec.tooltip);
+    if (*spec.unit) tip += QString(" (%1)").arg(spec.unit);
+    s->setToolTip(tip);
+    s->setKeyboardTracking(false);
+    return s;
+}
+
+// A typed field beside a slider: fixed width (its widest value), so its text never resizes the
+// dock under the pointer.
+void fixWidth(QDoubleSpinBox* s) {
+    s->setFixedWidth(s->sizeHint().width());
+    s->setButtonSymbols(QAbstractSpinBox::NoButtons);
+}
+
 QDoubleSpinBox* spin(QWidget* parent, const char* name, double lo, double hi, double step,
                      int decimals, const QString& tip) {
     auto* s = new QDoubleSpinBox(parent);
@@ -44,30 +74,28 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     m_k->setObjectName("KSlider");
     m_k->setRange(0, 1000);
     m_k->setToolTip(tr("Spring stiffness (k-value): larger is harder to deform"));
-    m_kLabel = new QLabel(this);
+    m_kValue = paramSpin(this, "k", "KValue", 10, 1);
+    fixWidth(m_kValue);
     m_stretch = new QSlider(Qt::Horizontal, this);
     m_stretch->setObjectName("StretchSlider");
     m_stretch->setRange(0, 500);  // s = 1 + v / 1000
     m_stretch->setToolTip(
         tr("Stretch rate s: no spring grows longer than s times its rest length (Provot)"));
-    m_stretchLabel = new QLabel(this);
+    m_stretchValue = paramSpin(this, "stretchRate", "StretchValue", 0.005, 3);
+    fixWidth(m_stretchValue);
     auto* defaults = new QPushButton(tr("Defaults"), this);
     defaults->setObjectName("SpringDefaults");
-    m_compression =
-        spin(this, "Compression", 0, 0.99, 0.01, 2,
-             tr("No spring grows shorter than this times its rest length (0: off): cloth "
-                "buckles into folds instead of shrinking"));
-    m_bend = spin(this, "Bend", 0, 1e5, 5, 1, tr("Bending stiffness: resists folding"));
-    m_damping = spin(this, "Damping", 0, 0.99, 0.01, 3, tr("Velocity lost per frame"));
-    m_friction =
-        spin(this, "Friction", 0, 1, 0.05, 2, tr("Against the bodies: 0 slides freely, 1 sticks"));
+    m_compression = paramSpin(this, "compressionLimit", "Compression", 0.01, 2);
+    m_bend = paramSpin(this, "bend", "Bend", 5, 1);
+    m_damping = paramSpin(this, "damping", "Damping", 0.01, 3);
+    m_friction = paramSpin(this, "friction", "Friction", 0.05, 2);
     m_gravity = spin(this, "Gravity", 0, 100, 0.5, 2, tr("Downward acceleration, m/s²"));
-    m_windStrength = spin(this, "WindStrength", 0, 100, 0.5, 2, tr("Wind speed, m/s"));
+    m_windStrength = paramSpin(this, "windStrength", "WindStrength", 0.5, 2);
     m_windAzimuth = spin(this, "WindAzimuth", -180, 180, 15, 0,
                          tr("Wind direction around the vertical, degrees (0: +x)"));
     m_windElevation = spin(this, "WindElevation", -90, 90, 15, 0,
                            tr("Wind direction above the horizon, degrees"));
-    m_turbulence = spin(this, "Turbulence", 0, 1, 0.05, 2, tr("Gusts: 0 steady, 1 strong gusts"));
+    m_turbulence = paramSpin(this, "turbulence", "Turbulence", 0.05, 2);
     m_restFromStored = new QCheckBox(tr("Rest shape from the stored rest mesh"), this);
     m_restFromStored->setObjectName("RestFromStored");
     m_restLabel = new QLabel(this);
@@ -81,7 +109,7 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
         m_units->addItem(tr("%1 (%2)").arg(tr(u.name), u.symbol), u.metres);
     m_steps = new QSpinBox(this);
     m_steps->setObjectName("Steps");
-    m_steps->setRange(1, 1000000);
+    m_steps->setRange(int(clothParam("steps").min), int(clothParam("steps").max));
     m_steps->setToolTip(tr("Frames (1/60 s each) one Run simulates; Stop ends it early"));
     m_run = new QPushButton(tr("Run"), this);
     m_run->setObjectName("Run");
@@ -95,10 +123,10 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
 
     auto* kRow = new QHBoxLayout;
     kRow->addWidget(m_k, 1);
-    kRow->addWidget(m_kLabel);
+    kRow->addWidget(m_kValue);
     auto* sRow = new QHBoxLayout;
     sRow->addWidget(m_stretch, 1);
-    sRow->addWidget(m_stretchLabel);
+    sRow->addWidget(m_stretchValue);
     auto* form = new QFormLayout;
     form->addRow(tr("k-value"), kRow);
     form->addRow(tr("Stretch rate"), sRow);
@@ -142,6 +170,8 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
         connect(s, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
                 [this, set](double v) { edit([&](ClothParams& p) { set(p, v); }); });
     };
+    bindSpin(m_kValue, [](ClothParams& p, double v) { p.k = v; });
+    bindSpin(m_stretchValue, [](ClothParams& p, double v) { p.stretchRate = v; });
     bindSpin(m_compression, [](ClothParams& p, double v) { p.compressionLimit = v; });
     bindSpin(m_bend, [](ClothParams& p, double v) { p.bend = v; });
     bindSpin(m_damping, [](ClothParams& p, double v) { p.damping = v; });
@@ -168,31 +198,48 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     connect(m_run, &QPushButton::clicked, this, &SimulationPanel::runRequested);
     connect(m_stop, &QPushButton::clicked, this, &SimulationPanel::stopRequested);
     connect(m_step, &QPushButton::clicked, this, &SimulationPanel::stepRequested);
-    show(m_params);
+    show(ClothParams{});
     setRunning(false);
 }
 
 void SimulationPanel::edit(const std::function<void(ClothParams&)>& change) {
-    if (m_updating) return;
-    ClothParams p = m_params;
+    if (m_updating || !m_doc) return;
+    ClothParams p = m_doc->state().cloth;
     change(p);
-    if (p == m_params) return;
-    m_params = p;
-    show(p);
-    emit paramsEdited(p);
+    if (p == m_doc->state().cloth) return;
+    try {
+        // Consecutive edits of one control merge into one step (same step name).
+        m_doc->undoStack()->push(
+            new SetClothParamsCommand(m_doc, tr("Change simulation settings"), p));
+    } catch (const std::exception& e) {
+        setStatus(QString::fromStdString(e.what()));
+        show(m_doc->state().cloth);
+    }
 }
 
-void SimulationPanel::setParams(const ClothParams& p) {
-    m_params = p;
-    show(p);
+void SimulationPanel::setDocument(Document* doc) {
+    disconnect(m_changed);
+    disconnect(m_replaced);
+    m_doc = doc;
+    if (!doc) return;
+    m_changed = connect(doc, &Document::changed, this, [this](Document::ChangeSet c) {
+        if (c & Document::Settings) show(m_doc->state().cloth);
+    });
+    m_replaced = connect(doc, &Document::replaced, this, [this] { show(m_doc->state().cloth); });
+    show(doc->state().cloth);
+}
+
+const ClothParams& SimulationPanel::params() const {
+    static const ClothParams defaults;
+    return m_doc ? m_doc->state().cloth : defaults;
 }
 
 void SimulationPanel::show(const ClothParams& p) {
     m_updating = true;
     m_k->setValue(sliderFromK(p.k));
-    m_kLabel->setText(QString::number(p.k, 'g', 4));
+    m_kValue->setValue(p.k);
     m_stretch->setValue(int(std::lround((p.stretchRate - 1.0) * 1000)));
-    m_stretchLabel->setText(QString::number(p.stretchRate, 'f', 3));
+    m_stretchValue->setValue(p.stretchRate);
     m_compression->setValue(p.compressionLimit);
     m_bend->setValue(p.bend);
     m_damping->setValue(p.damping);

@@ -1,8 +1,9 @@
 #pragma once
 // The Simulation dock: the paper's k-value and stretch-rate sliders with a Defaults button, then
 // bending, damping, friction, gravity, wind (strength, direction, turbulence), the rest-shape
-// choice, the run length and Run / Stop / Step. Every edit is reported with paramsEdited; a
-// slider drag reports many and the caller's command merges them into one step.
+// choice, the run length and Run / Stop / Step. Bound to a Document: every edit is pushed as a
+// command (a slider drag's many edits merge into one step) and the panel follows the document's
+// changes. The ranges come from the parameter table (cloth_param_table.h).
 
 #include <QWidget>
 
@@ -18,13 +19,16 @@ class QSpinBox;
 
 namespace drapery {
 
+class Document;
+
 class SimulationPanel : public QWidget {
     Q_OBJECT
 public:
     explicit SimulationPanel(QWidget* parent = nullptr);
 
-    void setParams(const ClothParams& params);
-    const ClothParams& params() const { return m_params; }
+    // The panel shows this document's parameters and pushes its edits as commands onto it.
+    void setDocument(Document* doc);
+    const ClothParams& params() const;
     void setRunning(bool running);
     void setStatus(const QString& text);
 
@@ -33,7 +37,6 @@ public:
     static int sliderFromK(double k);
 
 signals:
-    void paramsEdited(const drapery::ClothParams& params);
     void runRequested();
     void stopRequested();
     void stepRequested();
@@ -42,11 +45,12 @@ private:
     void edit(const std::function<void(ClothParams&)>& change);
     void show(const ClothParams& p);
 
-    ClothParams m_params;
+    Document* m_doc = nullptr;
+    QMetaObject::Connection m_changed, m_replaced;
     QSlider* m_k;
-    QLabel* m_kLabel;
+    QDoubleSpinBox* m_kValue;
     QSlider* m_stretch;
-    QLabel* m_stretchLabel;
+    QDoubleSpinBox* m_stretchValue;
     QDoubleSpinBox* m_compression;
     QDoubleSpinBox* m_bend;
     QDoubleSpinBox* m_damping;

@@ -10,6 +10,7 @@
 #include <memory>
 #include <sstream>
 
+#include "cloth_param_table.h"
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "io/atomic_file.h"
@@ -496,21 +497,21 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     const QJsonObject cloth = r.object(m, "cloth", "");
     ClothParams& p = s.cloth;
     const QString cp = "cloth";
-    p.k = r.number(cloth, "k", cp, p.k, 0.0, 1e9);
-    p.stretchRate = r.number(cloth, "stretchRate", cp, p.stretchRate, 1.0, 10.0);
-    // Projects from before the compression limit take the default.
-    p.compressionLimit = r.number(cloth, "compressionLimit", cp, p.compressionLimit, 0.0, 0.999);
-    p.bend = r.number(cloth, "bend", cp, p.bend, 0.0, 1e9);
-    p.damping = r.number(cloth, "damping", cp, p.damping, 0.0, 1.0);
-    p.friction = r.number(cloth, "friction", cp, p.friction, 0.0, 1.0);
+    // The scalars by the parameter table (projects from before a parameter existed take its
+    // default); the same limits and words as the solver, the panel and the CLI.
+    for (const ClothParamSpec& spec : clothParamTable()) {
+        const double v = r.number(cloth, spec.key, cp, spec.get(p));
+        if (!spec.accepts(v)) r.fail(cp + "." + spec.key, "is refused: " + spec.refusal());
+        spec.set(p, v);
+    }
     p.gravity = r.vec3(cloth, "gravity", cp, p.gravity);
     p.windDirection = r.vec3(cloth, "windDirection", cp, p.windDirection);
-    p.windStrength = r.number(cloth, "windStrength", cp, p.windStrength, 0.0, 1e4);
-    p.turbulence = r.number(cloth, "turbulence", cp, p.turbulence, 0.0, 1.0);
     p.restFromStoredMesh = r.boolean(cloth, "restFromStoredMesh", cp, p.restFromStoredMesh);
-    p.steps = int(r.number(cloth, "steps", cp, p.steps, 1, 1e7));
-    // Projects from before the unit was stored were in metres (the default).
-    p.metresPerUnit = r.number(cloth, "metresPerUnit", cp, p.metresPerUnit, 1e-6, 1e3);
+    try {
+        validateClothParams(p);
+    } catch (const InvalidInputError& e) {
+        r.fail(cp, std::string("is refused: ") + e.what());
+    }
 
     const QJsonArray colliders = r.array(m, "colliders", "");
     for (int i = 0; i < colliders.size(); ++i) {

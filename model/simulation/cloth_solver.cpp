@@ -476,34 +476,6 @@ bool clothSolverHasSimd() {
 #endif
 }
 
-void validateClothParams(const ClothParams& p) {
-    require(std::isfinite(p.k) && p.k > 0 && p.k <= 1e7,
-            "the spring stiffness k must lie in (0, 1e7]");
-    require(std::isfinite(p.stretchRate) && p.stretchRate >= 1.0 && p.stretchRate <= 10.0,
-            "the stretch rate must lie in [1, 10]");
-    require(std::isfinite(p.compressionLimit) && p.compressionLimit >= 0 && p.compressionLimit < 1,
-            "the compression limit must lie in [0, 1) (0 turns it off)");
-    require(std::isfinite(p.bend) && p.bend >= 0 && p.bend <= 1e7,
-            "the bending stiffness must lie in [0, 1e7]");
-    require(std::isfinite(p.damping) && p.damping >= 0 && p.damping < 1,
-            "damping must lie in [0, 1)");
-    require(std::isfinite(p.friction) && p.friction >= 0 && p.friction <= 1,
-            "friction must lie in [0, 1]");
-    require(finite(p.gravity) && p.gravity.norm() <= 100,
-            "gravity must be a finite vector of at most 100 m/s²");
-    require(finite(p.windDirection), "the wind direction must be finite");
-    require(std::isfinite(p.windStrength) && p.windStrength >= 0 && p.windStrength <= 100,
-            "the wind strength must lie in [0, 100] m/s");
-    require(p.windStrength == 0 || p.windDirection.norm() > 0,
-            "the wind needs a non-zero direction");
-    require(std::isfinite(p.turbulence) && p.turbulence >= 0 && p.turbulence <= 1,
-            "turbulence must lie in [0, 1]");
-    require(p.steps >= 1 && p.steps <= 10000000, "steps must lie in [1, 1e7]");
-    require(std::isfinite(p.metresPerUnit) && p.metresPerUnit >= 1e-6 && p.metresPerUnit <= 1e3,
-            "the model unit must lie between a micrometre and a kilometre (metresPerUnit in [1e-6, "
-            "1e3])");
-}
-
 ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params,
                          const std::vector<Collider>& colliders, const SolverOptions& options)
     : m_params(params), m_options(options), m_colliders(colliders) {

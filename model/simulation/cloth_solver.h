@@ -43,6 +43,7 @@
 #include <new>
 #include <vector>
 
+#include "cloth_param_table.h"
 #include "project_state.h"
 #include "simulation/colliders.h"
 
@@ -186,8 +187,5 @@ std::vector<Vec3> simulateCloth(const ClothMesh& mesh, const ClothParams& params
                                 const std::vector<Collider>& colliders, int frames,
                                 SimulationStats* stats = nullptr, const SolverOptions& options = {},
                                 const std::function<bool(int)>& progress = {});
-
-// Checks a parameter set; throws InvalidInputError naming the first bad value.
-void validateClothParams(const ClothParams& params);
 
 }  // namespace drapery

@@ -9,9 +9,7 @@
 
 namespace drapery {
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 ColliderSet::ColliderSet(const std::vector<Collider>& colliders, int G) {
     for (const Collider& c : colliders) {

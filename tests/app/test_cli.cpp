@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "cloth_param_table.h"
 #include "default_models.h"
 #include "default_project.h"
 #include "io/mesh_io.h"
@@ -62,6 +63,40 @@ QJsonObject json(const std::string& s) {
 class TestCli : public QObject {
     Q_OBJECT
 private slots:
+    void simulationFlagsFollowTheParameterTable() {
+        // Every flag of the parameter table takes its closed limits and refuses a value beyond
+        // them with the table's words (usage error, exit 2), on a two-triangle sheet.
+        QTemporaryDir dir;
+        const std::string sheet =
+            writeText(dir, "sheet.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n");
+        const std::string out = dir.filePath("out.obj").toStdString();
+        int refused = 0;
+        for (const ClothParamSpec& spec : clothParamTable()) {
+            if (!spec.flag) continue;
+            const double span = spec.max - spec.min;
+            for (const double beyond : {spec.min - 0.01 * span, spec.max + 0.01 * span}) {
+                const Run r = cli({"simulate", sheet, "-o", out, "--steps", "1", spec.flag,
+                                   QString::number(beyond, 'g', 12).toStdString()});
+                QCOMPARE(r.status, 2);
+                QVERIFY2(r.err.find(spec.refusal()) != std::string::npos, r.err.c_str());
+                ++refused;
+            }
+            if (std::string_view(spec.flag) == "--steps") continue;  // 1e7 frames is a long run
+            for (const auto& [limit, open] :
+                 {std::pair{spec.min, spec.minOpen}, std::pair{spec.max, spec.maxOpen}}) {
+                if (open) continue;
+                const Run r = cli({"simulate", sheet, "-o", out, "--steps", "1", spec.flag,
+                                   QString::number(limit, 'g', 12).toStdString()});
+                QVERIFY2(r.status == 0, (std::string(spec.flag) + ": " + r.err).c_str());
+            }
+        }
+        QCOMPARE(refused, 16);  // eight flags, both sides
+        // The wind's speed (--wind x,y,z) is checked against the same table.
+        const Run wind = cli({"simulate", sheet, "-o", out, "--steps", "1", "--wind", "0,0,150"});
+        QCOMPARE(wind.status, 2);
+        QVERIFY(wind.err.find(clothParam("windStrength").refusal()) != std::string::npos);
+    }
+
     void killedSavesLeaveAValidFile() {
         // kill -9 at random moments of a save: the target is always absent, the old project or the
         // new one, complete (atomic replace); never a partial file.
@@ -392,7 +427,10 @@ private slots:
         QCOMPARE(loadProject(out).state.colliders.back().type, ColliderType::Mesh);
         QCOMPARE(cli({"simulate", "default", "-o", out, "--k", "-3"}).status, 2);
         QCOMPARE(cli({"simulate", "default", "-o", out, "--gravity", "0,x,0"}).status, 2);
-        QCOMPARE(cli({"simulate", "default", "-o", out, "--gravity", "0,-900,0"}).status, 3);
+        // Beyond the parameter table's limits is a usage error, like any option out of range.
+        const Run heavy = cli({"simulate", "default", "-o", out, "--gravity", "0,-900,0"});
+        QCOMPARE(heavy.status, 2);
+        QVERIFY(heavy.err.find("gravity must be a finite vector") != std::string::npos);
 
         // A mesh in millimetres is read as millimetres (and says so): it falls as the metre one
         // does; --units m overrides the guess, an unknown unit is refused.

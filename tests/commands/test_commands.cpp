@@ -2,10 +2,12 @@
 // harness; merging of slider drags.
 
 #include <QSignalSpy>
+#include <QTemporaryDir>
 #include <QTest>
 #include <random>
 #include <set>
 
+#include "cloth_param_table.h"
 #include "default_models.h"
 #include "errors.h"
 #include "fold_commands.h"
@@ -40,6 +42,78 @@ std::vector<Vec3> horizontalStroke(double x0, double y, int n) {
 class TestCommands : public QObject {
     Q_OBJECT
 private slots:
+    void parameterTableLimitsHoldOnEveryPath() {
+        // Each scalar of the parameter table, at its limits and just beyond them, through the
+        // solver's validation, the parameter command and a project saved and read back: the
+        // limits are accepted (closed ends) and a value beyond is refused with the table's words.
+        QTemporaryDir dir;
+        const std::string path = dir.filePath("p.drapery").toStdString();
+        Document doc;
+        doc.reset(test::makeGrid(4, 0.1), ProjectState{}, QString());
+        size_t checked = 0;
+        for (const ClothParamSpec& spec : clothParamTable()) {
+            const double span = spec.max - spec.min;
+            struct Case {
+                double value;
+                bool ok;
+            };
+            const Case cases[] = {{spec.min, !spec.minOpen},
+                                  {spec.max, !spec.maxOpen},
+                                  {spec.min - 0.01 * span, false},
+                                  {spec.max + 0.01 * span, false},
+                                  {std::nan(""), false}};
+            for (const Case& c : cases) {
+                if (std::isnan(c.value) && spec.integer) continue;  // an int holds no NaN
+                ClothParams p;
+                spec.set(p, c.value);
+                const QString label = QString("%1 = %2").arg(spec.key).arg(c.value);
+                // The solver's validation.
+                bool solverOk = true;
+                try {
+                    validateClothParams(p);
+                } catch (const InvalidInputError& e) {
+                    solverOk = false;
+                    QVERIFY2(std::string(e.what()) == spec.refusal(), qPrintable(label));
+                }
+                QVERIFY2(solverOk == c.ok, qPrintable(label));
+                // The parameter command refuses before anything is pushed.
+                const int steps = doc.undoStack()->count();
+                try {
+                    doc.undoStack()->push(new SetClothParamsCommand(&doc, "set", p));
+                    QVERIFY2(c.ok, qPrintable(label));
+                    QCOMPARE(spec.get(doc.state().cloth), spec.get(p));
+                    doc.undoStack()->undo();
+                } catch (const InvalidInputError& e) {
+                    QVERIFY2(!c.ok, qPrintable(label));
+                    QCOMPARE(std::string(e.what()), spec.refusal());
+                    QCOMPARE(doc.undoStack()->count(), steps);
+                }
+                QCOMPARE(doc.state().cloth, ClothParams{});
+                // A project holding the value loads exactly when the solver takes it.
+                if (std::isnan(c.value)) continue;  // JSON has no NaN
+                ProjectState state;
+                state.cloth = p;
+                saveProject(path, doc.mesh(), state);
+                bool loadOk = true;
+                try {
+                    const ProjectData back = loadProject(path);
+                    QCOMPARE(spec.get(back.state.cloth), spec.get(p));
+                } catch (const FileFormatError& e) {
+                    loadOk = false;
+                    QVERIFY2(std::string(e.what()).find(spec.refusal()) != std::string::npos,
+                             e.what());
+                }
+                QVERIFY2(loadOk == c.ok, qPrintable(label));
+                ++checked;
+            }
+        }
+        QCOMPARE(checked, clothParamTable().size() * 4);  // every limit and beyond, saved
+        // Vectors beyond their limits are refused too.
+        ClothParams heavy;
+        heavy.gravity = Vec3(0, -200, 0);
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, validateClothParams(heavy));
+    }
+
     void undoBudgetDropsTheOldestSteps() {
         // Simulation-like steps (every vertex moves: nothing to compact) of ~0.2 MB each under a
         // 1 MB budget: the oldest go, the newest stay exact, the clean mark follows its step.

@@ -53,7 +53,9 @@ std::vector<int> ViewPicker::facesInLasso(const QVector<QPointF>& polygon) const
                                  toScreen(polygon));
 }
 
-QSize ViewPicker::overlayImageSize() const { return m_view->overlayImageSize(); }
+QSize ViewPicker::overlayImageSize() const {
+    return m_view->overlayImageSize();
+}
 QPointF ViewPicker::overlayToView(const std::array<double, 2>& p) const {
     return m_view->overlayToView(p);
 }

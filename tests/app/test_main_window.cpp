@@ -13,6 +13,7 @@
 #include <QListWidget>
 #include <QMenuBar>
 #include <QMouseEvent>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
@@ -31,6 +32,7 @@
 
 #include "autosave.h"
 #include "cli.h"
+#include "cloth_param_table.h"
 #include "cloth_view.h"
 #include "default_models.h"
 #include "fold_panels.h"
@@ -127,9 +129,90 @@ QAction* findAction(QWidget* w, const QString& prefix) {
 
 }  // namespace
 
+// Starts a remesh from the window and lets the event loop run until it ends; true when it
+// pushed a Remesh step.
+bool remeshInWindow(MainWindow& w, const RemeshParams& p) {
+    UndoStack* stack = w.document()->undoStack();
+    const int before = stack->index();
+    if (!w.remesh(p)) return false;
+    if (!QTest::qWaitFor([&] { return !w.remeshing(); }, 300000)) return false;
+    return stack->index() > before && stack->text(stack->index() - 1) == "Remesh";
+}
+
 class TestMainWindow : public QObject {
     Q_OBJECT
 private slots:
+    void simulationPanelFollowsTheParameterTable() {
+        // Every typed field of the Simulation panel spans its parameter's range in the table (an
+        // open end one step inside), and typing a value pushes one step onto the document.
+        auto w = shownWindow("curtain");
+        QVERIFY(w);
+        SimulationPanel* panel = w->simulationPanel();
+        const std::pair<const char*, const char*> fields[] = {{"k", "KValue"},
+                                                              {"stretchRate", "StretchValue"},
+                                                              {"compressionLimit", "Compression"},
+                                                              {"bend", "Bend"},
+                                                              {"damping", "Damping"},
+                                                              {"friction", "Friction"},
+                                                              {"windStrength", "WindStrength"},
+                                                              {"turbulence", "Turbulence"}};
+        for (const auto& [key, name] : fields) {
+            const ClothParamSpec& spec = clothParam(key);
+            auto* box = panel->findChild<QDoubleSpinBox*>(name);
+            QVERIFY2(box, name);
+            const double tick = std::pow(10.0, -box->decimals());
+            QCOMPARE(box->minimum(), spec.minOpen ? spec.min + tick : spec.min);
+            QCOMPARE(box->maximum(), spec.maxOpen ? spec.max - tick : spec.max);
+        }
+        // The k field beside the slider: a fixed width, so its text never moves the slider.
+        auto* k = panel->findChild<QDoubleSpinBox*>("KValue");
+        QCOMPARE(k->minimumWidth(), k->maximumWidth());
+        const int steps = w->document()->undoStack()->count();
+        k->setValue(5000);
+        QCOMPARE(w->document()->state().cloth.k, 5000.0);
+        QCOMPARE(w->document()->undoStack()->count(), steps + 1);
+        QCOMPARE(panel->findChild<QSlider*>("KSlider")->value(),
+                 SimulationPanel::sliderFromK(5000));
+        w->document()->undoStack()->undo();
+        QCOMPARE(k->value(), ClothParams{}.k);
+    }
+
+    void brushesShowTheirReach() {
+        // The pin brush draws its circle under the pointer, and [ ] resize it visibly.
+        auto w = shownWindow("curtain");
+        QVERIFY(w);
+        ClothView* view = w->view();
+        QTRY_VERIFY(view->isValid());
+        const QPoint at(view->width() / 2, view->height() / 2);
+        const QImage plain = view->grabFramebuffer();
+        // Samples on a circle of this radius that differ visibly from the view without marks.
+        auto ringPixels = [&](double radius) {
+            const QImage shot = view->grabFramebuffer();
+            int marked = 0;
+            for (int a = 0; a < 360; a += 3) {
+                const QPoint p = at + QPoint(int(std::lround(radius * std::cos(a * M_PI / 180))),
+                                             int(std::lround(radius * std::sin(a * M_PI / 180))));
+                marked +=
+                    std::abs(shot.pixelColor(p).lightness() - plain.pixelColor(p).lightness()) > 30
+                        ? 1
+                        : 0;
+            }
+            return marked;
+        };
+        const double r = w->tools()->brushRadius();
+        view->setTool(ToolId::Pin);
+        QMouseEvent hover(QEvent::MouseMove, QPointF(at), view->mapToGlobal(QPointF(at)),
+                          Qt::NoButton, Qt::NoButton, {});
+        QCoreApplication::sendEvent(view, &hover);
+        const int with = ringPixels(r);
+        QVERIFY2(with >= 90, qPrintable(QString("%1 of 120 ring samples marked").arg(with)));
+        QVERIFY(ringPixels(2.5 * r) < 10);  // nothing drawn farther out
+        w->tools()->setBrushRadius(r * 2.5);
+        QVERIFY(ringPixels(2.5 * r) >= 90);
+        view->setTool(ToolId::Navigate);
+        QVERIFY(ringPixels(2.5 * r) < 10);
+    }
+
     void initTestCase() {
         QCoreApplication::setOrganizationName("DraperyTest");
         QStandardPaths::setTestModeEnabled(true);
@@ -158,7 +241,7 @@ private slots:
         QCOMPARE(view->overlayImageSize(), QSize(vw, vh));
         QCOMPARE(view->tool(), ToolId::Overlay);
         const auto& strokes = w->sketchPanel()->strokes();
-        QCOMPARE(strokes.size(), size_t(3));
+        QTRY_COMPARE(strokes.size(), size_t(3));  // found by a background job
         QCOMPARE(w->sketchPanel()->strokeList()->count(), 3);
         QCOMPARE(w->document()->undoStack()->count(), undoBefore + 1);  // "Import sketch image"
 
@@ -1234,7 +1317,7 @@ private slots:
         QVERIFY(findAction(&w, "&Smooth"));
         RemeshParams p;
         p.edgeLength = 0.04;
-        QVERIFY(w.remesh(p));
+        QVERIFY(remeshInWindow(w, p));
         QCOMPARE(doc->undoStack()->count(), 1);
         QCOMPARE(findAction(&w, "Undo")->text(), QString("Undo Remesh"));
         QVERIFY(doc->mesh().n_faces() < before.faces.size());
@@ -1279,9 +1362,11 @@ private slots:
         p.edgeLength = computeStats(doc->mesh()).meanEdgeLength / 2;  // ~4x the faces: a long run
 
         bool sawItRunning = false;
-        QTimer::singleShot(0, &w,
-                           [&] { sawItRunning = w.remeshing() && doc->undoStack()->count() == 0; });
-        QVERIFY(w.remesh(p));
+        QTimer::singleShot(0, &w, [&] {
+            sawItRunning = w.remeshing() && doc->undoStack()->count() == 0 &&
+                           w.statusBar()->findChild<QProgressBar*>("JobProgress")->isVisible();
+        });
+        QVERIFY(remeshInWindow(w, p));
         QVERIFY(sawItRunning);
         QVERIFY(!w.remeshing());
         QCOMPARE(doc->undoStack()->count(), 1);
@@ -1290,7 +1375,7 @@ private slots:
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
 
         QTimer::singleShot(0, &w, [&] { w.cancelRemesh(); });
-        QVERIFY(!w.remesh(p));
+        QVERIFY(!remeshInWindow(w, p));
         QVERIFY(w.statusBar()->currentMessage().contains("cancelled"));
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
         QCOMPARE(doc->undoStack()->index(), 0);
@@ -1298,7 +1383,7 @@ private slots:
         QTimer::singleShot(0, &w, [&] {
             doc->undoStack()->push(new SetPinsCommand(doc, {5, 6, 7}, true));
         });
-        QVERIFY(!w.remesh(p));
+        QVERIFY(!remeshInWindow(w, p));
         QVERIFY(w.lastError().contains("changed while it was being remeshed"));
         QCOMPARE(doc->undoStack()->count(), 1);
         QCOMPARE(doc->undoStack()->text(0), QString("Pin vertices"));
@@ -1310,7 +1395,7 @@ private slots:
             r.castShadows = !r.castShadows;
             doc->undoStack()->push(new SetRenderSettingsCommand(doc, "shadows", r));
         });
-        QVERIFY(w.remesh(p));
+        QVERIFY(remeshInWindow(w, p));
         QCOMPARE(doc->undoStack()->count(), 3);
         QCOMPARE(doc->undoStack()->text(2), QString("Remesh"));
         doc->undoStack()->undo();
@@ -1321,7 +1406,7 @@ private slots:
         QVERIFY(w.startSimulation(100000, true));
         QTest::qWait(100);
         RemeshParams same;
-        QVERIFY(w.remesh(same));
+        QVERIFY(remeshInWindow(w, same));
         QCOMPARE(doc->undoStack()->count(), 3);
         QCOMPARE(doc->undoStack()->text(1), QString("Simulate"));
         QCOMPARE(doc->undoStack()->text(2), QString("Remesh"));
