@@ -292,6 +292,16 @@ MainWindow::MainWindow(QWidget* parent)
 MainWindow::~MainWindow() = default;
 
 void MainWindow::createActions() {
+    createFileMenu();
+    createEditMenu();
+    createMeshMenu();
+    createFoldsMenu();
+    createSimulationMenu();
+    createViewMenu();
+    createToolBar();
+}
+
+void MainWindow::createFileMenu() {
     QMenu* file = menuBar()->addMenu(tr("&File"));
     QMenu* newMenu = file->addMenu(tr("&New"));
     for (const QString& name : embeddedModelNames()) {
@@ -318,11 +328,13 @@ void MainWindow::createActions() {
                     &MainWindow::exportImageDialog);
     file->addSeparator();
     file->addAction(tr("&Quit"), QKeySequence::Quit, this, &QWidget::close);
+}
 
+void MainWindow::createEditMenu() {
     QMenu* edit = menuBar()->addMenu(tr("&Edit"));
-    QAction* undo = m_doc->undoStack()->createUndoAction(this, tr("Undo"));
+    QAction* undo = m_undoAction = m_doc->undoStack()->createUndoAction(this, tr("Undo"));
     undo->setShortcut(QKeySequence::Undo);
-    QAction* redo = m_doc->undoStack()->createRedoAction(this, tr("Redo"));
+    QAction* redo = m_redoAction = m_doc->undoStack()->createRedoAction(this, tr("Redo"));
     // Ctrl+Shift+Z and Ctrl+Y everywhere, and the platform's own redo keys once each: a key
     // listed twice makes Qt's shortcut ambiguous, and then it triggers nothing (on X11 the
     // platform's redo is Ctrl+Shift+Z, and the redo keys did nothing).
@@ -341,7 +353,9 @@ void MainWindow::createActions() {
             undoBudgetMB(), 16, 65536, 16, &ok);
         if (ok) setUndoBudgetMB(mb);
     });
+}
 
+void MainWindow::createMeshMenu() {
     QMenu* meshMenu = menuBar()->addMenu(tr("&Mesh"));
     meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), this, &MainWindow::remeshDialog);
     meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), this,
@@ -352,7 +366,9 @@ void MainWindow::createActions() {
            "smooths harder"),
         tr("Smoothing brush: drag over the cloth to smooth it there; one undo step per "
            "stroke"));
+}
 
+void MainWindow::createFoldsMenu() {
     QMenu* folds = menuBar()->addMenu(tr("F&olds"));
     m_sketchAction =
         addToolAction(folds, tr("&Sketch Folds"), "SketchTool", "S", ToolId::Sketch,
@@ -411,7 +427,9 @@ void MainWindow::createActions() {
     QAction* del = folds->addAction(tr("&Delete Fold"), QKeySequence::Delete, this,
                                     [this] { m_foldList->deleteSelected(); });
     del->setObjectName("DeleteFoldAction");
+}
 
+void MainWindow::createSimulationMenu() {
     QMenu* sim = menuBar()->addMenu(tr("&Simulation"));
     sim->addAction(tr("&Run"), QKeySequence("Space"), this, [this] {
         if (m_runner->running())
@@ -426,7 +444,9 @@ void MainWindow::createActions() {
                                 tr("Pin: brush over the cloth to pin, Shift+brush to unpin"));
     m_bodiesMenu = sim->addMenu(tr("&Bodies"));
     rebuildBodiesMenu();
+}
 
+void MainWindow::createViewMenu() {
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->setObjectName("ViewMenu");
     view->addAction(tr("&Fit to View"), QKeySequence("F"), m_view, &ClothView::fitToView);
@@ -449,6 +469,24 @@ void MainWindow::createActions() {
     view->addSeparator();
     m_bookmarksMenu = view->addMenu(tr("Boo&kmarks"));
     rebuildBookmarksMenu();
+    createStyleActions(view);
+    QAction* wire = view->addAction(tr("&Wireframe Overlay"));
+    wire->setCheckable(true);
+    wire->setShortcut(QKeySequence("W"));
+    connect(wire, &QAction::toggled, m_view, &ClothView::setWireframe);
+    QAction* colliders = view->addAction(tr("Show &Bodies"));
+    colliders->setCheckable(true);
+    colliders->setChecked(true);
+    connect(colliders, &QAction::toggled, m_view, &ClothView::setShowColliders);
+    QAction* pins = view->addAction(tr("Show &Pins"));
+    pins->setCheckable(true);
+    pins->setChecked(true);
+    connect(pins, &QAction::toggled, m_view, &ClothView::setShowPins);
+    view->addSeparator();
+}
+
+// The render style, colours, switches and light: document settings, each change undoable.
+void MainWindow::createStyleActions(QMenu* view) {
     QMenu* style = view->addMenu(tr("&Style"));
     auto* styles = new QActionGroup(this);
     for (auto [label, value] :
@@ -526,20 +564,9 @@ void MainWindow::createActions() {
         m_doc->undoStack()->push(
             new SetRenderSettingsCommand(m_doc, tr("Change the light intensity"), r));
     });
-    QAction* wire = view->addAction(tr("&Wireframe Overlay"));
-    wire->setCheckable(true);
-    wire->setShortcut(QKeySequence("W"));
-    connect(wire, &QAction::toggled, m_view, &ClothView::setWireframe);
-    QAction* colliders = view->addAction(tr("Show &Bodies"));
-    colliders->setCheckable(true);
-    colliders->setChecked(true);
-    connect(colliders, &QAction::toggled, m_view, &ClothView::setShowColliders);
-    QAction* pins = view->addAction(tr("Show &Pins"));
-    pins->setCheckable(true);
-    pins->setChecked(true);
-    connect(pins, &QAction::toggled, m_view, &ClothView::setShowPins);
-    view->addSeparator();
+}
 
+void MainWindow::createToolBar() {
     QToolBar* bar = addToolBar(tr("Main"));
     bar->setObjectName("MainToolBar");
     // The menu's actions read "Undo Remesh"; on the toolbar a label that changes length with
@@ -554,8 +581,8 @@ void MainWindow::createActions() {
         QObject::connect(full, &QAction::changed, a, sync);
         sync();
     };
-    shortCopy(undo, tr("Undo"));
-    shortCopy(redo, tr("Redo"));
+    shortCopy(m_undoAction, tr("Undo"));
+    shortCopy(m_redoAction, tr("Redo"));
     bar->addSeparator();
     bar->addAction(m_sketchAction);
     bar->addAction(m_concaveAction);

@@ -119,6 +119,16 @@ private slots:
 
 private:
     void createActions();
+    void createFileMenu();
+    void createEditMenu();
+    void createMeshMenu();
+    void createFoldsMenu();
+    void createSimulationMenu();
+    void createViewMenu();
+    void createStyleActions(QMenu* view);
+    void createToolBar();
+    QAction* m_undoAction = nullptr;
+    QAction* m_redoAction = nullptr;
     void updateTitle();
     void updateStatus();
     void addRecentFile(const QString& path);

@@ -129,12 +129,15 @@ QAction* findAction(QWidget* w, const QString& prefix) {
 
 }  // namespace
 
-// Starts a remesh from the window and lets the event loop run until it ends; true when it
+// Starts a remesh from the window, does `meanwhile` while it runs (its result cannot have landed
+// yet: that needs the event loop), and lets the event loop run until it ends; true when it
 // pushed a Remesh step.
-bool remeshInWindow(MainWindow& w, const RemeshParams& p) {
+bool remeshInWindow(MainWindow& w, const RemeshParams& p,
+                    const std::function<void()>& meanwhile = {}) {
     UndoStack* stack = w.document()->undoStack();
-    const int before = stack->index();
     if (!w.remesh(p)) return false;
+    const int before = stack->index();
+    if (meanwhile) meanwhile();
     if (!QTest::qWaitFor([&] { return !w.remeshing(); }, 300000)) return false;
     return stack->index() > before && stack->text(stack->index() - 1) == "Remesh";
 }
@@ -1374,28 +1377,25 @@ private slots:
         doc->undoStack()->undo();
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
 
-        QTimer::singleShot(0, &w, [&] { w.cancelRemesh(); });
-        QVERIFY(!remeshInWindow(w, p));
+        QVERIFY(!remeshInWindow(w, p, [&] { w.cancelRemesh(); }));
         QVERIFY(w.statusBar()->currentMessage().contains("cancelled"));
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
         QCOMPARE(doc->undoStack()->index(), 0);
 
-        QTimer::singleShot(0, &w, [&] {
+        QVERIFY(!remeshInWindow(w, p, [&] {
             doc->undoStack()->push(new SetPinsCommand(doc, {5, 6, 7}, true));
-        });
-        QVERIFY(!remeshInWindow(w, p));
+        }));
         QVERIFY(w.lastError().contains("changed while it was being remeshed"));
         QCOMPARE(doc->undoStack()->count(), 1);
         QCOMPARE(doc->undoStack()->text(0), QString("Pin vertices"));
         QCOMPARE(doc->mesh().n_faces(), before.faces.size());
 
         // A render-setting change meanwhile does not touch the mesh: the remesh still lands.
-        QTimer::singleShot(0, &w, [&] {
+        QVERIFY(remeshInWindow(w, p, [&] {
             RenderSettings r = doc->state().render;
             r.castShadows = !r.castShadows;
             doc->undoStack()->push(new SetRenderSettingsCommand(doc, "shadows", r));
-        });
-        QVERIFY(remeshInWindow(w, p));
+        }));
         QCOMPARE(doc->undoStack()->count(), 3);
         QCOMPARE(doc->undoStack()->text(2), QString("Remesh"));
         doc->undoStack()->undo();
