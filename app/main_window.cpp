@@ -513,11 +513,11 @@ void MainWindow::createStyleActions(QMenu* view) {
         const char* step;
         Color RenderSettings::*member;
     };
-    for (const ColourChoice& choice :
-         {ColourChoice{"Background &Colour…", "Change the background", &RenderSettings::background},
-          ColourChoice{"Cloth Colour…", "Change the cloth colour", &RenderSettings::clothFront},
-          ColourChoice{"Back Side Colour…", "Change the back colour",
-                       &RenderSettings::clothBack}}) {
+    const ColourChoice choices[] = {
+        {"Background &Colour…", "Change the background", &RenderSettings::background},
+        {"Cloth Colour…", "Change the cloth colour", &RenderSettings::clothFront},
+        {"Back Side Colour…", "Change the back colour", &RenderSettings::clothBack}};
+    for (const ColourChoice& choice : choices) {
         view->addAction(tr(choice.label), this, [this, choice] {
             const Color& now = m_doc->state().render.*choice.member;
             const QColor c = QColorDialog::getColor(
@@ -621,10 +621,11 @@ bool MainWindow::openFile(const QString& path) {
             QStringList lines;
             for (const auto& r : repairs) lines << QString::fromStdString(r);
             note += tr(" — repaired: %1").arg(lines.join("; "));
+            const QString list = lines.join("\n• ");
             if (m_modalDialogs)
                 QMessageBox::information(this, tr("Mesh repaired"),
                                          tr("%1 was imported with repairs:\n• %2")
-                                             .arg(QFileInfo(path).fileName(), lines.join("\n• ")));
+                                             .arg(QFileInfo(path).fileName(), list));
         }
         statusBar()->showMessage(note, 8000);
         updateStatus();

@@ -22,8 +22,9 @@ std::string number(double v) {
 
 const std::vector<ClothParamSpec> kTable = {
     {"k", "--k", "k-value", "the spring stiffness k", "N/m",
-     "Structural spring stiffness: larger is stiffer cloth with fewer folds (paper §3.1.1)", 0, 1e7,
-     true, false, false, DRAPERY_FIELD(k)},
+     "Structural spring stiffness: larger is stiffer cloth with fewer folds "
+     "(paper §3.1.1)",
+     0, 1e7, true, false, false, DRAPERY_FIELD(k)},
     {"stretchRate", "--stretch", "Stretch rate", "the stretch rate", "",
      "Provot's limit: no spring longer than this times its rest length (paper §3.1.1)", 1, 10,
      false, false, false, DRAPERY_FIELD(stretchRate)},

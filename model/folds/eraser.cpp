@@ -598,9 +598,9 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     report.holes = loops.size();
     for (char c : selected) report.facesRemoved += c ? 1 : 0;
 
-    // The patch is remeshed and smoothed as a small mesh of its own — the fill plus a frame of the
-    // unselected faces around its outline, which keeps the outline fixed — so the cost follows
-    // the patch, not the cloth; then the whole mesh is rebuilt once.
+    // The patch is remeshed and smoothed as a small mesh of its own — the fill plus a frame of
+    // the unselected faces around its outline, which keeps the outline fixed — so the cost
+    // follows the patch, not the cloth; then the whole mesh is rebuilt once.
     std::vector<char> onRing(nv, 0);  // loop vertices are all original ones
     std::vector<uint32_t> ring;
     for (const auto& loop : loops)

@@ -1,9 +1,9 @@
 #pragma once
 // The fold eraser (paper §3.2.1, Algorithm 1): the selected faces are deleted and each resulting
-// hole is filled by the minimum-angle advancing front — repeatedly take the smallest inner angle of
-// the hole's loop; below π/2 join its two neighbours into a triangle, otherwise put a new vertex
-// on the angle's bisector, at the mean of the two adjacent edge lengths, and make two triangles
-// (the listing's "2/π" is read as π/2) — then the patch is remeshed locally twice and
+// hole is filled by the minimum-angle advancing front — repeatedly take the smallest inner angle
+// of the hole's loop; below π/2 join its two neighbours into a triangle, otherwise put a new
+// vertex on the angle's bisector, at the mean of the two adjacent edge lengths, and make two
+// triangles (the listing's "2/π" is read as π/2) — then the patch is remeshed locally twice and
 // Taubin-smoothed once, with its border ring fixed.
 //
 // Angles and bisectors are measured in the plane of the hole (the area-weighted normal of the

@@ -162,8 +162,8 @@ public:
             r.collapses += collapseShort(&merged);
             step();
             // The last flips have no relaxation after them to even out the thin triangles they
-            // make: they may not go below kFinalFlipAngle (the skirt's worst angle 21.4° -> 26.6°,
-            // Hausdorff 0.0136 -> 0.0111 L, valence 6 90.2% -> 89.5%).
+            // make: they may not go below kFinalFlipAngle (the skirt's worst angle 21.4° ->
+            // 26.6°, Hausdorff 0.0136 -> 0.0111 L, valence 6 90.2% -> 89.5%).
             r.flips += equalizeValences(std::cos(kFinalFlipAngle * M_PI / 180.0));
             r.flips += flipCurveCorners();
             r.flips += removeCaps();

@@ -242,8 +242,9 @@ SweepFound provotSweepPlain(const ProvotSweep& p, size_t first, size_t last, boo
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define DRAPERY_HAVE_AVX_PATH 1
 
-// |d_i|² of four differences d_i = (x, y, z, 0), as the plain loops compute it, (dx² + dy²) + dz²:
-// (x0 x1 z0 z1), (y0 y1 0 0), (x2 x3 z2 z3), (y2 y3 0 0) -> the x, y and z of the four.
+// |d_i|² of four differences d_i = (x, y, z, 0), as the plain loops compute it,
+// (dx² + dy²) + dz²: (x0 x1 z0 z1), (y0 y1 0 0), (x2 x3 z2 z3), (y2 y3 0 0) -> the x, y and z of
+// the four.
 __attribute__((target("avx"), always_inline)) inline __m256d squaredLengths4(__m256d d0, __m256d d1,
                                                                              __m256d d2,
                                                                              __m256d d3) {
@@ -573,10 +574,10 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params,
             begin = end;
         }
     }
-    // Tethers (long-range attachments, Kim, Chentanez and Müller 2012): every free vertex may be at
-    // most s times its rest geodesic distance from its nearest pin. A chain of springs each within
-    // s · L0 satisfies this already, so it never over-constrains; it removes the stretch a hanging
-    // cloth accumulates from row to row, which Provot's local sweeps shorten only slowly.
+    // Tethers (long-range attachments, Kim, Chentanez and Müller 2012): every free vertex may be
+    // at most s times its rest geodesic distance from its nearest pin. A chain of springs each
+    // within s · L0 satisfies this already, so it never over-constrains; it removes the stretch a
+    // hanging cloth accumulates from row to row, which Provot's local sweeps shorten only slowly.
     m_tetherPin.assign(m_n, -1);
     m_tetherLength.assign(m_n, std::numeric_limits<double>::infinity());
     {
@@ -944,10 +945,11 @@ void ClothSolver::frame() {
     measure(h);
     ++m_stats.frames;
     // The sub-steps' sweeps adapt to the state: one more for the next frame when this one's last
-    // sub-step could not bring every spring within kStretchToAdapt · s, one fewer when it converged
-    // and the cloth is not gaining energy (a cloth still falling freely needs few corrections now
-    // and many when it lands). The limit then holds within 1% of s at any k and s: two sweeps
-    // left the default skirt falling without its bodies at 1.0106 s, and k 400, s 1.02 at 1.019 s.
+    // sub-step could not bring every spring within kStretchToAdapt · s, one fewer when it
+    // converged and the cloth is not gaining energy (a cloth still falling freely needs few
+    // corrections now and many when it lands). The limit then holds within 1% of s at any k and s:
+    // two sweeps left the default skirt falling without its bodies at 1.0106 s, and k 400, s 1.02
+    // at 1.019 s.
     const bool converged = m_stats.provotSweeps < m_options.maxProvotSweeps;
     if (!converged && m_stats.maxStretch > kStretchToAdapt * m_params.stretchRate)
         m_substepSweeps = std::min(m_substepSweeps + 1, kMaxSubstepSweeps);

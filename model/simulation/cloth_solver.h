@@ -9,9 +9,9 @@
 // (dt < 2 / sqrt(sum 2k / m), taken with a 0.8 margin), and no fewer than it takes to keep
 // gravity's pull within one sub-step small against the edges (g dt² <= 2e-4 of the mean edge: this
 // bounds a soft cloth's sub-step), so no user ever picks a dt. After each sub-step Provot's
-// correction shortens every structural spring longer than s · L0 back to s · L0 — both ends half
-// each, only the free end next to a pin — sweeping the springs in breadth-first order from the
-// pins until the limit holds (alternating the sweep direction). Before the sweeps, tethers keep
+// correction shortens every structural spring longer than s · L0 back to s · L0 — both ends
+// half each, only the free end next to a pin — sweeping the springs in breadth-first order from
+// the pins until the limit holds (alternating the sweep direction). Before the sweeps, tethers keep
 // each vertex within s times its rest geodesic distance of its nearest pin (Kim et al., "Long
 // Range Attachments", SCA 2012), which removes the stretch a hanging cloth accumulates row by row.
 // Intermediate sub-steps get one to eight sweeps (more while frames end beyond the limit, fewer

@@ -350,7 +350,8 @@ void smoothPolyline(std::vector<P2>& p, bool closed, double sigma) {
 // Zhang & Suen (1984), "A fast parallel algorithm for thinning digital patterns", with the same
 // two sub-iterations as OpenCV's ximgproc::thinning, but visiting only the ink's current border:
 // a pixel can only be deleted when one of its 4-neighbours is background, and a pixel only joins
-// the border when a neighbour is deleted. Cost O(ink pixels × passes) instead of O(image × passes).
+// the border when a neighbour is deleted. Cost O(ink pixels × passes) instead of
+// O(image × passes).
 cv::Mat thinImage(const cv::Mat& mask) {  // mask: CV_8U, non-zero is ink
     const int w = mask.cols + 2, h = mask.rows + 2;
     std::vector<uint8_t> img(size_t(w) * h, 0);

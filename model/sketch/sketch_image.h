@@ -98,8 +98,8 @@ SketchExtraction extractSketchStrokes(const SketchImage& image,
 // OpenCV's ximgproc::thinning at a cost proportional to the ink rather than the image.
 std::vector<uint8_t> thinZhangSuen(const std::vector<uint8_t>& mask, int width, int height);
 
-// Image pixel (pixel-centre coordinates) → viewport position ((0, 0) the top-left corner), for the
-// placement described at OverlayPlacement (project_state.h).
+// Image pixel (pixel-centre coordinates) → viewport position ((0, 0) the top-left corner), for
+// the placement described at OverlayPlacement (project_state.h).
 std::array<double, 2> imageToViewport(const OverlayPlacement& placement, int imageWidth,
                                       int imageHeight, double viewportWidth, double viewportHeight,
                                       const std::array<double, 2>& imagePoint);

@@ -372,7 +372,8 @@ private slots:
         // Off the cloth, a bad profile, a broken file: refused, nothing written.
         const std::string off =
             write("o.json", R"({"camera": {"position": [0, 0.74, 3.2], "focalPoint": [0, 0.74, 0],
-            "viewUp": [0, 1, 0], "viewAngle": 30}, "viewport": [1000, 800], "screen": [[5, 5], [20, 8]]})");
+            "viewUp": [0, 1, 0], "viewAngle": 30}, "viewport": [1000, 800],
+            "screen": [[5, 5], [20, 8]]})");
         const std::string none = dir.filePath("none.drapery").toStdString();
         r = cli({"fold", "default", "-o", none, "--stroke", off});
         QCOMPARE(r.status, 3);

@@ -508,7 +508,8 @@ private slots:
             open(0.5, 0.15, 0);
         const Vec3 wallLow(0.5, -0.12, -0.3), wallHigh(0.5, 1.12, -0.3);
         const double dFold = lightness(lit, underFold) - lightness(shaded, underFold);
-        // The wall gets the light more squarely at 40° (the sheet's shadow 0.3 · tan 40° below it).
+        // The wall gets the light more squarely at 40° (the sheet's shadow 0.3 · tan 40° below
+        // it).
         const QImage wallLit = render(false, 40), wallShaded = render(true, 40);
         const double dWall = lightness(wallLit, wallLow) - lightness(wallShaded, wallLow);
         const QString report =

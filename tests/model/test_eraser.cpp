@@ -96,8 +96,8 @@ private slots:
         qInfo("draped skirt: %d erased (%d with a triangle under 20°, worst %.1f°), %d refused",
               erased, below20, worst, refused);
         QVERIFY(erased >= 175);
-        // Large patches over folds once had triangles down to 3° (22 under 20°), before the faired
-        // fill was remeshed once more and flipped for larger angles.
+        // Large patches over folds once had triangles down to 3° (22 under 20°), before the
+        // faired fill was remeshed once more and flipped for larger angles.
         QVERIFY(below20 <= 3);
         QVERIFY(worst > 12);
     }
