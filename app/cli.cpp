@@ -427,6 +427,25 @@ Vec3 viewDirection(const std::string& v) {
     throw UsageError("--view is front, back, left or right");
 }
 
+// The strokes found in a drawing and the figures of the search, as drapery-cli reports them.
+QJsonObject extractionJson(const SketchExtraction& ex, QJsonArray& strokes) {
+    for (const SketchStroke& st : ex.strokes) {
+        QJsonArray pts;
+        for (const auto& q : st.points) pts.append(QJsonArray{q[0], q[1]});
+        strokes.append(QJsonObject{{"points", pts},
+                                   {"polarity", st.convex ? "convex" : "concave"},
+                                   {"ink", inkName(st.ink)},
+                                   {"length", st.length},
+                                   {"lineWidth", st.lineWidth}});
+    }
+    return QJsonObject{{"width", ex.width},
+                       {"height", ex.height},
+                       {"workingScale", ex.workingScale},
+                       {"specksRemoved", qint64(ex.specksRemoved)},
+                       {"shortDropped", qint64(ex.shortDropped)},
+                       {"gapsBridged", qint64(ex.gapsBridged)}};
+}
+
 int cmdImportSketch(const Args& a) {
     checkFlags(a, {"--json", "--ascii", "--strokes-only"});
     checkValues(a, {"--image", "--camera", "--view", "--viewport", "--threshold", "--min-length",
@@ -447,21 +466,7 @@ int cmdImportSketch(const Args& a) {
     const SketchExtraction ex =
         extractSketchStrokes(decoded.image, sp, decoded.originalWidth, decoded.originalHeight);
     QJsonArray strokes;
-    for (const SketchStroke& st : ex.strokes) {
-        QJsonArray pts;
-        for (const auto& q : st.points) pts.append(QJsonArray{q[0], q[1]});
-        strokes.append(QJsonObject{{"points", pts},
-                                   {"polarity", st.convex ? "convex" : "concave"},
-                                   {"ink", inkName(st.ink)},
-                                   {"length", st.length},
-                                   {"lineWidth", st.lineWidth}});
-    }
-    const QJsonObject image{{"width", ex.width},
-                            {"height", ex.height},
-                            {"workingScale", ex.workingScale},
-                            {"specksRemoved", qint64(ex.specksRemoved)},
-                            {"shortDropped", qint64(ex.shortDropped)},
-                            {"gapsBridged", qint64(ex.gapsBridged)}};
+    const QJsonObject image = extractionJson(ex, strokes);
     if (a.flag("--strokes-only")) {
         if (!a.output.empty()) throw UsageError("--strokes-only writes no OUTPUT");
         if (ex.strokes.empty())

@@ -38,6 +38,7 @@
 #include "autosave.h"
 #include "background_jobs.h"
 #include "cloth_view.h"
+#include "document_menus.h"
 #include "embedded_models.h"
 #include "errors.h"
 #include "fold_commands.h"
@@ -46,6 +47,7 @@
 #include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
 #include "geometry_commands.h"
+#include "image_export.h"
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
@@ -225,8 +227,6 @@ MainWindow::MainWindow(QWidget* parent)
                 }
             }
         }
-        if (c & Document::Colliders) rebuildBodiesMenu();
-        if (c & Document::Render) rebuildBookmarksMenu();
         if (c & Document::Overlay) syncSketchPanel();
         // An edit of the cloth during a run makes the run's result meaningless.
         if (m_runner->running() && !m_applyingRun &&
@@ -247,8 +247,6 @@ MainWindow::MainWindow(QWidget* parent)
             m_runInvalidated = true;
             m_runner->stop();
         }
-        rebuildBodiesMenu();
-        rebuildBookmarksMenu();
         showFold(m_foldList->selectedFold());
         m_sketchPanel->clearStrokes();
         m_view->setOverlayStrokes({});
@@ -442,8 +440,11 @@ void MainWindow::createSimulationMenu() {
     m_pinAction = addToolAction(sim, tr("&Pin Tool"), "PinTool", "P", ToolId::Pin,
                                 tr("Brush over the cloth to pin it (P); Shift unpins"),
                                 tr("Pin: brush over the cloth to pin, Shift+brush to unpin"));
-    m_bodiesMenu = sim->addMenu(tr("&Bodies"));
-    rebuildBodiesMenu();
+    m_bodies = new BodiesMenu(m_doc, this);
+    sim->addMenu(m_bodies);
+    connect(m_bodies, &BodiesMenu::message, this,
+            [this](const QString& text, int ms) { statusBar()->showMessage(text, ms); });
+    connect(m_bodies, &BodiesMenu::failed, this, &MainWindow::showError);
 }
 
 void MainWindow::createViewMenu() {
@@ -467,9 +468,9 @@ void MainWindow::createViewMenu() {
                          [this, dir] { m_view->setViewDirection(dir); });
     }
     view->addSeparator();
-    m_bookmarksMenu = view->addMenu(tr("Boo&kmarks"));
-    rebuildBookmarksMenu();
-    createStyleActions(view);
+    m_bookmarks = new BookmarksMenu(m_doc, m_view, this);
+    view->addMenu(m_bookmarks);
+    new RenderActions(m_doc, view, this);
     QAction* wire = view->addAction(tr("&Wireframe Overlay"));
     wire->setCheckable(true);
     wire->setShortcut(QKeySequence("W"));
@@ -483,87 +484,6 @@ void MainWindow::createViewMenu() {
     pins->setChecked(true);
     connect(pins, &QAction::toggled, m_view, &ClothView::setShowPins);
     view->addSeparator();
-}
-
-// The render style, colours, switches and light: document settings, each change undoable.
-void MainWindow::createStyleActions(QMenu* view) {
-    QMenu* style = view->addMenu(tr("&Style"));
-    auto* styles = new QActionGroup(this);
-    for (auto [label, value] :
-         {std::pair{"&Shaded", RenderStyle::Shaded}, std::pair{"&Flat", RenderStyle::Flat},
-          std::pair{"&Toon", RenderStyle::Toon}, std::pair{"&Line Art", RenderStyle::LineArt}}) {
-        QAction* a = style->addAction(tr(label));
-        a->setCheckable(true);
-        a->setChecked(value == RenderSettings{}.style);
-        styles->addAction(a);
-        const RenderStyle v = value;
-        connect(a, &QAction::triggered, this, [this, v] {
-            RenderSettings r = m_doc->state().render;
-            r.style = v;
-            m_doc->undoStack()->push(
-                new SetRenderSettingsCommand(m_doc, tr("Change the style"), r));
-        });
-        connect(m_doc, &Document::changed, a, [this, a, v](Document::ChangeSet c) {
-            if (c & Document::Render) a->setChecked(m_doc->state().render.style == v);
-        });
-    }
-    // One colour picker per render colour.
-    struct ColourChoice {
-        const char* label;
-        const char* step;
-        Color RenderSettings::*member;
-    };
-    const ColourChoice choices[] = {
-        {"Background &Colour…", "Change the background", &RenderSettings::background},
-        {"Cloth Colour…", "Change the cloth colour", &RenderSettings::clothFront},
-        {"Back Side Colour…", "Change the back colour", &RenderSettings::clothBack}};
-    for (const ColourChoice& choice : choices) {
-        view->addAction(tr(choice.label), this, [this, choice] {
-            const Color& now = m_doc->state().render.*choice.member;
-            const QColor c = QColorDialog::getColor(
-                QColor::fromRgbF(float(now[0]), float(now[1]), float(now[2])), this,
-                tr(choice.label).remove('&').remove(QChar(0x2026)));
-            if (!c.isValid()) return;
-            RenderSettings r = m_doc->state().render;
-            r.*choice.member = {c.redF(), c.greenF(), c.blueF()};
-            m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr(choice.step), r));
-        });
-    }
-    // Render switches kept in the document (undoable, saved).
-    struct RenderToggle {
-        const char* label;
-        const char* step;
-        bool RenderSettings::*member;
-    };
-    for (const RenderToggle& t :
-         {RenderToggle{"&Ambient Occlusion", "Toggle ambient occlusion",
-                       &RenderSettings::ambientOcclusion},
-          RenderToggle{"Cast &Shadows", "Toggle shadows", &RenderSettings::castShadows},
-          RenderToggle{"Fold &Lines in Line Art", "Toggle fold lines",
-                       &RenderSettings::foldLines}}) {
-        QAction* a = view->addAction(tr(t.label));
-        a->setCheckable(true);
-        a->setChecked(RenderSettings{}.*t.member);
-        connect(a, &QAction::triggered, this, [this, t](bool on) {
-            RenderSettings r = m_doc->state().render;
-            r.*t.member = on;
-            m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr(t.step), r));
-        });
-        connect(m_doc, &Document::changed, a, [this, a, t](Document::ChangeSet c) {
-            if (c & Document::Render) a->setChecked(m_doc->state().render.*t.member);
-        });
-    }
-    view->addAction(tr("Light &Intensity…"), this, [this] {
-        bool ok = false;
-        const double v = QInputDialog::getDouble(
-            this, tr("Light intensity"), tr("Key light intensity (1 = default):"),
-            m_doc->state().render.lightIntensity, 0.05, 4.0, 2, &ok);
-        if (!ok) return;
-        RenderSettings r = m_doc->state().render;
-        r.lightIntensity = v;
-        m_doc->undoStack()->push(
-            new SetRenderSettingsCommand(m_doc, tr("Change the light intensity"), r));
-    });
 }
 
 void MainWindow::createToolBar() {
@@ -688,98 +608,22 @@ bool MainWindow::exportMeshTo(const QString& path) {
 }
 
 bool MainWindow::exportImage(const QString& path, const QSize& size, bool transparent) {
-    const QString ext = QFileInfo(path).suffix().toLower();
-    if (ext != "png" && ext != "jpg" && ext != "jpeg" && ext != "svg") {
-        showError(tr("Cannot export the image"), tr("Choose a .png, .jpg or .svg file name"));
-        return false;
-    }
-    if (ext == "svg") {
-        // The line-art layer (outlines, creases, fold ridges by polarity) as vectors to trace over.
-        try {
-            if (size.width() < 1 || size.height() < 1 || size.width() > 8192 ||
-                size.height() > 8192)
-                throw InvalidInputError("an image is 1 to 8192 pixels on a side");
-            LineArtParams params;
-            params.foldRidges = m_doc->state().render.foldLines;
-            const auto paths = visibleLineArt(m_doc->mesh(), m_doc->state().folds, m_view->camera(),
-                                              size.width(), size.height(), params);
-            atomicWriteFile(path.toStdString(), lineArtSvg(paths, size.width(), size.height()));
-            statusBar()->showMessage(tr("Exported the fold lines to %1 (%2 paths)")
-                                         .arg(QFileInfo(path).fileName())
-                                         .arg(paths.size()),
-                                     6000);
-            return true;
-        } catch (const std::exception& e) {
-            showError(tr("Cannot export the fold lines"), QString::fromStdString(e.what()));
-            return false;
-        }
-    }
     try {
-        QApplication::setOverrideCursor(Qt::WaitCursor);
-        statusBar()->showMessage(tr("Rendering %1 x %2…").arg(size.width()).arg(size.height()));
-        QCoreApplication::processEvents();
-        QImage image = m_view->renderImage(size, transparent && ext == "png");
-        QByteArray bytes;
-        QBuffer buffer(&bytes);
-        buffer.open(QIODevice::WriteOnly);
-        if (!image.save(&buffer, ext == "png" ? "PNG" : "JPEG", ext == "png" ? -1 : 92))
-            throw FileWriteError("the image could not be encoded");
-        atomicWriteFile(path.toStdString(), bytes.toStdString());
-        QApplication::restoreOverrideCursor();
-        statusBar()->showMessage(tr("Exported %1 (%2 x %3)")
-                                     .arg(QFileInfo(path).fileName())
-                                     .arg(size.width())
-                                     .arg(size.height()),
-                                 6000);
-        return true;
+        return m_jobs->start(makeImageExportJob(m_view, *m_doc, path, size, transparent), m_doc);
     } catch (const std::exception& e) {
-        QApplication::restoreOverrideCursor();
         showError(tr("Cannot export the image"), QString::fromStdString(e.what()));
         return false;
     }
 }
 
 void MainWindow::exportImageDialog() {
-    QDialog dialog(this);
-    dialog.setWindowTitle(tr("Export Image"));
-    auto* width = new QSpinBox(&dialog);
-    auto* height = new QSpinBox(&dialog);
-    for (QSpinBox* s : {width, height}) s->setRange(16, 8192);
-    width->setValue(m_view->width() * 2);
-    height->setValue(m_view->height() * 2);
-    auto* keepAspect = new QCheckBox(tr("Keep the view's proportions"), &dialog);
-    keepAspect->setChecked(true);
-    auto* transparent = new QCheckBox(tr("Transparent background (PNG)"), &dialog);
-    const double aspect = double(m_view->width()) / std::max(1, m_view->height());
-    connect(width, qOverload<int>(&QSpinBox::valueChanged), &dialog, [=](int w) {
-        if (keepAspect->isChecked()) {
-            const QSignalBlocker block(height);
-            height->setValue(std::clamp(int(std::lround(w / aspect)), 16, 8192));
-        }
-    });
-    connect(height, qOverload<int>(&QSpinBox::valueChanged), &dialog, [=](int h) {
-        if (keepAspect->isChecked()) {
-            const QSignalBlocker block(width);
-            width->setValue(std::clamp(int(std::lround(h * aspect)), 16, 8192));
-        }
-    });
-    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
-    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
-    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
-    auto* form = new QFormLayout(&dialog);
-    form->addRow(tr("Width"), width);
-    form->addRow(tr("Height"), height);
-    form->addRow(keepAspect);
-    form->addRow(transparent);
-    form->addRow(buttons);
-    if (dialog.exec() != QDialog::Accepted) return;
-    QString path = QFileDialog::getSaveFileName(
-        this, tr("Export image"), suggestedPath("image", "png"),
-        tr("PNG image (*.png);;JPEG image (*.jpg *.jpeg);;SVG fold lines (*.svg)"));
-    if (path.isEmpty()) return;
-    if (QFileInfo(path).suffix().isEmpty()) path += ".png";
-    rememberFolder("image", path);
-    exportImage(path, QSize(width->value(), height->value()), transparent->isChecked());
+    // Opens at the last image this window exported (the name stays between exports).
+    ExportImageDialog dialog(m_lastImage.isEmpty() ? suggestedPath("image", "png") : m_lastImage,
+                             m_view->size(), this);
+    if (dialog.exec() != QDialog::Accepted || dialog.path().isEmpty()) return;
+    m_lastImage = dialog.path();
+    rememberFolder("image", m_lastImage);
+    exportImage(m_lastImage, dialog.imageSize(), dialog.transparent());
 }
 
 bool MainWindow::remesh(const RemeshParams& params) {
@@ -823,113 +667,6 @@ void MainWindow::showFold(int32_t id) {
         std::any_of(folds.begin(), folds.end(), [id](const Fold& f) { return f.id == id; });
     m_view->setHighlightedFold(exists ? id : -1);
     m_foldShape->setTargetFold(exists ? id : -1);
-}
-
-void MainWindow::rebuildBookmarksMenu() {
-    if (!m_bookmarksMenu) return;
-    m_bookmarksMenu->clear();
-    m_bookmarksMenu->addAction(tr("&Save This View…"), this, [this] {
-        bool ok = false;
-        const QString name =
-            QInputDialog::getText(this, tr("Save view"), tr("Name:"), QLineEdit::Normal,
-                                  tr("View %1").arg(m_doc->state().bookmarks.size() + 1), &ok);
-        if (ok) addBookmark(name);
-    });
-    const auto& marks = m_doc->state().bookmarks;
-    if (!marks.empty()) m_bookmarksMenu->addSeparator();
-    for (size_t i = 0; i < marks.size(); ++i) {
-        const int index = int(i);
-        QAction* go = m_bookmarksMenu->addAction(QString::fromStdString(marks[i].name), this,
-                                                 [this, index] { goToBookmark(index); });
-        if (i < 9) go->setShortcut(QKeySequence(QString("Alt+%1").arg(i + 1)));
-    }
-    if (!marks.empty()) {
-        QMenu* remove = m_bookmarksMenu->addMenu(tr("&Remove"));
-        for (size_t i = 0; i < marks.size(); ++i) {
-            const int index = int(i);
-            remove->addAction(QString::fromStdString(marks[i].name), this,
-                              [this, index] { removeBookmark(index); });
-        }
-    }
-}
-
-bool MainWindow::addBookmark(const QString& name) {
-    if (name.trimmed().isEmpty()) return false;
-    auto marks = m_doc->state().bookmarks;
-    marks.push_back({name.trimmed().toStdString(), m_view->camera()});
-    m_doc->undoStack()->push(new SetBookmarksCommand(m_doc, tr("Save view"), marks));
-    return true;
-}
-
-bool MainWindow::goToBookmark(int index) {
-    const auto& marks = m_doc->state().bookmarks;
-    if (index < 0 || size_t(index) >= marks.size()) return false;
-    m_view->setCamera(marks[size_t(index)].camera);
-    return true;
-}
-
-bool MainWindow::removeBookmark(int index) {
-    auto marks = m_doc->state().bookmarks;
-    if (index < 0 || size_t(index) >= marks.size()) return false;
-    marks.erase(marks.begin() + index);
-    m_doc->undoStack()->push(new SetBookmarksCommand(m_doc, tr("Remove view"), marks));
-    return true;
-}
-
-void MainWindow::rebuildBodiesMenu() {
-    if (!m_bodiesMenu) return;
-    m_bodiesMenu->clear();
-    const auto& colliders = m_doc->state().colliders;
-    for (size_t i = 0; i < colliders.size(); ++i) {
-        const Collider& c = colliders[i];
-        QAction* a =
-            m_bodiesMenu->addAction(QString::fromStdString(c.name.empty() ? "Body" : c.name));
-        a->setCheckable(true);
-        a->setChecked(c.enabled);
-        const int index = int(i);
-        connect(a, &QAction::toggled, this, [this, index](bool on) { setBodyEnabled(index, on); });
-    }
-    if (!colliders.empty()) m_bodiesMenu->addSeparator();
-    m_bodiesMenu->addAction(tr("&Import Body Mesh…"), this, [this] {
-        const QString path =
-            QFileDialog::getOpenFileName(this, tr("Import a body"), QString(), tr(kMeshFilter));
-        if (!path.isEmpty()) importBody(path);
-    });
-}
-
-bool MainWindow::setBodyEnabled(int index, bool enabled) {
-    auto colliders = m_doc->state().colliders;
-    if (index < 0 || size_t(index) >= colliders.size() ||
-        colliders[size_t(index)].enabled == enabled)
-        return false;
-    colliders[size_t(index)].enabled = enabled;
-    m_doc->undoStack()->push(new SetCollidersCommand(
-        m_doc, enabled ? tr("Enable body") : tr("Disable body"), colliders));
-    return true;
-}
-
-bool MainWindow::importBody(const QString& path) {
-    try {
-        ImportReport report;
-        const ClothMesh body = importMesh(path.toStdString(), report);
-        const MeshSnapshot s = takeSnapshot(body);
-        Collider c;
-        c.type = ColliderType::Mesh;
-        c.name = QFileInfo(path).completeBaseName().toStdString();
-        c.points = s.points;
-        c.faces = s.faces;
-        ColliderSet check({c});  // refuse a body the solver could not use, now
-        auto colliders = m_doc->state().colliders;
-        colliders.push_back(std::move(c));
-        m_doc->undoStack()->push(new SetCollidersCommand(m_doc, tr("Import body"), colliders));
-        statusBar()->showMessage(
-            tr("Body %1 imported (%2 faces)").arg(QFileInfo(path).fileName()).arg(s.faces.size()),
-            6000);
-        return true;
-    } catch (const std::exception& e) {
-        showError(tr("Cannot import the body"), QString::fromStdString(e.what()));
-        return false;
-    }
 }
 
 bool MainWindow::startSimulation(int frames, bool realTime) {

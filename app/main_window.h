@@ -28,6 +28,8 @@ struct SimulationStats;
 class SketchImportPanel;
 class SimulationRunner;
 class ToolBox;
+class BodiesMenu;
+class BookmarksMenu;
 class BackgroundJobs;
 
 class MainWindow : public QMainWindow {
@@ -45,7 +47,8 @@ public:
     bool saveTo(const QString& path);
     bool exportMeshTo(const QString& path);
     // The current view as PNG or JPEG (by extension) at the given size; PNG may be transparent.
-    // SVG: the fold lines of the view (line art) as vectors.
+    // SVG: the fold lines of the view (line art) as vectors. Rendered now, written by a
+    // background job; false (with a message) when refused.
     bool exportImage(const QString& path, const QSize& size, bool transparent);
     // Where a save dialog of this kind ("image", "mesh", "project") starts: the folder last
     // chosen in one, else the project's folder, else Documents; named after the project.
@@ -64,7 +67,6 @@ public:
     void stopSimulation();
     SimulationRunner* runner() const { return m_runner; }
     SimulationPanel* simulationPanel() const { return m_simPanel; }
-    bool importBody(const QString& path);
     // The view's tools and the eraser's selection.
     ToolBox* tools() const { return m_tools; }
 
@@ -77,12 +79,10 @@ public:
     bool applySketch();
     void removeSketchImage();
     SketchImportPanel* sketchPanel() const { return m_sketchPanel; }
-    bool setBodyEnabled(int index, bool enabled);
+    BodiesMenu* bodies() const { return m_bodies; }
     QAction* pinAction() const { return m_pinAction; }
     // Camera bookmarks (saved in the project).
-    bool addBookmark(const QString& name);
-    bool goToBookmark(int index);
-    bool removeBookmark(int index);
+    BookmarksMenu* bookmarks() const { return m_bookmarks; }
     // Autosave and recovery (see model/io/autosave.h).
     Autosaver* autosaver() const { return m_autosaver.get(); }
     bool autosaveNow();
@@ -125,7 +125,6 @@ private:
     void createFoldsMenu();
     void createSimulationMenu();
     void createViewMenu();
-    void createStyleActions(QMenu* view);
     void createToolBar();
     QAction* m_undoAction = nullptr;
     QAction* m_redoAction = nullptr;
@@ -142,8 +141,6 @@ private:
     // Builds a command and pushes it; a refusal is shown under the title and nothing changes.
     bool pushCommand(const QString& failure,
                      const std::function<std::unique_ptr<QUndoCommand>()>& make);
-    void rebuildBodiesMenu();
-    void rebuildBookmarksMenu();
     void onSimulationFinished(const std::vector<Vec3>& positions, bool diverged,
                               const QString& message);
     void showRunStats(const SimulationStats& stats);
@@ -163,8 +160,8 @@ private:
     QAction* m_brushAction = nullptr;
     QAction* m_smoothBrushAction = nullptr;
     QAction* m_fairAction = nullptr;
-    QMenu* m_bodiesMenu = nullptr;
-    QMenu* m_bookmarksMenu = nullptr;
+    BodiesMenu* m_bodies = nullptr;
+    BookmarksMenu* m_bookmarks = nullptr;
     SimulationPanel* m_simPanel;
     SketchImportPanel* m_sketchPanel = nullptr;
     class QDockWidget* m_sketchDock = nullptr;
@@ -185,6 +182,7 @@ private:
     std::unique_ptr<Autosaver> m_autosaver;
     class QTimer* m_autosaveTimer = nullptr;  // of the document's surface, rebuilt after it changes
     QString m_lastError;
+    QString m_lastImage;  // the last image exported, where the next Export Image starts
     bool m_modalDialogs = true;
     BackgroundJobs* m_jobs;
 };

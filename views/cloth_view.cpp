@@ -188,6 +188,13 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
     });
     w.AddObserver(vtkCommand::WindowFrameEvent, frame);
 
+    setupActors();
+    setupShadows();
+}
+
+// The cloth and its overlays (wireframe, line art, pins, fold highlight, wind arrow, eraser
+// selection) and the two camera lights.
+void ClothView::setupActors() {
     auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
     mapper->SetInputData(m->cloth.polyData());
     m->clothActor->SetMapper(mapper);
@@ -273,7 +280,11 @@ ClothView::ClothView(QWidget* parent) : QOpenGLWidget(parent), m(std::make_uniqu
     m->renderer->AddLight(m->fill);
     m->renderer->SetTwoSidedLighting(true);
     m->renderer->SetUseFXAA(false);
+}
 
+// Cast shadows come from a worker: a quick pass at once (throttled), a soft one once the scene
+// has been still for a moment.
+void ClothView::setupShadows() {
     m->shadowSettle.setSingleShot(true);
     m->shadowSettle.setInterval(250);
     connect(&m->shadowSettle, &QTimer::timeout, this, [this] { startShadowJob(true); });

@@ -116,7 +116,7 @@ private:
     void paintOverlay(QPainter& painter);
     void moveCamera(const QPoint& delta);
     void setupActors();
-    void blitToWidget();
+    void setupShadows();
 
     struct Impl;
     std::unique_ptr<Impl> m;

@@ -154,7 +154,13 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     layout->addLayout(buttons);
     layout->addWidget(m_status);
     layout->addStretch(1);
+    connectEdits(defaults);
+    show(ClothParams{});
+    setRunning(false);
+}
 
+// Every control's change becomes an edit of the document's parameters.
+void SimulationPanel::connectEdits(QPushButton* defaults) {
     connect(m_k, &QSlider::valueChanged, this,
             [this](int v) { edit([v](ClothParams& p) { p.k = kFromSlider(v); }); });
     connect(m_stretch, &QSlider::valueChanged, this,
@@ -198,8 +204,6 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     connect(m_run, &QPushButton::clicked, this, &SimulationPanel::runRequested);
     connect(m_stop, &QPushButton::clicked, this, &SimulationPanel::stopRequested);
     connect(m_step, &QPushButton::clicked, this, &SimulationPanel::stepRequested);
-    show(ClothParams{});
-    setRunning(false);
 }
 
 void SimulationPanel::edit(const std::function<void(ClothParams&)>& change) {

@@ -42,6 +42,7 @@ signals:
     void stepRequested();
 
 private:
+    void connectEdits(QPushButton* defaults);
     void edit(const std::function<void(ClothParams&)>& change);
     void show(const ClothParams& p);
 

@@ -35,6 +35,8 @@
 #include "cloth_param_table.h"
 #include "cloth_view.h"
 #include "default_models.h"
+#include "background_jobs.h"
+#include "document_menus.h"
 #include "fold_panels.h"
 #include "folds/fold_builder.h"
 #include "geometry/camera.h"
@@ -931,19 +933,19 @@ private slots:
         ClothView* view = window->view();
         view->setViewDirection(ClothView::ViewDirection::Left);
         const CameraState left = view->camera();
-        QVERIFY(window->addBookmark("side"));
+        QVERIFY(window->bookmarks()->add("side"));
         view->setViewDirection(ClothView::ViewDirection::Front);
         QVERIFY((view->camera().position - left.position).norm() > 1e-3);
-        QVERIFY(window->goToBookmark(0));
+        QVERIFY(window->bookmarks()->goTo(0));
         QVERIFY((view->camera().position - left.position).norm() < 1e-9);
         QCOMPARE(window->document()->state().bookmarks.size(), size_t(1));
-        QVERIFY(window->addBookmark("again"));
+        QVERIFY(window->bookmarks()->add("again"));
         QCOMPARE(window->document()->undoStack()->count(), 2);  // bookmarks never merge
         window->document()->undoStack()->undo();
         QCOMPARE(window->document()->state().bookmarks.size(), size_t(1));
-        QVERIFY(window->removeBookmark(0));
+        QVERIFY(window->bookmarks()->remove(0));
         QVERIFY(window->document()->state().bookmarks.empty());
-        QVERIFY(!window->goToBookmark(3));
+        QVERIFY(!window->bookmarks()->goTo(3));
     }
 
     void exportImagesOfTheView() {
@@ -954,7 +956,9 @@ private slots:
         // 1x and 2x of the same framing; the 2x scaled down matches the 1x.
         const QString one = dir.filePath("one.png"), two = dir.filePath("two.png");
         QVERIFY(window->exportImage(one, QSize(320, 240), false));
+        window->jobs()->waitForAll();
         QVERIFY(window->exportImage(two, QSize(640, 480), false));
+        window->jobs()->waitForAll();
         const QImage a(one), b(two);
         QCOMPARE(a.size(), QSize(320, 240));
         QCOMPARE(b.size(), QSize(640, 480));
@@ -971,6 +975,7 @@ private slots:
         // Transparent PNG: alpha 0 in the corner, opaque cloth in the middle.
         const QString clear = dir.filePath("clear.png");
         QVERIFY(window->exportImage(clear, QSize(300, 300), true));
+        window->jobs()->waitForAll();
         const QImage c(clear);
         QVERIFY(c.hasAlphaChannel());
         QCOMPARE(c.pixelColor(2, 2).alpha(), 0);
@@ -978,12 +983,14 @@ private slots:
         // SVG fold lines of the same framing.
         const QString svg = dir.filePath("lines.svg");
         QVERIFY(window->exportImage(svg, QSize(320, 240), false));
+        window->jobs()->waitForAll();
         QFile svgFile(svg);
         QVERIFY(svgFile.open(QIODevice::ReadOnly));
         const QByteArray text = svgFile.readAll();
         QVERIFY(text.contains("<svg") && text.count("<polyline") > 3);
         // JPEG, and refusals.
         QVERIFY(window->exportImage(dir.filePath("pic.jpg"), QSize(200, 150), false));
+        window->jobs()->waitForAll();
         QVERIFY(!QImage(dir.filePath("pic.jpg")).isNull());
         QVERIFY(!window->exportImage(dir.filePath("pic.bmp"), QSize(200, 150), false));
         QVERIFY(!window->exportImage(dir.filePath("huge.png"), QSize(9000, 100), false));
@@ -1217,10 +1224,10 @@ private slots:
             f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
         }
         const size_t bodies = doc->state().colliders.size();
-        QVERIFY(window->importBody(body));
+        QVERIFY(window->bodies()->importBody(body));
         QCOMPARE(doc->state().colliders.size(), bodies + 1);
         QCOMPARE(doc->state().colliders.back().type, ColliderType::Mesh);
-        QVERIFY(window->setBodyEnabled(int(bodies), false));
+        QVERIFY(window->bodies()->setBodyEnabled(int(bodies), false));
         QVERIFY(!doc->state().colliders.back().enabled);
         const QString broken = dir.filePath("broken.obj");
         {
@@ -1228,7 +1235,7 @@ private slots:
             QVERIFY(f.open(QIODevice::WriteOnly));
             f.write("v 0 0 nan\nf 1 2 3\n");
         }
-        QVERIFY(!window->importBody(broken));
+        QVERIFY(!window->bodies()->importBody(broken));
         QCOMPARE(doc->state().colliders.size(), bodies + 1);
     }
 

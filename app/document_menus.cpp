@@ -1,0 +1,224 @@
+#include "document_menus.h"
+
+#include <QActionGroup>
+#include <QColorDialog>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QInputDialog>
+#include <QLineEdit>
+
+#include "cloth_view.h"
+#include "document.h"
+#include "io/mesh_io.h"
+#include "settings_commands.h"
+#include "simulation/colliders.h"
+
+namespace drapery {
+
+namespace {
+const char* kMeshFilter = "Meshes (*.obj *.ply *.off *.stl *.om)";
+}  // namespace
+
+RenderActions::RenderActions(Document* doc, QMenu* menu, QWidget* dialogParent)
+    : QObject(menu), m_doc(doc) {
+    QMenu* style = menu->addMenu(tr("&Style"));
+    auto* styles = new QActionGroup(this);
+    for (auto [label, value] :
+         {std::pair{"&Shaded", RenderStyle::Shaded}, std::pair{"&Flat", RenderStyle::Flat},
+          std::pair{"&Toon", RenderStyle::Toon}, std::pair{"&Line Art", RenderStyle::LineArt}}) {
+        QAction* a = style->addAction(tr(label));
+        a->setCheckable(true);
+        a->setChecked(value == RenderSettings{}.style);
+        styles->addAction(a);
+        const RenderStyle v = value;
+        connect(a, &QAction::triggered, this, [this, v] {
+            RenderSettings r = m_doc->state().render;
+            r.style = v;
+            m_doc->undoStack()->push(
+                new SetRenderSettingsCommand(m_doc, tr("Change the style"), r));
+        });
+        connect(m_doc, &Document::changed, a, [this, a, v](Document::ChangeSet c) {
+            if (c & Document::Render) a->setChecked(m_doc->state().render.style == v);
+        });
+    }
+    // One colour picker per render colour.
+    struct ColourChoice {
+        const char* label;
+        const char* step;
+        Color RenderSettings::*member;
+    };
+    const ColourChoice choices[] = {
+        {"Background &Colour…", "Change the background", &RenderSettings::background},
+        {"Cloth Colour…", "Change the cloth colour", &RenderSettings::clothFront},
+        {"Back Side Colour…", "Change the back colour", &RenderSettings::clothBack}};
+    for (const ColourChoice& choice : choices) {
+        menu->addAction(tr(choice.label), this, [this, choice, dialogParent] {
+            const Color& now = m_doc->state().render.*choice.member;
+            const QColor c = QColorDialog::getColor(
+                QColor::fromRgbF(float(now[0]), float(now[1]), float(now[2])), dialogParent,
+                tr(choice.label).remove('&').remove(QChar(0x2026)));
+            if (!c.isValid()) return;
+            RenderSettings r = m_doc->state().render;
+            r.*choice.member = {c.redF(), c.greenF(), c.blueF()};
+            m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr(choice.step), r));
+        });
+    }
+    // Render switches kept in the document (undoable, saved).
+    struct RenderToggle {
+        const char* label;
+        const char* step;
+        bool RenderSettings::*member;
+    };
+    for (const RenderToggle& t :
+         {RenderToggle{"&Ambient Occlusion", "Toggle ambient occlusion",
+                       &RenderSettings::ambientOcclusion},
+          RenderToggle{"Cast &Shadows", "Toggle shadows", &RenderSettings::castShadows},
+          RenderToggle{"Fold &Lines in Line Art", "Toggle fold lines",
+                       &RenderSettings::foldLines}}) {
+        QAction* a = menu->addAction(tr(t.label));
+        a->setCheckable(true);
+        a->setChecked(RenderSettings{}.*t.member);
+        connect(a, &QAction::triggered, this, [this, t](bool on) {
+            RenderSettings r = m_doc->state().render;
+            r.*t.member = on;
+            m_doc->undoStack()->push(new SetRenderSettingsCommand(m_doc, tr(t.step), r));
+        });
+        connect(m_doc, &Document::changed, a, [this, a, t](Document::ChangeSet c) {
+            if (c & Document::Render) a->setChecked(m_doc->state().render.*t.member);
+        });
+    }
+    menu->addAction(tr("Light &Intensity…"), this, [this, dialogParent] {
+        bool ok = false;
+        const double v = QInputDialog::getDouble(
+            dialogParent, tr("Light intensity"), tr("Key light intensity (1 = default):"),
+            m_doc->state().render.lightIntensity, 0.05, 4.0, 2, &ok);
+        if (!ok) return;
+        RenderSettings r = m_doc->state().render;
+        r.lightIntensity = v;
+        m_doc->undoStack()->push(
+            new SetRenderSettingsCommand(m_doc, tr("Change the light intensity"), r));
+    });
+}
+
+BookmarksMenu::BookmarksMenu(Document* doc, ClothView* view, QWidget* parent)
+    : QMenu(tr("Boo&kmarks"), parent), m_doc(doc), m_view(view) {
+    connect(doc, &Document::changed, this, [this](Document::ChangeSet c) {
+        if (c & Document::Render) rebuild();
+    });
+    connect(doc, &Document::replaced, this, &BookmarksMenu::rebuild);
+    rebuild();
+}
+
+void BookmarksMenu::rebuild() {
+    clear();
+    addAction(tr("&Save This View…"), this, [this] {
+        bool ok = false;
+        const QString name =
+            QInputDialog::getText(parentWidget(), tr("Save view"), tr("Name:"), QLineEdit::Normal,
+                                  tr("View %1").arg(m_doc->state().bookmarks.size() + 1), &ok);
+        if (ok) add(name);
+    });
+    const auto& marks = m_doc->state().bookmarks;
+    if (!marks.empty()) addSeparator();
+    for (size_t i = 0; i < marks.size(); ++i) {
+        const int index = int(i);
+        QAction* go =
+            addAction(QString::fromStdString(marks[i].name), this, [this, index] { goTo(index); });
+        if (i < 9) go->setShortcut(QKeySequence(QString("Alt+%1").arg(i + 1)));
+    }
+    if (!marks.empty()) {
+        QMenu* removal = addMenu(tr("&Remove"));
+        for (size_t i = 0; i < marks.size(); ++i) {
+            const int index = int(i);
+            removal->addAction(QString::fromStdString(marks[i].name), this,
+                               [this, index] { remove(index); });
+        }
+    }
+}
+
+bool BookmarksMenu::add(const QString& name) {
+    if (name.trimmed().isEmpty()) return false;
+    auto marks = m_doc->state().bookmarks;
+    marks.push_back({name.trimmed().toStdString(), m_view->camera()});
+    m_doc->undoStack()->push(new SetBookmarksCommand(m_doc, tr("Save view"), marks));
+    return true;
+}
+
+bool BookmarksMenu::goTo(int index) {
+    const auto& marks = m_doc->state().bookmarks;
+    if (index < 0 || size_t(index) >= marks.size()) return false;
+    m_view->setCamera(marks[size_t(index)].camera);
+    return true;
+}
+
+bool BookmarksMenu::remove(int index) {
+    auto marks = m_doc->state().bookmarks;
+    if (index < 0 || size_t(index) >= marks.size()) return false;
+    marks.erase(marks.begin() + index);
+    m_doc->undoStack()->push(new SetBookmarksCommand(m_doc, tr("Remove view"), marks));
+    return true;
+}
+
+BodiesMenu::BodiesMenu(Document* doc, QWidget* parent) : QMenu(tr("&Bodies"), parent), m_doc(doc) {
+    connect(doc, &Document::changed, this, [this](Document::ChangeSet c) {
+        if (c & Document::Colliders) rebuild();
+    });
+    connect(doc, &Document::replaced, this, &BodiesMenu::rebuild);
+    rebuild();
+}
+
+void BodiesMenu::rebuild() {
+    clear();
+    const auto& colliders = m_doc->state().colliders;
+    for (size_t i = 0; i < colliders.size(); ++i) {
+        const Collider& c = colliders[i];
+        QAction* a = addAction(QString::fromStdString(c.name.empty() ? "Body" : c.name));
+        a->setCheckable(true);
+        a->setChecked(c.enabled);
+        const int index = int(i);
+        connect(a, &QAction::toggled, this, [this, index](bool on) { setBodyEnabled(index, on); });
+    }
+    if (!colliders.empty()) addSeparator();
+    addAction(tr("&Import Body Mesh…"), this, [this] {
+        const QString path = QFileDialog::getOpenFileName(parentWidget(), tr("Import a body"),
+                                                          QString(), tr(kMeshFilter));
+        if (!path.isEmpty()) importBody(path);
+    });
+}
+
+bool BodiesMenu::setBodyEnabled(int index, bool enabled) {
+    auto colliders = m_doc->state().colliders;
+    if (index < 0 || size_t(index) >= colliders.size() ||
+        colliders[size_t(index)].enabled == enabled)
+        return false;
+    colliders[size_t(index)].enabled = enabled;
+    m_doc->undoStack()->push(new SetCollidersCommand(
+        m_doc, enabled ? tr("Enable body") : tr("Disable body"), colliders));
+    return true;
+}
+
+bool BodiesMenu::importBody(const QString& path) {
+    try {
+        ImportReport report;
+        const ClothMesh body = importMesh(path.toStdString(), report);
+        const MeshSnapshot s = takeSnapshot(body);
+        Collider c;
+        c.type = ColliderType::Mesh;
+        c.name = QFileInfo(path).completeBaseName().toStdString();
+        c.points = s.points;
+        c.faces = s.faces;
+        ColliderSet check({c});  // refuse a body the solver could not use, now
+        auto colliders = m_doc->state().colliders;
+        colliders.push_back(std::move(c));
+        m_doc->undoStack()->push(new SetCollidersCommand(m_doc, tr("Import body"), colliders));
+        emit message(
+            tr("Body %1 imported (%2 faces)").arg(QFileInfo(path).fileName()).arg(s.faces.size()),
+            6000);
+        return true;
+    } catch (const std::exception& e) {
+        emit failed(tr("Cannot import the body"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+}  // namespace drapery

@@ -1,0 +1,58 @@
+#pragma once
+// Menus bound to the Document: each reads what it lists from the document, rebuilds itself when
+// that changes, and pushes its own commands. View's render actions (style, colours, switches and
+// light), View → Bookmarks (named cameras, saved in the project) and Simulation → Bodies (the
+// colliders, on or off, and importing a body mesh).
+
+#include <QMenu>
+
+namespace drapery {
+
+class ClothView;
+class Document;
+
+// Adds the style, colour, switch and light actions to a menu; dialogs open over dialogParent.
+class RenderActions : public QObject {
+    Q_OBJECT
+public:
+    RenderActions(Document* doc, QMenu* menu, QWidget* dialogParent);
+
+private:
+    Document* m_doc;
+};
+
+class BookmarksMenu : public QMenu {
+    Q_OBJECT
+public:
+    BookmarksMenu(Document* doc, ClothView* view, QWidget* parent);
+    // Saves the view's camera under this name (one undo step); false for an empty name.
+    bool add(const QString& name);
+    // Moves the view's camera there (not an edit); false for no such bookmark.
+    bool goTo(int index);
+    bool remove(int index);
+
+private:
+    void rebuild();
+    Document* m_doc;
+    ClothView* m_view;
+};
+
+class BodiesMenu : public QMenu {
+    Q_OBJECT
+public:
+    BodiesMenu(Document* doc, QWidget* parent);
+    bool setBodyEnabled(int index, bool enabled);
+    // Adds a mesh file as a body (one undo step); false, with failed(), for a file that is no
+    // usable body.
+    bool importBody(const QString& path);
+
+signals:
+    void message(const QString& text, int timeoutMs);
+    void failed(const QString& title, const QString& message);
+
+private:
+    void rebuild();
+    Document* m_doc;
+};
+
+}  // namespace drapery
