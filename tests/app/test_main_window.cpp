@@ -31,11 +31,11 @@
 #include <random>
 
 #include "autosave.h"
+#include "background_jobs.h"
 #include "cli.h"
 #include "cloth_param_table.h"
 #include "cloth_view.h"
 #include "default_models.h"
-#include "background_jobs.h"
 #include "document_menus.h"
 #include "fold_panels.h"
 #include "folds/fold_builder.h"
