@@ -29,7 +29,7 @@ target_include_directories(drapery_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(drapery_cli_lib PUBLIC drapery_commands drapery_resources drapery_views Qt6::Widgets)
 
 add_library(drapery_app_lib STATIC main_window.cpp main_window.h gl_format.h
-  mesh_dialogs.cpp mesh_dialogs.h simulation_runner.cpp simulation_runner.h
+  mesh_dialogs.cpp mesh_dialogs.h simulation_controller.cpp simulation_controller.h
   background_jobs.cpp background_jobs.h document_menus.cpp document_menus.h
   image_export.cpp image_export.h)
 target_include_directories(drapery_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

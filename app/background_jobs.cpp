@@ -98,6 +98,7 @@ bool BackgroundJobs::start(Job job, Document* doc) {
         m_progress->setValue(0);
         m_label->show();
         m_progress->show();
+        m_cancel->setText(r->job.cancelKeepsResult ? tr("Stop") : tr("Cancel"));
         m_cancel->setVisible(r->job.cancellable);
         m_poll->start();
         QApplication::setOverrideCursor(Qt::BusyCursor);
@@ -126,24 +127,26 @@ void BackgroundJobs::done(Running* r) {
     }
     const QString title = r->job.title;
     std::function<JobResult()> finish = std::move(r->job.finish);
+    std::function<void(bool)> after = std::move(r->job.after);
+    const bool keep = r->job.cancelKeepsResult;
     QPointer<Document> doc = r->doc;
     m_running.remove_if([r](const std::unique_ptr<Running>& p) { return p.get() == r; });
-    if (outcome.cancelled) {
+    bool landed = false;
+    if (outcome.cancelled && !keep) {
         emit cancelled(title);
-        return;
-    }
-    if (!outcome.error.isEmpty()) {
+    } else if (!outcome.error.isEmpty()) {
         emit failed(title, outcome.error);
-        return;
+    } else if (doc) {  // else the document went while the job ran
+        try {
+            JobResult result = finish ? finish() : JobResult{};
+            landed = result.command != nullptr;
+            if (result.command) doc->undoStack()->push(result.command.release());
+            emit succeeded(title, result.summary);
+        } catch (const std::exception& e) {
+            emit failed(title, QString::fromStdString(e.what()));
+        }
     }
-    if (!doc) return;  // the document went while the job ran
-    try {
-        JobResult result = finish ? finish() : JobResult{};
-        if (result.command) doc->undoStack()->push(result.command.release());
-        emit succeeded(title, result.summary);
-    } catch (const std::exception& e) {
-        emit failed(title, QString::fromStdString(e.what()));
-    }
+    if (after) after(landed);
 }
 
 void BackgroundJobs::waitForAll() {

@@ -56,8 +56,8 @@
 #include "settings_commands.h"
 #include "simulation/colliders.h"
 #include "simulation_commands.h"
+#include "simulation_controller.h"
 #include "simulation_panel.h"
-#include "simulation_runner.h"
 #include "sketch/sketch_image.h"
 #include "sketch/stroke.h"
 #include "sketch_import_panel.h"
@@ -80,8 +80,7 @@ MainWindow::MainWindow(QWidget* parent)
       m_foldList(new FoldListPanel(this)),
       m_foldShape(new FoldShapePanel(this)),
       m_simPanel(new SimulationPanel(this)),
-      m_runner(new SimulationRunner(this)),
-      m_frameTimer(new QTimer(this)) {
+      m_sim(nullptr) {
     setObjectName("MainWindow");
     setCentralWidget(m_view);
     m_view->setDocument(m_doc);
@@ -191,16 +190,10 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_simPanel, &SimulationPanel::stepRequested, this,
             [this] { startSimulation(1, false); });
     connect(m_simPanel, &SimulationPanel::stopRequested, this, &MainWindow::stopSimulation);
-    connect(m_runner, &SimulationRunner::finished, this, &MainWindow::onSimulationFinished);
-    m_frameTimer->setInterval(16);
-    connect(m_frameTimer, &QTimer::timeout, this, [this] {
-        std::vector<Vec3> p;
-        SimulationStats stats;
-        if (!m_runner->latest(p, stats)) return;
-        m_view->showPreview(p);
-        ++m_shownFrames;
-        showRunStats(stats);
-    });
+    m_sim = new SimulationController(m_doc, m_view, m_simPanel, m_jobs, this);
+    connect(m_sim, &SimulationController::message, this,
+            [this](const QString& text, int ms) { statusBar()->showMessage(text, ms); });
+    connect(m_sim, &SimulationController::failed, this, &MainWindow::showError);
     m_tools->sketch()->setParamsSource([this] { return m_foldShape->sketchParams(); });
     connect(m_tools->sketch(), &SketchTool::foldBuilt, this, [this](int32_t id) {
         m_foldList->selectFold(id);
@@ -218,35 +211,10 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_foldList, &FoldListPanel::failed, this, &MainWindow::showError);
     connect(m_foldShape, &FoldShapePanel::failed, this, &MainWindow::showError);
     connect(m_doc, &Document::changed, this, [this](Document::ChangeSet c) {
-        if (c & Document::Settings) {
-            if (m_runner->running()) {
-                try {
-                    m_runner->setParams(m_doc->state().cloth);
-                } catch (const std::exception& e) {
-                    showError(tr("Simulation settings"), QString::fromStdString(e.what()));
-                }
-            }
-        }
         if (c & Document::Overlay) syncSketchPanel();
-        // An edit of the cloth during a run makes the run's result meaningless.
-        if (m_runner->running() && !m_applyingRun &&
-            (c &
-             (Document::Geometry | Document::Topology | Document::Pins | Document::Colliders))) {
-            m_runInvalidated = true;
-            m_runner->stop();
-        }
-        // The panel's frame, stretch and energy describe the cloth the last run left; once the
-        // cloth is another (an undo of the run, an edit), they go.
-        if (!m_runner->running() && !m_applyingRun &&
-            (c & (Document::Geometry | Document::Topology)))
-            m_simPanel->setStatus(QString());
         if (c & (Document::Folds | Document::Topology)) showFold(m_foldList->selectedFold());
     });
     connect(m_doc, &Document::replaced, this, [this] {
-        if (m_runner->running()) {
-            m_runInvalidated = true;
-            m_runner->stop();
-        }
         showFold(m_foldList->selectedFold());
         m_sketchPanel->clearStrokes();
         m_view->setOverlayStrokes({});
@@ -430,7 +398,7 @@ void MainWindow::createFoldsMenu() {
 void MainWindow::createSimulationMenu() {
     QMenu* sim = menuBar()->addMenu(tr("&Simulation"));
     sim->addAction(tr("&Run"), QKeySequence("Space"), this, [this] {
-        if (m_runner->running())
+        if (m_sim->running())
             stopSimulation();
         else
             startSimulation(m_doc->state().cloth.steps);
@@ -627,13 +595,9 @@ void MainWindow::exportImageDialog() {
 }
 
 bool MainWindow::remesh(const RemeshParams& params) {
-    if (m_jobs->busy()) return false;
-    if (m_runner->running()) {
-        // A live run ends first and becomes its own undo step; the remesh then starts from it.
-        m_runner->stop();
-        m_runner->wait();
-        QCoreApplication::sendPostedEvents(m_runner, QEvent::MetaCall);  // delivers its finished()
-    }
+    if (m_jobs->busy() && !m_sim->running()) return false;
+    // A live run ends first and becomes its own undo step; the remesh then starts from it.
+    m_sim->finishNow();
     return m_jobs->start(makeRemeshJob(m_doc, params), m_doc);
 }
 
@@ -670,73 +634,11 @@ void MainWindow::showFold(int32_t id) {
 }
 
 bool MainWindow::startSimulation(int frames, bool realTime) {
-    if (m_runner->running()) return false;
-    try {
-        m_runInvalidated = false;
-        m_shownFrames = 0;
-        m_runner->start(m_doc->mesh(), m_doc->state().cloth, m_doc->state().colliders, frames,
-                        realTime);
-    } catch (const std::exception& e) {
-        showError(tr("Cannot simulate"), QString::fromStdString(e.what()));
-        return false;
-    }
-    m_simPanel->setRunning(true);
-    m_frameTimer->start();
-    // A cloth with no pins and no bodies only falls: say so, as an imported mesh starts that way.
-    const auto& colliders = m_doc->state().colliders;
-    const bool held =
-        m_doc->mesh().pinnedCount() > 0 || std::any_of(colliders.begin(), colliders.end(),
-                                                       [](const Collider& c) { return c.enabled; });
-    statusBar()->showMessage(
-        held ? tr("Simulating… (Stop or Space ends the run; it becomes one undo step)")
-             : tr("Simulating, but nothing holds the cloth (no pins, no bodies): it falls freely. "
-                  "Pin vertices "
-                  "with the Pin Tool (P) or add a body under Simulation → Bodies."),
-        held ? 4000 : 12000);
-    return true;
+    return m_sim->start(frames, realTime);
 }
 
 void MainWindow::stopSimulation() {
-    m_runner->stop();
-}
-
-void MainWindow::showRunStats(const SimulationStats& stats) {
-    m_simPanel->setStatus(tr("Frame %1 · %2 sub-steps · stretch %3 · energy %4 J")
-                              .arg(stats.frames)
-                              .arg(stats.substeps)
-                              .arg(stats.maxStretch, 0, 'f', 3)
-                              .arg(stats.kineticEnergy, 0, 'g', 3));
-}
-
-void MainWindow::onSimulationFinished(const std::vector<Vec3>& result, bool diverged,
-                                      const QString& message) {
-    m_frameTimer->stop();
-    m_simPanel->setRunning(false);
-    m_view->showPreview({});
-    if (m_runInvalidated) {
-        statusBar()->showMessage(tr("The cloth changed during the run; the run was discarded"),
-                                 8000);
-        return;
-    }
-    if (diverged) {
-        showError(tr("Simulation stopped"),
-                  message + tr(". The cloth is as it was before the run."));
-        return;
-    }
-    // The last frame's figures, if the frame timer has not shown them yet (a short run can end
-    // between two ticks).
-    std::vector<Vec3> last;
-    SimulationStats stats;
-    if (m_runner->latest(last, stats)) showRunStats(stats);
-    try {
-        m_applyingRun = true;
-        m_doc->undoStack()->push(makeSimulateCommand(m_doc, result).release());
-        m_applyingRun = false;
-        statusBar()->showMessage(tr("Simulated; Ctrl+Z undoes the whole run"), 5000);
-    } catch (const std::exception& e) {
-        m_applyingRun = false;
-        showError(tr("Cannot apply the simulation"), QString::fromStdString(e.what()));
-    }
+    m_sim->stop();
 }
 
 QAction* MainWindow::addToolAction(QMenu* menu, const QString& text, const char* name,
@@ -1039,7 +941,7 @@ void MainWindow::closeEvent(QCloseEvent* event) {
     QSettings settings;
     settings.setValue("window/geometry", saveGeometry());
     settings.setValue("window/state", saveState());
-    m_runner->stop();
+    m_sim->stop();
     m_autosaver->discard();  // a normal quit leaves no autosave behind
     event->accept();
 }

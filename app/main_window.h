@@ -26,7 +26,7 @@ class Autosaver;
 class SimulationPanel;
 struct SimulationStats;
 class SketchImportPanel;
-class SimulationRunner;
+class SimulationController;
 class ToolBox;
 class BodiesMenu;
 class BookmarksMenu;
@@ -65,7 +65,7 @@ public:
     // Simulation: Run (frames = the panel's count), Stop; the run becomes one "Simulate" step.
     bool startSimulation(int frames, bool realTime = true);
     void stopSimulation();
-    SimulationRunner* runner() const { return m_runner; }
+    SimulationController* simulation() const { return m_sim; }
     SimulationPanel* simulationPanel() const { return m_simPanel; }
     // The view's tools and the eraser's selection.
     ToolBox* tools() const { return m_tools; }
@@ -141,9 +141,6 @@ private:
     // Builds a command and pushes it; a refusal is shown under the title and nothing changes.
     bool pushCommand(const QString& failure,
                      const std::function<std::unique_ptr<QUndoCommand>()>& make);
-    void onSimulationFinished(const std::vector<Vec3>& positions, bool diverged,
-                              const QString& message);
-    void showRunStats(const SimulationStats& stats);
     void syncToolActions(ToolId tool);
 
     Document* m_doc;
@@ -172,11 +169,7 @@ private:
                            ToolId tool, const QString& toolTip, const QString& hint);
     bool extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes,
                              const QString& name);
-    SimulationRunner* m_runner;
-    class QTimer* m_frameTimer;
-    bool m_applyingRun = false;  // our own Simulate push, not an edit during the run
-    bool m_runInvalidated = false;
-    int m_shownFrames = 0;
+    SimulationController* m_sim;
     ToolBox* m_tools;
     std::map<ToolId, QAction*> m_toolActions;
     std::unique_ptr<Autosaver> m_autosaver;

@@ -41,8 +41,14 @@ struct Job {
     QString title;            // "Remeshing 12960 faces"
     bool cancellable = true;  // shows a Cancel button and answers Esc
     bool quiet = false;       // no progress shown (autosave)
+    // A cancel ends the work early but keeps what it made (a simulation's Stop): finish still
+    // runs. Otherwise a cancelled job changes nothing.
+    bool cancelKeepsResult = false;
     std::function<void(JobControl&)> work;
     std::function<JobResult()> finish;
+    // Last, on the document's thread, whatever the outcome: landed is true when finish's command
+    // was pushed.
+    std::function<void(bool landed)> after;
 };
 
 // Runs the job on this thread: work, then finish. Throws what either throws.

@@ -49,8 +49,8 @@
 #include "mesh_dialogs.h"
 #include "profile_editor.h"
 #include "settings_commands.h"
+#include "simulation_controller.h"
 #include "simulation_panel.h"
-#include "simulation_runner.h"
 #include "sketch_drawing.h"
 #include "sketch_import_panel.h"
 #include "test_meshes.h"
@@ -1179,7 +1179,7 @@ private slots:
 
         // Run 40 frames as fast as possible; the result is one "Simulate" step.
         const int steps = doc->undoStack()->count();
-        QSignalSpy done(window->runner(), &SimulationRunner::finished);
+        QSignalSpy done(window->simulation(), &SimulationController::finished);
         QVERIFY(window->startSimulation(40, false));
         QVERIFY(!window->statusBar()->currentMessage().contains("nothing holds"));  // pinned
         QVERIFY(done.wait(60000));
@@ -1196,7 +1196,7 @@ private slots:
         QVERIFY2(status->text().isEmpty(), qPrintable(status->text()));
 
         // Stop ends a long run early and still gives one step.
-        QSignalSpy stopped(window->runner(), &SimulationRunner::finished);
+        QSignalSpy stopped(window->simulation(), &SimulationController::finished);
         QVERIFY(window->startSimulation(100000, true));
         QTest::qWait(200);
         window->stopSimulation();
@@ -1287,7 +1287,7 @@ private slots:
         QCOMPARE(units->count(), known);
         QCOMPARE(units->currentText(), QString("millimetres (mm)"));
         // Imported meshes come without pins or bodies: a run says the cloth will only fall.
-        QSignalSpy done(window->runner(), &SimulationRunner::finished);
+        QSignalSpy done(window->simulation(), &SimulationController::finished);
         QVERIFY(window->startSimulation(2, false));
         QVERIFY2(window->statusBar()->currentMessage().contains("nothing holds the cloth"),
                  qPrintable(window->statusBar()->currentMessage()));
