@@ -60,6 +60,7 @@
 #include "simulation_panel.h"
 #include "sketch/sketch_image.h"
 #include "sketch/stroke.h"
+#include "sketch_import.h"
 #include "sketch_import_panel.h"
 #include "tools/tool_box.h"
 
@@ -87,19 +88,13 @@ MainWindow::MainWindow(QWidget* parent)
     m_tools = new ToolBox(m_view, this);
     m_jobs = new BackgroundJobs(statusBar(), this);
     connect(m_jobs, &BackgroundJobs::succeeded, this, [this](const QString&, const QString& what) {
-        m_sketchPanel->setBusy(false);
         if (!what.isEmpty()) statusBar()->showMessage(what, 8000);
         updateStatus();
     });
     connect(m_jobs, &BackgroundJobs::cancelled, this, [this](const QString& title) {
-        m_sketchPanel->setBusy(false);
         statusBar()->showMessage(tr("%1 cancelled; nothing changed").arg(title), 5000);
     });
-    connect(m_jobs, &BackgroundJobs::failed, this,
-            [this](const QString& title, const QString& message) {
-                m_sketchPanel->setBusy(false);
-                showError(title, message);
-            });
+    connect(m_jobs, &BackgroundJobs::failed, this, &MainWindow::showError);
 
     auto* historyDock = new QDockWidget(tr("History"), this);
     historyDock->setObjectName("HistoryDock");
@@ -157,31 +152,26 @@ MainWindow::MainWindow(QWidget* parent)
     viewMenu->addAction(simDock->toggleViewAction());
     viewMenu->addAction(m_sketchDock->toggleViewAction());
 
-    auto overlayEdit = [this](const QString& text, SketchOverlay o) {
-        if (m_doc->state().overlay.empty()) return;
-        m_doc->undoStack()->push(new SetOverlayCommand(m_doc, text, std::move(o)));
-    };
-    connect(m_sketchPanel, &SketchImportPanel::placementEdited, this,
-            [this, overlayEdit](const OverlayPlacement& p) {
-                SketchOverlay o = m_doc->state().overlay;
-                o.placement = p;
-                overlayEdit(tr("Place sketch image"), o);
+    m_sketch = new SketchImport(m_doc, m_view, m_sketchPanel, m_tools->overlay(), m_jobs, this);
+    m_sketch->setParamsSource([this] { return m_foldShape->sketchParams(); });
+    connect(m_sketch, &SketchImport::message, this,
+            [this](const QString& text, int ms) { statusBar()->showMessage(text, ms); });
+    connect(m_sketch, &SketchImport::failed, this, &MainWindow::showError);
+    connect(m_sketch, &SketchImport::availabilityChanged, m_overlayAction, &QAction::setEnabled);
+    m_overlayAction->setEnabled(!m_doc->state().overlay.empty());
+    connect(m_sketch, &SketchImport::imported, this, [this] {
+        m_sketchDock->show();
+        m_sketchDock->raise();
+    });
+    connect(m_sketch, &SketchImport::applied, this,
+            [this](const QString& summary, const QStringList& problems) {
+                m_lastError = problems.empty() ? QString() : problems.front();
+                statusBar()->showMessage(summary, 10000);
+                if (!problems.empty() && m_modalDialogs)
+                    QMessageBox::information(this, tr("Import sketch"),
+                                             tr("Not used:\n%1").arg(problems.join("\n")));
+                updateStatus();
             });
-    connect(m_sketchPanel, &SketchImportPanel::visibilityEdited, this,
-            [this, overlayEdit](bool on) {
-                SketchOverlay o = m_doc->state().overlay;
-                o.visible = on;
-                overlayEdit(on ? tr("Show sketch image") : tr("Hide sketch image"), o);
-            });
-    connect(m_tools->overlay(), &OverlayTool::strokeClicked, m_sketchPanel,
-            &SketchImportPanel::toggleStroke);
-    connect(m_sketchPanel, &SketchImportPanel::strokesChanged, this,
-            [this] { m_view->setOverlayStrokes(m_sketchPanel->strokes()); });
-    connect(m_sketchPanel, &SketchImportPanel::findRequested, this, &MainWindow::findSketchStrokes);
-    connect(m_sketchPanel, &SketchImportPanel::applyRequested, this, &MainWindow::applySketch);
-    connect(m_sketchPanel, &SketchImportPanel::removeRequested, this,
-            &MainWindow::removeSketchImage);
-
     m_simPanel->setDocument(m_doc);
     m_foldList->setDocument(m_doc);
     m_foldShape->setDocument(m_doc);
@@ -211,16 +201,9 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_foldList, &FoldListPanel::failed, this, &MainWindow::showError);
     connect(m_foldShape, &FoldShapePanel::failed, this, &MainWindow::showError);
     connect(m_doc, &Document::changed, this, [this](Document::ChangeSet c) {
-        if (c & Document::Overlay) syncSketchPanel();
         if (c & (Document::Folds | Document::Topology)) showFold(m_foldList->selectedFold());
     });
-    connect(m_doc, &Document::replaced, this, [this] {
-        showFold(m_foldList->selectedFold());
-        m_sketchPanel->clearStrokes();
-        m_view->setOverlayStrokes({});
-        syncSketchPanel();
-        if (!m_doc->state().overlay.empty()) m_sketchDock->show();
-    });
+    connect(m_doc, &Document::replaced, this, [this] { showFold(m_foldList->selectedFold()); });
 
     connect(m_doc, &Document::modifiedChanged, this, &MainWindow::updateTitle);
     connect(m_doc, &Document::filePathChanged, this, &MainWindow::updateTitle);
@@ -285,7 +268,7 @@ void MainWindow::createFileMenu() {
         const QString path = QFileDialog::getOpenFileName(
             this, tr("Import a sketch image"), QString(),
             tr("Images (*.png *.jpg *.jpeg *.tif *.tiff *.bmp *.webp);;All files (*)"));
-        if (!path.isEmpty()) importSketchImage(path);
+        if (!path.isEmpty()) m_sketch->importImage(path);
     });
     file->addAction(tr("&Save"), QKeySequence::Save, this, &MainWindow::save);
     file->addAction(tr("Save &As…"), QKeySequence::SaveAs, this, &MainWindow::saveAsDialog);
@@ -665,137 +648,6 @@ void MainWindow::syncToolActions(ToolId tool) {
         const QSignalBlocker block(action);
         action->setChecked(id == tool);
     }
-}
-
-void MainWindow::syncSketchPanel() {
-    const SketchOverlay& o = m_doc->state().overlay;
-    m_sketchPanel->setOverlay(o, m_view->overlayImageSize());
-    if (o.empty()) {
-        m_view->setOverlayStrokes({});
-        if (m_view->tool() == ToolId::Overlay) m_view->setTool(ToolId::Navigate);
-    }
-    m_overlayAction->setEnabled(!o.empty());
-}
-
-bool MainWindow::extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes,
-                                     const QString& name) {
-    // Decoding and tracing a large photo takes a moment: a job does it while the window goes on.
-    const SketchExtractParams params = m_sketchPanel->params();
-    auto found = std::make_shared<SketchExtraction>();
-    Job job;
-    job.title = tr("Finding strokes in %1").arg(name);
-    job.work = [bytes, params, found](JobControl&) {
-        const DecodedSketch d = decodeSketchImage(*bytes, params.maxWorkingSide);
-        *found = extractSketchStrokes(d.image, params, d.originalWidth, d.originalHeight);
-    };
-    job.finish = [this, found, name, overlay = m_doc->state().overlay.image] {
-        if (m_doc->state().overlay.image != overlay)
-            throw InvalidInputError("the sketch image was replaced while its strokes were found");
-        m_sketchPanel->setStrokes(*found);
-        m_view->setOverlayStrokes(m_sketchPanel->strokes());
-        if (found->strokes.empty())
-            throw InvalidInputError(tr("No strokes were found in %1: the page looks empty, or the "
-                                       "ink is too faint. Lower the ink threshold and press Find "
-                                       "Strokes.")
-                                        .arg(name)
-                                        .toStdString());
-        return JobResult{nullptr, tr("%1 strokes found in %2: place the drawing over the cloth "
-                                     "(K), then Apply as Folds")
-                                      .arg(found->strokes.size())
-                                      .arg(name)};
-    };
-    m_sketchPanel->setBusy(true);
-    return m_jobs->start(std::move(job), m_doc);
-}
-
-bool MainWindow::importSketchImage(const QString& path) {
-    std::shared_ptr<const std::vector<uint8_t>> bytes;
-    try {
-        auto data = std::make_shared<std::vector<uint8_t>>(readImageFile(path.toStdString()));
-        checkSketchImageHeader(*data);
-        bytes = std::move(data);
-    } catch (const std::exception& e) {
-        showError(tr("Cannot import the sketch"),
-                  tr("%1: %2").arg(QFileInfo(path).fileName(), QString::fromStdString(e.what())));
-        return false;
-    }
-    const QString name = QFileInfo(path).fileName();
-    SketchOverlay overlay;
-    overlay.image = bytes;
-    overlay.name = name.toStdString();
-    overlay.placement.opacity =
-        m_doc->state().overlay.empty() ? 0.5 : m_doc->state().overlay.placement.opacity;
-    m_sketchPanel->clearStrokes();
-    m_view->setOverlayStrokes({});
-    m_doc->undoStack()->push(new ReplaceOverlayCommand(m_doc, tr("Import sketch image"), overlay));
-    if (m_view->overlayImageSize().isEmpty()) {
-        // The header looked right but the pixels do not decode: take the step back.
-        m_doc->undoStack()->undo();
-        showError(tr("Cannot import the sketch"),
-                  tr("%1 is damaged or in an unsupported variant").arg(name));
-        return false;
-    }
-    m_sketchDock->show();
-    m_sketchDock->raise();
-    m_view->setTool(ToolId::Overlay);
-    extractInBackground(bytes, name);
-    return true;
-}
-
-bool MainWindow::findSketchStrokes() {
-    const SketchOverlay& o = m_doc->state().overlay;
-    if (o.empty()) return false;
-    return extractInBackground(o.image, QString::fromStdString(o.name));
-}
-
-bool MainWindow::applySketch() {
-    const QSize imageSize = m_view->overlayImageSize();
-    if (imageSize.isEmpty()) return false;
-    std::vector<ImportStroke> strokes;
-    for (const auto& s : m_sketchPanel->strokes()) {
-        if (s.dropped) continue;
-        ImportStroke is;
-        is.convex = s.convex;
-        for (const auto& p : s.points) {
-            const QPointF q = m_view->overlayToView(p);
-            is.screen.push_back({q.x(), q.y()});
-        }
-        strokes.push_back(std::move(is));
-    }
-    ImportSketchReport report;
-    const CameraState camera = m_view->camera();
-    FoldParams params = m_foldShape->sketchParams();
-    if (!pushCommand(tr("Cannot import the sketch"), [&] {
-            return makeImportSketchCommand(m_doc, strokes, camera, m_view->width(),
-                                           m_view->height(), params, &report);
-        }))
-        return false;
-    m_sketchPanel->clearStrokes();
-    m_view->setOverlayStrokes({});
-    QString note =
-        tr("Imported %1 of %2 strokes as folds").arg(report.foldIds.size()).arg(strokes.size());
-    if (!report.problems.empty()) {
-        QStringList lines;
-        for (const std::string& p : report.problems) lines << QString::fromStdString(p);
-        note += tr("; not used: %1").arg(lines.join("; "));
-        if (m_modalDialogs)
-            QMessageBox::information(this, tr("Import sketch"),
-                                     tr("%1 of %2 strokes became folds. Not used:\n%3")
-                                         .arg(report.foldIds.size())
-                                         .arg(strokes.size())
-                                         .arg(lines.join("\n")));
-    }
-    m_lastError =
-        report.problems.empty() ? QString() : QString::fromStdString(report.problems.front());
-    statusBar()->showMessage(note, 10000);
-    updateStatus();
-    return true;
-}
-
-void MainWindow::removeSketchImage() {
-    if (m_doc->state().overlay.empty()) return;
-    m_doc->undoStack()->push(
-        new ReplaceOverlayCommand(m_doc, tr("Remove sketch image"), SketchOverlay{}));
 }
 
 bool MainWindow::autosaveNow() {

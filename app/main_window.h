@@ -26,6 +26,7 @@ class Autosaver;
 class SimulationPanel;
 struct SimulationStats;
 class SketchImportPanel;
+class SketchImport;
 class SimulationController;
 class ToolBox;
 class BodiesMenu;
@@ -70,14 +71,8 @@ public:
     // The view's tools and the eraser's selection.
     ToolBox* tools() const { return m_tools; }
 
-    // Sketch import: the image becomes the document's overlay (one undoable step) and its strokes
-    // are found on a worker thread; false (with a message) for a file that is not a usable image.
-    bool importSketchImage(const QString& path);
-    // Finds the strokes again in the current overlay with the panel's parameters.
-    bool findSketchStrokes();
-    // Builds the pending, not dropped strokes as folds through the current camera (one step).
-    bool applySketch();
-    void removeSketchImage();
+    // Importing a drawing as folds (File → Import Sketch Image, the Sketch Import dock).
+    SketchImport* sketchImport() const { return m_sketch; }
     SketchImportPanel* sketchPanel() const { return m_sketchPanel; }
     BodiesMenu* bodies() const { return m_bodies; }
     QAction* pinAction() const { return m_pinAction; }
@@ -161,14 +156,12 @@ private:
     BookmarksMenu* m_bookmarks = nullptr;
     SimulationPanel* m_simPanel;
     SketchImportPanel* m_sketchPanel = nullptr;
+    SketchImport* m_sketch = nullptr;
     class QDockWidget* m_sketchDock = nullptr;
     QAction* m_overlayAction = nullptr;
-    void syncSketchPanel();
     // A checkable action that selects a ClothView tool (and goes back to Navigate when unchecked).
     QAction* addToolAction(QMenu* menu, const QString& text, const char* name, const char* shortcut,
                            ToolId tool, const QString& toolTip, const QString& hint);
-    bool extractInBackground(std::shared_ptr<const std::vector<uint8_t>> bytes,
-                             const QString& name);
     SimulationController* m_sim;
     ToolBox* m_tools;
     std::map<ToolId, QAction*> m_toolActions;

@@ -52,6 +52,7 @@
 #include "simulation_controller.h"
 #include "simulation_panel.h"
 #include "sketch_drawing.h"
+#include "sketch_import.h"
 #include "sketch_import_panel.h"
 #include "test_meshes.h"
 #include "tools/tool_box.h"
@@ -242,7 +243,7 @@ private slots:
         QVERIFY(cv::imwrite(path.toStdString(), img));
         const int undoBefore = w->document()->undoStack()->count();
 
-        QVERIFY2(w->importSketchImage(path), qPrintable(w->lastError()));
+        QVERIFY2(w->sketchImport()->importImage(path), qPrintable(w->lastError()));
         QCOMPARE(view->overlayImageSize(), QSize(vw, vh));
         QCOMPARE(view->tool(), ToolId::Overlay);
         const auto& strokes = w->sketchPanel()->strokes();
@@ -283,7 +284,7 @@ private slots:
         int expectedConcave = 0;
         for (const auto& st : w->sketchPanel()->strokes())
             expectedConcave += !st.dropped && !st.convex ? 1 : 0;
-        QVERIFY2(w->applySketch(), qPrintable(w->lastError()));
+        QVERIFY2(w->sketchImport()->apply(), qPrintable(w->lastError()));
         QCOMPARE(w->document()->state().folds.size(), size_t(2));
         int concave = 0;
         for (const Fold& f : w->document()->state().folds) concave += f.convex ? 0 : 1;
@@ -304,7 +305,7 @@ private slots:
         f.write("these are my notes");
         f.close();
         const int count = w->document()->undoStack()->count();
-        QVERIFY(!w->importSketchImage(text));
+        QVERIFY(!w->sketchImport()->importImage(text));
         QVERIFY(w->lastError().contains("not a PNG"));
         QCOMPARE(w->document()->undoStack()->count(), count);
     }
