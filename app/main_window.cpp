@@ -215,19 +215,7 @@ MainWindow::MainWindow(QWidget* parent)
     m_autosaveTimer = new QTimer(this);
     m_autosaveTimer->setInterval(std::max(1, QSettings().value("autosave/minutes", 2).toInt()) *
                                  60 * 1000);
-    connect(m_autosaveTimer, &QTimer::timeout, this, [this] {
-        // Off the GUI thread: editing goes on while the copy is encoded and written.
-        const QFuture<QString> write = m_autosaver->saveInBackground();
-        if (!write.isValid()) return;
-        auto* watcher = new QFutureWatcher<QString>(this);
-        connect(watcher, &QFutureWatcher<QString>::finished, this, [this, watcher] {
-            const QString error = watcher->result();
-            if (!error.isEmpty())
-                statusBar()->showMessage(tr("Autosave failed: %1").arg(error), 10000);
-            watcher->deleteLater();
-        });
-        watcher->setFuture(write);
-    });
+    connect(m_autosaveTimer, &QTimer::timeout, this, &MainWindow::autosaveInBackground);
     m_autosaveTimer->start();
 
     QSettings settings;
@@ -648,6 +636,23 @@ void MainWindow::syncToolActions(ToolId tool) {
         const QSignalBlocker block(action);
         action->setChecked(id == tool);
     }
+}
+
+void MainWindow::autosaveInBackground() {
+    // A quiet job: editing goes on while the copy is encoded and written.
+    std::function<QString()> write = m_autosaver->backgroundWrite();
+    if (!write) return;
+    auto error = std::make_shared<QString>();
+    Job job;
+    job.title = tr("Autosave");
+    job.quiet = true;
+    job.cancellable = false;
+    job.work = [write, error](JobControl&) { *error = write(); };
+    job.finish = [this, error] {
+        return JobResult{nullptr,
+                         error->isEmpty() ? QString() : tr("Autosave failed: %1").arg(*error)};
+    };
+    m_jobs->start(std::move(job), m_doc);
 }
 
 bool MainWindow::autosaveNow() {

@@ -81,6 +81,8 @@ public:
     // Autosave and recovery (see model/io/autosave.h).
     Autosaver* autosaver() const { return m_autosaver.get(); }
     bool autosaveNow();
+    // Writes the autosave as a quiet background job (the autosave timer).
+    void autosaveInBackground();
     bool recover(const QString& autosave);
     // Asks (with modal dialogs) whether to recover work a crashed editor left behind.
     void offerRecovery();

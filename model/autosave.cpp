@@ -6,7 +6,6 @@
 #include <QFileInfo>
 #include <QStandardPaths>
 #include <QUuid>
-#include <QtConcurrent/QtConcurrentRun>
 #include <algorithm>
 
 #include "io/atomic_file.h"
@@ -42,7 +41,7 @@ Autosaver::~Autosaver() {
 }  // the lock goes with the session; an unsaved autosave stays for recovery
 
 void Autosaver::wait() {
-    if (m_writing.isValid()) m_writing.waitForFinished();
+    const std::lock_guard lock(m_shared->mutex);  // a write under way ends first
 }
 
 namespace {
@@ -63,30 +62,39 @@ QString writeAutosave(const QString& path, const ClothMesh& mesh, const ProjectS
 
 }  // namespace
 
-QFuture<QString> Autosaver::saveInBackground() {
-    if (m_writing.isValid() && !m_writing.isFinished()) return {};
+std::function<QString()> Autosaver::backgroundWrite() {
+    if (m_shared->pending.load()) return {};
     if (!m_doc->isModified()) {
         discard();
         return {};
     }
-    m_writing =
-        QtConcurrent::run(writeAutosave, m_path, m_doc->mesh(), m_doc->state(), m_doc->filePath());
-    return m_writing;
+    m_shared->pending = true;
+    return [shared = m_shared, generation = m_shared->generation.load(), path = m_path,
+            mesh = m_doc->mesh(), state = m_doc->state(), original = m_doc->filePath()] {
+        const std::lock_guard lock(shared->mutex);
+        shared->pending = false;
+        // Discarded since (the work was saved): the autosave must not come back.
+        if (generation != shared->generation.load()) return QString();
+        return writeAutosave(path, mesh, state, original);
+    };
 }
 
 bool Autosaver::saveNow(QString* error) {
-    wait();
     if (!m_doc->isModified()) {
         discard();  // back at the saved state: nothing to recover
         return true;
     }
+    const std::lock_guard lock(m_shared->mutex);
     const QString failure = writeAutosave(m_path, m_doc->mesh(), m_doc->state(), m_doc->filePath());
     if (error) *error = failure;
     return failure.isEmpty();
 }
 
 void Autosaver::discard() {
-    wait();  // a write still running would bring the file back
+    // A write under way ends first, and one not yet begun is dropped: either would bring the
+    // file back.
+    const std::lock_guard lock(m_shared->mutex);
+    ++m_shared->generation;
     QFile::remove(m_path);
     QFile::remove(m_path + "~");
     QFile::remove(sideFor(m_path));

@@ -5,11 +5,13 @@
 // stale — its editor crashed or was killed — is what the next start offers to recover. A normal
 // quit (or saving the work) removes the session's files. Two editors never share a session.
 
-#include <QFuture>
 #include <QLockFile>
 #include <QString>
 #include <QStringList>
+#include <atomic>
+#include <functional>
 #include <memory>
+#include <mutex>
 
 #include "document.h"
 
@@ -23,11 +25,12 @@ public:
 
     // Writes the document if it has unsaved work; false (with the reason) when the write failed.
     bool saveNow(QString* error = nullptr);
-    // The same without blocking editing: the document is copied here (a few milliseconds on the
-    // default models), encoded and written on a worker thread. The future gives an empty string,
-    // or why the write failed; it is invalid when nothing was started (no unsaved work, or the
-    // previous write still running). discard(), saveNow() and the destructor wait for it.
-    QFuture<QString> saveInBackground();
+    // The same without blocking editing: the document is copied now (a few milliseconds on the
+    // default models) into a write to run on any thread (the editor's background jobs), which
+    // gives an empty string or why it failed. Empty (nothing to run) when there is no unsaved
+    // work or the previous write has not run yet. saveNow(), discard() and the destructor wait
+    // for a write under way, and discard() drops one not yet begun.
+    std::function<QString()> backgroundWrite();
     void wait();
     // Removes this session's autosave (the work was saved or deliberately discarded).
     void discard();
@@ -47,7 +50,13 @@ private:
     const Document* m_doc;
     QString m_dir, m_path;
     std::unique_ptr<QLockFile> m_lock;
-    QFuture<QString> m_writing;
+    // Shared with the writes handed out, which may outlive this object.
+    struct Shared {
+        std::mutex mutex;                     // held while a write runs
+        std::atomic<uint64_t> generation{0};  // bumped by discard()
+        std::atomic<bool> pending{false};     // a write was handed out and has not run
+    };
+    std::shared_ptr<Shared> m_shared = std::make_shared<Shared>();
 };
 
 }  // namespace drapery

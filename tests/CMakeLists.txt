@@ -21,7 +21,7 @@ drapery_test(test_eraser SOURCES model/test_eraser.cpp LIBS drapery_model)
 drapery_test(test_malformed SOURCES model/test_malformed.cpp LIBS drapery_model)
 drapery_test(test_sketch_image SOURCES model/test_sketch_image.cpp
   LIBS drapery_model opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc)
-drapery_test(test_project SOURCES model/test_project.cpp LIBS drapery_commands)
+drapery_test(test_project SOURCES model/test_project.cpp LIBS drapery_commands Qt6::Concurrent)
 drapery_test(test_commands SOURCES commands/test_commands.cpp
   LIBS drapery_commands opencv_core opencv_imgproc opencv_imgcodecs)
 drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib opencv_core opencv_imgproc opencv_imgcodecs)

@@ -43,6 +43,7 @@
 #include "geometry/line_art.h"
 #include "gl_format.h"
 #include "io/mesh_io.h"
+#include "io/project_io.h"
 #include "main_window.h"
 #include "mesh/mesh_stats.h"
 #include "mesh_commands.h"
@@ -814,9 +815,14 @@ private slots:
         QVERIFY(first);
         Document* doc = first->document();
         doc->undoStack()->push(new SetPinsCommand(doc, {5, 6, 7}, true));
-        QVERIFY(first->autosaveNow());
+        // The timer's way: a quiet background job writes it.
         const QString autosave = first->autosaver()->path();
+        QVERIFY(!QFileInfo::exists(autosave));
+        first->autosaveInBackground();
+        first->jobs()->waitForAll();
         QVERIFY(QFileInfo::exists(autosave));
+        QCOMPARE(loadProject(autosave.toStdString()).mesh.pinnedCount(), doc->mesh().pinnedCount());
+        QVERIFY(first->autosaveNow());
         const MeshSnapshot work = takeSnapshot(doc->mesh());
         // Another editor recovers it (as after a crash of the first).
         auto second = shownWindow("skirt");

@@ -9,6 +9,7 @@
 #include <QSysInfo>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QtConcurrent/QtConcurrentRun>
 
 #include "autosave.h"
 #include "default_project.h"
@@ -210,21 +211,23 @@ private slots:
         const ProjectData saved = loadProject(a.path().toStdString());
         QVERIFY(bitIdentical(takeSnapshot(saved.mesh), takeSnapshot(doc.mesh())));
         QCOMPARE(Autosaver::originalPath(a.path()), QString("/work/cloth.drapery"));
-        // In the background: what is written is the document when the write began, even if
-        // editing goes on meanwhile; a second request while one runs starts nothing.
+        // In the background: what is written is the document when the write was handed out,
+        // even if editing goes on meanwhile; a second request while one is pending gets none.
         {
             ClothMesh again = doc.mesh();
             again.point(VertexHandle(4))[2] = 0.5;
             doc.undoStack()->push(new SetPositionsCommandForTest(&doc, positions(again)));
             const MeshSnapshot atStart = takeSnapshot(doc.mesh());
-            QFuture<QString> write = a.saveInBackground();
-            QVERIFY(write.isValid());
-            const bool second = a.saveInBackground().isValid();
+            const std::function<QString()> write = a.backgroundWrite();
+            QVERIFY(write);
+            const bool second = bool(a.backgroundWrite());
             again.point(VertexHandle(5))[2] = 0.75;
             doc.undoStack()->push(new SetPositionsCommandForTest(&doc, positions(again)));
-            write.waitForFinished();
-            QCOMPARE(write.result(), QString());
-            QVERIFY(!second || write.isFinished());
+            QFuture<QString> running = QtConcurrent::run(write);
+            running.waitForFinished();
+            QCOMPARE(running.result(), QString());
+            QVERIFY(!second);
+            QVERIFY(a.backgroundWrite());  // the next one may go once it ran
             const ProjectData bg = loadProject(a.path().toStdString());
             QVERIFY(bitIdentical(takeSnapshot(bg.mesh), atStart));
             QVERIFY(!bitIdentical(takeSnapshot(bg.mesh), takeSnapshot(doc.mesh())));
