@@ -6,6 +6,7 @@
 #include <QFileInfo>
 #include <QInputDialog>
 #include <QLineEdit>
+#include <QSettings>
 
 #include "cloth_view.h"
 #include "document.h"
@@ -219,6 +220,32 @@ bool BodiesMenu::importBody(const QString& path) {
         emit failed(tr("Cannot import the body"), QString::fromStdString(e.what()));
         return false;
     }
+}
+
+RecentFilesMenu::RecentFilesMenu(QWidget* parent) : QMenu(tr("Open &Recent"), parent) {
+    rebuild();
+}
+
+void RecentFilesMenu::add(const QString& path) {
+    constexpr int kMaxRecent = 8;
+    QSettings settings;
+    QStringList recent = settings.value("recentFiles").toStringList();
+    const QString abs = QFileInfo(path).absoluteFilePath();
+    recent.removeAll(abs);
+    recent.prepend(abs);
+    while (recent.size() > kMaxRecent) recent.removeLast();
+    settings.setValue("recentFiles", recent);
+    rebuild();
+}
+
+void RecentFilesMenu::rebuild() {
+    clear();
+    const QStringList recent = QSettings().value("recentFiles").toStringList();
+    for (const QString& path : recent)
+        addAction(QFileInfo(path).fileName(), this, [this, path] {
+            emit chosen(path);
+        })->setToolTip(path);
+    setEnabled(!recent.isEmpty());
 }
 
 }  // namespace drapery

@@ -2,7 +2,7 @@
 // Menus bound to the Document: each reads what it lists from the document, rebuilds itself when
 // that changes, and pushes its own commands. View's render actions (style, colours, switches and
 // light), View → Bookmarks (named cameras, saved in the project) and Simulation → Bodies (the
-// colliders, on or off, and importing a body mesh).
+// colliders, on or off, and importing a body mesh); and File → Open Recent.
 
 #include <QMenu>
 
@@ -53,6 +53,20 @@ signals:
 private:
     void rebuild();
     Document* m_doc;
+};
+
+// File → Open Recent: the last eight files opened or saved (settings key "recentFiles").
+class RecentFilesMenu : public QMenu {
+    Q_OBJECT
+public:
+    explicit RecentFilesMenu(QWidget* parent);
+    void add(const QString& path);
+
+signals:
+    void chosen(const QString& path);
+
+private:
+    void rebuild();
 };
 
 }  // namespace drapery

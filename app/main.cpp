@@ -8,6 +8,7 @@
 #include "gl_format.h"
 #include "main_window.h"
 #include "memory.h"
+#include "recovery.h"
 
 int main(int argc, char** argv) {
     drapery::keepFreedMemoryForReuse();
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
     if (files.isEmpty() || !window.openFile(files.first()))
         window.openEmbedded(parser.value(model));
     if (!parser.isSet(screenshot))
-        QTimer::singleShot(0, &window, &drapery::MainWindow::offerRecovery);
+        QTimer::singleShot(0, &window, [&window] { window.recovery()->offer(true); });
     if (parser.isSet(screenshot)) {
         // For documentation and checks: let the window settle, grab it, quit.
         QTimer::singleShot(1500, &window, [&] {

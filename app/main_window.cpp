@@ -1,37 +1,22 @@
 #include "main_window.h"
 
-#include <QActionGroup>
 #include <QApplication>
 #include <QBuffer>
-#include <QCheckBox>
 #include <QCloseEvent>
-#include <QColorDialog>
-#include <QDateTime>
-#include <QDialog>
-#include <QDialogButtonBox>
 #include <QDir>
 #include <QDockWidget>
-#include <QEventLoop>
 #include <QFileDialog>
 #include <QFileInfo>
-#include <QFormLayout>
-#include <QFutureWatcher>
 #include <QInputDialog>
 #include <QLabel>
-#include <QLineEdit>
 #include <QMenuBar>
 #include <QMessageBox>
-#include <QPointF>
-#include <QProgressDialog>
 #include <QSettings>
 #include <QSignalBlocker>
-#include <QSpinBox>
 #include <QStandardPaths>
 #include <QStatusBar>
-#include <QTimer>
 #include <QToolBar>
 #include <QUndoView>
-#include <QtConcurrent/QtConcurrentRun>
 #include <algorithm>
 #include <memory>
 
@@ -41,25 +26,17 @@
 #include "document_menus.h"
 #include "embedded_models.h"
 #include "errors.h"
-#include "fold_commands.h"
 #include "fold_panels.h"
-#include "folds/eraser.h"
-#include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
 #include "geometry_commands.h"
 #include "image_export.h"
-#include "io/atomic_file.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
 #include "mesh/mesh_stats.h"
-#include "mesh_dialogs.h"
-#include "settings_commands.h"
-#include "simulation/colliders.h"
-#include "simulation_commands.h"
+#include "mesh_actions.h"
+#include "recovery.h"
 #include "simulation_controller.h"
 #include "simulation_panel.h"
-#include "sketch/sketch_image.h"
-#include "sketch/stroke.h"
 #include "sketch_import.h"
 #include "sketch_import_panel.h"
 #include "tools/tool_box.h"
@@ -67,10 +44,16 @@
 namespace drapery {
 
 namespace {
-constexpr int kMaxRecent = 8;
 const char* kMeshFilter = "Meshes (*.obj *.ply *.off *.stl *.om)";
 const char* kProjectFilter = "Drapery projects (*.drapery)";
 }  // namespace
+
+template <class Reporter>
+void MainWindow::listen(Reporter* reporter) {
+    connect(reporter, &Reporter::message, this,
+            [this](const QString& text, int ms) { statusBar()->showMessage(text, ms); });
+    connect(reporter, &Reporter::failed, this, &MainWindow::showError);
+}
 
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent),
@@ -96,6 +79,29 @@ MainWindow::MainWindow(QWidget* parent)
     });
     connect(m_jobs, &BackgroundJobs::failed, this, &MainWindow::showError);
 
+    createDocks();
+    m_sim = new SimulationController(m_doc, m_view, m_simPanel, m_jobs, this);
+    m_mesh = new MeshActions(m_doc, m_jobs, m_sim, this);
+    listen(m_mesh);
+    statusBar()->addPermanentWidget(m_counts);
+    createActions();
+    QMenu* viewMenu = menuBar()->findChild<QMenu*>("ViewMenu");
+    for (QDockWidget* dock : m_docks) viewMenu->addAction(dock->toggleViewAction());
+    createRooms();
+    connectPanels();
+    QSettings settings;
+    restoreGeometry(settings.value("window/geometry").toByteArray());
+    restoreState(settings.value("window/state").toByteArray());
+    if (!settings.contains("window/geometry")) resize(1280, 860);
+    updateTitle();
+    updateStatus();
+}
+
+MainWindow::~MainWindow() = default;
+
+// The docks: History, Folds and Fold Shape on the right; Simulation and Sketch Import (tabbed, so
+// the stroke list gets the full height) on the left. View lists them all.
+void MainWindow::createDocks() {
     auto* historyDock = new QDockWidget(tr("History"), this);
     historyDock->setObjectName("HistoryDock");
     m_history->setEmptyLabel(tr("<original>"));
@@ -142,21 +148,15 @@ MainWindow::MainWindow(QWidget* parent)
     tabifyDockWidget(simDock, m_sketchDock);  // full height for the stroke list, one click away
     m_sketchDock->hide();
 
-    statusBar()->addPermanentWidget(m_counts);
-    createActions();
     historyDock->toggleViewAction()->setShortcut(QKeySequence("Ctrl+H"));
-    QMenu* viewMenu = menuBar()->findChild<QMenu*>("ViewMenu");
-    viewMenu->addAction(historyDock->toggleViewAction());
-    viewMenu->addAction(foldsDock->toggleViewAction());
-    viewMenu->addAction(shapeDock->toggleViewAction());
-    viewMenu->addAction(simDock->toggleViewAction());
-    viewMenu->addAction(m_sketchDock->toggleViewAction());
+    m_docks = {historyDock, foldsDock, shapeDock, simDock, m_sketchDock};
+}
 
+// The rooms of the long tools: the sketch import and the simulation, each bound to the document.
+void MainWindow::createRooms() {
     m_sketch = new SketchImport(m_doc, m_view, m_sketchPanel, m_tools->overlay(), m_jobs, this);
     m_sketch->setParamsSource([this] { return m_foldShape->sketchParams(); });
-    connect(m_sketch, &SketchImport::message, this,
-            [this](const QString& text, int ms) { statusBar()->showMessage(text, ms); });
-    connect(m_sketch, &SketchImport::failed, this, &MainWindow::showError);
+    listen(m_sketch);
     connect(m_sketch, &SketchImport::availabilityChanged, m_overlayAction, &QAction::setEnabled);
     m_overlayAction->setEnabled(!m_doc->state().overlay.empty());
     connect(m_sketch, &SketchImport::imported, this, [this] {
@@ -180,18 +180,17 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_simPanel, &SimulationPanel::stepRequested, this,
             [this] { startSimulation(1, false); });
     connect(m_simPanel, &SimulationPanel::stopRequested, this, &MainWindow::stopSimulation);
-    m_sim = new SimulationController(m_doc, m_view, m_simPanel, m_jobs, this);
-    connect(m_sim, &SimulationController::message, this,
-            [this](const QString& text, int ms) { statusBar()->showMessage(text, ms); });
-    connect(m_sim, &SimulationController::failed, this, &MainWindow::showError);
+    listen(m_sim);
+}
+
+// The panels and tools the window wires to each other and to its status bar.
+void MainWindow::connectPanels() {
     m_tools->sketch()->setParamsSource([this] { return m_foldShape->sketchParams(); });
     connect(m_tools->sketch(), &SketchTool::foldBuilt, this, [this](int32_t id) {
         m_foldList->selectFold(id);
         showFold(id);
     });
-    connect(m_tools, &ToolBox::message, this,
-            [this](const QString& text, int ms) { statusBar()->showMessage(text, ms); });
-    connect(m_tools, &ToolBox::failed, this, &MainWindow::showError);
+    listen(m_tools);
     connect(m_tools, &ToolBox::declined, this, [this](const QString& reason) {
         m_lastError = reason;
         statusBar()->showMessage(reason, 8000);
@@ -211,22 +210,9 @@ MainWindow::MainWindow(QWidget* parent)
         if (c & (Document::Topology | Document::Pins)) updateStatus();
     });
 
-    m_autosaver = std::make_unique<Autosaver>(m_doc);
-    m_autosaveTimer = new QTimer(this);
-    m_autosaveTimer->setInterval(std::max(1, QSettings().value("autosave/minutes", 2).toInt()) *
-                                 60 * 1000);
-    connect(m_autosaveTimer, &QTimer::timeout, this, &MainWindow::autosaveInBackground);
-    m_autosaveTimer->start();
-
-    QSettings settings;
-    restoreGeometry(settings.value("window/geometry").toByteArray());
-    restoreState(settings.value("window/state").toByteArray());
-    if (!settings.contains("window/geometry")) resize(1280, 860);
-    updateTitle();
-    updateStatus();
+    m_recovery = new Recovery(m_doc, m_jobs, this);
+    listen(m_recovery);
 }
-
-MainWindow::~MainWindow() = default;
 
 void MainWindow::createActions() {
     createFileMenu();
@@ -248,8 +234,11 @@ void MainWindow::createFileMenu() {
         if (name == embeddedModelNames().first()) a->setShortcut(QKeySequence::New);
     }
     file->addAction(tr("&Open…"), QKeySequence::Open, this, &MainWindow::openDialog);
-    m_recentMenu = file->addMenu(tr("Open &Recent"));
-    rebuildRecentMenu();
+    m_recent = new RecentFilesMenu(this);
+    file->addMenu(m_recent);
+    connect(m_recent, &RecentFilesMenu::chosen, this, [this](const QString& path) {
+        if (maybeSave()) openFile(path);
+    });
     file->addAction(tr("&Import Mesh…"), QKeySequence("Ctrl+I"), this, &MainWindow::importDialog);
     file->addSeparator();
     file->addAction(tr("Import S&ketch Image…"), QKeySequence("Ctrl+Shift+I"), this, [this] {
@@ -294,9 +283,9 @@ void MainWindow::createEditMenu() {
 
 void MainWindow::createMeshMenu() {
     QMenu* meshMenu = menuBar()->addMenu(tr("&Mesh"));
-    meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), this, &MainWindow::remeshDialog);
-    meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), this,
-                        &MainWindow::smoothDialog);
+    meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), m_mesh, &MeshActions::remeshDialog);
+    meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), m_mesh,
+                        &MeshActions::smoothDialog);
     m_smoothBrushAction = addToolAction(
         meshMenu, tr("Smoothing &Brush"), "SmoothBrush", "M", ToolId::SmoothBrush,
         tr("Smooth the cloth where you drag (M); [ and ] set the brush size, Shift "
@@ -473,7 +462,7 @@ bool MainWindow::openFile(const QString& path) {
     try {
         const auto report = m_doc->open(path);
         const auto& repairs = report.repairs;
-        if (!m_doc->filePath().isEmpty()) addRecentFile(path);
+        if (!m_doc->filePath().isEmpty()) m_recent->add(path);
         QString note = tr("Opened %1").arg(QFileInfo(path).fileName());
         if (!report.units.empty()) note += tr(", %1").arg(QString::fromStdString(report.units));
         if (!repairs.empty()) {
@@ -488,7 +477,7 @@ bool MainWindow::openFile(const QString& path) {
         }
         statusBar()->showMessage(note, 8000);
         updateStatus();
-        if (m_doc->filePath().isEmpty()) offerRemeshIfPoor();
+        if (m_doc->filePath().isEmpty()) m_mesh->offerRemeshIfPoor(m_modalDialogs);
         return true;
     } catch (const std::exception& e) {
         showError(tr("Cannot open file"), QString::fromStdString(e.what()));
@@ -525,8 +514,8 @@ bool MainWindow::saveTo(const QString& path) {
     try {
         m_doc->setCamera(m_view->camera());
         m_doc->save(target, thumbnailPng());
-        m_autosaver->discard();
-        addRecentFile(target);
+        m_recovery->autosaver()->discard();
+        m_recent->add(target);
         statusBar()->showMessage(tr("Saved %1").arg(QFileInfo(target).fileName()), 5000);
         return true;
     } catch (const std::exception& e) {
@@ -563,37 +552,6 @@ void MainWindow::exportImageDialog() {
     m_lastImage = dialog.path();
     rememberFolder("image", m_lastImage);
     exportImage(m_lastImage, dialog.imageSize(), dialog.transparent());
-}
-
-bool MainWindow::remesh(const RemeshParams& params) {
-    if (m_jobs->busy() && !m_sim->running()) return false;
-    // A live run ends first and becomes its own undo step; the remesh then starts from it.
-    m_sim->finishNow();
-    return m_jobs->start(makeRemeshJob(m_doc, params), m_doc);
-}
-
-bool MainWindow::remeshing() const {
-    return m_jobs->busy();
-}
-
-void MainWindow::cancelRemesh() {
-    m_jobs->cancel();
-}
-
-bool MainWindow::pushCommand(const QString& failure,
-                             const std::function<std::unique_ptr<QUndoCommand>()>& make) {
-    try {
-        m_doc->undoStack()->push(make().release());
-        updateStatus();
-        return true;
-    } catch (const std::exception& e) {
-        showError(failure, QString::fromStdString(e.what()));
-        return false;
-    }
-}
-
-bool MainWindow::smooth(const SmoothParams& params) {
-    return pushCommand(tr("Cannot smooth"), [&] { return makeSmoothCommand(m_doc, params); });
 }
 
 void MainWindow::showFold(int32_t id) {
@@ -636,90 +594,6 @@ void MainWindow::syncToolActions(ToolId tool) {
         const QSignalBlocker block(action);
         action->setChecked(id == tool);
     }
-}
-
-void MainWindow::autosaveInBackground() {
-    // A quiet job: editing goes on while the copy is encoded and written.
-    std::function<QString()> write = m_autosaver->backgroundWrite();
-    if (!write) return;
-    auto error = std::make_shared<QString>();
-    Job job;
-    job.title = tr("Autosave");
-    job.quiet = true;
-    job.cancellable = false;
-    job.work = [write, error](JobControl&) { *error = write(); };
-    job.finish = [this, error] {
-        return JobResult{nullptr,
-                         error->isEmpty() ? QString() : tr("Autosave failed: %1").arg(*error)};
-    };
-    m_jobs->start(std::move(job), m_doc);
-}
-
-bool MainWindow::autosaveNow() {
-    QString error;
-    if (m_autosaver->saveNow(&error)) return true;
-    statusBar()->showMessage(tr("Autosave failed: %1").arg(error), 10000);
-    return false;
-}
-
-bool MainWindow::recover(const QString& autosave) {
-    try {
-        ProjectData data = loadProject(autosave.toStdString());
-        const QString original = Autosaver::originalPath(autosave);
-        m_doc->reset(std::move(data.mesh), std::move(data.state), original);
-        m_doc->markUnsaved();
-        Autosaver::remove(autosave);
-        statusBar()->showMessage(tr("Recovered unsaved work; save it to keep it"), 10000);
-        updateStatus();
-        return true;
-    } catch (const std::exception& e) {
-        showError(tr("Cannot recover"), QString::fromStdString(e.what()));
-        return false;
-    }
-}
-
-void MainWindow::offerRecovery() {
-    const QStringList found = Autosaver::orphaned(m_autosaver->directory());
-    if (found.isEmpty() || !m_modalDialogs) return;
-    const QString newest = found.first();
-    const QString original = Autosaver::originalPath(newest);
-    const auto answer = QMessageBox::question(
-        this, tr("Recover unsaved work?"),
-        tr("Drapery did not close properly. Unsaved work on %1 from %2 was kept. Recover it?")
-            .arg(original.isEmpty() ? tr("an untitled cloth") : QFileInfo(original).fileName(),
-                 QFileInfo(newest).lastModified().toString()),
-        QMessageBox::Yes | QMessageBox::Discard | QMessageBox::Ignore, QMessageBox::Yes);
-    if (answer == QMessageBox::Yes)
-        recover(newest);
-    else if (answer == QMessageBox::Discard)
-        Autosaver::remove(newest);
-}
-
-void MainWindow::remeshDialog() {
-    RemeshDialog dialog(m_doc->mesh(), this);
-    if (dialog.exec() == QDialog::Accepted) remesh(dialog.params());
-}
-
-void MainWindow::smoothDialog() {
-    SmoothDialog dialog(this);
-    if (dialog.exec() == QDialog::Accepted) smooth(dialog.params());
-}
-
-// The paper remeshes before the first simulation: imported meshes with long thin triangles or
-// widely varying edge lengths simulate poorly, so offer it.
-void MainWindow::offerRemeshIfPoor() {
-    const MeshStats stats = computeStats(m_doc->mesh());
-    const MeshQuality q = measureQuality(m_doc->mesh(), stats.meanEdgeLength);
-    const bool poor = q.shareAngleAbove20 < 0.9 || q.shareInRange < 0.6;
-    if (!poor || !m_modalDialogs) return;
-    const auto answer = QMessageBox::question(
-        this, tr("Remesh for simulation?"),
-        tr("This mesh has %1% of its triangles with an angle under 20° and %2% of its edges far "
-           "from the mean length, which makes the cloth simulation and fold building less "
-           "stable.\n\nRemesh it now to even triangles (one undoable step)?")
-            .arg(int(std::round((1 - q.shareAngleAbove20) * 100)))
-            .arg(int(std::round((1 - q.shareInRange) * 100))));
-    if (answer == QMessageBox::Yes) remesh(RemeshParams{});
 }
 
 void MainWindow::newDocument() {
@@ -799,33 +673,8 @@ void MainWindow::closeEvent(QCloseEvent* event) {
     settings.setValue("window/geometry", saveGeometry());
     settings.setValue("window/state", saveState());
     m_sim->stop();
-    m_autosaver->discard();  // a normal quit leaves no autosave behind
+    m_recovery->autosaver()->discard();  // a normal quit leaves no autosave behind
     event->accept();
-}
-
-void MainWindow::addRecentFile(const QString& path) {
-    QSettings settings;
-    QStringList recent = settings.value("recentFiles").toStringList();
-    const QString abs = QFileInfo(path).absoluteFilePath();
-    recent.removeAll(abs);
-    recent.prepend(abs);
-    while (recent.size() > kMaxRecent) recent.removeLast();
-    settings.setValue("recentFiles", recent);
-    rebuildRecentMenu();
-}
-
-void MainWindow::rebuildRecentMenu() {
-    m_recentMenu->clear();
-    const QStringList recent = QSettings().value("recentFiles").toStringList();
-    for (const QString& path : recent) {
-        m_recentMenu
-            ->addAction(QFileInfo(path).fileName(), this,
-                        [this, path] {
-                            if (maybeSave()) openFile(path);
-                        })
-            ->setToolTip(path);
-    }
-    m_recentMenu->setEnabled(!recent.isEmpty());
 }
 
 int MainWindow::undoBudgetMB() const {

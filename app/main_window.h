@@ -28,7 +28,10 @@ struct SimulationStats;
 class SketchImportPanel;
 class SketchImport;
 class SimulationController;
+class MeshActions;
 class ToolBox;
+class Recovery;
+class RecentFilesMenu;
 class BodiesMenu;
 class BookmarksMenu;
 class BackgroundJobs;
@@ -55,13 +58,10 @@ public:
     // chosen in one, else the project's folder, else Documents; named after the project.
     QString suggestedPath(const QString& kind, const QString& extension) const;
     void rememberFolder(const QString& kind, const QString& path);
-    // Starts a remesh as a background job (progress in the status bar, Esc or Cancel stops it);
-    // it becomes one undo step when it ends. False when other long work is running.
-    bool remesh(const RemeshParams& params);
-    void cancelRemesh();
-    bool remeshing() const;
+    // Remesh and smooth (Mesh menu), the remesh as a background job.
+    MeshActions* meshActions() const { return m_mesh; }
+    // Long work running in the background (status-bar progress).
     BackgroundJobs* jobs() const { return m_jobs; }
-    bool smooth(const SmoothParams& params);
 
     // Simulation: Run (frames = the panel's count), Stop; the run becomes one "Simulate" step.
     bool startSimulation(int frames, bool realTime = true);
@@ -78,14 +78,8 @@ public:
     QAction* pinAction() const { return m_pinAction; }
     // Camera bookmarks (saved in the project).
     BookmarksMenu* bookmarks() const { return m_bookmarks; }
-    // Autosave and recovery (see model/io/autosave.h).
-    Autosaver* autosaver() const { return m_autosaver.get(); }
-    bool autosaveNow();
-    // Writes the autosave as a quiet background job (the autosave timer).
-    void autosaveInBackground();
-    bool recover(const QString& autosave);
-    // Asks (with modal dialogs) whether to recover work a crashed editor left behind.
-    void offerRecovery();
+    // Autosave and crash recovery (app/recovery.h).
+    Recovery* recovery() const { return m_recovery; }
 
     FoldListPanel* foldList() const { return m_foldList; }
     FoldShapePanel* foldShape() const { return m_foldShape; }
@@ -111,10 +105,15 @@ private slots:
     bool saveAsDialog();
     void exportDialog();
     void exportImageDialog();
-    void remeshDialog();
-    void smoothDialog();
 
 private:
+    void createDocks();
+    void createRooms();
+    void connectPanels();
+    // Its message() to the status bar, its failed() to showError.
+    template <class Reporter>
+    void listen(Reporter* reporter);
+    std::vector<class QDockWidget*> m_docks;
     void createActions();
     void createFileMenu();
     void createEditMenu();
@@ -127,24 +126,18 @@ private:
     QAction* m_redoAction = nullptr;
     void updateTitle();
     void updateStatus();
-    void addRecentFile(const QString& path);
-    void rebuildRecentMenu();
     bool maybeSave();
-    void offerRemeshIfPoor();
     void showError(const QString& title, const QString& message);
     std::string thumbnailPng();
     // Highlights a fold in the view and edits it in the Fold Shape panel (-1: new folds).
     void showFold(int32_t id);
-    // Builds a command and pushes it; a refusal is shown under the title and nothing changes.
-    bool pushCommand(const QString& failure,
-                     const std::function<std::unique_ptr<QUndoCommand>()>& make);
     void syncToolActions(ToolId tool);
 
     Document* m_doc;
     ClothView* m_view;
     QUndoView* m_history;
     QLabel* m_counts;
-    QMenu* m_recentMenu = nullptr;
+    RecentFilesMenu* m_recent = nullptr;
     FoldListPanel* m_foldList;
     FoldShapePanel* m_foldShape;
     QAction* m_sketchAction = nullptr;
@@ -165,10 +158,10 @@ private:
     QAction* addToolAction(QMenu* menu, const QString& text, const char* name, const char* shortcut,
                            ToolId tool, const QString& toolTip, const QString& hint);
     SimulationController* m_sim;
+    MeshActions* m_mesh = nullptr;
     ToolBox* m_tools;
     std::map<ToolId, QAction*> m_toolActions;
-    std::unique_ptr<Autosaver> m_autosaver;
-    class QTimer* m_autosaveTimer = nullptr;  // of the document's surface, rebuilt after it changes
+    Recovery* m_recovery = nullptr;
     QString m_lastError;
     QString m_lastImage;  // the last image exported, where the next Export Image starts
     bool m_modalDialogs = true;

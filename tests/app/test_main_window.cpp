@@ -46,9 +46,11 @@
 #include "io/project_io.h"
 #include "main_window.h"
 #include "mesh/mesh_stats.h"
+#include "mesh_actions.h"
 #include "mesh_commands.h"
 #include "mesh_dialogs.h"
 #include "profile_editor.h"
+#include "recovery.h"
 #include "settings_commands.h"
 #include "simulation_controller.h"
 #include "simulation_panel.h"
@@ -139,10 +141,10 @@ QAction* findAction(QWidget* w, const QString& prefix) {
 bool remeshInWindow(MainWindow& w, const RemeshParams& p,
                     const std::function<void()>& meanwhile = {}) {
     UndoStack* stack = w.document()->undoStack();
-    if (!w.remesh(p)) return false;
+    if (!w.meshActions()->remesh(p)) return false;
     const int before = stack->index();
     if (meanwhile) meanwhile();
-    if (!QTest::qWaitFor([&] { return !w.remeshing(); }, 300000)) return false;
+    if (!QTest::qWaitFor([&] { return !w.meshActions()->remeshing(); }, 300000)) return false;
     return stack->index() > before && stack->text(stack->index() - 1) == "Remesh";
 }
 
@@ -816,18 +818,18 @@ private slots:
         Document* doc = first->document();
         doc->undoStack()->push(new SetPinsCommand(doc, {5, 6, 7}, true));
         // The timer's way: a quiet background job writes it.
-        const QString autosave = first->autosaver()->path();
+        const QString autosave = first->recovery()->autosaver()->path();
         QVERIFY(!QFileInfo::exists(autosave));
-        first->autosaveInBackground();
+        first->recovery()->saveInBackground();
         first->jobs()->waitForAll();
         QVERIFY(QFileInfo::exists(autosave));
         QCOMPARE(loadProject(autosave.toStdString()).mesh.pinnedCount(), doc->mesh().pinnedCount());
-        QVERIFY(first->autosaveNow());
+        QVERIFY(first->recovery()->saveNow());
         const MeshSnapshot work = takeSnapshot(doc->mesh());
         // Another editor recovers it (as after a crash of the first).
         auto second = shownWindow("skirt");
         QVERIFY(second);
-        QVERIFY(second->recover(autosave));
+        QVERIFY(second->recovery()->recover(autosave));
         QVERIFY(bitIdentical(takeSnapshot(second->document()->mesh()), work));
         QVERIFY(second->document()->isModified());  // recovered work is unsaved until saved
         QVERIFY(!QFileInfo::exists(autosave));
@@ -835,10 +837,10 @@ private slots:
         QTemporaryDir dir;
         QVERIFY(second->saveTo(dir.filePath("r.drapery")));
         QVERIFY(!second->document()->isModified());
-        QVERIFY(second->autosaveNow());
-        QVERIFY(!QFileInfo::exists(second->autosaver()->path()));
+        QVERIFY(second->recovery()->saveNow());
+        QVERIFY(!QFileInfo::exists(second->recovery()->autosaver()->path()));
         first->close();
-        QVERIFY(!QFileInfo::exists(first->autosaver()->path()));
+        QVERIFY(!QFileInfo::exists(first->recovery()->autosaver()->path()));
     }
 
     void shiftRightDragTurnsTheLight() {
@@ -1341,10 +1343,10 @@ private slots:
         QVERIFY(doc->mesh().n_faces() < before.faces.size());
         const QImage image = w.view()->grabFramebuffer();
         QVERIFY(coverage(image, doc->state().render.background) > 0.05);  // still shows the cloth
-        QVERIFY(w.smooth(SmoothParams{}));
+        QVERIFY(w.meshActions()->smooth(SmoothParams{}));
         QCOMPARE(doc->undoStack()->count(), 2);
         // A refused smooth says why and adds no step.
-        QVERIFY(!w.smooth(SmoothParams{3, 0.5, 0.1}));
+        QVERIFY(!w.meshActions()->smooth(SmoothParams{3, 0.5, 0.1}));
         QVERIFY(w.lastError().contains("mu"));
         QCOMPARE(doc->undoStack()->count(), 2);
         w.activateWindow();
@@ -1381,18 +1383,18 @@ private slots:
 
         bool sawItRunning = false;
         QTimer::singleShot(0, &w, [&] {
-            sawItRunning = w.remeshing() && doc->undoStack()->count() == 0 &&
+            sawItRunning = w.meshActions()->remeshing() && doc->undoStack()->count() == 0 &&
                            w.statusBar()->findChild<QProgressBar*>("JobProgress")->isVisible();
         });
         QVERIFY(remeshInWindow(w, p));
         QVERIFY(sawItRunning);
-        QVERIFY(!w.remeshing());
+        QVERIFY(!w.meshActions()->remeshing());
         QCOMPARE(doc->undoStack()->count(), 1);
         QVERIFY(doc->mesh().n_faces() > 3 * before.faces.size());
         doc->undoStack()->undo();
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
 
-        QVERIFY(!remeshInWindow(w, p, [&] { w.cancelRemesh(); }));
+        QVERIFY(!remeshInWindow(w, p, [&] { w.meshActions()->cancelRemesh(); }));
         QVERIFY(w.statusBar()->currentMessage().contains("cancelled"));
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
         QCOMPARE(doc->undoStack()->index(), 0);
