@@ -483,17 +483,19 @@ int cmdImportSketch(const Args& a) {
         throw UsageError("give --camera or --view, not both");
 
     ProjectData data = loadInput(a.input);
+    const auto [vw, vh] = sizeOption(a, "--viewport", {ex.width, ex.height});
+    const double aspect = double(vw) / vh;
     CameraState camera;
     if (a.values.count("--camera"))
         camera = cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20),
                                 a.values.at("--camera"));
     else if (a.values.count("--view"))
-        camera = fitCamera(data.mesh, viewDirection(a.values.at("--view")));
+        camera =
+            fitCamera(data.mesh, viewDirection(a.values.at("--view")), Vec3(0, 1, 0), 30, aspect);
     else if (data.state.camera.valid)
         camera = data.state.camera;
     else
-        camera = fitCamera(data.mesh);
-    const auto [vw, vh] = sizeOption(a, "--viewport", {ex.width, ex.height});
+        camera = fitCamera(data.mesh, Vec3(0, 0, 1), Vec3(0, 1, 0), 30, aspect);
 
     FoldParams fp;
     fp.height = numberOption(a, "--height", 0, 1e-12, 1e12);
@@ -772,9 +774,12 @@ int cmdRender(const Args& a) {
             camera = cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20),
                                     a.values.at("--camera"));
         else if (a.values.count("--view"))
-            camera = fitCamera(data.mesh, viewDirection(a.values.at("--view")));
+            camera = fitCamera(data.mesh, viewDirection(a.values.at("--view")), Vec3(0, 1, 0), 30,
+                               double(width) / height);
         else
-            camera = data.state.camera.valid ? data.state.camera : fitCamera(data.mesh);
+            camera = data.state.camera.valid ? data.state.camera
+                                             : fitCamera(data.mesh, Vec3(0, 0, 1), Vec3(0, 1, 0),
+                                                         30, double(width) / height);
         LineArtParams params;
         params.foldRidges = r.foldLines;
         const auto paths =
@@ -797,7 +802,8 @@ int cmdRender(const Args& a) {
         view.setCamera(cameraFromJson(readWholeFile(a.values.at("--camera"), 1u << 20),
                                       a.values.at("--camera")));
     } else if (a.values.count("--view")) {
-        view.setCamera(fitCamera(doc.mesh(), viewDirection(a.values.at("--view"))));
+        view.setCamera(fitCamera(doc.mesh(), viewDirection(a.values.at("--view")), Vec3(0, 1, 0),
+                                 30, double(width) / height));
     }
     const QImage image =
         view.renderImage(QSize(width, height), a.flag("--transparent") && ext == ".png");

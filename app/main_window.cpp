@@ -181,6 +181,10 @@ void MainWindow::createRooms() {
             [this] { startSimulation(1, false); });
     connect(m_simPanel, &SimulationPanel::stopRequested, this, &MainWindow::stopSimulation);
     listen(m_sim);
+    m_sim->setConfirmation([this](const QString& question) {
+        if (!m_modalDialogs) return true;
+        return QMessageBox::question(this, tr("A long simulation"), question) == QMessageBox::Yes;
+    });
 }
 
 // The panels and tools the window wires to each other and to its status bar.

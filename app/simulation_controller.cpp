@@ -3,6 +3,7 @@
 #include <QTimer>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -16,6 +17,19 @@
 #include "simulation_panel.h"
 
 namespace drapery {
+
+namespace {
+// The solver's cost on this kind of machine (drapery-bench: the default skirt's sub-step, 6600
+// vertices, about 145 µs), for the estimate a stiff run shows before it starts.
+constexpr double kSecondsPerVertexStep = 22e-9;
+constexpr int kManySubsteps = 100;
+
+QString duration(double seconds) {
+    if (seconds < 90) return QObject::tr("%1 s").arg(std::max(1, int(std::lround(seconds))));
+    if (seconds < 5400) return QObject::tr("%1 minutes").arg(int(std::lround(seconds / 60)));
+    return QObject::tr("%1 hours").arg(seconds / 3600, 0, 'f', 1);
+}
+}  // namespace
 
 // What the worker and the GUI thread share during a run.
 struct SimulationController::Run {
@@ -61,6 +75,21 @@ bool SimulationController::start(int frames, bool realTime) {
     } catch (const std::exception& e) {
         emit failed(tr("Cannot simulate"), QString::fromStdString(e.what()));
         return false;
+    }
+    // A stiff cloth needs many sub-steps a frame: say what the run will cost before it starts.
+    const int substeps = run->solver->stats().substeps;
+    const double seconds =
+        double(std::max(frames, 1)) * substeps * m_doc->mesh().n_vertices() * kSecondsPerVertexStep;
+    if (substeps >= kManySubsteps && m_confirm) {
+        const QString cost =
+            frames > 0 ? tr("a run of %1 frames takes about %2").arg(frames).arg(duration(seconds))
+                       : tr("each frame takes about %1").arg(duration(seconds));
+        if (!m_confirm(tr("At k = %1 the cloth needs %2 sub-steps a frame: %3 (Stop ends it "
+                          "early and keeps it). Run it?")
+                           .arg(m_doc->state().cloth.k, 0, 'g', 4)
+                           .arg(substeps)
+                           .arg(cost)))
+            return false;
     }
     run->start = positions(m_doc->mesh());
     Job job;

@@ -8,6 +8,7 @@
 // why and leaves the cloth as it was.
 
 #include <QObject>
+#include <functional>
 #include <memory>
 
 class QTimer;
@@ -34,6 +35,9 @@ public:
     bool running() const { return m_run != nullptr; }
     // Stops a run and lands its result now (before a remesh that starts from it).
     void finishNow();
+    // Asked before a run that needs many sub-steps a frame, with its expected cost; false
+    // cancels the start. Without one, such runs start at once (tests, the CLI's way).
+    void setConfirmation(std::function<bool(const QString&)> ask) { m_confirm = std::move(ask); }
 
 signals:
     void message(const QString& text, int timeoutMs);
@@ -53,7 +57,9 @@ private:
     BackgroundJobs* m_jobs;
     std::shared_ptr<Run> m_run;  // while a run is going
     QTimer* m_frameTimer;
-    bool m_applying = false;  // our own Simulate push, not an edit during the run
+    bool m_applying = false;
+    std::function<bool(const QString&)>
+        m_confirm;  // our own Simulate push, not an edit during the run
 };
 
 }  // namespace drapery

@@ -37,6 +37,7 @@
 #include <cmath>
 
 #include "errors.h"
+#include "geometry/camera.h"
 #include "geometry/line_art.h"
 #include "geometry/shadows.h"
 #include "mesh_to_polydata.h"
@@ -132,6 +133,7 @@ struct ClothView::Impl {
     bool inPaint = false;
     QSurface* surface = nullptr;  // the widget context's surface, captured in initializeGL
     bool needsFit = true;
+    bool frontOnFit = true;  // the pending fit also turns the camera to the front
     // The camera drag no tool took.
     QPoint lastMouse;
     QPointF pressPosition;
@@ -332,10 +334,14 @@ void ClothView::setDocument(Document* doc) {
     if (!m_doc) return;
     m_changedConnection = connect(m_doc, &Document::changed, this, &ClothView::onDocumentChanged);
     m_replacedConnection = connect(m_doc, &Document::replaced, this, [this] {
-        if (m_doc->state().camera.valid)
+        // A project brings its camera; a new or imported cloth is framed from the front, not
+        // seen from wherever the last one was turned to.
+        if (m_doc->state().camera.valid) {
             setCamera(m_doc->state().camera);
-        else
+        } else {
             m->needsFit = true;
+            m->frontOnFit = true;
+        }
     });
     onDocumentChanged(Document::All);
     if (m_doc->state().camera.valid) setCamera(m_doc->state().camera);
@@ -449,7 +455,7 @@ QImage ClothView::renderImage(const QSize& size, bool transparent) {
     if (size.width() < 1 || size.height() < 1 || size.width() > 8192 || size.height() > 8192)
         throw InvalidInputError("an image is 1 to 8192 pixels on a side");
     if (!context() || !isValid()) throw InvalidInputError("the 3D view has no OpenGL context yet");
-    if (m->needsFit) fitToView();
+    if (m->needsFit) fitPending();
     updateShadowsNow();
     makeCurrent();
     auto& w = *m->window;
@@ -925,7 +931,11 @@ void ClothView::rebuildLineArt() {
 CameraState ClothView::camera() const {
     // Before the first paint the camera has not been fitted to the cloth yet; what the user will
     // see (and what strokes are cast from) is the fitted one.
-    if (m->needsFit && m_doc) const_cast<ClothView*>(this)->fitToView();
+    if (m->needsFit && m_doc) const_cast<ClothView*>(this)->fitPending();
+    return vtkCameraState();
+}
+
+CameraState ClothView::vtkCameraState() const {
     CameraState c;
     auto* cam = m->renderer->GetActiveCamera();
     double p[3], f[3], u[3];
@@ -956,28 +966,33 @@ void ClothView::setCamera(const CameraState& c) {
     update();
 }
 
-void ClothView::fitToView() {
-    double bounds[6];
-    m->cloth.polyData()->GetBounds(bounds);
-    if (bounds[0] > bounds[1]) return;
-    m->renderer->ResetCamera(bounds);
-    m->renderer->GetActiveCamera()->Dolly(1.25);
-    m->renderer->ResetCameraClippingRange();
+void ClothView::fitPending() {
+    if (std::exchange(m->frontOnFit, false))
+        setViewDirection(ViewDirection::Front);
+    else
+        fitToView();
     m->needsFit = false;
-    emit cameraChanged();
-    update();
+}
+
+void ClothView::fitToView() {
+    if (!m_doc || m_doc->mesh().n_vertices() == 0) return;
+    // The model's framing (fitCamera), from where the camera looks now, for this widget's shape.
+    const CameraState now = vtkCameraState();
+    const CameraState fit =
+        fitCamera(m_doc->mesh(), now.position - now.focalPoint, now.viewUp, now.viewAngle,
+                  double(std::max(1, width())) / std::max(1, height()));
+    setCamera(fit);
+    m->needsFit = false;
 }
 
 void ClothView::setViewDirection(ViewDirection d) {
-    auto* cam = m->renderer->GetActiveCamera();
-    double f[3];
-    m->cloth.polyData()->GetCenter(f);
+    if (!m_doc || m_doc->mesh().n_vertices() == 0) return;
     static const double dirs[5][3] = {{0, 0, 1}, {0, 0, -1}, {-1, 0, 0}, {1, 0, 0}, {0, 1, 0}};
     const double* dir = dirs[int(d)];
-    cam->SetFocalPoint(f);
-    cam->SetPosition(f[0] + dir[0], f[1] + dir[1], f[2] + dir[2]);
-    cam->SetViewUp(0, d == ViewDirection::Top ? 0 : 1, d == ViewDirection::Top ? -1 : 0);
-    fitToView();
+    const Vec3 up = d == ViewDirection::Top ? Vec3(0, 0, -1) : Vec3(0, 1, 0);
+    setCamera(fitCamera(m_doc->mesh(), Vec3(dir[0], dir[1], dir[2]), up, vtkCameraState().viewAngle,
+                        double(std::max(1, width())) / std::max(1, height())));
+    m->needsFit = false;
 }
 
 bool ClothView::wireframe() const {
@@ -1030,7 +1045,7 @@ void ClothView::resizeGL(int width, int height) {
 void ClothView::paintGL() {
     if (m->inPaint) return;
     m->inPaint = true;
-    if (m->needsFit) fitToView();
+    if (m->needsFit) fitPending();
     // Keep the orientation axes turning with the main camera.
     auto* cam = m->renderer->GetActiveCamera();
     auto* axesCam = m->axesRenderer->GetActiveCamera();

@@ -115,6 +115,8 @@ private:
     void applyShadows(const std::vector<std::vector<float>>& visibility);
     void paintOverlay(QPainter& painter);
     void moveCamera(const QPoint& delta);
+    void fitPending();
+    CameraState vtkCameraState() const;  // as it is, without a pending fit
     void setupActors();
     void setupShadows();
 

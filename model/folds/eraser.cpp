@@ -369,24 +369,72 @@ std::vector<int> facesInLasso(const ClothMesh& mesh, const CameraState& camera, 
     return out;
 }
 
-EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vector<int>& faceList,
-                       const EraseParams& params) {
-    const size_t nf = mesh.n_faces(), nv = mesh.n_vertices();
+namespace {
+
+// One erase, phase by phase (paper §3.2.1, Algorithm 1, and the refinements around it); the
+// phases share what they find through the members, in the order eraseFaces calls them.
+class Erasure {
+public:
+    Erasure(ClothMesh& mesh, std::vector<Fold>& folds, const EraseParams& params)
+        : mesh(mesh), folds(folds), params(params), nf(mesh.n_faces()), nv(mesh.n_vertices()) {}
+
+    void select(const std::vector<int>& faceList);
+    void addFloatingIslands();
+    void findOutlines();
+    void markDeletedVertices();
+    void fillHoles();
+    void buildPatch();
+    void refinePatch();
+    void assemble();
+    void updateFolds();
+    void commit();
+    EraseReport report;
+
+private:
+    ClothMesh& mesh;
+    std::vector<Fold>& folds;
+    const EraseParams& params;
+    const size_t nf, nv;
+    std::vector<char> selected;  // per face: erased
+    std::vector<int> region;     // per face: its connected selected area, or -1
+    int regions = 0;
+    std::vector<std::vector<uint32_t>> loops;  // each area's outline
+    std::vector<int> loopRegion;
+    std::vector<char> drop;  // per vertex: inside the selection
+    std::set<int32_t> removedFolds;
+    MeshSnapshot s;             // the mesh before the erase
+    std::vector<Vec3> normals;  // per area: its vector area
+    std::vector<Vec3> points;   // the snapshot's points, then the fill's
+    std::vector<Tri> added;     // the fill
+    std::vector<char> onRing;   // per vertex: on an outline
+    std::vector<uint32_t> ring;
+    size_t frameFaces = 0;  // the patch's first faces are its frame
+    ClothMesh patch;
+    OpenMesh::VPropHandleT<int> origin;  // full id + 1; 0 for vertices the remesh made
+    OpenMesh::FPropHandleT<int> isFrame;
+    std::vector<char> free;  // per patch vertex: free to move
+    std::vector<int> oldToNew;
+    MeshSnapshot out;
+    std::vector<Fold> keptFolds;
+};
+
+void Erasure::select(const std::vector<int>& faceList) {
     if (nf == 0) throw InvalidInputError("the mesh has no faces");
     if (faceList.empty()) throw InvalidInputError("nothing is selected to erase");
     if (params.remeshPasses < 0 || params.remeshPasses > 20 || params.smoothPasses < 0 ||
         params.smoothPasses > 100)
         throw InvalidInputError(
             "remesh passes must lie in [0, 20] and smoothing passes in [0, 100]");
-    std::vector<char> selected(nf, 0);
+    selected.assign(nf, 0);
     for (int f : faceList) {
         if (f < 0 || size_t(f) >= nf)
             throw InvalidInputError("face " + std::to_string(f) + " does not exist (the mesh has " +
                                     std::to_string(nf) + ")");
         selected[size_t(f)] = 1;
     }
-    EraseReport report;
+}
 
+void Erasure::addFloatingIslands() {
     // Unselected islands (components of unselected faces that are not the largest and do not
     // reach the cloth's boundary) would float once their surroundings are gone: erase them too.
     {
@@ -429,11 +477,12 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         for (size_t c = 0; c < size.size(); ++c)
             if (c != largest && !touchesBoundary[c]) ++report.islandsErased;
     }
+}
 
+void Erasure::findOutlines() {
     // Connected selected regions, each with its boundary loop(s) made of the halfedges of its
     // faces whose other side is not in it (a cut edge or the cloth's own boundary).
-    std::vector<int> region(nf, -1);
-    int regions = 0;
+    region.assign(nf, -1);
     for (size_t seed = 0; seed < nf; ++seed) {
         if (!selected[seed] || region[seed] >= 0) continue;
         std::vector<size_t> stack{seed};
@@ -474,8 +523,6 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         outgoing[v] = h;
         loopEdges.push_back(h);
     }
-    std::vector<std::vector<uint32_t>> loops;
-    std::vector<int> loopRegion;
     {
         std::unordered_set<int> used;
         for (HalfedgeHandle h0 : loopEdges) {
@@ -496,10 +543,13 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
             throw InvalidInputError(
                 "a selected area goes all the way around the cloth (its outline has two loops); "
                 "erase it in two parts");
+}
 
+void Erasure::markDeletedVertices() {
     // Vertices to delete: those inside the selection. Boundary vertices of the cloth stay: they
     // are on the loop, and the fill re-covers the boundary edges.
-    std::vector<char> drop(nv, 0), touched(nv, 0);
+    drop.assign(nv, 0);
+    std::vector<char> touched(nv, 0);
     for (size_t f = 0; f < nf; ++f)
         if (selected[f])
             for (auto v : mesh.fv_range(FaceHandle(int(f)))) touched[size_t(v.idx())] = 1;
@@ -510,16 +560,17 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
             if (!selected[size_t(f.idx())]) inside = false;
         drop[size_t(v.idx())] = inside ? 1 : 0;
     }
-    std::set<int32_t> removedFolds;
     for (auto v : mesh.vertices()) {
         if (!drop[size_t(v.idx())]) continue;
         if (mesh.pinned(v)) ++report.pinsDropped;
         if (mesh.fold(v) != kNoFold) removedFolds.insert(mesh.fold(v));
     }
+}
 
+void Erasure::fillHoles() {
     // Fill every loop, in the plane of its region.
-    MeshSnapshot s = takeSnapshot(mesh);
-    std::vector<Vec3> normals(size_t(regions), Vec3(0, 0, 0));
+    s = takeSnapshot(mesh);
+    normals.assign(size_t(regions), Vec3(0, 0, 0));
     for (auto f : mesh.faces())
         if (selected[size_t(f.idx())])
             normals[size_t(region[size_t(f.idx())])] +=
@@ -577,8 +628,7 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
             "the selected area folds over itself (seen from any side its outline crosses "
             "itself), so it cannot be filled flat; erase each side of the fold on its own");
     };
-    std::vector<Tri> added;
-    std::vector<Vec3> points = s.points;
+    points = s.points;
     for (size_t i = 0; i < loops.size(); ++i) {
         const Vec3 n = fillNormal(loops[i], normals[size_t(loopRegion[i])],
                                   faceNormals[size_t(loopRegion[i])]);
@@ -597,12 +647,13 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     }
     report.holes = loops.size();
     for (char c : selected) report.facesRemoved += c ? 1 : 0;
+}
 
+void Erasure::buildPatch() {
     // The patch is remeshed and smoothed as a small mesh of its own — the fill plus a frame of
     // the unselected faces around its outline, which keeps the outline fixed — so the cost
     // follows the patch, not the cloth; then the whole mesh is rebuilt once.
-    std::vector<char> onRing(nv, 0);  // loop vertices are all original ones
-    std::vector<uint32_t> ring;
+    onRing.assign(nv, 0);  // loop vertices are all original ones
     for (const auto& loop : loops)
         for (uint32_t v : loop)
             if (!onRing[v]) {
@@ -630,19 +681,19 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     };
     for (const Tri& t : frame)
         sub.faces.push_back({subVertex(t[0]), subVertex(t[1]), subVertex(t[2])});
-    const size_t frameFaces = sub.faces.size();
+    frameFaces = sub.faces.size();
     for (const Tri& t : added)
         sub.faces.push_back({subVertex(t[0]), subVertex(t[1]), subVertex(t[2])});
     std::vector<uint32_t> fromSub(sub.points.size());
     for (const auto& [full, id] : toSub) fromSub[id] = full;
-    ClothMesh patch;
     restoreSnapshot(patch, sub);
-    OpenMesh::VPropHandleT<int> origin;  // full id + 1; 0 for vertices the remesh made
-    OpenMesh::FPropHandleT<int> isFrame;
     patch.add_property(origin);
     patch.add_property(isFrame);
     for (auto v : patch.vertices()) patch.property(origin, v) = int(fromSub[size_t(v.idx())]) + 1;
     for (auto f : patch.faces()) patch.property(isFrame, f) = size_t(f.idx()) < frameFaces ? 1 : 0;
+}
+
+void Erasure::refinePatch() {
     RemeshParams rp;
     if (params.remeshPasses > 0) {
         std::vector<int> region;
@@ -661,7 +712,6 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
     }
     // Patch vertices (free to smooth): not on any frame face. (Recomputed after a remesh, which
     // adds vertices and renumbers them.)
-    std::vector<char> free;
     auto findFree = [&] {
         free.assign(patch.n_vertices(), 1);
         for (auto f : patch.faces())
@@ -692,11 +742,12 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         sp.iterations = params.smoothPasses;
         setPositions(patch, smoothTaubin(patch, sp, free));
     }
+}
 
+void Erasure::assemble() {
     // The whole mesh: the unselected faces and the patch's faces; deleted vertices go, the patch's
     // own vertices come last.
-    std::vector<int> oldToNew;
-    MeshSnapshot out = keepVertices(s, drop, oldToNew);
+    out = keepVertices(s, drop, oldToNew);
     for (int32_t& id : out.fold)
         if (removedFolds.count(id)) id = kNoFold;
     std::vector<uint32_t> patchToOut(patch.n_vertices());
@@ -744,9 +795,11 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         if (free[size_t(v.idx())])
             report.deviation =
                 std::max(report.deviation, std::abs((patch.point(v) - centre) | planeNormal));
+}
+
+void Erasure::updateFolds() {
     // Folds: those inside leave the list; editable ones beside the area are baked; the rest are
     // renumbered.
-    std::vector<Fold> keptFolds;
     for (const Fold& f : folds) {
         if (removedFolds.count(f.id)) {
             report.foldsRemoved.push_back(f.id);
@@ -764,12 +817,31 @@ EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vec
         }
     }
     remapFolds(keptFolds, oldToNew);
+}
 
+void Erasure::commit() {
     // Last, the mesh itself: restoreSnapshot changes it only when it succeeds (a ClothMesh cannot
     // be moved, only copied, so building into a temporary would cost a whole extra copy).
     restoreSnapshot(mesh, out);
     folds = std::move(keptFolds);
-    return report;
+}
+
+}  // namespace
+
+EraseReport eraseFaces(ClothMesh& mesh, std::vector<Fold>& folds, const std::vector<int>& faceList,
+                       const EraseParams& params) {
+    Erasure e(mesh, folds, params);
+    e.select(faceList);
+    e.addFloatingIslands();
+    e.findOutlines();
+    e.markDeletedVertices();
+    e.fillHoles();
+    e.buildPatch();
+    e.refinePatch();
+    e.assemble();
+    e.updateFolds();
+    e.commit();
+    return e.report;
 }
 
 }  // namespace drapery

@@ -1,5 +1,6 @@
 #include "geometry/camera.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "errors.h"
@@ -48,26 +49,44 @@ bool projectToScreen(const CameraState& c, double width, double height, const Ve
     return true;
 }
 
-CameraState fitCamera(const ClothMesh& mesh, const Vec3& toViewer, const Vec3& up,
-                      double viewAngle) {
+CameraState fitCamera(const ClothMesh& mesh, const Vec3& toViewer, const Vec3& up, double viewAngle,
+                      double aspect) {
     if (mesh.n_vertices() == 0)
         throw InvalidInputError("the mesh is empty; there is nothing to frame");
     if (!(toViewer.norm() > 0) || !(viewAngle > 0 && viewAngle < 180))
         throw InvalidInputError("the view direction is zero or the view angle is outside (0, 180)");
+    if (!(aspect > 0) || !std::isfinite(aspect))
+        throw InvalidInputError("the viewport's aspect must be a positive number");
+    const Vec3 back = toViewer.normalized();
+    Vec3 right = (-back) % up;
+    if (right.norm() < 1e-12) right = (-back) % Vec3(0, 0, 1);  // looking along the up vector
+    right.normalize();
+    const Vec3 upward = right % (-back);
     Vec3 lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
     for (auto v : mesh.vertices()) {
         lo.minimize(mesh.point(v));
         hi.maximize(mesh.point(v));
     }
     const Vec3 centre = (lo + hi) * 0.5;
-    double radius = (hi - lo).norm() * 0.5;
-    if (radius == 0) radius = 1;
-    const double distance = radius / std::sin(viewAngle * M_PI / 360.0) / 1.25;
+    // The nearest camera position on the axis from which every vertex lies within the middle
+    // of the picture both ways: a vertex at lateral offsets (x, y) and depth offset z towards the
+    // camera needs distance z + x / (tan_h m) and z + y / (tan_v m).
+    const double margin = 0.9;
+    const double tanV = std::tan(viewAngle * M_PI / 360.0), tanH = tanV * aspect;
+    double distance = 0, extent = 0;
+    for (auto v : mesh.vertices()) {
+        const Vec3 o = mesh.point(v) - centre;
+        const double z = o | back;
+        distance = std::max({distance, z + std::abs(o | right) / (tanH * margin),
+                             z + std::abs(o | upward) / (tanV * margin)});
+        extent = std::max(extent, o.norm());
+    }
+    if (!(distance > 0)) distance = extent > 0 ? 2 * extent : 1;  // a single point
     CameraState c;
     c.valid = true;
     c.focalPoint = centre;
-    c.position = centre + toViewer.normalized() * distance;
-    c.viewUp = up;
+    c.position = centre + back * distance;
+    c.viewUp = upward;
     c.viewAngle = viewAngle;
     return c;
 }

@@ -151,6 +151,60 @@ bool remeshInWindow(MainWindow& w, const RemeshParams& p,
 class TestMainWindow : public QObject {
     Q_OBJECT
 private slots:
+    void windGaugeReadsFromAnyViewAndStiffRunsAsk() {
+        // The wind gauge (bottom right): an arrow when the wind crosses the view, a dot when it
+        // blows at the viewer, where the 3D arrow is a blob; nothing without wind.
+        auto w = shownWindow("curtain");
+        QVERIFY(w);
+        ClothView* view = w->view();
+        QTRY_VERIFY(view->isValid());
+        view->setViewDirection(ClothView::ViewDirection::Front);
+        Document* doc = w->document();
+        const double r = std::clamp(std::min(view->width(), view->height()) * 0.06, 18.0, 40.0);
+        const QPointF centre(view->width() - r - 10, view->height() - r - 10);
+        auto blue = [&](const QPointF& at) {
+            const QColor c = view->grabFramebuffer().pixelColor(at.toPoint());
+            return c.blue() > c.red() + 80;
+        };
+        auto wind = [&](const Vec3& direction, double strength) {
+            ClothParams p = doc->state().cloth;
+            p.windDirection = direction;
+            p.windStrength = strength;
+            doc->undoStack()->push(new SetClothParamsCommand(doc, "wind", p));
+        };
+        QVERIFY(!blue(centre));
+        wind(Vec3(0, 0, 1), 4);  // towards the front camera
+        QVERIFY(blue(centre));
+        QVERIFY(!blue(centre + QPointF(0.6 * r, 0)));
+        wind(Vec3(1, 0, 0), 4);  // across, to the right
+        QVERIFY(blue(centre + QPointF(0.6 * r, 0)));
+        QVERIFY(blue(centre - QPointF(0.6 * r, 0)));
+        wind(Vec3(1, 0, 0), 0);
+        QVERIFY(!blue(centre + QPointF(0.6 * r, 0)));
+
+        // A run at the stiffest k needs hundreds of sub-steps a frame: it asks first, with the
+        // cost, and a No starts nothing.
+        ClothParams stiff = doc->state().cloth;
+        stiff.k = 1e7;
+        doc->undoStack()->push(new SetClothParamsCommand(doc, "stiff", stiff));
+        QString asked;
+        w->simulation()->setConfirmation([&](const QString& q) {
+            asked = q;
+            return false;
+        });
+        QVERIFY(!w->startSimulation(60, false));
+        QVERIFY2(asked.contains("sub-steps a frame") && asked.contains("60 frames takes about"),
+                 qPrintable(asked));
+        QVERIFY(!w->simulation()->running());
+        stiff.k = ClothParams{}.k;
+        doc->undoStack()->push(new SetClothParamsCommand(doc, "soft", stiff));
+        asked.clear();
+        QSignalSpy done(w->simulation(), &SimulationController::finished);
+        QVERIFY(w->startSimulation(2, false));
+        QVERIFY(done.wait(60000));
+        QVERIFY(asked.isEmpty());  // the default k asks nothing
+    }
+
     void simulationPanelFollowsTheParameterTable() {
         // Every typed field of the Simulation panel spans its parameter's range in the table (an
         // open end one step inside), and typing a value pushes one step onto the document.

@@ -1,6 +1,7 @@
 #include "gesture_tools.h"
 
 #include <QPainter>
+#include <QPolygonF>
 #include <QRadialGradient>
 #include <algorithm>
 #include <cmath>
@@ -37,6 +38,55 @@ void WindDragTool::move(const ToolEvent& e) {
         emit message(tr("Wind direction set; give the wind a strength in the Simulation panel"),
                      4000);
     doc->undoStack()->push(new SetClothParamsCommand(doc, tr("Turn the wind"), p));
+}
+
+QRectF WindDragTool::gauge() const {
+    const double r = std::clamp(std::min(picker()->width(), picker()->height()) * 0.06, 18.0, 40.0);
+    return QRectF(picker()->width() - 2 * r - 10, picker()->height() - 2 * r - 10, 2 * r, 2 * r);
+}
+
+void WindDragTool::paint(QPainter& painter) const {
+    const Document* doc = picker()->document();
+    if (!doc) return;
+    const ClothParams& p = doc->state().cloth;
+    if (p.windStrength <= 0 || !(p.windDirection.norm() > 0)) return;
+    const CameraState c = picker()->camera();
+    const Vec3 forward = (c.focalPoint - c.position).normalized();
+    const Vec3 right = (forward % c.viewUp).normalized(), up = right % forward;
+    const Vec3 d = p.windDirection.normalized();
+    const QRectF g = gauge();
+    const QPointF centre = g.center();
+    const double radius = g.width() / 2;
+    const QColor blue(40, 110, 200);
+    painter.save();
+    painter.setPen(QPen(QColor(60, 60, 60, 120), 1));
+    painter.setBrush(QColor(255, 255, 255, 150));
+    painter.drawEllipse(g);
+    const QPointF along(d | right, -(d | up));  // screen y grows downwards
+    const double lateral = std::hypot(along.x(), along.y());
+    painter.setPen(QPen(blue, 2.5, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin));
+    if (lateral > 0.25) {
+        const QPointF u = along / lateral;
+        const QPointF tip = centre + along * radius * 0.8, tail = centre - along * radius * 0.8;
+        painter.drawLine(tail, tip);
+        const QPointF side(-u.y(), u.x());
+        const double head = radius * 0.3;
+        painter.setBrush(blue);
+        painter.drawPolygon(
+            QPolygonF{tip, tip - u * head + side * head * 0.5, tip - u * head - side * head * 0.5});
+    }
+    if (lateral < 0.6) {
+        // Mostly along the line of sight: a dot when it blows towards the viewer, else a cross.
+        const double s = radius * 0.3;
+        if ((d | forward) < 0) {
+            painter.setBrush(blue);
+            painter.drawEllipse(centre, s * 0.45, s * 0.45);
+        } else {
+            painter.drawLine(centre + QPointF(-s, -s), centre + QPointF(s, s));
+            painter.drawLine(centre + QPointF(-s, s), centre + QPointF(s, -s));
+        }
+    }
+    painter.restore();
 }
 
 QRectF LightTool::ball() const {

@@ -15,6 +15,12 @@ public:
     using Tool::Tool;
     bool press(const ToolEvent& e) override;
     void move(const ToolEvent& e) override;
+    // While there is wind, a gauge in the view's bottom-right corner: an arrow along the wind as
+    // seen from the camera, shorter as it turns towards or away from the viewer, with a dot (it
+    // blows towards you) or a cross (away) when it points along the line of sight, where a 3D
+    // arrow shrinks to a blob.
+    void paint(QPainter& painter) const override;
+    QRectF gauge() const;
 
 private:
     QPointF m_last;
