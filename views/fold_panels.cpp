@@ -7,8 +7,10 @@
 #include <QLabel>
 #include <QListWidget>
 #include <QPushButton>
+#include <QSettings>
 #include <QSpinBox>
 #include <QVBoxLayout>
+#include <cmath>
 
 #include "document.h"
 #include "fold_commands.h"
@@ -116,7 +118,7 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
       m_width(new QDoubleSpinBox(this)),
       m_polarity(new QComboBox(this)) {
     setObjectName("FoldShapePanel");
-    m_sketch.profile = profilePreset("triangle", 2);
+    restoreSketchShape();
     m_count->setObjectName("ControlCount");
     m_count->setRange(1, 8);
     m_count->setToolTip(
@@ -263,12 +265,43 @@ void FoldShapePanel::showParams(const FoldParams& p) {
     m_updating = false;
 }
 
+// The shape of new folds is the user's, like a brush: it stays from one session to the next
+// (settings "sketch/profile", "sketch/controls", "sketch/convex"); the height and width follow
+// each model's size unless chosen.
+void FoldShapePanel::saveSketchShape() const {
+    QSettings settings;
+    settings.setValue("sketch/profile", QString::fromStdString(m_sketch.profile.preset));
+    QVariantList controls;
+    for (const auto& c : m_sketch.profile.controls) controls << c[0] << c[1];
+    settings.setValue("sketch/controls", controls);
+    settings.setValue("sketch/convex", m_sketch.convex);
+}
+
+void FoldShapePanel::restoreSketchShape() {
+    const QSettings settings;
+    m_sketch.profile = profilePreset("triangle", 2);
+    m_sketch.convex = settings.value("sketch/convex", true).toBool();
+    const QVariantList controls = settings.value("sketch/controls").toList();
+    std::vector<std::array<double, 2>> points;
+    for (int i = 0; i + 1 < controls.size(); i += 2) {
+        bool ok1 = false, ok2 = false;
+        const double r1 = controls[i].toDouble(&ok1), r2 = controls[i + 1].toDouble(&ok2);
+        // A damaged setting gives the default.
+        if (!ok1 || !ok2 || !std::isfinite(r1) || !std::isfinite(r2)) return;
+        points.push_back({r1, r2});
+    }
+    if (points.empty() || points.size() > 8) return;
+    m_sketch.profile.controls = points;
+    m_sketch.profile.preset = settings.value("sketch/profile", "custom").toString().toStdString();
+}
+
 void FoldShapePanel::apply(const FoldParams& p, int mergeKey) {
     if (m_target < 0) {
         if (p.height != m_sketch.height) m_sketchHeightChosen = true;
         if (p.width != m_sketch.width) m_sketchWidthChosen = true;
         m_sketch = p;
         showParams(p);
+        saveSketchShape();
         return;
     }
     m_shown = p;

@@ -66,6 +66,8 @@ signals:
 
 private:
     void refresh();
+    void saveSketchShape() const;
+    void restoreSketchShape();
     void showParams(const FoldParams& p);
     void apply(const FoldParams& p, int mergeKey);
     FoldParams current() const;

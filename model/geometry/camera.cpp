@@ -71,7 +71,7 @@ CameraState fitCamera(const ClothMesh& mesh, const Vec3& toViewer, const Vec3& u
     // The nearest camera position on the axis from which every vertex lies within the middle
     // of the picture both ways: a vertex at lateral offsets (x, y) and depth offset z towards the
     // camera needs distance z + x / (tan_h m) and z + y / (tan_v m).
-    const double margin = 0.9;
+    const double margin = 0.85;
     const double tanV = std::tan(viewAngle * M_PI / 360.0), tanH = tanV * aspect;
     double distance = 0, extent = 0;
     for (auto v : mesh.vertices()) {

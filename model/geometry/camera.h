@@ -24,7 +24,7 @@ bool projectToScreen(const CameraState& camera, double viewportWidth, double vie
 
 // The camera that frames the mesh, as the view's "fit" does: looking at its bounding box's
 // centre from `toViewer`, at the nearest distance from which every vertex stands within the middle
-// 90% of a viewport of this aspect (width / height) both ways, however wide or tall the cloth is.
+// 85% of a viewport of this aspect (width / height) both ways, however wide or tall the cloth is.
 // The view and the tools without a view (the CLI) frame alike through it.
 CameraState fitCamera(const ClothMesh& mesh, const Vec3& toViewer = Vec3(0, 0, 1),
                       const Vec3& up = Vec3(0, 1, 0), double viewAngle = 30.0, double aspect = 1.0);

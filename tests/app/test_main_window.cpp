@@ -279,6 +279,34 @@ private slots:
     void initTestCase() {
         QCoreApplication::setOrganizationName("DraperyTest");
         QStandardPaths::setTestModeEnabled(true);
+        QSettings().remove("sketch");  // the new-fold shape of an earlier run
+    }
+
+    void newFoldShapeStaysBetweenSessions() {
+        // The shape chosen for new folds comes back in the next editor (it reverted to the
+        // triangle), and a damaged setting gives the default.
+        {
+            auto w = shownWindow("skirt");
+            QVERIFY(w);
+            QCOMPARE(w->foldShape()->targetFold(), -1);
+            QTest::mouseClick(w->foldShape()->findChild<QPushButton*>("Preset_slim"),
+                              Qt::LeftButton);
+            QCOMPARE(w->foldShape()->sketchParams().profile.preset, std::string("slim"));
+        }
+        {
+            auto again = shownWindow("curtain");
+            QVERIFY(again);
+            const FoldParams p = again->foldShape()->sketchParams();
+            QCOMPARE(p.profile.preset, std::string("slim"));
+            QCOMPARE(p.profile.controls, profilePreset("slim", 2).controls);
+        }
+        QSettings().setValue("sketch/controls", QVariantList{0.5, "nan"});
+        {
+            auto damaged = shownWindow("skirt");
+            QVERIFY(damaged);
+            QCOMPARE(damaged->foldShape()->sketchParams().profile.preset, std::string("triangle"));
+        }
+        QSettings().remove("sketch");
     }
 
     void importASketchImage() {
