@@ -33,7 +33,7 @@ add_library(drapery_app_lib STATIC main_window.cpp main_window.h gl_format.h
   background_jobs.cpp background_jobs.h document_menus.cpp document_menus.h
   image_export.cpp image_export.h sketch_import.cpp sketch_import.h
   simulation_controller.cpp simulation_controller.h recovery.cpp recovery.h
-  mesh_actions.cpp mesh_actions.h)
+  mesh_actions.cpp mesh_actions.h window_place.cpp window_place.h)
 target_include_directories(drapery_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(drapery_app_lib PUBLIC drapery_views drapery_resources Qt6::Widgets Qt6::Concurrent)
 

@@ -40,6 +40,7 @@
 #include "sketch_import.h"
 #include "sketch_import_panel.h"
 #include "tools/tool_box.h"
+#include "window_place.h"
 
 namespace drapery {
 
@@ -90,9 +91,7 @@ MainWindow::MainWindow(QWidget* parent)
     createRooms();
     connectPanels();
     QSettings settings;
-    restoreGeometry(settings.value("window/geometry").toByteArray());
-    restoreState(settings.value("window/state").toByteArray());
-    if (!settings.contains("window/geometry")) resize(1280, 860);
+    restoreWindowPlace(this, settings);
     updateTitle();
     updateStatus();
 }
@@ -674,8 +673,7 @@ void MainWindow::closeEvent(QCloseEvent* event) {
         return;
     }
     QSettings settings;
-    settings.setValue("window/geometry", saveGeometry());
-    settings.setValue("window/state", saveState());
+    saveWindowPlace(this, settings);
     m_sim->stop();
     m_recovery->autosaver()->discard();  // a normal quit leaves no autosave behind
     event->accept();

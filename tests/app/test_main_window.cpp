@@ -151,6 +151,24 @@ bool remeshInWindow(MainWindow& w, const RemeshParams& p,
 class TestMainWindow : public QObject {
     Q_OBJECT
 private slots:
+    void windowComesBackWhereItWas() {
+        // Closing keeps the window's place and size for the next start, at the screen's top too
+        // (Qt's restore alone moved a window touching the top down by a title bar each time).
+        QRect where;
+        {
+            auto w = shownWindow("curtain");
+            QVERIFY(w);
+            w->setGeometry(150, 0, 1000, 700);
+            QTRY_COMPARE(w->geometry().topLeft(), QPoint(150, 0));
+            where = w->geometry();
+            QVERIFY(w->close());
+        }
+        auto again = shownWindow("curtain");
+        QVERIFY(again);
+        QTRY_COMPARE(again->geometry(), where);
+        QSettings().remove("window");
+    }
+
     void windGaugeReadsFromAnyViewAndStiffRunsAsk() {
         // The wind gauge (bottom right): an arrow when the wind crosses the view, a dot when it
         // blows at the viewer, where the 3D arrow is a blob; nothing without wind.
