@@ -151,6 +151,34 @@ bool remeshInWindow(MainWindow& w, const RemeshParams& p,
 class TestMainWindow : public QObject {
     Q_OBJECT
 private slots:
+    void reopenedProjectLooksTheSame() {
+        // Save and open again: the same picture (the floor and the cloth where they were).
+        QTemporaryDir dir;
+        auto w = shownWindow("skirt");
+        QVERIFY(w);
+        ClothView* view = w->view();
+        QTRY_VERIFY(view->isValid());
+        view->setViewDirection(ClothView::ViewDirection::Left);
+        view->updateShadowsNow();
+        const QImage before = view->grabFramebuffer();
+        const QString path = dir.filePath("again.drapery");
+        QVERIFY2(w->saveTo(path), qPrintable(w->lastError()));
+        QVERIFY2(w->openFile(path), qPrintable(w->lastError()));
+        QCoreApplication::processEvents();
+        view->updateShadowsNow();
+        const QImage after = view->grabFramebuffer();
+        QCOMPARE(after.size(), before.size());
+        int differing = 0;
+        for (int y = 0; y < after.height(); y += 2)
+            for (int x = 0; x < after.width(); x += 2)
+                differing += std::abs(after.pixelColor(x, y).lightness() -
+                                      before.pixelColor(x, y).lightness()) > 12
+                                 ? 1
+                                 : 0;
+        QVERIFY2(differing < after.width() * after.height() / 4 / 500,
+                 qPrintable(QString("%1 samples differ").arg(differing)));
+    }
+
     void windowComesBackWhereItWas() {
         // Closing keeps the window's place and size for the next start, at the screen's top too
         // (Qt's restore alone moved a window touching the top down by a title bar each time).
