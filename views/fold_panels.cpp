@@ -36,7 +36,10 @@ FoldListPanel::FoldListPanel(QWidget* parent)
     layout->setContentsMargins(4, 4, 4, 4);
     layout->addWidget(m_list);
     layout->addWidget(m_delete);
-    connect(m_list, &QListWidget::currentRowChanged, this, [this] {
+    // The selection, not the current row: a mouse click makes the row current before it selects
+    // it, so the current-row signal came while nothing was selected yet and a clicked fold
+    // never reached the shape panel (the arrow keys do both at once).
+    connect(m_list, &QListWidget::itemSelectionChanged, this, [this] {
         m_delete->setEnabled(selectedFold() >= 0);
         if (!m_updating) emit selectionChanged(selectedFold());
     });
@@ -180,8 +183,14 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
         p.height = h;
         apply(p, kHeightMergeKey);
     });
+    connect(m_width, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this] {
+        if (!m_updating) m_widthTyped = true;
+    });
+    // Only a width typed for the fold now shown: the box also finishes editing when the focus
+    // leaves it because another fold (or none) was selected, and its old value went to that one.
     connect(m_width, &QDoubleSpinBox::editingFinished, this, [this] {
-        if (m_updating || m_width->value() == m_shown.width) return;
+        if (m_updating || !m_widthTyped || m_width->value() == m_shown.width) return;
+        m_widthTyped = false;
         FoldParams p = current();
         p.width = m_width->value();
         apply(p, 0);
@@ -256,6 +265,7 @@ void FoldShapePanel::refresh() {
 void FoldShapePanel::showParams(const FoldParams& p) {
     m_updating = true;
     m_shown = p;
+    m_widthTyped = false;
     m_editor->setProfile(p.profile);
     m_editor->setConvex(p.convex);
     m_count->setValue(int(p.profile.controls.size()));

@@ -85,6 +85,7 @@ private:
     int32_t m_target = -1;
     bool m_updating = false;
     bool m_sketchHeightChosen = false, m_sketchWidthChosen = false;
+    bool m_widthTyped = false;  // the width box holds an edit not yet applied
 };
 
 }  // namespace drapery

@@ -1243,6 +1243,58 @@ private slots:
         QCOMPARE(doc->mesh().n_vertices(), original.points.size());
     }
 
+    // A click on a row of the Folds dock selects that fold for the shape panel and Delete; a
+    // click on the empty list goes back to "New folds", whose height and width stay their own.
+    void clickingAFoldRowSelectsIt() {
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        ClothView* view = window->view();
+        Document* doc = window->document();
+        window->sketchAction()->trigger();
+        const QPoint c = view->rect().center();
+        drag(view, segment(c + QPoint(-60, -100), c + QPoint(-50, 80), 30));
+        drag(view, segment(c + QPoint(60, -100), c + QPoint(50, 80), 30));
+        QCOMPARE(doc->state().folds.size(), size_t(2));
+        const FoldParams sketch = window->foldShape()->sketchParams();
+        // Give fold 1 a width of its own, so a leak into the new-fold shape would show.
+        QListWidget* list = window->foldList()->list();
+        auto clickRow = [&](int row) {
+            QTest::mouseClick(list->viewport(), Qt::LeftButton, {},
+                              list->visualItemRect(list->item(row)).center());
+        };
+        clickRow(0);
+        const int32_t first = doc->state().folds[0].id;
+        QCOMPARE(window->foldList()->selectedFold(), first);
+        QCOMPARE(window->foldShape()->targetFold(), first);
+        QCOMPARE(view->highlightedFold(), first);
+        auto* del = window->foldList()->findChild<QPushButton*>("DeleteFold");
+        QVERIFY(del->isEnabled());
+        auto* width = window->foldShape()->findChild<QDoubleSpinBox*>("FoldWidth");
+        width->setFocus();
+        width->setValue(sketch.width * 1.5);
+        QTest::keyClick(width, Qt::Key_Return);
+        QCOMPARE(doc->state().folds[0].width, width->value());
+        clickRow(1);
+        QCOMPARE(window->foldShape()->targetFold(), doc->state().folds[1].id);
+        QCOMPARE(doc->state().folds[1].width, sketch.width);  // not fold 1's
+        // Focus in the width box, then a Ctrl+click that clears the row: no fold, and the
+        // new-fold shape is what it was.
+        width->setFocus();
+        QTest::mouseClick(list->viewport(), Qt::LeftButton, Qt::ControlModifier,
+                          list->visualItemRect(list->item(1)).center());
+        QCOMPARE(window->foldList()->selectedFold(), -1);
+        QCOMPARE(window->foldShape()->targetFold(), -1);
+        QVERIFY(!del->isEnabled());
+        QCOMPARE(window->foldShape()->sketchParams().width, sketch.width);
+        QCOMPARE(window->foldShape()->sketchParams().height, sketch.height);
+        // A preset click now shapes new folds, and no fold changes.
+        const auto foldsBefore = doc->state().folds;
+        QTest::mouseClick(window->foldShape()->findChild<QPushButton*>("Preset_slim"),
+                          Qt::LeftButton);
+        QCOMPARE(window->foldShape()->sketchParams().profile.preset, std::string("slim"));
+        QVERIFY(doc->state().folds == foldsBefore);
+    }
+
     void eraseAFoldWithTheLasso() {
         auto window = shownWindow("skirt");
         QVERIFY(window);
