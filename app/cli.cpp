@@ -64,10 +64,13 @@ const char* kUsageText =
     "  remesh INPUT -o OUTPUT [--edge-length L | --target-faces N] [--iterations N]\n"
     "         [--crease-angle DEG (default 15; 180 keeps no creases)] [--json]\n"
     "  smooth INPUT -o OUTPUT [--iterations N] [--lambda l] [--mu m] [--cotangent] [--json]\n"
-    "  fold INPUT -o OUTPUT --stroke STROKE.json [--concave] [--height H] [--width W]\n"
-    "       [--profile triangle|round|slim|r1:r2,r1:r2,...] [--json]\n"
+    "  fold INPUT -o OUTPUT --stroke STROKE.json [--concave] [--height H] [--width W] [--taper T]\n"
+    "       [--profile triangle|round|slim|r1:r2,r1:r2,...] [--pressure-width] [--json]\n"
+    "       (--taper: share of the stroke each end rises over, 0..0.5, default 0.2)\n"
     "       STROKE.json: {\"points\": [[x,y,z],...]} or\n"
-    "       {\"camera\": {...}, \"viewport\": [w,h], \"screen\": [[u,v],...]} (pixels)\n"
+    "       {\"camera\": {...}, \"viewport\": [w,h], \"screen\": [[u,v],...]} (pixels),\n"
+    "       either with \"pressure\": [p,...] (a pen's, 0..1, per sample: scales the height,\n"
+    "       and the width with --pressure-width)\n"
     "  simulate INPUT -o OUTPUT [--steps N] [--k K] [--stretch S] [--compression C] [--bend B]\n"
     "       [--damping D] [--friction F] [--gravity x,y,z] [--wind x,y,z] [--turbulence T]\n"
     "       [--body MESH] [--ground Y] [--units m|cm|mm|in] [--json]   (--compression: no spring\n"
@@ -353,8 +356,8 @@ int cmdSmooth(const Args& a) {
 }
 
 int cmdFold(const Args& a) {
-    checkFlags(a, {"--json", "--ascii", "--concave"});
-    checkValues(a, {"--stroke", "--height", "--width", "--profile"});
+    checkFlags(a, {"--json", "--ascii", "--concave", "--pressure-width"});
+    checkValues(a, {"--stroke", "--height", "--width", "--profile", "--taper"});
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
     if (!a.values.count("--stroke")) throw UsageError("fold needs --stroke STROKE.json");
     ProjectData data = loadInput(a.input);
@@ -363,6 +366,8 @@ int cmdFold(const Args& a) {
     p.convex = !a.flag("--concave");
     p.height = numberOption(a, "--height", 0, 1e-12, 1e12);
     p.width = numberOption(a, "--width", 0, 0, 1e12);
+    p.taper = numberOption(a, "--taper", kDefaultFoldTaper, 0, 0.5);
+    p.pressureWidth = a.flag("--pressure-width");
     if (a.values.count("--profile")) p.profile = parseProfile(a.values.at("--profile"));
 
     Document doc;
@@ -375,6 +380,8 @@ int cmdFold(const Args& a) {
                                 std::to_string(strokeFile.screen ? strokeFile.screenPoints.size()
                                                                  : strokeFile.points.size()) +
                                 " samples lies on the surface");
+    if (!strokeFile.pressure.empty())
+        for (size_t i : proj.source) p.pressure.push_back(strokeFile.pressure[i]);
     FoldReport r;
     doc.undoStack()->push(
         makeSketchFoldCommand(&doc, proj.points, p, strokeFile.screen ? &viewer : nullptr, &r, &bvh)
@@ -385,14 +392,13 @@ int cmdFold(const Args& a) {
         for (int32_t id : r.baked) baked.append(id);
         printJson(withCounts(QJsonObject{{"id", r.id},
                                          {"chainVertices", qint64(r.chainVertices)},
-                                         {"liftedVertices", qint64(r.liftedVertices)},
+                                         {"bandVertices", qint64(r.bandVertices)},
                                          {"addedVertices", qint64(r.addedVertices)},
-                                         {"addedFaces", qint64(r.addedFaces)},
-                                         {"removedFaces", qint64(r.removedFaces)},
-                                         {"flips", qint64(r.flips)},
                                          {"height", doc.state().folds.back().height},
+                                         {"width", doc.state().folds.back().width},
                                          {"measuredHeight", r.measuredHeight},
-                                         {"remeshed", r.remeshed},
+                                         {"refined", r.refined},
+                                         {"edgeLength", r.edgeLength},
                                          {"missedSamples", qint64(proj.missed)},
                                          {"discardedSamples", qint64(proj.discarded)},
                                          {"bakedFolds", baked}},

@@ -94,16 +94,6 @@ std::unique_ptr<QUndoCommand> makeImportSketchCommand(Document* doc,
     return replaceWith(doc, QObject::tr("Import sketch"), std::move(mesh), std::move(folds));
 }
 
-FoldParams foldParams(const Fold& f) {
-    FoldParams p;
-    p.convex = f.convex;
-    p.height = f.height;
-    p.width = f.width;
-    p.profile = f.profile;
-    p.flipNormal = f.flipNormal;
-    return p;
-}
-
 EditFoldCommand::EditFoldCommand(Document* doc, int32_t foldId, int mergeKey,
                                  std::vector<Vec3> before, std::vector<Vec3> after,
                                  std::vector<Fold> foldsAfter)
@@ -137,8 +127,11 @@ std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId,
         throw InvalidInputError("the fold width must be a non-negative number");
     validateProfile(params.profile);
 
-    if (params.width != fold.width ||
-        params.profile.controls.size() != fold.profile.controls.size()) {
+    if (!(params.taper >= 0 && params.taper <= 0.5))
+        throw InvalidInputError("the fold taper must lie between 0 and 0.5 of the stroke");
+    // A new width needs a new band (and maybe a finer mesh under it); everything else is a
+    // placement of the band the fold has.
+    if (params.width != fold.width) {
         ClothMesh mesh = doc->mesh();
         std::vector<Fold> folds = doc->state().folds;
         rebuildFold(mesh, folds, foldId, params);
@@ -150,6 +143,8 @@ std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId,
     it->convex = params.convex;
     it->height = params.height;
     it->profile = params.profile;
+    it->taper = params.taper;
+    it->pressureWidth = params.pressureWidth;
     std::vector<Vec3> before = positions(doc->mesh());
     std::vector<Vec3> after = before;
     placeFold(*it, after);

@@ -3,11 +3,10 @@
 // pushed (STYLE.md rule 2): a refused stroke or parameter throws InvalidInputError and the
 // document stays as it was.
 //
-// Sketching and deleting change topology and keep snapshots. Editing height, polarity or the
-// positions of the control points only moves the fold's vertices: an EditFoldCommand keeps
-// position arrays and merges with the next one of the same drag (same fold, same merge key).
-// Edits that need new topology (another number of control points, another width) rebuild the
-// fold and keep snapshots.
+// Sketching and deleting keep snapshots. Editing height, polarity, taper or the control points
+// (their positions and their number) only moves the fold's band: an EditFoldCommand keeps position
+// arrays and merges with the next one of the same drag (same fold, same merge key). Another width
+// needs another band: the fold is rebuilt and the command keeps snapshots.
 
 #include <memory>
 
@@ -25,9 +24,6 @@ std::unique_ptr<QUndoCommand> makeSketchFoldCommand(Document* doc, const std::ve
                                                     const Vec3* viewer = nullptr,
                                                     FoldReport* report = nullptr,
                                                     const TriangleBvh* bvh = nullptr);
-
-// The parameters a fold was built with (for the panels and for edits that change one of them).
-FoldParams foldParams(const Fold& fold);
 
 // mergeKey: edits with the same non-zero key and fold merge into one undo step (one drag).
 std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId,

@@ -13,7 +13,7 @@ std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const RemeshParam
 std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const ClothMesh& remeshed) {
     return std::make_unique<ReplaceMeshCommand>(doc, QObject::tr("Remesh"),
                                                 takeSnapshot(doc->mesh()), takeSnapshot(remeshed),
-                                                bakedFolds(*doc));
+                                                bakedFolds(*doc, "a remesh"));
 }
 
 Job makeRemeshJob(Document* doc, const RemeshParams& params, RemeshReport* report) {
@@ -55,7 +55,7 @@ std::unique_ptr<QUndoCommand> makeSmoothCommand(Document* doc, const SmoothParam
                                                 const std::vector<char>& selection) {
     std::vector<Vec3> after = smoothTaubin(doc->mesh(), params, selection);
     return std::make_unique<SetPositionsCommand>(doc, QObject::tr("Smooth"), positions(doc->mesh()),
-                                                 std::move(after), bakedFolds(*doc));
+                                                 std::move(after), bakedFolds(*doc, "smoothing"));
 }
 
 }  // namespace drapery

@@ -8,12 +8,12 @@
 
 namespace drapery {
 
-std::optional<std::vector<Fold>> bakedFolds(const Document& doc) {
+std::optional<std::vector<Fold>> bakedFolds(const Document& doc, const std::string& why) {
     if (doc.state().folds.empty()) return std::nullopt;
     std::vector<Fold> folds = doc.state().folds;
     // The record goes with the edit: a baked fold's vertices no longer follow it (and a saved
     // project keeps no record for it, so the document must not either).
-    for (Fold& f : folds) bakeFold(f);
+    for (Fold& f : folds) bakeFold(f, why);
     return folds;
 }
 
@@ -33,15 +33,12 @@ SetPositionsCommand::SetPositionsCommand(Document* doc, const QString& text,
 size_t foldsBytes(const std::vector<Fold>& folds) {
     size_t bytes = 0;
     for (const Fold& f : folds) {
-        bytes += sizeof(Fold) +
-                 (f.stroke.size() + f.origins.size() + f.normals.size() + f.original.size() +
-                  f.evenedFrom.size()) *
+        bytes += sizeof(Fold) + f.bakedBy.size() +
+                 (f.stroke.size() + f.origins.size() + f.normals.size() + f.sides.size()) *
                      sizeof(Vec3) +
-                 (f.chain.size() + f.evened.size()) * sizeof(uint32_t) +
-                 f.weights.size() * sizeof(double) +
-                 (f.replacedFaces.size() + f.addedFaces.size()) * sizeof(f.addedFaces[0]);
-        for (const FoldSpoke& s : f.spokes)
-            bytes += sizeof(FoldSpoke) + s.points.size() * sizeof(uint32_t);
+                 (f.chain.size() + f.band.size()) * sizeof(uint32_t) +
+                 (f.along.size() + f.across.size() + f.pressure.size() + f.strokePressure.size()) *
+                     sizeof(double);
     }
     return bytes;
 }

@@ -40,8 +40,8 @@ private:
     std::vector<Vec3> m_movedBefore, m_movedAfter;  // ... and where they were and went
 };
 
-// The fold list with every fold marked baked: what remeshing, smoothing and simulation leave.
-std::optional<std::vector<Fold>> bakedFolds(const Document& doc);
+// The fold list with every fold marked baked by `why`: what remeshing and smoothing leave.
+std::optional<std::vector<Fold>> bakedFolds(const Document& doc, const std::string& why);
 
 class ReplaceMeshCommand : public DocumentCommand {
 public:

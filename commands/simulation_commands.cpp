@@ -12,7 +12,7 @@ std::unique_ptr<QUndoCommand> makeSimulateCommand(Document* doc, std::vector<Vec
             "the simulation result does not match the cloth (it changed during the run)");
     return std::make_unique<SetPositionsCommand>(doc, QObject::tr("Simulate"),
                                                  positions(doc->mesh()), std::move(finalPositions),
-                                                 bakedFolds(*doc));
+                                                 bakedFolds(*doc, "a simulation run"));
 }
 
 std::unique_ptr<QUndoCommand> runSimulation(Document* doc, int frames, SimulationStats* stats,

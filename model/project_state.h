@@ -52,52 +52,52 @@ struct Collider {
     bool operator==(const Collider&) const = default;
 };
 
-// Cross-section of a fold (paper §3.2.2, Algorithm 2): each control point (r1, r2) places an
-// intermediate vertex at r1 * lift + r2 * base, measured from the lifted vertex's origin.
+// Cross-section of a fold (paper §3.2.2, Fig. 7 and Algorithm 2): each control point (r1, r2)
+// says the fold stands r1 times its height at r2 of the way from its ridge to its base. The
+// cross-section is the smooth curve through (0, 1), the control points and (1, 0)
+// (profileHeight in folds/fold_builder.h).
 struct FoldProfile {
     std::string preset = "triangle";
     std::vector<std::array<double, 2>> controls{{2.0 / 3.0, 1.0 / 3.0}, {1.0 / 3.0, 2.0 / 3.0}};
     bool operator==(const FoldProfile&) const = default;
 };
 
-// One spoke of Algorithm 2: the edge from a lifted chain vertex to a first-ring neighbour that is
-// not lifted, and the intermediate vertices inserted on it (index 0 nearest the lifted vertex).
-struct FoldSpoke {
-    uint32_t chainIndex = 0;  // index into Fold::chain
-    uint32_t ring = 0;        // mesh vertex v_j
-    std::vector<uint32_t> points;
-    bool operator==(const FoldSpoke&) const = default;
-};
+inline constexpr double kDefaultFoldTaper = 0.2;
 
 struct Fold {
     int32_t id = 0;
     bool convex = true;
     double height = 0.0;  // model units, along the lift direction
-    double width = 0.0;   // requested width (0: follow the mesh density)
+    double width = 0.0;   // across the fold, from base to base (model units)
+    // Each open end rises to the full height and width over this share of the stroke's length
+    // (0: the paper's blunt ends, at most 0.5).
+    double taper = kDefaultFoldTaper;
     FoldProfile profile;
     std::vector<Vec3> stroke;  // surface points the user drew, world space
-    bool baked = false;        // true once another operation moved or rebuilt its vertices
-    bool flipNormal = false;   // lift against the surface normal (the user drew on the back side)
-    bool closed = false;       // the chain is a loop
+    // Pen pressure per stroke point, in (0, 1]: it scales the height (and the width when
+    // pressureWidth). Empty: constant, as a mouse draws.
+    std::vector<double> strokePressure;
+    bool pressureWidth = false;
+    bool baked = false;       // true once another operation moved or rebuilt its vertices
+    std::string bakedBy;      // what baked it, for the Folds list ("a remesh", ...)
+    bool flipNormal = false;  // lift against the surface normal (the user drew on the back side)
+    bool closed = false;      // the ridge is a loop
 
     // Construction record, kept while the fold is editable (cleared when baked). Indices are mesh
-    // vertex indices; commands that renumber vertices remap them.
-    std::vector<uint32_t> chain;  // the edge chain along the stroke, in stroke order
-    std::vector<double>
-        weights;  // lift weight per chain vertex: 1 inside, tapering to 0 at open ends
-    std::vector<Vec3> origins;   // chain positions on the surface before lifting
-    std::vector<Vec3> normals;   // unit lift direction per chain vertex (for a convex fold)
-    std::vector<Vec3> original;  // chain positions before they were moved onto the stroke
-    std::vector<FoldSpoke> spokes;
-    // Base vertices (the chain's neighbours) the builder slid across the stroke to even the
-    // fold's width, and where they were before: deleting the fold puts them back.
-    std::vector<uint32_t> evened;
-    std::vector<Vec3> evenedFrom;
-    // Faces (vertex index triples, oriented) the fold replaced, and those it added: deleting the
-    // fold swaps them back.
-    std::vector<std::array<uint32_t, 3>> replacedFaces, addedFaces;
+    // vertex indices; commands that renumber vertices remap them. Every vertex the fold moves is
+    // placed from its origin along its normal by the profile at its distance from the ridge line
+    // (placeFold), so height, profile, taper and polarity change without new topology.
+    std::vector<uint32_t> chain;   // the ridge: vertices on the stroke, in stroke order
+    double length = 0.0;           // the ridge line's length
+    std::vector<uint32_t> band;    // every vertex the fold moves (the chain among them)
+    std::vector<Vec3> origins;     // where each band vertex is on the cloth without the fold
+    std::vector<Vec3> normals;     // unit lift direction of each band vertex (for a convex fold)
+    std::vector<double> along;     // arc length of its nearest ridge-line point from the start
+    std::vector<double> across;    // its distance from the ridge line
+    std::vector<Vec3> sides;       // unit direction away from the ridge line, in the cloth
+    std::vector<double> pressure;  // the pen's pressure there (empty: no pen)
 
-    bool editable() const { return !baked && !chain.empty(); }
+    bool editable() const { return !baked && !band.empty(); }
     bool operator==(const Fold&) const = default;
 };
 

@@ -31,6 +31,7 @@
 #include <QOpenGLExtraFunctions>
 #include <QPainter>
 #include <QRadialGradient>
+#include <QTabletEvent>
 #include <QTimer>
 #include <QWheelEvent>
 #include <QtConcurrent/QtConcurrentRun>
@@ -1116,9 +1117,46 @@ constexpr double kClickTravel = 4.0;  // pixels: a press and release closer than
 
 void ClothView::mousePressEvent(QMouseEvent* e) {
     e->accept();
+    pointerPress(toolEvent(e));
+}
+
+void ClothView::mouseMoveEvent(QMouseEvent* e) {
+    pointerMove(toolEvent(e));
+}
+
+void ClothView::mouseReleaseEvent(QMouseEvent* e) {
+    pointerRelease(toolEvent(e));
+}
+
+// A pen drives the tools and the camera as the mouse does, with its pressure (accepted, so Qt
+// makes no mouse events of it as well). A pen touching lightly still draws: the pressure is kept
+// above 0.05.
+void ClothView::tabletEvent(QTabletEvent* e) {
+    ToolEvent t;
+    t.position = e->position();
+    t.button = e->button();
+    t.modifiers = e->modifiers();
+    t.pressure = std::clamp(double(e->pressure()), 0.05, 1.0);
+    switch (e->type()) {
+        case QEvent::TabletPress:
+            pointerPress(t);
+            break;
+        case QEvent::TabletMove:
+            pointerMove(t);
+            break;
+        case QEvent::TabletRelease:
+            pointerRelease(t);
+            break;
+        default:
+            e->ignore();
+            return;
+    }
+    e->accept();
+}
+
+void ClothView::pointerPress(const ToolEvent& te) {
     if (m_dragButton != Qt::NoButton) return;  // one drag at a time
-    m_dragButton = e->button();
-    const ToolEvent te = toolEvent(e);
+    m_dragButton = te.button;
     if (m_doc) {
         for (Tool* g : m_gestures)
             if (g->press(te)) {
@@ -1130,21 +1168,21 @@ void ClothView::mousePressEvent(QMouseEvent* e) {
             return;
         }
     }
-    m->lastMouse = e->position().toPoint();
-    m->pressPosition = e->position();
-    m->dragModifiers = e->modifiers();
+    m->lastMouse = te.position.toPoint();
+    m->pressPosition = te.position;
+    m->dragModifiers = te.modifiers;
 }
 
-void ClothView::mouseMoveEvent(QMouseEvent* e) {
+void ClothView::pointerMove(const ToolEvent& te) {
     if (m_dragOwner) {
-        m_dragOwner->move(toolEvent(e));
+        m_dragOwner->move(te);
         return;
     }
     if (m_dragButton == Qt::NoButton) {
-        if (m_active) m_active->hover(e->position());
+        if (m_active) m_active->hover(te.position);
         return;
     }
-    const QPoint pos = e->position().toPoint();
+    const QPoint pos = te.position.toPoint();
     const QPoint delta = pos - m->lastMouse;
     m->lastMouse = pos;
     moveCamera(delta);
@@ -1194,15 +1232,15 @@ void ClothView::moveCamera(const QPoint& delta) {
     update();
 }
 
-void ClothView::mouseReleaseEvent(QMouseEvent* e) {
-    if (e->button() != m_dragButton) return;
+void ClothView::pointerRelease(const ToolEvent& te) {
+    if (te.button != m_dragButton) return;
     m_dragButton = Qt::NoButton;
     if (Tool* owner = std::exchange(m_dragOwner, nullptr)) {
-        owner->release(toolEvent(e));
+        owner->release(te);
         return;
     }
-    if (m_active && QLineF(e->position(), m->pressPosition).length() < kClickTravel)
-        m_active->click(toolEvent(e));
+    if (m_active && QLineF(te.position, m->pressPosition).length() < kClickTravel)
+        m_active->click(te);
 }
 
 void ClothView::wheelEvent(QWheelEvent* e) {

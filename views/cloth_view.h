@@ -93,11 +93,16 @@ protected:
     void mousePressEvent(QMouseEvent* event) override;
     void mouseMoveEvent(QMouseEvent* event) override;
     void mouseReleaseEvent(QMouseEvent* event) override;
+    void tabletEvent(QTabletEvent* event) override;
     void wheelEvent(QWheelEvent* event) override;
     void keyPressEvent(QKeyEvent* event) override;
     void leaveEvent(QEvent* event) override;
 
 private:
+    // Mouse and pen alike: gestures first, then the active tool, else the camera.
+    void pointerPress(const ToolEvent& e);
+    void pointerMove(const ToolEvent& e);
+    void pointerRelease(const ToolEvent& e);
     void onDocumentChanged(Document::ChangeSet changes);
     void rebuildColliders();
     void rebuildPins();

@@ -1,5 +1,6 @@
 #include "fold_panels.h"
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
@@ -21,6 +22,7 @@ namespace drapery {
 namespace {
 // Merge keys for spin-box edits: consecutive changes of the same value merge into one step.
 constexpr int kHeightMergeKey = -1;
+constexpr int kTaperMergeKey = -2;
 }  // namespace
 
 FoldListPanel::FoldListPanel(QWidget* parent)
@@ -83,11 +85,19 @@ void FoldListPanel::setFolds(const std::vector<Fold>& folds) {
                                              .arg(f.height, 0, 'g', 3)
                                              .arg(QString::fromStdString(f.profile.preset))
                                              .arg(state));
-        item->setToolTip(
-            tr("Fold %1: %2 chain vertices, width %3")
-                .arg(f.id)
-                .arg(f.chain.size())
-                .arg(f.width > 0 ? QString::number(f.width, 'g', 3) : tr("mesh density")));
+        QString tip = tr("Fold %1: width %2, taper %3%")
+                          .arg(f.id)
+                          .arg(f.width > 0 ? QString::number(f.width, 'g', 3) : tr("mesh density"))
+                          .arg(int(std::lround(f.taper * 100)));
+        if (f.editable())
+            tip += tr("; %1 vertices on its ridge, %2 moved by it")
+                       .arg(f.chain.size())
+                       .arg(f.band.size());
+        else
+            tip += tr("; baked by %1: its shape is part of the cloth and can no longer be edited")
+                       .arg(f.bakedBy.empty() ? tr("an edit") : QString::fromStdString(f.bakedBy));
+        if (!f.strokePressure.empty()) tip += tr("; drawn with pen pressure");
+        item->setToolTip(tip);
         item->setData(Qt::UserRole, f.id);
         item->setForeground(f.convex ? QColor(170, 30, 30) : QColor(30, 60, 170));
         m_list->addItem(item);
@@ -119,13 +129,15 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
       m_count(new QSpinBox(this)),
       m_height(new QDoubleSpinBox(this)),
       m_width(new QDoubleSpinBox(this)),
+      m_taper(new QSpinBox(this)),
+      m_pressureWidth(new QCheckBox(tr("Pen pressure sets the width too"), this)),
       m_polarity(new QComboBox(this)) {
     setObjectName("FoldShapePanel");
     restoreSketchShape();
     m_count->setObjectName("ControlCount");
     m_count->setRange(1, 8);
     m_count->setToolTip(
-        tr("Intermediate points on each edge from the ridge to its neighbour (n_c)"));
+        tr("Points of the cross-section between the ridge and the base (the paper's n_c)"));
     m_height->setObjectName("FoldHeight");
     m_height->setDecimals(4);
     m_height->setRange(0.0001, 1e4);
@@ -134,8 +146,18 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
     m_width->setRange(0, 1e4);
     m_width->setSpecialValueText(tr("Mesh density"));
     m_width->setToolTip(
-        tr("Width across the fold; the band is remeshed locally when the mesh there is "
-           "much coarser or finer. 'Mesh density' keeps the mesh as it is."));
+        tr("Width across the fold, base to base. The cloth under a fold narrower than eight of "
+           "its edges is refined there so the cross-section shows. 'Mesh density': two edges."));
+    m_taper->setObjectName("FoldTaper");
+    m_taper->setRange(0, 50);
+    m_taper->setSuffix(tr(" %"));
+    m_taper->setSpecialValueText(tr("Blunt"));
+    m_taper->setToolTip(
+        tr("Each end of an open fold rises to its full height and width over "
+           "this share of the stroke; 0 gives blunt ends"));
+    m_pressureWidth->setObjectName("PressureWidth");
+    m_pressureWidth->setToolTip(
+        tr("With a tablet pen, pressure scales the fold's height; checked, its width as well"));
     m_polarity->setObjectName("Polarity");
     m_polarity->addItems({tr("Convex (lift)"), tr("Concave (push)")});
 
@@ -156,7 +178,9 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
     form->addRow(tr("Control points"), m_count);
     form->addRow(tr("Height"), m_height);
     form->addRow(tr("Width"), m_width);
+    form->addRow(tr("Taper"), m_taper);
     form->addRow(tr("Polarity"), m_polarity);
+    form->addRow(m_pressureWidth);
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(4, 4, 4, 4);
     layout->addWidget(m_title);
@@ -193,6 +217,18 @@ FoldShapePanel::FoldShapePanel(QWidget* parent)
         m_widthTyped = false;
         FoldParams p = current();
         p.width = m_width->value();
+        apply(p, 0);
+    });
+    connect(m_taper, qOverload<int>(&QSpinBox::valueChanged), this, [this](int percent) {
+        if (m_updating) return;
+        FoldParams p = current();
+        p.taper = percent / 100.0;
+        apply(p, kTaperMergeKey);
+    });
+    connect(m_pressureWidth, &QCheckBox::toggled, this, [this](bool on) {
+        if (m_updating) return;
+        FoldParams p = current();
+        p.pressureWidth = on;
         apply(p, 0);
     });
     connect(m_polarity, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int i) {
@@ -244,15 +280,14 @@ void FoldShapePanel::refresh() {
     if (!m_sketchWidthChosen) m_sketch.width = defaultWidth;
     if (fold) {
         m_target = fold->id;
-        m_title->setText(fold->editable()
-                             ? tr("Fold %1").arg(fold->id)
-                             : tr("Fold %1 (baked: no longer editable)").arg(fold->id));
-        FoldParams p;
-        p.convex = fold->convex;
-        p.height = fold->height;
-        p.width = fold->width;
-        p.profile = fold->profile;
-        showParams(p);
+        m_title->setText(fold->editable() ? tr("Fold %1").arg(fold->id)
+                                          : tr("Fold %1 (baked by %2: no longer editable)")
+                                                .arg(fold->id)
+                                                .arg(fold->bakedBy.empty()
+                                                         ? tr("an edit")
+                                                         : QString::fromStdString(fold->bakedBy)));
+        m_title->setWordWrap(true);
+        showParams(foldParams(*fold));
         setEnabled(fold->editable());
     } else {
         m_target = -1;
@@ -271,6 +306,8 @@ void FoldShapePanel::showParams(const FoldParams& p) {
     m_count->setValue(int(p.profile.controls.size()));
     m_height->setValue(p.height);
     m_width->setValue(p.width);
+    m_taper->setValue(int(std::lround(p.taper * 100)));
+    m_pressureWidth->setChecked(p.pressureWidth);
     m_polarity->setCurrentIndex(p.convex ? 0 : 1);
     m_updating = false;
 }
@@ -285,12 +322,18 @@ void FoldShapePanel::saveSketchShape() const {
     for (const auto& c : m_sketch.profile.controls) controls << c[0] << c[1];
     settings.setValue("sketch/controls", controls);
     settings.setValue("sketch/convex", m_sketch.convex);
+    settings.setValue("sketch/taper", m_sketch.taper);
+    settings.setValue("sketch/pressureWidth", m_sketch.pressureWidth);
 }
 
 void FoldShapePanel::restoreSketchShape() {
     const QSettings settings;
     m_sketch.profile = profilePreset("triangle", 2);
     m_sketch.convex = settings.value("sketch/convex", true).toBool();
+    bool ok = false;
+    const double taper = settings.value("sketch/taper", kDefaultFoldTaper).toDouble(&ok);
+    m_sketch.taper = ok && taper >= 0 && taper <= 0.5 ? taper : kDefaultFoldTaper;
+    m_sketch.pressureWidth = settings.value("sketch/pressureWidth", false).toBool();
     const QVariantList controls = settings.value("sketch/controls").toList();
     std::vector<std::array<double, 2>> points;
     for (int i = 0; i + 1 < controls.size(); i += 2) {

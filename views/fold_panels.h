@@ -9,6 +9,7 @@
 #include "folds/fold_builder.h"
 #include "project_state.h"
 
+class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
@@ -79,6 +80,8 @@ private:
     QSpinBox* m_count;
     QDoubleSpinBox* m_height;
     QDoubleSpinBox* m_width;
+    QSpinBox* m_taper;
+    QCheckBox* m_pressureWidth;
     QComboBox* m_polarity;
     FoldParams m_sketch;
     FoldParams m_shown;

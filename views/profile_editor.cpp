@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "folds/fold_builder.h"
+
 namespace drapery {
 
 int ProfileEditor::s_nextKey = 1;
@@ -68,14 +70,14 @@ void ProfileEditor::paintEvent(QPaintEvent*) {
     p.drawLine(toWidget(-1.1, 0), toWidget(1.1, 0));
     p.drawLine(toWidget(-1, 0), toWidget(0, 1));
     p.drawLine(toWidget(1, 0), toWidget(0, 1));
-    // The cross-section: base, controls, ridge, mirrored controls, base.
+    // The cross-section the fold is built with: the smooth curve through the controls, mirrored.
+    const ProfileCurve curve(m_profile);
     QPainterPath path(toWidget(-1.1, 0));
-    path.lineTo(toWidget(-1, 0));
-    for (size_t k = m_profile.controls.size(); k-- > 0;)
-        path.lineTo(toWidget(-m_profile.controls[k][1], m_profile.controls[k][0]));
-    path.lineTo(toWidget(0, 1));
-    for (const auto& c : m_profile.controls) path.lineTo(toWidget(c[1], c[0]));
-    path.lineTo(toWidget(1, 0));
+    constexpr int kSteps = 96;
+    for (int k = -kSteps; k <= kSteps; ++k) {
+        const double t = double(k) / kSteps;
+        path.lineTo(toWidget(t, curve(std::abs(t))));
+    }
     path.lineTo(toWidget(1.1, 0));
     const QColor line = m_convex ? QColor(200, 40, 40) : QColor(40, 80, 200);
     p.setPen(QPen(line, 2));

@@ -698,14 +698,40 @@ void Erasure::refinePatch() {
     if (params.remeshPasses > 0) {
         std::vector<int> region;
         for (size_t f = frameFaces; f < patch.n_faces(); ++f) region.push_back(int(f));
-        double sum = 0;
+        double sum = 0, shortest = std::numeric_limits<double>::infinity(), longest = 0;
         size_t count = 0;
+        // Each border vertex's own length: the mean of its two border edges.
+        std::vector<Vec3> at;
+        std::vector<double> length;
         for (const auto& loop : loops)
             for (size_t i = 0; i < loop.size(); ++i) {
-                sum += (s.points[loop[i]] - s.points[loop[(i + 1) % loop.size()]]).norm();
+                const size_t n = loop.size();
+                const double next = (s.points[loop[i]] - s.points[loop[(i + 1) % n]]).norm(),
+                             prev = (s.points[loop[i]] - s.points[loop[(i + n - 1) % n]]).norm();
+                sum += next;
                 ++count;
+                at.push_back(s.points[loop[i]]);
+                length.push_back(0.5 * (next + prev));
+                shortest = std::min(shortest, length.back());
+                longest = std::max(longest, length.back());
             }
         rp.edgeLength = sum / double(std::max<size_t>(count, 1));
+        // A hole whose border is graded (a fold's refinement beside coarse cloth) is filled
+        // graded too: the length wanted at a point is the border's, weighted by inverse squared
+        // distance (Shepard), so the fill neither crowds the coarse side with slivers nor leaves
+        // long triangles against the fine one (one length there made faces of 0.44°).
+        if (longest > 1.5 * shortest) {
+            rp.edgeLength = longest;
+            rp.sizing = [at, length, floor = 1e-6 * shortest * shortest](const Vec3& q) {
+                double wsum = 0, lsum = 0;
+                for (size_t i = 0; i < at.size(); ++i) {
+                    const double w = 1.0 / ((at[i] - q).sqrnorm() + floor);
+                    wsum += w;
+                    lsum += w * length[i];
+                }
+                return lsum / wsum;
+            };
+        }
         rp.iterations = params.remeshPasses;
         rp.creaseAngle = 180;  // the fill is to come out smooth, whatever angles it was built with
         remeshRegion(patch, region, rp, RegionMode::InPlace);  // the patch is ours to discard
@@ -755,7 +781,14 @@ void Erasure::assemble() {
         const int o = patch.property(origin, v) - 1;
         if (o >= 0 && size_t(o) < nv) {
             if (oldToNew[size_t(o)] < 0) throw TopologyError("the patch kept a deleted vertex");
-            patchToOut[size_t(v.idx())] = uint32_t(oldToNew[size_t(o)]);
+            const uint32_t kept = uint32_t(oldToNew[size_t(o)]);
+            patchToOut[size_t(v.idx())] = kept;
+            // A vertex of the cloth's own border inside the area stays, but the remesh may slide
+            // it along that border (only a vertex whose faces are all the patch's can move): it
+            // goes where the patch put it, or the patch's faces around it would be rebuilt on
+            // its old place (a face of 0.28° beside a hem).
+            out.points[kept] = patch.point(v);
+            out.rest[kept] = patch.rest(v);
             continue;
         }
         patchToOut[size_t(v.idx())] = uint32_t(out.points.size());
@@ -809,14 +842,13 @@ void Erasure::updateFolds() {
         Fold& k = keptFolds.back();
         if (!k.editable()) continue;
         bool touches = false;
-        for (const auto& t : k.addedFaces)
-            for (uint32_t v : t) touches = touches || (v < nv && (onRing[v] || drop[v]));
+        for (uint32_t v : k.band) touches = touches || (v < nv && (onRing[v] || drop[v]));
         if (touches) {
-            bakeFold(k);
+            bakeFold(k, "an erase beside it");
             report.foldsBaked.push_back(k.id);
         }
     }
-    remapFolds(keptFolds, oldToNew);
+    remapFolds(keptFolds, oldToNew, "an erase");
 }
 
 void Erasure::commit() {

@@ -16,12 +16,18 @@ namespace drapery {
 
 namespace {
 
-using Tri = std::array<uint32_t, 3>;
-
-// A slide (see FoldBuilder::slide) may not leave a face with a smallest angle under 5° (this is
-// its sine²) unless it already had one: repeated slides each allowed a face a quarter of its area
-// and squeezed triangles beside the fold's base to 0.65°.
+// A slide (see Builder::slide) may not leave a face with a smallest angle under 5° (this is its
+// sine²) unless it already had one: repeated slides each allowed a face a quarter of its area
+// and squeezed triangles beside the fold to 0.65°.
 constexpr double kSlideFloorSin2 = 0.007596123493895969;  // sin²(5°)
+// The band is refined when the mesh under the stroke is coarser than this many times the fold's
+// own edge length (a little slack, so a mesh that is nearly fine enough is left as it is).
+constexpr double kRefineSlack = 1.2;
+// How fast the refinement's edge length grows away from the fold (per unit of distance): 0.4
+// keeps neighbouring triangles within about a third of each other's size.
+constexpr double kGrading = 0.4;
+// The finest the band is refined to, relative to the mesh under the stroke (64 times the faces).
+constexpr double kMaxRefinement = 8.0;
 
 double diagonal(const ClothMesh& mesh) {
     if (mesh.n_vertices() == 0) return 0;
@@ -33,43 +39,9 @@ double diagonal(const ClothMesh& mesh) {
     return (hi - lo).norm();
 }
 
-// Rotates a triangle so its smallest index comes first (orientation kept), for set comparisons.
-Tri canonical(Tri t) {
-    while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
-    return t;
-}
-
-std::vector<Tri> sortedCanonical(const std::vector<Tri>& faces) {
-    std::vector<Tri> out;
-    out.reserve(faces.size());
-    for (const Tri& t : faces) out.push_back(canonical(t));
-    std::sort(out.begin(), out.end());
-    return out;
-}
-
 double smoothstep(double x) {
     x = std::clamp(x, 0.0, 1.0);
     return x * x * (3 - 2 * x);
-}
-
-// Closest point to p on segments [first, last) of the polyline (all of them by default), by brute
-// force (strokes are short); `segment` gets the index of the segment it lies on.
-Vec3 closestOnPolyline(const std::vector<Vec3>& line, const Vec3& p, size_t* segment = nullptr,
-                       size_t first = 0, size_t last = SIZE_MAX) {
-    if (line.size() == 1) return line[0];
-    Vec3 best = line[0];
-    double bestD = std::numeric_limits<double>::infinity();
-    for (size_t i = first; i + 1 < line.size() && i < last; ++i) {
-        const Vec3 a = line[i], d = line[i + 1] - a;
-        const Vec3 q = a + closestOnSegment(p, a, line[i + 1]) * d;
-        const double dist = (q - p).sqrnorm();
-        if (dist < bestD) {
-            bestD = dist;
-            best = q;
-            if (segment) *segment = i;
-        }
-    }
-    return best;
 }
 
 double polylineLength(const std::vector<Vec3>& line) {
@@ -78,23 +50,153 @@ double polylineLength(const std::vector<Vec3>& line) {
     return s;
 }
 
-// Vertices of a fold's added faces: the part of the mesh the fold owns.
-std::unordered_set<uint32_t> footprint(const Fold& f) {
-    std::unordered_set<uint32_t> s;
-    for (const Tri& t : f.addedFaces) s.insert(t.begin(), t.end());
-    for (uint32_t v : f.chain) s.insert(v);
-    return s;
+// The nearest point of a polyline: its segment, the parameter on it and the distance.
+struct LinePoint {
+    size_t segment = 0;
+    double t = 0, distance = std::numeric_limits<double>::infinity();
+};
+
+LinePoint nearestOnSegments(const std::vector<Vec3>& line, const Vec3& p, size_t first,
+                            size_t last) {
+    LinePoint best;
+    if (line.size() == 1) {
+        best.distance = (p - line[0]).norm();
+        return best;
+    }
+    last = std::min(last, line.size() - 1);
+    for (size_t i = first; i < last; ++i) {
+        const double t = closestOnSegment(p, line[i], line[i + 1]);
+        const double d = (line[i] + t * (line[i + 1] - line[i]) - p).sqrnorm();
+        if (d < best.distance) {
+            best.distance = d;
+            best.segment = i;
+            best.t = t;
+        }
+    }
+    best.distance = std::sqrt(best.distance);
+    return best;
+}
+
+// The nearest point, searched from a segment hint outward: a window around it, widened while the
+// best lies on the window's edge (a vertex's nearest segment is its neighbour's, give or take a
+// few, as the band is walked from the ridge).
+LinePoint nearestNear(const std::vector<Vec3>& line, const Vec3& p, size_t hint) {
+    constexpr size_t kWindow = 8;
+    const size_t segments = line.size() > 1 ? line.size() - 1 : 1;
+    size_t lo = hint > kWindow ? hint - kWindow : 0, hi = std::min(segments, hint + kWindow + 1);
+    LinePoint best = nearestOnSegments(line, p, lo, hi);
+    while (true) {
+        const bool atLo = best.segment == lo && lo > 0,
+                   atHi = best.segment + 1 == hi && hi < segments;
+        if (!atLo && !atHi) return best;
+        lo = atLo ? (lo > kWindow ? lo - kWindow : 0) : lo;
+        hi = atHi ? std::min(segments, hi + kWindow) : hi;
+        best = nearestOnSegments(line, p, lo, hi);
+    }
+}
+
+// Distances to a polyline up to a radius, through a hash grid of its segments (cell = radius):
+// the refinement asks for one at every edge midpoint of every pass.
+class LineDistance {
+public:
+    LineDistance(const std::vector<Vec3>& line, double radius) : m_line(line), m_cell(radius) {
+        for (size_t i = 0; i + 1 < std::max<size_t>(line.size(), 2); ++i) {
+            const Vec3 a = line[i], b = line.size() > 1 ? line[i + 1] : line[i];
+            Vec3 lo = a, hi = a;
+            lo.minimize(b);
+            hi.maximize(b);
+            m_boxes.push_back(
+                {lo - Vec3(radius, radius, radius), hi + Vec3(radius, radius, radius)});
+            const auto l = cellOf(lo), h = cellOf(hi);
+            for (int64_t x = l[0]; x <= h[0]; ++x)
+                for (int64_t y = l[1]; y <= h[1]; ++y)
+                    for (int64_t z = l[2]; z <= h[2]; ++z) m_cells[key({x, y, z})].push_back(i);
+        }
+    }
+    // The distance, or the radius when it is farther.
+    double operator()(const Vec3& p) const {
+        double best = m_cell * m_cell;
+        // A short line is quicker to scan whole than through 27 hash lookups.
+        if (m_line.size() <= kScanWhole) {
+            for (size_t i = 0; i + 1 < m_line.size(); ++i) {
+                const auto& box = m_boxes[i];
+                if (p[0] < box[0][0] || p[0] > box[1][0] || p[1] < box[0][1] || p[1] > box[1][1] ||
+                    p[2] < box[0][2] || p[2] > box[1][2])
+                    continue;  // farther than the radius
+                const Vec3 a = m_line[i], b = m_line[i + 1];
+                const double t = closestOnSegment(p, a, b);
+                best = std::min(best, (a + t * (b - a) - p).sqrnorm());
+            }
+            return std::sqrt(m_line.size() == 1 ? std::min(best, (m_line[0] - p).sqrnorm()) : best);
+        }
+        const auto c = cellOf(p);
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz) {
+                    const auto it = m_cells.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+                    if (it == m_cells.end()) continue;
+                    for (size_t i : it->second) {
+                        const Vec3 a = m_line[i], b = m_line.size() > 1 ? m_line[i + 1] : a;
+                        const double t = closestOnSegment(p, a, b);
+                        best = std::min(best, (a + t * (b - a) - p).sqrnorm());
+                    }
+                }
+        return std::sqrt(best);
+    }
+
+private:
+    static constexpr size_t kScanWhole = 64;
+    std::array<int64_t, 3> cellOf(const Vec3& p) const {
+        return {int64_t(std::floor(p[0] / m_cell)), int64_t(std::floor(p[1] / m_cell)),
+                int64_t(std::floor(p[2] / m_cell))};
+    }
+    static uint64_t key(const std::array<int64_t, 3>& c) {
+        return (uint64_t(c[0] & 0x1fffff) << 42) | (uint64_t(c[1] & 0x1fffff) << 21) |
+               uint64_t(c[2] & 0x1fffff);
+    }
+    const std::vector<Vec3>& m_line;
+    std::vector<std::array<Vec3, 2>> m_boxes;  // each segment's box grown by the radius
+    double m_cell;
+    std::unordered_map<uint64_t, std::vector<size_t>> m_cells;
+};
+
+// Evenly spaced points along a polyline (h apart at most), with a value carried along each.
+void resample(const std::vector<Vec3>& line, const std::vector<double>& values, double h,
+              std::vector<Vec3>& out, std::vector<double>& outValues) {
+    const double S = polylineLength(line);
+    const size_t n = std::max<size_t>(2, size_t(std::ceil(S / h)) + 1);
+    out.clear();
+    outValues.clear();
+    out.reserve(n);
+    size_t seg = 0;
+    double segStart = 0;
+    for (size_t k = 0; k < n; ++k) {
+        const double s = S * double(k) / double(n - 1);
+        while (seg + 2 < line.size() && segStart + (line[seg + 1] - line[seg]).norm() < s) {
+            segStart += (line[seg + 1] - line[seg]).norm();
+            ++seg;
+        }
+        if (line.size() == 1) {
+            out.push_back(line[0]);
+            outValues.push_back(values[0]);
+            continue;
+        }
+        const double len = (line[seg + 1] - line[seg]).norm();
+        const double t = len > 0 ? std::clamp((s - segStart) / len, 0.0, 1.0) : 0.0;
+        out.push_back(line[seg] + t * (line[seg + 1] - line[seg]));
+        outValues.push_back(values[seg] + t * (values[seg + 1] - values[seg]));
+    }
+}
+
+bool overlaps(const Fold& f, const std::unordered_set<uint32_t>& touched) {
+    return std::any_of(f.band.begin(), f.band.end(), [&](uint32_t v) { return touched.count(v); });
 }
 
 void bakeOverlapping(std::vector<Fold>& folds, const std::unordered_set<uint32_t>& touched,
-                     std::vector<int32_t>* baked) {
+                     std::vector<int32_t>* baked, int32_t by) {
     for (Fold& f : folds) {
-        if (!f.editable()) continue;
-        const auto mine = footprint(f);
-        const bool overlaps =
-            std::any_of(mine.begin(), mine.end(), [&](uint32_t v) { return touched.count(v); });
-        if (!overlaps) continue;
-        bakeFold(f);
+        if (!f.editable() || f.id == by || !overlaps(f, touched)) continue;
+        bakeFold(f, "fold " + std::to_string(by) + " was drawn over it");
         if (baked) baked->push_back(f.id);
     }
 }
@@ -104,26 +206,29 @@ public:
     Builder(ClothMesh& mesh, std::vector<Fold>& folds, const FoldParams& params, int32_t id)
         : m(mesh), m_folds(folds), p(params), m_id(id) {}
 
-    FoldReport run(const std::vector<Vec3>& stroke, const Vec3* viewer, const TriangleBvh* given,
-                   const MeshSnapshot& original) {
+    FoldReport run(const std::vector<Vec3>& stroke, const Vec3* viewer, const TriangleBvh* given) {
         validate(stroke);
         m_report.id = m_id;
+        const size_t verticesBefore = m.n_vertices();
         std::unique_ptr<TriangleBvh> own;
         if (!given) own = std::make_unique<TriangleBvh>(m);
         const TriangleBvh* bvhp = given ? given : own.get();
-        std::vector<Vec3> line = projectLine(*bvhp, stroke);
+        std::vector<Vec3> line;
+        std::vector<double> pressure;
+        projectLine(*bvhp, stroke, line, pressure);
         m_localL = localEdgeLength(*bvhp, line);
-        if (p.width > 0 && std::abs(2 * m_localL - p.width) > 0.3 * p.width) {
-            remeshBand(line, p.width);
+        m_width = p.width > 0 ? p.width : 2 * m_localL;
+        // At most kMaxRefinement times finer than the mesh (a fold far narrower than one edge
+        // gets fewer edges across rather than a mesh of millions of triangles).
+        const double fine = std::max(m_width / kFoldEdgesAcross, m_localL / kMaxRefinement);
+        if (m_localL > kRefineSlack * fine) {
+            refineBand(line, fine);
             own = std::make_unique<TriangleBvh>(m);
             bvhp = own.get();
-            line = projectLine(*bvhp, stroke);
+            projectLine(*bvhp, stroke, line, pressure);
             m_localL = localEdgeLength(*bvhp, line);
-            m_ownBaseline = takeSnapshot(m);
-            m_baseline = &m_ownBaseline;
-        } else {
-            m_baseline = &original;
         }
+        m_report.edgeLength = m_localL;
         const TriangleBvh& bvh = *bvhp;
         const double strokeLength = polylineLength(line);
         if (strokeLength < 1e-12 * std::max(1.0, diagonal(m)))
@@ -132,12 +237,21 @@ public:
         const bool closed =
             line.size() > 3 && strokeLength > 6 * m_localL &&
             (line.front() - line.back()).norm() < std::max(1.5 * m_localL, 0.05 * strokeLength);
-        const std::vector<Vec3> samples = resample(line, m_localL / 4);
+        if (closed) {
+            line.push_back(line.front());
+            pressure.push_back(pressure.front());
+        }
+        std::vector<Vec3> samples;
+        std::vector<double> samplePressure;
+        resample(line, pressure, m_localL / 4, samples, samplePressure);
         buildChain(bvh, samples, closed);
         snapChain(samples);
-        evenBase(samples, closed);
-        computeLift(viewer);
-        retriangulate();
+        relaxBesideChain(bvh);
+        if (m_chain.size() < 3)
+            throw InvalidInputError(
+                "the stroke is too short for a fold: draw it across at least three mesh vertices");
+        record(bvh, samples, samplePressure, viewer);
+        m_report.addedVertices = m.n_vertices() - verticesBefore;
         return m_report;
     }
 
@@ -151,27 +265,41 @@ private:
             throw InvalidInputError("the fold height must be a non-negative number");
         if (!std::isfinite(p.width) || p.width < 0)
             throw InvalidInputError("the fold width must be a non-negative number");
+        if (!(p.taper >= 0 && p.taper <= 0.5))
+            throw InvalidInputError("the fold taper must lie between 0 and 0.5 of the stroke");
+        if (!p.pressure.empty() && p.pressure.size() != stroke.size())
+            throw InvalidInputError("the stroke has " + std::to_string(stroke.size()) +
+                                    " points but " + std::to_string(p.pressure.size()) +
+                                    " pressure values");
+        for (double v : p.pressure)
+            if (!(v > 0 && v <= 1))
+                throw InvalidInputError("pen pressure values must lie in (0, 1]");
         validateProfile(p.profile);
         for (const Fold& f : m_folds)
             if (f.id == m_id) throw std::logic_error("fold id already in use");
         m_height = p.height > 0 ? p.height : defaultFoldHeight(m);
     }
 
-    std::vector<Vec3> projectLine(const TriangleBvh& bvh, const std::vector<Vec3>& stroke) const {
-        std::vector<Vec3> line;
-        for (const Vec3& q : stroke) {
-            const Vec3 s = bvh.closest(q).point;
-            if (line.empty() || (s - line.back()).norm() > 0) line.push_back(s);
+    // The stroke on the surface, without repeated points, with each point's pen pressure.
+    void projectLine(const TriangleBvh& bvh, const std::vector<Vec3>& stroke,
+                     std::vector<Vec3>& line, std::vector<double>& pressure) const {
+        line.clear();
+        pressure.clear();
+        for (size_t i = 0; i < stroke.size(); ++i) {
+            const Vec3 s = bvh.closest(stroke[i]).point;
+            if (!line.empty() && !((s - line.back()).norm() > 0)) continue;
+            line.push_back(s);
+            pressure.push_back(p.pressure.empty() ? 1.0 : p.pressure[i]);
         }
-        return line;
     }
 
     // Mean edge length of the faces under the stroke.
     double localEdgeLength(const TriangleBvh& bvh, const std::vector<Vec3>& line) const {
         double sum = 0;
         size_t n = 0;
-        for (const Vec3& q : line) {
-            const auto hit = bvh.closest(q);
+        const size_t step = std::max<size_t>(1, line.size() / 256);
+        for (size_t i = 0; i < line.size(); i += step) {
+            const auto hit = bvh.closest(line[i]);
             const auto& t = bvh.triangle(hit.triangle);
             const auto& P = bvh.points();
             sum += (P[t[0]] - P[t[1]]).norm() + (P[t[1]] - P[t[2]]).norm() +
@@ -183,28 +311,47 @@ private:
         return L;
     }
 
-    // Remeshes the faces within one width of the stroke to edge length width / 2, following the
-    // vertices through the renumbering so the other folds keep valid indices.
-    void remeshBand(const std::vector<Vec3>& line, double width) {
+    // Remeshes the band around the stroke to the fold's own edge length, graded out to the
+    // mesh's length, following the vertices through the renumbering so other folds keep valid
+    // indices (those in the band are baked: their vertices move).
+    void refineBand(const std::vector<Vec3>& line, double fine) {
+        const double coarse = m_localL;
+        const double inner = 0.5 * m_width + fine;
+        const double reach = inner + (coarse - fine) / kGrading + coarse;
+        // The line in pieces a third of the reach long is plenty for a sizing field (a stroke
+        // bending at a fold's width strays a few hundredths of the reach from such a chord), and
+        // keeps each cell of the distance grid to a few segments.
+        std::vector<Vec3> sparse;
+        std::vector<double> unused, ones(line.size(), 1.0);
+        resample(line, ones, std::max(fine, reach / 3), sparse, unused);
+        const LineDistance distance(sparse, reach);
+        std::vector<char> near(m.n_vertices(), 0);
+        for (auto v : m.vertices()) near[size_t(v.idx())] = distance(m.point(v)) < reach;
         std::vector<int> region;
         std::unordered_set<uint32_t> touched;
         for (auto f : m.faces()) {
-            bool near = false;
-            for (auto v : m.fv_range(f))
-                if ((closestOnPolyline(line, m.point(v)) - m.point(v)).norm() < width) near = true;
-            if (!near) continue;
+            bool in = false;
+            for (auto v : m.fv_range(f)) in = in || near[size_t(v.idx())];
+            if (!in) continue;
             region.push_back(f.idx());
             for (auto v : m.fv_range(f)) touched.insert(uint32_t(v.idx()));
         }
         if (region.empty()) return;
-        bakeOverlapping(m_folds, touched, &m_report.baked);
+        for (Fold& f : m_folds) {
+            if (!f.editable() || !overlaps(f, touched)) continue;
+            bakeFold(f, "fold " + std::to_string(m_id) + " refined the cloth under it");
+            m_report.baked.push_back(f.id);
+        }
         OpenMesh::VPropHandleT<int> tag;
         m.add_property(tag);
         for (auto v : m.vertices()) m.property(tag, v) = v.idx() + 1;  // 0 marks new vertices
         const size_t before = m.n_vertices();
         RemeshParams rp;
-        rp.edgeLength = width / 2;
-        rp.iterations = 3;
+        rp.edgeLength = coarse;
+        rp.iterations = 4;
+        rp.sizing = [&](const Vec3& q) {
+            return std::clamp(fine + kGrading * (distance(q) - inner), fine, coarse);
+        };
         try {
             remeshRegion(m, region, rp);
         } catch (...) {
@@ -217,28 +364,8 @@ private:
             if (old >= 0 && size_t(old) < before) oldToNew[size_t(old)] = v.idx();
         }
         m.remove_property(tag);
-        remapFolds(m_folds, oldToNew);
-        m_report.remeshed = true;
-    }
-
-    static std::vector<Vec3> resample(const std::vector<Vec3>& line, double h) {
-        const double S = polylineLength(line);
-        const size_t n = std::max<size_t>(2, size_t(std::ceil(S / h)) + 1);
-        std::vector<Vec3> out;
-        out.reserve(n);
-        size_t seg = 0;
-        double segStart = 0;
-        for (size_t k = 0; k < n; ++k) {
-            const double s = S * double(k) / double(n - 1);
-            while (seg + 2 < line.size() && segStart + (line[seg + 1] - line[seg]).norm() < s) {
-                segStart += (line[seg + 1] - line[seg]).norm();
-                ++seg;
-            }
-            const double len = line.size() > 1 ? (line[seg + 1] - line[seg]).norm() : 0.0;
-            const double t = len > 0 ? std::clamp((s - segStart) / len, 0.0, 1.0) : 0.0;
-            out.push_back(line.size() > 1 ? line[seg] + t * (line[seg + 1] - line[seg]) : line[0]);
-        }
-        return out;
+        remapFolds(m_folds, oldToNew, "fold " + std::to_string(m_id) + " refined the cloth");
+        m_report.refined = true;
     }
 
     bool adjacent(VertexHandle a, VertexHandle b) const {
@@ -270,8 +397,6 @@ private:
                 n2.norm() < 0.02 * scale)
                 return false;
             m.flip(e);
-            ++m_report.flips;
-            for (auto v : {a, b, c, d}) m_touched.insert(uint32_t(v.idx()));
             return true;
         }
         return false;
@@ -354,9 +479,7 @@ private:
         }
         std::vector<VertexHandle> chain{candidates.front()};
         for (size_t i = 1; i < candidates.size(); ++i) appendJoined(chain, candidates[i]);
-        for (auto v : chain) m_touched.insert(uint32_t(v.idx()));
         if (closed && chain.size() > 2) appendJoined(chain, chain.front());
-        for (auto v : chain) m_touched.insert(uint32_t(v.idx()));
         if (m_gap) chain = longestConnectedPiece(chain);
 
         // Remove loops: on meeting a vertex already in the chain, cut back to it.
@@ -441,251 +564,165 @@ private:
     }
 
     void snapChain(const std::vector<Vec3>& samples) {
-        for (VertexHandle v : m_chain) {
+        // The chain runs along the samples: each vertex's nearest segment is found near the
+        // last one's (one full search first).
+        size_t hint = SIZE_MAX;
+        m_chainSegment.assign(m_chain.size(), 0);
+        for (size_t i = 0; i < m_chain.size(); ++i) {
+            const VertexHandle v = m_chain[i];
+            const LinePoint q = hint == SIZE_MAX
+                                    ? nearestOnSegments(samples, m.point(v), 0, SIZE_MAX)
+                                    : nearestNear(samples, m.point(v), hint);
+            hint = m_chainSegment[i] = q.segment;
             if (m.is_boundary(v) || m.pinned(v)) continue;
-            const Vec3 target = closestOnPolyline(samples, m.point(v));
-            if ((target - m.point(v)).norm() > 0.6 * m_localL) continue;
+            const Vec3 target =
+                samples[q.segment] +
+                q.t * (samples[std::min(q.segment + 1, samples.size() - 1)] - samples[q.segment]);
+            if (q.distance > 0.75 * m_localL) continue;
             slide(v, target);
         }
     }
 
-    // The fold's base is the chain's ring of neighbours. The chain is a path of mesh edges that
-    // steps from one row of the mesh to the next wherever the stroke crosses the rows at a slant,
-    // so its ring lies nearer the stroke on one side and farther on the other, and the fold's
-    // flanks changed slope at every step (a ridge in offset segments, the notches plain to see in
-    // any close-up). The ring vertices slide, across the stroke only and as far as their faces
-    // allow (slide), to half the fold's width from it: the base becomes two even curves. A
-    // vertex past an open stroke's ends, or nearly on the stroke, stays.
-    // Vertices of other editable folds' records (chains, bases, intermediate points) stay, so
-    // those records still describe the mesh.
-    void evenBase(const std::vector<Vec3>& samples, bool closed) {
-        const double half = p.width > 0 ? 0.5 * p.width : m_localL;
-        std::unordered_set<int> keep;
-        for (VertexHandle v : m_chain) keep.insert(v.idx());
-        for (const Fold& f : m_folds) {
-            if (!f.editable()) continue;
-            for (uint32_t v : f.chain) keep.insert(int(v));
-            for (uint32_t v : f.evened) keep.insert(int(v));
-            for (const FoldSpoke& sp : f.spokes) {
-                keep.insert(int(sp.ring));
-                for (uint32_t v : sp.points) keep.insert(int(v));
-            }
+    // The chain's slides squeeze the triangles beside it (down to kSlideFloorSin2); a few rounds
+    // of tangential relaxation of the two rings around it, each vertex kept on the surface and
+    // moved only as far as slide allows, even them out again.
+    void relaxBesideChain(const TriangleBvh& bvh) {
+        std::unordered_set<int> chain, ring;
+        for (VertexHandle v : m_chain) chain.insert(v.idx());
+        std::vector<VertexHandle> front(m_chain.begin(), m_chain.end()), next;
+        for (int depth = 0; depth < 2; ++depth) {
+            next.clear();
+            for (VertexHandle v : front)
+                for (auto w : m.vv_range(v))
+                    if (!chain.count(w.idx()) && ring.insert(w.idx()).second) next.push_back(w);
+            front = next;
         }
-        // The base, once each, in chain order.
-        std::vector<VertexHandle> base;
-        std::unordered_set<int> seen;
-        for (VertexHandle c : m_chain)
-            for (auto r : m.vv_range(c))
-                if (!keep.count(r.idx()) && !m.is_boundary(r) && !m.pinned(r) &&
-                    seen.insert(r.idx()).second)
-                    base.push_back(r);
-        std::unordered_map<int, Vec3> from;
-        // A few passes: a vertex its faces hold back may go on once its neighbours have moved.
-        // Moving across the stroke, a vertex keeps its closest segment, give or take a few: the
-        // later passes look only near the one the first found.
-        std::vector<size_t> segment(base.size(), 0);
-        for (int pass = 0; pass < 3; ++pass)
-            for (size_t i = 0; i < base.size(); ++i) {
-                const VertexHandle r = base[i];
-                const Vec3 q = m.point(r);
-                const size_t from0 = pass == 0 ? 0 : segment[i] - std::min<size_t>(segment[i], 8);
-                const size_t to = pass == 0 ? SIZE_MAX : segment[i] + 9;
-                const Vec3 on = closestOnPolyline(samples, q, &segment[i], from0, to);
-                if (!closed &&
-                    ((on - samples.front()).sqrnorm() == 0 || (on - samples.back()).sqrnorm() == 0))
-                    continue;
-                const Vec3 across = q - on;
-                const double d = across.norm();
-                if (d < 0.25 * half || std::abs(d - half) < 1e-3 * half) continue;
-                // In the vertex's tangent plane, so the surface stays where it is.
-                Vec3 n(0, 0, 0);
-                for (auto f : m.vf_range(r)) n += m.calc_face_normal(f);
-                if (!(n.norm() > 0)) continue;
-                n.normalize();
-                Vec3 target = on + across * (half / d);
-                target -= n * ((target - q) | n);
-                slide(r, target);
-                if (m.point(r) != q) from.emplace(r.idx(), q);
+        for (int round = 0; round < 3; ++round)
+            for (int vi : ring) {
+                const VertexHandle v(vi);
+                if (m.is_boundary(v) || m.pinned(v)) continue;
+                Vec3 c(0, 0, 0);
+                int n = 0;
+                for (auto w : m.vv_range(v)) {
+                    c += m.point(w);
+                    ++n;
+                }
+                if (n == 0) continue;
+                slide(v, bvh.closest(c / double(n)).point);
             }
-        for (VertexHandle r : base) {
-            const auto it = from.find(r.idx());
-            if (it == from.end()) continue;
-            m_fold.evened.push_back(uint32_t(r.idx()));
-            m_fold.evenedFrom.push_back(it->second);
-        }
     }
 
-    void computeLift(const Vec3* viewer) {
-        const size_t n = m_chain.size();
-        if (n < 3)
-            throw InvalidInputError(
-                "the stroke is too short for a fold: draw it across at least three mesh vertices");
-        m_fold.id = m_id;
-        m_fold.closed = m_closed;
-        m_fold.convex = p.convex;
-        m_fold.height = m_height;
-        m_fold.width = p.width;
-        m_fold.profile = p.profile;
-        for (VertexHandle v : m_chain) {
-            m_fold.chain.push_back(uint32_t(v.idx()));
-            m_fold.origins.push_back(m.point(v));
-            m_fold.original.push_back(m_baseline->points[size_t(v.idx())]);
+    // Unit normals of the surface at the samples, smoothed along the stroke over about a fold
+    // width (so the fold rises in one direction, not the facets' own), and turned toward the
+    // viewer when there is one.
+    std::vector<Vec3> sampleNormals(const TriangleBvh& bvh, const std::vector<Vec3>& samples,
+                                    const Vec3* viewer) {
+        const size_t n = samples.size();
+        std::vector<Vec3> raw(n);
+        const auto& P = bvh.points();
+        for (size_t i = 0; i < n; ++i) {
+            const auto& t = bvh.triangle(bvh.closest(samples[i]).triangle);
+            raw[i] = (P[t[1]] - P[t[0]]) % (P[t[2]] - P[t[0]]);
+            if (raw[i].norm() > 0) raw[i].normalize();
         }
-        // Normals: area-weighted face normals, then smoothed along the chain.
+        const double spacing = n > 1 ? polylineLength(samples) / double(n - 1) : 1.0;
+        const long half = long(std::ceil(0.5 * m_width / std::max(spacing, 1e-300)));
         std::vector<Vec3> normals(n);
         for (size_t i = 0; i < n; ++i) {
-            Vec3 sum(0, 0, 0);
-            for (auto f : m.vf_range(m_chain[i])) {
-                std::array<Vec3, 3> c;
-                int k = 0;
-                for (auto w : m.fv_range(f)) c[size_t(k++)] = m.point(w);
-                sum += (c[1] - c[0]) % (c[2] - c[0]);
+            Vec3 s(0, 0, 0);
+            for (long k = -half; k <= half; ++k) {
+                long j = long(i) + k;
+                if (m_closed)
+                    j = ((j % long(n - 1)) + long(n - 1)) % long(n - 1);
+                else
+                    j = std::clamp(j, 0L, long(n) - 1);
+                s += raw[size_t(j)];
             }
-            normals[i] = sum.norm() > 0 ? sum.normalized() : Vec3(0, 0, 1);
+            normals[i] =
+                s.norm() > 0 ? s.normalized() : (raw[i].norm() > 0 ? raw[i] : Vec3(0, 0, 1));
         }
         bool flip = p.flipNormal;
         if (viewer) {
             size_t away = 0;
             for (size_t i = 0; i < n; ++i)
-                if ((normals[i] | (*viewer - m_fold.origins[i])) < 0) ++away;
+                if ((normals[i] | (*viewer - samples[i])) < 0) ++away;
             flip = 2 * away > n;
         }
-        m_fold.flipNormal = flip;
-        for (int pass = 0; pass < 2; ++pass) {
-            std::vector<Vec3> next(n);
-            for (size_t i = 0; i < n; ++i) {
-                const bool hasPrev = m_closed || i > 0, hasNext = m_closed || i + 1 < n;
-                Vec3 s = 2 * normals[i];
-                if (hasPrev) s += normals[(i + n - 1) % n];
-                if (hasNext) s += normals[(i + 1) % n];
-                next[i] = s.norm() > 0 ? s.normalized() : normals[i];
-            }
-            normals = std::move(next);
-        }
-        for (auto& nv : normals) m_fold.normals.push_back(flip ? -nv : nv);
-        // Weights: a smooth taper over about a fold width at each open end.
-        std::vector<double> s(n, 0.0);
-        for (size_t i = 1; i < n; ++i)
-            s[i] = s[i - 1] + (m_fold.origins[i] - m_fold.origins[i - 1]).norm();
-        const double S = s.back();
-        const double width = p.width > 0 ? p.width : 2 * m_localL;
-        const double taper = std::min(0.5 * S, std::max(1.5 * width, 2 * m_localL));
-        for (size_t i = 0; i < n; ++i)
-            m_fold.weights.push_back(m_closed ? 1.0 : smoothstep(std::min(s[i], S - s[i]) / taper));
-        if (std::none_of(m_fold.weights.begin(), m_fold.weights.end(),
-                         [](double w) { return w > 1e-6; }))
-            throw InvalidInputError(
-                "the stroke is too short for a fold: draw it across at least three mesh vertices");
+        m_flip = flip;
+        if (flip)
+            for (Vec3& v : normals) v = -v;
+        return normals;
     }
 
-    void retriangulate() {
-        MeshSnapshot s = takeSnapshot(m);
-        const size_t nv = s.points.size();
-        std::vector<int> lifted(nv, -1);
-        for (size_t i = 0; i < m_fold.chain.size(); ++i)
-            if (m_fold.weights[i] > 1e-6) lifted[m_fold.chain[i]] = int(i);
-        const size_t nc = p.profile.controls.size();
+    // The band: walked over the surface from the chain, every vertex nearer the stroke than
+    // half the width, with its place along and across the stroke and its lift direction.
+    void record(const TriangleBvh& bvh, const std::vector<Vec3>& samples,
+                const std::vector<double>& pressure, const Vec3* viewer) {
+        const std::vector<Vec3> normals = sampleNormals(bvh, samples, viewer);
+        std::vector<double> arc(samples.size(), 0.0);
+        for (size_t i = 1; i < samples.size(); ++i)
+            arc[i] = arc[i - 1] + (samples[i] - samples[i - 1]).norm();
+        Fold& f = m_fold;
+        f.id = m_id;
+        f.closed = m_closed;
+        f.convex = p.convex;
+        f.height = m_height;
+        f.width = m_width;
+        f.taper = p.taper;
+        f.profile = p.profile;
+        f.flipNormal = m_flip;
+        f.pressureWidth = p.pressureWidth;
+        f.length = arc.back();
+        for (VertexHandle v : m_chain) f.chain.push_back(uint32_t(v.idx()));
 
-        // Spokes: one per (lifted vertex, unlifted neighbour) edge, with nc new vertices each.
-        std::unordered_map<uint64_t, uint32_t> spokeOf;  // (chain index, ring) -> spoke
-        for (size_t i = 0; i < m_fold.chain.size(); ++i) {
-            if (m_fold.weights[i] <= 1e-6) continue;
-            const VertexHandle vi(int(m_fold.chain[i]));
-            for (auto vj : m.vv_range(vi)) {
-                if (lifted[size_t(vj.idx())] >= 0) continue;
-                FoldSpoke sp;
-                sp.chainIndex = uint32_t(i);
-                sp.ring = uint32_t(vj.idx());
-                for (size_t k = 0; k < nc; ++k) {
-                    const double t = double(k + 1) / double(nc + 1);
-                    sp.points.push_back(uint32_t(s.points.size()));
-                    s.points.push_back(m.point(vi));
-                    s.rest.push_back(s.rest[size_t(vi.idx())] * (1 - t) +
-                                     s.rest[size_t(vj.idx())] * t);
-                    s.pinned.push_back(0);
-                    s.fold.push_back(m_id);
-                }
-                spokeOf[edgeKey(uint32_t(vi.idx()), uint32_t(vj.idx()))] =
-                    uint32_t(m_fold.spokes.size());
-                m_fold.spokes.push_back(std::move(sp));
+        const double half = 0.5 * m_width;
+        std::vector<int> hint(m.n_vertices(), -1);
+        std::queue<VertexHandle> queue;
+        for (size_t i = 0; i < m_chain.size(); ++i) {
+            hint[size_t(m_chain[i].idx())] = int(m_chainSegment[i]);
+            queue.push(m_chain[i]);
+        }
+        while (!queue.empty()) {
+            const VertexHandle v = queue.front();
+            queue.pop();
+            const Vec3 q = m.point(v);
+            const LinePoint at = nearestNear(samples, q, size_t(hint[size_t(v.idx())]));
+            if (!(at.distance < half)) continue;
+            if (!m.pinned(v)) {
+                const size_t j = at.segment, k = std::min(j + 1, samples.size() - 1);
+                Vec3 n = normals[j] * (1 - at.t) + normals[k] * at.t;
+                n = n.norm() > 0 ? n.normalized() : normals[j];
+                f.band.push_back(uint32_t(v.idx()));
+                f.origins.push_back(q);
+                f.normals.push_back(n);
+                f.along.push_back(arc[j] + at.t * (arc[k] - arc[j]));
+                f.across.push_back(at.distance);
+                const Vec3 off = q - (samples[j] + at.t * (samples[k] - samples[j]));
+                f.sides.push_back(at.distance > 0 ? off / at.distance : Vec3(0, 0, 0));
+                f.pressure.push_back(pressure[j] + at.t * (pressure[k] - pressure[j]));
+            }
+            for (auto w : m.vv_range(v)) {
+                if (hint[size_t(w.idx())] >= 0) continue;
+                hint[size_t(w.idx())] = int(at.segment);
+                queue.push(w);
             }
         }
-        for (uint32_t v : m_fold.chain) s.fold[v] = m_id;
-        auto spoke = [&](uint32_t a, uint32_t b) -> const std::vector<uint32_t>& {
-            return m_fold.spokes[spokeOf.at(edgeKey(uint32_t(a), uint32_t(b)))].points;
-        };
+        // Only pen strokes keep their pressure: a mouse's constant 1 needs no record.
+        if (std::all_of(f.pressure.begin(), f.pressure.end(), [](double v) { return v == 1.0; }))
+            f.pressure.clear();
 
-        std::vector<Tri> faces;
-        faces.reserve(s.faces.size() + m_fold.spokes.size() * (2 * nc + 2));
-        for (const Tri& t : s.faces) {
-            const int count = (lifted[t[0]] >= 0) + (lifted[t[1]] >= 0) + (lifted[t[2]] >= 0);
-            if (count == 0 || count == 3 || nc == 0) {
-                faces.push_back(t);
-                continue;
-            }
-            if (count == 1) {
-                int r = 0;
-                while (lifted[t[size_t(r)]] < 0) ++r;
-                const uint32_t i = t[size_t(r)], j1 = t[size_t((r + 1) % 3)],
-                               j2 = t[size_t((r + 2) % 3)];
-                const auto& a = spoke(i, j1);
-                const auto& b = spoke(i, j2);
-                faces.push_back({i, a[0], b[0]});
-                for (size_t k = 0; k + 1 < nc; ++k) {
-                    faces.push_back({a[k], a[k + 1], b[k + 1]});
-                    faces.push_back({a[k], b[k + 1], b[k]});
-                }
-                faces.push_back({a[nc - 1], j1, j2});
-                faces.push_back({a[nc - 1], j2, b[nc - 1]});
-            } else {
-                int r = 0;
-                while (lifted[t[size_t(r)]] >= 0) ++r;  // the unlifted corner
-                const uint32_t j = t[size_t(r)], i1 = t[size_t((r + 1) % 3)],
-                               i2 = t[size_t((r + 2) % 3)];
-                const auto& a = spoke(i1, j);
-                const auto& b = spoke(i2, j);
-                faces.push_back({i1, i2, b[0]});
-                faces.push_back({i1, b[0], a[0]});
-                for (size_t k = 0; k + 1 < nc; ++k) {
-                    faces.push_back({a[k], b[k], b[k + 1]});
-                    faces.push_back({a[k], b[k + 1], a[k + 1]});
-                }
-                faces.push_back({a[nc - 1], b[nc - 1], j});
-            }
+        std::vector<Vec3> P(m.n_vertices());
+        for (auto v : m.vertices()) P[size_t(v.idx())] = m.point(v);
+        placeFold(f, P);
+        std::unordered_set<uint32_t> touched(f.band.begin(), f.band.end());
+        for (uint32_t v : f.band) {
+            m.set_point(VertexHandle(int(v)), P[v]);
+            m.setFold(VertexHandle(int(v)), m_id);
         }
-        s.faces = std::move(faces);
-
-        placeFold(m_fold, s.points);
-        // The faces the fold replaced and added, against the mesh before the chain was made. Only
-        // faces around vertices the chain, a flip or a new vertex touched can differ.
-        auto nearChange = [&](const std::vector<Tri>& faces) {
-            std::vector<Tri> out;
-            for (const Tri& t : faces)
-                for (uint32_t v : t)
-                    if (v >= nv || m_touched.count(v)) {
-                        out.push_back(t);
-                        break;
-                    }
-            return sortedCanonical(out);
-        };
-        const auto before = nearChange(m_baseline->faces), after = nearChange(s.faces);
-        std::set_difference(before.begin(), before.end(), after.begin(), after.end(),
-                            std::back_inserter(m_fold.replacedFaces));
-        std::set_difference(after.begin(), after.end(), before.begin(), before.end(),
-                            std::back_inserter(m_fold.addedFaces));
-        restoreSnapshot(m, s);
-
-        std::unordered_set<uint32_t> touched(m_fold.chain.begin(), m_fold.chain.end());
-        for (const Tri& t : m_fold.replacedFaces) touched.insert(t.begin(), t.end());
-        for (const Tri& t : m_fold.addedFaces) touched.insert(t.begin(), t.end());
-        bakeOverlapping(m_folds, touched, &m_report.baked);
-        m_report.chainVertices = m_fold.chain.size();
-        m_report.liftedVertices = size_t(std::count_if(m_fold.weights.begin(), m_fold.weights.end(),
-                                                       [](double w) { return w > 1e-6; }));
-        m_report.addedVertices = s.points.size() - nv;
-        m_report.addedFaces = m_fold.addedFaces.size();
-        m_report.removedFaces = m_fold.replacedFaces.size();
-        m_report.measuredHeight = measuredFoldHeight(m_fold, s.points);
+        bakeOverlapping(m_folds, touched, &m_report.baked, m_id);
+        m_report.chainVertices = f.chain.size();
+        m_report.bandVertices = f.band.size();
+        m_report.measuredHeight = measuredFoldHeight(f, P);
         m_folds.push_back(std::move(m_fold));
     }
 
@@ -693,17 +730,22 @@ private:
     std::vector<Fold>& m_folds;
     const FoldParams& p;
     int32_t m_id;
-    double m_height = 0, m_localL = 0;
-    MeshSnapshot m_ownBaseline;
-    const MeshSnapshot* m_baseline = nullptr;  // the mesh before the chain was made
+    double m_height = 0, m_localL = 0, m_width = 0;
     std::vector<VertexHandle> m_chain;
+    std::vector<size_t> m_chainSegment;  // each chain vertex's nearest segment of the samples
     std::unordered_set<uint64_t> m_chainEdges;
-    std::unordered_set<uint32_t>
-        m_touched;  // vertices whose faces the chain making may have changed
-    bool m_closed = false, m_gap = false;
+    bool m_closed = false, m_gap = false, m_flip = false;
     Fold m_fold;
     FoldReport m_report;
 };
+
+// Fritsch and Carlson's slopes for a monotone cubic at an interior knot: zero at a local extremum,
+// else a weighted harmonic mean of the two secants.
+double interiorSlope(double h0, double h1, double d0, double d1) {
+    if (d0 * d1 <= 0) return 0;
+    const double w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
+    return (w1 + w2) / (w1 / d0 + w2 / d1);
+}
 
 }  // namespace
 
@@ -785,42 +827,156 @@ void validateProfile(const FoldProfile& profile) {
     }
 }
 
+ProfileCurve::ProfileCurve(const FoldProfile& profile) {
+    m_x.push_back(0);
+    m_y.push_back(1);
+    for (const auto& c : profile.controls) {
+        m_x.push_back(c[1]);
+        m_y.push_back(c[0]);
+    }
+    m_x.push_back(1);
+    m_y.push_back(0);
+    const size_t n = m_x.size();
+    std::vector<double> h(n - 1), d(n - 1);
+    for (size_t i = 0; i + 1 < n; ++i) {
+        h[i] = m_x[i + 1] - m_x[i];
+        d[i] = (m_y[i + 1] - m_y[i]) / h[i];
+    }
+    m_slope.assign(n, 0.0);
+    for (size_t i = 1; i + 1 < n; ++i) m_slope[i] = interiorSlope(h[i - 1], h[i], d[i - 1], d[i]);
+    // At the ridge the three-point end slope, kept from overshooting (Moler, "Numerical
+    // Computing with MATLAB", pchip): a straight first span stays straight, a flat one gives a
+    // round crest. At the base, flat.
+    if (n > 2) {
+        double s = ((2 * h[0] + h[1]) * d[0] - h[0] * d[1]) / (h[0] + h[1]);
+        if (s * d[0] <= 0)
+            s = 0;
+        else if (d[0] * d[1] <= 0 && std::abs(s) > std::abs(3 * d[0]))
+            s = 3 * d[0];
+        m_slope[0] = s;
+    } else {
+        m_slope[0] = d[0];
+    }
+    m_slope[n - 1] = 0;
+}
+
+double ProfileCurve::operator()(double t) const {
+    if (!(t >= 0)) t = 0;
+    if (t >= 1) return 0;
+    size_t k = 0;
+    while (k + 2 < m_x.size() && t > m_x[k + 1]) ++k;
+    const double h = m_x[k + 1] - m_x[k], s = (t - m_x[k]) / h, s2 = s * s, s3 = s2 * s;
+    return (2 * s3 - 3 * s2 + 1) * m_y[k] + (s3 - 2 * s2 + s) * h * m_slope[k] +
+           (-2 * s3 + 3 * s2) * m_y[k + 1] + (s3 - s2) * h * m_slope[k + 1];
+}
+
+double foldTaper(const Fold& f, double s) {
+    if (f.closed || !(f.taper > 0) || !(f.length > 0)) return 1.0;
+    return smoothstep(std::min(s, f.length - s) / (f.taper * f.length));
+}
+
+namespace {
+
+// Where the cloth at a share u of the half-width lands when it is gathered over the profile
+// scaled to `aspect` (height over half-width): the x whose arc length along the profile, from the
+// ridge, is u of the whole. A table over aspects and x, built once per placement.
+class GatherTable {
+public:
+    GatherTable(const ProfileCurve& curve, double maxAspect) : m_max(std::max(maxAspect, 1e-9)) {
+        std::array<double, kX + 1> y;
+        for (int k = 0; k <= kX; ++k) y[size_t(k)] = curve(double(k) / kX);
+        for (int j = 0; j <= kA; ++j) {
+            const double a = m_max * j / kA;
+            auto& row = m_share[size_t(j)];
+            row[0] = 0;
+            for (int k = 1; k <= kX; ++k) {
+                const double dy = a * (y[size_t(k)] - y[size_t(k - 1)]);
+                row[size_t(k)] = row[size_t(k - 1)] + std::sqrt(1.0 / (kX * kX) + dy * dy);
+            }
+            for (double& v : row) v /= row[kX];
+        }
+    }
+    double operator()(double u, double aspect) const {
+        const double ja = std::clamp(aspect / m_max, 0.0, 1.0) * kA;
+        const int j = std::min(int(ja), kA - 1);
+        const double w = ja - j;
+        return (1 - w) * invert(m_share[size_t(j)], u) + w * invert(m_share[size_t(j + 1)], u);
+    }
+
+private:
+    static constexpr int kA = 32, kX = 64;
+    static double invert(const std::array<double, kX + 1>& row, double u) {
+        const auto it = std::lower_bound(row.begin(), row.end(), u);
+        if (it == row.begin()) return 0;
+        if (it == row.end()) return 1;
+        const size_t k = size_t(it - row.begin());
+        const double span = row[k] - row[k - 1];
+        return (double(k - 1) + (span > 0 ? (u - row[k - 1]) / span : 0)) / kX;
+    }
+    double m_max;
+    std::array<std::array<double, kX + 1>, kA + 1> m_share{};
+};
+
+}  // namespace
+
 void placeFold(const Fold& f, std::vector<Vec3>& P) {
     const double sign = f.convex ? 1.0 : -1.0;
-    for (size_t i = 0; i < f.chain.size(); ++i)
-        P[f.chain[i]] = f.origins[i] + (sign * f.height * f.weights[i]) * f.normals[i];
-    for (const FoldSpoke& s : f.spokes) {
-        const Vec3 o = f.origins[s.chainIndex];
-        const Vec3 lift = P[f.chain[s.chainIndex]] - o, base = P[s.ring] - o;
-        for (size_t k = 0; k < s.points.size(); ++k) {
-            const auto& r = f.profile.controls[k];
-            P[s.points[k]] = o + r[0] * lift + r[1] * base;
+    const ProfileCurve curve(f.profile);
+    const bool pen = f.pressure.size() == f.band.size();
+    const bool gather = f.sides.size() == f.band.size();
+    auto halfWidth = [&](double rise, double pressure) {
+        // The width narrows with the height toward a tapered end, a little later (the 3/4 power
+        // keeps its slope continuous where it reaches zero), so the tip stays a fold, not a cone.
+        return 0.5 * f.width * std::pow(rise, 0.75) * (f.pressureWidth ? pressure : 1);
+    };
+    // The steepest the profile is scaled anywhere along the fold, for the gathering table.
+    double maxAspect = 0;
+    for (size_t i = 0; i < f.band.size(); ++i) {
+        const double rise = foldTaper(f, f.along[i]), pressure = pen ? f.pressure[i] : 1.0;
+        const double half = halfWidth(rise, pressure);
+        if (half > 0) maxAspect = std::max(maxAspect, f.height * rise * pressure / half);
+    }
+    const GatherTable table(curve, maxAspect);
+    for (size_t i = 0; i < f.band.size(); ++i) {
+        const double rise = foldTaper(f, f.along[i]), pressure = pen ? f.pressure[i] : 1.0;
+        const double half = halfWidth(rise, pressure), lift = f.height * rise * pressure;
+        if (!(half > 0) || f.across[i] >= half) {
+            P[f.band[i]] = f.origins[i];
+            continue;
         }
+        // Gathered, not stretched: the band's cloth is spread evenly along the cross-section
+        // (it slides toward the ridge in its own plane), so the flanks are not made of a few
+        // long, thin triangles while the ridge keeps short ones.
+        const double x = gather ? half * table(f.across[i] / half, lift / half) : f.across[i];
+        const Vec3 side = gather ? f.sides[i] : Vec3(0, 0, 0);
+        P[f.band[i]] = f.origins[i] + (x - f.across[i]) * side +
+                       (sign * lift * curve(x / half)) * f.normals[i];
     }
 }
 
 double measuredFoldHeight(const Fold& f, const std::vector<Vec3>& P) {
     double h = 0;
-    for (size_t i = 0; i < f.chain.size(); ++i)
-        h = std::max(h, std::abs((P[f.chain[i]] - f.origins[i]) | f.normals[i]));
+    for (size_t i = 0; i < f.band.size(); ++i)
+        h = std::max(h, std::abs((P[f.band[i]] - f.origins[i]) | f.normals[i]));
     return h;
 }
 
-void bakeFold(Fold& f) {
+void bakeFold(Fold& f, const std::string& why) {
+    if (!f.baked) f.bakedBy = why;
     f.baked = true;
     f.chain.clear();
-    f.weights.clear();
+    f.band.clear();
     f.origins.clear();
     f.normals.clear();
-    f.original.clear();
-    f.spokes.clear();
-    f.evened.clear();
-    f.evenedFrom.clear();
-    f.replacedFaces.clear();
-    f.addedFaces.clear();
+    f.along.clear();
+    f.across.clear();
+    f.sides.clear();
+    f.pressure.clear();
+    f.length = 0;
 }
 
-void remapFolds(std::vector<Fold>& folds, const std::vector<int>& oldToNew) {
+void remapFolds(std::vector<Fold>& folds, const std::vector<int>& oldToNew,
+                const std::string& why) {
     for (Fold& f : folds) {
         if (!f.editable()) continue;
         bool lost = false;
@@ -831,38 +987,43 @@ void remapFolds(std::vector<Fold>& folds, const std::vector<int>& oldToNew) {
                 v = uint32_t(oldToNew[v]);
         };
         for (auto& v : f.chain) map(v);
-        for (auto& s : f.spokes) {
-            map(s.ring);
-            for (auto& v : s.points) map(v);
-        }
-        for (auto& v : f.evened) map(v);
-        for (auto& t : f.replacedFaces)
-            for (auto& v : t) map(v);
-        for (auto& t : f.addedFaces) {
-            for (auto& v : t) map(v);
-            t = canonical(t);
-        }
-        for (auto& t : f.replacedFaces) t = canonical(t);
-        if (lost) bakeFold(f);
+        for (auto& v : f.band) map(v);
+        if (lost) bakeFold(f, why);
     }
+}
+
+FoldParams foldParams(const Fold& f) {
+    FoldParams p;
+    p.convex = f.convex;
+    p.height = f.height;
+    p.width = f.width;
+    p.taper = f.taper;
+    p.profile = f.profile;
+    p.flipNormal = f.flipNormal;
+    p.pressureWidth = f.pressureWidth;
+    p.pressure = f.strokePressure;
+    return p;
 }
 
 FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vector<Vec3>& stroke,
                      const FoldParams& params, int32_t id, const Vec3* viewer,
                      const TriangleBvh* bvh) {
-    // The mesh is edited in place (chain flips, then the rebuild); a refusal puts it back from
-    // this snapshot, bit for bit, which is cheaper than working on a copy every time.
+    // The mesh is edited in place (the refinement, chain flips and slides, the lift); a refusal
+    // puts it back from this snapshot, bit for bit, which is cheaper than working on a copy.
     const MeshSnapshot original = takeSnapshot(mesh);
     std::vector<Fold> workFolds = folds;
     FoldReport report;
     try {
         Builder b(mesh, workFolds, params, id);
-        report = b.run(stroke, viewer, bvh, original);
+        report = b.run(stroke, viewer, bvh);
     } catch (...) {
         restoreSnapshot(mesh, original);
         throw;
     }
-    workFolds.back().stroke = stroke;
+    Fold& built = workFolds.back();
+    built.stroke = stroke;
+    // The pen's pressure per stroke point stays with the stroke, for a rebuild.
+    built.strokePressure = params.pressure;
     folds = std::move(workFolds);
     return report;
 }
@@ -870,66 +1031,18 @@ FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vecto
 void removeFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id) {
     auto it = std::find_if(folds.begin(), folds.end(), [&](const Fold& f) { return f.id == id; });
     if (it == folds.end()) throw InvalidInputError("there is no fold " + std::to_string(id));
-    if (!it->editable()) {
-        folds.erase(it);
-        return;
-    }
-    const Fold fold = *it;
-    MeshSnapshot s = takeSnapshot(mesh);
-    const size_t nv = s.points.size();
-    auto inRange = [&](uint32_t v) { return v < nv; };
-    for (const Tri& t : fold.addedFaces)
-        if (!std::all_of(t.begin(), t.end(), inRange))
-            throw TopologyError("fold " + std::to_string(id) +
-                                " refers to vertices the mesh no longer has");
-
-    // Faces: drop the added ones, put the replaced ones back.
-    const auto added = sortedCanonical(fold.addedFaces);
-    std::vector<Tri> faces;
-    faces.reserve(s.faces.size());
-    size_t dropped = 0;
-    for (const Tri& t : s.faces) {
-        if (std::binary_search(added.begin(), added.end(), canonical(t))) {
-            ++dropped;
-            continue;
-        }
-        faces.push_back(t);
-    }
-    if (dropped != added.size())
-        throw TopologyError("fold " + std::to_string(id) +
-                            " was changed by another edit and cannot be removed");
-    faces.insert(faces.end(), fold.replacedFaces.begin(), fold.replacedFaces.end());
-    for (size_t i = 0; i < fold.chain.size(); ++i) {
-        s.points[fold.chain[i]] = fold.original[i];
-        if (s.fold[fold.chain[i]] == id) s.fold[fold.chain[i]] = kNoFold;
-    }
-    for (size_t i = 0; i < fold.evened.size(); ++i) s.points[fold.evened[i]] = fold.evenedFrom[i];
-    // Vertices: drop the intermediate ones and renumber the rest.
-    std::vector<char> drop(nv, 0);
-    for (const FoldSpoke& sp : fold.spokes)
-        for (uint32_t v : sp.points) drop[v] = 1;
-    std::vector<int> oldToNew;
-    MeshSnapshot out = keepVertices(s, drop, oldToNew);
-    out.faces.reserve(faces.size());
-    for (const Tri& t : faces) {
-        Tri r;
-        for (int k = 0; k < 3; ++k) {
-            const int n = oldToNew[t[size_t(k)]];
-            if (n < 0)
+    if (it->editable()) {
+        for (uint32_t v : it->band)
+            if (v >= mesh.n_vertices())
                 throw TopologyError("fold " + std::to_string(id) +
-                                    " shares vertices with another edit");
-            r[size_t(k)] = uint32_t(n);
+                                    " refers to vertices the mesh no longer has");
+        for (size_t i = 0; i < it->band.size(); ++i) {
+            const VertexHandle v(int(it->band[i]));
+            mesh.set_point(v, it->origins[i]);
+            if (mesh.fold(v) == id) mesh.setFold(v, kNoFold);
         }
-        out.faces.push_back(r);
     }
-    ClothMesh rebuilt;
-    restoreSnapshot(rebuilt, out);
-    std::vector<Fold> rest;
-    for (const Fold& f : folds)
-        if (f.id != id) rest.push_back(f);
-    remapFolds(rest, oldToNew);
-    mesh = std::move(rebuilt);
-    folds = std::move(rest);
+    folds.erase(it);
 }
 
 FoldReport rebuildFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id,
@@ -941,6 +1054,7 @@ FoldReport rebuildFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id,
     const std::vector<Vec3> stroke = it->stroke;
     FoldParams fp = params;
     fp.flipNormal = it->flipNormal;
+    fp.pressure = it->strokePressure;
     ClothMesh work = mesh;
     std::vector<Fold> workFolds = folds;
     removeFold(work, workFolds, id);

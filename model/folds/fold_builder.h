@@ -1,28 +1,27 @@
 #pragma once
-// Sketched folds (paper §3.2.2, Fig. 5 and Algorithm 2).
+// Sketched folds (paper §3.2.2, Fig. 5 and 7, Algorithm 2), built at their own resolution.
 //
 // buildFold turns a stroke on the surface into an editable fold:
-//  1. the stroke is resampled and each sample snaps to the nearest corner of the face it lies on;
-//     consecutive vertices are joined by flipping the edge between them when they face each other
-//     across one (Fig. 5(c)), else by the straightest short edge path; loops and zig-zags (a vertex
-//     whose two chain neighbours are adjacent) are removed and the chain vertices slide onto the
-//     stroke where that cannot fold a triangle over;
-//  2. the chain is lifted along the (smoothed) surface normal by the height, tapering smoothly to
-//     zero at an open chain's ends;
-//  3. Algorithm 2: every edge from a lifted vertex v_i to a first-ring neighbour v_j that is not
-//     lifted gets n_c intermediate vertices at v_i,origin + r1 (v_i - v_i,origin) + r2 (v_j -
-//     v_i,origin), and every face around the chain is re-triangulated into a cap at the lifted
-//     vertex, strips between neighbouring spokes and a base row on the unlifted edge (the paper's
-//     steps 17-18 name the base triangles inconsistently; the strip here closes the quad
-//     (p_ij1,nc, v_j1, v_j2, p_ij2,nc)). Faces with two lifted corners become a fan of strips
-//     converging on their unlifted corner. The result is manifold and keeps the orientation.
-// A requested width makes the chain's first ring span it: the band around the stroke is first
-// remeshed locally to edge length width / 2 when the mesh there is more than 30% off.
-//
-// The fold's record (chain, origins, normals, weights, spokes and the faces it replaced) lets
-// placeFold re-place it for a new height or profile without touching topology, and removeFold
-// restore the surface it replaced. Cost: O(F) per build or removal (one mesh rebuild), O(spokes)
-// per placement.
+//  1. Resolution. A fold narrower than kFoldEdgesAcross edges of the mesh under it is built on a
+//     local refinement: the band around the stroke is remeshed (remeshRegion) with a graded
+//     target, width / kFoldEdgesAcross within the fold growing to the mesh's own length a few
+//     widths away, so its cross-section has vertices enough to show the profile. The paper lifts
+//     one edge chain and inserts n_c intermediate vertices on the edges to its first ring
+//     (Algorithm 2), so a fold was two or three edges wide and the three presets looked the same;
+//     here the refinement's vertices play the intermediate vertices' part.
+//  2. The ridge on the stroke. The stroke is resampled; each sample snaps to the nearest corner of
+//     its face, consecutive corners are joined by flipping the edge between them (Fig. 5(c)) or by
+//     the straightest short edge path, loops and zig-zags are removed, and the chain's vertices
+//     slide onto the stroke where that folds no triangle over: the ridge is the stroke, not the
+//     mesh's rows.
+//  3. The band: every vertex within half the width of the stroke (found by walking the surface
+//     from the chain, so another layer of cloth close by is not taken) records its origin, the
+//     stroke's smoothed normal there, and its place along and across the stroke.
+//  4. placeFold lifts each band vertex along its normal by height × taper(along) × profile(across
+//     / half-width(along)), the profile being the smooth curve through the control points
+//     (profileHeight). Height, profile, polarity and taper are edits of positions only.
+// Cost: the refinement (a few thousand faces for a fold across the default skirt) and one walk of
+// the band; placement O(band).
 
 #include <string>
 #include <vector>
@@ -32,23 +31,30 @@
 
 namespace drapery {
 
+// Edges across a fold's width its band is refined to.
+inline constexpr double kFoldEdgesAcross = 8.0;
+
 struct FoldParams {
     bool convex = true;
-    double height = 0.0;  // 0: defaultFoldHeight
-    double width = 0.0;   // 0: the chain's first ring as the mesh has it
+    double height = 0.0;               // 0: defaultFoldHeight
+    double width = 0.0;                // base to base; 0: two of the mesh's edges under the stroke
+    double taper = kDefaultFoldTaper;  // share of the stroke each open end rises over, [0, 0.5]
     FoldProfile profile;
     // Lift against the surface normal. Ignored when a viewer position is given: the fold then
     // rises toward the side the user looked at.
     bool flipNormal = false;
+    // Pen pressure per stroke point, in (0, 1] (empty: constant); scales the height, and the
+    // width too when pressureWidth.
+    std::vector<double> pressure;
+    bool pressureWidth = false;
 };
 
 struct FoldReport {
     int32_t id = 0;
-    size_t chainVertices = 0, liftedVertices = 0, addedVertices = 0, addedFaces = 0,
-           removedFaces = 0;
-    size_t flips = 0;
-    double measuredHeight = 0;   // largest lift of a chain vertex along its normal
-    bool remeshed = false;       // the band was remeshed for the requested width
+    size_t chainVertices = 0, bandVertices = 0, addedVertices = 0;
+    double measuredHeight = 0;   // largest lift of a band vertex along its normal
+    bool refined = false;        // the band was remeshed to the fold's resolution
+    double edgeLength = 0;       // mean edge length under the stroke the fold was built on
     std::vector<int32_t> baked;  // other folds this one overlapped, now baked
 };
 
@@ -57,7 +63,7 @@ double defaultFoldHeight(const ClothMesh& mesh);
 double defaultFoldWidth(const ClothMesh& mesh);
 
 // The paper's Fig. 7 shapes with n control points (1..8): "triangle" on the straight line from
-// the lifted vertex to its neighbour, "round" bulging outward, "slim" pulled in toward the base.
+// the ridge to the base, "round" bulging outward, "slim" pulled in toward the base.
 // Throws InvalidInputError for another name or count.
 FoldProfile profilePreset(const std::string& name, int controls);
 // Parses "triangle", "round", "slim" or "r1:r2,r1:r2,..." (a custom profile).
@@ -65,6 +71,24 @@ FoldProfile parseProfile(const std::string& text);
 // Throws InvalidInputError unless 1..8 points with finite r1 in [-1, 3] and r2 strictly
 // increasing inside (0, 1).
 void validateProfile(const FoldProfile& profile);
+
+// The cross-section through the control points: t = 0 on the ridge, 1 at the base; the share of
+// the height there. A monotone piecewise cubic (Fritsch and Carlson 1980) through (0, 1), the
+// control points and (1, 0): it never overshoots between points, follows a straight line where
+// the points are on one (the triangle's flanks), and is flat at the base, so the flanks meet the
+// cloth without a crease. 0 past the base.
+class ProfileCurve {
+public:
+    explicit ProfileCurve(const FoldProfile& profile);
+    double operator()(double t) const;
+
+private:
+    std::vector<double> m_x, m_y, m_slope;
+};
+
+// The share of the full height at arc length s along the fold's ridge line (1 for a closed fold
+// or no taper; a smoothstep over taper × length at each open end).
+double foldTaper(const Fold& fold, double s);
 
 // Builds a fold with the given id along the stroke (points on or near the surface, in order) and
 // appends its record to folds; folds it overlaps become baked, and every fold's vertex indices
@@ -76,28 +100,30 @@ FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vecto
                      const FoldParams& params, int32_t id, const Vec3* viewer = nullptr,
                      const TriangleBvh* bvh = nullptr);
 
-// Positions of the fold's chain and intermediate vertices for its current height, polarity and
-// profile, written into positions (the mesh's vertex array). \pre fold.editable(), the profile
-// has as many controls as the fold's spokes have points.
+// Positions of the fold's band for its current height, width (up to the width it was built
+// with), taper, polarity and profile, written into positions (the mesh's vertex array).
+// \pre fold.editable().
 void placeFold(const Fold& fold, std::vector<Vec3>& positions);
 
-// Removes the fold. An editable fold gives back the surface it replaced (its intermediate vertices
-// go, its chain returns to where it was); a baked one only leaves the list. Vertex indices of the
-// other folds are remapped. Throws TopologyError if the fold's faces are no longer in the mesh.
+// Removes the fold. An editable fold gives back the surface it lifted (its band returns to its
+// origins; the refined triangles stay, on the same surface); a baked one only leaves the list.
 void removeFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id);
 
-// Rebuilds an editable fold from its stroke with new parameters (width or control count
-// changes need new topology): removeFold, then buildFold with the same id.
+// Rebuilds an editable fold from its stroke with new parameters (a wider band needs new
+// vertices): removeFold, then buildFold with the same id, in the same place in the list.
 FoldReport rebuildFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id,
                        const FoldParams& params);
 
-// Marks a fold baked and drops its construction record.
-void bakeFold(Fold& fold);
+// The parameters a fold was built with (for a rebuild or the shape panel).
+FoldParams foldParams(const Fold& fold);
+
+// Marks a fold baked (why: shown in the Folds list) and drops its construction record.
+void bakeFold(Fold& fold, const std::string& why);
 // After vertices were renumbered (oldToNew[old] = new index or -1): remaps every editable fold,
 // baking those that lost a vertex.
-void remapFolds(std::vector<Fold>& folds, const std::vector<int>& oldToNew);
+void remapFolds(std::vector<Fold>& folds, const std::vector<int>& oldToNew, const std::string& why);
 
-// The largest distance of a lifted chain vertex from its origin along its normal.
+// The largest distance of a band vertex from its origin along its normal.
 double measuredFoldHeight(const Fold& fold, const std::vector<Vec3>& positions);
 
 }  // namespace drapery

@@ -79,6 +79,7 @@ public:
         m.add_property(m_locked);
         m.add_property(m_hint);
         m.add_property(m_segmentHint);
+        if (p.sizing) m.add_property(m_size);
         const bool local = region != nullptr;
         for (auto f : m.faces()) m.property(m_inRegion, f) = !local;
         if (local) {
@@ -99,6 +100,7 @@ public:
         m.remove_property(m_locked);
         m.remove_property(m_hint);
         m.remove_property(m_segmentHint);
+        if (p.sizing) m.remove_property(m_size);
     }
 
     RemeshReport run(double L) {
@@ -111,6 +113,7 @@ public:
         markFeatures(L);
         buildReference();
         for (auto v : m.vertices()) m.property(m_locked, v) = lockedInitially(v);
+        refreshSizes();
         // Deleted elements stay in place until the end: every pass skips them, and one garbage
         // collection instead of one per iteration saved a sixth of the time.
         // Progress (and the chance to cancel) after every phase, so a large mesh answers Cancel
@@ -120,7 +123,7 @@ public:
         auto step = [&] {
             if (p.progress && !p.progress(phase++ / phases)) throw OperationCancelled();
         };
-        m_guard = m_high;
+        m_guard = 4.0 / 3.0;
         for (int it = 0; it < p.iterations; ++it) {
             step();
             // (No split may make a triangle under kMoveFloorAngle thinner than the one it cuts:
@@ -137,9 +140,9 @@ public:
             // own edge length 7% are short and this never runs; allowed there it lowered the
             // worst angle from 20° to 2°-10°.)
             if (it + kStuckIterationsLeft < p.iterations && shortShare() > kStuckShare) {
-                m_guard = kStuckGuard * L;
+                m_guard = kStuckGuard;
                 r.collapses += collapseShort();
-                m_guard = m_high;
+                m_guard = 4.0 / 3.0;
             }
             step();
             r.flips += equalizeValences();
@@ -147,6 +150,7 @@ public:
             step();
             updateNormals();
             relaxAndProject();
+            refreshSizes();
         }
         // Relaxation moves lengths off the band; a last split/collapse/flip pass restores it
         // (the split and collapse midpoints are then projected onto the input so the surface
@@ -530,7 +534,7 @@ private:
                 if (m.status(e).deleted() || !edgeEditable(e)) continue;
                 // (Written so that a length that is not a number is not long: such an edge split
                 // in every pass, 2^10 times over.)
-                if (!(m.calc_edge_length(e) > m_high)) continue;
+                if (!(m.calc_edge_length(e) > 4.0 / 3.0 * lengthAt(e))) continue;
                 // The long edge of a cap is flipped rather than split: its midpoint would land
                 // next to the cap's corner and leave two needles, which no later pass removes
                 // when that corner may not move (a fixed border next to a filled hole: erases
@@ -548,6 +552,7 @@ private:
                 m.setPinned(v, m.pinned(a) && m.pinned(b));
                 m.setFold(v, m.fold(a) == m.fold(b) ? m.fold(a) : kNoFold);
                 m.property(m_hint, v) = m.property(m_hint, a);
+                if (p.sizing) m.property(m_size, v) = p.sizing(mid);
                 const bool onFeature = feature(e);
                 const int segment = edgeSegment(e);
                 // A vertex on a curve starts its walks on the split edge's own curve (a's hint
@@ -619,7 +624,8 @@ private:
         const bool edgeOnCurve = feature(m.edge_handle(h));
         const bool bound = heldInPlace(h);
         if (m.property(m_locked, v0) == kFixed ||
-            (bound && m.calc_edge_length(m.edge_handle(h)) >= kTinyEdge * m_length))
+            (bound &&
+             m.calc_edge_length(m.edge_handle(h)) >= kTinyEdge * lengthAt(m.edge_handle(h))))
             return false;
         if (!collapseOk(h)) return false;
         const bool v1Free = !bound && !m.property(m_locked, v1) && (edgeOnCurve || !onCurve(v1));
@@ -637,10 +643,17 @@ private:
     // No edge of the merged vertex may exceed 4/3 L, and no face around a moved end may flip or
     // degenerate.
     bool targetOk(VertexHandle v0, VertexHandle v1, const Vec3& target, bool v1Moves) const {
+        // The target's own length, once: the field is costly next to a length comparison.
+        const double atTarget = !p.sizing               ? m_length
+                                : target == m.point(v1) ? m.property(m_size, v1)
+                                                        : p.sizing(target);
         for (auto v : {v0, v1}) {
             if (v == v1 && !v1Moves) break;
             for (auto w : m.vv_range(v))
-                if (w != v0 && w != v1 && (m.point(w) - target).norm() > m_guard) return false;
+                if (w != v0 && w != v1 &&
+                    (m.point(w) - target).norm() >
+                        m_guard * (p.sizing ? 0.5 * (m.property(m_size, w) + atTarget) : m_length))
+                    return false;
             for (auto f : m.vf_range(v)) {
                 bool both = false;
                 Vec3 q[3];
@@ -659,13 +672,32 @@ private:
         return true;
     }
 
-    // The share of the editable edges shorter than 4/5 L.
+    // The target edge length of an edge: the sizing field's mean at its ends (kept per vertex,
+    // refreshed when vertices move), else L.
+    double lengthAt(EdgeHandle e) const {
+        if (!p.sizing) return m_length;
+        const auto h = m.halfedge_handle(e, 0);
+        return 0.5 * (m.property(m_size, m.from_vertex_handle(h)) +
+                      m.property(m_size, m.to_vertex_handle(h)));
+    }
+    void refreshSizes() {
+        if (!p.sizing) return;
+        for (auto v : m.vertices()) {
+            if (m.status(v).deleted()) continue;
+            // Only vertices of the region's faces ever take part in a comparison.
+            bool used = false;
+            for (auto f : m.vf_range(v)) used = used || m.property(m_inRegion, f);
+            if (used) m.property(m_size, v) = p.sizing(m.point(v));
+        }
+    }
+
+    // The share of the editable edges shorter than 4/5 of their target.
     double shortShare() const {
         size_t n = 0, shortOnes = 0;
         for (auto e : m.edges()) {
             if (m.status(e).deleted() || !edgeEditable(e)) continue;
             ++n;
-            if (m.calc_edge_length(e) < m_low) ++shortOnes;
+            if (m.calc_edge_length(e) < 4.0 / 5.0 * lengthAt(e)) ++shortOnes;
         }
         return n ? double(shortOnes) / double(n) : 0.0;
     }
@@ -677,7 +709,7 @@ private:
         for (size_t i = 0; i < ne; ++i) {
             const EdgeHandle e{int(i)};
             if (m.status(e).deleted() || !edgeEditable(e)) continue;
-            if (m.calc_edge_length(e) >= m_low) continue;
+            if (m.calc_edge_length(e) >= 4.0 / 5.0 * lengthAt(e)) continue;
             auto h = m.halfedge_handle(e, 0);
             Vec3 target;
             if (!collapseTarget(h, target)) {
@@ -709,6 +741,7 @@ private:
                     const auto e = m.edge_handle(m.find_halfedge(v1, sides[k]));
                     setFeature(e, true, sideSegment[k]);
                 }
+            if (p.sizing && target != m.point(v1)) m.property(m_size, v1) = p.sizing(target);
             m.set_point(v1, target);
             m.rest(v1) = rest;
             if (merged) merged->push_back(v1);
@@ -989,6 +1022,7 @@ private:
     OpenMesh::FPropHandleT<char> m_inRegion;
     OpenMesh::VPropHandleT<char> m_locked;
     OpenMesh::VPropHandleT<int> m_hint;  // the input triangle this vertex was last projected onto
+    OpenMesh::VPropHandleT<double> m_size;      // the sizing field at each vertex (when given)
     OpenMesh::VPropHandleT<int> m_segmentHint;  // the same for curve vertices and curve segments
     std::vector<char> m_edgeFeature;    // by edge: a boundary or crease edge kept as a curve
     std::vector<int> m_edgeSegment;     // by edge: for a curve edge, a segment of its input curve
@@ -1016,7 +1050,8 @@ private:
     std::vector<Vec3> m_refRest;
     std::vector<Segment> m_boundary;
     double m_length = 0, m_high = 0, m_low = 0;  // L, 4/3 L, 4/5 L
-    double m_guard = 0;  // the longest edge a collapse may create: 4/3 L, or kStuckGuard · L
+    // The longest edge a collapse may create, over the local target: 4/3, or kStuckGuard.
+    double m_guard = 0;
 };
 
 double surfaceArea(const ClothMesh& mesh) {

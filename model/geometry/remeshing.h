@@ -30,6 +30,10 @@ struct RemeshParams {
     // kept as curves like the boundary (their vertices slide along them, they are never flipped
     // or collapsed across). 180 keeps none.
     double creaseAngle = 15.0;
+    // A graded target: the edge length wanted at a point (finite, positive, model units),
+    // instead of one L everywhere; edgeLength is then its largest value (used for the bounds).
+    // Splits and collapses compare each edge with the field at its midpoint.
+    std::function<double(const Vec3&)> sizing;
     // Called after every phase of every iteration with the fraction done (from any thread the
     // remesh runs on); returning false cancels (throws
     // OperationCancelled, the mesh untouched).

@@ -70,41 +70,25 @@ QJsonObject cameraObject(const CameraState& c) {
                        {"viewAngle", c.viewAngle}};
 }
 
-// The construction record of an editable fold (see Fold in project_state.h).
+// The construction record of an editable fold (see Fold in project_state.h). Format 2: a band of
+// vertices placed by the profile (projects before it had spokes of Algorithm 2's intermediate
+// vertices; their folds load baked).
 QJsonObject foldRecordObject(const Fold& f) {
-    QJsonArray chain, weights, origins, normals, original, spokes, replaced, added, evened,
-        evenedFrom;
-    for (size_t i = 0; i < f.chain.size(); ++i) {
-        chain.append(qint64(f.chain[i]));
-        weights.append(f.weights[i]);
+    QJsonArray chain, band, origins, normals, along, across, sides, pressure;
+    for (uint32_t v : f.chain) chain.append(qint64(v));
+    for (size_t i = 0; i < f.band.size(); ++i) {
+        band.append(qint64(f.band[i]));
         origins.append(vec(f.origins[i]));
         normals.append(vec(f.normals[i]));
-        original.append(vec(f.original[i]));
+        along.append(f.along[i]);
+        across.append(f.across[i]);
+        sides.append(vec(f.sides[i]));
     }
-    for (const FoldSpoke& sp : f.spokes) {
-        QJsonArray pts;
-        for (uint32_t v : sp.points) pts.append(qint64(v));
-        spokes.append(QJsonArray{qint64(sp.chainIndex), qint64(sp.ring), pts});
-    }
-    for (size_t i = 0; i < f.evened.size(); ++i) {
-        evened.append(qint64(f.evened[i]));
-        evenedFrom.append(vec(f.evenedFrom[i]));
-    }
-    auto faces = [](const std::vector<std::array<uint32_t, 3>>& list) {
-        QJsonArray a;
-        for (const auto& t : list) a.append(QJsonArray{qint64(t[0]), qint64(t[1]), qint64(t[2])});
-        return a;
-    };
-    return QJsonObject{{"chain", chain},
-                       {"weights", weights},
-                       {"origins", origins},
-                       {"normals", normals},
-                       {"original", original},
-                       {"spokes", spokes},
-                       {"evened", evened},
-                       {"evenedFrom", evenedFrom},
-                       {"replacedFaces", faces(f.replacedFaces)},
-                       {"addedFaces", faces(f.addedFaces)}};
+    for (double v : f.pressure) pressure.append(v);
+    return QJsonObject{{"format", 2},         {"chain", chain},     {"length", f.length},
+                       {"band", band},        {"origins", origins}, {"normals", normals},
+                       {"along", along},      {"across", across},   {"sides", sides},
+                       {"pressure", pressure}};
 }
 
 QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
@@ -146,9 +130,17 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
                       {"preset", QString::fromStdString(f.profile.preset)},
                       {"controls", controls},
                       {"stroke", stroke},
+                      {"taper", f.taper},
                       {"baked", f.baked},
+                      {"bakedBy", QString::fromStdString(f.bakedBy)},
+                      {"pressureWidth", f.pressureWidth},
                       {"flipNormal", f.flipNormal},
                       {"closed", f.closed}};
+        if (!f.strokePressure.empty()) {
+            QJsonArray pressure;
+            for (double v : f.strokePressure) pressure.append(v);
+            o["pressure"] = pressure;
+        }
         if (f.editable()) o["record"] = foldRecordObject(f);
         folds.append(o);
     }
@@ -282,62 +274,49 @@ uint32_t readIndex(const Reader& r, const QJsonValue& v, const QString& path) {
     return uint32_t(d);
 }
 
-void readFoldRecord(const Reader& r, const QJsonObject& o, const QString& path, Fold& f) {
-    const QJsonArray chain = r.array(o, "chain", path), weights = r.array(o, "weights", path),
+// False for a record of the earlier format (the fold then loads baked).
+bool readFoldRecord(const Reader& r, const QJsonObject& o, const QString& path, Fold& f) {
+    if (!o.contains("format")) return false;
+    if (r.number(o, "format", path, 2, 2, 2) != 2) return false;
+    const QJsonArray chain = r.array(o, "chain", path), band = r.array(o, "band", path),
                      origins = r.array(o, "origins", path), normals = r.array(o, "normals", path),
-                     original = r.array(o, "original", path);
-    if (weights.size() != chain.size() || origins.size() != chain.size() ||
-        normals.size() != chain.size() || original.size() != chain.size())
-        r.fail(path, "has chain arrays of different lengths");
+                     along = r.array(o, "along", path), across = r.array(o, "across", path),
+                     sides = r.array(o, "sides", path), pressure = r.array(o, "pressure", path);
+    if (origins.size() != band.size() || normals.size() != band.size() ||
+        along.size() != band.size() || across.size() != band.size() ||
+        sides.size() != band.size() || (!pressure.isEmpty() && pressure.size() != band.size()))
+        r.fail(path, "has band arrays of different lengths");
+    f.length = r.number(o, "length", path, 0, 0, 1e9);
     auto vec3At = [&](const QJsonArray& a, int i, const char* name) {
         const auto t = r.triple(a[i], QString("%1.%2[%3]").arg(path, name).arg(i));
         return Vec3(t[0], t[1], t[2]);
     };
-    for (int i = 0; i < chain.size(); ++i) {
-        f.chain.push_back(readIndex(r, chain[i], QString("%1.chain[%2]").arg(path).arg(i)));
-        const double w = weights[i].toDouble(-1);
-        if (!weights[i].isDouble() || !(w >= 0 && w <= 1))
-            r.fail(QString("%1.weights[%2]").arg(path).arg(i), "must lie in [0, 1]");
-        f.weights.push_back(w);
-        f.origins.push_back(vec3At(origins, i, "origins"));
-        f.normals.push_back(vec3At(normals, i, "normals"));
-        f.original.push_back(vec3At(original, i, "original"));
-    }
-    const QJsonArray spokes = r.array(o, "spokes", path);
-    for (int i = 0; i < spokes.size(); ++i) {
-        const QString sp = QString("%1.spokes[%2]").arg(path).arg(i);
-        const QJsonArray a = spokes[i].toArray();
-        if (!spokes[i].isArray() || a.size() != 3 || !a[2].isArray())
-            r.fail(sp, "must be [chainIndex, ring, [points]]");
-        FoldSpoke s;
-        s.chainIndex = readIndex(r, a[0], sp + "[0]");
-        s.ring = readIndex(r, a[1], sp + "[1]");
-        const QJsonArray pts = a[2].toArray();
-        for (int k = 0; k < pts.size(); ++k) s.points.push_back(readIndex(r, pts[k], sp + "[2]"));
-        f.spokes.push_back(std::move(s));
-    }
-    // Older projects have no evened base: their folds were built without it.
-    if (o.contains("evened") || o.contains("evenedFrom")) {
-        const QJsonArray evened = r.array(o, "evened", path), from = r.array(o, "evenedFrom", path);
-        if (evened.size() != from.size()) r.fail(path, "has evened arrays of different lengths");
-        for (int i = 0; i < evened.size(); ++i) {
-            f.evened.push_back(readIndex(r, evened[i], QString("%1.evened[%2]").arg(path).arg(i)));
-            f.evenedFrom.push_back(vec3At(from, i, "evenedFrom"));
-        }
-    }
-    auto faces = [&](const char* key) {
-        std::vector<std::array<uint32_t, 3>> out;
-        const QJsonArray a = r.array(o, key, path);
-        for (int i = 0; i < a.size(); ++i) {
-            const QString fp = QString("%1.%2[%3]").arg(path, key).arg(i);
-            const QJsonArray t = a[i].toArray();
-            if (!a[i].isArray() || t.size() != 3) r.fail(fp, "must be 3 vertex indices");
-            out.push_back({readIndex(r, t[0], fp), readIndex(r, t[1], fp), readIndex(r, t[2], fp)});
-        }
-        return out;
+    auto numberAt = [&](const QJsonArray& a, int i, const char* name, double lo, double hi) {
+        const double v = a[i].toDouble(std::nan(""));
+        if (!a[i].isDouble() || !(v >= lo && v <= hi))
+            r.fail(QString("%1.%2[%3]").arg(path, name).arg(i),
+                   "must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        return v;
     };
-    f.replacedFaces = faces("replacedFaces");
-    f.addedFaces = faces("addedFaces");
+    for (int i = 0; i < chain.size(); ++i)
+        f.chain.push_back(readIndex(r, chain[i], QString("%1.chain[%2]").arg(path).arg(i)));
+    for (int i = 0; i < band.size(); ++i) {
+        f.band.push_back(readIndex(r, band[i], QString("%1.band[%2]").arg(path).arg(i)));
+        f.origins.push_back(vec3At(origins, i, "origins"));
+        const Vec3 n = vec3At(normals, i, "normals");
+        if (std::abs(n.norm() - 1) > 1e-3)
+            r.fail(QString("%1.normals[%2]").arg(path).arg(i), "must be a unit vector");
+        f.normals.push_back(n);
+        f.along.push_back(numberAt(along, i, "along", 0, f.length * (1 + 1e-9)));
+        f.across.push_back(numberAt(across, i, "across", 0, 1e9));
+        const Vec3 side = vec3At(sides, i, "sides");
+        if (side.norm() > 1 + 1e-3)
+            r.fail(QString("%1.sides[%2]").arg(path).arg(i), "must be a unit vector or zero");
+        f.sides.push_back(side);
+        if (!pressure.isEmpty()) f.pressure.push_back(numberAt(pressure, i, "pressure", 1e-9, 1));
+    }
+    if (f.band.empty()) r.fail(path, "has an empty band");
+    return true;
 }
 
 // A record must fit the mesh it was saved with; the profile must be one the builder accepts.
@@ -349,14 +328,8 @@ void checkFoldRecord(const Reader& r, const Fold& f, size_t vertices, const QStr
         r.fail(path, e.what());
     }
     auto in = [&](uint32_t v) { return v < vertices; };
-    bool ok = std::all_of(f.chain.begin(), f.chain.end(), in) &&
-              std::all_of(f.evened.begin(), f.evened.end(), in);
-    for (const FoldSpoke& s : f.spokes)
-        ok = ok && s.chainIndex < f.chain.size() && in(s.ring) &&
-             s.points.size() == f.profile.controls.size() &&
-             std::all_of(s.points.begin(), s.points.end(), in);
-    for (const auto* list : {&f.replacedFaces, &f.addedFaces})
-        for (const auto& t : *list) ok = ok && std::all_of(t.begin(), t.end(), in);
+    const bool ok = std::all_of(f.chain.begin(), f.chain.end(), in) &&
+                    std::all_of(f.band.begin(), f.band.end(), in);
     if (!ok) r.fail(path, "refers to vertices the mesh does not have");
 }
 
@@ -573,11 +546,24 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
             auto t = r.triple(stroke[k], QString("%1.stroke[%2]").arg(path).arg(k));
             f.stroke.emplace_back(t[0], t[1], t[2]);
         }
+        f.taper = r.number(o, "taper", path, kDefaultFoldTaper, 0, 0.5);
+        f.pressureWidth = r.boolean(o, "pressureWidth", path, false);
+        const QJsonArray pressure = r.array(o, "pressure", path);
+        for (int k = 0; k < pressure.size(); ++k) {
+            const double v = pressure[k].toDouble(-1);
+            if (!pressure[k].isDouble() || !(v > 0 && v <= 1))
+                r.fail(QString("%1.pressure[%2]").arg(path).arg(k), "must lie in (0, 1]");
+            f.strokePressure.push_back(v);
+        }
+        if (!f.strokePressure.empty() && f.strokePressure.size() != f.stroke.size())
+            r.fail(path + ".pressure", "must have one value per stroke point");
         f.baked = r.boolean(o, "baked", path, false);
+        f.bakedBy = r.string(o, "bakedBy", path, "");
         f.flipNormal = r.boolean(o, "flipNormal", path, false);
         f.closed = r.boolean(o, "closed", path, false);
-        if (o.contains("record") && !f.baked)
-            readFoldRecord(r, r.object(o, "record", path), path + ".record", f);
+        if (o.contains("record") && !f.baked &&
+            !readFoldRecord(r, r.object(o, "record", path), path + ".record", f))
+            bakeFold(f, "it was made by an earlier Drapery, whose folds this one cannot edit");
         s.folds.push_back(std::move(f));
     }
 

@@ -61,6 +61,20 @@ StrokeFile parseStrokeFile(const std::string& json, const std::string& what) {
     } else {
         throw FileFormatError(what + ": expected 'points' or 'camera' with 'screen'");
     }
+    if (o.contains("pressure")) {
+        const QJsonArray a = o.value("pressure").toArray();
+        const size_t samples = s.screen ? s.screenPoints.size() : s.points.size();
+        if (!o.value("pressure").isArray() || size_t(a.size()) != samples)
+            throw FileFormatError(what + ": 'pressure' must hold one number per sample (" +
+                                  std::to_string(samples) + ")");
+        for (int i = 0; i < a.size(); ++i) {
+            const double v = a[i].toDouble(-1);
+            if (!a[i].isDouble() || !(v > 0 && v <= 1))
+                throw FileFormatError(what + ": 'pressure[" + std::to_string(i) +
+                                      "]' must lie in (0, 1]");
+            s.pressure.push_back(v);
+        }
+    }
     return s;
 }
 

@@ -3,7 +3,8 @@
 //   {"points": [[x, y, z], ...]}
 // or a camera (in the project file's camera format), its viewport in pixels and screen samples
 // in pixels from the viewport's top-left corner
-//   {"camera": {...}, "viewport": [width, height], "screen": [[u, v], ...]}.
+//   {"camera": {...}, "viewport": [width, height], "screen": [[u, v], ...]},
+// either with an optional "pressure": [p, ...], a pen's pressure in (0, 1] per sample.
 
 #include <array>
 #include <string>
@@ -21,6 +22,7 @@ struct StrokeFile {
     CameraState camera;
     double viewportWidth = 0, viewportHeight = 0;
     std::vector<std::array<double, 2>> screenPoints;
+    std::vector<double> pressure;  // "pressure": one value in (0, 1] per sample, or none
 };
 
 // Throws FileFormatError naming the offending entry.

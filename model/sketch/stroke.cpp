@@ -61,6 +61,7 @@ StrokeProjection keepLongestRun(const std::vector<Vec3>& hits, const std::vector
     for (size_t i = runs[best].first; i <= runs[best].second; ++i)
         if (hit[i]) {
             out.points.push_back(hits[i]);
+            out.source.push_back(i);
             ++kept;
         }
     size_t total = 0;

@@ -17,9 +17,10 @@
 namespace drapery {
 
 struct StrokeProjection {
-    std::vector<Vec3> points;  // on the surface, in stroke order
-    size_t missed = 0;         // samples that hit nothing
-    size_t discarded = 0;      // hits dropped because they belonged to a shorter run
+    std::vector<Vec3> points;    // on the surface, in stroke order
+    std::vector<size_t> source;  // the sample each point came from (to carry pen pressure)
+    size_t missed = 0;           // samples that hit nothing
+    size_t discarded = 0;        // hits dropped because they belonged to a shorter run
 };
 
 StrokeProjection projectScreenStroke(const TriangleBvh& bvh, const CameraState& camera,

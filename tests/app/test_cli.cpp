@@ -345,7 +345,8 @@ private slots:
                      "--profile", "round", "--json"});
         QCOMPARE(r.status, 0);
         QJsonObject o = json(r.out);
-        QVERIFY(o["liftedVertices"].toInt() > 10);
+        QVERIFY(o["bandVertices"].toInt() > 100);
+        QVERIFY(o["refined"].toBool());
         QVERIFY(o["addedVertices"].toInt() > 0);
         QVERIFY(std::abs(o["measuredHeight"].toDouble() - 0.02) < 0.001);
         const ProjectData back = loadProject(out);

@@ -13,6 +13,7 @@
 #include <QListWidget>
 #include <QMenuBar>
 #include <QMouseEvent>
+#include <QPointingDevice>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
@@ -20,6 +21,7 @@
 #include <QSlider>
 #include <QStandardPaths>
 #include <QStatusBar>
+#include <QTabletEvent>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
@@ -1235,12 +1237,20 @@ private slots:
         QCOMPARE(doc->undoStack()->count(), steps);
         QVERIFY(window->statusBar()->currentMessage().contains("missed"));
 
-        // Delete from the Folds panel restores the surface.
+        // Delete from the Folds panel lays the cloth back on its surface (the refined triangles
+        // under the fold stay).
         auto* del = window->foldList()->findChild<QPushButton*>("DeleteFold");
         QTest::mouseClick(del, Qt::LeftButton);
         QVERIFY(doc->state().folds.empty());
         QCOMPARE(doc->undoStack()->undoText(), QString("Delete fold"));
-        QCOMPARE(doc->mesh().n_vertices(), original.points.size());
+        ClothMesh flat;
+        restoreSnapshot(flat, original);
+        const TriangleBvh surface(flat);
+        double off = 0;
+        for (auto v : doc->mesh().vertices())
+            off = std::max(
+                off, (surface.closest(doc->mesh().point(v)).point - doc->mesh().point(v)).norm());
+        QVERIFY2(off < 1e-4, qPrintable(QString::number(off)));
     }
 
     // A click on a row of the Folds dock selects that fold for the shape panel and Delete; a
@@ -1293,6 +1303,69 @@ private slots:
                           Qt::LeftButton);
         QCOMPARE(window->foldShape()->sketchParams().profile.preset, std::string("slim"));
         QVERIFY(doc->state().folds == foldsBefore);
+    }
+
+    // A tablet pen: its pressure goes into the fold (lower where the pen pressed lightly); the
+    // taper box reshapes the selected fold as one undoable placement (no new vertices).
+    void penPressureAndTaper() {
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        ClothView* view = window->view();
+        Document* doc = window->document();
+        window->sketchAction()->trigger();
+        QPointingDevice pen(
+            "test pen", 4242, QInputDevice::DeviceType::Stylus, QPointingDevice::PointerType::Pen,
+            QInputDevice::Capability::Position | QInputDevice::Capability::Pressure, 1, 3);
+        const QPoint c = view->rect().center();
+        const auto points = segment(c + QPoint(-5, -120), c + QPoint(5, 100), 60);
+        auto send = [&](QEvent::Type type, QPoint at, double pressure, Qt::MouseButton button,
+                        Qt::MouseButtons buttons) {
+            QTabletEvent e(type, &pen, QPointF(at), QPointF(view->mapToGlobal(at)), pressure, 0, 0,
+                           0, 0, 0, Qt::NoModifier, button, buttons);
+            QCoreApplication::sendEvent(view, &e);
+            QVERIFY(e.isAccepted());
+        };
+        // Light at the top, full at the bottom.
+        auto pressureAt = [&](size_t i) {
+            return 0.3 + 0.7 * double(i) / double(points.size() - 1);
+        };
+        send(QEvent::TabletPress, points.front(), pressureAt(0), Qt::LeftButton, Qt::LeftButton);
+        for (size_t i = 1; i < points.size(); ++i)
+            send(QEvent::TabletMove, points[i], pressureAt(i), Qt::NoButton, Qt::LeftButton);
+        send(QEvent::TabletRelease, points.back(), 1.0, Qt::LeftButton, Qt::NoButton);
+        QCOMPARE(doc->state().folds.size(), size_t(1));
+        const Fold& fold = doc->state().folds[0];
+        QVERIFY(!fold.strokePressure.empty());
+        QVERIFY(fold.strokePressure.front() < 0.4 && fold.strokePressure.back() > 0.9);
+        // The lift at a third and at two thirds down the ridge (outside the tapers): the light
+        // end stands lower, about as the pressure says.
+        auto liftAt = [&](double share) {
+            double best = 0;
+            for (size_t i = 0; i < fold.band.size(); ++i)
+                if (std::abs(fold.along[i] - share * fold.length) < 0.02 * fold.length)
+                    best = std::max(
+                        best, (doc->mesh().point(VertexHandle(int(fold.band[i]))) - fold.origins[i])
+                                  .norm());
+            return best;
+        };
+        const double light = liftAt(0.3), heavy = liftAt(0.7);
+        QVERIFY2(light < 0.8 * heavy && light > 0.3 * heavy,
+                 qPrintable(QString("%1 vs %2").arg(light).arg(heavy)));
+
+        // Taper: the selected fold, one undo step, the same vertices.
+        QCOMPARE(window->foldShape()->targetFold(), fold.id);
+        const size_t vertices = doc->mesh().n_vertices();
+        const int steps = doc->undoStack()->count();
+        auto* taper = window->foldShape()->findChild<QSpinBox*>("FoldTaper");
+        QVERIFY(taper);
+        QCOMPARE(taper->value(), 20);
+        taper->setValue(0);
+        QCOMPARE(doc->state().folds[0].taper, 0.0);
+        QCOMPARE(doc->undoStack()->count(), steps + 1);
+        QCOMPARE(doc->mesh().n_vertices(), vertices);
+        doc->undoStack()->undo();
+        QCOMPARE(doc->state().folds[0].taper, kDefaultFoldTaper);
+        QCOMPARE(taper->value(), 20);
     }
 
     void eraseAFoldWithTheLasso() {

@@ -210,23 +210,32 @@ static void BM_ProjectStroke500BruteForce(benchmark::State& state) {
 }
 BENCHMARK(BM_ProjectStroke500BruteForce)->Unit(benchmark::kMillisecond);
 
-// Building a fold from a stroke across the model (chain, lift, Algorithm 2, rebuild), on a mesh
+// The parameters a new fold gets in the editor: the model's default height and width.
+static FoldParams editorFoldParams(const ClothMesh& m) {
+    FoldParams p;
+    p.height = defaultFoldHeight(m);
+    p.width = defaultFoldWidth(m);
+    return p;
+}
+
+// Building a fold from a stroke across the model (refinement, chain, band, placement), on a mesh
 // the command has copied, with the editor's surface index.
 static void BM_BuildFold(benchmark::State& state) {
     const ClothMesh m = makeDefaultSkirt().mesh;
     const auto stroke = surfaceStroke(m);
     const Vec3 eye = frontCamera().position;
     const TriangleBvh bvh(m);  // the editor keeps one per surface state
+    const FoldParams p = editorFoldParams(m);
     FoldReport r;
     for (auto _ : state) {
         state.PauseTiming();
         ClothMesh work = m;
         state.ResumeTiming();
         std::vector<Fold> folds;
-        r = buildFold(work, folds, stroke, FoldParams{}, 1, &eye, &bvh);
+        r = buildFold(work, folds, stroke, p, 1, &eye, &bvh);
         benchmark::DoNotOptimize(work.n_faces());
     }
-    state.counters["lifted"] = double(r.liftedVertices);
+    state.counters["band"] = double(r.bandVertices);
     state.counters["added"] = double(r.addedVertices);
 }
 BENCHMARK(BM_BuildFold)->Unit(benchmark::kMillisecond);
@@ -241,7 +250,8 @@ static void BM_SketchFoldCommand(benchmark::State& state) {
     const TriangleBvh bvh(doc.mesh());
     for (auto _ : state) {
         doc.undoStack()->push(
-            makeSketchFoldCommand(&doc, stroke, FoldParams{}, &eye, nullptr, &bvh).release());
+            makeSketchFoldCommand(&doc, stroke, editorFoldParams(skirt.mesh), &eye, nullptr, &bvh)
+                .release());
         state.PauseTiming();
         doc.undoStack()->undo();
         state.ResumeTiming();
@@ -256,7 +266,8 @@ static void BM_ControlPointDrag(benchmark::State& state) {
     const Vec3 eye = frontCamera().position;
     Document doc;
     doc.reset(skirt.mesh, ProjectState{}, QString());
-    doc.undoStack()->push(makeSketchFoldCommand(&doc, stroke, FoldParams{}, &eye).release());
+    doc.undoStack()->push(
+        makeSketchFoldCommand(&doc, stroke, editorFoldParams(skirt.mesh), &eye).release());
     const int32_t id = doc.state().folds[0].id;
     FoldParams p = foldParams(doc.state().folds[0]);
     int i = 0;

@@ -265,6 +265,8 @@ private slots:
                                     Vec3(x0 + (x1 - x0) * k / 12, y + 0.02 * std::sin(k), 0));
                             FoldParams p;
                             p.convex = rng() % 2;
+                            // Two to four of the sheet's edges wide: refined a little.
+                            p.width = uniform(0.1, 0.2);
                             c = makeSketchFoldCommand(
                                 &doc, projectWorldStroke(TriangleBvh(m), stroke).points, p);
                             break;
@@ -589,7 +591,7 @@ private slots:
         const int32_t id = doc.state().folds[0].id;
 
         // A drag of the profile: several edits with one merge key become one undo step that moves
-        // only the fold's intermediate vertices.
+        // only the fold's band.
         const auto start = positions(doc.mesh());
         const int steps = doc.undoStack()->count();
         const FoldParams base = foldParams(doc.state().folds[0]);
@@ -601,9 +603,8 @@ private slots:
         }
         QCOMPARE(doc.undoStack()->count(), steps + 1);
         QCOMPARE(doc.undoStack()->undoText(), QString("Edit fold"));
-        std::set<uint32_t> spoke;
-        for (const auto& sp : doc.state().folds[0].spokes)
-            spoke.insert(sp.points.begin(), sp.points.end());
+        const std::set<uint32_t> spoke(doc.state().folds[0].band.begin(),
+                                       doc.state().folds[0].band.end());
         const auto edited = positions(doc.mesh());
         size_t moved = 0;
         for (size_t v = 0; v < start.size(); ++v) {
@@ -618,19 +619,28 @@ private slots:
         QVERIFY(std::memcmp(undone.data(), start.data(), start.size() * sizeof(Vec3)) == 0);
         doc.undoStack()->redo();
 
-        // Height and polarity through the harness; a new control count rebuilds the fold.
+        // Height, polarity, taper and a new control count through the harness: placements only
+        // (the vertex count stays); a new width rebuilds the fold.
         FoldParams h = foldParams(doc.state().folds[0]);
         h.height = 0.35;
         h.convex = false;
         QVERIFY(test::checkRedoUndoRedo(doc, makeEditFoldCommand(&doc, id, h).release()));
+        const size_t vertices = doc.mesh().n_vertices();
         h.profile = profilePreset("slim", 4);
+        h.taper = 0.35;
         QVERIFY(test::checkRedoUndoRedo(doc, makeEditFoldCommand(&doc, id, h).release()));
-        QCOMPARE(doc.state().folds[0].spokes[0].points.size(), size_t(4));
+        QCOMPARE(doc.mesh().n_vertices(), vertices);
+        QCOMPARE(doc.state().folds[0].taper, 0.35);
+        h.width = 1.5 * doc.state().folds[0].width;
+        QVERIFY(test::checkRedoUndoRedo(doc, makeEditFoldCommand(&doc, id, h).release()));
+        QCOMPARE(doc.state().folds[0].width, h.width);
+        h.taper = 0.9;
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeEditFoldCommand(&doc, id, h));
 
-        // Delete gives the grid back.
+        // Delete lays the cloth flat again (the refined triangles stay).
         QVERIFY(test::checkRedoUndoRedo(doc, makeDeleteFoldCommand(&doc, id).release()));
         QVERIFY(doc.state().folds.empty());
-        QCOMPARE(doc.mesh().n_vertices(), size_t(31 * 31));
+        for (auto v : doc.mesh().vertices()) QVERIFY(std::abs(doc.mesh().point(v)[2]) < 1e-12);
     }
 
     void eraseUndoRedoIsBitExact() {

@@ -144,10 +144,11 @@ private slots:
             "meshes' %.2f°",
             before, erased, refused, worstPatch, worstMesh);
         QVERIFY(erased >= 600);
-        // The folds' thinnest face is 5.5° (0.65° before the fold builder's slides kept 5°). No
-        // erase leaves a face under 1.5° (1.67° is the worst: a fill's thin corner that the
-        // remesh does not widen; 0.00° before the remesh's guards).
-        QVERIFY(before >= 5.0);
+        // The folds' thinnest face is 15° (5.5° before folds were built on a refined band). No
+        // erase leaves a face under 1.5° (2.3° is the worst over the graded band: a fill's thin
+        // corner that the remesh does not widen; 0.00° before the remesh's guards, 0.28° while a
+        // hem vertex the patch slid went back to its old place).
+        QVERIFY(before >= 12.0);
         QVERIFY2(worstPatch >= 1.5 && worstMesh >= 1.5,
                  qPrintable(QString("%1 %2").arg(worstPatch).arg(worstMesh)));
     }

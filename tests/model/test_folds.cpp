@@ -1,5 +1,7 @@
-// Sketched folds (paper §3.2.2, Algorithm 2) and stroke projection: lift heights, locality,
-// manifoldness, measured cross-sections of the profiles, editing, removal and hostile strokes.
+// Sketched folds (paper §3.2.2, Algorithm 2, built at their own resolution): the ridge on the
+// stroke whatever the mesh, cross-sections that match the profile, tapered ends, locality,
+// manifoldness, editing, removal, pen pressure and hostile strokes. Measured on a regular grid, on
+// an irregular (remeshed) one and on a coarse one.
 
 #include <QTest>
 #include <cmath>
@@ -8,6 +10,8 @@
 #include "default_models.h"
 #include "errors.h"
 #include "folds/fold_builder.h"
+#include "geometry/mesh_quality.h"
+#include "geometry/remeshing.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/mesh_stats.h"
 #include "sketch/stroke.h"
@@ -18,22 +22,10 @@ using test::makeGrid;
 
 namespace {
 
-using Tri = std::array<uint32_t, 3>;
-
 std::vector<Vec3> line(Vec3 a, Vec3 b, int n) {
     std::vector<Vec3> out;
     for (int i = 0; i < n; ++i) out.push_back(a + (b - a) * (double(i) / (n - 1)));
     return out;
-}
-
-std::set<Tri> faceSet(const ClothMesh& m) {
-    std::set<Tri> s;
-    for (const auto& t : takeSnapshot(m).faces) {
-        Tri c = t;
-        while (c[0] > c[1] || c[0] > c[2]) c = {c[1], c[2], c[0]};
-        s.insert(c);
-    }
-    return s;
 }
 
 // Manifold, every face with a real area, and the same boundary loops (a T-junction or a gap would
@@ -52,23 +44,69 @@ size_t loopCount(const ClothMesh& m) {
     return boundaryLoops(m).size();
 }
 
-FoldParams withHeight(double h) {
+FoldParams params(double height, double width, const char* profile = "triangle") {
     FoldParams p;
-    p.height = h;
+    p.height = height;
+    p.width = width;
+    p.profile = profilePreset(profile, 2);
     return p;
 }
 
-std::vector<uint32_t> spokePoints(const Fold& f) {
-    std::vector<uint32_t> out;
-    for (const auto& s : f.spokes) out.insert(out.end(), s.points.begin(), s.points.end());
+// The three sheets every shape test runs on, 30 x 30 in the xy plane: a regular grid (edges 1
+// and 1.41), the same remeshed isotropically (irregular, edges about 1.1) and a coarse grid
+// (edges 3 and 4.2).
+struct Sheet {
+    const char* name;
+    ClothMesh mesh;
+};
+
+std::vector<Sheet> sheets() {
+    std::vector<Sheet> out;
+    out.push_back({"regular", makeGrid(30)});
+    ClothMesh irregular = makeGrid(30);
+    RemeshParams rp;
+    rp.edgeLength = 1.1;
+    remeshIsotropic(irregular, rp);
+    out.push_back({"irregular", std::move(irregular)});
+    out.push_back({"coarse", makeGrid(10, 3.0)});
     return out;
 }
 
-// Height of the surface above (x, y), by a ray from high above.
-double surfaceZ(const ClothMesh& m, double x, double y) {
-    TriangleBvh bvh(m);
+// The surface's height above (x, y) on a sheet in the plane z = 0 (a ray from above; NaN off it).
+double heightAt(const TriangleBvh& bvh, double x, double y) {
     const auto hit = bvh.raycast(Vec3(x, y, 100), Vec3(0, 0, -1));
     return hit.triangle >= 0 ? hit.point[2] : std::nan("");
+}
+
+// A straight stroke through the sheet's centre at `degrees` to its rows, 18 long.
+std::vector<Vec3> slantedStroke(double degrees, Vec3* dir = nullptr) {
+    const double a = degrees * M_PI / 180;
+    const Vec3 d(std::cos(a), std::sin(a), 0), c(15.1, 14.9, 0);
+    if (dir) *dir = d;
+    return line(c - 9 * d, c + 9 * d, 60);
+}
+
+// Cross-sections perpendicular to a straight stroke over its middle half: the RMS of the surface
+// height against `expected` (a function of the signed offset), over the height.
+template <typename F>
+double crossSectionRms(const ClothMesh& m, const Vec3& a, const Vec3& b, double width, double h,
+                       F expected) {
+    const TriangleBvh bvh(m);
+    const Vec3 d = (b - a).normalized(), n(-d[1], d[0], 0);
+    double sum = 0;
+    int count = 0;
+    for (int s = 0; s <= 10; ++s) {
+        const Vec3 c = a + (b - a) * (0.25 + 0.05 * s);
+        for (int k = -30; k <= 30; ++k) {
+            const double u = 0.6 * width * k / 30.0;
+            const Vec3 q = c + n * u;
+            const double z = heightAt(bvh, q[0], q[1]);
+            if (!std::isfinite(z)) continue;
+            sum += (z - expected(u)) * (z - expected(u));
+            ++count;
+        }
+    }
+    return std::sqrt(sum / std::max(count, 1)) / h;
 }
 
 }  // namespace
@@ -76,190 +114,338 @@ double surfaceZ(const ClothMesh& m, double x, double y) {
 class TestFolds : public QObject {
     Q_OBJECT
 private slots:
+    void ridgeFollowsTheStrokeWhateverTheMesh();
+    void crossSectionsMatchTheProfile();
+    void presetsDifferFromEachOther();
+    void endsTaperSmoothly();
+    void flanksBlendIntoTheCloth();
     void convexAndConcaveLiftByTheHeight();
     void verticesOutsideTheBandDoNotMove();
-    void baseLiesEvenlyBesideTheStroke();
-    void profilesGiveMeasuredCrossSections();
-    void placeFoldMovesOnlyIntermediatePoints();
+    void editsArePlacementsOnly();
     void removeRestoresTheSurface();
     void removeKeepsOtherFoldsEditable();
     void strokeAcrossAFoldBakesIt();
     void closedLoopHasNoTaper();
     void strokeAlongTheBoundary();
+    void penPressureScalesTheFold();
     void hostileStrokesAreRefused();
-    void widthRemeshesTheBand();
+    void fineMeshIsNotRefined();
     void foldOnTheDefaultSkirt();
+    void profileCurveThroughTheControls();
     void profilesParseAndValidate();
     void screenStrokesProjectThroughTheCamera();
     void rebuildKeepsIdAndPlace();
 };
+
+// The ridge (the fold's chain) lies on the stroke, not on the mesh's rows: within 5% of the width
+// of it, turning less than 10° from segment to segment, at 0°, 17° and 45° to the rows and on an
+// irregular and a coarse mesh.
+void TestFolds::ridgeFollowsTheStrokeWhateverTheMesh() {
+    for (Sheet& sheet : sheets()) {
+        for (double degrees : {0.0, 17.0, 45.0}) {
+            ClothMesh m = sheet.mesh;
+            const size_t loops = loopCount(m);
+            std::vector<Fold> folds;
+            Vec3 d;
+            const auto stroke = slantedStroke(degrees, &d);
+            const double width = 3.0;
+            const auto r = buildFold(m, folds, stroke, params(1.2, width), 1);
+            const Fold& f = folds[0];
+            const Vec3 a = stroke.front();
+            double worstOff = 0, worstTurn = 0;
+            std::vector<Vec3> ridge;
+            for (uint32_t v : f.chain) {
+                const Vec3 q = m.point(VertexHandle(int(v)));
+                const Vec3 flat(q[0], q[1], 0);
+                worstOff = std::max(worstOff, ((flat - a) - d * ((flat - a) | d)).norm());
+                ridge.push_back(flat);
+            }
+            for (size_t i = 1; i + 1 < ridge.size(); ++i) {
+                const Vec3 u = (ridge[i] - ridge[i - 1]).normalized(),
+                           w = (ridge[i + 1] - ridge[i]).normalized();
+                worstTurn =
+                    std::max(worstTurn, std::acos(std::clamp(u | w, -1.0, 1.0)) * 180 / M_PI);
+            }
+            const QString what = QString(
+                                     "%1 mesh at %2°: ridge %3 of the width off the stroke, "
+                                     "turns up to %4°, %5 ridge vertices, refined %6")
+                                     .arg(sheet.name)
+                                     .arg(degrees)
+                                     .arg(worstOff / width, 0, 'f', 4)
+                                     .arg(worstTurn, 0, 'f', 2)
+                                     .arg(f.chain.size())
+                                     .arg(r.refined);
+            qInfo("%s", qPrintable(what));
+            QVERIFY2(worstOff <= 0.05 * width, qPrintable(what));
+            QVERIFY2(worstTurn < 10, qPrintable(what));
+            QVERIFY2(f.chain.size() > 30, qPrintable(what));
+            checkSound(m, loops);
+        }
+    }
+}
+
+// Sampled perpendicular to the stroke over its middle half, the surface follows the requested
+// profile curve within 8% of the height (RMS), on every sheet, for each preset.
+void TestFolds::crossSectionsMatchTheProfile() {
+    for (Sheet& sheet : sheets()) {
+        for (const char* name : {"triangle", "round", "slim"}) {
+            ClothMesh m = sheet.mesh;
+            std::vector<Fold> folds;
+            const auto stroke = slantedStroke(17);
+            const double width = 3.0, h = 1.2;
+            buildFold(m, folds, stroke, params(h, width, name), 1);
+            const ProfileCurve curve(profilePreset(name, 2));
+            const double rms =
+                crossSectionRms(m, stroke.front(), stroke.back(), width, h,
+                                [&](double u) { return h * curve(std::abs(u) / (0.5 * width)); });
+            qInfo("%s mesh, %s: cross-section RMS %.3f of the height", sheet.name, name, rms);
+            QVERIFY2(rms < 0.08, qPrintable(QString("%1 %2: %3").arg(sheet.name, name).arg(rms)));
+        }
+    }
+}
+
+// At the default height and width on the default skirt's scale (a sheet of the same edge
+// length), the three presets' cross-sections differ pairwise by at least 15% of the height.
+void TestFolds::presetsDifferFromEachOther() {
+    const ClothMesh skirt = makeDefaultSkirt().mesh;
+    const double L = computeStats(skirt).meanEdgeLength;
+    const double h = defaultFoldHeight(skirt), width = defaultFoldWidth(skirt);
+    // A flat sheet with the skirt's edge length, so heights can be read by rays from above.
+    const int n = int(std::ceil(0.4 / L));
+    const ClothMesh sheet = makeGrid(n, 0.4 / n);
+    const Vec3 a(0.05, 0.2, 0), b(0.35, 0.23, 0);
+    std::map<std::string, std::vector<double>> sections;
+    for (const char* name : {"triangle", "round", "slim"}) {
+        ClothMesh m = sheet;
+        std::vector<Fold> folds;
+        buildFold(m, folds, line(a, b, 40), params(h, width, name), 1);
+        const TriangleBvh bvh(m);
+        const Vec3 d = (b - a).normalized(), nrm(-d[1], d[0], 0);
+        for (int s = 0; s <= 10; ++s)
+            for (int k = -20; k <= 20; ++k) {
+                const Vec3 q = a + (b - a) * (0.25 + 0.05 * s) + nrm * (0.5 * width * k / 20.0);
+                sections[name].push_back(heightAt(bvh, q[0], q[1]));
+            }
+    }
+    auto rms = [&](const std::string& x, const std::string& y) {
+        double sum = 0;
+        for (size_t i = 0; i < sections[x].size(); ++i)
+            sum += std::pow(sections[x][i] - sections[y][i], 2);
+        return std::sqrt(sum / double(sections[x].size())) / h;
+    };
+    for (const auto& [x, y] : {std::pair<std::string, std::string>{"triangle", "round"},
+                               {"triangle", "slim"},
+                               {"round", "slim"}}) {
+        qInfo("%s vs %s: %.3f of the height", x.c_str(), y.c_str(), rms(x, y));
+        QVERIFY2(rms(x, y) >= 0.15, qPrintable(QString::fromStdString(x + " vs " + y)));
+    }
+}
+
+// Along the ridge the height rises from zero over the taper length with a continuous slope (no
+// plateau, no notch), stays full in between, and falls the same way; taper 0 gives blunt ends.
+void TestFolds::endsTaperSmoothly() {
+    for (double taper : {0.2, 0.0}) {
+        ClothMesh m = makeGrid(30);
+        std::vector<Fold> folds;
+        FoldParams p = params(1.2, 3.0, "round");
+        p.taper = taper;
+        const auto stroke = line({5, 15.2, 0}, {25, 15.2, 0}, 60);
+        buildFold(m, folds, stroke, p, 1);
+        const TriangleBvh bvh(m);
+        // The ridge height every 0.25 along the stroke.
+        std::vector<double> z;
+        for (double x = 5; x <= 25 + 1e-9; x += 0.25) z.push_back(heightAt(bvh, x, 15.2));
+        const double S = 20, full = 1.2;
+        if (taper > 0) {
+            for (size_t i = 0; i < z.size(); ++i) {
+                const double s = 0.25 * double(i);
+                const double e = std::min(s, S - s) / (taper * S);
+                const double want = full * (e >= 1 ? 1 : e * e * (3 - 2 * e));
+                QVERIFY2(std::abs(z[i] - want) < 0.06 * full,
+                         qPrintable(QString("s %1: %2, want %3").arg(s).arg(z[i]).arg(want)));
+            }
+            // Continuous slope: the second difference stays small everywhere (a notch or a kink
+            // at the end of the taper would show as a spike).
+            double worst = 0;
+            for (size_t i = 1; i + 1 < z.size(); ++i)
+                worst = std::max(worst, std::abs(z[i + 1] - 2 * z[i] + z[i - 1]));
+            const double smooth = 6 * full / std::pow(taper * S / 0.25, 2);  // smoothstep's
+            QVERIFY2(worst < 2.5 * smooth, qPrintable(QString("%1 vs %2").arg(worst).arg(smooth)));
+        } else {
+            // Blunt: full height right to the ends of the stroke.
+            QVERIFY(std::abs(z[1] - full) < 0.06 * full);
+            QVERIFY(std::abs(z[z.size() - 2] - full) < 0.06 * full);
+        }
+    }
+}
+
+// Round and slim meet the cloth with a continuous slope: the mean curvature across the base is
+// below the ridge's, and no face inside the fold is thinner than 20°.
+void TestFolds::flanksBlendIntoTheCloth() {
+    for (const char* name : {"round", "slim"}) {
+        ClothMesh m = makeGrid(30);
+        std::vector<Fold> folds;
+        const double width = 3.0, h = 1.2;
+        const auto stroke = line({5, 15.2, 0}, {25, 15.2, 0}, 60);
+        buildFold(m, folds, stroke, params(h, width, name), 1);
+        const TriangleBvh bvh(m);
+        // Curvature across the fold by second differences of the height, at the ridge and at
+        // the base, averaged along the middle half.
+        auto curvature = [&](double v) {
+            const double e = 0.1;
+            double sum = 0;
+            int n = 0;
+            for (double x = 10; x <= 20; x += 0.5) {
+                const double z0 = heightAt(bvh, x, 15.2 + v - e), z1 = heightAt(bvh, x, 15.2 + v),
+                             z2 = heightAt(bvh, x, 15.2 + v + e);
+                sum += std::abs(z0 - 2 * z1 + z2) / (e * e);
+                ++n;
+            }
+            return sum / n;
+        };
+        const double ridge = std::max(curvature(0.0), curvature(0.15)),
+                     base = curvature(0.5 * width);
+        qInfo("%s: curvature across the ridge %.3f, at the base %.3f", name, ridge, base);
+        QVERIFY2(base < ridge, name);
+        double worst = 90, was = 90;
+        const Fold& f = folds[0];
+        std::map<uint32_t, Vec3> origin;
+        for (size_t i = 0; i < f.band.size(); ++i) origin[f.band[i]] = f.origins[i];
+        const std::set<uint32_t> band(f.band.begin(), f.band.end());
+        for (auto fh : m.faces()) {
+            std::array<Vec3, 3> c, o;
+            int k = 0, inside = 0;
+            for (auto v : m.fv_range(fh)) {
+                o[size_t(k)] =
+                    band.count(uint32_t(v.idx())) ? origin[uint32_t(v.idx())] : m.point(v);
+                c[size_t(k++)] = m.point(v);
+                inside += band.count(uint32_t(v.idx())) ? 1 : 0;
+            }
+            if (inside < 3) continue;
+            worst = std::min(
+                worst, std::asin(std::sqrt(smallestAngleSin2(c[0], c[1], c[2]))) * 180 / M_PI);
+            was = std::min(was,
+                           std::asin(std::sqrt(smallestAngleSin2(o[0], o[1], o[2]))) * 180 / M_PI);
+        }
+        qInfo("%s: smallest angle inside the fold %.1f° (%.1f° before it rose)", name, worst, was);
+        QVERIFY2(worst >= 20, qPrintable(QString("%1: %2°").arg(name).arg(worst)));
+    }
+}
 
 void TestFolds::convexAndConcaveLiftByTheHeight() {
     for (bool convex : {true, false}) {
         ClothMesh m = makeGrid(30);
         const size_t b0 = loopCount(m);
         std::vector<Fold> folds;
-        FoldParams p;
+        FoldParams p = params(2.0, 3.0);
         p.convex = convex;
-        p.height = 2.0;
         const auto r = buildFold(m, folds, line({5, 15.3, 0}, {25, 15.3, 0}, 40), p, 1);
         QCOMPARE(folds.size(), size_t(1));
         const Fold& f = folds[0];
-        QVERIFY(r.liftedVertices >= 10);
-        QCOMPARE(r.addedVertices, f.spokes.size() * 2);
-        size_t full = 0;
-        for (size_t i = 0; i < f.chain.size(); ++i) {
-            const Vec3 d = m.point(VertexHandle(int(f.chain[i]))) - f.origins[i];
-            QVERIFY(std::abs(d[0]) < 1e-12 && std::abs(d[1]) < 1e-12);
+        QVERIFY(r.bandVertices > 100);
+        for (size_t i = 0; i < f.band.size(); ++i) {
+            const Vec3 d = m.point(VertexHandle(int(f.band[i]))) - f.origins[i];
+            // Up (or down), and gathered across the stroke only, never past the ridge or out
+            // of the band.
+            const Vec3 flat(d[0], d[1], 0);
+            const double x = f.across[i] + (flat | f.sides[i]);
+            QVERIFY(x >= -1e-12 && x <= 1.5 + 1e-12);
+            QVERIFY((flat - f.sides[i] * (flat | f.sides[i])).norm() < 1e-9);
             QVERIFY(d[2] * (convex ? 1 : -1) >= -1e-12);
-            if (f.weights[i] == 1.0) {
-                ++full;
-                QVERIFY(std::abs(std::abs(d[2]) - 2.0) <= 0.05 * 2.0);
-            }
+            QVERIFY(std::abs(d[2]) <= 2.0 + 1e-9);
         }
-        QVERIFY(full >= 5);
-        QVERIFY(std::abs(r.measuredHeight - 2.0) < 0.1);
-        // The chain follows the stroke: every chain vertex lies on the line y = 15.3.
-        for (const Vec3& o : f.origins) QVERIFY(std::abs(o[1] - 15.3) < 0.35);
+        QVERIFY(std::abs(r.measuredHeight - 2.0) < 0.02);
         checkSound(m, b0);
     }
 }
 
 void TestFolds::verticesOutsideTheBandDoNotMove() {
     ClothMesh m = makeGrid(30);
-    const auto before = positions(m);
     std::vector<Fold> folds;
-    FoldParams p = withHeight(1.5);
-    buildFold(m, folds, line({4, 4, 0}, {24, 20, 0}, 25), p, 3);
+    // Already fine enough for this width (no refinement): every vertex keeps its index.
+    const auto r = buildFold(m, folds, line({4, 4, 0}, {24, 20, 0}, 25), params(1.5, 8.0), 3);
+    QVERIFY(!r.refined);
+    const auto before = positions(makeGrid(30));
     const Fold& f = folds[0];
-    std::set<uint32_t> band(f.chain.begin(), f.chain.end());
-    band.insert(f.evened.begin(), f.evened.end());  // the base, evened (next test)
-    QVERIFY(!f.evened.empty());
+    const std::set<uint32_t> band(f.band.begin(), f.band.end());
     const auto after = positions(m);
-    QVERIFY(after.size() > before.size());
+    QCOMPARE(after.size(), before.size());
     size_t same = 0;
     for (size_t v = 0; v < before.size(); ++v) {
         if (band.count(uint32_t(v))) continue;
-        QVERIFY(std::memcmp(&before[v], &after[v], sizeof(Vec3)) == 0);
-        ++same;
+        // Off the band only the chain's slide onto the stroke may have moved a vertex, within
+        // the sheet.
+        QCOMPARE(after[v][2], 0.0);
+        same += std::memcmp(&before[v], &after[v], sizeof(Vec3)) == 0 ? 1 : 0;
     }
-    QVERIFY(same > 900);
-    // Fold ids mark exactly the chain and the new vertices.
-    const std::set<uint32_t> chain(f.chain.begin(), f.chain.end());
+    QVERIFY2(same > 500, qPrintable(QString::number(same)));
+    // Every band vertex is within half the width of the stroke, and every vertex nearer than
+    // that is in the band.
+    const Vec3 a(4, 4, 0), d = Vec3(20, 16, 0).normalized();
     for (auto v : m.vertices()) {
-        const bool mine = chain.count(uint32_t(v.idx())) || size_t(v.idx()) >= before.size();
-        QCOMPARE(m.fold(v) == 3, mine);
+        const Vec3 o =
+            band.count(uint32_t(v.idx()))
+                ? f.origins[size_t(std::find(f.band.begin(), f.band.end(), uint32_t(v.idx())) -
+                                   f.band.begin())]
+                : m.point(v);
+        const double t = (o - a) | d;
+        if (t < 0 || t > Vec3(20, 16, 0).norm()) continue;
+        const double off = ((o - a) - d * t).norm();
+        if (off < 3.9) QVERIFY2(band.count(uint32_t(v.idx())), "a vertex near the stroke left out");
+        if (band.count(uint32_t(v.idx()))) QVERIFY(off < 4.0 + 1e-9);
+        QCOMPARE(m.fold(v) == 3, band.count(uint32_t(v.idx())) > 0);
     }
 }
 
-// A stroke at a slant to the grid: the chain steps from row to row, and its ring of neighbours,
-// the fold's base, lay 0.3 to 1.2 cells from the stroke (the flanks changed slope at every step).
-// The base is slid across the stroke to an even distance; deleting the fold puts it back.
-void TestFolds::baseLiesEvenlyBesideTheStroke() {
-    ClothMesh m = makeGrid(30);
-    const auto before = positions(m);
-    std::vector<Fold> folds;
-    const Vec3 a(4, 4.3, 0), b(25, 19.1, 0);
-    buildFold(m, folds, line(a, b, 40), withHeight(1.5), 1);
-    const Fold& f = folds[0];
-    const Vec3 along = (b - a).normalized();
-    auto across = [&](const Vec3& q) { return ((q - a) - along * ((q - a) | along)).norm(); };
-    std::set<uint32_t> base;
-    for (const FoldSpoke& sp : f.spokes)
-        if (f.weights[sp.chainIndex] == 1.0) base.insert(sp.ring);
-    qInfo("%zu base vertices beside the full-height chain", base.size());
-    QVERIFY(base.size() > 20);
-    // The share of them within 10% of their median distance from the stroke (a few next to the
-    // chain's steps lie nearly on the stroke and stay).
-    auto even = [&](const std::vector<Vec3>& P) {
-        std::vector<double> d;
-        for (uint32_t v : base) d.push_back(across(P[v]));
-        std::sort(d.begin(), d.end());
-        const double median = d[d.size() / 2];
-        return double(
-                   std::count_if(d.begin(), d.end(),
-                                 [&](double x) { return std::abs(x - median) < 0.1 * median; })) /
-               double(d.size());
-    };
-    const double was = even(before), now = even(positions(m));
-    qInfo(
-        "base within 10%% of its median distance from the stroke: %.2f before evening, %.2f after",
-        was, now);
-    QVERIFY(was < 0.4);
-    QVERIFY(now > 0.9);
-    for (uint32_t v : f.evened)
-        QCOMPARE(m.point(VertexHandle(int(v)))[2], 0.0);  // still on the sheet
-    removeFold(m, folds, 1);
-    const auto restored = positions(m);
-    QCOMPARE(restored.size(), before.size());
-    QVERIFY(std::memcmp(restored.data(), before.data(), before.size() * sizeof(Vec3)) == 0);
-}
-
-void TestFolds::profilesGiveMeasuredCrossSections() {
-    // Same stroke, three profiles; the surface height half a cell beside the ridge orders them.
-    std::map<std::string, double> z;
-    for (const char* name : {"triangle", "round", "slim"}) {
-        ClothMesh m = makeGrid(30);
-        std::vector<Fold> folds;
-        FoldParams p = withHeight(3.0);
-        p.profile = profilePreset(name, 2);
-        buildFold(m, folds, line({5, 15, 0}, {25, 15, 0}, 40), p, 1);
-        z[name] = surfaceZ(m, 15.0, 15.5);
-    }
-    QVERIFY(z["triangle"] > 0.5 && z["triangle"] < 3.0);
-    QVERIFY2(z["round"] > z["triangle"] + 0.2, "round lies above the triangle's straight line");
-    QVERIFY2(z["slim"] < z["triangle"] - 0.2, "slim lies below it");
-}
-
-void TestFolds::placeFoldMovesOnlyIntermediatePoints() {
+// Height, profile (points and their number), polarity and taper re-place the band; nothing else
+// moves, and placing the same record again reproduces the mesh bit for bit.
+void TestFolds::editsArePlacementsOnly() {
     ClothMesh m = makeGrid(20);
     std::vector<Fold> folds;
-    FoldParams p = withHeight(1.0);
-    buildFold(m, folds, line({3, 10.2, 0}, {17, 10.2, 0}, 30), p, 1);
+    buildFold(m, folds, line({3, 10.2, 0}, {17, 10.2, 0}, 30), params(1.0, 3.0), 1);
     auto pos = positions(m);
     const auto before = pos;
-    // Re-placing with the same record reproduces the mesh exactly.
     placeFold(folds[0], pos);
     QVERIFY(std::memcmp(pos.data(), before.data(), pos.size() * sizeof(Vec3)) == 0);
+    const std::set<uint32_t> band(folds[0].band.begin(), folds[0].band.end());
     Fold edited = folds[0];
-    edited.profile = profilePreset("round", 2);
+    edited.profile = profilePreset("round", 5);
+    edited.height = 2.0;
+    edited.taper = 0.4;
+    edited.convex = false;
     placeFold(edited, pos);
-    const auto moving = spokePoints(edited);
-    const std::set<uint32_t> movingSet(moving.begin(), moving.end());
     size_t moved = 0;
     for (size_t v = 0; v < pos.size(); ++v) {
         const bool same = std::memcmp(&pos[v], &before[v], sizeof(Vec3)) == 0;
-        if (!movingSet.count(uint32_t(v)))
-            QVERIFY(same);
-        else
-            moved += same ? 0 : 1;
+        if (!band.count(uint32_t(v))) QVERIFY(same);
+        moved += same ? 0 : 1;
     }
-    QCOMPARE(moved, moving.size());
+    QVERIFY(moved > band.size() / 2);
+    QVERIFY(std::abs(measuredFoldHeight(edited, pos) - 2.0) < 0.02);
 }
 
 void TestFolds::removeRestoresTheSurface() {
-    ClothMesh m = makeGrid(20);
-    const auto facesBefore = faceSet(m);
-    const auto posBefore = positions(m);
-    std::vector<Fold> folds;
-    FoldParams p = withHeight(1.0);
-    buildFold(m, folds, line({3, 3.4, 0}, {16, 15, 0}, 30), p, 7);
-    QVERIFY(m.n_vertices() > posBefore.size());
-    removeFold(m, folds, 7);
-    QVERIFY(folds.empty());
-    QCOMPARE(m.n_vertices(), posBefore.size());
-    QVERIFY(faceSet(m) == facesBefore);
-    const auto posAfter = positions(m);
-    QVERIFY(std::memcmp(posAfter.data(), posBefore.data(), posAfter.size() * sizeof(Vec3)) == 0);
-    for (auto v : m.vertices()) QCOMPARE(m.fold(v), kNoFold);
+    for (Sheet& sheet : sheets()) {
+        ClothMesh m = sheet.mesh;
+        std::vector<Fold> folds;
+        buildFold(m, folds, line({3, 3.4, 0}, {16, 15, 0}, 30), params(1.0, 3.0), 7);
+        const size_t refined = m.n_vertices();
+        removeFold(m, folds, 7);
+        QVERIFY(folds.empty());
+        // The refined triangles stay, every vertex back on the sheet, no fold marks left.
+        QCOMPARE(m.n_vertices(), refined);
+        for (auto v : m.vertices()) {
+            QCOMPARE(m.point(v)[2], 0.0);
+            QCOMPARE(m.fold(v), kNoFold);
+        }
+    }
 }
 
 void TestFolds::removeKeepsOtherFoldsEditable() {
     ClothMesh m = makeGrid(30);
     std::vector<Fold> folds;
-    FoldParams p = withHeight(1.0);
-    buildFold(m, folds, line({3, 5.2, 0}, {27, 5.2, 0}, 30), p, 1);
-    buildFold(m, folds, line({3, 22.2, 0}, {27, 22.2, 0}, 30), p, 2);
+    buildFold(m, folds, line({3, 5.2, 0}, {27, 5.2, 0}, 30), params(1.0, 3.0), 1);
+    buildFold(m, folds, line({3, 22.2, 0}, {27, 22.2, 0}, 30), params(1.0, 3.0), 2);
     QVERIFY(folds[0].editable() && folds[1].editable());
     removeFold(m, folds, 1);
     QCOMPARE(folds.size(), size_t(1));
@@ -269,27 +455,31 @@ void TestFolds::removeKeepsOtherFoldsEditable() {
     const auto before = pos;
     placeFold(folds[0], pos);
     QVERIFY(std::memcmp(pos.data(), before.data(), pos.size() * sizeof(Vec3)) == 0);
-    for (uint32_t v : spokePoints(folds[0])) QCOMPARE(m.fold(VertexHandle(int(v))), 2);
-    removeFold(m, folds, 2);
-    QCOMPARE(m.n_vertices(), size_t(31 * 31));
+    for (uint32_t v : folds[0].band) QCOMPARE(m.fold(VertexHandle(int(v))), 2);
 }
 
+// A stroke across an editable fold refines the cloth there (on the first fold's surface) and
+// bakes the first fold, saying so.
 void TestFolds::strokeAcrossAFoldBakesIt() {
     ClothMesh m = makeGrid(30);
     const size_t b0 = loopCount(m);
     std::vector<Fold> folds;
-    FoldParams p = withHeight(1.0);
-    buildFold(m, folds, line({3, 15.2, 0}, {27, 15.2, 0}, 30), p, 1);
+    buildFold(m, folds, line({3, 15.2, 0}, {27, 15.2, 0}, 30), params(1.0, 3.0), 1);
     TriangleBvh bvh(m);
     std::vector<Vec3> across;
     for (const Vec3& q : line({15.3, 3, 5}, {15.3, 27, 5}, 40))
         across.push_back(bvh.raycast(q, {0, 0, -1}).point);
-    const auto r = buildFold(m, folds, across, p, 2);
+    const auto r = buildFold(m, folds, across, params(1.0, 3.0), 2);
     QCOMPARE(folds.size(), size_t(2));
     QVERIFY(folds[0].baked && !folds[0].editable());
+    QVERIFY(QString::fromStdString(folds[0].bakedBy).contains("fold 2"));
     QVERIFY(folds[1].editable());
     QCOMPARE(r.baked, std::vector<int32_t>{1});
     checkSound(m, b0);
+    // Where they cross the surface stands about both heights above the sheet.
+    const TriangleBvh after(m);
+    const double z = heightAt(after, 15.3, 15.2);
+    QVERIFY2(z > 1.6 && z < 2.2, qPrintable(QString::number(z)));
 }
 
 void TestFolds::closedLoopHasNoTaper() {
@@ -301,10 +491,16 @@ void TestFolds::closedLoopHasNoTaper() {
         const double a = 2 * M_PI * i / 60;
         circle.push_back(Vec3(15 + 8 * std::cos(a), 15 + 8 * std::sin(a), 0));
     }
-    FoldParams p = withHeight(1.0);
-    buildFold(m, folds, circle, p, 1);
+    buildFold(m, folds, circle, params(1.0, 3.0), 1);
     QVERIFY(folds[0].closed);
-    for (double w : folds[0].weights) QCOMPARE(w, 1.0);
+    for (double s : folds[0].along) QCOMPARE(foldTaper(folds[0], s), 1.0);
+    // Full height all the way round.
+    const TriangleBvh bvh(m);
+    for (int i = 0; i < 24; ++i) {
+        const double a = 2 * M_PI * i / 24;
+        const double z = heightAt(bvh, 15 + 8 * std::cos(a), 15 + 8 * std::sin(a));
+        QVERIFY2(std::abs(z - 1.0) < 0.1, qPrintable(QString("%1 at %2").arg(z).arg(i)));
+    }
     checkSound(m, b0);
 }
 
@@ -312,11 +508,40 @@ void TestFolds::strokeAlongTheBoundary() {
     ClothMesh m = makeGrid(20);
     const size_t b0 = loopCount(m);
     std::vector<Fold> folds;
-    FoldParams p = withHeight(1.0);
-    const auto r = buildFold(m, folds, line({2, 0, 0}, {18, 0, 0}, 30), p, 1);
-    QVERIFY(r.liftedVertices >= 5);
-    for (const Vec3& o : folds[0].origins) QCOMPARE(o[1], 0.0);
+    const auto r = buildFold(m, folds, line({2, 0, 0}, {18, 0, 0}, 30), params(1.0, 3.0), 1);
+    QVERIFY(r.bandVertices >= 20);
+    for (uint32_t v : folds[0].chain) QCOMPARE(m.point(VertexHandle(int(v)))[1], 0.0);
     checkSound(m, b0);
+}
+
+// A pen's pressure scales the height along the stroke (and the width when asked); it is kept per
+// stroke point for a rebuild.
+void TestFolds::penPressureScalesTheFold() {
+    for (bool width : {false, true}) {
+        ClothMesh m = makeGrid(30);
+        std::vector<Fold> folds;
+        FoldParams p = params(1.0, 3.0, "round");
+        p.taper = 0;
+        p.pressureWidth = width;
+        const auto stroke = line({5, 15.2, 0}, {25, 15.2, 0}, 41);
+        for (int i = 0; i < 41; ++i) p.pressure.push_back(0.25 + 0.75 * i / 40.0);
+        buildFold(m, folds, stroke, p, 1);
+        QCOMPARE(folds[0].strokePressure.size(), stroke.size());
+        const TriangleBvh bvh(m);
+        for (double x : {8.0, 15.0, 22.0}) {
+            const double pressure = 0.25 + 0.75 * (x - 5) / 20;
+            const double z = heightAt(bvh, x, 15.2);
+            QVERIFY2(std::abs(z - pressure) < 0.05,
+                     qPrintable(QString("x %1: %2 for pressure %3").arg(x).arg(z).arg(pressure)));
+            // Half a half-width aside the round profile stands at 1 - 0.25 of the ridge with
+            // the full width, lower when the width follows the pressure.
+            const double aside = heightAt(bvh, x, 15.2 + 0.75) / z;
+            if (!width || pressure > 0.95)
+                QVERIFY2(std::abs(aside - 0.75) < 0.1, qPrintable(QString::number(aside)));
+            else
+                QVERIFY2(aside < 0.7, qPrintable(QString::number(aside)));
+        }
+    }
 }
 
 void TestFolds::hostileStrokesAreRefused() {
@@ -343,30 +568,39 @@ void TestFolds::hostileStrokesAreRefused() {
     bad = p;
     bad.profile.controls = {{0.5, 0.7}, {0.5, 0.3}};
     QVERIFY(refused(line({1, 5, 0}, {9, 5, 0}, 10), bad));
+    bad = p;
+    bad.taper = 0.7;
+    QVERIFY(refused(line({1, 5, 0}, {9, 5, 0}, 10), bad));
+    bad = p;
+    bad.pressure = {0.5, 0.5};  // not one per point
+    QVERIFY(refused(line({1, 5, 0}, {9, 5, 0}, 10), bad));
+    bad.pressure.assign(10, 0.0);  // out of (0, 1]
+    QVERIFY(refused(line({1, 5, 0}, {9, 5, 0}, 10), bad));
     ClothMesh empty;
     QVERIFY_THROWS_EXCEPTION(InvalidInputError,
                              buildFold(empty, folds, line({1, 5, 0}, {9, 5, 0}, 10), p, 1));
 }
 
-void TestFolds::widthRemeshesTheBand() {
-    ClothMesh m = makeGrid(30);
-    const size_t b0 = loopCount(m);
-    std::vector<Fold> folds;
-    FoldParams p = withHeight(1.0);
-    p.width = 4.0;  // the grid's ring spans about 2 (1 on each side): remesh to edge length 2
-    const auto r = buildFold(m, folds, line({5, 15.2, 0}, {25, 15.2, 0}, 40), p, 1);
-    QVERIFY(r.remeshed);
-    double sum = 0;
-    for (const auto& s : folds[0].spokes)
-        sum += (m.point(VertexHandle(int(s.ring))) - folds[0].origins[s.chainIndex]).norm();
-    const double mean = sum / double(folds[0].spokes.size());
-    QVERIFY2(mean > 0.7 * 2.0 && mean < 1.3 * 2.0, qPrintable(QString::number(mean)));
-    checkSound(m, b0);
-    // A width the mesh already has does not remesh.
+// A mesh already fine enough for the fold (eight edges across or more) is not remeshed; a coarser
+// one is refined to about width / 8 under the fold and left as it was far from it.
+void TestFolds::fineMeshIsNotRefined() {
     ClothMesh g = makeGrid(30);
+    std::vector<Fold> f1;
+    QVERIFY(!buildFold(g, f1, line({5, 15.2, 0}, {25, 15.2, 0}, 40), params(1, 10.0), 1).refined);
+    ClothMesh c = makeGrid(30);
     std::vector<Fold> f2;
-    p.width = 2.0;
-    QVERIFY(!buildFold(g, f2, line({5, 15.2, 0}, {25, 15.2, 0}, 40), p, 1).remeshed);
+    const auto r = buildFold(c, f2, line({5, 15.2, 0}, {25, 15.2, 0}, 40), params(1, 3.0), 1);
+    QVERIFY(r.refined);
+    QVERIFY2(r.edgeLength < 1.3 * 3.0 / kFoldEdgesAcross,
+             qPrintable(QString::number(r.edgeLength)));
+    // Far from the stroke the grid is untouched: its corner cells keep their two triangles.
+    const TriangleBvh bvh(c);
+    for (const Vec3& q : {Vec3(0.5, 0.3, 0), Vec3(29.5, 29.7, 0)})
+        QVERIFY(bvh.closest(q).triangle >= 0 && c.n_faces() > 1800);
+    size_t unit = 0;
+    for (auto e : c.edges())
+        if (std::abs(c.calc_edge_length(e) - 1.0) < 1e-12) ++unit;
+    QVERIFY2(unit > 1000, qPrintable(QString::number(unit)));
 }
 
 void TestFolds::foldOnTheDefaultSkirt() {
@@ -383,16 +617,36 @@ void TestFolds::foldOnTheDefaultSkirt() {
     }
     std::vector<Fold> folds;
     FoldParams p;
+    p.width = defaultFoldWidth(m);
     const Vec3 viewer(0, 0.75, 3);
     const auto r = buildFold(m, folds, stroke, p, 1, &viewer);
     checkSound(m, b0);
     const Fold& f = folds[0];
-    QVERIFY(r.liftedVertices >= 8);
+    QVERIFY(r.refined);
+    QVERIFY(r.bandVertices > 500);
     // Convex toward the viewer: the ridge moved toward +z.
-    for (size_t i = 0; i < f.chain.size(); ++i)
-        if (f.weights[i] == 1.0)
-            QVERIFY(m.point(VertexHandle(int(f.chain[i])))[2] > f.origins[i][2]);
-    QVERIFY(std::abs(r.measuredHeight - defaultFoldHeight(m)) < 0.05 * defaultFoldHeight(m));
+    for (size_t i = 0; i < f.band.size(); ++i)
+        if (f.across[i] == 0 && foldTaper(f, f.along[i]) == 1)
+            QVERIFY(m.point(VertexHandle(int(f.band[i])))[2] > f.origins[i][2]);
+    QVERIFY(std::abs(r.measuredHeight - defaultFoldHeight(m)) < 0.02 * defaultFoldHeight(m));
+}
+
+// The profile curve passes through its control points, (0, 1) and (1, 0); the triangle's is a
+// straight line; it is flat at the base and never overshoots between points.
+void TestFolds::profileCurveThroughTheControls() {
+    for (const char* name : {"triangle", "round", "slim"})
+        for (int n : {1, 2, 5}) {
+            const FoldProfile p = profilePreset(name, n);
+            const ProfileCurve c(p);
+            QCOMPARE(c(0), 1.0);
+            QCOMPARE(c(1), 0.0);
+            QCOMPARE(c(1.5), 0.0);
+            for (const auto& q : p.controls) QVERIFY(std::abs(c(q[1]) - q[0]) < 1e-12);
+            for (double t = 0; t < 1; t += 0.01) QVERIFY(c(t) >= -1e-12 && c(t) <= 1 + 1e-12);
+            QVERIFY(std::abs(c(0.999) - c(0.998)) < 1e-4);  // flat at the base
+        }
+    const ProfileCurve tri(profilePreset("triangle", 2));
+    for (double t = 0; t < 0.66; t += 0.01) QVERIFY(std::abs(tri(t) - (1 - t)) < 1e-12);
 }
 
 void TestFolds::profilesParseAndValidate() {
@@ -433,9 +687,15 @@ void TestFolds::screenStrokesProjectThroughTheCamera() {
     const auto proj = projectScreenStroke(bvh, cam, 400, 300, screen);
     QVERIFY(proj.missed > 0);
     QVERIFY(!proj.points.empty());
-    for (const Vec3& q : proj.points) {
+    QCOMPARE(proj.source.size(), proj.points.size());
+    for (size_t i = 0; i < proj.points.size(); ++i) {
+        const Vec3& q = proj.points[i];
         QVERIFY(std::abs(q[1] - 10) < 1e-9 && std::abs(q[2]) < 1e-12);
         QVERIFY(q[0] >= 0 && q[0] <= 20);
+        // Each point is where its own sample's ray meets the sheet.
+        const auto& px = screen[proj.source[i]];
+        const Ray r = cameraRay(cam, 400, 300, px[0], px[1]);
+        QVERIFY((bvh.raycast(r.origin, r.direction).point - q).norm() < 1e-9);
     }
     // Entirely off the cloth: nothing.
     std::vector<std::array<double, 2>> off{{-900, 0}, {-800, 5}, {-700, 10}};
@@ -448,15 +708,12 @@ void TestFolds::screenStrokesProjectThroughTheCamera() {
 void TestFolds::rebuildKeepsIdAndPlace() {
     ClothMesh m = makeGrid(30);
     std::vector<Fold> folds;
-    FoldParams p = withHeight(1.0);
-    buildFold(m, folds, line({3, 5.2, 0}, {27, 5.2, 0}, 30), p, 1);
-    buildFold(m, folds, line({3, 22.2, 0}, {27, 22.2, 0}, 30), p, 2);
-    FoldParams q = p;
-    q.profile = profilePreset("round", 4);
-    rebuildFold(m, folds, 1, q);
+    buildFold(m, folds, line({3, 5.2, 0}, {27, 5.2, 0}, 30), params(1.0, 3.0), 1);
+    buildFold(m, folds, line({3, 22.2, 0}, {27, 22.2, 0}, 30), params(1.0, 3.0), 2);
+    rebuildFold(m, folds, 1, params(1.0, 2.0, "round"));
     QCOMPARE(folds[0].id, 1);
     QCOMPARE(folds[1].id, 2);
-    QCOMPARE(folds[0].spokes.front().points.size(), size_t(4));
+    QCOMPARE(folds[0].width, 2.0);
     QVERIFY(folds[1].editable());
     auto pos = positions(m);
     const auto before = pos;

@@ -181,7 +181,7 @@ private slots:
         ClothMesh m2 = back.mesh;
         auto folds = back.state.folds;
         removeFold(m2, folds, 1);
-        QCOMPARE(m2.n_vertices(), size_t(21 * 21));
+        for (auto v : m2.vertices()) QCOMPARE(m2.point(v)[2], 0.0);  // the sheet is flat again
 
         // A record that points outside the mesh is refused with its path.
         ProjectState broken = state;

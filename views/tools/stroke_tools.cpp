@@ -51,11 +51,12 @@ QPen SketchTool::pen() const {
                 Qt::RoundCap, Qt::RoundJoin);
 }
 
-void SketchTool::finish(const QVector<QPointF>& points, const QVector<double>&) {
-    build(points, strokeConcave());
+void SketchTool::finish(const QVector<QPointF>& points, const QVector<double>& pressure) {
+    build(points, strokeConcave(), pressure);
 }
 
-bool SketchTool::build(const QVector<QPointF>& points, bool concave) {
+bool SketchTool::build(const QVector<QPointF>& points, bool concave,
+                       const QVector<double>& pressure) {
     Document* doc = picker()->document();
     try {
         const CameraState camera = picker()->camera();
@@ -68,15 +69,23 @@ bool SketchTool::build(const QVector<QPointF>& points, bool concave) {
         }
         FoldParams params = m_params ? m_params() : FoldParams{};
         params.convex = !concave;
+        // A pen's pressure along the stroke; a mouse's constant 1 is no pressure at all.
+        const bool pen =
+            pressure.size() == points.size() &&
+            std::any_of(pressure.begin(), pressure.end(), [](double v) { return v != 1.0; });
+        if (pen)
+            for (size_t i : proj.source) params.pressure.push_back(pressure[qsizetype(i)]);
         FoldReport report;
         auto command = makeSketchFoldCommand(doc, proj.points, params, &camera.position, &report,
                                              &picker()->surface());
         doc->undoStack()->push(command.release());
         emit foldBuilt(report.id);
-        QString note = tr("Fold %1: %2 vertices lifted, %3 added")
+        QString note = tr("Fold %1: %2 vertices moved, %3 added")
                            .arg(report.id)
-                           .arg(report.liftedVertices)
+                           .arg(report.bandVertices)
                            .arg(report.addedVertices);
+        if (report.refined)
+            note += tr(" (the cloth under it refined to %1 edges across)").arg(kFoldEdgesAcross);
         if (proj.missed + proj.discarded > 0)
             note +=
                 tr(" (%1 samples off the cloth were dropped)").arg(proj.missed + proj.discarded);

@@ -46,7 +46,8 @@ public:
     void setConcave(bool concave) { m_concave = concave; }
     bool concave() const { return m_concave; }
     // Builds a fold along a stroke drawn in widget pixels; false when it misses or is refused.
-    bool build(const QVector<QPointF>& points, bool concave);
+    // pressure: a pen's, per point (empty: a mouse).
+    bool build(const QVector<QPointF>& points, bool concave, const QVector<double>& pressure = {});
 
 signals:
     void foldBuilt(int32_t id);

@@ -146,9 +146,10 @@ write("project_corrupt_mesh.drapery", project_with(lambda e: e.__setitem__("mesh
 write("project_fold_index_out_of_range.drapery", project_with(manifest_edit(lambda m: m.__setitem__("folds", [
     {"id": 1, "convex": True, "height": 0.01, "width": 0.0, "preset": "triangle", "controls": [],
      "stroke": [[0, 0, 0], [1, 1, 0]], "baked": False, "flipNormal": False, "closed": False,
-     "record": {"chain": [0, 900000], "weights": [0, 1], "origins": [[0, 0, 0], [1, 1, 0]],
-                "normals": [[0, 0, 1], [0, 0, 1]], "original": [[0, 0, 0], [1, 1, 0]], "spokes": [],
-                "replacedFaces": [], "addedFaces": []}}]))))
+     "record": {"format": 2, "chain": [0], "length": 1.5, "band": [0, 900000],
+                "origins": [[0, 0, 0], [1, 1, 0]], "normals": [[0, 0, 1], [0, 0, 1]],
+                "along": [0, 1], "across": [0, 0.1], "sides": [[0, 0, 0], [1, 0, 0]],
+                "pressure": []}}]))))
 write("project_wrong_format.drapery", project_with(manifest_edit(lambda m: m.__setitem__("format", "blender"))))
 write("project_overlay_not_image.drapery", project_with(lambda e: (
     e.__setitem__("overlay.image", b"just text"),
