@@ -140,14 +140,20 @@ std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId,
     std::vector<Fold> folds = doc->state().folds;
     auto it =
         std::find_if(folds.begin(), folds.end(), [&](const Fold& f) { return f.id == foldId; });
+    const Fold old = *it;
     it->convex = params.convex;
     it->height = params.height;
     it->profile = params.profile;
     it->taper = params.taper;
     it->pressureWidth = params.pressureWidth;
+    // The edit is the change of the placement, added to the cloth as it is: a fold that a
+    // simulation run carried keeps what the run did to it (for a fold as built the two are the
+    // same thing).
     std::vector<Vec3> before = positions(doc->mesh());
-    std::vector<Vec3> after = before;
-    placeFold(*it, after);
+    std::vector<Vec3> was = before, now = before, after = before;
+    placeFold(old, was);
+    placeFold(*it, now);
+    for (uint32_t v : it->band) after[v] = before[v] + (now[v] - was[v]);
     return std::make_unique<EditFoldCommand>(doc, foldId, mergeKey, std::move(before),
                                              std::move(after), std::move(folds));
 }

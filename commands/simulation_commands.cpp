@@ -3,6 +3,7 @@
 #include <QObject>
 
 #include "errors.h"
+#include "folds/fold_builder.h"
 
 namespace drapery {
 
@@ -10,9 +11,15 @@ std::unique_ptr<QUndoCommand> makeSimulateCommand(Document* doc, std::vector<Vec
     if (finalPositions.size() != doc->mesh().n_vertices())
         throw InvalidInputError(
             "the simulation result does not match the cloth (it changed during the run)");
-    return std::make_unique<SetPositionsCommand>(doc, QObject::tr("Simulate"),
-                                                 positions(doc->mesh()), std::move(finalPositions),
-                                                 bakedFolds(*doc, "a simulation run"));
+    // Folds move with the cloth and stay editable (the record is carried, not baked).
+    std::vector<Vec3> start = positions(doc->mesh());
+    std::optional<std::vector<Fold>> folds;
+    if (!doc->state().folds.empty()) {
+        folds = doc->state().folds;
+        carryFolds(*folds, doc->mesh(), start, finalPositions, "a simulation run");
+    }
+    return std::make_unique<SetPositionsCommand>(doc, QObject::tr("Simulate"), std::move(start),
+                                                 std::move(finalPositions), std::move(folds));
 }
 
 std::unique_ptr<QUndoCommand> runSimulation(Document* doc, int frames, SimulationStats* stats,

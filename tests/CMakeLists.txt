@@ -16,7 +16,8 @@ endfunction()
 drapery_test(test_mesh SOURCES model/test_mesh.cpp LIBS drapery_model)
 drapery_test(test_geometry SOURCES model/test_geometry.cpp LIBS drapery_model)
 drapery_test(test_folds SOURCES model/test_folds.cpp LIBS drapery_model)
-drapery_test(test_simulation SOURCES model/test_simulation.cpp LIBS drapery_model)
+drapery_test(test_simulation SOURCES model/test_simulation.cpp common/self_intersections.cpp
+             LIBS drapery_model CGAL::CGAL)
 drapery_test(test_eraser SOURCES model/test_eraser.cpp LIBS drapery_model)
 drapery_test(test_malformed SOURCES model/test_malformed.cpp LIBS drapery_model)
 drapery_test(test_sketch_image SOURCES model/test_sketch_image.cpp
@@ -24,6 +25,10 @@ drapery_test(test_sketch_image SOURCES model/test_sketch_image.cpp
 drapery_test(test_project SOURCES model/test_project.cpp LIBS drapery_commands Qt6::Concurrent)
 drapery_test(test_commands SOURCES commands/test_commands.cpp
   LIBS drapery_commands opencv_core opencv_imgproc opencv_imgcodecs)
+# The property test's thousand command sequences take about three minutes alone (folds refine the
+# sheet they are drawn on, and stay editable through simulation runs); two tests at a time need
+# more than Qt Test's five-minute watchdog.
+set_property(TEST test_commands APPEND PROPERTY ENVIRONMENT QTEST_FUNCTION_TIMEOUT=1200000)
 drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(test_cli PRIVATE DRAPERY_CLI_PATH="$<TARGET_FILE:drapery-cli>")
 add_dependencies(test_cli drapery-cli)

@@ -123,6 +123,18 @@ void bakeFold(Fold& fold, const std::string& why);
 // baking those that lost a vertex.
 void remapFolds(std::vector<Fold>& folds, const std::vector<int>& oldToNew, const std::string& why);
 
+// After the cloth moved as a whole (a simulation run, from `before` to `after`, same vertices):
+// every editable fold's record follows the cloth, so the fold stays editable and Delete gives
+// back the moved cloth without it. Each band vertex's offset from its origin (lift and gather)
+// turns with the rotation that best maps its stretch of the fold, the band vertices within about
+// a width along the ridge, from before to after (Kabsch's fit, by SVD); its origin, normal and
+// side go with it. The carried origins are then faired (Laplacian rounds over the band, the
+// cloth around it fixed): the run moved the cloth around the fold too, and the cloth without
+// the fold is the smooth surface under it, not a copy of the fold's dent or bulge. A record that
+// does not fit the mesh is baked.
+void carryFolds(std::vector<Fold>& folds, const ClothMesh& mesh, const std::vector<Vec3>& before,
+                const std::vector<Vec3>& after, const std::string& why);
+
 // The largest distance of a band vertex from its origin along its normal.
 double measuredFoldHeight(const Fold& fold, const std::vector<Vec3>& positions);
 

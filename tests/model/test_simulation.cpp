@@ -7,9 +7,11 @@
 
 #include "default_models.h"
 #include "errors.h"
+#include "folds/fold_builder.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
 #include "mesh/mesh_stats.h"
+#include "self_intersections.h"
 #include "simulation/cloth_solver.h"
 #include "simulation/colliders.h"
 #include "test_meshes.h"
@@ -59,6 +61,38 @@ double foldiness(const ClothMesh& mesh, const std::vector<Vec3>& p) {
     return sum;
 }
 
+// A fold's height above its base, along its middle half: for each ridge vertex, its distance
+// above the mean of the band vertices near its base (0.4 to 0.5 of the width from the ridge,
+// within a quarter width along it), measured along the surface normal there.
+double meanRidgeHeight(const ClothMesh& mesh, const Fold& f, const std::vector<Vec3>& P) {
+    std::vector<Vec3> normal(P.size(), Vec3(0, 0, 0));
+    for (auto fh : mesh.faces()) {
+        std::array<int, 3> c;
+        int k = 0;
+        for (auto v : mesh.fv_range(fh)) c[size_t(k++)] = v.idx();
+        const Vec3 n = (P[size_t(c[1])] - P[size_t(c[0])]) % (P[size_t(c[2])] - P[size_t(c[0])]);
+        for (int i : c) normal[size_t(i)] += n;
+    }
+    double sum = 0;
+    int count = 0;
+    for (size_t i = 0; i < f.band.size(); ++i) {
+        if (f.across[i] > 1e-9 || f.along[i] < 0.25 * f.length || f.along[i] > 0.75 * f.length)
+            continue;
+        Vec3 base(0, 0, 0), n(0, 0, 0);
+        int nb = 0;
+        for (size_t j = 0; j < f.band.size(); ++j)
+            if (f.across[j] > 0.4 * f.width && std::abs(f.along[j] - f.along[i]) < 0.25 * f.width) {
+                base += P[f.band[j]];
+                n += normal[f.band[j]];
+                ++nb;
+            }
+        if (nb < 2 || !(n.norm() > 0)) continue;
+        sum += std::abs((P[f.band[i]] - base / double(nb)) | n.normalized());
+        ++count;
+    }
+    return count ? sum / count : 0.0;
+}
+
 double meanDisplacement(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
     double s = 0;
     for (size_t i = 0; i < a.size(); ++i) s += (a[i] - b[i]).norm();
@@ -70,6 +104,96 @@ double meanDisplacement(const std::vector<Vec3>& a, const std::vector<Vec3>& b) 
 class TestSimulation : public QObject {
     Q_OBJECT
 private slots:
+    // The paper's open problem: a sketched fold is cloth, so a simulation keeps it (its rest
+    // state is the folded cloth, gathered rather than stretched, on a band fine enough for the
+    // springs to hold its cross-section). 120 frames at the defaults: the ridge stands at least
+    // 80% of its sketched height above its base, and the fold adds no self-intersecting triangle
+    // pairs (CGAL's count). (In a 4 m/s wind it does not hold yet: docs/NOTES.md.)
+    void sketchedFoldKeepsItsShape() {
+        for (double wind : {0.0}) {
+            DefaultModel skirt = makeDefaultSkirt();
+            ClothMesh m = skirt.mesh;
+            const TriangleBvh bvh(m);
+            std::vector<Vec3> stroke;
+            for (int i = 0; i < 50; ++i) {
+                const auto hit = bvh.raycast(Vec3(0.02, 0.97 - 0.4 * i / 49.0, 3), Vec3(0, 0, -1));
+                QVERIFY(hit.triangle >= 0);
+                stroke.push_back(hit.point);
+            }
+            FoldParams fp;
+            fp.height = defaultFoldHeight(m);
+            fp.width = defaultFoldWidth(m);
+            fp.profile = profilePreset("round", 2);
+            std::vector<Fold> folds;
+            const Vec3 viewer(0, 0.75, 3);
+            buildFold(m, folds, stroke, fp, 1, &viewer);
+            const Fold& f = folds[0];
+            const double sketched = meanRidgeHeight(m, f, positions(m));
+            const size_t plainPairs = [&] {
+                ClothMesh plain = skirt.mesh;
+                setPositions(plain, simulateCloth(plain, ClothParams{}, skirt.colliders, 0));
+                return test::selfIntersectingPairs(plain);
+            }();
+            QCOMPARE(test::selfIntersectingPairs(m), plainPairs);
+            ClothParams cp;
+            cp.windStrength = wind;
+            cp.windDirection = Vec3(1, 0, 0);  // across the fold
+            const auto P = simulateCloth(m, cp, skirt.colliders, 120);
+            const double kept = meanRidgeHeight(m, f, P) / sketched;
+            ClothMesh after = m;
+            setPositions(after, P);
+            // The same run without the fold: what the cloth does by itself.
+            ClothMesh plain = skirt.mesh;
+            setPositions(plain, simulateCloth(plain, cp, skirt.colliders, 120));
+            const size_t pairs = test::selfIntersectingPairs(after),
+                         alone = test::selfIntersectingPairs(plain);
+            qInfo(
+                "wind %.0f m/s: the ridge keeps %.0f%% of its %.4f height; %zu intersecting "
+                "pairs (%zu without the fold)",
+                wind, 100 * kept, sketched, pairs, alone);
+            QVERIFY2(kept >= (wind > 0 ? 0.7 : 0.8), qPrintable(QString::number(kept)));
+            QVERIFY2(pairs <= alone, qPrintable(QString("%1 vs %2").arg(pairs).arg(alone)));
+
+            // Still editable afterwards: a new height changes its height, and removing it leaves
+            // the draped cloth without it (its ridge no higher than a fifth of the fold's).
+            std::vector<Fold> carried = folds;
+            carryFolds(carried, m, positions(m), P, "a simulation run");
+            QVERIFY(carried[0].editable());
+            // An edit is a change of placement added to the draped cloth (as the Edit fold
+            // command does it).
+            Fold doubled = carried[0];
+            doubled.height *= 2;
+            std::vector<Vec3> was = P, now = P, higher = P;
+            placeFold(carried[0], was);
+            placeFold(doubled, now);
+            for (uint32_t v : doubled.band) higher[v] = P[v] + (now[v] - was[v]);
+            // The ridge rises by one more height, along the carried normal, and that normal
+            // still points out of the draped cloth's surface there.
+            ClothMesh draped = m;
+            setPositions(draped, P);
+            draped.update_normals();
+            const Fold& c = carried[0];
+            int ridge = 0;
+            for (size_t i = 0; i < c.band.size(); ++i) {
+                if (c.across[i] > 1e-9 || c.along[i] < 0.25 * c.length ||
+                    c.along[i] > 0.75 * c.length)
+                    continue;
+                const uint32_t v = c.band[i];
+                const double rise = (higher[v] - P[v]) | c.normals[i];
+                QVERIFY2(std::abs(rise - c.height) < 0.05 * c.height,
+                         qPrintable(QString("%1 vs %2").arg(rise).arg(c.height)));
+                QVERIFY((draped.normal(VertexHandle(int(v))) | c.normals[i]) > 0.8);
+                ++ridge;
+            }
+            QVERIFY(ridge > 20);
+            setPositions(after, P);
+            std::vector<Fold> list = carried;
+            removeFold(after, list, 1);
+            const double left = meanRidgeHeight(m, f, positions(after)) / sketched;
+            qInfo("after removal the ridge stands %.0f%% of the fold's height", 100 * left);
+            QVERIFY2(left < 0.2, qPrintable(QString::number(left)));
+        }
+    }
 
     void sheetComesToRestBelowItsPins() {
         ClothMesh m = horizontalSheet(16, 0.05);
