@@ -715,8 +715,9 @@ int cmdErase(const Args& a) {
     doc.undoStack()->push(makeEraseCommand(&doc, faces, params, &r).release());
     writeOutput(a.output, ProjectData{doc.mesh(), doc.state()}, a.flag("--ascii"));
     if (a.flag("--json")) {
-        QJsonArray removed;
+        QJsonArray removed, shortened;
         for (int32_t id : r.foldsRemoved) removed.append(id);
+        for (int32_t id : r.foldsShortened) shortened.append(id);
         printJson(withCounts(QJsonObject{{"holesFilled", qint64(r.holes)},
                                          {"facesRemoved", qint64(r.facesRemoved)},
                                          {"facesAdded", qint64(r.facesAdded)},
@@ -724,7 +725,8 @@ int cmdErase(const Args& a) {
                                          {"deviation", r.deviation},
                                          {"pinsDropped", qint64(r.pinsDropped)},
                                          {"islandsErased", qint64(r.islandsErased)},
-                                         {"foldsRemoved", removed}},
+                                         {"foldsRemoved", removed},
+                                         {"foldsShortened", shortened}},
                              doc.mesh()));
     }
     return 0;

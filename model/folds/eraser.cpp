@@ -401,7 +401,7 @@ private:
     std::vector<std::vector<uint32_t>> loops;  // each area's outline
     std::vector<int> loopRegion;
     std::vector<char> drop;  // per vertex: inside the selection
-    std::set<int32_t> removedFolds;
+    std::set<int32_t> removedFolds, shortenedFolds;
     MeshSnapshot s;             // the mesh before the erase
     std::vector<Vec3> normals;  // per area: its vector area
     std::vector<Vec3> points;   // the snapshot's points, then the fill's
@@ -560,10 +560,25 @@ void Erasure::markDeletedVertices() {
             if (!selected[size_t(f.idx())]) inside = false;
         drop[size_t(v.idx())] = inside ? 1 : 0;
     }
+    std::set<int32_t> editable;
+    for (const Fold& f : folds)
+        if (f.editable()) editable.insert(f.id);
     for (auto v : mesh.vertices()) {
         if (!drop[size_t(v.idx())]) continue;
         if (mesh.pinned(v)) ++report.pinsDropped;
-        if (mesh.fold(v) != kNoFold) removedFolds.insert(mesh.fold(v));
+        // A baked fold is only marks on vertices: one of them erased removes it.
+        if (mesh.fold(v) != kNoFold && !editable.count(mesh.fold(v)))
+            removedFolds.insert(mesh.fold(v));
+    }
+    // An editable fold loses the part of its band inside the area; with three or more vertices
+    // of its ridge left it stays, shorter, else it goes.
+    for (const Fold& f : folds) {
+        if (!f.editable()) continue;
+        size_t lost = 0, ridgeLeft = 0;
+        for (uint32_t v : f.band) lost += v < nv && drop[v] ? 1 : 0;
+        for (uint32_t v : f.chain) ridgeLeft += v < nv && !drop[v] ? 1 : 0;
+        if (lost == 0) continue;
+        (ridgeLeft >= 3 ? shortenedFolds : removedFolds).insert(f.id);
     }
 }
 
@@ -841,12 +856,61 @@ void Erasure::updateFolds() {
         keptFolds.push_back(f);
         Fold& k = keptFolds.back();
         if (!k.editable()) continue;
-        bool touches = false;
-        for (uint32_t v : k.band) touches = touches || (v < nv && (onRing[v] || drop[v]));
-        if (touches) {
-            bakeFold(k, "an erase beside it");
-            report.foldsBaked.push_back(k.id);
+        // The band keeps every vertex the erase left where it was (the area's outline stays
+        // put; a hem vertex inside the area may have slid along the hem): the record still
+        // places those, so a fold beside the area, or cut by it, stays editable.
+        auto kept = [&](uint32_t v) {
+            return v < nv && !drop[v] && oldToNew[v] >= 0 &&
+                   out.points[size_t(oldToNew[v])] == s.points[v];
+        };
+        Fold cut = k;
+        cut.band.clear();
+        cut.origins.clear();
+        cut.normals.clear();
+        cut.along.clear();
+        cut.across.clear();
+        cut.sides.clear();
+        cut.pressure.clear();
+        for (size_t i = 0; i < k.band.size(); ++i) {
+            if (!kept(k.band[i])) continue;
+            cut.band.push_back(k.band[i]);
+            cut.origins.push_back(k.origins[i]);
+            cut.normals.push_back(k.normals[i]);
+            cut.along.push_back(k.along[i]);
+            cut.across.push_back(k.across[i]);
+            if (i < k.sides.size()) cut.sides.push_back(k.sides[i]);
+            if (i < k.pressure.size()) cut.pressure.push_back(k.pressure[i]);
         }
+        cut.chain.clear();
+        for (uint32_t v : k.chain)
+            if (kept(v)) cut.chain.push_back(v);
+        if (cut.band.size() == k.band.size()) continue;
+        if (shortenedFolds.count(k.id)) report.foldsShortened.push_back(k.id);
+        if (cut.chain.size() < 3 || cut.band.empty()) {
+            bakeFold(k, "an erase");
+            report.foldsBaked.push_back(k.id);
+            continue;
+        }
+        // The stroke keeps the points beside the ridge that is left (a rebuild for a new width
+        // builds only that part).
+        std::vector<Vec3> ridge;
+        for (size_t i = 0; i < cut.band.size(); ++i)
+            if (cut.across[i] < 1e-12) ridge.push_back(cut.origins[i]);
+        const double near = std::max(cut.width, 1e-12);
+        std::vector<Vec3> stroke;
+        std::vector<double> pressure;
+        for (size_t i = 0; i < k.stroke.size(); ++i) {
+            const bool beside = std::any_of(ridge.begin(), ridge.end(), [&](const Vec3& q) {
+                return (q - k.stroke[i]).norm() < near;
+            });
+            if (!beside) continue;
+            stroke.push_back(k.stroke[i]);
+            if (i < k.strokePressure.size()) pressure.push_back(k.strokePressure[i]);
+        }
+        cut.stroke = std::move(stroke);
+        cut.strokePressure =
+            pressure.size() == cut.stroke.size() ? std::move(pressure) : std::vector<double>{};
+        k = std::move(cut);
     }
     remapFolds(keptFolds, oldToNew, "an erase");
 }

@@ -38,7 +38,8 @@ struct EraseReport {
     size_t holes = 0;
     size_t facesRemoved = 0, facesAdded = 0;
     size_t pinsDropped = 0;
-    std::vector<int32_t> foldsRemoved, foldsBaked;
+    // Folds erased whole, baked, and cut short (the part left stays editable).
+    std::vector<int32_t> foldsRemoved, foldsBaked, foldsShortened;
     double minAngle = 0;   // smallest angle of the patch's faces, degrees
     double deviation = 0;  // largest distance of a patch vertex from the plane of its hole's ring
     size_t islandsErased = 0;

@@ -654,7 +654,10 @@ private slots:
         QCOMPARE(erase->text(), QString("Erase folds"));
         QVERIFY(report.facesRemoved > 0 && report.facesAdded > 0);
         QVERIFY(test::checkRedoUndoRedo(doc, erase.release()));
-        QVERIFY(doc.state().folds.empty());
+        // The fold's middle is erased: the rest of it stays, editable.
+        QCOMPARE(report.foldsShortened.size(), size_t(1));
+        QCOMPARE(doc.state().folds.size(), size_t(1));
+        QVERIFY(doc.state().folds[0].editable());
         // A refused selection pushes nothing.
         const int steps = doc.undoStack()->count();
         QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeEraseCommand(&doc, {}));

@@ -382,13 +382,59 @@ private slots:
         buildFold(m, folds, line({3, 3.2, 0}, {17, 3.2, 0}, 30), p, 2);
         const auto r = eraseFaces(m, folds, facesInSphere(m, Vec3(10, 10, 0), 1.6));
         QCOMPARE(r.pinsDropped, size_t(1));
-        QCOMPARE(r.foldsRemoved, std::vector<int32_t>{1});
-        QCOMPARE(folds.size(), size_t(1));
-        QVERIFY(folds[0].editable());  // the far fold is untouched and still editable
+        // The middle of fold 1 is erased: what is left of it stays, editable; fold 2 is
+        // untouched.
+        QVERIFY(r.foldsRemoved.empty());
+        QCOMPARE(r.foldsShortened, std::vector<int32_t>{1});
+        QCOMPARE(folds.size(), size_t(2));
+        QVERIFY(folds[0].editable() && folds[1].editable());
         auto pos = positions(m);
         const auto now = pos;
         placeFold(folds[0], pos);
+        placeFold(folds[1], pos);
         QVERIFY(std::memcmp(pos.data(), now.data(), pos.size() * sizeof(Vec3)) == 0);
+        // No vertex the record still moves lies in the erased area, and a new height moves
+        // only the ridge that is left.
+        for (uint32_t v : folds[0].band)
+            QVERIFY((m.point(VertexHandle(int(v))) - Vec3(10, 10.2, 0)).norm() > 1.0);
+        Fold higher = folds[0];
+        higher.height = 2.0;
+        placeFold(higher, pos);
+        QVERIFY(std::abs(measuredFoldHeight(higher, pos) - 2.0) < 0.05);
+        checkSound(m, 1);
+    }
+
+    // Erasing one end of a fold leaves a shorter fold: its ridge ends at the area, its record
+    // places it exactly, and Delete lays the rest of it flat.
+    void erasingPartOfAFoldKeepsTheRest() {
+        ClothMesh m = makeGrid(30);
+        std::vector<Fold> folds;
+        FoldParams p;
+        p.height = 1.5;
+        p.width = 3.0;
+        buildFold(m, folds, line({4, 15.2, 0}, {26, 15.2, 0}, 40), p, 1);
+        const size_t ridge = folds[0].chain.size();
+        const auto r = eraseFaces(m, folds, facesInSphere(m, Vec3(24.5, 15.2, 0), 4.0));
+        QCOMPARE(r.foldsShortened, std::vector<int32_t>{1});
+        QCOMPARE(folds.size(), size_t(1));
+        const Fold& f = folds[0];
+        QVERIFY(f.editable());
+        QVERIFY(f.chain.size() < ridge && f.chain.size() > ridge / 2);
+        double far = 0;
+        for (uint32_t v : f.chain) far = std::max(far, m.point(VertexHandle(int(v)))[0]);
+        QVERIFY2(far < 21.0, qPrintable(QString::number(far)));  // on the outline at most
+        // The stroke is cut too: it reaches at most a width past the ridge that is left.
+        QVERIFY(f.stroke.size() < 40);
+        for (const Vec3& q : f.stroke) QVERIFY(q[0] < far + 3.0);
+        auto pos = positions(m);
+        const auto now = pos;
+        placeFold(f, pos);
+        QVERIFY(std::memcmp(pos.data(), now.data(), pos.size() * sizeof(Vec3)) == 0);
+        // Delete lays what is left of it flat (the fill of the erased end was built against the
+        // fold's cut and keeps that shape: docs/NOTES.md).
+        const std::vector<uint32_t> band = f.band;
+        removeFold(m, folds, 1);
+        for (uint32_t v : band) QCOMPARE(m.point(VertexHandle(int(v)))[2], 0.0);
         checkSound(m, 1);
     }
 

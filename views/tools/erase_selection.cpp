@@ -91,6 +91,9 @@ bool EraseSelection::erase(const EraseParams& params) {
                        .arg(r.minAngle, 0, 'f', 1);
     if (!r.foldsRemoved.empty())
         note += tr("; %1 fold(s) removed from the list").arg(r.foldsRemoved.size());
+    if (!r.foldsShortened.empty())
+        note += tr("; %1 fold(s) cut short, the rest still editable").arg(r.foldsShortened.size());
+    if (!r.foldsBaked.empty()) note += tr("; %1 fold(s) baked").arg(r.foldsBaked.size());
     if (r.pinsDropped) note += tr("; %1 pin(s) dropped").arg(r.pinsDropped);
     if (r.islandsErased) note += tr("; %1 enclosed island(s) erased too").arg(r.islandsErased);
     emit message(note, 10000);
