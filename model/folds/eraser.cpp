@@ -864,26 +864,7 @@ void Erasure::updateFolds() {
                    out.points[size_t(oldToNew[v])] == s.points[v];
         };
         Fold cut = k;
-        cut.band.clear();
-        cut.origins.clear();
-        cut.normals.clear();
-        cut.along.clear();
-        cut.across.clear();
-        cut.sides.clear();
-        cut.pressure.clear();
-        for (size_t i = 0; i < k.band.size(); ++i) {
-            if (!kept(k.band[i])) continue;
-            cut.band.push_back(k.band[i]);
-            cut.origins.push_back(k.origins[i]);
-            cut.normals.push_back(k.normals[i]);
-            cut.along.push_back(k.along[i]);
-            cut.across.push_back(k.across[i]);
-            if (i < k.sides.size()) cut.sides.push_back(k.sides[i]);
-            if (i < k.pressure.size()) cut.pressure.push_back(k.pressure[i]);
-        }
-        cut.chain.clear();
-        for (uint32_t v : k.chain)
-            if (kept(v)) cut.chain.push_back(v);
+        keepRecordEntries(cut, kept);
         if (cut.band.size() == k.band.size()) continue;
         if (shortenedFolds.count(k.id)) report.foldsShortened.push_back(k.id);
         if (cut.chain.size() < 3 || cut.band.empty()) {

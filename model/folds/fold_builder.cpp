@@ -962,17 +962,35 @@ double measuredFoldHeight(const Fold& f, const std::vector<Vec3>& P) {
     return h;
 }
 
+void keepRecordEntries(Fold& f, const std::function<bool(uint32_t)>& keep) {
+    size_t n = 0;
+    for (size_t i = 0; i < f.band.size(); ++i) {
+        if (!keep(f.band[i])) continue;
+        f.band[n] = f.band[i];
+        f.origins[n] = f.origins[i];
+        f.normals[n] = f.normals[i];
+        f.along[n] = f.along[i];
+        f.across[n] = f.across[i];
+        if (i < f.sides.size()) f.sides[n] = f.sides[i];
+        if (i < f.pressure.size()) f.pressure[n] = f.pressure[i];
+        ++n;
+    }
+    f.band.resize(n);
+    f.origins.resize(n);
+    f.normals.resize(n);
+    f.along.resize(n);
+    f.across.resize(n);
+    f.sides.resize(std::min(n, f.sides.size()));
+    f.pressure.resize(std::min(n, f.pressure.size()));
+    f.chain.erase(
+        std::remove_if(f.chain.begin(), f.chain.end(), [&](uint32_t v) { return !keep(v); }),
+        f.chain.end());
+}
+
 void bakeFold(Fold& f, const std::string& why) {
     if (!f.baked) f.bakedBy = why;
     f.baked = true;
-    f.chain.clear();
-    f.band.clear();
-    f.origins.clear();
-    f.normals.clear();
-    f.along.clear();
-    f.across.clear();
-    f.sides.clear();
-    f.pressure.clear();
+    keepRecordEntries(f, [](uint32_t) { return false; });
     f.length = 0;
 }
 

@@ -23,6 +23,7 @@
 // Cost: the refinement (a few thousand faces for a fold across the default skirt) and one walk of
 // the band; placement O(band).
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -116,6 +117,9 @@ FoldReport rebuildFold(ClothMesh& mesh, std::vector<Fold>& folds, int32_t id,
 
 // The parameters a fold was built with (for a rebuild or the shape panel).
 FoldParams foldParams(const Fold& fold);
+
+// Keeps the entries of the fold's record (band and ridge) whose vertex `keep` accepts.
+void keepRecordEntries(Fold& fold, const std::function<bool(uint32_t)>& keep);
 
 // Marks a fold baked (why: shown in the Folds list) and drops its construction record.
 void bakeFold(Fold& fold, const std::string& why);
