@@ -138,8 +138,8 @@ private slots:
 };
 
 // The ridge (the fold's chain) lies on the stroke, not on the mesh's rows: within 5% of the width
-// of it, turning less than 10° from segment to segment, at 0°, 17° and 45° to the rows and on an
-// irregular and a coarse mesh.
+// of it, turning less than 10° from segment to segment, at 0°, 17° and 45° to the rows, and on
+// an irregular and a coarse mesh.
 void TestFolds::ridgeFollowsTheStrokeWhateverTheMesh() {
     for (Sheet& sheet : sheets()) {
         for (double degrees : {0.0, 17.0, 45.0}) {
@@ -327,7 +327,7 @@ void TestFolds::flanksBlendIntoTheCloth() {
             was = std::min(was,
                            std::asin(std::sqrt(smallestAngleSin2(o[0], o[1], o[2]))) * 180 / M_PI);
         }
-        qInfo("%s: smallest angle inside the fold %.1f° (%.1f° before it rose)", name, worst, was);
+        qInfo("%s: smallest angle in the fold %.1f° (%.1f° before it rose)", name, worst, was);
         QVERIFY2(worst >= 20, qPrintable(QString("%1: %2°").arg(name).arg(worst)));
     }
 }
