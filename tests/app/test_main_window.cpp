@@ -1254,7 +1254,7 @@ private slots:
     }
 
     // A click on a row of the Folds dock selects that fold for the shape panel and Delete; a
-    // click on the empty list goes back to "New folds", whose height and width stay their own.
+    // Ctrl+click that clears it goes back to "New folds", whose height and width stay their own.
     void clickingAFoldRowSelectsIt() {
         auto window = shownWindow("skirt");
         QVERIFY(window);
