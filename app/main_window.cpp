@@ -286,8 +286,7 @@ void MainWindow::createEditMenu() {
 
 void MainWindow::createMeshMenu() {
     QMenu* meshMenu = menuBar()->addMenu(tr("&Mesh"));
-    meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), m_mesh,
-                        &MeshActions::remeshDialog);
+    meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), m_mesh, &MeshActions::remeshDialog);
     meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), m_mesh,
                         &MeshActions::smoothDialog);
     m_smoothBrushAction = addToolAction(
