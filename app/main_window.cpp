@@ -286,7 +286,8 @@ void MainWindow::createEditMenu() {
 
 void MainWindow::createMeshMenu() {
     QMenu* meshMenu = menuBar()->addMenu(tr("&Mesh"));
-    meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), m_mesh, &MeshActions::remeshDialog);
+    const auto remeshDialog = &MeshActions::remeshDialog;
+    meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), m_mesh, remeshDialog);
     meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), m_mesh,
                         &MeshActions::smoothDialog);
     m_smoothBrushAction = addToolAction(
