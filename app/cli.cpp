@@ -73,9 +73,12 @@ const char* kUsageText =
     "       and the width with --pressure-width)\n"
     "  simulate INPUT -o OUTPUT [--steps N] [--k K] [--stretch S] [--compression C] [--bend B]\n"
     "       [--damping D] [--friction F] [--gravity x,y,z] [--wind x,y,z] [--turbulence T]\n"
-    "       [--body MESH] [--ground Y] [--units m|cm|mm|in] [--json]   (--compression: no spring\n"
-    "       shorter than C times its rest length, 0 off; --wind: direction times strength in\n"
-    "       m/s; --units: the mesh's unit, guessed from its size when a mesh is imported)\n"
+    "       [--body MESH] [--ground Y] [--units m|cm|mm|in] [--thickness T]\n"
+    "       [--self-collision on|off] [--json]   (--compression: no spring shorter than C\n"
+    "       times its rest length, 0 off; --wind: direction times strength in m/s; --units:\n"
+    "       the mesh's unit, guessed from its size when a mesh is imported; --thickness: the\n"
+    "       least distance the cloth keeps from itself and the bodies, in the mesh's units,\n"
+    "       0: a quarter of the mean edge; --self-collision: on by default)\n"
     "  erase INPUT -o OUTPUT (--faces FILE.json | --sphere x,y,z,r | --lasso LASSO.json)\n"
     "       [--paper-fill] [--json]   (--paper-fill: no fairing, Algorithm 1 as published)\n"
     "  render INPUT -o IMAGE.png|.jpg|.svg [--size WxH] [--style shaded|flat|toon|lineart]\n"
@@ -103,14 +106,45 @@ struct Args {
 };
 
 // Options that take a value; everything else starting with "--" is a flag.
-const std::set<std::string> kValueOptions = {
-    "-o",         "--output",  "--edge-length", "--target-faces", "--iterations", "--crease-angle",
-    "--lambda",   "--mu",      "--stroke",      "--height",       "--width",      "--profile",
-    "--steps",    "--k",       "--stretch",     "--compression",  "--bend",       "--damping",
-    "--friction", "--gravity", "--wind",        "--turbulence",   "--body",       "--ground",
-    "--faces",    "--sphere",  "--lasso",       "--size",         "--style",      "--camera",
-    "--view",     "--light",   "--image",       "--viewport",     "--threshold",  "--min-length",
-    "--units"};
+const std::set<std::string> kValueOptions = {"-o",
+                                             "--output",
+                                             "--edge-length",
+                                             "--target-faces",
+                                             "--iterations",
+                                             "--crease-angle",
+                                             "--lambda",
+                                             "--mu",
+                                             "--stroke",
+                                             "--height",
+                                             "--width",
+                                             "--profile",
+                                             "--steps",
+                                             "--k",
+                                             "--stretch",
+                                             "--compression",
+                                             "--bend",
+                                             "--damping",
+                                             "--friction",
+                                             "--gravity",
+                                             "--wind",
+                                             "--turbulence",
+                                             "--body",
+                                             "--ground",
+                                             "--faces",
+                                             "--sphere",
+                                             "--lasso",
+                                             "--size",
+                                             "--style",
+                                             "--camera",
+                                             "--view",
+                                             "--light",
+                                             "--image",
+                                             "--viewport",
+                                             "--threshold",
+                                             "--min-length",
+                                             "--units",
+                                             "--thickness",
+                                             "--self-collision"};
 
 Args parseArgs(int argc, char** argv) {
     Args a;
@@ -569,9 +603,9 @@ Vec3 vectorOption(const Args& a, const char* name, const Vec3& def) {
 
 int cmdSimulate(const Args& a) {
     checkFlags(a, {"--json", "--ascii"});
-    checkValues(
-        a, {"--steps", "--k", "--stretch", "--compression", "--bend", "--damping", "--friction",
-            "--gravity", "--wind", "--turbulence", "--body", "--ground", "--units"});
+    checkValues(a, {"--steps", "--k", "--stretch", "--compression", "--bend", "--damping",
+                    "--friction", "--gravity", "--wind", "--turbulence", "--body", "--ground",
+                    "--units", "--thickness", "--self-collision"});
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
     ProjectData data = loadInput(a.input);
     ClothParams& p = data.state.cloth;
@@ -580,6 +614,12 @@ int cmdSimulate(const Args& a) {
         if (spec.flag && std::string_view(spec.flag) != "--steps")
             spec.set(p, paramOption(a, spec, spec.get(p)));
     p.gravity = vectorOption(a, "--gravity", p.gravity);
+    if (a.values.count("--self-collision")) {
+        const std::string& want = a.values.at("--self-collision");
+        if (want != "on" && want != "off")
+            throw UsageError("--self-collision must be on or off (got '" + want + "')");
+        p.selfCollision = want == "on";
+    }
     if (a.values.count("--units")) {
         const std::string& want = a.values.at("--units");
         const auto& units = lengthUnits();
@@ -635,6 +675,10 @@ int cmdSimulate(const Args& a) {
                               {"kineticEnergy", stats.kineticEnergy},
                               {"maxStretch", stats.maxStretch},
                               {"penetration", stats.maxPenetration},
+                              {"thickness", stats.thickness},
+                              {"selfCollision", doc.state().cloth.selfCollision},
+                              {"selfContacts", double(stats.selfContacts)},
+                              {"selfIntersecting", double(stats.selfIntersecting)},
                               {"seconds", seconds}});
     return 0;
 }

@@ -46,6 +46,10 @@ const std::vector<ClothParamSpec> kTable = {
      DRAPERY_FIELD(windStrength)},
     {"turbulence", "--turbulence", "Turbulence", "turbulence", "", "Relative strength of the gusts",
      0, 1, false, false, false, DRAPERY_FIELD(turbulence)},
+    {"thickness", "--thickness", "Thickness", "the cloth thickness", "model units",
+     "The least distance the cloth keeps from itself and from the bodies, in the mesh's units; "
+     "0 takes a quarter of the mean edge length",
+     0, 1e3, false, false, false, DRAPERY_FIELD(thickness)},
     {"metresPerUnit", nullptr, "Mesh units", "the model unit", "m",
      "The mesh's length unit in metres (the physics runs in metres)", 1e-6, 1e3, false, false,
      false, DRAPERY_FIELD(metresPerUnit)},

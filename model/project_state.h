@@ -27,8 +27,12 @@ struct ClothParams {
     double friction = 0.4;  // Coulomb-like friction against colliders, 0..1
     Vec3 gravity{0.0, -9.81, 0.0};
     Vec3 windDirection{1.0, 0.0, 0.0};
-    double windStrength = 0.0;        // m/s
-    double turbulence = 0.0;          // 0..1, relative gust amplitude
+    double windStrength = 0.0;  // m/s
+    double turbulence = 0.0;    // 0..1, relative gust amplitude
+    // The cloth's thickness in model units: the least distance the cloth keeps from itself and
+    // from the bodies (0: a quarter of the mesh's mean edge length).
+    double thickness = 0.0;
+    bool selfCollision = true;  // the cloth never passes through itself (solver: SelfCollision)
     bool restFromStoredMesh = false;  // rest lengths from the stored rest mesh, not the current one
     // The model's length unit in metres (0.01: the mesh is in centimetres, 0.001: millimetres).
     // The physics runs in metres whatever the mesh's unit; an import guesses it from the size.

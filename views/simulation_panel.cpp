@@ -96,6 +96,12 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     m_windElevation = spin(this, "WindElevation", -90, 90, 15, 0,
                            tr("Wind direction above the horizon, degrees"));
     m_turbulence = paramSpin(this, "turbulence", "Turbulence", 0.05, 2);
+    m_thickness = paramSpin(this, "thickness", "Thickness", 0.001, 4);
+    m_thickness->setSpecialValueText(tr("Auto (¼ edge)"));
+    m_selfCollision = new QCheckBox(tr("Self-collision"), this);
+    m_selfCollision->setObjectName("SelfCollision");
+    m_selfCollision->setToolTip(
+        tr("Keep the cloth from passing through itself (and pull apart where it already does)"));
     m_restFromStored = new QCheckBox(tr("Rest shape from the stored rest mesh"), this);
     m_restFromStored->setObjectName("RestFromStored");
     m_restLabel = new QLabel(this);
@@ -140,6 +146,8 @@ SimulationPanel::SimulationPanel(QWidget* parent) : QWidget(parent) {
     form->addRow(tr("Wind azimuth"), m_windAzimuth);
     form->addRow(tr("Wind elevation"), m_windElevation);
     form->addRow(tr("Turbulence"), m_turbulence);
+    form->addRow(tr("Thickness"), m_thickness);
+    form->addRow(QString(), m_selfCollision);
     form->addRow(tr("Frames per run"), m_steps);
     form->addRow(tr("Mesh units"), m_units);
     auto* buttons = new QHBoxLayout;
@@ -193,6 +201,9 @@ void SimulationPanel::connectEdits(QPushButton* defaults) {
     bindSpin(m_windAzimuth, [direction](ClothParams& p, double) { direction(p); });
     bindSpin(m_windElevation, [direction](ClothParams& p, double) { direction(p); });
     bindSpin(m_turbulence, [](ClothParams& p, double v) { p.turbulence = v; });
+    bindSpin(m_thickness, [](ClothParams& p, double v) { p.thickness = v; });
+    connect(m_selfCollision, &QCheckBox::toggled, this,
+            [this](bool on) { edit([on](ClothParams& p) { p.selfCollision = on; }); });
     connect(m_restFromStored, &QCheckBox::toggled, this,
             [this](bool on) { edit([on](ClothParams& p) { p.restFromStoredMesh = on; }); });
     connect(m_units, qOverload<int>(&QComboBox::activated), this, [this](int index) {
@@ -254,6 +265,8 @@ void SimulationPanel::show(const ClothParams& p) {
     m_windAzimuth->setValue(std::atan2(-d[2], d[0]) * 180 / M_PI);
     m_windElevation->setValue(std::asin(std::clamp(d[1], -1.0, 1.0)) * 180 / M_PI);
     m_turbulence->setValue(p.turbulence);
+    m_thickness->setValue(p.thickness);
+    m_selfCollision->setChecked(p.selfCollision);
     m_restFromStored->setChecked(p.restFromStoredMesh);
     m_restLabel->setText(
         p.restFromStoredMesh

@@ -61,6 +61,8 @@ private:
     QDoubleSpinBox* m_windAzimuth;
     QDoubleSpinBox* m_windElevation;
     QDoubleSpinBox* m_turbulence;
+    QDoubleSpinBox* m_thickness;
+    QCheckBox* m_selfCollision;
     QCheckBox* m_restFromStored;
     QLabel* m_restLabel;
     QComboBox* m_units;

@@ -103,6 +103,8 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
                       {"windDirection", vec(p.windDirection)},
                       {"windStrength", p.windStrength},
                       {"turbulence", p.turbulence},
+                      {"thickness", p.thickness},
+                      {"selfCollision", p.selfCollision},
                       {"restFromStoredMesh", p.restFromStoredMesh},
                       {"metresPerUnit", p.metresPerUnit},
                       {"steps", p.steps}};
@@ -480,6 +482,7 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     p.gravity = r.vec3(cloth, "gravity", cp, p.gravity);
     p.windDirection = r.vec3(cloth, "windDirection", cp, p.windDirection);
     p.restFromStoredMesh = r.boolean(cloth, "restFromStoredMesh", cp, p.restFromStoredMesh);
+    p.selfCollision = r.boolean(cloth, "selfCollision", cp, p.selfCollision);
     try {
         validateClothParams(p);
     } catch (const InvalidInputError& e) {

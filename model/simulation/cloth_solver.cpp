@@ -44,6 +44,11 @@ constexpr double kBeyondFactor = kStretchToAdapt * kStretchToAdapt / 1.001;
 constexpr int kMaxSweepsInASubstep = 40;
 constexpr size_t kLevelsPast = 2;
 constexpr double kWindRate = 1.0;
+// Sub-steps between self-collision checks, about (the frame's last always checks), and frames
+// between searches for intersections while none is found.
+constexpr int kSubstepsPerCheck = 16;
+constexpr double kCheckMotion = 0.5;
+constexpr int kIntersectionSearchEvery = 4;
 
 void require(bool ok, const std::string& what) {
     if (!ok) throw InvalidInputError(what);
@@ -632,8 +637,10 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params,
         m_mass[i] = std::max(m_mass[i], 0.2 * meanMass);
         m_invMass[i] = 1.0 / m_mass[i];
     }
-    m_thickness =
-        options.thickness > 0 ? options.thickness : 0.25 * computeStats(mesh).meanEdgeLength;
+    m_autoThickness = 0.25 * computeStats(mesh).meanEdgeLength;
+    m_thickness = params.thickness > 0 ? params.thickness : m_autoThickness;
+    m_stats.thickness = m_thickness;
+    m_self = SelfCollision(mesh, m_thickness);
     chooseSubsteps();
     prepareProvot();
     m_stats.substepSweeps = m_substepSweeps;
@@ -643,9 +650,20 @@ void ClothSolver::setParams(const ClothParams& params) {
     validateClothParams(params);
     const bool rest = m_params.restFromStoredMesh;
     const double unit = m_params.metresPerUnit;
+    // Turned on mid-run: the first interval starts now.
+    if (params.selfCollision && !m_params.selfCollision) {
+        m_self.restart(m_x.data());
+        m_substepsSinceCheck = 0;
+    }
     m_params = params;
     m_params.restFromStoredMesh = rest;
     m_params.metresPerUnit = unit;
+    const double thickness = params.thickness > 0 ? params.thickness : m_autoThickness;
+    if (thickness != m_thickness) {
+        m_thickness = thickness;
+        m_stats.thickness = thickness;
+        m_self.setThickness(thickness);
+    }
     chooseSubsteps();
     prepareProvot();
 }
@@ -813,6 +831,32 @@ int ClothSolver::provot(int maxSweeps) {
     return sweep;
 }
 
+void ClothSolver::settleStretch(int maxSweeps) {
+    double* __restrict x = m_x.data();
+    const double s = m_params.stretchRate;
+    const double c = m_params.compressionLimit;
+    const double floorFactor = (c / s) * (c / s) * (1 - 1e-3) / (1 + 1e-3);
+    const ProvotSweep sweepArgs{x,
+                                m_a.data(),
+                                m_b.data(),
+                                m_limit2.data(),
+                                m_invLimit2.data(),
+                                m_rest.data(),
+                                m_pinned.data(),
+                                s,
+                                c,
+                                floorFactor};
+    m_scratch.assign(x, x + 4 * m_n);
+    for (int sweep = 0; sweep < maxSweeps; ++sweep) {
+        ++m_stats.sweepsRun;
+        if (provotSweep(m_options.simd, false, sweepArgs, 0, m_structural, sweep % 2 == 1).worst !=
+            kBeyond)
+            break;
+    }
+    double* xp = m_prev.data();
+    for (size_t k = 0; k < 4 * m_n; ++k) xp[k] += x[k] - m_scratch[k];
+}
+
 void ClothSolver::collide() {
     if (m_colliders.empty()) return;
     const double mu = m_params.friction;
@@ -835,7 +879,7 @@ void ClothSolver::collide() {
     }
 }
 
-void ClothSolver::substep(double h, double damping, int provotSweeps) {
+void ClothSolver::substep(double h, double damping, int provotSweeps, bool selfCheck) {
     accumulateForces(h);
     const double h2 = h * h, keep = 1.0 - damping;
     double* x = m_x.data();
@@ -844,6 +888,19 @@ void ClothSolver::substep(double h, double damping, int provotSweeps) {
     const double* inv = m_invMass.data();
     verlet(m_options.simd, x, xp, f, inv, m_pinned.data(), m_n, h2, keep);
     if (m_options.provot) m_stats.provotSweeps = provot(provotSweeps);
+    // Contacts after Provot's sweeps: before them, the sweeps took every push back as velocity
+    // and a resting pile of cloth gathered energy (a sheet piled on a ball kept 0.5-1 J instead
+    // of 0.1 J).
+    ++m_substepsSinceCheck;
+    if (m_params.selfCollision && selfCheck) {
+        const size_t acted = m_self.solve(m_x.data(), m_prev.data(), m_invMass.data(),
+                                          m_params.friction, m_substepsSinceCheck);
+        m_substepsSinceCheck = 0;
+        // The stretch the pushes left is taken up as a projection (no velocity): left to the
+        // next sub-step's sweeps, it came back as velocity and a pile of cloth gathered energy
+        // until it passed through itself; and the frame still ends within Provot's limit.
+        if (acted > 0 && m_options.provot) settleStretch(m_options.maxProvotSweeps);
+    }
     collide();
     m_time += h;
     if (m_options.afterSubstep) m_options.afterSubstep(*this);
@@ -931,18 +988,60 @@ void ClothSolver::updateWind() {
 
 void ClothSolver::frame() {
     updateWind();
+    if (m_params.selfCollision) m_frameStart.assign(m_x.begin(), m_x.end());
+    // The search for intersections (untangling) runs every kIntersectionSearchEvery frames, and
+    // every frame while the last one found some.
+    if (m_params.selfCollision &&
+        (m_stats.selfIntersecting > 0 || m_stats.frames % kIntersectionSearchEvery == 0))
+        m_self.findIntersections(m_x.data());
     const int n = m_stats.substeps;
     const double h = m_stats.dt;
     // The user's damping is per frame; spread it over the sub-steps.
     const double damping = 1.0 - std::pow(1.0 - m_params.damping, 1.0 / n);
     // Intermediate sub-steps get a few sweeps (what they leave, the next ones take up); the last
     // one runs them to convergence, so every frame ends within the limit.
-    for (int i = 0; i < n; ++i)
+    // Self-collision is checked about every kSubstepsPerCheck sub-steps, evenly spaced, the last
+    // on the frame's last sub-step (see self_collision.h: an interval moves the cloth by a small
+    // share of an edge).
+    // More checks while the cloth moves fast against itself: the interval's motion relative to
+    // the cloth's mean stays within kCheckMotion mean edges (taken from the last frame's).
+    const int checks =
+        std::clamp(std::max(int(std::lround(double(n) / kSubstepsPerCheck)),
+                            int(std::ceil(m_relativeMotion / (kCheckMotion * m_meanRest)))),
+                   1, n);
+    for (int i = 0, next = 1; i < n; ++i) {
+        const bool check = i + 1 == (next * n) / checks;
+        if (check) ++next;
         substep(h, damping,
                 i + 1 == n ? m_options.maxProvotSweeps
-                           : std::min(m_options.maxProvotSweeps, m_substepSweeps));
+                           : std::min(m_options.maxProvotSweeps, m_substepSweeps),
+                check);
+    }
     const double energyBefore = m_stats.kineticEnergy;
     measure(h);
+    m_stats.selfCandidates = m_self.stats().vertexTriangle + m_self.stats().edgeEdge;
+    m_stats.selfContacts = m_self.stats().contacts;
+    if (m_params.selfCollision) {
+        // The largest motion over the frame relative to the mean motion (a cloth falling as a
+        // whole moves nothing against itself).
+        double mean[3] = {0, 0, 0};
+        for (size_t i = 0; i < m_n; ++i)
+            for (int k = 0; k < 3; ++k)
+                mean[k] += m_x[4 * i + size_t(k)] - m_frameStart[4 * i + size_t(k)];
+        for (double& c : mean) c /= double(m_n);
+        double worst = 0;
+        for (size_t i = 0; i < m_n; ++i) {
+            double d2 = 0;
+            for (int k = 0; k < 3; ++k) {
+                const double d = m_x[4 * i + size_t(k)] - m_frameStart[4 * i + size_t(k)] - mean[k];
+                d2 += d * d;
+            }
+            worst = std::max(worst, d2);
+        }
+        m_relativeMotion = std::sqrt(worst);
+    }
+    m_stats.selfChecks = m_self.stats().checks;
+    m_stats.selfIntersecting = m_self.stats().intersecting;
     ++m_stats.frames;
     // The sub-steps' sweeps adapt to the state: one more for the next frame when this one's last
     // sub-step could not bring every spring within kStretchToAdapt · s, one fewer when it

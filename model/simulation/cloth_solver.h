@@ -26,7 +26,9 @@
 // the cloth shrink in its plane where it gathered instead of folding); a compressed spring never
 // asks for extra sweeps (only the planned ones test it), so that floor holds only within a few
 // percent after a sub-step (the curtain: 0.86 L0 at a 0.95 floor). Then colliders push vertices out
-// (with Coulomb-like friction on the tangential motion). Wind is a per-triangle force along the
+// (with Coulomb-like friction on the tangential motion), and the cloth is kept a thickness away
+// from itself and pulled apart where it already passes through itself (simulation/self_collision.h;
+// ClothParams::selfCollision), before the bodies push out. Wind is a per-triangle force along the
 // triangle normal, proportional to the normal component of the wind velocity relative to the
 // triangle and to its area (so the same wind moves a fine and a coarse mesh alike); turbulence adds
 // gusts that vary smoothly in time and space (a few travelling sine waves, no fluid).
@@ -46,6 +48,7 @@
 #include "cloth_param_table.h"
 #include "project_state.h"
 #include "simulation/colliders.h"
+#include "simulation/self_collision.h"
 
 namespace drapery {
 
@@ -78,7 +81,6 @@ struct SolverOptions {
     int maxSubsteps = 400;
     int maxProvotSweeps = 60;
     bool provot = true;          // false: springs only (tests of divergence detection, benchmarks)
-    double thickness = 0.0;      // collider offset; 0: a quarter of the mean edge length
     double substepOverride = 0;  // > 0: force this sub-step (for tests of divergence detection)
     bool simd = true;            // false: the plain loops even where AVX runs (the results are
                                  // bit-identical either way; tests compare them)
@@ -100,6 +102,13 @@ struct SimulationStats {
     long long sweepsRun = 0;    // Provot sweeps since the start (a measure of the work)
     int substepSweeps = 1;  // Provot sweeps planned on each other sub-step, next frame (adaptive)
     double maxSpeed = 0;    // fastest vertex, m/s
+    double thickness = 0;   // the cloth thickness in use, model units
+    // Self-collision: candidate pairs now, contacts resolved since the start, and triangle pairs
+    // found intersecting at the start of the last frame (what untangling works on).
+    size_t selfCandidates = 0;
+    long long selfContacts = 0;
+    long long selfChecks = 0;  // self-collision checks since the start
+    size_t selfIntersecting = 0;
 };
 
 class ClothSolver {
@@ -128,10 +137,13 @@ public:
 private:
     void chooseSubsteps();
     void updateWind();
-    void substep(double h, double damping, int provotSweeps);
+    void substep(double h, double damping, int provotSweeps, bool selfCheck);
     void accumulateForces(double h);
     int provot(int maxSweeps);
     void prepareProvot();
+    // Provot's sweeps as a projection (the history moves too), until no spring is well beyond
+    // its limit: after the last sub-step's contacts.
+    void settleStretch(int maxSweeps);
     void collide();
     void measure(double h);
 
@@ -170,6 +182,11 @@ private:
     std::vector<Vec3> m_wind;      // wind velocity per triangle, this frame
     double m_meanArea = 1;
     double m_thickness = 0;
+    double m_autoThickness = 0;  // a quarter of the mean edge: the thickness when params give 0
+    SelfCollision m_self;
+    std::vector<double> m_frameStart;  // positions at the frame's start (self-collision)
+    double m_relativeMotion = 0;       // the last frame's, for the number of checks
+    int m_substepsSinceCheck = 0;
     // The model's unit in metres, and the areal density in kg per square model unit: the solver
     // works in model units with gravity and wind converted, so a mesh in millimetres hangs as
     // the same cloth in metres would (fixed at construction, like the rest-shape choice).

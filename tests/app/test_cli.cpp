@@ -90,7 +90,17 @@ private slots:
                 QVERIFY2(r.status == 0, (std::string(spec.flag) + ": " + r.err).c_str());
             }
         }
-        QCOMPARE(refused, 16);  // eight flags, both sides
+        QCOMPARE(refused, 18);  // nine flags, both sides
+        // --self-collision takes on or off, and says so.
+        const Run self =
+            cli({"simulate", sheet, "-o", out, "--steps", "1", "--self-collision", "maybe"});
+        QCOMPARE(self.status, 2);
+        QVERIFY2(self.err.find("--self-collision must be on or off") != std::string::npos,
+                 self.err.c_str());
+        const Run off = cli(
+            {"simulate", sheet, "-o", out, "--steps", "1", "--self-collision", "off", "--json"});
+        QCOMPARE(off.status, 0);
+        QVERIFY2(off.out.find("\"selfCollision\": false") != std::string::npos, off.out.c_str());
         // The wind's speed (--wind x,y,z) is checked against the same table.
         const Run wind = cli({"simulate", sheet, "-o", out, "--steps", "1", "--wind", "0,0,150"});
         QCOMPARE(wind.status, 2);

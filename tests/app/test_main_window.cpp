@@ -266,7 +266,8 @@ private slots:
                                                               {"damping", "Damping"},
                                                               {"friction", "Friction"},
                                                               {"windStrength", "WindStrength"},
-                                                              {"turbulence", "Turbulence"}};
+                                                              {"turbulence", "Turbulence"},
+                                                              {"thickness", "Thickness"}};
         for (const auto& [key, name] : fields) {
             const ClothParamSpec& spec = clothParam(key);
             auto* box = panel->findChild<QDoubleSpinBox*>(name);
@@ -286,6 +287,16 @@ private slots:
                  SimulationPanel::sliderFromK(5000));
         w->document()->undoStack()->undo();
         QCOMPARE(k->value(), ClothParams{}.k);
+        // Self-collision: on by default, and turning it off is one undoable step.
+        auto* self = panel->findChild<QCheckBox*>("SelfCollision");
+        QVERIFY(self);
+        QVERIFY(self->isChecked());
+        self->setChecked(false);
+        QVERIFY(!w->document()->state().cloth.selfCollision);
+        QCOMPARE(w->document()->undoStack()->count(), steps + 1);
+        w->document()->undoStack()->undo();
+        QVERIFY(w->document()->state().cloth.selfCollision);
+        QVERIFY(self->isChecked());
     }
 
     void brushesShowTheirReach() {

@@ -298,16 +298,21 @@ double maxStretch(const ClothMesh& mesh, const std::vector<Vec3>& p) {
 // the largest at the end of any of those frames, for Drapery and Bullet alike.
 constexpr int kClothFrames = 150;
 
+// selfCollision: off in the frames compared with Bullet's soft body (it has none either) and in
+// the baseline BM_ClothFrame, on in BM_ClothFrameSelfCollision*.
 void runFrames(benchmark::State& state, bool colliders,
-               double stretchRate = ClothParams{}.stretchRate, double k = ClothParams{}.k) {
+               double stretchRate = ClothParams{}.stretchRate, double k = ClothParams{}.k,
+               bool selfCollision = false) {
     const DefaultModel skirt = makeDefaultSkirt();
     ClothParams params;
+    params.selfCollision = selfCollision;
     params.stretchRate = stretchRate;
     params.k = k;
     params.bend = k * ClothParams{}.bend / ClothParams{}.k;
     ClothSolver solver(skirt.mesh, params, colliders ? skirt.colliders : std::vector<Collider>{});
     for (int i = 0; i < 30; ++i) solver.frame();  // past the first fall
     const long long sweepsBefore = solver.stats().sweepsRun;
+    const long long checksBefore = solver.stats().selfChecks;
     double worst = 1;  // the largest stretch at the end of a timed frame
     for (auto _ : state) {
         solver.frame();
@@ -321,6 +326,11 @@ void runFrames(benchmark::State& state, bool colliders,
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
     state.counters["maxStretch"] = worst;
     state.counters["sweeps"] = solver.stats().substepSweeps;
+    if (selfCollision) {
+        state.counters["self_candidates"] = double(solver.stats().selfCandidates);
+        state.counters["self_checks_per_frame"] = double(solver.stats().selfChecks - checksBefore) /
+                                                  double(std::max<int64_t>(state.iterations(), 1));
+    }
 }
 
 }  // namespace
@@ -330,6 +340,12 @@ static void BM_ClothFrame(benchmark::State& state) {
     runFrames(state, false);
 }
 BENCHMARK(BM_ClothFrame)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
+
+// The same frames with self-collision on (issue 24's bar: at most 1.5 x BM_ClothFrame).
+static void BM_ClothFrameSelfCollision(benchmark::State& state) {
+    runFrames(state, false, ClothParams{}.stretchRate, ClothParams{}.k, true);
+}
+BENCHMARK(BM_ClothFrameSelfCollision)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
 
 // The same at s = 1.07, about Bullet's stretch (its worst frame ends just over Bullet's, so the
 // comparison at equal or smaller stretch takes s 1.065 or 1.06).
@@ -362,6 +378,14 @@ static void BM_ClothFrameWithBodies(benchmark::State& state) {
     runFrames(state, true);
 }
 BENCHMARK(BM_ClothFrameWithBodies)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
+
+// With the bodies and self-collision, as the editor runs it at its defaults.
+static void BM_ClothFrameSelfCollisionWithBodies(benchmark::State& state) {
+    runFrames(state, true, ClothParams{}.stretchRate, ClothParams{}.k, true);
+}
+BENCHMARK(BM_ClothFrameSelfCollisionWithBodies)
+    ->Iterations(kClothFrames)
+    ->Unit(benchmark::kMillisecond);
 
 // The peer: Bullet's soft body on the same mesh, waist pinned, gravity, bending links, one frame
 // of 1/60 s as one internal step with state.range(0) position iterations (Drapery runs its
