@@ -520,6 +520,27 @@ void SelfCollision::candidates(const double* x, const double* start, double reac
     m_ee.clear();
     m_vtNear.clear();
     m_eeNear.clear();
+    // A vertex's box over the interval grown by half the reach, as the triangles' (refit): a
+    // cheap test before the exact distances.
+    const double half = 0.5 * reach;
+    auto sweptBox = [&](uint32_t v) {
+        Box b;
+        for (int k = 0; k < 3; ++k) {
+            const double p = x[4 * size_t(v) + size_t(k)], q = start[4 * size_t(v) + size_t(k)];
+            b.lo[k] = std::min(p, q) - half;
+            b.hi[k] = std::max(p, q) + half;
+        }
+        return b;
+    };
+    auto edgeBox = [&](const uint32_t* e) {
+        Box b = sweptBox(e[0]);
+        const Box c = sweptBox(e[1]);
+        for (int k = 0; k < 3; ++k) {
+            b.lo[k] = std::min(b.lo[k], c.lo[k]);
+            b.hi[k] = std::max(b.hi[k], c.hi[k]);
+        }
+        return b;
+    };
     for (const auto& [t1, t2] : m_pairs) {
         const uint32_t* u1 = m_tris.data() + 3 * size_t(t1);
         const uint32_t* u2 = m_tris.data() + 3 * size_t(t2);
@@ -528,6 +549,7 @@ void SelfCollision::candidates(const double* x, const double* start, double reac
             for (int q = 0; q < 3; ++q) near = near || u1[p] == u2[q];
         auto& vt = near ? m_vtNear : m_vt;
         auto& ee = near ? m_eeNear : m_ee;
+        const double base = near ? kNearThickness * reach : reach;
         for (int side = 0; side < 2; ++side) {
             const uint32_t a = side ? t2 : t1, b = side ? t1 : t2;
             const uint32_t* tb = m_tris.data() + 3 * size_t(b);
@@ -535,7 +557,9 @@ void SelfCollision::candidates(const double* x, const double* start, double reac
             for (int c = 0; c < 3; ++c) {
                 const uint32_t v = m_tris[3 * size_t(a) + size_t(c)];
                 if (v == tb[0] || v == tb[1] || v == tb[2]) continue;
-                const double r = reach + motion[v] + triMotion;
+                const Box vb = sweptBox(v);
+                if (!overlapping(vb.lo, vb.hi, m_triBox[b].lo, m_triBox[b].hi)) continue;
+                const double r = base + motion[v] + triMotion;
                 if (pointTriangleDistance2(at(x, v), at(x, tb[0]), at(x, tb[1]), at(x, tb[2])) <
                     r * r)
                     vt.emplace_back(v, b);
@@ -548,7 +572,9 @@ void SelfCollision::candidates(const double* x, const double* start, double reac
                 const uint32_t e2 = m_triEdges[3 * size_t(t2) + size_t(d)];
                 const uint32_t* j = m_edges.data() + 2 * size_t(e2);
                 if (i[0] == j[0] || i[0] == j[1] || i[1] == j[0] || i[1] == j[1]) continue;
-                const double r = reach + std::max(motion[i[0]], motion[i[1]]) +
+                const Box bi = edgeBox(i), bj = edgeBox(j);
+                if (!overlapping(bi.lo, bi.hi, bj.lo, bj.hi)) continue;
+                const double r = base + std::max(motion[i[0]], motion[i[1]]) +
                                  std::max(motion[j[0]], motion[j[1]]);
                 if (segmentDistance2(at(x, i[0]), at(x, i[1]), at(x, j[0]), at(x, j[1])) < r * r)
                     ee.emplace_back(std::min(e1, e2), std::max(e1, e2));
