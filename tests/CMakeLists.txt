@@ -29,6 +29,9 @@ drapery_test(test_commands SOURCES commands/test_commands.cpp
 # sheet they are drawn on, and stay editable through simulation runs); two tests at a time need
 # more than Qt Test's five-minute watchdog.
 set_property(TEST test_commands APPEND PROPERTY ENVIRONMENT QTEST_FUNCTION_TIMEOUT=1200000)
+# Several skirt simulations in one test function, with self-collision on: beyond Qt Test's
+# default 5 minutes under the sanitizers.
+set_property(TEST test_simulation APPEND PROPERTY ENVIRONMENT QTEST_FUNCTION_TIMEOUT=1200000)
 drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(test_cli PRIVATE DRAPERY_CLI_PATH="$<TARGET_FILE:drapery-cli>")
 add_dependencies(test_cli drapery-cli)

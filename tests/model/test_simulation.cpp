@@ -454,8 +454,8 @@ private slots:
 
     // The "after every step": checked after every sub-step (each Verlet step with its
     // Provot sweeps), not only at the ends of frames. With self-collision the sub-steps that
-    // resolve contacts may push a spring past the limit until the next sweeps (the frame's last
-    // takes it up as a projection): then the frames' ends are checked.
+    // resolve contacts settle the stretch the pushes leave (as a projection), but not the
+    // compression: a push may squeeze a spring below the floor until the next sweeps.
     void provotLimitHoldsAfterEverySubstep() {
         auto check = [](const ClothMesh& m, const std::vector<Collider>& bodies, double k, double s,
                         int frames, const char* what, bool self = false) {
@@ -490,7 +490,7 @@ private slots:
             for (int i = 0; i < frames; ++i) {
                 solver.frame();
                 worst = std::max(worst, solver.stats().maxStretch);
-                QVERIFY2((self ? worst : worstSubstep) <= s * 1.01,
+                QVERIFY2(worstSubstep <= s * 1.01,
                          qPrintable(QString("%1, k %2, s %3: frame %4 stretch %5")
                                         .arg(what)
                                         .arg(k)
