@@ -790,8 +790,8 @@ size_t SelfCollision::solve(double* x, double* prev, const double* invMass, doub
         }
         return now;
     };
-    // Neighbouring triangles (sharing a corner) keep only a sliver of the thickness: a crease
-    // may close up to it (a fold's ridge is sharper than the thickness), not through it.
+    // Neighbouring triangles (sharing a corner) keep only half the thickness: a crease may close
+    // up to it (a fold's ridge is sharper than the thickness), not through it.
     const double hNear = kNearThickness * h;
     for (int pass = 0; pass < kPasses; ++pass) {
         const size_t now = vertexTriangles(m_vt, h) + vertexTriangles(m_vtNear, hNear) +

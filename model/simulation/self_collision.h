@@ -12,7 +12,7 @@
 // within the interval since the last check (its signed distance changed sign where, with the
 // motion taken as linear, the vertex was over the triangle or the edges met) is put back on the
 // side it started on: the continuous part of the test. Triangles that share a corner keep only
-// a tenth of the thickness (a crease may close, not fold through), and where the mesh is finer
+// half the thickness (a crease may close, not fold through), and where the mesh is finer
 // than its mean the thickness shrinks with its edges (a fold built at its own resolution).
 //
 // Broad phase: a bounding-volume hierarchy over the triangles, built once on the rest shape and
@@ -113,7 +113,7 @@ private:
     std::vector<double> m_motion;     // per vertex, over the interval (candidates)
     // Found by the traversal: triangle pairs whose boxes overlap, then the contact candidates.
     std::vector<std::pair<uint32_t, uint32_t>> m_pairs, m_vt, m_ee;
-    // The same from triangles that share a corner (kept apart only by a sliver).
+    // The same from triangles that share a corner (kept apart by half the thickness).
     std::vector<std::pair<uint32_t, uint32_t>> m_vtNear, m_eeNear, m_scratchPairs;
     // Untangling: vertices left out of the proximity tests (1), and the crossing edges to draw
     // back: the mover goes through the triangle to the keeper's side.
