@@ -154,6 +154,23 @@ double layerGap(const ClothMesh& mesh, const std::vector<Vec3>& p, const std::ve
     return least;
 }
 
+Collider sphereBody(const Vec3& centre, double radius) {
+    Collider c;
+    c.type = ColliderType::Sphere;
+    c.a = centre;
+    c.radius = radius;
+    return c;
+}
+
+// The ground: the plane y = 0, facing up.
+Collider groundPlane() {
+    Collider c;
+    c.type = ColliderType::Plane;
+    c.a = Vec3(0, 0, 0);
+    c.b = Vec3(0, 1, 0);
+    return c;
+}
+
 ClothMesh withPositions(const ClothMesh& mesh, const std::vector<Vec3>& p) {
     ClothMesh m = mesh;
     setPositions(m, p);
@@ -303,15 +320,7 @@ private slots:
         ClothMesh sheet = horizontalSheet(40, 0.025, 0.6);
         for (auto v : sheet.vertices()) sheet.set_point(v, sheet.point(v) - Vec3(0.5, 0, 0.5));
         sheet.setRestFromCurrent();
-        Collider ball;
-        ball.type = ColliderType::Sphere;
-        ball.a = Vec3(0.1, 0.2, 0.05);
-        ball.radius = 0.2;
-        Collider ground;
-        ground.type = ColliderType::Plane;
-        ground.a = Vec3(0, 0, 0);
-        ground.b = Vec3(0, 1, 0);
-        const std::vector<Collider> bodies{ball, ground};
+        const std::vector<Collider> bodies{sphereBody(Vec3(0.1, 0.2, 0.05), 0.2), groundPlane()};
         // (At a tenth of the default bending stiffness the sheet creases at single vertices,
         // sharper than its edges, and some of those creases fold through: docs/NOTES.md.)
         const ClothParams p;
@@ -726,10 +735,7 @@ private slots:
     void noVertexEndsInsideABody() {
         // A sheet dropped onto a sphere, a capsule, and a mesh body over a ground plane.
         const ClothMesh m = horizontalSheet(20, 0.05, 0.6);
-        Collider sphere;
-        sphere.type = ColliderType::Sphere;
-        sphere.a = Vec3(0.5, 0.3, 0.5);
-        sphere.radius = 0.2;
+        const Collider sphere = sphereBody(Vec3(0.5, 0.3, 0.5), 0.2);
         Collider capsule;
         capsule.type = ColliderType::Capsule;
         capsule.a = Vec3(0.1, 0.2, 0.2);
@@ -741,11 +747,7 @@ private slots:
         const MeshSnapshot bs = takeSnapshot(ball);
         for (const Vec3& q : bs.points) body.points.push_back(q + Vec3(0.5, 0.15, 0.85));
         body.faces = bs.faces;
-        Collider ground;
-        ground.type = ColliderType::Plane;
-        ground.a = Vec3(0, 0, 0);
-        ground.b = Vec3(0, 1, 0);
-        const std::vector<Collider> colliders{sphere, capsule, body, ground};
+        const std::vector<Collider> colliders{sphere, capsule, body, groundPlane()};
         ClothParams params;
         params.thickness = 0.01;
         SimulationStats stats;
