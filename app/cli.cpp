@@ -679,6 +679,7 @@ int cmdSimulate(const Args& a) {
                               {"selfCollision", doc.state().cloth.selfCollision},
                               {"selfContacts", double(stats.selfContacts)},
                               {"selfIntersecting", double(stats.selfIntersecting)},
+                              {"bodyContacts", double(stats.bodyContacts)},
                               {"seconds", seconds}});
     return 0;
 }

@@ -19,7 +19,9 @@ add_library(drapery_core STATIC
   folds/eraser.cpp folds/eraser.h
   simulation/colliders.cpp simulation/colliders.h
   simulation/cloth_solver.cpp simulation/cloth_solver.h
+  simulation/contact.cpp simulation/contact.h
   simulation/self_collision.cpp simulation/self_collision.h
+  simulation/body_contacts.cpp simulation/body_contacts.h
   io/atomic_file.cpp io/atomic_file.h
   io/mesh_io.cpp io/mesh_io.h
   io/om_reader.cpp io/om_reader.h

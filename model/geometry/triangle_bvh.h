@@ -46,7 +46,13 @@ public:
     // Whether anything lies on the ray within [tMin, tMax] (stops at the first hit found).
     bool occluded(const Vec3& origin, const Vec3& dir, double tMin, double tMax) const;
 
+    // Calls visit(triangle) for each triangle whose bounding box overlaps the box [lo, hi], in
+    // the tree's fixed order.
+    template <class Visit>
+    void overlapping(const Vec3& lo, const Vec3& hi, Visit&& visit) const;
+
     const std::vector<Vec3>& points() const { return m_points; }
+    size_t size() const { return m_tris.size(); }
     const std::array<uint32_t, 3>& triangle(int i) const { return m_tris[size_t(i)]; }
 
 private:
@@ -66,6 +72,37 @@ private:
     std::vector<uint32_t> m_order;
     std::vector<Node> m_nodes;
 };
+
+template <class Visit>
+void TriangleBvh::overlapping(const Vec3& lo, const Vec3& hi, Visit&& visit) const {
+    if (m_nodes.empty()) return;
+    auto apart = [&](const Vec3& a, const Vec3& b) {
+        return a[0] > hi[0] || a[1] > hi[1] || a[2] > hi[2] || b[0] < lo[0] || b[1] < lo[1] ||
+               b[2] < lo[2];
+    };
+    int32_t stack[128];
+    int sp = 0;
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const Node& n = m_nodes[size_t(stack[--sp])];
+        if (apart(n.lo, n.hi)) continue;
+        if (n.left >= 0) {
+            // Depth is capped at 61 when the tree is built, so the stack cannot overflow.
+            stack[sp++] = n.right;
+            stack[sp++] = n.left;
+            continue;
+        }
+        for (uint32_t i = n.first; i < n.first + n.count; ++i) {
+            const auto& t = m_tris[m_order[i]];
+            Vec3 a = m_points[t[0]], b = a;
+            for (int c = 1; c < 3; ++c) {
+                a.minimize(m_points[t[size_t(c)]]);
+                b.maximize(m_points[t[size_t(c)]]);
+            }
+            if (!apart(a, b)) visit(m_order[i]);
+        }
+    }
+}
 
 // The closest point to p on segment a-b, as its parameter t in [0, 1] (0 for a segment of length
 // zero).

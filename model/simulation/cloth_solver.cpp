@@ -641,6 +641,7 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params,
     m_thickness = params.thickness > 0 ? params.thickness : m_autoThickness;
     m_stats.thickness = m_thickness;
     m_self = SelfCollision(mesh, m_thickness);
+    m_bodies = BodyContacts(mesh, colliders, m_colliders, m_thickness);
     chooseSubsteps();
     prepareProvot();
     m_stats.substepSweeps = m_substepSweeps;
@@ -663,6 +664,7 @@ void ClothSolver::setParams(const ClothParams& params) {
         m_thickness = thickness;
         m_stats.thickness = thickness;
         m_self.setThickness(thickness);
+        m_bodies.setThickness(thickness);
     }
     chooseSubsteps();
     prepareProvot();
@@ -892,14 +894,31 @@ void ClothSolver::substep(double h, double damping, int provotSweeps, bool selfC
     // and a resting pile of cloth gathered energy (a sheet piled on a ball kept 0.5-1 J instead
     // of 0.1 J).
     ++m_substepsSinceCheck;
-    if (m_params.selfCollision && selfCheck) {
-        const size_t acted = m_self.solve(m_x.data(), m_prev.data(), m_invMass.data(),
-                                          m_params.friction, m_substepsSinceCheck);
-        m_substepsSinceCheck = 0;
+    if (selfCheck && (m_params.selfCollision || !m_bodies.empty())) {
+        size_t acted = 0;
+        if (m_params.selfCollision)
+            acted += m_self.solve(m_x.data(), m_prev.data(), m_invMass.data(), m_params.friction,
+                                  m_substepsSinceCheck);
+        // Body meshes' thin features and corners, at the same checks (body_contacts.h).
+        if (!m_bodies.empty())
+            acted += m_bodies.solve(m_x.data(), m_prev.data(), m_invMass.data(), m_thickness,
+                                    m_params.friction, m_substepsSinceCheck);
         // The stretch the pushes left is taken up as a projection (no velocity): left to the
         // next sub-step's sweeps, it came back as velocity and a pile of cloth gathered energy
         // until it passed through itself; and the frame still ends within Provot's limit.
-        if (acted > 0 && m_options.provot) settleStretch(m_options.maxProvotSweeps);
+        if (acted > 0 && m_options.provot) {
+            settleStretch(m_options.maxProvotSweeps);
+            // A body's corner or edge holds the cloth up against those sweeps: they pulled it
+            // back through the corner.
+            if (!m_bodies.empty())
+                m_bodies.enforce(m_x.data(), m_prev.data(), m_invMass.data(), m_thickness,
+                                 m_params.friction, m_substepsSinceCheck);
+        }
+        m_bodies.restart(m_x.data());
+        m_substepsSinceCheck = 0;
+    } else if (!m_bodies.empty()) {
+        m_bodies.enforce(m_x.data(), m_prev.data(), m_invMass.data(), m_thickness,
+                         m_params.friction, m_substepsSinceCheck);
     }
     collide();
     m_time += h;
@@ -1042,6 +1061,8 @@ void ClothSolver::frame() {
     }
     m_stats.selfChecks = m_self.stats().checks;
     m_stats.selfIntersecting = m_self.stats().intersecting;
+    m_stats.bodyContacts = m_bodies.stats().contacts;
+    m_stats.bodyCandidates = m_bodies.stats().candidates;
     ++m_stats.frames;
     // The sub-steps' sweeps adapt to the state: one more for the next frame when this one's last
     // sub-step could not bring every spring within kStretchToAdapt · s, one fewer when it

@@ -28,10 +28,11 @@
 // percent after a sub-step (the curtain: 0.86 L0 at a 0.95 floor). Then colliders push vertices out
 // (with Coulomb-like friction on the tangential motion), and the cloth is kept a thickness away
 // from itself and pulled apart where it already passes through itself (simulation/self_collision.h;
-// ClothParams::selfCollision), before the bodies push out. Wind is a per-triangle force along the
-// triangle normal, proportional to the normal component of the wind velocity relative to the
-// triangle and to its area (so the same wind moves a fine and a coarse mesh alike); turbulence adds
-// gusts that vary smoothly in time and space (a few travelling sine waves, no fluid).
+// ClothParams::selfCollision) and off the triangles of body meshes where their distance grids are
+// too coarse (simulation/body_contacts.h), before the bodies push out. Wind is a per-triangle force
+// along the triangle normal, proportional to the normal component of the wind velocity relative to
+// the triangle and to its area (so the same wind moves a fine and a coarse mesh alike); turbulence
+// adds gusts that vary smoothly in time and space (a few travelling sine waves, no fluid).
 //
 // The mesh may be in any length unit (ClothParams::metresPerUnit): the solver keeps positions in
 // model units and converts gravity, wind and the areal density, so the motion is the metre
@@ -47,6 +48,7 @@
 
 #include "cloth_param_table.h"
 #include "project_state.h"
+#include "simulation/body_contacts.h"
 #include "simulation/colliders.h"
 #include "simulation/self_collision.h"
 
@@ -109,6 +111,8 @@ struct SimulationStats {
     long long selfContacts = 0;
     long long selfChecks = 0;  // self-collision checks since the start
     size_t selfIntersecting = 0;
+    long long bodyContacts = 0;  // exact contacts with body meshes since the start
+    size_t bodyCandidates = 0;   // pairs with body meshes' triangles at the last check
 };
 
 class ClothSolver {
@@ -184,6 +188,7 @@ private:
     double m_thickness = 0;
     double m_autoThickness = 0;  // a quarter of the mean edge: the thickness when params give 0
     SelfCollision m_self;
+    BodyContacts m_bodies;
     std::vector<double> m_frameStart;  // positions at the frame's start (self-collision)
     double m_relativeMotion = 0;       // the last frame's, for the number of checks
     int m_substepsSinceCheck = 0;

@@ -9,8 +9,6 @@
 
 namespace drapery {
 
-namespace {}  // namespace
-
 ColliderSet::ColliderSet(const std::vector<Collider>& colliders, int G) {
     for (const Collider& c : colliders) {
         if (!c.enabled) continue;
@@ -182,6 +180,12 @@ double ColliderSet::distance(const Vec3& p) const {
     double best = std::numeric_limits<double>::infinity();
     for (const Body& b : m_bodies) best = std::min(best, bodyDistance(b, p, nullptr));
     return best;
+}
+
+double ColliderSet::meshGridDistance(size_t i, const Vec3& p) const {
+    for (const Body& b : m_bodies)
+        if (b.type == ColliderType::Mesh && i-- == 0) return gridDistance(b, p, nullptr);
+    return std::numeric_limits<double>::infinity();
 }
 
 }  // namespace drapery

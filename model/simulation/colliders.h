@@ -39,6 +39,10 @@ public:
     bool resolve(const Vec3& p, double thickness, Vec3& normal, double& depth) const;
     // Signed distance to the nearest body (positive outside); +inf with no bodies.
     double distance(const Vec3& p) const;
+    // The distance grid of the i-th enabled mesh body (in the colliders' order) at p, as the
+    // push-out sees it (+inf outside its grid); where it differs from the true distance, the
+    // grid is too coarse for the body there (simulation/body_contacts.h).
+    double meshGridDistance(size_t i, const Vec3& p) const;
 
 private:
     struct Body {

@@ -7,17 +7,17 @@
 #include <limits>
 
 #include "mesh/mesh_stats.h"
+#include "simulation/contact.h"
 
 namespace drapery {
+
+using namespace contact;
 
 namespace {
 
 // Passes over the candidates per sub-step at most (they end early once none acts): a vertex held
 // by two contacts at once needs a few Gauss-Seidel rounds to satisfy both.
 constexpr int kPasses = 8;
-// A vertex counts as over a triangle when its barycentric weights are all above -kInside; the
-// edge-edge test takes what lies just outside.
-constexpr double kInside = 1e-3;
 // Triangles per leaf of the hierarchy.
 constexpr uint32_t kLeafSize = 8;
 // A node counts as flat when its normals lie within acos(kFlatCos) (a little under 90°) of one
@@ -27,119 +27,6 @@ constexpr double kFlatCos = 0.02;
 constexpr double kNearThickness = 0.5;
 // An untangling push moves a vertex at most this share of the mean edge per sub-step.
 constexpr double kUntangleStep = 0.25;
-
-struct P3 {
-    double x, y, z;
-};
-inline P3 at(const double* p, uint32_t v) {
-    return {p[4 * size_t(v)], p[4 * size_t(v) + 1], p[4 * size_t(v) + 2]};
-}
-inline P3 operator-(P3 a, P3 b) {
-    return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-inline P3 operator+(P3 a, P3 b) {
-    return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
-inline P3 operator*(double s, P3 a) {
-    return {s * a.x, s * a.y, s * a.z};
-}
-inline double dot(P3 a, P3 b) {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-inline P3 cross(P3 a, P3 b) {
-    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-inline void add(double* p, uint32_t v, double s, P3 d) {
-    p[4 * size_t(v)] += s * d.x;
-    p[4 * size_t(v) + 1] += s * d.y;
-    p[4 * size_t(v) + 2] += s * d.z;
-}
-
-// Barycentric weights of p's projection onto the plane of triangle (a, b, c); false for a
-// degenerate triangle.
-bool barycentric(P3 p, P3 a, P3 b, P3 c, double w[3]) {
-    const P3 e0 = b - a, e1 = c - a, vp = p - a;
-    const double d00 = dot(e0, e0), d01 = dot(e0, e1), d11 = dot(e1, e1);
-    const double d20 = dot(vp, e0), d21 = dot(vp, e1);
-    const double den = d00 * d11 - d01 * d01;
-    if (!(den > 1e-30 * d00 * d11)) return false;
-    w[1] = (d11 * d20 - d01 * d21) / den;
-    w[2] = (d00 * d21 - d01 * d20) / den;
-    w[0] = 1.0 - w[1] - w[2];
-    return true;
-}
-
-// Closest points of segments p0p1 and q0q1: parameters s, t in [0, 1]; false when parallel.
-bool closestOnSegments(P3 p0, P3 p1, P3 q0, P3 q1, double& s, double& t) {
-    const P3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-    const double a = dot(d1, d1), e = dot(d2, d2), f = dot(d2, r);
-    const double c = dot(d1, r), b = dot(d1, d2);
-    const double den = a * e - b * b;
-    if (!(den > 1e-12 * a * e)) return false;
-    s = std::clamp((b * f - c * e) / den, 0.0, 1.0);
-    t = (b * s + f) / e;
-    if (t < 0) {
-        t = 0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-    } else if (t > 1) {
-        t = 1;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-    }
-    return true;
-}
-
-// Squared distance from p to triangle abc (Ericson, "Real-Time Collision Detection", 5.1.5: the
-// closest point by the Voronoi region of p).
-double pointTriangleDistance2(P3 p, P3 a, P3 b, P3 c) {
-    const P3 ab = b - a, ac = c - a, ap = p - a;
-    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-    auto dist2 = [&](P3 q) { return dot(p - q, p - q); };
-    if (d1 <= 0 && d2 <= 0) return dist2(a);
-    const P3 bp = p - b;
-    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-    if (d3 >= 0 && d4 <= d3) return dist2(b);
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) return dist2(a + (d1 / (d1 - d3)) * ab);
-    const P3 cp = p - c;
-    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-    if (d6 >= 0 && d5 <= d6) return dist2(c);
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) return dist2(a + (d2 / (d2 - d6)) * ac);
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
-        return dist2(b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b));
-    const double den = 1.0 / (va + vb + vc);
-    return dist2(a + (vb * den) * ab + (vc * den) * ac);
-}
-
-// Squared distance between segments p0p1 and q0q1.
-double segmentDistance2(P3 p0, P3 p1, P3 q0, P3 q1) {
-    double s, t;
-    if (!closestOnSegments(p0, p1, q0, q1, s, t)) {
-        // Parallel: the least of the four end-to-segment distances.
-        auto toSegment = [](P3 p, P3 a, P3 b) {
-            const P3 ab = b - a;
-            const double l = dot(ab, ab);
-            const double u = l > 0 ? std::clamp(dot(p - a, ab) / l, 0.0, 1.0) : 0.0;
-            const P3 d = p - (a + u * ab);
-            return dot(d, d);
-        };
-        return std::min({toSegment(p0, q0, q1), toSegment(p1, q0, q1), toSegment(q0, p0, p1),
-                         toSegment(q1, p0, p1)});
-    }
-    const P3 d = ((1 - s) * p0 + s * p1) - ((1 - t) * q0 + t * q1);
-    return dot(d, d);
-}
-
-// Whether segment pq passes through the inside of triangle abc (touching does not count).
-bool segmentCrossesTriangle(P3 p, P3 q, P3 a, P3 b, P3 c) {
-    const P3 n = cross(b - a, c - a);
-    const double dp = dot(p - a, n), dq = dot(q - a, n);
-    if (!(dp * dq < 0)) return false;
-    const P3 x = p + (dp / (dp - dq)) * (q - p);
-    return dot(cross(b - a, x - a), n) > 0 && dot(cross(c - b, x - b), n) > 0 &&
-           dot(cross(a - c, x - c), n) > 0;
-}
 
 }  // namespace
 
@@ -638,45 +525,7 @@ size_t SelfCollision::solve(double* x, double* prev, const double* invMass, doub
         }
         ++acted;
     }
-    // One contact: points with weights g[k] (the first group on the +dir side) are parted to the
-    // thickness along dir, then their approaching normal velocity is removed and the tangential
-    // one cut by friction (velocity = x - prev).
-    // One contact: points with weights g[k] (the first group on the +dir side) are parted to the
-    // thickness along dir. What the interval's motion brought in (pen - old) is undone as
-    // velocity, its parting speed spread over the interval (x moves, the history keeps: an
-    // undamped push of a whole interval's approach within one sub-step makes the cloth jitter,
-    // and a push of the positions and the history alike pumps energy in against the springs);
-    // an overlap already there at the interval's start (old) is moved out without a kick. The
-    // tangential motion is cut by friction (velocity = x - prev).
-    const double spread = 1.0 / std::max(1, substeps);
-    auto resolve = [&](const uint32_t* ids, const double* g, int count, P3 dir, double pen,
-                       double old) {
-        double den = 0;
-        for (int k = 0; k < count; ++k) den += g[k] * g[k] * invMass[ids[k]];
-        if (!(den > 0)) return false;
-        old = std::clamp(old, 0.0, pen);
-        P3 vel{0, 0, 0};
-        for (int k = 0; k < count; ++k) {
-            const double wk = g[k] * invMass[ids[k]] / den;
-            add(x, ids[k], wk * pen, dir);
-            add(prev, ids[k], wk * old, dir);
-            vel = vel + g[k] * (at(x, ids[k]) - at(prev, ids[k]));
-        }
-        const double vn = dot(vel, dir);
-        const double limit = (pen - old) * spread;
-        const double change = vn > limit ? limit - vn : (vn < 0 ? -vn : 0.0);
-        P3 vt = vel - vn * dir;
-        const double vtl = std::sqrt(dot(vt, vt));
-        const double cut = vtl > 0 ? std::min(mu * (pen - old), vtl) / vtl : 0.0;
-        for (int k = 0; k < count; ++k) {
-            const double wk = g[k] * invMass[ids[k]] / den;
-            // prev -= w change dir changes the normal velocity by change; prev += w cut vt
-            // lowers the tangential one.
-            add(prev, ids[k], -wk * change, dir);
-            add(prev, ids[k], wk * cut, vt);
-        }
-        return true;
-    };
+    const Response resolve{x, prev, invMass, mu, 1.0 / std::max(1, substeps)};
     // The contacts of one list at thickness h.
     const double* scale = m_scale.data();
     auto vertexTriangles = [&](const std::vector<std::pair<uint32_t, uint32_t>>& list,
@@ -718,7 +567,7 @@ size_t SelfCollision::solve(double* x, double* prev, const double* invMass, doub
             const double side = crossed ? (d0 > 0 ? 1.0 : -1.0)
                                         : (d != 0 ? (d > 0 ? 1.0 : -1.0) : (d0 >= 0 ? 1.0 : -1.0));
             const double pen = h - side * d;
-            if (pen <= 0) continue;
+            if (pen <= kSlack * h) continue;
             const uint32_t ids[4] = {v, t[0], t[1], t[2]};
             const double g[4] = {1.0, -std::clamp(w[0], 0.0, 1.0), -std::clamp(w[1], 0.0, 1.0),
                                  -std::clamp(w[2], 0.0, 1.0)};
@@ -783,7 +632,7 @@ size_t SelfCollision::solve(double* x, double* prev, const double* invMass, doub
                 const P3 g0 = ((1 - s) * s0 + s * s1) - ((1 - u) * r0 + u * r1);
                 old = h - std::sqrt(dot(g0, g0));
             }
-            if (pen <= 0) continue;
+            if (pen <= kSlack * h) continue;
             const uint32_t ids[4] = {i0, i1, j0, j1};
             const double g[4] = {1 - s, s, -(1 - u), -u};
             now += resolve(ids, g, 4, dir, pen, old) ? 1 : 0;

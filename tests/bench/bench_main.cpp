@@ -302,8 +302,29 @@ constexpr int kClothFrames = 150;
 // the baseline BM_ClothFrame, on in BM_ClothFrameSelfCollision*.
 void runFrames(benchmark::State& state, bool colliders,
                double stretchRate = ClothParams{}.stretchRate, double k = ClothParams{}.k,
-               bool selfCollision = false) {
-    const DefaultModel skirt = makeDefaultSkirt();
+               bool selfCollision = false, bool meshBodies = false) {
+    DefaultModel skirt = makeDefaultSkirt();
+    if (meshBodies)
+        // The same bodies as triangle meshes with even triangles at the cloth's edge length (as
+        // a scanned body has): a distance grid each, and the exact contacts with their
+        // triangles.
+        for (Collider& c : skirt.colliders) {
+            if (c.type == ColliderType::Plane) continue;
+            const ColliderSurface surface = colliderSurface(c, 1.0);
+            ClothMesh body;
+            std::vector<VertexHandle> v;
+            for (const Vec3& p : surface.points) v.push_back(body.add_vertex(p));
+            for (const auto& t : surface.triangles) body.add_face(v[t[0]], v[t[1]], v[t[2]]);
+            RemeshParams rp;
+            rp.edgeLength = computeStats(skirt.mesh).meanEdgeLength;
+            rp.creaseAngle = 180;
+            remeshIsotropic(body, rp);
+            body.garbage_collection();
+            const MeshSnapshot snap = takeSnapshot(body);
+            c.type = ColliderType::Mesh;
+            c.points = snap.points;
+            c.faces = snap.faces;
+        }
     ClothParams params;
     params.selfCollision = selfCollision;
     params.stretchRate = stretchRate;
@@ -328,6 +349,7 @@ void runFrames(benchmark::State& state, bool colliders,
     state.counters["sweeps"] = solver.stats().substepSweeps;
     if (selfCollision) {
         state.counters["self_candidates"] = double(solver.stats().selfCandidates);
+        if (meshBodies) state.counters["body_candidates"] = double(solver.stats().bodyCandidates);
         state.counters["self_checks_per_frame"] = double(solver.stats().selfChecks - checksBefore) /
                                                   double(std::max<int64_t>(state.iterations(), 1));
     }
@@ -378,6 +400,14 @@ static void BM_ClothFrameWithBodies(benchmark::State& state) {
     runFrames(state, true);
 }
 BENCHMARK(BM_ClothFrameWithBodies)->Iterations(kClothFrames)->Unit(benchmark::kMillisecond);
+
+// The same bodies as triangle meshes, with self-collision (what an imported body costs).
+static void BM_ClothFrameSelfCollisionMeshBodies(benchmark::State& state) {
+    runFrames(state, true, ClothParams{}.stretchRate, ClothParams{}.k, true, true);
+}
+BENCHMARK(BM_ClothFrameSelfCollisionMeshBodies)
+    ->Iterations(kClothFrames)
+    ->Unit(benchmark::kMillisecond);
 
 // With the bodies and self-collision, as the editor runs it at its defaults.
 static void BM_ClothFrameSelfCollisionWithBodies(benchmark::State& state) {

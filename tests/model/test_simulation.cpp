@@ -177,6 +177,56 @@ ClothMesh withPositions(const ClothMesh& mesh, const std::vector<Vec3>& p) {
     return m;
 }
 
+// A closed triangle mesh body: the box [lo, hi] (12 triangles, counter-clockwise from outside).
+Collider boxBody(const Vec3& lo, const Vec3& hi) {
+    Collider c;
+    c.type = ColliderType::Mesh;
+    for (int i = 0; i < 8; ++i)
+        c.points.emplace_back(i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]);
+    // Each side as two triangles, by its four corners counter-clockwise from outside.
+    const int sides[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                             {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+    for (const auto& q : sides) {
+        c.faces.push_back({uint32_t(q[0]), uint32_t(q[1]), uint32_t(q[2])});
+        c.faces.push_back({uint32_t(q[0]), uint32_t(q[2]), uint32_t(q[3])});
+    }
+    return c;
+}
+
+// A closed mesh body: a square pyramid standing on the ground, its base `base` wide centred at
+// (x, 0, z) and its tip at height `height`.
+Collider spikeBody(double x, double z, double base, double height) {
+    Collider c;
+    c.type = ColliderType::Mesh;
+    const double b = 0.5 * base;
+    c.points = {Vec3(x - b, 0, z - b), Vec3(x + b, 0, z - b), Vec3(x + b, 0, z + b),
+                Vec3(x - b, 0, z + b), Vec3(x, height, z)};
+    c.faces = {{0, 1, 2}, {0, 2, 3}, {0, 4, 1}, {1, 4, 2}, {2, 4, 3}, {3, 4, 0}};
+    return c;
+}
+
+// CGAL's count of intersecting triangle pairs between the cloth at positions p and the mesh
+// bodies (those of the cloth with itself and of the bodies with themselves left out).
+size_t clothBodyPairs(const ClothMesh& cloth, const std::vector<Vec3>& p,
+                      const std::vector<Collider>& bodies) {
+    ClothMesh body;
+    for (const Collider& c : bodies) {
+        if (c.type != ColliderType::Mesh) continue;
+        std::vector<VertexHandle> v;
+        for (const Vec3& q : c.points) v.push_back(body.add_vertex(q));
+        for (const auto& f : c.faces) body.add_face(v[f[0]], v[f[1]], v[f[2]]);
+    }
+    ClothMesh both = withPositions(cloth, p);
+    std::vector<VertexHandle> v;
+    for (auto w : body.vertices()) v.push_back(both.add_vertex(body.point(w)));
+    for (auto f : body.faces()) {
+        std::vector<VertexHandle> corners;
+        for (auto w : body.fv_range(f)) corners.push_back(v[size_t(w.idx())]);
+        both.add_face(corners);
+    }
+    return test::selfIntersectingPairs(both) -
+           test::selfIntersectingPairs(withPositions(cloth, p)) - test::selfIntersectingPairs(body);
+}
 }  // namespace
 
 class TestSimulation : public QObject {
@@ -342,6 +392,42 @@ private slots:
         QCOMPARE(worst, size_t(0));
         const auto again = simulateCloth(sheet, p, bodies, 200);
         QVERIFY(std::memcmp(again.data(), P.data(), P.size() * sizeof(Vec3)) == 0);
+    }
+
+    // Body meshes' features thinner than their distance grid's cells: a sheet dropped onto a
+    // blade 6 mm thick (its grid's cells are 12 mm) and a spike 4 mm wide at its base hangs on
+    // them instead of passing through: no cloth triangle meets a body triangle at any 20th frame
+    // (CGAL's count), the cloth stays up on the blade's top edge and the spike's tip, and the
+    // exact contacts acted.
+    void thinBodyFeaturesDoNotPokeThrough() {
+        ClothMesh sheet = horizontalSheet(40, 0.025, 0.45);
+        for (auto v : sheet.vertices()) sheet.set_point(v, sheet.point(v) - Vec3(0.5, 0, 0.5));
+        sheet.setRestFromCurrent();
+        const std::vector<Collider> bodies{boxBody(Vec3(-0.35, 0, -0.203), Vec3(0.35, 0.3, -0.197)),
+                                           spikeBody(0.2, 0.2, 0.004, 0.35), groundPlane()};
+        const ClothParams p;
+        ClothSolver solver(sheet, p, bodies);
+        size_t worst = 0;
+        for (int frame = 1; frame <= 120; ++frame) {
+            solver.frame();
+            if (frame % 20 == 0)
+                worst = std::max(worst, clothBodyPairs(sheet, solver.positions(), bodies));
+        }
+        const auto P = solver.positions();
+        double overBlade = 0, overSpike = 0;
+        for (const Vec3& q : P) {
+            if (std::abs(q[0]) < 0.3 && std::abs(q[2] + 0.2) < 0.03)
+                overBlade = std::max(overBlade, q[1]);
+            if (std::hypot(q[0] - 0.2, q[2] - 0.2) < 0.03) overSpike = std::max(overSpike, q[1]);
+        }
+        qInfo(
+            "thin bodies: %zu cloth-body pairs at worst; cloth up to %.3f over the blade (top "
+            "0.3), %.3f over the spike (tip 0.35); %lld exact contacts",
+            worst, overBlade, overSpike, solver.stats().bodyContacts);
+        QCOMPARE(worst, size_t(0));
+        QVERIFY(overBlade > 0.3);
+        QVERIFY(overSpike > 0.35);
+        QVERIFY(solver.stats().bodyContacts > 0);
     }
 
     // A strip folded over itself with a dent of its top layer pushed through the bottom one:
