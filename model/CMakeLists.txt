@@ -8,6 +8,7 @@ add_library(drapery_core STATIC
   geometry/camera.cpp geometry/camera.h
   geometry/polyline.cpp geometry/polyline.h
   geometry/triangle_bvh.cpp geometry/triangle_bvh.h
+  geometry/intersections.cpp geometry/intersections.h
   geometry/remeshing.cpp geometry/remeshing.h
   geometry/smoothing.cpp geometry/smoothing.h
   geometry/mesh_quality.cpp geometry/mesh_quality.h

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "errors.h"
+#include "geometry/intersections.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/mesh_stats.h"
@@ -46,6 +47,14 @@ constexpr double kMeanEdgeOverTarget = 1.045;
 constexpr double kStuckShare = 0.2;
 constexpr double kStuckGuard = 1.5;
 constexpr int kStuckIterationsLeft = 3;
+// How far (in 4/3 L) a face may have moved since the crossing checks' hierarchy was built at the
+// collapse pass's start: a collapse moves a vertex at most half an edge (under 4/5 L), a flip
+// none.
+constexpr double kLayerSlack = 1.0;
+// How near (in 4/3 L) another part of the input must lie for a face to be in a layered zone, and
+// how far the zone reaches beyond such faces (vertices slide along the surface as they relax):
+// two edges, beyond what one step can carry a face.
+constexpr double kZoneReach = 1.5;
 // The smallest angle (degrees) the last pass's valence flips may make (see run).
 constexpr double kFinalFlipAngle = 25.0;
 // How much a valence-neutral flip must lower the cosine of its two triangles' smallest angle to
@@ -81,6 +90,7 @@ public:
         m.add_property(m_segmentHint);
         if (p.sizing) m.add_property(m_size);
         const bool local = region != nullptr;
+        m_local = local;
         for (auto f : m.faces()) m.property(m_inRegion, f) = !local;
         if (local) {
             for (int fi : *region) {
@@ -112,6 +122,7 @@ public:
         m_low = 4.0 / 5.0 * L;
         markFeatures(L);
         buildReference();
+        findLayeredZones();
         for (auto v : m.vertices()) m.property(m_locked, v) = lockedInitially(v);
         refreshSizes();
         // Deleted elements stay in place until the end: every pass skips them, and one garbage
@@ -667,6 +678,13 @@ private:
                 const Vec3 n1 = (q[1] - q[0]) % (q[2] - q[0]);
                 const double len = n1.norm();
                 if (len < 1e-12 * m_high * m_high || (n0 | (n1 / len)) < 0.5) return false;
+                // Nor may the moved face pass through another (where two layers lie closer
+                // than an edge); faces of the merged pair's fans meet it at the merged vertex.
+                if (!layered(f)) continue;
+                int skip[4] = {v0.idx(), v1.idx(), -1, -1}, n = 2;
+                for (auto fv : m.fv_range(f))
+                    if (fv != v0 && fv != v1 && n < 4) skip[n++] = fv.idx();
+                if (crossesAnother(q[0], q[1], q[2], skip)) return false;
             }
         }
         return true;
@@ -704,6 +722,11 @@ private:
 
     // Collapses the short edges; lists the merged vertices in `merged` when given.
     size_t collapseShort(std::vector<VertexHandle>* merged = nullptr) {
+        // The faces as they are, for the collapses' and the following flips' crossing checks.
+        if (m_zones) {
+            m_layeredFace = facesInZones();
+            m_layers = std::make_unique<FaceIntersections>(m, &m_layeredFace);
+        }
         size_t count = 0;
         const size_t ne = m.n_edges();
         for (size_t i = 0; i < ne; ++i) {
@@ -755,7 +778,114 @@ private:
     // Whether the interior edge e may flip: OpenMesh's is_flip_ok restated (see collapseOk: the
     // new edge must not exist yet), and the two new faces keep the surface's orientation and do
     // not degenerate.
-    bool flipOk(EdgeHandle e) const { return flipKeepsSurface(m, e, 1e-12 * m_high * m_high); }
+    bool flipOk(EdgeHandle e) const {
+        if (!flipKeepsSurface(m, e, 1e-12 * m_high * m_high)) return false;
+        if (!m_layers) return true;
+        // The two new faces a-c-d and c-b-d may not pass through another face (a diagonal
+        // across a fold tighter than an edge).
+        const auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
+        const int ids[4] = {m.to_vertex_handle(h0).idx(), m.to_vertex_handle(h1).idx(),
+                            m.to_vertex_handle(m.next_halfedge_handle(h0)).idx(),
+                            m.to_vertex_handle(m.next_halfedge_handle(h1)).idx()};
+        const Vec3 a = m.point(VertexHandle(ids[0])), b = m.point(VertexHandle(ids[1])),
+                   c = m.point(VertexHandle(ids[2])), d = m.point(VertexHandle(ids[3]));
+        if (!layered(m.face_handle(h0)) && !layered(m.face_handle(h1))) return true;
+        return !crossesAnother(a, c, d, ids) && !crossesAnother(c, b, d, ids);
+    }
+
+    // Whether face f lay in a layered zone at the collapse pass's start.
+    bool layered(FaceHandle f) const {
+        return m_layers && size_t(f.idx()) < m_layeredFace.size() && m_layeredFace[size_t(f.idx())];
+    }
+
+    void faceBox(FaceHandle f, Vec3& lo, Vec3& hi) const {
+        bool first = true;
+        for (auto v : m.fv_range(f)) {
+            const Vec3& q = m.point(v);
+            if (first) lo = hi = q;
+            lo.minimize(q);
+            hi.maximize(q);
+            first = false;
+        }
+    }
+
+    // The input's faces with another part of the surface near them: a segment through one of
+    // their vertices along its normal, 1.5 · 4/3 L either way, passes through a face that is not
+    // the vertex's own (another layer, a fold tighter than two edges). Only near those faces,
+    // grown by as much (vertices slide along the surface as they relax), can a step make a face
+    // pass through another; a single smooth layer has none, and the checks then cost nothing.
+    void findLayeredZones() {
+        // Over every face (a local remesh's other layer may lie outside its region); a global
+        // remesh's reference is that already, and its projections use it after.
+        std::unique_ptr<TriangleBvh> own;
+        if (m_local) {
+            std::vector<Vec3> points(m.n_vertices());
+            for (auto v : m.vertices()) points[size_t(v.idx())] = m.point(v);
+            std::vector<std::array<uint32_t, 3>> tris;
+            for (auto f : m.faces()) {
+                std::array<uint32_t, 3> t{};
+                int k = 0;
+                for (auto v : m.fv_range(f))
+                    if (k < 3) t[size_t(k++)] = uint32_t(v.idx());
+                if (k == 3) tris.push_back(t);
+            }
+            own = std::make_unique<TriangleBvh>(std::move(points), std::move(tris));
+        }
+        const TriangleBvh& all = own ? *own : bvh();
+        const double reach = kZoneReach * m_high;
+        std::vector<char> near(m.n_vertices(), 0);
+        for (auto v : m.vertices()) {
+            Vec3 n = m.calc_vertex_normal(v);
+            const double len = n.norm();
+            if (!(len > 0)) continue;
+            n /= len;
+            const uint32_t self = uint32_t(v.idx());
+            const Vec3 p = m.point(v) - n * reach, q = m.point(v) + n * reach;
+            Vec3 lo = p, hi = p;
+            lo.minimize(q);
+            hi.maximize(q);
+            bool hit = false;
+            all.overlapping(lo, hi, [&](uint32_t j) {
+                const auto& u = all.triangle(int(j));
+                if (hit || u[0] == self || u[1] == self || u[2] == self) return;
+                const auto& pts = all.points();
+                hit = segmentMeetsTriangle(p, q, pts[u[0]], pts[u[1]], pts[u[2]]);
+            });
+            near[self] = hit ? 1 : 0;
+        }
+        std::vector<std::array<uint32_t, 3>> zones;
+        for (size_t j = 0; j < all.size(); ++j) {
+            const auto& t = all.triangle(int(j));
+            if (near[t[0]] || near[t[1]] || near[t[2]]) zones.push_back(t);
+        }
+        m_zones = zones.empty() ? nullptr : std::make_unique<TriangleBvh>(all.points(), zones);
+    }
+
+    // By face: whether it lies in a layered zone now.
+    std::vector<char> facesInZones() const {
+        std::vector<char> in(m.n_faces(), 0);
+        for (auto f : m.faces()) {
+            Vec3 lo, hi;
+            faceBox(f, lo, hi);
+            in[size_t(f.idx())] = inZone(lo, hi) ? 1 : 0;
+        }
+        return in;
+    }
+
+    bool inZone(const Vec3& lo, const Vec3& hi) const {
+        if (!m_zones) return false;
+        const double g = kZoneReach * m_high;
+        bool any = false;
+        m_zones->overlapping(lo - Vec3(g, g, g), hi + Vec3(g, g, g), [&](uint32_t) { any = true; });
+        return any;
+    }
+
+    // Whether triangle (p0, p1, p2) would pass through a face with none of the vertices skip,
+    // as the faces are now (m_layers, built at the phase's start, read live).
+    bool crossesAnother(const Vec3& p0, const Vec3& p1, const Vec3& p2,
+                        std::span<const int> skip) const {
+        return m_layers && !m_layers->crossing(p0, p1, p2, skip, kLayerSlack * m_high).empty();
+    }
 
     // A crease that zigzags along the input's edges has triangles with two crease edges: as the
     // crease straightens, their middle vertex slides onto the third edge and they flatten to
@@ -974,6 +1104,7 @@ private:
     // two free vertices beside a fixed one could land in line (where a crease doubled back, or
     // over a filled hole's border) and make a face of area zero.
     void projectUnlessThinning(const std::vector<char>& moves, const std::vector<Vec3>& target) {
+        m_layers.reset();  // the moves check their own, below
         static const double floorSin = std::sin(kMoveFloorAngle * M_PI / 180.0);
         static const double floor2 = floorSin * floorSin;
         const size_t nv = m.n_vertices();
@@ -1015,6 +1146,50 @@ private:
             }
             if (!undone) break;
         }
+        undoCrossingMoves();
+    }
+
+    // Undoes the moves that made a face pass through another one it shares no vertex with (a
+    // vertex projected onto the other layer where two lie closer than an edge, a relaxation that
+    // pushed a face through a tight fold): both faces' moved vertices go back, until no moved
+    // face crosses anything. Each round builds a hierarchy over the faces (O(F log F)); a round
+    // only undoes, so the rounds end, and with every move undone the mesh is as it was.
+    void undoCrossingMoves() {
+        if (!m_zones) return;
+        const std::vector<char> zoned = facesInZones();
+        for (int round = 0; round < 16; ++round) {
+            const FaceIntersections faces(m, &zoned);
+            std::vector<VertexHandle> back;
+            for (auto f : m.faces()) {
+                int c[3], k = 0;
+                bool moved = false;
+                Vec3 p[3];
+                for (auto v : m.fv_range(f)) {
+                    if (k == 3) break;
+                    c[k] = v.idx();
+                    p[k++] = m.point(v);
+                    moved = moved || m_moved[size_t(v.idx())];
+                }
+                if (k != 3 || !moved || !zoned[size_t(f.idx())]) continue;
+                const std::vector<int> hit = faces.crossing(p[0], p[1], p[2], c);
+                if (hit.empty()) continue;
+                for (auto v : m.fv_range(f)) back.push_back(v);
+                for (int g : hit)
+                    for (auto v : m.fv_range(FaceHandle(g))) back.push_back(v);
+            }
+            bool undone = false;
+            for (auto v : back) {
+                const size_t i = size_t(v.idx());
+                if (!m_moved[i]) continue;
+                m.set_point(v, m_saved[i].point);
+                m.rest(v) = m_saved[i].rest;
+                m.property(m_hint, v) = m_saved[i].hint;
+                m.property(m_segmentHint, v) = m_saved[i].segmentHint;
+                m_moved[i] = 0;
+                undone = true;
+            }
+            if (!undone) break;
+        }
     }
 
     ClothMesh& m;
@@ -1044,6 +1219,12 @@ private:
     std::vector<Saved> m_saved;
     std::vector<char> m_moved;
     mutable std::unique_ptr<TriangleBvh> m_bvh;
+    // The faces at the start of the collapse pass, for the collapses' and flips' checks that
+    // no face passes through another (reset before vertices move).
+    std::unique_ptr<FaceIntersections> m_layers;
+    std::vector<char> m_layeredFace;  // by face: in a layered zone at the collapse pass's start
+    bool m_local = false;             // a region's remesh
+    std::unique_ptr<TriangleBvh> m_zones;  // see findLayeredZones; null: none
     std::vector<std::array<uint32_t, 3>> m_refTris;
     std::vector<int> m_refAcross;                   // 3 per triangle: across corner k to k+1
     std::vector<uint32_t> m_refFanStart, m_refFan;  // triangles around each input vertex

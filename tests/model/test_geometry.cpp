@@ -17,6 +17,7 @@
 #include "geometry/smoothing.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/mesh_stats.h"
+#include "self_intersections.h"
 #include "simulation/colliders.h"
 #include "test_meshes.h"
 
@@ -402,6 +403,51 @@ private slots:
         checkQualityBars(sheet, 0.05 * scale, "curved sheet, coarser", 0.95, 20);
         checkQualityBars(sheet, 0.08 * scale, "curved sheet, much coarser", 0.95, 20);
         checkQualityBars(sheet, 0.02 * scale, "curved sheet, finer", 0.95, 20);
+    }
+
+    // Where two layers lie closer than a few edges (a flattened tube, two sheets, a sheet
+    // folded over, a coarse sleeve), a remesh at 0.5, 1 and 2 times the layers' gap makes no
+    // face pass through another (CGAL's count, 0 in every input). Without the checks, the coarse
+    // sleeve refined to half its gap came out with 246 intersecting pairs.
+    void remeshKeepsLayersApart() {
+        const double gap = 0.01;
+        struct Input {
+            const char* name;
+            ClothMesh mesh;
+            double gap;
+        };
+        const std::vector<Input> inputs{
+            {"flattened tube", test::flattenedTube(20, 20, 2 * gap, gap, nullptr), gap},
+            {"two sheets", test::twoLayers(20, 20, 2 * gap, gap, false), gap},
+            {"folded sheet", test::twoLayers(20, 20, 2 * gap, gap, true), gap},
+            {"coarse sleeve", test::coarseSleeve(12, 8, 0.1, 0.01, 0.05, 0.0), 0.02},
+            {"coarse sleeve, jittered", test::coarseSleeve(12, 8, 0.1, 0.01, 0.05, 0.5), 0.02},
+            {"finer sleeve, jittered", test::coarseSleeve(24, 8, 0.1, 0.01, 0.05, 0.5), 0.02},
+        };
+        for (const Input& in : inputs) {
+            QCOMPARE(test::selfIntersectingPairs(in.mesh), size_t(0));
+            for (double f : {0.5, 1.0, 2.0}) {
+                ClothMesh m = in.mesh;
+                RemeshParams p;
+                p.edgeLength = f * in.gap;
+                remeshIsotropic(m, p);
+                const size_t pairs = test::selfIntersectingPairs(m);
+                const MeshQuality q = measureQuality(m, p.edgeLength);
+                const QString info = QString(
+                                         "%1 at %2 x its gap: %3 faces, %4 intersecting pairs, "
+                                         "%5 in band, min angle %6")
+                                         .arg(in.name)
+                                         .arg(f)
+                                         .arg(m.n_faces())
+                                         .arg(pairs)
+                                         .arg(q.shareInRange)
+                                         .arg(q.minAngle);
+                qInfo("%s", qPrintable(info));
+                QVERIFY2(pairs == 0, qPrintable(info));
+                QCOMPARE(q.degenerateFaces, size_t(0));
+                QVERIFY(manifold(m));
+            }
+        }
     }
 
     void remeshDefaultModels() {

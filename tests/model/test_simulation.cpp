@@ -19,6 +19,7 @@
 #include "test_meshes.h"
 
 using namespace drapery;
+using test::flattenedTube;
 using test::makeGrid;
 
 namespace {
@@ -99,39 +100,6 @@ double meanDisplacement(const std::vector<Vec3>& a, const std::vector<Vec3>& b) 
     double s = 0;
     for (size_t i = 0; i < a.size(); ++i) s += (a[i] - b[i]).norm();
     return s / double(a.size());
-}
-
-// A closed flattened tube hanging from its top ring: front (z = +gap/2) and back (z = -gap/2)
-// layers of `across` edges of length h, joined at the two sides by one short edge of the gap,
-// `rows` rows of h high; returns which vertices are on the front (1) and back (2) faces away
-// from the sides.
-ClothMesh flattenedTube(int across, int rows, double h, double gap, std::vector<int>* layer) {
-    ClothMesh m;
-    std::vector<Vec3> ring;
-    for (int i = 0; i <= across; ++i) ring.push_back(Vec3(i * h, 0, gap / 2));
-    for (int i = across; i >= 0; --i) ring.push_back(Vec3(i * h, 0, -gap / 2));
-    const int n = int(ring.size());
-    std::vector<VertexHandle> v;
-    for (int j = 0; j <= rows; ++j)
-        for (int i = 0; i < n; ++i) {
-            v.push_back(m.add_vertex(ring[size_t(i)] + Vec3(0, -j * h, 0)));
-            if (layer) {
-                const bool inner = i >= 2 && i <= across - 2;
-                const bool innerBack = i >= across + 3 && i <= 2 * across - 1;
-                layer->push_back(inner ? 1 : innerBack ? 2 : 0);
-            }
-        }
-    auto at = [&](int i, int j) { return v[size_t(j * n + (i % n))]; };
-    for (int j = 0; j < rows; ++j)
-        for (int i = 0; i < n; ++i) {
-            m.add_face(at(i, j), at(i, j + 1), at(i + 1, j + 1));
-            m.add_face(at(i, j), at(i + 1, j + 1), at(i + 1, j));
-        }
-    for (int i = 0; i < n; ++i) m.setPinned(at(i, 0), true);
-    m.setRestFromCurrent();
-    for (auto vh : m.vertices()) m.setFold(vh, kNoFold);
-    m.update_normals();
-    return m;
 }
 
 // The least distance from a vertex of one layer to the triangles of the other.
