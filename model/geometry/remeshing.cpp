@@ -817,24 +817,46 @@ private:
     void findLayeredZones() {
         // Over every face (a local remesh's other layer may lie outside its region); a global
         // remesh's reference is that already, and its projections use it after.
+        const double reach = kZoneReach * m_high;
         std::unique_ptr<TriangleBvh> own;
+        std::vector<char> inRegion(m.n_vertices(), !m_local);
         if (m_local) {
+            // The region's vertices, and the faces near the region (its box grown by twice the
+            // reach: what its zones can reach).
+            Vec3 lo(std::numeric_limits<double>::infinity()), hi = -lo;
+            for (auto f : m.faces())
+                if (m.property(m_inRegion, f))
+                    for (auto v : m.fv_range(f)) {
+                        inRegion[size_t(v.idx())] = 1;
+                        lo.minimize(m.point(v));
+                        hi.maximize(m.point(v));
+                    }
+            lo -= Vec3(2 * reach, 2 * reach, 2 * reach);
+            hi += Vec3(2 * reach, 2 * reach, 2 * reach);
             std::vector<Vec3> points(m.n_vertices());
-            for (auto v : m.vertices()) points[size_t(v.idx())] = m.point(v);
+            std::vector<char> taken(m.n_faces(), 0);
             std::vector<std::array<uint32_t, 3>> tris;
-            for (auto f : m.faces()) {
-                std::array<uint32_t, 3> t{};
-                int k = 0;
-                for (auto v : m.fv_range(f))
-                    if (k < 3) t[size_t(k++)] = uint32_t(v.idx());
-                if (k == 3) tris.push_back(t);
+            for (auto v : m.vertices()) {
+                const Vec3& q = points[size_t(v.idx())] = m.point(v);
+                if (q[0] < lo[0] || q[1] < lo[1] || q[2] < lo[2] || q[0] > hi[0] || q[1] > hi[1] ||
+                    q[2] > hi[2])
+                    continue;
+                for (auto f : m.vf_range(v)) {
+                    if (taken[size_t(f.idx())]) continue;
+                    taken[size_t(f.idx())] = 1;
+                    std::array<uint32_t, 3> t{};
+                    int k = 0;
+                    for (auto w : m.fv_range(f))
+                        if (k < 3) t[size_t(k++)] = uint32_t(w.idx());
+                    if (k == 3) tris.push_back(t);
+                }
             }
             own = std::make_unique<TriangleBvh>(std::move(points), std::move(tris));
         }
         const TriangleBvh& all = own ? *own : bvh();
-        const double reach = kZoneReach * m_high;
         std::vector<char> near(m.n_vertices(), 0);
         for (auto v : m.vertices()) {
+            if (!inRegion[size_t(v.idx())]) continue;
             Vec3 n = m.calc_vertex_normal(v);
             const double len = n.norm();
             if (!(len > 0)) continue;
