@@ -44,6 +44,16 @@ bool consistentlyOriented(const ClothMesh& m, const TriangleBvh& ref) {
 }
 
 // worstAngle: when given, no face may have a smaller angle (beyond the 99% at 20°).
+// A body: the plane's point and normal, the sphere's centre, the capsule's two ends.
+Collider body(ColliderType type, const Vec3& a, const Vec3& b, double radius = 0.1) {
+    Collider c;
+    c.type = type;
+    c.a = a;
+    c.b = b;
+    c.radius = radius;
+    return c;
+}
+
 void checkQualityBars(const ClothMesh& input, double L, const char* what, double minInRange = 0.95,
                       double worstAngle = 0) {
     ClothMesh m = input;
@@ -92,13 +102,10 @@ private slots:
     void colliderSurfacesAreClosedAndOutward() {
         // Spheres and capsules: every point on the body, normals outward, every edge shared by
         // exactly two triangles (closed, manifold), and the enclosed volume the body's.
-        const Collider sphere{
-            .type = ColliderType::Sphere, .a = Vec3(0.3, -0.2, 1.0), .radius = 0.5};
+        const Collider sphere =
+            body(ColliderType::Sphere, Vec3(0.3, -0.2, 1.0), Vec3(0, 1, 0), 0.5);
         // Length 1, slanted.
-        const Collider capsule{.type = ColliderType::Capsule,
-                               .a = Vec3(0, 0, 0),
-                               .b = Vec3(0.6, 0.8, 0),
-                               .radius = 0.2};
+        const Collider capsule = body(ColliderType::Capsule, Vec3(0, 0, 0), Vec3(0.6, 0.8, 0), 0.2);
         const double pi = std::acos(-1.0);
         for (const Collider& c : {sphere, capsule}) {
             const ColliderSurface s = colliderSurface(c, 1.0);
@@ -131,7 +138,7 @@ private slots:
                      qPrintable(QString("%1 vs %2").arg(volume).arg(expected)));
         }
         // A plane: a flat square grid around its point, facing its normal.
-        const Collider plane{.type = ColliderType::Plane, .a = Vec3(1, 2, 3), .b = Vec3(0, 0, -2)};
+        const Collider plane = body(ColliderType::Plane, Vec3(1, 2, 3), Vec3(0, 0, -2));
         const ColliderSurface s = colliderSurface(plane, 0.5);
         QCOMPARE(s.points.size(), size_t(129 * 129));
         QCOMPARE(s.triangles.size(), size_t(2 * 128 * 128));
@@ -161,8 +168,8 @@ private slots:
 
     void castShadowsOfASphereOnTheGround() {
         // A sphere of radius 0.25 at height 1 over a ground plane, lit from straight above.
-        const Collider sphere{.type = ColliderType::Sphere, .a = Vec3(0, 1, 0), .radius = 0.25};
-        const Collider ground{.type = ColliderType::Plane, .a = Vec3(0, 0, 0), .b = Vec3(0, 1, 0)};
+        const Collider sphere = body(ColliderType::Sphere, Vec3(0, 1, 0), Vec3(0, 1, 0), 0.25);
+        const Collider ground = body(ColliderType::Plane, Vec3(0, 0, 0), Vec3(0, 1, 0));
         const ColliderSurface ball = colliderSurface(sphere, 1.0),
                               floor = colliderSurface(ground, 1.5);
         const std::vector<ShadowSurface> scene{{&ball.points, &ball.triangles, true},
