@@ -26,6 +26,7 @@
 #include "embedded_models.h"
 #include "errors.h"
 #include "fold_commands.h"
+#include "geometry/intersections.h"
 #include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
@@ -382,7 +383,9 @@ int cmdSmooth(const Args& a) {
     p.mu = numberOption(a, "--mu", p.mu, -10, 10);
     if (a.flag("--cotangent")) p.weights = SmoothParams::Weights::Cotangent;
     const ClothMesh input = data.mesh;
-    setPositions(data.mesh, smoothTaubin(data.mesh, p));
+    std::vector<Vec3> after = smoothTaubin(data.mesh, p);
+    keepFromCrossing(data.mesh, after);  // no new intersection (issue 24)
+    setPositions(data.mesh, after);
     writeOutput(a.output, data, a.flag("--ascii"));
     if (a.flag("--json"))
         printJson(qualityJson(data.mesh, input, computeStats(input).meanEdgeLength));

@@ -1,6 +1,7 @@
 #include "geometry_commands.h"
 
 #include "errors.h"
+#include "geometry/intersections.h"
 
 namespace drapery {
 
@@ -54,6 +55,9 @@ Job makeRemeshJob(Document* doc, const RemeshParams& params, RemeshReport* repor
 std::unique_ptr<QUndoCommand> makeSmoothCommand(Document* doc, const SmoothParams& params,
                                                 const std::vector<char>& selection) {
     std::vector<Vec3> after = smoothTaubin(doc->mesh(), params, selection);
+    // Where the smoothing would push a face through another (two layers closer than its
+    // steps), those vertices stay.
+    keepFromCrossing(doc->mesh(), after);
     return std::make_unique<SetPositionsCommand>(doc, QObject::tr("Smooth"), positions(doc->mesh()),
                                                  std::move(after), bakedFolds(*doc, "smoothing"));
 }

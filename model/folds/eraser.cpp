@@ -12,6 +12,7 @@
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "geometry/camera.h"
+#include "geometry/intersections.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
 #include "geometry/triangle_bvh.h"
@@ -761,7 +762,15 @@ void Erasure::refinePatch() {
     };
     findFree();
     if (params.fair) {
-        fairPatch(patch, free);
+        {
+            // The fairing may not push the patch through the frame or itself.
+            std::vector<Vec3> before = positions(patch);
+            fairPatch(patch, free);
+            std::vector<Vec3> after = positions(patch);
+            setPositions(patch, before);
+            keepFromCrossing(patch, after);
+            setPositions(patch, after);
+        }
         // The fairing moves the flat fill's vertices onto a curved surface, which squeezes some
         // triangles (over strongly curved holes on the draped skirt down to 3°). One more remesh
         // iteration onto the faired surface evens the vertices out, and flips for larger angles
@@ -781,7 +790,9 @@ void Erasure::refinePatch() {
     } else if (params.smoothPasses > 0) {
         SmoothParams sp;
         sp.iterations = params.smoothPasses;
-        setPositions(patch, smoothTaubin(patch, sp, free));
+        std::vector<Vec3> after = smoothTaubin(patch, sp, free);
+        keepFromCrossing(patch, after);
+        setPositions(patch, after);
     }
 }
 

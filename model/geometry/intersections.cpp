@@ -1,6 +1,7 @@
 #include "geometry/intersections.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace drapery {
 
@@ -32,10 +33,11 @@ bool trianglesIntersect(const Vec3& a0, const Vec3& a1, const Vec3& a2, const Ve
            segmentMeetsTriangle(b1, b2, a0, a1, a2) || segmentMeetsTriangle(b2, b0, a0, a1, a2);
 }
 
-FaceIntersections::FaceIntersections(const ClothMesh& mesh, const std::vector<char>* include)
-    : m_mesh(mesh) {
+FaceIntersections::FaceIntersections(const ClothMesh& mesh, const std::vector<char>* include,
+                                     const std::vector<Vec3>* positions)
+    : m_mesh(mesh), m_positions(positions) {
     std::vector<Vec3> points(mesh.n_vertices());
-    for (auto v : mesh.vertices()) points[size_t(v.idx())] = mesh.point(v);
+    for (auto v : mesh.vertices()) points[size_t(v.idx())] = point(v);
     std::vector<std::array<uint32_t, 3>> tris;
     for (auto f : mesh.faces()) {
         if (include && !(*include)[size_t(f.idx())]) continue;
@@ -58,17 +60,26 @@ std::vector<int> FaceIntersections::crossing(const Vec3& p0, const Vec3& p1, con
     Vec3 lo = p0, hi = p0;
     lo.minimize(p1), lo.minimize(p2), hi.maximize(p1), hi.maximize(p2);
     const Vec3 grow(slack, slack, slack);
+    auto skipped = [&](int v) { return std::find(skip.begin(), skip.end(), v) != skip.end(); };
     m_bvh.overlapping(lo - grow, hi + grow, [&](uint32_t t) {
         const FaceHandle f(m_face[t]);
-        if (m_mesh.status(f).deleted()) return;
         Vec3 q[3];
         int k = 0;
-        for (auto v : m_mesh.fv_range(f)) {
-            if (k == 3) return;
-            if (std::find(skip.begin(), skip.end(), v.idx()) != skip.end()) return;
-            q[k++] = m_mesh.point(v);
+        if (m_positions) {
+            // Positions given: the topology is as built (see the constructor).
+            const auto& c = m_bvh.triangle(int(t));
+            for (uint32_t v : c) {
+                if (skipped(int(v))) return;
+                q[k++] = (*m_positions)[v];
+            }
+        } else {
+            if (m_mesh.status(f).deleted()) return;
+            for (auto v : m_mesh.fv_range(f)) {
+                if (k == 3 || skipped(v.idx())) return;
+                q[k++] = point(v);
+            }
+            if (k != 3) return;
         }
-        if (k != 3) return;
         // The face as it is now against the triangle's own box.
         for (int a = 0; a < 3; ++a)
             if (std::max({q[0][a], q[1][a], q[2][a]}) < lo[a] ||
@@ -87,7 +98,7 @@ std::vector<std::pair<int, int>> FaceIntersections::pairs() const {
         for (auto v : m_mesh.fv_range(FaceHandle(face))) {
             if (k == 3) break;
             c[k] = v.idx();
-            p[k++] = m_mesh.point(v);
+            p[k++] = point(v);
         }
         for (int g : crossing(p[0], p[1], p[2], std::span<const int>(c, 3)))
             if (face < g) out.emplace_back(face, g);
@@ -98,6 +109,89 @@ std::vector<std::pair<int, int>> FaceIntersections::pairs() const {
 
 size_t countIntersectingPairs(const ClothMesh& mesh) {
     return FaceIntersections(mesh).pairs().size();
+}
+
+size_t keepFromCrossing(const ClothMesh& mesh, std::vector<Vec3>& after) {
+    const size_t nv = mesh.n_vertices();
+    if (after.size() != nv) return 0;
+    std::vector<char> moved(nv, 0);
+    bool any = false;
+    for (auto v : mesh.vertices()) {
+        const size_t i = size_t(v.idx());
+        moved[i] = after[i] != mesh.point(v);
+        any = any || moved[i];
+    }
+    if (!any) return 0;
+    auto corners = [&](FaceHandle f, int c[3]) {
+        int k = 0;
+        for (auto v : mesh.fv_range(f)) {
+            if (k == 3) return false;
+            c[k++] = v.idx();
+        }
+        return k == 3;
+    };
+    size_t back = 0;
+    for (int round = 0; round < 16; ++round) {
+        // The faces with a moved vertex, and the faces near them: around every vertex within
+        // their box grown by their longest edge (what they can reach). Local work for a local
+        // move.
+        Vec3 lo(std::numeric_limits<double>::infinity()), hi = -lo;
+        std::vector<char> movedFace(mesh.n_faces(), 0), near(mesh.n_faces(), 0);
+        double longest = 0;
+        for (auto v : mesh.vertices()) {
+            if (!moved[size_t(v.idx())]) continue;
+            for (auto f : mesh.vf_range(v)) {
+                if (movedFace[size_t(f.idx())]) continue;
+                int c[3];
+                if (!corners(f, c)) continue;
+                movedFace[size_t(f.idx())] = 1;
+                for (int k = 0; k < 3; ++k) {
+                    lo.minimize(after[size_t(c[k])]);
+                    hi.maximize(after[size_t(c[k])]);
+                    longest = std::max(
+                        longest, (after[size_t(c[k])] - after[size_t(c[(k + 1) % 3])]).norm());
+                }
+            }
+        }
+        lo -= Vec3(longest, longest, longest);
+        hi += Vec3(longest, longest, longest);
+        for (auto v : mesh.vertices()) {
+            const Vec3& q = after[size_t(v.idx())];
+            if (q[0] < lo[0] || q[1] < lo[1] || q[2] < lo[2] || q[0] > hi[0] || q[1] > hi[1] ||
+                q[2] > hi[2])
+                continue;
+            for (auto f : mesh.vf_range(v)) near[size_t(f.idx())] = 1;
+        }
+        const FaceIntersections faces(mesh, &near, &after);
+        std::vector<int> putBack;
+        for (auto f : mesh.faces()) {
+            int c[3];
+            if (!movedFace[size_t(f.idx())] || !corners(f, c)) continue;
+            const Vec3 &p0 = after[size_t(c[0])], &p1 = after[size_t(c[1])],
+                       &p2 = after[size_t(c[2])];
+            for (int g : faces.crossing(p0, p1, p2, std::span<const int>(c, 3))) {
+                int d[3];
+                if (!corners(FaceHandle(g), d)) continue;
+                // Already through each other before the move: not the move's doing.
+                const VertexHandle a(c[0]), b(c[1]), e(c[2]), x(d[0]), y(d[1]), z(d[2]);
+                if (trianglesIntersect(mesh.point(a), mesh.point(b), mesh.point(e), mesh.point(x),
+                                       mesh.point(y), mesh.point(z)))
+                    continue;
+                putBack.insert(putBack.end(), c, c + 3);
+                putBack.insert(putBack.end(), d, d + 3);
+            }
+        }
+        bool undone = false;
+        for (int i : putBack) {
+            if (!moved[size_t(i)]) continue;
+            after[size_t(i)] = mesh.point(VertexHandle(i));
+            moved[size_t(i)] = 0;
+            undone = true;
+            ++back;
+        }
+        if (!undone) break;
+    }
+    return back;
 }
 
 }  // namespace drapery

@@ -31,8 +31,11 @@ bool trianglesIntersect(const Vec3& a0, const Vec3& a1, const Vec3& a2, const Ve
 class FaceIntersections {
 public:
     // Over the mesh's faces now (deleted ones skipped; with `include`, by face index, only
-    // those it marks). The mesh must outlive it.
-    explicit FaceIntersections(const ClothMesh& mesh, const std::vector<char>* include = nullptr);
+    // those it marks), at the mesh's positions or at `positions` (by vertex index). The mesh
+    // and the positions must outlive it. With positions, the faces are read from those and the
+    // topology as it was built (it may not change); without, from the mesh live (below).
+    explicit FaceIntersections(const ClothMesh& mesh, const std::vector<char>* include = nullptr,
+                               const std::vector<Vec3>* positions = nullptr);
 
     // The faces that intersect the triangle (p0, p1, p2) and have none of the vertices `skip`
     // (its own corners, and any that will be merged with them). The faces are read from the mesh as
@@ -47,12 +50,23 @@ public:
     std::vector<std::pair<int, int>> pairs() const;
 
 private:
+    const Vec3& point(VertexHandle v) const {
+        return m_positions ? (*m_positions)[size_t(v.idx())] : m_mesh.point(v);
+    }
     const ClothMesh& m_mesh;
+    const std::vector<Vec3>* m_positions;
     TriangleBvh m_bvh;
     std::vector<int> m_face;  // the hierarchy's triangle i is face m_face[i]
 };
 
 // The intersecting face pairs of a mesh (deleted faces skipped).
 size_t countIntersectingPairs(const ClothMesh& mesh);
+
+// After a move of some vertices, from the mesh's positions to `after` (by vertex index): puts
+// the moved vertices of every face that now passes through a face it did not pass through
+// before back where they were (both faces' moved vertices), in rounds until none does, so the
+// move makes no new intersection. Returns how many vertices went back. Cost: a hierarchy over
+// the faces near the moved ones, once a round, and a query per moved face.
+size_t keepFromCrossing(const ClothMesh& mesh, std::vector<Vec3>& after);
 
 }  // namespace drapery

@@ -16,6 +16,7 @@
 #include "fold_commands.h"
 #include "folds/eraser.h"
 #include "folds/fold_builder.h"
+#include "geometry/intersections.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 #include "geometry/shadows.h"
@@ -121,6 +122,31 @@ static void BM_Taubin100k(benchmark::State& state) {
     state.counters["faces"] = double(m.n_faces());
 }
 BENCHMARK(BM_Taubin100k)->Unit(benchmark::kMillisecond);
+
+// What the Smooth command adds to BM_Taubin100k: the check that the smoothing made no face pass
+// through another (keepFromCrossing), on the same sheet and result.
+static void BM_KeepFromCrossing100k(benchmark::State& state) {
+    ClothMesh m;
+    const int n = 224;
+    std::vector<VertexHandle> v;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i)
+            v.push_back(m.add_vertex(Vec3(i, j, ((i * 31 + j * 17) % 7) * 0.05)));
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const auto a = v[size_t(j * (n + 1) + i)], b = v[size_t(j * (n + 1) + i + 1)];
+            const auto c = v[size_t((j + 1) * (n + 1) + i + 1)],
+                       d = v[size_t((j + 1) * (n + 1) + i)];
+            m.add_face(a, b, c);
+            m.add_face(a, c, d);
+        }
+    const std::vector<Vec3> smoothed = smoothTaubin(m, SmoothParams{});
+    for (auto _ : state) {
+        std::vector<Vec3> after = smoothed;
+        benchmark::DoNotOptimize(keepFromCrossing(m, after));
+    }
+}
+BENCHMARK(BM_KeepFromCrossing100k)->Unit(benchmark::kMillisecond);
 
 static void BM_BvhClosestPoint(benchmark::State& state) {
     const ClothMesh m = makeDefaultSkirt().mesh;

@@ -10,6 +10,7 @@
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "geometry/camera.h"
+#include "geometry/intersections.h"
 #include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
@@ -455,6 +456,32 @@ private slots:
                 QVERIFY(manifold(m));
             }
         }
+    }
+
+    // keepFromCrossing (the smoothing commands' and the eraser's guard): of a move that pushes
+    // one vertex of the upper sheet through the lower one and lifts another harmlessly, only
+    // the first goes back; no pair intersects after (CGAL's count; 20 without the guard).
+    void moveThatWouldCrossIsPutBack() {
+        const ClothMesh layers = test::twoLayers(10, 10, 0.02, 0.01, false);
+        QCOMPARE(test::selfIntersectingPairs(layers), size_t(0));
+        std::vector<Vec3> after = positions(layers);
+        // Vertex (5, 5) of the upper layer (z = +0.005) through the lower one, and (2, 2) up.
+        const size_t through = 5 * 22 + 5, lifted = 2 * 22 + 2;
+        QVERIFY(std::abs(after[through][2] - 0.005) < 1e-12);
+        after[through][2] = -0.02;
+        after[lifted][2] += 0.004;
+        ClothMesh unguarded = layers;
+        setPositions(unguarded, after);
+        const size_t before = test::selfIntersectingPairs(unguarded);
+        QVERIFY(before > 0);
+        QCOMPARE(keepFromCrossing(layers, after), size_t(1));
+        QCOMPARE(after[through], layers.point(VertexHandle(int(through))));
+        QVERIFY(std::abs(after[lifted][2] - 0.009) < 1e-12);
+        ClothMesh guarded = layers;
+        setPositions(guarded, after);
+        qInfo("a move through the other layer: %zu intersecting pairs unguarded, %zu guarded",
+              before, test::selfIntersectingPairs(guarded));
+        QCOMPARE(test::selfIntersectingPairs(guarded), size_t(0));
     }
 
     void remeshDefaultModels() {
