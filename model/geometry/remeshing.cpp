@@ -1155,16 +1155,7 @@ private:
                     return m_moved[i] ? m_saved[i].point : m.point(v);
                 };
                 if (now >= smallestAngleSin2(was(i0, c[0]), was(i1, c[1]), was(i2, c[2]))) continue;
-                for (auto v : c) {
-                    const size_t i = size_t(v.idx());
-                    if (!m_moved[i]) continue;
-                    m.set_point(v, m_saved[i].point);
-                    m.rest(v) = m_saved[i].rest;
-                    m.property(m_hint, v) = m_saved[i].hint;
-                    m.property(m_segmentHint, v) = m_saved[i].segmentHint;
-                    m_moved[i] = 0;
-                    undone = true;
-                }
+                for (auto v : c) undone = putBack(v) || undone;
             }
             if (!undone) break;
         }
@@ -1200,18 +1191,21 @@ private:
                     for (auto v : m.fv_range(FaceHandle(g))) back.push_back(v);
             }
             bool undone = false;
-            for (auto v : back) {
-                const size_t i = size_t(v.idx());
-                if (!m_moved[i]) continue;
-                m.set_point(v, m_saved[i].point);
-                m.rest(v) = m_saved[i].rest;
-                m.property(m_hint, v) = m_saved[i].hint;
-                m.property(m_segmentHint, v) = m_saved[i].segmentHint;
-                m_moved[i] = 0;
-                undone = true;
-            }
+            for (auto v : back) undone = putBack(v) || undone;
             if (!undone) break;
         }
+    }
+
+    // Puts a vertex moved by projectUnlessThinning back as it was; false if it had not moved.
+    bool putBack(VertexHandle v) {
+        const size_t i = size_t(v.idx());
+        if (!m_moved[i]) return false;
+        m.set_point(v, m_saved[i].point);
+        m.rest(v) = m_saved[i].rest;
+        m.property(m_hint, v) = m_saved[i].hint;
+        m.property(m_segmentHint, v) = m_saved[i].segmentHint;
+        m_moved[i] = 0;
+        return true;
     }
 
     ClothMesh& m;

@@ -665,6 +665,7 @@ void ClothSolver::setParams(const ClothParams& params) {
         m_stats.thickness = thickness;
         m_self.setThickness(thickness);
         m_bodies.setThickness(thickness);
+        m_bodies.restart(m_x.data());  // faces it now tests start their interval here
     }
     chooseSubsteps();
     prepareProvot();

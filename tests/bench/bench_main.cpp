@@ -102,8 +102,8 @@ static void BM_RemeshCurvedSheetCoarser(benchmark::State& state) {
 }
 BENCHMARK(BM_RemeshCurvedSheetCoarser)->Unit(benchmark::kMillisecond);
 
-// Taubin, 10 iterations, on a ~100k-face sheet.
-static void BM_Taubin100k(benchmark::State& state) {
+// A ~100k-face sheet with a little noise in its height.
+static ClothMesh noisySheet100k() {
     ClothMesh m;
     const int n = 224;  // 2 * 224^2 = 100352 faces
     std::vector<VertexHandle> v;
@@ -118,6 +118,12 @@ static void BM_Taubin100k(benchmark::State& state) {
             m.add_face(a, b, c);
             m.add_face(a, c, d);
         }
+    return m;
+}
+
+// Taubin, 10 iterations, on a ~100k-face sheet.
+static void BM_Taubin100k(benchmark::State& state) {
+    const ClothMesh m = noisySheet100k();
     for (auto _ : state) benchmark::DoNotOptimize(smoothTaubin(m, SmoothParams{}).size());
     state.counters["faces"] = double(m.n_faces());
 }
@@ -126,20 +132,7 @@ BENCHMARK(BM_Taubin100k)->Unit(benchmark::kMillisecond);
 // What the Smooth command adds to BM_Taubin100k: the check that the smoothing made no face pass
 // through another (keepFromCrossing), on the same sheet and result.
 static void BM_KeepFromCrossing100k(benchmark::State& state) {
-    ClothMesh m;
-    const int n = 224;
-    std::vector<VertexHandle> v;
-    for (int j = 0; j <= n; ++j)
-        for (int i = 0; i <= n; ++i)
-            v.push_back(m.add_vertex(Vec3(i, j, ((i * 31 + j * 17) % 7) * 0.05)));
-    for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) {
-            const auto a = v[size_t(j * (n + 1) + i)], b = v[size_t(j * (n + 1) + i + 1)];
-            const auto c = v[size_t((j + 1) * (n + 1) + i + 1)],
-                       d = v[size_t((j + 1) * (n + 1) + i)];
-            m.add_face(a, b, c);
-            m.add_face(a, c, d);
-        }
+    const ClothMesh m = noisySheet100k();
     const std::vector<Vec3> smoothed = smoothTaubin(m, SmoothParams{});
     for (auto _ : state) {
         std::vector<Vec3> after = smoothed;
