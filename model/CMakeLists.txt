@@ -20,6 +20,7 @@ add_library(drapery_core STATIC
   folds/eraser.cpp folds/eraser.h
   simulation/colliders.cpp simulation/colliders.h
   simulation/cloth_solver.cpp simulation/cloth_solver.h
+  simulation/lanes.cpp simulation/lanes.h
   simulation/contact.cpp simulation/contact.h
   simulation/self_collision.cpp simulation/self_collision.h
   simulation/body_contacts.cpp simulation/body_contacts.h

@@ -641,6 +641,8 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params,
     m_thickness = params.thickness > 0 ? params.thickness : m_autoThickness;
     m_stats.thickness = m_thickness;
     m_self = SelfCollision(mesh, m_thickness);
+    m_lanes = std::make_unique<Lanes>(options.threads);
+    m_self.setLanes(m_lanes.get());
     m_bodies = BodyContacts(mesh, colliders, m_colliders, m_thickness);
     chooseSubsteps();
     prepareProvot();

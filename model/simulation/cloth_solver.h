@@ -38,11 +38,15 @@
 // model units and converts gravity, wind and the areal density, so the motion is the metre
 // mesh's, scaled.
 //
-// Hot loops run on flat arrays; one thread; the same input gives the bit-identical result.
+// Hot loops run on flat arrays. Self-collision's refit, traversal and exact tests run in two lanes
+// (simulation/lanes.h) on this machine's two cores, split so that the result is the same at any
+// thread count; the springs, Verlet steps and Provot's sweeps run in one thread (docs/NOTES.md
+// says why). The same input gives the bit-identical result.
 // Cost per sub-step: O(V + E) plus the Provot sweeps, O(E) each.
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <new>
 #include <vector>
 
@@ -50,6 +54,7 @@
 #include "project_state.h"
 #include "simulation/body_contacts.h"
 #include "simulation/colliders.h"
+#include "simulation/lanes.h"
 #include "simulation/self_collision.h"
 
 namespace drapery {
@@ -86,6 +91,9 @@ struct SolverOptions {
     double substepOverride = 0;  // > 0: force this sub-step (for tests of divergence detection)
     bool simd = true;            // false: the plain loops even where AVX runs (the results are
                                  // bit-identical either way; tests compare them)
+    // Threads working on a frame: 1, 2, or 0 for this machine's cores (at most 2). The result
+    // does not depend on it.
+    int threads = 0;
     // Called after every sub-step with the solver (tests check invariants at that grain).
     std::function<void(const ClothSolver&)> afterSubstep;
 };
@@ -187,6 +195,7 @@ private:
     double m_meanArea = 1;
     double m_thickness = 0;
     double m_autoThickness = 0;  // a quarter of the mean edge: the thickness when params give 0
+    std::unique_ptr<Lanes> m_lanes;
     SelfCollision m_self;
     BodyContacts m_bodies;
     std::vector<double> m_frameStart;  // positions at the frame's start (self-collision)

@@ -5,6 +5,7 @@
 #include <deque>
 #include <iterator>
 #include <limits>
+#include <tuple>
 
 #include "mesh/mesh_stats.h"
 #include "simulation/contact.h"
@@ -27,6 +28,9 @@ constexpr double kFlatCos = 0.02;
 constexpr double kNearThickness = 0.5;
 // An untangling push moves a vertex at most this share of the mean edge per sub-step.
 constexpr double kUntangleStep = 0.25;
+// The traversal is cut into jobs for the lanes this many levels below the root (up to 2^4 jobs
+// of a node against itself and as many of two siblings).
+constexpr int kJobDepth = 4;
 
 }  // namespace
 
@@ -223,7 +227,23 @@ void SelfCollision::refit(const double* x, const double* start, double grow) {
     // Each triangle's box over the interval (its corners at x and at start) grown by half the
     // reach, and its normal at x.
     const size_t nt = m_tris.size() / 3;
-    for (size_t t = 0; t < nt; ++t) {
+    runLanes(m_lanes, [&](int lane) {
+        refitTriangles(x, start, half, lane == 0 ? 0 : nt / 2, lane == 0 ? nt / 2 : nt);
+    });
+    // The nodes from the leaves up (children come after their parent): the root's two subtrees
+    // in the two lanes (preorder: the left one is [1, right), the right one [right, end)), then
+    // the root.
+    if (m_nodes.size() == 1) return refitNodes(0, 1);
+    const size_t right = size_t(m_nodes[0].right);
+    runLanes(m_lanes, [&](int lane) {
+        refitNodes(lane == 0 ? 1 : right, lane == 0 ? right : m_nodes.size());
+    });
+    refitNodes(0, 1);
+}
+
+void SelfCollision::refitTriangles(const double* x, const double* start, double half, size_t first,
+                                   size_t last) {
+    for (size_t t = first; t < last; ++t) {
         const uint32_t* v = m_tris.data() + 3 * t;
         const double* p0 = x + 4 * size_t(v[0]);
         const double* p1 = x + 4 * size_t(v[1]);
@@ -249,6 +269,9 @@ void SelfCollision::refit(const double* x, const double* start, double grow) {
         out[0] = nx, out[1] = ny, out[2] = nz;
         out[3] = nx * inv, out[4] = ny * inv, out[5] = nz * inv;
     }
+}
+
+void SelfCollision::refitNodes(size_t first, size_t last) {
     auto unite = [](Box& into, const Box& b) {
         for (int k = 0; k < 3; ++k) {
             into.lo[k] = std::min(into.lo[k], b.lo[k]);
@@ -262,7 +285,7 @@ void SelfCollision::refit(const double* x, const double* start, double grow) {
         node.unit[0] = sum.x * inv, node.unit[1] = sum.y * inv, node.unit[2] = sum.z * inv;
         return len > 0;
     };
-    for (size_t i = m_nodes.size(); i-- > 0;) {
+    for (size_t i = last; i-- > first;) {
         Node& node = m_nodes[i];
         if (node.left < 0) {
             node.box = m_triBox[m_order[node.first]];
@@ -343,7 +366,7 @@ bool overlapping(const double alo[3], const double ahi[3], const double blo[3],
 }
 }  // namespace
 
-void SelfCollision::leafPairs(const Node& a, const Node& b) {
+void SelfCollision::leafPairs(const Node& a, const Node& b, Pairs& out) const {
     const bool same = &a == &b;
     for (uint32_t i = a.first; i < a.first + a.count; ++i) {
         const uint32_t ti = m_order[i];
@@ -354,21 +377,55 @@ void SelfCollision::leafPairs(const Node& a, const Node& b) {
             if (!overlapping(bi.lo, bi.hi, bj.lo, bj.hi)) continue;
             // Neighbours too: a crease folded flat or past it brings them through each other
             // (the contacts below leave out the vertices and edges they share).
-            m_pairs.emplace_back(std::min(ti, tj), std::max(ti, tj));
+            out.emplace_back(std::min(ti, tj), std::max(ti, tj));
         }
     }
 }
 
-void SelfCollision::selfPairs(int index) {
+void SelfCollision::selfPairs(int index, Pairs& out) const {
     const Node& n = m_nodes[size_t(index)];
     if (flat(n)) return;  // a connected patch within a 90° cone cannot touch itself
-    if (n.left < 0) return leafPairs(n, n);
-    selfPairs(n.left);
-    selfPairs(n.right);
-    pairPairs(n.left, n.right, n.childrenTouch);
+    if (n.left < 0) return leafPairs(n, n, out);
+    selfPairs(n.left, out);
+    selfPairs(n.right, out);
+    pairPairs(n.left, n.right, n.childrenTouch, out);
 }
 
-void SelfCollision::pairPairs(int ia, int ib, bool touching) {
+void SelfCollision::traversalJobs(int index, int depth) {
+    const Node& n = m_nodes[size_t(index)];
+    if (flat(n)) return;
+    if (n.left < 0 || depth == 0) {
+        m_jobs.push_back({index, index, true, false});
+        return;
+    }
+    traversalJobs(n.left, depth - 1);
+    traversalJobs(n.right, depth - 1);
+    m_jobs.push_back({n.left, n.right, false, n.childrenTouch});
+}
+
+void SelfCollision::boxPairs() {
+    // The traversal's top levels cut into jobs, which the two lanes take in turn as they finish
+    // (their costs differ by orders of magnitude: a fold's subtree against a smooth one's). Which
+    // lane found a pair does not matter: every list made from the pairs is sorted.
+    m_jobs.clear();
+    if (!m_nodes.empty()) traversalJobs(0, kJobDepth);
+    std::atomic<size_t> next{0};
+    runLanes(m_lanes, [&](int lane) {
+        Pairs& out = m_lanePairs[lane];
+        out.clear();
+        for (size_t j; (j = next.fetch_add(1, std::memory_order_relaxed)) < m_jobs.size();) {
+            const Job& job = m_jobs[j];
+            if (job.self)
+                selfPairs(job.a, out);
+            else
+                pairPairs(job.a, job.b, job.touching, out);
+        }
+    });
+    m_pairs.assign(m_lanePairs[0].begin(), m_lanePairs[0].end());
+    m_pairs.insert(m_pairs.end(), m_lanePairs[1].begin(), m_lanePairs[1].end());
+}
+
+void SelfCollision::pairPairs(int ia, int ib, bool touching, Pairs& out) const {
     const Node& a = m_nodes[size_t(ia)];
     const Node& b = m_nodes[size_t(ib)];
     if (!overlapping(a.box.lo, a.box.hi, b.box.lo, b.box.hi)) return;
@@ -380,13 +437,13 @@ void SelfCollision::pairPairs(int ia, int ib, bool touching) {
                                m_piece[m_tris[3 * size_t(m_order[b.first])]];
     }
     if (touching && flatTogether(a, b)) return;
-    if (a.left < 0 && b.left < 0) return leafPairs(a, b);
+    if (a.left < 0 && b.left < 0) return leafPairs(a, b, out);
     if (b.left < 0 || (a.left >= 0 && a.count >= b.count)) {
-        pairPairs(a.left, ib, false);
-        pairPairs(a.right, ib, false);
+        pairPairs(a.left, ib, false, out);
+        pairPairs(a.right, ib, false, out);
     } else {
-        pairPairs(ia, b.left, false);
-        pairPairs(ia, b.right, false);
+        pairPairs(ia, b.left, false, out);
+        pairPairs(ia, b.right, false, out);
     }
 }
 
@@ -394,19 +451,51 @@ void SelfCollision::candidates(const double* x, const double* start, double reac
     ++m_stats.checks;
     // How far each vertex moved over the interval: a pair further apart at its end than the
     // reach and their motion was never within the reach.
-    std::vector<double>& motion = m_motion;
-    motion.resize(m_n);
-    for (size_t i = 0; i < m_n; ++i) {
-        const P3 d = at(x, uint32_t(i)) - at(start, uint32_t(i));
-        motion[i] = std::sqrt(dot(d, d));
-    }
+    m_motion.resize(m_n);
+    runLanes(m_lanes, [&](int lane) {
+        for (size_t i = lane == 0 ? 0 : m_n / 2; i < (lane == 0 ? m_n / 2 : m_n); ++i) {
+            const P3 d = at(x, uint32_t(i)) - at(start, uint32_t(i));
+            m_motion[i] = std::sqrt(dot(d, d));
+        }
+    });
     refit(x, start, reach);
-    m_pairs.clear();
-    if (!m_nodes.empty()) selfPairs(0);
-    m_vt.clear();
-    m_ee.clear();
-    m_vtNear.clear();
-    m_eeNear.clear();
+    boxPairs();
+    // The exact tests on the two halves of the pairs in the two lanes, each list sorted and
+    // each pair once in its lane, then the lanes' lists merged.
+    const size_t np = m_pairs.size();
+    runLanes(m_lanes, [&](int lane) {
+        LaneContacts& out = m_laneContacts[lane];
+        for (Pairs* list : {&out.vt, &out.ee, &out.vtNear, &out.eeNear}) list->clear();
+        closePairs(x, start, reach, lane == 0 ? 0 : np / 2, lane == 0 ? np / 2 : np, out);
+        for (Pairs* list : {&out.vt, &out.ee, &out.vtNear, &out.eeNear}) {
+            std::sort(list->begin(), list->end());
+            list->erase(std::unique(list->begin(), list->end()), list->end());
+        }
+    });
+    const LaneContacts& l0 = m_laneContacts[0];
+    const LaneContacts& l1 = m_laneContacts[1];
+    // A pair found both ways (from neighbouring triangles and from others) counts as near.
+    auto merge = [this](Pairs& far, Pairs& near, const Pairs& far0, const Pairs& far1,
+                        const Pairs& near0, const Pairs& near1) {
+        for (auto [into, a, b] :
+             {std::tuple{&near, &near0, &near1}, {&m_scratchPairs, &far0, &far1}}) {
+            into->clear();
+            std::merge(a->begin(), a->end(), b->begin(), b->end(), std::back_inserter(*into));
+            into->erase(std::unique(into->begin(), into->end()), into->end());
+        }
+        far.clear();
+        std::set_difference(m_scratchPairs.begin(), m_scratchPairs.end(), near.begin(), near.end(),
+                            std::back_inserter(far));
+    };
+    merge(m_vt, m_vtNear, l0.vt, l1.vt, l0.vtNear, l1.vtNear);
+    merge(m_ee, m_eeNear, l0.ee, l1.ee, l0.eeNear, l1.eeNear);
+    m_stats.vertexTriangle = m_vt.size() + m_vtNear.size();
+    m_stats.edgeEdge = m_ee.size() + m_eeNear.size();
+}
+
+void SelfCollision::closePairs(const double* x, const double* start, double reach, size_t first,
+                               size_t last, LaneContacts& out) const {
+    const std::vector<double>& motion = m_motion;
     // A vertex's box over the interval grown by half the reach, as the triangles' (refit): a
     // cheap test before the exact distances.
     const double half = 0.5 * reach;
@@ -428,14 +517,15 @@ void SelfCollision::candidates(const double* x, const double* start, double reac
         }
         return b;
     };
-    for (const auto& [t1, t2] : m_pairs) {
+    for (size_t k = first; k < last; ++k) {
+        const auto [t1, t2] = m_pairs[k];
         const uint32_t* u1 = m_tris.data() + 3 * size_t(t1);
         const uint32_t* u2 = m_tris.data() + 3 * size_t(t2);
         bool near = false;
         for (int p = 0; p < 3; ++p)
             for (int q = 0; q < 3; ++q) near = near || u1[p] == u2[q];
-        auto& vt = near ? m_vtNear : m_vt;
-        auto& ee = near ? m_eeNear : m_ee;
+        Pairs& vt = near ? out.vtNear : out.vt;
+        Pairs& ee = near ? out.eeNear : out.ee;
         const double base = near ? kNearThickness * reach : reach;
         for (int side = 0; side < 2; ++side) {
             const uint32_t a = side ? t2 : t1, b = side ? t1 : t2;
@@ -468,24 +558,6 @@ void SelfCollision::candidates(const double* x, const double* start, double reac
             }
         }
     }
-    // Sorted, each once; a pair found both ways (from neighbouring triangles and from others)
-    // counts as near.
-    auto tidy = [](std::vector<std::pair<uint32_t, uint32_t>>& far,
-                   std::vector<std::pair<uint32_t, uint32_t>>& near,
-                   std::vector<std::pair<uint32_t, uint32_t>>& scratch) {
-        for (auto* list : {&far, &near}) {
-            std::sort(list->begin(), list->end());
-            list->erase(std::unique(list->begin(), list->end()), list->end());
-        }
-        scratch.clear();
-        std::set_difference(far.begin(), far.end(), near.begin(), near.end(),
-                            std::back_inserter(scratch));
-        far.swap(scratch);
-    };
-    tidy(m_vt, m_vtNear, m_scratchPairs);
-    tidy(m_ee, m_eeNear, m_scratchPairs);
-    m_stats.vertexTriangle = m_vt.size() + m_vtNear.size();
-    m_stats.edgeEdge = m_ee.size() + m_eeNear.size();
 }
 
 void SelfCollision::restart(const double* x) {
@@ -656,8 +728,7 @@ size_t SelfCollision::solve(double* x, double* prev, const double* invMass, doub
 size_t SelfCollision::findIntersections(const double* x) {
     if (empty()) return 0;
     refit(x, x, 0.0);
-    m_pairs.clear();
-    if (!m_nodes.empty()) selfPairs(0);
+    boxPairs();
     // Crossing edges: an edge of one triangle of a candidate pair through the other.
     struct Hit {
         uint32_t edge, triangle;

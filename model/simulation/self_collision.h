@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "mesh/cloth_mesh.h"
+#include "simulation/lanes.h"
 
 namespace drapery {
 
@@ -57,6 +58,9 @@ public:
 
     bool empty() const { return m_tris.empty(); }
     double thickness() const { return m_thickness; }
+    // The lanes its refit, traversal and exact tests run in (none: one after the other here);
+    // the results are the same either way.
+    void setLanes(Lanes* lanes) { m_lanes = lanes; }
     void setThickness(double thickness) { m_thickness = thickness; }
 
     // The next interval starts at x (4 doubles a vertex), e.g. when self-collision is turned on.
@@ -89,15 +93,33 @@ private:
         bool connected = false;      // its triangles form one connected piece of surface
         bool childrenTouch = false;  // its two children share a vertex
     };
+    using Pairs = std::vector<std::pair<uint32_t, uint32_t>>;
+    struct Job {
+        int a, b;
+        bool self, touching;  // a against itself, or a against b
+    };
+    // One lane's contact candidates (candidates() merges the two).
+    struct LaneContacts {
+        Pairs vt, ee, vtNear, eeNear;
+    };
     int build(uint32_t first, uint32_t count, const std::vector<Vec3>& centroid);
     void refit(const double* x, const double* start, double grow);
+    void refitTriangles(const double* x, const double* start, double half, size_t first,
+                        size_t last);
+    void refitNodes(size_t first, size_t last);
     bool flat(const Node& n) const;
     bool flatTogether(const Node& a, const Node& b) const;
     static void coneOver(Node& node, const Node& l, const Node& r);
-    void selfPairs(int node);
-    void pairPairs(int a, int b, bool siblings);
-    void leafPairs(const Node& a, const Node& b);
+    void selfPairs(int node, Pairs& out) const;
+    void pairPairs(int a, int b, bool siblings, Pairs& out) const;
+    void leafPairs(const Node& a, const Node& b, Pairs& out) const;
+    void traversalJobs(int node, int depth);
+    // The triangle pairs whose boxes overlap, into m_pairs (in no particular order).
+    void boxPairs();
     void candidates(const double* x, const double* start, double reach);
+    // The exact proximity tests of m_pairs[first, last) (candidates()).
+    void closePairs(const double* x, const double* start, double reach, size_t first, size_t last,
+                    LaneContacts& out) const;
 
     size_t m_n = 0;
     double m_thickness = 0;
@@ -129,6 +151,10 @@ private:
     std::vector<int> m_piece;
     int m_pieceCount = 0;
     SelfCollisionStats m_stats;
+    Lanes* m_lanes = nullptr;
+    std::vector<Job> m_jobs;
+    Pairs m_lanePairs[2];
+    LaneContacts m_laneContacts[2];
 };
 
 }  // namespace drapery

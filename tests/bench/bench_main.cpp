@@ -436,6 +436,30 @@ BENCHMARK(BM_ClothFrameSelfCollisionWithBodies)
     ->Iterations(kClothFrames)
     ->Unit(benchmark::kMillisecond);
 
+// The default skirt remeshed at half its edge length (about 26k vertices), self-collision on,
+// with state.range(0) threads (issue 24's bar: two threads at least 1.6 x one; only
+// self-collision runs in two lanes so far). The work is split the same way at any thread count,
+// so both runs compute the same frames bit for bit.
+static void BM_ClothFrameFineSkirt(benchmark::State& state) {
+    static const ClothMesh fine = [] {
+        ClothMesh mesh = makeDefaultSkirt().mesh;
+        RemeshParams rp;
+        rp.edgeLength = 0.5 * computeStats(mesh).meanEdgeLength;
+        remeshIsotropic(mesh, rp);
+        mesh.garbage_collection();
+        return mesh;
+    }();
+    SolverOptions options;
+    options.threads = int(state.range(0));
+    ClothSolver solver(fine, ClothParams{}, {}, options);
+    for (int i = 0; i < 10; ++i) solver.frame();
+    for (auto _ : state) solver.frame();
+    state.counters["vertices"] = double(fine.n_vertices());
+    state.counters["substeps"] = solver.stats().substeps;
+    state.counters["self_candidates"] = double(solver.stats().selfCandidates);
+}
+BENCHMARK(BM_ClothFrameFineSkirt)->Arg(1)->Arg(2)->Iterations(40)->Unit(benchmark::kMillisecond);
+
 // The peer: Bullet's soft body on the same mesh, waist pinned, gravity, bending links, one frame
 // of 1/60 s as one internal step with state.range(0) position iterations (Drapery runs its
 // sub-steps x sweeps; 132 is about its count per frame on this mesh).

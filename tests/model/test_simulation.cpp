@@ -881,6 +881,46 @@ private slots:
         QVERIFY(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0);
     }
 
+    // Two threads compute what one does, bit for bit: the lanes split the work by the mesh, not
+    // by timing (simulation/lanes.h). The skirt with a sketched fold over its bodies, with wind
+    // and self-collision, falls into contacts, so every parallel part runs: the self-collision
+    // refit, traversal and exact tests.
+    void twoThreadsMatchOneBitForBit() {
+        DefaultModel skirt = makeDefaultSkirt();
+        ClothMesh m = skirt.mesh;
+        const TriangleBvh bvh(m);
+        std::vector<Vec3> stroke;
+        for (int i = 0; i < 40; ++i)
+            stroke.push_back(
+                bvh.raycast(Vec3(0.05, 0.95 - 0.35 * i / 39.0, 3), Vec3(0, 0, -1)).point);
+        FoldParams fp;
+        fp.height = defaultFoldHeight(m);
+        fp.width = defaultFoldWidth(m);
+        std::vector<Fold> folds;
+        const Vec3 viewer(0, 0.75, 3);
+        buildFold(m, folds, stroke, fp, 1, &viewer);
+        ClothParams p;
+        p.windStrength = 5;
+        p.windDirection = Vec3(1, 0, 0.3);
+        p.turbulence = 0.5;
+        SolverOptions one, two;
+        one.threads = 1;
+        two.threads = 2;
+        SimulationStats a, b;
+        const auto x = simulateCloth(m, p, skirt.colliders, 40, &a, one);
+        const auto y = simulateCloth(m, p, skirt.colliders, 40, &b, two);
+        QVERIFY(a.selfChecks > 0);
+        QVERIFY(std::memcmp(x.data(), y.data(), x.size() * sizeof(Vec3)) == 0);
+        QCOMPARE(a.sweepsRun, b.sweepsRun);
+        QCOMPARE(a.selfContacts, b.selfContacts);
+        double moved = 0;
+        for (auto v : m.vertices())
+            moved = std::max(moved, (x[size_t(v.idx())] - m.point(v)).norm());
+        QVERIFY(moved > 0.01);            // the cloth moved: the comparison is of a real run
+        QCOMPARE(Lanes(2).threads(), 2);  // a worker even on one core: the comparison is real
+        QCOMPARE(Lanes(1).threads(), 1);
+    }
+
     // The AVX loops do the plain loops' arithmetic in the same order: a run must not depend on
     // the processor. The skirt over its bodies with turbulent wind exercises every loop (springs
     // in batches of four and the tail, Provot's sweeps both ways, tethers, bodies, wind).
