@@ -434,6 +434,7 @@ int cmdFold(const Args& a) {
                                          {"height", doc.state().folds.back().height},
                                          {"width", doc.state().folds.back().width},
                                          {"measuredHeight", r.measuredHeight},
+                                         {"requestedHeight", r.requestedHeight},
                                          {"refined", r.refined},
                                          {"edgeLength", r.edgeLength},
                                          {"missedSamples", qint64(proj.missed)},

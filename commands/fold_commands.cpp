@@ -149,11 +149,12 @@ std::unique_ptr<QUndoCommand> makeEditFoldCommand(Document* doc, int32_t foldId,
     // The edit is the change of the placement, added to the cloth as it is: a fold that a
     // simulation run carried keeps what the run did to it (for a fold as built the two are the
     // same thing).
+    // A higher lift that would take the band through another layer is lowered until it does
+    // not (the height shown afterwards is the one used).
     std::vector<Vec3> before = positions(doc->mesh());
-    std::vector<Vec3> was = before, now = before, after = before;
+    std::vector<Vec3> was = before, after;
     placeFold(old, was);
-    placeFold(*it, now);
-    for (uint32_t v : it->band) after[v] = before[v] + (now[v] - was[v]);
+    placeWithoutCrossing(doc->mesh(), *it, before, was, after);
     return std::make_unique<EditFoldCommand>(doc, foldId, mergeKey, std::move(before),
                                              std::move(after), std::move(folds));
 }

@@ -20,7 +20,7 @@ set_target_properties(drapery_test_oracle PROPERTIES AUTOMOC OFF)
 
 drapery_test(test_mesh SOURCES model/test_mesh.cpp LIBS drapery_model)
 drapery_test(test_geometry SOURCES model/test_geometry.cpp LIBS drapery_model drapery_test_oracle)
-drapery_test(test_folds SOURCES model/test_folds.cpp LIBS drapery_model)
+drapery_test(test_folds SOURCES model/test_folds.cpp LIBS drapery_model drapery_test_oracle)
 drapery_test(test_simulation SOURCES model/test_simulation.cpp LIBS drapery_model drapery_test_oracle)
 drapery_test(test_eraser SOURCES model/test_eraser.cpp LIBS drapery_model)
 drapery_test(test_malformed SOURCES model/test_malformed.cpp LIBS drapery_model)

@@ -10,10 +10,18 @@
 #include <unordered_set>
 
 #include "errors.h"
+#include "geometry/intersections.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 
 namespace drapery {
+
+namespace {
+// placeWithoutCrossing: halvings of the height's share (to 0.4% of the height), and the least
+// share of the asked height a fold may be lowered to before it is refused.
+constexpr int kHeightHalvings = 8;
+constexpr double kLeastHeightShare = 0.05;
+}  // namespace
 
 namespace {
 
@@ -714,7 +722,9 @@ private:
 
         std::vector<Vec3> P(m.n_vertices());
         for (auto v : m.vertices()) P[size_t(v.idx())] = m.point(v);
-        placeFold(f, P);
+        const double requested = f.height;
+        const std::vector<Vec3> before = P;
+        if (placeWithoutCrossing(m, f, before, before, P) < 1) m_report.requestedHeight = requested;
         std::unordered_set<uint32_t> touched(f.band.begin(), f.band.end());
         for (uint32_t v : f.band) {
             m.set_point(VertexHandle(int(v)), P[v]);
@@ -919,6 +929,33 @@ private:
 };
 
 }  // namespace
+
+double placeWithoutCrossing(const ClothMesh& mesh, Fold& fold, const std::vector<Vec3>& before,
+                            const std::vector<Vec3>& reference, std::vector<Vec3>& after) {
+    const double height = fold.height;
+    std::vector<Vec3> placed = reference;
+    auto place = [&](double share) {
+        fold.height = share * height;
+        placeFold(fold, placed);
+        after = before;
+        for (uint32_t v : fold.band) after[v] = before[v] + (placed[v] - reference[v]);
+        return !makesNewCrossing(mesh, after);
+    };
+    if (place(1.0)) return 1.0;
+    double free = 0, blocked = 1;
+    for (int i = 0; i < kHeightHalvings; ++i) {
+        const double mid = 0.5 * (free + blocked);
+        (place(mid) ? free : blocked) = mid;
+    }
+    const bool ok = place(free);
+    if (!ok || free < kLeastHeightShare) {
+        fold.height = height;
+        throw InvalidInputError(
+            "the fold would pass through the cloth next to it (another layer closer than its "
+            "height); lower it or sketch it further from the other layer");
+    }
+    return free;
+}
 
 void placeFold(const Fold& f, std::vector<Vec3>& P) {
     const double sign = f.convex ? 1.0 : -1.0;

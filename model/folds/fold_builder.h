@@ -19,7 +19,9 @@
 //     stroke's smoothed normal there, and its place along and across the stroke.
 //  4. placeFold lifts each band vertex along its normal by height × taper(along) × profile(across
 //     / half-width(along)), the profile being the smooth curve through the control points
-//     (profileHeight). Height, profile, polarity and taper are edits of positions only.
+//     (profileHeight). Height, profile, polarity and taper are edits of positions only. A lift
+//     that would take the band through another layer of cloth is lowered until it does not
+//     (placeWithoutCrossing), and the report says so.
 // Cost: the refinement (a few thousand faces for a fold across the default skirt) and one walk of
 // the band; placement O(band).
 
@@ -53,7 +55,10 @@ struct FoldParams {
 struct FoldReport {
     int32_t id = 0;
     size_t chainVertices = 0, bandVertices = 0, addedVertices = 0;
-    double measuredHeight = 0;   // largest lift of a band vertex along its normal
+    double measuredHeight = 0;  // largest lift of a band vertex along its normal
+    // > 0: the height asked for, lowered (to the fold's height) so that the fold does not pass
+    // through the cloth next to it (placeWithoutCrossing).
+    double requestedHeight = 0;
     bool refined = false;        // the band was remeshed to the fold's resolution
     double edgeLength = 0;       // mean edge length under the stroke the fold was built on
     std::vector<int32_t> baked;  // other folds this one overlapped, now baked
@@ -105,6 +110,16 @@ FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vecto
 // with), taper, polarity and profile, written into positions (the mesh's vertex array).
 // \pre fold.editable().
 void placeFold(const Fold& fold, std::vector<Vec3>& positions);
+
+// Places the fold over `before`: each band vertex moves by its placement minus its position in
+// `reference` (the placement being replaced; for a fold being built, `before` itself), into
+// `after`. Where that makes the cloth pass through itself (a layer closer behind or in front of
+// the band than the fold's height: the mesh's positions must be `before`), the fold's height is
+// lowered, by bisection, to the largest share of it that does not, and the share is returned (1:
+// the full height). Throws InvalidInputError, with the fold as it was, when under 5% of the
+// height is free.
+double placeWithoutCrossing(const ClothMesh& mesh, Fold& fold, const std::vector<Vec3>& before,
+                            const std::vector<Vec3>& reference, std::vector<Vec3>& after);
 
 // Removes the fold. An editable fold gives back the surface it lifted (its band returns to its
 // origins; the refined triangles stay, on the same surface); a baked one only leaves the list.

@@ -111,78 +111,99 @@ size_t countIntersectingPairs(const ClothMesh& mesh) {
     return FaceIntersections(mesh).pairs().size();
 }
 
-size_t keepFromCrossing(const ClothMesh& mesh, std::vector<Vec3>& after) {
-    const size_t nv = mesh.n_vertices();
-    if (after.size() != nv) return 0;
-    std::vector<char> moved(nv, 0);
+namespace {
+
+bool faceCorners(const ClothMesh& mesh, FaceHandle f, int c[3]) {
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) {
+        if (k == 3) return false;
+        c[k++] = v.idx();
+    }
+    return k == 3;
+}
+
+// The corners of the face pairs that pass through each other at `after` and did not at the
+// mesh's positions, where a face of the pair has a vertex marked in `moved` (each pair's six
+// corners in turn). The faces with a moved vertex are tested against the faces near them:
+// around every vertex within their box grown by their longest edge (what they can reach), so a
+// local move costs local work.
+std::vector<int> newCrossingCorners(const ClothMesh& mesh, const std::vector<Vec3>& after,
+                                    const std::vector<char>& moved) {
+    Vec3 lo(std::numeric_limits<double>::infinity()), hi = -lo;
+    std::vector<char> movedFace(mesh.n_faces(), 0), near(mesh.n_faces(), 0);
+    double longest = 0;
+    for (auto v : mesh.vertices()) {
+        if (!moved[size_t(v.idx())]) continue;
+        for (auto f : mesh.vf_range(v)) {
+            if (movedFace[size_t(f.idx())]) continue;
+            int c[3];
+            if (!faceCorners(mesh, f, c)) continue;
+            movedFace[size_t(f.idx())] = 1;
+            for (int k = 0; k < 3; ++k) {
+                lo.minimize(after[size_t(c[k])]);
+                hi.maximize(after[size_t(c[k])]);
+                longest =
+                    std::max(longest, (after[size_t(c[k])] - after[size_t(c[(k + 1) % 3])]).norm());
+            }
+        }
+    }
+    lo -= Vec3(longest, longest, longest);
+    hi += Vec3(longest, longest, longest);
+    for (auto v : mesh.vertices()) {
+        const Vec3& q = after[size_t(v.idx())];
+        if (q[0] < lo[0] || q[1] < lo[1] || q[2] < lo[2] || q[0] > hi[0] || q[1] > hi[1] ||
+            q[2] > hi[2])
+            continue;
+        for (auto f : mesh.vf_range(v)) near[size_t(f.idx())] = 1;
+    }
+    const FaceIntersections faces(mesh, &near, &after);
+    std::vector<int> corners;
+    for (auto f : mesh.faces()) {
+        int c[3];
+        if (!movedFace[size_t(f.idx())] || !faceCorners(mesh, f, c)) continue;
+        const Vec3 &p0 = after[size_t(c[0])], &p1 = after[size_t(c[1])], &p2 = after[size_t(c[2])];
+        for (int g : faces.crossing(p0, p1, p2, std::span<const int>(c, 3))) {
+            int d[3];
+            if (!faceCorners(mesh, FaceHandle(g), d)) continue;
+            // Already through each other before the move: not the move's doing.
+            const VertexHandle a(c[0]), b(c[1]), e(c[2]), x(d[0]), y(d[1]), z(d[2]);
+            if (trianglesIntersect(mesh.point(a), mesh.point(b), mesh.point(e), mesh.point(x),
+                                   mesh.point(y), mesh.point(z)))
+                continue;
+            corners.insert(corners.end(), c, c + 3);
+            corners.insert(corners.end(), d, d + 3);
+        }
+    }
+    return corners;
+}
+
+// Marks the vertices whose position in `after` differs from the mesh's; false when none does.
+bool markMoved(const ClothMesh& mesh, const std::vector<Vec3>& after, std::vector<char>& moved) {
+    moved.assign(mesh.n_vertices(), 0);
     bool any = false;
     for (auto v : mesh.vertices()) {
         const size_t i = size_t(v.idx());
         moved[i] = after[i] != mesh.point(v);
         any = any || moved[i];
     }
-    if (!any) return 0;
-    auto corners = [&](FaceHandle f, int c[3]) {
-        int k = 0;
-        for (auto v : mesh.fv_range(f)) {
-            if (k == 3) return false;
-            c[k++] = v.idx();
-        }
-        return k == 3;
-    };
+    return any;
+}
+
+}  // namespace
+
+bool makesNewCrossing(const ClothMesh& mesh, const std::vector<Vec3>& after) {
+    std::vector<char> moved;
+    if (after.size() != mesh.n_vertices() || !markMoved(mesh, after, moved)) return false;
+    return !newCrossingCorners(mesh, after, moved).empty();
+}
+
+size_t keepFromCrossing(const ClothMesh& mesh, std::vector<Vec3>& after) {
+    std::vector<char> moved;
+    if (after.size() != mesh.n_vertices() || !markMoved(mesh, after, moved)) return 0;
     size_t back = 0;
     for (int round = 0; round < 16; ++round) {
-        // The faces with a moved vertex, and the faces near them: around every vertex within
-        // their box grown by their longest edge (what they can reach). Local work for a local
-        // move.
-        Vec3 lo(std::numeric_limits<double>::infinity()), hi = -lo;
-        std::vector<char> movedFace(mesh.n_faces(), 0), near(mesh.n_faces(), 0);
-        double longest = 0;
-        for (auto v : mesh.vertices()) {
-            if (!moved[size_t(v.idx())]) continue;
-            for (auto f : mesh.vf_range(v)) {
-                if (movedFace[size_t(f.idx())]) continue;
-                int c[3];
-                if (!corners(f, c)) continue;
-                movedFace[size_t(f.idx())] = 1;
-                for (int k = 0; k < 3; ++k) {
-                    lo.minimize(after[size_t(c[k])]);
-                    hi.maximize(after[size_t(c[k])]);
-                    longest = std::max(
-                        longest, (after[size_t(c[k])] - after[size_t(c[(k + 1) % 3])]).norm());
-                }
-            }
-        }
-        lo -= Vec3(longest, longest, longest);
-        hi += Vec3(longest, longest, longest);
-        for (auto v : mesh.vertices()) {
-            const Vec3& q = after[size_t(v.idx())];
-            if (q[0] < lo[0] || q[1] < lo[1] || q[2] < lo[2] || q[0] > hi[0] || q[1] > hi[1] ||
-                q[2] > hi[2])
-                continue;
-            for (auto f : mesh.vf_range(v)) near[size_t(f.idx())] = 1;
-        }
-        const FaceIntersections faces(mesh, &near, &after);
-        std::vector<int> putBack;
-        for (auto f : mesh.faces()) {
-            int c[3];
-            if (!movedFace[size_t(f.idx())] || !corners(f, c)) continue;
-            const Vec3 &p0 = after[size_t(c[0])], &p1 = after[size_t(c[1])],
-                       &p2 = after[size_t(c[2])];
-            for (int g : faces.crossing(p0, p1, p2, std::span<const int>(c, 3))) {
-                int d[3];
-                if (!corners(FaceHandle(g), d)) continue;
-                // Already through each other before the move: not the move's doing.
-                const VertexHandle a(c[0]), b(c[1]), e(c[2]), x(d[0]), y(d[1]), z(d[2]);
-                if (trianglesIntersect(mesh.point(a), mesh.point(b), mesh.point(e), mesh.point(x),
-                                       mesh.point(y), mesh.point(z)))
-                    continue;
-                putBack.insert(putBack.end(), c, c + 3);
-                putBack.insert(putBack.end(), d, d + 3);
-            }
-        }
         bool undone = false;
-        for (int i : putBack) {
+        for (int i : newCrossingCorners(mesh, after, moved)) {
             if (!moved[size_t(i)]) continue;
             after[size_t(i)] = mesh.point(VertexHandle(i));
             moved[size_t(i)] = 0;

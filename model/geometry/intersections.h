@@ -69,4 +69,8 @@ size_t countIntersectingPairs(const ClothMesh& mesh);
 // the faces near the moved ones, once a round, and a query per moved face.
 size_t keepFromCrossing(const ClothMesh& mesh, std::vector<Vec3>& after);
 
+// Whether moving the mesh's vertices to `after` (by vertex index) makes a face pass through a face
+// it did not pass through before (the same local search as keepFromCrossing's).
+bool makesNewCrossing(const ClothMesh& mesh, const std::vector<Vec3>& after);
+
 }  // namespace drapery

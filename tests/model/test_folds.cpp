@@ -14,6 +14,7 @@
 #include "geometry/remeshing.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/mesh_stats.h"
+#include "self_intersections.h"
 #include "sketch/stroke.h"
 #include "test_meshes.h"
 
@@ -114,6 +115,65 @@ double crossSectionRms(const ClothMesh& m, const Vec3& a, const Vec3& b, double 
 class TestFolds : public QObject {
     Q_OBJECT
 private slots:
+    // Issue 24 part 4: a fold whose lift would take it through another layer of cloth close
+    // behind is lowered until it does not (no new intersecting pair, by CGAL's count), and the
+    // report says what was asked; with room for its height (rising toward the viewer) it rises
+    // in full; an edit asking for more is lowered the same way.
+    void foldIsLoweredRatherThanPassThroughALayer() {
+        const double h = 0.02, gap = 0.012;
+        const ClothMesh layers = test::twoLayers(30, 30, h, gap, false);
+        const size_t pairsBefore = test::selfIntersectingPairs(layers);
+        std::vector<Vec3> stroke;  // down the middle of the front layer (z = +gap / 2)
+        for (int i = 0; i <= 40; ++i)
+            stroke.push_back(Vec3(15 * h, -(5 + 20.0 * i / 40) * h, gap / 2));
+        const Vec3 viewer(15 * h, -15 * h, 3);
+        FoldParams fp;
+        fp.height = 3 * gap;
+        fp.width = 6 * h;
+        fp.taper = 0;
+        for (const bool convex : {false, true}) {
+            fp.convex = convex;
+            ClothMesh m = layers;
+            std::vector<Fold> folds;
+            const FoldReport r = buildFold(m, folds, stroke, fp, 1, &viewer);
+            QCOMPARE(test::selfIntersectingPairs(m), pairsBefore);
+            if (convex) {
+                // Away from the other layer: the whole height.
+                QCOMPARE(r.requestedHeight, 0.0);
+                QCOMPARE(folds[0].height, 3 * gap);
+                QVERIFY(r.measuredHeight > 2.9 * gap);
+                continue;
+            }
+            // Into the layer behind: lowered to just under the gap.
+            QCOMPARE(r.requestedHeight, 3 * gap);
+            QVERIFY2(folds[0].height < gap && folds[0].height > 0.8 * gap,
+                     qPrintable(QString::number(folds[0].height / gap)));
+            QVERIFY(r.measuredHeight > 0.8 * gap);
+            // An edit to twice the height is lowered the same way.
+            Fold higher = folds[0];
+            higher.height = 2 * gap;
+            const std::vector<Vec3> before = positions(m);
+            std::vector<Vec3> was = before, after;
+            placeFold(folds[0], was);
+            const double share = placeWithoutCrossing(m, higher, before, was, after);
+            QVERIFY(share < 0.5 && higher.height < gap);
+            ClothMesh edited = m;
+            setPositions(edited, after);
+            QCOMPARE(test::selfIntersectingPairs(edited), pairsBefore);
+        }
+        // Without room for even a twentieth of its height, the fold is refused, the mesh as it was.
+        ClothMesh m = test::twoLayers(30, 30, h, 0.0004, false);
+        const MeshSnapshot snapshot = takeSnapshot(m);
+        std::vector<Fold> folds;
+        fp.convex = false;
+        fp.height = 0.02;
+        std::vector<Vec3> near = stroke;
+        for (Vec3& q : near) q[2] = 0.0002;
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, buildFold(m, folds, near, fp, 1, &viewer));
+        QVERIFY(bitIdentical(takeSnapshot(m), snapshot));
+        QVERIFY(folds.empty());
+    }
+
     void ridgeFollowsTheStrokeWhateverTheMesh();
     void crossSectionsMatchTheProfile();
     void presetsDifferFromEachOther();

@@ -89,6 +89,11 @@ bool SketchTool::build(const QVector<QPointF>& points, bool concave,
         if (proj.missed + proj.discarded > 0)
             note +=
                 tr(" (%1 samples off the cloth were dropped)").arg(proj.missed + proj.discarded);
+        for (const Fold& f : doc->state().folds)
+            if (f.id == report.id && report.requestedHeight > 0)
+                note += tr("; lowered to %1% of the height asked for, so that it does not pass "
+                           "through the cloth next to it")
+                            .arg(qRound(100 * f.height / report.requestedHeight));
         if (!report.baked.empty())
             note += tr("; %1 crossed fold(s) baked").arg(report.baked.size());
         emit message(note, 8000);
