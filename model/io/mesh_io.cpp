@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -490,6 +493,11 @@ void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64
     }
 }
 
+// A UTF-8 byte-order mark, which some editors put before a text file's first line.
+bool hasByteOrderMark(const std::string& text) {
+    return text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0;
+}
+
 // OpenMesh's text readers turn "nan" and "inf" into silent zeros or dropped lines; find them
 // first, with the line number, in files that are text.
 void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t size) {
@@ -501,8 +509,30 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
     std::ifstream in(path, std::ios::binary);
     std::string line;
     size_t lineNo = 0;
+    auto at = [&](size_t n) { return path + ": line " + std::to_string(n); };
+    // OBJ: vertices so far, and the largest index a face gave (checked against them at the end);
+    // STL: the vertices of the facet being read.
+    int64_t vertices = 0, largest = 0;
+    size_t largestLine = 0;
+    int facetVertices = -1;
     while (std::getline(in, line)) {
         ++lineNo;
+        if (lineNo == 1 && hasByteOrderMark(line)) line.erase(0, 3);
+        if (ext == ".stl") {
+            std::istringstream ws(line);
+            std::string word;
+            ws >> word;
+            word = lower(word);
+            if (word == "outer") facetVertices = 0;
+            if (word == "vertex" && facetVertices >= 0) ++facetVertices;
+            if (word == "endloop") {
+                if (facetVertices != 3)
+                    throw FileFormatError(at(lineNo) + " ends a facet of " +
+                                          std::to_string(facetVertices) +
+                                          " vertices (STL facets are triangles)");
+                facetVertices = -1;
+            }
+        }
         if (ext == ".obj" && line.size() > 1 && line[0] == 'f' &&
             (line[1] == ' ' || line[1] == '\t')) {
             // OpenMesh drops faces with fewer than three corners without a word, and trips an
@@ -517,6 +547,25 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
                     throw FileFormatError(path + ": line " + std::to_string(lineNo) +
                                           " has a face corner '" + corner.substr(0, 24) +
                                           "' that is not v, v/vt, v//vn or v/vt/vn");
+                // The vertex index: from 1 up to the vertices in the file, or from -1 back to
+                // the first vertex before this line (OpenMesh wraps larger ones into the
+                // wrong vertex or drops the face).
+                const std::string digits = corner.substr(0, corner.find('/'));
+                const bool negative = digits[0] == '-';
+                const std::string magnitude = digits.substr(negative ? 1 : 0);
+                const int64_t index = magnitude.size() > 10 ? INT64_MAX : std::stoll(magnitude);
+                if (index == 0 || index > INT32_MAX || (negative && index > vertices))
+                    throw FileFormatError(
+                        path + ": line " + std::to_string(lineNo) + " has a face corner '" +
+                        corner.substr(0, 24) + "' whose vertex index is " +
+                        (index == 0 ? std::string("0 (OBJ counts from 1)")
+                         : negative
+                             ? "beyond the " + std::to_string(vertices) + " vertices before it"
+                             : std::string("beyond any mesh's (2^31 - 1 at most)")));
+                if (!negative && index > largest) {
+                    largest = index;
+                    largestLine = lineNo;
+                }
                 ++corners;
             }
             if (corners < 3)
@@ -529,11 +578,30 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
             std::istringstream vs(line.substr(1));
             std::string word;
             int coordinates = 0;
-            while (coordinates < 3 && vs >> word && word[0] != '#') ++coordinates;
+            while (coordinates < 3 && vs >> word && word[0] != '#') {
+                // A coordinate that does not read as a number, or reads as one out of a
+                // double's range: OpenMesh drops the line, and every later index would shift by
+                // one onto the wrong vertex.
+                const char* begin = word.c_str();
+                char* end = nullptr;
+                errno = 0;
+                const double value = std::strtod(begin, &end);
+                const std::string t = lower(word);
+                const bool special =
+                    t.find("nan") != std::string::npos || t.find("inf") != std::string::npos;
+                if (!special && (end == begin || *end != '\0'))
+                    throw FileFormatError(at(lineNo) + " has a vertex coordinate '" +
+                                          word.substr(0, 24) + "' that is not a number");
+                if (!special && (errno == ERANGE && std::abs(value) > 1))
+                    throw FileFormatError(at(lineNo) + " has a vertex coordinate '" +
+                                          word.substr(0, 24) + "' beyond the range of a double");
+                ++coordinates;
+            }
             if (coordinates < 3)
                 throw FileFormatError(path + ": line " + std::to_string(lineNo) +
                                       " is a vertex with " + std::to_string(coordinates) +
                                       " coordinates (x y z needed)");
+            ++vertices;
         }
         if (line.size() > 4096) continue;
         std::istringstream ls(line);
@@ -548,6 +616,11 @@ void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t 
                     (t.find("nan") != std::string::npos ? "a NaN" : "an infinite") + " coordinate");
         }
     }
+    if (largest > vertices)
+        throw FileFormatError(at(largestLine) + " refers to vertex " + std::to_string(largest) +
+                              ", but the file has " + std::to_string(vertices) + " vertices");
+    if (ext == ".stl" && facetVertices >= 0)
+        throw FileFormatError(path + ": the last facet has no endloop (a truncated file?)");
 }
 
 // Garments from other tools often arrive as separate panels whose seam vertices coincide, or with
@@ -677,7 +750,17 @@ PolygonSoup readPolygonSoup(const std::string& path) {
     bool ok = false;
     try {
         SoupImporter importer(soup, size_t(size) / 4 + 64);
-        ok = OpenMesh::IO::IOManager().read(path, importer, opt);
+        if (ext != ".stl" && hasByteOrderMark(readHead(path, 3))) {
+            // OpenMesh takes the mark for part of the first word and drops that line (a vertex,
+            // and every index after it points one vertex on): read the text after it.
+            std::ifstream file(path, std::ios::binary);
+            file.seekg(3);
+            std::stringstream text;
+            text << file.rdbuf();
+            ok = OpenMesh::IO::IOManager().read(text, ext, importer, opt);
+        } else {
+            ok = OpenMesh::IO::IOManager().read(path, importer, opt);
+        }
     } catch (const SoupOverflow&) {
         std::cerr.rdbuf(old);
         throw FileFormatError(path +

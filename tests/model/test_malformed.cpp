@@ -20,8 +20,9 @@ using namespace drapery;
 namespace {
 
 // Files a careful reader may load, listing what it repaired (the name says what is wrong).
-const char* kRepairable[] = {"obj_duplicate_faces.obj", "obj_non_manifold_fan.obj",
-                             "obj_fuzz_split_corner.obj"};
+// (obj_fuzz_split_corner.obj loaded once, its face "f 1 1 0" dropped as degenerate; a vertex
+// index 0 is no OBJ index, so it is refused now, as obj_index_zero.obj is.)
+const char* kRepairable[] = {"obj_duplicate_faces.obj", "obj_non_manifold_fan.obj"};
 
 double peakMegabytes() {
     rusage u{};

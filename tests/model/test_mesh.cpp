@@ -256,6 +256,43 @@ private slots:
             << "runs past 64 KB";
         QTest::newRow("all degenerate")
             << "d.obj" << QByteArray("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n") << "degenerate";
+        // Issue 28: lines OpenMesh drops without a word, shifting every later index, and
+        // indices it wraps or drops, each among valid lines; a facet of four in an ASCII STL.
+        const QByteArray quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n";
+        QTest::newRow("vertex of words")
+            << "w.obj" << QByteArray("v a b c\n") + quad << "line 1 has a vertex coordinate 'a'";
+        QTest::newRow("vertex beyond a double") << "b.obj" << quad + "v 1e400 0 0\n"
+                                                << "line 7 has a vertex coordinate '1e400'";
+        QTest::newRow("index 2^31") << "t.obj" << quad + "f 1 2 2147483648\n"
+                                    << "line 7 has a face corner '2147483648'";
+        QTest::newRow("index 2^32 + 1") << "u.obj" << quad + "f 4294967297 1 2\n"
+                                        << "whose vertex index is beyond";
+        QTest::newRow("negative index before the start") << "m.obj" << quad + "f -1 -2 -5\n"
+                                                         << "beyond the 4 vertices before it";
+        QTest::newRow("index past the vertices") << "p2.obj" << quad + "f 1 2 5\n"
+                                                 << "line 7 refers to vertex 5, but the file has 4";
+        QTest::newRow("four-vertex STL facet")
+            << "q.stl"
+            << QByteArray(
+                   "solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                   "vertex 1 1 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid q\n")
+            << "a facet of 4 vertices";
+    }
+
+    // A UTF-8 byte-order mark before the first line (some editors write one): the file loads as
+    // it says, its first vertex included (OpenMesh alone dropped it and every index pointed one
+    // vertex on).
+    void byteOrderMarkIsSkipped() {
+        QTemporaryDir dir;
+        const std::string path = writeText(
+            dir, "bom.obj",
+            "\xEF\xBB\xBFv 0.5 0 0\r\nv 1 0 0\r\nv 1 1 0\r\nv 0 1 0\r\nf 1 2 3\r\nf 1 3 4\r\n");
+        ImportReport report;
+        const ClothMesh m = importMesh(path, report);
+        QCOMPARE(int(m.n_vertices()), 4);
+        QCOMPARE(int(m.n_faces()), 2);
+        QCOMPARE(m.point(VertexHandle(0)), Vec3(0.5, 0, 0));
+        QCOMPARE(m.point(VertexHandle(3)), Vec3(0, 1, 0));
     }
     void rejectsBadInput() {
         QFETCH(QString, name);

@@ -39,6 +39,15 @@ write("obj_one_mb_face_line.obj", GRID + "f " + " ".join(str(i % 9000 + 1) for i
 write("obj_vertices_only.obj", GRID)
 write("obj_words_for_numbers.obj", "v a b c\nv 1 2 3\nv 4 5 6\nf 1 2 3\n")
 write("obj_two_vertex_face.obj", GRID + "f 1 2\n")
+# Issue 28: silently wrong before (a dropped line shifted later indices; an index wrapped or
+# dropped its face): each among valid lines.
+write("obj_vertex_word_among_valid.obj",
+      GRID.replace("v 1 1 0", "v a b c") + GRID_FACES)
+write("obj_vertex_1e400_among_valid.obj", GRID.replace("v 1 1 0", "v 1e400 1 0") + GRID_FACES)
+write("obj_index_2_pow_31_among_valid.obj", GRID + GRID_FACES + "f 1 2 2147483648\n")
+write("obj_index_2_pow_32_plus_1_among_valid.obj", GRID + GRID_FACES + "f 1 2 4294967297\n")
+write("obj_index_minus_1e20_among_valid.obj", GRID + GRID_FACES + "f 1 2 -1e20\n")
+write("obj_index_huge_digits_among_valid.obj", GRID + GRID_FACES + "f 1 2 " + "9" * 40 + "\n")
 
 # --- PLY -----------------------------------------------------------------------------------
 def ply_header(fmt, nv, nf, list_type="uchar int", extra=""):
@@ -75,6 +84,9 @@ write("stl_claims_1e9_triangles.stl", stl_binary([tri], claimed=10**9))
 write("stl_zero_triangles.stl", stl_binary([]))
 write("stl_nan_coordinates.stl", stl_binary([(0, 0, 0, float("nan"), 0, 0, 0, 1, 0)]))
 write("stl_ascii_truncated.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0")
+write("stl_ascii_four_vertex_facet.stl",
+      "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\n"
+      "vertex 0 1 0\nendloop\nendfacet\nendsolid x\n")
 write("stl_ascii_garbage.stl", "solid x\n" + "".join(chr(rng.randrange(32, 127)) for _ in range(2000)))
 write("stl_all_degenerate.stl", stl_binary([(0, 0, 0, 0, 0, 0, 0, 0, 0)] * 4))
 
