@@ -161,6 +161,38 @@ cv::Mat toBgr8(const cv::Mat& in) {
     return m;
 }
 
+// Whether a JPEG's bytes reach its end-of-image marker. libjpeg decodes a truncated file with a
+// warning only, filling the missing rows with grey, so a cut-off scan came out as no strokes or
+// as distorted ones. The segments are walked from the start (their lengths skip metadata and
+// embedded thumbnails, which have end markers of their own), and each scan's entropy-coded data
+// to the marker after it.
+bool jpegReachesItsEnd(const std::vector<uint8_t>& b) {
+    const size_t n = b.size();
+    size_t i = 2;  // past the start-of-image marker
+    while (i + 1 < n) {
+        if (b[i] != 0xFF) return false;
+        const uint8_t marker = b[i + 1];
+        if (marker == 0xFF) {  // fill byte
+            ++i;
+            continue;
+        }
+        i += 2;
+        if (marker == 0xD9) return true;
+        if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // no length
+        if (i + 1 >= n) return false;
+        const size_t length = size_t(b[i]) << 8 | b[i + 1];
+        if (length < 2) return false;
+        i += length;
+        if (marker != 0xDA) continue;
+        // A scan: its data runs to the next marker (0xFF then neither a stuffed 0 nor a restart).
+        for (; i + 1 < n; ++i)
+            if (b[i] == 0xFF && b[i + 1] != 0x00 && b[i + 1] != 0xFF &&
+                !(b[i + 1] >= 0xD0 && b[i + 1] <= 0xD7))
+                break;
+    }
+    return false;
+}
+
 }  // namespace
 
 DecodedSketch decodeSketchImage(const std::vector<uint8_t>& bytes, int maxWorkingSide,
@@ -185,6 +217,10 @@ DecodedSketch decodeSketchImage(const std::vector<uint8_t>& bytes, int maxWorkin
             if (factor == 2) flags = cv::IMREAD_REDUCED_COLOR_2;
         }
     }
+    if (h.jpeg && !jpegReachesItsEnd(bytes))
+        throw FileFormatError(
+            "the JPEG image stops before its end (a truncated or damaged file); its missing part "
+            "would be read as blank paper");
     cv::Mat decoded;
     try {
         const cv::Mat buffer(1, int(bytes.size()), CV_8U, const_cast<uint8_t*>(bytes.data()));

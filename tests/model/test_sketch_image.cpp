@@ -291,6 +291,25 @@ private slots:
         std::vector<uint8_t> png;
         cv::imencode(".png", img, png);
         refused(std::string(png.begin(), png.begin() + png.size() / 2), "damaged");
+        // A JPEG cut off part way (issue 28: it decoded with its missing rows grey, and gave no
+        // strokes or distorted ones without a word), baseline and progressive; cut anywhere
+        // after its headers, and with junk where its end should be.
+        for (const bool progressive : {false, true}) {
+            std::vector<uint8_t> jpg;
+            cv::imencode(".jpg", img, jpg, {cv::IMWRITE_JPEG_PROGRESSIVE, progressive ? 1 : 0});
+            const std::string whole(jpg.begin(), jpg.end());
+            for (const double share : {0.3, 0.6, 0.95})
+                refused(whole.substr(0, size_t(share * double(whole.size()))), "stops before");
+            refused(whole.substr(0, whole.size() - 2) + std::string(40, 'x'), "stops before");
+            // The whole file, and the whole file with bytes after its end, still decode.
+            for (const std::string& ok : {whole, whole + std::string(100, '\0')}) {
+                const QString path = dir.filePath("ok.jpg");
+                writeFile(path, ok);
+                QCOMPARE(
+                    extractSketchStrokes(loadSketchImage(path.toStdString()).image).strokes.size(),
+                    size_t(2));
+            }
+        }
         try {
             loadSketchImage(dir.filePath("missing.png").toStdString());
             QFAIL("a missing file was accepted");

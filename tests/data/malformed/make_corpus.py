@@ -178,5 +178,9 @@ write("image_truncated.png", png(64, 64, b"\0\0\0\x10IDAT\x78\x9c"))
 write("image_jpeg_garbage.jpg", b"\xff\xd8\xff\xe0" + bytes(rng.randrange(256) for _ in range(2000)))
 write("image_bmp_huge.bmp", b"BM" + struct.pack("<IHHI", 0, 0, 0, 54) + struct.pack("<IiiHHIIiiII", 40, 200000, 200000, 1, 24, 0, 0, 0, 0, 0, 0))
 write("image_text.png", "this is not a picture")
+# Issue 28: a real JPEG (the fuzz seed) cut off in its scan: libjpeg decodes it with grey rows.
+with open(os.path.join(here, "..", "fuzz-seeds", "sketch.jpg"), "rb") as seed_jpeg:
+    jpeg = seed_jpeg.read()
+write("image_jpeg_truncated.jpg", jpeg[: len(jpeg) * 3 // 5])
 write("image_empty.webp", "")
 print(len([n for n in os.listdir(here) if not n.endswith(".py")]), "files")
