@@ -533,6 +533,15 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
         f.height = r.number(o, "height", path, 0, 0, 1e6);
         f.width = r.number(o, "width", path, 0, 0, 1e6);
         f.profile.preset = r.string(o, "preset", path, f.profile.preset);
+        if (f.profile.preset != "triangle" && f.profile.preset != "round" &&
+            f.profile.preset != "slim" && f.profile.preset != "custom")
+            r.fail(path + ".preset", "must be triangle, round, slim or custom, not '" +
+                                         f.profile.preset.substr(0, 40) + "'");
+        // One Delete Fold removed every list entry with the id.
+        for (const Fold& earlier : s.folds)
+            if (earlier.id == f.id)
+                r.fail(path + ".id", "repeats the id " + std::to_string(f.id) +
+                                         " of an earlier fold (each fold has its own)");
         const QJsonArray controls = r.array(o, "controls", path);
         if (o.contains("controls")) {
             f.profile.controls.clear();

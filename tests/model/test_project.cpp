@@ -2,6 +2,7 @@
 
 #include <zip.h>
 
+#include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QProcess>
@@ -343,6 +344,20 @@ private slots:
             o["opacity"] = 7;
             m["overlay"] = o;
         })) << "overlay.opacity";
+        // Issue 28: an unknown preset loaded, and two folds with one id showed as two list
+        // entries that one Delete Fold removed together.
+        QTest::newRow("unknown fold preset") << qb(manifestWith([](QJsonObject& m) {
+            QJsonArray folds = m["folds"].toArray();
+            QJsonObject f = folds[0].toObject();
+            f["preset"] = "zigzag";
+            folds[0] = f;
+            m["folds"] = folds;
+        })) << "folds[0].preset' must be triangle, round, slim or custom, not 'zigzag'";
+        QTest::newRow("duplicate fold id") << qb(manifestWith([](QJsonObject& m) {
+            QJsonArray folds = m["folds"].toArray();
+            folds.append(folds[0]);
+            m["folds"] = folds;
+        })) << "folds[1].id' repeats the id";
         QTest::newRow("overlay entry missing") << qb(manifestWith([](QJsonObject& m) {
             QJsonObject o = m["overlay"].toObject();
             o["image"] = "elsewhere.png";
