@@ -1144,9 +1144,45 @@ FoldParams foldParams(const Fold& f) {
     return p;
 }
 
-FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vector<Vec3>& stroke,
-                     const FoldParams& params, int32_t id, const Vec3* viewer,
+namespace {
+
+// A stroke of more points than this is thinned first (thinStroke).
+constexpr size_t kMaxStrokePoints = 5000;
+
+// A stroke of very many points (a file's or a fast pen's: a million took 15 s and 700 MB, most of
+// it projecting and recording points far closer together than any edge) keeps a point where it
+// lies at least length / kMaxStrokePoints along the stroke from the last one kept, and its last
+// point, with their pressures. Strokes up to kMaxStrokePoints, and strokes with a non-finite
+// point (refused later, by name), are left as they are.
+void thinStroke(std::vector<Vec3>& stroke, std::vector<double>& pressure) {
+    if (stroke.size() <= kMaxStrokePoints ||
+        !std::all_of(stroke.begin(), stroke.end(), [](const Vec3& q) { return finite(q); }) ||
+        (!pressure.empty() && pressure.size() != stroke.size()))
+        return;
+    const double spacing = polylineLength(stroke) / double(kMaxStrokePoints);
+    std::vector<Vec3> points{stroke.front()};
+    std::vector<double> weights;
+    if (!pressure.empty()) weights.push_back(pressure.front());
+    double travelled = 0;
+    for (size_t i = 1; i < stroke.size(); ++i) {
+        travelled += (stroke[i] - stroke[i - 1]).norm();
+        if (travelled < spacing && i + 1 < stroke.size()) continue;
+        travelled = 0;
+        points.push_back(stroke[i]);
+        if (!pressure.empty()) weights.push_back(pressure[i]);
+    }
+    stroke.swap(points);
+    pressure.swap(weights);
+}
+
+}  // namespace
+
+FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vector<Vec3>& given,
+                     const FoldParams& givenParams, int32_t id, const Vec3* viewer,
                      const TriangleBvh* bvh) {
+    std::vector<Vec3> stroke = given;
+    FoldParams params = givenParams;
+    thinStroke(stroke, params.pressure);
     // The mesh is edited in place (the refinement, chain flips and slides, the lift); a refusal
     // puts it back from this snapshot, bit for bit, which is cheaper than working on a copy.
     const MeshSnapshot original = takeSnapshot(mesh);
@@ -1160,7 +1196,7 @@ FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vecto
         throw;
     }
     Fold& built = workFolds.back();
-    built.stroke = stroke;
+    built.stroke = std::move(stroke);
     // The pen's pressure per stroke point stays with the stroke, for a rebuild.
     built.strokePressure = params.pressure;
     folds = std::move(workFolds);

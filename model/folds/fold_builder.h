@@ -100,6 +100,8 @@ double foldTaper(const Fold& fold, double s);
 // appends its record to folds; folds it overlaps become baked, and every fold's vertex indices
 // stay valid. viewer, when given, is the camera position the stroke was drawn from; bvh, when
 // given, indexes the mesh as it is (saves building one).
+// A stroke of more than 5000 points is thinned to about that many along its length first (its
+// record keeps the thinned stroke).
 // \pre mesh has no deleted elements. Throws InvalidInputError (stroke too short, off the mesh,
 // bad parameters) with the mesh and folds as they were, bit for bit.
 FoldReport buildFold(ClothMesh& mesh, std::vector<Fold>& folds, const std::vector<Vec3>& stroke,

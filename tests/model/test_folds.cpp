@@ -115,6 +115,47 @@ double crossSectionRms(const ClothMesh& m, const Vec3& a, const Vec3& b, double 
 class TestFolds : public QObject {
     Q_OBJECT
 private slots:
+    // Issue 28: a stroke of a million points (a file's, or a fast pen's) is thinned along its
+    // length before anything else (it took 15 s and 700 MB), and makes the fold its 50 points
+    // make; pressure values are thinned with their points.
+    void longStrokeIsThinnedFirst() {
+        const DefaultModel skirt = makeDefaultSkirt();
+        const TriangleBvh bvh(skirt.mesh);
+        std::vector<Vec3> coarse;
+        for (int i = 0; i < 50; ++i)
+            coarse.push_back(
+                bvh.raycast(Vec3(0.02, 0.97 - 0.4 * i / 49.0, 3), Vec3(0, 0, -1)).point);
+        std::vector<Vec3> dense;
+        std::vector<double> pressure;
+        const size_t perSegment = 1000000 / 49;
+        for (size_t i = 0; i + 1 < coarse.size(); ++i)
+            for (size_t k = 0; k < perSegment; ++k) {
+                dense.push_back(coarse[i] + (coarse[i + 1] - coarse[i]) * (double(k) / perSegment));
+                pressure.push_back(1.0);
+            }
+        dense.push_back(coarse.back());
+        pressure.push_back(0.5);
+        QVERIFY(dense.size() > 999000);
+        FoldParams fp;
+        fp.height = defaultFoldHeight(skirt.mesh);
+        fp.width = defaultFoldWidth(skirt.mesh);
+        const Vec3 viewer(0, 0.75, 3);
+        ClothMesh a = skirt.mesh, b = skirt.mesh;
+        std::vector<Fold> fa, fb;
+        const FoldReport ra = buildFold(a, fa, coarse, fp, 1, &viewer);
+        fp.pressure = pressure;
+        const FoldReport rb = buildFold(b, fb, dense, fp, 1, &viewer);
+        QVERIFY2(fb[0].stroke.size() <= 5001 && fb[0].stroke.size() > 4000,
+                 qPrintable(QString::number(fb[0].stroke.size())));
+        QCOMPARE(fb[0].strokePressure.size(), fb[0].stroke.size());
+        QCOMPARE(fb[0].strokePressure.back(), 0.5);  // the last point is kept, with its value
+        QCOMPARE(fb[0].stroke.back(), coarse.back());
+        QVERIFY2(std::abs(double(rb.bandVertices) - double(ra.bandVertices)) <
+                     0.1 * double(ra.bandVertices),
+                 qPrintable(QString("%1 vs %2").arg(rb.bandVertices).arg(ra.bandVertices)));
+        QVERIFY(std::abs(rb.measuredHeight - ra.measuredHeight) < 0.1 * ra.measuredHeight);
+    }
+
     // Issue 24 part 4: a fold whose lift would take it through another layer of cloth close
     // behind is lowered until it does not (no new intersecting pair, by CGAL's count), and the
     // report says what was asked; with room for its height (rising toward the viewer) it rises
