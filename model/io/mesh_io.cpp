@@ -780,6 +780,10 @@ PolygonSoup readPolygonSoup(const std::string& path) {
     return soup;
 }
 
+namespace {
+constexpr size_t kMaxPolygonCorners = 4096;
+}  // namespace
+
 ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
     if (soup.points.empty()) throw FileFormatError("the mesh has no vertices");
     if (soup.faces.empty()) throw FileFormatError("the mesh has no faces (a point cloud?)");
@@ -805,6 +809,14 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
         if (f.size() < 3)
             throw FileFormatError("face " + std::to_string(fi + 1) + " has " +
                                   std::to_string(f.size()) + " corners (at least 3 needed)");
+        // A polygon becomes a fan of triangles around its first corner, whose valence then grows
+        // with it, and building the mesh around a vertex costs its valence: a million corners
+        // took 149 s. No cloth has such a face.
+        if (f.size() > kMaxPolygonCorners)
+            throw FileFormatError("face " + std::to_string(fi + 1) + " is a polygon of " +
+                                  std::to_string(f.size()) + " corners; Drapery reads polygons " +
+                                  "of up to " + std::to_string(kMaxPolygonCorners) +
+                                  " (triangulate it in the modelling tool)");
         for (auto idx : f) {
             if (idx < 0 || idx >= nv)
                 throw FileFormatError("face " + std::to_string(fi + 1) + " refers to vertex " +

@@ -6,7 +6,7 @@ within 2 s and without unbounded memory, and must never change the open document
 (tests/model/test_malformed.cpp). Run from this folder with a built drapery-cli on PATH or in
 ../../../build/bin: the OM and project cases corrupt small valid files the CLI writes.
 """
-import io, os, random, struct, subprocess, sys, zipfile, zlib
+import io, math, os, random, struct, subprocess, sys, zipfile, zlib
 
 here = os.path.dirname(os.path.abspath(__file__))
 cli = os.environ.get("DRAPERY_CLI", os.path.join(here, "..", "..", "..", "build", "bin", "drapery-cli"))
@@ -39,6 +39,11 @@ write("obj_one_mb_face_line.obj", GRID + "f " + " ".join(str(i % 9000 + 1) for i
 write("obj_vertices_only.obj", GRID)
 write("obj_words_for_numbers.obj", "v a b c\nv 1 2 3\nv 4 5 6\nf 1 2 3\n")
 write("obj_two_vertex_face.obj", GRID + "f 1 2\n")
+# A polygon of 10k distinct corners on a circle, over the 4096 read (issue 28: a million took
+# 149 s, the time growing with the square of the corners).
+write("obj_polygon_of_10k_corners.obj",
+      "".join(f"v {math.cos(2 * math.pi * i / 10000):.6f} {math.sin(2 * math.pi * i / 10000):.6f} 0\n"
+              for i in range(10000)) + "f " + " ".join(str(i + 1) for i in range(10000)) + "\n")
 # Issue 28: silently wrong before (a dropped line shifted later indices; an index wrapped or
 # dropped its face): each among valid lines.
 write("obj_vertex_word_among_valid.obj",
