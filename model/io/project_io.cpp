@@ -23,6 +23,11 @@ namespace drapery {
 namespace {
 
 constexpr size_t kMaxEntryBytes = size_t(2) << 30;  // 2 GiB uncompressed per entry
+// The manifest (JSON: settings and fold records) is at most this; entries over kInflationFloor
+// may inflate at most kMaxInflation times (a mesh of doubles deflates 2-5 times, JSON 5-20).
+constexpr zip_uint64_t kMaxManifestBytes = zip_uint64_t(64) << 20;
+constexpr zip_uint64_t kInflationFloor = zip_uint64_t(1) << 20;
+constexpr zip_uint64_t kMaxInflation = 200;
 constexpr size_t kMaxProjectBytes = size_t(4) << 30;
 
 // ---- JSON writing ---------------------------------------------------------------------------
@@ -353,14 +358,36 @@ std::string readEntry(zip_t* za, const char* name, const std::string& what, bool
         throw FileFormatError(what + ": cannot read the size of '" + name + "'");
     if (st.size > kMaxEntryBytes)
         throw FileFormatError(what + ": entry '" + name + "' is implausibly large");
+    // Before inflating: no entry is larger than its kind can be, and none inflates more than
+    // kMaxInflation times (deflate's own limit is about 1030; a bomb of 2 MB that inflates to
+    // gigabytes took 40 s and 4 GB).
+    if (std::string(name) == "manifest.json" && st.size > kMaxManifestBytes)
+        throw FileFormatError(what + ": its manifest.json would inflate to " +
+                              std::to_string(st.size >> 20) + " MB (a manifest is at most " +
+                              std::to_string(kMaxManifestBytes >> 20) + " MB)");
+    if ((st.valid & ZIP_STAT_COMP_SIZE) && st.size > kInflationFloor &&
+        st.size / std::max<zip_uint64_t>(st.comp_size, 1) > kMaxInflation)
+        throw FileFormatError(what + ": entry '" + name + "' would inflate " +
+                              std::to_string(st.size / std::max<zip_uint64_t>(st.comp_size, 1)) +
+                              " times, to " + std::to_string(st.size >> 20) +
+                              " MB (a zip bomb, or damaged)");
     zip_file_t* zf = zip_fopen_index(za, zip_uint64_t(idx), 0);
     if (!zf)
         throw FileFormatError(what + ": cannot open '" + name + "' (" + zip_strerror(za) + ")");
     std::string data(size_t(st.size), '\0');
     zip_int64_t got = st.size ? zip_fread(zf, data.data(), st.size) : 0;
+    // libzip checks an entry's CRC when a read reaches its end, which reading exactly its size
+    // never does: one more byte must find the end, checked.
+    char past = 0;
+    const zip_int64_t end = got >= 0 ? zip_fread(zf, &past, 1) : 0;
+    const std::string why = end < 0 ? zip_file_strerror(zf) : "";
     zip_fclose(zf);
     if (got < 0 || zip_uint64_t(got) != st.size)
         throw FileFormatError(what + ": '" + name + "' is truncated or corrupt");
+    if (end != 0)
+        throw FileFormatError(what + ": '" + name + "' is damaged (" +
+                              (end < 0 ? why : std::string("longer than its size")) +
+                              "): its checksum does not match what was saved");
     return data;
 }
 
@@ -443,6 +470,10 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     zip_t* raw = zip_open_from_source(src, ZIP_RDONLY | ZIP_CHECKCONS, &err);
     if (!raw) {
         zip_source_free(src);
+        if (zip_error_code_zip(&err) == ZIP_ER_EXISTS)
+            throw FileFormatError(what +
+                                  ": the project holds two entries of one name (damaged, or put "
+                                  "together by hand)");
         throw FileFormatError(what + ": not a Drapery project (not a valid zip container: " +
                               zip_error_strerror(&err) + ")");
     }

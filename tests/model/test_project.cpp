@@ -119,6 +119,28 @@ std::string replaceEntry(const std::string& archive, const char* name, const std
     return out;
 }
 
+// The archive with one byte of a stored (uncompressed) entry's data changed, in place: the
+// entry's CRC no longer matches.
+std::string flipStoredByte(std::string zip, const std::string& entry, size_t at) {
+    const std::string signature("PK\x03\x04", 4);
+    auto u16 = [&](size_t o) { return size_t(uint8_t(zip[o])) | size_t(uint8_t(zip[o + 1])) << 8; };
+    for (size_t p = zip.find(signature); p != std::string::npos; p = zip.find(signature, p + 4)) {
+        const size_t nameLength = u16(p + 26), extraLength = u16(p + 28);
+        if (zip.compare(p + 30, nameLength, entry) != 0) continue;
+        zip[p + 30 + nameLength + extraLength + at] ^= 0x20;
+        return zip;
+    }
+    return {};
+}
+
+// Every plain occurrence of `from` (entry names in the local headers and the central directory;
+// the deflated entries hide theirs) replaced by `to`, of the same length.
+std::string renameEntries(std::string zip, const std::string& from, const std::string& to) {
+    for (size_t p = zip.find(from); p != std::string::npos; p = zip.find(from, p + 1))
+        zip.replace(p, from.size(), to);
+    return zip;
+}
+
 std::string manifestWith(const std::function<void(QJsonObject&)>& edit) {
     const ProjectData d = makeDefaultProject("curtain");
     const std::string bytes = encodeProject(d.mesh, richState());
@@ -344,6 +366,25 @@ private slots:
             o["opacity"] = 7;
             m["overlay"] = o;
         })) << "overlay.opacity";
+        // Issue 28: a changed byte in an entry was never noticed (reading exactly an entry's
+        // size does not reach libzip's CRC check): a stored one (the overlay image), and a
+        // deflated one (the mesh: it loaded with a vertex moved).
+        // (The overlay's byte 20 is in its height: the header check alone passed 640 × 8672.)
+        QTest::newRow("overlay byte changed")
+            << qb(flipStoredByte(good, "overlay.image", 20)) << "'overlay.image' is damaged";
+        QTest::newRow("mesh byte changed")
+            << qb(flipStoredByte(good, "mesh.dmsh", 300)) << "mesh.dmsh";
+        // Zip bombs: entries that would inflate to far more than their kind can be, refused
+        // before inflating.
+        QTest::newRow("manifest bomb")
+            << qb(replaceEntry(good, "manifest.json", std::string(size_t(70) << 20, ' ') + "{}"))
+            << "manifest.json would inflate to 70 MB";
+        QTest::newRow("mesh bomb")
+            << qb(replaceEntry(good, "mesh.dmsh", std::string(size_t(40) << 20, '\0')))
+            << "would inflate";
+        QTest::newRow("two entries of one name")
+            << qb(renameEntries(good, "overlay.image", "manifest.json"))
+            << "two entries of one name";
         // Issue 28: an unknown preset loaded, and two folds with one id showed as two list
         // entries that one Delete Fold removed together.
         QTest::newRow("unknown fold preset") << qb(manifestWith([](QJsonObject& m) {
