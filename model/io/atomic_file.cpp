@@ -62,12 +62,48 @@ void removeStaleTemporaries(const std::filesystem::path& dir, const std::string&
     }
 }
 
+// Where a save to `path` writes: through symbolic links (as editors do), so the link stays a link
+// and its target gets the new content. A dangling link names the file to create.
+std::filesystem::path resolveLinks(const std::string& path) {
+    namespace fs = std::filesystem;
+    fs::path p(path);
+    for (int hops = 0;; ++hops) {
+        std::error_code ec;
+        if (!fs::is_symlink(fs::symlink_status(p, ec))) return p;
+        if (hops == 40)
+            throw FileWriteError("could not save " + path + ": too many levels of symbolic links");
+        const fs::path next = fs::read_symlink(p, ec);
+        if (ec) throw FileWriteError("could not save " + path + ": " + ec.message());
+        p = next.is_absolute() ? next : p.parent_path() / next;
+    }
+}
+
+// Makes "<path>~" the file now at `path`, without a moment in which no backup exists: the new
+// backup is linked (or copied) under a temporary name first and renamed over the old one.
+void replaceBackup(const std::filesystem::path& target) {
+    namespace fs = std::filesystem;
+    const std::string backup = target.string() + "~";
+    const std::string part =
+        target.parent_path().empty()
+            ? "." + target.filename().string() + "~.part"
+            : (target.parent_path() / ("." + target.filename().string() + "~.part")).string();
+    ::unlink(part.c_str());  // left by a save that died here; the backup itself is intact
+    if (::link(target.c_str(), part.c_str()) != 0) {
+        std::error_code ec;
+        fs::copy_file(target, part, fs::copy_options::overwrite_existing, ec);
+        if (ec) return;  // no backup this time; the old one stays
+    }
+    crashPoint("backup-linked");
+    if (::rename(part.c_str(), backup.c_str()) != 0) ::unlink(part.c_str());
+}
+
 }  // namespace
 
-void atomicWriteFile(const std::string& path, std::string_view bytes,
+void atomicWriteFile(const std::string& requested, std::string_view bytes,
                      const AtomicWriteOptions& options) {
     namespace fs = std::filesystem;
-    const fs::path target(path);
+    const fs::path target = resolveLinks(requested);
+    const std::string path = target.string();
     fs::path dir = target.parent_path();
     if (dir.empty()) dir = ".";
     removeStaleTemporaries(dir, target.filename().string());
@@ -89,14 +125,8 @@ void atomicWriteFile(const std::string& path, std::string_view bytes,
         throw FileWriteError("could not flush " + path + " to disk: " + systemReason(err));
     }
     crashPoint("written");
-    if (options.keepBackup && fs::exists(target)) {
-        const std::string backup = path + "~";
-        ::unlink(backup.c_str());
-        if (::link(path.c_str(), backup.c_str()) != 0) {
-            std::error_code ec;
-            fs::copy_file(target, backup, fs::copy_options::overwrite_existing, ec);
-        }
-    }
+    std::error_code ec;
+    if (options.keepBackup && fs::is_regular_file(target, ec)) replaceBackup(target);
     if (::rename(tmp.c_str(), path.c_str()) != 0) {
         int err = errno;
         ::unlink(tmp.c_str());

@@ -9,12 +9,14 @@
 namespace drapery {
 
 struct AtomicWriteOptions {
-    // Keep the previous version as "<path>~" (a hard link, so it costs no copy).
+    // Keep the previous version as "<path>~" (a hard link, so it costs no copy). The old backup
+    // is replaced by a rename, so one exists at every instant of the save.
     bool keepBackup = false;
 };
 
-// Throws FileWriteError with the system's reason (read-only folder, disk full, ...); on failure
-// the target is untouched and the temporary file removed.
+// A symbolic link at `path` is written through: its target gets the content (and the backup
+// sits beside the target). Throws FileWriteError with the system's reason (read-only folder, disk
+// full, ...); on failure the target is untouched and the temporary file removed.
 void atomicWriteFile(const std::string& path, std::string_view bytes,
                      const AtomicWriteOptions& options = {});
 

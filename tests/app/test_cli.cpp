@@ -127,6 +127,7 @@ private slots:
         int runtime = std::max(50, int(clock.elapsed()));
         std::mt19937 rng(3);
         int killed = 0, loaded = 0;
+        bool hadBackup = false;
         for (int i = 0; i < 24 || (i < 96 && (killed < 5 || loaded < 5)); ++i) {
             QProcess p;
             QElapsedTimer run;
@@ -148,10 +149,16 @@ private slots:
                 QVERIFY(back.mesh.n_faces() > 50000);
                 ++loaded;
             }
+            // Once a backup exists, one exists at every instant (the old one is replaced by a
+            // rename, never removed first).
             const QString backup = out + "~";
-            if (QFileInfo::exists(backup))
+            QVERIFY(!hadBackup || QFileInfo::exists(backup));
+            if (QFileInfo::exists(backup)) {
                 QVERIFY(loadProject(backup.toStdString()).mesh.n_faces() > 50000);
+                hadBackup = true;
+            }
         }
+        QVERIFY(hadBackup);
         QVERIFY2(killed >= 5 && loaded >= 5,
                  qPrintable(QString("%1 killed, %2 loaded").arg(killed).arg(loaded)));
 
@@ -162,7 +169,8 @@ private slots:
                 .entryList({".out.drapery.*"}, QDir::Files | QDir::Hidden)
                 .size();
         };
-        for (const char* stage : {"opened", "half-written", "written", "renamed"}) {
+        for (const char* stage :
+             {"opened", "half-written", "written", "backup-linked", "renamed"}) {
             QProcess p;
             QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
             env.insert("DRAPERY_SAVE_CRASH_AT", stage);
@@ -172,6 +180,7 @@ private slots:
             QVERIFY(p.waitForFinished(60000));
             QCOMPARE(p.exitCode(), 137);
             QVERIFY(loadProject(out.toStdString()).mesh.n_faces() > 50000);
+            QVERIFY(loadProject((out + "~").toStdString()).mesh.n_faces() > 50000);
             // A stage before the rename leaves its own temporary file (the earlier ones are gone).
             QCOMPARE(strays(), std::strcmp(stage, "renamed") == 0 ? 0 : 1);
             if (std::strcmp(stage, "written") == 0) {

@@ -2,6 +2,7 @@
 
 #include <zip.h>
 
+#include <QDir>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
@@ -11,6 +12,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <QtConcurrent/QtConcurrentRun>
+#include <filesystem>
 
 #include "autosave.h"
 #include "default_project.h"
@@ -180,6 +182,38 @@ private slots:
         const ProjectData back = loadProject(path);
         QVERIFY(bitIdentical(takeSnapshot(back.mesh), takeSnapshot(mesh)));
         QVERIFY(back.state == state);
+    }
+
+    void savesWriteThroughSymbolicLinks() {
+        // A save to a link writes the link's target, as editors do: the link stays a link, and
+        // the backup sits beside the file it backs up.
+        QTemporaryDir dir;
+        QVERIFY(QDir(dir.path()).mkdir("real"));
+        const std::string real = dir.filePath("real/p.drapery").toStdString();
+        const std::string link = dir.filePath("link.drapery").toStdString();
+        const ClothMesh first = test::makeGrid(4, 0.05), second = test::makeGrid(6, 0.05);
+        saveProject(real, first, ProjectState{}, "");
+        std::filesystem::create_symlink("real/p.drapery", link);  // relative, as ln -s makes
+        saveProject(link, second, ProjectState{}, "");
+        QVERIFY(std::filesystem::is_symlink(link));
+        QCOMPARE(loadProject(real).mesh.n_vertices(), second.n_vertices());
+        QCOMPARE(loadProject(real + "~").mesh.n_vertices(), first.n_vertices());
+        QVERIFY(!std::filesystem::exists(link + "~"));
+        // A dangling link names the file to create; a loop of links is refused by name.
+        const std::string dangling = dir.filePath("new.drapery").toStdString();
+        std::filesystem::create_symlink("real/made.drapery", dangling);
+        saveProject(dangling, first, ProjectState{}, "");
+        QVERIFY(std::filesystem::is_symlink(dangling));
+        QCOMPARE(loadProject(dir.filePath("real/made.drapery").toStdString()).mesh.n_vertices(),
+                 first.n_vertices());
+        const std::string loop = dir.filePath("loop.drapery").toStdString();
+        std::filesystem::create_symlink("loop.drapery", loop);
+        try {
+            saveProject(loop, first, ProjectState{}, "");
+            QFAIL("a loop of links was written");
+        } catch (const FileWriteError& e) {
+            QVERIFY2(std::string(e.what()).find("symbolic links") != std::string::npos, e.what());
+        }
     }
 
     void editableFoldsSurviveReopen() {
