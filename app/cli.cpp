@@ -211,12 +211,6 @@ QJsonArray jsonVec(const Vec3& v) {
 }
 
 // A number in the shortest form that reads back as the same value ("0.999", "1e+07").
-std::string shortNumber(double v) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.15g", v);
-    return text;
-}
-
 // The option's text as a finite number; nullopt when it is missing.
 std::optional<double> parsedNumber(const Args& a, const std::string& name,
                                    const std::string& needs) {
@@ -235,7 +229,7 @@ std::optional<double> parsedNumber(const Args& a, const std::string& name,
 }
 
 double numberOption(const Args& a, const char* name, double def, double lo, double hi) {
-    const std::string needs = "a number in [" + shortNumber(lo) + ", " + shortNumber(hi) + "]";
+    const std::string needs = "a number in [" + messageNumber(lo) + ", " + messageNumber(hi) + "]";
     const auto v = parsedNumber(a, name, needs);
     if (!v) return def;
     if (*v < lo || *v > hi)
@@ -689,13 +683,7 @@ int cmdSimulate(const Args& a) {
 }
 
 QJsonObject readJsonObject(const std::string& path) {
-    QJsonParseError err;
-    const QJsonDocument d =
-        QJsonDocument::fromJson(QByteArray::fromStdString(readWholeFile(path, 64u << 20)), &err);
-    if (err.error != QJsonParseError::NoError || !d.isObject())
-        throw FileFormatError(path + ": not a JSON object (" + err.errorString().toStdString() +
-                              ")");
-    return d.object();
+    return parseJsonObject(readWholeFile(path, 64u << 20), path);
 }
 
 int cmdErase(const Args& a) {

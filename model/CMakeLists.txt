@@ -27,6 +27,7 @@ add_library(drapery_core STATIC
   io/atomic_file.cpp io/atomic_file.h
   io/mesh_io.cpp io/mesh_io.h
   io/om_reader.cpp io/om_reader.h
+  io/mesh_readers.cpp io/mesh_readers.h io/byte_cursor.h
   io/mesh_binary.cpp io/mesh_binary.h
 )
 set_target_properties(drapery_core PROPERTIES AUTOMOC OFF AUTORCC OFF)

@@ -10,12 +10,6 @@ namespace drapery {
 
 namespace {
 
-std::string number(double v) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%g", v);
-    return text;
-}
-
 #define DRAPERY_FIELD(name)                              \
     [](const ClothParams& p) { return double(p.name); }, \
         [](ClothParams& p, double v) { p.name = decltype(p.name)(v); }
@@ -73,7 +67,7 @@ bool ClothParamSpec::accepts(double v) const {
 }
 
 std::string ClothParamSpec::range() const {
-    return std::string(minOpen ? "(" : "[") + number(min) + ", " + number(max) +
+    return std::string(minOpen ? "(" : "[") + messageNumber(min) + ", " + messageNumber(max) +
            (maxOpen ? ")" : "]");
 }
 

@@ -2,6 +2,7 @@
 // Typed errors of the model layer. Each carries a message a user can act on; the GUI shows it
 // verbatim and the CLI prints it on stderr (exit status 3).
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -47,5 +48,13 @@ class OperationCancelled : public DraperyError {
 public:
     OperationCancelled() : DraperyError("cancelled") {}
 };
+
+// A number as messages print it: as short as it reads back ("0.001", "1e-09", "25"), never the
+// six fixed decimals of std::to_string, which print 1e-9 as "0.000000".
+inline std::string messageNumber(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.15g", v);
+    return text;
+}
 
 }  // namespace drapery

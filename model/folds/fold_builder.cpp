@@ -294,8 +294,17 @@ private:
                      std::vector<Vec3>& line, std::vector<double>& pressure) const {
         line.clear();
         pressure.clear();
+        // A stroke is drawn on the cloth (a screen stroke is cast onto it; a file's points lie
+        // on it up to round-off or a small offset): one farther off than a tenth of the cloth's
+        // size was drawn for another mesh, and would collapse onto its nearest spot.
+        const double reach = 0.1 * diagonal(m);
         for (size_t i = 0; i < stroke.size(); ++i) {
             const Vec3 s = bvh.closest(stroke[i]).point;
+            if ((s - stroke[i]).norm() > reach)
+                throw InvalidInputError(
+                    "the stroke lies off the cloth: its point " + std::to_string(i + 1) + " is " +
+                    messageNumber((s - stroke[i]).norm()) + " m from the surface (more than a " +
+                    "tenth of the cloth's size); draw the stroke on the cloth");
             if (!line.empty() && !((s - line.back()).norm() > 0)) continue;
             line.push_back(s);
             pressure.push_back(p.pressure.empty() ? 1.0 : p.pressure[i]);

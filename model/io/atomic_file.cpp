@@ -146,6 +146,8 @@ void atomicWriteFile(const std::string& requested, std::string_view bytes,
 
 std::string readWholeFile(const std::string& path, size_t maxBytes) {
     std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw FileFormatError(path + ": is a folder, not a file");
     if (!std::filesystem::is_regular_file(path, ec)) throw FileFormatError(path + ": no such file");
     const auto size = std::filesystem::file_size(path, ec);
     if (ec) throw FileFormatError(path + ": cannot read (" + ec.message() + ")");

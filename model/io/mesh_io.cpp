@@ -21,15 +21,18 @@
 
 #include "errors.h"
 #include "io/atomic_file.h"
+#include "io/mesh_readers.h"
 #include "io/om_reader.h"
 
 namespace drapery {
 
 namespace {
 
+// What no cloth holds: coordinates beyond 1e15, and polygons of more than 4096 corners (a
+// polygon becomes a fan of triangles around its first corner, and building the mesh around a
+// vertex costs its valence: a million corners took 149 s).
 constexpr double kMaxCoordinate = 1e15;
-
-struct SoupOverflow {};
+constexpr size_t kMaxPolygonCorners = 4096;
 
 // OpenMesh's readers and writers chat on their log streams; Drapery reports findings itself.
 void quietOpenMesh() {
@@ -41,82 +44,6 @@ void quietOpenMesh() {
     (void)done;
 }
 
-// Records what a reader finds without interpreting it. Element counts are capped by what the file
-// could possibly hold, so a header claiming 10^9 vertices cannot exhaust memory.
-class SoupImporter final : public OpenMesh::IO::BaseImporter {
-public:
-    SoupImporter(PolygonSoup& soup, size_t maxElements) : m_soup(soup), m_max(maxElements) {}
-
-    VertexHandle add_vertex(const OpenMesh::Vec3f& p) override {
-        return add_vertex(OpenMesh::Vec3d(p[0], p[1], p[2]));
-    }
-    VertexHandle add_vertex(const OpenMesh::Vec3d& p) override {
-        if (m_soup.points.size() >= m_max) throw SoupOverflow{};
-        m_soup.points.push_back(p);
-        return VertexHandle(int(m_soup.points.size() - 1));
-    }
-    VertexHandle add_vertex() override { return add_vertex(OpenMesh::Vec3d(0, 0, 0)); }
-    HalfedgeHandle add_edge(VertexHandle, VertexHandle) override { return HalfedgeHandle(); }
-    FaceHandle add_face(const VHandles& idx) override {
-        if (m_soup.faces.size() >= m_max) throw SoupOverflow{};
-        std::vector<int64_t> f;
-        f.reserve(idx.size());
-        for (auto v : idx) f.push_back(v.idx());
-        m_soup.faces.push_back(std::move(f));
-        return FaceHandle(int(m_soup.faces.size() - 1));
-    }
-    FaceHandle add_face(HalfedgeHandle) override { return FaceHandle(); }
-    void add_face_texcoords(FaceHandle, VertexHandle,
-                            const std::vector<OpenMesh::Vec2f>&) override {}
-    void add_face_texcoords(FaceHandle, VertexHandle,
-                            const std::vector<OpenMesh::Vec3f>&) override {}
-    void set_face_texindex(FaceHandle, int) override {}
-    void set_point(VertexHandle v, const OpenMesh::Vec3f& p) override {
-        if (v.is_valid() && size_t(v.idx()) < m_soup.points.size())
-            m_soup.points[v.idx()] = OpenMesh::Vec3d(p[0], p[1], p[2]);
-    }
-    void set_halfedge(VertexHandle, HalfedgeHandle) override {}
-    void set_normal(VertexHandle, const OpenMesh::Vec3f&) override {}
-    void set_normal(VertexHandle, const OpenMesh::Vec3d&) override {}
-    void set_color(VertexHandle, const OpenMesh::Vec3uc&) override {}
-    void set_color(VertexHandle, const OpenMesh::Vec4uc&) override {}
-    void set_color(VertexHandle, const OpenMesh::Vec3f&) override {}
-    void set_color(VertexHandle, const OpenMesh::Vec4f&) override {}
-    void set_texcoord(VertexHandle, const OpenMesh::Vec2f&) override {}
-    void set_status(VertexHandle, const OpenMesh::Attributes::StatusInfo&) override {}
-    void set_next(HalfedgeHandle, HalfedgeHandle) override {}
-    void set_face(HalfedgeHandle, FaceHandle) override {}
-    void request_face_texcoords2D() override {}
-    void set_texcoord(HalfedgeHandle, const OpenMesh::Vec2f&) override {}
-    void set_texcoord(VertexHandle, const OpenMesh::Vec3f&) override {}
-    void set_texcoord(HalfedgeHandle, const OpenMesh::Vec3f&) override {}
-    void set_status(HalfedgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
-    void set_color(EdgeHandle, const OpenMesh::Vec3uc&) override {}
-    void set_color(EdgeHandle, const OpenMesh::Vec4uc&) override {}
-    void set_color(EdgeHandle, const OpenMesh::Vec3f&) override {}
-    void set_color(EdgeHandle, const OpenMesh::Vec4f&) override {}
-    void set_status(EdgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
-    void set_normal(FaceHandle, const OpenMesh::Vec3f&) override {}
-    void set_normal(FaceHandle, const OpenMesh::Vec3d&) override {}
-    void set_color(FaceHandle, const OpenMesh::Vec3uc&) override {}
-    void set_color(FaceHandle, const OpenMesh::Vec4uc&) override {}
-    void set_color(FaceHandle, const OpenMesh::Vec3f&) override {}
-    void set_color(FaceHandle, const OpenMesh::Vec4f&) override {}
-    void set_status(FaceHandle, const OpenMesh::Attributes::StatusInfo&) override {}
-    void add_texture_information(int, std::string) override {}
-    void reserve(unsigned int nv, unsigned int, unsigned int nf) override {
-        m_soup.points.reserve(std::min<size_t>(nv, m_max));
-        m_soup.faces.reserve(std::min<size_t>(nf, m_max));
-    }
-    size_t n_vertices() const override { return m_soup.points.size(); }
-    size_t n_faces() const override { return m_soup.faces.size(); }
-    size_t n_edges() const override { return 0; }
-
-private:
-    PolygonSoup& m_soup;
-    size_t m_max;
-};
-
 struct DoubleTraits : OpenMesh::DefaultTraits {
     using Point = OpenMesh::Vec3d;
     using Normal = OpenMesh::Vec3d;
@@ -125,502 +52,6 @@ using PolyMeshD = OpenMesh::PolyMesh_ArrayKernelT<DoubleTraits>;
 
 std::string plural(size_t n, const char* one, const char* many) {
     return std::to_string(n) + " " + (n == 1 ? one : many);
-}
-
-// Reads the first bytes of a file (headers are small).
-std::string readHead(const std::string& path, size_t n) {
-    std::ifstream in(path, std::ios::binary);
-    std::string head(n, '\0');
-    in.read(head.data(), std::streamsize(n));
-    head.resize(size_t(in.gcount()));
-    return head;
-}
-
-std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-    return s;
-}
-
-// ASCII OFF: OpenMesh's reader trusts each face's corner count and reads that many indices even
-// past the line (a garbage count of 74 million took seconds and gigabytes: found by fuzzing), so
-// every face line is checked to hold its count of indices first, and every vertex line its three
-// coordinates (so both read the same lines as faces).
-// Whether an OFF file is binary: the word BINARY right after the magic word, as OpenMesh's
-// reader decides. (Looking for "binary" anywhere in the head took a text file whose vertex lines
-// held the word for binary, skipped the check of its faces, and let OpenMesh read a face of 74
-// million corners: found by fuzzing.)
-bool offIsBinary(const std::string& head) {
-    std::istringstream in(head);
-    std::string magic, word;
-    in >> magic >> word;
-    return lower(word) == "binary";
-}
-
-void checkOffFaces(const std::string& path, uint64_t nv, uint64_t nf) {
-    std::ifstream in(path, std::ios::binary);
-    std::string line;
-    size_t lineNo = 0;
-    bool header = true;
-    uint64_t vertices = 0, faces = 0;
-    int countsSeen = 0;
-    while (faces < nf && std::getline(in, line)) {
-        ++lineNo;
-        const size_t hash = line.find('#');
-        if (hash != std::string::npos) line.resize(hash);
-        std::istringstream ls(line);
-        std::vector<std::string> tokens;
-        for (std::string t; ls >> t;) tokens.push_back(t);
-        if (tokens.empty()) continue;
-        if (header) {
-            // The magic word, then the counts: on its line, or the whole next line.
-            if (countsSeen++ == 0 && tokens.size() == 1) continue;
-            header = false;
-            continue;
-        }
-        if (vertices < nv) {
-            // OpenMesh reads a vertex's three coordinates word by word, across lines, and then
-            // the rest of the line: a vertex line with fewer than three made it read one line
-            // more than this check, and then take a coordinate for a face's corner count
-            // (10^13 of them: found by fuzzing).
-            if (tokens.size() < 3)
-                throw FileFormatError(path + ": line " + std::to_string(lineNo) +
-                                      " is a vertex with " + std::to_string(tokens.size()) +
-                                      " coordinate" + (tokens.size() == 1 ? "" : "s") +
-                                      ", not three");
-            ++vertices;
-            continue;
-        }
-        const std::string& k = tokens[0];
-        if (k.empty() || k.size() > 9 || k.find_first_not_of("0123456789") != std::string::npos ||
-            std::stoull(k) + 1 > tokens.size())
-            throw FileFormatError(path + ": line " + std::to_string(lineNo) +
-                                  " is a face whose corner count '" + k.substr(0, 24) +
-                                  "' does not match its " + std::to_string(tokens.size() - 1) +
-                                  " indices");
-        ++faces;
-    }
-    if (faces < nf)
-        throw FileFormatError(path + ": the file ends after " + std::to_string(faces) + " of its " +
-                              std::to_string(nf) + " faces (truncated)");
-}
-
-// ---- PLY ------------------------------------------------------------------------------------
-// OpenMesh's PLY reader trusts what it reads: an element without a count or a count beyond 32 bits
-// made it loop forever, a property before any element crashed it, and a list count that is
-// negative or larger than the file made it read billions of values or reserve gigabytes (all
-// found by fuzzing). So the file is checked first the way that reader will read it: the header
-// token by token (it reads the header as a stream of words, not as lines, so a line with extra
-// words is refused here rather than read two ways), the binary body from the byte OpenMesh seeks
-// to, and the body value by value, every list count checked against its type and the bytes left.
-
-struct PlyProperty {
-    int size = 0;           // a scalar's or a list item's bytes
-    bool integer = false;   // a scalar's or a list item's type is an integer type
-    int countSize = 0;      // 0: a scalar; else the list count's bytes
-    uint64_t countMax = 0;  // the largest count the list's count type holds
-};
-
-struct PlyElement {
-    std::string name;
-    uint64_t count = 0;
-    std::vector<PlyProperty> properties;
-};
-
-int plyTypeSize(const std::string& t) {
-    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-    if (t == "double" || t == "float64") return 8;
-    return 4;
-}
-
-bool plyTypeIsInteger(const std::string& t) {
-    return t != "float" && t != "double" && t != "float32" && t != "float64";
-}
-
-uint64_t plyCountMax(const std::string& t) {
-    if (t == "char" || t == "int8") return 127;
-    if (t == "uchar" || t == "uint8") return 255;
-    if (t == "short" || t == "int16") return 32767;
-    if (t == "ushort" || t == "uint16") return 65535;
-    return 0x7fffffff;
-}
-
-bool isPlyInteger(const std::string& t) {
-    const size_t start = (!t.empty() && (t[0] == '-' || t[0] == '+')) ? 1 : 0;
-    return t.size() > start && t.size() <= 20 &&
-           t.find_first_not_of("0123456789", start) == std::string::npos;
-}
-
-bool isPlyReal(const std::string& t) {
-    if (t.empty() || t.size() > 64 || t.find_first_not_of("0123456789+-.eE") != std::string::npos)
-        return false;
-    char* end = nullptr;
-    std::strtod(t.c_str(), &end);
-    return end == t.c_str() + t.size();
-}
-
-// std::getline that stops after `limit` characters: a hostile file that is one multi-gigabyte
-// line is not read into memory. False at the end of the input with nothing read.
-bool getlineAtMost(std::istream& in, std::string& line, size_t limit) {
-    line.clear();
-    for (int c; line.size() < limit && (c = in.get()) != std::char_traits<char>::eof();) {
-        if (c == '\n') return true;
-        line.push_back(char(c));
-    }
-    return !line.empty();
-}
-
-void checkPly(const std::string& path, uint64_t size) {
-    static const std::set<std::string> types{
-        "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
-        "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
-    std::ifstream in(path, std::ios::binary);
-    std::string line, previous;
-    bool binary = false, bigEndian = false, previousComment = false, previousCrlf = false;
-    uint64_t minBytes = 0, headerBytes = 0;
-    int lineNo = 0;
-    std::vector<PlyElement> elements;
-    const auto bad = [&](const std::string& why) {
-        throw FileFormatError(path + ": line " + std::to_string(lineNo) + " of the PLY header " +
-                              why + " ('" + line.substr(0, 40) + "')");
-    };
-    bool ended = false;
-    constexpr uint64_t kMaxHeader = 1u << 16;
-    while (getlineAtMost(in, line, size_t(kMaxHeader + 1 - headerBytes))) {
-        ++lineNo;
-        headerBytes += line.size() + 1;
-        if (headerBytes > kMaxHeader) break;
-        const bool crlf = !line.empty() && line.back() == '\r';
-        if (crlf) line.pop_back();
-        for (char ch : line)
-            if ((unsigned char)ch < 32 && ch != '\t')
-                bad("holds a control character");
-            else if ((unsigned char)ch > 126)
-                bad("holds a byte that is not ASCII");
-        std::istringstream ls(line);
-        std::vector<std::string> w;
-        for (std::string t; ls >> t;) w.push_back(t);
-        const std::string word = w.empty() ? std::string() : w[0];
-        if (lineNo == 1) {
-            if (w.size() != 1 || word != "ply") bad("is not 'ply'");
-        } else if (lineNo == 2) {
-            if (w.size() != 3 || word != "format" || w[2] != "1.0" ||
-                (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
-                bad("is not 'format ascii|binary_little_endian|binary_big_endian 1.0'");
-            binary = w[1] != "ascii";
-            bigEndian = w[1] == "binary_big_endian";
-        } else if (word == "element") {
-            if (w.size() != 3 || !isPlyInteger(w[2]) || w[2][0] == '-' || w[2][0] == '+')
-                bad("is not 'element NAME COUNT'");
-            const uint64_t count = std::stoull(w[2]);
-            if (count > 0xffffffffu)  // OpenMesh reads counts as 32 bits
-                throw FileFormatError(path + ": the header declares " + w[2] + " " + w[1] +
-                                      " elements (corrupt)");
-            elements.push_back({w[1], count, {}});
-        } else if (word == "property") {
-            if (elements.empty()) bad("is a property before any element");
-            PlyProperty p;
-            if (w.size() >= 2 && w[1] == "list") {
-                if (w.size() != 5) bad("is not 'property list COUNT_TYPE ITEM_TYPE NAME'");
-                if (!types.count(w[2]) || !types.count(w[3])) bad("has a list of an unknown type");
-                if (!plyTypeIsInteger(w[2])) bad("has a list whose count is not an integer type");
-                p.countSize = plyTypeSize(w[2]);
-                p.countMax = plyCountMax(w[2]);
-                p.size = plyTypeSize(w[3]);
-                p.integer = plyTypeIsInteger(w[3]);
-            } else {
-                if (w.size() != 3) bad("is not 'property TYPE NAME'");
-                if (!types.count(w[1])) bad("has a property of an unknown type");
-                p.size = plyTypeSize(w[1]);
-                p.integer = plyTypeIsInteger(w[1]);
-            }
-            elements.back().properties.push_back(p);
-            minBytes += elements.back().count * (binary ? 1 : 2);
-        } else if (word == "comment") {
-        } else if (word == "obj_info" || word.empty()) {
-            // OpenMesh reads an obj_info line's words as keywords.
-            for (const std::string& t : w)
-                if (t == "element" || t == "property" || t == "end_header" || t == "comment")
-                    bad("is ambiguous");
-        } else if (word == "end_header") {
-            if (w.size() != 1) bad("is not 'end_header' alone");
-            // Binary data: OpenMesh seeks 12 bytes (14 with CR LF) past the end of the last word
-            // before end_header; that is where the data starts only if end_header directly follows
-            // a line that is not a comment and ends in its last word.
-            if (binary && (previousComment || previous.empty() ||
-                           std::isspace((unsigned char)previous.back()) || previousCrlf != crlf))
-                bad("follows a comment, a blank line, trailing spaces or another line ending (its "
-                    "binary data "
-                    "would be misread)");
-            ended = true;
-            break;
-        } else {
-            bad("is not a PLY header line");
-        }
-        previous = line;
-        previousComment = word == "comment";
-        previousCrlf = crlf;
-    }
-    if (!ended) {
-        if (headerBytes > kMaxHeader)
-            throw FileFormatError(
-                path + ": the PLY header runs past 64 KB without an end_header line (not a PLY)");
-        throw FileFormatError(path +
-                              ": the PLY header has no end_header line (truncated or not a PLY)");
-    }
-    if (minBytes > size)
-        throw FileFormatError(
-            path +
-            ": the header declares more elements than the file can hold (truncated or corrupt)");
-    if (size > (uint64_t(512) << 20)) return;
-
-    const auto truncated = [&](const PlyElement& e, uint64_t i) {
-        return FileFormatError(path + ": the file ends in " + e.name + " " + std::to_string(i) +
-                               " of " + std::to_string(e.count) + " (truncated)");
-    };
-    if (binary) {
-        for (const PlyElement& e : elements) {
-            if (e.properties.empty()) continue;
-            for (uint64_t i = 0; i < e.count; ++i) {
-                for (const PlyProperty& p : e.properties) {
-                    if (p.countSize == 0) {
-                        if (!in.ignore(p.size) || in.gcount() != p.size) throw truncated(e, i);
-                        continue;
-                    }
-                    unsigned char raw[4] = {};
-                    if (!in.read(reinterpret_cast<char*>(raw), p.countSize)) throw truncated(e, i);
-                    uint64_t n = 0;
-                    for (int k = 0; k < p.countSize; ++k)
-                        n = n << 8 | raw[bigEndian ? k : p.countSize - 1 - k];
-                    if (n > p.countMax)
-                        throw FileFormatError(path + ": " + e.name + " " + std::to_string(i) +
-                                              " has a list count " + std::to_string(n) +
-                                              ", beyond its type's " + std::to_string(p.countMax) +
-                                              " (negative or corrupt)");
-                    const std::streamsize bytes = std::streamsize(n) * p.size;
-                    if (bytes > 0 && (!in.ignore(bytes) || in.gcount() != bytes))
-                        throw truncated(e, i);
-                }
-            }
-        }
-        return;
-    }
-    std::istringstream ls;
-    std::string token;
-    const auto next = [&]() -> bool {
-        while (!(ls >> token)) {
-            if (!std::getline(in, line)) return false;
-            ++lineNo;
-            ls.clear();
-            ls.str(line);
-        }
-        return true;
-    };
-    const auto value = [&](const PlyElement& e, uint64_t i, bool integer) {
-        if (!next()) throw truncated(e, i);
-        if (!(integer ? isPlyInteger(token) : isPlyReal(token)))
-            throw FileFormatError(path + ": line " + std::to_string(lineNo) + " has '" +
-                                  token.substr(0, 24) + "' in " + e.name + " " + std::to_string(i) +
-                                  " where " + (integer ? "an integer" : "a number") + " belongs");
-    };
-    for (const PlyElement& e : elements) {
-        if (e.properties.empty()) continue;
-        for (uint64_t i = 0; i < e.count; ++i) {
-            for (const PlyProperty& p : e.properties) {
-                if (p.countSize == 0) {
-                    value(e, i, p.integer);
-                    continue;
-                }
-                value(e, i, true);
-                if (token[0] == '-' || token.size() > 10 ||
-                    std::stoull(token.substr(token[0] == '+')) > p.countMax)
-                    throw FileFormatError(
-                        path + ": line " + std::to_string(lineNo) + " has a list count '" +
-                        token.substr(0, 24) + "' in " + e.name + " " + std::to_string(i) +
-                        " that is not a count from 0 to " + std::to_string(p.countMax));
-                for (uint64_t k = std::stoull(token.substr(token[0] == '+')); k > 0; --k)
-                    value(e, i, p.integer);
-            }
-        }
-    }
-}
-
-// OFF and PLY headers declare element counts that their readers trust; a header claiming more
-// elements than the file's bytes could hold is refused before any reader loops over it.
-void checkDeclaredCounts(const std::string& path, const std::string& ext, uint64_t size) {
-    const std::string head = readHead(path, 4096);
-    std::istringstream in(head);
-    if (ext == ".off") {
-        // OpenMesh's OFF reader loops forever on a header it cannot parse: check it here.
-        std::string magic;
-        in >> magic;
-        static const std::regex offMagic("(ST)?C?N?4?n?OFF");
-        if (!std::regex_match(magic, offMagic))
-            throw FileFormatError(path + ": does not start with an OFF header (found '" +
-                                  magic.substr(0, 24) + "')");
-        const bool binary = offIsBinary(head);
-        std::string w1, w2;
-        if (binary) in >> w1;  // "BINARY"
-        if (!(in >> w1 >> w2) || w1.find_first_not_of("0123456789") != std::string::npos ||
-            w2.find_first_not_of("0123456789") != std::string::npos || w1.empty() || w2.empty() ||
-            w1.size() > 19 || w2.size() > 19)
-            throw FileFormatError(path + ": the OFF header has no vertex and face counts (found '" +
-                                  w1.substr(0, 24) + " " + w2.substr(0, 24) + "')");
-        const uint64_t nv = std::stoull(w1), nf = std::stoull(w2);
-        const uint64_t minBytes = binary ? nv * 12 + nf * 16 : nv * 6 + nf * 8;
-        if (nv > (uint64_t(1) << 40) || nf > (uint64_t(1) << 40) || minBytes > size)
-            throw FileFormatError(path + ": the header declares " + std::to_string(nv) +
-                                  " vertices and " + std::to_string(nf) +
-                                  " faces, more than the file can hold (truncated or corrupt)");
-        if (!binary && size <= (uint64_t(512) << 20)) checkOffFaces(path, nv, nf);
-    } else if (ext == ".stl") {
-        // Binary STL: 80 bytes of header, a triangle count, 50 bytes per triangle.
-        if (lower(head).rfind("solid", 0) != 0) {
-            if (size < 84)
-                throw FileFormatError(path + ": too short for a binary STL (" +
-                                      std::to_string(size) + " bytes)");
-            const auto* b = reinterpret_cast<const unsigned char*>(head.data());
-            const uint64_t n = uint64_t(b[80]) | uint64_t(b[81]) << 8 | uint64_t(b[82]) << 16 |
-                               uint64_t(b[83]) << 24;
-            if (84 + 50 * n != size)
-                throw FileFormatError(path + ": the header declares " + std::to_string(n) +
-                                      " triangles but the file holds " +
-                                      std::to_string((size - 84) / 50) + " (truncated or corrupt)");
-            if (n == 0) throw FileFormatError(path + ": the STL has no triangles");
-        }
-    } else if (ext == ".ply") {
-        checkPly(path, size);
-    }
-}
-
-// A UTF-8 byte-order mark, which some editors put before a text file's first line.
-bool hasByteOrderMark(const std::string& text) {
-    return text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0;
-}
-
-// OpenMesh's text readers turn "nan" and "inf" into silent zeros or dropped lines; find them
-// first, with the line number, in files that are text.
-void checkTextNumbers(const std::string& path, const std::string& ext, uint64_t size) {
-    if (ext == ".om" || size > (uint64_t(512) << 20)) return;
-    const std::string head = readHead(path, 512);
-    if (ext == ".ply" && head.find("format ascii") == std::string::npos) return;
-    if (ext == ".stl" && lower(head).rfind("solid", 0) != 0) return;
-    if (ext == ".off" && offIsBinary(head)) return;
-    std::ifstream in(path, std::ios::binary);
-    std::string line;
-    size_t lineNo = 0;
-    auto at = [&](size_t n) { return path + ": line " + std::to_string(n); };
-    // OBJ: vertices so far, and the largest index a face gave (checked against them at the end);
-    // STL: the vertices of the facet being read.
-    int64_t vertices = 0, largest = 0;
-    size_t largestLine = 0;
-    int facetVertices = -1;
-    while (std::getline(in, line)) {
-        ++lineNo;
-        if (lineNo == 1 && hasByteOrderMark(line)) line.erase(0, 3);
-        if (ext == ".stl") {
-            std::istringstream ws(line);
-            std::string word;
-            ws >> word;
-            word = lower(word);
-            if (word == "outer") facetVertices = 0;
-            if (word == "vertex" && facetVertices >= 0) ++facetVertices;
-            if (word == "endloop") {
-                if (facetVertices != 3)
-                    throw FileFormatError(at(lineNo) + " ends a facet of " +
-                                          std::to_string(facetVertices) +
-                                          " vertices (STL facets are triangles)");
-                facetVertices = -1;
-            }
-        }
-        if (ext == ".obj" && line.size() > 1 && line[0] == 'f' &&
-            (line[1] == ' ' || line[1] == '\t')) {
-            // OpenMesh drops faces with fewer than three corners without a word, and trips an
-            // assertion on a corner without a vertex index ("/4", found by fuzzing).
-            static const std::regex cornerForm("-?[0-9]+(/-?[0-9]*(/-?[0-9]*)?)?");
-            std::istringstream fs(line.substr(1));
-            std::string corner;
-            int corners = 0;
-            while (fs >> corner) {
-                if (corner[0] == '#') break;
-                if (corner.size() > 64 || !std::regex_match(corner, cornerForm))
-                    throw FileFormatError(path + ": line " + std::to_string(lineNo) +
-                                          " has a face corner '" + corner.substr(0, 24) +
-                                          "' that is not v, v/vt, v//vn or v/vt/vn");
-                // The vertex index: from 1 up to the vertices in the file, or from -1 back to
-                // the first vertex before this line (OpenMesh wraps larger ones into the
-                // wrong vertex or drops the face).
-                const std::string digits = corner.substr(0, corner.find('/'));
-                const bool negative = digits[0] == '-';
-                const std::string magnitude = digits.substr(negative ? 1 : 0);
-                const int64_t index = magnitude.size() > 10 ? INT64_MAX : std::stoll(magnitude);
-                if (index == 0 || index > INT32_MAX || (negative && index > vertices))
-                    throw FileFormatError(
-                        path + ": line " + std::to_string(lineNo) + " has a face corner '" +
-                        corner.substr(0, 24) + "' whose vertex index is " +
-                        (index == 0 ? std::string("0 (OBJ counts from 1)")
-                         : negative
-                             ? "beyond the " + std::to_string(vertices) + " vertices before it"
-                             : std::string("beyond any mesh's (2^31 - 1 at most)")));
-                if (!negative && index > largest) {
-                    largest = index;
-                    largestLine = lineNo;
-                }
-                ++corners;
-            }
-            if (corners < 3)
-                throw FileFormatError(path + ": line " + std::to_string(lineNo) +
-                                      " is a face with " + std::to_string(corners) +
-                                      " corners (at least 3; a truncated file?)");
-        }
-        if (ext == ".obj" && line.size() > 1 && line[0] == 'v' &&
-            (line[1] == ' ' || line[1] == '\t')) {
-            std::istringstream vs(line.substr(1));
-            std::string word;
-            int coordinates = 0;
-            while (coordinates < 3 && vs >> word && word[0] != '#') {
-                // A coordinate that does not read as a number, or reads as one out of a
-                // double's range: OpenMesh drops the line, and every later index would shift by
-                // one onto the wrong vertex.
-                const char* begin = word.c_str();
-                char* end = nullptr;
-                errno = 0;
-                const double value = std::strtod(begin, &end);
-                const std::string t = lower(word);
-                const bool special =
-                    t.find("nan") != std::string::npos || t.find("inf") != std::string::npos;
-                if (!special && (end == begin || *end != '\0'))
-                    throw FileFormatError(at(lineNo) + " has a vertex coordinate '" +
-                                          word.substr(0, 24) + "' that is not a number");
-                if (!special && (errno == ERANGE && std::abs(value) > 1))
-                    throw FileFormatError(at(lineNo) + " has a vertex coordinate '" +
-                                          word.substr(0, 24) + "' beyond the range of a double");
-                ++coordinates;
-            }
-            if (coordinates < 3)
-                throw FileFormatError(path + ": line " + std::to_string(lineNo) +
-                                      " is a vertex with " + std::to_string(coordinates) +
-                                      " coordinates (x y z needed)");
-            ++vertices;
-        }
-        if (line.size() > 4096) continue;
-        std::istringstream ls(line);
-        std::string tok;
-        while (ls >> tok) {
-            std::string t = lower(tok);
-            if (!t.empty() && (t[0] == '-' || t[0] == '+')) t.erase(0, 1);
-            if (t == "nan" || t.rfind("nan(", 0) == 0 || t == "inf" || t == "infinity" ||
-                t == "1.#inf" || t == "1.#qnan" || t == "-nan")
-                throw FileFormatError(
-                    path + ": line " + std::to_string(lineNo) + " has " +
-                    (t.find("nan") != std::string::npos ? "a NaN" : "an infinite") + " coordinate");
-        }
-    }
-    if (largest > vertices)
-        throw FileFormatError(at(largestLine) + " refers to vertex " + std::to_string(largest) +
-                              ", but the file has " + std::to_string(vertices) + " vertices");
-    if (ext == ".stl" && facetVertices >= 0)
-        throw FileFormatError(path + ": the last facet has no endloop (a truncated file?)");
 }
 
 // Garments from other tools often arrive as separate panels whose seam vertices coincide, or with
@@ -720,6 +151,7 @@ PolygonSoup readPolygonSoup(const std::string& path) {
     quietOpenMesh();
     namespace fs = std::filesystem;
     std::error_code ec;
+    if (fs::is_directory(path, ec)) throw FileFormatError(path + ": is a folder, not a mesh file");
     if (!fs::is_regular_file(path, ec)) throw FileFormatError(path + ": no such file");
     const auto size = fs::file_size(path, ec);
     if (ec) throw FileFormatError(path + ": cannot read (" + ec.message() + ")");
@@ -730,59 +162,19 @@ PolygonSoup readPolygonSoup(const std::string& path) {
         throw FileFormatError(path + ": unknown mesh format '" + ext +
                               "' (Drapery reads .obj, .ply, .off, .stl and .om)");
 
-    if (ext == ".om") {
-        // Our own reader: OpenMesh's trusts the file's halfedge indices (see om_reader.h).
-        if (size > (uint64_t(1) << 31)) throw FileFormatError(path + ": larger than 2 GB");
-        std::ifstream file(path, std::ios::binary);
-        std::string bytes(size_t(size), '\0');
-        if (!file.read(bytes.data(), std::streamsize(bytes.size())))
-            throw FileFormatError(path + ": cannot read");
-        return readOmSoup(bytes, path);
-    }
-    checkDeclaredCounts(path, ext, size);
-    checkTextNumbers(path, ext, size);
-    PolygonSoup soup;
-    OpenMesh::IO::Options opt;
-    // OpenMesh prints reader complaints on std::cerr; the findings that matter are re-derived
-    // from the soup below, so keep the terminal quiet while reading.
-    std::ostringstream sink;
-    auto* old = std::cerr.rdbuf(sink.rdbuf());
-    bool ok = false;
-    try {
-        SoupImporter importer(soup, size_t(size) / 4 + 64);
-        if (ext != ".stl" && hasByteOrderMark(readHead(path, 3))) {
-            // OpenMesh takes the mark for part of the first word and drops that line (a vertex,
-            // and every index after it points one vertex on): read the text after it.
-            std::ifstream file(path, std::ios::binary);
-            file.seekg(3);
-            std::stringstream text;
-            text << file.rdbuf();
-            ok = OpenMesh::IO::IOManager().read(text, ext, importer, opt);
-        } else {
-            ok = OpenMesh::IO::IOManager().read(path, importer, opt);
-        }
-    } catch (const SoupOverflow&) {
-        std::cerr.rdbuf(old);
-        throw FileFormatError(path +
-                              ": the file declares more elements than it can contain "
-                              "(corrupt or truncated header)");
-    } catch (const std::exception& e) {
-        std::cerr.rdbuf(old);
-        throw FileFormatError(path + ": unreadable " + ext + " file (" + e.what() + ")");
-    }
-    std::cerr.rdbuf(old);
-    if (!ok) {
-        std::string detail = sink.str();
-        if (auto nl = detail.find('\n'); nl != std::string::npos) detail.resize(nl);
-        throw FileFormatError(path + ": not a readable " + ext + " file" +
-                              (detail.empty() ? "" : " (" + detail + ")"));
-    }
-    return soup;
+    // Mesh files are read whole: the readers check every element against the bytes there are.
+    constexpr uint64_t kMaxMeshFile = uint64_t(2) << 30;
+    if (size > kMaxMeshFile)
+        throw FileFormatError(path + ": the file is larger than 2 GB (" + std::to_string(size) +
+                              " bytes); Drapery reads meshes of up to 2 GB");
+    const std::string bytes = readWholeFile(path, kMaxMeshFile);
+    if (ext == ".obj") return readObjSoup(bytes, path);
+    if (ext == ".off") return readOffSoup(bytes, path);
+    if (ext == ".ply") return readPlySoup(bytes, path);
+    if (ext == ".stl") return readStlSoup(bytes, path);
+    // Our own reader: OpenMesh's trusts the file's halfedge indices (see om_reader.h).
+    return readOmSoup(bytes, path);
 }
-
-namespace {
-constexpr size_t kMaxPolygonCorners = 4096;
-}  // namespace
 
 ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
     if (soup.points.empty()) throw FileFormatError("the mesh has no vertices");
@@ -796,7 +188,7 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
                                       (std::isnan(p[c]) ? "NaN" : "infinite") + " coordinate");
             if (std::abs(p[c]) > kMaxCoordinate)
                 throw FileFormatError("vertex " + std::to_string(i + 1) +
-                                      " has an absurd coordinate (" + std::to_string(p[c]) + ")");
+                                      " has an absurd coordinate (" + messageNumber(p[c]) + ")");
         }
     }
 
@@ -809,9 +201,6 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
         if (f.size() < 3)
             throw FileFormatError("face " + std::to_string(fi + 1) + " has " +
                                   std::to_string(f.size()) + " corners (at least 3 needed)");
-        // A polygon becomes a fan of triangles around its first corner, whose valence then grows
-        // with it, and building the mesh around a vertex costs its valence: a million corners
-        // took 149 s. No cloth has such a face.
         if (f.size() > kMaxPolygonCorners)
             throw FileFormatError("face " + std::to_string(fi + 1) + " is a polygon of " +
                                   std::to_string(f.size()) + " corners; Drapery reads polygons " +
@@ -820,7 +209,8 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
         for (auto idx : f) {
             if (idx < 0 || idx >= nv)
                 throw FileFormatError("face " + std::to_string(fi + 1) + " refers to vertex " +
-                                      std::to_string(idx + 1) + " of " + std::to_string(nv));
+                                      std::to_string(idx + 1) + ", but the mesh has " +
+                                      std::to_string(nv) + " vertices (counted from 1)");
         }
         if (f.size() > 3) ++polygons;
     }
@@ -835,12 +225,25 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
     if (polygons)
         report.repairs.push_back("triangulated " + plural(polygons, "polygon", "polygons"));
 
-    // Drop degenerate (repeated corner or zero area) and duplicate faces.
+    // Drop degenerate (repeated corner or zero area) and duplicate faces: the first of each set
+    // of faces on the same three vertices stays (found by sorting their corner sets, which costs
+    // a fraction of a tree of them on a large mesh).
     size_t degenerate = 0, duplicate = 0;
-    std::set<std::array<int64_t, 3>> seen;
+    std::vector<bool> repeated(tris.size(), false);
+    {
+        std::vector<std::pair<std::array<int64_t, 3>, size_t>> keys(tris.size());
+        for (size_t i = 0; i < tris.size(); ++i) {
+            keys[i] = {tris[i], i};
+            std::sort(keys[i].first.begin(), keys[i].first.end());
+        }
+        std::sort(keys.begin(), keys.end());
+        for (size_t i = 1; i < keys.size(); ++i)
+            if (keys[i].first == keys[i - 1].first) repeated[keys[i].second] = true;
+    }
     std::vector<std::array<int64_t, 3>> kept;
     kept.reserve(tris.size());
-    for (const auto& t : tris) {
+    for (size_t i = 0; i < tris.size(); ++i) {
+        const auto& t = tris[i];
         const Vec3& a = soup.points[size_t(t[0])];
         const Vec3& b = soup.points[size_t(t[1])];
         const Vec3& c = soup.points[size_t(t[2])];
@@ -850,9 +253,7 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
             ++degenerate;
             continue;
         }
-        auto key = t;
-        std::sort(key.begin(), key.end());
-        if (!seen.insert(key).second) {
+        if (repeated[i]) {
             ++duplicate;
             continue;
         }
@@ -867,6 +268,8 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
     if (kept.empty()) throw FileFormatError("every face of the mesh is degenerate");
 
     ClothMesh mesh;
+    // A closed surface has about 1.5 edges per face; a sheet a few more.
+    mesh.reserve(size_t(nv), size_t(nv) + kept.size() + 64, kept.size());
     std::vector<VertexHandle> handle(static_cast<size_t>(nv));
     for (int64_t i = 0; i < nv; ++i)
         if (weld[size_t(i)] == i) handle[size_t(i)] = mesh.add_vertex(soup.points[size_t(i)]);

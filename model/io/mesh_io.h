@@ -1,10 +1,11 @@
 #pragma once
-// Mesh import and export through OpenMesh IO (OBJ, PLY, OFF, STL ASCII/binary, OM).
+// Mesh import (Drapery's own readers, mesh_readers.h and om_reader.h) and export (OpenMesh IO):
+// OBJ, PLY, OFF, STL ASCII/binary, OM.
 //
-// OpenMesh's readers drop faces they cannot add and report it only on stderr, so import does not
-// let them build the mesh: a recording importer collects the raw polygon soup, and
-// buildClothMesh() validates and repairs it with every finding reported. Nothing half-loaded is
-// ever returned: import either returns a complete mesh with a list of repairs, or throws.
+// A reader turns a file into the raw polygon soup it states (or throws, naming the line or byte),
+// and buildClothMesh() validates and repairs that soup with every finding reported. Nothing
+// half-loaded is ever returned: import either returns a complete mesh with a list of repairs, or
+// throws.
 
 #include <string>
 #include <vector>
@@ -30,7 +31,7 @@ struct ImportReport {
 // vertices split, unreferenced vertices removed.
 ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report);
 
-// Reads the raw soup of a file with OpenMesh's reader for its extension.
+// Reads the raw soup of a file with the reader for its extension.
 PolygonSoup readPolygonSoup(const std::string& path);
 
 ClothMesh importMesh(const std::string& path, ImportReport& report);

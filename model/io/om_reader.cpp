@@ -1,8 +1,7 @@
 #include "io/om_reader.h"
 
-#include <cstring>
-
 #include "errors.h"
+#include "io/byte_cursor.h"
 
 namespace drapery {
 
@@ -30,53 +29,17 @@ enum Type {
     kTopology = 7
 };
 
-class Cursor {
+// The .om reader's view of the bytes: little-endian, and indices as OpenMesh stores them.
+class Cursor : public ByteCursor {
 public:
-    Cursor(std::string_view bytes, const std::string& what) : m_bytes(bytes), m_what(what) {}
-    bool atEnd() const { return m_pos >= m_bytes.size(); }
-    size_t left() const { return m_bytes.size() - m_pos; }
-    [[noreturn]] void fail(const std::string& why) const {
-        throw FileFormatError(m_what + ": " + why + " (at byte " + std::to_string(m_pos) + ")");
-    }
-    void need(size_t n, const char* what) const {
-        if (n > left())
-            fail(std::string("the file ends inside ") + what + " (truncated or corrupt)");
-    }
-    uint64_t unsignedLE(size_t n, const char* what) {
-        need(n, what);
-        uint64_t v = 0;
-        for (size_t i = 0; i < n; ++i) v |= uint64_t(uint8_t(m_bytes[m_pos + i])) << (8 * i);
-        m_pos += n;
-        return v;
-    }
+    using ByteCursor::ByteCursor;
+    uint64_t unsignedLE(size_t n, const char* what) { return unsignedInt(n, what); }
     // An index as OpenMesh stores it: unsigned of the chunk's width, 32 bits read as signed so
     // that -1 ("none") survives.
     int64_t index(size_t n, const char* what) {
         const uint64_t u = unsignedLE(n, what);
         return n == 4 ? int64_t(int32_t(uint32_t(u))) : int64_t(u);
     }
-    double real(size_t n, const char* what) {
-        const uint64_t u = unsignedLE(n, what);
-        if (n == 4) {
-            float f;
-            const uint32_t w = uint32_t(u);
-            std::memcpy(&f, &w, 4);
-            return f;
-        }
-        double d;
-        std::memcpy(&d, &u, 8);
-        return d;
-    }
-    void skip(uint64_t n, const char* what) {
-        if (n > left())
-            fail(std::string("the file ends inside ") + what + " (truncated or corrupt)");
-        m_pos += size_t(n);
-    }
-
-private:
-    std::string_view m_bytes;
-    const std::string& m_what;
-    size_t m_pos = 0;
 };
 
 int version(int major, int minor) {

@@ -209,7 +209,8 @@ public:
         if (!v.isDouble()) fail(path + "." + key, "must be a number");
         const double d = v.toDouble();
         if (!std::isfinite(d) || d < lo || d > hi)
-            fail(path + "." + key, "is out of range (" + std::to_string(d) + ")");
+            fail(path + "." + key, "is out of range (" + messageNumber(d) + ", not in [" +
+                                       messageNumber(lo) + ", " + messageNumber(hi) + "])");
         return d;
     }
     bool boolean(const QJsonObject& o, const char* key, const QString& path, bool def) const {
@@ -302,7 +303,7 @@ bool readFoldRecord(const Reader& r, const QJsonObject& o, const QString& path, 
         const double v = a[i].toDouble(std::nan(""));
         if (!a[i].isDouble() || !(v >= lo && v <= hi))
             r.fail(QString("%1.%2[%3]").arg(path, name).arg(i),
-                   "must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+                   "must be a number in [" + messageNumber(lo) + ", " + messageNumber(hi) + "]");
         return v;
     };
     for (int i = 0; i < chain.size(); ++i)
@@ -412,10 +413,12 @@ std::string encodeProjectArchive(const std::vector<std::pair<std::string, std::s
             zip_source_free(buffer);
             throw FileWriteError("cannot add '" + name + "' to the project archive");
         }
-        // Images are compressed already.
-        if (name == "thumbnail.png" || name == "overlay.image")
-            zip_set_file_compression(za, zip_uint64_t(zip_name_locate(za, name.c_str(), 0)),
-                                     ZIP_CM_STORE, 0);
+        // Images are compressed already. The rest is deflated at zlib's fastest level: on a
+        // 2-million-face mesh the default level took 7 s of a 12 s save for a file 1.1 times
+        // smaller (BM_SaveLargeProject).
+        const bool image = name == "thumbnail.png" || name == "overlay.image";
+        zip_set_file_compression(za, zip_uint64_t(zip_name_locate(za, name.c_str(), 0)),
+                                 image ? ZIP_CM_STORE : ZIP_CM_DEFLATE, image ? 0 : 1);
     }
     if (zip_close(za) != 0) {
         zip_discard(za);
@@ -479,14 +482,8 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     }
     std::unique_ptr<zip_t, ZipCloser> za(raw);
 
-    const std::string json = readEntry(za.get(), "manifest.json", what, true);
-    QJsonParseError perr;
-    const QJsonDocument doc = QJsonDocument::fromJson(QByteArray::fromStdString(json), &perr);
-    if (perr.error != QJsonParseError::NoError || !doc.isObject())
-        throw FileFormatError(what + ": manifest.json is not valid JSON (" +
-                              perr.errorString().toStdString() + " at offset " +
-                              std::to_string(perr.offset) + ")");
-    const QJsonObject m = doc.object();
+    const QJsonObject m =
+        parseJsonObject(readEntry(za.get(), "manifest.json", what, true), what + ": manifest.json");
     Reader r(what);
     if (m.value("format").toString() != "drapery-project")
         throw FileFormatError(what + ": manifest.json does not describe a Drapery project");
@@ -708,17 +705,25 @@ ProjectData importAsProject(const std::string& path, ImportReport& report, std::
     return data;
 }
 
+QJsonObject parseJsonObject(const std::string& json, const std::string& what) {
+    QJsonParseError perr;
+    const QJsonDocument doc = QJsonDocument::fromJson(QByteArray::fromStdString(json), &perr);
+    if (perr.error != QJsonParseError::NoError)
+        throw FileFormatError(what + ": not valid JSON (" + perr.errorString().toStdString() +
+                              " at byte " + std::to_string(perr.offset) + ")");
+    if (!doc.isObject())
+        throw FileFormatError(what + ": holds a JSON " + (doc.isArray() ? "array" : "value") +
+                              " where an object ({...}) belongs");
+    return doc.object();
+}
+
 std::string cameraToJson(const CameraState& camera) {
     return QJsonDocument(cameraObject(camera)).toJson().toStdString();
 }
 
 CameraState cameraFromJson(const std::string& json, const std::string& what) {
-    QJsonParseError perr;
-    const QJsonDocument doc = QJsonDocument::fromJson(QByteArray::fromStdString(json), &perr);
-    if (perr.error != QJsonParseError::NoError || !doc.isObject())
-        throw FileFormatError(what + ": not a JSON object");
     Reader r(what);
-    QJsonObject o = doc.object();
+    QJsonObject o = parseJsonObject(json, what);
     if (o.contains("camera") && o.value("camera").isObject()) o = o.value("camera").toObject();
     CameraState c = readCamera(r, o, "camera");
     if (!o.contains("valid")) c.valid = true;

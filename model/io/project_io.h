@@ -3,6 +3,7 @@
 // current mesh in Drapery's binary mesh encoding, collider bodies and an optional thumbnail.
 // The format is described in docs/project-format.md.
 
+#include <QJsonObject>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,6 +41,10 @@ ProjectData loadProject(const std::string& path);
 ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units);
 
 // The JSON halves, exposed for the CLI's camera files and for tests.
+// The JSON object `json` holds; throws FileFormatError naming `what` and either where the JSON
+// breaks or what it holds instead of an object.
+QJsonObject parseJsonObject(const std::string& json, const std::string& what);
+
 std::string cameraToJson(const CameraState& camera);
 CameraState cameraFromJson(const std::string& json, const std::string& what);
 

@@ -12,12 +12,7 @@
 namespace drapery {
 
 StrokeFile parseStrokeFile(const std::string& json, const std::string& what) {
-    QJsonParseError perr;
-    const QJsonDocument doc = QJsonDocument::fromJson(QByteArray::fromStdString(json), &perr);
-    if (perr.error != QJsonParseError::NoError || !doc.isObject())
-        throw FileFormatError(what + ": not a JSON object (" + perr.errorString().toStdString() +
-                              ")");
-    const QJsonObject o = doc.object();
+    const QJsonObject o = parseJsonObject(json, what);
     StrokeFile s;
     auto numbers = [&](const QJsonValue& v, int n, const std::string& path) {
         const QJsonArray a = v.toArray();

@@ -1,9 +1,11 @@
 // ClothMesh snapshots, default models, mesh statistics, and mesh import/export through OpenMesh
 // IO with every validation finding.
 
+#include <QDir>
 #include <QTemporaryDir>
 #include <QTest>
 #include <algorithm>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -22,6 +24,101 @@ std::string writeText(const QTemporaryDir& dir, const char* name, const std::str
     const std::string path = dir.filePath(name).toStdString();
     std::ofstream(path, std::ios::binary) << text;
     return path;
+}
+
+// A square of two triangles, as every dialect below writes it.
+const std::vector<Vec3> kSquare{{0, 0, 0}, {2, 0, 0}, {2, 3, 0}, {0, 3, 0}};
+const std::vector<std::vector<int64_t>> kSquareFaces{{0, 1, 2}, {0, 2, 3}};
+
+// Bytes of a value in either byte order.
+template <typename T>
+std::string bytesOf(T value, bool bigEndian) {
+    std::string b(sizeof(T), '\0');
+    std::memcpy(b.data(), &value, sizeof(T));
+    if (bigEndian) std::reverse(b.begin(), b.end());
+    return b;
+}
+
+// UTF-16 with a byte-order mark, from ASCII.
+std::string utf16(const std::string& ascii, bool bigEndian) {
+    std::string out = bigEndian ? "\xFE\xFF" : "\xFF\xFE";
+    for (char c : ascii) out += bigEndian ? std::string{'\0', c} : std::string{c, '\0'};
+    return out;
+}
+
+const std::string kSquareObj = "v 0 0 0\nv 2 0 0\nv 2 3 0\nv 0 3 0\nf 1 2 3\nf 1 3 4\n";
+
+std::string squareStlAscii() {
+    std::string t;
+    for (const auto& f : kSquareFaces) {
+        t += " facet normal 0 0 1\n  outer loop\n";
+        for (int64_t v : f)
+            t += "   vertex " + std::to_string(kSquare[size_t(v)][0]) + " " +
+                 std::to_string(kSquare[size_t(v)][1]) + " 0\n";
+        t += "  endloop\n endfacet\n";
+    }
+    return t;
+}
+
+// What a mesh file states about itself, counted without the readers: the vertex and face counts
+// of its header, or its vertex and face lines (OBJ), or its facets (STL; vertices -1: STL
+// states none). False for a file that states nothing countable.
+bool statedCounts(const std::string& path, int64_t& vertices, int64_t& faces) {
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string ext = lowerExtension(path);
+    if (ext != ".stl" && bytes.rfind("\xFF\xFE", 0) == 0) {  // UTF-16 LE of ASCII
+        std::string ascii;
+        for (size_t i = 2; i < bytes.size(); i += 2) ascii += bytes[i];
+        bytes = ascii;
+    }
+    vertices = faces = 0;
+    if (ext == ".obj") {
+        std::istringstream lines(bytes);
+        for (std::string line; std::getline(lines, line);) {
+            if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
+            vertices += line.rfind("v ", 0) == 0;
+            faces += line.rfind("f ", 0) == 0;
+        }
+        return true;
+    }
+    if (ext == ".off") {
+        std::istringstream words(bytes);
+        std::string magic;
+        words >> magic >> vertices >> faces;
+        return bool(words);
+    }
+    if (ext == ".ply") {
+        std::istringstream lines(bytes);
+        for (std::string line; std::getline(lines, line) && line.rfind("end_header", 0) != 0;) {
+            std::istringstream w(line);
+            std::string key, name;
+            int64_t n = 0;
+            if (w >> key >> name >> n && key == "element")
+                (name == "vertex" ? vertices : name == "face" ? faces : n) = n;
+        }
+        return true;
+    }
+    if (ext == ".stl") {
+        vertices = -1;
+        if (bytes.rfind("solid", 0) == 0 && bytes.find("facet") != std::string::npos) {
+            for (size_t at = 0; (at = bytes.find("endfacet", at)) != std::string::npos; ++at)
+                ++faces;
+        } else {
+            uint32_t n = 0;
+            std::memcpy(&n, bytes.data() + 80, 4);
+            faces = n;
+        }
+        return true;
+    }
+    if (ext == ".om") {
+        uint32_t n[2];
+        std::memcpy(n, bytes.data() + 4, 8);
+        vertices = n[0];
+        faces = n[1];
+        return true;
+    }
+    return false;
 }
 
 bool allManifold(const ClothMesh& m) {
@@ -227,6 +324,138 @@ private slots:
             for (auto v : original.vertices())
                 QVERIFY((original.point(v) - back.point(v)).norm() < 1e-6);
         }
+    }
+
+    // Files other tools write that OpenMesh's readers refused or misread: each loads as exactly
+    // the vertices and faces it states, in its own order, with no repair.
+    void validDialectsLoadAsTheySay_data() {
+        QTest::addColumn<QString>("name");
+        QTest::addColumn<QByteArray>("content");
+        const auto row = [](const char* label, const char* name, const std::string& bytes) {
+            QTest::newRow(label) << name << QByteArray::fromStdString(bytes);
+        };
+        row("obj, UTF-8 mark, CR LF", "a.obj",
+            "\xEF\xBB\xBF" +
+                QByteArray::fromStdString(kSquareObj).replace("\n", "\r\n").toStdString());
+        row("obj, UTF-16 LE", "b.obj", utf16(kSquareObj, false));
+        row("obj, UTF-16 BE", "c.obj", utf16("# made elsewhere\r\n" + kSquareObj, true));
+        row("obj, colours, relative indices, corners with vt and vn, continued line", "d.obj",
+            "mtllib m.mtl\no sheet\nv 0 0 0 1 0 0\nv 2 0 0 0.5 0.5 0.5\nv +2 3 0\nv 0 3e0 -0\n"
+            "vt 0 0\nvn 0 0 1\ng g1\nusemtl cloth\ns off\nf -4/1/1 -3/1/1 -2//1\nf 1/1 3 \\\n 4\n");
+        row("off, counts on the header line", "e.off",
+            "OFF 4 2 0\n0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2\n3 0 2 3\n");
+        row("off, comments and colours", "f.off",
+            "# header\nCOFF\n# counts\n4 2 5\n0 0 0 1 0 0 1\n2 0 0 1 0 0 1\n\n2 3 0 1 0 0 1\n"
+            "0 3 0 1 0 0 1\n3 0 1 2 255 0 0\n3 0 2 3  # last\n");
+        row("off, homogeneous", "g.off",
+            "4OFF\n4 2 0\n0 0 0 2\n4 0 0 2\n4 6 0 2\n0 6 0 2\n3 0 1 2\n3 0 2 3\n");
+        {
+            std::string b = "OFF BINARY\n" + bytesOf<int32_t>(4, true) + bytesOf<int32_t>(2, true) +
+                            bytesOf<int32_t>(0, true);
+            for (const Vec3& p : kSquare)
+                for (int c = 0; c < 3; ++c) b += bytesOf<float>(float(p[c]), true);
+            for (const auto& f : kSquareFaces) {
+                b += bytesOf<int32_t>(3, true);
+                for (int64_t v : f) b += bytesOf<int32_t>(int32_t(v), true);
+                b += bytesOf<int32_t>(0, true);
+            }
+            row("off, binary", "h.off", b);
+        }
+        const std::string plyFaces = "element face 2\nproperty list uchar int vertex_indices\n";
+        row("ply ascii, faces first, integer coordinates", "i.ply",
+            "ply\nformat ascii 1.0\ncomment faces come first\n" + plyFaces +
+                "element vertex 4\nproperty int x\nproperty int y\nproperty int z\n"
+                "end_header\n3 0 1 2\n3 0 2 3\n0 0 0\n2 0 0\n2 3 0\n0 3 0\n");
+        for (const bool big : {false, true}) {
+            // char coordinates with a normal and a colour, the faces first, a list that is not
+            // the corners (texture coordinates), and an element Drapery does not read.
+            std::string b = std::string("ply\r\nformat ") +
+                            (big ? "binary_big_endian" : "binary_little_endian") +
+                            " 1.0\r\nelement face 2\r\nproperty list uchar float texcoord\r\n"
+                            "property list int uint vertex_index\r\nelement vertex 4\r\n"
+                            "property char x\r\nproperty uchar y\r\nproperty short z\r\n"
+                            "property float nx\r\nproperty uchar red\r\nelement edge 1\r\n"
+                            "property int a\r\ncomment last\r\nend_header\r\n";
+            for (const auto& f : kSquareFaces) {
+                b += bytesOf<uint8_t>(2, big) + bytesOf<float>(0.5f, big) + bytesOf<float>(1, big);
+                b += bytesOf<int32_t>(3, big);
+                for (int64_t v : f) b += bytesOf<uint32_t>(uint32_t(v), big);
+            }
+            for (const Vec3& p : kSquare)
+                b += bytesOf<int8_t>(int8_t(p[0]), big) + bytesOf<uint8_t>(uint8_t(p[1]), big) +
+                     bytesOf<int16_t>(int16_t(p[2]), big) + bytesOf<float>(1, big) +
+                     bytesOf<uint8_t>(200, big);
+            b += bytesOf<int32_t>(7, big);
+            row(big ? "ply binary big-endian, char coordinates, faces first"
+                    : "ply binary little-endian, char coordinates, faces first",
+                big ? "j.ply" : "k.ply", b);
+        }
+        row("stl ascii, UTF-8 mark, two solids", "l.stl",
+            "\xEF\xBB\xBFsolid one\n" + squareStlAscii() + "endsolid one\nsolid two\nendsolid\n");
+        {
+            // A binary STL whose header starts with "solid", as several exporters write it.
+            std::string b = "solid binary, really";
+            b.resize(80, ' ');
+            b += bytesOf<uint32_t>(2, false);
+            for (const auto& f : kSquareFaces) {
+                for (int k = 0; k < 3; ++k) b += bytesOf<float>(k == 2 ? 1.f : 0.f, false);
+                for (int64_t v : f)
+                    for (int c = 0; c < 3; ++c)
+                        b += bytesOf<float>(float(kSquare[size_t(v)][c]), false);
+                b += std::string(2, '\0');
+            }
+            row("stl binary, header starting with solid", "m.stl", b);
+        }
+    }
+    void validDialectsLoadAsTheySay() {
+        QFETCH(QString, name);
+        QFETCH(QByteArray, content);
+        QTemporaryDir dir;
+        const std::string path = writeText(dir, qPrintable(name), content.toStdString());
+        const PolygonSoup soup = readPolygonSoup(path);
+        QCOMPARE(soup.points.size(), kSquare.size());
+        QVERIFY(soup.faces == kSquareFaces);
+        for (size_t i = 0; i < kSquare.size(); ++i)
+            QVERIFY2(soup.points[i] == kSquare[i], qPrintable(QString("vertex %1").arg(i)));
+        ImportReport report;
+        const ClothMesh m = importMesh(path, report);
+        QVERIFY2(report.repairs.empty(), report.repairs.empty() ? "" : report.repairs[0].c_str());
+        QCOMPARE(m.n_vertices(), size_t(4));
+        QCOMPARE(m.n_faces(), size_t(2));
+    }
+
+    // No reader returns fewer or other vertices or faces than the file states; an import that
+    // changes the counts says what it repaired. Over the fuzz seeds (valid files of every
+    // format and dialect) and the curtain exported in every format.
+    void readersYieldWhatTheFileStates() {
+        QTemporaryDir dir;
+        QStringList files;
+        const QDir seeds(QStringLiteral(DRAPERY_TEST_DATA "/fuzz-seeds"));
+        for (const QString& f : seeds.entryList(QDir::Files)) files << seeds.filePath(f);
+        const ClothMesh curtain = makeDefaultCurtain().mesh;
+        for (const char* name :
+             {"c.obj", "c.off", "c.om", "ca.ply", "cb.ply", "ca.stl", "cb.stl"}) {
+            const QString path = dir.filePath(name);
+            exportMesh(curtain, path.toStdString(), MeshExportOptions{name[1] == 'b'});
+            files << path;
+        }
+        int checked = 0;
+        for (const QString& file : files) {
+            const std::string path = file.toStdString();
+            int64_t vertices = 0, faces = 0;
+            if (!statedCounts(path, vertices, faces)) continue;
+            const PolygonSoup soup = readPolygonSoup(path);
+            if (vertices >= 0) QCOMPARE(int64_t(soup.points.size()), vertices);
+            QCOMPARE(int64_t(soup.faces.size()), faces);
+            size_t triangles = 0;
+            for (const auto& f : soup.faces) triangles += f.size() - 2;
+            ImportReport report;
+            const ClothMesh m = importMesh(path, report);
+            if (m.n_vertices() != soup.points.size() || m.n_faces() != triangles)
+                QVERIFY2(!report.repairs.empty(), qPrintable(file + ": counts changed silently"));
+            ++checked;
+        }
+        QVERIFY2(checked >= 15, qPrintable(QString("only %1 files").arg(checked)));
     }
 
     void rejectsBadInput_data() {

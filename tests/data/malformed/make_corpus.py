@@ -53,6 +53,11 @@ write("obj_index_2_pow_31_among_valid.obj", GRID + GRID_FACES + "f 1 2 214748364
 write("obj_index_2_pow_32_plus_1_among_valid.obj", GRID + GRID_FACES + "f 1 2 4294967297\n")
 write("obj_index_minus_1e20_among_valid.obj", GRID + GRID_FACES + "f 1 2 -1e20\n")
 write("obj_index_huge_digits_among_valid.obj", GRID + GRID_FACES + "f 1 2 " + "9" * 40 + "\n")
+# Issue 28, second part: what Drapery's own readers refuse by name (OpenMesh's read or skipped).
+write("obj_utf16_with_a_non_ascii_character.obj",
+      b"\xff\xfe" + (GRID.replace("v 1 1 0", "v 1 1 0 # \u00e9") + GRID_FACES).encode("utf-16-le"))
+write("obj_utf16_without_a_mark.obj", (GRID + GRID_FACES).encode("utf-16-le"))
+write("obj_vertex_with_words_after.obj", GRID.replace("v 1 1 0", "v 1 1 0 red") + GRID_FACES)
 
 # --- PLY -----------------------------------------------------------------------------------
 def ply_header(fmt, nv, nf, list_type="uchar int", extra=""):
@@ -75,6 +80,13 @@ write("ply_not_a_ply.ply", "plywood\n" + "x" * 100)
 write("ply_huge_list_count.ply",
       ply_header("binary_little_endian", 3, 1).encode() + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + bytes([255]) + struct.pack("<i", 0) * 3)
 write("ply_empty.ply", "")
+write("ply_value_beyond_its_type.ply",
+      ply_header("ascii", 9, 8, "uchar int").replace("float x", "uchar x") + ascii_v.replace("2 2 0", "300 2 0") + ascii_f)
+write("ply_ascii_negative_list_count.ply", ply_header("ascii", 9, 1) + ascii_v + "-3 0 1 2\n")
+write("ply_binary_index_minus_one.ply",
+      ply_header("binary_little_endian", 3, 1).encode() + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + bytes([3]) + struct.pack("<3i", 0, 1, -1))
+write("ply_vertices_without_z.ply",
+      ply_header("ascii", 9, 8).replace("property float z\n", "") + ascii_v.replace(" 0\n", "\n") + ascii_f)
 
 # --- STL -----------------------------------------------------------------------------------
 def stl_binary(tris, claimed=None):
@@ -93,6 +105,10 @@ write("stl_ascii_four_vertex_facet.stl",
       "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\n"
       "vertex 0 1 0\nendloop\nendfacet\nendsolid x\n")
 write("stl_ascii_garbage.stl", "solid x\n" + "".join(chr(rng.randrange(32, 127)) for _ in range(2000)))
+write("stl_ascii_without_endsolid.stl",
+      "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n"
+      "endfacet\n")
+write("stl_binary_size_between_triangles.stl", stl_binary([tri, tri]) + b"\0" * 20)
 write("stl_all_degenerate.stl", stl_binary([(0, 0, 0, 0, 0, 0, 0, 0, 0)] * 4))
 
 # --- OFF -----------------------------------------------------------------------------------
@@ -104,6 +120,8 @@ write("off_index_past_end.off", "OFF\n9 1 0\n" + off_v + "3 0 1 77\n")
 write("off_truncated.off", "OFF\n9 8 0\n" + off_v[:20])
 write("off_inf.off", "OFF\n9 1 0\n" + off_v.replace("1 1 0", "1 -inf 0") + "3 0 1 4\n")
 write("off_face_of_a_million.off", "OFF\n9 1 0\n" + off_v + "1000000 0 1 2\n")
+write("off_index_minus_one.off", "OFF 9 1 0\n" + off_v + "3 0 1 -1\n")
+write("off_binary_truncated.off", b"OFF BINARY\n" + struct.pack(">3i", 9, 1, 0) + struct.pack(">6f", 0, 0, 0, 1, 0, 0))
 write("off_not_off.off", "NOFF? no.\n")
 # Found by fuzzing: a vertex line of two coordinates made OpenMesh read one line more for the
 # vertices than the face check did, and take "10000006666984" for a face's corner count.
