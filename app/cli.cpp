@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -188,7 +189,20 @@ ProjectData loadInput(const std::string& input) {
         const std::string name = input == "default" ? "skirt" : input.substr(8);
         return loadEmbeddedModel(QString::fromStdString(name));
     }
-    if (lowerExtension(input) == ".drapery") return loadProject(input);
+    if (isProjectPath(input)) {
+        try {
+            return loadProject(input);
+        } catch (const FileFormatError& e) {
+            std::error_code ec;
+            if (lowerExtension(input) != ".drapery" ||
+                !std::filesystem::is_regular_file(input + "~", ec))
+                throw;
+            throw FileFormatError(std::string(e.what()) + "\n(its backup " + input +
+                                  "~ holds the version saved before; drapery-cli opens it as " +
+                                  "INPUT, and `convert " + input + "~ -o " + input +
+                                  "` restores it)");
+        }
+    }
     ImportReport report;
     std::string units;
     ProjectData data = importAsProject(input, report, units);

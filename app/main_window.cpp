@@ -9,8 +9,10 @@
 #include <QFileInfo>
 #include <QInputDialog>
 #include <QLabel>
+#include <QLocale>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QPushButton>
 #include <QSettings>
 #include <QSignalBlocker>
 #include <QStandardPaths>
@@ -30,6 +32,7 @@
 #include "geometry/mesh_quality.h"
 #include "geometry_commands.h"
 #include "image_export.h"
+#include "io/atomic_file.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
 #include "mesh/mesh_stats.h"
@@ -483,8 +486,42 @@ bool MainWindow::openFile(const QString& path) {
         updateStatus();
         if (m_doc->filePath().isEmpty()) m_mesh->offerRemeshIfPoor(m_modalDialogs);
         return true;
+    } catch (const FileFormatError& e) {
+        // A damaged project whose save left a backup: offer the backup.
+        const QFileInfo backup(path + "~");
+        if (lowerExtension(path.toStdString()) != ".drapery" || !backup.isFile()) {
+            showError(tr("Cannot open file"), QString::fromStdString(e.what()));
+            return false;
+        }
+        const QString message =
+            tr("%1\n\nThe backup %2 holds the version saved before, at %3.")
+                .arg(QString::fromStdString(e.what()), backup.fileName(),
+                     QLocale().toString(backup.lastModified(), QLocale::ShortFormat));
+        m_lastError = message;
+        statusBar()->showMessage(QString::fromStdString(e.what()), 10000);
+        if (!m_modalDialogs) return false;
+        QMessageBox box(QMessageBox::Warning, tr("Cannot open file"), message,
+                        QMessageBox::Open | QMessageBox::Cancel, this);
+        box.button(QMessageBox::Open)->setText(tr("Open Backup"));
+        box.setDefaultButton(QMessageBox::Open);
+        return box.exec() == QMessageBox::Open && openBackup(path);
     } catch (const std::exception& e) {
         showError(tr("Cannot open file"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+bool MainWindow::openBackup(const QString& path) {
+    try {
+        m_doc->openBackup(path);
+        m_recent->add(path);
+        statusBar()->showMessage(tr("Opened the backup of %1; Save writes it over the damaged file")
+                                     .arg(QFileInfo(path).fileName()),
+                                 10000);
+        updateStatus();
+        return true;
+    } catch (const std::exception& e) {
+        showError(tr("Cannot open the backup"), QString::fromStdString(e.what()));
         return false;
     }
 }

@@ -47,6 +47,8 @@ public:
 
     // Each reports failures to the user and returns false, leaving the document as it was.
     bool openFile(const QString& path);
+    // Opens the backup of a project that could not be opened (Document::openBackup).
+    bool openBackup(const QString& path);
     bool openEmbedded(const QString& name);
     bool saveTo(const QString& path);
     bool exportMeshTo(const QString& path);

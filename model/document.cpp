@@ -40,7 +40,7 @@ void Document::reset(ClothMesh mesh, ProjectState state, const QString& path) {
 
 Document::OpenReport Document::open(const QString& path) {
     const std::string p = path.toStdString();
-    if (lowerExtension(p) == ".drapery") {
+    if (isProjectPath(p)) {
         ProjectData data = loadProject(p);
         reset(std::move(data.mesh), std::move(data.state), path);
         return {};
@@ -51,6 +51,12 @@ Document::OpenReport Document::open(const QString& path) {
     // An imported mesh is new work: it keeps no file path, so Save asks where to put the project.
     reset(std::move(data.mesh), std::move(data.state), QString());
     return {report.repairs, units + "; the Simulation panel's Mesh units changes it"};
+}
+
+void Document::openBackup(const QString& path) {
+    ProjectData data = loadProject((path + "~").toStdString());
+    reset(std::move(data.mesh), std::move(data.state), path);
+    markUnsaved();  // the file at `path` still holds the damaged version
 }
 
 void Document::save(const QString& path, const std::string& thumbnailPng) {

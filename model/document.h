@@ -61,6 +61,9 @@ public:
     // Opens a project or imports a mesh (by extension). Throws on failure; the document is then
     // untouched. An imported mesh's unit is guessed from its size (guessLengthUnit).
     OpenReport open(const QString& path);
+    // Opens the backup "<path>~" of the project at `path` as that project, modified (so Save
+    // writes it over the version at `path`, which could not be opened). Throws on failure.
+    void openBackup(const QString& path);
     // Saves as a project at path (atomic, with a backup). The thumbnail is a PNG (may be empty).
     void save(const QString& path, const std::string& thumbnailPng = {});
 

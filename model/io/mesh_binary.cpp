@@ -15,7 +15,7 @@ namespace {
 
 constexpr char kMagic[8] = {'D', 'R', 'A', 'P', 'M', 'S', 'H', '1'};
 constexpr uint32_t kVersion = 1;
-constexpr size_t kHeader = 32;
+constexpr size_t kHeader = kEncodedMeshHeader;
 constexpr uint64_t kMaxElements = uint64_t(1) << 28;
 
 template <typename T>
@@ -55,7 +55,7 @@ std::string encodeMesh(const MeshSnapshot& s) {
     return out;
 }
 
-MeshSnapshot decodeMesh(std::string_view bytes, const std::string& what) {
+uint64_t encodedMeshSize(std::string_view bytes, const std::string& what) {
     auto fail = [&](const std::string& why) { throw FileFormatError(what + ": " + why); };
     if (bytes.size() < kHeader) fail("truncated mesh header");
     if (std::memcmp(bytes.data(), kMagic, 8) != 0) fail("not a Drapery mesh (bad magic)");
@@ -69,7 +69,15 @@ MeshSnapshot decodeMesh(std::string_view bytes, const std::string& what) {
              " is newer than this Drapery understands (" + std::to_string(kVersion) + ")");
     if (version == 0) fail("mesh encoding version 0 is invalid");
     if (nv > kMaxElements || nf > kMaxElements) fail("mesh claims an impossible element count");
-    const uint64_t expected = kHeader + nv * (sizeof(Vec3) * 2 + 1 + 4) + nf * 12;
+    return kHeader + nv * (sizeof(Vec3) * 2 + 1 + 4) + nf * 12;
+}
+
+MeshSnapshot decodeMesh(std::string_view bytes, const std::string& what) {
+    auto fail = [&](const std::string& why) { throw FileFormatError(what + ": " + why); };
+    const uint64_t expected = encodedMeshSize(bytes, what);
+    uint64_t nv = 0, nf = 0;
+    std::memcpy(&nv, bytes.data() + 16, 8);
+    std::memcpy(&nf, bytes.data() + 24, 8);
     if (bytes.size() != expected)
         fail("mesh data has " + std::to_string(bytes.size()) + " bytes, its header needs " +
              std::to_string(expected) + " (truncated or corrupt)");

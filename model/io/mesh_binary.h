@@ -10,6 +10,12 @@
 namespace drapery {
 
 std::string encodeMesh(const MeshSnapshot& snapshot);
+
+// The bytes of the header at the start of an encoding, and the size of the whole encoding its
+// counts call for (so a project reader bounds the mesh entry before inflating it). Throws
+// FileFormatError as decodeMesh does for a bad header.
+constexpr size_t kEncodedMeshHeader = 32;
+uint64_t encodedMeshSize(std::string_view header, const std::string& what);
 // Throws FileFormatError naming the problem (bad magic, future version, size mismatch,
 // non-finite coordinate, face index out of range).
 MeshSnapshot decodeMesh(std::string_view bytes, const std::string& what);

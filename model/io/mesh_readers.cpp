@@ -55,7 +55,8 @@ public:
     bool next(std::string_view& line) {
         if (m_pos >= m_text.size()) return false;
         const void* nl = std::memchr(m_text.data() + m_pos, '\n', m_text.size() - m_pos);
-        const size_t end = nl ? size_t(static_cast<const char*>(nl) - m_text.data()) : m_text.size();
+        const size_t end =
+            nl ? size_t(static_cast<const char*>(nl) - m_text.data()) : m_text.size();
         line = m_text.substr(m_pos, end - m_pos);
         if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
         m_pos = end + 1;
@@ -151,12 +152,16 @@ Number parseReal(std::string_view word, double& value) {
 // What is wrong with a coordinate word, for a message ("" when it is fine).
 std::string realProblem(Number n, std::string_view word) {
     switch (n) {
-        case Number::ok: return {};
-        case Number::nan: return "has a NaN coordinate (" + quoted(word) + ")";
-        case Number::infinite: return "has an infinite coordinate (" + quoted(word) + ")";
+        case Number::ok:
+            return {};
+        case Number::nan:
+            return "has a NaN coordinate (" + quoted(word) + ")";
+        case Number::infinite:
+            return "has an infinite coordinate (" + quoted(word) + ")";
         case Number::outOfRange:
             return "has a coordinate " + quoted(word) + " beyond the range of a double";
-        case Number::notNumber: break;
+        case Number::notNumber:
+            break;
     }
     return "has " + quoted(word) + " where a number belongs";
 }
@@ -260,8 +265,9 @@ PolygonSoup readObjSoup(std::string_view bytes, const std::string& path) {
                 double v = 0;
                 if (extra == 4 || parseReal(word, v) == Number::notNumber)
                     failAt(path, lineNo,
-                           "has " + quoted(word) + " after a vertex's coordinates (at most a "
-                           "weight or a colour may follow)");
+                           "has " + quoted(word) +
+                               " after a vertex's coordinates (at most a "
+                               "weight or a colour may follow)");
             }
             soup.points.push_back(p);
         } else if (key == "f") {
@@ -359,7 +365,8 @@ PolygonSoup readBinaryOff(std::string_view bytes, size_t start, const OffKind& k
                                (kind.colour ? 4 : 0) + (kind.texture ? 2 : 0);
     if (nv * perVertex * 4 + nf * 8 > in.left())
         in.fail("the header declares " + counted(nv, "vertex", "vertices") + " and " +
-                counted(nf, "face", "faces") + ", more than the file can hold (truncated or corrupt)");
+                counted(nf, "face", "faces") +
+                ", more than the file can hold (truncated or corrupt)");
     PolygonSoup soup;
     soup.points.resize(size_t(nv));
     for (uint64_t i = 0; i < nv; ++i) {
@@ -426,8 +433,8 @@ PolygonSoup readOffSoup(std::string_view bytes, const std::string& path) {
     const std::string_view magic = nextWord(words);
     const OffKind kind = offKind(magic);
     if (!kind.valid)
-        throw FileFormatError(path + ": does not start with an OFF header (found " +
-                              quoted(magic) + ")");
+        throw FileFormatError(path + ": does not start with an OFF header (found " + quoted(magic) +
+                              ")");
     std::string_view word = nextWord(words);
     const bool binary = lowerAscii(word) == "binary";
     if (binary) word = nextWord(words);
@@ -469,15 +476,16 @@ PolygonSoup readOffSoup(std::string_view bytes, const std::string& path) {
     if (nv > text.size() / 6 || nf > text.size() / 8 || nv * 6 + nf * 8 > text.size())
         failAt(path, countsLine,
                "declares " + counted(nv, "vertex", "vertices") + " and " +
-                   counted(nf, "face", "faces") + ", more than the file can hold (truncated or corrupt)");
+                   counted(nf, "face", "faces") +
+                   ", more than the file can hold (truncated or corrupt)");
     PolygonSoup soup;
     soup.points.reserve(size_t(nv));
     soup.faces.reserve(size_t(nf));
     const uint64_t coordinates = dimension + (kind.homogeneous ? 1 : 0);
     for (uint64_t i = 0; i < nv; ++i) {
         if (!nextLine(words))
-            throw FileFormatError(path + ": the file ends after " + std::to_string(i) +
-                                  " of its " + std::to_string(nv) + " vertices (truncated)");
+            throw FileFormatError(path + ": the file ends after " + std::to_string(i) + " of its " +
+                                  std::to_string(nv) + " vertices (truncated)");
         double c[4] = {0, 0, 0, 1};
         for (uint64_t k = 0; k < coordinates; ++k) {
             const std::string_view w = nextWord(words);
@@ -490,14 +498,15 @@ PolygonSoup readOffSoup(std::string_view bytes, const std::string& path) {
             if (kind.homogeneous && k == dimension) c[3] = v;
         }
         // Normals, colours and texture coordinates may follow: numbers, not read.
-        for (std::string_view w; !(w = nextWord(words)).empty();) realOrFail(w, path, lines.number());
+        for (std::string_view w; !(w = nextWord(words)).empty();)
+            realOrFail(w, path, lines.number());
         if (c[3] == 0) failAt(path, lines.number(), "is a vertex with a homogeneous weight of 0");
         soup.points.emplace_back(c[0] / c[3], c[1] / c[3], c[2] / c[3]);
     }
     for (uint64_t f = 0; f < nf; ++f) {
         if (!nextLine(words))
-            throw FileFormatError(path + ": the file ends after " + std::to_string(f) +
-                                  " of its " + std::to_string(nf) + " faces (truncated)");
+            throw FileFormatError(path + ": the file ends after " + std::to_string(f) + " of its " +
+                                  std::to_string(nf) + " faces (truncated)");
         const size_t lineNo = lines.number();
         const std::string_view k = nextWord(words);
         std::vector<int64_t> face;
@@ -551,11 +560,15 @@ PlyType plyType(std::string_view t) {
 size_t plySize(PlyType t) {
     switch (t) {
         case PlyType::i8:
-        case PlyType::u8: return 1;
+        case PlyType::u8:
+            return 1;
         case PlyType::i16:
-        case PlyType::u16: return 2;
-        case PlyType::f64: return 8;
-        default: return 4;
+        case PlyType::u16:
+            return 2;
+        case PlyType::f64:
+            return 8;
+        default:
+            return 4;
     }
 }
 
@@ -670,8 +683,10 @@ PolygonSoup readPlySoup(std::string_view bytes, const std::string& path) {
         for (const PlyProperty& p : el.properties) {
             PlyRole role = PlyRole::skip;
             if (el.name == "vertex" && p.count == PlyType::none)
-                role = p.name == "x" ? PlyRole::x : p.name == "y" ? PlyRole::y
-                       : p.name == "z" ? PlyRole::z : PlyRole::skip;
+                role = p.name == "x"   ? PlyRole::x
+                       : p.name == "y" ? PlyRole::y
+                       : p.name == "z" ? PlyRole::z
+                                       : PlyRole::skip;
             if (el.name == "face" && p.count != PlyType::none &&
                 (p.name == "vertex_indices" || p.name == "vertex_index")) {
                 if (plyIsReal(p.type))
@@ -686,7 +701,8 @@ PolygonSoup readPlySoup(std::string_view bytes, const std::string& path) {
             if (vertexElement) failAt(path, el.line, "declares a second vertex element");
             vertexElement = &el;
             int found = 0;
-            for (PlyRole r : roles[e]) found += r == PlyRole::x || r == PlyRole::y || r == PlyRole::z;
+            for (PlyRole r : roles[e])
+                found += r == PlyRole::x || r == PlyRole::y || r == PlyRole::z;
             if (found != 3 && el.count > 0)
                 failAt(path, el.line,
                        "declares vertices without scalar x, y and z properties (each once)");
@@ -719,18 +735,16 @@ PolygonSoup readPlySoup(std::string_view bytes, const std::string& path) {
                                   std::to_string(corners.size()) + " corners (at least 3)");
         for (int64_t v : corners)
             if (v < 0 || uint64_t(v) >= nv)
-                throw FileFormatError(path + ": face " + std::to_string(i) +
-                                      " refers to vertex " + std::to_string(v) +
-                                      ", but the file has " + std::to_string(nv) +
-                                      " vertices (counted from 0)");
+                throw FileFormatError(path + ": face " + std::to_string(i) + " refers to vertex " +
+                                      std::to_string(v) + ", but the file has " +
+                                      std::to_string(nv) + " vertices (counted from 0)");
         soup.faces.push_back(corners);
     };
     const auto keepVertex = [&](const PlyElement& el, uint64_t i, const double c[3]) {
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(c[k]))
                 throw FileFormatError(path + ": " + el.name + " " + std::to_string(i) + " has " +
-                                      (std::isnan(c[k]) ? "a NaN" : "an infinite") +
-                                      " coordinate");
+                                      (std::isnan(c[k]) ? "a NaN" : "an infinite") + " coordinate");
         soup.points[size_t(i)] = Vec3(c[0], c[1], c[2]);
     };
 
@@ -757,9 +771,10 @@ PolygonSoup readPlySoup(std::string_view bytes, const std::string& path) {
                             c[int(role) - int(PlyRole::x)] = v;
                         continue;
                     }
-                    const int64_t n = plyIsSigned(p.count)
-                                          ? in.signedInt(plySize(p.count), el.name.c_str())
-                                          : int64_t(in.unsignedInt(plySize(p.count), el.name.c_str()));
+                    const int64_t n =
+                        plyIsSigned(p.count)
+                            ? in.signedInt(plySize(p.count), el.name.c_str())
+                            : int64_t(in.unsignedInt(plySize(p.count), el.name.c_str()));
                     if (n < 0 || uint64_t(n) * plySize(p.type) > in.left())
                         in.fail(el.name + " " + std::to_string(i) + " has a list count of " +
                                 std::to_string(n) +

@@ -25,7 +25,7 @@ namespace {
 constexpr size_t kMaxEntryBytes = size_t(2) << 30;  // 2 GiB uncompressed per entry
 // The manifest (JSON: settings and fold records) is at most this; entries over kInflationFloor
 // may inflate at most kMaxInflation times (a mesh of doubles deflates 2-5 times, JSON 5-20).
-constexpr zip_uint64_t kMaxManifestBytes = zip_uint64_t(64) << 20;
+constexpr zip_uint64_t kMaxManifestBytes = zip_uint64_t(64) << 20;  // the message says 64 MB
 constexpr zip_uint64_t kInflationFloor = zip_uint64_t(1) << 20;
 constexpr zip_uint64_t kMaxInflation = 200;
 constexpr size_t kMaxProjectBytes = size_t(4) << 30;
@@ -347,25 +347,54 @@ struct ZipCloser {
     void operator()(zip_t* z) const { zip_discard(z); }
 };
 
-std::string readEntry(zip_t* za, const char* name, const std::string& what, bool required) {
-    zip_int64_t idx = zip_name_locate(za, name, 0);
+// What an entry may inflate to, known before it is inflated: at most `bytes` (exactly, for an
+// entry whose size its own header states), and why, for the message.
+struct EntryBound {
+    zip_uint64_t bytes = kMaxEntryBytes;
+    std::string reason = "an entry is at most 2 GB";
+    bool exact = false;
+};
+
+zip_int64_t locateEntry(zip_t* za, const char* name, const std::string& what, bool required,
+                        zip_stat_t& st) {
+    const zip_int64_t idx = zip_name_locate(za, name, 0);
     if (idx < 0) {
         if (required) throw FileFormatError(what + ": the project has no '" + name + "' entry");
-        return {};
+        return idx;
     }
-    zip_stat_t st;
     zip_stat_init(&st);
     if (zip_stat_index(za, zip_uint64_t(idx), 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE))
         throw FileFormatError(what + ": cannot read the size of '" + name + "'");
-    if (st.size > kMaxEntryBytes)
-        throw FileFormatError(what + ": entry '" + name + "' is implausibly large");
+    return idx;
+}
+
+// The first bytes of an entry (its header), inflated alone; the CRC is checked by readEntry.
+std::string readEntryHead(zip_t* za, const char* name, const std::string& what, size_t n) {
+    zip_stat_t st;
+    const zip_int64_t idx = locateEntry(za, name, what, true, st);
+    zip_file_t* zf = zip_fopen_index(za, zip_uint64_t(idx), 0);
+    if (!zf)
+        throw FileFormatError(what + ": cannot open '" + name + "' (" + zip_strerror(za) + ")");
+    std::string head(std::min<zip_uint64_t>(n, st.size), '\0');
+    const zip_int64_t got = head.empty() ? 0 : zip_fread(zf, head.data(), head.size());
+    zip_fclose(zf);
+    if (got < 0 || size_t(got) != head.size())
+        throw FileFormatError(what + ": '" + name + "' is truncated or corrupt");
+    return head;
+}
+
+std::string readEntry(zip_t* za, const char* name, const std::string& what, bool required,
+                      const EntryBound& bound = {}) {
+    zip_stat_t st;
+    const zip_int64_t idx = locateEntry(za, name, what, required, st);
+    if (idx < 0) return {};
     // Before inflating: no entry is larger than its kind can be, and none inflates more than
     // kMaxInflation times (deflate's own limit is about 1030; a bomb of 2 MB that inflates to
     // gigabytes took 40 s and 4 GB).
-    if (std::string(name) == "manifest.json" && st.size > kMaxManifestBytes)
-        throw FileFormatError(what + ": its manifest.json would inflate to " +
-                              std::to_string(st.size >> 20) + " MB (a manifest is at most " +
-                              std::to_string(kMaxManifestBytes >> 20) + " MB)");
+    if (st.size > bound.bytes || (bound.exact && st.size != bound.bytes))
+        throw FileFormatError(what + ": '" + name + "' would inflate to " +
+                              std::to_string(st.size) + " bytes, but " + bound.reason +
+                              " (damaged, or a zip bomb)");
     if ((st.valid & ZIP_STAT_COMP_SIZE) && st.size > kInflationFloor &&
         st.size / std::max<zip_uint64_t>(st.comp_size, 1) > kMaxInflation)
         throw FileFormatError(what + ": entry '" + name + "' would inflate " +
@@ -390,6 +419,18 @@ std::string readEntry(zip_t* za, const char* name, const std::string& what, bool
                               (end < 0 ? why : std::string("longer than its size")) +
                               "): its checksum does not match what was saved");
     return data;
+}
+
+// A mesh entry is exactly as large as its header's counts say: checked on the header alone,
+// before the rest is inflated.
+MeshSnapshot readMeshEntry(zip_t* za, const std::string& entry, const std::string& what) {
+    const std::string name = what + ": " + entry;
+    const uint64_t size =
+        encodedMeshSize(readEntryHead(za, entry.c_str(), what, kEncodedMeshHeader), name);
+    return decodeMesh(
+        readEntry(za, entry.c_str(), what, true,
+                  {size, "its header's counts need exactly " + std::to_string(size), true}),
+        name);
 }
 
 }  // namespace
@@ -483,7 +524,9 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     std::unique_ptr<zip_t, ZipCloser> za(raw);
 
     const QJsonObject m =
-        parseJsonObject(readEntry(za.get(), "manifest.json", what, true), what + ": manifest.json");
+        parseJsonObject(readEntry(za.get(), "manifest.json", what, true,
+                                  {kMaxManifestBytes, "a manifest is at most 64 MB"}),
+                        what + ": manifest.json");
     Reader r(what);
     if (m.value("format").toString() != "drapery-project")
         throw FileFormatError(what + ": manifest.json does not describe a Drapery project");
@@ -542,8 +585,7 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
         if (c.type == ColliderType::Mesh) {
             const std::string entry = r.string(o, "body", path, "");
             if (entry.empty()) r.fail(path + ".body", "is missing");
-            MeshSnapshot body =
-                decodeMesh(readEntry(za.get(), entry.c_str(), what, true), what + ": " + entry);
+            MeshSnapshot body = readMeshEntry(za.get(), entry, what);
             c.points = std::move(body.points);
             c.faces = std::move(body.faces);
         }
@@ -648,7 +690,9 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
         const QString op = "overlay";
         const std::string entry = r.string(o, "image", op, "");
         if (entry.empty()) r.fail("overlay.image", "is missing");
-        const std::string bytes = readEntry(za.get(), entry.c_str(), what, true);
+        const std::string bytes =
+            readEntry(za.get(), entry.c_str(), what, true,
+                      {kMaxSketchImageBytes, "a sketch image is at most 512 MB"});
         auto image = std::make_shared<std::vector<uint8_t>>(bytes.begin(), bytes.end());
         try {
             checkSketchImageHeader(*image);
@@ -667,8 +711,7 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     }
 
     const std::string meshEntry = r.string(m, "mesh", "", "mesh.dmsh");
-    MeshSnapshot snap =
-        decodeMesh(readEntry(za.get(), meshEntry.c_str(), what, true), what + ": " + meshEntry);
+    MeshSnapshot snap = readMeshEntry(za.get(), meshEntry, what);
     if (snap.faces.empty()) throw FileFormatError(what + ": the project's mesh has no faces");
     for (size_t i = 0; i < s.folds.size(); ++i)
         checkFoldRecord(r, s.folds[i], snap.points.size(), QString("folds[%1].record").arg(i));
@@ -683,6 +726,11 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
 void saveProject(const std::string& path, const ClothMesh& mesh, const ProjectState& state,
                  const std::string& thumbnailPng) {
     atomicWriteFile(path, encodeProject(mesh, state, thumbnailPng), AtomicWriteOptions{true});
+}
+
+bool isProjectPath(const std::string& path) {
+    const std::string ext = lowerExtension(path);
+    return ext == ".drapery" || ext == ".drapery~";
 }
 
 ProjectData loadProject(const std::string& path) {

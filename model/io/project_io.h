@@ -34,6 +34,9 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what);
 void saveProject(const std::string& path, const ClothMesh& mesh, const ProjectState& state,
                  const std::string& thumbnailPng = {});
 ProjectData loadProject(const std::string& path);
+// Whether a path names a project: "NAME.drapery", or its backup "NAME.drapery~" (which a save
+// keeps of the version it replaces).
+bool isProjectPath(const std::string& path);
 
 // A mesh file imported as a new project: the mesh (importMesh, repairs in `report`) and a default
 // project state whose mesh unit is guessed from the size (guessLengthUnit); `units` says which

@@ -265,8 +265,7 @@ std::vector<uint8_t> readImageFile(const std::string& path) {
     if (!in) throw FileFormatError("cannot open " + path + ": " + std::strerror(errno));
     const std::streamoff size = in.tellg();
     if (size < 0) throw FileFormatError("cannot read " + path);
-    constexpr std::streamoff kMaxBytes = std::streamoff(512) << 20;
-    if (size > kMaxBytes)
+    if (uint64_t(size) > kMaxSketchImageBytes)
         throw FileFormatError(path + " is larger than 512 MB; scale the sketch down first");
     std::vector<uint8_t> bytes(static_cast<size_t>(size));
     in.seekg(0);

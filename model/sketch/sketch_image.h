@@ -81,7 +81,9 @@ DecodedSketch decodeSketchImage(const std::vector<uint8_t>& bytes, int maxWorkin
                                 double maxPixels = 150e6);
 DecodedSketch loadSketchImage(const std::string& path, int maxWorkingSide = 0,
                               double maxPixels = 150e6);
-// The raw bytes of a file (for keeping the image in a project), up to 512 MB.
+// The largest sketch image file read (and kept in a project).
+constexpr uint64_t kMaxSketchImageBytes = uint64_t(512) << 20;
+// The raw bytes of a file (for keeping the image in a project), up to kMaxSketchImageBytes.
 std::vector<uint8_t> readImageFile(const std::string& path);
 // Checks the bytes look like a supported image of a sane size without decoding them (for project
 // files): throws FileFormatError for anything else.

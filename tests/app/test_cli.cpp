@@ -2,6 +2,7 @@
 
 #include <QDir>
 #include <QElapsedTimer>
+#include <QFile>
 #include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
@@ -280,6 +281,25 @@ private slots:
         QCOMPARE(o["colliders"].toInt(), 3);
         QVERIFY(o["meanEdgeLength"].toDouble() > 0);
         QCOMPARE(json(cli({"info", "default:curtain", "--json"}).out)["boundaryLoops"].toInt(), 1);
+    }
+
+    void aDamagedProjectNamesItsBackup() {
+        // The second save keeps the first as c.drapery~; with c.drapery cut short, the CLI
+        // names the backup and opens it as INPUT.
+        QTemporaryDir dir;
+        const std::string proj = dir.filePath("c.drapery").toStdString();
+        QCOMPARE(cli({"convert", "default:curtain", "-o", proj}).status, 0);
+        QCOMPARE(cli({"convert", "default:skirt", "-o", proj}).status, 0);
+        QVERIFY(QFile::resize(QString::fromStdString(proj),
+                              QFileInfo(QString::fromStdString(proj)).size() / 2));
+        const Run bad = cli({"info", proj});
+        QCOMPARE(bad.status, 3);
+        QVERIFY2(bad.err.find("its backup " + proj + "~ holds the version saved before") !=
+                     std::string::npos,
+                 bad.err.c_str());
+        const Run backup = cli({"info", proj + "~", "--json"});
+        QVERIFY2(backup.status == 0, backup.err.c_str());
+        QCOMPARE(json(backup.out)["boundaryLoops"].toInt(), 1);  // the curtain
     }
 
     void convertChain() {

@@ -1729,6 +1729,26 @@ private slots:
         QVERIFY(w.lastError().contains("no such file"));
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), before));
         QCOMPARE(doc->filePath(), path);
+
+        // A project damaged after two saves: the window names the backup the second save kept
+        // (the first save's version) and opens it as the project, unsaved, so Save mends it.
+        doc->undoStack()->push(new SetPinsCommand(doc, {200, 201}, true));
+        QVERIFY2(w.saveTo(path), qPrintable(w.lastError()));
+        QVERIFY(QFileInfo::exists(path + "~"));
+        QVERIFY(QFile::resize(path, QFileInfo(path).size() / 2));  // cut short
+        const MeshSnapshot open = takeSnapshot(doc->mesh());
+        QVERIFY(!w.openFile(path));
+        QVERIFY2(w.lastError().contains("The backup curtain.drapery~ holds the version saved "
+                                        "before"),
+                 qPrintable(w.lastError()));
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), open));
+        QVERIFY2(w.openBackup(path), qPrintable(w.lastError()));
+        QCOMPARE(doc->mesh().pinnedCount(), pins0 + 3);
+        QCOMPARE(doc->filePath(), path);
+        QVERIFY(doc->isModified());
+        QVERIFY2(w.saveTo(path), qPrintable(w.lastError()));
+        QVERIFY2(w.openFile(path), qPrintable(w.lastError()));
+        QCOMPARE(doc->mesh().pinnedCount(), pins0 + 3);
     }
 };
 

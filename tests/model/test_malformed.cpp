@@ -82,7 +82,7 @@ private slots:
             const std::string what = e.what();
             // The message names the file and says more than "error".
             QVERIFY2(what.find(name.toStdString()) != std::string::npos &&
-                         what.size() > name.size() + 12,
+                         what.size() > size_t(name.size()) + 12,
                      e.what());
             QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), before));
             QVERIFY(doc.state() == stateBefore);

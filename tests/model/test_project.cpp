@@ -412,10 +412,29 @@ private slots:
         // before inflating.
         QTest::newRow("manifest bomb")
             << qb(replaceEntry(good, "manifest.json", std::string(size_t(70) << 20, ' ') + "{}"))
-            << "manifest.json would inflate to 70 MB";
+            << "'manifest.json' would inflate to 73400322 bytes, but a manifest is at most 64 MB";
+        // A mesh's size follows from its header's counts: 40 MB after a header of the
+        // curtain's counts, and a header that claims more than the entry holds.
+        const std::string meshHeader =
+            encodeMesh(takeSnapshot(d.mesh)).substr(0, kEncodedMeshHeader);
+        const uint64_t meshSize = encodedMeshSize(meshHeader, "m");
         QTest::newRow("mesh bomb")
-            << qb(replaceEntry(good, "mesh.dmsh", std::string(size_t(40) << 20, '\0')))
-            << "would inflate";
+            << qb(replaceEntry(good, "mesh.dmsh", meshHeader + std::string(size_t(40) << 20, '\0')))
+            << QString(
+                   "'mesh.dmsh' would inflate to %1 bytes, but its header's counts need "
+                   "exactly %2")
+                   .arg((40 << 20) + kEncodedMeshHeader)
+                   .arg(meshSize);
+        std::string claims = meshHeader;
+        const uint64_t many = uint64_t(1) << 27;
+        std::memcpy(claims.data() + 16, &many, 8);
+        QTest::newRow("mesh header claims more")
+            << qb(replaceEntry(good, "mesh.dmsh", claims + std::string(1000, '\0')))
+            << QString(
+                   "'mesh.dmsh' would inflate to %1 bytes, but its header's counts need "
+                   "exactly %2")
+                   .arg(1000 + kEncodedMeshHeader)
+                   .arg(encodedMeshSize(claims, "m"));
         QTest::newRow("two entries of one name")
             << qb(renameEntries(good, "overlay.image", "manifest.json"))
             << "two entries of one name";
