@@ -116,7 +116,9 @@ void BackgroundJobs::cancel() {
 }
 
 void BackgroundJobs::done(Running* r) {
-    const WorkOutcome outcome = r->watcher.result();
+    WorkOutcome outcome = r->watcher.result();
+    // A cancel asked for after the work ended but before it landed still cancels.
+    if (r->control->cancelled()) outcome.cancelled = true;
     if (r == m_foreground) {
         m_foreground = nullptr;
         m_poll->stop();

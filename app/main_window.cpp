@@ -17,6 +17,7 @@
 #include <QSignalBlocker>
 #include <QStandardPaths>
 #include <QStatusBar>
+#include <QTimer>
 #include <QToolBar>
 #include <QUndoView>
 #include <algorithm>
@@ -466,49 +467,102 @@ void MainWindow::showError(const QString& title, const QString& message) {
 }
 
 bool MainWindow::openFile(const QString& path) {
+    // A large file is read by a background job with progress and Cancel; a small one at once.
+    if (QFileInfo(path).size() >= m_backgroundOpenBytes) return openInBackground(path);
+    Document::Opened opened;
     try {
-        const auto report = m_doc->open(path);
-        const auto& repairs = report.repairs;
-        if (!m_doc->filePath().isEmpty()) m_recent->add(path);
-        QString note = tr("Opened %1").arg(QFileInfo(path).fileName());
-        if (!report.units.empty()) note += tr(", %1").arg(QString::fromStdString(report.units));
-        if (!repairs.empty()) {
-            QStringList lines;
-            for (const auto& r : repairs) lines << QString::fromStdString(r);
-            note += tr(" — repaired: %1").arg(lines.join("; "));
-            const QString list = lines.join("\n• ");
-            if (m_modalDialogs)
-                QMessageBox::information(this, tr("Mesh repaired"),
-                                         tr("%1 was imported with repairs:\n• %2")
-                                             .arg(QFileInfo(path).fileName(), list));
-        }
-        statusBar()->showMessage(note, 8000);
-        updateStatus();
-        if (m_doc->filePath().isEmpty()) m_mesh->offerRemeshIfPoor(m_modalDialogs);
-        return true;
+        opened = Document::read(path);
     } catch (const FileFormatError& e) {
-        // A damaged project whose save left a backup: offer the backup.
-        const QFileInfo backup(path + "~");
-        if (lowerExtension(path.toStdString()) != ".drapery" || !backup.isFile()) {
-            showError(tr("Cannot open file"), QString::fromStdString(e.what()));
-            return false;
-        }
-        const QString message =
-            tr("%1\n\nThe backup %2 holds the version saved before, at %3.")
-                .arg(QString::fromStdString(e.what()), backup.fileName(),
-                     QLocale().toString(backup.lastModified(), QLocale::ShortFormat));
-        m_lastError = message;
-        statusBar()->showMessage(QString::fromStdString(e.what()), 10000);
-        if (!m_modalDialogs) return false;
-        QMessageBox box(QMessageBox::Warning, tr("Cannot open file"), message,
-                        QMessageBox::Open | QMessageBox::Cancel, this);
-        box.button(QMessageBox::Open)->setText(tr("Open Backup"));
-        box.setDefaultButton(QMessageBox::Open);
-        return box.exec() == QMessageBox::Open && openBackup(path);
+        return openFailed(path, e.what(), true);
     } catch (const std::exception& e) {
-        showError(tr("Cannot open file"), QString::fromStdString(e.what()));
+        return openFailed(path, e.what(), false);
+    }
+    landOpened(path, std::move(opened), m_modalDialogs);
+    return true;
+}
+
+bool MainWindow::openInBackground(const QString& path) {
+    auto opened = std::make_shared<Document::Opened>();
+    // What failed, and whether the file itself is at fault (then a backup may be offered).
+    auto error = std::make_shared<std::pair<std::string, bool>>();
+    Job job;
+    job.title = tr("Opening %1").arg(QFileInfo(path).fileName());
+    job.work = [path, opened, error](JobControl& control) {
+        try {
+            *opened = Document::read(path, [&control](double f) { return control.progress(f); });
+        } catch (const OperationCancelled&) {
+            throw;
+        } catch (const FileFormatError& e) {
+            *error = {e.what(), true};  // reported after the job, with a backup offered
+        } catch (const std::exception& e) {
+            *error = {e.what(), false};
+        }
+    };
+    const uint64_t revision = m_doc->revision();
+    const bool modified = m_doc->isModified();
+    job.finish = [this, path, opened, error, revision, modified]() -> JobResult {
+        if (!error->first.empty()) {
+            // Dialogs wait until the job has ended (none inside its finish).
+            QTimer::singleShot(
+                0, this, [this, path, error] { openFailed(path, error->first, error->second); });
+            return {nullptr, QString()};
+        }
+        // Edits made while the file was read would be lost without the question Open asked.
+        if (m_doc->revision() != revision || (m_doc->isModified() && !modified))
+            throw InvalidInputError(
+                "the document was edited while the file was read; open it again to replace it");
+        const bool dialogs = m_modalDialogs;
+        landOpened(path, std::move(*opened), false);
+        if (dialogs) QTimer::singleShot(0, this, [this] { m_mesh->offerRemeshIfPoor(true); });
+        return {nullptr, QString()};
+    };
+    return m_jobs->start(std::move(job), m_doc);
+}
+
+void MainWindow::landOpened(const QString& path, Document::Opened opened, bool dialogs) {
+    const Document::OpenReport report = opened.report;
+    m_doc->adopt(std::move(opened));
+    if (!m_doc->filePath().isEmpty()) m_recent->add(m_doc->filePath());
+    QString note = tr("Opened %1").arg(QFileInfo(path).fileName());
+    if (!report.units.empty()) note += tr(", %1").arg(QString::fromStdString(report.units));
+    if (!report.repairs.empty()) {
+        QStringList lines;
+        for (const auto& r : report.repairs) lines << QString::fromStdString(r);
+        note += tr(" — repaired: %1").arg(lines.join("; "));
+        const QString list = lines.join("\n• ");
+        const QString text =
+            tr("%1 was imported with repairs:\n• %2").arg(QFileInfo(path).fileName(), list);
+        if (dialogs)
+            QMessageBox::information(this, tr("Mesh repaired"), text);
+        else if (m_modalDialogs)
+            QTimer::singleShot(0, this, [this, text] {
+                QMessageBox::information(this, tr("Mesh repaired"), text);
+            });
+    }
+    statusBar()->showMessage(note, 8000);
+    updateStatus();
+    if (dialogs && m_doc->filePath().isEmpty()) m_mesh->offerRemeshIfPoor(true);
+}
+
+bool MainWindow::openFailed(const QString& path, const std::string& why, bool damaged) {
+    // A damaged project whose save left a backup: offer the backup.
+    const QFileInfo backup(path + "~");
+    if (!damaged || lowerExtension(path.toStdString()) != ".drapery" || !backup.isFile()) {
+        showError(tr("Cannot open file"), QString::fromStdString(why));
         return false;
     }
+    const QString message =
+        tr("%1\n\nThe backup %2 holds the version saved before, at %3.")
+            .arg(QString::fromStdString(why), backup.fileName(),
+                 QLocale().toString(backup.lastModified(), QLocale::ShortFormat));
+    m_lastError = message;
+    statusBar()->showMessage(QString::fromStdString(why), 10000);
+    if (!m_modalDialogs) return false;
+    QMessageBox box(QMessageBox::Warning, tr("Cannot open file"), message,
+                    QMessageBox::Open | QMessageBox::Cancel, this);
+    box.button(QMessageBox::Open)->setText(tr("Open Backup"));
+    box.setDefaultButton(QMessageBox::Open);
+    return box.exec() == QMessageBox::Open && openBackup(path);
 }
 
 bool MainWindow::openBackup(const QString& path) {

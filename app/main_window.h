@@ -46,7 +46,11 @@ public:
     ClothView* view() const { return m_view; }
 
     // Each reports failures to the user and returns false, leaving the document as it was.
+    // A file of at least backgroundOpenBytes() is read by a background job (progress, Cancel):
+    // openFile then returns whether the job started, and the document changes when it ends.
     bool openFile(const QString& path);
+    qint64 backgroundOpenBytes() const { return m_backgroundOpenBytes; }
+    void setBackgroundOpenBytes(qint64 bytes) { m_backgroundOpenBytes = bytes; }
     // Opens the backup of a project that could not be opened (Document::openBackup).
     bool openBackup(const QString& path);
     bool openEmbedded(const QString& name);
@@ -109,6 +113,12 @@ private slots:
     void exportImageDialog();
 
 private:
+    bool openInBackground(const QString& path);
+    // Makes the document what was read, with the status line and (dialogs) the repairs and the
+    // remesh offer.
+    void landOpened(const QString& path, Document::Opened opened, bool dialogs);
+    // Reports a failed open; for a damaged project with a backup, offers the backup.
+    bool openFailed(const QString& path, const std::string& why, bool damaged);
     void createDocks();
     void createRooms();
     void connectPanels();
@@ -167,6 +177,8 @@ private:
     QString m_lastError;
     QString m_lastImage;  // the last image exported, where the next Export Image starts
     bool m_modalDialogs = true;
+    // 16 MB: about 200,000 faces of OBJ, under half a second to read.
+    qint64 m_backgroundOpenBytes = qint64(16) << 20;
     BackgroundJobs* m_jobs;
 };
 

@@ -38,19 +38,27 @@ void Document::reset(ClothMesh mesh, ProjectState state, const QString& path) {
     emit modifiedChanged(false);
 }
 
-Document::OpenReport Document::open(const QString& path) {
+Document::Opened Document::read(const QString& path, const ImportProgress& progress) {
     const std::string p = path.toStdString();
-    if (isProjectPath(p)) {
-        ProjectData data = loadProject(p);
-        reset(std::move(data.mesh), std::move(data.state), path);
-        return {};
-    }
+    if (isProjectPath(p)) return {loadProject(p, progress), path, {}};
     ImportReport report;
     std::string units;
-    ProjectData data = importAsProject(p, report, units);
+    ProjectData data = importAsProject(p, report, units, progress);
     // An imported mesh is new work: it keeps no file path, so Save asks where to put the project.
-    reset(std::move(data.mesh), std::move(data.state), QString());
-    return {report.repairs, units + "; the Simulation panel's Mesh units changes it"};
+    return {std::move(data),
+            QString(),
+            {report.repairs, units + "; the Simulation panel's Mesh units changes it"}};
+}
+
+void Document::adopt(Opened opened) {
+    reset(std::move(opened.data.mesh), std::move(opened.data.state), opened.path);
+}
+
+Document::OpenReport Document::open(const QString& path) {
+    Opened opened = read(path);
+    const OpenReport report = opened.report;
+    adopt(std::move(opened));
+    return report;
 }
 
 void Document::openBackup(const QString& path) {

@@ -6,6 +6,7 @@
 #include <QObject>
 #include <QString>
 
+#include "io/project_io.h"
 #include "mesh/cloth_mesh.h"
 #include "project_state.h"
 #include "undo_stack.h"
@@ -58,8 +59,19 @@ public:
         std::vector<std::string> repairs;  // an imported mesh's repairs, one line per kind
         std::string units;                 // an imported mesh: the unit it is read in, and why
     };
-    // Opens a project or imports a mesh (by extension). Throws on failure; the document is then
-    // untouched. An imported mesh's unit is guessed from its size (guessLengthUnit).
+    // A file read for opening: what the document becomes, and the report.
+    struct Opened {
+        ProjectData data;
+        QString path;  // the project's path; empty for an imported mesh (new work)
+        OpenReport report;
+    };
+    // Reads a project or imports a mesh (by extension), on any thread, with progress (0..1;
+    // false cancels). Throws on failure. An imported mesh's unit is guessed from its size
+    // (guessLengthUnit).
+    static Opened read(const QString& path, const ImportProgress& progress = {});
+    // Becomes what was read (as reset does).
+    void adopt(Opened opened);
+    // read, then adopt: throws on failure, the document then untouched.
     OpenReport open(const QString& path);
     // Opens the backup "<path>~" of the project at `path` as that project, modified (so Save
     // writes it over the version at `path`, which could not be opened). Throws on failure.

@@ -18,6 +18,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "errors.h"
 #include "io/atomic_file.h"
@@ -140,6 +141,36 @@ size_t weldCoincidentPoints(const PolygonSoup& soup, std::vector<int64_t>& repre
     return welded;
 }
 
+// Which triangles repeat an earlier one's three vertices (in any order). Triangles are grouped by
+// their smallest vertex (a counting sort, O(n)); a group is as large as that vertex's valence, and
+// is sorted by the other two vertices, so a hostile fan of a million faces costs n log n, not n².
+std::vector<bool> repeatedTriangles(const std::vector<std::array<int64_t, 3>>& tris,
+                                    size_t vertices) {
+    std::vector<std::array<int64_t, 3>> keys(tris.size());
+    std::vector<uint32_t> start(vertices + 1, 0);
+    for (size_t i = 0; i < tris.size(); ++i) {
+        keys[i] = tris[i];
+        std::sort(keys[i].begin(), keys[i].end());
+        ++start[size_t(keys[i][0]) + 1];
+    }
+    for (size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
+    std::vector<uint32_t> order(tris.size()), fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < tris.size(); ++i) order[fill[size_t(keys[i][0])]++] = uint32_t(i);
+    std::vector<bool> repeated(tris.size(), false);
+    for (size_t v = 0; v < vertices; ++v) {
+        const auto begin = order.begin() + start[v], end = order.begin() + start[v + 1];
+        if (end - begin < 2) continue;
+        // By the other two corners, then by position in the file, so the first one stays.
+        std::sort(begin, end, [&](uint32_t a, uint32_t b) {
+            return std::tie(keys[a][1], keys[a][2], a) < std::tie(keys[b][1], keys[b][2], b);
+        });
+        for (auto it = begin + 1; it != end; ++it)
+            if (keys[*it][1] == keys[*(it - 1)][1] && keys[*it][2] == keys[*(it - 1)][2])
+                repeated[*it] = true;
+    }
+    return repeated;
+}
+
 }  // namespace
 
 const std::vector<std::string>& supportedMeshExtensions() {
@@ -147,7 +178,7 @@ const std::vector<std::string>& supportedMeshExtensions() {
     return exts;
 }
 
-PolygonSoup readPolygonSoup(const std::string& path) {
+PolygonSoup readPolygonSoup(const std::string& path, const ImportProgress& progress) {
     quietOpenMesh();
     namespace fs = std::filesystem;
     std::error_code ec;
@@ -168,15 +199,16 @@ PolygonSoup readPolygonSoup(const std::string& path) {
         throw FileFormatError(path + ": the file is larger than 2 GB (" + std::to_string(size) +
                               " bytes); Drapery reads meshes of up to 2 GB");
     const std::string bytes = readWholeFile(path, kMaxMeshFile);
-    if (ext == ".obj") return readObjSoup(bytes, path);
-    if (ext == ".off") return readOffSoup(bytes, path);
-    if (ext == ".ply") return readPlySoup(bytes, path);
-    if (ext == ".stl") return readStlSoup(bytes, path);
+    if (ext == ".obj") return readObjSoup(bytes, path, progress);
+    if (ext == ".off") return readOffSoup(bytes, path, progress);
+    if (ext == ".ply") return readPlySoup(bytes, path, progress);
+    if (ext == ".stl") return readStlSoup(bytes, path, progress);
     // Our own reader: OpenMesh's trusts the file's halfedge indices (see om_reader.h).
     return readOmSoup(bytes, path);
 }
 
-ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
+ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
+                         const ImportProgress& progress) {
     if (soup.points.empty()) throw FileFormatError("the mesh has no vertices");
     if (soup.faces.empty()) throw FileFormatError("the mesh has no faces (a point cloud?)");
     const int64_t nv = int64_t(soup.points.size());
@@ -226,20 +258,9 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
         report.repairs.push_back("triangulated " + plural(polygons, "polygon", "polygons"));
 
     // Drop degenerate (repeated corner or zero area) and duplicate faces: the first of each set
-    // of faces on the same three vertices stays (found by sorting their corner sets, which costs
-    // a fraction of a tree of them on a large mesh).
+    // of faces on the same three vertices stays.
     size_t degenerate = 0, duplicate = 0;
-    std::vector<bool> repeated(tris.size(), false);
-    {
-        std::vector<std::pair<std::array<int64_t, 3>, size_t>> keys(tris.size());
-        for (size_t i = 0; i < tris.size(); ++i) {
-            keys[i] = {tris[i], i};
-            std::sort(keys[i].first.begin(), keys[i].first.end());
-        }
-        std::sort(keys.begin(), keys.end());
-        for (size_t i = 1; i < keys.size(); ++i)
-            if (keys[i].first == keys[i - 1].first) repeated[keys[i].second] = true;
-    }
+    const std::vector<bool> repeated = repeatedTriangles(tris, size_t(nv));
     std::vector<std::array<int64_t, 3>> kept;
     kept.reserve(tris.size());
     for (size_t i = 0; i < tris.size(); ++i) {
@@ -275,9 +296,16 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
         if (weld[size_t(i)] == i) handle[size_t(i)] = mesh.add_vertex(soup.points[size_t(i)]);
 
     size_t flipped = 0, split = 0;
+    bool deleted = false;
     std::ostringstream sink;
     auto* old = std::cerr.rdbuf(sink.rdbuf());  // add_face complains on stderr; we report instead
-    for (const auto& t : kept) {
+    for (size_t i = 0; i < kept.size(); ++i) {
+        // Adding the faces is most of the build: it reports the progress.
+        if (progress && (i & 0xFFFF) == 0 && !progress(double(i) / double(kept.size()))) {
+            std::cerr.rdbuf(old);
+            throw OperationCancelled();
+        }
+        const auto& t = kept[i];
         VertexHandle a = handle[size_t(t[0])], b = handle[size_t(t[1])], c = handle[size_t(t[2])];
         if (canAddTriangle(mesh, a, b, c) && mesh.add_face(a, b, c).is_valid()) continue;
         if (canAddTriangle(mesh, a, c, b) && mesh.add_face(a, c, b).is_valid()) {
@@ -302,7 +330,10 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
                 split += size_t(__builtin_popcount(unsigned(mask)));
             } else {
                 for (int k = 2; k >= 0; --k)
-                    if (mask & (1 << k)) mesh.delete_vertex(use[k], false);
+                    if (mask & (1 << k)) {
+                        mesh.delete_vertex(use[k], false);
+                        deleted = true;
+                    }
             }
         }
         if (!added) {
@@ -336,6 +367,7 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
                     for (auto fv : mesh.fv_range(f)) t[size_t(c++)] = fv;
                     tris.push_back(t);
                     mesh.delete_face(f, false);
+                    deleted = true;
                 }
                 const Vec3 p = mesh.point(v);  // a copy: add_vertex may grow the point array
                 const VertexHandle copy = mesh.add_vertex(p);
@@ -362,22 +394,28 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report) {
     for (auto v : mesh.vertices()) {
         if (mesh.is_isolated(v)) {
             mesh.delete_vertex(v, false);
+            deleted = true;
             ++isolated;
         }
     }
     if (isolated)
         report.repairs.push_back("removed " +
                                  plural(isolated, "unreferenced vertex", "unreferenced vertices"));
-    mesh.garbage_collection();
+    if (deleted) mesh.garbage_collection();  // costs a sixth of the build on a large mesh
     mesh.setRestFromCurrent();
     for (auto v : mesh.vertices()) mesh.setFold(v, kNoFold);
     mesh.update_normals();
     return mesh;
 }
 
-ClothMesh importMesh(const std::string& path, ImportReport& report) {
+ClothMesh importMesh(const std::string& path, ImportReport& report,
+                     const ImportProgress& progress) {
+    const auto share = [&](double from, double to) -> ImportProgress {
+        if (!progress) return {};
+        return [&progress, from, to](double f) { return progress(from + (to - from) * f); };
+    };
     try {
-        return buildClothMesh(readPolygonSoup(path), report);
+        return buildClothMesh(readPolygonSoup(path, share(0, 0.4)), report, share(0.4, 1));
     } catch (const FileFormatError& e) {
         const std::string what = e.what();
         if (what.rfind(path, 0) == 0) throw;

@@ -7,6 +7,7 @@
 // half-loaded is ever returned: import either returns a complete mesh with a list of repairs, or
 // throws.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,10 @@ struct PolygonSoup {
     std::vector<std::vector<int64_t>> faces;
 };
 
+// The share of an import done (0..1), called from the thread it runs on every few tens of
+// thousands of elements; returning false cancels it (OperationCancelled is thrown).
+using ImportProgress = std::function<bool(double)>;
+
 struct ImportReport {
     std::vector<std::string> repairs;  // human-readable, one line per kind of repair
 };
@@ -29,12 +34,15 @@ struct ImportReport {
 // 1e-5 of the bounding-box diagonal and 5% of the shortest edge), polygons triangulated,
 // degenerate and duplicate faces dropped, faces inconsistently oriented re-oriented, non-manifold
 // vertices split, unreferenced vertices removed.
-ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report);
+ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
+                         const ImportProgress& progress = {});
 
 // Reads the raw soup of a file with the reader for its extension.
-PolygonSoup readPolygonSoup(const std::string& path);
+PolygonSoup readPolygonSoup(const std::string& path, const ImportProgress& progress = {});
 
-ClothMesh importMesh(const std::string& path, ImportReport& report);
+// Reading takes the first 40% of the progress, building the mesh the rest.
+ClothMesh importMesh(const std::string& path, ImportReport& report,
+                     const ImportProgress& progress = {});
 
 struct MeshExportOptions {
     bool binary = true;  // PLY and STL; OBJ and OFF are always ASCII, OM always binary

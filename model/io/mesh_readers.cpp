@@ -48,12 +48,29 @@ std::string lowerAscii(std::string_view s) {
     return out;
 }
 
+// Reports a reader's progress every 65536 steps (a step is a line or an element); throws
+// OperationCancelled when the progress callback says stop.
+class Ticker {
+public:
+    explicit Ticker(const ImportProgress& progress) : m_progress(progress) {}
+    void step(double fraction) {
+        if (!m_progress || (++m_steps & 0xFFFF) != 0) return;
+        if (!m_progress(std::clamp(fraction, 0.0, 1.0))) throw OperationCancelled();
+    }
+
+private:
+    const ImportProgress& m_progress;
+    uint64_t m_steps = 0;
+};
+
 // Lines of a text, numbered from 1, without their line end (LF or CR LF).
 class Lines {
 public:
-    explicit Lines(std::string_view text, size_t start = 0) : m_text(text), m_pos(start) {}
+    explicit Lines(std::string_view text, size_t start = 0, Ticker* ticker = nullptr)
+        : m_text(text), m_pos(start), m_ticker(ticker) {}
     bool next(std::string_view& line) {
         if (m_pos >= m_text.size()) return false;
+        if (m_ticker) m_ticker->step(double(m_pos) / double(m_text.size()));
         const void* nl = std::memchr(m_text.data() + m_pos, '\n', m_text.size() - m_pos);
         const size_t end =
             nl ? size_t(static_cast<const char*>(nl) - m_text.data()) : m_text.size();
@@ -69,6 +86,7 @@ public:
 private:
     std::string_view m_text;
     size_t m_pos = 0, m_number = 0;
+    Ticker* m_ticker = nullptr;
 };
 
 [[noreturn]] void failAt(const std::string& path, size_t line, const std::string& why) {
@@ -213,13 +231,15 @@ bool objCornerIndex(std::string_view corner, std::string_view& index) {
 
 }  // namespace
 
-PolygonSoup readObjSoup(std::string_view bytes, const std::string& path) {
+PolygonSoup readObjSoup(std::string_view bytes, const std::string& path,
+                        const ImportProgress& progress) {
     std::string storage;
     const std::string_view text = textOf(bytes, storage, path);
     PolygonSoup soup;
     soup.points.reserve(text.size() / 64);
     soup.faces.reserve(text.size() / 64);
-    Lines lines(text);
+    Ticker ticker(progress);
+    Lines lines(text, 0, &ticker);
     std::string_view line;
     std::string joined;  // a line continued with a backslash
     int64_t largest = 0;
@@ -356,7 +376,7 @@ bool offCount(std::string_view word, uint64_t& value) {
 }
 
 PolygonSoup readBinaryOff(std::string_view bytes, size_t start, const OffKind& kind,
-                          uint64_t dimension, const std::string& path) {
+                          uint64_t dimension, const std::string& path, Ticker& ticker) {
     // Geomview's binary OFF: big-endian 32-bit counts, floats and indices after the header line.
     ByteCursor in(bytes, path, start, /*bigEndian=*/true);
     const uint64_t nv = in.unsignedInt(4, "the counts"), nf = in.unsignedInt(4, "the counts");
@@ -383,6 +403,7 @@ PolygonSoup readBinaryOff(std::string_view bytes, size_t start, const OffKind& k
     }
     soup.faces.reserve(size_t(nf));
     for (uint64_t f = 0; f < nf; ++f) {
+        ticker.step(double(f) / double(nf));
         const uint64_t k = in.unsignedInt(4, "a face");
         if (k < 3 || k * 4 > in.left())
             in.fail("face " + std::to_string(f) + " has a corner count of " + std::to_string(k) +
@@ -403,7 +424,9 @@ PolygonSoup readBinaryOff(std::string_view bytes, size_t start, const OffKind& k
 
 }  // namespace
 
-PolygonSoup readOffSoup(std::string_view bytes, const std::string& path) {
+PolygonSoup readOffSoup(std::string_view bytes, const std::string& path,
+                        const ImportProgress& progress) {
+    Ticker ticker(progress);
     std::string storage;
     // A binary OFF's body is not text: only its header line is checked as text.
     const bool binaryKeyword = [&] {
@@ -415,7 +438,7 @@ PolygonSoup readOffSoup(std::string_view bytes, const std::string& path) {
     }();
     const std::string_view text =
         textOf(bytes, storage, path, binaryKeyword ? bytes.find('\n') : std::string_view::npos);
-    Lines lines(text);
+    Lines lines(text, 0, &ticker);
     std::string_view line;
     // The words of the next line that holds any (comments removed); false at the end.
     const auto nextLine = [&](std::string_view& words) {
@@ -463,7 +486,7 @@ PolygonSoup readOffSoup(std::string_view bytes, const std::string& path) {
     }
     if (binary)
         return readBinaryOff(text, lines.offset() + (kind.dimensioned ? 4 : 0), kind, dimension,
-                             path);
+                             path, ticker);
     uint64_t nv = 0, nf = 0;
     const std::string_view w1 = nextHeaderWord(), w2 = nextHeaderWord();
     if (!offCount(w1, nv) || !offCount(w2, nf))
@@ -605,7 +628,9 @@ enum class PlyRole { skip, x, y, z, corners };
 
 }  // namespace
 
-PolygonSoup readPlySoup(std::string_view bytes, const std::string& path) {
+PolygonSoup readPlySoup(std::string_view bytes, const std::string& path,
+                        const ImportProgress& progress) {
+    Ticker ticker(progress);
     constexpr size_t kMaxHeader = 1 << 16;
     std::string storage;
     // The header is text; a binary body follows it, so only the header is checked as text.
@@ -761,6 +786,7 @@ PolygonSoup readPlySoup(std::string_view bytes, const std::string& path) {
             if (el.properties.empty()) continue;
             if (isFace) soup.faces.reserve(size_t(el.count));
             for (uint64_t i = 0; i < el.count; ++i) {
+                ticker.step(double(in.position()) / double(text.size()));
                 double c[3] = {0, 0, 0};
                 for (size_t k = 0; k < el.properties.size(); ++k) {
                     const PlyProperty& p = el.properties[k];
@@ -797,7 +823,7 @@ PolygonSoup readPlySoup(std::string_view bytes, const std::string& path) {
     }
 
     // ASCII: values are words, one element per line by custom but not by rule.
-    Lines bodyLines(text, body);
+    Lines bodyLines(text, body, &ticker);
     std::string_view words;
     size_t lineNo = lines.number();
     const auto next = [&](const PlyElement& el, uint64_t i) {
@@ -908,7 +934,7 @@ private:
     std::unordered_map<std::array<uint64_t, 3>, int64_t, Hash> m_index;
 };
 
-PolygonSoup readBinaryStl(std::string_view bytes, const std::string& path) {
+PolygonSoup readBinaryStl(std::string_view bytes, const std::string& path, Ticker& ticker) {
     ByteCursor in(bytes, path, 80);
     const uint64_t n = in.unsignedInt(4, "the header");
     if (n == 0) throw FileFormatError(path + ": the STL has no triangles");
@@ -918,6 +944,7 @@ PolygonSoup readBinaryStl(std::string_view bytes, const std::string& path) {
     soup.points.reserve(size_t(n / 2 + 3));
     soup.faces.reserve(size_t(n));
     for (uint64_t t = 0; t < n; ++t) {
+        ticker.step(double(t) / double(n));
         in.skip(12, "a triangle");  // the normal: recomputed
         std::vector<int64_t> face(3);
         for (int k = 0; k < 3; ++k) {
@@ -936,7 +963,9 @@ PolygonSoup readBinaryStl(std::string_view bytes, const std::string& path) {
 
 }  // namespace
 
-PolygonSoup readStlSoup(std::string_view bytes, const std::string& path) {
+PolygonSoup readStlSoup(std::string_view bytes, const std::string& path,
+                        const ImportProgress& progress) {
+    Ticker ticker(progress);
     // Binary STL: 80 bytes of header, a triangle count, 50 bytes per triangle. Its header may
     // begin with "solid" too (several exporters write that), so the size decides, and a text
     // that sizes up as binary by chance is still text if a facet follows its first line.
@@ -954,7 +983,8 @@ PolygonSoup readStlSoup(std::string_view bytes, const std::string& path) {
     const bool startsAsText = lowerAscii(head.substr(0, 5)) == "solid" || utf16;
     const bool looksLikeText =
         startsAsText && bytes.substr(0, 512).find("facet") != std::string_view::npos;
-    if (sizedAsBinary && !(startsAsText && looksLikeText)) return readBinaryStl(bytes, path);
+    if (sizedAsBinary && !(startsAsText && looksLikeText))
+        return readBinaryStl(bytes, path, ticker);
     if (!startsAsText) {
         if (bytes.size() < 84)
             throw FileFormatError(path + ": too short for a binary STL (" +
@@ -971,7 +1001,7 @@ PolygonSoup readStlSoup(std::string_view bytes, const std::string& path) {
     const std::string_view text = textOf(bytes, storage, path);
     PolygonSoup soup;
     StlVertices vertices(soup);
-    Lines lines(text);
+    Lines lines(text, 0, &ticker);
     std::string_view line;
     // The grammar: solid NAME { facet normal N N N  outer loop  vertex X Y Z (x3)  endloop
     // endfacet } endsolid NAME, repeated for several solids.

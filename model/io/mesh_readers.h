@@ -24,10 +24,15 @@
 
 namespace drapery {
 
-// `path` names the file in messages; `bytes` is its whole content.
-PolygonSoup readObjSoup(std::string_view bytes, const std::string& path);
-PolygonSoup readOffSoup(std::string_view bytes, const std::string& path);
-PolygonSoup readPlySoup(std::string_view bytes, const std::string& path);
-PolygonSoup readStlSoup(std::string_view bytes, const std::string& path);
+// `path` names the file in messages; `bytes` is its whole content; progress is reported as the
+// share of the bytes read.
+PolygonSoup readObjSoup(std::string_view bytes, const std::string& path,
+                        const ImportProgress& progress = {});
+PolygonSoup readOffSoup(std::string_view bytes, const std::string& path,
+                        const ImportProgress& progress = {});
+PolygonSoup readPlySoup(std::string_view bytes, const std::string& path,
+                        const ImportProgress& progress = {});
+PolygonSoup readStlSoup(std::string_view bytes, const std::string& path,
+                        const ImportProgress& progress = {});
 
 }  // namespace drapery

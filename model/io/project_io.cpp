@@ -505,7 +505,12 @@ std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
     return encodeProjectArchive(entries);
 }
 
-ProjectData decodeProject(std::string_view bytes, const std::string& what) {
+ProjectData decodeProject(std::string_view bytes, const std::string& what,
+                          const ImportProgress& progress) {
+    // Coarse steps: the mesh entry and its restoring are nearly all of the work.
+    const auto step = [&progress](double f) {
+        if (progress && !progress(f)) throw OperationCancelled();
+    };
     if (bytes.empty()) throw FileFormatError(what + ": the file is empty");
     zip_error_t err;
     zip_error_init(&err);
@@ -711,7 +716,9 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     }
 
     const std::string meshEntry = r.string(m, "mesh", "", "mesh.dmsh");
+    step(0.1);
     MeshSnapshot snap = readMeshEntry(za.get(), meshEntry, what);
+    step(0.6);
     if (snap.faces.empty()) throw FileFormatError(what + ": the project's mesh has no faces");
     for (size_t i = 0; i < s.folds.size(); ++i)
         checkFoldRecord(r, s.folds[i], snap.points.size(), QString("folds[%1].record").arg(i));
@@ -720,6 +727,7 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what) {
     } catch (const TopologyError& e) {
         throw FileFormatError(what + ": the project's mesh is corrupt (" + e.what() + ")");
     }
+    step(1);
     return out;
 }
 
@@ -733,12 +741,16 @@ bool isProjectPath(const std::string& path) {
     return ext == ".drapery" || ext == ".drapery~";
 }
 
-ProjectData loadProject(const std::string& path) {
-    return decodeProject(readWholeFile(path, kMaxProjectBytes), path);
+ProjectData loadProject(const std::string& path, const ImportProgress& progress) {
+    const std::string bytes = readWholeFile(path, kMaxProjectBytes);
+    if (!progress) return decodeProject(bytes, path);
+    if (!progress(0.15)) throw OperationCancelled();
+    return decodeProject(bytes, path, [&progress](double f) { return progress(0.15 + 0.85 * f); });
 }
 
-ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units) {
-    ProjectData data{importMesh(path, report), {}};
+ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units,
+                            const ImportProgress& progress) {
+    ProjectData data{importMesh(path, report, progress), {}};
     // Garment tools export in millimetres or centimetres as often as in metres; simulated as
     // metres, a 1700 mm dress would be a 1.7 km one falling in slow motion.
     const MeshStats stats = computeStats(data.mesh);

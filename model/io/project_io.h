@@ -28,12 +28,13 @@ std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,
 // encodeProject, and for tests and fuzzers that assemble projects from parts.
 std::string encodeProjectArchive(const std::vector<std::pair<std::string, std::string>>& entries);
 // Throws FileFormatError naming the problem; never returns a partial project.
-ProjectData decodeProject(std::string_view bytes, const std::string& what);
+ProjectData decodeProject(std::string_view bytes, const std::string& what,
+                          const ImportProgress& progress = {});
 
 // Atomic save with a backup of the previous version ("<path>~").
 void saveProject(const std::string& path, const ClothMesh& mesh, const ProjectState& state,
                  const std::string& thumbnailPng = {});
-ProjectData loadProject(const std::string& path);
+ProjectData loadProject(const std::string& path, const ImportProgress& progress = {});
 // Whether a path names a project: "NAME.drapery", or its backup "NAME.drapery~" (which a save
 // keeps of the version it replaces).
 bool isProjectPath(const std::string& path);
@@ -41,7 +42,8 @@ bool isProjectPath(const std::string& path);
 // A mesh file imported as a new project: the mesh (importMesh, repairs in `report`) and a default
 // project state whose mesh unit is guessed from the size (guessLengthUnit); `units` says which
 // unit and why, for the user.
-ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units);
+ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units,
+                            const ImportProgress& progress = {});
 
 // The JSON halves, exposed for the CLI's camera files and for tests.
 // The JSON object `json` holds; throws FileFormatError naming `what` and either where the JSON

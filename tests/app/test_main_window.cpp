@@ -29,6 +29,7 @@
 #include <QToolButton>
 #include <QUndoView>
 #include <QWheelEvent>
+#include <fstream>
 #include <map>
 #include <random>
 
@@ -38,6 +39,7 @@
 #include "cloth_param_table.h"
 #include "cloth_view.h"
 #include "default_models.h"
+#include "default_project.h"
 #include "document_menus.h"
 #include "fold_panels.h"
 #include "folds/fold_builder.h"
@@ -1749,6 +1751,58 @@ private slots:
         QVERIFY2(w.saveTo(path), qPrintable(w.lastError()));
         QVERIFY2(w.openFile(path), qPrintable(w.lastError()));
         QCOMPARE(doc->mesh().pinnedCount(), pins0 + 3);
+    }
+
+    void largeFilesOpenInTheBackground() {
+        // At or above the size limit (lowered here), a file is read by a background job: the
+        // window shows its progress, and the document changes only when it ends; a cancel, an
+        // edit meanwhile or a damaged file change nothing.
+        QTemporaryDir dir;
+        auto window = shownWindow("curtain");
+        QVERIFY(window);
+        MainWindow& w = *window;
+        Document* doc = w.document();
+        const QString skirt = dir.filePath("skirt.drapery");
+        const QString mesh = dir.filePath("skirt.obj");
+        {
+            const ProjectData d = makeDefaultProject("skirt");
+            saveProject(skirt.toStdString(), d.mesh, d.state);
+            exportMesh(d.mesh, mesh.toStdString());
+        }
+        w.setBackgroundOpenBytes(0);
+        const MeshSnapshot curtain = takeSnapshot(doc->mesh());
+        QVERIFY2(w.openFile(skirt), qPrintable(w.lastError()));
+        QVERIFY(w.jobs()->busy());
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), curtain));  // not yet
+        w.jobs()->waitForAll();
+        QCOMPARE(doc->filePath(), skirt);
+        QCOMPARE(doc->mesh().n_faces(), makeDefaultProject("skirt").mesh.n_faces());
+        QVERIFY(!doc->isModified());
+
+        // An imported mesh, cancelled: nothing changes.
+        const MeshSnapshot opened = takeSnapshot(doc->mesh());
+        QVERIFY(w.openFile(mesh));
+        w.jobs()->cancel();
+        w.jobs()->waitForAll();
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), opened));
+        QCOMPARE(doc->filePath(), skirt);
+
+        // An edit while the file is read: the open refuses rather than drop the edit.
+        QVERIFY(w.openFile(mesh));
+        doc->undoStack()->push(new SetPinsCommand(doc, {10, 11}, true));
+        w.jobs()->waitForAll();
+        QVERIFY2(w.lastError().contains("edited while the file was read"),
+                 qPrintable(w.lastError()));
+        QCOMPARE(doc->filePath(), skirt);
+
+        // A damaged file: reported once the job has ended, the document as it was.
+        const QString bad = dir.filePath("bad.obj");
+        std::ofstream(bad.toStdString()) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n";
+        const MeshSnapshot edited = takeSnapshot(doc->mesh());
+        QVERIFY(w.openFile(bad));
+        w.jobs()->waitForAll();
+        QTRY_VERIFY(w.lastError().contains("refers to vertex 9"));
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), edited));
     }
 };
 
