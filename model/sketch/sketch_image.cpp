@@ -506,46 +506,53 @@ private:
         }
     }
 
-    // A phone photo shows the table around the page. Off the page is where the paper estimate is
-    // dark *and* that darkness begins at a sharp edge (the page's border): uneven light darkens a
-    // page smoothly and is kept. The border band itself goes too, where the estimate is unreliable.
+    // A photo shows the table around the page, a scan the scanner's lid, the lid's shadow and, when
+    // slanted, black corners; none of it is ink, and the page's own border would read as a long
+    // stroke. The page is found in the paper estimate (the image at an eighth of its size with
+    // the ink dilated away) as the region flooded from its brightest point without crossing an
+    // edge: a step of more than 6% of that brightness between neighbours. Uneven light changes
+    // the paper by a fraction of that per step; the page's border is a step of tens of percent
+    // (a flood by grey level alone leaks along a slanted border, whose pixels the border covers
+    // by degrees). The page is the flood's convex hull (a page is convex, and a large dark
+    // drawing inside it stays in) when that covers 15 to 98% of the image; off the page, and a
+    // band one cell wide along its border (the edge and its shadow), nothing is ink.
     static cv::Mat offPageMask(const cv::Mat& paper) {
+        cv::Mat off = cv::Mat::zeros(paper.size(), CV_8U);
+        if (paper.cols < 8 || paper.rows < 8) return off;
         cv::Mat grey(paper.size(), CV_8U);
         for (int y = 0; y < paper.rows; ++y) {
             const uint8_t* p = paper.ptr<uint8_t>(y);
             uint8_t* g = grey.ptr<uint8_t>(y);
             for (int x = 0; x < paper.cols; ++x, p += 3) g[x] = std::max({p[0], p[1], p[2]});
         }
-        cv::Mat off = cv::Mat::zeros(paper.size(), CV_8U);
-        if (paper.cols < 8 || paper.rows < 8) return off;
-        std::vector<uint8_t> values(grey.begin<uint8_t>(), grey.end<uint8_t>());
-        std::nth_element(values.begin(), values.begin() + values.size() * 9 / 10, values.end());
-        const double level = values[values.size() * 9 / 10];
+        cv::Mat smooth;
+        cv::GaussianBlur(grey, smooth, cv::Size(0, 0), 2.0);
+        cv::Point seed;
+        double brightest = 0;
+        cv::minMaxLoc(smooth, nullptr, &brightest, nullptr, &seed);
+        // Sobel's 3×3 kernel weighs a one-pixel step fourfold.
         cv::Mat gx, gy, magnitude;
         cv::Sobel(grey, gx, CV_32F, 1, 0, 3);
         cv::Sobel(grey, gy, CV_32F, 0, 1, 3);
         cv::magnitude(gx, gy, magnitude);
-        // Sobel's 3×3 kernel weighs a one-pixel step eightfold.
-        const cv::Mat edge = magnitude > 8.0 * 0.08 * level;
-        if (cv::countNonZero(edge) == 0) return off;
-        const cv::Mat dark = grey < 0.6 * level;
-        cv::Mat labels;
-        const int count = cv::connectedComponents(dark, labels, 8, CV_32S);
-        cv::Mat nearEdge;
-        cv::dilate(edge, nearEdge, cv::Mat(), cv::Point(-1, -1), 2);
-        std::vector<char> sharp(count, 0);
-        for (int y = 0; y < labels.rows; ++y)
-            for (int x = 0; x < labels.cols; ++x)
-                if (labels.at<int>(y, x) > 0 && nearEdge.at<uint8_t>(y, x))
-                    sharp[labels.at<int>(y, x)] = 1;
-        for (int y = 0; y < labels.rows; ++y)
-            for (int x = 0; x < labels.cols; ++x)
-                if (sharp[labels.at<int>(y, x)]) off.at<uint8_t>(y, x) = 255;
-        if (cv::countNonZero(off) == 0) return off;
-        // The border band: edge pixels next to the dark side.
-        cv::Mat band;
-        cv::dilate(off, band, cv::Mat(), cv::Point(-1, -1), 3);
-        off |= band & nearEdge;
+        cv::Mat barrier = magnitude > 4.0 * 0.06 * brightest;
+        cv::dilate(barrier, barrier, cv::Mat());
+        cv::Mat flood = cv::Mat::zeros(grey.rows + 2, grey.cols + 2, CV_8U);
+        barrier.copyTo(flood(cv::Rect(1, 1, grey.cols, grey.rows)));
+        if (flood.at<uint8_t>(seed.y + 1, seed.x + 1)) return off;
+        const double step = 0.06 * brightest;
+        cv::floodFill(grey, flood, seed, cv::Scalar(), nullptr, cv::Scalar(step), cv::Scalar(step),
+                      8 | cv::FLOODFILL_MASK_ONLY | (128 << 8));
+        const cv::Mat page = flood(cv::Rect(1, 1, grey.cols, grey.rows)) == 128;
+        std::vector<cv::Point> points, hull;
+        cv::findNonZero(page, points);
+        if (points.size() < 3) return off;
+        cv::convexHull(points, hull);
+        const double share = cv::contourArea(hull) / double(grey.total());
+        if (share < 0.15 || share > 0.98) return off;
+        off.setTo(255);
+        cv::fillConvexPoly(off, hull, cv::Scalar(0));
+        cv::dilate(off, off, cv::Mat());
         return off;
     }
 

@@ -145,6 +145,60 @@ private slots:
         checkRecovered(lines, extractSketchStrokes(toSketchImage(img)));
     }
 
+    // Issue 28: a page's own border came back as long strokes where the page is on a table only
+    // somewhat darker than the paper, and where a rotated scan shows the scanner's lid and black
+    // corners around the page. The border is no stroke; the six drawn strokes are found.
+    void pageBordersAreNotStrokes_data() {
+        QTest::addColumn<int>("kind");
+        QTest::newRow("grey table, photographed at an angle") << 0;
+        QTest::newRow("rotated scan, lid and black corners") << 1;
+        QTest::newRow("scan with the lid's shadow along one edge") << 2;
+    }
+    void pageBordersAreNotStrokes() {
+        QFETCH(int, kind);
+        const int w = 1400, h = 1000;
+        auto lines = coloured(bandStrokes(860, 560, 6, 3, 31 + kind),
+                              {{kBlack, InkColour::Dark}, {kBlue, InkColour::Blue}});
+        for (auto& l : lines)
+            for (auto& p : l.points) p += cv::Point2d(270, 220);
+        cv::Mat img;
+        std::vector<cv::Point> page;
+        if (kind == 0) {
+            img = cv::Mat(h, w, CV_8UC3, cv::Scalar(150, 158, 165));  // a grey desk, 0.65 paper
+            page = {{180, 140}, {1230, 185}, {1210, 880}, {165, 850}};
+        } else if (kind == 1) {
+            img = cv::Mat(h, w, CV_8UC3, cv::Scalar(205, 205, 205));  // the lid
+            page = {{150, 110}, {1250, 110}, {1250, 900}, {150, 900}};
+        } else {
+            img = cv::Mat(h, w, CV_8UC3, cv::Scalar(240, 240, 238));
+            page = {{0, 0}, {w, 0}, {w, h}, {0, h}};
+        }
+        cv::fillConvexPoly(img, page, cv::Scalar(238, 240, 242), cv::LINE_AA);
+        if (kind == 1) cv::polylines(img, page, true, cv::Scalar(150, 150, 150), 2, cv::LINE_AA);
+        if (kind == 2)  // the lid's shadow: a dark band fading in from the left edge
+            for (int x = 0; x < 70; ++x)
+                cv::line(img, {x, 0}, {x, h}, cv::Scalar::all(60 + 2.5 * x), 1);
+        for (const DrawnLine& l : lines) {
+            std::vector<cv::Point> fixed;
+            for (const auto& p : l.points)
+                fixed.emplace_back(int(std::lround(p.x * 16)), int(std::lround(p.y * 16)));
+            cv::polylines(img, fixed, false, l.colour, int(l.width), cv::LINE_AA, 4);
+        }
+        if (kind == 1) {
+            // Scanned at a slant: the scan's corners, outside the glass, are black.
+            const cv::Point2f centre(w / 2.0f, h / 2.0f);
+            const cv::Mat r = cv::getRotationMatrix2D(centre, 3.0, 1.0);
+            cv::warpAffine(img, img, r, img.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                           cv::Scalar::all(0));
+            for (DrawnLine& l : lines)
+                for (auto& p : l.points)
+                    p = {r.at<double>(0, 0) * p.x + r.at<double>(0, 1) * p.y + r.at<double>(0, 2),
+                         r.at<double>(1, 0) * p.x + r.at<double>(1, 1) * p.y + r.at<double>(1, 2)};
+        }
+        degrade(img, lines, {1.0, 5, 6, kind == 0 ? 0.3 : 0.1, 70, 0}, 11 + kind);
+        checkRecovered(lines, extractSketchStrokes(toSketchImage(img)));
+    }
+
     void inkColourGivesPolarity() {
         auto lines =
             coloured(bandStrokes(1200, 900, 6, 4, 3),
