@@ -9,6 +9,7 @@
 #include <QApplication>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <string>
 
@@ -29,9 +30,20 @@ bool writesSvg(int argc, char** argv) {
     return false;
 }
 
+// Whether an argument names a file large enough for huge pages to pay for running again
+// (drapery::startWithHugePages, about 0.2 s): 16 MB, some 200,000 faces of OBJ.
+bool namesALargeFile(int argc, char** argv) {
+    for (int i = 1; i < argc; ++i) {
+        std::error_code ec;
+        if (std::filesystem::file_size(argv[i], ec) >= (uintmax_t(16) << 20) && !ec) return true;
+    }
+    return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (namesALargeFile(argc, argv)) drapery::startWithHugePages(argv);
     drapery::keepFreedMemoryForReuse();
     // render draws with OpenGL, which needs a display (X or Wayland; xvfb-run provides one).
     if (argc > 1 && std::strcmp(argv[1], "render") == 0 && !writesSvg(argc, argv)) {

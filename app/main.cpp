@@ -11,6 +11,7 @@
 #include "recovery.h"
 
 int main(int argc, char** argv) {
+    drapery::startWithHugePages(argv);
     drapery::keepFreedMemoryForReuse();
     drapery::setDefaultGlFormat();
     QApplication app(argc, argv);

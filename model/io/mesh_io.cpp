@@ -77,7 +77,8 @@ size_t weldCoincidentPoints(const PolygonSoup& soup, std::vector<int64_t>& repre
     if (!(tolerance > 0)) return 0;
 
     std::vector<double> shortest(n, std::numeric_limits<double>::infinity());
-    for (const auto& f : soup.faces)
+    for (size_t fi = 0; fi < soup.faceCount(); ++fi) {
+        const auto f = soup.face(fi);
         for (size_t k = 0; k < f.size(); ++k) {
             const int64_t a = f[k], b = f[(k + 1) % f.size()];
             const double length = (soup.points[size_t(a)] - soup.points[size_t(b)]).norm();
@@ -85,6 +86,7 @@ size_t weldCoincidentPoints(const PolygonSoup& soup, std::vector<int64_t>& repre
             shortest[size_t(a)] = std::min(shortest[size_t(a)], length);
             shortest[size_t(b)] = std::min(shortest[size_t(b)], length);
         }
+    }
 
     // Each point is welded to the nearest earlier point within reach that was not itself welded,
     // found through a hashed grid of cells 2 × tolerance wide: a partner then lies in the point's
@@ -210,7 +212,7 @@ PolygonSoup readPolygonSoup(const std::string& path, const ImportProgress& progr
 ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
                          const ImportProgress& progress) {
     if (soup.points.empty()) throw FileFormatError("the mesh has no vertices");
-    if (soup.faces.empty()) throw FileFormatError("the mesh has no faces (a point cloud?)");
+    if (soup.faceCount() == 0) throw FileFormatError("the mesh has no faces (a point cloud?)");
     const int64_t nv = int64_t(soup.points.size());
     for (int64_t i = 0; i < nv; ++i) {
         const auto& p = soup.points[size_t(i)];
@@ -226,10 +228,10 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
 
     // Triangulate and validate indices.
     std::vector<std::array<int64_t, 3>> tris;
-    tris.reserve(soup.faces.size());
+    tris.reserve(soup.corners.size() - 2 * soup.faceCount());
     size_t polygons = 0;
-    for (size_t fi = 0; fi < soup.faces.size(); ++fi) {
-        const auto& f = soup.faces[fi];
+    for (size_t fi = 0; fi < soup.faceCount(); ++fi) {
+        const auto f = soup.face(fi);
         if (f.size() < 3)
             throw FileFormatError("face " + std::to_string(fi + 1) + " has " +
                                   std::to_string(f.size()) + " corners (at least 3 needed)");
@@ -251,9 +253,11 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
         report.repairs.push_back("welded " +
                                  plural(welded, "coincident vertex", "coincident vertices") +
                                  " (pieces meeting at a seam are joined)");
-    for (const auto& f : soup.faces)
+    for (size_t fi = 0; fi < soup.faceCount(); ++fi) {
+        const auto f = soup.face(fi);
         for (size_t k = 1; k + 1 < f.size(); ++k)
             tris.push_back({weld[size_t(f[0])], weld[size_t(f[k])], weld[size_t(f[k + 1])]});
+    }
     if (polygons)
         report.repairs.push_back("triangulated " + plural(polygons, "polygon", "polygons"));
 

@@ -8,6 +8,8 @@
 // throws.
 
 #include <functional>
+#include <initializer_list>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -15,9 +17,27 @@
 
 namespace drapery {
 
+// Faces as a reader found them: a polygon's corners are indices into `points`. The corners of all
+// faces lie in one array (a face of its own each took a third of a large import's memory).
 struct PolygonSoup {
     std::vector<Vec3> points;
-    std::vector<std::vector<int64_t>> faces;
+    // Face i's corners are corners[faceStart[i]] up to corners[faceStart[i + 1]].
+    std::vector<int64_t> corners;
+    std::vector<size_t> faceStart{0};
+
+    size_t faceCount() const { return faceStart.size() - 1; }
+    std::span<const int64_t> face(size_t i) const {
+        return {corners.data() + faceStart[i], faceStart[i + 1] - faceStart[i]};
+    }
+    void addFace(std::span<const int64_t> f) {
+        corners.insert(corners.end(), f.begin(), f.end());
+        faceStart.push_back(corners.size());
+    }
+    void addFace(std::initializer_list<int64_t> f) { addFace({f.begin(), f.size()}); }
+    void reserveFaces(size_t faces, size_t cornersEach = 3) {
+        faceStart.reserve(faces + 1);
+        corners.reserve(faces * cornersEach);
+    }
 };
 
 // The share of an import done (0..1), called from the thread it runs on every few tens of

@@ -237,7 +237,7 @@ PolygonSoup readObjSoup(std::string_view bytes, const std::string& path,
     const std::string_view text = textOf(bytes, storage, path);
     PolygonSoup soup;
     soup.points.reserve(text.size() / 64);
-    soup.faces.reserve(text.size() / 64);
+    soup.reserveFaces(text.size() / 64);
     Ticker ticker(progress);
     Lines lines(text, 0, &ticker);
     std::string_view line;
@@ -328,7 +328,7 @@ PolygonSoup readObjSoup(std::string_view bytes, const std::string& path,
                        "is a face with " + std::to_string(corners.size()) +
                            (corners.size() == 1 ? " corner" : " corners") +
                            " (at least 3; a truncated file?)");
-            soup.faces.push_back(corners);
+            soup.addFace(corners);
         }
         // Every other statement (vt, vn, g, o, s, usemtl, mtllib, l, p, curves) holds nothing
         // Drapery reads.
@@ -401,7 +401,7 @@ PolygonSoup readBinaryOff(std::string_view bytes, size_t start, const OffKind& k
         if (c[3] == 0) in.fail("vertex " + std::to_string(i) + " has a homogeneous weight of 0");
         soup.points[size_t(i)] = Vec3(c[0], c[1], c[2]) / c[3];
     }
-    soup.faces.reserve(size_t(nf));
+    soup.reserveFaces(size_t(nf));
     for (uint64_t f = 0; f < nf; ++f) {
         ticker.step(double(f) / double(nf));
         const uint64_t k = in.unsignedInt(4, "a face");
@@ -417,7 +417,7 @@ PolygonSoup readBinaryOff(std::string_view bytes, size_t start, const OffKind& k
         }
         const uint64_t colours = in.unsignedInt(4, "a face");
         in.skip(colours * 4, "a face's colour");
-        soup.faces.push_back(std::move(face));
+        soup.addFace(face);
     }
     return soup;
 }
@@ -503,7 +503,7 @@ PolygonSoup readOffSoup(std::string_view bytes, const std::string& path,
                    ", more than the file can hold (truncated or corrupt)");
     PolygonSoup soup;
     soup.points.reserve(size_t(nv));
-    soup.faces.reserve(size_t(nf));
+    soup.reserveFaces(size_t(nf));
     const uint64_t coordinates = dimension + (kind.homogeneous ? 1 : 0);
     for (uint64_t i = 0; i < nv; ++i) {
         if (!nextLine(words))
@@ -557,7 +557,7 @@ PolygonSoup readOffSoup(std::string_view bytes, const std::string& path,
                    "is a face with " + std::to_string(count) + " corners (at least 3)");
         // A colour may follow: numbers, not read.
         for (std::string_view w; !(w = nextWord(words)).empty();) realOrFail(w, path, lineNo);
-        soup.faces.push_back(std::move(face));
+        soup.addFace(face);
     }
     return soup;
 }
@@ -763,7 +763,7 @@ PolygonSoup readPlySoup(std::string_view bytes, const std::string& path,
                 throw FileFormatError(path + ": face " + std::to_string(i) + " refers to vertex " +
                                       std::to_string(v) + ", but the file has " +
                                       std::to_string(nv) + " vertices (counted from 0)");
-        soup.faces.push_back(corners);
+        soup.addFace(corners);
     };
     const auto keepVertex = [&](const PlyElement& el, uint64_t i, const double c[3]) {
         for (int k = 0; k < 3; ++k)
@@ -784,7 +784,7 @@ PolygonSoup readPlySoup(std::string_view bytes, const std::string& path,
             const PlyElement& el = elements[e];
             const bool isFace = el.name == "face";
             if (el.properties.empty()) continue;
-            if (isFace) soup.faces.reserve(size_t(el.count));
+            if (isFace) soup.reserveFaces(size_t(el.count));
             for (uint64_t i = 0; i < el.count; ++i) {
                 ticker.step(double(in.position()) / double(text.size()));
                 double c[3] = {0, 0, 0};
@@ -854,7 +854,7 @@ PolygonSoup readPlySoup(std::string_view bytes, const std::string& path,
         const PlyElement& el = elements[e];
         const bool isFace = el.name == "face";
         if (el.properties.empty()) continue;
-        if (isFace) soup.faces.reserve(size_t(el.count));
+        if (isFace) soup.reserveFaces(size_t(el.count));
         for (uint64_t i = 0; i < el.count; ++i) {
             double c[3] = {0, 0, 0};
             for (size_t k = 0; k < el.properties.size(); ++k) {
@@ -942,11 +942,11 @@ PolygonSoup readBinaryStl(std::string_view bytes, const std::string& path, Ticke
     StlVertices vertices(soup);
     vertices.reserve(size_t(n / 2 + 3));
     soup.points.reserve(size_t(n / 2 + 3));
-    soup.faces.reserve(size_t(n));
+    soup.reserveFaces(size_t(n));
     for (uint64_t t = 0; t < n; ++t) {
         ticker.step(double(t) / double(n));
         in.skip(12, "a triangle");  // the normal: recomputed
-        std::vector<int64_t> face(3);
+        std::array<int64_t, 3> face;
         for (int k = 0; k < 3; ++k) {
             Vec3 p;
             for (int c = 0; c < 3; ++c) p[c] = in.real(4, "a triangle");
@@ -956,7 +956,7 @@ PolygonSoup readBinaryStl(std::string_view bytes, const std::string& path, Ticke
             face[size_t(k)] = vertices.index(p);
         }
         in.skip(2, "a triangle");  // attribute bytes
-        soup.faces.push_back(std::move(face));
+        soup.addFace(face);
     }
     return soup;
 }
@@ -1052,7 +1052,7 @@ PolygonSoup readStlSoup(std::string_view bytes, const std::string& path,
                         failAt(path, lines.number(),
                                "ends a facet of " + std::to_string(face.size()) +
                                    " vertices (STL facets are triangles)");
-                    soup.faces.push_back(face);
+                    soup.addFace(face);
                     state = kEndFacet;
                 } else {
                     expected("'vertex' or 'endloop'");
@@ -1066,14 +1066,14 @@ PolygonSoup readStlSoup(std::string_view bytes, const std::string& path,
     }
     if (state == kFacet || state == kLoop || state == kEndFacet)
         throw FileFormatError(path + ": the file ends inside facet " +
-                              std::to_string(soup.faces.size() + 1) + " (truncated)");
+                              std::to_string(soup.faceCount() + 1) + " (truncated)");
     // Without its endsolid, a text cut between two facets would load short of its end.
     if (state == kSolid)
         throw FileFormatError(path + ": the file ends after facet " +
-                              std::to_string(soup.faces.size()) +
+                              std::to_string(soup.faceCount()) +
                               " without 'endsolid' (truncated?)");
     if (solids == 0) throw FileFormatError(path + ": the file holds no 'solid' (not an STL)");
-    if (soup.faces.empty()) throw FileFormatError(path + ": the STL has no triangles");
+    if (soup.faceCount() == 0) throw FileFormatError(path + ": the STL has no triangles");
     return soup;
 }
 

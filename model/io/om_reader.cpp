@@ -117,15 +117,15 @@ PolygonSoup readOmSoup(std::string_view bytes, const std::string& what) {
             // Topology is always integers (OpenMesh sets the float flag on these chunks anyway).
             if (h.entity == kFace && fileVersion < version(2, 0)) {
                 // Faces as vertex indices: a 16-bit corner count per face for polygon meshes.
-                soup.faces.reserve(size_t(std::min<uint64_t>(nf, in.left())));
+                soup.reserveFaces(size_t(std::min<uint64_t>(nf, in.left())));
                 for (uint64_t f = 0; f < nf; ++f) {
                     const uint64_t corners = kind == 'T'   ? 3
                                              : kind == 'Q' ? 4
                                                            : in.unsignedLE(2, "a face");
                     in.need(size_t(corners) * width, "a face");
-                    std::vector<int64_t> face(static_cast<size_t>(corners));
-                    for (auto& v : face) v = in.index(width, "a face");
-                    soup.faces.push_back(std::move(face));
+                    for (uint64_t k = 0; k < corners; ++k)
+                        soup.corners.push_back(in.index(width, "a face"));
+                    soup.faceStart.push_back(soup.corners.size());
                 }
                 haveFaces = true;
             } else if (h.entity == kFace) {
@@ -184,7 +184,7 @@ PolygonSoup readOmSoup(std::string_view bytes, const std::string& what) {
                 face.push_back(target[size_t(h)]);
                 h = next[size_t(h)];
             } while (h != start);
-            soup.faces.push_back(std::move(face));
+            soup.addFace(face);
         }
     }
     return soup;

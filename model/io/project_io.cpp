@@ -455,8 +455,8 @@ std::string encodeProjectArchive(const std::vector<std::pair<std::string, std::s
             throw FileWriteError("cannot add '" + name + "' to the project archive");
         }
         // Images are compressed already. The rest is deflated at zlib's fastest level: on a
-        // 2-million-face mesh the default level took 7 s of a 12 s save for a file 1.1 times
-        // smaller (BM_SaveLargeProject).
+        // 2-million-face mesh the default level took 8.4 s of a 12.6 s conversion to a project,
+        // for a file 6% smaller (docs/RELIABILITY.md).
         const bool image = name == "thumbnail.png" || name == "overlay.image";
         zip_set_file_compression(za, zip_uint64_t(zip_name_locate(za, name.c_str(), 0)),
                                  image ? ZIP_CM_STORE : ZIP_CM_DEFLATE, image ? 0 : 1);

@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 #include <btBulletDynamicsCommon.h>
 
+#include <OpenMesh/Core/IO/MeshIO.hh>
 #include <chrono>
 #include <filesystem>
 #include <opencv2/ximgproc.hpp>
@@ -25,6 +26,7 @@
 #include "geometry_commands.h"
 #include "io/mesh_binary.h"
 #include "io/mesh_io.h"
+#include "io/project_io.h"
 #include "memory.h"
 #include "mesh/mesh_stats.h"
 #include "mesh_commands.h"
@@ -66,18 +68,18 @@ static void BM_BuildClothMesh(benchmark::State& state) {
     for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
             const int64_t a = j * (n + 1) + i;
-            soup.faces.push_back({a, a + 1, a + n + 2});
-            soup.faces.push_back({a, a + n + 2, a + n + 1});
+            soup.addFace({a, a + 1, a + n + 2});
+            soup.addFace({a, a + n + 2, a + n + 1});
         }
     if (state.range(0)) {
         PolygonSoup split;
-        for (const auto& f : soup.faces) {
+        for (size_t fi = 0; fi < soup.faceCount(); ++fi) {
             std::vector<int64_t> g;
-            for (auto v : f) {
+            for (auto v : soup.face(fi)) {
                 g.push_back(int64_t(split.points.size()));
                 split.points.push_back(soup.points[size_t(v)]);
             }
-            split.faces.push_back(g);
+            split.addFace(g);
         }
         soup = std::move(split);
     }
@@ -748,6 +750,95 @@ static void BM_MalformedCorpus(benchmark::State& state) {
     state.counters["slowestMs"] = slowest;
 }
 BENCHMARK(BM_MalformedCorpus)->Unit(benchmark::kMillisecond);
+
+// ---- Large meshes (issue 28: a 2-million-face OBJ took 14 s to read) -----------------------
+
+namespace {
+
+// A 1000 × 1000 grid of 2 million triangles, written once as OBJ, binary PLY and a project.
+struct LargeFiles {
+    std::string obj, ply, project;
+    size_t faces = 0;
+};
+
+const LargeFiles& largeFiles() {
+    static const LargeFiles files = [] {
+        LargeFiles f;
+        const std::string dir = std::filesystem::temp_directory_path().string();
+        f.obj = dir + "/drapery-bench-large.obj";
+        f.ply = dir + "/drapery-bench-large.ply";
+        f.project = dir + "/drapery-bench-large.drapery";
+        ClothMesh m = test::makeGrid(1000, 0.002);
+        for (auto v : m.vertices()) m.point(v)[2] = 0.01 * std::sin(40 * m.point(v)[0]);
+        f.faces = m.n_faces();
+        exportMesh(m, f.obj);
+        exportMesh(m, f.ply, MeshExportOptions{true});
+        saveProject(f.project, m, ProjectState{});
+        return f;
+    }();
+    return files;
+}
+
+}  // namespace
+
+// Drapery's reader and mesh build (validation, weld, repairs) ...
+static void BM_ReadLargeObj(benchmark::State& state) {
+    const LargeFiles& f = largeFiles();
+    for (auto _ : state) {
+        ImportReport report;
+        benchmark::DoNotOptimize(importMesh(f.obj, report).n_faces());
+    }
+    state.counters["faces"] = double(f.faces);
+}
+BENCHMARK(BM_ReadLargeObj)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// ... against OpenMesh's own OBJ reader building its own mesh (no checks), the baseline.
+static void BM_ReadLargeObjOpenMesh(benchmark::State& state) {
+    const LargeFiles& f = largeFiles();
+    for (auto _ : state) {
+        TriMeshBase m;
+        OpenMesh::IO::read_mesh(m, f.obj);
+        benchmark::DoNotOptimize(m.n_faces());
+    }
+}
+BENCHMARK(BM_ReadLargeObjOpenMesh)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+static void BM_ReadLargePly(benchmark::State& state) {
+    const LargeFiles& f = largeFiles();
+    for (auto _ : state) {
+        ImportReport report;
+        benchmark::DoNotOptimize(importMesh(f.ply, report).n_faces());
+    }
+}
+BENCHMARK(BM_ReadLargePly)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+static void BM_ReadLargePlyOpenMesh(benchmark::State& state) {
+    const LargeFiles& f = largeFiles();
+    for (auto _ : state) {
+        TriMeshBase m;
+        OpenMesh::IO::read_mesh(m, f.ply);
+        benchmark::DoNotOptimize(m.n_faces());
+    }
+}
+BENCHMARK(BM_ReadLargePlyOpenMesh)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+static void BM_LoadLargeProject(benchmark::State& state) {
+    const LargeFiles& f = largeFiles();
+    for (auto _ : state) benchmark::DoNotOptimize(loadProject(f.project).mesh.n_faces());
+}
+BENCHMARK(BM_LoadLargeProject)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// Encoding and an atomic write, as File → Save does.
+static void BM_SaveLargeProject(benchmark::State& state) {
+    const LargeFiles& f = largeFiles();
+    const ProjectData d = loadProject(f.project);
+    const std::string out = f.project + ".saved";
+    for (auto _ : state) saveProject(out, d.mesh, d.state);
+    state.counters["MB"] = double(std::filesystem::file_size(out)) / (1 << 20);
+    std::filesystem::remove(out);
+    std::filesystem::remove(out + "~");
+}
+BENCHMARK(BM_SaveLargeProject)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 int main(int argc, char** argv) {
     // As the editor and the CLI run (model/memory.h); DRAPERY_BENCH_DEFAULT_MALLOC=1 measures

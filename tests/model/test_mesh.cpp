@@ -414,7 +414,10 @@ private slots:
         const std::string path = writeText(dir, qPrintable(name), content.toStdString());
         const PolygonSoup soup = readPolygonSoup(path);
         QCOMPARE(soup.points.size(), kSquare.size());
-        QVERIFY(soup.faces == kSquareFaces);
+        QCOMPARE(soup.faceCount(), kSquareFaces.size());
+        for (size_t i = 0; i < kSquareFaces.size(); ++i)
+            QVERIFY(std::equal(kSquareFaces[i].begin(), kSquareFaces[i].end(), soup.face(i).begin(),
+                               soup.face(i).end()));
         for (size_t i = 0; i < kSquare.size(); ++i)
             QVERIFY2(soup.points[i] == kSquare[i], qPrintable(QString("vertex %1").arg(i)));
         ImportReport report;
@@ -446,9 +449,9 @@ private slots:
             if (!statedCounts(path, vertices, faces)) continue;
             const PolygonSoup soup = readPolygonSoup(path);
             if (vertices >= 0) QCOMPARE(int64_t(soup.points.size()), vertices);
-            QCOMPARE(int64_t(soup.faces.size()), faces);
+            QCOMPARE(int64_t(soup.faceCount()), faces);
             size_t triangles = 0;
-            for (const auto& f : soup.faces) triangles += f.size() - 2;
+            for (size_t i = 0; i < soup.faceCount(); ++i) triangles += soup.face(i).size() - 2;
             ImportReport report;
             const ClothMesh m = importMesh(path, report);
             if (m.n_vertices() != soup.points.size() || m.n_faces() != triangles)
