@@ -170,10 +170,10 @@ CameraState frontCamera() {
 }
 
 // 500 screen samples from the waist to the hem, slightly curved, in a 1000 x 800 viewport.
-std::vector<std::array<double, 2>> strokeAcrossTheSkirt() {
+std::vector<std::array<double, 2>> strokeAcrossTheSkirt(int points = 500) {
     std::vector<std::array<double, 2>> s;
-    for (int i = 0; i < 500; ++i) {
-        const double t = i / 499.0;
+    for (int i = 0; i < points; ++i) {
+        const double t = i / double(points - 1);
         s.push_back({500 + 40 * std::sin(3 * t), 200 + 420 * t});
     }
     return s;
@@ -198,6 +198,20 @@ static void BM_ProjectStroke500(benchmark::State& state) {
     state.counters["hits"] = double(hits);
 }
 BENCHMARK(BM_ProjectStroke500)->Unit(benchmark::kMillisecond);
+
+// Issue 28: the same stroke as a million screen points (a file or a tablet could give one).
+static void BM_ProjectStrokeMillion(benchmark::State& state) {
+    const ClothMesh m = makeDefaultSkirt().mesh;
+    const TriangleBvh bvh(m);
+    const auto screen = strokeAcrossTheSkirt(1000000);
+    size_t hits = 0;
+    for (auto _ : state) {
+        hits = projectScreenStroke(bvh, frontCamera(), 1000, 800, screen).points.size();
+        benchmark::DoNotOptimize(hits);
+    }
+    state.counters["hits"] = double(hits);
+}
+BENCHMARK(BM_ProjectStrokeMillion)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // Baseline for the projection: the same 500 rays tested against every triangle.
 static void BM_ProjectStroke500BruteForce(benchmark::State& state) {
