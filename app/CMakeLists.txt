@@ -30,6 +30,7 @@ target_link_libraries(drapery_cli_lib PUBLIC drapery_commands drapery_resources 
 
 add_library(drapery_app_lib STATIC main_window.cpp main_window.h gl_format.h
   mesh_dialogs.cpp mesh_dialogs.h
+  import_options.cpp import_options.h
   background_jobs.cpp background_jobs.h document_menus.cpp document_menus.h
   image_export.cpp image_export.h sketch_import.cpp sketch_import.h
   simulation_controller.cpp simulation_controller.h recovery.cpp recovery.h

@@ -58,6 +58,8 @@ const char* kUsageText =
     "usage: drapery-cli VERB INPUT [-o OUTPUT] [options] [--json]\n"
     "\n"
     "INPUT is a mesh (.obj .ply .off .stl .om), a .drapery project, or default[:skirt|curtain].\n"
+    "Any verb: --up +x|-x|+y|-y|+z|-z names the axis a mesh file is up along (default +y; it is\n"
+    "turned to +Y, Drapery's up).\n"
     "\n"
     "verbs:\n"
     "  info INPUT [--json]                 counts, boundary loops, bounding box, edge lengths\n"
@@ -146,7 +148,8 @@ const std::set<std::string> kValueOptions = {"-o",
                                              "--min-length",
                                              "--units",
                                              "--thickness",
-                                             "--self-collision"};
+                                             "--self-collision",
+                                             "--up"};
 
 Args parseArgs(int argc, char** argv) {
     Args a;
@@ -183,8 +186,21 @@ void checkFlags(const Args& a, std::initializer_list<const char*> allowed) {
         if (!ok.count(f)) throw UsageError("unknown option " + f + " for '" + a.verb + "'");
 }
 
-ProjectData loadInput(const std::string& input) {
+// INPUT as a document; --up names the axis an imported mesh is up along (turned to +Y).
+ProjectData loadInput(const Args& a) {
+    const std::string& input = a.input;
     if (input.empty()) throw UsageError("no INPUT given");
+    UpAxis up;
+    if (a.values.count("--up")) {
+        const auto parsed = parseUpAxis(a.values.at("--up"));
+        if (!parsed)
+            throw UsageError("--up must be +x, -x, +y, -y, +z or -z (got '" + a.values.at("--up") +
+                             "')");
+        if (input.rfind("default", 0) == 0 || isProjectPath(input))
+            throw UsageError("--up turns an imported mesh; " + input +
+                             " is a project, already up along +Y");
+        up = *parsed;
+    }
     if (input == "default" || input.rfind("default:", 0) == 0) {
         const std::string name = input == "default" ? "skirt" : input.substr(8);
         return loadEmbeddedModel(QString::fromStdString(name));
@@ -205,7 +221,7 @@ ProjectData loadInput(const std::string& input) {
     }
     ImportReport report;
     std::string units;
-    ProjectData data = importAsProject(input, report, units);
+    ProjectData data = importAsProject(input, report, units, {}, up);
     for (const auto& r : report.repairs) std::cerr << "drapery-cli: repaired: " << r << "\n";
     if (data.state.cloth.metresPerUnit != 1.0)
         std::cerr << "drapery-cli: " << units << " (--units changes it)\n";
@@ -298,7 +314,7 @@ void printJson(const QJsonObject& o) {
 
 int cmdInfo(const Args& a) {
     checkFlags(a, {"--json"});
-    const ProjectData data = loadInput(a.input);
+    const ProjectData data = loadInput(a);
     const MeshStats s = computeStats(data.mesh);
     if (a.flag("--json")) {
         printJson(QJsonObject{{"vertices", qint64(s.vertices)},
@@ -331,7 +347,7 @@ int cmdInfo(const Args& a) {
 
 int cmdConvert(const Args& a) {
     checkFlags(a, {"--ascii", "--json"});
-    const ProjectData data = loadInput(a.input);
+    const ProjectData data = loadInput(a);
     writeOutput(a.output, data, a.flag("--ascii"));
     if (a.flag("--json"))
         printJson(QJsonObject{{"output", QString::fromStdString(a.output)},
@@ -356,7 +372,7 @@ int cmdRemesh(const Args& a) {
     if (a.values.count("--edge-length") && a.values.count("--target-faces"))
         throw UsageError("give --edge-length or --target-faces, not both");
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
-    ProjectData data = loadInput(a.input);
+    ProjectData data = loadInput(a);
     RemeshParams p;
     p.edgeLength = numberOption(a, "--edge-length", 0, 1e-12, 1e12);
     p.targetFaces = size_t(numberOption(a, "--target-faces", 0, 1, 2e7));
@@ -384,7 +400,7 @@ int cmdSmooth(const Args& a) {
     checkFlags(a, {"--json", "--ascii", "--cotangent"});
     checkValues(a, {"--iterations", "--lambda", "--mu"});
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
-    ProjectData data = loadInput(a.input);
+    ProjectData data = loadInput(a);
     SmoothParams p;
     p.iterations = int(numberOption(a, "--iterations", p.iterations, 0, 10000));
     p.lambda = numberOption(a, "--lambda", p.lambda, -10, 10);
@@ -405,7 +421,7 @@ int cmdFold(const Args& a) {
     checkValues(a, {"--stroke", "--height", "--width", "--profile", "--taper"});
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
     if (!a.values.count("--stroke")) throw UsageError("fold needs --stroke STROKE.json");
-    ProjectData data = loadInput(a.input);
+    ProjectData data = loadInput(a);
     const StrokeFile strokeFile = readStrokeFile(a.values.at("--stroke"));
     FoldParams p;
     p.convex = !a.flag("--concave");
@@ -534,7 +550,7 @@ int cmdImportSketch(const Args& a) {
     if (a.values.count("--camera") && a.values.count("--view"))
         throw UsageError("give --camera or --view, not both");
 
-    ProjectData data = loadInput(a.input);
+    ProjectData data = loadInput(a);
     const auto [vw, vh] = sizeOption(a, "--viewport", {ex.width, ex.height});
     const double aspect = double(vw) / vh;
     CameraState camera;
@@ -619,7 +635,7 @@ int cmdSimulate(const Args& a) {
                     "--friction", "--gravity", "--wind", "--turbulence", "--body", "--ground",
                     "--units", "--thickness", "--self-collision"});
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
-    ProjectData data = loadInput(a.input);
+    ProjectData data = loadInput(a);
     ClothParams& p = data.state.cloth;
     const int steps = int(paramOption(a, clothParam("steps"), p.steps));
     for (const ClothParamSpec& spec : clothParamTable())
@@ -706,7 +722,7 @@ int cmdErase(const Args& a) {
     if (a.output.empty()) throw UsageError("no output given (-o OUTPUT)");
     if (a.values.count("--faces") + a.values.count("--sphere") + a.values.count("--lasso") != 1)
         throw UsageError("erase needs exactly one of --faces, --sphere or --lasso");
-    ProjectData data = loadInput(a.input);
+    ProjectData data = loadInput(a);
     std::vector<int> faces;
     if (a.values.count("--faces")) {
         const std::string path = a.values.at("--faces");
@@ -796,7 +812,7 @@ int cmdRender(const Args& a) {
     if (!svg && !qobject_cast<QApplication*>(QCoreApplication::instance()))
         throw InvalidInputError("render needs a display for OpenGL; run it under xvfb-run");
     const auto [width, height] = sizeOption(a, "--size", {1600, 1200}, 8192);
-    ProjectData data = loadInput(a.input);
+    ProjectData data = loadInput(a);
     RenderSettings& r = data.state.render;
     if (a.values.count("--style")) {
         const std::string style = a.values.at("--style");

@@ -33,6 +33,7 @@
 #include "geometry/mesh_quality.h"
 #include "geometry_commands.h"
 #include "image_export.h"
+#include "import_options.h"
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
@@ -247,6 +248,13 @@ void MainWindow::createFileMenu() {
         if (maybeSave()) openFile(path);
     });
     file->addAction(tr("&Import Mesh…"), QKeySequence("Ctrl+I"), this, &MainWindow::importDialog);
+    QAction* ask = file->addAction(tr("Ask Import &Options"));
+    ask->setObjectName("AskImportOptions");
+    ask->setCheckable(true);
+    ask->setChecked(askOnImport());
+    ask->setToolTip(tr("Ask for a mesh file's up axis and units when it is imported"));
+    connect(ask, &QAction::toggled, this,
+            [](bool on) { rememberImportChoice(rememberedImportChoice(), on); });
     file->addSeparator();
     file->addAction(tr("Import S&ketch Image…"), QKeySequence("Ctrl+Shift+I"), this, [this] {
         const QString path = QFileDialog::getOpenFileName(
@@ -294,6 +302,22 @@ void MainWindow::createMeshMenu() {
     meshMenu->addAction(tr("&Remesh…"), QKeySequence("Ctrl+R"), m_mesh, remeshDialog);
     meshMenu->addAction(tr("&Smooth…"), QKeySequence("Ctrl+Shift+S"), m_mesh,
                         &MeshActions::smoothDialog);
+    // Turning a mesh that came in lying down (another tool's Z up): quarter turns, undoable.
+    QMenu* orient = meshMenu->addMenu(tr("&Orient"));
+    const struct {
+        const char* name;
+        Axis axis;
+    } axes[] = {{"X", Axis::X}, {"Y", Axis::Y}, {"Z", Axis::Z}};
+    for (const auto& a : axes)
+        for (int turns : {1, -1}) {
+            QAction* act = orient->addAction(
+                tr("Turn %1° about %2").arg(turns > 0 ? "+90" : "−90").arg(a.name));
+            act->setObjectName(QString("Orient%1%2").arg(a.name).arg(turns > 0 ? "Plus" : "Minus"));
+            const Axis axis = a.axis;
+            connect(act, &QAction::triggered, m_mesh, [this, axis, turns] {
+                if (m_mesh->orient(axis, turns)) m_view->fitToView();
+            });
+        }
     m_smoothBrushAction = addToolAction(
         meshMenu, tr("Smoothing &Brush"), "SmoothBrush", "M", ToolId::SmoothBrush,
         tr("Smooth the cloth where you drag (M); [ and ] set the brush size, Shift "
@@ -477,7 +501,26 @@ bool MainWindow::openFile(const QString& path) {
     } catch (const std::exception& e) {
         return openFailed(path, e.what(), false);
     }
+    if (opened.path.isEmpty() && !chooseImportOptions(path, opened)) return false;
     landOpened(path, std::move(opened), m_modalDialogs);
+    return true;
+}
+
+bool MainWindow::chooseImportOptions(const QString& path, Document::Opened& opened) {
+    ImportChoice choice = rememberedImportChoice();
+    if (m_modalDialogs && askOnImport()) {
+        ImportOptionsDialog dialog(QFileInfo(path).fileName(), opened.data.mesh, choice, this);
+        if (dialog.exec() != QDialog::Accepted) {
+            statusBar()->showMessage(tr("Import of %1 cancelled").arg(QFileInfo(path).fileName()),
+                                     5000);
+            return false;
+        }
+        choice = dialog.choice();
+        rememberImportChoice(choice, !dialog.dontAskAgain());
+        if (QAction* ask = findChild<QAction*>("AskImportOptions"))
+            ask->setChecked(!dialog.dontAskAgain());
+    }
+    applyImportChoice(opened, choice);
     return true;
 }
 
@@ -512,6 +555,14 @@ bool MainWindow::openInBackground(const QString& path) {
             throw InvalidInputError(
                 "the document was edited while the file was read; open it again to replace it");
         const bool dialogs = m_modalDialogs;
+        if (opened->path.isEmpty() && dialogs && askOnImport()) {
+            // The import options are asked once the job has ended (no dialog inside finish).
+            QTimer::singleShot(0, this, [this, path, opened] {
+                if (chooseImportOptions(path, *opened)) landOpened(path, std::move(*opened), true);
+            });
+            return {nullptr, QString()};
+        }
+        if (opened->path.isEmpty()) applyImportChoice(*opened, rememberedImportChoice());
         landOpened(path, std::move(*opened), false);
         if (dialogs) QTimer::singleShot(0, this, [this] { m_mesh->offerRemeshIfPoor(true); });
         return {nullptr, QString()};

@@ -114,6 +114,9 @@ private slots:
 
 private:
     bool openInBackground(const QString& path);
+    // For an imported mesh: asks (modal, unless turned off) or takes the remembered up axis and
+    // unit, and applies them; false when the user cancels.
+    bool chooseImportOptions(const QString& path, Document::Opened& opened);
     // Makes the document what was read, with the status line and (dialogs) the repairs and the
     // remesh offer.
     void landOpened(const QString& path, Document::Opened opened, bool dialogs);

@@ -43,6 +43,20 @@ bool MeshActions::smooth(const SmoothParams& params) {
     }
 }
 
+bool MeshActions::orient(Axis axis, int quarterTurns) {
+    if (m_simulation && m_simulation->running()) {
+        emit failed(tr("Cannot orient"), tr("Stop the simulation first"));
+        return false;
+    }
+    try {
+        m_doc->undoStack()->push(makeOrientCommand(m_doc, axis, quarterTurns).release());
+        return true;
+    } catch (const std::exception& e) {
+        emit failed(tr("Cannot orient"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
 void MeshActions::remeshDialog() {
     RemeshDialog dialog(m_doc->mesh(), m_window);
     if (dialog.exec() == QDialog::Accepted) remesh(dialog.params());
@@ -58,14 +72,21 @@ void MeshActions::offerRemeshIfPoor(bool modal) {
     const MeshQuality q = measureQuality(m_doc->mesh(), stats.meanEdgeLength);
     const bool poor = q.shareAngleAbove20 < 0.9 || q.shareInRange < 0.6;
     if (!poor || !modal) return;
+    // Offered at a resolution fit for simulation, never coarser than the mesh is.
+    const RemeshParams params = simulationRemeshParams(m_doc->mesh());
+    const double vertices = faceCountForEdgeLength(m_doc->mesh(), params.edgeLength) / 2;
+    const double metres = params.edgeLength * m_doc->state().cloth.metresPerUnit;
     const auto answer = QMessageBox::question(
         m_window, tr("Remesh for simulation?"),
         tr("This mesh has %1% of its triangles with an angle under 20° and %2% of its edges far "
            "from the mean length, which makes the cloth simulation and fold building less "
-           "stable.\n\nRemesh it now to even triangles (one undoable step)?")
+           "stable.\n\nRemesh it now to even triangles, about %3 vertices at an edge length of "
+           "%4 cm (one undoable step)?")
             .arg(int(std::round((1 - q.shareAngleAbove20) * 100)))
-            .arg(int(std::round((1 - q.shareInRange) * 100))));
-    if (answer == QMessageBox::Yes) remesh(RemeshParams{});
+            .arg(int(std::round((1 - q.shareInRange) * 100)))
+            .arg(int(std::round(std::max(vertices, double(stats.vertices)) / 10) * 10))
+            .arg(metres * 100, 0, 'g', 3));
+    if (answer == QMessageBox::Yes) remesh(params);
 }
 
 }  // namespace drapery

@@ -5,6 +5,7 @@
 
 #include <QObject>
 
+#include "geometry/orient.h"
 #include "geometry/remeshing.h"
 #include "geometry/smoothing.h"
 
@@ -30,6 +31,8 @@ public:
     void cancelRemesh();
     // One undo step; false, with failed(), when the parameters are refused.
     bool smooth(const SmoothParams& params);
+    // Mesh → Orient: the document turned by quarterTurns × 90° about `axis`, one undo step.
+    bool orient(Axis axis, int quarterTurns);
     void remeshDialog();
     void smoothDialog();
     // Asks (modal only) whether to remesh a mesh with many thin or uneven triangles.

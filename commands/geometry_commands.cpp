@@ -2,6 +2,7 @@
 
 #include "errors.h"
 #include "geometry/intersections.h"
+#include "settings_commands.h"
 
 namespace drapery {
 
@@ -60,6 +61,20 @@ std::unique_ptr<QUndoCommand> makeSmoothCommand(Document* doc, const SmoothParam
     keepFromCrossing(doc->mesh(), after);
     return std::make_unique<SetPositionsCommand>(doc, QObject::tr("Smooth"), positions(doc->mesh()),
                                                  std::move(after), bakedFolds(*doc, "smoothing"));
+}
+
+std::unique_ptr<QUndoCommand> makeOrientCommand(Document* doc, Axis axis, int quarterTurns) {
+    if (((quarterTurns % 4) + 4) % 4 == 0)
+        throw InvalidInputError("a turn of a whole number of full turns changes nothing");
+    OrientedDocument o = orientDocument(doc->mesh(), doc->state(), axis, quarterTurns);
+    const char* names[] = {"X", "Y", "Z"};
+    auto step = std::make_unique<QUndoCommand>(
+        QObject::tr("Orient (%1° about %2)").arg(quarterTurns * 90).arg(names[int(axis)]));
+    new ReplaceMeshCommand(doc, step->text(), takeSnapshot(doc->mesh()), std::move(o.mesh),
+                           std::move(o.folds), step.get());
+    new SetCollidersCommand(doc, step->text(), std::move(o.colliders), step.get());
+    new SetBookmarksCommand(doc, step->text(), std::move(o.bookmarks), step.get());
+    return step;
 }
 
 }  // namespace drapery

@@ -14,6 +14,7 @@ add_library(drapery_core STATIC
   geometry/mesh_quality.cpp geometry/mesh_quality.h
   geometry/line_art.cpp geometry/line_art.h
   geometry/shadows.cpp geometry/shadows.h
+  geometry/orient.cpp geometry/orient.h
   sketch/stroke.cpp sketch/stroke.h
   sketch/sketch_image.cpp sketch/sketch_image.h
   folds/fold_builder.cpp folds/fold_builder.h

@@ -174,6 +174,9 @@ struct ProjectState {
     std::vector<CameraBookmark> bookmarks;
     RenderSettings render;
     SketchOverlay overlay;
+    // The axis the mesh file was up along when it was imported ("+y": Drapery's own; the mesh
+    // was turned to +Y on import). Recorded for the user; nothing reads it back.
+    std::string importedUp = "+y";
     bool operator==(const ProjectState&) const = default;
 };
 

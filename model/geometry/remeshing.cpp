@@ -1373,6 +1373,14 @@ double faceCountForEdgeLength(const ClothMesh& mesh, double L) {
     return surfaceArea(mesh) / (std::sqrt(3.0) / 4.0 * mean * mean);
 }
 
+RemeshParams simulationRemeshParams(const ClothMesh& mesh) {
+    RemeshParams p;
+    // A closed-ish triangulation has about twice as many faces as vertices.
+    const double fit = edgeLengthForFaceCount(mesh, 2 * kSimulationVertices);
+    p.edgeLength = std::min(fit, computeStats(mesh).meanEdgeLength);
+    return p;
+}
+
 double resolveEdgeLength(const ClothMesh& mesh, const RemeshParams& params) {
     if (!(params.edgeLength >= 0))
         throw InvalidInputError("the target edge length must be a positive number");

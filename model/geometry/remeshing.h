@@ -51,6 +51,11 @@ double edgeLengthForFaceCount(const ClothMesh& mesh, size_t faces);
 // About how many faces a remesh at target L makes: the area over equilateral triangles of the
 // remesh's typical mean edge, 1.045 L (the skirt at its mean length: 12,470 for 12,544 made).
 double faceCountForEdgeLength(const ClothMesh& mesh, double L);
+// A resolution fit for simulating the mesh: the edge length that gives about 6000 vertices for its
+// area (the paper's models have about 6,000), and never a coarser mesh than it is (the mean edge
+// length at most). What the editor offers an imported mesh of poor triangles.
+inline constexpr size_t kSimulationVertices = 6000;
+RemeshParams simulationRemeshParams(const ClothMesh& mesh);
 // The resolved target length for these parameters on this mesh.
 double resolveEdgeLength(const ClothMesh& mesh, const RemeshParams& params);
 

@@ -13,6 +13,7 @@
 #include "cloth_param_table.h"
 #include "errors.h"
 #include "folds/fold_builder.h"
+#include "geometry/orient.h"
 #include "io/atomic_file.h"
 #include "io/mesh_binary.h"
 #include "mesh/mesh_stats.h"
@@ -179,6 +180,7 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
                   {"camera", cameraObject(s.camera)},
                   {"bookmarks", bookmarks},
                   {"render", render}};
+    if (s.importedUp != "+y") m["importedUp"] = QString::fromStdString(s.importedUp);
     if (hasThumbnail) m["thumbnail"] = "thumbnail.png";
     if (!s.overlay.empty()) {
         const OverlayPlacement& p = s.overlay.placement;
@@ -545,6 +547,10 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what,
 
     ProjectData out;
     ProjectState& s = out.state;
+    s.importedUp = r.string(m, "importedUp", "", "+y");
+    if (!parseUpAxis(s.importedUp))
+        r.fail("importedUp", "must be one of +x, -x, +y, -y, +z, -z, not '" + s.importedUp + "'");
+    s.importedUp = parseUpAxis(s.importedUp)->name();
     const QJsonObject cloth = r.object(m, "cloth", "");
     ClothParams& p = s.cloth;
     const QString cp = "cloth";
@@ -749,8 +755,10 @@ ProjectData loadProject(const std::string& path, const ImportProgress& progress)
 }
 
 ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units,
-                            const ImportProgress& progress) {
+                            const ImportProgress& progress, const UpAxis& up) {
     ProjectData data{importMesh(path, report, progress), {}};
+    if (up.turns() != 0) turnMesh(data.mesh, up.turnAxis(), up.turns());
+    data.state.importedUp = up.name();
     // Garment tools export in millimetres or centimetres as often as in metres; simulated as
     // metres, a 1700 mm dress would be a 1.7 km one falling in slow motion.
     const MeshStats stats = computeStats(data.mesh);

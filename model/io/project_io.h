@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "geometry/orient.h"
 #include "io/mesh_io.h"
 #include "mesh/cloth_mesh.h"
 #include "project_state.h"
@@ -41,9 +42,9 @@ bool isProjectPath(const std::string& path);
 
 // A mesh file imported as a new project: the mesh (importMesh, repairs in `report`) and a default
 // project state whose mesh unit is guessed from the size (guessLengthUnit); `units` says which
-// unit and why, for the user.
+// unit and why, for the user. A file up along `up` is turned so that it is up along +Y.
 ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units,
-                            const ImportProgress& progress = {});
+                            const ImportProgress& progress = {}, const UpAxis& up = {});
 
 // The JSON halves, exposed for the CLI's camera files and for tests.
 // The JSON object `json` holds; throws FileFormatError naming `what` and either where the JSON

@@ -283,6 +283,31 @@ private slots:
         QCOMPARE(json(cli({"info", "default:curtain", "--json"}).out)["boundaryLoops"].toInt(), 1);
     }
 
+    void upAxisTurnsAnImportedMesh() {
+        // A skirt exported Z up (as many tools write garments) comes back Y up with --up +z,
+        // the axis recorded in the project; a bad axis, or --up on a project, is a usage error.
+        QTemporaryDir dir;
+        const ClothMesh skirt = makeDefaultSkirt().mesh;
+        ClothMesh lying = skirt;
+        turnMesh(lying, Axis::X, 1);  // +Y to +Z
+        const std::string obj = dir.filePath("zup.obj").toStdString();
+        exportMesh(lying, obj);
+        const std::string proj = dir.filePath("back.drapery").toStdString();
+        const Run r = cli({"convert", obj, "--up", "+z", "-o", proj});
+        QVERIFY2(r.status == 0, r.err.c_str());
+        const ProjectData back = loadProject(proj);
+        QCOMPARE(back.state.importedUp, std::string("+z"));
+        const MeshStats a = computeStats(skirt), b = computeStats(back.mesh);
+        // (within the OBJ writer's rounding)
+        QVERIFY((a.bboxMin - b.bboxMin).norm() < 1e-6 && (a.bboxMax - b.bboxMax).norm() < 1e-6);
+        const Run bad = cli({"info", obj, "--up", "w"});
+        QCOMPARE(bad.status, 2);
+        QVERIFY2(
+            bad.err.find("--up must be +x, -x, +y, -y, +z or -z (got 'w')") != std::string::npos,
+            bad.err.c_str());
+        QCOMPARE(cli({"info", proj, "--up", "z"}).status, 2);
+    }
+
     void aDamagedProjectNamesItsBackup() {
         // The second save keeps the first as c.drapery~; with c.drapery cut short, the CLI
         // names the backup and opens it as INPUT.

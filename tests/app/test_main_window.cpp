@@ -45,7 +45,9 @@
 #include "folds/fold_builder.h"
 #include "geometry/camera.h"
 #include "geometry/line_art.h"
+#include "geometry/orient.h"
 #include "gl_format.h"
+#include "import_options.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
 #include "main_window.h"
@@ -1751,6 +1753,46 @@ private slots:
         QVERIFY2(w.saveTo(path), qPrintable(w.lastError()));
         QVERIFY2(w.openFile(path), qPrintable(w.lastError()));
         QCOMPARE(doc->mesh().pinnedCount(), pins0 + 3);
+    }
+
+    void importOptionsAndOrient() {
+        // A skirt written Z up: the import step guesses +Z from its hem and, with the choice
+        // remembered (dialogs are off here), imports it standing; Mesh → Orient turns it back
+        // down and up as undoable steps.
+        QTemporaryDir dir;
+        auto window = shownWindow("curtain");
+        QVERIFY(window);
+        MainWindow& w = *window;
+        Document* doc = w.document();
+        const ClothMesh skirt = makeDefaultSkirt().mesh;
+        ClothMesh lying = skirt;
+        turnMesh(lying, Axis::X, 1);
+        const QString path = dir.filePath("lying.obj");
+        exportMesh(lying, path.toStdString());
+
+        ImportOptionsDialog dialog("lying.obj", lying, ImportChoice{});
+        auto* up = dialog.findChild<QComboBox*>("ImportUp");
+        QVERIFY(up);
+        QCOMPARE(up->currentData().toString(), QString("+z"));
+        QCOMPARE(dialog.choice().up.name(), std::string("+z"));
+        QVERIFY(dialog.choice().unit == nullptr);  // from its size
+
+        rememberImportChoice(ImportChoice{*parseUpAxis("+z"), nullptr}, true);
+        QVERIFY2(w.openFile(path), qPrintable(w.lastError()));
+        QCOMPARE(doc->state().importedUp, std::string("+z"));
+        const MeshStats a = computeStats(skirt), b = computeStats(doc->mesh());
+        QVERIFY((a.bboxMin - b.bboxMin).norm() < 1e-6 && (a.bboxMax - b.bboxMax).norm() < 1e-6);
+        rememberImportChoice(ImportChoice{}, true);
+
+        QAction* turn = w.findChild<QAction*>("OrientXPlus");
+        QVERIFY(turn);
+        const MeshSnapshot standing = takeSnapshot(doc->mesh());
+        turn->trigger();
+        QCOMPARE(doc->undoStack()->text(doc->undoStack()->index() - 1),
+                 QString("Orient (90° about X)"));
+        QVERIFY(guessUpAxis(doc->mesh())->name() == "+z");
+        doc->undoStack()->undo();
+        QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), standing));
     }
 
     void largeFilesOpenInTheBackground() {

@@ -9,9 +9,11 @@
 
 #include "cloth_param_table.h"
 #include "default_models.h"
+#include "default_project.h"
 #include "errors.h"
 #include "fold_commands.h"
 #include "folds/eraser.h"
+#include "geometry/camera.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
 #include "geometry_commands.h"
@@ -473,6 +475,67 @@ private slots:
         QVERIFY_THROWS_EXCEPTION(InvalidInputError,
                                  SetPositionsCommand(&doc, "x", {Vec3(0, 0, 0)}, {Vec3(0, 0, 0)}));
         QCOMPARE(doc.undoStack()->count(), 0);
+    }
+
+    // Mesh → Orient: the cloth, its folds, its bodies (not the floor) and the bookmarks turn about
+    // the cloth's centre as one step; undo restores every value bit for bit.
+    void orientTurnsTheWholeDocument() {
+        Document doc;
+        ProjectData d = makeDefaultProject("skirt");
+        Collider floor;
+        floor.type = ColliderType::Plane;
+        floor.a = Vec3(0, -0.1, 0);
+        floor.b = Vec3(0, 1, 0);
+        d.state.colliders.push_back(floor);
+        CameraBookmark mark;
+        mark.camera.position = Vec3(0, 1, 3);
+        mark.camera.focalPoint = Vec3(0, 1, 0);
+        d.state.bookmarks.push_back(mark);
+        doc.reset(d.mesh, d.state, QString());
+        const CameraState front = fitCamera(doc.mesh());
+        const std::vector<Vec3> stroke =
+            projectScreenStroke(TriangleBvh(doc.mesh()), front, 800, 600,
+                                {{380, 250}, {400, 330}, {420, 410}})
+                .points;
+        doc.undoStack()->push(makeSketchFoldCommand(&doc, stroke, FoldParams{}).release());
+        QCOMPARE(doc.state().folds.size(), size_t(1));
+        const MeshSnapshot before = takeSnapshot(doc.mesh());
+        const ProjectState stateBefore = doc.state();
+        const size_t pinsBefore = doc.mesh().pinnedCount();
+        const MeshStats stats = computeStats(doc.mesh());
+        const Vec3 c = 0.5 * (stats.bboxMin + stats.bboxMax);
+        const auto turned = [&](const Vec3& p) { return c + quarterTurn(p - c, Axis::X, 1); };
+
+        test::UndoCheck check;
+        QVERIFY(
+            test::checkRedoUndoRedo(doc, makeOrientCommand(&doc, Axis::X, 1).release(), &check));
+        QCOMPARE(doc.undoStack()->text(doc.undoStack()->index() - 1),
+                 QString("Orient (90° about X)"));
+        for (auto v : doc.mesh().vertices()) {
+            QVERIFY((doc.mesh().point(v) - turned(before.points[size_t(v.idx())])).norm() < 1e-12);
+            QVERIFY((doc.mesh().rest(v) - turned(before.rest[size_t(v.idx())])).norm() < 1e-12);
+        }
+        QCOMPARE(doc.mesh().pinnedCount(), pinsBefore);
+        const Fold& f = doc.state().folds[0];
+        QVERIFY(f.editable());
+        QVERIFY((f.stroke[0] - turned(stateBefore.folds[0].stroke[0])).norm() < 1e-12);
+        QVERIFY((f.normals[0] - quarterTurn(stateBefore.folds[0].normals[0], Axis::X, 1)).norm() <
+                1e-12);
+        for (size_t i = 0; i < stateBefore.colliders.size(); ++i) {
+            const Collider& was = stateBefore.colliders[i];
+            const Collider& is = doc.state().colliders[i];
+            if (was.type == ColliderType::Plane) {
+                QVERIFY(is == was);  // the floor stays
+            } else {
+                QVERIFY((is.a - turned(was.a)).norm() < 1e-12);
+            }
+        }
+        QVERIFY((doc.state().bookmarks[0].camera.viewUp - Vec3(0, 0, 1)).norm() < 1e-12);
+        doc.undoStack()->undo();
+        QVERIFY(bitIdentical(takeSnapshot(doc.mesh()), before));
+        QVERIFY(doc.state() == stateBefore);
+        // A whole turn is refused.
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, makeOrientCommand(&doc, Axis::Y, 4));
     }
 
     void replaceMesh() {

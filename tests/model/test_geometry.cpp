@@ -13,6 +13,7 @@
 #include "geometry/intersections.h"
 #include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
+#include "geometry/orient.h"
 #include "geometry/remeshing.h"
 #include "geometry/shadows.h"
 #include "geometry/smoothing.h"
@@ -100,6 +101,56 @@ void checkQualityBars(const ClothMesh& input, double L, const char* what, double
 class TestGeometry : public QObject {
     Q_OBJECT
 private slots:
+    // Quarter turns permute and negate coordinates: four are the identity bit for bit, and the
+    // turn each up axis names takes it to +Y.
+    // The remesh an imported mesh is offered: about 6000 vertices for its area, never coarser.
+    void simulationResolutionIsNeverCoarser() {
+        const ClothMesh coarse = test::makeIcosphere(1, 0.4);  // 42 vertices
+        const RemeshParams p = simulationRemeshParams(coarse);
+        QVERIFY(p.edgeLength < computeStats(coarse).meanEdgeLength / 5);
+        const double vertices = faceCountForEdgeLength(coarse, p.edgeLength) / 2;
+        QVERIFY2(vertices > 0.8 * kSimulationVertices && vertices < 1.25 * kSimulationVertices,
+                 qPrintable(QString::number(vertices)));
+        const ClothMesh fine = test::makeGrid(150, 0.01);  // 22,801 vertices
+        QCOMPARE(simulationRemeshParams(fine).edgeLength, computeStats(fine).meanEdgeLength);
+    }
+
+    void quarterTurnsAreExact() {
+        const Vec3 p(0.1, -2.3e-7, 17.25);
+        for (Axis axis : {Axis::X, Axis::Y, Axis::Z}) {
+            Vec3 q = p;
+            for (int i = 0; i < 4; ++i) q = quarterTurn(q, axis, 1);
+            QCOMPARE(q, p);
+            QCOMPARE(quarterTurn(quarterTurn(p, axis, 1), axis, -1), p);
+            QCOMPARE(quarterTurn(p, axis, 2), quarterTurn(p, axis, -2));
+        }
+        QCOMPARE(quarterTurn(Vec3(0, 1, 0), Axis::X, 1), Vec3(0, 0, 1));  // right-handed
+        for (const UpAxis& up : allUpAxes()) {
+            Vec3 d(0, 0, 0);
+            d[int(up.axis)] = up.negative ? -1 : 1;
+            QCOMPARE(quarterTurn(d, up.turnAxis(), up.turns()), Vec3(0, 1, 0));
+            QCOMPARE(parseUpAxis(up.name())->name(), up.name());
+        }
+        QCOMPARE(parseUpAxis("Z")->name(), std::string("+z"));
+        QVERIFY(!parseUpAxis("w") && !parseUpAxis("") && !parseUpAxis("+-z"));
+    }
+
+    // A garment's largest opening (the skirt's hem) lies across its up axis, below the cloth:
+    // the default skirt turned each way is guessed as up along the axis it was turned to.
+    void upAxisIsGuessedFromTheOpenings() {
+        const ClothMesh skirt = makeDefaultSkirt().mesh;
+        QCOMPARE(guessUpAxis(skirt)->name(), std::string("+y"));
+        for (const UpAxis& up : allUpAxes()) {
+            ClothMesh m = skirt;
+            // The inverse of the turn that takes `up` to +Y takes +Y to `up`.
+            turnMesh(m, up.turnAxis(), -up.turns());
+            const auto guess = guessUpAxis(m);
+            QVERIFY2(guess && *guess == up,
+                     (up.name() + " guessed as " + (guess ? guess->name() : "nothing")).c_str());
+        }
+        QVERIFY(!guessUpAxis(test::makeIcosphere(2)));  // no opening, no guess
+    }
+
     void colliderSurfacesAreClosedAndOutward() {
         // Spheres and capsules: every point on the body, normals outward, every edge shared by
         // exactly two triangles (closed, manifold), and the enclosed volume the body's.
