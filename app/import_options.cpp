@@ -59,17 +59,18 @@ ImportOptionsDialog::ImportOptionsDialog(const QString& fileName, const ClothMes
     m_up->setObjectName("ImportUp");
     m_unit->addItem(tr("From its size: %1").arg(sized.name), QString());
     for (const LengthUnit& u : lengthUnits()) m_unit->addItem(u.name, QString(u.symbol));
-    if (remembered.unit) m_unit->setCurrentIndex(m_unit->findData(QString(remembered.unit->symbol)));
+    if (remembered.unit)
+        m_unit->setCurrentIndex(m_unit->findData(QString(remembered.unit->symbol)));
     m_unit->setObjectName("ImportUnit");
     m_dontAsk->setText(tr("Don't ask again (File → Ask Import Options brings it back)"));
 
     auto* form = new QFormLayout;
     form->addRow(tr("Up axis in the file:"), m_up);
-    auto* hint = new QLabel(
-        guess ? tr("Its largest opening (a hem or a waist) faces %1: up is probably %2.")
-                    .arg(QString::fromStdString(guess->name()).toUpper().mid(1),
-                         QString::fromStdString(guess->name()).toUpper())
-              : tr("No opening to tell by; Drapery is up along +Y."));
+    auto* hint =
+        new QLabel(guess ? tr("Its largest opening (a hem or a waist) faces %1: up is probably %2.")
+                               .arg(QString::fromStdString(guess->name()).toUpper().mid(1),
+                                    QString::fromStdString(guess->name()).toUpper())
+                         : tr("No opening to tell by; Drapery is up along +Y."));
     hint->setWordWrap(true);
     form->addRow(QString(), hint);
     form->addRow(tr("Units:"), m_unit);

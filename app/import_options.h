@@ -18,8 +18,8 @@ class QComboBox;
 namespace drapery {
 
 struct ImportChoice {
-    UpAxis up;                          // the axis the file is up along
-    const LengthUnit* unit = nullptr;   // null: guessed from the size
+    UpAxis up;                         // the axis the file is up along
+    const LengthUnit* unit = nullptr;  // null: guessed from the size
 };
 
 ImportChoice rememberedImportChoice();

@@ -12,16 +12,24 @@ Vec3 quarterTurn(const Vec3& v, Axis axis, int quarterTurns) {
     Vec3 p = v;
     for (int n = ((quarterTurns % 4) + 4) % 4; n > 0; --n) {
         switch (axis) {
-            case Axis::X: p = Vec3(p[0], -p[2], p[1]); break;
-            case Axis::Y: p = Vec3(p[2], p[1], -p[0]); break;
-            case Axis::Z: p = Vec3(-p[1], p[0], p[2]); break;
+            case Axis::X:
+                p = Vec3(p[0], -p[2], p[1]);
+                break;
+            case Axis::Y:
+                p = Vec3(p[2], p[1], -p[0]);
+                break;
+            case Axis::Z:
+                p = Vec3(-p[1], p[0], p[2]);
+                break;
         }
     }
     return p;
 }
 
 std::string UpAxis::name() const {
-    return std::string(negative ? "-" : "+") + (axis == Axis::X ? "x" : axis == Axis::Y ? "y" : "z");
+    return std::string(negative ? "-" : "+") + (axis == Axis::X   ? "x"
+                                                : axis == Axis::Y ? "y"
+                                                                  : "z");
 }
 
 Axis UpAxis::turnAxis() const {
@@ -31,9 +39,12 @@ Axis UpAxis::turnAxis() const {
 int UpAxis::turns() const {
     // +z → +y: -90° about x; -z: +90°; +x: +90° about z; -x: -90°; -y: 180° about x.
     switch (axis) {
-        case Axis::X: return negative ? -1 : 1;
-        case Axis::Y: return negative ? 2 : 0;
-        case Axis::Z: return negative ? 1 : -1;
+        case Axis::X:
+            return negative ? -1 : 1;
+        case Axis::Y:
+            return negative ? 2 : 0;
+        case Axis::Z:
+            return negative ? 1 : -1;
     }
     return 0;
 }

@@ -641,12 +641,18 @@ ClothSolver::ClothSolver(const ClothMesh& mesh, const ClothParams& params,
     m_thickness = params.thickness > 0 ? params.thickness : m_autoThickness;
     m_stats.thickness = m_thickness;
     m_self = SelfCollision(mesh, m_thickness);
-    m_lanes = std::make_unique<Lanes>(options.threads);
-    m_self.setLanes(m_lanes.get());
+    m_threads = options.threads;
+    if (params.selfCollision) ensureLanes();
     m_bodies = BodyContacts(mesh, colliders, m_colliders, m_thickness);
     chooseSubsteps();
     prepareProvot();
     m_stats.substepSweeps = m_substepSweeps;
+}
+
+void ClothSolver::ensureLanes() {
+    if (m_lanes) return;
+    m_lanes = std::make_unique<Lanes>(m_threads);
+    m_self.setLanes(m_lanes.get());
 }
 
 void ClothSolver::setParams(const ClothParams& params) {
@@ -655,6 +661,7 @@ void ClothSolver::setParams(const ClothParams& params) {
     const double unit = m_params.metresPerUnit;
     // Turned on mid-run: the first interval starts now.
     if (params.selfCollision && !m_params.selfCollision) {
+        ensureLanes();
         m_self.restart(m_x.data());
         m_substepsSinceCheck = 0;
     }

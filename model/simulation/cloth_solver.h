@@ -195,7 +195,10 @@ private:
     double m_meanArea = 1;
     double m_thickness = 0;
     double m_autoThickness = 0;  // a quarter of the mean edge: the thickness when params give 0
+    // The second thread, made when self-collision (all that runs in it) is first on.
     std::unique_ptr<Lanes> m_lanes;
+    int m_threads = 0;
+    void ensureLanes();
     SelfCollision m_self;
     BodyContacts m_bodies;
     std::vector<double> m_frameStart;  // positions at the frame's start (self-collision)
