@@ -278,8 +278,10 @@ double paramOption(const Args& a, const ClothParamSpec& spec, double def) {
     return *v;
 }
 
+// Every verb that reads an INPUT takes --up (loadInput) besides its own options.
 void checkValues(const Args& a, std::initializer_list<const char*> allowed) {
     std::set<std::string> ok(allowed.begin(), allowed.end());
+    ok.insert("--up");
     for (const auto& [k, v] : a.values)
         if (!ok.count(k)) throw UsageError("unknown option " + k + " for '" + a.verb + "'");
 }

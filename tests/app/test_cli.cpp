@@ -306,6 +306,12 @@ private slots:
             bad.err.find("--up must be +x, -x, +y, -y, +z or -z (got 'w')") != std::string::npos,
             bad.err.c_str());
         QCOMPARE(cli({"info", proj, "--up", "z"}).status, 2);
+        // Every verb that reads a mesh takes it.
+        const std::string remeshed = dir.filePath("r.drapery").toStdString();
+        const Run remesh =
+            cli({"remesh", obj, "--up", "+z", "--target-faces", "3000", "-o", remeshed});
+        QVERIFY2(remesh.status == 0, remesh.err.c_str());
+        QCOMPARE(loadProject(remeshed).state.importedUp, std::string("+z"));
     }
 
     void aDamagedProjectNamesItsBackup() {
