@@ -435,6 +435,14 @@ private slots:
                    "exactly %2")
                    .arg(1000 + kEncodedMeshHeader)
                    .arg(encodedMeshSize(claims, "m"));
+        // An overlay that inflates to 40 MB of zeros from a few kilobytes: refused by its ratio
+        // before inflating (it loaded before: its header is a real PNG's).
+        QTest::newRow("overlay bomb")
+            << qb(replaceEntry(
+                   good, "overlay.image",
+                   std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\0\x10\0\0\0\x10", 24) +
+                       std::string(size_t(40) << 20, '\0')))
+            << "'overlay.image' would inflate";
         QTest::newRow("two entries of one name")
             << qb(renameEntries(good, "overlay.image", "manifest.json"))
             << "two entries of one name";
