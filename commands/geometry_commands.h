@@ -22,9 +22,9 @@ std::unique_ptr<QUndoCommand> makeRemeshCommand(Document* doc, const ClothMesh& 
 // makes the Remesh command, or refuses when the cloth changed meanwhile. `report`, when given,
 // receives the remesher's figures in finish.
 Job makeRemeshJob(Document* doc, const RemeshParams& params, RemeshReport* report = nullptr);
-// Mesh → Orient: the whole document turned by quarterTurns × 90° about `axis` through the centre
-// of the cloth's box (orientDocument): mesh, folds, bodies (not planes) and bookmarks, as one
-// step. Its undo restores every value exactly (snapshots, not the inverse turn).
+// Mesh → Orient: the whole document turned by quarterTurns × 90° about `axis` through the
+// centre of the cloth's box (orientDocument): mesh, folds, bodies (not planes) and bookmarks,
+// as one step. Its undo restores every value exactly (snapshots, not the inverse turn).
 std::unique_ptr<QUndoCommand> makeOrientCommand(Document* doc, Axis axis, int quarterTurns);
 std::unique_ptr<QUndoCommand> makeSmoothCommand(Document* doc, const SmoothParams& params,
                                                 const std::vector<char>& selection = {});

@@ -477,8 +477,8 @@ private slots:
         QCOMPARE(doc.undoStack()->count(), 0);
     }
 
-    // Mesh → Orient: the cloth, its folds, its bodies (not the floor) and the bookmarks turn about
-    // the cloth's centre as one step; undo restores every value bit for bit.
+    // Mesh → Orient: the cloth, its folds, its bodies (not the floor) and the bookmarks turn
+    // about the cloth's centre as one step; undo restores every value bit for bit.
     void orientTurnsTheWholeDocument() {
         Document doc;
         ProjectData d = makeDefaultProject("skirt");
