@@ -48,6 +48,8 @@ find_package(benchmark REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 # CGAL's hole filling is the eraser benchmark's peer baseline (header-only; the benchmark only).
 find_package(CGAL REQUIRED)
+# glTF, FBX and COLLADA are read by assimp, in a process of its own (app/scene_reader_main.cpp).
+find_package(assimp 5.2 REQUIRED)
 
 set(CMAKE_AUTOMOC ON)
 set(CMAKE_AUTORCC ON)

@@ -44,5 +44,15 @@ target_link_libraries(drapery PRIVATE drapery_app_lib)
 add_executable(drapery-cli cli_main.cpp)
 target_link_libraries(drapery-cli PRIVATE drapery_cli_lib)
 
+# assimp runs in this process only (see its header): a crash there is a refused file, not a lost
+# session. It shares the stream's header and file helpers with the model.
+add_executable(drapery-scene-reader scene_reader_main.cpp)
+target_link_libraries(drapery-scene-reader PRIVATE drapery_core assimp::assimp)
+set_target_properties(drapery-scene-reader PROPERTIES AUTOMOC OFF AUTORCC OFF)
+# Every binary that imports a mesh needs the reader: build it with them.
+add_dependencies(drapery drapery-scene-reader)
+add_dependencies(drapery-cli drapery-scene-reader)
+
+install(TARGETS drapery-scene-reader RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/drapery)
 install(TARGETS drapery drapery-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${DRAPERY_MODELS} DESTINATION ${CMAKE_INSTALL_DATADIR}/drapery/models)

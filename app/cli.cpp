@@ -57,7 +57,9 @@ struct UsageError : std::runtime_error {
 const char* kUsageText =
     "usage: drapery-cli VERB INPUT [-o OUTPUT] [options] [--json]\n"
     "\n"
-    "INPUT is a mesh (.obj .ply .off .stl .om), a .drapery project, or default[:skirt|curtain].\n"
+    "INPUT is a mesh (.obj .ply .off .stl .om .gltf .glb .fbx .dae), a .drapery project, or\n"
+    "default[:skirt|curtain]. A glTF, FBX or COLLADA file's open meshes are the cloth, its\n"
+    "closed ones bodies.\n"
     "Any verb: --up +x|-x|+y|-y|+z|-z names the axis a mesh file is up along (default +y; it is\n"
     "turned to +Y, Drapery's up).\n"
     "\n"
@@ -191,7 +193,8 @@ ProjectData loadInput(const Args& a) {
     const std::string& input = a.input;
     if (input.empty()) throw UsageError("no INPUT given");
     UpAxis up;
-    if (a.values.count("--up")) {
+    const bool upGiven = a.values.count("--up") > 0;
+    if (upGiven) {
         const auto parsed = parseUpAxis(a.values.at("--up"));
         if (!parsed)
             throw UsageError("--up must be +x, -x, +y, -y, +z or -z (got '" + a.values.at("--up") +
@@ -221,10 +224,16 @@ ProjectData loadInput(const Args& a) {
     }
     ImportReport report;
     std::string units;
-    ProjectData data = importAsProject(input, report, units, {}, up);
+    // Without --up, a glTF, FBX or COLLADA file is turned from the axis it states.
+    ProjectData data = importAsProject(input, report, units, {},
+                                       upGiven ? std::optional<UpAxis>(up) : std::nullopt);
+    for (const auto& n : report.notes) std::cerr << "drapery-cli: " << n << "\n";
     for (const auto& r : report.repairs) std::cerr << "drapery-cli: repaired: " << r << "\n";
     if (data.state.cloth.metresPerUnit != 1.0)
         std::cerr << "drapery-cli: " << units << " (--units changes it)\n";
+    if (data.state.importedUp != "+y")
+        std::cerr << "drapery-cli: turned from " << data.state.importedUp
+                  << " up to +Y (--up changes it)\n";
     return data;
 }
 
@@ -233,7 +242,7 @@ void writeOutput(const std::string& path, const ProjectData& data, bool ascii) {
     if (lowerExtension(path) == ".drapery")
         saveProject(path, data.mesh, data.state);
     else
-        exportMesh(data.mesh, path, MeshExportOptions{!ascii});
+        exportMesh(data.mesh, path, MeshExportOptions{!ascii, data.state.cloth.metresPerUnit});
 }
 
 QJsonArray jsonVec(const Vec3& v) {

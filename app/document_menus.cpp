@@ -11,14 +11,26 @@
 #include "cloth_view.h"
 #include "document.h"
 #include "io/mesh_io.h"
+#include "io/scene_import.h"
 #include "settings_commands.h"
 #include "simulation/colliders.h"
 
 namespace drapery {
 
-namespace {
-const char* kMeshFilter = "Meshes (*.obj *.ply *.off *.stl *.om)";
-}  // namespace
+QString meshImportFilter() {
+    QStringList patterns;
+    for (const std::string& ext : supportedMeshExtensions())
+        patterns << "*" + QString::fromStdString(ext);
+    return QObject::tr("Meshes (%1)").arg(patterns.join(' '));
+}
+
+QString meshExportFilter() {
+    return QObject::tr(
+        "OBJ (*.obj);;glTF binary (*.glb);;glTF (*.gltf);;PLY (*.ply);;"
+        "OFF (*.off);;STL (*.stl);;OpenMesh (*.om)");
+}
+
+namespace {}  // namespace
 
 RenderActions::RenderActions(Document* doc, QMenu* menu, QWidget* dialogParent)
     : QObject(menu), m_doc(doc) {
@@ -182,7 +194,7 @@ void BodiesMenu::rebuild() {
     if (!colliders.empty()) addSeparator();
     addAction(tr("&Import Body Mesh…"), this, [this] {
         const QString path = QFileDialog::getOpenFileName(parentWidget(), tr("Import a body"),
-                                                          QString(), tr(kMeshFilter));
+                                                          QString(), meshImportFilter());
         if (!path.isEmpty()) importBody(path);
     });
 }
@@ -201,7 +213,19 @@ bool BodiesMenu::setBodyEnabled(int index, bool enabled) {
 bool BodiesMenu::importBody(const QString& path) {
     try {
         ImportReport report;
-        const ClothMesh body = importMesh(path.toStdString(), report);
+        const std::string file = path.toStdString();
+        ClothMesh body;
+        if (isSceneFile(file)) {
+            // A scene's closed meshes are its bodies; with none, all of it is the body.
+            const Scene scene = readScene(file);
+            const std::vector<MeshRole> roles = guessRoles(scene);
+            const bool closed =
+                std::find(roles.begin(), roles.end(), MeshRole::Body) != roles.end();
+            body = buildClothMesh(
+                mergedSoup(scene, roles, closed ? MeshRole::Body : MeshRole::Cloth), report);
+        } else {
+            body = importMesh(file, report);
+        }
         const MeshSnapshot s = takeSnapshot(body);
         Collider c;
         c.type = ColliderType::Mesh;

@@ -8,6 +8,10 @@
 
 namespace drapery {
 
+// File-dialog filters: every mesh format Drapery reads, one entry each it writes.
+QString meshImportFilter();
+QString meshExportFilter();
+
 class ClothView;
 class Document;
 

@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
     parser.setApplicationDescription("Sketch folds onto a 3D cloth model.");
     parser.addHelpOption();
     parser.addVersionOption();
-    parser.addPositionalArgument("file", "A .drapery project or a mesh (.obj .ply .off .stl .om).");
+    parser.addPositionalArgument(
+        "file", "A .drapery project or a mesh (.obj .ply .off .stl .om .gltf .glb .fbx .dae).");
     QCommandLineOption model("model", "Start on an embedded default model: skirt or curtain.",
                              "name", "skirt");
     parser.addOption(model);

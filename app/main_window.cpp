@@ -50,7 +50,6 @@
 namespace drapery {
 
 namespace {
-const char* kMeshFilter = "Meshes (*.obj *.ply *.off *.stl *.om)";
 const char* kProjectFilter = "Drapery projects (*.drapery)";
 }  // namespace
 
@@ -507,20 +506,32 @@ bool MainWindow::openFile(const QString& path) {
 }
 
 bool MainWindow::chooseImportOptions(const QString& path, Document::Opened& opened) {
-    ImportChoice choice = rememberedImportChoice();
+    ImportChoice choice = withFileFrame(opened, rememberedImportChoice());
     if (m_modalDialogs && askOnImport()) {
-        ImportOptionsDialog dialog(QFileInfo(path).fileName(), opened.data.mesh, choice, this);
+        ImportOptionsDialog dialog(QFileInfo(path).fileName(), opened, choice, this);
         if (dialog.exec() != QDialog::Accepted) {
             statusBar()->showMessage(tr("Import of %1 cancelled").arg(QFileInfo(path).fileName()),
                                      5000);
             return false;
         }
         choice = dialog.choice();
-        rememberImportChoice(choice, !dialog.dontAskAgain());
+        // What a file states of itself is not a preference for the next one.
+        ImportChoice remember = choice;
+        const ImportChoice before = rememberedImportChoice();
+        if (opened.scene && parseUpAxis(opened.scene->up)) remember.up = before.up;
+        if (opened.scene && opened.scene->metresPerUnit > 0 && !choice.unit)
+            remember.unit = before.unit;
+        rememberImportChoice(remember, !dialog.dontAskAgain());
         if (QAction* ask = findChild<QAction*>("AskImportOptions"))
             ask->setChecked(!dialog.dontAskAgain());
     }
-    applyImportChoice(opened, choice);
+    try {
+        applyImportChoice(opened, choice);  // may build a scene again in other roles
+    } catch (const std::exception& e) {
+        showError(tr("Cannot import %1").arg(QFileInfo(path).fileName()),
+                  QString::fromStdString(e.what()));
+        return false;
+    }
     return true;
 }
 
@@ -562,7 +573,8 @@ bool MainWindow::openInBackground(const QString& path) {
             });
             return {nullptr, QString()};
         }
-        if (opened->path.isEmpty()) applyImportChoice(*opened, rememberedImportChoice());
+        if (opened->path.isEmpty())
+            applyImportChoice(*opened, withFileFrame(*opened, rememberedImportChoice()));
         landOpened(path, std::move(*opened), false);
         if (dialogs) QTimer::singleShot(0, this, [this] { m_mesh->offerRemeshIfPoor(true); });
         return {nullptr, QString()};
@@ -576,6 +588,7 @@ void MainWindow::landOpened(const QString& path, Document::Opened opened, bool d
     if (!m_doc->filePath().isEmpty()) m_recent->add(m_doc->filePath());
     QString note = tr("Opened %1").arg(QFileInfo(path).fileName());
     if (!report.units.empty()) note += tr(", %1").arg(QString::fromStdString(report.units));
+    for (const auto& n : report.notes) note += tr("; %1").arg(QString::fromStdString(n));
     if (!report.repairs.empty()) {
         QStringList lines;
         for (const auto& r : report.repairs) lines << QString::fromStdString(r);
@@ -672,7 +685,9 @@ bool MainWindow::saveTo(const QString& path) {
 
 bool MainWindow::exportMeshTo(const QString& path) {
     try {
-        exportMesh(m_doc->mesh(), path.toStdString());
+        MeshExportOptions options;
+        options.metresPerUnit = m_doc->state().cloth.metresPerUnit;  // glTF is in metres
+        exportMesh(m_doc->mesh(), path.toStdString(), options);
         statusBar()->showMessage(tr("Exported %1").arg(QFileInfo(path).fileName()), 5000);
         return true;
     } catch (const std::exception& e) {
@@ -749,14 +764,14 @@ void MainWindow::newDocument() {
 void MainWindow::openDialog() {
     if (!maybeSave()) return;
     const QString path = QFileDialog::getOpenFileName(
-        this, tr("Open"), QString(), QString("%1;;%2").arg(kProjectFilter, kMeshFilter));
+        this, tr("Open"), QString(), QString("%1;;%2").arg(kProjectFilter, meshImportFilter()));
     if (!path.isEmpty()) openFile(path);
 }
 
 void MainWindow::importDialog() {
     if (!maybeSave()) return;
     const QString path =
-        QFileDialog::getOpenFileName(this, tr("Import Mesh"), QString(), kMeshFilter);
+        QFileDialog::getOpenFileName(this, tr("Import Mesh"), QString(), meshImportFilter());
     if (!path.isEmpty()) openFile(path);
 }
 
@@ -776,9 +791,14 @@ bool MainWindow::saveAsDialog() {
 }
 
 void MainWindow::exportDialog() {
-    const QString path = QFileDialog::getSaveFileName(this, tr("Export Mesh"),
-                                                      suggestedPath("mesh", "obj"), kMeshFilter);
+    QString format;
+    QString path = QFileDialog::getSaveFileName(
+        this, tr("Export Mesh"), suggestedPath("mesh", "obj"), meshExportFilter(), &format);
     if (path.isEmpty()) return;
+    // A name typed without an extension takes the chosen format's ("OBJ (*.obj)").
+    const qsizetype star = format.indexOf("*.");
+    if (QFileInfo(path).suffix().isEmpty() && star >= 0)
+        path += format.mid(star + 1, format.indexOf(')', star) - star - 1);
     rememberFolder("mesh", path);
     exportMeshTo(path);
 }

@@ -30,6 +30,8 @@ add_library(drapery_core STATIC
   io/om_reader.cpp io/om_reader.h
   io/mesh_readers.cpp io/mesh_readers.h io/byte_cursor.h
   io/mesh_binary.cpp io/mesh_binary.h
+  io/scene_import.cpp io/scene_import.h io/scene_stream.h
+  io/gltf_writer.cpp io/gltf_writer.h
 )
 set_target_properties(drapery_core PROPERTIES AUTOMOC OFF AUTORCC OFF)
 # The solver's plain and AVX loops must round alike (see cloth_solver.cpp): no contraction into

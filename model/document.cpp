@@ -40,14 +40,49 @@ void Document::reset(ClothMesh mesh, ProjectState state, const QString& path) {
 
 Document::Opened Document::read(const QString& path, const ImportProgress& progress) {
     const std::string p = path.toStdString();
-    if (isProjectPath(p)) return {loadProject(p, progress), path, {}};
+    if (isProjectPath(p)) return {loadProject(p, progress), path, {}, nullptr, {}, path};
     ImportReport report;
     std::string units;
+    if (isSceneFile(p)) {
+        // The scene is kept: the import options may give its meshes other roles.
+        const auto share = [&](double from, double to) -> ImportProgress {
+            if (!progress) return {};
+            return [&progress, from, to](double f) { return progress(from + (to - from) * f); };
+        };
+        auto scene = std::make_shared<const Scene>(readScene(p, share(0, 0.4)));
+        std::vector<MeshRole> roles = guessRoles(*scene);
+        // As read, not turned: the import options turn it (from the axis the file states).
+        ProjectData data = sceneAsProject(*scene, roles, p, report, units, share(0.4, 1), UpAxis{});
+        return {std::move(data),
+                QString(),
+                {report.repairs, units + "; the Simulation panel's Mesh units changes it",
+                 report.notes},
+                std::move(scene),
+                std::move(roles),
+                path};
+    }
     ProjectData data = importAsProject(p, report, units, progress);
     // An imported mesh is new work: it keeps no file path, so Save asks where to put the project.
-    return {std::move(data),
-            QString(),
-            {report.repairs, units + "; the Simulation panel's Mesh units changes it"}};
+    return {
+        std::move(data),
+        QString(),
+        {report.repairs, units + "; the Simulation panel's Mesh units changes it", report.notes},
+        nullptr,
+        {},
+        path};
+}
+
+void Document::rebuild(Opened& opened, const std::vector<MeshRole>& roles) {
+    if (!opened.scene)
+        throw InvalidInputError("only a glTF, FBX or COLLADA import has meshes to choose");
+    ImportReport report;
+    std::string units;
+    ProjectData data = sceneAsProject(*opened.scene, roles, opened.source.toStdString(), report,
+                                      units, {}, UpAxis{});
+    opened.data = std::move(data);
+    opened.roles = roles;
+    opened.report = {report.repairs, units + "; the Simulation panel's Mesh units changes it",
+                     report.notes};
 }
 
 void Document::adopt(Opened opened) {

@@ -5,6 +5,7 @@
 
 #include <QObject>
 #include <QString>
+#include <memory>
 
 #include "io/project_io.h"
 #include "mesh/cloth_mesh.h"
@@ -58,13 +59,22 @@ public:
     struct OpenReport {
         std::vector<std::string> repairs;  // an imported mesh's repairs, one line per kind
         std::string units;                 // an imported mesh: the unit it is read in, and why
+        std::vector<std::string> notes;    // a scene's meshes and the roles they were given
     };
     // A file read for opening: what the document becomes, and the report.
     struct Opened {
         ProjectData data;
         QString path;  // the project's path; empty for an imported mesh (new work)
         OpenReport report;
+        // A glTF, FBX or COLLADA file: its meshes as read, and the roles `data` was built with
+        // (rebuild() gives them others). Null for every other file.
+        std::shared_ptr<const Scene> scene;
+        std::vector<MeshRole> roles;
+        QString source;  // the file read
     };
+    // `opened` (a scene) built again with its meshes in other roles, as read (not turned).
+    // Throws InvalidInputError when no mesh is cloth; `opened` is then untouched.
+    static void rebuild(Opened& opened, const std::vector<MeshRole>& roles);
     // Reads a project or imports a mesh (by extension), on any thread, with progress (0..1;
     // false cancels). Throws on failure. An imported mesh's unit is guessed from its size
     // (guessLengthUnit).

@@ -13,6 +13,9 @@ function(drapery_test name)
   endif()
 endfunction()
 
+# Tests that import glTF, FBX or COLLADA run the scene reader from the same folder.
+set(DRAPERY_SCENE_TESTS test_mesh test_malformed test_cli test_main_window)
+
 # The independent oracle for "the surface does not pass through itself" (CGAL), compiled once.
 add_library(drapery_test_oracle STATIC common/self_intersections.cpp common/self_intersections.h)
 target_link_libraries(drapery_test_oracle PUBLIC drapery_core PRIVATE CGAL::CGAL)
@@ -42,10 +45,15 @@ add_dependencies(test_cli drapery-cli)
 drapery_test(test_main_window GUI SOURCES app/test_main_window.cpp
   LIBS drapery_app_lib drapery_cli_lib opencv_core opencv_imgproc opencv_imgcodecs)
 
+foreach(t IN LISTS DRAPERY_SCENE_TESTS)
+  add_dependencies(${t} drapery-scene-reader)
+endforeach()
+
 add_executable(drapery-bench bench/bench_main.cpp bench/bench_cgal.cpp)
 target_link_libraries(drapery-bench PRIVATE drapery_commands benchmark::benchmark PkgConfig::BULLET CGAL::CGAL
   opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc)
 target_include_directories(drapery-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+add_dependencies(drapery-bench drapery-scene-reader)
 # CGAL's hole fairing solves with Eigen.
 target_compile_definitions(drapery-bench PRIVATE CGAL_EIGEN3_ENABLED DRAPERY_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 

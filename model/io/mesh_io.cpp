@@ -22,8 +22,10 @@
 
 #include "errors.h"
 #include "io/atomic_file.h"
+#include "io/gltf_writer.h"
 #include "io/mesh_readers.h"
 #include "io/om_reader.h"
+#include "io/scene_import.h"
 
 namespace drapery {
 
@@ -176,7 +178,14 @@ std::vector<bool> repeatedTriangles(const std::vector<std::array<int64_t, 3>>& t
 }  // namespace
 
 const std::vector<std::string>& supportedMeshExtensions() {
-    static const std::vector<std::string> exts{".obj", ".ply", ".off", ".stl", ".om"};
+    static const std::vector<std::string> exts{".obj",  ".ply", ".off", ".stl", ".om",
+                                               ".gltf", ".glb", ".fbx", ".dae"};
+    return exts;
+}
+
+const std::vector<std::string>& exportMeshExtensions() {
+    static const std::vector<std::string> exts{".obj", ".ply", ".off", ".stl",
+                                               ".om",  ".glb", ".gltf"};
     return exts;
 }
 
@@ -193,7 +202,14 @@ PolygonSoup readPolygonSoup(const std::string& path, const ImportProgress& progr
     const auto& exts = supportedMeshExtensions();
     if (std::find(exts.begin(), exts.end(), ext) == exts.end())
         throw FileFormatError(path + ": unknown mesh format '" + ext +
-                              "' (Drapery reads .obj, .ply, .off, .stl and .om)");
+                              "' (Drapery reads .obj, .ply, .off, .stl, .om, .gltf, .glb, " +
+                              ".fbx and .dae)");
+    // glTF, FBX and COLLADA: assimp in its own process (scene_import.h); the open pieces of a
+    // scene are the cloth (importAsProject also gives its closed meshes to the bodies).
+    if (isSceneFile(path)) {
+        const Scene scene = readScene(path, progress);
+        return mergedSoup(scene, guessRoles(scene), MeshRole::Cloth);
+    }
 
     // Mesh files are read whole: the readers check every element against the bytes there are.
     constexpr uint64_t kMaxMeshFile = uint64_t(2) << 30;
@@ -430,11 +446,15 @@ ClothMesh importMesh(const std::string& path, ImportReport& report,
 void exportMesh(const ClothMesh& mesh, const std::string& path, const MeshExportOptions& options) {
     quietOpenMesh();
     const std::string ext = lowerExtension(path);
-    const auto& exts = supportedMeshExtensions();
+    const auto& exts = exportMeshExtensions();
     if (std::find(exts.begin(), exts.end(), ext) == exts.end())
         throw InvalidInputError("cannot export to '" + ext +
-                                "': choose .obj, .ply, .off, .stl or .om");
+                                "': choose .obj, .ply, .off, .stl, .om, .glb or .gltf");
     if (mesh.n_faces() == 0) throw InvalidInputError("the mesh is empty; nothing to export");
+    if (ext == ".glb" || ext == ".gltf") {
+        atomicWriteFile(path, gltfFile(mesh, ext == ".glb", options.metresPerUnit));
+        return;
+    }
     OpenMesh::IO::Options opt;
     if (options.binary && (ext == ".ply" || ext == ".stl" || ext == ".om"))
         opt += OpenMesh::IO::Options::Binary;

@@ -1,6 +1,7 @@
 #pragma once
-// Mesh import (Drapery's own readers, mesh_readers.h and om_reader.h) and export (OpenMesh IO):
-// OBJ, PLY, OFF, STL ASCII/binary, OM.
+// Mesh import (Drapery's own readers, mesh_readers.h and om_reader.h; glTF, FBX and COLLADA
+// through assimp in a process of its own, scene_import.h) and export (OpenMesh IO: OBJ, PLY, OFF,
+// STL ASCII/binary, OM; glTF binary and text, gltf_writer.h).
 //
 // A reader turns a file into the raw polygon soup it states (or throws, naming the line or byte),
 // and buildClothMesh() validates and repairs that soup with every finding reported. Nothing
@@ -46,6 +47,7 @@ using ImportProgress = std::function<bool(double)>;
 
 struct ImportReport {
     std::vector<std::string> repairs;  // human-readable, one line per kind of repair
+    std::vector<std::string> notes;    // what was read and how (a scene's meshes and their roles)
 };
 
 // Validates and repairs a soup: throws FileFormatError for an empty soup, no faces, non-finite or
@@ -65,7 +67,8 @@ ClothMesh importMesh(const std::string& path, ImportReport& report,
                      const ImportProgress& progress = {});
 
 struct MeshExportOptions {
-    bool binary = true;  // PLY and STL; OBJ and OFF are always ASCII, OM always binary
+    bool binary = true;        // PLY and STL; OBJ and OFF are always ASCII, OM always binary
+    double metresPerUnit = 1;  // glTF only: it is in metres (the others keep the mesh's unit)
 };
 
 // Writes atomically. Throws InvalidInputError for an unknown extension, FileWriteError on failure.
@@ -74,5 +77,6 @@ void exportMesh(const ClothMesh& mesh, const std::string& path,
 
 // The extensions importMesh and exportMesh understand, with dot, lower case.
 const std::vector<std::string>& supportedMeshExtensions();
+const std::vector<std::string>& exportMeshExtensions();
 
 }  // namespace drapery

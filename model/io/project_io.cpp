@@ -16,7 +16,9 @@
 #include "geometry/orient.h"
 #include "io/atomic_file.h"
 #include "io/mesh_binary.h"
+#include "io/scene_import.h"
 #include "mesh/mesh_stats.h"
+#include "simulation/colliders.h"
 #include "sketch/sketch_image.h"
 
 namespace drapery {
@@ -754,22 +756,123 @@ ProjectData loadProject(const std::string& path, const ImportProgress& progress)
     return decodeProject(bytes, path, [&progress](double f) { return progress(0.15 + 0.85 * f); });
 }
 
-ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units,
-                            const ImportProgress& progress, const UpAxis& up) {
-    ProjectData data{importMesh(path, report, progress), {}};
-    if (up.turns() != 0) turnMesh(data.mesh, up.turnAxis(), up.turns());
+void turnImport(ProjectData& data, const UpAxis& up) {
     data.state.importedUp = up.name();
+    if (up.turns() == 0) return;
+    turnMesh(data.mesh, up.turnAxis(), up.turns());
+    for (Collider& c : data.state.colliders) {
+        if (c.type == ColliderType::Plane) continue;
+        c.a = quarterTurn(c.a, up.turnAxis(), up.turns());
+        c.b = quarterTurn(c.b, up.turnAxis(), up.turns());
+        for (Vec3& p : c.points) p = quarterTurn(p, up.turnAxis(), up.turns());
+    }
+}
+
+namespace {
+
+// The unit of a new import: the one the file states, else the guess from its size.
+void setImportUnit(ProjectData& data, double statedMetres, const std::string& format,
+                   std::string& units) {
+    std::ostringstream note;
+    note.precision(4);
+    if (statedMetres > 0) {
+        data.state.cloth.metresPerUnit = statedMetres;
+        if (const LengthUnit* u = findLengthUnit(statedMetres))
+            note << "read in " << u->name;
+        else
+            note << "read in units of " << statedMetres << " m";
+        note << " (the " << format << " file says so)";
+        units = note.str();
+        return;
+    }
     // Garment tools export in millimetres or centimetres as often as in metres; simulated as
     // metres, a 1700 mm dress would be a 1.7 km one falling in slow motion.
     const MeshStats stats = computeStats(data.mesh);
     const LengthUnit& unit = guessLengthUnit(stats);
     data.state.cloth.metresPerUnit = unit.metres;
     const Vec3 size = stats.bboxMax - stats.bboxMin;
-    std::ostringstream note;
-    note.precision(4);
     note << "read in " << unit.name << " (the mesh is " << std::max({size[0], size[1], size[2]})
          << " units across)";
     units = note.str();
+}
+
+}  // namespace
+
+ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units,
+                            const ImportProgress& progress, const std::optional<UpAxis>& up) {
+    if (isSceneFile(path)) {
+        const auto share = [&](double from, double to) -> ImportProgress {
+            if (!progress) return {};
+            return [&progress, from, to](double f) { return progress(from + (to - from) * f); };
+        };
+        const Scene scene = readScene(path, share(0, 0.4));
+        return sceneAsProject(scene, guessRoles(scene), path, report, units, share(0.4, 1), up);
+    }
+    ProjectData data{importMesh(path, report, progress), {}};
+    turnImport(data, up.value_or(UpAxis{}));
+    setImportUnit(data, 0, {}, units);
+    return data;
+}
+
+ProjectData sceneAsProject(const Scene& scene, const std::vector<MeshRole>& roles,
+                           const std::string& path, ImportReport& report, std::string& units,
+                           const ImportProgress& progress, const std::optional<UpAxis>& up) {
+    if (scene.meshes.empty())
+        throw FileFormatError(path + ": the " + scene.format + " file holds no triangle mesh");
+    if (roles.size() != scene.meshes.size())
+        throw InvalidInputError("a role is needed for each of the file's " +
+                                std::to_string(scene.meshes.size()) + " meshes");
+    std::vector<std::string> cloth, bodies;
+    for (size_t i = 0; i < roles.size(); ++i) {
+        if (roles[i] == MeshRole::Cloth) cloth.push_back("'" + scene.meshes[i].name + "'");
+        if (roles[i] == MeshRole::Body) bodies.push_back("'" + scene.meshes[i].name + "'");
+    }
+    if (cloth.empty()) throw InvalidInputError("choose at least one of the file's meshes as cloth");
+    ProjectData data;
+    try {
+        data.mesh = buildClothMesh(mergedSoup(scene, roles, MeshRole::Cloth), report, progress);
+    } catch (const FileFormatError& e) {
+        throw FileFormatError(path + ": " + e.what());
+    }
+    for (size_t i = 0; i < roles.size(); ++i) {
+        if (roles[i] != MeshRole::Body) continue;
+        const SceneMesh& m = scene.meshes[i];
+        Collider c;
+        c.type = ColliderType::Mesh;
+        c.name = m.name;
+        try {
+            ImportReport bodyReport;
+            std::vector<MeshRole> only(roles.size(), MeshRole::Ignore);
+            only[i] = MeshRole::Body;
+            const MeshSnapshot s =
+                takeSnapshot(buildClothMesh(mergedSoup(scene, only, MeshRole::Body), bodyReport));
+            c.points = s.points;
+            c.faces = s.faces;
+            ColliderSet check({c});  // a body the solver could not use is refused now
+        } catch (const DraperyError& e) {
+            report.notes.push_back("left out the body '" + m.name + "': " + e.what());
+            continue;
+        }
+        data.state.colliders.push_back(std::move(c));
+    }
+    if (scene.meshes.size() > 1) {
+        auto list = [](const std::vector<std::string>& names) {
+            std::string out;
+            for (size_t i = 0; i < names.size(); ++i)
+                out += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + names[i];
+            return out;
+        };
+        std::string note = std::to_string(scene.meshes.size()) + " meshes: " + list(cloth) +
+                           (cloth.size() > 1 ? " merged into the cloth" : " as the cloth");
+        if (!bodies.empty())
+            note += ", " + list(bodies) + (bodies.size() > 1 ? " as bodies" : " as a body");
+        const size_t left = scene.meshes.size() - cloth.size() - bodies.size();
+        if (left) note += ", " + std::to_string(left) + " left out";
+        report.notes.push_back(note);
+    }
+    const std::optional<UpAxis> stated = parseUpAxis(scene.up);
+    turnImport(data, up ? *up : stated.value_or(UpAxis{}));
+    setImportUnit(data, scene.metresPerUnit, scene.format, units);
     return data;
 }
 

@@ -4,12 +4,14 @@
 // The format is described in docs/project-format.md.
 
 #include <QJsonObject>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "geometry/orient.h"
 #include "io/mesh_io.h"
+#include "io/scene_import.h"
 #include "mesh/cloth_mesh.h"
 #include "project_state.h"
 
@@ -43,8 +45,22 @@ bool isProjectPath(const std::string& path);
 // A mesh file imported as a new project: the mesh (importMesh, repairs in `report`) and a default
 // project state whose mesh unit is guessed from the size (guessLengthUnit); `units` says which
 // unit and why, for the user. A file up along `up` is turned so that it is up along +Y.
+// Turns the cloth and the bodies (not planes) of a new import from `up` to +Y about the file's
+// origin, and records `up` as the axis it was imported along.
+void turnImport(ProjectData& data, const UpAxis& up);
+
+// glTF, FBX and COLLADA files: their meshes' roles are guessed (guessRoles), the unit the file
+// states wins over the guess, and with no `up` given the file is turned from the axis it states.
 ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units,
-                            const ImportProgress& progress = {}, const UpAxis& up = {});
+                            const ImportProgress& progress = {},
+                            const std::optional<UpAxis>& up = std::nullopt);
+// A scene read from `path` as a new project, its meshes in the given roles: the cloth merged
+// (seams welded), each body a mesh collider (one the solver cannot use is left out, with a note).
+// Throws InvalidInputError when no mesh is cloth.
+ProjectData sceneAsProject(const Scene& scene, const std::vector<MeshRole>& roles,
+                           const std::string& path, ImportReport& report, std::string& units,
+                           const ImportProgress& progress = {},
+                           const std::optional<UpAxis>& up = std::nullopt);
 
 // The JSON halves, exposed for the CLI's camera files and for tests.
 // The JSON object `json` holds; throws FileFormatError naming `what` and either where the JSON

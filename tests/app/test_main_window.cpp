@@ -1770,14 +1770,16 @@ private slots:
         const QString path = dir.filePath("lying.obj");
         exportMesh(lying, path.toStdString());
 
-        ImportOptionsDialog dialog("lying.obj", lying, ImportChoice{});
+        Document::Opened opened;
+        opened.data.mesh = lying;
+        ImportOptionsDialog dialog("lying.obj", opened, ImportChoice{});
         auto* up = dialog.findChild<QComboBox*>("ImportUp");
         QVERIFY(up);
         QCOMPARE(up->currentData().toString(), QString("+z"));
         QCOMPARE(dialog.choice().up.name(), std::string("+z"));
         QVERIFY(dialog.choice().unit == nullptr);  // from its size
 
-        rememberImportChoice(ImportChoice{*parseUpAxis("+z"), nullptr}, true);
+        rememberImportChoice(ImportChoice{*parseUpAxis("+z"), nullptr, {}}, true);
         QVERIFY2(w.openFile(path), qPrintable(w.lastError()));
         QCOMPARE(doc->state().importedUp, std::string("+z"));
         const MeshStats a = computeStats(skirt), b = computeStats(doc->mesh());

@@ -2,18 +2,26 @@
 // IO with every validation finding.
 
 #include <QDir>
+#include <QElapsedTimer>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QTemporaryDir>
 #include <QTest>
 #include <algorithm>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "default_models.h"
 #include "errors.h"
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
+#include "io/project_io.h"
+#include "io/scene_import.h"
 #include "mesh/mesh_stats.h"
+#include "scene_files.h"
 #include "test_meshes.h"
 
 using namespace drapery;
@@ -650,6 +658,308 @@ private slots:
             QCOMPARE(int(m.n_vertices()), 53);
             QCOMPARE(components(m), 3);
         }
+    }
+
+    // The glTF writer's output, read back by assimp (an independent reader): the same vertices,
+    // in metres, and the same triangles; the files are well formed as the specification asks.
+    void gltfExportRoundTripsThroughAssimp() {
+        QTemporaryDir dir;
+        const ClothMesh skirt = makeDefaultModel("skirt").mesh;
+        for (const char* name : {"skirt.glb", "skirt.gltf"}) {
+            for (const double metres : {1.0, 0.01}) {
+                const std::string path = dir.filePath(name).toStdString();
+                MeshExportOptions options;
+                options.metresPerUnit = metres;
+                exportMesh(skirt, path, options);
+                const std::string bytes = readWholeFile(path, 1 << 26);
+                if (lowerExtension(path) == ".glb") {
+                    uint32_t head[5];
+                    std::memcpy(head, bytes.data(), sizeof head);
+                    QCOMPARE(head[0], 0x46546C67u);  // "glTF"
+                    QCOMPARE(head[1], 2u);
+                    QCOMPARE(size_t(head[2]), bytes.size());
+                    QCOMPARE(head[4], 0x4E4F534Au);  // the JSON chunk first
+                    QCOMPARE(head[3] % 4, 0u);
+                } else {
+                    const QJsonObject o =
+                        QJsonDocument::fromJson(QByteArray::fromStdString(bytes)).object();
+                    const QString uri = o["buffers"][0]["uri"].toString();
+                    QVERIFY(uri.startsWith("data:application/octet-stream;base64,"));
+                    const QByteArray bin =
+                        QByteArray::fromBase64(uri.mid(uri.indexOf(',') + 1).toLatin1());
+                    QCOMPARE(bin.size(), o["buffers"][0]["byteLength"].toInt());
+                    // The position accessor's bounds are the mesh's box, in metres.
+                    const MeshStats stats = computeStats(skirt);
+                    for (int k = 0; k < 3; ++k) {
+                        QCOMPARE(float(o["accessors"][0]["min"][k].toDouble()),
+                                 float(stats.bboxMin[k] * metres));
+                        QCOMPARE(float(o["accessors"][0]["max"][k].toDouble()),
+                                 float(stats.bboxMax[k] * metres));
+                    }
+                }
+                ImportReport report;
+                const ClothMesh back = importMesh(path, report);
+                QCOMPARE(back.n_vertices(), skirt.n_vertices());
+                QCOMPARE(back.n_faces(), skirt.n_faces());
+                // Vertices matched by position (float precision), then every triangle found.
+                std::map<std::array<float, 3>, VertexHandle> at;
+                for (auto v : back.vertices())
+                    at[{float(back.point(v)[0]), float(back.point(v)[1]),
+                        float(back.point(v)[2])}] = v;
+                QCOMPARE(at.size(), back.n_vertices());
+                auto twin = [&](VertexHandle v) {
+                    const Vec3 p = skirt.point(v) * metres;
+                    const auto it = at.find({float(p[0]), float(p[1]), float(p[2])});
+                    return it == at.end() ? VertexHandle() : it->second;
+                };
+                size_t found = 0;
+                for (auto f : skirt.faces()) {
+                    std::vector<VertexHandle> c;
+                    for (auto v : skirt.fv_range(f)) c.push_back(twin(v));
+                    if (c[0].is_valid() && c[1].is_valid() && c[2].is_valid() &&
+                        back.find_halfedge(c[0], c[1]).is_valid() &&
+                        back.find_halfedge(c[1], c[2]).is_valid() &&
+                        back.find_halfedge(c[2], c[0]).is_valid())
+                        ++found;
+                }
+                QCOMPARE(found, skirt.n_faces());
+            }
+        }
+    }
+
+    // A COLLADA file from a Z-up tool in centimetres: two panels sewn along a seam and a closed
+    // body. assimp turns COLLADA to Y up and metres itself; the panels are the cloth, welded
+    // along the seam, and the box becomes a body.
+    void colladaSceneRolesSeamsAndFrame() {
+        QTemporaryDir dir;
+        // A 100 cm square sheet lying in z = 0 (Z up: a floor sheet), cut along x = 50.
+        const ClothMesh grid = test::makeGrid(10, 10.0);  // 10 × 10 cells of 10 cm
+        test::ScenePiece left{"left panel", {}, {}, {0, 0, 80}},
+            right{"right panel", {}, {}, {0, 0, 80}};
+        for (auto& piece : {&left, &right}) {
+            const bool isLeft = piece == &left;
+            std::map<int, uint32_t> index;
+            for (auto f : grid.faces()) {
+                Vec3 centre(0, 0, 0);
+                for (auto v : grid.fv_range(f)) centre += grid.point(v) / 3;
+                if ((centre[0] < 50) != isLeft) continue;
+                std::array<uint32_t, 3> t{};
+                int k = 0;
+                for (auto v : grid.fv_range(f)) {
+                    if (!index.count(v.idx())) {
+                        index[v.idx()] = uint32_t(piece->points.size());
+                        piece->points.push_back(grid.point(v));
+                    }
+                    t[size_t(k++)] = index[v.idx()];
+                }
+                piece->triangles.push_back(t);
+            }
+        }
+        const std::string path = dir.filePath("outfit.dae").toStdString();
+        test::writeFile(
+            path,
+            test::colladaFile({left, right, test::boxPiece("avatar", {20, 20, 0}, {80, 80, 60})},
+                              "Z_UP", 0.01));
+        const Scene scene = readScene(path);
+        QCOMPARE(scene.format, std::string("COLLADA"));
+        QCOMPARE(scene.meshes.size(), size_t(3));
+        QCOMPARE(scene.meshes[0].name, std::string("left panel"));
+        QCOMPARE(scene.meshes[2].name, std::string("avatar"));
+        QVERIFY(!scene.meshes[0].closed && !scene.meshes[1].closed && scene.meshes[2].closed);
+        QVERIFY(guessRoles(scene) ==
+                (std::vector<MeshRole>{MeshRole::Cloth, MeshRole::Cloth, MeshRole::Body}));
+
+        ImportReport report;
+        std::string units;
+        const ProjectData data = importAsProject(path, report, units);
+        // The seam's 11 vertices are shared again: the sheet is whole.
+        QCOMPARE(data.mesh.n_vertices(), grid.n_vertices());
+        QCOMPARE(data.mesh.n_faces(), grid.n_faces());
+        QCOMPARE(computeStats(data.mesh).boundaryLoops, size_t(1));
+        QCOMPARE(data.state.colliders.size(), size_t(1));
+        QCOMPARE(data.state.colliders[0].name, std::string("avatar"));
+        QCOMPARE(data.state.colliders[0].points.size(), size_t(8));
+        QVERIFY2(!report.notes.empty() &&
+                     report.notes[0].find("'avatar' as a body") != std::string::npos,
+                 report.notes.empty() ? "no note" : report.notes[0].c_str());
+        // Metres, Y up: the sheet lies flat at 0.8 m, above the 0.6 m avatar.
+        const MeshStats stats = computeStats(data.mesh);
+        QVERIFY(std::abs(stats.bboxMin[1] - 0.8) < 1e-6 && std::abs(stats.bboxMax[1] - 0.8) < 1e-6);
+        QVERIFY(std::abs(stats.bboxMax[0] - stats.bboxMin[0] - 1.0) < 1e-6);
+        double top = -1e9;
+        for (const Vec3& p : data.state.colliders[0].points) top = std::max(top, p[1]);
+        QVERIFY(std::abs(top - 0.6) < 1e-6);
+        QCOMPARE(data.state.cloth.metresPerUnit, 1.0);
+
+        // The roles are the user's to change: the avatar as cloth too, or left out.
+        ImportReport again;
+        const ProjectData none = sceneAsProject(
+            scene, {MeshRole::Cloth, MeshRole::Ignore, MeshRole::Ignore}, path, again, units);
+        QVERIFY(none.state.colliders.empty());
+        QVERIFY(none.mesh.n_faces() < grid.n_faces());
+        QVERIFY_THROWS_EXCEPTION(
+            InvalidInputError,
+            sceneAsProject(scene, {MeshRole::Body, MeshRole::Ignore, MeshRole::Body}, path, again,
+                           units));
+    }
+
+    // FBX states its axes and unit in its global settings; assimp passes them on unapplied.
+    void fbxStatesItsAxesAndUnit() {
+        QTemporaryDir dir;
+        test::ScenePiece panel{"panel",
+                               {{0, 0, 0}, {100, 0, 0}, {100, 0, 150}, {0, 0, 150}},
+                               {{0, 1, 2}, {0, 2, 3}},
+                               {10, 0, 0}};
+        const std::string path = dir.filePath("zup.fbx").toStdString();
+        test::writeFile(path, test::fbxFile({panel}, 2, 1, 1.0));  // Z up, centimetres
+        const Scene scene = readScene(path);
+        QCOMPARE(scene.format, std::string("FBX"));
+        QCOMPARE(scene.up, std::string("+z"));
+        QCOMPARE(scene.metresPerUnit, 0.01);
+        QCOMPARE(scene.meshes.size(), size_t(1));
+        QCOMPARE(scene.meshes[0].name, std::string("panel"));
+
+        ImportReport report;
+        std::string units;
+        // Turned from the axis the file states: the panel's 150 cm height is along +Y.
+        const ProjectData turned = importAsProject(path, report, units);
+        MeshStats s = computeStats(turned.mesh);
+        QVERIFY2(std::abs(s.bboxMax[1] - 150) < 1e-9 && std::abs(s.bboxMin[1]) < 1e-9,
+                 qPrintable(QString("y %1..%2").arg(s.bboxMin[1]).arg(s.bboxMax[1])));
+        QVERIFY(std::abs(s.bboxMin[0] - 10) < 1e-9);  // the node's translation applied
+        QCOMPARE(turned.state.importedUp, std::string("+z"));
+        QCOMPARE(turned.state.cloth.metresPerUnit, 0.01);
+        QVERIFY2(units.find("the FBX file says so") != std::string::npos, units.c_str());
+        // An explicit axis wins.
+        const ProjectData asIs = importAsProject(path, report, units, {}, UpAxis{});
+        s = computeStats(asIs.mesh);
+        QVERIFY(std::abs(s.bboxMax[2] - 150) < 1e-9);
+
+        // Y up in metres (UnitScaleFactor 100 cm per unit), as Blender writes.
+        test::writeFile(path, test::fbxFile({panel}, 1, 1, 100.0));
+        const Scene yUp = readScene(path);
+        QCOMPARE(yUp.up, std::string("+y"));
+        QCOMPARE(yUp.metresPerUnit, 1.0);
+    }
+
+    // glTF: several meshes with their node translations; the open one is the cloth.
+    void gltfSceneOfSeveralMeshes() {
+        QTemporaryDir dir;
+        const std::string path = dir.filePath("scene.gltf").toStdString();
+        test::writeFile(
+            path, test::gltfFile({test::pieceOf(test::makeGrid(4, 0.1), "dress", {0, 1, 0}),
+                                  test::boxPiece("body", {0.1, 0.1, -0.2}, {0.3, 0.9, 0.2})}));
+        const Scene scene = readScene(path);
+        QCOMPARE(scene.format, std::string("glTF 2.0"));
+        QCOMPARE(scene.up, std::string("+y"));
+        QCOMPARE(scene.metresPerUnit, 1.0);
+        QCOMPARE(scene.meshes.size(), size_t(2));
+        QCOMPARE(scene.meshes[0].name, std::string("dress"));
+        QCOMPARE(scene.meshes[0].soup.faceCount(), size_t(32));
+        ImportReport report;
+        std::string units;
+        const ProjectData data = importAsProject(path, report, units);
+        QCOMPARE(data.mesh.n_faces(), size_t(32));
+        const MeshStats s = computeStats(data.mesh);
+        QVERIFY(std::abs(s.bboxMin[1] - 1.0) < 1e-6);  // translated by its node
+        QCOMPARE(data.state.colliders.size(), size_t(1));
+        QCOMPARE(data.state.colliders[0].faces.size(), size_t(12));
+    }
+
+    // The reader's stream is checked before anything is built: every truncation, every lying
+    // count and index is refused with the file named.
+    void sceneStreamIsCheckedElementByElement() {
+        auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+        auto f64 = [](double v) { return std::string(reinterpret_cast<const char*>(&v), 8); };
+        auto str = [&](const std::string& t) { return u32(uint32_t(t.size())) + t; };
+        auto stream = [&](uint32_t meshes, uint32_t vertices, uint32_t index,
+                          const std::string& tail) {
+            std::string s =
+                std::string("DRSCENE1") + str("glTF 2.0") + str("+y") + f64(1) + u32(meshes);
+            for (uint32_t m = 0; m < 1; ++m) {
+                s += str("piece") + u32(vertices) + u32(1) + std::string(1, '\0');
+                for (uint32_t i = 0; i < 3 * 3; ++i) s += f64(double(i));
+                s += u32(0) + u32(1) + u32(index);
+            }
+            return s + tail;
+        };
+        const Scene ok = parseSceneStream(stream(1, 3, 2, "END!"), "f.glb");
+        QCOMPARE(ok.meshes.size(), size_t(1));
+        QCOMPARE(ok.meshes[0].soup.faceCount(), size_t(1));
+        QVERIFY(!ok.meshes[0].closed);
+        const std::string good = stream(1, 3, 2, "END!");
+        for (size_t cut = 0; cut < good.size(); ++cut)
+            QVERIFY_THROWS_EXCEPTION(FileFormatError,
+                                     parseSceneStream(good.substr(0, cut), "f.glb"));
+        const std::string lies[] = {
+            stream(1, 3, 3, "END!"),           // an index past the vertices
+            stream(1, 2000000000, 2, "END!"),  // more vertices than bytes
+            stream(700000000, 3, 2, "END!"),   // more meshes than bytes
+            stream(1, 3, 2, "END!x"),          // bytes after the end
+            stream(1, 3, 2, "DONE"),           // no end mark
+            "DRSCENE2" + good.substr(8),       // another stream
+        };
+        for (const std::string& bytes : lies) {
+            try {
+                parseSceneStream(bytes, "f.glb");
+                QFAIL("a lying stream was read");
+            } catch (const FileFormatError& e) {
+                QVERIFY2(std::string(e.what()).find("f.glb") != std::string::npos, e.what());
+            }
+        }
+    }
+
+    // Whatever ends the reader becomes a message: a crash, a refusal, garbage, no reader at all.
+    void sceneReaderFailuresAreMessages() {
+        QTemporaryDir dir;
+        const std::string scene = dir.filePath("some.glb").toStdString();
+        test::writeFile(scene, "glTF and more");
+        auto script = [&](const char* name, const std::string& body) {
+            const QString path = dir.filePath(name);
+            test::writeFile(path.toStdString(), "#!/bin/sh\n" + body + "\n");
+            QFile::setPermissions(path, QFile::ReadOwner | QFile::WriteOwner | QFile::ExeOwner);
+            return path.toStdString();
+        };
+        struct Case {
+            std::string reader;
+            std::string says;
+        };
+        const Case cases[] = {
+            {script("crash.sh", "kill -SEGV $$"), "crashed on it (a segmentation fault)"},
+            {script("refuse.sh",
+                    "echo 'progress 0.5' >&2; echo 'error the buffer is upside down' >&2; exit 2"),
+             "some.glb: the buffer is upside down"},
+            {script("garbage.sh", "echo 'hello, this is not what Drapery asked for'"),
+             "not a scene stream"},
+            {script("status.sh", "exit 7"), "ended with status 7"},
+        };
+        for (const Case& c : cases) {
+            qputenv("DRAPERY_SCENE_READER", QByteArray::fromStdString(c.reader));
+            try {
+                readScene(scene);
+                QFAIL("a failed reader's output was taken");
+            } catch (const FileFormatError& e) {
+                QVERIFY2(std::string(e.what()).find(c.says) != std::string::npos, e.what());
+            }
+        }
+        qputenv("DRAPERY_SCENE_READER",
+                QByteArray::fromStdString(dir.filePath("none").toStdString()));
+        try {
+            readScene(scene);
+            QFAIL("a missing reader was not noticed");
+        } catch (const FileFormatError&) {
+            QFAIL("a missing reader is not the file's fault");
+        } catch (const DraperyError& e) {
+            QVERIFY2(std::string(e.what()).find("scene reader") != std::string::npos, e.what());
+        }
+        // Cancelling stops the reader.
+        qputenv("DRAPERY_SCENE_READER", QByteArray::fromStdString(script("slow.sh", "sleep 30")));
+        QElapsedTimer clock;
+        clock.start();
+        QVERIFY_THROWS_EXCEPTION(OperationCancelled,
+                                 readScene(scene, [](double) { return false; }));
+        QVERIFY2(clock.elapsed() < 20000, "the reader was left running");
+        qunsetenv("DRAPERY_SCENE_READER");
     }
 
     void exportRefusesEmptyAndUnknown() {

@@ -206,4 +206,73 @@ with open(os.path.join(here, "..", "fuzz-seeds", "sketch.jpg"), "rb") as seed_jp
     jpeg = seed_jpeg.read()
 write("image_jpeg_truncated.jpg", jpeg[: len(jpeg) * 3 // 5])
 write("image_empty.webp", "")
+
+# --- glTF, FBX, COLLADA (read by assimp in drapery-scene-reader) -------------------------------
+# Each is refused with assimp's reason, or with what ended the reader (a crash on the deep tree).
+import base64
+TRI_POS = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+def gltf(nodes=None, count=3, indices=(0, 1, 2), uri=None, length=None, positions=TRI_POS):
+    data = positions + struct.pack("<3I", *indices)
+    return json.dumps({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+        "nodes": nodes or [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [{"byteLength": length or len(data),
+                     "uri": uri or "data:application/octet-stream;base64," + base64.b64encode(data).decode()}],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                        {"buffer": 0, "byteOffset": 36, "byteLength": 12}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": count, "type": "VEC3",
+                       "min": [0, 0, 0], "max": [1, 1, 0]},
+                      {"bufferView": 1, "componentType": 5125, "count": 3, "type": "SCALAR"}]})
+def glb(text, binary=b"", claimed=None):
+    text = text.encode() + b" " * (-len(text) % 4)
+    body = struct.pack("<I", len(text)) + b"JSON" + text
+    if binary:
+        binary += b"\0" * (-len(binary) % 4)
+        body += struct.pack("<I", len(binary)) + b"BIN\0" + binary
+    return b"glTF" + struct.pack("<II", 2, claimed or 12 + len(body)) + body
+write("gltf_empty.gltf", "")
+write("gltf_not_json.gltf", '{"asset": {"version": "2.0"}, "nodes": [ this is not json')
+write("gltf_node_cycle.gltf", gltf(nodes=[{"mesh": 0, "children": [1]}, {"children": [0]}]))
+write("gltf_node_chain_100k_deep.gltf", gltf(nodes=[{"mesh": 0, "children": [1]}] + [{"children": [i + 2]} for i in range(99998)] + [{"mesh": 0}]))
+write("gltf_accessor_claims_1e9.gltf", gltf(count=1000000000))
+write("gltf_index_past_end.gltf", gltf(indices=(0, 1, 99)))
+write("gltf_nan_position.gltf", gltf(positions=struct.pack("<9f", 0, 0, 0, float("nan"), 0, 0, 0, 1, 0)))
+write("gltf_buffer_is_dev_zero.gltf", gltf(uri="/dev/zero", length=1000000000))
+write("gltf_buffer_missing.gltf", gltf(uri="missing_buffer.bin"))
+write("glb_garbage.glb", b"glTF" + bytes(rng.randrange(256) for _ in range(4096)))
+write("glb_claims_4gb.glb", glb(gltf(), claimed=0xFFFFFFF0))
+write("glb_truncated.glb", glb(gltf())[:150])
+write("glb_chunk_past_end.glb", b"glTF" + struct.pack("<II", 2, 40) + struct.pack("<I", 0x7FFFFFF0) + b"JSON{}  ")
+FBX_HEAD = "; FBX 7.4.0 project file\nFBXHeaderExtension:  {\n\tFBXHeaderVersion: 1003\n\tFBXVersion: 7400\n}\n"
+def fbx(vertices, indices):
+    return (FBX_HEAD + "Objects:  {\n\tGeometry: 1000, \"Geometry::g\", \"Mesh\" {\n"
+            f"\t\tVertices: *{vertices[0]} {{\n\t\t\ta: {vertices[1]}\n\t\t}}\n"
+            f"\t\tPolygonVertexIndex: *{indices[0]} {{\n\t\t\ta: {indices[1]}\n\t\t}}\n\t}}\n"
+            "\tModel: 2000, \"Model::g\", \"Mesh\" {\n\t\tVersion: 232\n\t}\n}\n"
+            "Connections:  {\n\tC: \"OO\",2000,0\n\tC: \"OO\",1000,2000\n}\n")
+write("fbx_empty.fbx", "")
+write("fbx_garbage.fbx", bytes(rng.randrange(256) for _ in range(4096)))
+write("fbx_binary_truncated.fbx", b"Kaydara FBX Binary  \x00\x1a\x00" + struct.pack("<I", 7400) + bytes(rng.randrange(256) for _ in range(200)))
+write("fbx_index_past_end.fbx", fbx((9, "0,0,0,1,0,0,0,1,0"), (3, "0,1,-100")))
+write("fbx_count_claims_1e9.fbx", fbx((1000000000, "0,0,0,1,0,0,0,1,0"), (3, "0,1,-3")))
+write("fbx_words_for_numbers.fbx", fbx((9, "a,b,c,1,0,0,0,1,0"), (3, "0,1,-3")))
+write("fbx_no_geometry.fbx", FBX_HEAD)
+DAE_HEAD = '<?xml version="1.0"?>\n<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">\n'
+def dae(floats, count, p):
+    return (DAE_HEAD + '<library_geometries><geometry id="g"><mesh><source id="s">'
+            f'<float_array id="a" count="{count}">{floats}</float_array><technique_common>'
+            f'<accessor source="#a" count="{count // 3}" stride="3"><param name="X" type="float"/>'
+            '<param name="Y" type="float"/><param name="Z" type="float"/></accessor>'
+            '</technique_common></source><vertices id="v"><input semantic="POSITION" source="#s"/>'
+            f'</vertices><triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>{p}</p>'
+            '</triangles></mesh></geometry></library_geometries><library_visual_scenes>'
+            '<visual_scene id="vs"><node id="n"><instance_geometry url="#g"/></node></visual_scene>'
+            '</library_visual_scenes><scene><instance_visual_scene url="#vs"/></scene></COLLADA>\n')
+write("dae_empty.dae", "")
+write("dae_not_xml.dae", "this is not a COLLADA file at all")
+write("dae_index_past_end.dae", dae("0 0 0 1 0 0 0 1 0", 9, "0 1 99"))
+write("dae_count_claims_1e9.dae", dae("0 0 0 1 0 0 0 1 0", 999999999, "0 1 2"))
+write("dae_truncated.dae", dae("0 0 0 1 0 0 0 1 0", 9, "0 1 2")[:400])
+
 print(len([n for n in os.listdir(here) if not n.endswith(".py")]), "files")
