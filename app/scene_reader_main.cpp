@@ -281,9 +281,14 @@ int run(int argc, char** argv) {
                                 aiPrimitiveType_POINT | aiPrimitiveType_LINE);
     // COLLADA nodes by the names the modelling tool showed, not their ids.
     importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_USE_COLLADA_NAMES, true);
-    // Only the geometry: materials, animations, cameras and lights are not read further.
-    const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                           aiProcess_SortByPType | aiProcess_ValidateDataStructure;
+    // Only the geometry: materials, animations, cameras and lights are not read further. FBX
+    // and COLLADA come as a vertex per face corner and are joined; glTF is indexed already
+    // (joining it took a third of a 100k-face import), and the weld of buildClothMesh joins
+    // what coincides in either.
+    const std::string ext = drapery::lowerExtension(path);
+    unsigned flags =
+        aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure;
+    if (ext != ".gltf" && ext != ".glb") flags |= aiProcess_JoinIdenticalVertices;
     const aiScene* scene = importer.ReadFile(path, flags);
     if (!scene) {
         std::string why = importer.GetErrorString();

@@ -23,6 +23,7 @@
 #include "io/mesh_io.h"
 #include "io/project_io.h"
 #include "mesh/mesh_stats.h"
+#include "scene_files.h"
 #include "sketch_drawing.h"
 
 using namespace drapery;
@@ -312,6 +313,56 @@ private slots:
             cli({"remesh", obj, "--up", "+z", "--target-faces", "3000", "-o", remeshed});
         QVERIFY2(remesh.status == 0, remesh.err.c_str());
         QCOMPARE(loadProject(remeshed).state.importedUp, std::string("+z"));
+    }
+
+    void sceneFilesInAndOut() {
+        // A COLLADA outfit (two panels, a closed avatar) becomes a project with the panels as
+        // the cloth and the avatar as a body; the project goes out as glTF; an FBX stating Z up
+        // is turned without --up, and --up overrides what it states.
+        QTemporaryDir dir;
+        const std::string dae = dir.filePath("outfit.dae").toStdString();
+        const test::ScenePiece panel{"panel",
+                                     {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}},
+                                     {{0, 1, 2}, {0, 2, 3}},
+                                     {0, 0, 0}};
+        test::ScenePiece other = panel;
+        other.name = "other panel";
+        other.offset = {1, 0, 0};
+        test::writeFile(
+            dae, test::colladaFile(
+                     {panel, other, test::boxPiece("avatar", {0.2, 0.2, -1}, {1.8, 0.8, -0.1})},
+                     "Y_UP", 1));
+        const std::string proj = dir.filePath("outfit.drapery").toStdString();
+        const Run in = cli({"convert", dae, "-o", proj});
+        QVERIFY2(in.status == 0, in.err.c_str());
+        QVERIFY2(in.err.find("3 meshes: 'panel' and 'other panel' merged into the cloth, "
+                             "'avatar' as a body") != std::string::npos,
+                 in.err.c_str());
+        const ProjectData data = loadProject(proj);
+        QCOMPARE(data.mesh.n_vertices(), size_t(6));  // welded along the shared edge
+        QCOMPARE(data.state.colliders.size(), size_t(1));
+
+        const std::string glb = dir.filePath("outfit.glb").toStdString();
+        QVERIFY2(cli({"convert", proj, "-o", glb}).status == 0, "export to glTF");
+        const Run info = cli({"info", glb, "--json"});
+        QVERIFY2(info.status == 0, info.err.c_str());
+        QCOMPARE(json(info.out)["faces"].toInt(), 4);
+
+        const std::string fbx = dir.filePath("zup.fbx").toStdString();
+        test::writeFile(fbx, test::fbxFile({panel}, 2, 1, 100));
+        const Run turned = cli({"convert", fbx, "-o", proj});
+        QVERIFY2(turned.status == 0, turned.err.c_str());
+        QVERIFY2(turned.err.find("turned from +z up to +Y") != std::string::npos,
+                 turned.err.c_str());
+        QCOMPARE(loadProject(proj).state.importedUp, std::string("+z"));
+        QVERIFY2(cli({"convert", fbx, "--up", "+y", "-o", proj}).status == 0, "--up +y");
+        QCOMPARE(loadProject(proj).state.importedUp, std::string("+y"));
+
+        const Run refused =
+            cli({"info", std::string(DRAPERY_TEST_DATA) + "/malformed/glb_truncated.glb"});
+        QCOMPARE(refused.status, 3);
+        QVERIFY2(refused.err.find("not a readable glTF 2.0 file") != std::string::npos,
+                 refused.err.c_str());
     }
 
     void aDamagedProjectNamesItsBackup() {

@@ -5,6 +5,7 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDialogButtonBox>
 #include <QDir>
 #include <QDoubleSpinBox>
 #include <QFile>
@@ -50,6 +51,7 @@
 #include "import_options.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
+#include "io/scene_import.h"
 #include "main_window.h"
 #include "mesh/mesh_stats.h"
 #include "mesh_actions.h"
@@ -57,6 +59,7 @@
 #include "mesh_dialogs.h"
 #include "profile_editor.h"
 #include "recovery.h"
+#include "scene_files.h"
 #include "settings_commands.h"
 #include "simulation_controller.h"
 #include "simulation_panel.h"
@@ -1795,6 +1798,88 @@ private slots:
         QVERIFY(guessUpAxis(doc->mesh())->name() == "+z");
         doc->undoStack()->undo();
         QVERIFY(bitIdentical(takeSnapshot(doc->mesh()), standing));
+    }
+
+    void importSceneWithRoles() {
+        // An FBX from a Z-up tool in centimetres: two panels and a closed avatar. The import
+        // step shows what the file states (Z up, centimetres) and the meshes' roles; the user
+        // may give them others, and Open uses the file's frame over the remembered one.
+        QTemporaryDir dir;
+        auto window = shownWindow("curtain");
+        QVERIFY(window);
+        MainWindow& w = *window;
+        Document* doc = w.document();
+        const test::ScenePiece front{"front",
+                                     {{0, 0, 0}, {60, 0, 0}, {60, 0, 90}, {0, 0, 90}},
+                                     {{0, 1, 2}, {0, 2, 3}},
+                                     {0, -10, 0}};
+        test::ScenePiece back = front;
+        back.name = "back";
+        back.offset = {0, 10, 0};
+        const QString path = dir.filePath("outfit.fbx");
+        test::writeFile(
+            path.toStdString(),
+            test::fbxFile({front, back, test::boxPiece("avatar", {5, -8, 0}, {55, 8, 80})}, 2, 1,
+                          1.0));
+
+        Document::Opened opened = Document::read(path);
+        QCOMPARE(opened.roles.size(), size_t(3));
+        ImportOptionsDialog dialog("outfit.fbx", opened, ImportChoice{});
+        auto* up = dialog.findChild<QComboBox*>("ImportUp");
+        auto* unit = dialog.findChild<QComboBox*>("ImportUnit");
+        QVERIFY(up && unit);
+        QCOMPARE(up->currentData().toString(), QString("+z"));
+        QVERIFY2(unit->currentText().contains("centimetres"), qPrintable(unit->currentText()));
+        QVERIFY(dialog.findChild<QWidget*>("ImportRoles"));
+        std::vector<QComboBox*> roles;
+        for (int i = 0; i < 3; ++i) {
+            roles.push_back(dialog.findChild<QComboBox*>(QString("ImportRole%1").arg(i)));
+            QVERIFY(roles.back());
+        }
+        QCOMPARE(roles[0]->currentData().toInt(), int(MeshRole::Cloth));
+        QCOMPARE(roles[1]->currentData().toInt(), int(MeshRole::Cloth));
+        QCOMPARE(roles[2]->currentData().toInt(), int(MeshRole::Body));
+        // No cloth chosen: OK is off until one is.
+        auto* buttons = dialog.findChild<QDialogButtonBox*>();
+        QVERIFY(buttons);
+        roles[0]->setCurrentIndex(roles[0]->findData(int(MeshRole::Ignore)));
+        roles[1]->setCurrentIndex(roles[1]->findData(int(MeshRole::Body)));
+        QVERIFY(!buttons->button(QDialogButtonBox::Ok)->isEnabled());
+        roles[1]->setCurrentIndex(roles[1]->findData(int(MeshRole::Cloth)));
+        QVERIFY(buttons->button(QDialogButtonBox::Ok)->isEnabled());
+        // The front left out and the avatar as cloth too: built again in those roles.
+        roles[2]->setCurrentIndex(roles[2]->findData(int(MeshRole::Cloth)));
+        const ImportChoice choice = dialog.choice();
+        QVERIFY(choice.roles ==
+                (std::vector<MeshRole>{MeshRole::Ignore, MeshRole::Cloth, MeshRole::Cloth}));
+        applyImportChoice(opened, choice);
+        QVERIFY(opened.data.state.colliders.empty());
+        QCOMPARE(opened.data.mesh.n_faces(), size_t(2 + 12));
+        QCOMPARE(opened.data.state.importedUp, std::string("+z"));
+        QCOMPARE(opened.data.state.cloth.metresPerUnit, 0.01);
+
+        // Opened with dialogs off: the file's +Z wins over the remembered +Y, the roles are the
+        // guess, and the status bar says which meshes went where.
+        rememberImportChoice(ImportChoice{}, true);
+        QVERIFY2(w.openFile(path), qPrintable(w.lastError()));
+        QCOMPARE(doc->state().importedUp, std::string("+z"));
+        QCOMPARE(doc->mesh().n_faces(), size_t(4));
+        QCOMPARE(doc->state().colliders.size(), size_t(1));
+        QCOMPARE(doc->state().colliders[0].name, std::string("avatar"));
+        const MeshStats stats = computeStats(doc->mesh());
+        QVERIFY2(std::abs(stats.bboxMax[1] - 90) < 1e-9, "not turned to stand up");
+        QVERIFY2(w.statusBar()->currentMessage().contains("'avatar' as a body"),
+                 qPrintable(w.statusBar()->currentMessage()));
+        // The remembered axis is still the user's, not the file's.
+        QCOMPARE(rememberedImportChoice().up.name(), std::string("+y"));
+
+        // Export as glTF goes back in metres.
+        const QString glb = dir.filePath("outfit.glb");
+        QVERIFY(w.exportMeshTo(glb));
+        const Scene again = readScene(glb.toStdString());
+        double top = 0;
+        for (const Vec3& p : again.meshes.at(0).soup.points) top = std::max(top, p[1]);
+        QVERIFY2(std::abs(top - 0.9) < 1e-6, qPrintable(QString::number(top)));
     }
 
     void largeFilesOpenInTheBackground() {

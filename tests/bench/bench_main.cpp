@@ -31,6 +31,7 @@
 #include "mesh/mesh_stats.h"
 #include "mesh_commands.h"
 #include "remesh_quality.h"
+#include "scene_files.h"
 #include "simulation/cloth_solver.h"
 #include "simulation/colliders.h"
 #include "sketch/sketch_image.h"
@@ -766,6 +767,63 @@ static void BM_MalformedCorpus(benchmark::State& state) {
 BENCHMARK(BM_MalformedCorpus)->Unit(benchmark::kMillisecond);
 
 // ---- Large meshes (issue 28: a 2-million-face OBJ took 14 s to read) -----------------------
+
+namespace {
+
+// A garment-sized sheet of about 100,000 triangles (a 224 × 224 grid, 2 m across, in centimetres
+// with a wave), written once as binary glTF, ASCII FBX (Z up, as Blender's or Maya's exports
+// state it) and OBJ, the baseline of the same mesh.
+struct SceneFiles {
+    std::string glb, fbx, obj;
+    size_t faces = 0;
+};
+
+const SceneFiles& sceneFiles() {
+    static const SceneFiles files = [] {
+        SceneFiles f;
+        const std::string dir = std::filesystem::temp_directory_path().string();
+        f.glb = dir + "/drapery-bench-garment.glb";
+        f.fbx = dir + "/drapery-bench-garment.fbx";
+        f.obj = dir + "/drapery-bench-garment.obj";
+        ClothMesh m = test::makeGrid(224, 200.0 / 224);
+        for (auto v : m.vertices()) m.point(v)[2] = 3 * std::sin(0.2 * m.point(v)[0]);
+        f.faces = m.n_faces();
+        exportMesh(m, f.glb);
+        exportMesh(m, f.obj);
+        test::writeFile(f.fbx, test::fbxFile({test::pieceOf(m, "garment")}, 2, 1, 1.0));
+        return f;
+    }();
+    return files;
+}
+
+void importScene(benchmark::State& state, const std::string& path) {
+    for (auto _ : state) {
+        ImportReport report;
+        std::string units;
+        benchmark::DoNotOptimize(importAsProject(path, report, units).mesh.n_faces());
+    }
+    state.counters["faces"] = double(sceneFiles().faces);
+}
+
+}  // namespace
+
+// The whole import of a 100k-face garment (the issue's bar: at most 1 s): assimp in its own
+// process, the stream, and the mesh build with its checks and repairs ...
+static void BM_ImportGlb100k(benchmark::State& state) {
+    importScene(state, sceneFiles().glb);
+}
+BENCHMARK(BM_ImportGlb100k)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+static void BM_ImportFbx100k(benchmark::State& state) {
+    importScene(state, sceneFiles().fbx);
+}
+BENCHMARK(BM_ImportFbx100k)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// ... against the same mesh as OBJ through Drapery's own reader, the baseline.
+static void BM_ImportObj100k(benchmark::State& state) {
+    importScene(state, sceneFiles().obj);
+}
+BENCHMARK(BM_ImportObj100k)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 namespace {
 

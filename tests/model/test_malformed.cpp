@@ -8,12 +8,19 @@
 #include <QDir>
 #include <QFileInfo>
 #include <QSignalSpy>
+#include <QTemporaryDir>
 #include <QTest>
+#include <cmath>
+#include <random>
 
 #include "default_project.h"
 #include "document.h"
 #include "errors.h"
+#include "io/atomic_file.h"
+#include "io/mesh_io.h"
+#include "scene_files.h"
 #include "sketch/sketch_image.h"
+#include "test_meshes.h"
 
 using namespace drapery;
 
@@ -35,6 +42,63 @@ double peakMegabytes() {
 class TestMalformed : public QObject {
     Q_OBJECT
 private slots:
+    // assimp on mutated glTF, FBX and COLLADA files, through the whole import (the reader's
+    // process, its stream, the repairs): each either opens as a complete mesh or is refused with
+    // the file named; a crash of assimp is one such refusal. Fixed seed: repeatable.
+    void mutatedScenesAreOpenedOrRefused() {
+        QTemporaryDir dir;
+        const ClothMesh grid = test::makeGrid(6, 0.1);
+        const std::vector<test::ScenePiece> pieces{
+            test::pieceOf(grid, "panel"), test::boxPiece("body", {0, 0, -1}, {1, 1, -0.5})};
+        const std::string glb = dir.filePath("base.glb").toStdString();
+        exportMesh(grid, glb);
+        const std::vector<std::pair<std::string, std::string>> bases{
+            {".glb", readWholeFile(glb, 1 << 20)},
+            {".gltf", test::gltfFile(pieces)},
+            {".fbx", test::fbxFile(pieces, 2, 1, 1.0)},
+            {".dae", test::colladaFile(pieces, "Z_UP", 0.01)}};
+        std::mt19937 rng(27);
+        int opened = 0, refused = 0;
+        for (const auto& [ext, base] : bases) {
+            for (int round = 0; round < 30; ++round) {
+                std::string bytes = base;
+                switch (rng() % 3) {
+                    case 0:  // a few bytes changed
+                        for (int k = 0, n = 1 + int(rng() % 8); k < n; ++k)
+                            bytes[rng() % bytes.size()] = char(rng());
+                        break;
+                    case 1:  // cut short
+                        bytes.resize(rng() % bytes.size());
+                        break;
+                    default: {  // a stretch repeated
+                        const size_t at = rng() % bytes.size();
+                        const size_t n = std::min<size_t>(1 + rng() % 64, bytes.size() - at);
+                        bytes.insert(at, bytes.substr(at, n));
+                    }
+                }
+                const QString path =
+                    dir.filePath(QString("mutant%1%2").arg(round).arg(ext.c_str()));
+                test::writeFile(path.toStdString(), bytes);
+                Document doc;
+                try {
+                    doc.open(path);
+                    QVERIFY(doc.mesh().n_faces() > 0);
+                    for (auto v : doc.mesh().vertices())
+                        for (int k = 0; k < 3; ++k) QVERIFY(std::isfinite(doc.mesh().point(v)[k]));
+                    ++opened;
+                } catch (const FileFormatError& e) {
+                    QVERIFY2(std::string(e.what()).find(QFileInfo(path).fileName().toStdString()) !=
+                                 std::string::npos,
+                             e.what());
+                    ++refused;
+                }
+            }
+        }
+        // Both outcomes occur: the mutations are neither all harmless nor all fatal.
+        QVERIFY2(opened > 0 && refused > 0,
+                 qPrintable(QString("%1 opened, %2 refused").arg(opened).arg(refused)));
+    }
+
     void corpusIsRefusedOrRepaired_data() {
         QTest::addColumn<QString>("path");
         const QDir dir(QStringLiteral(DRAPERY_TEST_DATA "/malformed"));
