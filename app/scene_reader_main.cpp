@@ -67,6 +67,33 @@ public:
     }
 };
 
+// A binary glTF's header and first chunk must fit in the file: assimp allocates and clears what
+// the header claims before it looks further (2 GB, and 9 s, for a 40-byte file).
+void checkGlbHeader(const std::string& path) {
+    FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) refuse("cannot open the file");
+    unsigned char head[20] = {};
+    const size_t got = std::fread(head, 1, sizeof head, f);
+    std::fseek(f, 0, SEEK_END);
+    const long size = std::ftell(f);
+    std::fclose(f);
+    if (got < 12 || std::memcmp(head, "glTF", 4) != 0) return;  // not binary glTF
+    auto word = [&](int i) {
+        return uint32_t(head[4 * i]) | uint32_t(head[4 * i + 1]) << 8 |
+               uint32_t(head[4 * i + 2]) << 16 | uint32_t(head[4 * i + 3]) << 24;
+    };
+    const uint32_t version = word(1), length = word(2);
+    if (version != 1 && version != 2)
+        refuse("a binary glTF of version " + std::to_string(version) + " (Drapery reads 2)");
+    if (got < 20 || length > uint64_t(size) || length < 20)
+        refuse("the binary glTF header states " + std::to_string(length) +
+               " bytes, but the file holds " + std::to_string(size) + " (truncated or damaged)");
+    // Version 2: the JSON chunk's length; version 1: the content's.
+    if (uint64_t(word(3)) + 20 > length)
+        refuse("the binary glTF's first chunk of " + std::to_string(word(3)) +
+               " bytes runs past the file's end (truncated or damaged)");
+}
+
 // assimp's progress, passed on as "progress F" lines at most every 2%.
 class ProgressLines : public Assimp::ProgressHandler {
 public:
@@ -273,6 +300,7 @@ int run(int argc, char** argv) {
     if (path.empty())
         refuse("usage: drapery-scene-reader FILE [--max-memory-mb N] [--max-cpu-s N]");
     setLimits(memoryMb, cpuSeconds);
+    checkGlbHeader(path);
 
     Assimp::Importer importer;
     importer.SetIOHandler(new BoundedIOSystem);  // the importer owns it

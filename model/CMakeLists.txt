@@ -32,6 +32,7 @@ add_library(drapery_core STATIC
   io/mesh_binary.cpp io/mesh_binary.h
   io/scene_import.cpp io/scene_import.h io/scene_stream.h
   io/gltf_writer.cpp io/gltf_writer.h
+  io/seam_zip.cpp io/seam_zip.h
 )
 set_target_properties(drapery_core PROPERTIES AUTOMOC OFF AUTORCC OFF)
 # The solver's plain and AVX loops must round alike (see cloth_solver.cpp): no contraction into

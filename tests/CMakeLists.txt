@@ -21,7 +21,7 @@ add_library(drapery_test_oracle STATIC common/self_intersections.cpp common/self
 target_link_libraries(drapery_test_oracle PUBLIC drapery_core PRIVATE CGAL::CGAL)
 set_target_properties(drapery_test_oracle PROPERTIES AUTOMOC OFF)
 
-drapery_test(test_mesh SOURCES model/test_mesh.cpp LIBS drapery_model)
+drapery_test(test_mesh SOURCES model/test_mesh.cpp LIBS drapery_model drapery_test_oracle)
 drapery_test(test_geometry SOURCES model/test_geometry.cpp LIBS drapery_model drapery_test_oracle)
 drapery_test(test_folds SOURCES model/test_folds.cpp LIBS drapery_model drapery_test_oracle)
 drapery_test(test_simulation SOURCES model/test_simulation.cpp LIBS drapery_model drapery_test_oracle)

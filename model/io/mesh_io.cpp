@@ -26,6 +26,7 @@
 #include "io/mesh_readers.h"
 #include "io/om_reader.h"
 #include "io/scene_import.h"
+#include "io/seam_zip.h"
 
 namespace drapery {
 
@@ -225,8 +226,11 @@ PolygonSoup readPolygonSoup(const std::string& path, const ImportProgress& progr
     return readOmSoup(bytes, path);
 }
 
-ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
-                         const ImportProgress& progress) {
+namespace {
+
+// buildClothMesh, with the seams zipped (and the result built again) when `zip` is set.
+ClothMesh buildMesh(const PolygonSoup& soup, ImportReport& report, const ImportProgress& progress,
+                    bool zip) {
     if (soup.points.empty()) throw FileFormatError("the mesh has no vertices");
     if (soup.faceCount() == 0) throw FileFormatError("the mesh has no faces (a point cloud?)");
     const int64_t nv = int64_t(soup.points.size());
@@ -422,10 +426,37 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
         report.repairs.push_back("removed " +
                                  plural(isolated, "unreferenced vertex", "unreferenced vertices"));
     if (deleted) mesh.garbage_collection();  // costs a sixth of the build on a large mesh
+    if (zip) {
+        if (std::optional<SeamZip> zipped = zipSeams(mesh)) {
+            std::ostringstream line;
+            line.precision(3);
+            line << "zipped open seams: ";
+            if (zipped->tJunctions)
+                line << plural(zipped->tJunctions, "vertex", "vertices")
+                     << " joined to the edge across (T-junctions)";
+            if (zipped->tJunctions && zipped->gaps) line << " and ";
+            if (zipped->gaps)
+                line << plural(zipped->gaps, "vertex", "vertices") << " joined to one across a gap";
+            line << " (up to " << zipped->widestGap << " units apart)";
+            report.repairs.push_back(line.str());
+            ImportReport again;
+            ClothMesh built = buildMesh(zipped->soup, again, {}, false);
+            for (const std::string& r : again.repairs)
+                report.repairs.push_back("after zipping, " + r);
+            return built;
+        }
+    }
     mesh.setRestFromCurrent();
     for (auto v : mesh.vertices()) mesh.setFold(v, kNoFold);
     mesh.update_normals();
     return mesh;
+}
+
+}  // namespace
+
+ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
+                         const ImportProgress& progress) {
+    return buildMesh(soup, report, progress, true);
 }
 
 ClothMesh importMesh(const std::string& path, ImportReport& report,

@@ -55,7 +55,8 @@ struct ImportReport {
 // (each reported): coincident vertices welded (separate panels joined at their seams; within
 // 1e-5 of the bounding-box diagonal and 5% of the shortest edge), polygons triangulated,
 // degenerate and duplicate faces dropped, faces inconsistently oriented re-oriented, non-manifold
-// vertices split, unreferenced vertices removed.
+// vertices split, unreferenced vertices removed, seams left open by T-junctions or a small gap
+// zipped (seam_zip.h).
 ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
                          const ImportProgress& progress = {});
 

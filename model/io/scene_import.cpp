@@ -213,12 +213,12 @@ Scene readScene(const std::string& path, const ImportProgress& progress) {
                            ": Drapery's scene reader (drapery-scene-reader) is not installed next "
                            "to it; reinstall Drapery");
 
-    // Limits: memory 64 times the file (at least 4 GB, at most three quarters of the machine),
-    // CPU a minute plus a second per megabyte.
+    // Limits: memory 64 times the file (at least 1 GB, at most three quarters of the machine;
+    // a 100k-face FBX takes 85 MB), CPU a minute plus a second per megabyte.
     const uint64_t fileMb = size >> 20;
     const uint64_t ramMb =
         uint64_t(sysconf(_SC_PHYS_PAGES)) * uint64_t(sysconf(_SC_PAGESIZE)) >> 20;
-    const uint64_t memoryMb = std::min(std::max<uint64_t>(4096, 64 * fileMb), ramMb * 3 / 4);
+    const uint64_t memoryMb = std::min(std::max<uint64_t>(1024, 64 * fileMb), ramMb * 3 / 4);
     const uint64_t cpuSeconds = 60 + fileMb;
     const std::string memoryArg = std::to_string(memoryMb), cpuArg = std::to_string(cpuSeconds);
 

@@ -361,7 +361,8 @@ private slots:
         const Run refused =
             cli({"info", std::string(DRAPERY_TEST_DATA) + "/malformed/glb_truncated.glb"});
         QCOMPARE(refused.status, 3);
-        QVERIFY2(refused.err.find("not a readable glTF 2.0 file") != std::string::npos,
+        QVERIFY2(refused.err.find("glb_truncated.glb: the binary glTF header states 648 bytes, but "
+                                  "the file holds 150") != std::string::npos,
                  refused.err.c_str());
     }
 

@@ -22,6 +22,7 @@
 #include "io/scene_import.h"
 #include "mesh/mesh_stats.h"
 #include "scene_files.h"
+#include "self_intersections.h"
 #include "test_meshes.h"
 
 using namespace drapery;
@@ -636,12 +637,27 @@ private slots:
             QVERIFY(allManifold(m));
         }
         {
-            // A gap of 0.3% of the edge (above 1e-5 of the diagonal): a real slit, kept.
-            const std::string path = writeText(dir, "slit.obj", panels(0, 0.1, 3e-4) + faces(0));
+            // A gap of 0.3% of the edge (above 1e-5 of the diagonal): not welded, but zipped as
+            // an open seam (seamsWithTJunctionsAndGapsAreZipped).
+            const std::string path = writeText(dir, "gap.obj", panels(0, 0.1, 3e-4) + faces(0));
+            ImportReport report;
+            const ClothMesh m = importMesh(path, report);
+            QString all;
+            for (const auto& r : report.repairs) all += QString::fromStdString(r) + "\n";
+            QVERIFY2(!all.contains("welded"), qPrintable(all));
+            QVERIFY2(all.contains("5 vertices joined to one across a gap"), qPrintable(all));
+            QCOMPARE(int(m.n_vertices()), 45);
+            QCOMPARE(components(m), 1);
+        }
+        {
+            // A gap of 15% of the edge: beyond a zip's reach, a slit, kept.
+            const std::string path = writeText(dir, "slit.obj", panels(0, 0.1, 0.015) + faces(0));
             ImportReport report;
             const ClothMesh m = importMesh(path, report);
             for (const auto& r : report.repairs)
-                QVERIFY2(r.find("welded") == std::string::npos, r.c_str());
+                QVERIFY2(
+                    r.find("zipped") == std::string::npos && r.find("welded") == std::string::npos,
+                    r.c_str());
             QCOMPARE(int(m.n_vertices()), 50);
             QCOMPARE(components(m), 2);
         }
@@ -657,6 +673,97 @@ private slots:
                 QVERIFY2(r.find("welded") == std::string::npos, r.c_str());
             QCOMPARE(int(m.n_vertices()), 53);
             QCOMPARE(components(m), 3);
+        }
+    }
+
+    // Panels sewn with different vertex counts on the two sides of a seam (T-junctions), or a
+    // small gap between them, are zipped into one piece; layers close together are not.
+    void seamsWithTJunctionsAndGapsAreZipped() {
+        // A 1 × 1 panel of 8 × 8 cells beside one of 4 × 4, meeting along x = 1 (+ gap).
+        auto outfit = [](double gap, double z) {
+            PolygonSoup soup;
+            auto grid = [&](double x0, int cells, double zz) {
+                const int64_t base = int64_t(soup.points.size());
+                for (int j = 0; j <= cells; ++j)
+                    for (int i = 0; i <= cells; ++i)
+                        soup.points.push_back(Vec3(x0 + double(i) / cells, double(j) / cells, zz));
+                for (int j = 0; j < cells; ++j)
+                    for (int i = 0; i < cells; ++i) {
+                        const int64_t a = base + j * (cells + 1) + i;
+                        soup.addFace({a, a + 1, a + cells + 2});
+                        soup.addFace({a, a + cells + 2, a + cells + 1});
+                    }
+            };
+            grid(0, 8, 0);
+            grid(1 + gap, 4, z);
+            return soup;
+        };
+        auto area = [](const ClothMesh& m) {
+            double a = 0;
+            for (auto f : m.faces()) a += m.calc_face_area(f);
+            return a;
+        };
+        {
+            ImportReport report;
+            const ClothMesh m = buildClothMesh(outfit(0, 0), report);
+            QString all;
+            for (const auto& r : report.repairs) all += QString::fromStdString(r) + "\n";
+            QVERIFY2(all.contains("welded 5 coincident vertices"), qPrintable(all));
+            QVERIFY2(all.contains("zipped open seams: 4 vertices joined to the edge across "
+                                  "(T-junctions)"),
+                     qPrintable(all));
+            QCOMPARE(m.n_vertices(), size_t(81 + 25 - 5));
+            QCOMPARE(m.n_faces(), size_t(128 + 32 + 4));
+            QCOMPARE(computeStats(m).boundaryLoops, size_t(1));
+            QVERIFY(allManifold(m));
+            QVERIFY(std::abs(area(m) - 2) < 1e-12);
+            QCOMPARE(test::selfIntersectingPairs(m), size_t(0));
+        }
+        {
+            // A gap of 8% of the finer side's edge: closed from both sides.
+            ImportReport report;
+            const ClothMesh m = buildClothMesh(outfit(0.01, 0), report);
+            QString all;
+            for (const auto& r : report.repairs) all += QString::fromStdString(r) + "\n";
+            QVERIFY2(all.contains("zipped open seams: 4 vertices joined to the edge across "
+                                  "(T-junctions) and 5 vertices joined to one across a gap "
+                                  "(up to 0.01 units apart)"),
+                     qPrintable(all));
+            QCOMPARE(m.n_vertices(), size_t(81 + 25 - 5));
+            QCOMPARE(computeStats(m).boundaryLoops, size_t(1));
+            QVERIFY(allManifold(m));
+            QVERIFY(std::abs(area(m) - 2.01) < 0.01);
+            QCOMPARE(test::selfIntersectingPairs(m), size_t(0));
+        }
+        for (const auto& [gap, z] : {std::pair{0.05, 0.0}, std::pair{0.0, 0.04}}) {
+            // 40% of the edge apart, side by side or as layers: left as they are.
+            ImportReport report;
+            const ClothMesh m = buildClothMesh(outfit(gap, z), report);
+            for (const auto& r : report.repairs)
+                QVERIFY2(r.find("zipped") == std::string::npos, r.c_str());
+            QCOMPARE(m.n_vertices(), size_t(81 + 25));
+            QCOMPARE(computeStats(m).boundaryLoops, size_t(2));
+        }
+        {
+            // An exploded sheet: every triangle its own piece, shrunk by 2% about its centre
+            // (a triangle soup written by a tool that drops the indices). Zipped into one.
+            const ClothMesh grid = test::makeGrid(6, 0.1);
+            PolygonSoup soup;
+            for (auto f : grid.faces()) {
+                Vec3 c(0, 0, 0);
+                for (auto v : grid.fv_range(f)) c += grid.point(v) / 3;
+                const int64_t base = int64_t(soup.points.size());
+                for (auto v : grid.fv_range(f))
+                    soup.points.push_back(c + 0.98 * (grid.point(v) - c));
+                soup.addFace({base, base + 1, base + 2});
+            }
+            ImportReport report;
+            const ClothMesh m = buildClothMesh(soup, report);
+            QCOMPARE(m.n_vertices(), grid.n_vertices());
+            QCOMPARE(m.n_faces(), grid.n_faces());
+            QCOMPARE(computeStats(m).boundaryLoops, size_t(1));
+            QVERIFY(allManifold(m));
+            QCOMPARE(test::selfIntersectingPairs(m), size_t(0));
         }
     }
 

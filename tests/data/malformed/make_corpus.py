@@ -244,6 +244,9 @@ write("glb_garbage.glb", b"glTF" + bytes(rng.randrange(256) for _ in range(4096)
 write("glb_claims_4gb.glb", glb(gltf(), claimed=0xFFFFFFF0))
 write("glb_truncated.glb", glb(gltf())[:150])
 write("glb_chunk_past_end.glb", b"glTF" + struct.pack("<II", 2, 40) + struct.pack("<I", 0x7FFFFFF0) + b"JSON{}  ")
+# Its stated length is the file's, its first chunk claims 2 GB: assimp allocated and cleared
+# 2 GB (9 s) for it before the header check.
+write("glb_chunk_longer_than_file.glb", b"glTF" + struct.pack("<II", 2, 32) + struct.pack("<I", 0x7FFFFFF0) + b"JSON{}          ")
 FBX_HEAD = "; FBX 7.4.0 project file\nFBXHeaderExtension:  {\n\tFBXHeaderVersion: 1003\n\tFBXVersion: 7400\n}\n"
 def fbx(vertices, indices):
     return (FBX_HEAD + "Objects:  {\n\tGeometry: 1000, \"Geometry::g\", \"Mesh\" {\n"
