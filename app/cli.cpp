@@ -866,8 +866,7 @@ int cmdRender(const Args& a) {
             camera = data.state.camera.valid ? data.state.camera
                                              : fitCamera(data.mesh, Vec3(0, 0, 1), Vec3(0, 1, 0),
                                                          30, double(width) / height);
-        LineArtParams params;
-        params.foldRidges = r.foldLines;
+        const LineArtParams params = lineArtParams(r);
         const auto paths =
             visibleLineArt(data.mesh, data.state.folds, camera, width, height, params);
         atomicWriteFile(a.output, lineArtSvg(paths, width, height));

@@ -86,8 +86,9 @@ RenderActions::RenderActions(Document* doc, QMenu* menu, QWidget* dialogParent)
          {RenderToggle{"&Ambient Occlusion", "Toggle ambient occlusion",
                        &RenderSettings::ambientOcclusion},
           RenderToggle{"Cast &Shadows", "Toggle shadows", &RenderSettings::castShadows},
-          RenderToggle{"Fold &Lines in Line Art", "Toggle fold lines",
-                       &RenderSettings::foldLines}}) {
+          RenderToggle{"Fold &Lines in Line Art", "Toggle fold lines", &RenderSettings::foldLines},
+          RenderToggle{"&Drape Lines in Line Art", "Toggle drape lines",
+                       &RenderSettings::drapeLines}}) {
         QAction* a = menu->addAction(tr(t.label));
         a->setCheckable(true);
         a->setChecked(RenderSettings{}.*t.member);

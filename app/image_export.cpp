@@ -43,8 +43,7 @@ Job makeImageExportJob(ClothView* view, const Document& doc, const QString& path
     job.cancellable = false;
     if (ext == "svg") {
         // The line-art layer (outlines, creases, fold ridges by polarity) as vectors to trace.
-        LineArtParams params;
-        params.foldRidges = doc.state().render.foldLines;
+        const LineArtParams params = lineArtParams(doc.state().render);
         job.work = [mesh = doc.mesh(), folds = doc.state().folds, camera = view->camera(), size,
                     params, target, summary, name](JobControl&) {
             const auto paths =

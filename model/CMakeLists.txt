@@ -13,6 +13,7 @@ add_library(drapery_core STATIC
   geometry/smoothing.cpp geometry/smoothing.h
   geometry/mesh_quality.cpp geometry/mesh_quality.h
   geometry/line_art.cpp geometry/line_art.h
+  geometry/curvature.cpp geometry/curvature.h
   geometry/shadows.cpp geometry/shadows.h
   geometry/orient.cpp geometry/orient.h
   sketch/stroke.cpp sketch/stroke.h

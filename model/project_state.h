@@ -134,6 +134,7 @@ struct RenderSettings {
     bool wireframe = false;
     bool ambientOcclusion = true;  // shaded and toon: screen-space ambient occlusion in the folds
     bool foldLines = true;         // line art: sketched fold ridges in their polarity's colour
+    bool drapeLines = true;        // line art: the ridges and valleys of the cloth's own shape
     int toonBands = 4;             // toon: number of hard shading bands (2..8)
     bool castShadows =
         true;  // shaded, flat and toon: the key light's shadows on cloth, bodies and ground

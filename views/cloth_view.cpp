@@ -901,8 +901,7 @@ void ClothView::rebuildLineArt() {
         surface->SetResolveCoincidentTopologyToOff();
     }
     if (!on) return;
-    LineArtParams params;
-    params.foldRidges = r.foldLines;
+    const LineArtParams params = lineArtParams(r);
     const CameraState cam = camera();
     const auto segments =
         lineArtSegments(m_doc->mesh(), m_doc->state().folds, cam.position, params);
@@ -920,6 +919,8 @@ void ClothView::rebuildLineArt() {
         if (l.kind == LineKind::Crease) c[0] = c[1] = c[2] = 80;
         if (l.kind == LineKind::ConvexRidge) c[0] = 210, c[1] = 30, c[2] = 30;
         if (l.kind == LineKind::ConcaveRidge) c[0] = 30, c[1] = 70, c[2] = 220;
+        if (l.kind == LineKind::Ridge) c[0] = c[1] = c[2] = 60;
+        if (l.kind == LineKind::Valley) c[0] = 40, c[1] = 50, c[2] = 75;
         colours->InsertNextTypedTuple(c);
     }
     auto poly = vtkSmartPointer<vtkPolyData>::New();

@@ -27,9 +27,17 @@ Vec3 faceCentroid(const ClothMesh& m, FaceHandle f) {
 
 }  // namespace
 
+LineArtParams lineArtParams(const RenderSettings& render) {
+    LineArtParams p;
+    p.foldRidges = render.foldLines;
+    p.drapeLines = render.drapeLines;
+    return p;
+}
+
 std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vector<Fold>& folds,
                                           const Vec3& viewer, const LineArtParams& params,
-                                          const TriangleBvh* bvh) {
+                                          const TriangleBvh* bvh,
+                                          const std::vector<CrestLine>* crests) {
     std::vector<LineSegment3> out;
     const size_t nf = mesh.n_faces();
     std::vector<Vec3> normal(nf);
@@ -58,6 +66,17 @@ std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vect
         }
         out.push_back(
             {mesh.point(mesh.from_vertex_handle(h0)), mesh.point(mesh.to_vertex_handle(h0)), kind});
+    }
+    if (params.drapeLines) {
+        std::vector<CrestLine> found;
+        if (!crests) {
+            found = crestLines(mesh);
+            crests = &found;
+        }
+        for (const CrestLine& c : *crests)
+            for (size_t i = 1; i < c.points.size(); ++i)
+                out.push_back(
+                    {c.points[i - 1], c.points[i], c.ridge ? LineKind::Ridge : LineKind::Valley});
     }
     if (!params.foldRidges) return out;
     std::unique_ptr<TriangleBvh> own;
@@ -185,6 +204,8 @@ std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double 
     const Layer layers[] = {{LineKind::Silhouette, "silhouettes", "#1e1e1e", 1.6},
                             {LineKind::Border, "borders", "#1e1e1e", 1.6},
                             {LineKind::Crease, "creases", "#505050", 1.0},
+                            {LineKind::Ridge, "ridges", "#3c3c3c", 1.2},
+                            {LineKind::Valley, "valleys", "#28324b", 1.4},
                             {LineKind::ConvexRidge, "convex-folds", "#d21e1e", 2.0},
                             {LineKind::ConcaveRidge, "concave-folds", "#1e46dc", 2.0}};
     std::string s;

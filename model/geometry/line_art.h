@@ -1,10 +1,11 @@
 #pragma once
 // The line-art layer of the fold reference image: silhouettes (edges between a face turned toward
 // the viewer and one turned away), open borders (hems, openings), creases (dihedral angle above a
-// threshold) and the ridges of sketched folds, coloured by polarity. In 3D for the view, and as
-// visible 2D paths for SVG: each line is sampled every couple of pixels and a sample is kept when
-// the first surface a ray from the camera meets is the line itself (hidden-line removal by ray
-// casting against a TriangleBvh).
+// threshold), the ridges and valleys of the cloth's own shape (crest lines, curvature.h: the
+// folds of a drape, sketched or not) and the ridges of sketched folds, coloured by polarity. In 3D
+// for the view, and as visible 2D paths for SVG: each line is sampled every couple of pixels and a
+// sample is kept when the first surface a ray from the camera meets is the line itself (hidden-line
+// removal by ray casting against a TriangleBvh).
 //
 // Cost: O(E) for the 3D lines over E edges; O(S log F) for S samples of the visible paths.
 
@@ -12,12 +13,13 @@
 #include <string>
 #include <vector>
 
+#include "geometry/curvature.h"
 #include "geometry/triangle_bvh.h"
 #include "project_state.h"
 
 namespace drapery {
 
-enum class LineKind { Silhouette, Border, Crease, ConvexRidge, ConcaveRidge };
+enum class LineKind { Silhouette, Border, Crease, ConvexRidge, ConcaveRidge, Ridge, Valley };
 
 struct LineArtParams {
     double creaseAngle = 40.0;  // degrees between face normals that make an edge a crease
@@ -25,8 +27,12 @@ struct LineArtParams {
     bool borders = true;
     bool creases = true;
     bool foldRidges = true;
+    bool drapeLines = true;  // ridges and valleys from curvature
     bool operator==(const LineArtParams&) const = default;
 };
+
+// The lines a document's render settings ask for.
+LineArtParams lineArtParams(const RenderSettings& render);
 
 struct LineSegment3 {
     Vec3 a, b;
@@ -35,9 +41,12 @@ struct LineSegment3 {
 
 // Lines of the mesh as seen from `viewer` (a camera position). Editable folds give their chain;
 // baked ones their stroke, moved onto the surface.
+// `crests`, when given, are the mesh's crest lines already found (they do not depend on the
+// view: a view keeps them while the camera moves); else they are found here.
 std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vector<Fold>& folds,
                                           const Vec3& viewer, const LineArtParams& params = {},
-                                          const TriangleBvh* bvh = nullptr);
+                                          const TriangleBvh* bvh = nullptr,
+                                          const std::vector<CrestLine>* crests = nullptr);
 
 struct LinePath {
     std::vector<std::array<double, 2>> points;  // viewport pixels, (0, 0) the top-left corner

@@ -170,6 +170,7 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
                        {"wireframe", r.wireframe},
                        {"ambientOcclusion", r.ambientOcclusion},
                        {"foldLines", r.foldLines},
+                       {"drapeLines", r.drapeLines},
                        {"toonBands", r.toonBands},
                        {"castShadows", r.castShadows}};
     QJsonObject m{{"format", "drapery-project"},
@@ -695,6 +696,7 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what,
     rs.wireframe = r.boolean(render, "wireframe", rp, false);
     rs.ambientOcclusion = r.boolean(render, "ambientOcclusion", rp, rs.ambientOcclusion);
     rs.foldLines = r.boolean(render, "foldLines", rp, rs.foldLines);
+    rs.drapeLines = r.boolean(render, "drapeLines", rp, rs.drapeLines);
     rs.toonBands = int(r.number(render, "toonBands", rp, rs.toonBands, 2, 8));
     rs.castShadows = r.boolean(render, "castShadows", rp, rs.castShadows);
 

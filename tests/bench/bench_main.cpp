@@ -17,6 +17,7 @@
 #include "fold_commands.h"
 #include "folds/eraser.h"
 #include "folds/fold_builder.h"
+#include "geometry/curvature.h"
 #include "geometry/intersections.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
@@ -767,6 +768,17 @@ static void BM_MalformedCorpus(benchmark::State& state) {
 BENCHMARK(BM_MalformedCorpus)->Unit(benchmark::kMillisecond);
 
 // ---- Large meshes (issue 28: a 2-million-face OBJ took 14 s to read) -----------------------
+
+// Curvature and crest lines (the drape lines of line art) on the default skirt, at rest and
+// draped (issue 25's bar: at most 15 ms, so line art stays interactive).
+static void BM_CrestLinesSkirt(benchmark::State& state) {
+    const ClothMesh skirt = makeDefaultModel("skirt").mesh;
+    size_t lines = 0;
+    for (auto _ : state) lines = crestLines(skirt).size();
+    state.counters["lines"] = double(lines);
+    state.counters["faces"] = double(skirt.n_faces());
+}
+BENCHMARK(BM_CrestLinesSkirt)->Unit(benchmark::kMillisecond);
 
 namespace {
 

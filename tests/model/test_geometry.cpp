@@ -10,6 +10,7 @@
 #include "errors.h"
 #include "folds/fold_builder.h"
 #include "geometry/camera.h"
+#include "geometry/curvature.h"
 #include "geometry/intersections.h"
 #include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
@@ -101,6 +102,102 @@ void checkQualityBars(const ClothMesh& input, double L, const char* what, double
 class TestGeometry : public QObject {
     Q_OBJECT
 private slots:
+    // Curvature: a sphere whose normals point out is convex, 1/R both ways.
+    void principalCurvaturesOfASphere() {
+        const double r = 2;
+        const ClothMesh sphere = test::makeIcosphere(4, r);
+        const auto pc = principalCurvatures(sphere, 0);
+        double worst = 0, mean = 0;
+        for (const PrincipalCurvature& c : pc) {
+            worst = std::max({worst, std::abs(c.k1 * r - 1), std::abs(c.k2 * r - 1)});
+            mean += (std::abs(c.k1 * r - 1) + std::abs(c.k2 * r - 1)) / double(2 * pc.size());
+        }
+        // (The worst is at the icosahedron's twelve vertices of five neighbours.)
+        QVERIFY2(mean < 0.025 && worst < 0.1,
+                 qPrintable(QString("relative error: mean %1, worst %2").arg(mean).arg(worst)));
+    }
+
+    // A corrugated sheet z = A sin(2πx/λ): a ridge along every crest and a valley along every
+    // trough, straight, each where the geometry has it; a flat sheet has none.
+    void crestLinesFollowRidgesAndValleys() {
+        QVERIFY(crestLines(test::makeGrid(30, 1.0)).empty());
+        const double lambda = 10, amplitude = 1.5;
+        ClothMesh m = test::makeGrid(60, 1.0);
+        for (auto v : m.vertices())
+            m.point(v)[2] = amplitude * std::sin(2 * M_PI * m.point(v)[0] / lambda);
+        m.update_normals();
+        const std::vector<CrestLine> lines = crestLines(m);
+        std::vector<double> ridges, valleys, turns;
+        for (const CrestLine& c : lines) {
+            // Where the line crosses y = 30.5 (its mean x, should it cross more than once).
+            double sum = 0;
+            int crossings = 0;
+            for (size_t i = 1; i < c.points.size(); ++i) {
+                const Vec3 &a = c.points[i - 1], &b = c.points[i];
+                if ((a[1] - 30.5) * (b[1] - 30.5) <= 0 && a[1] != b[1]) {
+                    sum += a[0] + (b[0] - a[0]) * (30.5 - a[1]) / (b[1] - a[1]);
+                    ++crossings;
+                }
+                if (i + 1 < c.points.size()) {
+                    const Vec3 u = b - a, w = c.points[i + 1] - b;
+                    if (u.norm() > 1e-9 && w.norm() > 1e-9)
+                        turns.push_back(
+                            std::acos(std::clamp((u | w) / (u.norm() * w.norm()), -1.0, 1.0)));
+                }
+            }
+            if (crossings) (c.ridge ? ridges : valleys).push_back(sum / crossings);
+        }
+        std::sort(ridges.begin(), ridges.end());
+        std::sort(valleys.begin(), valleys.end());
+        QCOMPARE(ridges.size(), size_t(6));
+        QCOMPARE(valleys.size(), size_t(6));
+        for (size_t k = 0; k < 6; ++k) {
+            QVERIFY2(std::abs(ridges[k] - (lambda / 4 + k * lambda)) < 0.3,
+                     qPrintable(QString::number(ridges[k])));
+            QVERIFY2(std::abs(valleys[k] - (3 * lambda / 4 + k * lambda)) < 0.3,
+                     qPrintable(QString::number(valleys[k])));
+        }
+        std::nth_element(turns.begin(), turns.begin() + ptrdiff_t(turns.size() / 2), turns.end());
+        QVERIFY(turns[turns.size() / 2] < 10 * M_PI / 180);
+    }
+
+    // A sketched fold is framed by crest lines: a convex fold's two feet are valleys (and a
+    // concave one's ridges) along the stroke over its middle half, half its width to each side.
+    // (Its own ridge lies on the chain's vertices, where the extremality's sign is noise: it comes
+    // out in pieces too short to keep. The line art draws sketched ridges from their folds
+    // instead.)
+    void sketchedFoldsAreFramedByCrests() {
+        for (const bool convex : {true, false}) {
+            ClothMesh m = test::makeGrid(30, 1.0);
+            std::vector<Fold> folds;
+            std::vector<Vec3> stroke;
+            for (int i = 0; i <= 40; ++i) stroke.push_back(Vec3(15, 5 + 20.0 * i / 40, 0));
+            const Vec3 viewer(15, 15, 30);
+            FoldParams fp;
+            fp.height = 1.5;
+            fp.width = 6;
+            fp.convex = convex;
+            buildFold(m, folds, stroke, fp, 1, &viewer);
+            const std::vector<CrestLine> lines = crestLines(m);
+            for (const double side : {-1.0, 1.0}) {
+                int near = 0, samples = 0;
+                for (double y = 10; y <= 20; y += 0.5, ++samples) {
+                    double best = 1e9;
+                    for (const CrestLine& c : lines)
+                        if (c.ridge != convex)
+                            for (const Vec3& p : c.points)
+                                if (std::abs(p[1] - y) < 0.5 && (p[0] - 15) * side > 0)
+                                    best = std::min(best,
+                                                    std::abs(std::abs(p[0] - 15) - fp.width / 2));
+                    near += best < 1.0;
+                }
+                QVERIFY2(near >= samples * 9 / 10,
+                         qPrintable(
+                             QString("%1 of %2 samples beside the stroke").arg(near).arg(samples)));
+            }
+        }
+    }
+
     // Quarter turns permute and negate coordinates: four are the identity bit for bit, and the
     // turn each up axis names takes it to +Y.
     // The remesh an imported mesh is offered: about 6000 vertices for its area, never coarser.
