@@ -893,10 +893,13 @@ void ClothView::rebuildLineArt() {
     const bool on = r.style == RenderStyle::LineArt && m_doc->mesh().n_faces() > 0;
     m->lineActor->SetVisibility(on);
     auto* surface = vtkPolyDataMapper::SafeDownCast(m->clothActor->GetMapper());
-    // Lines on the surface must win the depth test against it.
+    // Lines on the surface must win the depth test against it: they are drawn a little nearer.
+    // (Pushing the cloth back instead let a body the cloth rests on show through it.)
+    auto* lines = vtkPolyDataMapper::SafeDownCast(m->lineActor->GetMapper());
     if (on) {
         surface->SetResolveCoincidentTopologyToPolygonOffset();
-        surface->SetRelativeCoincidentTopologyPolygonOffsetParameters(2.0, 2.0);
+        surface->SetRelativeCoincidentTopologyPolygonOffsetParameters(0, 0);
+        lines->SetRelativeCoincidentTopologyLineOffsetParameters(-2.0, -2.0);
     } else {
         surface->SetResolveCoincidentTopologyToOff();
     }

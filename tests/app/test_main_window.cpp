@@ -461,6 +461,49 @@ private slots:
         QCOMPARE(w->document()->undoStack()->count(), count);
     }
 
+    void lineArtOfADrapeHidesTheBody() {
+        // The default skirt draped on its hips: in line art the cloth is opaque paper, so where
+        // the front of the skirt is, no body shows through it (pushing the cloth back in depth
+        // so that its lines won let the hips through where the cloth rests on them).
+        QTemporaryDir dir;
+        const std::string draped = dir.filePath("draped.drapery").toStdString();
+        std::vector<std::string> args{"drapery-cli", "simulate", "default:skirt", "-o", draped};
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        QCOMPARE(runCli(int(argv.size()), argv.data()), 0);
+        auto w = shownWindow("curtain");
+        QVERIFY(w);
+        ClothView* view = w->view();
+        QTRY_VERIFY(view->isValid());
+        ProjectData data = loadProject(draped);
+        data.state.render.style = RenderStyle::LineArt;
+        w->document()->reset(data.mesh, data.state, QString());
+        const QSize size(500, 500);
+        const CameraState cam = fitCamera(data.mesh, Vec3(0, 0, 1), Vec3(0, 1, 0), 30, 1.0);
+        view->setCamera(cam);
+        const QImage image = view->renderImage(size, false);
+        const Color& bg = data.state.render.background;
+        const QColor paper = QColor::fromRgbF(float(bg[0]), float(bg[1]), float(bg[2]));
+        // The front of the skirt from the waist band down to the middle, where it rests on the
+        // hips: each vertex's pixel is paper or a line, never the grey of a body.
+        int sampled = 0, body = 0;
+        for (auto v : data.mesh.vertices()) {
+            const Vec3& p = data.mesh.point(v);
+            if (p[2] < 0.1 || p[1] < 0.75 || p[1] > 0.95) continue;
+            double x, y;
+            if (!projectToScreen(cam, size.width(), size.height(), p, x, y)) continue;
+            const QColor c = image.pixelColor(int(x), int(y));
+            const bool isPaper = std::abs(c.red() - paper.red()) <= 12 &&
+                                 std::abs(c.green() - paper.green()) <= 12 &&
+                                 std::abs(c.blue() - paper.blue()) <= 12;
+            ++sampled;
+            body += !isPaper && c.lightness() > 140;
+        }
+        QVERIFY(sampled > 200);
+        QVERIFY2(body <= sampled / 50,
+                 qPrintable(QString("%1 of %2 points show a body").arg(body).arg(sampled)));
+    }
+
     void renderStylesShowTheFold() {
         auto w = shownWindow("skirt");
         QVERIFY(w);
