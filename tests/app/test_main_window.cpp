@@ -502,6 +502,18 @@ private slots:
         QVERIFY(sampled > 200);
         QVERIFY2(body <= sampled / 50,
                  qPrintable(QString("%1 of %2 points show a body").arg(body).arg(sampled)));
+        // The waist's 120 pins are marks of the editor, on screen only: none in the picture.
+        auto pinPixels = [](const QImage& img) {
+            int n = 0;
+            for (int y = 0; y < img.height(); ++y)
+                for (int x = 0; x < img.width(); ++x) {
+                    const QColor c = img.pixelColor(x, y);
+                    n += c.red() > 200 && c.green() > 150 && c.green() < 220 && c.blue() < 90;
+                }
+            return n;
+        };
+        QCOMPARE(pinPixels(image), 0);
+        QVERIFY(pinPixels(view->grabFramebuffer()) > 20);
     }
 
     void renderStylesShowTheFold() {
