@@ -1,8 +1,11 @@
 #include "line_art.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <numeric>
+#include <tuple>
 #include <unordered_map>
 
 #include "errors.h"
@@ -26,6 +29,103 @@ Vec3 faceCentroid(const ClothMesh& m, FaceHandle f) {
 }
 
 }  // namespace
+
+void tidyLinePaths(std::vector<LinePath>& paths) {
+    constexpr double kJoin = 3.0, kScrap = 4.0;
+    auto length = [](const LinePath& p) {
+        double l = 0;
+        for (size_t i = 1; i < p.points.size(); ++i)
+            l += std::hypot(p.points[i][0] - p.points[i - 1][0],
+                            p.points[i][1] - p.points[i - 1][1]);
+        return l;
+    };
+    auto gap = [](const std::array<double, 2>& a, const std::array<double, 2>& b) {
+        return std::hypot(a[0] - b[0], a[1] - b[1]);
+    };
+    // Candidate joins: pairs of ends (end 2i is path i's first point, 2i + 1 its last) of one
+    // kind within reach, through a grid of cells kJoin wide; taken shortest first, each end once,
+    // never closing a chain on itself. O(P log P) for P paths.
+    const size_t n = paths.size();
+    auto endPoint = [&](size_t e) -> const std::array<double, 2>& {
+        const auto& pts = paths[e / 2].points;
+        return e % 2 ? pts.back() : pts.front();
+    };
+    std::unordered_multimap<int64_t, size_t> grid;
+    auto cell = [](double x, double y) {
+        return (int64_t(std::floor(x / kJoin)) << 32) ^
+               int64_t(uint32_t(int64_t(std::floor(y / kJoin))));
+    };
+    for (size_t e = 0; e < 2 * n; ++e) grid.emplace(cell(endPoint(e)[0], endPoint(e)[1]), e);
+    struct Join {
+        double gap;
+        size_t a, b;
+    };
+    std::vector<Join> joins;
+    for (size_t e = 0; e < 2 * n; ++e) {
+        const auto& p = endPoint(e);
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy) {
+                const auto range = grid.equal_range(cell(p[0] + dx * kJoin, p[1] + dy * kJoin));
+                for (auto it = range.first; it != range.second; ++it) {
+                    const size_t f = it->second;
+                    if (f <= e || f / 2 == e / 2 || paths[f / 2].kind != paths[e / 2].kind)
+                        continue;
+                    const double g = gap(p, endPoint(f));
+                    if (g < kJoin) joins.push_back({g, e, f});
+                }
+            }
+    }
+    std::sort(joins.begin(), joins.end(), [](const Join& x, const Join& y) {
+        return std::tie(x.gap, x.a, x.b) < std::tie(y.gap, y.a, y.b);
+    });
+    std::vector<size_t> link(2 * n, SIZE_MAX), chain(n);
+    std::iota(chain.begin(), chain.end(), size_t(0));
+    auto root = [&](size_t i) {
+        while (chain[i] != i) i = chain[i] = chain[chain[i]];
+        return i;
+    };
+    for (const Join& j : joins) {
+        if (link[j.a] != SIZE_MAX || link[j.b] != SIZE_MAX) continue;
+        const size_t ra = root(j.a / 2), rb = root(j.b / 2);
+        if (ra == rb) continue;
+        link[j.a] = j.b;
+        link[j.b] = j.a;
+        chain[std::max(ra, rb)] = std::min(ra, rb);
+    }
+    // Each chain walked from a free end: through a path, then across its far end's link.
+    std::vector<LinePath> chained;
+    std::vector<char> done(n, 0);
+    for (size_t e = 0; e < 2 * n; ++e) {
+        if (done[e / 2] || link[e] != SIZE_MAX) continue;
+        LinePath out{{}, paths[e / 2].kind};
+        size_t at = e;
+        while (at != SIZE_MAX && !done[at / 2]) {
+            done[at / 2] = 1;
+            const auto& pts = paths[at / 2].points;
+            if (at % 2 == 0)
+                out.points.insert(out.points.end(), pts.begin(), pts.end());
+            else
+                out.points.insert(out.points.end(), pts.rbegin(), pts.rend());
+            at = link[at ^ 1];  // the other end of this path, and what it is joined to
+        }
+        chained.push_back(std::move(out));
+    }
+    paths.swap(chained);
+    std::vector<LinePath> kept;
+    for (LinePath& p : paths) {
+        const bool outline = p.kind == LineKind::Silhouette || p.kind == LineKind::Border;
+        if (outline && length(p) < kScrap) continue;
+        for (int pass = 0; pass < 2; ++pass) {
+            const auto q = p.points;
+            for (size_t i = 1; i + 1 < q.size(); ++i)
+                for (int c = 0; c < 2; ++c)
+                    p.points[i][size_t(c)] =
+                        0.5 * q[i][size_t(c)] + 0.25 * (q[i - 1][size_t(c)] + q[i + 1][size_t(c)]);
+        }
+        kept.push_back(std::move(p));
+    }
+    paths.swap(kept);
+}
 
 LineArtParams lineArtParams(const RenderSettings& render) {
     LineArtParams p;
@@ -191,6 +291,7 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
             out.push_back({std::move(pts), LineKind(kind)});
         }
     }
+    tidyLinePaths(out);
     return out;
 }
 

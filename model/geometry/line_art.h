@@ -59,6 +59,13 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
                                      const CameraState& camera, double viewportWidth,
                                      double viewportHeight, const LineArtParams& params = {});
 
+// Paths as an illustrator traces them (visibleLineArt ends with this): pieces of one kind whose
+// ends lie within 3 px joined, shortest gap first (visibility and the mesh's edges break an
+// outline into many), outline scraps under 4 px dropped (a silhouette or hem flickering in and
+// out of view along a fold), then each path smoothed in screen space (two passes of ¼ ½ ¼, the
+// ends kept), which takes the mesh's zig-zag out. O(P log P) for P paths.
+void tidyLinePaths(std::vector<LinePath>& paths);
+
 // An SVG document of the paths (outlines dark, convex ridges red, concave blue), one group per
 // kind so illustrators can hide or recolour a layer.
 std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double height);

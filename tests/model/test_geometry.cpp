@@ -444,6 +444,38 @@ private slots:
         QVERIFY(raw > 0.9f);
         QVERIFY(steepest(vis) < 0.65f);
     }
+    void linePathsAreTidied() {
+        using P = std::array<double, 2>;
+        std::vector<LinePath> paths{
+            {{P{0, 0}, P{10, 0}}, LineKind::Silhouette},
+            {{P{30, 0}, P{12, 0}}, LineKind::Silhouette},  // 2 px on, written backwards: joined
+            {{P{35, 0}, P{50, 0}}, LineKind::Silhouette},  // 5 px on: a piece of its own
+            {{P{11, 1}, P{20, 1}}, LineKind::Ridge},       // near, but of another kind
+            {{P{0, 40}, P{3, 40}}, LineKind::Border},      // a 3 px scrap of outline: dropped
+            {{P{0, 60}, P{3, 60}}, LineKind::Ridge},       // a 3 px ridge: a whole feature, kept
+        };
+        std::vector<P> zigzag;
+        for (int i = 0; i <= 40; ++i) zigzag.push_back({double(2 * i), i % 2 ? 1.0 : -1.0});
+        paths.push_back({zigzag, LineKind::Valley});
+        tidyLinePaths(paths);
+        std::map<LineKind, int> count;
+        for (const LinePath& p : paths) ++count[p.kind];
+        QCOMPARE(count[LineKind::Silhouette], 2);
+        QCOMPARE(count[LineKind::Border], 0);
+        QCOMPARE(count[LineKind::Ridge], 2);
+        for (const LinePath& p : paths)
+            if (p.kind == LineKind::Silhouette && p.points.size() == 4) {
+                QCOMPARE(p.points.front()[0], 0.0);
+                QCOMPARE(p.points.back()[0], 30.0);
+            }
+        // The zig-zag of ±1 px is smoothed to well under half of it.
+        for (const LinePath& p : paths)
+            if (p.kind == LineKind::Valley)
+                for (size_t i = 2; i + 2 < p.points.size(); ++i)
+                    QVERIFY2(std::abs(p.points[i][1]) < 0.4,
+                             qPrintable(QString::number(p.points[i][1])));
+    }
+
     void lineArtOfAFoldAndASphere() {
         // A flat sheet with one sketched convex fold, seen from above: the fold's ridge is drawn in
         // the convex colour, the hem as a border, and the flat parts far from the fold carry no
@@ -491,6 +523,10 @@ private slots:
             }
         }
         QVERIFY(points > 50);
+        // One outline, not a scatter of pieces: joined across the gaps hidden samples leave.
+        size_t outlines = 0;
+        for (const auto& p : paths) outlines += p.kind == LineKind::Silhouette;
+        QVERIFY2(outlines <= 2, qPrintable(QString("%1 silhouette pieces").arg(outlines)));
         // Hidden-line removal: seen through, every silhouette edge would be drawn; here roughly
         // the front ring of them and no crease at all (a smooth sphere).
         const auto all = lineArtSegments(sphere, {}, cam.position);
