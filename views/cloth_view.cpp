@@ -86,6 +86,10 @@ struct ClothView::Impl {
     vtkSmartPointer<vtkActor> windActor = vtkSmartPointer<vtkActor>::New();
     vtkSmartPointer<vtkActor> selectionActor = vtkSmartPointer<vtkActor>::New();
     vtkSmartPointer<vtkActor> lineActor = vtkSmartPointer<vtkActor>::New();  // the line-art layer
+    // The cloth's crest lines, kept while only the camera moves (they do not depend on it).
+    std::vector<CrestLine> crests;
+    const Document* crestDoc = nullptr;
+    uint64_t crestRevision = 0;
     vtkSmartPointer<vtkSSAOPass> ssao;
     int toonBands = 0;  // the bands the cloth's shader was built for (0: not toon)
     std::vector<vtkSmartPointer<vtkActor>> colliderActors;
@@ -329,6 +333,7 @@ void ClothView::setDocument(Document* doc) {
         disconnect(m_replacedConnection);
     }
     m_doc = doc;
+    m->crestDoc = nullptr;  // another document (perhaps at the same address): found again
     m->needsFit = true;
     m_picker.invalidate();
     emit documentSet(doc);
@@ -906,8 +911,13 @@ void ClothView::rebuildLineArt() {
     if (!on) return;
     const LineArtParams params = lineArtParams(r);
     const CameraState cam = camera();
-    const auto segments =
-        lineArtSegments(m_doc->mesh(), m_doc->state().folds, cam.position, params);
+    if (params.drapeLines && (m->crestDoc != m_doc || m->crestRevision != m_doc->revision())) {
+        m->crests = crestLines(m_doc->mesh());
+        m->crestDoc = m_doc;
+        m->crestRevision = m_doc->revision();
+    }
+    const auto segments = lineArtSegments(m_doc->mesh(), m_doc->state().folds, cam.position, params,
+                                          nullptr, &m->crests);
     auto points = vtkSmartPointer<vtkPoints>::New();
     auto cells = vtkSmartPointer<vtkCellArray>::New();
     auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
