@@ -257,15 +257,17 @@ std::vector<Instance> instances(const aiScene* scene) {
 }
 
 // AddressSanitizer reserves terabytes of address space for its shadow: under it (the sanitizer
-// test build) the address-space cap is left off.
+// test build) the address-space cap is left off, and one allocation is capped at 1 GB instead
+// (refused as bad_alloc, as the cap refuses it otherwise), so a file is read or refused alike.
 #if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
+#define DRAPERY_READER_ASAN 1
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
+#define DRAPERY_READER_ASAN 1
 #endif
+#endif
+#ifdef DRAPERY_READER_ASAN
+constexpr bool kSanitized = true;
 #else
 constexpr bool kSanitized = false;
 #endif
@@ -411,6 +413,12 @@ int run(int argc, char** argv) {
 }
 
 }  // namespace
+
+#ifdef DRAPERY_READER_ASAN
+extern "C" const char* __asan_default_options() {
+    return "allocator_may_return_null=1:max_allocation_size_mb=1024";
+}
+#endif
 
 int main(int argc, char** argv) {
     try {

@@ -177,7 +177,7 @@ std::optional<SeamZip> zipSeams(const ClothMesh& mesh) {
     std::vector<std::pair<int, int>> joins;  // each split point and its vertex
     for (const auto& [edgeIndex, list] : splits) {
         const BoundaryEdge& e = edges[edgeIndex];
-        const Vec3 &a = points[size_t(e.a)], b = points[size_t(e.b)];
+        const Vec3 a = points[size_t(e.a)], b = points[size_t(e.b)];  // copies: points grows
         // The inner face runs b → a; points are ordered from a to b.
         std::vector<int> along;
         for (const Split& s : list) {
