@@ -346,8 +346,10 @@ int cmdInfo(const Args& a) {
                     s.faces, s.edges);
         std::printf("boundary loops  %zu\nnon-manifold    %zu vertices\n", s.boundaryLoops,
                     s.nonManifoldVertices);
-        std::printf("bounding box    (%g, %g, %g) - (%g, %g, %g)\n", s.bboxMin[0], s.bboxMin[1],
-                    s.bboxMin[2], s.bboxMax[0], s.bboxMax[1], s.bboxMax[2]);
+        // (+ 0.0: a quarter turn leaves negative zeros, printed "-0".)
+        std::printf("bounding box    (%g, %g, %g) - (%g, %g, %g)\n", s.bboxMin[0] + 0.0,
+                    s.bboxMin[1] + 0.0, s.bboxMin[2] + 0.0, s.bboxMax[0] + 0.0, s.bboxMax[1] + 0.0,
+                    s.bboxMax[2] + 0.0);
         std::printf("edge length     mean %g, min %g, max %g\n", s.meanEdgeLength, s.minEdgeLength,
                     s.maxEdgeLength);
         std::printf("folds           %zu\npins            %zu\ncolliders       %zu\n",
