@@ -45,14 +45,11 @@ Document::Opened Document::read(const QString& path, const ImportProgress& progr
     std::string units;
     if (isSceneFile(p)) {
         // The scene is kept: the import options may give its meshes other roles.
-        const auto share = [&](double from, double to) -> ImportProgress {
-            if (!progress) return {};
-            return [&progress, from, to](double f) { return progress(from + (to - from) * f); };
-        };
-        auto scene = std::make_shared<const Scene>(readScene(p, share(0, 0.4)));
+        auto scene = std::make_shared<const Scene>(readScene(p, progressShare(progress, 0, 0.4)));
         std::vector<MeshRole> roles = guessRoles(*scene);
         // As read, not turned: the import options turn it (from the axis the file states).
-        ProjectData data = sceneAsProject(*scene, roles, p, report, units, share(0.4, 1), UpAxis{});
+        ProjectData data = sceneAsProject(*scene, roles, p, report, units,
+                                          progressShare(progress, 0.4, 1), UpAxis{});
         return {std::move(data),
                 QString(),
                 {report.repairs, units + "; the Simulation panel's Mesh units changes it",

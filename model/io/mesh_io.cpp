@@ -190,15 +190,28 @@ const std::vector<std::string>& exportMeshExtensions() {
     return exts;
 }
 
-PolygonSoup readPolygonSoup(const std::string& path, const ImportProgress& progress) {
-    quietOpenMesh();
+uint64_t checkedMeshFileSize(const std::string& path) {
     namespace fs = std::filesystem;
     std::error_code ec;
     if (fs::is_directory(path, ec)) throw FileFormatError(path + ": is a folder, not a mesh file");
     if (!fs::is_regular_file(path, ec)) throw FileFormatError(path + ": no such file");
-    const auto size = fs::file_size(path, ec);
+    const uint64_t size = fs::file_size(path, ec);
     if (ec) throw FileFormatError(path + ": cannot read (" + ec.message() + ")");
     if (size == 0) throw FileFormatError(path + ": the file is empty");
+    if (size > kMaxMeshFile)
+        throw FileFormatError(path + ": the file is larger than 2 GB (" + std::to_string(size) +
+                              " bytes); Drapery reads meshes of up to 2 GB");
+    return size;
+}
+
+ImportProgress progressShare(const ImportProgress& progress, double from, double to) {
+    if (!progress) return {};
+    return [&progress, from, to](double f) { return progress(from + (to - from) * f); };
+}
+
+PolygonSoup readPolygonSoup(const std::string& path, const ImportProgress& progress) {
+    quietOpenMesh();
+    checkedMeshFileSize(path);
     const std::string ext = lowerExtension(path);
     const auto& exts = supportedMeshExtensions();
     if (std::find(exts.begin(), exts.end(), ext) == exts.end())
@@ -213,10 +226,6 @@ PolygonSoup readPolygonSoup(const std::string& path, const ImportProgress& progr
     }
 
     // Mesh files are read whole: the readers check every element against the bytes there are.
-    constexpr uint64_t kMaxMeshFile = uint64_t(2) << 30;
-    if (size > kMaxMeshFile)
-        throw FileFormatError(path + ": the file is larger than 2 GB (" + std::to_string(size) +
-                              " bytes); Drapery reads meshes of up to 2 GB");
     const std::string bytes = readWholeFile(path, kMaxMeshFile);
     if (ext == ".obj") return readObjSoup(bytes, path, progress);
     if (ext == ".off") return readOffSoup(bytes, path, progress);
@@ -461,12 +470,9 @@ ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
 
 ClothMesh importMesh(const std::string& path, ImportReport& report,
                      const ImportProgress& progress) {
-    const auto share = [&](double from, double to) -> ImportProgress {
-        if (!progress) return {};
-        return [&progress, from, to](double f) { return progress(from + (to - from) * f); };
-    };
     try {
-        return buildClothMesh(readPolygonSoup(path, share(0, 0.4)), report, share(0.4, 1));
+        return buildClothMesh(readPolygonSoup(path, progressShare(progress, 0, 0.4)), report,
+                              progressShare(progress, 0.4, 1));
     } catch (const FileFormatError& e) {
         const std::string what = e.what();
         if (what.rfind(path, 0) == 0) throw;

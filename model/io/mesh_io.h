@@ -8,6 +8,7 @@
 // half-loaded is ever returned: import either returns a complete mesh with a list of repairs, or
 // throws.
 
+#include <cstdint>
 #include <functional>
 #include <initializer_list>
 #include <span>
@@ -59,6 +60,16 @@ struct ImportReport {
 // zipped (seam_zip.h).
 ClothMesh buildClothMesh(const PolygonSoup& soup, ImportReport& report,
                          const ImportProgress& progress = {});
+
+// Mesh files of up to 2 GB are read.
+inline constexpr uint64_t kMaxMeshFile = uint64_t(2) << 30;
+// The size of a mesh file that can be read: throws FileFormatError naming `path` for a folder, a
+// missing, unreadable or empty file, or one beyond kMaxMeshFile.
+uint64_t checkedMeshFileSize(const std::string& path);
+
+// A progress callback for the share [from, to] of a longer job's `progress` (which it refers to:
+// it must outlive the share); empty when `progress` is.
+ImportProgress progressShare(const ImportProgress& progress, double from, double to);
 
 // Reads the raw soup of a file with the reader for its extension.
 PolygonSoup readPolygonSoup(const std::string& path, const ImportProgress& progress = {});

@@ -803,12 +803,9 @@ void setImportUnit(ProjectData& data, double statedMetres, const std::string& fo
 ProjectData importAsProject(const std::string& path, ImportReport& report, std::string& units,
                             const ImportProgress& progress, const std::optional<UpAxis>& up) {
     if (isSceneFile(path)) {
-        const auto share = [&](double from, double to) -> ImportProgress {
-            if (!progress) return {};
-            return [&progress, from, to](double f) { return progress(from + (to - from) * f); };
-        };
-        const Scene scene = readScene(path, share(0, 0.4));
-        return sceneAsProject(scene, guessRoles(scene), path, report, units, share(0.4, 1), up);
+        const Scene scene = readScene(path, progressShare(progress, 0, 0.4));
+        return sceneAsProject(scene, guessRoles(scene), path, report, units,
+                              progressShare(progress, 0.4, 1), up);
     }
     ProjectData data{importMesh(path, report, progress), {}};
     turnImport(data, up.value_or(UpAxis{}));

@@ -28,8 +28,6 @@ namespace {
 
 namespace ss = scene_stream;
 
-// Mesh files up to 2 GB, as for the other formats.
-constexpr uint64_t kMaxSceneFile = uint64_t(2) << 30;
 // The reader's messages on standard error are kept up to this size (progress lines included).
 constexpr size_t kMaxMessages = 64 << 10;
 
@@ -196,16 +194,7 @@ Scene parseSceneStream(std::string_view bytes, const std::string& path) {
 }
 
 Scene readScene(const std::string& path, const ImportProgress& progress) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) throw FileFormatError(path + ": is a folder, not a mesh file");
-    if (!fs::is_regular_file(path, ec)) throw FileFormatError(path + ": no such file");
-    const uint64_t size = fs::file_size(path, ec);
-    if (ec) throw FileFormatError(path + ": cannot read (" + ec.message() + ")");
-    if (size == 0) throw FileFormatError(path + ": the file is empty");
-    if (size > kMaxSceneFile)
-        throw FileFormatError(path + ": the file is larger than 2 GB (" + std::to_string(size) +
-                              " bytes); Drapery reads meshes of up to 2 GB");
+    const uint64_t size = checkedMeshFileSize(path);
     if (!isSceneFile(path)) throw FileFormatError(path + ": not a glTF, FBX or COLLADA file");
     const std::string reader = sceneReaderPath();
     if (reader.empty())
