@@ -2,11 +2,19 @@
 
 #include <QActionGroup>
 #include <QColorDialog>
+#include <QDialogButtonBox>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QFormLayout>
+#include <QHBoxLayout>
 #include <QInputDialog>
+#include <QLabel>
 #include <QLineEdit>
 #include <QSettings>
+#include <QSlider>
+#include <QSpinBox>
+#include <algorithm>
+#include <cmath>
 
 #include "cloth_view.h"
 #include "document.h"
@@ -112,6 +120,45 @@ RenderActions::RenderActions(Document* doc, QMenu* menu, QWidget* dialogParent)
         m_doc->undoStack()->push(
             new SetRenderSettingsCommand(m_doc, tr("Change the light intensity"), r));
     });
+    menu->addAction(tr("T&oon Bands…"), this, [this, dialogParent] {
+        ToonBandsDialog dialog(m_doc->state().render, dialogParent);
+        if (dialog.exec() != QDialog::Accepted) return;
+        RenderSettings r = m_doc->state().render;
+        dialog.apply(r);
+        if (r == m_doc->state().render) return;
+        m_doc->undoStack()->push(
+            new SetRenderSettingsCommand(m_doc, tr("Change the toon bands"), r));
+    });
+}
+
+ToonBandsDialog::ToonBandsDialog(const RenderSettings& render, QWidget* parent)
+    : QDialog(parent), m_bands(new QSpinBox(this)), m_softness(new QSlider(Qt::Horizontal, this)) {
+    setWindowTitle(tr("Toon Bands"));
+    m_bands->setObjectName("ToonBands");
+    m_bands->setRange(2, 8);
+    m_bands->setValue(std::clamp(render.toonBands, 2, 8));
+    m_softness->setObjectName("ToonSoftness");
+    m_softness->setRange(0, 100);
+    m_softness->setValue(int(std::lround(std::clamp(render.toonSoftness, 0.0, 1.0) * 100)));
+    m_softness->setToolTip(
+        tr("How wide a band's edge is: crisp at the left, a smooth blend of "
+           "the bands at the right"));
+    auto* soft = new QHBoxLayout;
+    soft->addWidget(new QLabel(tr("Crisp"), this));
+    soft->addWidget(m_softness, 1);
+    soft->addWidget(new QLabel(tr("Smooth"), this));
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
+    connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
+    auto* form = new QFormLayout(this);
+    form->addRow(tr("Bands"), m_bands);
+    form->addRow(tr("Edge softness"), soft);
+    form->addRow(buttons);
+}
+
+void ToonBandsDialog::apply(RenderSettings& render) const {
+    render.toonBands = m_bands->value();
+    render.toonSoftness = m_softness->value() / 100.0;
 }
 
 BookmarksMenu::BookmarksMenu(Document* doc, ClothView* view, QWidget* parent)

@@ -1,10 +1,16 @@
 #pragma once
 // Menus bound to the Document: each reads what it lists from the document, rebuilds itself when
 // that changes, and pushes its own commands. View's render actions (style, colours, switches and
-// light), View → Bookmarks (named cameras, saved in the project) and Simulation → Bodies (the
-// colliders, on or off, and importing a body mesh); and File → Open Recent.
+// light, toon bands), View → Bookmarks (named cameras, saved in the project) and Simulation →
+// Bodies (the colliders, on or off, and importing a body mesh); and File → Open Recent.
 
+#include <QDialog>
 #include <QMenu>
+
+#include "project_state.h"
+
+class QSlider;
+class QSpinBox;
 
 namespace drapery {
 
@@ -23,6 +29,19 @@ public:
 
 private:
     Document* m_doc;
+};
+
+// View → Toon Bands: how many bands the toon style cuts the light into, and how soft their
+// edges are.
+class ToonBandsDialog : public QDialog {
+    Q_OBJECT
+public:
+    ToonBandsDialog(const RenderSettings& render, QWidget* parent);
+    void apply(RenderSettings& render) const;
+
+private:
+    QSpinBox* m_bands;
+    QSlider* m_softness;
 };
 
 class BookmarksMenu : public QMenu {

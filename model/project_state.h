@@ -132,10 +132,11 @@ struct RenderSettings {
     double lightElevation = 40.0;  // degrees above the horizon
     double lightIntensity = 1.0;
     bool wireframe = false;
-    bool ambientOcclusion = true;  // shaded and toon: screen-space ambient occlusion in the folds
+    bool ambientOcclusion = true;  // shaded and toon: ambient occlusion darkens the folds' insides
     bool foldLines = true;         // line art: sketched fold ridges in their polarity's colour
     bool drapeLines = true;        // line art: the ridges and valleys of the cloth's own shape
-    int toonBands = 4;             // toon: number of hard shading bands (2..8)
+    int toonBands = 4;             // toon: number of shading bands (2..8)
+    double toonSoftness = 0.0;     // toon: width of a band edge, in bands (0: crisp, 1: smooth)
     bool castShadows =
         true;  // shaded, flat and toon: the key light's shadows on cloth, bodies and ground
     bool operator==(const RenderSettings&) const = default;

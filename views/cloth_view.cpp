@@ -19,7 +19,6 @@
 #include <vtkProperty.h>
 #include <vtkRenderStepsPass.h>
 #include <vtkRenderer.h>
-#include <vtkSSAOPass.h>
 #include <vtkShaderProperty.h>
 #include <vtkTransform.h>
 #include <vtkUnsignedCharArray.h>
@@ -47,26 +46,47 @@
 
 namespace drapery {
 
+// Per surface (the cloth, then each collider actor; empty for a hidden one).
+struct ViewLighting {
+    std::vector<std::vector<float>> visibility;  // empty unless the job asked for shadows
+    std::vector<SurfaceOcclusion> occlusion;     // empty unless it asked for occlusion
+    uint64_t shape = 0;
+};
+
 namespace {
 
+// What a lighting job computes: the key light's visibility, the ambient occlusion, or both.
 struct ShadowJob {
     std::vector<Vec3> cloth;
     std::vector<std::array<uint32_t, 3>> clothTriangles;
     std::shared_ptr<const std::vector<ColliderSurface>> bodies;  // shared with the view, not copied
     std::vector<bool> casts, shown;
     Vec3 light;
+    bool shadows = false, occlusion = false;
+    uint64_t shape = 0;  // the view's shape counter when the snapshot was taken
     ShadowParams params;
 };
 
-std::vector<std::vector<float>> computeShadows(const ShadowJob& job) {
-    std::vector<ShadowSurface> scene{{&job.cloth, &job.clothTriangles, true}};
+ViewLighting computeLighting(const ShadowJob& job) {
+    std::vector<ShadowSurface> scene{{&job.cloth, &job.clothTriangles, true, true}};
     const std::vector<ColliderSurface>& bodies = *job.bodies;
     for (size_t i = 0; i < bodies.size(); ++i)
         if (job.shown[i]) scene.push_back({&bodies[i].points, &bodies[i].triangles, job.casts[i]});
-    const auto vis = sceneLightVisibility(scene, job.light, job.params);
-    std::vector<std::vector<float>> out{vis[0]};
-    for (size_t i = 0, k = 1; i < bodies.size(); ++i)
-        out.push_back(job.shown[i] ? vis[k++] : std::vector<float>());
+    ViewLighting out;
+    out.shape = job.shape;
+    // Back to one entry per collider actor.
+    const auto spread = [&](auto perSurface, auto& into) {
+        into.push_back(perSurface[0]);
+        for (size_t i = 0, k = 1; i < bodies.size(); ++i)
+            into.push_back(job.shown[i] ? perSurface[k++]
+                                        : typename decltype(perSurface)::value_type());
+    };
+    if (job.shadows) spread(sceneLightVisibility(scene, job.light, job.params), out.visibility);
+    if (job.occlusion) {
+        OcclusionParams params;
+        params.threads = job.params.threads;
+        spread(sceneAmbientOcclusion(scene, params), out.occlusion);
+    }
     return out;
 }
 
@@ -90,8 +110,17 @@ struct ClothView::Impl {
     std::vector<CrestLine> crests;
     const Document* crestDoc = nullptr;
     uint64_t crestRevision = 0;
-    vtkSmartPointer<vtkSSAOPass> ssao;
-    int toonBands = 0;  // the bands the cloth's shader was built for (0: not toon)
+    // What the surfaces' shaders were built for.
+    struct ShaderKey {
+        bool shadows = false, occlusion = false;
+        int bands = 0;  // toon bands (0: not toon)
+        double softness = 0;
+        bool operator==(const ShaderKey&) const = default;
+    };
+    std::optional<ShaderKey> shaderKey;
+    // Ambient occlusion depends on the shape only: found again when `shape` (counting changes of
+    // the cloth's and the bodies' geometry) has moved past the shape it was found for.
+    uint64_t shape = 1, occlusionShape = 0;
     std::vector<vtkSmartPointer<vtkActor>> colliderActors;
     // Parallel to colliderActors; rebuilt (never changed in place) so shadow jobs can share it.
     std::shared_ptr<const std::vector<ColliderSurface>> colliderSurfaces =
@@ -101,16 +130,21 @@ struct ClothView::Impl {
     // ray per vertex) at once and a soft one when the scene has been still for a moment.
     struct ShadowResult {
         uint64_t generation = 0;
-        std::vector<std::vector<float>> visibility;  // cloth, then each collider actor
+        ViewLighting lighting;
     };
     QFutureWatcher<ShadowResult> shadowWatcher;
     QTimer shadowSettle;
     QTimer shadowThrottle;  // quick passes at most every 150 ms (a live run asks every frame)
     uint64_t shadowGeneration = 0, shadowApplied = 0;
     bool shadowPending = false, shadowPendingSoft = false;
-    bool shadowShader = false;  // the shaders read the visibility attribute
-    ShadowJob snapshot(bool soft, const RenderSettings& r, const CameraState& camera) const {
+    ShadowJob snapshot(bool soft, bool shadows, bool occlusion, const RenderSettings& r,
+                       const CameraState& camera) const {
         ShadowJob job;
+        job.shadows = shadows;
+        // Occlusion is slow (hundreds of milliseconds on the skirt) and does not follow the
+        // camera: only the soft pass, once the scene is still, finds it again.
+        job.occlusion = occlusion && soft && occlusionShape != shape;
+        job.shape = shape;
         vtkPolyData* poly = cloth.polyData();
         job.cloth.resize(size_t(poly->GetNumberOfPoints()));
         for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
@@ -287,6 +321,10 @@ void ClothView::setupActors() {
     m->renderer->AddLight(m->fill);
     m->renderer->SetTwoSidedLighting(true);
     m->renderer->SetUseFXAA(false);
+    // The render steps drawn by one pass of their own: translucent bodies are then blended in
+    // order (VTK's default weighted order-independent pass lets the background show through along
+    // the cloth's edges under multisampling).
+    m->renderer->SetPass(vtkSmartPointer<vtkRenderStepsPass>::New());
 }
 
 // Cast shadows come from a worker: a quick pass at once (throttled), a soft one once the scene
@@ -311,7 +349,7 @@ void ClothView::setupShadows() {
                 // A synchronous update may have overtaken this job.
                 if (r.generation > m->shadowApplied) {
                     m->shadowApplied = r.generation;
-                    applyShadows(r.visibility);
+                    applyLighting(r.lighting);
                 }
                 runPending();
             });
@@ -369,6 +407,7 @@ void ClothView::onDocumentChanged(Document::ChangeSet changes) {
     if (changes & (Document::Settings | Document::Topology)) rebuildWind();
     if (changes & Document::Render) applyRenderSettings();
     if (changes & Document::Overlay) reloadOverlay();
+    if (changes & (Document::Geometry | Document::Topology)) shapeChanged();
     if (changes & (Document::Geometry | Document::Topology) &&
         !(changes & (Document::Render | Document::Colliders)))
         requestShadows();
@@ -453,6 +492,7 @@ void ClothView::showPreview(const std::vector<Vec3>& positions) {
         m->cloth.updateGeometry(m_doc->mesh());
     else
         m->cloth.updateGeometry(positions);
+    shapeChanged();
     requestShadows();
     update();
 }
@@ -653,15 +693,17 @@ vtkSmartPointer<vtkPolyData> surfacePolyData(const ColliderSurface& s) {
 }
 
 constexpr const char* kVisibility = "lightVisibility";
+constexpr const char* kOpenFront = "openFront";
+constexpr const char* kOpenBack = "openBack";
 
-// Makes sure the polydata carries a visibility value per point (1: lit) so the shader never
-// reads a missing attribute; returns the array.
-vtkFloatArray* visibilityArray(vtkPolyData* poly) {
-    auto* a = vtkFloatArray::SafeDownCast(poly->GetPointData()->GetArray(kVisibility));
+// Makes sure the polydata carries a value per point under `name` (1: lit, or open) so the shader
+// never reads a missing attribute; returns the array.
+vtkFloatArray* pointValues(vtkPolyData* poly, const char* name) {
+    auto* a = vtkFloatArray::SafeDownCast(poly->GetPointData()->GetArray(name));
     const vtkIdType n = poly->GetNumberOfPoints();
     if (!a || a->GetNumberOfTuples() != n) {
         auto fresh = vtkSmartPointer<vtkFloatArray>::New();
-        fresh->SetName(kVisibility);
+        fresh->SetName(name);
         fresh->SetNumberOfTuples(n);
         fresh->Fill(1.0);
         poly->GetPointData()->AddArray(fresh);
@@ -670,27 +712,40 @@ vtkFloatArray* visibilityArray(vtkPolyData* poly) {
     return a;
 }
 
-// After VTK's lighting: darken by the key light's cast shadow, then cut into toon bands.
-void setLightingShader(vtkActor* actor, bool shadows, int bands) {
+// Passes point arrays to the fragment shader, each as its name + "VSOut". (VTK keeps one
+// replacement per tag, so all of them go in one.)
+void passAttributes(vtkActor* actor, const std::vector<std::string>& names) {
+    if (names.empty()) return;
+    auto* sp = actor->GetShaderProperty();
+    auto* mapper = vtkPolyDataMapper::SafeDownCast(actor->GetMapper());
+    std::string vsDec = "//VTK::Normal::Dec\n", vsImpl = "//VTK::Normal::Impl\n",
+                fsDec = "//VTK::Normal::Dec\n";
+    for (const std::string& name : names) {
+        mapper->MapDataArrayToVertexAttribute(name.c_str(), name.c_str(),
+                                              vtkDataObject::FIELD_ASSOCIATION_POINTS, -1);
+        vsDec += "in float " + name + ";\nout float " + name + "VSOut;\n";
+        vsImpl += "  " + name + "VSOut = " + name + ";\n";
+        fsDec += "in float " + name + "VSOut;\n";
+    }
+    sp->AddVertexShaderReplacement("//VTK::Normal::Dec", true, vsDec, false);
+    sp->AddVertexShaderReplacement("//VTK::Normal::Impl", true, vsImpl, false);
+    sp->AddFragmentShaderReplacement("//VTK::Normal::Dec", true, fsDec, false);
+}
+
+// After VTK's lighting, per fragment: darken by the key light's cast shadow and by the ambient
+// occlusion, then cut into toon bands. A band edge is a smooth step `softness` bands wide (at
+// least a pixel wide, from the screen-space derivative, so even hard bands are anti-aliased).
+void setLightingShader(vtkActor* actor, bool shadows, bool occlusion, int bands, double softness) {
     auto* sp = actor->GetShaderProperty();
     sp->ClearAllVertexShaderReplacements();
     sp->ClearAllFragmentShaderReplacements();
     auto* mapper = vtkPolyDataMapper::SafeDownCast(actor->GetMapper());
-    mapper->RemoveVertexAttributeMapping(kVisibility);
-    if (shadows) {
-        mapper->MapDataArrayToVertexAttribute(kVisibility, kVisibility,
-                                              vtkDataObject::FIELD_ASSOCIATION_POINTS, -1);
-        sp->AddVertexShaderReplacement(
-            "//VTK::Normal::Dec", true,
-            "//VTK::Normal::Dec\nin float lightVisibility;\nout float lightVisibilityVSOut;\n",
-            false);
-        sp->AddVertexShaderReplacement(
-            "//VTK::Normal::Impl", true,
-            "//VTK::Normal::Impl\n  lightVisibilityVSOut = lightVisibility;\n", false);
-        sp->AddFragmentShaderReplacement("//VTK::Normal::Dec", true,
-                                         "//VTK::Normal::Dec\nin float lightVisibilityVSOut;\n",
-                                         false);
-    }
+    for (const char* name : {kVisibility, kOpenFront, kOpenBack})
+        mapper->RemoveVertexAttributeMapping(name);
+    std::vector<std::string> attributes;
+    if (shadows) attributes.push_back(kVisibility);
+    if (occlusion) attributes.insert(attributes.end(), {kOpenFront, kOpenBack});
+    passAttributes(actor, attributes);
     std::string code = "//VTK::Light::Impl\n";
     // The key light is light 0 and a directional camera light: take away the diffuse light it
     // would have given this fragment (on the side the viewer sees), as far as it is blocked.
@@ -701,16 +756,30 @@ void setLightingShader(vtkActor* actor, bool shadows, int bands) {
             "    fragOutput0.rgb = max(vec3(0.0), fragOutput0.rgb -\n"
             "        (1.0 - lightVisibilityVSOut) * keyDf * diffuseColor * lightColor0);\n"
             "  }\n";
+    if (occlusion)
+        code +=
+            "  {\n"
+            "    float open = gl_FrontFacing ? openFrontVSOut : openBackVSOut;\n"
+            "    fragOutput0.rgb *= 0.3 + 0.7 * clamp(open, 0.0, 1.0);\n"
+            "  }\n";
     if (bands > 0)
         code +=
             "  {\n"
             "    float toonL = max(max(fragOutput0.r, fragOutput0.g), fragOutput0.b);\n"
-            "    float toonQ = min(1.0, (floor(toonL * " +
-            std::to_string(bands) + ".0) + 0.75) / " + std::to_string(bands) +
+            "    float toonT = toonL * " +
+            std::to_string(bands) +
+            ".0;\n"
+            "    float toonEdge = floor(toonT + 0.5);\n"
+            "    float toonW = max(" +
+            std::to_string(std::clamp(softness, 0.0, 1.0) * 0.5) +
+            ", fwidth(toonT));\n"
+            "    float toonB = toonEdge - 1.0 + smoothstep(-toonW, toonW, toonT - toonEdge);\n"
+            "    float toonQ = min(1.0, (toonB + 0.75) / " +
+            std::to_string(bands) +
             ".0);\n"
             "    fragOutput0.rgb *= toonQ / max(toonL, 1e-4);\n"
             "  }\n";
-    if (shadows || bands > 0)
+    if (shadows || occlusion || bands > 0)
         sp->AddFragmentShaderReplacement("//VTK::Light::Impl", true, code, false);
 }
 
@@ -742,7 +811,8 @@ void ClothView::rebuildColliders() {
         m->colliderActors.push_back(actor);
     }
     m->colliderSurfaces = std::make_shared<const std::vector<ColliderSurface>>(std::move(surfaces));
-    m->shadowShader = false;  // new actors: their shaders are set up again
+    m->shaderKey.reset();  // new actors: their shaders are set up again
+    shapeChanged();
     styleColliders();
     applyShadowShaders();
     requestShadows();
@@ -755,25 +825,41 @@ bool ClothView::shadowsWanted() const {
            m->cloth.polyData()->GetNumberOfPoints() > 0;
 }
 
-void ClothView::applyShadowShaders() {
-    const bool on = shadowsWanted();
+bool ClothView::occlusionWanted() const {
+    if (!m_doc) return false;
     const RenderSettings& r = m_doc->state().render;
-    const int bands = r.style == RenderStyle::Toon ? std::clamp(r.toonBands, 2, 8) : 0;
-    if (on == m->shadowShader && bands == m->toonBands) return;
-    visibilityArray(m->cloth.polyData());
-    setLightingShader(m->clothActor, on, bands);
-    for (auto& a : m->colliderActors) {
-        visibilityArray(vtkPolyData::SafeDownCast(a->GetMapper()->GetInput()));
-        setLightingShader(a, on, 0);
+    return r.ambientOcclusion && (r.style == RenderStyle::Shaded || r.style == RenderStyle::Toon) &&
+           m->cloth.polyData()->GetNumberOfPoints() > 0;
+}
+
+void ClothView::applyShadowShaders() {
+    const RenderSettings& r = m_doc->state().render;
+    Impl::ShaderKey key;
+    key.shadows = shadowsWanted();
+    key.occlusion = occlusionWanted();
+    key.bands = r.style == RenderStyle::Toon ? std::clamp(r.toonBands, 2, 8) : 0;
+    key.softness = key.bands ? std::clamp(r.toonSoftness, 0.0, 1.0) : 0.0;
+    if (m->shaderKey == key) return;
+    for (const char* name : {kVisibility, kOpenFront, kOpenBack}) {
+        pointValues(m->cloth.polyData(), name);
+        for (auto& a : m->colliderActors)
+            pointValues(vtkPolyData::SafeDownCast(a->GetMapper()->GetInput()), name);
     }
-    m->shadowShader = on;
-    m->toonBands = bands;
+    setLightingShader(m->clothActor, key.shadows, key.occlusion, key.bands, key.softness);
+    for (auto& a : m->colliderActors) setLightingShader(a, key.shadows, key.occlusion, 0, 0.0);
+    m->shaderKey = key;
+}
+
+void ClothView::shapeChanged() {
+    ++m->shape;
 }
 
 void ClothView::requestShadows() {
-    if (!shadowsWanted()) return;
-    visibilityArray(m->cloth.polyData());  // a rebuilt cloth starts lit until its shadows arrive
-    startShadowJob(false);
+    if (!shadowsWanted() && !occlusionWanted()) return;
+    // A rebuilt cloth starts lit and open until its values arrive.
+    for (const char* name : {kVisibility, kOpenFront, kOpenBack})
+        pointValues(m->cloth.polyData(), name);
+    if (shadowsWanted()) startShadowJob(false);
     m->shadowSettle.start();
 }
 
@@ -785,28 +871,40 @@ void ClothView::startShadowJob(bool soft) {
     }
     if (!soft) m->shadowThrottle.start();
     const uint64_t generation = ++m->shadowGeneration;
-    m->shadowWatcher.setFuture(
-        QtConcurrent::run([job = m->snapshot(soft, m_doc->state().render, camera()), generation] {
-            return Impl::ShadowResult{generation, computeShadows(job)};
-        }));
+    ShadowJob job =
+        m->snapshot(soft, shadowsWanted(), occlusionWanted(), m_doc->state().render, camera());
+    if (!job.shadows && !job.occlusion) return;
+    m->shadowWatcher.setFuture(QtConcurrent::run([job = std::move(job), generation] {
+        return Impl::ShadowResult{generation, computeLighting(job)};
+    }));
 }
 
-void ClothView::applyShadows(const std::vector<std::vector<float>>& visibility) {
-    if (!shadowsWanted() || visibility.empty()) return;
-    const auto write = [](vtkPolyData* poly, const std::vector<float>& vis) {
-        vtkFloatArray* a = visibilityArray(poly);
-        if (vtkIdType(vis.size()) != a->GetNumberOfTuples())
-            return;  // the surface changed meanwhile
-        float* out = a->GetPointer(0);
-        std::copy(vis.begin(), vis.end(), out);
+void ClothView::applyLighting(const ViewLighting& lighting) {
+    const auto write = [](vtkPolyData* poly, const char* name, const std::vector<float>& values) {
+        vtkFloatArray* a = pointValues(poly, name);
+        if (values.empty() || vtkIdType(values.size()) != a->GetNumberOfTuples())
+            return false;  // a hidden surface, or the surface changed meanwhile
+        std::copy(values.begin(), values.end(), a->GetPointer(0));
         a->Modified();
         poly->Modified();
+        return true;
     };
-    write(m->cloth.polyData(), visibility[0]);
-    for (size_t i = 0; i + 1 < visibility.size() && i < m->colliderActors.size(); ++i)
-        if (!visibility[i + 1].empty())
-            write(vtkPolyData::SafeDownCast(m->colliderActors[i]->GetMapper()->GetInput()),
-                  visibility[i + 1]);
+    std::vector<vtkPolyData*> surfaces{m->cloth.polyData()};
+    for (auto& a : m->colliderActors)
+        surfaces.push_back(vtkPolyData::SafeDownCast(a->GetMapper()->GetInput()));
+    if (shadowsWanted())
+        for (size_t i = 0; i < lighting.visibility.size() && i < surfaces.size(); ++i)
+            write(surfaces[i], kVisibility, lighting.visibility[i]);
+    if (!lighting.occlusion.empty() && lighting.shape == m->shape) {
+        bool all = true;
+        for (size_t i = 0; i < lighting.occlusion.size() && i < surfaces.size(); ++i) {
+            const SurfaceOcclusion& o = lighting.occlusion[i];
+            if (o.front.empty()) continue;  // a hidden body
+            all = write(surfaces[i], kOpenFront, o.front) && all;
+            all = write(surfaces[i], kOpenBack, o.back) && all;
+        }
+        if (all) m->occlusionShape = lighting.shape;
+    }
     update();
 }
 
@@ -815,9 +913,10 @@ void ClothView::updateShadowsNow() {
     m->shadowWatcher.waitForFinished();
     m->shadowPending = false;
     applyShadowShaders();
-    if (!shadowsWanted()) return;
+    if (!shadowsWanted() && !occlusionWanted()) return;
     const uint64_t generation = ++m->shadowGeneration;
-    applyShadows(computeShadows(m->snapshot(true, m_doc->state().render, camera())));
+    applyLighting(computeLighting(
+        m->snapshot(true, shadowsWanted(), occlusionWanted(), m_doc->state().render, camera())));
     m->shadowApplied = generation;
 }
 
@@ -851,10 +950,10 @@ void ClothView::applyRenderSettings() {
             p->SetSpecular(0.0);
         }
     }
-    // Toon bands and cast shadows live in the fragment shader (hue kept).
+    // Toon bands, cast shadows and ambient occlusion live in the fragment shader (hue kept).
     applyShadowShaders();
     requestShadows();
-    applyOverlayAndOcclusion();
+    applyOverlay();
     m->renderer->SetBackground(r.background[0], r.background[1], r.background[2]);
     // A camera light: azimuth turns it around the view axis, elevation lifts it above it.
     const double az = r.lightAzimuth * M_PI / 180, el = r.lightElevation * M_PI / 180;
@@ -865,32 +964,10 @@ void ClothView::applyRenderSettings() {
     rebuildLineArt();
 }
 
-// The wireframe overlay, and the ambient occlusion pass that is on without it. Ambient occlusion
-// darkens the insides of folds, which is what makes them read. It is off under the overlay: VTK's
-// SSAO pass renders the lines into its own buffers with the surface, and most of their pixels came
-// out missing, in a moiré of false edges.
-void ClothView::applyOverlayAndOcclusion() {
+// The wireframe overlay (the View menu's, or the project's).
+void ClothView::applyOverlay() {
     const RenderSettings& r = m_doc->state().render;
-    const bool wire = m->wireframe || r.wireframe;
-    m->wireActor->SetVisibility(wire);
-    const bool occlusion = r.ambientOcclusion && !wire &&
-                           (r.style == RenderStyle::Shaded || r.style == RenderStyle::Toon);
-    if (occlusion && !m->ssao) {
-        m->ssao = vtkSmartPointer<vtkSSAOPass>::New();
-        auto steps = vtkSmartPointer<vtkRenderStepsPass>::New();
-        m->ssao->SetDelegatePass(steps);
-        m->ssao->SetKernelSize(48);
-        m->ssao->BlurOn();
-        m->renderer->SetPass(m->ssao);
-    } else if (!occlusion && m->ssao) {
-        m->renderer->SetPass(nullptr);
-        m->ssao = nullptr;
-    }
-    if (m->ssao) {
-        const double size = std::max(1e-6, m->cloth.polyData()->GetLength());
-        m->ssao->SetRadius(0.03 * size);
-        m->ssao->SetBias(0.002 * size);
-    }
+    m->wireActor->SetVisibility(m->wireframe || r.wireframe);
 }
 
 void ClothView::rebuildLineArt() {
@@ -1018,7 +1095,7 @@ bool ClothView::wireframe() const {
 void ClothView::setWireframe(bool on) {
     m->wireframe = on;
     if (m_doc)
-        applyOverlayAndOcclusion();
+        applyOverlay();
     else
         m->wireActor->SetVisibility(on);
     update();

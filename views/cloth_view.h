@@ -22,6 +22,8 @@
 
 namespace drapery {
 
+struct ViewLighting;
+
 class ClothView : public QOpenGLWidget {
     Q_OBJECT
 public:
@@ -107,17 +109,19 @@ private:
     void rebuildColliders();
     void rebuildPins();
     void applyRenderSettings();
-    void applyOverlayAndOcclusion();
+    void applyOverlay();
     void rebuildHighlight();
     void rebuildWind();
     void reloadOverlay();
     void rebuildLineArt();
     void styleColliders();
     bool shadowsWanted() const;
+    bool occlusionWanted() const;
+    void shapeChanged();  // the cloth or a body moved: its ambient occlusion is out of date
     void applyShadowShaders();
     void requestShadows();
     void startShadowJob(bool soft);
-    void applyShadows(const std::vector<std::vector<float>>& visibility);
+    void applyLighting(const ViewLighting& lighting);
     void paintOverlay(QPainter& painter);
     void moveCamera(const QPoint& delta);
     void fitPending();

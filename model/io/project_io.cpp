@@ -172,6 +172,7 @@ QJsonObject manifest(const ProjectState& s, bool hasThumbnail) {
                        {"foldLines", r.foldLines},
                        {"drapeLines", r.drapeLines},
                        {"toonBands", r.toonBands},
+                       {"toonSoftness", r.toonSoftness},
                        {"castShadows", r.castShadows}};
     QJsonObject m{{"format", "drapery-project"},
                   {"version", kProjectFormatVersion},
@@ -698,6 +699,7 @@ ProjectData decodeProject(std::string_view bytes, const std::string& what,
     rs.foldLines = r.boolean(render, "foldLines", rp, rs.foldLines);
     rs.drapeLines = r.boolean(render, "drapeLines", rp, rs.drapeLines);
     rs.toonBands = int(r.number(render, "toonBands", rp, rs.toonBands, 2, 8));
+    rs.toonSoftness = r.number(render, "toonSoftness", rp, rs.toonSoftness, 0, 1);
     rs.castShadows = r.boolean(render, "castShadows", rp, rs.castShadows);
 
     if (m.contains("overlay")) {

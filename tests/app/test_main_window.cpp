@@ -1,6 +1,7 @@
 // GUI: the main window on the default model shows the cloth, and Save As / Open round-trip with
 // an undo in between. Renders through Mesa under xvfb-run.
 
+#include <Eigen/Dense>
 #include <QAction>
 #include <QApplication>
 #include <QCheckBox>
@@ -631,6 +632,30 @@ private slots:
             open += (lightness(plain, at(flat), 3) - lightness(occluded, at(flat), 3)) / 2;
         QVERIFY2(foot > 4 && foot > open + 3,
                  qPrintable(QString("foot %1, open %2").arg(foot).arg(open)));
+        // No speckle: along the fold's feet and flanks (parallel to the ridge) the occluded
+        // picture is as smooth as the plain one: the roughness (mean |second difference| of
+        // lightness from pixel to pixel along x) grows by under half a level. Screen-space
+        // occlusion added a grain there.
+        const auto roughness = [&](const QImage& img) {
+            double sum = 0;
+            int n = 0;
+            for (double side : {-0.5, -0.25, 0.25, 0.5}) {
+                const QPoint a = at(
+                                 Vec3(ridge.front()[0], ridge.front()[1] + side * fold.width, 0)),
+                             b = at(Vec3(ridge.back()[0], ridge.back()[1] + side * fold.width, 0));
+                for (int x = std::min(a.x(), b.x()) + 1; x < std::max(a.x(), b.x()) - 1; ++x) {
+                    const int y = a.y();
+                    sum += std::abs(img.pixelColor(x + 1, y).lightness() -
+                                    2 * img.pixelColor(x, y).lightness() +
+                                    img.pixelColor(x - 1, y).lightness());
+                    ++n;
+                }
+            }
+            return sum / std::max(1, n);
+        };
+        const double grainPlain = roughness(plain), grainOccluded = roughness(occluded);
+        QVERIFY2(grainOccluded < grainPlain + 0.5,
+                 qPrintable(QString("roughness %1 → %2").arg(grainPlain).arg(grainOccluded)));
 
         // Toon: the lit sheet falls into a few hard bands.
         const QImage toon = render(RenderStyle::Toon, 40, false);
@@ -672,6 +697,153 @@ private slots:
             diff < 2.0 && far < shot.width() * shot.height() / 100,
             qPrintable(
                 QString("mean difference %1, %2 pixels far off the baseline").arg(diff).arg(far)));
+    }
+
+    void toonBandEdgesAreSmooth() {
+        // A sphere under the key and fill lights: each band edge is made of level sets of n · w
+        // (w fixed while both lights reach the point, the key's direction where the fill does
+        // not), circles on the sphere, so ellipses on screen. The shading is cut per pixel, so
+        // the edge pixels follow smooth curves, not the triangles' steps.
+        auto w = shownWindow("skirt");
+        QVERIFY(w);
+        ClothView* view = w->view();
+        QTRY_VERIFY(view->isValid());
+        ProjectState state;
+        state.camera.valid = true;
+        state.camera.position = Vec3(0, 0, 6);
+        state.camera.focalPoint = Vec3(0, 0, 0);
+        state.camera.viewUp = Vec3(0, 1, 0);
+        state.render.style = RenderStyle::Toon;
+        state.render.toonBands = 4;
+        state.render.lightAzimuth = 20;
+        state.render.lightElevation = 25;
+        state.render.castShadows = false;
+        state.render.ambientOcclusion = false;
+        w->document()->reset(test::makeIcosphere(4), state, QString());
+        view->setCamera(state.camera);
+        const QSize size(500, 500);
+        const QImage img = view->renderImage(size, false);
+        if (qEnvironmentVariableIsSet("DRAPERY_TEST_SHOTS")) img.save("/tmp/toon-sphere.png");
+        double cx, cy;
+        projectToScreen(state.camera, size.width(), size.height(), Vec3(0, 0, 0), cx, cy);
+        // The outline: the farthest pixel from the centre that is not the background.
+        const QColor paper =
+            QColor::fromRgbF(float(state.render.background[0]), float(state.render.background[1]),
+                             float(state.render.background[2]));
+        double outline = 0;
+        for (int y = 0; y < size.height(); ++y)
+            for (int x = 0; x < size.width(); ++x)
+                if (std::abs(img.pixelColor(x, y).lightness() - paper.lightness()) > 3)
+                    outline = std::max(outline, std::hypot(x + 0.5 - cx, y + 0.5 - cy));
+        QVERIFY2(outline > 80 && outline < 240, qPrintable(QString::number(outline)));
+        // Edge pixels: a step of more than 12 levels to the right or below, inside the outline.
+        const int W = size.width(), H = size.height();
+        std::vector<char> edge(size_t(W * H), 0);
+        for (int y = 1; y + 1 < H; ++y)
+            for (int x = 1; x + 1 < W; ++x) {
+                const int l = img.pixelColor(x, y).lightness();
+                const int step = std::max(std::abs(l - img.pixelColor(x + 1, y).lightness()),
+                                          std::abs(l - img.pixelColor(x, y + 1).lightness()));
+                if (step > 12 && std::hypot(x + 0.5 - cx, y + 0.5 - cy) < outline - 4)
+                    edge[size_t(y * W + x)] = 1;
+            }
+        // Each band edge is one 8-connected run of edge pixels; a conic is fitted to each piece of
+        // it and every pixel's distance from it measured (the residual over the gradient's
+        // length).
+        int fitted = 0;
+        double worstPiece = 0;
+        for (int start = 0; start < W * H; ++start) {
+            if (edge[size_t(start)] != 1) continue;
+            std::vector<int> run{start}, todo{start};
+            edge[size_t(start)] = 2;
+            while (!todo.empty()) {
+                const int i = todo.back();
+                todo.pop_back();
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int x = i % W + dx, y = i / W + dy;
+                        if (x < 0 || y < 0 || x >= W || y >= H) continue;
+                        const size_t j = size_t(y * W + x);
+                        if (edge[j] != 1) continue;
+                        edge[j] = 2;
+                        run.push_back(int(j));
+                        todo.push_back(int(j));
+                    }
+            }
+            if (run.size() < 150) continue;  // the highlight's few pixels
+            // Over pieces of about 40 px (the triangles are about 12 px across on screen: a
+            // boundary following them would zig-zag within a piece).
+            std::map<std::pair<int, int>, std::vector<int>> pieces;
+            for (int i : run) pieces[{i % W / 40, i / W / 40}].push_back(i);
+            for (const auto& [tile, pixels] : pieces) {
+                if (pixels.size() < 30) continue;
+                // In the piece's principal frame (u along it), v = a u² + b u + c by least
+                // squares; the residuals are the distances across it.
+                Eigen::Vector2d mean(0, 0);
+                for (int i : pixels) mean += Eigen::Vector2d(i % W + 0.5, i / W + 0.5);
+                mean /= double(pixels.size());
+                Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+                for (int i : pixels) {
+                    const Eigen::Vector2d d = Eigen::Vector2d(i % W + 0.5, i / W + 0.5) - mean;
+                    cov += d * d.transpose();
+                }
+                const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> pca(cov);
+                const Eigen::Vector2d across = pca.eigenvectors().col(0),
+                                      along = pca.eigenvectors().col(1);
+                Eigen::MatrixXd A(Eigen::Index(pixels.size()), 3);
+                Eigen::VectorXd v(Eigen::Index(pixels.size()));
+                for (size_t k = 0; k < pixels.size(); ++k) {
+                    const Eigen::Vector2d d =
+                        Eigen::Vector2d(pixels[k] % W + 0.5, pixels[k] / W + 0.5) - mean;
+                    const double u = d.dot(along) / 20;
+                    A.row(Eigen::Index(k)) << u * u, u, 1;
+                    v[Eigen::Index(k)] = d.dot(across);
+                }
+                const Eigen::VectorXd q = A.colPivHouseholderQr().solve(v);
+                const double sum = (A * q - v).squaredNorm();
+                const double rms = std::sqrt(sum / double(pixels.size()));
+                worstPiece = std::max(worstPiece, rms);
+                ++fitted;
+            }
+        }
+        qInfo("%d pieces of band edge: at most %.2f px RMS from a smooth curve", fitted,
+              worstPiece);
+        // A strip of edge pixels two or three wide is 0.6–0.75 px RMS about its centre line.
+        QVERIFY2(worstPiece < 1.0, qPrintable(QString::number(worstPiece)));
+
+        // View → Toon Bands sets the count and the softness in one undoable step; softer edges
+        // spread each step over more pixels.
+        QAction* bands = findAction(w.get(), "T&oon Bands");
+        QVERIFY(bands);
+        const int stepsBefore = w->document()->undoStack()->count();
+        QTimer::singleShot(0, w.get(), [] {
+            auto* dialog = qobject_cast<QDialog*>(QApplication::activeModalWidget());
+            if (!dialog) return;
+            dialog->findChild<QSpinBox*>("ToonBands")->setValue(3);
+            dialog->findChild<QSlider*>("ToonSoftness")->setValue(60);
+            dialog->accept();
+        });
+        bands->trigger();
+        QCOMPARE(w->document()->state().render.toonBands, 3);
+        QCOMPARE(w->document()->state().render.toonSoftness, 0.6);
+        QCOMPARE(w->document()->undoStack()->count(), stepsBefore + 1);
+        const QImage soft = view->renderImage(size, false);
+        const auto rampPixels = [&](const QImage& im) {
+            int n = 0;  // pixels between bands: a step of 2 to 12 levels to the right
+            for (int y = 0; y < H; ++y)
+                for (int x = 0; x + 1 < W; ++x) {
+                    const int d = std::abs(im.pixelColor(x, y).lightness() -
+                                           im.pixelColor(x + 1, y).lightness());
+                    n += d >= 2 && d <= 12 ? 1 : 0;
+                }
+            return n;
+        };
+        QVERIFY2(rampPixels(soft) > 3 * rampPixels(img),
+                 qPrintable(QString("%1 vs %2").arg(rampPixels(soft)).arg(rampPixels(img))));
+        w->document()->undoStack()->undo();
+        QCOMPARE(w->document()->state().render.toonBands, 4);
+        QCOMPARE(w->document()->state().render.toonSoftness, 0.0);
+        QVERIFY2(fitted >= 10, qPrintable(QString::number(fitted)));
     }
 
     void castShadowsInTheView() {

@@ -631,6 +631,57 @@ BENCHMARK(BM_UndoRedoTopologyStep)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond
 
 // The default skirt, its hips and legs and the ground, lit from the view's default key light
 // through the front camera: Arg(0) rays per vertex.
+namespace {
+
+// The default skirt and its bodies as the view hands them to the shadow and occlusion passes.
+struct SkirtScene {
+    std::vector<Vec3> clothPoints;
+    std::vector<std::array<uint32_t, 3>> clothTris;
+    std::vector<ColliderSurface> bodies;
+    std::vector<ShadowSurface> scene;
+};
+
+std::unique_ptr<SkirtScene> skirtScene() {
+    auto out = std::make_unique<SkirtScene>();
+    const DefaultModel skirt = makeDefaultSkirt();
+    for (auto v : skirt.mesh.vertices()) out->clothPoints.push_back(skirt.mesh.point(v));
+    for (auto f : skirt.mesh.faces()) {
+        std::array<uint32_t, 3> t{};
+        int k = 0;
+        for (auto v : skirt.mesh.fv_range(f)) t[size_t(k++)] = uint32_t(v.idx());
+        out->clothTris.push_back(t);
+    }
+    Vec3 lo = out->clothPoints[0], hi = out->clothPoints[0];
+    for (const Vec3& p : out->clothPoints) lo.minimize(p), hi.maximize(p);
+    for (const Collider& c : skirt.colliders)
+        out->bodies.push_back(colliderSurface(c, (hi - lo).norm()));
+    out->scene.push_back({&out->clothPoints, &out->clothTris, true, true});
+    for (size_t i = 0; i < out->bodies.size(); ++i)
+        out->scene.push_back({&out->bodies[i].points, &out->bodies[i].triangles,
+                              skirt.colliders[i].type != ColliderType::Plane});
+    return out;
+}
+
+}  // namespace
+
+// Ambient occlusion of the default skirt and its bodies (both sides of the cloth), by rays per
+// vertex side.
+static void BM_SkirtOcclusion(benchmark::State& state) {
+    const auto skirt = skirtScene();
+    OcclusionParams params;
+    params.samples = int(state.range(0));
+    double mean = 0;
+    for (auto _ : state) {
+        const auto ao = sceneAmbientOcclusion(skirt->scene, params);
+        double sum = 0;
+        for (float x : ao[0].front) sum += x;
+        mean = sum / double(ao[0].front.size());
+        benchmark::DoNotOptimize(mean);
+    }
+    state.counters["meanOpenness"] = mean;
+}
+BENCHMARK(BM_SkirtOcclusion)->Arg(16)->Arg(32)->Unit(benchmark::kMillisecond);
+
 static void BM_SkirtShadows(benchmark::State& state) {
     const DefaultModel skirt = makeDefaultSkirt();
     std::vector<Vec3> clothPoints;

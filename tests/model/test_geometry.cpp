@@ -381,6 +381,79 @@ private slots:
                  qPrintable(QString::number(sx / n)));  // under (-1, 0, 0)
     }
 
+    void ambientOcclusionOfAValleyAndAFloor() {
+        // A sheet (two-sided, 1 m, 2.5 cm grid) bent into a right-angled valley along x = 0.5,
+        // its walls rising at 45°, hanging 2 cm above a floor on its back side.
+        ClothMesh m = test::makeGrid(40, 0.025);
+        std::vector<Vec3> points;
+        std::vector<std::array<uint32_t, 3>> tris;
+        for (auto v : m.vertices()) {
+            const Vec3 p = m.point(v);
+            points.push_back(Vec3(p[0], p[1], std::abs(p[0] - 0.5)));
+        }
+        for (auto f : m.faces()) {
+            std::array<uint32_t, 3> t{};
+            int k = 0;
+            for (auto v : m.fv_range(f)) t[size_t(k++)] = uint32_t(v.idx());
+            tris.push_back(t);
+        }
+        // The floor: a square under the valley's bottom, facing up.
+        const std::vector<Vec3> floorPoints{Vec3(0.3, -0.5, -0.02), Vec3(0.7, -0.5, -0.02),
+                                            Vec3(0.7, 1.5, -0.02), Vec3(0.3, 1.5, -0.02)};
+        const std::vector<std::array<uint32_t, 3>> floorTris{{0, 1, 2}, {0, 2, 3}};
+        const std::vector<ShadowSurface> scene{{&points, &tris, true, true},
+                                               {&floorPoints, &floorTris, true}};
+        OcclusionParams params;
+        params.radius = 0.1;
+        const auto ao = sceneAmbientOcclusion(scene, params);
+        QCOMPARE(ao.size(), size_t(2));
+        QCOMPARE(ao[0].front.size(), points.size());
+        QCOMPARE(ao[0].back.size(), points.size());
+        QCOMPARE(ao[1].back, ao[1].front);  // one-sided
+        // Along the middle row (y = 0.5): the front (inside the valley) opens steadily from the
+        // crease up the walls, and is wholly open where the other wall is beyond the radius (its
+        // distance from a point d along a wall is d) and the smoothing has not reached.
+        std::map<double, double> front, back;
+        for (size_t i = 0; i < points.size(); ++i)
+            if (std::abs(points[i][1] - 0.5) < 1e-9) {
+                front[std::round(std::abs(points[i][0] - 0.5) * 40)] = ao[0].front[i];
+                back[std::round(std::abs(points[i][0] - 0.5) * 40)] = ao[0].back[i];
+            }
+        // (Cosine-weighted, a right-angled valley hides 29% of the sky from its crease, and
+        // the nearer an occluder the more it closes: about 0.15 here.)
+        qInfo("openness from the crease up the wall: %.3f %.3f %.3f %.3f; back %.3f", front[0],
+              front[1], front[2], front[3], back[0]);
+        QVERIFY2(front[0] < 0.9, qPrintable(QString::number(front[0])));
+        for (int k = 1; k <= 3; ++k)
+            QVERIFY2(front[k] > front[k - 1],
+                     qPrintable(QString("%1: %2 <= %3").arg(k).arg(front[k]).arg(front[k - 1])));
+        for (int k = 12; k <= 20; ++k) QCOMPARE(front[k], 1.0);
+        // The back of the crease is 2 cm over the floor: half closed or more; the back of the
+        // walls, far above the floor's reach, is open.
+        QVERIFY2(back[0] < 0.5, qPrintable(QString::number(back[0])));
+        for (int k = 8; k <= 20; ++k) QCOMPARE(back[k], 1.0);
+        // No noise: every row of the valley (away from the sheet's ends) has the same values.
+        std::map<double, double> row;
+        for (size_t i = 0; i < points.size(); ++i)
+            if (std::abs(points[i][1] - 0.5) < 1e-9)
+                row[std::round((points[i][0] - 0.5) * 40)] = ao[0].front[i];
+        for (size_t i = 0; i < points.size(); ++i) {
+            const double y = points[i][1];
+            if (y < 0.2 || y > 0.8) continue;
+            const double k = std::round((points[i][0] - 0.5) * 40);
+            QVERIFY2(std::abs(ao[0].front[i] - row[k]) < 1e-6,
+                     qPrintable(QString("at (%1, %2): %3, the middle row %4")
+                                    .arg(points[i][0])
+                                    .arg(y)
+                                    .arg(ao[0].front[i])
+                                    .arg(row[k])));
+        }
+        // Deterministic, whatever the threads.
+        params.threads = 1;
+        const auto one = sceneAmbientOcclusion(scene, params);
+        QVERIFY(one[0].front == ao[0].front && one[0].back == ao[0].back);
+    }
+
     void castShadowsOfAFoldOnItsSheet() {
         // A sheet with a sketched fold, lit at a low angle across the fold: the sheet behind the
         // fold is in its shadow, the sheet before it and far from it is lit, the flat sheet alone
@@ -443,6 +516,11 @@ private slots:
               steepest(vis));
         QVERIFY(raw > 0.9f);
         QVERIFY(steepest(vis) < 0.65f);
+        // Cloth (two-sided) is smoothed further: toon bands cut the visibility at a level, and
+        // a step of half the range across one edge drew the fold's shadow as a zig-zag.
+        const auto cloth = sceneLightVisibility({{&points, &tris, true, true}}, light)[0];
+        qInfo("on cloth: %.3f", steepest(cloth));
+        QVERIFY(steepest(cloth) < 0.4f);
     }
     void linePathsAreTidied() {
         using P = std::array<double, 2>;

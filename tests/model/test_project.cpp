@@ -87,6 +87,7 @@ ProjectState richState() {
     s.render.wireframe = true;
     s.render.castShadows = false;
     s.render.toonBands = 6;
+    s.render.toonSoftness = 0.35;
     s.render.foldLines = false;
     // A PNG header of 640 × 480 pixels is all the reader checks of the overlay.
     std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\x02\x80\0\0\x01\xe0", 24);
