@@ -37,6 +37,7 @@ find_package(OpenMesh REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+find_package(ZLIB REQUIRED)
 # Only the OpenCV modules Drapery uses: highgui (and everything above it) links Qt5 on Debian.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs ximgproc)
 # Only the VTK modules the view needs. Never GUISupportQt: Debian builds it against Qt5.

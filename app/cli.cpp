@@ -35,6 +35,7 @@
 #include "geometry_commands.h"
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
+#include "io/open_raster.h"
 #include "io/project_io.h"
 #include "io/stroke_file.h"
 #include "mesh/mesh_stats.h"
@@ -87,11 +88,13 @@ const char* kUsageText =
     "       0: a quarter of the mean edge; --self-collision: on by default)\n"
     "  erase INPUT -o OUTPUT (--faces FILE.json | --sphere x,y,z,r | --lasso LASSO.json)\n"
     "       [--paper-fill] [--json]   (--paper-fill: no fairing, Algorithm 1 as published)\n"
-    "  render INPUT -o IMAGE.png|.jpg|.svg [--size WxH] [--style shaded|flat|toon|lineart]\n"
+    "  render INPUT [-o IMAGE.png|.jpg|.svg] [--layers OUT.ora|FOLDER] [--size WxH]\n"
+    "       [--style shaded|flat|toon|lineart]\n"
     "       [--camera CAMERA.json |\n"
     "       --view front|back|left|right] [--transparent] [--light azimuth,elevation] "
     "[--no-shadows]\n"
-    "       (needs a display for OpenGL: xvfb-run -a drapery-cli render ...)\n"
+    "       (needs a display for OpenGL: xvfb-run -a drapery-cli render ...; --layers: the\n"
+    "       picture's layers for painting programs, as OpenRaster or as PNG files in a folder)\n"
     "       FILE.json: {\"faces\": [i, ...]}; LASSO.json: {\"camera\": {...}, \"viewport\": "
     "[w,h],\n"
     "       \"polygon\": [[u,v], ...]} (pixels; the visible faces inside are erased)\n"
@@ -144,6 +147,7 @@ const std::set<std::string> kValueOptions = {"-o",
                                              "--camera",
                                              "--view",
                                              "--light",
+                                             "--layers",
                                              "--image",
                                              "--viewport",
                                              "--threshold",
@@ -814,15 +818,17 @@ int cmdErase(const Args& a) {
 
 int cmdRender(const Args& a) {
     checkFlags(a, {"--transparent", "--no-shadows"});
-    checkValues(a, {"--size", "--style", "--camera", "--view", "--light"});
-    if (a.output.empty()) throw UsageError("no output given (-o IMAGE.png)");
-    const std::string ext = lowerExtension(a.output);
-    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".svg")
+    checkValues(a, {"--size", "--style", "--camera", "--view", "--light", "--layers"});
+    const std::string layers = a.values.count("--layers") ? a.values.at("--layers") : "";
+    if (a.output.empty() && layers.empty())
+        throw UsageError("no output given (-o IMAGE.png, or --layers OUT.ora)");
+    const std::string ext = a.output.empty() ? "" : lowerExtension(a.output);
+    if (!a.output.empty() && ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".svg")
         throw UsageError("render writes .png, .jpg or .svg");
     if (a.values.count("--camera") && a.values.count("--view"))
         throw UsageError("give --camera or --view, not both");
     const bool svg = ext == ".svg";
-    if (!svg && !qobject_cast<QApplication*>(QCoreApplication::instance()))
+    if ((!svg || !layers.empty()) && !qobject_cast<QApplication*>(QCoreApplication::instance()))
         throw InvalidInputError("render needs a display for OpenGL; run it under xvfb-run");
     const auto [width, height] = sizeOption(a, "--size", {1600, 1200}, 8192);
     ProjectData data = loadInput(a);
@@ -872,7 +878,7 @@ int cmdRender(const Args& a) {
         const auto paths =
             visibleLineArt(data.mesh, data.state.folds, camera, width, height, params);
         atomicWriteFile(a.output, lineArtSvg(paths, width, height));
-        return 0;
+        if (layers.empty()) return 0;
     }
     Document doc;
     doc.reset(std::move(data.mesh), std::move(data.state), QString());
@@ -892,14 +898,22 @@ int cmdRender(const Args& a) {
         view.setCamera(fitCamera(doc.mesh(), viewDirection(a.values.at("--view")), Vec3(0, 1, 0),
                                  30, double(width) / height));
     }
-    const QImage image =
-        view.renderImage(QSize(width, height), a.flag("--transparent") && ext == ".png");
-    QByteArray bytes;
-    QBuffer buffer(&bytes);
-    buffer.open(QIODevice::WriteOnly);
-    if (!image.save(&buffer, ext == ".png" ? "PNG" : "JPEG", ext == ".png" ? -1 : 92))
-        throw FileWriteError("the image could not be encoded");
-    atomicWriteFile(a.output, bytes.toStdString());
+    if (!a.output.empty() && !svg) {
+        const QImage image =
+            view.renderImage(QSize(width, height), a.flag("--transparent") && ext == ".png");
+        QByteArray bytes;
+        QBuffer buffer(&bytes);
+        buffer.open(QIODevice::WriteOnly);
+        if (!image.save(&buffer, ext == ".png" ? "PNG" : "JPEG", ext == ".png" ? -1 : 92))
+            throw FileWriteError("the image could not be encoded");
+        atomicWriteFile(a.output, bytes.toStdString());
+    }
+    if (!layers.empty()) {
+        // OUT.ora, or any other name: a folder of PNG files.
+        const bool ora = lowerExtension(layers) == ".ora";
+        writeLayers(view.renderLayerPictures(QSize(width, height)), ora ? layers : "",
+                    ora ? "" : layers);
+    }
     return 0;
 }
 

@@ -20,6 +20,7 @@
 #include "errors.h"
 #include "geometry/line_art.h"
 #include "io/atomic_file.h"
+#include "io/open_raster.h"
 
 namespace drapery {
 
@@ -27,11 +28,16 @@ namespace {
 constexpr int kMaxSide = 8192, kMinDialogSide = 16;
 }  // namespace
 
+QString layerFolderFor(const QString& oraPath) {
+    const QFileInfo info(oraPath);
+    return info.dir().filePath(info.completeBaseName() + " layers");
+}
+
 Job makeImageExportJob(ClothView* view, const Document& doc, const QString& path, const QSize& size,
-                       bool transparent) {
+                       bool transparent, bool layerFolder) {
     const QString ext = QFileInfo(path).suffix().toLower();
-    if (ext != "png" && ext != "jpg" && ext != "jpeg" && ext != "svg")
-        throw InvalidInputError("choose a .png, .jpg or .svg file name");
+    if (ext != "png" && ext != "jpg" && ext != "jpeg" && ext != "svg" && ext != "ora")
+        throw InvalidInputError("choose a .png, .jpg, .svg or .ora file name");
     if (size.width() < 1 || size.height() < 1 || size.width() > kMaxSide ||
         size.height() > kMaxSide)
         throw InvalidInputError("an image is 1 to 8192 pixels on a side");
@@ -41,7 +47,18 @@ Job makeImageExportJob(ClothView* view, const Document& doc, const QString& path
     Job job;
     job.title = QObject::tr("Exporting %1").arg(name);
     job.cancellable = false;
-    if (ext == "svg") {
+    if (ext == "ora") {
+        auto renders = std::make_shared<LayerRenders>(view->renderLayerPictures(size));
+        const std::string folder = layerFolder ? layerFolderFor(path).toStdString() : "";
+        job.work = [renders, target, folder, summary, name](JobControl&) {
+            const size_t n = writeLayers(std::move(*renders), target, folder);
+            *summary =
+                QObject::tr("Exported %1 (%2 layers%3)")
+                    .arg(name)
+                    .arg(n)
+                    .arg(folder.empty() ? QString() : QObject::tr(", and each as a PNG file"));
+        };
+    } else if (ext == "svg") {
         // The line-art layer (outlines, creases, fold ridges by polarity) as vectors to trace.
         const LineArtParams params = lineArtParams(doc.state().render);
         job.work = [mesh = doc.mesh(), folds = doc.state().folds, camera = view->camera(), size,
@@ -75,7 +92,9 @@ ExportImageDialog::ExportImageDialog(const QString& path, const QSize& viewSize,
       m_width(new QSpinBox(this)),
       m_height(new QSpinBox(this)),
       m_keepAspect(new QCheckBox(tr("Keep the view's proportions"), this)),
-      m_transparent(new QCheckBox(tr("Transparent background (PNG)"), this)) {
+      m_transparent(new QCheckBox(tr("Transparent background (PNG)"), this)),
+      m_layerFolder(
+          new QCheckBox(tr("Each layer also as a PNG file, in a folder (OpenRaster)"), this)) {
     setWindowTitle(tr("Export Image"));
     m_path->setObjectName("ExportPath");
     m_path->setMinimumWidth(360);
@@ -83,7 +102,8 @@ ExportImageDialog::ExportImageDialog(const QString& path, const QSize& viewSize,
     connect(browse, &QPushButton::clicked, this, [this] {
         const QString chosen = QFileDialog::getSaveFileName(
             this, tr("Export image"), m_path->text(),
-            tr("PNG image (*.png);;JPEG image (*.jpg *.jpeg);;SVG fold lines (*.svg)"));
+            tr("PNG image (*.png);;JPEG image (*.jpg *.jpeg);;SVG fold lines (*.svg);;"
+               "OpenRaster layers for painting programs (*.ora)"));
         if (!chosen.isEmpty()) m_path->setText(chosen);
     });
     for (QSpinBox* s : {m_width, m_height}) s->setRange(kMinDialogSide, kMaxSide);
@@ -113,6 +133,16 @@ ExportImageDialog::ExportImageDialog(const QString& path, const QSize& viewSize,
     form->addRow(tr("Height"), m_height);
     form->addRow(m_keepAspect);
     form->addRow(m_transparent);
+    m_layerFolder->setObjectName("ExportLayerFolder");
+    form->addRow(m_layerFolder);
+    // Each option applies to one kind of file.
+    const auto follow = [this] {
+        const QString ext = QFileInfo(m_path->text().trimmed()).suffix().toLower();
+        m_transparent->setEnabled(ext.isEmpty() || ext == "png");
+        m_layerFolder->setEnabled(ext == "ora");
+    };
+    connect(m_path, &QLineEdit::textChanged, this, follow);
+    follow();
     form->addRow(buttons);
 }
 
@@ -127,7 +157,11 @@ QSize ExportImageDialog::imageSize() const {
 }
 
 bool ExportImageDialog::transparent() const {
-    return m_transparent->isChecked();
+    return m_transparent->isChecked() && m_transparent->isEnabled();
+}
+
+bool ExportImageDialog::layerFolder() const {
+    return m_layerFolder->isChecked() && m_layerFolder->isEnabled();
 }
 
 }  // namespace drapery

@@ -1,7 +1,9 @@
 #pragma once
 // File → Export Image: the current view as PNG or JPEG at any size up to 8192 pixels on a side
-// (PNG optionally transparent), or its fold lines as SVG. The picture is rendered here, on the
-// GUI thread, as OpenGL needs; encoding and the atomic write are a job (commands/job.h).
+// (PNG optionally transparent), its fold lines as SVG, or its layers for painting programs as
+// OpenRaster (.ora; optionally also as PNG files in a folder). The pictures are rendered here, on
+// the GUI thread, as OpenGL needs; splitting, encoding and the atomic writes are a job
+// (commands/job.h).
 
 #include <QDialog>
 #include <QSize>
@@ -17,10 +19,14 @@ namespace drapery {
 class ClothView;
 class Document;
 
-// Throws InvalidInputError for a name that is not .png, .jpg or .svg, a size out of range or a
-// failed render, before any job exists.
+// Throws InvalidInputError for a name that is not .png, .jpg, .svg or .ora, a size out of range
+// or a failed render, before any job exists. layerFolder: with .ora, the layers also as PNG
+// files in the folder beside it named after it ("picture.ora": "picture layers").
 Job makeImageExportJob(ClothView* view, const Document& doc, const QString& path, const QSize& size,
-                       bool transparent);
+                       bool transparent, bool layerFolder = false);
+
+// "picture.ora" → "picture layers" beside it.
+QString layerFolderFor(const QString& oraPath);
 
 // One dialog for the whole export: the file first (its type follows its name; Browse picks it),
 // then the size, the proportions and the transparency. It opens at the last file exported.
@@ -31,6 +37,7 @@ public:
     QString path() const;
     QSize imageSize() const;
     bool transparent() const;
+    bool layerFolder() const;
 
 private:
     QLineEdit* m_path;
@@ -38,6 +45,7 @@ private:
     QSpinBox* m_height;
     QCheckBox* m_keepAspect;
     QCheckBox* m_transparent;
+    QCheckBox* m_layerFolder;
 };
 
 }  // namespace drapery

@@ -696,9 +696,11 @@ bool MainWindow::exportMeshTo(const QString& path) {
     }
 }
 
-bool MainWindow::exportImage(const QString& path, const QSize& size, bool transparent) {
+bool MainWindow::exportImage(const QString& path, const QSize& size, bool transparent,
+                             bool layerFolder) {
     try {
-        return m_jobs->start(makeImageExportJob(m_view, *m_doc, path, size, transparent), m_doc);
+        return m_jobs->start(
+            makeImageExportJob(m_view, *m_doc, path, size, transparent, layerFolder), m_doc);
     } catch (const std::exception& e) {
         showError(tr("Cannot export the image"), QString::fromStdString(e.what()));
         return false;
@@ -712,7 +714,7 @@ void MainWindow::exportImageDialog() {
     if (dialog.exec() != QDialog::Accepted || dialog.path().isEmpty()) return;
     m_lastImage = dialog.path();
     rememberFolder("image", m_lastImage);
-    exportImage(m_lastImage, dialog.imageSize(), dialog.transparent());
+    exportImage(m_lastImage, dialog.imageSize(), dialog.transparent(), dialog.layerFolder());
 }
 
 void MainWindow::showFold(int32_t id) {

@@ -57,9 +57,11 @@ public:
     bool saveTo(const QString& path);
     bool exportMeshTo(const QString& path);
     // The current view as PNG or JPEG (by extension) at the given size; PNG may be transparent.
-    // SVG: the fold lines of the view (line art) as vectors. Rendered now, written by a
+    // SVG: the fold lines of the view (line art) as vectors. ORA: its layers for painting
+    // programs (and, with layerFolder, as PNG files too). Rendered now, written by a
     // background job; false (with a message) when refused.
-    bool exportImage(const QString& path, const QSize& size, bool transparent);
+    bool exportImage(const QString& path, const QSize& size, bool transparent,
+                     bool layerFolder = false);
     // Where a save dialog of this kind ("image", "mesh", "project") starts: the folder last
     // chosen in one, else the project's folder, else Documents; named after the project.
     QString suggestedPath(const QString& kind, const QString& extension) const;

@@ -34,6 +34,7 @@ add_library(drapery_core STATIC
   io/scene_import.cpp io/scene_import.h io/scene_stream.h
   io/gltf_writer.cpp io/gltf_writer.h
   io/seam_zip.cpp io/seam_zip.h
+  io/picture_layers.cpp io/picture_layers.h parallel.h
 )
 set_target_properties(drapery_core PROPERTIES AUTOMOC OFF AUTORCC OFF)
 # The solver's plain and AVX loops must round alike (see cloth_solver.cpp): no contraction into
@@ -51,7 +52,10 @@ add_library(drapery_model STATIC
   undo_stack.cpp undo_stack.h
   default_project.cpp default_project.h
   io/project_io.cpp io/project_io.h
+  io/zip_archive.cpp io/zip_archive.h
+  io/open_raster.cpp io/open_raster.h
   io/stroke_file.cpp io/stroke_file.h
   autosave.cpp autosave.h
 )
-target_link_libraries(drapery_model PUBLIC drapery_core Qt6::Core Qt6::Gui PRIVATE Qt6::Concurrent PkgConfig::LIBZIP)
+target_link_libraries(drapery_model PUBLIC drapery_core Qt6::Core Qt6::Gui
+  PRIVATE Qt6::Concurrent PkgConfig::LIBZIP ZLIB::ZLIB)

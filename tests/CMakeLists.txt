@@ -43,7 +43,8 @@ drapery_test(test_cli SOURCES app/test_cli.cpp LIBS drapery_cli_lib opencv_core 
 target_compile_definitions(test_cli PRIVATE DRAPERY_CLI_PATH="$<TARGET_FILE:drapery-cli>")
 add_dependencies(test_cli drapery-cli)
 drapery_test(test_main_window GUI SOURCES app/test_main_window.cpp
-  LIBS drapery_app_lib drapery_cli_lib opencv_core opencv_imgproc opencv_imgcodecs)
+  LIBS drapery_app_lib drapery_cli_lib opencv_core opencv_imgproc opencv_imgcodecs
+  PkgConfig::LIBZIP)
 
 foreach(t IN LISTS DRAPERY_SCENE_TESTS)
   add_dependencies(${t} drapery-scene-reader)

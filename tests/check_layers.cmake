@@ -4,7 +4,7 @@ cmake_minimum_required(VERSION 3.25)
 #   cmake -DROOT=<source dir> -P tests/check_layers.cmake
 # Layers, lowest first; a file may include its own layer and the ones below it.
 set(layer_patterns
-  "^model/errors\\.h$|^model/mesh/"                          # 0 the mesh and errors
+  "^model/errors\\.h$|^model/parallel\\.h$|^model/mesh/"    # 0 the mesh, errors, threads
   "^model/project_state\\.h$|^model/cloth_param_table\\.|^model/memory\\.|^model/geometry/" # 1 state
   "^model/simulation/|^model/sketch/"                        # 2 solver, strokes and scans
   "^model/folds/"                                            # 3 fold builder, eraser

@@ -40,6 +40,7 @@
 #include "geometry/camera.h"
 #include "geometry/line_art.h"
 #include "geometry/shadows.h"
+#include "io/picture_layers.h"
 #include "mesh_to_polydata.h"
 #include "simulation/colliders.h"
 #include "sketch/sketch_image.h"
@@ -497,31 +498,73 @@ void ClothView::showPreview(const std::vector<Vec3>& positions) {
     update();
 }
 
-QImage ClothView::renderImage(const QSize& size, bool transparent) {
+namespace {
+
+void setLightingShader(vtkActor* actor, bool shadows, bool occlusion, int bands,
+                       double softness);  // below
+
+void checkExportSize(const QSize& size) {
     if (size.width() < 1 || size.height() < 1 || size.width() > 8192 || size.height() > 8192)
         throw InvalidInputError("an image is 1 to 8192 pixels on a side");
-    if (!context() || !isValid()) throw InvalidInputError("the 3D view has no OpenGL context yet");
-    if (m->needsFit) fitPending();
-    updateShadowsNow();
-    makeCurrent();
-    auto& w = *m->window;
-    const int oldW = w.GetSize()[0], oldH = w.GetSize()[1];
-    const int samples = w.GetMultiSamples();
-    const double alpha = m->renderer->GetBackgroundAlpha();
-    m->inPaint = true;
-    // Very large pictures without multisampling: four samples of 8192² would take a gigabyte.
-    if (qint64(size.width()) * size.height() > qint64(4096) * 4096) w.SetMultiSamples(0);
-    w.SetSize(size.width(), size.height());
-    if (transparent) m->renderer->SetBackgroundAlpha(0.0);
-    m->axesRenderer->SetDraw(false);
-    // The picture is the cloth (and its bodies): no editing marks.
-    vtkActor* marks[] = {m->pinActor, m->foldActor, m->selectionActor, m->windActor};
-    bool shown[4];
-    for (int i = 0; i < 4; ++i) {
-        shown[i] = marks[i]->GetVisibility();
-        marks[i]->SetVisibility(false);
+}
+
+}  // namespace
+
+// Sets the window up for export pictures (the size, no editing marks, no axes) and puts it back
+// as it was when it goes out of scope.
+class ClothView::ExportFrame {
+public:
+    ExportFrame(ClothView& view, const QSize& size) : m_view(view) {
+        checkExportSize(size);
+        if (!view.context() || !view.isValid())
+            throw InvalidInputError("the 3D view has no OpenGL context yet");
+        if (view.m->needsFit) view.fitPending();
+        view.updateShadowsNow();
+        view.makeCurrent();
+        auto& w = *view.m->window;
+        m_oldW = w.GetSize()[0];
+        m_oldH = w.GetSize()[1];
+        m_samples = w.GetMultiSamples();
+        m_alpha = view.m->renderer->GetBackgroundAlpha();
+        view.m->inPaint = true;
+        // Very large pictures without multisampling: four samples of 8192² would take a gigabyte.
+        if (qint64(size.width()) * size.height() > qint64(4096) * 4096) w.SetMultiSamples(0);
+        w.SetSize(size.width(), size.height());
+        view.m->axesRenderer->SetDraw(false);
+        // The picture is the cloth (and its bodies): no editing marks.
+        for (int i = 0; i < 4; ++i) {
+            m_shown[i] = marks()[i]->GetVisibility();
+            marks()[i]->SetVisibility(false);
+        }
+        view.m->renderer->ResetCameraClippingRange();
     }
-    m->renderer->ResetCameraClippingRange();
+    ~ExportFrame() {
+        auto& w = *m_view.m->window;
+        for (int i = 0; i < 4; ++i) marks()[i]->SetVisibility(m_shown[i]);
+        m_view.m->axesRenderer->SetDraw(true);
+        m_view.m->renderer->SetBackgroundAlpha(m_alpha);
+        w.SetMultiSamples(m_samples);
+        w.SetSize(m_oldW, m_oldH);
+        m_view.m->inPaint = false;
+        m_view.doneCurrent();
+        m_view.update();
+    }
+    ExportFrame(const ExportFrame&) = delete;
+    ExportFrame& operator=(const ExportFrame&) = delete;
+
+private:
+    std::array<vtkActor*, 4> marks() const {
+        return {m_view.m->pinActor, m_view.m->foldActor, m_view.m->selectionActor,
+                m_view.m->windActor};
+    }
+    ClothView& m_view;
+    int m_oldW = 0, m_oldH = 0, m_samples = 0;
+    double m_alpha = 1;
+    bool m_shown[4] = {};
+};
+
+QImage ClothView::readFrame(const QSize& size, bool keepAlpha) {
+    auto& w = *m->window;
     vtkOpenGLState* state = w.GetState();
     state->Reset();
     state->Push();
@@ -536,21 +579,170 @@ QImage ClothView::renderImage(const QSize& size, bool transparent) {
     gl->glReadPixels(0, 0, size.width(), size.height(), GL_RGBA, GL_UNSIGNED_BYTE, image.bits());
     const GLenum error = gl->glGetError();
     state->Pop();
-    for (int i = 0; i < 4; ++i) marks[i]->SetVisibility(shown[i]);
-    m->axesRenderer->SetDraw(true);
-    m->renderer->SetBackgroundAlpha(alpha);
-    w.SetMultiSamples(samples);
-    w.SetSize(oldW, oldH);
-    m->inPaint = false;
-    doneCurrent();
-    update();
     if (error != GL_NO_ERROR)
         throw InvalidInputError("OpenGL could not render a " + std::to_string(size.width()) +
                                 " x " + std::to_string(size.height()) + " image (error " +
                                 std::to_string(error) + ")");
-    image = image.mirrored();  // OpenGL rows run bottom-up
-    if (!transparent) return image.convertToFormat(QImage::Format_RGB32);
+    image.mirror();  // OpenGL rows run bottom-up
+    if (!keepAlpha) image.reinterpretAsFormat(QImage::Format_RGBX8888);
     return image;
+}
+
+QImage ClothView::renderImage(const QSize& size, bool transparent) {
+    const ExportFrame frame(*this, size);
+    if (transparent) m->renderer->SetBackgroundAlpha(0.0);
+    const QImage image = readFrame(size, transparent);
+    return transparent ? image : image.convertToFormat(QImage::Format_RGB32);
+}
+
+std::vector<LineSegment3> ClothView::currentLineSegments() {
+    const RenderSettings& r = m_doc->state().render;
+    const LineArtParams params = lineArtParams(r);
+    if (params.drapeLines && (m->crestDoc != m_doc || m->crestRevision != m_doc->revision())) {
+        m->crests = crestLines(m_doc->mesh());
+        m->crestDoc = m_doc;
+        m->crestRevision = m_doc->revision();
+    }
+    return lineArtSegments(m_doc->mesh(), m_doc->state().folds, camera().position, params, nullptr,
+                           &m->crests);
+}
+
+uint32_t ClothView::lineKindsPresent() {
+    if (!m_doc || m_doc->mesh().n_faces() == 0) return 0;
+    uint32_t kinds = 0;
+    for (const LineSegment3& l : currentLineSegments()) kinds |= 1u << unsigned(l.kind);
+    return kinds;
+}
+
+void ClothView::renderPasses(const QSize& size, const std::vector<PassRequest>& passes,
+                             const std::function<void(size_t, QImage&&)>& take) {
+    if (!m_doc) throw InvalidInputError("no document to render");
+    // Back to the view's own look however this ends.
+    struct Restore {
+        ClothView* view;
+        ~Restore() {
+            view->m->clothActor->SetVisibility(true);
+            view->m->shaderKey.reset();
+            view->applyRenderSettings();
+        }
+    };
+    {
+        const ExportFrame frame(*this, size);
+        const RenderSettings& r = m_doc->state().render;
+        const Impl::ShaderKey key = *m->shaderKey;
+        std::vector<LineSegment3> segments;
+        bool haveSegments = false;
+        // The bodies' colours, for the coverage pass (black bodies hide the cloth behind them).
+        std::vector<std::array<double, 3>> bodyColours;
+        for (auto& a : m->colliderActors) {
+            std::array<double, 3> c{};
+            a->GetProperty()->GetColor(c.data());
+            bodyColours.push_back(c);
+        }
+        const auto bodiesBlack = [&](bool black) {
+            for (size_t i = 0; i < m->colliderActors.size(); ++i) {
+                vtkProperty* p = m->colliderActors[i]->GetProperty();
+                if (black)
+                    p->SetColor(0, 0, 0);
+                else
+                    p->SetColor(bodyColours[i].data());
+            }
+        };
+        const Restore restore{this};
+        try {
+            for (size_t index = 0; index < passes.size(); ++index) {
+                const PassRequest& request = passes[index];
+                const RenderPass pass = request.pass;
+                m->clothActor->SetVisibility(pass != RenderPass::Background);
+                m->renderer->SetBackground(r.background[0], r.background[1], r.background[2]);
+                bodiesBlack(pass == RenderPass::Coverage);
+                if (pass == RenderPass::Coverage) {
+                    const double white[3] = {1, 1, 1};
+                    m->renderer->SetBackground(0, 0, 0);
+                    styleCloth(ClothLook::Unlit, white);
+                    setLightingShader(m->clothActor, false, false, 0, 0.0);
+                } else if (pass == RenderPass::Colour) {
+                    styleCloth(ClothLook::Unlit);
+                    setLightingShader(m->clothActor, false, false, 0, 0.0);
+                } else {
+                    styleCloth(pass == RenderPass::Full ? ClothLook::AsStyled
+                                                        : ClothLook::NoHighlights);
+                    setLightingShader(
+                        m->clothActor,
+                        key.shadows && (pass == RenderPass::Shadow ||
+                                        pass == RenderPass::Occlusion || pass == RenderPass::Full),
+                        key.occlusion &&
+                            (pass == RenderPass::Occlusion || pass == RenderPass::Full),
+                        key.bands, key.softness);
+                }
+                const bool lines = request.lineKinds != 0 && pass != RenderPass::Coverage &&
+                                   m_doc->mesh().n_faces() > 0;
+                if (lines) {
+                    if (!haveSegments) segments = currentLineSegments();
+                    haveSegments = true;
+                    showLines(segments, request.lineKinds);
+                }
+                m->lineActor->SetVisibility(lines);
+                setLinesOnTop(lines);
+                QImage image = readFrame(size, false);
+                take(index, std::move(image));
+            }
+        } catch (...) {
+            bodiesBlack(false);
+            throw;
+        }
+        bodiesBlack(false);
+    }
+}
+
+LayerRenders ClothView::renderLayerPictures(const QSize& size) {
+    if (!m_doc) throw InvalidInputError("no document to render");
+    const Document& doc = *m_doc;
+    using Pass = RenderPass;
+    LayerRenders r;
+    r.width = size.width();
+    r.height = size.height();
+    r.linesShown = doc.state().render.style == RenderStyle::LineArt;
+    // Only the passes that differ: in line art the cloth is paper in every look; without
+    // shadows or occlusion their pictures are the ones before them (copied after).
+    const bool paper = r.linesShown, shadows = shadowsWanted(), occlusion = occlusionWanted();
+    std::vector<PassRequest> passes{{Pass::Background}, {Pass::Coverage}, {Pass::Full}};
+    std::vector<std::vector<uint8_t>*> into{&r.background, &r.coverage, &r.full};
+    if (!paper) {
+        passes.insert(passes.end(), {{Pass::Colour}, {Pass::Light}});
+        into.insert(into.end(), {&r.colour, &r.light});
+        if (shadows) passes.push_back({Pass::Shadow}), into.push_back(&r.shadow);
+        if (occlusion) passes.push_back({Pass::Occlusion}), into.push_back(&r.occlusion);
+    }
+    // A layer per kind of line, each picture with that kind and the ones before it; a kind the
+    // view has none of is the picture before it again (its layer comes out empty).
+    for (const LineStyle& style : lineStyles()) r.lines.push_back({style.title, style.rgb, {}});
+    const uint32_t present = lineKindsPresent();
+    uint32_t drawn = 0;
+    for (size_t k = 0; k < r.lines.size(); ++k) {
+        const uint32_t bit = 1u << unsigned(lineStyles()[k].kind);
+        if (!(present & bit)) continue;
+        drawn |= bit;
+        // Shown (line art), the lines must stack onto the full picture; hidden, they are drawn
+        // over the flat colours, which are quicker to draw.
+        passes.push_back({r.linesShown ? Pass::Full : Pass::Colour, drawn});
+        into.push_back(&r.lines[k].picture);
+    }
+    renderPasses(size, passes, [&](size_t i, QImage&& image) {
+        std::vector<uint8_t>& out = *into[i];
+        out.resize(size_t(image.width()) * size_t(image.height()) * 4);
+        for (int y = 0; y < image.height(); ++y)
+            std::copy_n(image.constScanLine(y), size_t(image.width()) * 4,
+                        out.data() + size_t(y) * size_t(image.width()) * 4);
+    });
+    if (paper) r.colour = r.light = r.full;
+    if (r.shadow.empty()) r.shadow = r.light;
+    if (r.occlusion.empty()) r.occlusion = r.shadow;
+    if (!r.linesShown) r.linesBase = r.colour;
+    const std::vector<uint8_t>& base = r.linesShown ? r.full : r.linesBase;
+    for (size_t k = 0; k < r.lines.size(); ++k)
+        if (r.lines[k].picture.empty()) r.lines[k].picture = k == 0 ? base : r.lines[k - 1].picture;
+    return r;
 }
 
 void ClothView::setHighlightedFold(int32_t id) {
@@ -929,7 +1121,9 @@ void ClothView::styleColliders() {
     }
 }
 
-void ClothView::applyRenderSettings() {
+// The cloth's material as the style has it; without highlights; or unlit, in its own colours (or
+// in `unlitColour` on both sides).
+void ClothView::styleCloth(ClothLook look, const double* unlitColour) {
     const RenderSettings& r = m_doc->state().render;
     auto* front = m->clothActor->GetProperty();
     auto* back = m->clothActor->GetBackfaceProperty();
@@ -938,18 +1132,25 @@ void ClothView::applyRenderSettings() {
     for (vtkProperty* p : {front, back}) {
         p->SetAmbient(0.12);
         p->SetDiffuse(0.85);
-        p->SetSpecular(p == front ? 0.08 : 0.0);
+        p->SetSpecular(p == front && look == ClothLook::AsStyled ? 0.08 : 0.0);
         p->SetSpecularPower(20);
         p->SetInterpolationToPhong();
         if (r.style == RenderStyle::Flat) p->SetInterpolationToFlat();
-        if (r.style == RenderStyle::LineArt) {
+        if (r.style == RenderStyle::LineArt)
             // Paper: the cloth only hides what is behind it; the lines carry the drawing.
             p->SetColor(r.background[0], r.background[1], r.background[2]);
+        if (r.style == RenderStyle::LineArt || look == ClothLook::Unlit) {
+            if (unlitColour) p->SetColor(unlitColour[0], unlitColour[1], unlitColour[2]);
             p->SetAmbient(1.0);
             p->SetDiffuse(0.0);
             p->SetSpecular(0.0);
         }
     }
+}
+
+void ClothView::applyRenderSettings() {
+    const RenderSettings& r = m_doc->state().render;
+    styleCloth(ClothLook::AsStyled);
     // Toon bands, cast shadows and ambient occlusion live in the fragment shader (hue kept).
     applyShadowShaders();
     requestShadows();
@@ -974,6 +1175,11 @@ void ClothView::rebuildLineArt() {
     const RenderSettings& r = m_doc->state().render;
     const bool on = r.style == RenderStyle::LineArt && m_doc->mesh().n_faces() > 0;
     m->lineActor->SetVisibility(on);
+    setLinesOnTop(on);
+    if (on) showLines(currentLineSegments(), ~0u);
+}
+
+void ClothView::setLinesOnTop(bool on) {
     auto* surface = vtkPolyDataMapper::SafeDownCast(m->clothActor->GetMapper());
     // Lines on the surface must win the depth test against it: they are drawn a little nearer.
     // (Pushing the cloth back instead let a body the cloth rests on show through it.)
@@ -985,33 +1191,25 @@ void ClothView::rebuildLineArt() {
     } else {
         surface->SetResolveCoincidentTopologyToOff();
     }
-    if (!on) return;
-    const LineArtParams params = lineArtParams(r);
-    const CameraState cam = camera();
-    if (params.drapeLines && (m->crestDoc != m_doc || m->crestRevision != m_doc->revision())) {
-        m->crests = crestLines(m_doc->mesh());
-        m->crestDoc = m_doc;
-        m->crestRevision = m_doc->revision();
-    }
-    const auto segments = lineArtSegments(m_doc->mesh(), m_doc->state().folds, cam.position, params,
-                                          nullptr, &m->crests);
+}
+
+void ClothView::showLines(const std::vector<LineSegment3>& segments, uint32_t kinds) {
     auto points = vtkSmartPointer<vtkPoints>::New();
     auto cells = vtkSmartPointer<vtkCellArray>::New();
     auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
     colours->SetNumberOfComponents(3);
     colours->SetName("colour");
-    for (const LineSegment3& l : segments) {
-        const vtkIdType a = points->InsertNextPoint(l.a[0], l.a[1], l.a[2]);
-        const vtkIdType b = points->InsertNextPoint(l.b[0], l.b[1], l.b[2]);
-        const vtkIdType ids[2] = {a, b};
-        cells->InsertNextCell(2, ids);
-        unsigned char c[3] = {30, 30, 30};
-        if (l.kind == LineKind::Crease) c[0] = c[1] = c[2] = 80;
-        if (l.kind == LineKind::ConvexRidge) c[0] = 210, c[1] = 30, c[2] = 30;
-        if (l.kind == LineKind::ConcaveRidge) c[0] = 30, c[1] = 70, c[2] = 220;
-        if (l.kind == LineKind::Ridge) c[0] = c[1] = c[2] = 60;
-        if (l.kind == LineKind::Valley) c[0] = 40, c[1] = 50, c[2] = 75;
-        colours->InsertNextTypedTuple(c);
+    // Kind by kind in drawing order: where two lines meet, the later kind is on top.
+    for (const LineStyle& style : lineStyles()) {
+        if (!(kinds & (1u << unsigned(style.kind)))) continue;
+        for (const LineSegment3& l : segments) {
+            if (l.kind != style.kind) continue;
+            const vtkIdType a = points->InsertNextPoint(l.a[0], l.a[1], l.a[2]);
+            const vtkIdType b = points->InsertNextPoint(l.b[0], l.b[1], l.b[2]);
+            const vtkIdType ids[2] = {a, b};
+            cells->InsertNextCell(2, ids);
+            colours->InsertNextTypedTuple(style.rgb.data());
+        }
     }
     auto poly = vtkSmartPointer<vtkPolyData>::New();
     poly->SetPoints(points);

@@ -11,6 +11,7 @@
 // strokes found in it. All VTK types stay behind the pimpl.
 
 #include <QOpenGLWidget>
+#include <functional>
 #include <map>
 #include <memory>
 #include <vector>
@@ -22,6 +23,8 @@
 
 namespace drapery {
 
+struct LayerRenders;
+struct LineSegment3;
 struct ViewLighting;
 
 class ClothView : public QOpenGLWidget {
@@ -81,6 +84,27 @@ public:
     // or when OpenGL cannot provide it.
     QImage renderImage(const QSize& size, bool transparent);
 
+    // The pictures a layered export is split from (io/picture_layers.h), all of the current view
+    // at one size: the scene without the cloth; the cloth's coverage (white, over black, behind
+    // black bodies); the cloth in its flat colours; lit without highlights, shadows or
+    // occlusion; then with shadows; then with occlusion too; and the full picture.
+    enum class RenderPass { Background, Coverage, Colour, Light, Shadow, Occlusion, Full };
+    struct PassRequest {
+        RenderPass pass = RenderPass::Full;
+        // The line-art lines drawn over it: these kinds (bits 1 << LineKind), whatever the
+        // style; none by default. (renderImage draws what the style shows.)
+        uint32_t lineKinds = 0;
+    };
+    // Opaque RGBX pictures, one per request, each handed to `take` with its index as soon as it
+    // is read back (so a caller can keep them in its own form). Throws as renderImage does.
+    void renderPasses(const QSize& size, const std::vector<PassRequest>& passes,
+                      const std::function<void(size_t, QImage&&)>& take);
+    // Which kinds of line the current view has any of, whatever the style (bits 1 << LineKind).
+    uint32_t lineKindsPresent();
+    // The pictures of the view's current look that its layers are split from
+    // (io/picture_layers.h): seven passes, and one more per kind of line the view has.
+    LayerRenders renderLayerPictures(const QSize& size);
+
     QSize sizeHint() const override { return {900, 700}; }
 
 signals:
@@ -114,6 +138,15 @@ private:
     void rebuildWind();
     void reloadOverlay();
     void rebuildLineArt();
+    // Draws these segments of these kinds (bits 1 << LineKind) as the line-art layer.
+    void showLines(const std::vector<LineSegment3>& segments, uint32_t kinds);
+    void setLinesOnTop(bool on);  // the line offset that lets lines win against the surface
+    std::vector<LineSegment3> currentLineSegments();
+    enum class ClothLook { AsStyled, NoHighlights, Unlit };
+    void styleCloth(ClothLook look, const double* unlitColour = nullptr);
+    class ExportFrame;
+    // Renders and reads back the window at its current size (the caller has set it up).
+    QImage readFrame(const QSize& size, bool keepAlpha);
     void styleColliders();
     bool shadowsWanted() const;
     bool occlusionWanted() const;

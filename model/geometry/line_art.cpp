@@ -295,20 +295,26 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
     return out;
 }
 
+const std::array<LineStyle, 7>& lineStyles() {
+    static const std::array<LineStyle, 7> styles{{
+        {LineKind::Silhouette, "silhouettes", "Silhouettes", {30, 30, 30}, 1.6},
+        {LineKind::Border, "borders", "Hems and openings", {30, 30, 30}, 1.6},
+        {LineKind::Crease, "creases", "Creases", {80, 80, 80}, 1.0},
+        {LineKind::Ridge, "ridges", "Ridges", {60, 60, 60}, 1.2},
+        {LineKind::Valley, "valleys", "Valleys", {40, 50, 75}, 1.4},
+        {LineKind::ConvexRidge, "convex-folds", "Sketched convex folds", {210, 30, 30}, 2.0},
+        {LineKind::ConcaveRidge, "concave-folds", "Sketched concave folds", {30, 70, 220}, 2.0},
+    }};
+    return styles;
+}
+
+const LineStyle& lineStyle(LineKind kind) {
+    for (const LineStyle& s : lineStyles())
+        if (s.kind == kind) return s;
+    return lineStyles().front();
+}
+
 std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double height) {
-    struct Layer {
-        LineKind kind;
-        const char* id;
-        const char* colour;
-        double stroke;
-    };
-    const Layer layers[] = {{LineKind::Silhouette, "silhouettes", "#1e1e1e", 1.6},
-                            {LineKind::Border, "borders", "#1e1e1e", 1.6},
-                            {LineKind::Crease, "creases", "#505050", 1.0},
-                            {LineKind::Ridge, "ridges", "#3c3c3c", 1.2},
-                            {LineKind::Valley, "valleys", "#28324b", 1.4},
-                            {LineKind::ConvexRidge, "convex-folds", "#d21e1e", 2.0},
-                            {LineKind::ConcaveRidge, "concave-folds", "#1e46dc", 2.0}};
     std::string s;
     char buf[160];
     std::snprintf(
@@ -318,12 +324,12 @@ std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double 
         width, height, width, height);
     s += buf;
     s += "<title>Drapery fold lines</title>\n";
-    for (const Layer& layer : layers) {
+    for (const LineStyle& layer : lineStyles()) {
         std::snprintf(buf, sizeof buf,
-                      "<g id=\"%s\" fill=\"none\" stroke=\"%s\" stroke-width=\"%.1f\" "
-                      "stroke-linecap=\"round\" "
+                      "<g id=\"%s\" fill=\"none\" stroke=\"#%02x%02x%02x\" "
+                      "stroke-width=\"%.1f\" stroke-linecap=\"round\" "
                       "stroke-linejoin=\"round\">\n",
-                      layer.id, layer.colour, layer.stroke);
+                      layer.id, layer.rgb[0], layer.rgb[1], layer.rgb[2], layer.svgWidth);
         s += buf;
         for (const LinePath& p : paths) {
             if (p.kind != layer.kind || p.points.size() < 2) continue;

@@ -10,6 +10,7 @@
 // Cost: O(E) for the 3D lines over E edges; O(S log F) for S samples of the visible paths.
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,18 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
 // out of view along a fold), then each path smoothed in screen space (two passes of ¼ ½ ¼, the
 // ends kept), which takes the mesh's zig-zag out. O(P log P) for P paths.
 void tidyLinePaths(std::vector<LinePath>& paths);
+
+// How each kind of line is drawn, and its layer in exports (SVG groups, OpenRaster layers).
+struct LineStyle {
+    LineKind kind;
+    const char* id;     // SVG group id
+    const char* title;  // layer name
+    std::array<uint8_t, 3> rgb;
+    double svgWidth;  // stroke width in the SVG, pixels
+};
+// Every kind, in drawing order (outlines first, sketched folds last, on top).
+const std::array<LineStyle, 7>& lineStyles();
+const LineStyle& lineStyle(LineKind kind);
 
 // An SVG document of the paths (outlines dark, convex ridges red, concave blue), one group per
 // kind so illustrators can hide or recolour a layer.

@@ -3,25 +3,17 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <thread>
+
+#include "parallel.h"
 
 namespace drapery {
 
 namespace {
 
-// Calls range(first, last) over [0, count) split into one chunk per worker thread (`threads`, 0:
-// one per core; one thread for less than 20,000 rays of work). Every item is independent, so the
-// result does not depend on the split.
+// One chunk per core; under 20,000 rays of work, one thread.
 template <class Range>
 void splitOverCores(size_t count, size_t raysPerItem, int threads, const Range& range) {
-    const size_t cores = threads > 0 ? size_t(threads) : std::thread::hardware_concurrency();
-    const size_t workers = count * raysPerItem < 20000 ? 1 : std::clamp<size_t>(cores, 1, 8);
-    std::vector<std::thread> pool;
-    const size_t chunk = (count + workers - 1) / workers;
-    for (size_t t = 1; t < workers; ++t)
-        pool.emplace_back(range, std::min(count, t * chunk), std::min(count, (t + 1) * chunk));
-    range(0, std::min(count, chunk));
-    for (auto& t : pool) t.join();
+    parallelChunks(count, count * raysPerItem, 20000, threads, range);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "io/atomic_file.h"
 #include "io/mesh_binary.h"
 #include "io/scene_import.h"
+#include "io/zip_archive.h"
 #include "mesh/mesh_stats.h"
 #include "simulation/colliders.h"
 #include "sketch/sketch_image.h"
@@ -442,49 +443,13 @@ MeshSnapshot readMeshEntry(zip_t* za, const std::string& entry, const std::strin
 }  // namespace
 
 std::string encodeProjectArchive(const std::vector<std::pair<std::string, std::string>>& entries) {
-    zip_error_t err;
-    zip_error_init(&err);
-    zip_source_t* buffer = zip_source_buffer_create(nullptr, 0, 0, &err);
-    if (!buffer) throw FileWriteError("cannot create the project archive in memory");
-    zip_source_keep(buffer);
-    zip_t* za = zip_open_from_source(buffer, ZIP_TRUNCATE, &err);
-    if (!za) {
-        zip_source_free(buffer);
-        throw FileWriteError("cannot create the project archive in memory");
-    }
-    for (const auto& [name, data] : entries) {
-        zip_source_t* src = zip_source_buffer(za, data.data(), data.size(), 0);
-        if (!src || zip_file_add(za, name.c_str(), src, ZIP_FL_ENC_UTF_8 | ZIP_FL_OVERWRITE) < 0) {
-            if (src) zip_source_free(src);
-            zip_discard(za);
-            zip_source_free(buffer);
-            throw FileWriteError("cannot add '" + name + "' to the project archive");
-        }
-        // Images are compressed already. The rest is deflated at zlib's fastest level: on a
-        // 2-million-face mesh the default level took 8.4 s of a 12.6 s conversion to a project,
-        // for a file 6% smaller (docs/RELIABILITY.md).
-        const bool image = name == "thumbnail.png" || name == "overlay.image";
-        zip_set_file_compression(za, zip_uint64_t(zip_name_locate(za, name.c_str(), 0)),
-                                 image ? ZIP_CM_STORE : ZIP_CM_DEFLATE, image ? 0 : 1);
-    }
-    if (zip_close(za) != 0) {
-        zip_discard(za);
-        zip_source_free(buffer);
-        throw FileWriteError("cannot finish the project archive");
-    }
-    std::string out;
-    if (zip_source_open(buffer) == 0) {
-        zip_source_seek(buffer, 0, SEEK_END);
-        const zip_int64_t size = zip_source_tell(buffer);
-        zip_source_seek(buffer, 0, SEEK_SET);
-        out.resize(size_t(std::max<zip_int64_t>(size, 0)));
-        const zip_int64_t got = zip_source_read(buffer, out.data(), zip_uint64_t(out.size()));
-        zip_source_close(buffer);
-        if (got != size) out.clear();
-    }
-    zip_source_free(buffer);
-    if (out.empty()) throw FileWriteError("cannot read back the project archive");
-    return out;
+    // Images are compressed already. The rest is deflated at zlib's fastest level: on a
+    // 2-million-face mesh the default level took 8.4 s of a 12.6 s conversion to a project, for
+    // a file 6% smaller (docs/RELIABILITY.md).
+    std::vector<ZipEntry> zip;
+    for (const auto& [name, data] : entries)
+        zip.push_back({name, data, name != "thumbnail.png" && name != "overlay.image"});
+    return encodeZip(zip);
 }
 
 std::string encodeProject(const ClothMesh& mesh, const ProjectState& state,

@@ -1,6 +1,8 @@
 // GUI: the main window on the default model shows the cloth, and Save As / Open round-trip with
 // an undo in between. Renders through Mesa under xvfb-run.
 
+#include <zip.h>
+
 #include <Eigen/Dense>
 #include <QAction>
 #include <QApplication>
@@ -31,6 +33,7 @@
 #include <QToolButton>
 #include <QUndoView>
 #include <QWheelEvent>
+#include <QXmlStreamReader>
 #include <fstream>
 #include <map>
 #include <random>
@@ -49,6 +52,7 @@
 #include "geometry/line_art.h"
 #include "geometry/orient.h"
 #include "gl_format.h"
+#include "image_export.h"
 #include "import_options.h"
 #include "io/mesh_io.h"
 #include "io/project_io.h"
@@ -1309,6 +1313,23 @@ private slots:
                  0);
         QVERIFY(coverage(QImage(QString::fromStdString(lines)), RenderSettings{}.background) <
                 coverage(QImage(QString::fromStdString(toon)), RenderSettings{}.background));
+        // --layers: OpenRaster beside the flat picture, or PNG files in a folder; without -o.
+        const std::string ora = dir.filePath("layers.ora").toStdString(),
+                          folder = dir.filePath("layers").toStdString();
+        QCOMPARE(run({"render", "default", "-o", toon, "--layers", ora, "--size", "300x240",
+                      "--style", "toon"}),
+                 0);
+        QFile oraFile(QString::fromStdString(ora));
+        QVERIFY(oraFile.open(QIODevice::ReadOnly));
+        QVERIFY(oraFile.read(54).contains("mimetypeimage/openraster"));
+        QCOMPARE(run({"render", "default", "--layers", folder, "--size", "300x240"}), 0);
+        const QStringList files =
+            QDir(QString::fromStdString(folder)).entryList({"*.png"}, QDir::Files, QDir::Name);
+        QCOMPARE(files.size(), 14);
+        QCOMPARE(files.front(), QString("01 Background.png"));
+        QCOMPARE(QImage(QDir(QString::fromStdString(folder)).filePath(files.front())).size(),
+                 QSize(300, 240));
+        QCOMPARE(run({"render", "default", "--size", "300x240"}), 2);  // no output at all
     }
 
     void bookmarksSaveRestoreAndUndo() {
@@ -1330,6 +1351,195 @@ private slots:
         QVERIFY(window->bookmarks()->remove(0));
         QVERIFY(window->document()->state().bookmarks.empty());
         QVERIFY(!window->bookmarks()->goTo(3));
+    }
+
+    // File → Export Image as OpenRaster: the layers a painting program opens, which stack back
+    // to the flat picture of the same view (within two levels a channel), for every style, with
+    // bodies, shadows, occlusion and lines.
+    void layeredExportStacksToThePicture() {
+        auto window = shownWindow("skirt");
+        QVERIFY(window);
+        ClothView* view = window->view();
+        QTRY_VERIFY(view->isValid());
+        QTemporaryDir dir;
+        const QSize size(400, 300);
+        struct Case {
+            const char* scene;
+            RenderStyle style;
+        };
+        const std::vector<std::string> names{"Sketched concave folds",
+                                             "Sketched convex folds",
+                                             "Valleys",
+                                             "Ridges",
+                                             "Creases",
+                                             "Hems and openings",
+                                             "Silhouettes",
+                                             "Highlights",
+                                             "Ambient occlusion",
+                                             "Cast shadow",
+                                             "Shading",
+                                             "Cloth colour",
+                                             "Background"};
+        const std::vector<std::string> ops{
+            "svg:src-over", "svg:src-over", "svg:src-over", "svg:src-over", "svg:src-over",
+            "svg:src-over", "svg:src-over", "svg:plus",     "svg:multiply", "svg:multiply",
+            "svg:multiply", "svg:src-over", "svg:src-over"};
+        for (const Case& c :
+             {Case{"skirt", RenderStyle::Shaded}, Case{"skirt", RenderStyle::Toon},
+              Case{"fold", RenderStyle::LineArt}, Case{"fold", RenderStyle::Flat}}) {
+            if (std::string(c.scene) == "fold") {
+                FoldScene scene = foldScene();
+                window->document()->reset(scene.mesh, scene.state, QString());
+                view->setCamera(scene.state.camera);
+            } else {
+                QVERIFY(window->openEmbedded("skirt"));
+            }
+            RenderSettings r = window->document()->state().render;
+            r.style = c.style;
+            window->document()->undoStack()->push(
+                new SetRenderSettingsCommand(window->document(), "style", r));
+            const QImage flat = view->renderImage(size, false);
+            const QString path = dir.filePath(QString("%1-%2.ora").arg(c.scene).arg(int(c.style)));
+            QVERIFY(window->exportImage(path, size, false, c.style == RenderStyle::Toon));
+            window->jobs()->waitForAll();
+            // The archive: the mimetype first and stored, then every entry stack.xml names.
+            zip_t* za = zip_open(path.toLocal8Bit().constData(), ZIP_RDONLY, nullptr);
+            QVERIFY(za);
+            const auto entry = [&](const char* name) {
+                zip_stat_t st;
+                zip_stat_init(&st);
+                if (zip_stat(za, name, 0, &st) != 0) return QByteArray();
+                QByteArray data(int(st.size), '\0');
+                zip_file_t* f = zip_fopen(za, name, 0);
+                const zip_int64_t got = f ? zip_fread(f, data.data(), st.size) : -1;
+                if (f) zip_fclose(f);
+                return got == zip_int64_t(st.size) ? data : QByteArray();
+            };
+            zip_stat_t first;
+            zip_stat_init(&first);
+            QCOMPARE(zip_stat_index(za, 0, 0, &first), 0);
+            QCOMPARE(QByteArray(first.name), QByteArray("mimetype"));
+            QCOMPARE(int(first.comp_method), int(ZIP_CM_STORE));
+            QCOMPARE(entry("mimetype"), QByteArray("image/openraster"));
+            QVERIFY(!QImage::fromData(entry("mergedimage.png")).isNull());
+            const QImage thumb = QImage::fromData(entry("Thumbnails/thumbnail.png"));
+            QVERIFY(!thumb.isNull() && thumb.width() <= 256 && thumb.height() <= 256);
+            QXmlStreamReader xml(entry("stack.xml"));
+            struct Layer {
+                std::string name, op;
+                bool visible = true;
+                QImage image;
+                int x = 0, y = 0;
+            };
+            std::vector<Layer> stack;  // top first, as stack.xml lists them
+            while (!xml.atEnd()) {
+                if (xml.readNext() != QXmlStreamReader::StartElement) continue;
+                const auto a = xml.attributes();
+                if (xml.name() == QLatin1String("image")) {
+                    QCOMPARE(a.value("w").toInt(), size.width());
+                    QCOMPARE(a.value("h").toInt(), size.height());
+                } else if (xml.name() == QLatin1String("layer")) {
+                    Layer l;
+                    l.name = a.value("name").toString().toStdString();
+                    l.op = a.value("composite-op").toString().toStdString();
+                    l.visible = a.value("visibility") != QLatin1String("hidden");
+                    l.x = a.value("x").toInt();
+                    l.y = a.value("y").toInt();
+                    l.image = QImage::fromData(entry(a.value("src").toLatin1().constData()))
+                                  .convertToFormat(QImage::Format_RGBA8888);
+                    QVERIFY2(!l.image.isNull(), l.name.c_str());
+                    QVERIFY(l.x >= 0 && l.y >= 0 && l.x + l.image.width() <= size.width() &&
+                            l.y + l.image.height() <= size.height());
+                    stack.push_back(l);
+                }
+            }
+            QVERIFY(!xml.hasError());
+            zip_close(za);
+            QCOMPARE(stack.size(), names.size());
+            for (size_t i = 0; i < stack.size(); ++i) {
+                QCOMPARE(stack[i].name, names[i]);
+                QCOMPARE(stack[i].op, ops[i]);
+                QCOMPARE(stack[i].visible, i >= 7 || c.style == RenderStyle::LineArt);
+            }
+            QCOMPARE(stack.back().image.size(), size);  // the background is whole
+            // Stacked bottom up by the blend modes' definitions (W3C compositing, straight
+            // alpha, over the opaque background), against the flat export of the same view.
+            int worst = 0;
+            for (int y = 0; y < size.height(); ++y)
+                for (int x = 0; x < size.width(); ++x) {
+                    double S[3] = {0, 0, 0};
+                    for (size_t i = stack.size(); i-- > 0;) {
+                        const Layer& l = stack[i];
+                        if (!l.visible) continue;
+                        const QPoint q(x - l.x, y - l.y);
+                        if (!l.image.rect().contains(q)) continue;
+                        const QRgb px = l.image.pixel(q);
+                        const double a = qAlpha(px) / 255.0;
+                        const double v[3] = {qRed(px) / 255.0, qGreen(px) / 255.0,
+                                             qBlue(px) / 255.0};
+                        for (int k = 0; k < 3; ++k) {
+                            if (l.op == "svg:multiply")
+                                S[k] = (1 - a) * S[k] + a * v[k] * S[k];
+                            else if (l.op == "svg:plus")
+                                S[k] = std::min(1.0, S[k] + a * v[k]);
+                            else
+                                S[k] = a * v[k] + (1 - a) * S[k];
+                        }
+                    }
+                    const QColor want = flat.pixelColor(x, y);
+                    worst = std::max({worst, std::abs(int(std::lround(S[0] * 255)) - want.red()),
+                                      std::abs(int(std::lround(S[1] * 255)) - want.green()),
+                                      std::abs(int(std::lround(S[2] * 255)) - want.blue())});
+                }
+            QVERIFY2(worst <= 2, qPrintable(QString("%1 style %2: %3 levels off")
+                                                .arg(c.scene)
+                                                .arg(int(c.style))
+                                                .arg(worst)));
+            // Each layer holds what its name says.
+            const auto count = [&](const char* name, auto&& pred) {
+                for (const Layer& l : stack)
+                    if (l.name == name) {
+                        int n = 0;
+                        for (int y = 0; y < l.image.height(); ++y)
+                            for (int x = 0; x < l.image.width(); ++x)
+                                n += pred(l.image.pixelColor(x, y)) ? 1 : 0;
+                        return n;
+                    }
+                return -1;
+            };
+            const auto opaque = [](const QColor& q) { return q.alpha() > 128; };
+            QVERIFY(count("Cloth colour", opaque) > size.width() * size.height() / 20);
+            QVERIFY(count("Silhouettes", opaque) + count("Hems and openings", opaque) > 50);
+            if (std::string(c.scene) == "fold") {
+                // The sketched convex fold's ridge, red; nothing is sketched concave.
+                QVERIFY(count("Sketched convex folds", [](const QColor& q) {
+                            return q.alpha() > 128 && q.red() > q.blue() + 80;
+                        }) > 50);
+                QCOMPARE(count("Sketched concave folds", opaque), 0);
+                // The fold shadows the sheet beside it (flat style draws shadows; line art not).
+                const int shadowed = count("Cast shadow", [](const QColor& q) {
+                    return q.alpha() > 0 && q.lightness() < 200;
+                });
+                if (c.style == RenderStyle::Flat)
+                    QVERIFY2(shadowed > 100, qPrintable(QString::number(shadowed)));
+                else
+                    QCOMPARE(shadowed, 0);
+            } else if (c.style == RenderStyle::Shaded) {
+                // The lit skirt is darker than its flat colour.
+                QVERIFY(count("Shading", [](const QColor& q) {
+                            return q.alpha() > 0 && q.lightness() < 230;
+                        }) > 1000);
+            }
+            if (c.style == RenderStyle::Toon) {
+                // The layers as PNG files too, beside the file, named bottom first.
+                const QDir folder(layerFolderFor(path));
+                const QStringList files = folder.entryList({"*.png"}, QDir::Files, QDir::Name);
+                QCOMPARE(files.size(), int(names.size()) + 1);
+                QVERIFY(files.contains("01 Background.png"));
+                QVERIFY(files.contains("composite.png"));
+                QCOMPARE(QImage(folder.filePath("01 Background.png")).size(), size);
+            }
+        }
     }
 
     void exportImagesOfTheView() {

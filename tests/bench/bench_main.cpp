@@ -8,6 +8,8 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <QBuffer>
+#include <QImage>
 #include <chrono>
 #include <filesystem>
 #include <opencv2/ximgproc.hpp>
@@ -27,6 +29,8 @@
 #include "geometry_commands.h"
 #include "io/mesh_binary.h"
 #include "io/mesh_io.h"
+#include "io/open_raster.h"
+#include "io/picture_layers.h"
 #include "io/project_io.h"
 #include "memory.h"
 #include "mesh/mesh_stats.h"
@@ -830,6 +834,94 @@ static void BM_CrestLinesSkirt(benchmark::State& state) {
     state.counters["faces"] = double(skirt.n_faces());
 }
 BENCHMARK(BM_CrestLinesSkirt)->Unit(benchmark::kMillisecond);
+
+// ---- Layered export (issue 25 part 6) -------------------------------------------------------
+
+namespace {
+
+// Pictures as the view renders them for a layered export, side × side: a cloth ellipse over a
+// background, lit, shadowed and occluded in bands, with five kinds of line over it.
+LayerRenders syntheticRenders(int side) {
+    LayerRenders r;
+    r.width = r.height = side;
+    const size_t n = size_t(side) * size_t(side) * 4;
+    for (auto* p :
+         {&r.background, &r.coverage, &r.colour, &r.light, &r.shadow, &r.occlusion, &r.full})
+        p->assign(n, 255);
+    for (int y = 0; y < side; ++y)
+        for (int x = 0; x < side; ++x) {
+            const size_t i = (size_t(y) * size_t(side) + size_t(x)) * 4;
+            const double u = (x - side / 2.0) / (side * 0.3), v = (y - side / 2.0) / (side * 0.45);
+            const bool cloth = u * u + v * v < 1;
+            const uint8_t shade = uint8_t(120 + 100 * (0.5 + 0.5 * std::sin(x * 0.01)));
+            for (int c = 0; c < 3; ++c) {
+                r.background[i + size_t(c)] = uint8_t(230 - c);
+                r.coverage[i + size_t(c)] = cloth ? 255 : 0;
+                r.colour[i + size_t(c)] = cloth ? uint8_t(200 + 8 * c) : uint8_t(230 - c);
+                r.light[i + size_t(c)] = cloth ? shade : uint8_t(230 - c);
+                r.shadow[i + size_t(c)] =
+                    cloth && x % 700 < 200 ? uint8_t(shade / 2) : r.light[i + size_t(c)];
+                r.occlusion[i + size_t(c)] = cloth && y % 500 < 40
+                                                 ? uint8_t(r.shadow[i + size_t(c)] * 0.8)
+                                                 : r.shadow[i + size_t(c)];
+                r.full[i + size_t(c)] = r.occlusion[i + size_t(c)];
+            }
+        }
+    std::vector<uint8_t> lines = r.full;
+    for (int k = 0; k < 5; ++k) {
+        for (int y = 0; y < side; ++y)
+            for (int x = side / 4 + k * 97 + y / 9; x < side / 4 + k * 97 + y / 9 + 3; ++x) {
+                if (x >= side) continue;
+                const size_t i = (size_t(y) * size_t(side) + size_t(x)) * 4;
+                for (int c = 0; c < 3; ++c) lines[i + size_t(c)] = 30;
+            }
+        r.lines.push_back({"line " + std::to_string(k), {30, 30, 30}, lines});
+    }
+    return r;
+}
+
+}  // namespace
+
+// Splitting an 8K view into its layers, and encoding them as OpenRaster (issue 25's bar: an
+// 8K layered export in at most 10 s, renders included). The baseline: Qt encoding the flat
+// picture alone as PNG, as a flat export does.
+static void BM_LayerSplit(benchmark::State& state) {
+    const LayerRenders renders = syntheticRenders(int(state.range(0)));
+    for (auto _ : state) {
+        state.PauseTiming();
+        LayerRenders copy = renders;
+        state.ResumeTiming();
+        benchmark::DoNotOptimize(splitIntoLayers(std::move(copy)).size());
+    }
+}
+BENCHMARK(BM_LayerSplit)->Arg(8192)->Iterations(2)->Unit(benchmark::kMillisecond);
+
+static void BM_EncodeOpenRaster(benchmark::State& state) {
+    const int side = int(state.range(0));
+    LayerRenders renders = syntheticRenders(side);
+    const std::vector<uint8_t> merged = stackedPicture(renders);
+    const auto layers = splitIntoLayers(std::move(renders));
+    size_t bytes = 0;
+    for (auto _ : state) bytes = encodeOpenRaster(layers, side, side, merged).size();
+    state.counters["MB"] = double(bytes) / 1e6;
+}
+BENCHMARK(BM_EncodeOpenRaster)->Arg(8192)->Iterations(2)->Unit(benchmark::kMillisecond);
+
+static void BM_EncodeFlatPngQt(benchmark::State& state) {
+    const int side = int(state.range(0));
+    const LayerRenders renders = syntheticRenders(side);
+    const QImage image(renders.full.data(), side, side, side * 4, QImage::Format_RGBX8888);
+    size_t bytes = 0;
+    for (auto _ : state) {
+        QByteArray out;
+        QBuffer buffer(&out);
+        buffer.open(QIODevice::WriteOnly);
+        image.save(&buffer, "PNG");
+        bytes = size_t(out.size());
+    }
+    state.counters["MB"] = double(bytes) / 1e6;
+}
+BENCHMARK(BM_EncodeFlatPngQt)->Arg(8192)->Iterations(2)->Unit(benchmark::kMillisecond);
 
 namespace {
 

@@ -22,6 +22,7 @@
 #include "folds/fold_builder.h"
 #include "io/atomic_file.h"
 #include "io/mesh_binary.h"
+#include "io/picture_layers.h"
 #include "io/project_io.h"
 #include "test_meshes.h"
 
@@ -171,6 +172,88 @@ std::string manifestWith(const std::function<void(QJsonObject&)>& edit) {
 class TestProject : public QObject {
     Q_OBJECT
 private slots:
+    // The layer split stacks back to the picture it was solved from, pixel by pixel: coverage
+    // edges, light brighter than the flat colour, shadows, occlusion, lines, and two lines
+    // crossing in one pixel.
+    void pictureLayersStackExactly() {
+        LayerRenders r;
+        r.width = 9;
+        r.height = 1;
+        const auto px = [](std::initializer_list<int> v) {
+            std::vector<uint8_t> out;
+            for (int x : v) out.push_back(uint8_t(x));
+            return out;
+        };
+        // Pixel by pixel: background only; cloth fully covered, dimmer than its colour; fully
+        // covered and lit above its colour; half covered; shadowed; occluded; under a dark line;
+        // under a dark and a red line that overlap; under a translucent body (coverage 0.6).
+        r.background = px({230, 230, 228, 255, 230, 230, 228, 255, 230, 230, 228, 255,
+                           230, 230, 228, 255, 230, 230, 228, 255, 230, 230, 228, 255,
+                           230, 230, 228, 255, 230, 230, 228, 255, 140, 150, 160, 255});
+        r.coverage = px({0,   0,   0,   255, 255, 255, 255, 255, 255, 255, 255, 255,
+                         128, 128, 128, 255, 255, 255, 255, 255, 255, 255, 255, 255,
+                         255, 255, 255, 255, 255, 255, 255, 255, 153, 153, 153, 255});
+        r.colour = px({230, 230, 228, 255, 200, 205, 220, 255, 200, 205, 220, 255,
+                       215, 218, 224, 255, 200, 205, 220, 255, 200, 205, 220, 255,
+                       200, 205, 220, 255, 200, 205, 220, 255, 176, 183, 196, 255});
+        r.light = px({230, 230, 228, 255, 150, 154, 165, 255, 220, 226, 242, 255,
+                      190, 192, 196, 255, 150, 154, 165, 255, 150, 154, 165, 255,
+                      150, 154, 165, 255, 150, 154, 165, 255, 146, 152, 160, 255});
+        r.shadow = px({230, 230, 228, 255, 150, 154, 165, 255, 220, 226, 242, 255,
+                       190, 192, 196, 255, 90,  92,  99,  255, 150, 154, 165, 255,
+                       150, 154, 165, 255, 150, 154, 165, 255, 146, 152, 160, 255});
+        r.occlusion = px({230, 230, 228, 255, 150, 154, 165, 255, 220, 226, 242, 255,
+                          190, 192, 196, 255, 90,  92,  99,  255, 120, 123, 132, 255,
+                          150, 154, 165, 255, 150, 154, 165, 255, 146, 152, 160, 255});
+        r.full = px({230, 230, 228, 255, 152, 156, 167, 255, 235, 240, 250, 255,
+                     191, 193, 197, 255, 90,  92,  99,  255, 120, 123, 132, 255,
+                     150, 154, 165, 255, 150, 154, 165, 255, 146, 152, 160, 255});
+        // Dark lines (30), then red lines (210, 30, 30): pixel 6 half dark; pixel 7 a sample
+        // mix the single-colour model cannot give (the red took the dark line's samples).
+        std::vector<uint8_t> dark = r.full, red;
+        for (int c = 0; c < 3; ++c) dark[24 + c] = uint8_t((150 + 30) / 2 + (c ? 2 : 0));
+        for (int c = 0; c < 3; ++c) dark[28 + c] = 30;
+        red = dark;
+        red[28] = 120, red[29] = 30, red[30] = 30;
+        r.lines.push_back({"Silhouettes", {30, 30, 30}, dark});
+        r.lines.push_back({"Sketched convex folds", {210, 30, 30}, red});
+        r.linesShown = true;
+        const std::vector<uint8_t> want = stackedPicture(r);
+        QCOMPARE(want, red);
+        const auto layers = splitIntoLayers(std::move(r));
+        QCOMPARE(layers.size(), size_t(8));
+        QCOMPARE(layers[2].mode, BlendMode::Multiply);
+        QCOMPARE(layers[5].mode, BlendMode::Add);
+        const auto stacked = compositeLayers(layers, 9, 1);
+        for (size_t i = 0; i < stacked.size(); ++i)
+            if (i % 4 != 3)
+                QVERIFY2(
+                    std::abs(int(stacked[i]) - int(want[i])) <= 1,
+                    qPrintable(
+                        QString("channel %1: %2, want %3").arg(i).arg(stacked[i]).arg(want[i])));
+        // Over the bare background every layer above it is transparent.
+        for (size_t l = 1; l < layers.size(); ++l) QCOMPARE(int(layers[l].rgba[3]), 0);
+        // What each layer holds: the flat colour whole where covered, half where half covered;
+        // the shading darkens; the brighter light is a highlight; the shadow and occlusion
+        // layers act only where they should.
+        QCOMPARE(int(layers[1].rgba[4 + 3]), 255);
+        QCOMPARE(int(layers[1].rgba[12 + 3]), 128);
+        QVERIFY(layers[2].rgba[4] < 200 && layers[2].rgba[4 + 3] == 255);
+        QVERIFY(layers[5].rgba[8] > 10);
+        QCOMPARE(int(layers[3].rgba[4 + 3]), 0);
+        QVERIFY(layers[3].rgba[16 + 3] == 255 && layers[3].rgba[16] < 170);
+        QCOMPARE(int(layers[4].rgba[16 + 3]), 0);
+        QVERIFY(layers[4].rgba[20 + 3] == 255 && layers[4].rgba[20] < 220);
+        // The dark line at half strength, in its colour.
+        QVERIFY(std::abs(int(layers[6].rgba[24 + 3]) - 128) <= 3);
+        QVERIFY(std::abs(int(layers[6].rgba[24]) - 30) <= 3);
+        // Sizes are checked.
+        LayerRenders bad;
+        bad.width = 2;
+        bad.height = 2;
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, splitIntoLayers(std::move(bad)));
+    }
+
     void saveLoadEquality() {
         QTemporaryDir dir;
         ClothMesh mesh = test::makeGrid(8, 0.05);
