@@ -734,6 +734,8 @@ LayerRenders ClothView::renderLayerPictures(const QSize& size) {
         for (int y = 0; y < image.height(); ++y)
             std::copy_n(image.constScanLine(y), size_t(image.width()) * 4,
                         out.data() + size_t(y) * size_t(image.width()) * 4);
+        // Opaque: the framebuffer's alpha is not the picture's (the background clears to 0).
+        for (size_t k = 3; k < out.size(); k += 4) out[k] = 255;
     });
     if (paper) r.colour = r.light = r.full;
     if (r.shadow.empty()) r.shadow = r.light;

@@ -108,7 +108,9 @@ std::vector<PictureLayer> splitIntoLayers(LayerRenders&& r) {
             // Highlights add what is left.
             bool lit = false;
             for (int c = 0; c < 3; ++c) {
-                const uint8_t v = byte(T5[c] - S[c]);
+                // (A residue under a level and a half is rounding, not light: left out, so the
+                // layer holds only the highlights.)
+                const uint8_t v = T5[c] - S[c] < 1.5f / 255.0f ? uint8_t(0) : byte(T5[c] - S[c]);
                 full[c] = v;
                 S[c] = std::min(1.0f, S[c] + unit(v));
                 lit = lit || v != 0;

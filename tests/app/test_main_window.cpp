@@ -1421,7 +1421,9 @@ private slots:
             QCOMPARE(QByteArray(first.name), QByteArray("mimetype"));
             QCOMPARE(int(first.comp_method), int(ZIP_CM_STORE));
             QCOMPARE(entry("mimetype"), QByteArray("image/openraster"));
-            QVERIFY(!QImage::fromData(entry("mergedimage.png")).isNull());
+            const QImage merged = QImage::fromData(entry("mergedimage.png"));
+            QCOMPARE(merged.size(), size);
+            QCOMPARE(merged.pixelColor(1, 1).alpha(), 255);  // the picture is opaque
             const QImage thumb = QImage::fromData(entry("Thumbnails/thumbnail.png"));
             QVERIFY(!thumb.isNull() && thumb.width() <= 256 && thumb.height() <= 256);
             QXmlStreamReader xml(entry("stack.xml"));
