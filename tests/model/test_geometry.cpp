@@ -21,6 +21,7 @@
 #include "geometry/triangle_bvh.h"
 #include "mesh/mesh_stats.h"
 #include "self_intersections.h"
+#include "simulation/cloth_solver.h"
 #include "simulation/colliders.h"
 #include "test_meshes.h"
 
@@ -166,6 +167,89 @@ private slots:
     // (Its own ridge lies on the chain's vertices, where the extremality's sign is noise: it comes
     // out in pieces too short to keep. The line art draws sketched ridges from their folds
     // instead.)
+    // The draped default skirt (120 frames at the defaults): at mid-height and below, as many
+    // ridge lines cross a horizontal cut as the cloth has folds bulging out along it, each
+    // crossing at one of them. The folds are measured from the geometry: the cut's distance from
+    // the skirt's axis against the angle around it, whose local maxima (standing out by more than
+    // 2 mm over ±30°) are the folds' crests.
+    void crestLinesCountTheDrapesFolds() {
+        const DefaultModel skirt = makeDefaultSkirt();
+        ClothMesh m = skirt.mesh;
+        setPositions(m, simulateCloth(m, ClothParams{}, skirt.colliders, 120));
+        m.update_normals();
+        double lo = 1e9, hi = -1e9, cx = 0, cz = 0;
+        for (auto v : m.vertices()) {
+            const Vec3& p = m.point(v);
+            lo = std::min(lo, p[1]), hi = std::max(hi, p[1]);
+            cx += p[0], cz += p[2];
+        }
+        cx /= double(m.n_vertices()), cz /= double(m.n_vertices());
+        const auto crests = crestLines(m);
+        constexpr int bins = 360;
+        const auto angleBin = [&](const Vec3& p) {
+            const double a = std::atan2(p[2] - cz, p[0] - cx);
+            return int((a + M_PI) / (2 * M_PI) * bins) % bins;
+        };
+        for (double at : {0.3, 0.4, 0.5}) {
+            const double y = lo + at * (hi - lo);
+            // The cut's radius by degree of angle (the outermost point in each), smoothed.
+            std::vector<double> r(bins, 0);
+            for (auto e : m.edges()) {
+                const auto h = m.halfedge_handle(e, 0);
+                const Vec3 a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
+                if ((a[1] - y) * (b[1] - y) >= 0) continue;
+                const Vec3 p = a + (b - a) * ((y - a[1]) / (b[1] - a[1]));
+                r[size_t(angleBin(p))] =
+                    std::max(r[size_t(angleBin(p))], std::hypot(p[0] - cx, p[2] - cz));
+            }
+            for (int i = 0; i < bins; ++i)
+                if (r[size_t(i)] == 0) r[size_t(i)] = r[size_t((i + bins - 1) % bins)];
+            for (int pass = 0; pass < 3; ++pass) {
+                std::vector<double> s(bins);
+                for (int i = 0; i < bins; ++i)
+                    s[size_t(i)] = (r[size_t((i + bins - 1) % bins)] + 2 * r[size_t(i)] +
+                                    r[size_t((i + 1) % bins)]) /
+                                   4;
+                r = s;
+            }
+            const auto R = [&](int i) { return r[size_t(((i % bins) + bins) % bins)]; };
+            std::vector<int> folds;
+            for (int i = 0; i < bins; ++i) {
+                bool top = true;
+                double left = R(i), right = R(i);
+                for (int d = 1; d <= 30; ++d) {
+                    if (d <= 6 && (R(i + d) >= R(i) || R(i - d) > R(i))) top = false;
+                    left = std::min(left, R(i - d)), right = std::min(right, R(i + d));
+                }
+                if (top && R(i) - std::max(left, right) > 0.002) folds.push_back(i);
+            }
+            std::vector<int> crossings;
+            for (const CrestLine& c : crests) {
+                if (!c.ridge) continue;
+                for (size_t i = 0; i + 1 < c.points.size(); ++i) {
+                    const Vec3 &a = c.points[i], &b = c.points[i + 1];
+                    if ((a[1] - y) * (b[1] - y) < 0)
+                        crossings.push_back(angleBin(a + (b - a) * ((y - a[1]) / (b[1] - a[1]))));
+                }
+            }
+            qInfo("at %.0f%% of the height: %zu folds, %zu ridge lines cross", at * 100,
+                  folds.size(), crossings.size());
+            QVERIFY(folds.size() >= 6);  // the drape has six or more deep folds
+            QCOMPARE(crossings.size(), folds.size());
+            // One to one, each crossing within 8° of its fold.
+            std::vector<bool> taken(folds.size(), false);
+            for (int c : crossings) {
+                int best = -1, gap = 1000;
+                for (size_t k = 0; k < folds.size(); ++k) {
+                    const int d = std::min(std::abs(c - folds[k]), bins - std::abs(c - folds[k]));
+                    if (!taken[k] && d < gap) gap = d, best = int(k);
+                }
+                QVERIFY2(best >= 0 && gap <= 8, qPrintable(QString("%1° off").arg(gap)));
+                taken[size_t(best)] = true;
+            }
+        }
+    }
+
     void sketchedFoldsAreFramedByCrests() {
         for (const bool convex : {true, false}) {
             ClothMesh m = test::makeGrid(30, 1.0);
