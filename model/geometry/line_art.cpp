@@ -99,8 +99,11 @@ void tidyLinePaths(std::vector<LinePath>& paths) {
         if (done[e / 2] || link[e] != SIZE_MAX) continue;
         LinePath out{{}, paths[e / 2].kind};
         size_t at = e;
+        double weighted = 0, total = 0;
         while (at != SIZE_MAX && !done[at / 2]) {
             done[at / 2] = 1;
+            const double l = length(paths[at / 2]);
+            weighted += paths[at / 2].weight * l, total += l;
             const auto& pts = paths[at / 2].points;
             if (at % 2 == 0)
                 out.points.insert(out.points.end(), pts.begin(), pts.end());
@@ -108,6 +111,7 @@ void tidyLinePaths(std::vector<LinePath>& paths) {
                 out.points.insert(out.points.end(), pts.rbegin(), pts.rend());
             at = link[at ^ 1];  // the other end of this path, and what it is joined to
         }
+        out.weight = total > 0 ? float(weighted / total) : paths[e / 2].weight;
         chained.push_back(std::move(out));
     }
     paths.swap(chained);
@@ -173,10 +177,23 @@ std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vect
             found = crestLines(mesh);
             crests = &found;
         }
+        // Weights: curvature over the median of every crest point's.
+        std::vector<double> all;
         for (const CrestLine& c : *crests)
-            for (size_t i = 1; i < c.points.size(); ++i)
-                out.push_back(
-                    {c.points[i - 1], c.points[i], c.ridge ? LineKind::Ridge : LineKind::Valley});
+            all.insert(all.end(), c.curvature.begin(), c.curvature.end());
+        double median = 0;
+        if (!all.empty()) {
+            std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+            median = all[all.size() / 2];
+        }
+        for (const CrestLine& c : *crests)
+            for (size_t i = 1; i < c.points.size(); ++i) {
+                const double k =
+                    i < c.curvature.size() ? 0.5 * (c.curvature[i - 1] + c.curvature[i]) : median;
+                const float w = median > 0 ? float(std::clamp(k / median, 0.5, 2.0)) : 1.0f;
+                out.push_back({c.points[i - 1], c.points[i],
+                               c.ridge ? LineKind::Ridge : LineKind::Valley, w});
+            }
     }
     if (!params.foldRidges) return out;
     std::unique_ptr<TriangleBvh> own;
@@ -219,7 +236,12 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
         return hit.triangle < 0;
     };
     // Visible pieces of each segment, then pieces of one kind joined where they meet.
-    std::map<int, std::vector<std::array<std::array<double, 2>, 2>>> pieces;
+    struct Piece {
+        std::array<std::array<double, 2>, 2> ends;
+        float weight;
+        const std::array<double, 2>& operator[](size_t i) const { return ends[i]; }
+    };
+    std::map<int, std::vector<Piece>> pieces;
     for (const LineSegment3& s : lineArtSegments(mesh, folds, camera.position, params, &bvh)) {
         double ax, ay, bx, by;
         if (!projectToScreen(camera, width, height, s.a, ax, ay) ||
@@ -232,8 +254,9 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
             if (runStart < 0) return;
             const double t0 = runStart == 0 ? 0.0 : double(runStart) / n,
                          t1 = endExclusive == n ? 1.0 : double(endExclusive) / n;
-            pieces[int(s.kind)].push_back({{{ax + (bx - ax) * t0, ay + (by - ay) * t0},
-                                            {ax + (bx - ax) * t1, ay + (by - ay) * t1}}});
+            pieces[int(s.kind)].push_back({{{{ax + (bx - ax) * t0, ay + (by - ay) * t0},
+                                             {ax + (bx - ax) * t1, ay + (by - ay) * t1}}},
+                                           s.weight});
             runStart = -1;
         };
         for (int k = 0; k < n; ++k) {
@@ -274,12 +297,17 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
             if (used[i]) continue;
             used[i] = 1;
             std::vector<std::array<double, 2>> pts{list[i][0], list[i][1]};
+            const auto span = [](const Piece& p) {
+                return std::hypot(p[1][0] - p[0][0], p[1][1] - p[0][1]);
+            };
+            double weighted = list[i].weight * span(list[i]), total = span(list[i]);
             for (int dir = 0; dir < 2; ++dir) {
                 while (true) {
                     const auto end = dir == 0 ? pts.back() : pts.front();
                     auto [j, reversed] = take(end, SIZE_MAX);
                     if (j == SIZE_MAX) break;
                     used[j] = 1;
+                    weighted += list[j].weight * span(list[j]), total += span(list[j]);
                     // The far end of piece j.
                     const auto far = reversed ? list[j][0] : list[j][1];
                     if (dir == 0)
@@ -288,7 +316,8 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
                         pts.insert(pts.begin(), far);
                 }
             }
-            out.push_back({std::move(pts), LineKind(kind)});
+            out.push_back({std::move(pts), LineKind(kind),
+                           total > 0 ? float(weighted / total) : list[i].weight});
         }
     }
     tidyLinePaths(out);
@@ -333,7 +362,13 @@ std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double 
         s += buf;
         for (const LinePath& p : paths) {
             if (p.kind != layer.kind || p.points.size() < 2) continue;
-            s += "<polyline points=\"";
+            s += "<polyline ";
+            if (p.weight != 1.0f) {
+                std::snprintf(buf, sizeof buf, "stroke-width=\"%.2f\" ",
+                              layer.svgWidth * double(p.weight));
+                s += buf;
+            }
+            s += "points=\"";
             for (size_t i = 0; i < p.points.size(); ++i) {
                 std::snprintf(buf, sizeof buf, "%s%.2f,%.2f", i ? " " : "", p.points[i][0],
                               p.points[i][1]);

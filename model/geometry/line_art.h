@@ -38,6 +38,10 @@ LineArtParams lineArtParams(const RenderSettings& render);
 struct LineSegment3 {
     Vec3 a, b;
     LineKind kind = LineKind::Silhouette;
+    // How strong the line is where it is, as a hand-drawn line's width shows it: 1 for every
+    // line but the drape's ridges and valleys, whose weight is their curvature there over the
+    // median of all their curvatures, within [0.5, 2].
+    float weight = 1;
 };
 
 // Lines of the mesh as seen from `viewer` (a camera position). Editable folds give their chain;
@@ -52,6 +56,7 @@ std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vect
 struct LinePath {
     std::vector<std::array<double, 2>> points;  // viewport pixels, (0, 0) the top-left corner
     LineKind kind = LineKind::Silhouette;
+    float weight = 1;  // its segments' weight, mean over its length (the SVG's stroke width)
 };
 
 // The visible parts of the lines through the camera, chained into polylines. Throws
@@ -80,7 +85,8 @@ const std::array<LineStyle, 7>& lineStyles();
 const LineStyle& lineStyle(LineKind kind);
 
 // An SVG document of the paths (outlines dark, convex ridges red, concave blue), one group per
-// kind so illustrators can hide or recolour a layer.
+// kind so illustrators can hide or recolour a layer; a path's stroke width is its kind's times
+// its weight.
 std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double height);
 
 }  // namespace drapery

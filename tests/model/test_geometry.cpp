@@ -250,6 +250,52 @@ private slots:
         }
     }
 
+    // A hand-drawn line is as wide as its fold is sharp: two ridges along y, one 2.6 times as
+    // curved as the other, give ridge lines whose weights (and SVG widths) say so.
+    void lineWeightsFollowCurvature() {
+        ClothMesh m = test::makeGrid(60, 1.0 / 60);
+        for (auto v : m.vertices()) {
+            Vec3 p = m.point(v);
+            // Crests at x = 0.3 (curvature 2 · 0.02 / 0.05² = 16) and x = 0.7 (6.25).
+            p[2] = 0.02 * std::exp(-std::pow((p[0] - 0.3) / 0.05, 2)) +
+                   0.02 * std::exp(-std::pow((p[0] - 0.7) / 0.08, 2));
+            m.set_point(v, p);
+        }
+        m.update_normals();
+        LineArtParams params;
+        params.silhouettes = params.borders = params.creases = params.foldRidges = false;
+        double sharp = 0, gentle = 0;
+        int ns = 0, ng = 0;
+        for (const LineSegment3& l : lineArtSegments(m, {}, Vec3(0.5, 0.5, 3), params)) {
+            if (l.kind != LineKind::Ridge) continue;
+            const double x = 0.5 * (l.a[0] + l.b[0]);
+            if (std::abs(x - 0.3) < 0.03) sharp += l.weight, ++ns;
+            if (std::abs(x - 0.7) < 0.03) gentle += l.weight, ++ng;
+        }
+        QVERIFY2(ns > 10 && ng > 10, qPrintable(QString("%1 %2").arg(ns).arg(ng)));
+        sharp /= ns, gentle /= ng;
+        qInfo("ridge weights: %.2f on the sharp fold, %.2f on the gentle one", sharp, gentle);
+        QVERIFY(sharp > 1.5 * gentle);
+        // Through the camera: the paths keep their weights, and the SVG draws them so.
+        CameraState cam;
+        cam.valid = true;
+        cam.position = Vec3(0.5, 0.5, 3);
+        cam.focalPoint = Vec3(0.5, 0.5, 0);
+        cam.viewUp = Vec3(0, 1, 0);
+        const auto paths = visibleLineArt(m, {}, cam, 600, 600, params);
+        float wide = 0, thin = 10;
+        for (const LinePath& p : paths) {
+            if (p.kind != LineKind::Ridge) continue;
+            double x = 0;
+            for (const auto& q : p.points) x += q[0];
+            x /= double(p.points.size());
+            if (x < 300) wide = std::max(wide, p.weight);
+            if (x > 300) thin = std::min(thin, p.weight);
+        }
+        QVERIFY2(wide > 1.5f * thin, qPrintable(QString("%1 vs %2").arg(wide).arg(thin)));
+        QVERIFY(QString::fromStdString(lineArtSvg(paths, 600, 600)).contains("stroke-width=\""));
+    }
+
     void sketchedFoldsAreFramedByCrests() {
         for (const bool convex : {true, false}) {
             ClothMesh m = test::makeGrid(30, 1.0);
