@@ -6,6 +6,7 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
+#include <QGuiApplication>
 #include <QHBoxLayout>
 #include <QImage>
 #include <QLineEdit>
@@ -47,6 +48,11 @@ Job makeImageExportJob(ClothView* view, const Document& doc, const QString& path
     Job job;
     job.title = QObject::tr("Exporting %1").arg(name);
     job.cancellable = false;
+    // The pictures are drawn here, on the GUI thread (OpenGL's): seconds at 8K in software GL.
+    struct Busy {
+        Busy() { QGuiApplication::setOverrideCursor(Qt::WaitCursor); }
+        ~Busy() { QGuiApplication::restoreOverrideCursor(); }
+    } const busy;
     if (ext == "ora") {
         auto renders = std::make_shared<LayerRenders>(view->renderLayerPictures(size));
         const std::string folder = layerFolder ? layerFolderFor(path).toStdString() : "";
