@@ -617,81 +617,65 @@ uint32_t ClothView::lineKindsPresent() {
 void ClothView::renderPasses(const QSize& size, const std::vector<PassRequest>& passes,
                              const std::function<void(size_t, QImage&&)>& take) {
     if (!m_doc) throw InvalidInputError("no document to render");
-    // Back to the view's own look however this ends.
+    const ExportFrame frame(*this, size);
+    // Back to the view's own look however this ends (before the frame is put back): the cloth
+    // shown, the bodies in their colours (the coverage pass blackens them), the style's shaders.
     struct Restore {
         ClothView* view;
+        std::vector<std::array<double, 3>> bodyColours;
         ~Restore() {
+            for (size_t i = 0; i < view->m->colliderActors.size(); ++i)
+                view->m->colliderActors[i]->GetProperty()->SetColor(bodyColours[i].data());
             view->m->clothActor->SetVisibility(true);
             view->m->shaderKey.reset();
             view->applyRenderSettings();
         }
-    };
-    {
-        const ExportFrame frame(*this, size);
-        const RenderSettings& r = m_doc->state().render;
-        const Impl::ShaderKey key = *m->shaderKey;
-        std::vector<LineSegment3> segments;
-        bool haveSegments = false;
-        // The bodies' colours, for the coverage pass (black bodies hide the cloth behind them).
-        std::vector<std::array<double, 3>> bodyColours;
-        for (auto& a : m->colliderActors) {
-            std::array<double, 3> c{};
-            a->GetProperty()->GetColor(c.data());
-            bodyColours.push_back(c);
+    } restore{this, {}};
+    for (auto& a : m->colliderActors) {
+        std::array<double, 3> c{};
+        a->GetProperty()->GetColor(c.data());
+        restore.bodyColours.push_back(c);
+    }
+    const RenderSettings& r = m_doc->state().render;
+    const Impl::ShaderKey key = *m->shaderKey;
+    std::vector<LineSegment3> segments;
+    bool haveSegments = false;
+    for (size_t index = 0; index < passes.size(); ++index) {
+        const PassRequest& request = passes[index];
+        const RenderPass pass = request.pass;
+        m->clothActor->SetVisibility(pass != RenderPass::Background);
+        m->renderer->SetBackground(r.background[0], r.background[1], r.background[2]);
+        for (size_t i = 0; i < m->colliderActors.size(); ++i)
+            m->colliderActors[i]->GetProperty()->SetColor(
+                pass == RenderPass::Coverage ? std::array<double, 3>{0, 0, 0}.data()
+                                             : restore.bodyColours[i].data());
+        if (pass == RenderPass::Coverage) {
+            const double white[3] = {1, 1, 1};
+            m->renderer->SetBackground(0, 0, 0);
+            styleCloth(ClothLook::Unlit, white);
+            setLightingShader(m->clothActor, false, false, 0, 0.0);
+        } else if (pass == RenderPass::Colour) {
+            styleCloth(ClothLook::Unlit);
+            setLightingShader(m->clothActor, false, false, 0, 0.0);
+        } else {
+            styleCloth(pass == RenderPass::Full ? ClothLook::AsStyled : ClothLook::NoHighlights);
+            setLightingShader(
+                m->clothActor,
+                key.shadows && (pass == RenderPass::Shadow || pass == RenderPass::Occlusion ||
+                                pass == RenderPass::Full),
+                key.occlusion && (pass == RenderPass::Occlusion || pass == RenderPass::Full),
+                key.bands, key.softness);
         }
-        const auto bodiesBlack = [&](bool black) {
-            for (size_t i = 0; i < m->colliderActors.size(); ++i) {
-                vtkProperty* p = m->colliderActors[i]->GetProperty();
-                if (black)
-                    p->SetColor(0, 0, 0);
-                else
-                    p->SetColor(bodyColours[i].data());
-            }
-        };
-        const Restore restore{this};
-        try {
-            for (size_t index = 0; index < passes.size(); ++index) {
-                const PassRequest& request = passes[index];
-                const RenderPass pass = request.pass;
-                m->clothActor->SetVisibility(pass != RenderPass::Background);
-                m->renderer->SetBackground(r.background[0], r.background[1], r.background[2]);
-                bodiesBlack(pass == RenderPass::Coverage);
-                if (pass == RenderPass::Coverage) {
-                    const double white[3] = {1, 1, 1};
-                    m->renderer->SetBackground(0, 0, 0);
-                    styleCloth(ClothLook::Unlit, white);
-                    setLightingShader(m->clothActor, false, false, 0, 0.0);
-                } else if (pass == RenderPass::Colour) {
-                    styleCloth(ClothLook::Unlit);
-                    setLightingShader(m->clothActor, false, false, 0, 0.0);
-                } else {
-                    styleCloth(pass == RenderPass::Full ? ClothLook::AsStyled
-                                                        : ClothLook::NoHighlights);
-                    setLightingShader(
-                        m->clothActor,
-                        key.shadows && (pass == RenderPass::Shadow ||
-                                        pass == RenderPass::Occlusion || pass == RenderPass::Full),
-                        key.occlusion &&
-                            (pass == RenderPass::Occlusion || pass == RenderPass::Full),
-                        key.bands, key.softness);
-                }
-                const bool lines = request.lineKinds != 0 && pass != RenderPass::Coverage &&
-                                   m_doc->mesh().n_faces() > 0;
-                if (lines) {
-                    if (!haveSegments) segments = currentLineSegments();
-                    haveSegments = true;
-                    showLines(segments, request.lineKinds);
-                }
-                m->lineActor->SetVisibility(lines);
-                setLinesOnTop(lines);
-                QImage image = readFrame(size, false);
-                take(index, std::move(image));
-            }
-        } catch (...) {
-            bodiesBlack(false);
-            throw;
+        const bool lines =
+            request.lineKinds != 0 && pass != RenderPass::Coverage && m_doc->mesh().n_faces() > 0;
+        if (lines) {
+            if (!haveSegments) segments = currentLineSegments();
+            haveSegments = true;
+            showLines(segments, request.lineKinds);
         }
-        bodiesBlack(false);
+        m->lineActor->SetVisibility(lines);
+        setLinesOnTop(lines);
+        take(index, readFrame(size, false));
     }
 }
 

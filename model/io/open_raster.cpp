@@ -119,23 +119,6 @@ std::vector<std::string> encodeLayers(const std::vector<PictureLayer>& layers, i
     return {png.begin(), png.end()};
 }
 
-std::string xmlEscaped(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        if (c == '&')
-            out += "&amp;";
-        else if (c == '<')
-            out += "&lt;";
-        else if (c == '>')
-            out += "&gt;";
-        else if (c == '"')
-            out += "&quot;";
-        else
-            out += c;
-    }
-    return out;
-}
-
 }  // namespace
 
 const char* openRasterCompositeOp(BlendMode mode) {
@@ -170,8 +153,8 @@ std::string encodeOpenRaster(const std::vector<PictureLayer>& layers, int width,
         names.push_back("data/layer" + std::to_string(i) + ".png");
     for (size_t k = layers.size(); k-- > 0;) {  // top first
         const PictureLayer& l = layers[k];
-        stack += "  <layer name=\"" + xmlEscaped(l.name) + "\" src=\"" + names[k] +
-                 "\" composite-op=\"" + openRasterCompositeOp(l.mode) +
+        stack += "  <layer name=\"" + QString::fromStdString(l.name).toHtmlEscaped().toStdString() +
+                 "\" src=\"" + names[k] + "\" composite-op=\"" + openRasterCompositeOp(l.mode) +
                  "\" opacity=\"1.0\" visibility=\"" + (l.visible ? "visible" : "hidden") +
                  "\" x=\"" + std::to_string(crops[k].x) + "\" y=\"" + std::to_string(crops[k].y) +
                  "\"/>\n";

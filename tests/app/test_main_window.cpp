@@ -825,6 +825,8 @@ private slots:
             if (!dialog) return;
             dialog->findChild<QSpinBox*>("ToonBands")->setValue(3);
             dialog->findChild<QSlider*>("ToonSoftness")->setValue(60);
+            if (qEnvironmentVariableIsSet("DRAPERY_TEST_SHOTS"))
+                dialog->grab().save("/tmp/toon-dialog.png");
             dialog->accept();
         });
         bands->trigger();
