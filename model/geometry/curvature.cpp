@@ -193,7 +193,7 @@ std::vector<CrestLine> crestLines(const ClothMesh& mesh, const CrestParams& para
             const double gx = (syy * bx - sxy * by) / det, gy = (sxx * by - sxy * bx) / det;
             e[i] = (gx * u + gy * w) | dir(i);
         }
-        // Zero crossings of e on edges between strong vertices, where k is extremal.
+        // Zero crossings of e on edges between strong vertices.
         std::vector<Vec3> points;
         std::vector<double> pointK;
         std::unordered_map<int, int> crossing;  // edge → point
@@ -206,17 +206,21 @@ std::vector<CrestLine> crestLines(const ClothMesh& mesh, const CrestParams& para
             if (align == 0) continue;
             const double ea = e[a], eb = align > 0 ? e[b] : -e[b];
             if (!(ea * eb < 0)) continue;
-            const Vec3 d = mesh.point(VertexHandle(int(b))) - mesh.point(VertexHandle(int(a)));
-            const double slope = (eb - ea) * (d | dir(a));
-            if (ridge ? slope >= 0 : slope <= 0) continue;  // a minimum of k1, a maximum of k2
             const double t = ea / (ea - eb);
             crossing[ed.idx()] = int(points.size());
-            points.push_back(mesh.point(VertexHandle(int(a))) + t * d);
+            points.push_back(
+                mesh.point(VertexHandle(int(a))) +
+                t * (mesh.point(VertexHandle(int(b))) - mesh.point(VertexHandle(int(a)))));
             pointK.push_back(std::abs((1 - t) * k[a] + t * k[b]));
         }
-        // Segments across faces: two crossings are joined. Of three, the two whose segment runs
-        // most nearly across the principal direction (as a crest does) are; joining all three at
-        // the centre would cut the line into pieces at every such face.
+        // Segments across faces where k is extremal the right way: e falls along d over the face
+        // for a ridge (a maximum of k1) and rises for a valley (a minimum of k2). The slope is the
+        // face's own: the gradient of e interpolated linearly over it, with every corner's d
+        // oriented like the first. (An edge's own slope would not do: along the edges that run
+        // with the crest, as on a sketched fold's chain, its sign is noise.) Two crossings are
+        // joined. Of three, the two whose segment runs most nearly across the principal direction
+        // (as a crest does) are; joining all three at the centre would cut the line into pieces
+        // at every such face.
         std::vector<std::vector<int>> next(points.size());
         for (auto f : mesh.faces()) {
             int found[3], count = 0;
@@ -225,9 +229,21 @@ std::vector<CrestLine> crestLines(const ClothMesh& mesh, const CrestParams& para
                 if (it != crossing.end()) found[count++] = it->second;
             }
             if (count < 2) continue;
+            auto corner = mesh.cfv_iter(f);
+            const size_t c[3] = {size_t(corner->idx()), size_t((++corner)->idx()),
+                                 size_t((++corner)->idx())};
+            const Vec3 d = dir(c[0]);
+            Vec3 p[3], gradient(0, 0, 0);
+            for (int i = 0; i < 3; ++i) p[i] = mesh.point(VertexHandle(int(c[i])));
+            const Vec3 n = (p[1] - p[0]) % (p[2] - p[0]);
+            for (int i = 0; i < 3; ++i) {
+                const double ei = (dir(c[i]) | d) >= 0 ? e[c[i]] : -e[c[i]];
+                gradient += ei * (n % (p[(i + 2) % 3] - p[(i + 1) % 3]));
+            }
+            const double slope = gradient | d;  // (in units of twice the area, sign alone counts)
+            if (ridge ? slope >= 0 : slope <= 0) continue;
             int x = found[0], y = found[1];
             if (count == 3) {
-                const Vec3 d = dir(size_t(mesh.cfv_iter(f)->idx()));
                 double best = 2;
                 for (int i = 0; i < 3; ++i) {
                     const int a = found[i], b = found[(i + 1) % 3];

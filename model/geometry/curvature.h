@@ -16,9 +16,11 @@
 // a sphere, the direction is noise), and is maximal along its own direction d1, that is
 // where e1 = ∇k1 · d1 changes sign from + to − along d1; valleys likewise for k2 < 0, minimal
 // along d2. The gradient is a least-squares fit over each vertex's one-ring; the zero crossings
-// of e on edges (with d oriented alike at both ends) are joined across faces into polylines,
-// which are kept by their strength (curvature integrated along the line, the line's length over
-// the fold's radius) and smoothed.
+// of e on edges (with d oriented alike at both ends) are joined across each face where e,
+// interpolated over the face, falls along d (rises, for a valley) into polylines, which are kept
+// by their strength (curvature integrated along the line, the line's length over the fold's
+// radius) and smoothed. The slope is taken over the face, not the edge, so that a crest running
+// along the mesh's edges (a sketched fold's ridge, on its chain) is one line and not pieces.
 //
 // Cost: O(V + F) for both.
 

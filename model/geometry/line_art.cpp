@@ -171,6 +171,59 @@ std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vect
         out.push_back(
             {mesh.point(mesh.from_vertex_handle(h0)), mesh.point(mesh.to_vertex_handle(h0)), kind});
     }
+    // The sketched folds' ridges, as drawn (the chain while the fold is editable, the stroke on
+    // the surface once it is baked).
+    struct SketchedRidge {
+        std::vector<Vec3> points;
+        bool convex;
+        double reach;  // crest points nearer than this are the fold's own ridge
+        Vec3 lo, hi;   // its bounding box, grown by reach
+    };
+    std::vector<SketchedRidge> sketched;
+    std::unique_ptr<TriangleBvh> own;
+    if (params.foldRidges)
+        for (const Fold& f : folds) {
+            SketchedRidge r{{}, f.convex, 0.25 * f.width, Vec3(0, 0, 0), Vec3(0, 0, 0)};
+            if (f.editable()) {
+                for (uint32_t v : f.chain)
+                    if (v < mesh.n_vertices()) r.points.push_back(mesh.point(VertexHandle(int(v))));
+                if (f.closed && r.points.size() > 2) r.points.push_back(r.points.front());
+            } else {
+                if (!bvh) {
+                    if (!own) own = std::make_unique<TriangleBvh>(mesh);
+                    bvh = own.get();
+                }
+                for (const Vec3& p : f.stroke) {
+                    const auto hit = bvh->closest(p);
+                    if (hit.triangle >= 0) r.points.push_back(hit.point);
+                }
+            }
+            if (r.points.empty()) continue;
+            r.lo = r.hi = r.points.front();
+            for (const Vec3& p : r.points) r.lo.minimize(p), r.hi.maximize(p);
+            const Vec3 grow(r.reach, r.reach, r.reach);
+            r.lo -= grow;
+            r.hi += grow;
+            sketched.push_back(std::move(r));
+        }
+    // A sketched fold's ridge is a crest line too; where one is drawn as the fold's own line,
+    // the crest line along it is not drawn again beside it.
+    const auto alongSketched = [&](const Vec3& p, bool ridge) {
+        for (const SketchedRidge& r : sketched) {
+            if (r.convex != ridge) continue;
+            bool inside = true;
+            for (int c = 0; c < 3; ++c) inside = inside && p[c] >= r.lo[c] && p[c] <= r.hi[c];
+            if (!inside) continue;
+            for (size_t i = 0; i < r.points.size(); ++i) {
+                const Vec3& a = r.points[i];
+                const Vec3 ab = (i + 1 < r.points.size() ? r.points[i + 1] : a) - a;
+                const double l2 = ab.sqrnorm();
+                const double t = l2 > 0 ? std::clamp(((p - a) | ab) / l2, 0.0, 1.0) : 0.0;
+                if ((a + t * ab - p).norm() < r.reach) return true;
+            }
+        }
+        return false;
+    };
     if (params.drapeLines) {
         std::vector<CrestLine> found;
         if (!crests) {
@@ -188,6 +241,7 @@ std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vect
         }
         for (const CrestLine& c : *crests)
             for (size_t i = 1; i < c.points.size(); ++i) {
+                if (alongSketched(0.5 * (c.points[i - 1] + c.points[i]), c.ridge)) continue;
                 const double k =
                     i < c.curvature.size() ? 0.5 * (c.curvature[i - 1] + c.curvature[i]) : median;
                 const float w = median > 0 ? float(std::clamp(k / median, 0.5, 2.0)) : 1.0f;
@@ -195,26 +249,10 @@ std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vect
                                c.ridge ? LineKind::Ridge : LineKind::Valley, w});
             }
     }
-    if (!params.foldRidges) return out;
-    std::unique_ptr<TriangleBvh> own;
-    for (const Fold& f : folds) {
-        const LineKind kind = f.convex ? LineKind::ConvexRidge : LineKind::ConcaveRidge;
-        std::vector<Vec3> ridge;
-        if (f.editable()) {
-            for (uint32_t v : f.chain)
-                if (v < mesh.n_vertices()) ridge.push_back(mesh.point(VertexHandle(int(v))));
-            if (f.closed && ridge.size() > 2) ridge.push_back(ridge.front());
-        } else {
-            if (!bvh) {
-                if (!own) own = std::make_unique<TriangleBvh>(mesh);
-                bvh = own.get();
-            }
-            for (const Vec3& p : f.stroke) {
-                const auto hit = bvh->closest(p);
-                if (hit.triangle >= 0) ridge.push_back(hit.point);
-            }
-        }
-        for (size_t i = 1; i < ridge.size(); ++i) out.push_back({ridge[i - 1], ridge[i], kind});
+    for (const SketchedRidge& r : sketched) {
+        const LineKind kind = r.convex ? LineKind::ConvexRidge : LineKind::ConcaveRidge;
+        for (size_t i = 1; i < r.points.size(); ++i)
+            out.push_back({r.points[i - 1], r.points[i], kind});
     }
     return out;
 }

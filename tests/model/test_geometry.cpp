@@ -162,11 +162,6 @@ private slots:
         QVERIFY(turns[turns.size() / 2] < 10 * M_PI / 180);
     }
 
-    // A sketched fold is framed by crest lines: a convex fold's two feet are valleys (and a
-    // concave one's ridges) along the stroke over its middle half, half its width to each side.
-    // (Its own ridge lies on the chain's vertices, where the extremality's sign is noise: it comes
-    // out in pieces too short to keep. The line art draws sketched ridges from their folds
-    // instead.)
     // The draped default skirt (120 frames at the defaults): at mid-height and below, as many
     // ridge lines cross a horizontal cut as the cloth has folds bulging out along it, each
     // crossing at one of them. The folds are measured from the geometry: the cut's distance from
@@ -248,6 +243,49 @@ private slots:
                 taken[size_t(best)] = true;
             }
         }
+        // Folds sketched over the drape, one convex and one concave, slanting down the front:
+        // each one's ridge is one crest line of its kind along the middle half of its chain.
+        const TriangleBvh bvh(m);
+        std::vector<Fold> folds;
+        for (const bool convex : {true, false}) {
+            const double x0 = convex ? -0.1 : 0.08;
+            std::vector<Vec3> stroke;
+            for (int i = 0; i <= 40; ++i) {
+                const double y = 0.6 + 0.25 * i / 40;
+                const auto hit = bvh.raycast(Vec3(x0 + 0.04 * i / 40, y, 2), Vec3(0, 0, -1));
+                QVERIFY(hit.triangle >= 0);
+                stroke.push_back(hit.point);
+            }
+            FoldParams fp;
+            fp.height = 0.02;
+            fp.width = 0.06;
+            fp.convex = convex;
+            const Vec3 viewer(0, 0.7, 2.5);
+            buildFold(m, folds, stroke, fp, int32_t(folds.size() + 1), &viewer);
+        }
+        m.update_normals();
+        const auto sketched = crestLines(m);
+        for (const Fold& f : folds) {
+            const size_t n = f.chain.size();
+            std::map<size_t, int> byLine;
+            int near = 0, samples = 0;
+            for (size_t i = n / 4; i < n - n / 4; ++i, ++samples) {
+                const Vec3 q = m.point(VertexHandle(int(f.chain[i])));
+                double best = 1e9;
+                size_t which = 0;
+                for (size_t l = 0; l < sketched.size(); ++l)
+                    if (sketched[l].ridge == f.convex)
+                        for (const Vec3& p : sketched[l].points)
+                            if ((p - q).norm() < best) best = (p - q).norm(), which = l;
+                if (best < 0.25 * f.width) ++near, ++byLine[which];
+            }
+            int oneLine = 0;
+            for (const auto& [line, count] : byLine) oneLine = std::max(oneLine, count);
+            qInfo("sketched %s fold: %d of %d ridge points on a crest line, %d on one",
+                  f.convex ? "convex" : "concave", near, samples, oneLine);
+            QVERIFY(samples > 10);
+            QVERIFY(near == samples && oneLine >= samples * 9 / 10);
+        }
     }
 
     // A hand-drawn line is as wide as its fold is sharp: two ridges along y, one 2.6 times as
@@ -296,40 +334,73 @@ private slots:
         QVERIFY(QString::fromStdString(lineArtSvg(paths, 600, 600)).contains("stroke-width=\""));
     }
 
+    // A sketched fold is a crest line itself and is framed by two more: a convex fold's ridge is
+    // one ridge line along the stroke's middle half (a concave fold's one valley line), and its
+    // two feet are valleys (a concave one's ridges) half its width to each side. The stroke runs
+    // along the grid's rows and across them at 30°.
     void sketchedFoldsAreFramedByCrests() {
-        for (const bool convex : {true, false}) {
-            ClothMesh m = test::makeGrid(30, 1.0);
-            std::vector<Fold> folds;
-            std::vector<Vec3> stroke;
-            for (int i = 0; i <= 40; ++i) stroke.push_back(Vec3(15, 5 + 20.0 * i / 40, 0));
-            const Vec3 viewer(15, 15, 30);
-            FoldParams fp;
-            fp.height = 1.5;
-            fp.width = 6;
-            fp.convex = convex;
-            buildFold(m, folds, stroke, fp, 1, &viewer);
-            const std::vector<CrestLine> lines = crestLines(m);
-            for (const double side : {-1.0, 1.0}) {
-                int near = 0, samples = 0;
-                for (double y = 10; y <= 20; y += 0.5, ++samples) {
-                    double best = 1e9;
-                    for (const CrestLine& c : lines)
-                        if (c.ridge != convex)
-                            for (const Vec3& p : c.points)
-                                if (std::abs(p[1] - y) < 0.5 && (p[0] - 15) * side > 0)
-                                    best = std::min(best,
-                                                    std::abs(std::abs(p[0] - 15) - fp.width / 2));
-                    near += best < 1.0;
+        for (const double angle : {0.0, 30.0})
+            for (const bool convex : {true, false}) {
+                ClothMesh m = test::makeGrid(30, 1.0);
+                const Vec3 centre(15, 15, 0),
+                    along(std::sin(angle * M_PI / 180), std::cos(angle * M_PI / 180), 0);
+                const Vec3 across(along[1], -along[0], 0);
+                std::vector<Vec3> stroke;
+                for (int i = 0; i <= 40; ++i) stroke.push_back(centre + (i / 2.0 - 10) * along);
+                const Vec3 viewer(15, 15, 30);
+                std::vector<Fold> folds;
+                FoldParams fp;
+                fp.height = 1.5;
+                fp.width = 6;
+                fp.convex = convex;
+                buildFold(m, folds, stroke, fp, 1, &viewer);
+                const std::vector<CrestLine> lines = crestLines(m);
+                // Over the middle half (5 units each way), at every half unit: the nearest point
+                // of a crest line of the kind asked for, at `offset` across the stroke.
+                const auto covered = [&](bool ridge, double offset, int* onOneLine) {
+                    int near = 0;
+                    std::map<size_t, int> byLine;
+                    for (double t = -5; t <= 5; t += 0.5) {
+                        double best = 1e9;
+                        size_t which = 0;
+                        for (size_t l = 0; l < lines.size(); ++l) {
+                            if (lines[l].ridge != ridge) continue;
+                            for (const Vec3& p : lines[l].points) {
+                                const Vec3 d = p - centre;
+                                if (std::abs((d | along) - t) > 0.5) continue;
+                                const double off = std::abs((d | across) - offset);
+                                if (off < best) best = off, which = l;
+                            }
+                        }
+                        if (best < 1.0) ++near, ++byLine[which];
+                    }
+                    if (onOneLine) {
+                        *onOneLine = 0;
+                        for (const auto& [line, n] : byLine) *onOneLine = std::max(*onOneLine, n);
+                    }
+                    return near;
+                };
+                const int samples = 21;
+                const QString where =
+                    QString("%1°, %2: ").arg(angle).arg(convex ? "convex" : "concave");
+                for (const double side : {-1.0, 1.0}) {
+                    const int near = covered(!convex, side * fp.width / 2, nullptr);
+                    QVERIFY2(
+                        near >= samples * 9 / 10,
+                        qPrintable(
+                            where +
+                            QString("%1 of %2 samples beside the stroke").arg(near).arg(samples)));
                 }
-                QVERIFY2(near >= samples * 9 / 10,
-                         qPrintable(
-                             QString("%1 of %2 samples beside the stroke").arg(near).arg(samples)));
+                int oneLine = 0;
+                const int near = covered(convex, 0, &oneLine);
+                QVERIFY2(near == samples && oneLine == samples,
+                         qPrintable(where + QString("%1 of %2 samples on the ridge, %3 on one line")
+                                                .arg(near)
+                                                .arg(samples)
+                                                .arg(oneLine)));
             }
-        }
     }
 
-    // Quarter turns permute and negate coordinates: four are the identity bit for bit, and the
-    // turn each up axis names takes it to +Y.
     // The remesh an imported mesh is offered: about 6000 vertices for its area, never coarser.
     void simulationResolutionIsNeverCoarser() {
         const ClothMesh coarse = test::makeIcosphere(1, 0.4);  // 42 vertices
@@ -342,6 +413,8 @@ private slots:
         QCOMPARE(simulationRemeshParams(fine).edgeLength, computeStats(fine).meanEdgeLength);
     }
 
+    // Quarter turns permute and negate coordinates: four are the identity bit for bit, and the
+    // turn each up axis names takes it to +Y.
     void quarterTurnsAreExact() {
         const Vec3 p(0.1, -2.3e-7, 17.25);
         for (Axis axis : {Axis::X, Axis::Y, Axis::Z}) {
