@@ -398,6 +398,23 @@ private slots:
                                                 .arg(near)
                                                 .arg(samples)
                                                 .arg(oneLine)));
+                // The line art draws the ridge once: as the sketched fold's line, and as a crest
+                // line only when sketched lines are not drawn.
+                const auto onRidge = [&](bool sketchedLines, LineKind kind) {
+                    LineArtParams params;
+                    params.foldRidges = sketchedLines;
+                    int count = 0;
+                    for (const LineSegment3& l : lineArtSegments(m, folds, viewer, params)) {
+                        const Vec3 d = 0.5 * (l.a + l.b) - centre;
+                        count += l.kind == kind && std::abs(d | along) < 5 &&
+                                 std::abs(d | across) < 0.25 * fp.width;
+                    }
+                    return count;
+                };
+                const LineKind crest = convex ? LineKind::Ridge : LineKind::Valley;
+                QCOMPARE(onRidge(true, crest), 0);
+                QVERIFY(onRidge(true, convex ? LineKind::ConvexRidge : LineKind::ConcaveRidge) > 5);
+                QVERIFY(onRidge(false, crest) > 5);
             }
     }
 
