@@ -30,15 +30,136 @@ Vec3 faceCentroid(const ClothMesh& m, FaceHandle f) {
 
 }  // namespace
 
-void tidyLinePaths(std::vector<LinePath>& paths) {
-    constexpr double kJoin = 3.0, kScrap = 4.0;
-    auto length = [](const LinePath& p) {
-        double l = 0;
-        for (size_t i = 1; i < p.points.size(); ++i)
-            l += std::hypot(p.points[i][0] - p.points[i - 1][0],
-                            p.points[i][1] - p.points[i - 1][1]);
-        return l;
+namespace {
+
+double pathLength(const LinePath& p) {
+    double l = 0;
+    for (size_t i = 1; i < p.points.size(); ++i)
+        l += std::hypot(p.points[i][0] - p.points[i - 1][0], p.points[i][1] - p.points[i - 1][1]);
+    return l;
+}
+
+// Where a path runs alongside a longer one of its kind, nearer than `reach` and nearly parallel,
+// that run is dropped: two silhouettes a pixel or two apart (a fold seen edge-on, where the
+// surface turns twice, or an outline passing in front of another) read as one line drawn twice.
+// Paths are taken longest first; each is tested every pixel along its length against the
+// segments kept so far, through a grid of cells `reach` wide. Uncovered stretches shorter than
+// `fill` between covered ones (or at an end) go with them. Crossing lines are not parallel and
+// cut nothing.
+std::vector<char> dropOverdrawn(std::vector<LinePath>& paths, double reach, double fill) {
+    using Point = std::array<double, 2>;
+    std::vector<size_t> order(paths.size());
+    std::iota(order.begin(), order.end(), size_t(0));
+    std::vector<double> lengths(paths.size());
+    for (size_t i = 0; i < paths.size(); ++i) lengths[i] = pathLength(paths[i]);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return lengths[a] > lengths[b]; });
+    struct Segment {
+        Point a, b;
+        LineKind kind;
     };
+    std::vector<Segment> kept;
+    std::unordered_multimap<int64_t, size_t> grid;
+    const auto cell = [&](int64_t x, int64_t y) { return (x << 32) ^ int64_t(uint32_t(y)); };
+    const auto insert = [&](const Point& a, const Point& b, LineKind kind) {
+        const double grow = 2 * reach;
+        const int64_t x0 = int64_t(std::floor((std::min(a[0], b[0]) - grow) / reach)),
+                      x1 = int64_t(std::floor((std::max(a[0], b[0]) + grow) / reach)),
+                      y0 = int64_t(std::floor((std::min(a[1], b[1]) - grow) / reach)),
+                      y1 = int64_t(std::floor((std::max(a[1], b[1]) + grow) / reach));
+        if ((x1 - x0 + 1) * (y1 - y0 + 1) > 100000) return;  // (a segment far off screen)
+        for (int64_t x = x0; x <= x1; ++x)
+            for (int64_t y = y0; y <= y1; ++y) grid.emplace(cell(x, y), kept.size());
+        kept.push_back({a, b, kind});
+    };
+    // The distance to the nearest kept segment of the kind running alongside (2 × reach at most).
+    const auto nearest = [&](const Point& p, const Point& dir, LineKind kind) {
+        double best = 2 * reach;
+        const auto range = grid.equal_range(
+            cell(int64_t(std::floor(p[0] / reach)), int64_t(std::floor(p[1] / reach))));
+        for (auto it = range.first; it != range.second; ++it) {
+            const Segment& s = kept[it->second];
+            if (s.kind != kind) continue;
+            const double sx = s.b[0] - s.a[0], sy = s.b[1] - s.a[1], l2 = sx * sx + sy * sy;
+            if (!(l2 > 0)) continue;
+            if (std::abs(sx * dir[0] + sy * dir[1]) < 0.8 * std::sqrt(l2)) continue;
+            const double t =
+                std::clamp(((p[0] - s.a[0]) * sx + (p[1] - s.a[1]) * sy) / l2, 0.0, 1.0);
+            best = std::min(best, std::hypot(s.a[0] + t * sx - p[0], s.a[1] + t * sy - p[1]));
+        }
+        return best;
+    };
+    std::vector<LinePath> out;
+    std::vector<char> cut;  // per end of out's paths: whether the run was cut there
+    for (const size_t i : order) {
+        const LinePath& path = paths[i];
+        // Samples a pixel apart (and every vertex of the path), each covered or not.
+        struct Sample {
+            Point q;
+            bool vertex, covered;
+        };
+        std::vector<Sample> samples;
+        for (size_t k = 1; k < path.points.size(); ++k) {
+            const Point &a = path.points[k - 1], &b = path.points[k];
+            const double l = std::hypot(b[0] - a[0], b[1] - a[1]);
+            if (!(l > 0)) continue;
+            const Point dir{(b[0] - a[0]) / l, (b[1] - a[1]) / l};
+            const int steps = std::max(1, int(std::ceil(l)));
+            for (int j = samples.empty() ? 0 : 1; j <= steps; ++j) {
+                const double t = double(j) / steps;
+                const Point q{a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])};
+                // Covered from where it comes within reach until it parts by twice that (the
+                // lines' zig-zag along the mesh's edges would cut it into dashes otherwise).
+                const double d = nearest(q, dir, path.kind);
+                const bool was = !samples.empty() && samples.back().covered;
+                samples.push_back({q, j == 0 || j == steps, d < reach || (was && d < 2 * reach)});
+            }
+        }
+        // Short breaks in the cover (where the two lines part by a little more than the reach
+        // for a few pixels) and short stubs at the ends are covered too: they would be dashes.
+        for (size_t k = 0; k < samples.size();) {
+            if (samples[k].covered) {
+                ++k;
+                continue;
+            }
+            size_t end = k;
+            while (end < samples.size() && !samples[end].covered) ++end;
+            const bool between = k > 0 || end < samples.size();
+            if (between && double(end - k) < fill)
+                for (size_t j = k; j < end; ++j) samples[j].covered = true;
+            k = end;
+        }
+        // The runs left, each from its first sample through the path's vertices to its last.
+        for (size_t k = 0; k < samples.size();) {
+            if (samples[k].covered) {
+                ++k;
+                continue;
+            }
+            LinePath run{{samples[k].q}, path.kind, path.weight};
+            const bool cutFront = k > 0;
+            size_t j = k + 1;
+            for (; j < samples.size() && !samples[j].covered; ++j)
+                if (samples[j].vertex || j + 1 == samples.size() || samples[j + 1].covered)
+                    run.points.push_back(samples[j].q);
+            const bool cutBack = j < samples.size();
+            k = j;
+            if (run.points.size() < 2) continue;
+            for (size_t m = 1; m < run.points.size(); ++m)
+                insert(run.points[m - 1], run.points[m], run.kind);
+            out.push_back(std::move(run));
+            cut.push_back(cutFront);
+            cut.push_back(cutBack);
+        }
+    }
+    paths.swap(out);
+    return cut;
+}
+
+// Pieces of one kind whose ends lie within `reach` joined into one path; where either end is one
+// dropOverdrawn cut (cut[end], ends numbered as below), within `cutReach`.
+void joinEnds(std::vector<LinePath>& paths, double reach, const std::vector<char>& cut = {},
+              double cutReach = 0) {
+    const double kJoin = std::max(reach, cutReach);
     auto gap = [](const std::array<double, 2>& a, const std::array<double, 2>& b) {
         return std::hypot(a[0] - b[0], a[1] - b[1]);
     };
@@ -51,7 +172,7 @@ void tidyLinePaths(std::vector<LinePath>& paths) {
         return e % 2 ? pts.back() : pts.front();
     };
     std::unordered_multimap<int64_t, size_t> grid;
-    auto cell = [](double x, double y) {
+    auto cell = [kJoin](double x, double y) {
         return (int64_t(std::floor(x / kJoin)) << 32) ^
                int64_t(uint32_t(int64_t(std::floor(y / kJoin))));
     };
@@ -71,7 +192,8 @@ void tidyLinePaths(std::vector<LinePath>& paths) {
                     if (f <= e || f / 2 == e / 2 || paths[f / 2].kind != paths[e / 2].kind)
                         continue;
                     const double g = gap(p, endPoint(f));
-                    if (g < kJoin) joins.push_back({g, e, f});
+                    const bool wasCut = (e < cut.size() && cut[e]) || (f < cut.size() && cut[f]);
+                    if (g < (wasCut ? cutReach : reach)) joins.push_back({g, e, f});
                 }
             }
     }
@@ -102,7 +224,7 @@ void tidyLinePaths(std::vector<LinePath>& paths) {
         double weighted = 0, total = 0;
         while (at != SIZE_MAX && !done[at / 2]) {
             done[at / 2] = 1;
-            const double l = length(paths[at / 2]);
+            const double l = pathLength(paths[at / 2]);
             weighted += paths[at / 2].weight * l, total += l;
             const auto& pts = paths[at / 2].points;
             if (at % 2 == 0)
@@ -115,10 +237,22 @@ void tidyLinePaths(std::vector<LinePath>& paths) {
         chained.push_back(std::move(out));
     }
     paths.swap(chained);
+}
+
+}  // namespace
+
+void tidyLinePaths(std::vector<LinePath>& paths) {
+    constexpr double kJoin = 3.0, kScrap = 4.0, kDoubled = 3.0, kFill = 12.0;
+    // Joined first, so that the pieces of one line do not take each other for a second line
+    // over it where their ends meet; joined again after, farther where a doubled run was cut
+    // off (the line left ends beside the one kept, up to the reach away).
+    joinEnds(paths, kJoin);
+    const std::vector<char> cut = dropOverdrawn(paths, kDoubled, kFill);
+    joinEnds(paths, kJoin, cut, kJoin + kDoubled);
     std::vector<LinePath> kept;
     for (LinePath& p : paths) {
         const bool outline = p.kind == LineKind::Silhouette || p.kind == LineKind::Border;
-        if (outline && length(p) < kScrap) continue;
+        if (outline && pathLength(p) < kScrap) continue;
         for (int pass = 0; pass < 2; ++pass) {
             const auto q = p.points;
             for (size_t i = 1; i + 1 < q.size(); ++i)

@@ -98,6 +98,18 @@ void checkQualityBars(const ClothMesh& input, double L, const char* what, double
              qPrintable(QString("%1: a vertex %2 L off the input").arg(what).arg(offSurface / L)));
 }
 
+// The default skirt draped by 120 frames at the defaults (simulated once).
+const ClothMesh& drapedSkirt() {
+    static const ClothMesh draped = [] {
+        const DefaultModel skirt = makeDefaultSkirt();
+        ClothMesh m = skirt.mesh;
+        setPositions(m, simulateCloth(m, ClothParams{}, skirt.colliders, 120));
+        m.update_normals();
+        return m;
+    }();
+    return draped;
+}
+
 }  // namespace
 
 class TestGeometry : public QObject {
@@ -168,10 +180,7 @@ private slots:
     // the skirt's axis against the angle around it, whose local maxima (standing out by more than
     // 2 mm over ±30°) are the folds' crests.
     void crestLinesCountTheDrapesFolds() {
-        const DefaultModel skirt = makeDefaultSkirt();
-        ClothMesh m = skirt.mesh;
-        setPositions(m, simulateCloth(m, ClothParams{}, skirt.colliders, 120));
-        m.update_normals();
+        ClothMesh m = drapedSkirt();
         double lo = 1e9, hi = -1e9, cx = 0, cz = 0;
         for (auto v : m.vertices()) {
             const Vec3& p = m.point(v);
@@ -285,6 +294,94 @@ private slots:
                   f.convex ? "convex" : "concave", near, samples, oneLine);
             QVERIFY(samples > 10);
             QVERIFY(near == samples && oneLine >= samples * 9 / 10);
+        }
+    }
+
+    // The draped skirt's silhouettes from seven sides, at 800 × 800: no silhouette drawn twice
+    // (a fold seen edge-on turns the surface twice, two contours a pixel or two apart), each side
+    // of the outline in one or two pieces (three on one side at most), and few pieces in all: the
+    // outline's two sides, the contours of the folds that turn away, a few flutes at the hem.
+    // (The previous build: up to 22 pieces, 8.5% of their length drawn twice.)
+    void silhouettesOfTheDrapeAreFewAndSingle() {
+        const ClothMesh& m = drapedSkirt();
+        const double size = 800;
+        for (const Vec3& toViewer : {Vec3(0, 0, 1), Vec3(1, 0, 0), Vec3(0, 0, -1), Vec3(-1, 0, 0),
+                                     Vec3(1, 0.3, 1), Vec3(-1, 0.5, 1), Vec3(1, -0.2, -1)}) {
+            const auto paths = visibleLineArt(m, {}, fitCamera(m, toViewer), size, size);
+            using P = std::array<double, 2>;
+            std::vector<const LinePath*> outline;
+            for (const LinePath& p : paths)
+                if (p.kind == LineKind::Silhouette) outline.push_back(&p);
+            const auto distance = [](const P& q, const P& a, const P& b) {
+                const double sx = b[0] - a[0], sy = b[1] - a[1], l2 = sx * sx + sy * sy;
+                const double t =
+                    l2 > 0 ? std::clamp(((q[0] - a[0]) * sx + (q[1] - a[1]) * sy) / l2, 0.0, 1.0)
+                           : 0;
+                return std::hypot(a[0] + t * sx - q[0], a[1] + t * sy - q[1]);
+            };
+            // Doubled: a sample (every pixel) within 2 px of another silhouette running alongside.
+            double length = 0, doubled = 0;
+            for (const LinePath* p : outline)
+                for (size_t i = 1; i < p->points.size(); ++i) {
+                    const P &a = p->points[i - 1], &b = p->points[i];
+                    const double l = std::hypot(b[0] - a[0], b[1] - a[1]);
+                    length += l;
+                    for (int j = 0; j < int(std::ceil(l)); ++j) {
+                        const double t = (j + 0.5) / std::ceil(l);
+                        const P q{a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])};
+                        bool near = false;
+                        for (const LinePath* o : outline)
+                            for (size_t k = 1; o != p && !near && k < o->points.size(); ++k) {
+                                const P &c = o->points[k - 1], &d = o->points[k];
+                                const double lo = std::hypot(d[0] - c[0], d[1] - c[1]);
+                                const double along = lo > 0 && l > 0
+                                                         ? std::abs((d[0] - c[0]) * (b[0] - a[0]) +
+                                                                    (d[1] - c[1]) * (b[1] - a[1])) /
+                                                               (lo * l)
+                                                         : 0;
+                                near = along > 0.8 && distance(q, c, d) < 2;
+                            }
+                        doubled += near;
+                    }
+                }
+            // The outline's sides: on each scanline from 10% to 90% of the lines' height (below,
+            // the flutes of the hem take turns at the outline), the silhouette crossing farthest
+            // left (right), when no other line lies beyond it; the paths that are it on three
+            // scanlines or more.
+            double top = size, bottom = 0;
+            for (const LinePath& p : paths)
+                for (const P& q : p.points)
+                    top = std::min(top, q[1]), bottom = std::max(bottom, q[1]);
+            std::map<const LinePath*, int> left, right;
+            for (double y = top + 0.1 * (bottom - top); y < bottom - 0.1 * (bottom - top); y += 1) {
+                double lx = 1e9, rx = -1e9;
+                const LinePath *lp = nullptr, *rp = nullptr;
+                for (const LinePath& p : paths)
+                    for (size_t i = 1; i < p.points.size(); ++i) {
+                        const P &a = p.points[i - 1], &b = p.points[i];
+                        if ((a[1] - y) * (b[1] - y) > 0 || a[1] == b[1]) continue;
+                        const double x = a[0] + (b[0] - a[0]) * (y - a[1]) / (b[1] - a[1]);
+                        const LinePath* kind = p.kind == LineKind::Silhouette ? &p : nullptr;
+                        if (x < lx) lx = x, lp = kind;
+                        if (x > rx) rx = x, rp = kind;
+                    }
+                if (lp) ++left[lp];
+                if (rp) ++right[rp];
+            }
+            const auto pieces = [](const std::map<const LinePath*, int>& side) {
+                int n = 0;
+                for (const auto& [path, lines] : side) n += lines >= 3;
+                return n;
+            };
+            qInfo(
+                "%zu silhouettes, %.0f px long, %.0f px of it doubled; the outline's sides in %d "
+                "and %d pieces",
+                outline.size(), length, doubled, pieces(left), pieces(right));
+            QVERIFY(length > 1000);
+            QVERIFY(doubled < 0.01 * length);
+            QVERIFY(pieces(left) >= 1 && pieces(left) <= 3);
+            QVERIFY(pieces(right) >= 1 && pieces(right) <= 3);
+            QVERIFY(outline.size() <= 15);
         }
     }
 
