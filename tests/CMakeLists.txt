@@ -51,7 +51,7 @@ foreach(t IN LISTS DRAPERY_SCENE_TESTS)
 endforeach()
 
 add_executable(drapery-bench bench/bench_main.cpp bench/bench_cgal.cpp)
-target_link_libraries(drapery-bench PRIVATE drapery_commands benchmark::benchmark PkgConfig::BULLET CGAL::CGAL
+target_link_libraries(drapery-bench PRIVATE drapery_commands drapery_cli_lib benchmark::benchmark PkgConfig::BULLET CGAL::CGAL
   opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc)
 target_include_directories(drapery-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 add_dependencies(drapery-bench drapery-scene-reader)

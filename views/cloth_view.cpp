@@ -34,7 +34,9 @@
 #include <QTimer>
 #include <QWheelEvent>
 #include <QtConcurrent/QtConcurrentRun>
+#include <atomic>
 #include <cmath>
+#include <thread>
 
 #include "errors.h"
 #include "geometry/camera.h"
@@ -42,6 +44,7 @@
 #include "geometry/shadows.h"
 #include "io/picture_layers.h"
 #include "mesh_to_polydata.h"
+#include "parallel.h"
 #include "simulation/colliders.h"
 #include "sketch/sketch_image.h"
 
@@ -563,7 +566,7 @@ private:
     bool m_shown[4] = {};
 };
 
-QImage ClothView::readFrame(const QSize& size, bool keepAlpha) {
+void ClothView::renderAndRead(const QSize& size, uint8_t* rgba) {
     auto& w = *m->window;
     vtkOpenGLState* state = w.GetState();
     state->Reset();
@@ -571,18 +574,22 @@ QImage ClothView::readFrame(const QSize& size, bool keepAlpha) {
     state->vtkglDepthFunc(GL_LEQUAL);
     w.Render();
     makeCurrent();
-    QImage image(size, QImage::Format_RGBA8888);
     QOpenGLExtraFunctions* gl = context()->extraFunctions();
     w.GetDisplayFramebuffer()->Bind(GL_READ_FRAMEBUFFER);
     gl->glReadBuffer(GL_COLOR_ATTACHMENT0);
     gl->glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    gl->glReadPixels(0, 0, size.width(), size.height(), GL_RGBA, GL_UNSIGNED_BYTE, image.bits());
+    gl->glReadPixels(0, 0, size.width(), size.height(), GL_RGBA, GL_UNSIGNED_BYTE, rgba);
     const GLenum error = gl->glGetError();
     state->Pop();
     if (error != GL_NO_ERROR)
         throw InvalidInputError("OpenGL could not render a " + std::to_string(size.width()) +
                                 " x " + std::to_string(size.height()) + " image (error " +
                                 std::to_string(error) + ")");
+}
+
+QImage ClothView::readFrame(const QSize& size, bool keepAlpha) {
+    QImage image(size, QImage::Format_RGBA8888);
+    renderAndRead(size, image.bits());
     image.mirror();  // OpenGL rows run bottom-up
     if (!keepAlpha) image.reinterpretAsFormat(QImage::Format_RGBX8888);
     return image;
@@ -615,7 +622,7 @@ uint32_t ClothView::lineKindsPresent() {
 }
 
 void ClothView::renderPasses(const QSize& size, const std::vector<PassRequest>& passes,
-                             const std::function<void(size_t, QImage&&)>& take) {
+                             const std::function<Picture&(size_t)>& into) {
     if (!m_doc) throw InvalidInputError("no document to render");
     const ExportFrame frame(*this, size);
     // Back to the view's own look however this ends (before the frame is put back): the cloth
@@ -636,6 +643,34 @@ void ClothView::renderPasses(const QSize& size, const std::vector<PassRequest>& 
         a->GetProperty()->GetColor(c.data());
         restore.bodyColours.push_back(c);
     }
+    // Every picture's memory is sized first and touched by a helper thread while the passes
+    // draw: the first touch of fresh memory (the system zeroing it) costs here about as much as
+    // drawing an 8K pass, and overlaps with it. A pass waits for its own picture.
+    const size_t row = size_t(size.width()) * 4, rows = size_t(size.height());
+    std::vector<Picture*> pictures;
+    for (size_t i = 0; i < passes.size(); ++i) {
+        pictures.push_back(&into(i));
+        pictures.back()->resize(row * rows);
+    }
+    std::atomic<size_t> touched{0};
+    struct Toucher {
+        std::atomic<bool> stop{false};
+        std::thread thread;
+        ~Toucher() {
+            stop = true;
+            if (thread.joinable()) thread.join();
+        }
+    } toucher;
+    toucher.thread = std::thread([&] {
+        for (size_t i = 0; i < pictures.size() && !toucher.stop; ++i) {
+            uint8_t* p = pictures[i]->data();
+            for (size_t k = 0; k < row * rows; k += 4096) p[k] = 0;
+            touched = i + 1;
+            touched.notify_all();
+        }
+        touched = pictures.size();  // (stopped early: nothing waits on the rest)
+        touched.notify_all();
+    });
     const RenderSettings& r = m_doc->state().render;
     const Impl::ShaderKey key = *m->shaderKey;
     std::vector<LineSegment3> segments;
@@ -675,7 +710,21 @@ void ClothView::renderPasses(const QSize& size, const std::vector<PassRequest>& 
         }
         m->lineActor->SetVisibility(lines);
         setLinesOnTop(lines);
-        take(index, readFrame(size, false));
+        Picture& out = *pictures[index];
+        while (touched.load() <= index) touched.wait(touched.load());
+        renderAndRead(size, out.data());
+        // Top-down, and opaque (the framebuffer's alpha is not the picture's: the background
+        // clears to 0), in one sweep over row pairs.
+        const auto fix = [&](size_t first, size_t last) {
+            for (size_t y = first; y < last; ++y) {
+                uint8_t* a = out.data() + y * row;
+                uint8_t* b = out.data() + (rows - 1 - y) * row;
+                if (a != b) std::swap_ranges(a, a + row, b);
+                for (uint8_t* p : {a, b})
+                    for (size_t k = 3; k < row; k += 4) p[k] = 255;
+            }
+        };
+        parallelChunks((rows + 1) / 2, rows * row, 64, 0, fix);
     }
 }
 
@@ -691,7 +740,7 @@ LayerRenders ClothView::renderLayerPictures(const QSize& size) {
     // shadows or occlusion their pictures are the ones before them (copied after).
     const bool paper = r.linesShown, shadows = shadowsWanted(), occlusion = occlusionWanted();
     std::vector<PassRequest> passes{{Pass::Background}, {Pass::Coverage}, {Pass::Full}};
-    std::vector<std::vector<uint8_t>*> into{&r.background, &r.coverage, &r.full};
+    std::vector<Picture*> into{&r.background, &r.coverage, &r.full};
     if (!paper) {
         passes.insert(passes.end(), {{Pass::Colour}, {Pass::Light}});
         into.insert(into.end(), {&r.colour, &r.light});
@@ -712,20 +761,12 @@ LayerRenders ClothView::renderLayerPictures(const QSize& size) {
         passes.push_back({r.linesShown ? Pass::Full : Pass::Colour, drawn});
         into.push_back(&r.lines[k].picture);
     }
-    renderPasses(size, passes, [&](size_t i, QImage&& image) {
-        std::vector<uint8_t>& out = *into[i];
-        out.resize(size_t(image.width()) * size_t(image.height()) * 4);
-        for (int y = 0; y < image.height(); ++y)
-            std::copy_n(image.constScanLine(y), size_t(image.width()) * 4,
-                        out.data() + size_t(y) * size_t(image.width()) * 4);
-        // Opaque: the framebuffer's alpha is not the picture's (the background clears to 0).
-        for (size_t k = 3; k < out.size(); k += 4) out[k] = 255;
-    });
+    renderPasses(size, passes, [&](size_t i) -> Picture& { return *into[i]; });
     if (paper) r.colour = r.light = r.full;
     if (r.shadow.empty()) r.shadow = r.light;
     if (r.occlusion.empty()) r.occlusion = r.shadow;
     if (!r.linesShown) r.linesBase = r.colour;
-    const std::vector<uint8_t>& base = r.linesShown ? r.full : r.linesBase;
+    const Picture& base = r.linesShown ? r.full : r.linesBase;
     for (size_t k = 0; k < r.lines.size(); ++k)
         if (r.lines[k].picture.empty()) r.lines[k].picture = k == 0 ? base : r.lines[k - 1].picture;
     return r;

@@ -17,13 +17,13 @@
 #include <vector>
 
 #include "document.h"
+#include "io/picture_layers.h"
 #include "overlay_stroke.h"
 #include "tools/tool.h"
 #include "tools/view_picker.h"
 
 namespace drapery {
 
-struct LayerRenders;
 struct LineSegment3;
 struct ViewLighting;
 
@@ -95,10 +95,11 @@ public:
         // style; none by default. (renderImage draws what the style shows.)
         uint32_t lineKinds = 0;
     };
-    // Opaque RGBX pictures, one per request, each handed to `take` with its index as soon as it
-    // is read back (so a caller can keep them in its own form). Throws as renderImage does.
+    // Opaque pictures, one per request, each read back straight into the buffer `into` names
+    // for its index (resized to width × height × 4: RGBA rows top-down, alpha 255; an 8K frame
+    // is 130 MB, so it is not copied on the way). Throws as renderImage does.
     void renderPasses(const QSize& size, const std::vector<PassRequest>& passes,
-                      const std::function<void(size_t, QImage&&)>& take);
+                      const std::function<Picture&(size_t)>& into);
     // Which kinds of line the current view has any of, whatever the style (bits 1 << LineKind).
     uint32_t lineKindsPresent();
     // The pictures of the view's current look that its layers are split from
@@ -147,6 +148,9 @@ private:
     class ExportFrame;
     // Renders and reads back the window at its current size (the caller has set it up).
     QImage readFrame(const QSize& size, bool keepAlpha);
+    // Renders the window and reads its pixels into rgba (size's pixels), rows bottom-up as
+    // OpenGL keeps them.
+    void renderAndRead(const QSize& size, uint8_t* rgba);
     void styleColliders();
     bool shadowsWanted() const;
     bool occlusionWanted() const;

@@ -78,7 +78,7 @@ struct Crop {
 
 // The smallest rectangle holding every pixel of the layer that is not transparent (at least
 // one pixel: an empty PNG is not a PNG).
-Crop opaqueBox(const std::vector<uint8_t>& rgba, int width, int height) {
+Crop opaqueBox(const Picture& rgba, int width, int height) {
     int x0 = width, y0 = height, x1 = -1, y1 = -1;
     for (int y = 0; y < height; ++y) {
         const uint8_t* row = rgba.data() + size_t(y) * size_t(width) * 4;
@@ -99,7 +99,7 @@ Crop opaqueBox(const std::vector<uint8_t>& rgba, int width, int height) {
 // Each layer's PNG (cropped to what it holds when `crop`, else whole), then the flattened
 // picture's, encoded in parallel.
 std::vector<std::string> encodeLayers(const std::vector<PictureLayer>& layers, int width,
-                                      int height, const std::vector<uint8_t>& merged, bool crop,
+                                      int height, const Picture& merged, bool crop,
                                       std::vector<Crop>* crops = nullptr) {
     const size_t n = size_t(width) * size_t(height) * 4;
     for (const PictureLayer& l : layers)
@@ -110,7 +110,7 @@ std::vector<std::string> encodeLayers(const std::vector<PictureLayer>& layers, i
     for (int i = 0; i <= int(layers.size()); ++i) jobs.push_back(i);
     std::vector<Crop> boxes(layers.size() + 1, Crop{0, 0, width, height});
     const QList<std::string> png = QtConcurrent::blockingMapped(jobs, [&](int i) {
-        const std::vector<uint8_t>& rgba = i < int(layers.size()) ? layers[size_t(i)].rgba : merged;
+        const Picture& rgba = i < int(layers.size()) ? layers[size_t(i)].rgba : merged;
         if (crop && i < int(layers.size())) boxes[size_t(i)] = opaqueBox(rgba, width, height);
         const Crop& b = boxes[size_t(i)];
         return encodePng(rgba.data(), width, b.x, b.y, b.w, b.h);
@@ -134,7 +134,7 @@ const char* openRasterCompositeOp(BlendMode mode) {
 }
 
 std::string encodeOpenRaster(const std::vector<PictureLayer>& layers, int width, int height,
-                             const std::vector<uint8_t>& merged) {
+                             const Picture& merged) {
     if (width <= 0 || height <= 0) throw FileWriteError("an OpenRaster picture needs a size");
     std::vector<Crop> crops;
     const std::vector<std::string> png = encodeLayers(layers, width, height, merged, true, &crops);
@@ -169,7 +169,7 @@ std::string encodeOpenRaster(const std::vector<PictureLayer>& layers, int width,
 }
 
 void writeLayerFolder(const std::string& folder, const std::vector<PictureLayer>& layers, int width,
-                      int height, const std::vector<uint8_t>& merged) {
+                      int height, const Picture& merged) {
     const QString dir = QString::fromStdString(folder);
     if (!QDir().mkpath(dir)) throw FileWriteError("cannot make the folder " + folder);
     const std::vector<std::string> png = encodeLayers(layers, width, height, merged, false);
@@ -191,7 +191,7 @@ void writeLayerFolder(const std::string& folder, const std::vector<PictureLayer>
 size_t writeLayers(LayerRenders&& renders, const std::string& oraPath, const std::string& folder) {
     const int w = renders.width, h = renders.height;
     // The flattened picture is the one the layers were split to stack to.
-    const std::vector<uint8_t> merged = stackedPicture(renders);
+    const Picture merged = stackedPicture(renders);
     const std::vector<PictureLayer> layers = splitIntoLayers(std::move(renders));
     if (!oraPath.empty()) atomicWriteFile(oraPath, encodeOpenRaster(layers, w, h, merged));
     if (!folder.empty()) writeLayerFolder(folder, layers, w, h, merged);

@@ -15,7 +15,7 @@ namespace drapery {
 // The file's bytes. `merged` is the flattened picture (RGBA, width × height). The layers' PNGs
 // are encoded in parallel. Throws FileWriteError.
 std::string encodeOpenRaster(const std::vector<PictureLayer>& layers, int width, int height,
-                             const std::vector<uint8_t>& merged);
+                             const Picture& merged);
 
 // The OpenRaster name of a blend mode: svg:src-over, svg:multiply, svg:plus.
 const char* openRasterCompositeOp(BlendMode mode);
@@ -25,7 +25,7 @@ const char* openRasterCompositeOp(BlendMode mode);
 // its blend mode when it is not normal, and "(hidden)" for a layer the picture does not show.
 // Throws FileWriteError.
 void writeLayerFolder(const std::string& folder, const std::vector<PictureLayer>& layers, int width,
-                      int height, const std::vector<uint8_t>& merged);
+                      int height, const Picture& merged);
 
 // Splits the pictures into layers (io/picture_layers.h) and writes them: OpenRaster to
 // `oraPath` (if not empty), PNG files to `folder` (if not empty). Returns the number of layers.

@@ -6,6 +6,10 @@
 #include "errors.h"
 #include "parallel.h"
 
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
 namespace drapery {
 
 namespace {
@@ -25,15 +29,34 @@ inline bool sameRgb(const uint8_t* a, const uint8_t* b) {
 
 }  // namespace
 
-const std::vector<uint8_t>& stackedPicture(const LayerRenders& r) {
+namespace {
+constexpr size_t kHugePage = size_t(2) << 20;
+}
+
+void* allocatePictureBytes(size_t bytes) {
+    if (bytes < 4 * kHugePage) return ::operator new(bytes);
+    const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = ::operator new(rounded, std::align_val_t(kHugePage));
+#ifdef __linux__
+    madvise(p, rounded, MADV_HUGEPAGE);  // advice: ignored where there are no huge pages
+#endif
+    return p;
+}
+
+void freePictureBytes(void* p, size_t bytes) noexcept {
+    if (bytes < 4 * kHugePage) return ::operator delete(p);
+    ::operator delete(p, std::align_val_t(kHugePage));
+}
+
+const Picture& stackedPicture(const LayerRenders& r) {
     return r.linesShown && !r.lines.empty() ? r.lines.back().picture : r.full;
 }
 
 std::vector<PictureLayer> splitIntoLayers(LayerRenders&& r) {
     if (r.width <= 0 || r.height <= 0) throw InvalidInputError("a layered picture needs a size");
     const size_t n = size_t(r.width) * size_t(r.height);
-    std::vector<std::vector<uint8_t>*> pictures{&r.background, &r.coverage,  &r.colour, &r.light,
-                                                &r.shadow,     &r.occlusion, &r.full};
+    std::vector<Picture*> pictures{&r.background, &r.coverage,  &r.colour, &r.light,
+                                   &r.shadow,     &r.occlusion, &r.full};
     for (auto& l : r.lines) pictures.push_back(&l.picture);
     const bool ownBase = !r.linesBase.empty();
     if (ownBase) pictures.push_back(&r.linesBase);
@@ -168,10 +191,9 @@ std::vector<PictureLayer> splitIntoLayers(LayerRenders&& r) {
     return out;
 }
 
-std::vector<uint8_t> compositeLayers(const std::vector<PictureLayer>& layers, int width,
-                                     int height) {
+Picture compositeLayers(const std::vector<PictureLayer>& layers, int width, int height) {
     const size_t n = size_t(std::max(0, width)) * size_t(std::max(0, height));
-    std::vector<uint8_t> out(n * 4, 0);
+    Picture out(n * 4, 0);
     for (const PictureLayer& l : layers)
         if (l.visible && l.rgba.size() != n * 4)
             throw InvalidInputError("layer '" + l.name + "' is not the picture's size");

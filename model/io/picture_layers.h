@@ -22,9 +22,42 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace drapery {
+
+void* allocatePictureBytes(size_t bytes);
+void freePictureBytes(void* p, size_t bytes) noexcept;
+
+// Allocates a picture's bytes (through the two above): left uninitialised where a vector grows
+// (whatever fills a picture writes every byte, and zeroing 130 MB of an 8K picture first costs a
+// tenth of a second here), and, from 8 MB up, aligned to 2 MB and marked for huge pages on Linux (a
+// fresh 8K picture is otherwise 32,000 pages whose first touch each costs a fault).
+template <class T>
+struct PictureAllocator {
+    using value_type = T;
+    PictureAllocator() = default;
+    template <class U>
+    PictureAllocator(const PictureAllocator<U>&) noexcept {}
+    T* allocate(size_t n) { return static_cast<T*>(allocatePictureBytes(n * sizeof(T))); }
+    void deallocate(T* p, size_t n) noexcept { freePictureBytes(p, n * sizeof(T)); }
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+    template <class U>
+    bool operator==(const PictureAllocator<U>&) const noexcept {
+        return true;
+    }
+};
+
+// RGBA bytes of a picture, 8 bits a channel.
+using Picture = std::vector<uint8_t, PictureAllocator<uint8_t>>;
 
 enum class BlendMode { Normal, Multiply, Add };
 
@@ -33,36 +66,35 @@ struct PictureLayer {
     std::string name;
     BlendMode mode = BlendMode::Normal;
     bool visible = true;
-    std::vector<uint8_t> rgba;
+    Picture rgba;
 };
 
 // Pictures of one view, all width × height RGBA (alpha ignored).
 struct LayerRenders {
     int width = 0, height = 0;
-    std::vector<uint8_t> background;  // without the cloth
-    std::vector<uint8_t> coverage;    // the cloth white over black, bodies black (red channel)
-    std::vector<uint8_t> colour, light, shadow, occlusion, full;
+    Picture background;  // without the cloth
+    Picture coverage;    // the cloth white over black, bodies black (red channel)
+    Picture colour, light, shadow, occlusion, full;
     struct Lines {
         std::string name;
         std::array<uint8_t, 3> rgb{};
-        std::vector<uint8_t> picture;  // the full picture with this kind and every one before it
+        Picture picture;  // the full picture with this kind and every one before it
     };
     std::vector<Lines> lines;
     bool linesShown = false;  // the view shows the lines (line art): their layers are visible
     // Hidden line layers need not stack to the picture: their pictures may draw over a cheaper
     // picture of the view (the flat colours), this one; empty: over the full picture.
-    std::vector<uint8_t> linesBase;
+    Picture linesBase;
 };
 
 // The layers, bottom first. Throws InvalidInputError when a picture's size is not
 // width × height × 4.
 // The picture they stack to: the last line picture when the lines are shown, else the full one.
-const std::vector<uint8_t>& stackedPicture(const LayerRenders& renders);
+const Picture& stackedPicture(const LayerRenders& renders);
 std::vector<PictureLayer> splitIntoLayers(LayerRenders&& renders);
 
 // The visible layers stacked with their blend modes over an opaque black start (the background
 // layer covers it), as OpenRaster and every painting program stack them; RGBA, alpha 255.
-std::vector<uint8_t> compositeLayers(const std::vector<PictureLayer>& layers, int width,
-                                     int height);
+Picture compositeLayers(const std::vector<PictureLayer>& layers, int width, int height);
 
 }  // namespace drapery

@@ -8,12 +8,15 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <QApplication>
 #include <QBuffer>
+#include <QDir>
 #include <QImage>
 #include <chrono>
 #include <filesystem>
 #include <opencv2/ximgproc.hpp>
 
+#include "cli.h"
 #include "default_models.h"
 #include "document.h"
 #include "fold_commands.h"
@@ -27,6 +30,7 @@
 #include "geometry/smoothing.h"
 #include "geometry/triangle_bvh.h"
 #include "geometry_commands.h"
+#include "gl_format.h"
 #include "io/mesh_binary.h"
 #include "io/mesh_io.h"
 #include "io/open_raster.h"
@@ -867,7 +871,7 @@ LayerRenders syntheticRenders(int side) {
                 r.full[i + size_t(c)] = r.occlusion[i + size_t(c)];
             }
         }
-    std::vector<uint8_t> lines = r.full;
+    Picture lines = r.full;
     for (int k = 0; k < 5; ++k) {
         for (int y = 0; y < side; ++y)
             for (int x = side / 4 + k * 97 + y / 9; x < side / 4 + k * 97 + y / 9 + 3; ++x) {
@@ -899,13 +903,50 @@ BENCHMARK(BM_LayerSplit)->Arg(8192)->Iterations(2)->Unit(benchmark::kMillisecond
 static void BM_EncodeOpenRaster(benchmark::State& state) {
     const int side = int(state.range(0));
     LayerRenders renders = syntheticRenders(side);
-    const std::vector<uint8_t> merged = stackedPicture(renders);
+    const Picture merged = stackedPicture(renders);
     const auto layers = splitIntoLayers(std::move(renders));
     size_t bytes = 0;
     for (auto _ : state) bytes = encodeOpenRaster(layers, side, side, merged).size();
     state.counters["MB"] = double(bytes) / 1e6;
 }
 BENCHMARK(BM_EncodeOpenRaster)->Arg(8192)->Iterations(2)->Unit(benchmark::kMillisecond);
+
+// An 8K (7680 × 4320) export of the default skirt in toon, as drapery-cli makes it: drawn,
+// encoded and written. The layered OpenRaster (issue 25's bar: at most 10 s) against the flat
+// PNG, in the same run. They draw with OpenGL: run drapery-bench under xvfb-run; without a
+// display they are skipped.
+static void exportEightK(benchmark::State& state, bool layered) {
+    if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY")) {
+        state.SkipWithError("needs a display for OpenGL (xvfb-run)");
+        return;
+    }
+    static int argc = 1;
+    static char name[] = "drapery-bench";
+    static char* argv[] = {name, nullptr};
+    static const std::unique_ptr<QApplication> app = [] {
+        setDefaultGlFormat();
+        return std::make_unique<QApplication>(argc, argv);
+    }();
+    const std::string out =
+        QDir::temp().filePath(layered ? "drapery-bench.ora" : "drapery-bench.png").toStdString();
+    std::vector<std::string> args{"drapery-cli", "render", "default",   layered ? "--layers" : "-o",
+                                  out,           "--size", "7680x4320", "--style",
+                                  "toon"};
+    std::vector<char*> raw;
+    for (std::string& a : args) raw.push_back(a.data());
+    for (auto _ : state)
+        if (runCli(int(raw.size()), raw.data()) != 0) state.SkipWithError("the export failed");
+    state.counters["MB"] = double(std::filesystem::file_size(out)) / 1e6;
+    std::filesystem::remove(out);
+}
+static void BM_ExportLayers8K(benchmark::State& state) {
+    exportEightK(state, true);
+}
+static void BM_ExportFlat8K(benchmark::State& state) {
+    exportEightK(state, false);
+}
+BENCHMARK(BM_ExportFlat8K)->Iterations(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExportLayers8K)->Iterations(2)->Unit(benchmark::kMillisecond);
 
 static void BM_EncodeFlatPngQt(benchmark::State& state) {
     const int side = int(state.range(0));

@@ -180,7 +180,7 @@ private slots:
         r.width = 9;
         r.height = 1;
         const auto px = [](std::initializer_list<int> v) {
-            std::vector<uint8_t> out;
+            Picture out;
             for (int x : v) out.push_back(uint8_t(x));
             return out;
         };
@@ -210,7 +210,7 @@ private slots:
                      150, 154, 165, 255, 150, 154, 165, 255, 146, 152, 160, 255});
         // Dark lines (30), then red lines (210, 30, 30): pixel 6 half dark; pixel 7 a sample
         // mix the single-colour model cannot give (the red took the dark line's samples).
-        std::vector<uint8_t> dark = r.full, red;
+        Picture dark = r.full, red;
         for (int c = 0; c < 3; ++c) dark[24 + c] = uint8_t((150 + 30) / 2 + (c ? 2 : 0));
         for (int c = 0; c < 3; ++c) dark[28 + c] = 30;
         red = dark;
@@ -218,7 +218,7 @@ private slots:
         r.lines.push_back({"Silhouettes", {30, 30, 30}, dark});
         r.lines.push_back({"Sketched convex folds", {210, 30, 30}, red});
         r.linesShown = true;
-        const std::vector<uint8_t> want = stackedPicture(r);
+        const Picture want = stackedPicture(r);
         QCOMPARE(want, red);
         const auto layers = splitIntoLayers(std::move(r));
         QCOMPARE(layers.size(), size_t(8));
