@@ -614,6 +614,36 @@ std::vector<LineSegment3> ClothView::currentLineSegments() {
                            &m->crests);
 }
 
+std::vector<LineSegment3> ClothView::bodyOutlines(const QSize& size) {
+    const auto& surfaces = *m->colliderSurfaces;
+    const ClothMesh& mesh = m_doc->mesh();
+    std::vector<Vec3> points;
+    std::vector<std::array<uint32_t, 3>> triangles;
+    for (auto v : mesh.vertices()) points.push_back(mesh.point(v));
+    for (auto f : mesh.faces()) {
+        auto it = mesh.cfv_iter(f);
+        const uint32_t a = uint32_t(it->idx()), b = uint32_t((++it)->idx()),
+                       c = uint32_t((++it)->idx());
+        triangles.push_back({a, b, c});
+    }
+    std::vector<LineSegment3> outline;
+    const Vec3 eye = camera().position;
+    for (size_t i = 0; i < surfaces.size() && i < m->colliderActors.size(); ++i) {
+        if (!m->colliderActors[i]->GetVisibility()) continue;
+        const ColliderSurface& body = surfaces[i];
+        const uint32_t base = uint32_t(points.size());
+        points.insert(points.end(), body.points.begin(), body.points.end());
+        for (const auto& t : body.triangles)
+            triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+        if (!m->colliderCasts[i]) continue;  // a plane: it hides, it has no outline
+        const auto lines = surfaceOutline(body.points, body.triangles, eye, LineKind::BodyOutline);
+        outline.insert(outline.end(), lines.begin(), lines.end());
+    }
+    if (outline.empty()) return outline;
+    const TriangleBvh occluders(std::move(points), std::move(triangles));
+    return visibleSegments(outline, occluders, camera(), size.width(), size.height());
+}
+
 uint32_t ClothView::lineKindsPresent() {
     if (!m_doc || m_doc->mesh().n_faces() == 0) return 0;
     uint32_t kinds = 0;
@@ -622,7 +652,8 @@ uint32_t ClothView::lineKindsPresent() {
 }
 
 void ClothView::renderPasses(const QSize& size, const std::vector<PassRequest>& passes,
-                             const std::function<Picture&(size_t)>& into) {
+                             const std::function<Picture&(size_t)>& into,
+                             const std::vector<LineSegment3>& extraLines) {
     if (!m_doc) throw InvalidInputError("no document to render");
     const ExportFrame frame(*this, size);
     // Back to the view's own look however this ends (before the frame is put back): the cloth
@@ -704,7 +735,10 @@ void ClothView::renderPasses(const QSize& size, const std::vector<PassRequest>& 
         const bool lines =
             request.lineKinds != 0 && pass != RenderPass::Coverage && m_doc->mesh().n_faces() > 0;
         if (lines) {
-            if (!haveSegments) segments = currentLineSegments();
+            if (!haveSegments) {
+                segments = currentLineSegments();
+                segments.insert(segments.end(), extraLines.begin(), extraLines.end());
+            }
             haveSegments = true;
             showLines(segments, request.lineKinds);
         }
@@ -748,9 +782,14 @@ LayerRenders ClothView::renderLayerPictures(const QSize& size) {
         if (occlusion) passes.push_back({Pass::Occlusion}), into.push_back(&r.occlusion);
     }
     // A layer per kind of line, each picture with that kind and the ones before it; a kind the
-    // view has none of is the picture before it again (its layer comes out empty).
-    for (const LineStyle& style : lineStyles()) r.lines.push_back({style.title, style.rgb, {}});
-    const uint32_t present = lineKindsPresent();
+    // view has none of is the picture before it again (its layer comes out empty). Last, when
+    // bodies are shown, their outlines: a layer of their own, hidden, over every cloth line.
+    const std::vector<LineSegment3> bodies = bodyOutlines(size);
+    for (const LineStyle& style : lineStyles())
+        if (style.kind != LineKind::BodyOutline || !bodies.empty())
+            r.lines.push_back({style.title, style.rgb, {}, style.kind == LineKind::BodyOutline});
+    const uint32_t present =
+        lineKindsPresent() | (bodies.empty() ? 0u : 1u << unsigned(LineKind::BodyOutline));
     uint32_t drawn = 0;
     for (size_t k = 0; k < r.lines.size(); ++k) {
         const uint32_t bit = 1u << unsigned(lineStyles()[k].kind);
@@ -761,7 +800,8 @@ LayerRenders ClothView::renderLayerPictures(const QSize& size) {
         passes.push_back({r.linesShown ? Pass::Full : Pass::Colour, drawn});
         into.push_back(&r.lines[k].picture);
     }
-    renderPasses(size, passes, [&](size_t i) -> Picture& { return *into[i]; });
+    renderPasses(
+        size, passes, [&](size_t i) -> Picture& { return *into[i]; }, bodies);
     if (paper) r.colour = r.light = r.full;
     if (r.shadow.empty()) r.shadow = r.light;
     if (r.occlusion.empty()) r.occlusion = r.shadow;

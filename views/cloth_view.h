@@ -98,12 +98,15 @@ public:
     // Opaque pictures, one per request, each read back straight into the buffer `into` names
     // for its index (resized to width × height × 4: RGBA rows top-down, alpha 255; an 8K frame
     // is 130 MB, so it is not copied on the way). Throws as renderImage does.
+    // `extraLines` are drawn with the view's own lines (by the kinds a pass asks for).
     void renderPasses(const QSize& size, const std::vector<PassRequest>& passes,
-                      const std::function<Picture&(size_t)>& into);
+                      const std::function<Picture&(size_t)>& into,
+                      const std::vector<LineSegment3>& extraLines = {});
     // Which kinds of line the current view has any of, whatever the style (bits 1 << LineKind).
     uint32_t lineKindsPresent();
     // The pictures of the view's current look that its layers are split from
-    // (io/picture_layers.h): seven passes, and one more per kind of line the view has.
+    // (io/picture_layers.h): seven passes, one more per kind of line the view has, and one for
+    // the bodies' outlines (a hidden layer) when bodies are shown.
     LayerRenders renderLayerPictures(const QSize& size);
 
     QSize sizeHint() const override { return {900, 700}; }
@@ -143,6 +146,9 @@ private:
     void showLines(const std::vector<LineSegment3>& segments, uint32_t kinds);
     void setLinesOnTop(bool on);  // the line offset that lets lines win against the surface
     std::vector<LineSegment3> currentLineSegments();
+    // The outlines of the bodies shown (planes aside), where the camera sees them past the
+    // cloth and every body, for a picture of this size.
+    std::vector<LineSegment3> bodyOutlines(const QSize& size);
     enum class ClothLook { AsStyled, NoHighlights, Unlit };
     void styleCloth(ClothLook look, const double* unlitColour = nullptr);
     class ExportFrame;

@@ -28,6 +28,57 @@ Vec3 faceCentroid(const ClothMesh& m, FaceHandle f) {
     return s / 3.0;
 }
 
+// What a camera sees past a surface: the visible runs of a segment, as intervals [t0, t1] of its
+// parameter, tested every 2 px of its projection (at the middle of each step). A point counts as
+// hidden when the surface lies between it and the camera by more than a small margin (so a
+// line on the surface is not hidden by it).
+class Sight {
+public:
+    Sight(const TriangleBvh& occluders, const CameraState& camera, double width, double height)
+        : m_bvh(occluders), m_camera(camera), m_width(width), m_height(height) {
+        Vec3 lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
+        for (const Vec3& p : occluders.points()) lo.minimize(p), hi.maximize(p);
+        m_eps = occluders.points().empty() ? 0 : 2e-3 * (hi - lo).norm();
+    }
+    bool visible(const Vec3& p) const {
+        const Vec3 d = p - m_camera.position;
+        const double dist = d.norm();
+        if (dist <= m_eps) return false;
+        return m_bvh.raycast(m_camera.position, d / dist, 0.0, dist - m_eps).triangle < 0;
+    }
+    // The segment's projected ends (pixels) are left in ax ... by; nothing when it does not
+    // project.
+    std::vector<std::array<double, 2>> runs(const LineSegment3& s, double& ax, double& ay,
+                                            double& bx, double& by) const {
+        std::vector<std::array<double, 2>> out;
+        if (!projectToScreen(m_camera, m_width, m_height, s.a, ax, ay) ||
+            !projectToScreen(m_camera, m_width, m_height, s.b, bx, by))
+            return out;
+        const int n = std::max(1, int(std::ceil(std::hypot(bx - ax, by - ay) / 2.0)));
+        int runStart = -1;
+        const auto close = [&](int endExclusive) {
+            if (runStart < 0) return;
+            out.push_back({runStart == 0 ? 0.0 : double(runStart) / n,
+                           endExclusive == n ? 1.0 : double(endExclusive) / n});
+            runStart = -1;
+        };
+        for (int k = 0; k < n; ++k) {
+            if (visible(s.a + (s.b - s.a) * ((k + 0.5) / n))) {
+                if (runStart < 0) runStart = k;
+            } else {
+                close(k);
+            }
+        }
+        close(n);
+        return out;
+    }
+
+private:
+    const TriangleBvh& m_bvh;
+    const CameraState& m_camera;
+    double m_width, m_height, m_eps = 0;
+};
+
 }  // namespace
 
 namespace {
@@ -391,6 +442,54 @@ std::vector<LineSegment3> lineArtSegments(const ClothMesh& mesh, const std::vect
     return out;
 }
 
+std::vector<LineSegment3> surfaceOutline(const std::vector<Vec3>& points,
+                                         const std::vector<std::array<uint32_t, 3>>& triangles,
+                                         const Vec3& viewer, LineKind kind) {
+    // Each edge's first triangle side, by its ends; a second side settles it.
+    std::unordered_map<uint64_t, std::pair<size_t, bool>> open;
+    std::vector<LineSegment3> out;
+    const auto facing = [&](const std::array<uint32_t, 3>& t) {
+        const Vec3 &a = points[t[0]], &b = points[t[1]], &c = points[t[2]];
+        return (((b - a) % (c - a)) | (viewer - a)) > 0;
+    };
+    for (size_t i = 0; i < triangles.size(); ++i) {
+        const auto& t = triangles[i];
+        if (t[0] >= points.size() || t[1] >= points.size() || t[2] >= points.size()) continue;
+        const bool front = facing(t);
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+            const uint64_t key = uint64_t(std::min(a, b)) << 32 | std::max(a, b);
+            const auto found = open.find(key);
+            if (found == open.end()) {
+                open.emplace(key, std::make_pair(i, front));
+                continue;
+            }
+            if (found->second.second != front) out.push_back({points[a], points[b], kind});
+            open.erase(found);
+        }
+    }
+    std::vector<uint64_t> edges;  // open edges, in a fixed order
+    for (const auto& entry : open) edges.push_back(entry.first);
+    std::sort(edges.begin(), edges.end());
+    for (const uint64_t key : edges)
+        out.push_back({points[size_t(key >> 32)], points[size_t(key & 0xffffffffu)], kind});
+    return out;
+}
+
+std::vector<LineSegment3> visibleSegments(const std::vector<LineSegment3>& segments,
+                                          const TriangleBvh& occluders, const CameraState& camera,
+                                          double width, double height) {
+    cameraRay(camera, width, height, width / 2, height / 2);  // validates the camera and viewport
+    const Sight sight(occluders, camera, width, height);
+    std::vector<LineSegment3> out;
+    for (const LineSegment3& s : segments) {
+        double ax, ay, bx, by;
+        for (const auto& [t0, t1] : sight.runs(s, ax, ay, bx, by))
+            out.push_back({s.a + (s.b - s.a) * t0, s.a + (s.b - s.a) * t1, s.kind, s.weight});
+    }
+    return out;
+}
+
 std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fold>& folds,
                                      const CameraState& camera, double width, double height,
                                      const LineArtParams& params) {
@@ -398,15 +497,7 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
     std::vector<LinePath> out;
     if (mesh.n_faces() == 0) return out;
     const TriangleBvh bvh(mesh);
-    const double diag = computeStats(mesh).diagonal();
-    const double eps = 2e-3 * diag;
-    auto visible = [&](const Vec3& p) {
-        const Vec3 d = p - camera.position;
-        const double dist = d.norm();
-        if (dist <= eps) return false;
-        const auto hit = bvh.raycast(camera.position, d / dist, 0.0, dist - eps);
-        return hit.triangle < 0;
-    };
+    const Sight sight(bvh, camera, width, height);
     // Visible pieces of each segment, then pieces of one kind joined where they meet.
     struct Piece {
         std::array<std::array<double, 2>, 2> ends;
@@ -416,30 +507,10 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
     std::map<int, std::vector<Piece>> pieces;
     for (const LineSegment3& s : lineArtSegments(mesh, folds, camera.position, params, &bvh)) {
         double ax, ay, bx, by;
-        if (!projectToScreen(camera, width, height, s.a, ax, ay) ||
-            !projectToScreen(camera, width, height, s.b, bx, by))
-            continue;
-        const double pixels = std::hypot(bx - ax, by - ay);
-        const int n = std::max(1, int(std::ceil(pixels / 2.0)));
-        int runStart = -1;
-        auto close = [&](int endExclusive) {
-            if (runStart < 0) return;
-            const double t0 = runStart == 0 ? 0.0 : double(runStart) / n,
-                         t1 = endExclusive == n ? 1.0 : double(endExclusive) / n;
+        for (const auto& [t0, t1] : sight.runs(s, ax, ay, bx, by))
             pieces[int(s.kind)].push_back({{{{ax + (bx - ax) * t0, ay + (by - ay) * t0},
                                              {ax + (bx - ax) * t1, ay + (by - ay) * t1}}},
                                            s.weight});
-            runStart = -1;
-        };
-        for (int k = 0; k < n; ++k) {
-            const double t = (k + 0.5) / n;
-            if (visible(s.a + (s.b - s.a) * t)) {
-                if (runStart < 0) runStart = k;
-            } else {
-                close(k);
-            }
-        }
-        close(n);
     }
     for (auto& entry : pieces) {
         const int kind = entry.first;
@@ -496,8 +567,8 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
     return out;
 }
 
-const std::array<LineStyle, 7>& lineStyles() {
-    static const std::array<LineStyle, 7> styles{{
+const std::array<LineStyle, 8>& lineStyles() {
+    static const std::array<LineStyle, 8> styles{{
         {LineKind::Silhouette, "silhouettes", "Silhouettes", {30, 30, 30}, 1.6},
         {LineKind::Border, "borders", "Hems and openings", {30, 30, 30}, 1.6},
         {LineKind::Crease, "creases", "Creases", {80, 80, 80}, 1.0},
@@ -505,6 +576,7 @@ const std::array<LineStyle, 7>& lineStyles() {
         {LineKind::Valley, "valleys", "Valleys", {40, 50, 75}, 1.4},
         {LineKind::ConvexRidge, "convex-folds", "Sketched convex folds", {210, 30, 30}, 2.0},
         {LineKind::ConcaveRidge, "concave-folds", "Sketched concave folds", {30, 70, 220}, 2.0},
+        {LineKind::BodyOutline, "body-outlines", "Body outlines", {110, 110, 125}, 1.2},
     }};
     return styles;
 }
@@ -526,6 +598,12 @@ std::string lineArtSvg(const std::vector<LinePath>& paths, double width, double 
     s += buf;
     s += "<title>Drapery fold lines</title>\n";
     for (const LineStyle& layer : lineStyles()) {
+        // (The cloth's own kinds each have their group, empty or not; the bodies' only when
+        // there are bodies' lines.)
+        if (layer.kind == LineKind::BodyOutline &&
+            std::none_of(paths.begin(), paths.end(),
+                         [&](const LinePath& p) { return p.kind == layer.kind; }))
+            continue;
         std::snprintf(buf, sizeof buf,
                       "<g id=\"%s\" fill=\"none\" stroke=\"#%02x%02x%02x\" "
                       "stroke-width=\"%.1f\" stroke-linecap=\"round\" "

@@ -20,7 +20,18 @@
 
 namespace drapery {
 
-enum class LineKind { Silhouette, Border, Crease, ConvexRidge, ConcaveRidge, Ridge, Valley };
+// BodyOutline: the outline of the bodies the cloth hangs on (surfaceOutline), a layer of its own
+// in layered exports.
+enum class LineKind {
+    Silhouette,
+    Border,
+    Crease,
+    ConvexRidge,
+    ConcaveRidge,
+    Ridge,
+    Valley,
+    BodyOutline
+};
 
 struct LineArtParams {
     double creaseAngle = 40.0;  // degrees between face normals that make an edge a crease
@@ -59,6 +70,20 @@ struct LinePath {
     float weight = 1;  // its segments' weight, mean over its length (the SVG's stroke width)
 };
 
+// The outline of a triangle surface seen from `viewer`: its edges between a triangle turned to
+// the viewer and one turned away, and its open edges, as segments of `kind`. Triangles are
+// counter-clockwise seen from outside. O(T).
+std::vector<LineSegment3> surfaceOutline(const std::vector<Vec3>& points,
+                                         const std::vector<std::array<uint32_t, 3>>& triangles,
+                                         const Vec3& viewer, LineKind kind);
+
+// The parts of the segments the camera sees past `occluders` (tested every 2 px of their
+// projection on a viewport of this size), as segments of the same kind and weight. Throws
+// InvalidInputError for an invalid camera or viewport.
+std::vector<LineSegment3> visibleSegments(const std::vector<LineSegment3>& segments,
+                                          const TriangleBvh& occluders, const CameraState& camera,
+                                          double viewportWidth, double viewportHeight);
+
 // The visible parts of the lines through the camera, chained into polylines. Throws
 // InvalidInputError for an invalid camera or viewport.
 std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fold>& folds,
@@ -85,7 +110,7 @@ struct LineStyle {
     double svgWidth;  // stroke width in the SVG, pixels
 };
 // Every kind, in drawing order (outlines first, sketched folds last, on top).
-const std::array<LineStyle, 7>& lineStyles();
+const std::array<LineStyle, 8>& lineStyles();
 const LineStyle& lineStyle(LineKind kind);
 
 // An SVG document of the paths (outlines dark, convex ridges red, concave blue), one group per

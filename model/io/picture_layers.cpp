@@ -49,7 +49,10 @@ void freePictureBytes(void* p, size_t bytes) noexcept {
 }
 
 const Picture& stackedPicture(const LayerRenders& r) {
-    return r.linesShown && !r.lines.empty() ? r.lines.back().picture : r.full;
+    if (r.linesShown)
+        for (size_t k = r.lines.size(); k-- > 0;)
+            if (!r.lines[k].hidden) return r.lines[k].picture;
+    return r.full;
 }
 
 std::vector<PictureLayer> splitIntoLayers(LayerRenders&& r) {
@@ -187,7 +190,7 @@ std::vector<PictureLayer> splitIntoLayers(LayerRenders&& r) {
     out.push_back({"Ambient occlusion", BlendMode::Multiply, true, std::move(r.occlusion)});
     out.push_back({"Highlights", BlendMode::Add, true, std::move(r.full)});
     for (auto& l : r.lines)
-        out.push_back({l.name, BlendMode::Normal, r.linesShown, std::move(l.picture)});
+        out.push_back({l.name, BlendMode::Normal, r.linesShown && !l.hidden, std::move(l.picture)});
     return out;
 }
 

@@ -79,6 +79,9 @@ struct LayerRenders {
         std::string name;
         std::array<uint8_t, 3> rgb{};
         Picture picture;  // the full picture with this kind and every one before it
+        // A layer the picture does not show (the bodies' outlines): hidden in the stack, and
+        // not in the picture the layers stack to. Only after every shown one.
+        bool hidden = false;
     };
     std::vector<Lines> lines;
     bool linesShown = false;  // the view shows the lines (line art): their layers are visible
@@ -89,7 +92,8 @@ struct LayerRenders {
 
 // The layers, bottom first. Throws InvalidInputError when a picture's size is not
 // width × height × 4.
-// The picture they stack to: the last line picture when the lines are shown, else the full one.
+// The picture they stack to: the last shown line picture when the lines are shown, else the full
+// one.
 const Picture& stackedPicture(const LayerRenders& renders);
 std::vector<PictureLayer> splitIntoLayers(LayerRenders&& renders);
 

@@ -1327,8 +1327,9 @@ private slots:
         QCOMPARE(run({"render", "default", "--layers", folder, "--size", "300x240"}), 0);
         const QStringList files =
             QDir(QString::fromStdString(folder)).entryList({"*.png"}, QDir::Files, QDir::Name);
-        QCOMPARE(files.size(), 14);
+        QCOMPARE(files.size(), 15);  // 14 layers (the body outlines last) and the composite
         QCOMPARE(files.front(), QString("01 Background.png"));
+        QVERIFY(files.contains("14 Body outlines (hidden).png"));
         QCOMPARE(QImage(QDir(QString::fromStdString(folder)).filePath(files.front())).size(),
                  QSize(300, 240));
         QCOMPARE(run({"render", "default", "--size", "300x240"}), 2);  // no output at all
@@ -1459,6 +1460,37 @@ private slots:
             }
             QVERIFY(!xml.hasError());
             zip_close(za);
+            // On top, where bodies are shown (the skirt's, not the sheet's): their outlines, a
+            // hidden layer, in their colour where the camera sees the bodies and nowhere the
+            // cloth covers them.
+            const bool bodies = std::string(c.scene) == "skirt";
+            QCOMPARE(!stack.empty() && stack.front().name == "Body outlines", bodies);
+            if (bodies) {
+                const Layer outline = stack.front();
+                stack.erase(stack.begin());
+                QVERIFY(!outline.visible);
+                QCOMPARE(outline.op, std::string("svg:src-over"));
+                const Layer& cloth = stack[stack.size() - 2];
+                QCOMPARE(cloth.name, std::string("Cloth colour"));
+                const auto alpha = [](const Layer& l, int x, int y) {
+                    const QPoint q(x - l.x, y - l.y);
+                    return l.image.rect().contains(q) ? qAlpha(l.image.pixel(q)) : 0;
+                };
+                int drawn = 0, underCloth = 0;
+                for (int y = 1; y + 1 < size.height(); ++y)
+                    for (int x = 1; x + 1 < size.width(); ++x) {
+                        if (alpha(outline, x, y) < 128) continue;
+                        ++drawn;
+                        bool covered = true;
+                        for (int dy = -1; dy <= 1; ++dy)
+                            for (int dx = -1; dx <= 1; ++dx)
+                                covered = covered && alpha(cloth, x + dx, y + dy) == 255;
+                        underCloth += covered;
+                    }
+                qInfo("body outlines: %d pixels, %d under the cloth", drawn, underCloth);
+                QVERIFY(drawn > 100);
+                QCOMPARE(underCloth, 0);
+            }
             QCOMPARE(stack.size(), names.size());
             for (size_t i = 0; i < stack.size(); ++i) {
                 QCOMPARE(stack[i].name, names[i]);
@@ -1538,8 +1570,9 @@ private slots:
                 // The layers as PNG files too, beside the file, named bottom first.
                 const QDir folder(layerFolderFor(path));
                 const QStringList files = folder.entryList({"*.png"}, QDir::Files, QDir::Name);
-                QCOMPARE(files.size(), int(names.size()) + 1);
+                QCOMPARE(files.size(), int(names.size()) + 2);  // with the body outlines
                 QVERIFY(files.contains("01 Background.png"));
+                QVERIFY(files.contains("14 Body outlines (hidden).png"));
                 QVERIFY(files.contains("composite.png"));
                 QCOMPARE(QImage(folder.filePath("01 Background.png")).size(), size);
             }

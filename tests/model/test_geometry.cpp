@@ -950,6 +950,72 @@ private slots:
         QVERIFY_THROWS_EXCEPTION(InvalidInputError, visibleLineArt(sheet, folds, cam, 0, 10));
     }
 
+    // A body's outline: the edges of a sphere between the faces turned to the viewer and those
+    // turned away lie on the circle where the viewer's cone touches it (z = r² / d); seen past
+    // the bodies, a sphere hidden behind a nearer one has no outline left, and where two spheres
+    // overlap, no piece of one's outline inside the other is left.
+    void bodyOutlinesAreSeenPastTheBodies() {
+        const auto soup = [](const ClothMesh& m, const Vec3& at, std::vector<Vec3>& points,
+                             std::vector<std::array<uint32_t, 3>>& triangles) {
+            const uint32_t base = uint32_t(points.size());
+            for (auto v : m.vertices()) points.push_back(m.point(v) + at);
+            for (auto f : m.faces()) {
+                auto it = m.cfv_iter(f);
+                const uint32_t a = uint32_t(it->idx()), b = uint32_t((++it)->idx()),
+                               c = uint32_t((++it)->idx());
+                triangles.push_back({a + base, b + base, c + base});
+            }
+        };
+        const ClothMesh sphere = test::makeIcosphere(3, 1.0);
+        const Vec3 eye(0, 0, 5);
+        std::vector<Vec3> p;
+        std::vector<std::array<uint32_t, 3>> t;
+        soup(sphere, Vec3(0, 0, 0), p, t);
+        const auto outline = surfaceOutline(p, t, eye, LineKind::BodyOutline);
+        QVERIFY(outline.size() > 40);
+        for (const LineSegment3& l : outline) {
+            QCOMPARE(l.kind, LineKind::BodyOutline);
+            for (const Vec3& q : {l.a, l.b}) QVERIFY2(std::abs(q[2] - 0.2) < 0.15, "off the rim");
+        }
+        CameraState cam;
+        cam.valid = true;
+        cam.position = eye;
+        cam.focalPoint = Vec3(0, 0, 0);
+        cam.viewUp = Vec3(0, 1, 0);
+        for (const Vec3& other : {Vec3(0, 0, -3), Vec3(0.8, 0.3, 0)}) {
+            std::vector<Vec3> points;
+            std::vector<std::array<uint32_t, 3>> triangles;
+            soup(sphere, Vec3(0, 0, 0), points, triangles);
+            const size_t first = triangles.size();
+            soup(sphere, other, points, triangles);
+            auto lines =
+                surfaceOutline(points, {triangles.begin(), triangles.begin() + ptrdiff_t(first)},
+                               eye, LineKind::BodyOutline);
+            const auto behind =
+                surfaceOutline(points, {triangles.begin() + ptrdiff_t(first), triangles.end()}, eye,
+                               LineKind::BodyOutline);
+            lines.insert(lines.end(), behind.begin(), behind.end());
+            const TriangleBvh bodies(points, triangles);
+            const auto seen = visibleSegments(lines, bodies, cam, 600, 600);
+            int ofOther = 0, insideTheFirst = 0, ofFirst = 0;
+            for (const LineSegment3& l : seen) {
+                const Vec3 mid = 0.5 * (l.a + l.b);
+                const bool other_ = (mid - other).norm() < (mid - Vec3(0, 0, 0)).norm();
+                ofOther += other_;
+                ofFirst += !other_;
+                insideTheFirst += other_ && mid.norm() < 0.95;
+            }
+            qInfo("other sphere at (%.1f %.1f %.1f): %d pieces of the first, %d of the other",
+                  other[0], other[1], other[2], ofFirst, ofOther);
+            QVERIFY(ofFirst > 20);
+            if (other[2] < 0)
+                QCOMPARE(ofOther, 0);
+            else
+                QVERIFY(ofOther > 10);
+            QCOMPARE(insideTheFirst, 0);
+        }
+    }
+
     void bvhMatchesBruteForce() {
         const ClothMesh m = test::makeIcosphere(2);
         const TriangleBvh bvh(m);
