@@ -302,8 +302,10 @@ void tidyLinePaths(std::vector<LinePath>& paths) {
     joinEnds(paths, kJoin, cut, kJoin + kDoubled);
     std::vector<LinePath> kept;
     for (LinePath& p : paths) {
-        const bool outline = p.kind == LineKind::Silhouette || p.kind == LineKind::Border;
-        if (outline && pathLength(p) < kScrap) continue;
+        // (What the user sketched is kept however short; every other kind of line is found
+        // longer than a scrap, so a scrap of it is a piece visibility left.)
+        const bool sketched = p.kind == LineKind::ConvexRidge || p.kind == LineKind::ConcaveRidge;
+        if (!sketched && pathLength(p) < kScrap) continue;
         for (int pass = 0; pass < 2; ++pass) {
             const auto q = p.points;
             for (size_t i = 1; i + 1 < q.size(); ++i)

@@ -95,8 +95,9 @@ std::vector<LinePath> visibleLineArt(const ClothMesh& mesh, const std::vector<Fo
 // outline into many); a line drawn twice made one (where a path runs within 3 px of a longer one
 // of its kind and along it, until they part by 6 px, that run of it is dropped: a fold seen
 // edge-on turns the surface twice and gives two contours a pixel or two apart), and the pieces
-// left joined again (within 6 px where a run was cut off); outline scraps under 4 px dropped (a
-// silhouette or hem flickering in and out of view along a fold), then each path smoothed in
+// left joined again (within 6 px where a run was cut off); scraps under 4 px dropped (a
+// silhouette or hem flickering in and out of view along a fold; sketched folds' lines, what the
+// user drew, are kept however short), then each path smoothed in
 // screen space (two passes of ¼ ½ ¼, the ends kept), which takes the mesh's zig-zag out.
 // O(P log P + L) for P paths L pixels long.
 void tidyLinePaths(std::vector<LinePath>& paths);

@@ -22,8 +22,10 @@
 #include "fold_commands.h"
 #include "folds/eraser.h"
 #include "folds/fold_builder.h"
+#include "geometry/camera.h"
 #include "geometry/curvature.h"
 #include "geometry/intersections.h"
+#include "geometry/line_art.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 #include "geometry/shadows.h"
@@ -838,6 +840,51 @@ static void BM_CrestLinesSkirt(benchmark::State& state) {
     state.counters["faces"] = double(skirt.n_faces());
 }
 BENCHMARK(BM_CrestLinesSkirt)->Unit(benchmark::kMillisecond);
+
+// The default skirt draped by 120 frames at the defaults, as the tests drape it.
+const ClothMesh& drapedSkirt() {
+    static const ClothMesh draped = [] {
+        const DefaultModel skirt = makeDefaultModel("skirt");
+        ClothMesh m = skirt.mesh;
+        setPositions(m, simulateCloth(m, ClothParams{}, skirt.colliders, 120));
+        m.update_normals();
+        return m;
+    }();
+    return draped;
+}
+
+static void BM_CrestLinesDrape(benchmark::State& state) {
+    const ClothMesh& skirt = drapedSkirt();
+    size_t lines = 0;
+    for (auto _ : state) lines = crestLines(skirt).size();
+    state.counters["lines"] = double(lines);
+}
+BENCHMARK(BM_CrestLinesDrape)->Unit(benchmark::kMillisecond);
+
+// What line art finds again when only the camera moves (the crests kept): the silhouettes,
+// hems and creases from a new eye, and every segment of every kind (the GPU's depth test then
+// hides what the cloth covers).
+static void BM_LineArtPerView(benchmark::State& state) {
+    const ClothMesh& skirt = drapedSkirt();
+    const std::vector<CrestLine> crests = crestLines(skirt);
+    const CameraState camera = fitCamera(skirt, Vec3(1, 0.3, 1));
+    size_t segments = 0;
+    for (auto _ : state)
+        segments = lineArtSegments(skirt, {}, camera.position, {}, nullptr, &crests).size();
+    state.counters["segments"] = double(segments);
+}
+BENCHMARK(BM_LineArtPerView)->Unit(benchmark::kMillisecond);
+
+// The SVG's lines: every segment's visible runs found by rays every 2 px, chained and tidied,
+// at 800 × 800 (crests included).
+static void BM_VisibleLineArt800(benchmark::State& state) {
+    const ClothMesh& skirt = drapedSkirt();
+    const CameraState camera = fitCamera(skirt, Vec3(1, 0.3, 1));
+    size_t paths = 0;
+    for (auto _ : state) paths = visibleLineArt(skirt, {}, camera, 800, 800).size();
+    state.counters["paths"] = double(paths);
+}
+BENCHMARK(BM_VisibleLineArt800)->Unit(benchmark::kMillisecond);
 
 // ---- Layered export (issue 25 part 6) -------------------------------------------------------
 

@@ -252,6 +252,21 @@ private slots:
                 taken[size_t(best)] = true;
             }
         }
+        // Every crest line of the drape runs smoothly: the median turn between consecutive
+        // segments under 10°.
+        std::vector<double> turns;
+        for (const CrestLine& c : crests)
+            for (size_t i = 1; i + 1 < c.points.size(); ++i) {
+                const Vec3 u = c.points[i] - c.points[i - 1], w = c.points[i + 1] - c.points[i];
+                if (u.norm() > 1e-12 && w.norm() > 1e-12)
+                    turns.push_back(
+                        std::acos(std::clamp((u | w) / (u.norm() * w.norm()), -1.0, 1.0)));
+            }
+        QVERIFY(turns.size() > 100);
+        std::nth_element(turns.begin(), turns.begin() + ptrdiff_t(turns.size() / 2), turns.end());
+        qInfo("median turn along the drape's crest lines: %.1f°",
+              turns[turns.size() / 2] * 180 / M_PI);
+        QVERIFY(turns[turns.size() / 2] < 10 * M_PI / 180);
         // Folds sketched over the drape, one convex and one concave, slanting down the front:
         // each one's ridge is one crest line of its kind along the middle half of its chain.
         const TriangleBvh bvh(m);
@@ -373,6 +388,18 @@ private slots:
                 for (const auto& [path, lines] : side) n += lines >= 3;
                 return n;
             };
+            // No stray scrap at the hem: every path near the bottom is 4 px long or more.
+            for (const LinePath& p : paths) {
+                bool low = false;
+                for (const P& q : p.points) low = low || q[1] > bottom - 0.1 * (bottom - top);
+                double l = 0;
+                for (size_t i = 1; i < p.points.size(); ++i)
+                    l += std::hypot(p.points[i][0] - p.points[i - 1][0],
+                                    p.points[i][1] - p.points[i - 1][1]);
+                QVERIFY2(!low || l >= 4,
+                         qPrintable(
+                             QString("a %1 px scrap at the hem, kind %2").arg(l).arg(int(p.kind))));
+            }
             qInfo(
                 "%zu silhouettes, %.0f px long, %.0f px of it doubled; the outline's sides in %d "
                 "and %d pieces",
@@ -843,11 +870,12 @@ private slots:
         using P = std::array<double, 2>;
         std::vector<LinePath> paths{
             {{P{0, 0}, P{10, 0}}, LineKind::Silhouette},
-            {{P{30, 0}, P{12, 0}}, LineKind::Silhouette},  // 2 px on, written backwards: joined
-            {{P{35, 0}, P{50, 0}}, LineKind::Silhouette},  // 5 px on: a piece of its own
-            {{P{11, 1}, P{20, 1}}, LineKind::Ridge},       // near, but of another kind
-            {{P{0, 40}, P{3, 40}}, LineKind::Border},      // a 3 px scrap of outline: dropped
-            {{P{0, 60}, P{3, 60}}, LineKind::Ridge},       // a 3 px ridge: a whole feature, kept
+            {{P{30, 0}, P{12, 0}}, LineKind::Silhouette},   // 2 px on, written backwards: joined
+            {{P{35, 0}, P{50, 0}}, LineKind::Silhouette},   // 5 px on: a piece of its own
+            {{P{11, 1}, P{20, 1}}, LineKind::Ridge},        // near, but of another kind
+            {{P{0, 40}, P{3, 40}}, LineKind::Border},       // a 3 px scrap of outline: dropped
+            {{P{0, 60}, P{3, 60}}, LineKind::ConvexRidge},  // 3 px the user drew: kept
+            {{P{0, 80}, P{3, 80}}, LineKind::Valley},       // a 3 px piece of a crest: dropped
         };
         std::vector<P> zigzag;
         for (int i = 0; i <= 40; ++i) zigzag.push_back({double(2 * i), i % 2 ? 1.0 : -1.0});
@@ -857,7 +885,8 @@ private slots:
         for (const LinePath& p : paths) ++count[p.kind];
         QCOMPARE(count[LineKind::Silhouette], 2);
         QCOMPARE(count[LineKind::Border], 0);
-        QCOMPARE(count[LineKind::Ridge], 2);
+        QCOMPARE(count[LineKind::Ridge], 1);
+        QCOMPARE(count[LineKind::ConvexRidge], 1);
         for (const LinePath& p : paths)
             if (p.kind == LineKind::Silhouette && p.points.size() == 4) {
                 QCOMPARE(p.points.front()[0], 0.0);
