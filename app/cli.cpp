@@ -69,7 +69,9 @@ const char* kUsageText =
     "  convert INPUT -o OUTPUT [--ascii]   mesh/project to mesh/project, by OUTPUT's extension\n"
     "  generate NAME -o OUTPUT.drapery     write an embedded default model from its generator\n"
     "  remesh INPUT -o OUTPUT [--edge-length L | --target-faces N] [--iterations N]\n"
-    "         [--crease-angle DEG (default 15; 180 keeps no creases)] [--json]\n"
+    "         [--crease-angle DEG (default 15; 180 keeps no creases)] [--adaptive] [--json]\n"
+    "         (--adaptive: shorter edges where the surface curves more, longer where it is\n"
+    "         flat, 0.3 to 2.5 times the length, at the same face count)\n"
     "  smooth INPUT -o OUTPUT [--iterations N] [--lambda l] [--mu m] [--cotangent] [--json]\n"
     "  fold INPUT -o OUTPUT --stroke STROKE.json [--concave] [--height H] [--width W] [--taper T]\n"
     "       [--profile triangle|round|slim|r1:r2,r1:r2,...] [--pressure-width] [--json]\n"
@@ -384,7 +386,7 @@ int cmdGenerate(const Args& a) {
 }
 
 int cmdRemesh(const Args& a) {
-    checkFlags(a, {"--json", "--ascii"});
+    checkFlags(a, {"--json", "--ascii", "--adaptive"});
     checkValues(a, {"--edge-length", "--target-faces", "--iterations", "--crease-angle"});
     if (a.values.count("--edge-length") && a.values.count("--target-faces"))
         throw UsageError("give --edge-length or --target-faces, not both");
@@ -395,6 +397,7 @@ int cmdRemesh(const Args& a) {
     p.targetFaces = size_t(numberOption(a, "--target-faces", 0, 1, 2e7));
     p.iterations = int(numberOption(a, "--iterations", 5, 0, 100));
     p.creaseAngle = numberOption(a, "--crease-angle", p.creaseAngle, 0, 180);
+    p.adaptive = a.flag("--adaptive");
     // The editor's path: the remesh job on a document, its command pushed (folds baked).
     Document doc;
     doc.reset(std::move(data.mesh), std::move(data.state), QString());

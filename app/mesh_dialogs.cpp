@@ -23,6 +23,7 @@ RemeshDialog::RemeshDialog(const ClothMesh& mesh, QWidget* parent)
       m_iterations(new QSpinBox),
       m_keepCreases(new QCheckBox(tr("Keep creases sharper than"))),
       m_creaseAngle(new QDoubleSpinBox),
+      m_adaptive(new QCheckBox(tr("Adapt to curvature"))),
       m_estimate(new QLabel) {
     setWindowTitle(tr("Remesh"));
     const MeshStats stats = computeStats(mesh);
@@ -46,6 +47,11 @@ RemeshDialog::RemeshDialog(const ClothMesh& mesh, QWidget* parent)
     m_creaseAngle->setSuffix(QStringLiteral("°"));
     m_creaseAngle->setValue(defaults.creaseAngle < 180 ? defaults.creaseAngle : 15);
     connect(m_keepCreases, &QCheckBox::toggled, m_creaseAngle, &QWidget::setEnabled);
+    m_adaptive->setObjectName("RemeshAdaptive");
+    m_adaptive->setToolTip(
+        tr("Shorter edges where the surface curves more and longer ones where it is flat\n"
+           "(0.3 to 2.5 times the length), for the same number of faces: the shape is kept\n"
+           "closer where it matters."));
     auto* byFaces = new QRadioButton(tr("Face count"));
     m_byLength->setChecked(true);
     m_faces->setEnabled(false);
@@ -62,6 +68,7 @@ RemeshDialog::RemeshDialog(const ClothMesh& mesh, QWidget* parent)
     form->addRow(byFaces, m_faces);
     form->addRow(tr("Iterations"), m_iterations);
     form->addRow(m_keepCreases, m_creaseAngle);
+    form->addRow(QString(), m_adaptive);
     form->addRow(tr("Result"), m_estimate);
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
     connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
@@ -92,6 +99,7 @@ RemeshParams RemeshDialog::params() const {
         p.targetFaces = size_t(m_faces->value());
     p.iterations = m_iterations->value();
     p.creaseAngle = m_keepCreases->isChecked() ? m_creaseAngle->value() : 180.0;
+    p.adaptive = m_adaptive->isChecked();
     return p;
 }
 

@@ -33,6 +33,7 @@ private:
     QSpinBox* m_iterations;
     QCheckBox* m_keepCreases;
     QDoubleSpinBox* m_creaseAngle;
+    QCheckBox* m_adaptive;
     QLabel* m_estimate;
 };
 

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "errors.h"
+#include "geometry/curvature.h"
 #include "geometry/intersections.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
@@ -1277,7 +1278,127 @@ void checkTarget(const ClothMesh& mesh, double L) {
 constexpr double kFaceCountTolerance = 0.03;
 constexpr int kFaceCountRuns = 3;
 
-RemeshReport remeshToFaceCount(ClothMesh& mesh, const RemeshParams& params, double L) {
+// The curvature-adapted field: per input vertex, its length relative to L, found from the
+// larger principal curvature |k| (smoothed twice, as the crest lines take it). For a given L:
+// raw lengths c / sqrt(|k|), clamped to [adaptiveMin, adaptiveMax] L, graded along the input's
+// edges (a vertex at most half its distance longer than a neighbour), and c set (four rounds)
+// so that the field's faces, the area over each vertex's equilateral triangles, are those of L.
+// Anywhere on the surface the field is the barycentric mix over the closest input triangle.
+class CurvatureSizing {
+public:
+    explicit CurvatureSizing(const ClothMesh& input) : m_bvh(input) {
+        const auto pc = principalCurvatures(input, 2);
+        m_k.resize(input.n_vertices());
+        m_area.assign(input.n_vertices(), 0);
+        std::vector<double> k(input.n_vertices());
+        for (size_t i = 0; i < pc.size(); ++i)
+            k[i] = std::max(std::abs(pc[i].k1), std::abs(pc[i].k2));
+        // The estimate is poor on the boundary (a one-sided ring): a boundary vertex takes its
+        // interior neighbours' largest. Then each vertex takes the largest of its ring, so that
+        // the length asked for on an edge suits the more curved of its ends.
+        for (auto v : input.vertices()) {
+            if (!input.is_boundary(v)) continue;
+            double inner = -1;
+            for (auto u : input.vv_range(v))
+                if (!input.is_boundary(u)) inner = std::max(inner, k[size_t(u.idx())]);
+            if (inner >= 0) k[size_t(v.idx())] = inner;
+        }
+        for (auto v : input.vertices()) {
+            double most = k[size_t(v.idx())];
+            for (auto u : input.vv_range(v)) most = std::max(most, k[size_t(u.idx())]);
+            m_k[size_t(v.idx())] = most;
+        }
+        for (auto f : input.faces()) {
+            auto it = input.cfv_iter(f);
+            const VertexHandle a = *it, b = *++it, c = *++it;
+            const double area =
+                0.5 *
+                ((input.point(b) - input.point(a)) % (input.point(c) - input.point(a))).norm();
+            for (VertexHandle v : {a, b, c}) m_area[size_t(v.idx())] += area / 3;
+        }
+        for (auto e : input.edges()) {
+            const auto h = input.halfedge_handle(e, 0);
+            m_edges.push_back({uint32_t(input.from_vertex_handle(h).idx()),
+                               uint32_t(input.to_vertex_handle(h).idx()),
+                               input.calc_edge_length(e)});
+        }
+    }
+
+    // The field at scale L (lengths in model units per input vertex), and its largest value.
+    double scale(double L, double lo, double hi) {
+        const size_t n = m_k.size();
+        double kMean = 0, areaSum = 0;
+        for (size_t i = 0; i < n; ++i) kMean += m_k[i] * m_area[i], areaSum += m_area[i];
+        kMean = areaSum > 0 ? kMean / areaSum : 0;
+        // (A flat input has no curvature to follow: one length, L.)
+        m_length.assign(n, L);
+        if (!(kMean > 0) || !(areaSum > 0)) return L;
+        const double floorK = 1e-3 * kMean;
+        double c = L * std::sqrt(kMean);
+        for (int round = 0; round < 4; ++round) {
+            for (size_t i = 0; i < n; ++i)
+                m_length[i] = std::clamp(c / std::sqrt(m_k[i] + floorK), lo * L, hi * L);
+            for (int pass = 0; pass < 8; ++pass) {
+                bool changed = false;
+                for (const Edge& e : m_edges) {
+                    double &a = m_length[e.a], &b = m_length[e.b];
+                    const double reach = 0.5 * e.length;
+                    if (a > b + reach) a = b + reach, changed = true;
+                    if (b > a + reach) b = a + reach, changed = true;
+                }
+                if (!changed) break;
+            }
+            double faces = 0;
+            for (size_t i = 0; i < n; ++i) faces += m_area[i] / (m_length[i] * m_length[i]);
+            c *= std::sqrt(faces / (areaSum / (L * L)));
+        }
+        return *std::max_element(m_length.begin(), m_length.end());
+    }
+
+    double at(const Vec3& p) const {
+        const auto hit = m_bvh.closest(p);
+        if (hit.triangle < 0) return m_length.empty() ? 0 : m_length.front();
+        const auto& t = m_bvh.triangle(hit.triangle);
+        const Vec3 &a = m_bvh.points()[t[0]], &b = m_bvh.points()[t[1]], &c = m_bvh.points()[t[2]];
+        // Barycentric weights of the closest point (by sub-triangle areas).
+        const Vec3 n = (b - a) % (c - a);
+        const double whole = n.sqrnorm();
+        if (!(whole > 0)) return m_length[t[0]];
+        const double wa = (((b - hit.point) % (c - hit.point)) | n) / whole,
+                     wb = (((c - hit.point) % (a - hit.point)) | n) / whole;
+        const double wc = 1 - wa - wb;
+        return std::max(0.0, wa) * m_length[t[0]] + std::max(0.0, wb) * m_length[t[1]] +
+               std::max(0.0, wc) * m_length[t[2]];
+    }
+
+private:
+    struct Edge {
+        uint32_t a, b;
+        double length;
+    };
+    TriangleBvh m_bvh;
+    std::vector<double> m_k, m_area, m_length;
+    std::vector<Edge> m_edges;
+};
+
+// One remesh of `work` at L, with the curvature field at that scale when there is one.
+RemeshReport remeshAt(ClothMesh& work, const RemeshParams& params, double L,
+                      CurvatureSizing* adaptive) {
+    if (!adaptive) {
+        Remesher r(work, params, nullptr);
+        return r.run(L);
+    }
+    RemeshParams part = params;
+    const double longest = adaptive->scale(L, params.adaptiveMin, params.adaptiveMax);
+    part.sizing = [adaptive](const Vec3& q) { return adaptive->at(q); };
+    Remesher r(work, part, nullptr);
+    RemeshReport report = r.run(longest);
+    report.edgeLength = L;
+    return report;
+}
+
+RemeshReport remeshToFaceCount(ClothMesh& mesh, const RemeshParams& params, double L,
+                               CurvatureSizing* adaptive) {
     const double target = double(params.targetFaces);
     RemeshParams part = params;
     std::optional<ClothMesh> best;
@@ -1292,11 +1413,7 @@ RemeshReport remeshToFaceCount(ClothMesh& mesh, const RemeshParams& params, doub
             };
         }
         ClothMesh work = mesh;
-        RemeshReport report;
-        {
-            Remesher r(work, part, nullptr);
-            report = r.run(L);
-        }
+        const RemeshReport report = remeshAt(work, part, L, adaptive);
         const double faces = double(work.n_faces());
         const double miss = std::abs(faces / target - 1);
         if (miss < bestMiss) {
@@ -1342,8 +1459,21 @@ RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::v
         throw InvalidInputError("the crease angle must be between 0 and 180 degrees");
     const double L = resolveEdgeLength(mesh, params);
     checkTarget(mesh, L);
+    if (!(params.adaptiveMin > 0 && params.adaptiveMin <= 1 && params.adaptiveMax >= 1 &&
+          params.adaptiveMax <= 100))
+        throw InvalidInputError("the adaptive lengths must lie from 0 to 1 and from 1 to 100 L");
+    std::optional<CurvatureSizing> adaptive;
+    if (params.adaptive && !params.sizing && !region) adaptive.emplace(mesh);
+    CurvatureSizing* field = adaptive ? &*adaptive : nullptr;
     if (params.targetFaces > 0 && params.edgeLength == 0 && !region)
-        return remeshToFaceCount(mesh, params, L);
+        return remeshToFaceCount(mesh, params, L, field);
+    if (field) {
+        ClothMesh work = mesh;
+        const RemeshReport report = remeshAt(work, params, L, field);
+        requireFinite(work);
+        mesh = std::move(work);
+        return report;
+    }
     if (inPlace) {
         Remesher r(mesh, params, region);
         const RemeshReport report = r.run(L);

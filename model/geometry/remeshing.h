@@ -34,6 +34,15 @@ struct RemeshParams {
     // instead of one L everywhere; edgeLength is then its largest value (used for the bounds).
     // Splits and collapses compare each edge with the field at its midpoint.
     std::function<double(const Vec3&)> sizing;
+    // Edge lengths adapted to the input's curvature instead of one L (Dunyach, Vanderhaeghe,
+    // Barthe and Botsch 2013, "Adaptive remeshing for real-time mesh deformation"): where the
+    // larger principal curvature is k, a length in proportion to 1 / sqrt(k), the length at which
+    // a chord strays from an arc by a fixed share of it; within [adaptiveMin, adaptiveMax] times
+    // L, graded so that neighbours differ by at most half their distance. L (or the face count)
+    // sets the field's scale: the field has the face count one L would give. Ignored when
+    // `sizing` is given, and by region remeshes.
+    bool adaptive = false;
+    double adaptiveMin = 0.3, adaptiveMax = 2.5;
     // Called after every phase of every iteration with the fraction done (from any thread the
     // remesh runs on); returning false cancels (throws
     // OperationCancelled, the mesh untouched).

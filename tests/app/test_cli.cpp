@@ -437,6 +437,20 @@ private slots:
                            "3", "--json"});
         QCOMPARE(s.status, 0);
         QVERIFY(json(s.out)["hausdorff"].toDouble() < 1e-3);
+        // Curvature-adapted: the face count asked for, and the skirt's shape kept closer than
+        // by one length (the same comparison in test_geometry, measured here by the CLI's JSON).
+        double hausdorff[2];
+        for (const bool adaptive : {false, true}) {
+            std::vector<std::string> args{"remesh",         "default:skirt", "-o",    out,
+                                          "--target-faces", "4000",          "--json"};
+            if (adaptive) args.push_back("--adaptive");
+            const Run a = cli(args);
+            QCOMPARE(a.status, 0);
+            QVERIFY(std::abs(json(a.out)["faces"].toInt() / 4000.0 - 1) <= 0.03);
+            hausdorff[adaptive] = json(a.out)["hausdorff"].toDouble();
+        }
+        QVERIFY2(hausdorff[1] < 0.8 * hausdorff[0],
+                 qPrintable(QString("%1 against %2").arg(hausdorff[1]).arg(hausdorff[0])));
         QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "abc"}).status, 2);
         QCOMPARE(cli({"remesh", "default", "-o", out, "--edge-length", "1", "--target-faces", "9"})
                      .status,

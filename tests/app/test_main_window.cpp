@@ -2049,7 +2049,7 @@ private slots:
     }
 
     // The Remesh dialog's crease option reaches the parameters: on by default at the library's
-    // angle, its angle when changed, none (180) when unticked.
+    // angle, its angle when changed, none (180) when unticked; so does curvature adaptation.
     void remeshDialogCreaseOption() {
         const ClothMesh mesh = makeDefaultSkirt().mesh;
         RemeshDialog dialog(mesh);
@@ -2070,6 +2070,13 @@ private slots:
         QVERIFY(!keep->isChecked());
         QVERIFY(!angle->isEnabled());
         QCOMPARE(dialog.params().creaseAngle, 180.0);
+        // Curvature-adapted lengths: off by default, on when ticked.
+        auto* adaptive = dialog.findChild<QCheckBox*>("RemeshAdaptive");
+        QVERIFY(adaptive && !adaptive->isChecked());
+        QVERIFY(!dialog.params().adaptive);
+        QTest::mouseClick(adaptive, Qt::LeftButton, {},
+                          adaptive->rect().center() - QPoint(adaptive->width() / 2 - 6, 0));
+        QVERIFY(dialog.params().adaptive);
     }
 
     void remeshAndSmoothFromTheWindow() {

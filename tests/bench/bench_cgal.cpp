@@ -213,6 +213,32 @@ static void BM_RemeshSkirtAtCgalFaces(benchmark::State& state) {
 }
 BENCHMARK(BM_RemeshSkirtAtCgalFaces)->Unit(benchmark::kMillisecond);
 
+// Drapery's curvature-adapted remesh (RemeshParams::adaptive) at CGAL's face count, against
+// CGAL's uniform one at its own (BM_CgalRemeshSkirt): issue 27's bar is a surface error below
+// CGAL's. The count is asked for (targetFaces), so the time includes the remesh's own search for
+// it (up to three remeshes); the counters' L is the mean edge length, as in the CGAL row.
+static void BM_RemeshSkirtAdaptiveAtCgalFaces(benchmark::State& state) {
+    using namespace drapery;
+    const ClothMesh input = makeDefaultSkirt().mesh;
+    const double L = computeStats(input).meanEdgeLength;
+    RemeshParams p;
+    p.targetFaces = cgalFaces(input, L);
+    p.iterations = 5;
+    p.adaptive = true;
+    ClothMesh result;
+    for (auto _ : state) {
+        state.PauseTiming();
+        ClothMesh work = input;
+        state.ResumeTiming();
+        remeshIsotropic(work, p);
+        state.PauseTiming();
+        result = std::move(work);
+        state.ResumeTiming();
+    }
+    reportRemeshQuality(state, result, input, L);
+}
+BENCHMARK(BM_RemeshSkirtAdaptiveAtCgalFaces)->Unit(benchmark::kMillisecond);
+
 static void BM_CgalRemeshSkirtAtDraperyFaces(benchmark::State& state) {
     using namespace drapery;
     const ClothMesh input = makeDefaultSkirt().mesh;

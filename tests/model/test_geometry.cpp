@@ -1045,6 +1045,53 @@ private slots:
         }
     }
 
+    // Curvature-adapted sizing: at one face count, edges shorter where the input curves more,
+    // so a surface error below the uniform remesh's on the skirt (a waistband, a flare, a hem)
+    // and the uniform one's on a sheet curved alike everywhere; the angle bars still hold.
+    void adaptiveSizingFollowsCurvature() {
+        struct Case {
+            const char* name;
+            ClothMesh mesh;
+            size_t faces;
+        };
+        std::vector<Case> cases;
+        cases.push_back({"skirt", makeDefaultSkirt().mesh, 4000});
+        cases.push_back({"curved sheet", test::makeCurvedSheet(30, 1.0), 600});
+        for (const Case& c : cases) {
+            const TriangleBvh ref(c.mesh);
+            double error[2];
+            size_t faces[2];
+            for (const bool adaptive : {false, true}) {
+                ClothMesh m = c.mesh;
+                RemeshParams p;
+                p.targetFaces = c.faces;
+                p.adaptive = adaptive;
+                remeshIsotropic(m, p);
+                error[adaptive] = hausdorffTo(m, ref);
+                faces[adaptive] = m.n_faces();
+                const MeshQuality q = measureQuality(m, resolveEdgeLength(c.mesh, p));
+                qInfo("%s, %s: %zu faces, surface error %.5f, min angle %.1f, angle>=20 %.4f",
+                      c.name, adaptive ? "adaptive" : "uniform", faces[adaptive], error[adaptive],
+                      q.minAngle, q.shareAngleAbove20);
+                if (adaptive) QVERIFY(q.minAngle >= 20 && q.shareAngleAbove20 >= 0.99);
+                QVERIFY(manifold(m));
+                QCOMPARE(computeStats(m).boundaryLoops, computeStats(c.mesh).boundaryLoops);
+            }
+            // The face count asked for either way (within the face-count search's 3%).
+            QVERIFY(std::abs(double(faces[1]) / double(c.faces) - 1) <= 0.03);
+            if (std::string(c.name) == "skirt")
+                QVERIFY(error[1] < 0.8 * error[0]);  // (measured: 40% below)
+            else  // a curvature the same everywhere: the uniform result, within 10%
+                QVERIFY(error[1] < 1.1 * error[0]);
+        }
+        // Bad bounds are refused.
+        ClothMesh m = makeDefaultSkirt().mesh;
+        RemeshParams bad;
+        bad.adaptive = true;
+        bad.adaptiveMin = 0;
+        QVERIFY_THROWS_EXCEPTION(InvalidInputError, remeshIsotropic(m, bad));
+    }
+
     void bvhMatchesBruteForce() {
         const ClothMesh m = test::makeIcosphere(2);
         const TriangleBvh bvh(m);
