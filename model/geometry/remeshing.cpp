@@ -1291,8 +1291,10 @@ public:
         m_k.resize(input.n_vertices());
         m_area.assign(input.n_vertices(), 0);
         std::vector<double> k(input.n_vertices());
-        for (size_t i = 0; i < pc.size(); ++i)
+        for (size_t i = 0; i < pc.size(); ++i) {
             k[i] = std::max(std::abs(pc[i].k1), std::abs(pc[i].k2));
+            if (!std::isfinite(k[i])) k[i] = 0;  // (a degenerate ring: taken as flat)
+        }
         // The estimate is poor on the boundary (a one-sided ring): a boundary vertex takes its
         // interior neighbours' largest. Then each vertex takes the largest of its ring, so that
         // the length asked for on an edge suits the more curved of its ends.
