@@ -2077,6 +2077,7 @@ private slots:
         QTest::mouseClick(adaptive, Qt::LeftButton, {},
                           adaptive->rect().center() - QPoint(adaptive->width() / 2 - 6, 0));
         QVERIFY(dialog.params().adaptive);
+        if (qEnvironmentVariableIsSet("DRAPERY_TEST_SHOTS")) dialog.grab().save("/tmp/remesh.png");
     }
 
     void remeshAndSmoothFromTheWindow() {
