@@ -83,13 +83,17 @@ struct Segment {
 
 class Remesher {
 public:
-    Remesher(ClothMesh& mesh, const RemeshParams& params, const std::vector<int>* region)
-        : m(mesh), p(params) {
+    // referenceSizes, when given, is a target length per vertex of the mesh as it is now (the
+    // input): the field is then read where each vertex projects onto the input, through the
+    // projection's own walk, instead of p.sizing.
+    Remesher(ClothMesh& mesh, const RemeshParams& params, const std::vector<int>* region,
+             const std::vector<double>* referenceSizes = nullptr)
+        : m(mesh), p(params), m_refSizes(referenceSizes) {
         m.add_property(m_inRegion);
         m.add_property(m_locked);
         m.add_property(m_hint);
         m.add_property(m_segmentHint);
-        if (p.sizing) m.add_property(m_size);
+        if (sized()) m.add_property(m_size);
         const bool local = region != nullptr;
         m_local = local;
         for (auto f : m.faces()) m.property(m_inRegion, f) = !local;
@@ -111,7 +115,7 @@ public:
         m.remove_property(m_locked);
         m.remove_property(m_hint);
         m.remove_property(m_segmentHint);
-        if (p.sizing) m.remove_property(m_size);
+        if (sized()) m.remove_property(m_size);
     }
 
     RemeshReport run(double L) {
@@ -564,7 +568,7 @@ private:
                 m.setPinned(v, m.pinned(a) && m.pinned(b));
                 m.setFold(v, m.fold(a) == m.fold(b) ? m.fold(a) : kNoFold);
                 m.property(m_hint, v) = m.property(m_hint, a);
-                if (p.sizing) m.property(m_size, v) = p.sizing(mid);
+                if (sized()) m.property(m_size, v) = sizeAt(mid, m.property(m_hint, a));
                 const bool onFeature = feature(e);
                 const int segment = edgeSegment(e);
                 // A vertex on a curve starts its walks on the split edge's own curve (a's hint
@@ -656,15 +660,15 @@ private:
     // degenerate.
     bool targetOk(VertexHandle v0, VertexHandle v1, const Vec3& target, bool v1Moves) const {
         // The target's own length, once: the field is costly next to a length comparison.
-        const double atTarget = !p.sizing               ? m_length
+        const double atTarget = !sized()                ? m_length
                                 : target == m.point(v1) ? m.property(m_size, v1)
-                                                        : p.sizing(target);
+                                                        : sizeAt(target, m.property(m_hint, v1));
         for (auto v : {v0, v1}) {
             if (v == v1 && !v1Moves) break;
             for (auto w : m.vv_range(v))
                 if (w != v0 && w != v1 &&
                     (m.point(w) - target).norm() >
-                        m_guard * (p.sizing ? 0.5 * (m.property(m_size, w) + atTarget) : m_length))
+                        m_guard * (sized() ? 0.5 * (m.property(m_size, w) + atTarget) : m_length))
                     return false;
             for (auto f : m.vf_range(v)) {
                 bool both = false;
@@ -694,19 +698,29 @@ private:
     // The target edge length of an edge: the sizing field's mean at its ends (kept per vertex,
     // refreshed when vertices move), else L.
     double lengthAt(EdgeHandle e) const {
-        if (!p.sizing) return m_length;
+        if (!sized()) return m_length;
         const auto h = m.halfedge_handle(e, 0);
         return 0.5 * (m.property(m_size, m.from_vertex_handle(h)) +
                       m.property(m_size, m.to_vertex_handle(h)));
     }
+    bool sized() const { return bool(p.sizing) || m_refSizes; }
+    // The field at q, a point near where the vertex with this projection hint lies.
+    double sizeAt(const Vec3& q, int hint) const {
+        if (p.sizing) return p.sizing(q);
+        const auto hit = closestOnReference(q, hint);
+        if (hit.triangle < 0) return m_length;
+        const auto& c = m_refTris[size_t(hit.triangle)];
+        const auto& s = *m_refSizes;
+        return (1 - hit.u - hit.v) * s[c[0]] + hit.u * s[c[1]] + hit.v * s[c[2]];
+    }
     void refreshSizes() {
-        if (!p.sizing) return;
+        if (!sized()) return;
         for (auto v : m.vertices()) {
             if (m.status(v).deleted()) continue;
             // Only vertices of the region's faces ever take part in a comparison.
             bool used = false;
             for (auto f : m.vf_range(v)) used = used || m.property(m_inRegion, f);
-            if (used) m.property(m_size, v) = p.sizing(m.point(v));
+            if (used) m.property(m_size, v) = sizeAt(m.point(v), m.property(m_hint, v));
         }
     }
 
@@ -765,7 +779,8 @@ private:
                     const auto e = m.edge_handle(m.find_halfedge(v1, sides[k]));
                     setFeature(e, true, sideSegment[k]);
                 }
-            if (p.sizing && target != m.point(v1)) m.property(m_size, v1) = p.sizing(target);
+            if (sized() && target != m.point(v1))
+                m.property(m_size, v1) = sizeAt(target, m.property(m_hint, v1));
             m.set_point(v1, target);
             m.rest(v1) = rest;
             if (merged) merged->push_back(v1);
@@ -1214,6 +1229,7 @@ private:
     OpenMesh::FPropHandleT<char> m_inRegion;
     OpenMesh::VPropHandleT<char> m_locked;
     OpenMesh::VPropHandleT<int> m_hint;  // the input triangle this vertex was last projected onto
+    const std::vector<double>* m_refSizes = nullptr;
     OpenMesh::VPropHandleT<double> m_size;      // the sizing field at each vertex (when given)
     OpenMesh::VPropHandleT<int> m_segmentHint;  // the same for curve vertices and curve segments
     std::vector<char> m_edgeFeature;    // by edge: a boundary or crease edge kept as a curve
@@ -1283,10 +1299,11 @@ constexpr int kFaceCountRuns = 3;
 // raw lengths c / sqrt(|k|), clamped to [adaptiveMin, adaptiveMax] L, graded along the input's
 // edges (a vertex at most half its distance longer than a neighbour), and c set (four rounds)
 // so that the field's faces, the area over each vertex's equilateral triangles, are those of L.
-// Anywhere on the surface the field is the barycentric mix over the closest input triangle.
+// The remesher reads it where each of its vertices projects onto the input (the barycentric mix
+// over that input triangle), through its projection's own walk.
 class CurvatureSizing {
 public:
-    explicit CurvatureSizing(const ClothMesh& input) : m_bvh(input) {
+    explicit CurvatureSizing(const ClothMesh& input) {
         const auto pc = principalCurvatures(input, 2);
         m_k.resize(input.n_vertices());
         m_area.assign(input.n_vertices(), 0);
@@ -1357,28 +1374,13 @@ public:
         return *std::max_element(m_length.begin(), m_length.end());
     }
 
-    double at(const Vec3& p) const {
-        const auto hit = m_bvh.closest(p);
-        if (hit.triangle < 0) return m_length.empty() ? 0 : m_length.front();
-        const auto& t = m_bvh.triangle(hit.triangle);
-        const Vec3 &a = m_bvh.points()[t[0]], &b = m_bvh.points()[t[1]], &c = m_bvh.points()[t[2]];
-        // Barycentric weights of the closest point (by sub-triangle areas).
-        const Vec3 n = (b - a) % (c - a);
-        const double whole = n.sqrnorm();
-        if (!(whole > 0)) return m_length[t[0]];
-        const double wa = (((b - hit.point) % (c - hit.point)) | n) / whole,
-                     wb = (((c - hit.point) % (a - hit.point)) | n) / whole;
-        const double wc = 1 - wa - wb;
-        return std::max(0.0, wa) * m_length[t[0]] + std::max(0.0, wb) * m_length[t[1]] +
-               std::max(0.0, wc) * m_length[t[2]];
-    }
+    const std::vector<double>& lengths() const { return m_length; }
 
 private:
     struct Edge {
         uint32_t a, b;
         double length;
     };
-    TriangleBvh m_bvh;
     std::vector<double> m_k, m_area, m_length;
     std::vector<Edge> m_edges;
 };
@@ -1390,10 +1392,8 @@ RemeshReport remeshAt(ClothMesh& work, const RemeshParams& params, double L,
         Remesher r(work, params, nullptr);
         return r.run(L);
     }
-    RemeshParams part = params;
     const double longest = adaptive->scale(L, params.adaptiveMin, params.adaptiveMax);
-    part.sizing = [adaptive](const Vec3& q) { return adaptive->at(q); };
-    Remesher r(work, part, nullptr);
+    Remesher r(work, params, nullptr, &adaptive->lengths());
     RemeshReport report = r.run(longest);
     report.edgeLength = L;
     return report;
