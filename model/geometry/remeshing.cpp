@@ -1386,14 +1386,33 @@ private:
 };
 
 // One remesh of `work` at L, with the curvature field at that scale when there is one.
+// One remesh of the whole of `work` at L, with the curvature field at that scale when there is
+// one. Far coarser than the mesh is (L over 3 mean edges), it goes in stages first, each 2.5
+// times coarser than the one before, two iterations each: the layer guard's reach and slack grow
+// with L, and over a mesh still fine every check became a search of every face (the skirt to 100
+// faces took 133 s in one go, 0.4 s in stages). The field is then taken from the staged mesh.
 RemeshReport remeshAt(ClothMesh& work, const RemeshParams& params, double L,
                       CurvatureSizing* adaptive) {
+    double mean = 0;
+    for (auto e : work.edges()) mean += work.calc_edge_length(e);
+    mean /= double(std::max<size_t>(1, work.n_edges()));
+    RemeshParams stage = params;
+    stage.iterations = 2;
+    if (params.progress) stage.progress = [&params](double) { return params.progress(0); };
+    bool staged = false;
+    for (double at = 2.5 * mean; mean > 0 && L > 1.2 * at; at *= 2.5, staged = true) {
+        Remesher r(work, stage, nullptr);
+        r.run(at);
+    }
     if (!adaptive) {
         Remesher r(work, params, nullptr);
         return r.run(L);
     }
-    const double longest = adaptive->scale(L, params.adaptiveMin, params.adaptiveMax);
-    Remesher r(work, params, nullptr, &adaptive->lengths());
+    std::optional<CurvatureSizing> ofStaged;
+    if (staged) ofStaged.emplace(work);
+    CurvatureSizing& field = staged ? *ofStaged : *adaptive;
+    const double longest = field.scale(L, params.adaptiveMin, params.adaptiveMax);
+    Remesher r(work, params, nullptr, &field.lengths());
     RemeshReport report = r.run(longest);
     report.edgeLength = L;
     return report;
@@ -1469,8 +1488,8 @@ RemeshReport runRemesh(ClothMesh& mesh, const RemeshParams& params, const std::v
     CurvatureSizing* field = adaptive ? &*adaptive : nullptr;
     if (params.targetFaces > 0 && params.edgeLength == 0 && !region)
         return remeshToFaceCount(mesh, params, L, field);
-    if (field) {
-        ClothMesh work = mesh;
+    if (!region) {
+        ClothMesh work = mesh;  // the caller's mesh changes only on success
         const RemeshReport report = remeshAt(work, params, L, field);
         requireFinite(work);
         mesh = std::move(work);

@@ -1092,6 +1092,31 @@ private slots:
         QVERIFY_THROWS_EXCEPTION(InvalidInputError, remeshIsotropic(m, bad));
     }
 
+    // Far coarser than the input (the skirt, 12,960 faces, to 100): the remesh goes in stages,
+    // so the layer guard does not search every face at every check (133 s in one go before), and
+    // the result is a surface of the skirt: manifold, both loops kept, within one L of it (the
+    // one-go remesh strayed 1.3 L).
+    void remeshFarCoarser() {
+        const ClothMesh input = makeDefaultSkirt().mesh;
+        const TriangleBvh ref(input);
+        for (const bool adaptive : {false, true}) {
+            ClothMesh m = input;
+            RemeshParams p;
+            p.targetFaces = 100;
+            p.adaptive = adaptive;
+            const double L = resolveEdgeLength(input, p);
+            remeshIsotropic(m, p);
+            const double h = hausdorffTo(m, ref);
+            qInfo("%s: %zu faces, surface error %.2f L", adaptive ? "adaptive" : "uniform",
+                  size_t(m.n_faces()), h / L);
+            QVERIFY(m.n_faces() >= 60 && m.n_faces() <= 200);
+            QVERIFY(manifold(m));
+            QCOMPARE(computeStats(m).boundaryLoops, size_t(2));
+            QCOMPARE(measureQuality(m, L).degenerateFaces, size_t(0));
+            QVERIFY(h <= L);
+        }
+    }
+
     void bvhMatchesBruteForce() {
         const ClothMesh m = test::makeIcosphere(2);
         const TriangleBvh bvh(m);
