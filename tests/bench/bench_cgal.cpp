@@ -225,17 +225,7 @@ static void BM_RemeshSkirtAdaptiveAtCgalFaces(benchmark::State& state) {
     p.targetFaces = cgalFaces(input, L);
     p.iterations = 5;
     p.adaptive = true;
-    ClothMesh result;
-    for (auto _ : state) {
-        state.PauseTiming();
-        ClothMesh work = input;
-        state.ResumeTiming();
-        remeshIsotropic(work, p);
-        state.PauseTiming();
-        result = std::move(work);
-        state.ResumeTiming();
-    }
-    reportRemeshQuality(state, result, input, L);
+    runRemesh(state, input, p, L);
 }
 BENCHMARK(BM_RemeshSkirtAdaptiveAtCgalFaces)->Unit(benchmark::kMillisecond);
 

@@ -35,19 +35,26 @@ inline RemeshParams benchRemeshParams(double L) {
     return p;
 }
 
-// Drapery's remesh of `input` at L; only remeshIsotropic is timed.
-inline void runRemesh(benchmark::State& state, const ClothMesh& input, double L) {
+// Drapery's remesh of `input` with these parameters, the quality counters measured against L;
+// only remeshIsotropic is timed.
+inline void runRemesh(benchmark::State& state, const ClothMesh& input, const RemeshParams& params,
+                      double L) {
     ClothMesh result;
     for (auto _ : state) {
         state.PauseTiming();
         ClothMesh m = input;
         state.ResumeTiming();
-        remeshIsotropic(m, benchRemeshParams(L));
+        remeshIsotropic(m, params);
         state.PauseTiming();
         result = std::move(m);
         state.ResumeTiming();
     }
     reportRemeshQuality(state, result, input, L);
+}
+
+// Drapery's remesh of `input` at L.
+inline void runRemesh(benchmark::State& state, const ClothMesh& input, double L) {
+    runRemesh(state, input, benchRemeshParams(L), L);
 }
 
 }  // namespace drapery
