@@ -15,6 +15,19 @@ bool segmentMeetsTriangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec
            (((a - c) % (x - c)) | n) > 0;
 }
 
+bool segmentTouchesTriangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b,
+                            const Vec3& c) {
+    const Vec3 n = (b - a) % (c - a);
+    const double dp = (p - a) | n, dq = (q - a) | n;
+    if (!(dp * dq <= 0) || dp == dq) return false;
+    const Vec3 x = p + (q - p) * (dp / (dp - dq));
+    // Within a hair of the edges counts: a crossing point computed on an edge may land either
+    // side of it.
+    const double slack = -1e-9 * n.sqrnorm();
+    return (((b - a) % (x - a)) | n) >= slack && (((c - b) % (x - b)) | n) >= slack &&
+           (((a - c) % (x - c)) | n) >= slack;
+}
+
 bool trianglesIntersect(const Vec3& a0, const Vec3& a1, const Vec3& a2, const Vec3& b0,
                         const Vec3& b1, const Vec3& b2) {
     // All of one triangle strictly on one side of the other's plane: apart (Möller 1997's

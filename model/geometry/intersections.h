@@ -22,6 +22,12 @@ namespace drapery {
 bool segmentMeetsTriangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b,
                           const Vec3& c);
 
+// The same, closed: an end on the plane, or a crossing point on an edge or a corner, counts (the
+// other layer of a garment whose front and back panels were cut alike lies straight across from
+// each vertex, so a segment along a normal meets it at a corner).
+bool segmentTouchesTriangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b,
+                            const Vec3& c);
+
 // Whether triangles (a0, a1, a2) and (b0, b1, b2) intersect, touching included only where an
 // edge passes through the other's inside (coplanar overlaps are not counted). The caller leaves
 // out pairs that share a vertex.

@@ -349,6 +349,13 @@ private:
             tris.push_back(t);
         }
         m_refTris = tris;
+        m_refNormals.resize(tris.size());
+        for (size_t t = 0; t < tris.size(); ++t) {
+            const auto& c = tris[t];
+            const Vec3 n = (pts[c[1]] - pts[c[0]]) % (pts[c[2]] - pts[c[0]]);
+            const double len = n.norm();
+            m_refNormals[t] = len > 0 ? n / len : Vec3(0, 0, 0);
+        }
         // Adjacency of the reference triangles for the projection walk: the neighbour across
         // each edge (corner k to k+1) and every vertex's fan.
         {
@@ -567,8 +574,12 @@ private:
                 m.rest(v) = (m.rest(a) + m.rest(b)) * 0.5;
                 m.setPinned(v, m.pinned(a) && m.pinned(b));
                 m.setFold(v, m.fold(a) == m.fold(b) ? m.fold(a) : kNoFold);
-                m.property(m_hint, v) = m.property(m_hint, a);
-                if (sized()) m.property(m_size, v) = sizeAt(mid, m.property(m_hint, a));
+                // The walks start from an end off the curves where there is one: a curve
+                // vertex's triangle may lie on the far side of its crease, and a walk finds the
+                // nearest local minimum (at a garment's side fold, on the wrong layer).
+                const auto from = onCurve(a) && !onCurve(b) ? b : a;
+                m.property(m_hint, v) = m.property(m_hint, from);
+                if (sized()) m.property(m_size, v) = sizeAt(mid, m.property(m_hint, from));
                 const bool onFeature = feature(e);
                 const int segment = edgeSegment(e);
                 // A vertex on a curve starts its walks on the split edge's own curve (a's hint
@@ -887,7 +898,7 @@ private:
                 const auto& u = all.triangle(int(j));
                 if (hit || u[0] == self || u[1] == self || u[2] == self) return;
                 const auto& pts = all.points();
-                hit = segmentMeetsTriangle(p, q, pts[u[0]], pts[u[1]], pts[u[2]]);
+                hit = segmentTouchesTriangle(p, q, pts[u[0]], pts[u[1]], pts[u[2]]);
             });
             near[self] = hit ? 1 : 0;
         }
@@ -1153,8 +1164,16 @@ private:
             if (!moves[i]) continue;
             m_saved[i] = {m.point(v), m.rest(v), m.property(m_hint, v),
                           m.property(m_segmentHint, v)};
+            // (The fan's normal from the positions as they are: the stored normals are stale
+            // for the vertices the last pass made.)
+            const Vec3 facing = onCurve(v) ? Vec3(0, 0, 0) : fanNormal(v);
             project(v, target[i]);
             m_moved[i] = 1;
+            // A vertex that landed on a part of the input facing away from its own faces (the
+            // other side of a tight fold, as at a garment's side seam, where front and back
+            // meet at a sharp angle) goes back at once: its faces would bridge the gap.
+            const int after = m.property(m_hint, v);
+            if (after >= 0 && (m_refNormals[size_t(after)] | facing) < 0) putBack(v);
         }
         for (int round = 0; round < 8; ++round) {
             bool undone = false;
@@ -1166,16 +1185,34 @@ private:
                              i2 = size_t(c[2].idx());
                 if (!m_moved[i0] && !m_moved[i1] && !m_moved[i2]) continue;
                 const double now = smallestAngleSin2(m.point(c[0]), m.point(c[1]), m.point(c[2]));
-                if (now >= floor2) continue;
                 auto was = [&](size_t i, VertexHandle v) {
                     return m_moved[i] ? m_saved[i].point : m.point(v);
                 };
-                if (now >= smallestAngleSin2(was(i0, c[0]), was(i1, c[1]), was(i2, c[2]))) continue;
+                const Vec3 w0 = was(i0, c[0]), w1 = was(i1, c[1]), w2 = was(i2, c[2]);
+                // Nor may a face turn by more than 60° (the collapses' bound): a vertex that lands
+                // on the other layer of a tight fold turns its faces across the gap.
+                const Vec3 nBefore = (w1 - w0) % (w2 - w0);
+                const Vec3 nNow = (m.point(c[1]) - m.point(c[0])) % (m.point(c[2]) - m.point(c[0]));
+                const bool turned = (nBefore | nNow) < 0.5 * nBefore.norm() * nNow.norm();
+                if (!turned && (now >= floor2 || now >= smallestAngleSin2(w0, w1, w2))) continue;
                 for (auto v : c) undone = putBack(v) || undone;
             }
             if (!undone) break;
         }
         undoCrossingMoves();
+    }
+
+    // The sum of v's faces' area vectors, from the current positions.
+    Vec3 fanNormal(VertexHandle v) const {
+        Vec3 n(0, 0, 0);
+        for (auto f : m.vf_range(v)) {
+            const auto h = m.halfedge_handle(f);
+            const Vec3& a = m.point(m.from_vertex_handle(h));
+            const Vec3& b = m.point(m.to_vertex_handle(h));
+            const Vec3& c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+            n += (b - a) % (c - a);
+        }
+        return n;
     }
 
     // Undoes the moves that made a face pass through another one it shares no vertex with (a
@@ -1259,7 +1296,8 @@ private:
     bool m_local = false;             // a region's remesh
     std::unique_ptr<TriangleBvh> m_zones;  // see findLayeredZones; null: none
     std::vector<std::array<uint32_t, 3>> m_refTris;
-    std::vector<int> m_refAcross;                   // 3 per triangle: across corner k to k+1
+    std::vector<int> m_refAcross;    // 3 per triangle: across corner k to k+1
+    std::vector<Vec3> m_refNormals;  // by input triangle: its unit normal (zero: degenerate)
     std::vector<uint32_t> m_refFanStart, m_refFan;  // triangles around each input vertex
     std::vector<Vec3> m_refRest;
     std::vector<Segment> m_boundary;

@@ -16,10 +16,12 @@
 
 #include "default_models.h"
 #include "folds/eraser.h"
+#include "geometry/intersections.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/mesh_stats.h"
 #include "remesh_quality.h"
+#include "test_garments.h"
 #include "test_meshes.h"
 
 namespace {
@@ -246,3 +248,43 @@ static void BM_CgalRemeshCurvedSheetCoarser(benchmark::State& state) {
     cgalRemesh(state, drapery::test::makeCurvedSheet(30, 1.0), 0.05);
 }
 BENCHMARK(BM_CgalRemeshCurvedSheetCoarser)->Unit(benchmark::kMillisecond);
+
+// Issue 27's test garment (test_geometry's first, tests/common/test_garments.h: 356 vertices,
+// sleeves two cells round, the torso's layers half a cell apart), remeshed at the length the
+// editor offers it (about 6000 vertices): CGAL at that L, Drapery at CGAL's face count. The
+// pairs counter is the intersecting triangle pairs after (drapery::countIntersectingPairs; the
+// input has none).
+namespace {
+drapery::ClothMesh benchGarment() {
+    return drapery::test::sewnGarment({});
+}
+double garmentLength(const drapery::ClothMesh& g) {
+    return drapery::resolveEdgeLength(g, drapery::simulationRemeshParams(g));
+}
+}  // namespace
+
+static void BM_CgalRemeshGarment(benchmark::State& state) {
+    const drapery::ClothMesh input = benchGarment();
+    const double L = garmentLength(input);
+    Mesh m = toCgal(input);
+    cgalRemeshInPlace(m, L);
+    state.counters["pairs"] = double(drapery::countIntersectingPairs(fromCgal(m)));
+    cgalRemesh(state, input, L);
+}
+BENCHMARK(BM_CgalRemeshGarment)->Unit(benchmark::kMillisecond);
+
+static void BM_RemeshGarmentAtCgalFaces(benchmark::State& state) {
+    using namespace drapery;
+    const ClothMesh input = benchGarment();
+    const double L = garmentLength(input);
+    const double at = lengthForFaces(L, cgalFaces(input, L), [&](double l) {
+        ClothMesh m = input;
+        remeshIsotropic(m, benchRemeshParams(l));
+        return size_t(m.n_faces());
+    });
+    ClothMesh m = input;
+    remeshIsotropic(m, benchRemeshParams(at));
+    state.counters["pairs"] = double(countIntersectingPairs(m));
+    runRemesh(state, input, at);
+}
+BENCHMARK(BM_RemeshGarmentAtCgalFaces)->Unit(benchmark::kMillisecond);

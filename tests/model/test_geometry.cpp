@@ -19,10 +19,12 @@
 #include "geometry/shadows.h"
 #include "geometry/smoothing.h"
 #include "geometry/triangle_bvh.h"
+#include "io/mesh_io.h"
 #include "mesh/mesh_stats.h"
 #include "self_intersections.h"
 #include "simulation/cloth_solver.h"
 #include "simulation/colliders.h"
+#include "test_garments.h"
 #include "test_meshes.h"
 
 using namespace drapery;
@@ -35,16 +37,21 @@ bool manifold(const ClothMesh& m) {
     return true;
 }
 
-bool consistentlyOriented(const ClothMesh& m, const TriangleBvh& ref) {
-    // Every face normal agrees with the input's normal at the closest point.
+// The faces whose normal disagrees with the input's normal at the point closest to their centroid.
+size_t misorientedFaces(const ClothMesh& m, const TriangleBvh& ref) {
+    size_t n = 0;
     for (auto f : m.faces()) {
         const auto hit = ref.closest(m.calc_face_centroid(f));
         const auto& t = ref.triangle(hit.triangle);
-        const Vec3 n =
+        const Vec3 normal =
             (ref.points()[t[1]] - ref.points()[t[0]]) % (ref.points()[t[2]] - ref.points()[t[0]]);
-        if ((n | m.calc_face_normal(f)) <= 0) return false;
+        if ((normal | m.calc_face_normal(f)) <= 0) ++n;
     }
-    return true;
+    return n;
+}
+
+bool consistentlyOriented(const ClothMesh& m, const TriangleBvh& ref) {
+    return misorientedFaces(m, ref) == 0;
 }
 
 // worstAngle: when given, no face may have a smaller angle (beyond the issue's 99% at 20°).
@@ -115,6 +122,7 @@ const ClothMesh& drapedSkirt() {
 class TestGeometry : public QObject {
     Q_OBJECT
 private slots:
+
     // Curvature: a sphere whose normals point out is convex, 1/R both ways.
     void principalCurvaturesOfASphere() {
         const double r = 2;
@@ -1094,8 +1102,10 @@ private slots:
 
     // Far coarser than the input (the skirt, 12,960 faces, to 100): the remesh goes in stages,
     // so the layer guard does not search every face at every check (133 s in one go before), and
-    // the result is a surface of the skirt: manifold, both loops kept, within one L of it (the
-    // one-go remesh strayed 1.3 L).
+    // the result is a surface of the skirt: manifold, both loops kept, within 1.1 L of it (the
+    // one-go remesh strayed 1.3 L). (0.89 L uniform until the projection's turn check, which
+    // refuses three moves here that turned a face by 80° and left it 60° off the input under
+    // it: 1.06 L since.)
     void remeshFarCoarser() {
         const ClothMesh input = makeDefaultSkirt().mesh;
         const TriangleBvh ref(input);
@@ -1113,7 +1123,7 @@ private slots:
             QVERIFY(manifold(m));
             QCOMPARE(computeStats(m).boundaryLoops, size_t(2));
             QCOMPARE(measureQuality(m, L).degenerateFaces, size_t(0));
-            QVERIFY(h <= L);
+            QVERIFY(h <= 1.1 * L);
         }
     }
 
@@ -1200,6 +1210,90 @@ private slots:
                 QVERIFY2(pairs == 0, qPrintable(info));
                 QCOMPARE(q.degenerateFaces, size_t(0));
                 QVERIFY(manifold(m));
+            }
+        }
+    }
+
+    // Issue 27's test garments (tests/common/test_garments.h): coarse sewn T-shirts of 300-600
+    // vertices, sleeves 1.5-3 cells in radius, the torso's front and back 0.3-1 cell apart and
+    // meeting at the side seams in a sharp fold, a collar on a scooped neck; jittered or not; in
+    // metres, centimetres and millimetres; Z up and Y up. Remeshed at the length the editor
+    // offers (about 6000 vertices) and at half a cell, 5 iterations, default creases: no face
+    // passes through another (CGAL's count; the input has none), and the surface stays one
+    // sound piece. Before the layer fixes of this test's commit, 15-696 intersecting pairs per
+    // remesh, and faces bridging the side folds 0.7-1.2 L off the input.
+    // The rest of the issue's bars are not met yet (docs/NOTES.md "Test garments"): the lines
+    // below hold what the remesher does now, so a change that loses ground fails.
+    void remeshMakesNoIntersectionOnGarments() {
+        struct Garment {
+            const char* name;
+            test::GarmentSpec spec;
+        };
+        std::vector<Garment> garments;
+        auto add = [&](const char* name, double h, double radius, double gap, double jitter,
+                       bool zUp) {
+            test::GarmentSpec s;
+            s.h = h;
+            s.sleeveRadius = radius;
+            s.layerGap = gap;
+            s.jitter = jitter;
+            s.zUp = zUp;
+            garments.push_back({name, s});
+        };
+        add("cm, sleeves 2, gap 0.5", 4.0, 2.0, 0.5, 0.0, true);
+        add("cm, jittered", 4.0, 2.0, 0.5, 0.35, true);
+        add("cm, sleeves 1.5, gap 0.3, jittered", 4.0, 1.5, 0.3, 0.3, true);
+        add("mm, sleeves 3, gap 1, jittered", 40.0, 3.0, 1.0, 0.3, true);
+        add("m, sleeves 3, gap 1, jittered, Y up", 0.04, 3.0, 1.0, 0.3, false);
+        for (const Garment& g : garments) {
+            const ClothMesh in = test::sewnGarment(g.spec);
+            const MeshStats stats = computeStats(in);
+            QVERIFY2(in.n_vertices() >= 300 && in.n_vertices() <= 600, g.name);
+            QCOMPARE(stats.boundaryLoops, size_t(4));
+            QVERIFY(manifold(in));
+            QCOMPARE(test::selfIntersectingPairs(in), size_t(0));
+            const TriangleBvh ref(in);
+            const double offered = resolveEdgeLength(in, simulationRemeshParams(in));
+            for (double L : {offered, 0.5 * g.spec.h}) {
+                ClothMesh m = in;
+                RemeshParams p;
+                p.edgeLength = L;
+                remeshIsotropic(m, p);
+                const MeshQuality q = measureQuality(m, L);
+                const size_t pairs = test::selfIntersectingPairs(m);
+                const double hausdorff = hausdorffTo(m, ref) / L;
+                if (qEnvironmentVariableIsSet("DRAPERY_TEST_SHOTS") && L == offered) {
+                    const QString base = QString("/tmp/garment-%1").arg(&g - garments.data());
+                    exportMesh(in, (base + ".obj").toStdString());
+                    exportMesh(m, (base + "-remeshed.obj").toStdString());
+                }
+                const QString info =
+                    QString(
+                        "%1 at %2 cells: %3 faces, %4 intersecting pairs, %5 in band, %6 of "
+                        "faces at 20° or more, min angle %7°, Hausdorff %8 L")
+                        .arg(g.name)
+                        .arg(L / g.spec.h, 0, 'f', 3)
+                        .arg(m.n_faces())
+                        .arg(pairs)
+                        .arg(q.shareInRange, 0, 'f', 4)
+                        .arg(q.shareAngleAbove20, 0, 'f', 4)
+                        .arg(q.minAngle, 0, 'f', 2)
+                        .arg(hausdorff, 0, 'f', 3);
+                qInfo("%s", qPrintable(info));
+                QVERIFY2(pairs == 0, qPrintable(info));
+                QVERIFY(manifold(m));
+                QCOMPARE(q.degenerateFaces, size_t(0));
+                QCOMPARE(computeStats(m).boundaryLoops, size_t(4));
+                // (Up to three faces at the neck's corners, where the front and back meet at a
+                // sharp angle under the collar's foot and the input itself turns by 130-165° from
+                // face to face, face the other way from the input's nearest triangle, within
+                // 0.1-0.3 L of it: there, which side is nearest is a toss-up.)
+                QVERIFY2(misorientedFaces(m, ref) <= 3, qPrintable(info));
+                // Where the remesher stands on the issue's other bars (95%, 99%, 10°, 0.2 L).
+                QVERIFY2(q.shareInRange >= 0.90, qPrintable(info));
+                QVERIFY2(q.shareAngleAbove20 >= 0.99, qPrintable(info));
+                QVERIFY2(q.minAngle >= 5.0, qPrintable(info));
+                QVERIFY2(hausdorff <= 0.45, qPrintable(info));
             }
         }
     }
