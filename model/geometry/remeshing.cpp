@@ -194,6 +194,14 @@ public:
         return r;
     }
 
+    // The creases a run at L would keep (by edge index), without running it.
+    std::vector<char> creases(double L) {
+        markFeatures(L);
+        std::vector<char> out(m.n_edges(), 0);
+        for (auto e : m.edges()) out[size_t(e.idx())] = feature(e) && !m.is_boundary(e);
+        return out;
+    }
+
     // OpenMesh's update_normals visits deleted vertices too; this skips them.
     void updateNormals() {
         m.update_face_normals();
@@ -487,7 +495,10 @@ private:
             }
             setFeature(e, f);
         }
-        if (creases) dropShortCreases(L);
+        if (creases) {
+            dropFacets();
+            dropShortCreases(L);
+        }
         m_vertexOnCurve.assign(m.n_vertices(), 0);
         for (auto e : m.edges())
             if (feature(e)) {
@@ -495,6 +506,81 @@ private:
                 setOnCurve(m.from_vertex_handle(h), true);
                 setOnCurve(m.to_vertex_handle(h), true);
             }
+    }
+
+    // A coarse mesh of a curved surface turns at every edge of its facets: round a sleeve of
+    // eight edges, 45° at each edge along it, in lines as long and straight as a designed crease.
+    // What tells them apart is what lies beside the line: a crease turns alone (the surface on
+    // either side turns far less), a facet's edge has neighbours that turn as much, the same way.
+    // So a sharp edge is no crease when an edge beside it (within two faces, running the same
+    // way, 0.3-3 of its length off its line, alongside it) turns the same way by at least half
+    // as much. Pleats (creases side by side) turn in alternate directions and are kept. Decided
+    // for all edges at once, from the turns as the input has them.
+    void dropFacets() {
+        const size_t ne = m.n_edges();
+        std::vector<double> turn(ne, 0.0);  // signed, radians
+        for (auto e : m.edges()) {
+            if (m.is_boundary(e)) continue;
+            const auto h = m.halfedge_handle(e, 0);
+            const Vec3 n0 = m.normal(m.face_handle(h)),
+                       n1 = m.normal(m.face_handle(m.opposite_halfedge_handle(h)));
+            const Vec3 d = (m.point(m.to_vertex_handle(h)) - m.point(m.from_vertex_handle(h)));
+            const double len = d.norm();
+            if (!(len > 0)) continue;
+            turn[size_t(e.idx())] = std::atan2((n0 % n1) | (d / len), n0 | n1);
+        }
+        const double cosAlong = std::cos(p.featureAngle * M_PI / 180.0);
+        std::vector<EdgeHandle> facets;
+        std::vector<FaceHandle> ring, next;
+        std::vector<int> seenFace(m.n_faces(), -1);
+        for (auto e : m.edges()) {
+            if (!feature(e) || m.is_boundary(e)) continue;
+            const double te = turn[size_t(e.idx())];
+            const auto h = m.halfedge_handle(e, 0);
+            const Vec3 a = m.point(m.from_vertex_handle(h));
+            Vec3 d = m.point(m.to_vertex_handle(h)) - a;
+            const double len = d.norm();
+            if (!(len > 0)) continue;
+            d /= len;
+            // The faces within two steps (across edges) of e's two faces.
+            ring = {m.face_handle(h), m.face_handle(m.opposite_halfedge_handle(h))};
+            for (auto f : ring) seenFace[size_t(f.idx())] = e.idx();
+            for (int step = 0; step < 2; ++step) {
+                next.clear();
+                for (auto f : ring)
+                    for (auto g : m.ff_range(f))
+                        if (seenFace[size_t(g.idx())] != e.idx()) {
+                            seenFace[size_t(g.idx())] = e.idx();
+                            next.push_back(g);
+                        }
+                ring.insert(ring.end(), next.begin(), next.end());
+            }
+            bool facet = false;
+            for (auto f : ring) {
+                for (auto g : m.fh_range(f)) {
+                    const auto ge = m.edge_handle(g);
+                    if (ge == e || m.is_boundary(ge)) continue;
+                    const double tg = turn[size_t(ge.idx())];
+                    if (tg * te <= 0 || std::abs(tg) < 0.5 * std::abs(te)) continue;
+                    const Vec3 p0 = m.point(m.from_vertex_handle(g)),
+                               p1 = m.point(m.to_vertex_handle(g));
+                    const Vec3 u = p1 - p0;
+                    const double ul = u.norm();
+                    if (!(ul > 0) || std::abs((u | d) / ul) < cosAlong) continue;
+                    const Vec3 mid = (p0 + p1) * 0.5 - a;
+                    const double along = mid | d;
+                    const double off = (mid - d * along).norm();
+                    if (along < -0.5 * len || along > 1.5 * len) continue;
+                    if (off >= 0.3 * len && off <= 3.0 * len) {
+                        facet = true;
+                        break;
+                    }
+                }
+                if (facet) break;
+            }
+            if (facet) facets.push_back(e);
+        }
+        for (auto e : facets) setFeature(e, false);
     }
 
     // A run: crease edges joined at vertices where exactly two curve edges meet and the crease
@@ -1611,6 +1697,12 @@ size_t flipForAngles(ClothMesh& m, const std::vector<char>& editable, int passes
         if (made == 0) break;
     }
     return flips;
+}
+
+std::vector<char> keptCreases(const ClothMesh& mesh, const RemeshParams& params) {
+    ClothMesh work = mesh;
+    const double L = resolveEdgeLength(work, params);
+    return Remesher(work, params, nullptr).creases(L);
 }
 
 RemeshReport remeshIsotropic(ClothMesh& mesh, const RemeshParams& params) {

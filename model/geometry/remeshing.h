@@ -5,8 +5,9 @@
 // tangentially and project them back onto the input surface (closest point through a BVH built
 // once per call). Boundary vertices slide along the input boundary polyline and boundary corners
 // sharper than featureAngle stay put, so hems and openings keep their shape and loop count.
-// Creases (runs of interior edges sharper than creaseAngle, at least 4 L long) are kept the same
-// way, so no triangle cuts across a pleat or a waistband's edge.
+// Creases (runs of interior edges sharper than creaseAngle, at least 4 L long, that turn alone:
+// not the facets of a coarse curved surface) are kept the same way, so no triangle cuts across
+// a pleat or a waistband's edge.
 // Pinned vertices never move and are never removed. Rest positions are carried by barycentric
 // interpolation on the input; pins and fold ids pass to split midpoints whose two ends share them.
 //
@@ -81,6 +82,11 @@ RemeshReport remeshIsotropic(ClothMesh& mesh, const RemeshParams& params);
 enum class RegionMode { Copy, InPlace };
 RemeshReport remeshRegion(ClothMesh& mesh, const std::vector<int>& faces,
                           const RemeshParams& params, RegionMode mode = RegionMode::Copy);
+
+// The interior edges (by edge index) a remesh with these parameters keeps as creases: sharper
+// than creaseAngle, turning alone (a coarse mesh's facets, whose neighbours beside them turn as
+// much, are not creases), in runs at least 4 L long.
+std::vector<char> keptCreases(const ClothMesh& mesh, const RemeshParams& params);
 
 // Flips each interior edge between two faces marked in editable (by face index) when that
 // raises the smaller of the two faces' smallest angles, pass after pass until none does or

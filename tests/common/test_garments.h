@@ -37,7 +37,14 @@ struct GarmentSpec {
     unsigned seed = 2027;
 };
 
-inline ClothMesh sewnGarment(const GarmentSpec& s) {
+// Where the garment's designed creases and its facets are, by vertex index.
+struct GarmentParts {
+    std::vector<char> sideSeam;    // on a side seam below the armpit (front and back fold there)
+    std::vector<char> collarFoot;  // on the neck's rim, where the collar stands
+    std::vector<char> sleeve;      // on a sleeve, beyond the armhole's blend (2 cells out)
+};
+
+inline ClothMesh sewnGarment(const GarmentSpec& s, GarmentParts* parts = nullptr) {
     const int bw = s.bodyHalfWidth, bh = s.bodyHeight, sl = s.sleeveLength;
     const int sw = std::max(2, int(std::lround(2 * s.sleeveRadius)));  // sleeve cells across
     const int nw = s.neckHalfWidth;
@@ -145,9 +152,21 @@ inline ClothMesh sewnGarment(const GarmentSpec& s) {
 
     ClothMesh m;
     std::map<std::pair<int, int>, VertexHandle> front, back;
+    GarmentParts found;
+    auto mark = [&](VertexHandle v, int i, int j) {
+        found.sideSeam.resize(m.n_vertices(), 0);
+        found.collarFoot.resize(m.n_vertices(), 0);
+        found.sleeve.resize(m.n_vertices(), 0);
+        const size_t k = size_t(v.idx());
+        found.sideSeam[k] = std::abs(i) == bw && j < bh - sw;
+        found.collarFoot[k] = j == bh && std::abs(i) <= nw && s.collarRows > 0;
+        found.sleeve[k] = std::abs(i) > bw + 1;
+    };
     for (const auto& [key, p] : panel) {
         front[key] = m.add_vertex(place(p, true));
+        mark(front[key], key.first, key.second);
         back[key] = onSeam(key.first, key.second) ? front[key] : m.add_vertex(place(p, false));
+        mark(back[key], key.first, key.second);
     }
     for (int j = 0; j < bh; ++j)
         for (int i = -bw - sl; i < bw + sl; ++i) {
@@ -202,6 +221,12 @@ inline ClothMesh sewnGarment(const GarmentSpec& s) {
     m.setRestFromCurrent();
     for (auto vh : m.vertices()) m.setFold(vh, kNoFold);
     m.update_normals();
+    if (parts) {
+        found.sideSeam.resize(m.n_vertices(), 0);
+        found.collarFoot.resize(m.n_vertices(), 0);
+        found.sleeve.resize(m.n_vertices(), 0);
+        *parts = std::move(found);
+    }
     return m;
 }
 

@@ -1222,8 +1222,10 @@ private slots:
     // passes through another (CGAL's count; the input has none), and the surface stays one
     // sound piece. Before the layer fixes of this test's commit, 15-696 intersecting pairs per
     // remesh, and faces bridging the side folds 0.7-1.2 L off the input.
-    // The rest of the issue's bars are not met yet (docs/NOTES.md "Test garments"): the lines
-    // below hold what the remesher does now, so a change that loses ground fails.
+    // At least 95% of edges in band and 99% of faces at 20° or more, as the issue asks (93-96%
+    // in band before sleeve facets stopped counting as creases). The issue's two other bars
+    // (no angle under 10°, Hausdorff 0.2 L) are not met yet (docs/NOTES.md "Test garments"):
+    // the lines below hold what the remesher does now, so a change that loses ground fails.
     void remeshMakesNoIntersectionOnGarments() {
         struct Garment {
             const char* name;
@@ -1289,11 +1291,60 @@ private slots:
                 // face to face, face the other way from the input's nearest triangle, within
                 // 0.1-0.3 L of it: there, which side is nearest is a toss-up.)
                 QVERIFY2(misorientedFaces(m, ref) <= 3, qPrintable(info));
-                // Where the remesher stands on the issue's other bars (95%, 99%, 10°, 0.2 L).
-                QVERIFY2(q.shareInRange >= 0.90, qPrintable(info));
+                // The issue's bars of 95% in band and 99% of faces at 20° or more; and where the
+                // remesher stands on its other two (no angle under 10°, Hausdorff 0.2 L).
+                QVERIFY2(q.shareInRange >= 0.95, qPrintable(info));
                 QVERIFY2(q.shareAngleAbove20 >= 0.99, qPrintable(info));
                 QVERIFY2(q.minAngle >= 5.0, qPrintable(info));
-                QVERIFY2(hausdorff <= 0.45, qPrintable(info));
+                QVERIFY2(hausdorff <= 0.35, qPrintable(info));
+            }
+        }
+    }
+
+    // Crease detection tells a designed crease from a coarse mesh's facets (issue 27 part 6). On
+    // the test garments every edge of the side seams' folds is a crease, and no edge of a sleeve
+    // is, though the sleeves' edges along them turn 45-70° (above the 15° crease angle) in lines
+    // as long and straight. (The collar's foot is left out: it turns by 16-109° along its
+    // length, and the remesh keeps the stretches that are long and sharp enough.)
+    void creasesAreToldFromFacets() {
+        for (const double jitter : {0.0, 0.3}) {
+            for (const double radius : {1.5, 3.0}) {
+                test::GarmentSpec spec;
+                spec.jitter = jitter;
+                spec.sleeveRadius = radius;
+                test::GarmentParts parts;
+                const ClothMesh g = test::sewnGarment(spec, &parts);
+                RemeshParams p;
+                p.edgeLength = resolveEdgeLength(g, simulationRemeshParams(g));
+                const std::vector<char> crease = keptCreases(g, p);
+                p.creaseAngle = 180;
+                const std::vector<char> none = keptCreases(g, p);
+                QCOMPARE(std::count(none.begin(), none.end(), 1), 0);
+                size_t seam = 0, seamKept = 0, sleeve = 0, sleeveKept = 0, sleeveSharp = 0;
+                for (auto e : g.edges()) {
+                    if (g.is_boundary(e)) continue;
+                    const auto h = g.halfedge_handle(e, 0);
+                    const size_t a = size_t(g.from_vertex_handle(h).idx()),
+                                 b = size_t(g.to_vertex_handle(h).idx());
+                    const bool kept = crease[size_t(e.idx())];
+                    if (parts.sideSeam[a] && parts.sideSeam[b]) {
+                        ++seam;
+                        seamKept += kept;
+                    } else if (parts.sleeve[a] && parts.sleeve[b]) {
+                        ++sleeve;
+                        sleeveKept += kept;
+                        const Vec3 n0 = g.normal(g.face_handle(h)),
+                                   n1 = g.normal(g.face_handle(g.opposite_halfedge_handle(h)));
+                        sleeveSharp += (n0 | n1) < std::cos(15.0 * M_PI / 180.0);
+                    }
+                }
+                qInfo(
+                    "jitter %.1f, sleeves %.1f round: side seams %zu of %zu kept; sleeves %zu of "
+                    "%zu (%zu of them sharper than 15°)",
+                    jitter, radius, seamKept, seam, sleeveKept, sleeve, sleeveSharp);
+                QVERIFY(seam >= 10 && sleeve >= 60 && sleeveSharp >= 20);
+                QCOMPARE(seamKept, seam);
+                QCOMPARE(sleeveKept, size_t(0));
             }
         }
     }
