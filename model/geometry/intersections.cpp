@@ -103,6 +103,66 @@ std::vector<int> FaceIntersections::crossing(const Vec3& p0, const Vec3& p1, con
     return out;
 }
 
+bool FaceIntersections::anyCrossing(std::span<const Query> queries, double slack) const {
+    if (queries.empty()) return false;
+    struct Box {
+        Vec3 lo, hi;
+    };
+    std::vector<Box> boxes(queries.size());
+    Vec3 lo = queries[0].p[0], hi = lo;
+    for (size_t i = 0; i < queries.size(); ++i) {
+        Box& b = boxes[i];
+        b.lo = b.hi = queries[i].p[0];
+        for (const Vec3& q : queries[i].p) {
+            b.lo.minimize(q);
+            b.hi.maximize(q);
+        }
+        lo.minimize(b.lo);
+        hi.maximize(b.hi);
+    }
+    const Vec3 grow(slack, slack, slack);
+    bool hit = false;
+    m_bvh.overlapping(lo - grow, hi + grow, [&](uint32_t t) {
+        const FaceHandle f(m_face[t]);
+        Vec3 q[3];
+        int ids[3], k = 0;
+        if (m_positions) {
+            for (uint32_t v : m_bvh.triangle(int(t))) {
+                ids[k] = int(v);
+                q[k++] = (*m_positions)[v];
+            }
+        } else {
+            if (m_mesh.status(f).deleted()) return false;
+            for (auto v : m_mesh.fv_range(f)) {
+                if (k == 3) return false;
+                ids[k] = v.idx();
+                q[k++] = point(v);
+            }
+            if (k != 3) return false;
+        }
+        Vec3 flo = q[0], fhi = q[0];
+        for (const Vec3& c : q) {
+            flo.minimize(c);
+            fhi.maximize(c);
+        }
+        for (size_t i = 0; i < queries.size() && !hit; ++i) {
+            const Query& query = queries[i];
+            bool shares = false;
+            for (int id : ids)
+                shares = shares ||
+                         std::find(query.skip.begin(), query.skip.end(), id) != query.skip.end();
+            if (shares) continue;
+            const Box& b = boxes[i];
+            if (fhi[0] < b.lo[0] || fhi[1] < b.lo[1] || fhi[2] < b.lo[2] || flo[0] > b.hi[0] ||
+                flo[1] > b.hi[1] || flo[2] > b.hi[2])
+                continue;
+            hit = trianglesIntersect(query.p[0], query.p[1], query.p[2], q[0], q[1], q[2]);
+        }
+        return hit;
+    });
+    return hit;
+}
+
 std::vector<std::pair<int, int>> FaceIntersections::pairs() const {
     std::vector<std::pair<int, int>> out;
     for (int face : m_face) {

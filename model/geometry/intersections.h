@@ -8,6 +8,7 @@
 // refused) and by tests. A bounding-volume hierarchy over the faces, O(F log F) to build; a
 // query for one face's partners costs O(log F) plus the faces near it.
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -51,6 +52,16 @@ public:
     // added since is not seen.
     std::vector<int> crossing(const Vec3& p0, const Vec3& p1, const Vec3& p2,
                               std::span<const int> skip, double slack = 0) const;
+
+    // Whether any of these triangles intersects a face that has none of its own `skip` vertices
+    // (-1 for none), the faces read as `crossing` reads them. One walk of the hierarchy for all
+    // (over the union of their boxes), each face near them read once: a collapse asks this of
+    // every face of its fan, and their boxes overlap.
+    struct Query {
+        Vec3 p[3];
+        std::array<int, 4> skip;
+    };
+    bool anyCrossing(std::span<const Query> queries, double slack = 0) const;
 
     // All intersecting pairs, each once (lower face index first), for an unchanged mesh.
     std::vector<std::pair<int, int>> pairs() const;

@@ -756,6 +756,7 @@ private:
     // No edge of the merged vertex may exceed 4/3 L, and no face around a moved end may flip or
     // degenerate.
     bool targetOk(VertexHandle v0, VertexHandle v1, const Vec3& target, bool v1Moves) const {
+        m_queries.clear();
         // The target's own length, once: the field is costly next to a length comparison.
         const double atTarget = !sized()                ? m_length
                                 : target == m.point(v1) ? m.property(m_size, v1)
@@ -782,14 +783,16 @@ private:
                 if (len < 1e-12 * m_high * m_high || (n0 | (n1 / len)) < 0.5) return false;
                 // Nor may the moved face pass through another (where two layers lie closer
                 // than an edge); faces of the merged pair's fans meet it at the merged vertex.
+                // (Asked of all the moved faces at once, below.)
                 if (!layered(f)) continue;
-                int skip[4] = {v0.idx(), v1.idx(), -1, -1}, n = 2;
+                FaceIntersections::Query query{{q[0], q[1], q[2]}, {v0.idx(), v1.idx(), -1, -1}};
+                int n = 2;
                 for (auto fv : m.fv_range(f))
-                    if (fv != v0 && fv != v1 && n < 4) skip[n++] = fv.idx();
-                if (crossesAnother(q[0], q[1], q[2], skip)) return false;
+                    if (fv != v0 && fv != v1 && n < 4) query.skip[size_t(n++)] = fv.idx();
+                m_queries.push_back(query);
             }
         }
-        return true;
+        return m_queries.empty() || !crossesAnother(m_queries);
     }
 
     // The target edge length of an edge: the sizing field's mean at its ends (kept per vertex,
@@ -903,7 +906,9 @@ private:
         const Vec3 a = m.point(VertexHandle(ids[0])), b = m.point(VertexHandle(ids[1])),
                    c = m.point(VertexHandle(ids[2])), d = m.point(VertexHandle(ids[3]));
         if (!layered(m.face_handle(h0)) && !layered(m.face_handle(h1))) return true;
-        return !crossesAnother(a, c, d, ids) && !crossesAnother(c, b, d, ids);
+        const FaceIntersections::Query both[2] = {{{a, c, d}, {ids[0], ids[1], ids[2], ids[3]}},
+                                                  {{c, b, d}, {ids[0], ids[1], ids[2], ids[3]}}};
+        return !crossesAnother(both);
     }
 
     // Whether face f lay in a layered zone at the collapse pass's start.
@@ -982,9 +987,10 @@ private:
             bool hit = false;
             all.overlapping(lo, hi, [&](uint32_t j) {
                 const auto& u = all.triangle(int(j));
-                if (hit || u[0] == self || u[1] == self || u[2] == self) return;
+                if (u[0] == self || u[1] == self || u[2] == self) return false;
                 const auto& pts = all.points();
                 hit = segmentTouchesTriangle(p, q, pts[u[0]], pts[u[1]], pts[u[2]]);
+                return hit;
             });
             near[self] = hit ? 1 : 0;
         }
@@ -1011,15 +1017,17 @@ private:
         if (!m_zones) return false;
         const double g = kZoneReach * m_high;
         bool any = false;
-        m_zones->overlapping(lo - Vec3(g, g, g), hi + Vec3(g, g, g), [&](uint32_t) { any = true; });
+        m_zones->overlapping(lo - Vec3(g, g, g), hi + Vec3(g, g, g), [&](uint32_t) {
+            any = true;
+            return true;
+        });
         return any;
     }
 
-    // Whether triangle (p0, p1, p2) would pass through a face with none of the vertices skip,
+    // Whether any of these triangles would pass through a face with none of its skip vertices,
     // as the faces are now (m_layers, built at the phase's start, read live).
-    bool crossesAnother(const Vec3& p0, const Vec3& p1, const Vec3& p2,
-                        std::span<const int> skip) const {
-        return m_layers && !m_layers->crossing(p0, p1, p2, skip, kLayerSlack * m_high).empty();
+    bool crossesAnother(std::span<const FaceIntersections::Query> triangles) const {
+        return m_layers && m_layers->anyCrossing(triangles, kLayerSlack * m_high);
     }
 
     // A crease that zigzags along the input's edges has triangles with two crease edges: as the
@@ -1309,25 +1317,43 @@ private:
     void undoCrossingMoves() {
         if (!m_zones) return;
         const std::vector<char> zoned = facesInZones();
+        std::vector<char> checked;
+        std::vector<FaceIntersections::Query> fan;
+        std::vector<FaceHandle> fanFaces;
         for (int round = 0; round < 16; ++round) {
             const FaceIntersections faces(m, &zoned);
             std::vector<VertexHandle> back;
-            for (auto f : m.faces()) {
-                int c[3], k = 0;
-                bool moved = false;
-                Vec3 p[3];
-                for (auto v : m.fv_range(f)) {
-                    if (k == 3) break;
-                    c[k] = v.idx();
-                    p[k++] = m.point(v);
-                    moved = moved || m_moved[size_t(v.idx())];
+            checked.assign(m.n_faces(), 0);
+            // Every moved face is in the fan of a moved vertex: each fan is asked at once, and
+            // only a fan that crosses something is searched face by face for what it crosses.
+            for (auto v : m.vertices()) {
+                if (!m_moved[size_t(v.idx())]) continue;
+                fan.clear();
+                fanFaces.clear();
+                for (auto f : m.vf_range(v)) {
+                    if (checked[size_t(f.idx())] || !zoned[size_t(f.idx())]) continue;
+                    checked[size_t(f.idx())] = 1;
+                    FaceIntersections::Query q{{}, {-1, -1, -1, -1}};
+                    int k = 0;
+                    for (auto w : m.fv_range(f)) {
+                        if (k == 3) break;
+                        q.skip[size_t(k)] = w.idx();
+                        q.p[k++] = m.point(w);
+                    }
+                    if (k != 3) continue;
+                    fan.push_back(q);
+                    fanFaces.push_back(f);
                 }
-                if (k != 3 || !moved || !zoned[size_t(f.idx())]) continue;
-                const std::vector<int> hit = faces.crossing(p[0], p[1], p[2], c);
-                if (hit.empty()) continue;
-                for (auto v : m.fv_range(f)) back.push_back(v);
-                for (int g : hit)
-                    for (auto v : m.fv_range(FaceHandle(g))) back.push_back(v);
+                if (fan.empty() || !faces.anyCrossing(fan)) continue;
+                for (size_t i = 0; i < fan.size(); ++i) {
+                    const auto& q = fan[i];
+                    const std::vector<int> hit = faces.crossing(
+                        q.p[0], q.p[1], q.p[2], std::span<const int>(q.skip.data(), 3));
+                    if (hit.empty()) continue;
+                    for (auto w : m.fv_range(fanFaces[i])) back.push_back(w);
+                    for (int g : hit)
+                        for (auto w : m.fv_range(FaceHandle(g))) back.push_back(w);
+                }
             }
             bool undone = false;
             for (auto v : back) undone = putBack(v) || undone;
@@ -1379,8 +1405,9 @@ private:
     // no face passes through another (reset before vertices move).
     std::unique_ptr<FaceIntersections> m_layers;
     std::vector<char> m_layeredFace;  // by face: in a layered zone at the collapse pass's start
-    bool m_local = false;             // a region's remesh
-    std::unique_ptr<TriangleBvh> m_zones;  // see findLayeredZones; null: none
+    mutable std::vector<FaceIntersections::Query> m_queries;  // targetOk's, kept for its buffer
+    bool m_local = false;                                     // a region's remesh
+    std::unique_ptr<TriangleBvh> m_zones;                     // see findLayeredZones; null: none
     std::vector<std::array<uint32_t, 3>> m_refTris;
     std::vector<int> m_refAcross;    // 3 per triangle: across corner k to k+1
     std::vector<Vec3> m_refNormals;  // by input triangle: its unit normal (zero: degenerate)

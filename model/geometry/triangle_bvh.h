@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "mesh/cloth_mesh.h"
@@ -47,7 +48,7 @@ public:
     bool occluded(const Vec3& origin, const Vec3& dir, double tMin, double tMax) const;
 
     // Calls visit(triangle) for each triangle whose bounding box overlaps the box [lo, hi], in
-    // the tree's fixed order.
+    // the tree's fixed order. A visitor that returns bool stops the walk by returning true.
     template <class Visit>
     void overlapping(const Vec3& lo, const Vec3& hi, Visit&& visit) const;
 
@@ -99,7 +100,12 @@ void TriangleBvh::overlapping(const Vec3& lo, const Vec3& hi, Visit&& visit) con
                 a.minimize(m_points[t[size_t(c)]]);
                 b.maximize(m_points[t[size_t(c)]]);
             }
-            if (!apart(a, b)) visit(m_order[i]);
+            if (apart(a, b)) continue;
+            if constexpr (std::is_same_v<decltype(visit(m_order[i])), bool>) {
+                if (visit(m_order[i])) return;
+            } else {
+                visit(m_order[i]);
+            }
         }
     }
 }
