@@ -288,3 +288,20 @@ static void BM_RemeshGarmentAtCgalFaces(benchmark::State& state) {
     runRemesh(state, input, at);
 }
 BENCHMARK(BM_RemeshGarmentAtCgalFaces)->Unit(benchmark::kMillisecond);
+
+// Drapery's curvature-adapted remesh of the test garment at CGAL's face count (issue 27 part 7's
+// bar "on the test garments": a surface error below CGAL's uniform one, BM_CgalRemeshGarment).
+static void BM_RemeshGarmentAdaptiveAtCgalFaces(benchmark::State& state) {
+    using namespace drapery;
+    const ClothMesh input = benchGarment();
+    const double L = garmentLength(input);
+    RemeshParams p;
+    p.targetFaces = cgalFaces(input, L);
+    p.iterations = 5;
+    p.adaptive = true;
+    ClothMesh m = input;
+    remeshIsotropic(m, p);
+    state.counters["pairs"] = double(countIntersectingPairs(m));
+    runRemesh(state, input, p, L);
+}
+BENCHMARK(BM_RemeshGarmentAdaptiveAtCgalFaces)->Unit(benchmark::kMillisecond);
