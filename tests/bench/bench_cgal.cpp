@@ -16,7 +16,6 @@
 
 #include "default_models.h"
 #include "folds/eraser.h"
-#include "geometry/intersections.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/triangle_bvh.h"
 #include "mesh/mesh_stats.h"
@@ -251,9 +250,8 @@ BENCHMARK(BM_CgalRemeshCurvedSheetCoarser)->Unit(benchmark::kMillisecond);
 
 // Issue 27's test garment (test_geometry's first, tests/common/test_garments.h: 356 vertices,
 // sleeves two cells round, the torso's layers half a cell apart), remeshed at the length the
-// editor offers it (about 6000 vertices): CGAL at that L, Drapery at CGAL's face count. The
-// pairs counter is the intersecting triangle pairs after (drapery::countIntersectingPairs; the
-// input has none).
+// editor offers it (about 6000 vertices): CGAL at that L, Drapery at CGAL's face count (the
+// pairs counter, as every remesh row's, counts intersecting triangle pairs after).
 namespace {
 drapery::ClothMesh benchGarment() {
     return drapery::test::sewnGarment({});
@@ -266,9 +264,6 @@ double garmentLength(const drapery::ClothMesh& g) {
 static void BM_CgalRemeshGarment(benchmark::State& state) {
     const drapery::ClothMesh input = benchGarment();
     const double L = garmentLength(input);
-    Mesh m = toCgal(input);
-    cgalRemeshInPlace(m, L);
-    state.counters["pairs"] = double(drapery::countIntersectingPairs(fromCgal(m)));
     cgalRemesh(state, input, L);
 }
 BENCHMARK(BM_CgalRemeshGarment)->Unit(benchmark::kMillisecond);
@@ -282,9 +277,6 @@ static void BM_RemeshGarmentAtCgalFaces(benchmark::State& state) {
         remeshIsotropic(m, benchRemeshParams(l));
         return size_t(m.n_faces());
     });
-    ClothMesh m = input;
-    remeshIsotropic(m, benchRemeshParams(at));
-    state.counters["pairs"] = double(countIntersectingPairs(m));
     runRemesh(state, input, at);
 }
 BENCHMARK(BM_RemeshGarmentAtCgalFaces)->Unit(benchmark::kMillisecond);
@@ -299,9 +291,6 @@ static void BM_RemeshGarmentAdaptiveAtCgalFaces(benchmark::State& state) {
     p.targetFaces = cgalFaces(input, L);
     p.iterations = 5;
     p.adaptive = true;
-    ClothMesh m = input;
-    remeshIsotropic(m, p);
-    state.counters["pairs"] = double(countIntersectingPairs(m));
     runRemesh(state, input, p, L);
 }
 BENCHMARK(BM_RemeshGarmentAdaptiveAtCgalFaces)->Unit(benchmark::kMillisecond);

@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "geometry/intersections.h"
 #include "geometry/mesh_quality.h"
 #include "geometry/remeshing.h"
 #include "geometry/triangle_bvh.h"
@@ -25,6 +26,8 @@ inline void reportRemeshQuality(benchmark::State& state, const ClothMesh& result
     // In model units too, for rows remeshed at different lengths to the same face count.
     state.counters["hausdorff"] = hausdorff;
     state.counters["boundaryLoops"] = double(computeStats(result).boundaryLoops);
+    // Intersecting triangle pairs that share no vertex (the inputs here have none).
+    state.counters["pairs"] = double(countIntersectingPairs(result));
 }
 
 // Drapery's remesh at L: 5 iterations, as the benchmark asks.
